@@ -1,0 +1,102 @@
+cmake_minimum_required(VERSION 3.25)
+project(headstart VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Multi-robot task allocation and scheduling with warm-started MILP solvers")
+
+option(HEADSTART_WERROR "Treat compiler warnings as errors" OFF)
+option(HEADSTART_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HEADSTART_BUILD_TESTS "Build the test suite" ON)
+option(HEADSTART_BUILD_BENCH "Build the benchmarks" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(HeadstartOptions)
+include(GNUInstallDirs)
+
+find_package(PkgConfig REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS graph)
+find_package(ompl REQUIRED)
+find_package(TBB REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc osi-clp)
+find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+find_library(GLPK_LIBRARY glpk REQUIRED)
+
+add_library(headstart
+  src/core/error.cpp
+  src/core/files.cpp
+  src/core/geometry.cpp
+  src/core/random.cpp
+  src/world/instance.cpp
+  src/motion/free_space.cpp
+  src/motion/graph_search.cpp
+  src/motion/visibility_planner.cpp
+  src/motion/roadmap_planner.cpp
+  src/motion/planner.cpp
+  src/schedule/timing.cpp
+  src/schedule/validator.cpp
+  src/gen/generator.cpp
+  src/io/json_reader.cpp
+  src/io/instance_json.cpp
+  src/io/schedule_json.cpp
+  src/render/render.cpp
+  src/core/progress.cpp
+)
+# Boost.Geometry's buffer trips a false -Wmaybe-uninitialized at -O2.
+set_source_files_properties(src/core/geometry.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+add_library(headstart::headstart ALIAS headstart)
+headstart_target_settings(headstart)
+target_include_directories(headstart
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Third-party include folders are marked SYSTEM so that their warnings stay theirs.
+target_include_directories(headstart SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS} ${GLPK_INCLUDE_DIR})
+target_link_libraries(headstart
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt spdlog::spdlog Boost::graph ${OMPL_LIBRARIES} PkgConfig::CAIRO PkgConfig::CBC
+          ${GLPK_LIBRARY} TBB::tbb)
+
+add_executable(headstart_cli
+  src/cli/main.cpp
+  src/cli/options.cpp
+  src/cli/info.cpp
+  src/cli/site_commands.cpp
+  src/cli/demo.cpp
+)
+set_target_properties(headstart_cli PROPERTIES OUTPUT_NAME headstart)
+headstart_target_settings(headstart_cli)
+target_link_libraries(headstart_cli PRIVATE headstart CLI11::CLI11 fmt::fmt spdlog::spdlog)
+
+if(HEADSTART_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HEADSTART_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Installable CMake package: find_package(headstart) gives headstart::headstart.
+install(TARGETS headstart headstart_cli EXPORT headstartTargets
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/headstart DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT headstartTargets NAMESPACE headstart:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/headstart)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/headstartConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/headstartConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/headstart)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/headstartConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/headstartConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/headstartConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/headstart)

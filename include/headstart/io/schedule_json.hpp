@@ -1,0 +1,36 @@
+// The schedule file format (JSON, versioned): see docs/formats.md. A schedule names the
+// instance it belongs to by fingerprint, so one for another instance is refused.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+inline constexpr const char* kScheduleFormat = "headstart-schedule";
+inline constexpr int kScheduleFormatVersion = 1;
+
+struct ScheduleFile {
+  Schedule schedule;
+  std::string method;
+  nlohmann::json document;  ///< the whole file, for fields other commands added
+};
+
+/// Reads a schedule for `instance`; errors name the file, the field and the value.
+ScheduleFile readSchedule(const std::string& path, const Instance& instance);
+
+/// The document: format, instance fingerprint, method, tasks, the validator's verdict,
+/// makespan, score, plus `extra` members (solver statistics and the like).
+nlohmann::json scheduleDocument(const Instance& instance, const Schedule& schedule,
+                                const std::string& method, const nlohmann::json& extra);
+void writeSchedule(const std::string& path, const Instance& instance, const Schedule& schedule,
+                   const std::string& method,
+                   const nlohmann::json& extra = nlohmann::json::object());
+
+/// The validator's report as JSON (used in schedule files and by `validate --json`).
+nlohmann::json validationToJson(const Instance& instance, const Schedule& schedule);
+
+}  // namespace headstart

@@ -1,0 +1,43 @@
+// The independent validator: checks every constraint of a schedule against the instance,
+// written apart from the timing engine and the MILP so that they check each other. It also
+// computes the paper's quality score, eq. (1).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "headstart/schedule/schedule.hpp"
+
+namespace headstart {
+
+class Instance;
+
+struct TaskVerdict {
+  bool feasible = true;
+  std::vector<std::string> reasons;  ///< empty when feasible
+};
+
+struct ValidationReport {
+  bool feasible = true;  ///< every task feasible
+  int numFeasible = 0;
+  double makespan = 0.0;           ///< latest finish over assigned tasks
+  std::vector<TaskVerdict> tasks;  ///< per task
+};
+
+/// Checks: each task done once by an able agent; finish = start + that agent's duration;
+/// start >= release; finish <= deadline; order constraints with their waits; per agent no
+/// overlap, with travel from the start and between consecutive tasks. Times are compared
+/// with an absolute tolerance in seconds.
+ValidationReport validateSchedule(const Instance& instance, const Schedule& schedule,
+                                  double toleranceSeconds = 1e-6);
+
+/// The paper's eq. (1): R = (sum_k 1[k feasible] + (1 - t_ms / t_ddl)) / (|T| + 1), with t_ms
+/// the makespan and t_ddl the latest deadline. `raw` is the numerator (0 .. |T| + 1, the
+/// scale of the paper's figures); `normalized` is R (0 .. 1). Higher is better.
+struct QualityScore {
+  double raw = 0.0;
+  double normalized = 0.0;
+};
+QualityScore qualityScore(const Instance& instance, const ValidationReport& report);
+
+}  // namespace headstart

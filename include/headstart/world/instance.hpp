@@ -1,0 +1,153 @@
+// The problem model: a site with obstacles, heterogeneous agents, tasks with time windows,
+// order constraints, and the travel data the MILP needs. Immutable and validated once, at
+// construction; everything downstream trusts it.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "headstart/core/geometry.hpp"
+#include "headstart/schedule/schedule.hpp"
+
+namespace headstart {
+
+inline constexpr double kUnreachable = std::numeric_limits<double>::infinity();
+inline constexpr double kCannotDo = std::numeric_limits<double>::infinity();
+
+enum class ObstacleKind { Building, Stockpile, Other };
+const char* toString(ObstacleKind kind);
+std::optional<ObstacleKind> obstacleKindFromString(const std::string& name);
+
+struct Obstacle {
+  std::string id;
+  ObstacleKind kind = ObstacleKind::Other;
+  Polygon polygon;  ///< normalised to counter-clockwise at construction
+};
+
+struct Agent {
+  std::string id;
+  Point start;                ///< start position, metres
+  double speedMps = 1.0;      ///< metres per second, > 0
+  double radiusMeters = 0.5;  ///< footprint radius, >= 0; obstacles are inflated by it
+};
+
+struct Task {
+  std::string id;
+  Point location;
+  double releaseSeconds = 0.0;   ///< s_k: earliest start
+  double deadlineSeconds = 0.0;  ///< e_k: latest finish
+  /// t^E_ik per agent, seconds; kCannotDo (JSON null) when agent i cannot do the task.
+  std::vector<double> durationSeconds;
+};
+
+/// O_jk = 1 with wait W_jk: `after` may start only W_jk seconds after `before` finishes.
+struct OrderConstraint {
+  int before = -1;
+  int after = -1;
+  double waitSeconds = 0.0;
+};
+
+/// A collision-free path that bends; straight paths are not stored, and a path between two
+/// tasks is stored once, from the lower task index to the higher (the reverse is the same).
+struct PlannedPath {
+  int footprint = -1;  ///< index into TravelData::footprintRadiiMeters
+  int fromAgent = -1;  ///< >= 0: the path leaves this agent's start; else fromTask is used
+  int fromTask = -1;
+  int toTask = -1;
+  std::vector<Point> via;  ///< intermediate corners, endpoints excluded
+};
+
+/// Travel distances per footprint (what scales); times are distance / speed.
+struct TravelData {
+  std::string planner;  ///< "visibility" or "roadmap"
+  std::uint64_t plannerSeed = 0;
+  int plannerMilestones = 0;                 ///< roadmap size (roadmap planner), 0 otherwise
+  std::vector<double> footprintRadiiMeters;  ///< distinct agent radii
+  std::vector<int> agentFootprint;           ///< per agent, index into footprintRadiiMeters
+  /// Per footprint, row-major T x T distances in metres; kUnreachable where no path exists.
+  std::vector<std::vector<double>> taskDistanceMeters;
+  /// Row-major A x T distances from each agent's start (with its own footprint).
+  std::vector<double> startDistanceMeters;
+  /// Whether `paths` holds every bending path. Large instances leave them out (they would
+  /// dominate the file); the planner is deterministic, so they can be rebuilt exactly.
+  bool pathsStored = true;
+  std::vector<PlannedPath> paths;
+};
+
+/// Everything an instance holds, as plain data; Instance validates it.
+struct InstanceData {
+  std::string name;
+  double siteWidthMeters = 100.0;
+  double siteHeightMeters = 100.0;
+  std::vector<Obstacle> obstacles;
+  std::vector<Agent> agents;
+  std::vector<Task> tasks;
+  std::vector<OrderConstraint> order;
+  std::optional<TravelData> travel;
+  /// A schedule known to be feasible (the generator's witness), if any.
+  std::optional<Schedule> witness;
+  /// How the instance was made (generator parameters, seed); written back unchanged.
+  nlohmann::json provenance = nlohmann::json::object();
+};
+
+class Instance {
+ public:
+  /// Validates everything; throws InputError naming the field and the value.
+  explicit Instance(InstanceData data);
+
+  const InstanceData& data() const { return data_; }
+  const std::string& name() const { return data_.name; }
+  int numAgents() const { return static_cast<int>(data_.agents.size()); }
+  int numTasks() const { return static_cast<int>(data_.tasks.size()); }
+  const Agent& agent(int i) const { return data_.agents[i]; }
+  const Task& task(int k) const { return data_.tasks[k]; }
+  const std::vector<OrderConstraint>& order() const { return data_.order; }
+  const std::vector<Obstacle>& obstacles() const { return data_.obstacles; }
+
+  bool hasTravel() const { return data_.travel.has_value(); }
+  const TravelData& travel() const { return *data_.travel; }
+
+  /// t^E_ik, or kCannotDo.
+  double duration(int agent, int task) const { return data_.tasks[task].durationSeconds[agent]; }
+  /// The agent has the skill and (with travel data) can reach the task from its start.
+  bool canDo(int agent, int task) const { return canDo_[agent * numTasks() + task]; }
+  /// t^T_ik: from agent i's start to task k, seconds (kUnreachable when no path). Needs travel.
+  double travelFromStart(int agent, int task) const;
+  /// t^T_ijk: agent i from task j to task k, seconds. Needs travel.
+  double travelBetween(int agent, int from, int to) const;
+  double travelDistanceBetween(int agent, int from, int to) const;
+
+  /// Indices into order() of the constraints whose `after` is `task`.
+  const std::vector<int>& incomingOrder(int task) const { return incoming_[task]; }
+  const std::vector<int>& outgoingOrder(int task) const { return outgoing_[task]; }
+  /// Tasks in an order compatible with the order constraints.
+  const std::vector<int>& topologicalOrder() const { return topo_; }
+  /// The latest deadline over all tasks (t_ddl of the quality score).
+  double latestDeadline() const { return latestDeadline_; }
+  /// The smallest duration over agents able to do the task.
+  double fastestDuration(int task) const;
+
+  std::optional<int> agentIndex(const std::string& id) const;
+  std::optional<int> taskIndex(const std::string& id) const;
+
+  /// A 16-hex-digit hash of the problem (site, agents, tasks, order), to tie schedules to it.
+  const std::string& fingerprint() const { return fingerprint_; }
+
+  /// The same problem with other travel data (validated again).
+  Instance withTravel(TravelData travel) const;
+
+ private:
+  void validate();
+  InstanceData data_;
+  std::vector<char> canDo_;
+  std::vector<std::vector<int>> incoming_, outgoing_;
+  std::vector<int> topo_;
+  double latestDeadline_ = 0.0;
+  std::string fingerprint_;
+};
+
+}  // namespace headstart

@@ -1,0 +1,18 @@
+// The subcommands of the `headstart` program. Each adds itself to the app and returns the
+// function that runs it (its exit status: 0 success, 1 a negative answer, 2 bad input).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace headstart::cli {
+
+using Command = std::function<int()>;
+
+Command addGenerate(CLI::App& app);
+Command addPlan(CLI::App& app);
+Command addRender(CLI::App& app);
+Command addInfo(CLI::App& app);
+Command addDemo(CLI::App& app);
+
+}  // namespace headstart::cli

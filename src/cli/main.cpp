@@ -1,0 +1,60 @@
+// headstart: multi-robot task allocation and scheduling with warm-started MILP solvers.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <map>
+
+#include "commands.hpp"
+#include "headstart/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "headstart: schedules teams of heterogeneous robots on construction-like sites and gives "
+      "MILP solvers a head start.\nRun `headstart COMMAND --help` for each command."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "headstart 0.1.0");
+  std::string logLevel = "info";
+  app.add_option("--log-level", logLevel, "trace, debug, info, warn, error or off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+
+  std::map<CLI::App*, headstart::cli::Command> commands;
+  auto add = [&](headstart::cli::Command (*adder)(CLI::App&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    headstart::cli::Command run = adder(app);
+    commands[app.get_subcommands({})[before]] = std::move(run);
+  };
+  add(headstart::cli::addGenerate);
+  add(headstart::cli::addPlan);
+  add(headstart::cli::addRender);
+  add(headstart::cli::addInfo);
+  add(headstart::cli::addDemo);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  spdlog::set_default_logger(spdlog::stderr_color_mt("headstart"));
+  spdlog::set_pattern("[%l] %v");
+  spdlog::set_level(spdlog::level::from_str(logLevel));
+
+  try {
+    for (auto& [sub, run] : commands)
+      if (sub->parsed()) return run();
+    return 2;
+  } catch (const headstart::InputError& e) {
+    std::fprintf(stderr, "headstart: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "headstart: failed: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,142 @@
+// generate, plan, render, info: making sites, planning travel, looking at them.
+#include <spdlog/spdlog.h>
+
+#include <fmt/format.h>
+#include <filesystem>
+#include <iostream>
+
+#include "commands.hpp"
+#include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
+#include "headstart/core/progress.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/render/render.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "info.hpp"
+#include "options.hpp"
+
+namespace headstart::cli {
+
+Command addGenerate(CLI::App& app) {
+  auto* cmd = app.add_subcommand("generate", "generate seeded construction-like instances");
+  struct Opts {
+    GeneratorParams params;
+    std::string planner = "visibility";
+    std::uint64_t seed = 0;
+    int count = 1;
+    std::string out;
+  };
+  auto o = std::make_shared<Opts>();
+  addGeneratorOptions(cmd, o->params);
+  addPlannerOptions(cmd, o->params.planner, o->planner);
+  cmd->add_option("--seed", o->seed, "seed of the first instance (instance n uses seed + n)")
+      ->required();
+  cmd->add_option("--count", o->count, "number of instances")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--out", o->out,
+                  "output: a .json file for one instance, else a folder of site-SEED.json files")
+      ->required();
+  return [o] {
+    applyPlannerName(o->params.planner, o->planner);
+    o->params.validate();
+    const bool single = o->count == 1 && std::filesystem::path(o->out).extension() == ".json";
+    Progress progress("generate", o->count);
+    for (int n = 0; n < o->count; ++n) {
+      const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(n);
+      const std::string path =
+          single ? o->out
+                 : (std::filesystem::path(o->out) / fmt::format("site-{}.json", seed)).string();
+      writeInstance(path, generateInstance(o->params, seed));
+      progress.update(n + 1);
+      if (single) spdlog::info("wrote {}", path);
+    }
+    progress.finish();
+    if (!single) spdlog::info("wrote {} instances to {}", o->count, o->out);
+    return 0;
+  };
+}
+
+Command addPlan(CLI::App& app) {
+  auto* cmd = app.add_subcommand("plan", "add collision-free travel data to a hand-written site");
+  struct Opts {
+    std::string site, out, planner = "visibility";
+    PlannerOptions options;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("SITE", o->site, "site file (an instance without travel)")->required();
+  cmd->add_option("--out", o->out, "instance file to write")->required();
+  addPlannerOptions(cmd, o->options, o->planner);
+  return [o] {
+    applyPlannerName(o->options, o->planner);
+    const Instance site = readInstance(o->site);
+    std::vector<Unreachable> unreachable;
+    Instance planned = [&] {
+      try {
+        return planInstance(site, o->options, &unreachable);
+      } catch (const InputError& e) {
+        throw InputError(o->site + ": " + e.what());
+      }
+    }();
+    for (const auto& u : unreachable)
+      if (site.task(u.task).durationSeconds[u.agent] != kCannotDo)
+        spdlog::warn("agent \"{}\" (radius {} m) has no collision-free path to task \"{}\"",
+                     site.agent(u.agent).id, site.agent(u.agent).radiusMeters,
+                     site.task(u.task).id);
+    writeInstance(o->out, planned);
+    spdlog::info("wrote {} ({} planner, {} footprints)", o->out, o->planner,
+                 planned.travel().footprintRadiiMeters.size());
+    return 0;
+  };
+}
+
+Command addRender(CLI::App& app) {
+  auto* cmd = app.add_subcommand("render", "draw a site, its paths and optionally a schedule");
+  struct Opts {
+    std::string instance, schedule, out;
+    int width = 1100;
+    bool noPaths = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("INSTANCE", o->instance, "instance file")->required();
+  cmd->add_option("--schedule", o->schedule, "schedule file: adds routes and a Gantt chart");
+  cmd->add_option("--out", o->out, "picture: .svg, .png or .pdf")->required();
+  cmd->add_option("--width", o->width, "width in pixels")
+      ->check(CLI::Range(200, 10000))
+      ->capture_default_str();
+  cmd->add_flag("--no-paths", o->noPaths, "leave out the planned paths");
+  return [o] {
+    const Instance instance = readInstance(o->instance);
+    RenderOptions options;
+    options.widthPixels = o->width;
+    options.showPaths = !o->noPaths;
+    std::optional<ScheduleFile> schedule;
+    std::vector<std::string> violations;
+    if (!o->schedule.empty()) {
+      schedule = readSchedule(o->schedule, instance);
+      options.schedule = &schedule->schedule;
+      const ValidationReport report = validateSchedule(instance, schedule->schedule);
+      for (const auto& t : report.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
+      options.violations = &violations;
+    }
+    renderInstance(instance, o->out, options);
+    std::cout << "wrote " << o->out << "\n";
+    return 0;
+  };
+}
+
+Command addInfo(CLI::App& app) {
+  auto* cmd = app.add_subcommand("info", "print a summary of an instance");
+  struct Opts {
+    std::string instance;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("INSTANCE", o->instance, "instance file")->required();
+  return [o] {
+    std::cout << describeInstance(readInstance(o->instance));
+    return 0;
+  };
+}
+
+}  // namespace headstart::cli

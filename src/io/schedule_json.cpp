@@ -1,0 +1,83 @@
+#include "headstart/io/schedule_json.hpp"
+
+#include <fmt/format.h>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/json_reader.hpp"
+#include "headstart/schedule/validator.hpp"
+
+namespace headstart {
+
+using nlohmann::json;
+
+json validationToJson(const Instance& instance, const Schedule& schedule) {
+  const ValidationReport report = validateSchedule(instance, schedule);
+  const QualityScore score = qualityScore(instance, report);
+  json violations = json::array();
+  for (int k = 0; k < instance.numTasks(); ++k)
+    if (!report.tasks[k].feasible)
+      violations.push_back({{"task", instance.task(k).id}, {"reasons", report.tasks[k].reasons}});
+  return {{"feasible", report.feasible},
+          {"feasible_tasks", report.numFeasible},
+          {"tasks", instance.numTasks()},
+          {"makespan", report.makespan},
+          {"score", {{"raw", score.raw}, {"normalized", score.normalized}}},
+          {"violations", violations}};
+}
+
+json scheduleDocument(const Instance& instance, const Schedule& schedule, const std::string& method,
+                      const json& extra) {
+  json doc;
+  doc["format"] = kScheduleFormat;
+  doc["version"] = kScheduleFormatVersion;
+  doc["instance"] = {{"name", instance.name()}, {"fingerprint", instance.fingerprint()}};
+  doc["method"] = method;
+  doc["tasks"] = scheduleTasksToJson(instance, schedule);
+  const json verdict = validationToJson(instance, schedule);
+  doc["validation"] = verdict;
+  doc["makespan"] = verdict["makespan"];
+  doc["score"] = verdict["score"];
+  for (auto it = extra.begin(); it != extra.end(); ++it) doc[it.key()] = it.value();
+  return doc;
+}
+
+void writeSchedule(const std::string& path, const Instance& instance, const Schedule& schedule,
+                   const std::string& method, const json& extra) {
+  writeFileAtomic(path, prettyJson(scheduleDocument(instance, schedule, method, extra)));
+}
+
+ScheduleFile readSchedule(const std::string& path, const Instance& instance) {
+  const json doc = parseJson(readFile(path), path);
+  try {
+    const JsonNode root(doc, "");
+    root.requireObject();
+    const std::string format = root.at("format").string();
+    if (format != kScheduleFormat)
+      root.at("format").fail("expected \"" + std::string(kScheduleFormat) + "\", got \"" + format +
+                             "\"");
+    const long long version = root.at("version").integer();
+    if (version != kScheduleFormatVersion)
+      root.at("version").fail(fmt::format("version {} is not supported", version));
+    if (auto inst = root.find("instance")) {
+      if (auto fp = inst->find("fingerprint")) {
+        const std::string f = fp->string();
+        if (f != instance.fingerprint())
+          fp->fail(
+              fmt::format("this schedule belongs to another instance (fingerprint {}, the "
+                          "instance given has {})",
+                          f, instance.fingerprint()));
+      }
+    }
+    ScheduleFile file;
+    file.method = root.has("method") ? root.at("method").string() : "";
+    file.schedule = scheduleTasksFromJson(root.at("tasks").value(), instance, "tasks");
+    file.document = doc;
+    return file;
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+}  // namespace headstart

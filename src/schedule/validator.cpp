@@ -1,0 +1,114 @@
+#include "headstart/schedule/validator.hpp"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
+
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+ValidationReport validateSchedule(const Instance& instance, const Schedule& schedule, double tol) {
+  const int T = instance.numTasks(), A = instance.numAgents();
+  ValidationReport report;
+  report.tasks.assign(T, {});
+  auto flag = [&](int k, std::string reason) {
+    report.tasks[k].feasible = false;
+    report.tasks[k].reasons.push_back(std::move(reason));
+  };
+  if (static_cast<int>(schedule.tasks.size()) != T) {
+    for (int k = 0; k < T; ++k)
+      flag(k, fmt::format("the schedule has {} entries for {} tasks", schedule.tasks.size(), T));
+    report.feasible = false;
+    return report;
+  }
+  auto f1 = [](double v) { return fmt::format("{:.6g}", v); };
+
+  std::vector<std::vector<int>> byAgent(A);
+  for (int k = 0; k < T; ++k) {
+    const Task& task = instance.task(k);
+    const ScheduledTask& s = schedule.tasks[k];
+    if (s.agent < 0 || s.agent >= A) {
+      flag(k, "not assigned to any agent");
+      continue;
+    }
+    if (!std::isfinite(s.start) || !std::isfinite(s.finish)) {
+      flag(k, "start or finish is not a finite number");
+      continue;
+    }
+    report.makespan = std::max(report.makespan, s.finish);
+    const double dur = task.durationSeconds[s.agent];
+    if (dur == kCannotDo) {
+      flag(k, fmt::format("agent \"{}\" cannot do it", instance.agent(s.agent).id));
+      continue;
+    }
+    if (instance.hasTravel() &&
+        instance.travel().startDistanceMeters[s.agent * T + k] == kUnreachable) {
+      flag(k, fmt::format("agent \"{}\" cannot reach it", instance.agent(s.agent).id));
+      continue;
+    }
+    byAgent[s.agent].push_back(k);
+    if (std::abs(s.finish - (s.start + dur)) > tol)
+      flag(k,
+           fmt::format("finish {} != start {} + duration {}", f1(s.finish), f1(s.start), f1(dur)));
+    if (s.start < task.releaseSeconds - tol)
+      flag(k,
+           fmt::format("starts at {} before its release {}", f1(s.start), f1(task.releaseSeconds)));
+    if (s.finish > task.deadlineSeconds + tol)
+      flag(k, fmt::format("finishes at {} after its deadline {}", f1(s.finish),
+                          f1(task.deadlineSeconds)));
+  }
+  for (const OrderConstraint& oc : instance.order()) {
+    const ScheduledTask& b = schedule.tasks[oc.before];
+    const ScheduledTask& a = schedule.tasks[oc.after];
+    if (b.agent < 0 || a.agent < 0) continue;
+    if (a.start < b.finish + oc.waitSeconds - tol)
+      flag(oc.after,
+           fmt::format("starts at {}, before \"{}\" finishes ({}) plus its wait {}", f1(a.start),
+                       instance.task(oc.before).id, f1(b.finish), f1(oc.waitSeconds)));
+  }
+  if (instance.hasTravel()) {
+    for (int i = 0; i < A; ++i) {
+      auto& seq = byAgent[i];
+      std::sort(seq.begin(), seq.end(), [&](int x, int y) {
+        if (schedule.tasks[x].start != schedule.tasks[y].start)
+          return schedule.tasks[x].start < schedule.tasks[y].start;
+        return x < y;
+      });
+      const Agent& agent = instance.agent(i);
+      const int f = instance.travel().agentFootprint[i];
+      for (std::size_t p = 0; p < seq.size(); ++p) {
+        const int k = seq[p];
+        const ScheduledTask& s = schedule.tasks[k];
+        double ready;
+        std::string from;
+        if (p == 0) {
+          ready = instance.travel().startDistanceMeters[i * T + k] / agent.speedMps;
+          from = "its start";
+        } else {
+          const int j = seq[p - 1];
+          ready = schedule.tasks[j].finish +
+                  instance.travel().taskDistanceMeters[f][j * T + k] / agent.speedMps;
+          from = "\"" + instance.task(j).id + "\"";
+          if (s.start < schedule.tasks[j].finish - tol)
+            flag(k, fmt::format("overlaps \"{}\" on agent \"{}\"", instance.task(j).id, agent.id));
+        }
+        if (s.start < ready - tol)
+          flag(k, fmt::format("starts at {}, but agent \"{}\" arrives from {} at {}", f1(s.start),
+                              agent.id, from, f1(ready)));
+      }
+    }
+  }
+  for (const auto& t : report.tasks) report.numFeasible += t.feasible ? 1 : 0;
+  report.feasible = report.numFeasible == T;
+  return report;
+}
+
+QualityScore qualityScore(const Instance& instance, const ValidationReport& report) {
+  QualityScore score;
+  score.raw = report.numFeasible + (1.0 - report.makespan / instance.latestDeadline());
+  score.normalized = score.raw / (instance.numTasks() + 1);
+  return score;
+}
+
+}  // namespace headstart

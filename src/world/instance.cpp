@@ -1,0 +1,393 @@
+#include "headstart/world/instance.hpp"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <unordered_map>
+
+#include "headstart/core/error.hpp"
+
+namespace headstart {
+
+const char* toString(ObstacleKind kind) {
+  switch (kind) {
+    case ObstacleKind::Building:
+      return "building";
+    case ObstacleKind::Stockpile:
+      return "stockpile";
+    case ObstacleKind::Other:
+      return "other";
+  }
+  return "other";
+}
+
+std::optional<ObstacleKind> obstacleKindFromString(const std::string& name) {
+  if (name == "building") return ObstacleKind::Building;
+  if (name == "stockpile") return ObstacleKind::Stockpile;
+  if (name == "other") return ObstacleKind::Other;
+  return std::nullopt;
+}
+
+std::vector<std::vector<int>> agentSequences(const Schedule& schedule, int numAgents) {
+  std::vector<std::vector<int>> seq(numAgents);
+  for (int k = 0; k < static_cast<int>(schedule.tasks.size()); ++k) {
+    const int a = schedule.tasks[k].agent;
+    if (a >= 0 && a < numAgents) seq[a].push_back(k);
+  }
+  for (auto& s : seq)
+    std::stable_sort(s.begin(), s.end(), [&](int x, int y) {
+      return schedule.tasks[x].start < schedule.tasks[y].start;
+    });
+  return seq;
+}
+
+double makespan(const Schedule& schedule) {
+  double m = 0.0;
+  for (const auto& t : schedule.tasks) m = std::max(m, t.finish);
+  return m;
+}
+
+namespace {
+
+std::string num(double v) {
+  return formatNumber(v);
+}
+
+void requireFinite(const std::string& field, double v) {
+  if (!std::isfinite(v)) failField(field, num(v) + " is not a finite number");
+}
+
+void requirePositive(const std::string& field, double v) {
+  requireFinite(field, v);
+  if (v <= 0.0) failField(field, num(v) + " must be greater than 0");
+}
+
+void requireNonNegative(const std::string& field, double v) {
+  requireFinite(field, v);
+  if (v < 0.0) failField(field, num(v) + " must not be negative");
+}
+
+std::string taskField(const InstanceData& d, int k) {
+  return fmt::format("tasks[{}] (\"{}\")", k, d.tasks[k].id);
+}
+std::string agentField(const InstanceData& d, int i) {
+  return fmt::format("agents[{}] (\"{}\")", i, d.agents[i].id);
+}
+
+void requireInSite(const InstanceData& d, const std::string& field, Point p) {
+  requireFinite(field + ".x", p.x);
+  requireFinite(field + ".y", p.y);
+  if (p.x < 0 || p.x > d.siteWidthMeters || p.y < 0 || p.y > d.siteHeightMeters)
+    failField(field, fmt::format("({}, {}) lies outside the site [0, {}] x [0, {}]", num(p.x),
+                                 num(p.y), num(d.siteWidthMeters), num(d.siteHeightMeters)));
+}
+
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= c[i];
+      h *= 1099511628211ull;
+    }
+  }
+  void value(double v) { bytes(&v, sizeof v); }
+  void value(int v) { bytes(&v, sizeof v); }
+  void value(const std::string& s) {
+    value(static_cast<int>(s.size()));
+    bytes(s.data(), s.size());
+  }
+};
+
+}  // namespace
+
+Instance::Instance(InstanceData data) : data_(std::move(data)) {
+  validate();
+}
+
+Instance Instance::withTravel(TravelData travel) const {
+  InstanceData d = data_;
+  d.travel = std::move(travel);
+  return Instance(std::move(d));
+}
+
+void Instance::validate() {
+  InstanceData& d = data_;
+  requirePositive("site.width", d.siteWidthMeters);
+  requirePositive("site.height", d.siteHeightMeters);
+
+  // Obstacles.
+  std::set<std::string> ids;
+  for (std::size_t o = 0; o < d.obstacles.size(); ++o) {
+    Obstacle& ob = d.obstacles[o];
+    const std::string field = fmt::format("obstacles[{}] (\"{}\")", o, ob.id);
+    if (ob.id.empty()) failField(fmt::format("obstacles[{}].id", o), "must not be empty");
+    if (!ids.insert(ob.id).second)
+      failField(field + ".id", "duplicate obstacle id \"" + ob.id + "\"");
+    if (ob.polygon.size() < 3)
+      failField(field + ".polygon",
+                fmt::format("needs at least 3 vertices, has {}", ob.polygon.size()));
+    for (std::size_t v = 0; v < ob.polygon.size(); ++v)
+      requireInSite(d, fmt::format("{}.polygon[{}]", field, v), ob.polygon[v]);
+    if (!isSimplePolygon(ob.polygon))
+      failField(field + ".polygon", "is not a simple polygon (it crosses itself or has no area)");
+    if (signedArea(ob.polygon) < 0) std::reverse(ob.polygon.begin(), ob.polygon.end());
+  }
+
+  // Agents.
+  if (d.agents.empty()) failField("agents", "an instance needs at least one agent");
+  ids.clear();
+  for (int i = 0; i < numAgents(); ++i) {
+    const Agent& a = d.agents[i];
+    const std::string field = agentField(d, i);
+    if (a.id.empty()) failField(fmt::format("agents[{}].id", i), "must not be empty");
+    if (!ids.insert(a.id).second) failField(field + ".id", "duplicate agent id \"" + a.id + "\"");
+    requirePositive(field + ".speed", a.speedMps);
+    requireNonNegative(field + ".radius", a.radiusMeters);
+    requireInSite(d, field + ".start", a.start);
+    for (const Obstacle& ob : d.obstacles) {
+      if (strictlyInside(a.start, ob.polygon) ||
+          pointPolygonDistance(a.start, ob.polygon) < a.radiusMeters - 1e-9)
+        failField(field + ".start",
+                  fmt::format("({}, {}) with radius {} overlaps obstacle \"{}\"", num(a.start.x),
+                              num(a.start.y), num(a.radiusMeters), ob.id));
+    }
+  }
+
+  // Tasks.
+  if (d.tasks.empty()) failField("tasks", "an instance needs at least one task");
+  ids.clear();
+  latestDeadline_ = 0.0;
+  for (int k = 0; k < numTasks(); ++k) {
+    const Task& t = d.tasks[k];
+    const std::string field = taskField(d, k);
+    if (t.id.empty()) failField(fmt::format("tasks[{}].id", k), "must not be empty");
+    if (!ids.insert(t.id).second) failField(field + ".id", "duplicate task id \"" + t.id + "\"");
+    requireInSite(d, field + ".location", t.location);
+    for (const Obstacle& ob : d.obstacles)
+      if (strictlyInside(t.location, ob.polygon))
+        failField(field + ".location", fmt::format("({}, {}) lies inside obstacle \"{}\"",
+                                                   num(t.location.x), num(t.location.y), ob.id));
+    requireNonNegative(field + ".release", t.releaseSeconds);
+    requireFinite(field + ".deadline", t.deadlineSeconds);
+    if (t.durationSeconds.size() != d.agents.size())
+      failField(field + ".durations", fmt::format("has {} entries but there are {} agents",
+                                                  t.durationSeconds.size(), d.agents.size()));
+    double fastest = kCannotDo;
+    for (int i = 0; i < numAgents(); ++i) {
+      const double dur = t.durationSeconds[i];
+      if (dur == kCannotDo) continue;
+      requirePositive(fmt::format("{}.durations[{}]", field, i), dur);
+      fastest = std::min(fastest, dur);
+    }
+    if (fastest == kCannotDo)
+      failField(field + ".durations", "no agent can do this task (every duration is null)");
+    if (t.deadlineSeconds < t.releaseSeconds + fastest)
+      failField(field + ".deadline",
+                fmt::format("{} is earlier than release {} plus the fastest duration {}",
+                            num(t.deadlineSeconds), num(t.releaseSeconds), num(fastest)));
+    latestDeadline_ = std::max(latestDeadline_, t.deadlineSeconds);
+  }
+
+  // Order constraints: valid indices, no duplicates, acyclic.
+  incoming_.assign(numTasks(), {});
+  outgoing_.assign(numTasks(), {});
+  std::set<std::pair<int, int>> pairs;
+  for (int c = 0; c < static_cast<int>(d.order.size()); ++c) {
+    const OrderConstraint& oc = d.order[c];
+    const std::string field = fmt::format("order[{}]", c);
+    if (oc.before < 0 || oc.before >= numTasks())
+      failField(field + ".before", fmt::format("task index {} does not exist", oc.before));
+    if (oc.after < 0 || oc.after >= numTasks())
+      failField(field + ".after", fmt::format("task index {} does not exist", oc.after));
+    if (oc.before == oc.after)
+      failField(field, "task \"" + d.tasks[oc.before].id + "\" cannot be ordered before itself");
+    requireNonNegative(field + ".wait", oc.waitSeconds);
+    if (!pairs.insert({oc.before, oc.after}).second)
+      failField(field, "duplicate constraint \"" + d.tasks[oc.before].id + "\" before \"" +
+                           d.tasks[oc.after].id + "\"");
+    incoming_[oc.after].push_back(c);
+    outgoing_[oc.before].push_back(c);
+  }
+  {
+    // Kahn's algorithm; on failure, walk back along remaining edges to name a cycle.
+    std::vector<int> indeg(numTasks(), 0);
+    for (const auto& oc : d.order) ++indeg[oc.after];
+    topo_.clear();
+    std::vector<int> ready;
+    for (int k = numTasks() - 1; k >= 0; --k)
+      if (indeg[k] == 0) ready.push_back(k);
+    while (!ready.empty()) {
+      const int k = ready.back();
+      ready.pop_back();
+      topo_.push_back(k);
+      for (int c : outgoing_[k])
+        if (--indeg[d.order[c].after] == 0) ready.push_back(d.order[c].after);
+    }
+    if (static_cast<int>(topo_.size()) != numTasks()) {
+      int k = 0;
+      while (indeg[k] == 0) ++k;
+      std::vector<int> path;
+      std::vector<int> seen(numTasks(), -1);
+      while (seen[k] < 0) {
+        seen[k] = static_cast<int>(path.size());
+        path.push_back(k);
+        for (int c : incoming_[k])
+          if (indeg[d.order[c].before] > 0) {
+            k = d.order[c].before;
+            break;
+          }
+      }
+      std::string cycle;
+      for (std::size_t p = path.size(); p-- > static_cast<std::size_t>(seen[k]);)
+        cycle += "\"" + d.tasks[path[p]].id + "\" -> ";
+      cycle += "\"" + d.tasks[k].id + "\"";
+      failField("order", "the order constraints form a cycle: " + cycle);
+    }
+  }
+
+  // Capability, then reachability from the travel data.
+  canDo_.assign(static_cast<std::size_t>(numAgents()) * numTasks(), 0);
+  for (int i = 0; i < numAgents(); ++i)
+    for (int k = 0; k < numTasks(); ++k)
+      canDo_[i * numTasks() + k] = d.tasks[k].durationSeconds[i] != kCannotDo;
+
+  if (d.travel) {
+    TravelData& tr = *d.travel;
+    const std::size_t T = d.tasks.size(), A = d.agents.size();
+    if (tr.planner.empty()) failField("travel.planner", "must not be empty");
+    if (tr.footprintRadiiMeters.empty()) failField("travel.footprints", "must not be empty");
+    for (std::size_t f = 0; f < tr.footprintRadiiMeters.size(); ++f)
+      requireNonNegative(fmt::format("travel.footprints[{}].radius", f),
+                         tr.footprintRadiiMeters[f]);
+    if (tr.agentFootprint.size() != A)
+      failField("travel.agent_footprint",
+                fmt::format("has {} entries but there are {} agents", tr.agentFootprint.size(), A));
+    for (std::size_t i = 0; i < A; ++i) {
+      const int f = tr.agentFootprint[i];
+      if (f < 0 || f >= static_cast<int>(tr.footprintRadiiMeters.size()))
+        failField(fmt::format("travel.agent_footprint[{}]", i),
+                  fmt::format("footprint {} does not exist", f));
+      if (std::abs(tr.footprintRadiiMeters[f] - d.agents[i].radiusMeters) > 1e-9)
+        failField(fmt::format("travel.agent_footprint[{}]", i),
+                  fmt::format("footprint radius {} differs from the agent's radius {}",
+                              num(tr.footprintRadiiMeters[f]), num(d.agents[i].radiusMeters)));
+    }
+    if (tr.taskDistanceMeters.size() != tr.footprintRadiiMeters.size())
+      failField("travel.footprints", "each footprint needs a task_distances matrix");
+    for (std::size_t f = 0; f < tr.taskDistanceMeters.size(); ++f) {
+      const auto& m = tr.taskDistanceMeters[f];
+      const std::string field = fmt::format("travel.footprints[{}].task_distances", f);
+      if (m.size() != T * T)
+        failField(field, fmt::format("has {} entries, needs {} x {}", m.size(), T, T));
+      for (std::size_t e = 0; e < m.size(); ++e) {
+        const std::string ef = fmt::format("{}[{}][{}]", field, e / T, e % T);
+        if (m[e] != kUnreachable) requireNonNegative(ef, m[e]);
+        if (e / T == e % T && m[e] != 0.0) failField(ef, num(m[e]) + " must be 0 (same task)");
+      }
+    }
+    if (tr.startDistanceMeters.size() != A * T)
+      failField("travel.start_distances",
+                fmt::format("has {} entries, needs {} x {}", tr.startDistanceMeters.size(), A, T));
+    for (std::size_t e = 0; e < tr.startDistanceMeters.size(); ++e)
+      if (tr.startDistanceMeters[e] != kUnreachable)
+        requireNonNegative(fmt::format("travel.start_distances[{}][{}]", e / T, e % T),
+                           tr.startDistanceMeters[e]);
+    for (std::size_t p = 0; p < tr.paths.size(); ++p) {
+      const PlannedPath& path = tr.paths[p];
+      const std::string field = fmt::format("travel.paths[{}]", p);
+      if (path.footprint < 0 || path.footprint >= static_cast<int>(tr.footprintRadiiMeters.size()))
+        failField(field + ".footprint", fmt::format("{} does not exist", path.footprint));
+      if (path.fromAgent >= static_cast<int>(A) ||
+          (path.fromAgent < 0 && (path.fromTask < 0 || path.fromTask >= static_cast<int>(T))))
+        failField(field, "needs a valid \"from_agent\" or \"from_task\"");
+      if (path.toTask < 0 || path.toTask >= static_cast<int>(T))
+        failField(field + ".to_task", "does not exist");
+      for (std::size_t v = 0; v < path.via.size(); ++v)
+        requireInSite(d, fmt::format("{}.via[{}]", field, v), path.via[v]);
+    }
+    for (int i = 0; i < numAgents(); ++i)
+      for (int k = 0; k < numTasks(); ++k)
+        if (tr.startDistanceMeters[i * T + k] == kUnreachable) canDo_[i * numTasks() + k] = 0;
+    for (int k = 0; k < numTasks(); ++k) {
+      bool any = false;
+      for (int i = 0; i < numAgents(); ++i) any = any || canDo(i, k);
+      if (!any)
+        failField(taskField(d, k),
+                  "is unreachable: no agent able to do it has a collision-free path to it");
+    }
+  }
+
+  if (d.witness) {
+    if (static_cast<int>(d.witness->tasks.size()) != numTasks())
+      failField("witness.tasks", fmt::format("has {} entries but there are {} tasks",
+                                             d.witness->tasks.size(), numTasks()));
+    for (int k = 0; k < numTasks(); ++k) {
+      const auto& w = d.witness->tasks[k];
+      if (w.agent < 0 || w.agent >= numAgents())
+        failField(fmt::format("witness.tasks[{}].agent", k),
+                  fmt::format("{} does not exist", w.agent));
+      requireFinite(fmt::format("witness.tasks[{}].start", k), w.start);
+      requireFinite(fmt::format("witness.tasks[{}].finish", k), w.finish);
+    }
+  }
+
+  Fnv h;
+  h.value(d.siteWidthMeters);
+  h.value(d.siteHeightMeters);
+  for (const auto& ob : d.obstacles) {
+    h.value(ob.id);
+    for (const auto& p : ob.polygon) h.value(p.x), h.value(p.y);
+  }
+  for (const auto& a : d.agents) {
+    h.value(a.id);
+    h.value(a.start.x), h.value(a.start.y), h.value(a.speedMps), h.value(a.radiusMeters);
+  }
+  for (const auto& t : d.tasks) {
+    h.value(t.id);
+    h.value(t.location.x), h.value(t.location.y), h.value(t.releaseSeconds),
+        h.value(t.deadlineSeconds);
+    for (double x : t.durationSeconds) h.value(x);
+  }
+  for (const auto& oc : d.order) h.value(oc.before), h.value(oc.after), h.value(oc.waitSeconds);
+  fingerprint_ = fmt::format("{:016x}", h.h);
+}
+
+double Instance::travelFromStart(int agent, int task) const {
+  assert(hasTravel());
+  const TravelData& tr = *data_.travel;
+  return tr.startDistanceMeters[agent * numTasks() + task] / data_.agents[agent].speedMps;
+}
+
+double Instance::travelDistanceBetween(int agent, int from, int to) const {
+  assert(hasTravel());
+  const TravelData& tr = *data_.travel;
+  return tr.taskDistanceMeters[tr.agentFootprint[agent]][from * numTasks() + to];
+}
+
+double Instance::travelBetween(int agent, int from, int to) const {
+  return travelDistanceBetween(agent, from, to) / data_.agents[agent].speedMps;
+}
+
+double Instance::fastestDuration(int task) const {
+  double best = kCannotDo;
+  for (double dur : data_.tasks[task].durationSeconds) best = std::min(best, dur);
+  return best;
+}
+
+std::optional<int> Instance::agentIndex(const std::string& id) const {
+  for (int i = 0; i < numAgents(); ++i)
+    if (data_.agents[i].id == id) return i;
+  return std::nullopt;
+}
+
+std::optional<int> Instance::taskIndex(const std::string& id) const {
+  for (int k = 0; k < numTasks(); ++k)
+    if (data_.tasks[k].id == id) return k;
+  return std::nullopt;
+}
+
+}  // namespace headstart

@@ -1,0 +1,37 @@
+// Small hand-made instances shared by the tests.
+#pragma once
+
+#include "headstart/gen/generator.hpp"
+#include "headstart/motion/planner.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart::test {
+
+/// A 20 x 20 site with one square obstacle in the middle, 2 agents and 3 tasks; no order
+/// constraints, wide windows. Callers adjust the data, then build the Instance.
+inline InstanceData smallSite() {
+  InstanceData d;
+  d.name = "small";
+  d.siteWidthMeters = 20;
+  d.siteHeightMeters = 20;
+  d.obstacles.push_back({"B0", ObstacleKind::Building, {{8, 8}, {12, 8}, {12, 12}, {8, 12}}});
+  d.agents.push_back({"a0", {2, 2}, 1.0, 0.5});
+  d.agents.push_back({"a1", {18, 2}, 2.0, 1.0});
+  d.tasks.push_back({"t0", {2, 18}, 0, 100, {5, 6}});
+  d.tasks.push_back({"t1", {18, 18}, 0, 100, {4, kCannotDo}});
+  d.tasks.push_back({"t2", {10, 4}, 0, 100, {3, 3}});
+  return d;
+}
+
+inline Instance plannedSmall(InstanceData d = smallSite()) {
+  return planInstance(Instance(std::move(d)), PlannerOptions{});
+}
+
+inline GeneratorParams paramsOfSize(int agents, int tasks) {
+  GeneratorParams p;
+  p.numAgents = agents;
+  p.numTasks = tasks;
+  return p;
+}
+
+}  // namespace headstart::test

@@ -1,0 +1,89 @@
+// Generator contract (as in Ecole): same seed, same instance; successive instances differ;
+// the witness proves feasibility; windows and order constraints bind.
+#include <gtest/gtest.h>
+
+#include "fixtures.hpp"
+#include "headstart/core/error.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/schedule/timing.hpp"
+#include "headstart/schedule/validator.hpp"
+
+using namespace headstart;
+
+TEST(Generator, SameSeedGivesByteIdenticalFiles) {
+  const GeneratorParams p;
+  EXPECT_EQ(instanceToText(generateInstance(p, 7)), instanceToText(generateInstance(p, 7)));
+}
+
+TEST(Generator, DifferentSeedsGiveDifferentInstances) {
+  const GeneratorParams p = headstart::test::paramsOfSize(5, 10);
+  EXPECT_NE(generateInstance(p, 1).fingerprint(), generateInstance(p, 2).fingerprint());
+}
+
+TEST(Generator, SeedIsRecorded) {
+  EXPECT_EQ(generateInstance(GeneratorParams{}, 9).data().provenance["seed"], 9);
+}
+
+TEST(Generator, ObstaclesDoNotOverlap) {
+  for (int seed = 0; seed < 10; ++seed) {
+    const Instance inst = generateInstance(GeneratorParams{}, seed);
+    const auto& obs = inst.obstacles();
+    EXPECT_EQ(obs.size(), 8u);
+    for (std::size_t a = 0; a < obs.size(); ++a)
+      for (std::size_t b = a + 1; b < obs.size(); ++b)
+        EXPECT_GT(polygonDistance(obs[a].polygon, obs[b].polygon), 0.0);
+  }
+}
+
+class GeneratorSeeds : public ::testing::TestWithParam<int> {};
+
+TEST_P(GeneratorSeeds, WitnessIsFeasibleUnderTheValidator) {
+  const Instance inst = generateInstance(GeneratorParams{}, GetParam());
+  ASSERT_TRUE(inst.data().witness);
+  const ValidationReport report = validateSchedule(inst, *inst.data().witness);
+  EXPECT_TRUE(report.feasible);
+  // And the timing engine, given the witness's sequences, reproduces it no later.
+  const TimingResult timed = timeSequences(
+      inst, agentSequences(*inst.data().witness, inst.numAgents()), OrderHandling::Respect);
+  ASSERT_TRUE(timed.complete) << timed.problem;
+  EXPECT_TRUE(validateSchedule(inst, timed.schedule).feasible);
+  EXPECT_LE(makespan(timed.schedule), makespan(*inst.data().witness) + 1e-9);
+}
+
+TEST_P(GeneratorSeeds, WindowsBind) {
+  const Instance inst = generateInstance(GeneratorParams{}, GetParam());
+  // Some release is later than any agent could arrive, and some deadline is shorter than
+  // the loosest possible (latest deadline): windows are real constraints.
+  int bindingReleases = 0, tightDeadlines = 0;
+  for (int k = 0; k < inst.numTasks(); ++k) {
+    double earliestArrival = INFINITY;
+    for (int i = 0; i < inst.numAgents(); ++i)
+      if (inst.canDo(i, k)) earliestArrival = std::min(earliestArrival, inst.travelFromStart(i, k));
+    bindingReleases += inst.task(k).releaseSeconds > earliestArrival;
+    tightDeadlines += inst.task(k).deadlineSeconds < 0.75 * inst.latestDeadline();
+  }
+  EXPECT_GT(bindingReleases, 0);
+  EXPECT_GT(tightDeadlines, 0);
+  EXPECT_GT(inst.order().size(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, GeneratorSeeds, ::testing::Range(0, 12));
+
+TEST(Generator, ScalesTo20x100) {
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(20, 100), 3);
+  EXPECT_EQ(inst.numTasks(), 100);
+  EXPECT_FALSE(inst.travel().pathsStored);  // large instances leave the paths out of the file
+  EXPECT_TRUE(validateSchedule(inst, *inst.data().witness).feasible);
+  EXPECT_LT(instanceToText(inst).size(), 2'000'000u);
+}
+
+TEST(Generator, BadParametersAreNamed) {
+  GeneratorParams p;
+  p.deadlineSlack = -1;
+  try {
+    generateInstance(p, 1);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("deadline_slack"), std::string::npos);
+  }
+}

@@ -1,0 +1,101 @@
+// The instance format: write then read is lossless; bad files name the field (and the line).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "fixtures.hpp"
+#include "headstart/core/error.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/json_reader.hpp"
+
+using namespace headstart;
+using ::testing::HasSubstr;
+
+namespace {
+std::string errorOfText(const std::string& text) {
+  try {
+    instanceFromJson(parseJson(text, "bad.json"), "bad.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+nlohmann::json smallDoc() {
+  return instanceToJson(headstart::test::plannedSmall());
+}
+}  // namespace
+
+class RoundTrip : public ::testing::TestWithParam<int> {};
+
+TEST_P(RoundTrip, WriteThenReadIsLossless) {
+  const Instance original = generateInstance(headstart::test::paramsOfSize(5, 10), GetParam());
+  const std::string text = instanceToText(original);
+  const Instance back = instanceFromJson(parseJson(text, "mem"), "mem");
+  EXPECT_EQ(instanceToText(back), text);
+  EXPECT_EQ(back.fingerprint(), original.fingerprint());
+  for (int i = 0; i < original.numAgents(); ++i)
+    for (int j = 0; j < original.numTasks(); ++j) {
+      EXPECT_EQ(back.travelFromStart(i, j), original.travelFromStart(i, j));
+      for (int k = 0; k < original.numTasks(); ++k)
+        EXPECT_EQ(back.travelBetween(i, j, k), original.travelBetween(i, j, k));
+    }
+  ASSERT_TRUE(back.data().witness.has_value());
+  EXPECT_EQ(*back.data().witness, *original.data().witness);
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, RoundTrip, ::testing::Values(1, 2, 3, 4, 5));
+
+TEST(InstanceJson, TruncatedFileNamesTheLine) {
+  const std::string text = instanceToText(headstart::test::plannedSmall());
+  const std::string cut = text.substr(0, text.size() / 2);
+  const auto lines = std::count(cut.begin(), cut.end(), '\n') + 1;
+  const std::string e = errorOfText(cut);
+  EXPECT_THAT(e, HasSubstr("bad.json:" + std::to_string(lines) + ":"));
+  EXPECT_THAT(e, HasSubstr("invalid JSON"));
+}
+
+TEST(InstanceJson, WrongTypeNamesTheField) {
+  auto doc = smallDoc();
+  doc["tasks"][1]["deadline"] = "soon";
+  EXPECT_THAT(errorOfText(doc.dump()),
+              HasSubstr("bad.json: tasks[1].deadline: expected a number, got string \"soon\""));
+}
+
+TEST(InstanceJson, MissingFieldIsNamed) {
+  auto doc = smallDoc();
+  doc["agents"][0].erase("speed");
+  EXPECT_THAT(errorOfText(doc.dump()), HasSubstr("agents[0]: missing required field \"speed\""));
+}
+
+TEST(InstanceJson, UnknownTaskInOrderIsNamed) {
+  auto doc = smallDoc();
+  doc["order"] = {{{"before", "t0"}, {"after", "t9"}, {"wait", 1}}};
+  EXPECT_THAT(errorOfText(doc.dump()), HasSubstr("order[0].after: unknown task \"t9\""));
+}
+
+TEST(InstanceJson, WrongVersionAndFormatAreRefused) {
+  auto doc = smallDoc();
+  doc["version"] = 7;
+  EXPECT_THAT(errorOfText(doc.dump()), HasSubstr("version: version 7 is not supported"));
+  doc = smallDoc();
+  doc["format"] = "something-else";
+  EXPECT_THAT(errorOfText(doc.dump()), HasSubstr("format: expected \"headstart-instance\""));
+}
+
+TEST(InstanceJson, MatrixOfWrongSizeIsNamed) {
+  auto doc = smallDoc();
+  doc["travel"]["start_distances"].erase(0);
+  EXPECT_THAT(errorOfText(doc.dump()), HasSubstr("travel.start_distances: expected 2 rows, got 1"));
+}
+
+TEST(InstanceJson, HugeNumberIsNotFinite) {
+  auto text = smallDoc().dump();
+  const auto pos = text.find("\"speed\":") + 8;
+  text.replace(pos, text.find(',', pos) - pos, "1e999");
+  EXPECT_THAT(errorOfText(text), HasSubstr("1e999"));
+}
+
+TEST(InstanceJson, NullDurationMeansCannotDo) {
+  const Instance inst = headstart::test::plannedSmall();
+  const auto doc = instanceToJson(inst);
+  EXPECT_TRUE(doc["tasks"][1]["durations"][1].is_null());
+  EXPECT_FALSE(instanceFromJson(doc, "mem").canDo(1, 1));
+}
