@@ -50,7 +50,23 @@ add_library(headstart
   src/io/schedule_json.cpp
   src/render/render.cpp
   src/core/progress.cpp
+  src/core/provenance.cpp
+  src/core/interrupt.cpp
+  src/milp/model.cpp
+  src/milp/formulation.cpp
+  src/milp/solver.cpp
+  src/milp/cbc_solver.cpp
+  src/milp/glpk_solver.cpp
+  src/milp/scheduling_solver.cpp
+  src/heuristics/edf.cpp
 )
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE HEADSTART_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT HEADSTART_GIT_COMMIT)
+  set(HEADSTART_GIT_COMMIT unknown)
+endif()
+set_source_files_properties(src/core/provenance.cpp PROPERTIES
+  COMPILE_DEFINITIONS HEADSTART_GIT_COMMIT="${HEADSTART_GIT_COMMIT}")
 # Boost.Geometry's buffer trips a false -Wmaybe-uninitialized at -O2.
 set_source_files_properties(src/core/geometry.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 add_library(headstart::headstart ALIAS headstart)
@@ -71,6 +87,7 @@ add_executable(headstart_cli
   src/cli/info.cpp
   src/cli/site_commands.cpp
   src/cli/demo.cpp
+  src/cli/solve_commands.cpp
 )
 set_target_properties(headstart_cli PROPERTIES OUTPUT_NAME headstart)
 headstart_target_settings(headstart_cli)

@@ -14,5 +14,8 @@ Command addPlan(CLI::App& app);
 Command addRender(CLI::App& app);
 Command addInfo(CLI::App& app);
 Command addDemo(CLI::App& app);
+Command addSolve(CLI::App& app);
+Command addValidate(CLI::App& app);
+Command addExportMilp(CLI::App& app);
 
 }  // namespace headstart::cli

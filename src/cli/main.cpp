@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
   add(headstart::cli::addPlan);
   add(headstart::cli::addRender);
   add(headstart::cli::addInfo);
+  add(headstart::cli::addSolve);
+  add(headstart::cli::addValidate);
+  add(headstart::cli::addExportMilp);
   add(headstart::cli::addDemo);
 
   try {

@@ -42,17 +42,17 @@ Command addGenerate(CLI::App& app) {
     applyPlannerName(o->params.planner, o->planner);
     o->params.validate();
     const bool single = o->count == 1 && std::filesystem::path(o->out).extension() == ".json";
-    Progress progress("generate", o->count);
+    std::optional<Progress> progress;
+    if (!single) progress.emplace("generate", o->count);
     for (int n = 0; n < o->count; ++n) {
       const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(n);
       const std::string path =
           single ? o->out
                  : (std::filesystem::path(o->out) / fmt::format("site-{}.json", seed)).string();
       writeInstance(path, generateInstance(o->params, seed));
-      progress.update(n + 1);
+      if (progress) progress->update(n + 1);
       if (single) spdlog::info("wrote {}", path);
     }
-    progress.finish();
     if (!single) spdlog::info("wrote {} instances to {}", o->count, o->out);
     return 0;
   };

@@ -1,0 +1,13 @@
+// SIGINT / SIGTERM: long commands stop at the next safe point and keep what they finished.
+#pragma once
+
+namespace headstart {
+
+/// Installs handlers that record the signal instead of killing the process (idempotent).
+void installInterruptHandlers();
+/// True once SIGINT or SIGTERM arrived.
+bool interruptRequested();
+/// For tests: pretend a signal arrived, or clear it.
+void setInterruptRequested(bool value);
+
+}  // namespace headstart

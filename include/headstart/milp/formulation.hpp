@@ -1,0 +1,94 @@
+// The paper's task-allocation-and-scheduling MILP (constraints C1-C10, eq. 2 of the paper),
+// with the constraint the printed model omits, per-row big-M, and a strengthened variant.
+// docs/milp.md maps every row family to the paper's equations.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "headstart/milp/model.hpp"
+#include "headstart/schedule/schedule.hpp"
+
+namespace headstart {
+
+class Instance;
+
+enum class Formulation {
+  Paper,   ///< C1-C10 as printed (+ the missing sequencing row), per-row big-M
+  Strong,  ///< + fixings from windows, capabilities and order; tight bounds; valid inequalities
+};
+const char* toString(Formulation f);
+std::optional<Formulation> formulationFromString(const std::string& name);
+
+enum class MilpObjective { Makespan, TotalCompletion };
+const char* toString(MilpObjective o);
+std::optional<MilpObjective> objectiveFromString(const std::string& name);
+
+enum class WarmStartMode {
+  Full,        ///< every A, S and time value of the schedule
+  Assignment,  ///< only the A values: the solver completes (and repairs) the rest
+};
+const char* toString(WarmStartMode m);
+std::optional<WarmStartMode> warmStartModeFromString(const std::string& name);
+
+class SchedulingMilp {
+ public:
+  /// Needs travel data. `instance` must outlive this object.
+  SchedulingMilp(const Instance& instance, Formulation formulation, MilpObjective objective);
+
+  const MilpModel& model() const { return model_; }
+  Formulation formulation() const { return formulation_; }
+  MilpObjective objective() const { return objective_; }
+
+  /// True when bound propagation alone proves the instance infeasible (a task's earliest
+  /// start lies after its latest start); the model is then not worth handing to a solver.
+  bool provenInfeasible() const { return !infeasibility_.empty(); }
+  const std::string& infeasibility() const { return infeasibility_; }
+
+  /// The column values a schedule implies (every column), and whether they exist at all:
+  /// a schedule can use an assignment the strong formulation fixed to zero.
+  struct StartVector {
+    std::vector<double> x;
+    std::string problem;  ///< non-empty when the schedule cannot be written in this model
+  };
+  StartVector valuesOf(const Schedule& schedule) const;
+  /// The warm start for a schedule: all columns (Full) or only the assignment (Assignment).
+  MilpStart startFrom(const Schedule& schedule, WarmStartMode mode) const;
+
+  /// The schedule a solver's solution encodes: the assignment and each agent's order, read
+  /// off x, timed by the timing engine. Empty `problem` on success.
+  struct ReadBack {
+    Schedule schedule;
+    std::string problem;
+  };
+  ReadBack scheduleFrom(const std::vector<double>& x) const;
+
+  /// Rows per family (C1, C2, ...), for the docs and `export-milp`.
+  const std::map<std::string, int>& rowFamilies() const { return families_; }
+  int fixedAssignments() const { return fixedA_; }
+  int fixedSequences() const { return fixedS_; }
+
+  int assignmentColumn(int agent, int task) const { return a_[agent * numTasks_ + task]; }
+  int sequenceColumn(int agent, int before, int after) const {
+    return s_[(static_cast<std::size_t>(agent) * numTasks_ + before) * numTasks_ + after];
+  }
+
+ private:
+  void addRow(const std::string& family, std::string name,
+              std::vector<std::pair<int, double>> terms, double lower, double upper);
+
+  const Instance& instance_;
+  Formulation formulation_;
+  MilpObjective objective_;
+  int numTasks_;
+  MilpModel model_;
+  std::vector<int> a_, s_, tA_, tS_, tF_;
+  int cmax_ = -1;
+  std::map<std::string, int> families_;
+  int fixedA_ = 0, fixedS_ = 0;
+  std::string infeasibility_;
+};
+
+}  // namespace headstart

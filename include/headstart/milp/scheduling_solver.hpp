@@ -1,0 +1,43 @@
+// The exact method: build the scheduling MILP, hand it a warm start if any, solve it with a
+// backend, read the schedule back through the timing engine and check it with the validator.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "headstart/milp/formulation.hpp"
+#include "headstart/milp/solver.hpp"
+#include "headstart/schedule/schedule.hpp"
+
+namespace headstart {
+
+class Instance;
+
+struct MilpSolveOptions {
+  std::string solver = "cbc";
+  Formulation formulation = Formulation::Strong;
+  MilpObjective objective = MilpObjective::Makespan;
+  SolverOptions solverOptions;
+};
+
+struct WarmStart {
+  Schedule schedule;
+  WarmStartMode mode = WarmStartMode::Full;
+  std::string source;  ///< method name or file, for reports
+};
+
+struct MilpScheduleResult {
+  SolveResult solve;
+  std::optional<Schedule> schedule;  ///< the best schedule found, timed by the engine
+  std::string readBackProblem;       ///< why no schedule could be read back, if so
+  bool startGiven = false;
+  bool startFeasible = false;  ///< the validator's verdict on the warm-start schedule
+  std::string startNote;
+  int numColumns = 0, numRows = 0, numIntegers = 0;
+};
+
+/// Throws InputError for an unknown solver name.
+MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
+                                       const WarmStart* start = nullptr);
+
+}  // namespace headstart

@@ -1,0 +1,73 @@
+// One interface for every MILP solver backend (CBC, GLPK): options in, a status and
+// statistics out. Outcomes a user must handle are statuses, never exceptions.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "headstart/milp/model.hpp"
+
+namespace headstart {
+
+enum class SolveStatus {
+  Optimal,      ///< proven optimal
+  Feasible,     ///< stopped (time limit) with an incumbent
+  Infeasible,   ///< proven infeasible
+  NoSolution,   ///< stopped (time limit) without an incumbent
+  Interrupted,  ///< stopped by SIGINT or SIGTERM
+  Error,        ///< the solver failed
+};
+const char* toString(SolveStatus s);
+
+struct SolverOptions {
+  double timeLimitSeconds = 60.0;
+  int threads = 1;
+  int seed = 1;               ///< CBC's -randomCbcSeed (GLPK has no seed)
+  bool deterministic = true;  ///< with threads > 1, CBC's deterministic parallel mode
+  int logLevel = 0;           ///< 0 quiet; 1 the solver's log on stderr
+};
+
+/// A new incumbent: when (seconds since the solve started), its objective, the bound then.
+struct IncumbentEvent {
+  double seconds = 0.0;
+  double objective = 0.0;
+  double bound = 0.0;
+};
+
+struct SolveResult {
+  SolveStatus status = SolveStatus::Error;
+  double objective = kInf;  ///< of the best solution (kInf when none)
+  double bound = -kInf;     ///< best proven lower bound
+  double gap = kInf;        ///< (objective - bound) / max(1e-9, |objective|)
+  long long nodes = 0;
+  double seconds = 0.0;          ///< wall time of the whole solve
+  double secondsToFirst = kInf;  ///< first incumbent
+  double secondsToBest = kInf;   ///< the final incumbent
+  double secondsToProof = kInf;  ///< proof of optimality (kInf when not proven)
+  std::vector<IncumbentEvent> trajectory;
+  std::vector<double> solution;  ///< column values of the best solution (empty when none)
+  bool startGiven = false;
+  /// Whether the solver took the warm start as a solution (unknown for some paths).
+  std::optional<bool> startAccepted;
+  std::string startNote;  ///< what happened to the start, in words
+  std::string message;    ///< solver error or note
+};
+
+class MilpSolver {
+ public:
+  virtual ~MilpSolver() = default;
+  virtual std::string name() const = 0;
+  /// Solves `model`; `start` (may be partial) is a warm start.
+  virtual SolveResult solve(const MilpModel& model, const SolverOptions& options,
+                            const MilpStart* start) = 0;
+};
+
+/// "cbc" or "glpk"; nullptr for other names.
+std::unique_ptr<MilpSolver> makeSolver(const std::string& name);
+
+/// Writes the model as MPS (.mps) or LP (.lp) with its column and row names.
+void writeModelFile(const MilpModel& model, const std::string& path);
+
+}  // namespace headstart

@@ -1,0 +1,235 @@
+// solve, validate, export-milp: schedules, their checks, and the model for other solvers.
+#include <spdlog/spdlog.h>
+
+#include <fmt/format.h>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "commands.hpp"
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/heuristics/policy.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart::cli {
+
+namespace {
+
+nlohmann::json finiteOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json solveStats(const MilpScheduleResult& r, const MilpSolveOptions& o) {
+  nlohmann::json trajectory = nlohmann::json::array();
+  for (const auto& e : r.solve.trajectory)
+    trajectory.push_back(
+        {{"seconds", e.seconds}, {"objective", e.objective}, {"bound", finiteOrNull(e.bound)}});
+  nlohmann::json s = {
+      {"solver", o.solver},
+      {"formulation", toString(o.formulation)},
+      {"objective_kind", toString(o.objective)},
+      {"status", toString(r.solve.status)},
+      {"objective", finiteOrNull(r.solve.objective)},
+      {"bound", finiteOrNull(r.solve.bound)},
+      {"gap", finiteOrNull(r.solve.gap)},
+      {"nodes", r.solve.nodes},
+      {"seconds", r.solve.seconds},
+      {"seconds_to_first", finiteOrNull(r.solve.secondsToFirst)},
+      {"seconds_to_best", finiteOrNull(r.solve.secondsToBest)},
+      {"seconds_to_proof", finiteOrNull(r.solve.secondsToProof)},
+      {"trajectory", trajectory},
+      {"time_limit", o.solverOptions.timeLimitSeconds},
+      {"seed", o.solverOptions.seed},
+      {"threads", o.solverOptions.threads},
+      {"columns", r.numColumns},
+      {"rows", r.numRows},
+      {"integers", r.numIntegers},
+  };
+  if (!r.solve.message.empty()) s["message"] = r.solve.message;
+  if (r.startGiven) {
+    s["warm_start"] = {
+        {"feasible", r.startFeasible},
+        {"accepted",
+         r.solve.startAccepted ? nlohmann::json(*r.solve.startAccepted) : nlohmann::json(nullptr)},
+        {"note", r.startNote.empty() ? r.solve.startNote : r.startNote + "; " + r.solve.startNote}};
+  }
+  return s;
+}
+
+}  // namespace
+
+Command addSolve(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "solve", "schedule an instance: exact MILP or a heuristic, with warm starts");
+  struct Opts {
+    std::string instance, out, method = "milp", warmStart, warmStartMode = "full";
+    std::string formulation = "strong", objective = "makespan";
+    MilpSolveOptions milp;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("INSTANCE", o->instance, "instance file")->required();
+  cmd->add_option("--method", o->method, "milp (exact), edf or cedf")
+      ->check(CLI::IsMember({"milp", "edf", "cedf"}))
+      ->capture_default_str();
+  cmd->add_option("--warm-start", o->warmStart,
+                  "milp only: warm-start the solver from a method (edf, cedf) or a schedule file");
+  cmd->add_option("--warm-start-mode", o->warmStartMode,
+                  "full (all values) or assignment (only who does what; the solver completes it)")
+      ->check(CLI::IsMember({"full", "assignment"}))
+      ->capture_default_str();
+  cmd->add_option("--solver", o->milp.solver, "cbc or glpk")
+      ->check(CLI::IsMember({"cbc", "glpk"}))
+      ->capture_default_str();
+  cmd->add_option("--formulation", o->formulation, "paper (C1-C10 as printed) or strong")
+      ->check(CLI::IsMember({"paper", "strong"}))
+      ->capture_default_str();
+  cmd->add_option("--objective", o->objective, "makespan or total-completion")
+      ->check(CLI::IsMember({"makespan", "total-completion"}))
+      ->capture_default_str();
+  cmd->add_option("--time-limit", o->milp.solverOptions.timeLimitSeconds,
+                  "solver time limit, seconds")
+      ->check(CLI::Range(0.01, 1e7))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->milp.solverOptions.seed, "solver seed")
+      ->check(CLI::Range(0, 1 << 30))
+      ->capture_default_str();
+  cmd->add_option("--threads", o->milp.solverOptions.threads, "solver threads (CBC)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_flag("!--nondeterministic", o->milp.solverOptions.deterministic,
+                "with threads > 1, let CBC run non-deterministically (faster, not repeatable)");
+  cmd->add_option("--solver-log", o->milp.solverOptions.logLevel,
+                  "0 quiet, 1 the solver's log on stderr")
+      ->check(CLI::Range(0, 1))
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "schedule file to write")->required();
+  return [o] {
+    installInterruptHandlers();
+    const Instance instance = readInstance(o->instance);
+    if (!instance.hasTravel())
+      throw InputError(o->instance + ": travel: missing (a site file: run `headstart plan` first)");
+    o->milp.formulation = *formulationFromString(o->formulation);
+    o->milp.objective = *objectiveFromString(o->objective);
+    if (o->method != "milp") {
+      if (!o->warmStart.empty())
+        throw InputError("--warm-start: only --method milp takes a warm start");
+      const auto policy = makeHeuristicPolicy(o->method);
+      const auto t0 = std::chrono::steady_clock::now();
+      const Schedule s = policy->schedule(instance);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      writeSchedule(o->out, instance, s, o->method, {{"method_seconds", seconds}});
+      const ValidationReport r = validateSchedule(instance, s);
+      std::cout << fmt::format(
+          "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f})\nwrote {}\n",
+          o->method, r.makespan, r.numFeasible, instance.numTasks(),
+          qualityScore(instance, r).normalized, qualityScore(instance, r).raw, o->out);
+      return 0;
+    }
+    std::optional<WarmStart> start;
+    if (!o->warmStart.empty()) {
+      WarmStart ws;
+      ws.mode = *warmStartModeFromString(o->warmStartMode);
+      ws.source = o->warmStart;
+      if (auto policy = makeHeuristicPolicy(o->warmStart))
+        ws.schedule = policy->schedule(instance);
+      else if (std::filesystem::exists(o->warmStart))
+        ws.schedule = readSchedule(o->warmStart, instance).schedule;
+      else
+        throw InputError("--warm-start: \"" + o->warmStart +
+                         "\" is neither a method (edf, cedf) nor a schedule file");
+      start = std::move(ws);
+    }
+    const MilpScheduleResult r = solveSchedulingMilp(instance, o->milp, start ? &*start : nullptr);
+    if (start && !r.startNote.empty()) spdlog::warn("{}", r.startNote);
+    if (r.solve.startGiven) spdlog::info("warm start: {}", r.solve.startNote);
+    std::cout << fmt::format(
+        "milp ({}, {} formulation): {} after {:.2f} s, objective {}, bound {}, gap {}, {} nodes\n",
+        o->milp.solver, o->formulation, toString(r.solve.status), r.solve.seconds,
+        formatNumber(r.solve.objective), formatNumber(r.solve.bound),
+        std::isfinite(r.solve.gap) ? fmt::format("{:.2f}%", 100 * r.solve.gap) : "-",
+        r.solve.nodes);
+    if (!r.schedule) {
+      const std::string why = r.readBackProblem.empty() ? r.solve.message : r.readBackProblem;
+      std::cout << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
+      // Infeasible instances are an answer (1); a time limit without incumbent too.
+      return r.solve.status == SolveStatus::Error ? 3 : 1;
+    }
+    writeSchedule(o->out, instance, *r.schedule, "milp", {{"solve", solveStats(r, o->milp)}});
+    const ValidationReport v = validateSchedule(instance, *r.schedule);
+    std::cout << fmt::format("makespan {:.2f} s, {}, wrote {}\n", v.makespan,
+                             v.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
+    return 0;
+  };
+}
+
+Command addValidate(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "validate", "check a schedule against its instance (exit 0 feasible, 1 not, 2 bad input)");
+  struct Opts {
+    std::string instance, schedule;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("INSTANCE", o->instance, "instance file")->required();
+  cmd->add_option("SCHEDULE", o->schedule, "schedule file")->required();
+  cmd->add_flag("--json", o->json, "print the report as JSON");
+  return [o] {
+    const Instance instance = readInstance(o->instance);
+    const ScheduleFile file = readSchedule(o->schedule, instance);
+    const nlohmann::json report = validationToJson(instance, file.schedule);
+    if (o->json) {
+      std::cout << report.dump(2) << "\n";
+    } else {
+      std::cout << fmt::format(
+          "{}: {} of {} tasks feasible, makespan {:.3f} s, score {:.4f} (raw {:.4f} of {})\n",
+          report["feasible"].get<bool>() ? "feasible" : "INFEASIBLE",
+          report["feasible_tasks"].get<int>(), instance.numTasks(),
+          report["makespan"].get<double>(), report["score"]["normalized"].get<double>(),
+          report["score"]["raw"].get<double>(), instance.numTasks() + 1);
+      for (const auto& v : report["violations"])
+        for (const auto& reason : v["reasons"])
+          std::cout << fmt::format("  {}: {}\n", v["task"].get<std::string>(),
+                                   reason.get<std::string>());
+    }
+    return report["feasible"].get<bool>() ? 0 : 1;
+  };
+}
+
+Command addExportMilp(CLI::App& app) {
+  auto* cmd = app.add_subcommand("export-milp",
+                                 "write the scheduling MILP as MPS or LP (objective = makespan)");
+  struct Opts {
+    std::string instance, out, formulation = "strong", objective = "makespan";
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("INSTANCE", o->instance, "instance file")->required();
+  cmd->add_option("--formulation", o->formulation, "paper or strong")
+      ->check(CLI::IsMember({"paper", "strong"}))
+      ->capture_default_str();
+  cmd->add_option("--objective", o->objective, "makespan or total-completion")
+      ->check(CLI::IsMember({"makespan", "total-completion"}))
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "model.mps or model.lp")->required();
+  return [o] {
+    const Instance instance = readInstance(o->instance);
+    if (!instance.hasTravel())
+      throw InputError(o->instance + ": travel: missing (a site file: run `headstart plan` first)");
+    const SchedulingMilp milp(instance, *formulationFromString(o->formulation),
+                              *objectiveFromString(o->objective));
+    writeModelFile(milp.model(), o->out);
+    std::cout << fmt::format("wrote {}: {} columns ({} integer), {} rows, {} nonzeros\n", o->out,
+                             milp.model().columns.size(), milp.model().numIntegers(),
+                             milp.model().rows.size(), milp.model().numNonzeros());
+    for (const auto& [family, count] : milp.rowFamilies())
+      std::cout << fmt::format("  {:5} {} rows\n", family, count);
+    return 0;
+  };
+}
+
+}  // namespace headstart::cli

@@ -1,0 +1,232 @@
+// CBC backend. The MIP start is honoured only on the CbcMain1 driver path (the `cbc`
+// program's), so the solve goes through it with command-line style arguments. New incumbents
+// are recorded by an event handler; what happened to the start is read off CBC's messages.
+#include <CbcEventHandler.hpp>
+#include <CbcModel.hpp>
+#include <CbcSolver.hpp>
+#include <CoinMessageHandler.hpp>
+#include <CoinPackedMatrix.hpp>
+#include <OsiClpSolverInterface.hpp>
+
+#include <fmt/format.h>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "headstart/core/interrupt.hpp"
+#include "solvers.hpp"
+
+namespace headstart::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct SharedState {
+  Clock::time_point start;
+  std::vector<IncumbentEvent> trajectory;
+  long long preSearchIncumbents = 0;
+  double preSearchSeconds = kInf;  ///< first incumbent event before the search (the start)
+  bool interrupted = false;
+};
+
+// CBC clones handlers, so the state lives behind a shared pointer.
+class IncumbentRecorder : public CbcEventHandler {
+ public:
+  explicit IncumbentRecorder(std::shared_ptr<SharedState> s) : state_(std::move(s)) {}
+  IncumbentRecorder(const IncumbentRecorder& o) : CbcEventHandler(o), state_(o.state_) {}
+  CbcEventHandler* clone() const override { return new IncumbentRecorder(*this); }
+
+  CbcAction event(CbcEvent which) override {
+    if (interruptRequested()) {
+      state_->interrupted = true;
+      return stop;
+    }
+    if (which != solution && which != heuristicSolution) return noAction;
+    if (!model_ || model_->parentModel() != nullptr) return noAction;  // sub-MIP heuristics
+    const double t = std::chrono::duration<double>(Clock::now() - state_->start).count();
+    if (!model_->bestSolution()) {
+      // Before branch-and-bound (the MIP start's injection): only the time is usable.
+      if (state_->preSearchIncumbents++ == 0) state_->preSearchSeconds = t;
+      return noAction;
+    }
+    const double obj = model_->getObjValue();
+    const double bound = model_->getBestPossibleObjValue();
+    auto& tr = state_->trajectory;
+    if (tr.empty() || obj < tr.back().objective - 1e-9) tr.push_back({t, obj, bound});
+    return noAction;
+  }
+
+ private:
+  std::shared_ptr<SharedState> state_;
+};
+
+// Keeps CBC's messages; echoes them at log level 1; notes what became of the MIP start.
+class MessageCatcher : public CoinMessageHandler {
+ public:
+  explicit MessageCatcher(int logLevel) : echo_(logLevel > 0) { setLogLevel(1); }
+  int print() override {
+    const std::string line = messageBuffer();
+    if (echo_) std::fprintf(stderr, "%s\n", line.c_str());
+    if (line.find("MIPStart provided solution") != std::string::npos) {
+      accepted = true;
+      const auto pos = line.find("cost");
+      if (pos != std::string::npos) startCost = std::atof(line.c_str() + pos + 4);
+    }
+    if (line.find("mipstart values could not be used") != std::string::npos ||
+        line.find("MIPStart solution provided values for") != std::string::npos)
+      rejected = rejected || line.find("could not") != std::string::npos;
+    return 0;
+  }
+  bool accepted = false;
+  bool rejected = false;
+  double startCost = kInf;
+
+ private:
+  bool echo_;
+};
+
+int noCallback(CbcModel*, int) {
+  return 0;
+}
+
+class CbcSolverBackend : public MilpSolver {
+ public:
+  std::string name() const override { return "cbc"; }
+
+  SolveResult solve(const MilpModel& m, const SolverOptions& options,
+                    const MilpStart* start) override {
+    SolveResult result;
+    const int n = static_cast<int>(m.columns.size());
+    std::vector<double> colLb(n), colUb(n), obj(n), rowLb(m.rows.size()), rowUb(m.rows.size());
+    for (int c = 0; c < n; ++c) {
+      colLb[c] = m.columns[c].lower;
+      colUb[c] = m.columns[c].upper == kInf ? COIN_DBL_MAX : m.columns[c].upper;
+      obj[c] = m.columns[c].objective;
+    }
+    CoinPackedMatrix matrix(false, 0, 0);
+    matrix.setDimensions(0, n);
+    for (std::size_t r = 0; r < m.rows.size(); ++r) {
+      const MilpRow& row = m.rows[r];
+      matrix.appendRow(static_cast<int>(row.columns.size()), row.columns.data(),
+                       row.coefficients.data());
+      rowLb[r] = row.lower == -kInf ? -COIN_DBL_MAX : row.lower;
+      rowUb[r] = row.upper == kInf ? COIN_DBL_MAX : row.upper;
+    }
+    OsiClpSolverInterface osi;
+    osi.messageHandler()->setLogLevel(0);
+    osi.loadProblem(matrix, colLb.data(), colUb.data(), obj.data(), rowLb.data(), rowUb.data());
+    for (int c = 0; c < n; ++c) {
+      if (m.columns[c].integer) osi.setInteger(c);
+      osi.setColName(c, m.columns[c].name);
+    }
+    for (std::size_t r = 0; r < m.rows.size(); ++r)
+      osi.setRowName(static_cast<int>(r), m.rows[r].name);
+
+    CbcModel model(osi);
+    CbcSolverUsefulData data;
+    data.noPrinting_ = options.logLevel == 0;
+    CbcMain0(model, data);
+    MessageCatcher messages(options.logLevel);
+    model.passInMessageHandler(&messages);
+    auto shared = std::make_shared<SharedState>();
+    IncumbentRecorder recorder(shared);
+    model.passInEventHandler(&recorder);
+    if (start && !start->empty()) {
+      std::vector<std::pair<std::string, double>> named;
+      for (auto [c, v] : *start) named.emplace_back(m.columns[c].name, v);
+      model.setMIPStart(named);
+      result.startGiven = true;
+    }
+    const int threads = std::max(1, options.threads);
+    const std::string threadArg =
+        threads == 1 ? "1" : std::to_string(options.deterministic ? 100 + threads : threads);
+    std::vector<std::string> args = {"headstart",
+                                     "-sec",
+                                     fmt::format("{}", options.timeLimitSeconds),
+                                     "-timeMode",
+                                     "elapsed",
+                                     "-randomCbcSeed",
+                                     std::to_string(options.seed),
+                                     "-randomSeed",
+                                     std::to_string(options.seed),
+                                     "-threads",
+                                     threadArg,
+                                     "-log",
+                                     "1",  // the start's fate is read off level-1 messages
+                                     "-solve",
+                                     "-quit"};
+    std::vector<const char*> argv;
+    for (const auto& a : args) argv.push_back(a.c_str());
+    shared->start = Clock::now();
+    int rc = 0;
+    try {
+      rc = CbcMain1(static_cast<int>(argv.size()), argv.data(), model, noCallback, data);
+    } catch (const CoinError& e) {
+      result.status = SolveStatus::Error;
+      result.message = "CBC: " + e.message();
+      return result;
+    }
+    result.seconds = std::chrono::duration<double>(Clock::now() - shared->start).count();
+    result.trajectory = shared->trajectory;
+    result.nodes = model.getNodeCount();
+    if (rc != 0) result.message = fmt::format("CbcMain1 returned {}", rc);
+
+    const double* best = model.bestSolution();
+    if (best) {
+      result.solution.assign(best, best + n);
+      result.objective = m.objectiveValue(result.solution);
+    }
+    result.bound = model.getBestPossibleObjValue();
+    if (model.isProvenOptimal() && best) {
+      result.status = SolveStatus::Optimal;
+      result.bound = std::min(result.bound, result.objective);
+      result.secondsToProof = result.seconds;
+    } else if (model.isProvenInfeasible()) {
+      result.status = SolveStatus::Infeasible;
+    } else if (shared->interrupted || interruptRequested()) {
+      result.status = SolveStatus::Interrupted;
+    } else if (best) {
+      result.status = SolveStatus::Feasible;
+    } else if (model.status() == 2) {
+      result.status = SolveStatus::Error;
+    } else {
+      result.status = SolveStatus::NoSolution;
+    }
+    if (best && std::isfinite(result.bound))
+      result.gap = std::max(
+          0.0, (result.objective - result.bound) / std::max(1e-9, std::abs(result.objective)));
+    // A start injected before the search is seen only through its message and an event
+    // whose model has no solution yet: add it to the trajectory at that event's time.
+    if (result.startGiven) {
+      if (messages.accepted) {
+        result.startAccepted = true;
+        result.startNote = fmt::format("CBC accepted the start (cost {:.6g})", messages.startCost);
+        if (result.trajectory.empty() ||
+            result.trajectory.front().objective > messages.startCost + 1e-6)
+          result.trajectory.insert(
+              result.trajectory.begin(),
+              {std::isfinite(shared->preSearchSeconds)
+                   ? shared->preSearchSeconds
+                   : (result.trajectory.empty() ? result.seconds
+                                                : result.trajectory.front().seconds),
+               messages.startCost, -kInf});
+      } else {
+        result.startAccepted = false;
+        result.startNote = messages.rejected ? "CBC could not use the start values"
+                                             : "CBC did not report using the start";
+      }
+    }
+    finishTimes(result);
+    return result;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<MilpSolver> makeCbcSolver() {
+  return std::make_unique<CbcSolverBackend>();
+}
+
+}  // namespace headstart::detail

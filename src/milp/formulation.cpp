@@ -1,0 +1,387 @@
+#include "headstart/milp/formulation.hpp"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <set>
+
+#include "headstart/schedule/timing.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+const char* toString(Formulation f) {
+  return f == Formulation::Paper ? "paper" : "strong";
+}
+std::optional<Formulation> formulationFromString(const std::string& name) {
+  if (name == "paper") return Formulation::Paper;
+  if (name == "strong") return Formulation::Strong;
+  return std::nullopt;
+}
+const char* toString(MilpObjective o) {
+  return o == MilpObjective::Makespan ? "makespan" : "total-completion";
+}
+std::optional<MilpObjective> objectiveFromString(const std::string& name) {
+  if (name == "makespan") return MilpObjective::Makespan;
+  if (name == "total-completion") return MilpObjective::TotalCompletion;
+  return std::nullopt;
+}
+const char* toString(WarmStartMode m) {
+  return m == WarmStartMode::Full ? "full" : "assignment";
+}
+std::optional<WarmStartMode> warmStartModeFromString(const std::string& name) {
+  if (name == "full") return WarmStartMode::Full;
+  if (name == "assignment") return WarmStartMode::Assignment;
+  return std::nullopt;
+}
+
+namespace {
+
+// Column and row names from the ids: letters, digits and '_' only (valid in MPS and LP
+// files); when two ids clash after that, index-based names are used instead.
+std::vector<std::string> safeNames(const std::vector<std::string>& ids, const char* prefix) {
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  bool clash = false;
+  for (const auto& id : ids) {
+    std::string s;
+    for (char c : id) s += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+    if (s.empty() || !seen.insert(s).second) clash = true;
+    out.push_back(s);
+  }
+  if (clash)
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = fmt::format("{}{}", prefix, i);
+  return out;
+}
+
+}  // namespace
+
+void SchedulingMilp::addRow(const std::string& family, std::string name,
+                            std::vector<std::pair<int, double>> terms, double lower, double upper) {
+  ++families_[family];
+  model_.addRow(std::move(name), std::move(terms), lower, upper);
+}
+
+SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
+                               MilpObjective objective)
+    : instance_(inst),
+      formulation_(formulation),
+      objective_(objective),
+      numTasks_(inst.numTasks()) {
+  assert(inst.hasTravel());
+  const int A = inst.numAgents(), T = inst.numTasks();
+  const bool strong = formulation == Formulation::Strong;
+  std::vector<std::string> agentIds, taskIds;
+  for (int i = 0; i < A; ++i) agentIds.push_back(inst.agent(i).id);
+  for (int k = 0; k < T; ++k) taskIds.push_back(inst.task(k).id);
+  const auto an = safeNames(agentIds, "agent"), tn = safeNames(taskIds, "task");
+
+  // Time bounds. Paper: the windows as given (C8, C10). Strong: propagated through travel
+  // from the start and the order constraints (earliest start forward, latest finish back).
+  std::vector<double> est(T), lft(T), minDur(T);
+  for (int k = 0; k < T; ++k) {
+    minDur[k] = inst.fastestDuration(k);
+    est[k] = inst.task(k).releaseSeconds;
+    lft[k] = inst.task(k).deadlineSeconds;
+  }
+  // Order ancestry (transitive), used by the strong fixings.
+  std::vector<std::vector<char>> ancestor(T,
+                                          std::vector<char>(T, 0));  // ancestor[j][k]: j before k
+  if (strong) {
+    for (int k = 0; k < T; ++k) {
+      double arrive = kInf, fastest = kInf;
+      for (int i = 0; i < A; ++i)
+        if (inst.canDo(i, k)) {
+          arrive = std::min(arrive, inst.travelFromStart(i, k));
+          fastest = std::min(fastest, inst.duration(i, k));
+        }
+      minDur[k] = fastest;
+      est[k] = std::max(est[k], arrive);
+    }
+    for (int k : inst.topologicalOrder())
+      for (int c : inst.incomingOrder(k)) {
+        const OrderConstraint& oc = inst.order()[c];
+        est[k] = std::max(est[k], est[oc.before] + minDur[oc.before] + oc.waitSeconds);
+        ancestor[oc.before][k] = 1;
+        for (int j = 0; j < T; ++j)
+          if (ancestor[j][oc.before]) ancestor[j][k] = 1;
+      }
+    const auto& topo = inst.topologicalOrder();
+    for (auto it = topo.rbegin(); it != topo.rend(); ++it)
+      for (int c : inst.outgoingOrder(*it)) {
+        const OrderConstraint& oc = inst.order()[c];
+        lft[oc.before] =
+            std::min(lft[oc.before], lft[oc.after] - minDur[oc.after] - oc.waitSeconds);
+      }
+    for (int k = 0; k < T; ++k)
+      if (est[k] + minDur[k] > lft[k] + 1e-9 && infeasibility_.empty())
+        infeasibility_ = fmt::format(
+            "task \"{}\" cannot start before {:.6g} s (release, travel, predecessors) yet must "
+            "finish by {:.6g} s (its deadline and its successors')",
+            inst.task(k).id, est[k], lft[k]);
+  }
+
+  // Columns. A_ik exists only where agent i is able to do k (and, strong, in time).
+  a_.assign(static_cast<std::size_t>(A) * T, -1);
+  s_.assign(static_cast<std::size_t>(A) * T * T, -1);
+  tA_.assign(T, -1);
+  tS_.assign(T, -1);
+  tF_.assign(T, -1);
+  auto possible = [&](int i, int k) {
+    if (!inst.canDo(i, k)) return false;
+    if (!strong) return true;
+    return std::max(est[k], inst.travelFromStart(i, k)) + inst.duration(i, k) <= lft[k] + 1e-9;
+  };
+  for (int i = 0; i < A; ++i)
+    for (int k = 0; k < T; ++k) {
+      if (possible(i, k))
+        a_[i * T + k] = model_.addColumn(fmt::format("A_{}_{}", an[i], tn[k]), 0, 1, 0, true);
+      else if (inst.canDo(i, k))
+        ++fixedA_;
+    }
+  // S^i_jk: j before k on agent i (not necessarily immediately).
+  for (int i = 0; i < A; ++i)
+    for (int j = 0; j < T; ++j)
+      for (int k = 0; k < T; ++k) {
+        if (j == k || a_[i * T + j] < 0 || a_[i * T + k] < 0) continue;
+        bool ok = true;
+        if (strong) {
+          const double finishJ = std::max(est[j], inst.travelFromStart(i, j)) + inst.duration(i, j);
+          const double startK = std::max(est[k], finishJ + inst.travelBetween(i, j, k));
+          ok = startK + inst.duration(i, k) <= lft[k] + 1e-9 && !ancestor[k][j];
+        }
+        if (ok)
+          s_[(static_cast<std::size_t>(i) * T + j) * T + k] =
+              model_.addColumn(fmt::format("S_{}_{}_{}", an[i], tn[j], tn[k]), 0, 1, 0, true);
+        else
+          ++fixedS_;
+      }
+  for (int k = 0; k < T; ++k) {
+    const Task& t = inst.task(k);
+    const double startUb = strong ? lft[k] - minDur[k] : kInf;
+    // C8: t^S_k >= s_k and C10: t^F_k <= e_k, as bounds.
+    tA_[k] = model_.addColumn("tA_" + tn[k], 0.0, startUb, 0, false);
+    tS_[k] = model_.addColumn("tS_" + tn[k], strong ? est[k] : t.releaseSeconds, startUb, 0, false);
+    tF_[k] = model_.addColumn("tF_" + tn[k], strong ? est[k] + minDur[k] : 0.0,
+                              strong ? lft[k] : t.deadlineSeconds,
+                              objective == MilpObjective::TotalCompletion ? 1.0 : 0.0, false);
+  }
+  if (strong) {
+    // Arrival lower bound without knowing the agent: the cheapest way in.
+    for (int k = 0; k < T; ++k) {
+      double arrive = kInf;
+      for (int i = 0; i < A; ++i)
+        if (a_[i * T + k] >= 0) arrive = std::min(arrive, inst.travelFromStart(i, k));
+      model_.columns[tA_[k]].lower = arrive == kInf ? 0.0 : arrive;
+    }
+  }
+  if (objective == MilpObjective::Makespan) {
+    double lb = 0.0;
+    if (strong)
+      for (int k = 0; k < T; ++k) lb = std::max(lb, est[k] + minDur[k]);
+    cmax_ = model_.addColumn("Cmax", lb, strong ? inst.latestDeadline() : kInf, 1.0, false);
+  }
+
+  auto lbOf = [&](int col) { return std::max(0.0, model_.columns[col].lower); };
+  auto ubOf = [&](int col) { return model_.columns[col].upper; };
+
+  // C1: every task to exactly one agent.
+  for (int k = 0; k < T; ++k) {
+    std::vector<std::pair<int, double>> terms;
+    for (int i = 0; i < A; ++i)
+      if (a_[i * T + k] >= 0) terms.push_back({a_[i * T + k], 1.0});
+    if (terms.empty() && infeasibility_.empty())
+      infeasibility_ =
+          fmt::format("no agent can do task \"{}\" within its window", inst.task(k).id);
+    addRow("C1", "C1_" + tn[k], terms, 1, 1);
+  }
+  // C2, C3 and the sequencing row the printed model omits, per agent and unordered pair.
+  for (int i = 0; i < A; ++i)
+    for (int j = 0; j < T; ++j)
+      for (int k = j + 1; k < T; ++k) {
+        const int aj = a_[i * T + j], ak = a_[i * T + k];
+        if (aj < 0 || ak < 0) continue;
+        const int sjk = sequenceColumn(i, j, k), skj = sequenceColumn(i, k, j);
+        std::vector<std::pair<int, double>> both;
+        if (sjk >= 0) both.push_back({sjk, 1.0});
+        if (skj >= 0) both.push_back({skj, 1.0});
+        const std::string suffix = fmt::format("{}_{}_{}", an[i], tn[j], tn[k]);
+        if (both.empty()) {
+          // Neither order fits the windows: the two tasks cannot share agent i.
+          addRow("PAIR", "PAIR_" + suffix, {{aj, 1.0}, {ak, 1.0}}, -kInf, 1);
+          continue;
+        }
+        auto c2 = both, c3 = both, seq = both;
+        c2.push_back({aj, -1.0});
+        c3.push_back({ak, -1.0});
+        addRow("C2", "C2_" + suffix, c2, -kInf, 0);
+        addRow("C3", "C3_" + suffix, c3, -kInf, 0);
+        seq.push_back({aj, -1.0});
+        seq.push_back({ak, -1.0});
+        addRow("SEQ", "SEQ_" + suffix, seq, -1, kInf);
+      }
+  // C4: t^A_k >= t^F_j + t^T_ijk - M (3 - A_ij - A_ik - S^i_jk), M per row.
+  for (int i = 0; i < A; ++i)
+    for (int j = 0; j < T; ++j)
+      for (int k = 0; k < T; ++k) {
+        const int s = j == k ? -1 : sequenceColumn(i, j, k);
+        if (s < 0) continue;
+        const double travel = inst.travelBetween(i, j, k);
+        const double m = std::max(0.0, ubOf(tF_[j]) + travel - lbOf(tA_[k]));
+        addRow("C4", fmt::format("C4_{}_{}_{}", an[i], tn[j], tn[k]),
+               {{tA_[k], 1.0}, {tF_[j], -1.0}, {a_[i * T + j], -m}, {a_[i * T + k], -m}, {s, -m}},
+               travel - 3 * m, kInf);
+      }
+  // C5: t^A_k >= t^T_ik - M (1 - A_ik), with M = t^T_ik - lb(t^A_k).
+  for (int i = 0; i < A; ++i)
+    for (int k = 0; k < T; ++k) {
+      if (a_[i * T + k] < 0) continue;
+      const double travel = inst.travelFromStart(i, k);
+      const double m = std::max(0.0, travel - lbOf(tA_[k]));
+      if (m <= 0.0) continue;  // implied by the bound of t^A_k
+      addRow("C5", fmt::format("C5_{}_{}", an[i], tn[k]), {{tA_[k], 1.0}, {a_[i * T + k], -m}},
+             travel - m, kInf);
+    }
+  // C6: t^S_k >= t^A_k.
+  for (int k = 0; k < T; ++k) addRow("C6", "C6_" + tn[k], {{tS_[k], 1.0}, {tA_[k], -1.0}}, 0, kInf);
+  // C7: t^S_k >= t^F_j + W_jk where O_jk = 1 (rows with O_jk = 0 are vacuous and left out).
+  for (const OrderConstraint& oc : inst.order())
+    addRow("C7", fmt::format("C7_{}_{}", tn[oc.before], tn[oc.after]),
+           {{tS_[oc.after], 1.0}, {tF_[oc.before], -1.0}}, oc.waitSeconds, kInf);
+  // C9: t^F_k >= t^S_k + A_ik t^E_ik. Strong: aggregated over agents, as an equality.
+  for (int k = 0; k < T; ++k) {
+    if (strong) {
+      std::vector<std::pair<int, double>> terms = {{tF_[k], 1.0}, {tS_[k], -1.0}};
+      for (int i = 0; i < A; ++i)
+        if (a_[i * T + k] >= 0) terms.push_back({a_[i * T + k], -inst.duration(i, k)});
+      addRow("C9", "C9_" + tn[k], terms, 0, 0);
+    } else {
+      for (int i = 0; i < A; ++i)
+        if (a_[i * T + k] >= 0)
+          addRow("C9", fmt::format("C9_{}_{}", an[i], tn[k]),
+                 {{tF_[k], 1.0}, {tS_[k], -1.0}, {a_[i * T + k], -inst.duration(i, k)}}, 0, kInf);
+    }
+  }
+  // Objective link: Cmax >= t^F_k.
+  if (cmax_ >= 0)
+    for (int k = 0; k < T; ++k)
+      addRow("MS", "MS_" + tn[k], {{cmax_, 1.0}, {tF_[k], -1.0}}, 0, kInf);
+
+  if (strong) {
+    // Aggregated arrival and start: exactly one A_ik is 1, so these are valid and tighter
+    // than C5's big-M rows.
+    for (int k = 0; k < T; ++k) {
+      std::vector<std::pair<int, double>> arrive = {{tA_[k], 1.0}}, start = {{tS_[k], 1.0}};
+      for (int i = 0; i < A; ++i)
+        if (a_[i * T + k] >= 0) {
+          arrive.push_back({a_[i * T + k], -inst.travelFromStart(i, k)});
+          start.push_back({a_[i * T + k], -std::max(est[k], inst.travelFromStart(i, k))});
+        }
+      addRow("ARR", "ARR_" + tn[k], arrive, 0, kInf);
+      addRow("STA", "STA_" + tn[k], start, 0, kInf);
+    }
+    // Workload: an agent's tasks, each with its cheapest way in, fit before the makespan.
+    if (cmax_ >= 0)
+      for (int i = 0; i < A; ++i) {
+        std::vector<std::pair<int, double>> terms = {{cmax_, 1.0}};
+        for (int k = 0; k < T; ++k) {
+          if (a_[i * T + k] < 0) continue;
+          double in = inst.travelFromStart(i, k);
+          for (int j = 0; j < T; ++j)
+            if (j != k && a_[i * T + j] >= 0) in = std::min(in, inst.travelBetween(i, j, k));
+          terms.push_back({a_[i * T + k], -(inst.duration(i, k) + in)});
+        }
+        addRow("WL", "WL_" + an[i], terms, 0, kInf);
+      }
+  }
+}
+
+SchedulingMilp::StartVector SchedulingMilp::valuesOf(const Schedule& schedule) const {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
+  StartVector out;
+  out.x.assign(model_.columns.size(), 0.0);
+  if (static_cast<int>(schedule.tasks.size()) != T) {
+    out.problem = "the schedule does not cover every task";
+    return out;
+  }
+  const auto seqs = agentSequences(schedule, A);
+  double cmax = 0.0;
+  for (int i = 0; i < A; ++i) {
+    const auto& seq = seqs[i];
+    for (std::size_t p = 0; p < seq.size(); ++p) {
+      const int k = seq[p];
+      const int a = a_[i * T + k];
+      if (a < 0) {
+        if (out.problem.empty())
+          out.problem = fmt::format("task \"{}\" on agent \"{}\" is impossible in this formulation",
+                                    inst.task(k).id, inst.agent(i).id);
+        continue;
+      }
+      out.x[a] = 1.0;
+      double arrival = inst.travelFromStart(i, k);
+      for (std::size_t q = 0; q < p; ++q) {
+        const int j = seq[q];
+        if (a_[i * T + j] < 0) continue;
+        const int s = sequenceColumn(i, j, k);
+        if (s >= 0)
+          out.x[s] = 1.0;
+        else if (out.problem.empty())
+          out.problem =
+              fmt::format("\"{}\" before \"{}\" on agent \"{}\" is impossible in this formulation",
+                          inst.task(j).id, inst.task(k).id, inst.agent(i).id);
+        arrival = std::max(arrival, schedule.tasks[j].finish + inst.travelBetween(i, j, k));
+      }
+      out.x[tA_[k]] = std::min(arrival, schedule.tasks[k].start);
+      out.x[tS_[k]] = schedule.tasks[k].start;
+      out.x[tF_[k]] = schedule.tasks[k].finish;
+      cmax = std::max(cmax, schedule.tasks[k].finish);
+    }
+  }
+  if (cmax_ >= 0) out.x[cmax_] = cmax;
+  return out;
+}
+
+MilpStart SchedulingMilp::startFrom(const Schedule& schedule, WarmStartMode mode) const {
+  const StartVector v = valuesOf(schedule);
+  MilpStart start;
+  if (mode == WarmStartMode::Full) {
+    for (std::size_t c = 0; c < v.x.size(); ++c) start.push_back({static_cast<int>(c), v.x[c]});
+  } else {
+    for (int col : a_)
+      if (col >= 0) start.push_back({col, v.x[col]});
+  }
+  return start;
+}
+
+SchedulingMilp::ReadBack SchedulingMilp::scheduleFrom(const std::vector<double>& x) const {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
+  ReadBack out;
+  std::vector<std::vector<int>> seqs(A);
+  for (int k = 0; k < T; ++k) {
+    int agent = -1;
+    double best = 0.5;
+    for (int i = 0; i < A; ++i) {
+      const int a = a_[i * T + k];
+      if (a >= 0 && x[a] > best) best = x[a], agent = i;
+    }
+    if (agent < 0) {
+      out.problem = fmt::format("the solution assigns task \"{}\" to no agent", inst.task(k).id);
+      return out;
+    }
+    seqs[agent].push_back(k);
+  }
+  for (auto& seq : seqs)
+    std::stable_sort(seq.begin(), seq.end(), [&](int j, int k) { return x[tS_[j]] < x[tS_[k]]; });
+  TimingResult timed = timeSequences(inst, seqs, OrderHandling::Respect);
+  if (!timed.complete) {
+    out.problem = timed.problem;
+    return out;
+  }
+  out.schedule = std::move(timed.schedule);
+  return out;
+}
+
+}  // namespace headstart

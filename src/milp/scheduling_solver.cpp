@@ -1,0 +1,49 @@
+#include "headstart/milp/scheduling_solver.hpp"
+
+#include <fmt/format.h>
+
+#include "headstart/core/error.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
+                                       const WarmStart* start) {
+  auto solver = makeSolver(options.solver);
+  if (!solver) throw InputError("--solver: unknown solver \"" + options.solver + "\" (cbc, glpk)");
+  const SchedulingMilp milp(instance, options.formulation, options.objective);
+  MilpScheduleResult out;
+  out.numColumns = static_cast<int>(milp.model().columns.size());
+  out.numRows = static_cast<int>(milp.model().rows.size());
+  out.numIntegers = milp.model().numIntegers();
+  MilpStart startValues;
+  if (start) {
+    out.startGiven = true;
+    const ValidationReport report = validateSchedule(instance, start->schedule);
+    out.startFeasible = report.feasible;
+    const auto values = milp.valuesOf(start->schedule);
+    if (!report.feasible)
+      out.startNote = fmt::format("the warm start from {} is infeasible ({} of {} tasks feasible)",
+                                  start->source, report.numFeasible, instance.numTasks());
+    else if (!values.problem.empty())
+      out.startNote = "the warm start does not fit the formulation: " + values.problem;
+    startValues = milp.startFrom(start->schedule, start->mode);
+  }
+  if (milp.provenInfeasible()) {
+    out.solve.status = SolveStatus::Infeasible;
+    out.solve.message = "bound propagation: " + milp.infeasibility();
+    return out;
+  }
+  out.solve = solver->solve(milp.model(), options.solverOptions, start ? &startValues : nullptr);
+  if (!out.solve.solution.empty()) {
+    auto back = milp.scheduleFrom(out.solve.solution);
+    if (back.problem.empty())
+      out.schedule = std::move(back.schedule);
+    else
+      out.readBackProblem = back.problem;
+  }
+  return out;
+}
+
+}  // namespace headstart

@@ -1,0 +1,102 @@
+#include "headstart/milp/solver.hpp"
+
+#include <CoinMpsIO.hpp>
+#include <CoinPackedMatrix.hpp>
+#include <OsiClpSolverInterface.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
+#include "solvers.hpp"
+
+namespace headstart {
+
+const char* toString(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::Optimal:
+      return "optimal";
+    case SolveStatus::Feasible:
+      return "feasible";
+    case SolveStatus::Infeasible:
+      return "infeasible";
+    case SolveStatus::NoSolution:
+      return "no-solution";
+    case SolveStatus::Interrupted:
+      return "interrupted";
+    case SolveStatus::Error:
+      return "error";
+  }
+  return "error";
+}
+
+std::unique_ptr<MilpSolver> makeSolver(const std::string& name) {
+  if (name == "cbc") return detail::makeCbcSolver();
+  if (name == "glpk") return detail::makeGlpkSolver();
+  return nullptr;
+}
+
+namespace detail {
+void finishTimes(SolveResult& result) {
+  if (result.trajectory.empty()) return;
+  result.secondsToFirst = result.trajectory.front().seconds;
+  result.secondsToBest = result.trajectory.back().seconds;
+}
+}  // namespace detail
+
+void writeModelFile(const MilpModel& m, const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext != ".mps" && ext != ".lp")
+    throw InputError(path + ": unknown model format \"" + ext + "\" (use .mps or .lp)");
+  const int n = static_cast<int>(m.columns.size());
+  std::vector<double> colLb(n), colUb(n), obj(n), rowLb(m.rows.size()), rowUb(m.rows.size());
+  for (int c = 0; c < n; ++c) {
+    colLb[c] = m.columns[c].lower;
+    colUb[c] = m.columns[c].upper == kInf ? COIN_DBL_MAX : m.columns[c].upper;
+    obj[c] = m.columns[c].objective;
+  }
+  CoinPackedMatrix matrix(false, 0, 0);
+  matrix.setDimensions(0, n);
+  for (std::size_t r = 0; r < m.rows.size(); ++r) {
+    const MilpRow& row = m.rows[r];
+    matrix.appendRow(static_cast<int>(row.columns.size()), row.columns.data(),
+                     row.coefficients.data());
+    rowLb[r] = row.lower == -kInf ? -COIN_DBL_MAX : row.lower;
+    rowUb[r] = row.upper == kInf ? COIN_DBL_MAX : row.upper;
+  }
+  OsiClpSolverInterface osi;
+  osi.messageHandler()->setLogLevel(0);
+  osi.loadProblem(matrix, colLb.data(), colUb.data(), obj.data(), rowLb.data(), rowUb.data());
+  std::vector<std::string> colNames, rowNames;
+  for (int c = 0; c < n; ++c) {
+    if (m.columns[c].integer) osi.setInteger(c);
+    colNames.push_back(m.columns[c].name);
+  }
+  for (const auto& r : m.rows) rowNames.push_back(r.name);
+  // Write beside the target, then rename: an interrupted export leaves no truncated file.
+  const std::string tmp = path + ".tmp" + ext;
+  const std::string stem = tmp.substr(0, tmp.size() - ext.size());
+  if (const auto parent = std::filesystem::path(path).parent_path(); !parent.empty())
+    std::filesystem::create_directories(parent);
+  std::vector<const char*> cn, rn;
+  for (auto& s : colNames) cn.push_back(s.c_str());
+  for (auto& s : rowNames) rn.push_back(s.c_str());
+  rn.push_back("objective");  // the LP writer takes the objective's name after the rows
+  if (ext == ".mps") {
+    CoinMpsIO writer;
+    std::vector<char> integer(n);
+    for (int c = 0; c < n; ++c) integer[c] = m.columns[c].integer;
+    writer.setMpsData(*osi.getMatrixByRow(), COIN_DBL_MAX, osi.getColLower(), osi.getColUpper(),
+                      osi.getObjCoefficients(), integer.data(), osi.getRowLower(),
+                      osi.getRowUpper(), colNames, rowNames);
+    writer.setProblemName("headstart");
+    if (writer.writeMps(tmp.c_str(), 0, 1, 2) != 0)
+      throw std::runtime_error("cannot write " + path);
+  } else {
+    osi.writeLpNative(tmp.c_str(), rn.data(), cn.data(), 1e-12, 10, 15, 1.0, true);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace headstart
