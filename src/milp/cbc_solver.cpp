@@ -62,29 +62,42 @@ class IncumbentRecorder : public CbcEventHandler {
   std::shared_ptr<SharedState> state_;
 };
 
-// Keeps CBC's messages; echoes them at log level 1; notes what became of the MIP start.
-class MessageCatcher : public CoinMessageHandler {
- public:
-  explicit MessageCatcher(int logLevel) : echo_(logLevel > 0) { setLogLevel(1); }
-  int print() override {
-    const std::string line = messageBuffer();
-    if (echo_) std::fprintf(stderr, "%s\n", line.c_str());
-    if (line.find("MIPStart provided solution") != std::string::npos) {
-      accepted = true;
-      const auto pos = line.find("cost");
-      if (pos != std::string::npos) startCost = std::atof(line.c_str() + pos + 4);
-    }
-    if (line.find("mipstart values could not be used") != std::string::npos ||
-        line.find("MIPStart solution provided values for") != std::string::npos)
-      rejected = rejected || line.find("could not") != std::string::npos;
-    return 0;
-  }
+// What CBC's messages said about the MIP start. CBC clones message handlers for its sub
+// models, so the findings live behind a shared pointer.
+struct StartFindings {
   bool accepted = false;
   bool rejected = false;
-  double startCost = kInf;
+  bool partial = false;  ///< CBC reported a partial start, which it completes by a small search
+  double cost = kInf;
+  bool echo = false;
+};
+
+// Keeps CBC's messages off stdout (echoing them to stderr at log level 1) and notes what
+// became of the MIP start.
+class MessageCatcher : public CoinMessageHandler {
+ public:
+  explicit MessageCatcher(std::shared_ptr<StartFindings> f) : findings_(std::move(f)) {
+    setLogLevel(1);
+  }
+  MessageCatcher(const MessageCatcher& o) : CoinMessageHandler(o), findings_(o.findings_) {}
+  CoinMessageHandler* clone() const override { return new MessageCatcher(*this); }
+  int print() override {
+    const std::string line = messageBuffer();
+    if (findings_->echo) std::fprintf(stderr, "%s\n", line.c_str());
+    if (line.find("MIPStart provided solution") != std::string::npos) {
+      findings_->accepted = true;
+      const auto pos = line.find("cost");
+      if (pos != std::string::npos) findings_->cost = std::atof(line.c_str() + pos + 4);
+    }
+    if (line.find("mipstart values could not be used") != std::string::npos)
+      findings_->rejected = true;
+    if (line.find("MIPStart solution provided values for") != std::string::npos)
+      findings_->partial = true;
+    return 0;
+  }
 
  private:
-  bool echo_;
+  std::shared_ptr<StartFindings> findings_;
 };
 
 int noCallback(CbcModel*, int) {
@@ -128,7 +141,9 @@ class CbcSolverBackend : public MilpSolver {
     CbcSolverUsefulData data;
     data.noPrinting_ = options.logLevel == 0;
     CbcMain0(model, data);
-    MessageCatcher messages(options.logLevel);
+    auto findings = std::make_shared<StartFindings>();
+    findings->echo = options.logLevel > 0;
+    MessageCatcher messages(findings);
     model.passInMessageHandler(&messages);
     auto shared = std::make_shared<SharedState>();
     IncumbentRecorder recorder(shared);
@@ -200,22 +215,30 @@ class CbcSolverBackend : public MilpSolver {
     // A start injected before the search is seen only through its message and an event
     // whose model has no solution yet: add it to the trajectory at that event's time.
     if (result.startGiven) {
-      if (messages.accepted) {
+      if (findings->accepted) {
         result.startAccepted = true;
-        result.startNote = fmt::format("CBC accepted the start (cost {:.6g})", messages.startCost);
+        result.startNote = fmt::format("CBC accepted the start (cost {:.6g})", findings->cost);
         if (result.trajectory.empty() ||
-            result.trajectory.front().objective > messages.startCost + 1e-6)
+            result.trajectory.front().objective > findings->cost + 1e-6)
           result.trajectory.insert(
               result.trajectory.begin(),
               {std::isfinite(shared->preSearchSeconds)
                    ? shared->preSearchSeconds
                    : (result.trajectory.empty() ? result.seconds
                                                 : result.trajectory.front().seconds),
-               messages.startCost, -kInf});
-      } else {
+               findings->cost, -kInf});
+      } else if (findings->partial && !findings->rejected) {
+        // A completed partial start arrives as an incumbent before the search proper.
+        result.startAccepted = shared->preSearchIncumbents > 0;
+        result.startNote = *result.startAccepted ? "CBC completed the partial start into a solution"
+                                                 : "CBC could not complete the partial start";
+      } else if (findings->rejected) {
         result.startAccepted = false;
-        result.startNote = messages.rejected ? "CBC could not use the start values"
-                                             : "CBC did not report using the start";
+        result.startNote = "CBC could not use the start values";
+      } else {
+        // CBC injects the start after preprocessing; when preprocessing already solved the
+        // model, the start never came into play: neither accepted nor rejected.
+        result.startNote = "CBC finished before it used the start (solved in preprocessing)";
       }
     }
     finishTimes(result);

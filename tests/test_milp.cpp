@@ -1,0 +1,240 @@
+// The MILP: two solvers and a brute force agree; optimal schedules validate; the paper's
+// missing sequencing row matters; both formulations give the same optimum; warm starts.
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "brute_force.hpp"
+#include "fixtures.hpp"
+#include "headstart/heuristics/policy.hpp"
+#include "headstart/milp/formulation.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/schedule/timing.hpp"
+#include "headstart/schedule/validator.hpp"
+
+using namespace headstart;
+
+namespace {
+
+MilpSolveOptions opts(const std::string& solver, Formulation f, double limit = 60) {
+  MilpSolveOptions o;
+  o.solver = solver;
+  o.formulation = f;
+  o.solverOptions.timeLimitSeconds = limit;
+  return o;
+}
+
+Instance tiny(int seed) {
+  GeneratorParams p = headstart::test::paramsOfSize(3, 5);
+  p.numObstacles = 3;
+  p.precedenceDensity = 0.3;
+  return generateInstance(p, seed);
+}
+
+}  // namespace
+
+class Tiny : public ::testing::TestWithParam<int> {};
+
+TEST_P(Tiny, CbcGlpkAndBruteForceAgreeOnTheOptimum) {
+  const Instance inst = tiny(GetParam());
+  const double brute = headstart::test::bruteForceMakespan(inst);
+  ASSERT_TRUE(std::isfinite(brute));  // the witness is feasible, so an optimum exists
+  for (const std::string solver : {"cbc", "glpk"})
+    for (const Formulation f : {Formulation::Paper, Formulation::Strong}) {
+      const MilpScheduleResult r = solveSchedulingMilp(inst, opts(solver, f));
+      ASSERT_EQ(r.solve.status, SolveStatus::Optimal) << solver << " " << toString(f);
+      EXPECT_NEAR(r.solve.objective, brute, 1e-5) << solver << " " << toString(f);
+      ASSERT_TRUE(r.schedule);
+      EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+      EXPECT_NEAR(makespan(*r.schedule), brute, 1e-5);
+    }
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, Tiny, ::testing::Range(0, 8));
+
+// Property over many seeds: whatever the solver returns as optimal validates, and the
+// schedule read back is no longer than the MILP's objective.
+TEST(Milp, OptimalSchedulesAlwaysValidate) {
+  int proven = 0;
+  for (int seed = 100; seed < 120; ++seed) {
+    const Instance inst = generateInstance(headstart::test::paramsOfSize(4, 8), seed);
+    const MilpScheduleResult r = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong, 30));
+    if (r.solve.status != SolveStatus::Optimal) continue;
+    ++proven;
+    ASSERT_TRUE(r.schedule) << r.readBackProblem;
+    const ValidationReport v = validateSchedule(inst, *r.schedule);
+    EXPECT_TRUE(v.feasible) << "seed " << seed;
+    EXPECT_LE(v.makespan, r.solve.objective + 1e-6);
+  }
+  EXPECT_GE(proven, 18);
+}
+
+TEST(Milp, PaperAndStrongFormulationsGiveTheSameOptimum) {
+  for (int seed = 1; seed <= 4; ++seed) {
+    const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), seed);
+    const auto paper = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper, 120));
+    const auto strong = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong, 120));
+    ASSERT_EQ(paper.solve.status, SolveStatus::Optimal);
+    ASSERT_EQ(strong.solve.status, SolveStatus::Optimal);
+    EXPECT_NEAR(paper.solve.objective, strong.solve.objective, 1e-5) << "seed " << seed;
+  }
+}
+
+// Without the row S_jk + S_kj >= A_ij + A_ik - 1, two tasks on one agent may both have
+// S = 0 and overlap. One agent, two far-apart tasks: the true optimum travels between them;
+// the printed model (C1-C10 only) lets them run at the same time.
+TEST(Milp, TheMissingSequencingRowPreventsOverlap) {
+  InstanceData d = headstart::test::smallSite();
+  d.obstacles.clear();
+  d.agents = {{"a0", {10, 2}, 1.0, 0.5}};
+  d.tasks = {{"t0", {2, 10}, 0, 500, {10}}, {"t1", {18, 10}, 0, 500, {10}}};
+  const Instance inst = headstart::test::plannedSmall(d);
+  SchedulingMilp milp(inst, Formulation::Paper, MilpObjective::Makespan);
+  const double withRow = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper)).solve.objective;
+
+  MilpModel printed = milp.model();
+  std::erase_if(printed.rows, [](const MilpRow& r) { return r.name.rfind("SEQ_", 0) == 0; });
+  ASSERT_LT(printed.rows.size(), milp.model().rows.size());
+  auto cbc = makeSolver("cbc");
+  const SolveResult loose = cbc->solve(printed, SolverOptions{}, nullptr);
+  ASSERT_EQ(loose.status, SolveStatus::Optimal);
+  const double travelToFirst = std::hypot(8.0, 8.0);
+  EXPECT_NEAR(loose.objective, travelToFirst + 10, 1e-5);    // both tasks at once: overlap
+  EXPECT_NEAR(withRow, travelToFirst + 10 + 16 + 10, 1e-5);  // one after the other
+  const int s01 = milp.sequenceColumn(0, 0, 1), s10 = milp.sequenceColumn(0, 1, 0);
+  EXPECT_LT(loose.solution[s01] + loose.solution[s10], 0.5);
+}
+
+TEST(Milp, OracleStartIsAcceptedAndNeedsNoMoreNodesThanCold) {
+  int cheaper = 0, compared = 0, accepted = 0;
+  for (int seed = 1; seed <= 6; ++seed) {
+    const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), seed);
+    MilpSolveOptions o = opts("cbc", Formulation::Paper, 60);
+    const MilpScheduleResult cold = solveSchedulingMilp(inst, o);
+    ASSERT_EQ(cold.solve.status, SolveStatus::Optimal);
+    ASSERT_TRUE(cold.schedule);
+    const WarmStart oracle{*cold.schedule, WarmStartMode::Full, "oracle"};
+    const MilpScheduleResult warm = solveSchedulingMilp(inst, o, &oracle);
+    EXPECT_TRUE(warm.startFeasible);
+    // Unknown only when CBC's preprocessing solved the model before the start was injected.
+    if (warm.solve.startAccepted.has_value()) {
+      EXPECT_TRUE(*warm.solve.startAccepted) << warm.solve.startNote;
+      ++accepted;
+    } else {
+      EXPECT_EQ(cold.solve.nodes, 0) << warm.solve.startNote;
+    }
+    EXPECT_EQ(warm.solve.status, SolveStatus::Optimal);
+    EXPECT_NEAR(warm.solve.objective, cold.solve.objective, 1e-5);
+    if (cold.solve.nodes > 0) {
+      ++compared;
+      cheaper += warm.solve.nodes < cold.solve.nodes;
+    }
+    EXPECT_LE(warm.solve.nodes, cold.solve.nodes) << "seed " << seed;
+  }
+  EXPECT_GT(compared, 0) << "no instance needed branching cold";
+  EXPECT_GE(accepted, 3);
+  EXPECT_EQ(cheaper, compared);
+}
+
+TEST(Milp, InfeasibleStartIsReportedAndTheSolveStillEndsCorrectly) {
+  GeneratorParams p = headstart::test::paramsOfSize(5, 10);
+  p.skillProbability = 1.0;
+  const Instance inst = generateInstance(p, 3);
+  // Every task on agent a0, one after the other: its deadlines cannot all hold, whatever the
+  // times, so no solver can complete the assignment into a solution.
+  std::vector<std::vector<int>> seqs(inst.numAgents());
+  seqs[0] = inst.topologicalOrder();
+  const Schedule bad = timeSequences(inst, seqs, OrderHandling::Respect).schedule;
+  for (const Formulation f : {Formulation::Paper, Formulation::Strong}) {
+    const auto cold = solveSchedulingMilp(inst, opts("cbc", f));
+    ASSERT_EQ(cold.solve.status, SolveStatus::Optimal);
+    for (const std::string solver : {"cbc", "glpk"}) {
+      const WarmStart ws{bad, WarmStartMode::Full, "one-agent"};
+      const auto r = solveSchedulingMilp(inst, opts(solver, f), &ws);
+      EXPECT_FALSE(r.startFeasible);
+      EXPECT_FALSE(r.startNote.empty());
+      ASSERT_TRUE(r.solve.startAccepted.has_value());
+      EXPECT_FALSE(*r.solve.startAccepted)
+          << solver << " " << toString(f) << ": " << r.solve.startNote;
+      EXPECT_EQ(r.solve.status, SolveStatus::Optimal) << solver;
+      EXPECT_NEAR(r.solve.objective, cold.solve.objective, 1e-5) << solver;
+    }
+  }
+}
+
+// CBC fixes the integer values of a start and recomputes the times by LP, so a start with
+// the right assignment and orders but wrong times is repaired, not rejected.
+TEST(Milp, CbcRepairsTheTimesOfAStart) {
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), 3);
+  const auto cold = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper));
+  ASSERT_TRUE(cold.schedule);
+  Schedule shifted = *cold.schedule;
+  for (auto& t : shifted.tasks) t.start += 1000, t.finish += 1000;
+  const WarmStart ws{shifted, WarmStartMode::Full, "shifted"};
+  const auto r = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper), &ws);
+  EXPECT_FALSE(r.startFeasible);
+  ASSERT_TRUE(r.solve.startAccepted.has_value());
+  EXPECT_TRUE(*r.solve.startAccepted) << r.solve.startNote;
+  EXPECT_NEAR(r.solve.objective, cold.solve.objective, 1e-5);
+}
+
+TEST(Milp, AssignmentOnlyStartIsCompletedBySolver) {
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), 1);
+  const auto cold = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper));
+  ASSERT_TRUE(cold.schedule);
+  const WarmStart ws{*cold.schedule, WarmStartMode::Assignment, "oracle"};
+  const auto warm = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper), &ws);
+  EXPECT_EQ(warm.solve.status, SolveStatus::Optimal);
+  EXPECT_NEAR(warm.solve.objective, cold.solve.objective, 1e-5);
+  ASSERT_TRUE(warm.solve.startAccepted.has_value());
+  EXPECT_TRUE(*warm.solve.startAccepted) << warm.solve.startNote;
+}
+
+TEST(Milp, TimeLimitWithoutIncumbentIsNoSolution) {
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(10, 20), 7);
+  const auto r = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper, 0.01));
+  EXPECT_TRUE(r.solve.status == SolveStatus::NoSolution || r.solve.status == SolveStatus::Feasible)
+      << toString(r.solve.status);
+  if (r.solve.status == SolveStatus::NoSolution) {
+    EXPECT_FALSE(r.schedule);
+  }
+}
+
+TEST(Milp, InfeasibleInstanceIsReportedAsSuch) {
+  // Two tasks only agent a0 can do, each 10 s long, both due by 15 s.
+  InstanceData d = headstart::test::smallSite();
+  d.obstacles.clear();
+  d.agents = {{"a0", {10, 10}, 1.0, 0.5}};
+  d.tasks = {{"t0", {10, 11}, 0, 15, {10}}, {"t1", {10, 9}, 0, 15, {10}}};
+  const Instance inst = headstart::test::plannedSmall(d);
+  for (const std::string solver : {"cbc", "glpk"})
+    for (const Formulation f : {Formulation::Paper, Formulation::Strong})
+      EXPECT_EQ(solveSchedulingMilp(inst, opts(solver, f)).solve.status, SolveStatus::Infeasible)
+          << solver << " " << toString(f);
+}
+
+TEST(Milp, StrongFormulationFixesVariables) {
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(10, 20), 7);
+  const SchedulingMilp paper(inst, Formulation::Paper, MilpObjective::Makespan);
+  const SchedulingMilp strong(inst, Formulation::Strong, MilpObjective::Makespan);
+  EXPECT_GT(strong.fixedSequences(), 0);
+  EXPECT_LT(strong.model().columns.size(), paper.model().columns.size());
+  EXPECT_EQ(paper.fixedSequences(), 0);
+  EXPECT_EQ(paper.fixedAssignments(), 0);
+}
+
+TEST(Milp, TotalCompletionObjective) {
+  const Instance inst = tiny(3);
+  MilpSolveOptions o = opts("cbc", Formulation::Strong);
+  o.objective = MilpObjective::TotalCompletion;
+  const auto r = solveSchedulingMilp(inst, o);
+  ASSERT_EQ(r.solve.status, SolveStatus::Optimal);
+  ASSERT_TRUE(r.schedule);
+  double sum = 0;
+  for (const auto& t : r.schedule->tasks) sum += t.finish;
+  EXPECT_LE(sum, r.solve.objective + 1e-6);  // left-shifted by the timing engine
+  // The makespan optimum's total completion cannot beat it.
+  const auto ms = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong));
+  double msSum = 0;
+  for (const auto& t : ms.schedule->tasks) msSum += t.finish;
+  EXPECT_GE(msSum, r.solve.objective - 1e-6);
+}
