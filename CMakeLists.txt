@@ -59,6 +59,7 @@ add_library(headstart
   src/milp/glpk_solver.cpp
   src/milp/scheduling_solver.cpp
   src/heuristics/edf.cpp
+  src/bench/bench.cpp
 )
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                 OUTPUT_VARIABLE HEADSTART_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -88,6 +89,7 @@ add_executable(headstart_cli
   src/cli/site_commands.cpp
   src/cli/demo.cpp
   src/cli/solve_commands.cpp
+  src/cli/bench_command.cpp
 )
 set_target_properties(headstart_cli PROPERTIES OUTPUT_NAME headstart)
 headstart_target_settings(headstart_cli)

@@ -17,5 +17,6 @@ Command addDemo(CLI::App& app);
 Command addSolve(CLI::App& app);
 Command addValidate(CLI::App& app);
 Command addExportMilp(CLI::App& app);
+Command addBench(CLI::App& app);
 
 }  // namespace headstart::cli

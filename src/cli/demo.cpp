@@ -1,40 +1,103 @@
-// demo: the main job on an embedded default, end to end.
+// demo: the main job on an embedded default, end to end: a 10 x 20 site, its travel, the
+// heuristics, the exact solver cold and warm-started, pictures, and a summary table.
 #include <spdlog/spdlog.h>
 
 #include <fmt/format.h>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
+#include "headstart/core/interrupt.hpp"
 #include "headstart/gen/generator.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/render/render.hpp"
+#include "headstart/schedule/validator.hpp"
 #include "info.hpp"
 
 namespace headstart::cli {
 
 Command addDemo(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("demo", "generate a 10 x 20 site, plan it, render it, summarise it");
+  auto* cmd = app.add_subcommand(
+      "demo",
+      "end to end on a default 10 x 20 site: plan, heuristics, MILP cold and warm, pictures");
   struct Opts {
     std::string out = "out/demo";
-    std::uint64_t seed = 1;
+    std::uint64_t seed = 7;
+    double timeLimit = 60;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--out", o->out, "output folder")->capture_default_str();
   cmd->add_option("--seed", o->seed, "instance seed")->capture_default_str();
+  cmd->add_option("--time-limit", o->timeLimit, "solver time limit per solve, seconds")
+      ->capture_default_str();
   return [o] {
     namespace fs = std::filesystem;
+    installInterruptHandlers();
+    const fs::path dir(o->out);
     GeneratorParams params;  // the paper's size: 10 agents x 20 tasks
     const Instance instance = generateInstance(params, o->seed);
-    const std::string instancePath = (fs::path(o->out) / "instance.json").string();
+    const std::string instancePath = (dir / "instance.json").string();
     writeInstance(instancePath, instance);
-    std::cout << describeInstance(instance);
-    const std::string png = (fs::path(o->out) / "site.png").string();
-    const std::string svg = (fs::path(o->out) / "site.svg").string();
-    renderInstance(instance, png, {});
-    renderInstance(instance, svg, {});
-    std::cout << fmt::format("\ninstance: {}\npicture:  {} (and {})\n", instancePath, png, svg);
+    std::cout << describeInstance(instance) << "\n";
+    renderInstance(instance, (dir / "site.png").string(), {});
+    renderInstance(instance, (dir / "site.svg").string(), {});
+
+    struct Row {
+      std::string method;
+      double seconds;
+      std::string status;
+      ValidationReport report;
+    };
+    std::vector<Row> rows;
+    std::optional<Schedule> cedf;
+    for (const std::string name : {"edf", "cedf"}) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const Schedule s = makeHeuristicPolicy(name)->schedule(instance);
+      const double secs =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      writeSchedule((dir / (name + ".json")).string(), instance, s, name);
+      rows.push_back({name, secs, "-", validateSchedule(instance, s)});
+      if (name == "cedf") cedf = s;
+    }
+    MilpSolveOptions milp;
+    milp.solverOptions.timeLimitSeconds = o->timeLimit;
+    std::optional<Schedule> best;
+    for (const bool warm : {false, true}) {
+      const WarmStart ws{*cedf, WarmStartMode::Full, "cedf"};
+      const MilpScheduleResult r = solveSchedulingMilp(instance, milp, warm ? &ws : nullptr);
+      const std::string label = warm ? "milp warm-started from cedf" : "milp cold";
+      if (!r.schedule) {
+        rows.push_back({label, r.solve.seconds, toString(r.solve.status), {}});
+        continue;
+      }
+      rows.push_back({label, r.solve.seconds, toString(r.solve.status),
+                      validateSchedule(instance, *r.schedule)});
+      if (!warm) {
+        best = r.schedule;
+        writeSchedule((dir / "milp.json").string(), instance, *r.schedule, "milp");
+      }
+    }
+    std::cout << "| method | time (s) | solver status | feasible tasks | makespan (s) | score "
+                 "(raw, of 21) |\n"
+                 "|---|---|---|---|---|---|\n";
+    for (const Row& r : rows)
+      std::cout << fmt::format("| {} | {:.3f} | {} | {}/{} | {:.2f} | {:.3f} |\n", r.method,
+                               r.seconds, r.status, r.report.numFeasible, instance.numTasks(),
+                               r.report.makespan,
+                               r.report.tasks.empty() ? 0.0 : qualityScore(instance, r.report).raw);
+    if (best) {
+      RenderOptions ro;
+      ro.schedule = &*best;
+      renderInstance(instance, (dir / "schedule.png").string(), ro);
+    }
+    std::cout << fmt::format(
+        "\ninstance: {}\npicture:  {} (site), {} (MILP schedule with Gantt chart)\n", instancePath,
+        (dir / "site.png").string(), (dir / "schedule.png").string());
     return 0;
   };
 }

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add(headstart::cli::addSolve);
   add(headstart::cli::addValidate);
   add(headstart::cli::addExportMilp);
+  add(headstart::cli::addBench);
   add(headstart::cli::addDemo);
 
   try {

@@ -1,0 +1,54 @@
+// The experiment harness: instances x methods x formulations x solver seeds, each run a
+// warm-started (or cold) MILP solve, one JSON line per run written as it goes, resumable,
+// and a summary that compares every method with the cold solver and with the oracle.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "headstart/milp/formulation.hpp"
+
+namespace headstart {
+
+/// A way to start the solver. `baseline` is cold; `oracle` starts from the best known
+/// solution (the most any warm start can give); the others from their own schedule.
+struct BenchMethod {
+  std::string name;  ///< baseline, oracle, edf, cedf
+  WarmStartMode mode = WarmStartMode::Full;
+  std::string label() const;  ///< "edf", or "edf:assignment" for assignment-only starts
+};
+/// Parses "edf", "cedf:assignment", "oracle", "baseline"; nullopt for unknown names.
+std::optional<BenchMethod> parseBenchMethod(const std::string& text);
+
+struct BenchOptions {
+  std::vector<std::string> instancePaths;
+  std::vector<BenchMethod> methods;
+  std::vector<Formulation> formulations = {Formulation::Strong};
+  std::string solver = "cbc";
+  int runs = 3;  ///< solver seeds 1..runs
+  double timeLimitSeconds = 120.0;
+  double oracleTimeLimitSeconds = 600.0;  ///< the reference solve for the best known solution
+  std::string outDir;
+};
+
+/// Runs what `outDir/runs.jsonl` does not hold yet, appending one line per run (an
+/// interrupted bench resumes where it stopped). Returns the number of runs done now.
+int runBench(const BenchOptions& options);
+
+/// Reads runs.jsonl (a torn last line from an interrupted write is ignored).
+std::vector<nlohmann::json> readRuns(const std::string& path);
+
+/// Per formulation and method: share proven optimal, median time to proof, median nodes,
+/// mean and standard deviation of time, time as a ratio to baseline and to oracle (median of
+/// per instance-and-seed ratios), start acceptance and quality scores.
+nlohmann::json summarizeRuns(const std::vector<nlohmann::json>& runs);
+std::string summaryMarkdown(const nlohmann::json& summary);
+
+/// The primal integral of a run over [0, horizon]: integral of the primal gap
+/// |obj(t) - best| / max(|obj(t)|, |best|), 1 while there is no incumbent.
+double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, double best,
+                      double horizon);
+
+}  // namespace headstart

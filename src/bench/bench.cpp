@@ -1,0 +1,404 @@
+#include "headstart/bench/bench.hpp"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/core/progress.hpp"
+#include "headstart/core/provenance.hpp"
+#include "headstart/heuristics/policy.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string BenchMethod::label() const {
+  return mode == WarmStartMode::Full ? name : name + ":assignment";
+}
+
+std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
+  BenchMethod m;
+  const auto colon = text.find(':');
+  m.name = text.substr(0, colon);
+  if (colon != std::string::npos) {
+    const auto mode = warmStartModeFromString(text.substr(colon + 1));
+    if (!mode) return std::nullopt;
+    m.mode = *mode;
+  }
+  if (m.name == "baseline") return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
+  if (m.name == "oracle" || makeHeuristicPolicy(m.name)) return m;
+  return std::nullopt;
+}
+
+double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, double best,
+                      double horizon) {
+  double integral = 0.0, t = 0.0, gap = 1.0;
+  for (const auto& [when, obj] : incumbents) {
+    const double at = std::min(when, horizon);
+    integral += gap * (at - t);
+    t = at;
+    const double denom = std::max(std::abs(obj), std::abs(best));
+    gap = denom > 0 ? std::min(1.0, std::abs(obj - best) / denom) : 0.0;
+  }
+  integral += gap * std::max(0.0, horizon - t);
+  return integral;
+}
+
+std::vector<json> readRuns(const std::string& path) {
+  std::vector<json> runs;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    try {
+      runs.push_back(json::parse(line));
+    } catch (const json::exception&) {
+      // A torn line from an interrupted write: the run is simply done again.
+    }
+  }
+  return runs;
+}
+
+namespace {
+
+std::string runKey(const std::string& fingerprint, const std::string& method,
+                   const std::string& formulation, const std::string& solver, int seed) {
+  return fmt::format("{}|{}|{}|{}|{}", fingerprint, method, formulation, solver, seed);
+}
+
+std::string runKey(const json& r) {
+  return runKey(r.at("fingerprint"), r.at("method"), r.at("formulation"), r.at("solver"),
+                r.at("seed"));
+}
+
+json numberOrNull(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+
+// Appends a line and flushes it to the operating system at once, so a killed bench loses at
+// most the run in progress (a torn last line is skipped when reading).
+void appendLine(const std::string& path, const std::string& line) {
+  std::FILE* f = std::fopen(path.c_str(), "ab");
+  if (!f) throw std::runtime_error("cannot append to " + path);
+  const std::string text = line + "\n";
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+  std::fclose(f);
+  if (!ok) throw std::runtime_error("cannot append to " + path);
+}
+
+struct Reference {
+  Schedule schedule;
+  double objective = kInf;
+  bool proven = false;
+};
+
+// The best known solution of an instance: a long strong-formulation solve, cached on disk.
+Reference bestKnown(const Instance& inst, const std::string& path, const BenchOptions& options) {
+  Reference ref;
+  if (fs::exists(path)) {
+    const ScheduleFile file = readSchedule(path, inst);
+    ref.schedule = file.schedule;
+    ref.objective = makespan(file.schedule);
+    ref.proven = file.document.value("proven_optimal", false);
+    return ref;
+  }
+  MilpSolveOptions o;
+  o.solver = options.solver;
+  o.formulation = Formulation::Strong;
+  o.solverOptions.timeLimitSeconds = options.oracleTimeLimitSeconds;
+  const MilpScheduleResult r = solveSchedulingMilp(inst, o);
+  if (!r.schedule) {
+    // No solution at all: fall back to the generator's witness when there is one.
+    if (!inst.data().witness)
+      throw std::runtime_error(fmt::format("instance {}: no reference solution ({})", inst.name(),
+                                           toString(r.solve.status)));
+    ref.schedule = *inst.data().witness;
+  } else {
+    ref.schedule = *r.schedule;
+  }
+  ref.objective = makespan(ref.schedule);
+  ref.proven = r.solve.status == SolveStatus::Optimal;
+  writeSchedule(path, inst, ref.schedule, "oracle",
+                {{"proven_optimal", ref.proven}, {"reference_seconds", r.solve.seconds}});
+  return ref;
+}
+
+}  // namespace
+
+int runBench(const BenchOptions& options) {
+  if (options.instancePaths.empty()) throw InputError("bench: no instances");
+  if (options.methods.empty()) throw InputError("--methods: no methods");
+  fs::create_directories(fs::path(options.outDir) / "oracle");
+  const std::string runsPath = (fs::path(options.outDir) / "runs.jsonl").string();
+  // Drop a torn last line before appending, or the next run would be glued to it.
+  std::set<std::string> done;
+  if (fs::exists(runsPath)) {
+    const std::string text = readFile(runsPath);
+    std::string kept;
+    for (const json& r : readRuns(runsPath)) {
+      done.insert(runKey(r));
+      kept += r.dump() + "\n";
+    }
+    if (kept != text) writeFileAtomic(runsPath, kept);
+  }
+  const RunProvenance prov = runProvenance();
+
+  std::vector<Instance> instances;
+  for (const auto& p : options.instancePaths) {
+    instances.push_back(readInstance(p));
+    if (!instances.back().hasTravel())
+      throw InputError(p + ": travel: missing (run `headstart plan` first)");
+  }
+  const long total =
+      static_cast<long>(instances.size() * options.formulations.size() * options.methods.size() *
+                        static_cast<std::size_t>(options.runs));
+  long finished = 0;
+  int ranNow = 0;
+  Progress progress("bench", total);
+  for (std::size_t n = 0; n < instances.size(); ++n) {
+    const Instance& inst = instances[n];
+    const std::string stem = fs::path(options.instancePaths[n]).stem().string();
+    const Reference ref =
+        bestKnown(inst, (fs::path(options.outDir) / "oracle" / (stem + ".json")).string(), options);
+    for (const Formulation f : options.formulations)
+      for (const BenchMethod& method : options.methods)
+        for (int seed = 1; seed <= options.runs; ++seed) {
+          if (interruptRequested()) return ranNow;
+          const std::string key =
+              runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed);
+          if (done.count(key)) {
+            progress.update(++finished);
+            continue;
+          }
+          std::optional<WarmStart> start;
+          double methodSeconds = 0.0;
+          if (method.name == "oracle") {
+            start = WarmStart{ref.schedule, method.mode, "oracle"};
+          } else if (method.name != "baseline") {
+            const auto policy = makeHeuristicPolicy(method.name);
+            const auto t0 = std::chrono::steady_clock::now();
+            Schedule s = policy->schedule(inst);
+            methodSeconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            start = WarmStart{std::move(s), method.mode, method.name};
+          }
+          MilpSolveOptions o;
+          o.solver = options.solver;
+          o.formulation = f;
+          o.solverOptions.timeLimitSeconds = options.timeLimitSeconds;
+          o.solverOptions.seed = seed;
+          const MilpScheduleResult r = solveSchedulingMilp(inst, o, start ? &*start : nullptr);
+          if (r.solve.status == SolveStatus::Interrupted) return ranNow;  // not a result
+          std::vector<std::pair<double, double>> incumbents;
+          for (const auto& e : r.solve.trajectory) incumbents.emplace_back(e.seconds, e.objective);
+          json rec = {
+              {"instance", stem},
+              {"fingerprint", inst.fingerprint()},
+              {"agents", inst.numAgents()},
+              {"tasks", inst.numTasks()},
+              {"method", method.label()},
+              {"formulation", toString(f)},
+              {"solver", options.solver},
+              {"seed", seed},
+              {"time_limit", options.timeLimitSeconds},
+              {"method_seconds", methodSeconds},
+              {"status", toString(r.solve.status)},
+              {"seconds", r.solve.seconds},
+              {"seconds_to_first", numberOrNull(r.solve.secondsToFirst)},
+              {"seconds_to_best", numberOrNull(r.solve.secondsToBest)},
+              {"seconds_to_proof", numberOrNull(r.solve.secondsToProof)},
+              {"objective", numberOrNull(r.solve.objective)},
+              {"bound", numberOrNull(r.solve.bound)},
+              {"gap", numberOrNull(r.solve.gap)},
+              {"nodes", r.solve.nodes},
+              {"best_known", ref.objective},
+              {"best_known_proven", ref.proven},
+              {"primal_integral", primalIntegral(incumbents, ref.objective, r.solve.seconds)},
+              {"start_accepted",
+               r.solve.startAccepted ? json(*r.solve.startAccepted) : json(nullptr)},
+              {"commit", prov.commit},
+              {"host", prov.host},
+              {"cpu", prov.cpu}};
+          if (start) {
+            const ValidationReport v = validateSchedule(inst, start->schedule);
+            rec["start_feasible"] = v.feasible;
+            rec["start_score"] = qualityScore(inst, v).raw;
+            rec["start_makespan"] = v.makespan;
+          }
+          if (r.schedule)
+            rec["final_score"] = qualityScore(inst, validateSchedule(inst, *r.schedule)).raw;
+          appendLine(runsPath, rec.dump());
+          ++ranNow;
+          progress.update(++finished);
+        }
+  }
+  progress.finish();
+  return ranNow;
+}
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+double mean(const std::vector<double>& v) {
+  return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+double stddev(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = mean(v);
+  double s = 0.0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+// Time to proof, with unproven runs counted at the time limit (censored).
+double censoredTime(const json& r) {
+  return r.at("seconds_to_proof").is_number() ? r.at("seconds_to_proof").get<double>()
+                                              : r.at("time_limit").get<double>();
+}
+
+}  // namespace
+
+json summarizeRuns(const std::vector<json>& runs) {
+  // Index the censored times by (instance, formulation, seed, method) for the ratios.
+  std::map<std::string, double> times;
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const json*>> groups;
+  for (const json& r : runs) {
+    const std::string group =
+        r.at("formulation").get<std::string>() + "|" + r.at("method").get<std::string>();
+    if (!groups.count(group)) order.push_back(group);
+    groups[group].push_back(&r);
+    times[fmt::format("{}|{}|{}|{}|{}", r.at("fingerprint").get<std::string>(),
+                      r.at("formulation").get<std::string>(), r.at("solver").get<std::string>(),
+                      r.at("seed").get<int>(), r.at("method").get<std::string>())] =
+        censoredTime(r);
+  }
+  json rows = json::array();
+  for (const auto& group : order) {
+    const auto& list = groups[group];
+    std::vector<double> t, nodes, toBaseline, toOracle, startScores, finalScores, pis, first;
+    int proven = 0, accepted = 0, startsKnown = 0;
+    for (const json* r : list) {
+      t.push_back(censoredTime(*r));
+      nodes.push_back(r->at("nodes").get<double>());
+      pis.push_back(r->at("primal_integral").get<double>());
+      if (r->at("seconds_to_first").is_number())
+        first.push_back(r->at("seconds_to_first").get<double>());
+      proven += r->at("status") == "optimal";
+      if (r->at("start_accepted").is_boolean()) {
+        ++startsKnown;
+        accepted += r->at("start_accepted").get<bool>();
+      }
+      if (r->contains("start_score")) startScores.push_back(r->at("start_score").get<double>());
+      if (r->contains("final_score")) finalScores.push_back(r->at("final_score").get<double>());
+      const std::string base =
+          fmt::format("{}|{}|{}|{}|", r->at("fingerprint").get<std::string>(),
+                      r->at("formulation").get<std::string>(), r->at("solver").get<std::string>(),
+                      r->at("seed").get<int>());
+      if (auto b = times.find(base + "baseline"); b != times.end() && b->second > 0)
+        toBaseline.push_back(censoredTime(*r) / b->second);
+      if (auto o = times.find(base + "oracle"); o != times.end() && o->second > 0)
+        toOracle.push_back(censoredTime(*r) / o->second);
+    }
+    const json* any = list.front();
+    rows.push_back(
+        {{"formulation", any->at("formulation")},
+         {"method", any->at("method")},
+         {"runs", list.size()},
+         {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
+         {"median_seconds", median(t)},
+         {"mean_seconds", mean(t)},
+         {"std_seconds", stddev(t)},
+         {"median_nodes", median(nodes)},
+         {"median_seconds_to_first", first.empty() ? json(nullptr) : json(median(first))},
+         {"mean_primal_integral", mean(pis)},
+         {"ratio_to_baseline_median",
+          toBaseline.empty() ? json(nullptr) : json(median(toBaseline))},
+         {"ratio_to_baseline_q25",
+          toBaseline.empty() ? json(nullptr) : json(quantile(toBaseline, 0.25))},
+         {"ratio_to_baseline_q75",
+          toBaseline.empty() ? json(nullptr) : json(quantile(toBaseline, 0.75))},
+         {"ratio_to_oracle_median", toOracle.empty() ? json(nullptr) : json(median(toOracle))},
+         {"start_accepted_share",
+          startsKnown ? json(static_cast<double>(accepted) / startsKnown) : json(nullptr)},
+         {"mean_start_score", startScores.empty() ? json(nullptr) : json(mean(startScores))},
+         {"std_start_score", startScores.empty() ? json(nullptr) : json(stddev(startScores))},
+         {"mean_final_score", finalScores.empty() ? json(nullptr) : json(mean(finalScores))}});
+  }
+  std::set<std::string> instances;
+  for (const json& r : runs) instances.insert(r.at("fingerprint").get<std::string>());
+  json out = {{"rows", rows}, {"instances", instances.size()}, {"runs", runs.size()}};
+  if (!runs.empty())
+    out["provenance"] = {{"commit", runs.front().value("commit", "")},
+                         {"cpu", runs.front().value("cpu", "")},
+                         {"host", runs.front().value("host", "")},
+                         {"time_limit", runs.front().value("time_limit", 0.0)}};
+  return out;
+}
+
+std::string summaryMarkdown(const json& summary) {
+  auto cell = [](const json& v, const char* fmtSpec) -> std::string {
+    if (!v.is_number()) return "-";
+    return fmt::format(fmt::runtime(fmtSpec), v.get<double>());
+  };
+  std::string out =
+      "| formulation | method | runs | proven | median time to proof (s) | mean ± sd (s) | median "
+      "nodes | "
+      "time / baseline (median [IQR]) | time / oracle | start accepted | start score | final score "
+      "|\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const json& r : summary.at("rows")) {
+    out += fmt::format(
+        "| {} | {} | {} | {:.0f}% | {} | {} ± {} | {} | {} [{}, {}] | {} | {} | {} | {} |\n",
+        r.at("formulation").get<std::string>(), r.at("method").get<std::string>(),
+        r.at("runs").get<int>(), 100 * r.at("proven_share").get<double>(),
+        cell(r.at("median_seconds"), "{:.2f}"), cell(r.at("mean_seconds"), "{:.2f}"),
+        cell(r.at("std_seconds"), "{:.2f}"), cell(r.at("median_nodes"), "{:.0f}"),
+        cell(r.at("ratio_to_baseline_median"), "{:.2f}"),
+        cell(r.at("ratio_to_baseline_q25"), "{:.2f}"),
+        cell(r.at("ratio_to_baseline_q75"), "{:.2f}"),
+        cell(r.at("ratio_to_oracle_median"), "{:.2f}"),
+        r.at("start_accepted_share").is_number()
+            ? fmt::format("{:.0f}%", 100 * r.at("start_accepted_share").get<double>())
+            : "-",
+        cell(r.at("mean_start_score"), "{:.2f}"), cell(r.at("mean_final_score"), "{:.2f}"));
+  }
+  if (summary.contains("provenance"))
+    out += fmt::format(
+        "\n{} instances, {} runs; time limit {} s; unproven runs count at the time limit. "
+        "commit {}, CPU {}\n",
+        summary.at("instances").get<int>(), summary.at("runs").get<int>(),
+        summary["provenance"].value("time_limit", 0.0), summary["provenance"].value("commit", ""),
+        summary["provenance"].value("cpu", ""));
+  return out;
+}
+
+}  // namespace headstart

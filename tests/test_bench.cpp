@@ -1,0 +1,172 @@
+// The bench harness: resumable without losing or repeating runs, and its summary arithmetic.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "fixtures.hpp"
+#include "headstart/bench/bench.hpp"
+#include "headstart/core/files.hpp"
+#include "headstart/io/instance_json.hpp"
+
+using namespace headstart;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() /
+      ("headstart-bench-" + std::to_string(::getpid()) + "-" +
+       ::testing::UnitTest::GetInstance()->current_test_info()->name() + "-" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<std::string> tinyInstances(const fs::path& dir, int count, int agents = 3,
+                                       int tasks = 6) {
+  std::vector<std::string> paths;
+  for (int s = 0; s < count; ++s) {
+    const std::string p = (dir / ("site-" + std::to_string(s) + ".json")).string();
+    writeInstance(p, generateInstance(headstart::test::paramsOfSize(agents, tasks), 500 + s));
+    paths.push_back(p);
+  }
+  return paths;
+}
+
+BenchOptions options(const std::vector<std::string>& instances, const fs::path& out) {
+  BenchOptions o;
+  o.instancePaths = instances;
+  for (const char* m : {"baseline", "cedf", "edf:assignment", "oracle"})
+    o.methods.push_back(*parseBenchMethod(m));
+  o.formulations = {Formulation::Paper, Formulation::Strong};
+  o.runs = 2;
+  o.timeLimitSeconds = 10;
+  o.oracleTimeLimitSeconds = 10;
+  o.outDir = out.string();
+  return o;
+}
+
+std::set<std::string> keys(const fs::path& out) {
+  std::set<std::string> k;
+  for (const auto& r : readRuns((out / "runs.jsonl").string()))
+    k.insert(r["instance"].get<std::string>() + "|" + r["method"].get<std::string>() + "|" +
+             r["formulation"].get<std::string>() + "|" + std::to_string(r["seed"].get<int>()));
+  return k;
+}
+
+}  // namespace
+
+TEST(Bench, ParsesMethods) {
+  EXPECT_EQ(parseBenchMethod("cedf:assignment")->label(), "cedf:assignment");
+  EXPECT_EQ(parseBenchMethod("oracle")->mode, WarmStartMode::Full);
+  EXPECT_FALSE(parseBenchMethod("nonsense"));
+  EXPECT_FALSE(parseBenchMethod("edf:sideways"));
+  EXPECT_FALSE(parseBenchMethod("baseline:assignment"));
+}
+
+TEST(Bench, PrimalIntegralOfAKnownTrajectory) {
+  // No incumbent for 2 s (gap 1), then 10% off for 3 s, then optimal: 2 + 0.3 = 2.3.
+  EXPECT_NEAR(primalIntegral({{2.0, 110.0}, {5.0, 100.0}}, 100.0, 10.0), 2.0 + 3.0 * 10.0 / 110.0,
+              1e-12);
+  EXPECT_NEAR(primalIntegral({}, 100.0, 7.0), 7.0, 1e-12);
+}
+
+TEST(Bench, TornRunsFileResumesToTheSameRuns) {
+  const fs::path dir = scratch("torn");
+  const auto instances = tinyInstances(dir, 2);
+  const fs::path full = dir / "full", resumed = dir / "resumed";
+  EXPECT_EQ(runBench(options(instances, full)), 2 * 2 * 4 * 2);
+  // Simulate a kill: keep five complete lines and half of the sixth.
+  std::ifstream in(full / "runs.jsonl");
+  std::string text, line;
+  for (int n = 0; n < 5 && std::getline(in, line); ++n) text += line + "\n";
+  std::getline(in, line);
+  text += line.substr(0, line.size() / 2);
+  fs::create_directories(resumed);
+  fs::copy(full / "oracle", resumed / "oracle");
+  writeFileAtomic((resumed / "runs.jsonl").string(), text);
+  const auto before = readRuns((resumed / "runs.jsonl").string());
+  ASSERT_EQ(before.size(), 5u);
+  EXPECT_EQ(runBench(options(instances, resumed)), 32 - 5);
+  EXPECT_EQ(keys(resumed), keys(full));
+  EXPECT_EQ(readRuns((resumed / "runs.jsonl").string()).size(), 32u);
+  // Finished work is kept as it was.
+  const auto after = readRuns((resumed / "runs.jsonl").string());
+  for (std::size_t n = 0; n < 5; ++n) EXPECT_EQ(after[n], before[n]);
+  // A complete bench run again does nothing.
+  EXPECT_EQ(runBench(options(instances, resumed)), 0);
+}
+
+TEST(Bench, KilledCommandRestartedEndsWithTheSameRuns) {
+  const fs::path dir = scratch("kill");
+  const auto instances = tinyInstances(dir, 3, 5, 10);
+  fs::create_directories(dir / "in");
+  for (const auto& p : instances) fs::rename(p, dir / "in" / fs::path(p).filename());
+  const std::string args =
+      " bench --instances " + (dir / "in").string() +
+      " --methods baseline,cedf,oracle --formulations paper --runs 2 --time-limit 20 --out ";
+  ASSERT_EQ(std::system((std::string(HEADSTART_CLI) + args + (dir / "straight").string() +
+                         " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+
+  const pid_t child = fork();
+  if (child == 0) {
+    const std::string out = (dir / "killed").string();
+    execl("/bin/sh", "sh", "-c",
+          (std::string("exec ") + HEADSTART_CLI + args + out + " > /dev/null 2>&1").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it as soon as it has written its first run (or when it is done, whichever is first).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  int status = 0;
+  bool exited = false;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (waitpid(child, &status, WNOHANG) == child) {
+      exited = true;
+      break;
+    }
+    if (readRuns((dir / "killed" / "runs.jsonl").string()).size() >= 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!exited) {
+    kill(child, SIGKILL);
+    waitpid(child, &status, 0);
+  }
+  const std::size_t partial = readRuns((dir / "killed" / "runs.jsonl").string()).size();
+  ASSERT_EQ(std::system((std::string(HEADSTART_CLI) + args + (dir / "killed").string() +
+                         " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  EXPECT_EQ(keys(dir / "killed"), keys(dir / "straight"));
+  EXPECT_EQ(keys(dir / "straight").size(), 3u * 3 * 2);
+  EXPECT_LE(partial, keys(dir / "straight").size());
+}
+
+TEST(Bench, SummaryComparesWithBaselineAndOracle) {
+  const fs::path dir = scratch("summary");
+  const auto instances = tinyInstances(dir, 2);
+  runBench(options(instances, dir / "out"));
+  const auto summary = summarizeRuns(readRuns((dir / "out" / "runs.jsonl").string()));
+  ASSERT_EQ(summary["rows"].size(), 2u * 4);
+  for (const auto& row : summary["rows"]) {
+    EXPECT_EQ(row["runs"], 4);
+    if (row["method"] == "baseline") {
+      EXPECT_DOUBLE_EQ(row["ratio_to_baseline_median"].get<double>(), 1.0);
+    } else if (row["method"] == "oracle") {
+      EXPECT_DOUBLE_EQ(row["ratio_to_oracle_median"].get<double>(), 1.0);
+    }
+    EXPECT_DOUBLE_EQ(row["proven_share"].get<double>(), 1.0);
+  }
+  EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| strong | oracle |"));
+}
