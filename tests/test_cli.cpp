@@ -138,3 +138,97 @@ TEST(Cli, DemoSaysWhereItsPictureIs) {
   EXPECT_THAT(r.output, HasSubstr("picture:"));
   EXPECT_TRUE(fs::exists(dir / "site.png"));
 }
+
+TEST(Cli, BadScheduleCorpusGetsClearErrors) {
+  std::ifstream list(kData + "/bad-schedule/expected.tsv");
+  std::string line;
+  int checked = 0;
+  const std::string inst = kData + "/yard.json";
+  while (std::getline(list, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto tab = line.find('\t');
+    const std::string file = kData + "/bad-schedule/" + line.substr(0, tab),
+                      expected = line.substr(tab + 1);
+    for (const std::string& cmd :
+         {"validate " + inst + " " + file,
+          "render " + inst + " --schedule " + file + " --out " + scratch("x.png").string(),
+          "solve " + inst + " --warm-start " + file + " --out " + scratch("x.json").string()}) {
+      const CliRun r = run(cmd);
+      EXPECT_EQ(r.status, 2) << cmd << "\n" << r.output;
+      EXPECT_THAT(r.output, HasSubstr(expected)) << cmd;
+      EXPECT_THAT(r.output, HasSubstr(line.substr(0, tab))) << "message should name the file";
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
+}
+
+TEST(Cli, ValidateExitsZeroWhenFeasibleAndOneWhenNot) {
+  const std::string inst = kData + "/yard.json";
+  EXPECT_EQ(run("validate " + inst + " " + kData + "/yard-milp.json").status, 0);
+  const auto edf = scratch("edf.json");
+  ASSERT_EQ(run("solve " + inst + " --method edf --out " + edf.string()).status, 0);
+  const CliRun r = run("validate " + inst + " " + edf.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.output, HasSubstr("INFEASIBLE"));
+  EXPECT_THAT(r.output, HasSubstr("before \"dig-footing\" finishes"));
+  const CliRun json = run("validate --json " + inst + " " + edf.string());
+  EXPECT_EQ(json.status, 1);
+  EXPECT_THAT(json.output, HasSubstr("\"violations\""));
+}
+
+TEST(Cli, SolveWritesAScheduleThatValidates) {
+  const std::string inst = kData + "/yard.json";
+  for (const std::string extra :
+       {"", " --solver glpk", " --formulation paper", " --warm-start cedf",
+        " --warm-start cedf --warm-start-mode assignment"}) {
+    const auto out = scratch("s.json");
+    const CliRun r = run("solve " + inst + extra + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << extra << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr("optimal"));
+    EXPECT_EQ(run("validate " + inst + " " + out.string()).status, 0) << extra;
+    EXPECT_THAT(headstart::readFile(out.string()), HasSubstr("\"makespan\""));
+  }
+}
+
+TEST(Cli, SolveRefusesASiteWithoutTravelAndBadWarmStarts) {
+  const CliRun site = run("solve " + kExample + " --out " + scratch("x.json").string());
+  EXPECT_EQ(site.status, 2);
+  EXPECT_THAT(site.output, HasSubstr("travel: missing"));
+  const CliRun ws =
+      run("solve " + kData + "/yard.json --warm-start nosuch --out " + scratch("x.json").string());
+  EXPECT_EQ(ws.status, 2);
+  EXPECT_THAT(ws.output, HasSubstr("neither a method"));
+}
+
+TEST(Cli, ExportMilpWritesMpsAndLp) {
+  for (const std::string ext : {"mps", "lp"}) {
+    const auto out = scratch("m." + ext);
+    const CliRun r = run("export-milp " + kData + "/yard.json --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const std::string text = headstart::readFile(out.string());
+    EXPECT_THAT(text, HasSubstr("Cmax"));
+    EXPECT_THAT(text, HasSubstr("A_excavator_dig_footing"));
+  }
+  EXPECT_EQ(run("export-milp " + kData + "/yard.json --out " + scratch("m.txt").string()).status,
+            2);
+}
+
+TEST(Cli, AbsurdSizesAreRefused) {
+  const CliRun big =
+      run("generate --agents 10 --tasks 1000000 --seed 1 --out " + scratch("x.json").string());
+  EXPECT_EQ(big.status, 2);
+  // A file claiming a million tasks is refused before anything is built from it.
+  std::string text =
+      "{\"format\": \"headstart-instance\", \"version\": 1, \"site\": {\"width\": 10, \"height\": "
+      "10},"
+      " \"agents\": [{\"id\": \"a\", \"start\": [1, 1], \"speed\": 1, \"radius\": 0}], \"tasks\": "
+      "[";
+  for (int k = 0; k < 1000000; ++k) text += (k ? ",0" : "0");
+  text += "]}";
+  const auto path = scratch("huge.json");
+  headstart::writeFileAtomic(path.string(), text);
+  const CliRun r = run("info " + path.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("tasks: 1000000 tasks exceed the limit of 5000"));
+}

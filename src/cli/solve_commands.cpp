@@ -220,6 +220,7 @@ Command addExportMilp(CLI::App& app) {
     const Instance instance = readInstance(o->instance);
     if (!instance.hasTravel())
       throw InputError(o->instance + ": travel: missing (a site file: run `headstart plan` first)");
+    requireMilpSize(instance);
     const SchedulingMilp milp(instance, *formulationFromString(o->formulation),
                               *objectiveFromString(o->objective));
     writeModelFile(milp.model(), o->out);

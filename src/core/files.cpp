@@ -41,6 +41,10 @@ std::string readFile(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(path + ": is a folder, not a file");
+  constexpr std::uintmax_t kMaxBytes = 2ull << 30;
+  if (const auto size = fs::file_size(path, ec); !ec && size > kMaxBytes)
+    throw InputError(path + ": " + std::to_string(size) +
+                     " bytes exceed the 2 GiB limit for input files");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   std::ostringstream buffer;

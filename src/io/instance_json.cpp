@@ -222,6 +222,14 @@ Instance instanceFromJson(const json& document, const std::string& source) {
       }
     }
     std::map<std::string, int> agentIds, taskIds;
+    // Refuse absurd sizes before building anything from them.
+    auto limit = [](const JsonNode& node, int max, const char* what) {
+      if (node.arraySize() > static_cast<std::size_t>(max))
+        node.fail(fmt::format("{} {} exceed the limit of {}", node.arraySize(), what, max));
+    };
+    limit(root.at("agents"), kMaxAgents, "agents");
+    limit(root.at("tasks"), kMaxTasks, "tasks");
+    if (auto obs = root.find("obstacles")) limit(*obs, kMaxObstacles, "obstacles");
     const JsonNode agents = root.at("agents");
     for (std::size_t i = 0; i < agents.arraySize(); ++i) {
       const JsonNode node = agents.at(i);

@@ -8,10 +8,25 @@
 
 namespace headstart {
 
+void requireMilpSize(const Instance& instance) {
+  // The model has about A * T^2 sequencing columns; beyond a few million no solver here gets
+  // anywhere, and building it alone takes gigabytes.
+  const double estimate =
+      static_cast<double>(instance.numAgents()) * instance.numTasks() * instance.numTasks();
+  if (estimate > kMaxMilpSequencingColumns)
+    throw InputError(
+        fmt::format("instance {}: the MILP would have about {:.0f} sequencing columns ({} agents x "
+                    "{} tasks^2), "
+                    "over the limit of {:.0f}; use a heuristic (--method cedf)",
+                    instance.name(), estimate, instance.numAgents(), instance.numTasks(),
+                    kMaxMilpSequencingColumns));
+}
+
 MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
                                        const WarmStart* start) {
   auto solver = makeSolver(options.solver);
   if (!solver) throw InputError("--solver: unknown solver \"" + options.solver + "\" (cbc, glpk)");
+  requireMilpSize(instance);
   const SchedulingMilp milp(instance, options.formulation, options.objective);
   MilpScheduleResult out;
   out.numColumns = static_cast<int>(milp.model().columns.size());

@@ -116,6 +116,14 @@ Instance Instance::withTravel(TravelData travel) const {
 
 void Instance::validate() {
   InstanceData& d = data_;
+  if (d.agents.size() > static_cast<std::size_t>(kMaxAgents))
+    failField("agents",
+              fmt::format("{} agents exceed the limit of {}", d.agents.size(), kMaxAgents));
+  if (d.tasks.size() > static_cast<std::size_t>(kMaxTasks))
+    failField("tasks", fmt::format("{} tasks exceed the limit of {}", d.tasks.size(), kMaxTasks));
+  if (d.obstacles.size() > static_cast<std::size_t>(kMaxObstacles))
+    failField("obstacles", fmt::format("{} obstacles exceed the limit of {}", d.obstacles.size(),
+                                       kMaxObstacles));
   requirePositive("site.width", d.siteWidthMeters);
   requirePositive("site.height", d.siteHeightMeters);
 

@@ -13,6 +13,9 @@ namespace headstart {
 
 class Instance;
 
+/// Instances whose MILP would exceed this many S columns (agents x tasks^2) are refused.
+inline constexpr double kMaxMilpSequencingColumns = 4e6;
+
 struct MilpSolveOptions {
   std::string solver = "cbc";
   Formulation formulation = Formulation::Strong;
@@ -36,7 +39,10 @@ struct MilpScheduleResult {
   int numColumns = 0, numRows = 0, numIntegers = 0;
 };
 
-/// Throws InputError for an unknown solver name.
+/// Throws InputError when the instance's MILP would be over kMaxMilpSequencingColumns.
+void requireMilpSize(const Instance& instance);
+
+/// Throws InputError for an unknown solver name or an instance too large for the MILP.
 MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
                                        const WarmStart* start = nullptr);
 

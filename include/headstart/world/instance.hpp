@@ -15,6 +15,12 @@
 
 namespace headstart {
 
+/// Size limits: beyond them travel data alone (tasks^2 distances per footprint) outgrows a
+/// workstation, so instances are refused with a clear message. See docs/limits.md.
+inline constexpr int kMaxAgents = 1000;
+inline constexpr int kMaxTasks = 5000;
+inline constexpr int kMaxObstacles = 2000;
+
 inline constexpr double kUnreachable = std::numeric_limits<double>::infinity();
 inline constexpr double kCannotDo = std::numeric_limits<double>::infinity();
 
