@@ -6,6 +6,7 @@ option(HEADSTART_WERROR "Treat compiler warnings as errors" OFF)
 option(HEADSTART_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEADSTART_BUILD_TESTS "Build the test suite" ON)
 option(HEADSTART_BUILD_BENCH "Build the benchmarks" ON)
+option(HEADSTART_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -60,14 +61,17 @@ add_library(headstart
   src/milp/scheduling_solver.cpp
   src/heuristics/edf.cpp
   src/bench/bench.cpp
+  src/bench/report.cpp
+  src/render/chart.cpp
 )
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                 OUTPUT_VARIABLE HEADSTART_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT HEADSTART_GIT_COMMIT)
   set(HEADSTART_GIT_COMMIT unknown)
 endif()
-set_source_files_properties(src/core/provenance.cpp PROPERTIES
-  COMPILE_DEFINITIONS HEADSTART_GIT_COMMIT="${HEADSTART_GIT_COMMIT}")
+# A generated source, rewritten only when the commit changes, so nothing else rebuilds.
+configure_file(cmake/build_commit.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp @ONLY)
+target_sources(headstart PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp)
 # Boost.Geometry's buffer trips a false -Wmaybe-uninitialized at -O2.
 set_source_files_properties(src/core/geometry.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 add_library(headstart::headstart ALIAS headstart)
@@ -101,6 +105,9 @@ if(HEADSTART_BUILD_TESTS)
 endif()
 if(HEADSTART_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(HEADSTART_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # Installable CMake package: find_package(headstart) gives headstart::headstart.

@@ -6,7 +6,9 @@ BUILD ?= build
 WERROR ?= $(or $(HEADSTART_WERROR),OFF)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test bench sanitize format format-check clean
+FUZZ_SECONDS ?= 20
+
+.PHONY: all deps build demo test bench sanitize fuzz format format-check clean
 
 all: build
 
@@ -32,6 +34,18 @@ sanitize: deps
 	cmake --build build-asan -j $(JOBS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
 
+# libFuzzer targets (clang 14) over the instance and schedule readers and the timing engine
+# against the validator, each for FUZZ_SECONDS from the seed corpus in fuzz/corpus.
+fuzz: deps
+	cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+	  -DHEADSTART_FUZZ=ON -DHEADSTART_BUILD_TESTS=OFF -DHEADSTART_BUILD_BENCH=OFF
+	cmake --build build-fuzz -j $(JOBS) --target fuzz_instance fuzz_schedule fuzz_engine
+	for t in instance schedule engine; do \
+	  mkdir -p build-fuzz/corpus-$$t && \
+	  ./build-fuzz/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -seed=1 -timeout=10 -rss_limit_mb=2048 \
+	    -print_final_stats=1 build-fuzz/corpus-$$t fuzz/corpus/$$t || exit 1; \
+	done
+
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
 
@@ -39,4 +53,4 @@ format-check:
 	clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp')
 
 clean:
-	rm -rf $(BUILD) build-asan
+	rm -rf $(BUILD) build-asan build-fuzz

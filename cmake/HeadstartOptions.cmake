@@ -6,6 +6,10 @@ function(headstart_target_settings target)
   if(HEADSTART_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  if(HEADSTART_FUZZ)
+    # Coverage instrumentation for libFuzzer, plus the sanitizers that turn bugs into crashes.
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  endif()
   if(HEADSTART_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)

@@ -1,13 +1,17 @@
 // The `headstart` program end to end: exit statuses, messages, files.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "headstart/core/files.hpp"
 
@@ -231,4 +235,37 @@ TEST(Cli, AbsurdSizesAreRefused) {
   const CliRun r = run("info " + path.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("tasks: 1000000 tasks exceed the limit of 5000"));
+}
+
+// SIGINT during a long solve: the solver stops at its next node, the best schedule so far
+// is written whole (or nothing is), and the exit status says it was interrupted.
+TEST(Cli, InterruptedSolveStopsCleanly) {
+  const auto inst = scratch("hard.json");
+  ASSERT_EQ(run("generate --agents 10 --tasks 20 --seed 2000 --out " + inst.string()).status, 0);
+  const auto out = scratch("s.json");
+  const pid_t child = fork();
+  if (child == 0) {
+    const std::string cmd = std::string("exec ") + HEADSTART_CLI + " solve " + inst.string() +
+                            " --formulation paper --time-limit 300 --out " + out.string() +
+                            " > /dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  const auto sent = std::chrono::steady_clock::now();
+  kill(child, SIGINT);
+  int status = 0;
+  waitpid(child, &status, 0);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_LT(took, 30.0);
+  if (fs::exists(out)) {
+    const CliRun v = run("validate " + inst.string() + " " + out.string());
+    EXPECT_NE(v.status, 2) << v.output;  // a whole, readable schedule
+    EXPECT_THAT(headstart::readFile(out.string()), HasSubstr("\"interrupted\""));
+  }
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left a temporary file";
 }

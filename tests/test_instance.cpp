@@ -65,9 +65,13 @@ TEST(Instance, CyclicOrderConstraintsAreRejectedWithTheCycle) {
   auto d = smallSite();
   d.order = {{0, 1, 0}, {1, 2, 1}, {2, 0, 0}};
   const std::string e = errorOf(d);
-  EXPECT_THAT(e, HasSubstr("order: the order constraints form a cycle"));
-  EXPECT_THAT(e, HasSubstr("\"t0\""));
-  EXPECT_THAT(e, HasSubstr("\"t2\""));
+  EXPECT_THAT(e, HasSubstr("order: the order constraints form a cycle: "));
+  // Each task once, in edge order, back to the first (any rotation of t0 -> t1 -> t2).
+  const std::string cycle = e.substr(e.find("cycle: ") + 7);
+  EXPECT_TRUE(cycle == "\"t0\" -> \"t1\" -> \"t2\" -> \"t0\"" ||
+              cycle == "\"t1\" -> \"t2\" -> \"t0\" -> \"t1\"" ||
+              cycle == "\"t2\" -> \"t0\" -> \"t1\" -> \"t2\"")
+      << cycle;
 }
 
 TEST(Instance, SelfAndDuplicateOrderConstraintsAreRejected) {

@@ -105,12 +105,9 @@ Command addBench(CLI::App& app) {
         throw InputError("--instances: no .json files in " + o->instances);
     }
     const int ran = runBench(b);
-    const auto runs = readRuns((fs::path(o->out) / "runs.jsonl").string());
-    const auto summary = summarizeRuns(runs);
-    const std::string md = summaryMarkdown(summary);
-    writeFileAtomic((fs::path(o->out) / "summary.json").string(), prettyJson(summary));
-    writeFileAtomic((fs::path(o->out) / "summary.md").string(), md);
-    std::cout << md << fmt::format("\n{} runs done now, {} in {}\n", ran, runs.size(), o->out);
+    const std::string report = writeBenchReport(o->out, b.instancePaths.front(), b.methods);
+    std::cout << readFile((fs::path(o->out) / "summary.md").string())
+              << fmt::format("\n{} runs done now; report: {}\n", ran, report);
     return interruptRequested() ? 130 : 0;
   };
 }

@@ -154,17 +154,21 @@ Command addSolve(CLI::App& app) {
         formatNumber(r.solve.objective), formatNumber(r.solve.bound),
         std::isfinite(r.solve.gap) ? fmt::format("{:.2f}%", 100 * r.solve.gap) : "-",
         r.solve.nodes);
+    const bool interrupted = r.solve.status == SolveStatus::Interrupted;
     if (!r.schedule) {
       const std::string why = r.readBackProblem.empty() ? r.solve.message : r.readBackProblem;
       std::cout << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
-      // Infeasible instances are an answer (1); a time limit without incumbent too.
+      // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
+      // error is 3; an interrupted run 130, as shells report SIGINT.
+      if (interrupted) return 130;
       return r.solve.status == SolveStatus::Error ? 3 : 1;
     }
+    // An interrupted solve still keeps its best schedule, marked as such.
     writeSchedule(o->out, instance, *r.schedule, "milp", {{"solve", solveStats(r, o->milp)}});
     const ValidationReport v = validateSchedule(instance, *r.schedule);
     std::cout << fmt::format("makespan {:.2f} s, {}, wrote {}\n", v.makespan,
                              v.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
-    return 0;
+    return interrupted ? 130 : 0;
   };
 }
 

@@ -5,15 +5,15 @@
 #include <fstream>
 #include <thread>
 
-#ifndef HEADSTART_GIT_COMMIT
-#define HEADSTART_GIT_COMMIT "unknown"
-#endif
-
 namespace headstart {
+
+namespace detail {
+const char* buildCommit();  // generated at configure time (cmake/build_commit.cpp.in)
+}  // namespace detail
 
 RunProvenance runProvenance() {
   RunProvenance p;
-  p.commit = HEADSTART_GIT_COMMIT;
+  p.commit = detail::buildCommit();
   char host[256] = {0};
   if (::gethostname(host, sizeof host - 1) == 0) p.host = host;
   std::ifstream cpuinfo("/proc/cpuinfo");

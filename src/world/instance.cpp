@@ -249,10 +249,10 @@ void Instance::validate() {
             break;
           }
       }
-      std::string cycle;
+      // path[p + 1] is a predecessor of path[p], and k of path.back(): read it forwards.
+      std::string cycle = "\"" + d.tasks[k].id + "\"";
       for (std::size_t p = path.size(); p-- > static_cast<std::size_t>(seen[k]);)
-        cycle += "\"" + d.tasks[path[p]].id + "\" -> ";
-      cycle += "\"" + d.tasks[k].id + "\"";
+        cycle += " -> \"" + d.tasks[path[p]].id + "\"";
       failField("order", "the order constraints form a cycle: " + cycle);
     }
   }

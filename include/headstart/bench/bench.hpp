@@ -52,3 +52,14 @@ double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, 
                       double horizon);
 
 }  // namespace headstart
+
+namespace headstart {
+
+/// Writes the report of a bench folder: summary.md and summary.json, bar charts of time and
+/// score with error bars (time.svg/png, score.svg/png), the site of `exampleInstancePath` with
+/// its planned paths (site.png), each method's schedule on it as a Gantt chart, and
+/// report.html tying them together. Returns the path of report.html.
+std::string writeBenchReport(const std::string& outDir, const std::string& exampleInstancePath,
+                             const std::vector<BenchMethod>& methods);
+
+}  // namespace headstart
