@@ -137,7 +137,7 @@ TEST(Cli, BadInputCorpusGetsClearErrors) {
 
 TEST(Cli, DemoSaysWhereItsPictureIs) {
   const auto dir = scratch("demo");
-  const CliRun r = run("demo --out " + dir.string());
+  const CliRun r = run("demo --no-bench --out " + dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("picture:"));
   EXPECT_TRUE(fs::exists(dir / "site.png"));

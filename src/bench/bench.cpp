@@ -46,6 +46,13 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   return std::nullopt;
 }
 
+std::optional<BenchPreset> benchPreset(const std::string& name) {
+  if (name == "quick") return BenchPreset{4, 10, 20, 2, 30.0, 60.0};
+  if (name == "paper") return BenchPreset{100, 10, 20, 10, 120.0, 600.0};
+  if (name == "scale") return BenchPreset{10, 20, 100, 1, 120.0, 600.0};
+  return std::nullopt;
+}
+
 double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, double best,
                       double horizon) {
   double integral = 0.0, t = 0.0, gap = 1.0;
@@ -243,6 +250,18 @@ int runBench(const BenchOptions& options) {
           }
           if (r.schedule)
             rec["final_score"] = qualityScore(inst, validateSchedule(inst, *r.schedule)).raw;
+          // Primal gap to the best known solution at fixed times (for runs that cannot prove).
+          json gaps = json::object();
+          for (double at : {1.0, 5.0, 10.0, 30.0, 60.0, 120.0, 300.0, 600.0}) {
+            if (at > options.timeLimitSeconds + 1e-9) break;
+            double gap = 1.0;
+            for (const auto& [when, obj] : incumbents)
+              if (when <= at)
+                gap = std::min(1.0, std::abs(obj - ref.objective) /
+                                        std::max({std::abs(obj), std::abs(ref.objective), 1e-9}));
+            gaps[fmt::format("{:g}", at)] = gap;
+          }
+          rec["primal_gap_at"] = gaps;
           appendLine(runsPath, rec.dump());
           ++ranNow;
           progress.update(++finished);
@@ -329,8 +348,20 @@ json summarizeRuns(const std::vector<json>& runs) {
         toOracle.push_back(censoredTime(*r) / o->second);
     }
     const json* any = list.front();
+    // Mean primal gap at each fixed time that every run of the group recorded.
+    json gapAt = json::object();
+    const json checkpoints = any->value("primal_gap_at", json::object());  // keep it alive
+    for (const auto& [at, v] : checkpoints.items()) {
+      (void)v;
+      std::vector<double> g;
+      for (const json* r : list)
+        if (r->contains("primal_gap_at") && r->at("primal_gap_at").contains(at))
+          g.push_back(r->at("primal_gap_at").at(at).get<double>());
+      if (g.size() == list.size()) gapAt[at] = mean(g);
+    }
     rows.push_back(
         {{"formulation", any->at("formulation")},
+         {"mean_primal_gap_at", gapAt},
          {"method", any->at("method")},
          {"runs", list.size()},
          {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
@@ -390,6 +421,29 @@ std::string summaryMarkdown(const json& summary) {
             ? fmt::format("{:.0f}%", 100 * r.at("start_accepted_share").get<double>())
             : "-",
         cell(r.at("mean_start_score"), "{:.2f}"), cell(r.at("mean_final_score"), "{:.2f}"));
+  }
+  // Primal gaps at fixed times, when the runs recorded them.
+  const auto& rows = summary.at("rows");
+  if (!rows.empty() && !rows.front().value("mean_primal_gap_at", json::object()).empty()) {
+    std::vector<std::string> times;
+    for (const auto& [at, v] : rows.front().at("mean_primal_gap_at").items()) times.push_back(at);
+    std::sort(times.begin(), times.end(), [](const std::string& a, const std::string& b) {
+      return std::stod(a) < std::stod(b);
+    });
+    out +=
+        "\nMean primal gap to the best known solution (1 = no incumbent yet):\n\n| formulation | "
+        "method |";
+    for (const auto& t : times) out += fmt::format(" {} s |", t);
+    out += "\n|---|---|";
+    for (std::size_t i = 0; i < times.size(); ++i) out += "---|";
+    out += "\n";
+    for (const json& r : rows) {
+      out += fmt::format("| {} | {} |", r.at("formulation").get<std::string>(),
+                         r.at("method").get<std::string>());
+      for (const auto& t : times)
+        out += fmt::format(" {} |", cell(r.at("mean_primal_gap_at").value(t, json()), "{:.3f}"));
+      out += "\n";
+    }
   }
   if (summary.contains("provenance"))
     out += fmt::format(

@@ -35,7 +35,7 @@ Command addBench(CLI::App& app) {
       "bench", "run the warm-start experiment: methods x instances x solver seeds");
   struct Opts {
     std::string instances, out, methods = "baseline,edf,cedf,oracle", formulations = "strong",
-                                planner = "visibility";
+                                planner = "visibility", preset;
     int generate = 0;
     std::uint64_t seed = 1;
     GeneratorParams params;
@@ -46,7 +46,13 @@ Command addBench(CLI::App& app) {
   group->add_option("--instances", o->instances, "folder of instance files (*.json)");
   group->add_option("--generate", o->generate, "generate this many instances into OUT/instances")
       ->check(CLI::Range(1, 100000));
-  group->require_option(1);
+  group->require_option(0, 1);
+  cmd->add_option("--preset", o->preset,
+                  "quick: 4 instances of 10x20, 2 seeds, 30 s (a few minutes on 2 cores); "
+                  "paper: 100 instances of 10x20, 10 seeds, 120 s (the paper's experiment); "
+                  "scale: 10 instances of 20x100, 1 seed, 120 s, primal gaps at fixed times. "
+                  "Options given explicitly override the preset")
+      ->check(CLI::IsMember({"quick", "paper", "scale"}));
   addGeneratorOptions(cmd, o->params);
   cmd->add_option("--seed", o->seed, "seed of the first generated instance")->capture_default_str();
   cmd->add_option("--methods", o->methods,
@@ -70,9 +76,21 @@ Command addBench(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output folder: runs.jsonl, summary.md, summary.json")
       ->required();
-  return [o] {
+  return [o, cmd] {
     installInterruptHandlers();
     BenchOptions& b = o->bench;
+    if (!o->preset.empty()) {
+      auto unset = [&](const char* name) { return cmd->count(name) == 0; };
+      const BenchPreset p = *benchPreset(o->preset);
+      if (unset("--generate") && o->instances.empty()) o->generate = p.instances;
+      if (unset("--agents")) o->params.numAgents = p.agents;
+      if (unset("--tasks")) o->params.numTasks = p.tasks;
+      if (unset("--runs")) b.runs = p.runs;
+      if (unset("--time-limit")) b.timeLimitSeconds = p.timeLimitSeconds;
+      if (unset("--oracle-time-limit")) b.oracleTimeLimitSeconds = p.oracleTimeLimitSeconds;
+    }
+    if (o->generate == 0 && o->instances.empty())
+      throw InputError("bench: give --instances DIR, --generate N or --preset NAME");
     b.outDir = o->out;
     for (const auto& m : splitList(o->methods)) {
       const auto method = parseBenchMethod(m);

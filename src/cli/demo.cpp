@@ -9,6 +9,8 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "headstart/bench/bench.hpp"
+#include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/heuristics/policy.hpp"
@@ -29,12 +31,14 @@ Command addDemo(CLI::App& app) {
     std::string out = "out/demo";
     std::uint64_t seed = 7;
     double timeLimit = 60;
+    bool noBench = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--out", o->out, "output folder")->capture_default_str();
   cmd->add_option("--seed", o->seed, "instance seed")->capture_default_str();
   cmd->add_option("--time-limit", o->timeLimit, "solver time limit per solve, seconds")
       ->capture_default_str();
+  cmd->add_flag("--no-bench", o->noBench, "skip the quick-preset experiment at the end");
   return [o] {
     namespace fs = std::filesystem;
     installInterruptHandlers();
@@ -98,7 +102,38 @@ Command addDemo(CLI::App& app) {
     std::cout << fmt::format(
         "\ninstance: {}\npicture:  {} (site), {} (MILP schedule with Gantt chart)\n", instancePath,
         (dir / "site.png").string(), (dir / "schedule.png").string());
-    return 0;
+    if (o->noBench) return 0;
+
+    // The experiment at the quick preset: every method as a warm start, against cold and oracle.
+    const BenchPreset preset = *benchPreset("quick");
+    BenchOptions bench;
+    bench.outDir = (dir / "bench").string();
+    bench.runs = preset.runs;
+    bench.timeLimitSeconds = preset.timeLimitSeconds;
+    bench.oracleTimeLimitSeconds = preset.oracleTimeLimitSeconds;
+    for (const char* m : {"baseline", "edf", "cedf", "oracle"})
+      bench.methods.push_back(*parseBenchMethod(m));
+    GeneratorParams quick;
+    quick.numAgents = preset.agents;
+    quick.numTasks = preset.tasks;
+    for (int n = 0; n < preset.instances; ++n) {
+      const std::string path =
+          (dir / "bench" / "instances" / fmt::format("site-{}.json", 1 + n)).string();
+      if (!fs::exists(path))
+        writeInstance(path, generateInstance(quick, 1 + static_cast<std::uint64_t>(n)));
+      bench.instancePaths.push_back(path);
+    }
+    std::cout << fmt::format(
+        "\nbench, quick preset: {} instances of {}x{}, methods baseline, edf, cedf, oracle, "
+        "{} solver seeds, {} s limit\n",
+        preset.instances, preset.agents, preset.tasks, preset.runs, preset.timeLimitSeconds);
+    runBench(bench);
+    const std::string report =
+        writeBenchReport(bench.outDir, bench.instancePaths.front(), bench.methods);
+    std::cout << "\n"
+              << readFile((dir / "bench" / "summary.md").string()) << "\nreport:   " << report
+              << "\n";
+    return interruptRequested() ? 130 : 0;
   };
 }
 

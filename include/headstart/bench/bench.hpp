@@ -22,6 +22,15 @@ struct BenchMethod {
 /// Parses "edf", "cedf:assignment", "oracle", "baseline"; nullopt for unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 
+/// Named experiment sizes: quick (4 instances of 10x20, 2 seeds, 30 s: minutes on 2 cores),
+/// paper (100 instances of 10x20, 10 seeds, 120 s, as in the paper), scale (10 instances of
+/// 20x100, 1 seed, 120 s: proofs out of reach, primal gaps at fixed times instead).
+struct BenchPreset {
+  int instances, agents, tasks, runs;
+  double timeLimitSeconds, oracleTimeLimitSeconds;
+};
+std::optional<BenchPreset> benchPreset(const std::string& name);
+
 struct BenchOptions {
   std::vector<std::string> instancePaths;
   std::vector<BenchMethod> methods;
