@@ -7,6 +7,7 @@ option(HEADSTART_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(HEADSTART_BUILD_TESTS "Build the test suite" ON)
 option(HEADSTART_BUILD_BENCH "Build the benchmarks" ON)
 option(HEADSTART_FUZZ "Build the libFuzzer targets (clang)" OFF)
+option(HEADSTART_MPI "Distribute bench runs over MPI ranks (OpenMPI)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -53,6 +54,7 @@ add_library(headstart
   src/core/progress.cpp
   src/core/provenance.cpp
   src/core/interrupt.cpp
+  src/core/parallel.cpp
   src/milp/model.cpp
   src/milp/formulation.cpp
   src/milp/solver.cpp
@@ -75,6 +77,16 @@ target_sources(headstart PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/build_com
 # Boost.Geometry's buffer trips a false -Wmaybe-uninitialized at -O2.
 set_source_files_properties(src/core/geometry.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 add_library(headstart::headstart ALIAS headstart)
+if(HEADSTART_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(HEADSTART_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(headstart PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(src/core/parallel.cpp PROPERTIES COMPILE_DEFINITIONS HEADSTART_WITH_MPI)
+  message(STATUS "headstart: MPI support on (${MPI_CXX_LIBRARIES})")
+else()
+  message(STATUS "headstart: MPI support off")
+endif()
 headstart_target_settings(headstart)
 target_include_directories(headstart
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

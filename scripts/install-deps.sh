@@ -11,6 +11,7 @@ packages=(
   libcairo2-dev libtbb-dev libeigen3-dev
   libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev
   clang-14 libclang-rt-14-dev
+  libopenmpi-dev openmpi-bin
 )
 
 SUDO=""

@@ -14,6 +14,7 @@
 #include "fixtures.hpp"
 #include "headstart/bench/bench.hpp"
 #include "headstart/core/files.hpp"
+#include "headstart/core/parallel.hpp"
 #include "headstart/io/instance_json.hpp"
 
 using namespace headstart;
@@ -169,4 +170,43 @@ TEST(Bench, SummaryComparesWithBaselineAndOracle) {
     EXPECT_DOUBLE_EQ(row["proven_share"].get<double>(), 1.0);
   }
   EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| strong | oracle |"));
+}
+
+// `mpirun -n 2 headstart bench` shards the runs over the ranks and merges them into the same
+// runs.jsonl one process writes: the same runs, in the same order.
+TEST(Bench, TwoMpiRanksGiveTheSameRunsAsOneProcess) {
+  if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "built without MPI or no mpirun";
+  const fs::path dir = scratch("mpi");
+  const auto instances = tinyInstances(dir, 3, 3, 6);
+  fs::create_directories(dir / "in");
+  for (const auto& p : instances) fs::rename(p, dir / "in" / fs::path(p).filename());
+  const std::string args =
+      " bench --instances " + (dir / "in").string() +
+      " --methods baseline,cedf,oracle --formulations paper,strong --runs 2 --time-limit 20 --out ";
+  ASSERT_EQ(
+      std::system((std::string(HEADSTART_CLI) + args + (dir / "one").string() + " > /dev/null 2>&1")
+                      .c_str()),
+      0);
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 "
+      "mpirun -n 2 ";
+  ASSERT_EQ(std::system((mpirun + HEADSTART_CLI + args + (dir / "two").string() + " > " +
+                         (dir / "mpi.log").string() + " 2>&1")
+                            .c_str()),
+            0)
+      << readFile((dir / "mpi.log").string());
+  const auto one = readRuns((dir / "one" / "runs.jsonl").string());
+  const auto two = readRuns((dir / "two" / "runs.jsonl").string());
+  ASSERT_EQ(one.size(), 3u * 3 * 2 * 2);
+  ASSERT_EQ(two.size(), one.size());
+  for (std::size_t i = 0; i < one.size(); ++i)
+    for (const char* field : {"instance", "method", "formulation", "seed", "status"})
+      EXPECT_EQ(one[i][field], two[i][field]) << "line " << i << " field " << field;
+  EXPECT_EQ(keys(dir / "one"), keys(dir / "two"));
+  for (const auto& e : fs::directory_iterator(dir / "two"))
+    EXPECT_EQ(e.path().filename().string().rfind("runs.rank", 0), std::string::npos)
+        << "shard left behind";
+  EXPECT_TRUE(fs::exists(dir / "two" / "report.html"));
 }

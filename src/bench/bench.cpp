@@ -14,6 +14,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/parallel.hpp"
 #include "headstart/core/progress.hpp"
 #include "headstart/core/provenance.hpp"
 #include "headstart/heuristics/policy.hpp"
@@ -153,16 +154,32 @@ int runBench(const BenchOptions& options) {
   if (options.methods.empty()) throw InputError("--methods: no methods");
   fs::create_directories(fs::path(options.outDir) / "oracle");
   const std::string runsPath = (fs::path(options.outDir) / "runs.jsonl").string();
+  // Under MPI each rank appends to its own shard; rank 0 merges them at the end.
+  const int rank = parallelRank(), size = parallelSize();
+  const std::string myPath =
+      size > 1 ? (fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", rank)).string()
+               : runsPath;
+  std::vector<std::string> shards;
+  for (const auto& e : fs::directory_iterator(options.outDir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("runs.rank", 0) == 0 && e.path().extension() == ".jsonl")
+      shards.push_back(e.path().string());
+  }
   // Drop a torn last line before appending, or the next run would be glued to it.
   std::set<std::string> done;
-  if (fs::exists(runsPath)) {
-    const std::string text = readFile(runsPath);
+  for (const std::string& path : [&] {
+         std::vector<std::string> all = shards;
+         all.push_back(runsPath);
+         return all;
+       }()) {
+    if (!fs::exists(path)) continue;
+    const std::string text = readFile(path);
     std::string kept;
-    for (const json& r : readRuns(runsPath)) {
+    for (const json& r : readRuns(path)) {
       done.insert(runKey(r));
       kept += r.dump() + "\n";
     }
-    if (kept != text) writeFileAtomic(runsPath, kept);
+    if (kept != text && path == myPath) writeFileAtomic(path, kept);
   }
   const RunProvenance prov = runProvenance();
 
@@ -177,20 +194,33 @@ int runBench(const BenchOptions& options) {
                         static_cast<std::size_t>(options.runs));
   long finished = 0;
   int ranNow = 0;
-  Progress progress("bench", total);
+  auto oraclePath = [&](std::size_t n) {
+    return (fs::path(options.outDir) / "oracle" /
+            (fs::path(options.instancePaths[n]).stem().string() + ".json"))
+        .string();
+  };
+  // References first, spread over the ranks; then every rank reads them all.
+  for (std::size_t n = static_cast<std::size_t>(rank); n < instances.size();
+       n += static_cast<std::size_t>(size))
+    bestKnown(instances[n], oraclePath(n), options);
+  parallelBarrier();
+  std::optional<Progress> progress;
+  if (rank == 0) progress.emplace("bench", total);
+  long index = -1;  // position in the canonical order; rank r does index % size == r
   for (std::size_t n = 0; n < instances.size(); ++n) {
     const Instance& inst = instances[n];
     const std::string stem = fs::path(options.instancePaths[n]).stem().string();
-    const Reference ref =
-        bestKnown(inst, (fs::path(options.outDir) / "oracle" / (stem + ".json")).string(), options);
+    const Reference ref = bestKnown(inst, oraclePath(n), options);
     for (const Formulation f : options.formulations)
       for (const BenchMethod& method : options.methods)
         for (int seed = 1; seed <= options.runs; ++seed) {
           if (interruptRequested()) return ranNow;
+          ++index;
+          if (index % size != rank) continue;
           const std::string key =
               runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed);
           if (done.count(key)) {
-            progress.update(++finished);
+            if (progress) progress->update(finished += size);
             continue;
           }
           std::optional<WarmStart> start;
@@ -262,12 +292,44 @@ int runBench(const BenchOptions& options) {
             gaps[fmt::format("{:g}", at)] = gap;
           }
           rec["primal_gap_at"] = gaps;
-          appendLine(runsPath, rec.dump());
+          appendLine(myPath, rec.dump());
           ++ranNow;
-          progress.update(++finished);
+          if (progress) progress->update(finished += size);
         }
   }
-  progress.finish();
+  if (progress) progress->finish();
+  if (size > 1) {
+    // Merge: rank 0 writes runs.jsonl as one process would (canonical order), then drops
+    // the shards. Every rank's lines are flushed before the barrier.
+    parallelBarrier();
+    if (rank == 0) {
+      std::map<std::string, json> byKey;
+      std::vector<std::string> all = {runsPath};
+      for (int r = 0; r < size; ++r)
+        all.push_back((fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", r)).string());
+      for (const auto& e : fs::directory_iterator(options.outDir))
+        if (e.path().filename().string().rfind("runs.rank", 0) == 0)
+          all.push_back(e.path().string());
+      for (const auto& path : all)
+        for (json& r : readRuns(path)) byKey.emplace(runKey(r), std::move(r));
+      std::string text;
+      for (const Instance& inst : instances)
+        for (const Formulation f : options.formulations)
+          for (const BenchMethod& method : options.methods)
+            for (int seed = 1; seed <= options.runs; ++seed) {
+              auto it = byKey.find(
+                  runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed));
+              if (it == byKey.end()) continue;
+              text += it->second.dump() + "\n";
+              byKey.erase(it);
+            }
+      for (const auto& [key, r] : byKey) text += r.dump() + "\n";  // runs of other settings, kept
+      writeFileAtomic(runsPath, text);
+      for (const auto& path : all)
+        if (path != runsPath) fs::remove(path);
+    }
+    parallelBarrier();
+  }
   return ranNow;
 }
 

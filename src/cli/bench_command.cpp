@@ -11,6 +11,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/parallel.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
 #include "options.hpp"
@@ -123,6 +124,7 @@ Command addBench(CLI::App& app) {
         throw InputError("--instances: no .json files in " + o->instances);
     }
     const int ran = runBench(b);
+    if (parallelRank() != 0) return interruptRequested() ? 130 : 0;  // rank 0 reports
     const std::string report = writeBenchReport(o->out, b.instancePaths.front(), b.methods);
     std::cout << readFile((fs::path(o->out) / "summary.md").string())
               << fmt::format("\n{} runs done now; report: {}\n", ran, report);

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "headstart/core/error.hpp"
+#include "headstart/core/parallel.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -34,6 +35,10 @@ int main(int argc, char** argv) {
   add(headstart::cli::addBench);
   add(headstart::cli::addDemo);
 
+  headstart::initParallel(&argc, &argv);
+  struct Finalize {
+    ~Finalize() { headstart::finalizeParallel(); }
+  } finalize;
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
