@@ -65,6 +65,7 @@ add_library(headstart
   src/bench/bench.cpp
   src/bench/report.cpp
   src/render/chart.cpp
+  src/render/picture.cpp
 )
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                 OUTPUT_VARIABLE HEADSTART_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

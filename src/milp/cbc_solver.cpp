@@ -112,30 +112,8 @@ class CbcSolverBackend : public MilpSolver {
                     const MilpStart* start) override {
     SolveResult result;
     const int n = static_cast<int>(m.columns.size());
-    std::vector<double> colLb(n), colUb(n), obj(n), rowLb(m.rows.size()), rowUb(m.rows.size());
-    for (int c = 0; c < n; ++c) {
-      colLb[c] = m.columns[c].lower;
-      colUb[c] = m.columns[c].upper == kInf ? COIN_DBL_MAX : m.columns[c].upper;
-      obj[c] = m.columns[c].objective;
-    }
-    CoinPackedMatrix matrix(false, 0, 0);
-    matrix.setDimensions(0, n);
-    for (std::size_t r = 0; r < m.rows.size(); ++r) {
-      const MilpRow& row = m.rows[r];
-      matrix.appendRow(static_cast<int>(row.columns.size()), row.columns.data(),
-                       row.coefficients.data());
-      rowLb[r] = row.lower == -kInf ? -COIN_DBL_MAX : row.lower;
-      rowUb[r] = row.upper == kInf ? COIN_DBL_MAX : row.upper;
-    }
     OsiClpSolverInterface osi;
-    osi.messageHandler()->setLogLevel(0);
-    osi.loadProblem(matrix, colLb.data(), colUb.data(), obj.data(), rowLb.data(), rowUb.data());
-    for (int c = 0; c < n; ++c) {
-      if (m.columns[c].integer) osi.setInteger(c);
-      osi.setColName(c, m.columns[c].name);
-    }
-    for (std::size_t r = 0; r < m.rows.size(); ++r)
-      osi.setRowName(static_cast<int>(r), m.rows[r].name);
+    loadIntoClp(m, osi);
 
     CbcModel model(osi);
     CbcSolverUsefulData data;

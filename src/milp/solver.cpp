@@ -38,17 +38,7 @@ std::unique_ptr<MilpSolver> makeSolver(const std::string& name) {
 }
 
 namespace detail {
-void finishTimes(SolveResult& result) {
-  if (result.trajectory.empty()) return;
-  result.secondsToFirst = result.trajectory.front().seconds;
-  result.secondsToBest = result.trajectory.back().seconds;
-}
-}  // namespace detail
-
-void writeModelFile(const MilpModel& m, const std::string& path) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext != ".mps" && ext != ".lp")
-    throw InputError(path + ": unknown model format \"" + ext + "\" (use .mps or .lp)");
+void loadIntoClp(const MilpModel& m, OsiClpSolverInterface& osi) {
   const int n = static_cast<int>(m.columns.size());
   std::vector<double> colLb(n), colUb(n), obj(n), rowLb(m.rows.size()), rowUb(m.rows.size());
   for (int c = 0; c < n; ++c) {
@@ -65,14 +55,32 @@ void writeModelFile(const MilpModel& m, const std::string& path) {
     rowLb[r] = row.lower == -kInf ? -COIN_DBL_MAX : row.lower;
     rowUb[r] = row.upper == kInf ? COIN_DBL_MAX : row.upper;
   }
-  OsiClpSolverInterface osi;
   osi.messageHandler()->setLogLevel(0);
   osi.loadProblem(matrix, colLb.data(), colUb.data(), obj.data(), rowLb.data(), rowUb.data());
-  std::vector<std::string> colNames, rowNames;
   for (int c = 0; c < n; ++c) {
     if (m.columns[c].integer) osi.setInteger(c);
-    colNames.push_back(m.columns[c].name);
+    osi.setColName(c, m.columns[c].name);
   }
+  for (std::size_t r = 0; r < m.rows.size(); ++r)
+    osi.setRowName(static_cast<int>(r), m.rows[r].name);
+}
+
+void finishTimes(SolveResult& result) {
+  if (result.trajectory.empty()) return;
+  result.secondsToFirst = result.trajectory.front().seconds;
+  result.secondsToBest = result.trajectory.back().seconds;
+}
+}  // namespace detail
+
+void writeModelFile(const MilpModel& m, const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext != ".mps" && ext != ".lp")
+    throw InputError(path + ": unknown model format \"" + ext + "\" (use .mps or .lp)");
+  const int n = static_cast<int>(m.columns.size());
+  OsiClpSolverInterface osi;
+  detail::loadIntoClp(m, osi);
+  std::vector<std::string> colNames, rowNames;
+  for (int c = 0; c < n; ++c) colNames.push_back(m.columns[c].name);
   for (const auto& r : m.rows) rowNames.push_back(r.name);
   // Write beside the target, then rename: an interrupted export leaves no truncated file.
   const std::string tmp = path + ".tmp" + ext;

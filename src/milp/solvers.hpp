@@ -5,10 +5,16 @@
 
 #include "headstart/milp/solver.hpp"
 
+class OsiClpSolverInterface;
+
 namespace headstart::detail {
 
 std::unique_ptr<MilpSolver> makeCbcSolver();
 std::unique_ptr<MilpSolver> makeGlpkSolver();
+
+/// Loads the model (bounds, matrix, integrality, names) into a Clp interface: CBC solves it,
+/// the MPS and LP writers write it.
+void loadIntoClp(const MilpModel& model, OsiClpSolverInterface& osi);
 
 /// Fills secondsToFirst / secondsToBest from the trajectory.
 void finishTimes(SolveResult& result);

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "headstart/core/error.hpp"
+#include "picture.hpp"
 
 namespace headstart {
 
@@ -47,21 +48,9 @@ std::pair<double, double> niceAxis(double top) {
 
 void renderBarChart(const BarChart& chart, const std::string& path, int widthPixels,
                     int heightPixels) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext != ".svg" && ext != ".png" && ext != ".pdf")
-    throw InputError(path + ": unknown picture format \"" + ext + "\" (use .svg, .png or .pdf)");
-  if (const auto parent = std::filesystem::path(path).parent_path(); !parent.empty())
-    std::filesystem::create_directories(parent);
   const double W = widthPixels, H = heightPixels;
-  const std::string tmp = path + ".tmp" + ext;
-  cairo_surface_t* surface =
-      ext == ".svg"   ? cairo_svg_surface_create(tmp.c_str(), W, H)
-      : ext == ".pdf" ? cairo_pdf_surface_create(tmp.c_str(), W, H)
-                      : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, widthPixels, heightPixels);
-  cairo_t* cr = cairo_create(surface);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  detail::PictureFile picture(path, W, H);
+  cairo_t* cr = picture.context();
 
   const double left = 80, right = 20, top = 50, bottom = 90;
   const double plotW = W - left - right, plotH = H - top - bottom;
@@ -144,18 +133,7 @@ void renderBarChart(const BarChart& chart, const std::string& path, int widthPix
     label(cr, lx + 18, ly, chart.series[s].name, 11);
   }
   label(cr, W - right - 230, H - 30, "bars: mean; whiskers: one standard deviation", 10);
-  cairo_destroy(cr);
-  cairo_surface_flush(surface);
-  cairo_status_t status = CAIRO_STATUS_SUCCESS;
-  if (ext == ".png") status = cairo_surface_write_to_png(surface, tmp.c_str());
-  cairo_surface_finish(surface);
-  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write chart " + path + ": " + cairo_status_to_string(status));
-  }
-  std::filesystem::rename(tmp, path);
+  picture.save();
 }
 
 }  // namespace headstart

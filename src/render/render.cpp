@@ -14,6 +14,7 @@
 
 #include "headstart/core/error.hpp"
 #include "headstart/motion/planner.hpp"
+#include "picture.hpp"
 
 namespace headstart {
 
@@ -250,25 +251,8 @@ void renderInstance(const Instance& given, const std::string& path, const Render
   const double ganttHeight = opt.schedule ? 50 + inst.numAgents() * rowHeight + 20 : 0;
   const double height = titleHeight + mapHeight + 2 * margin + ganttHeight;
 
-  if (const auto parent = std::filesystem::path(path).parent_path(); !parent.empty())
-    std::filesystem::create_directories(parent);
-  const std::string tmp = path + ".tmp" + ext;
-  cairo_surface_t* surface = nullptr;
-  if (ext == ".svg")
-    surface = cairo_svg_surface_create(tmp.c_str(), width, height);
-  else if (ext == ".pdf")
-    surface = cairo_pdf_surface_create(tmp.c_str(), width, height);
-  else
-    surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(width),
-                                         static_cast<int>(height));
-  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
-    cairo_surface_destroy(surface);
-    throw std::runtime_error("cannot create picture " + path);
-  }
-  cairo_t* cr = cairo_create(surface);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  detail::PictureFile picture(path, width, height);
+  cairo_t* cr = picture.context();
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
   const std::string title =
       opt.title.empty()
@@ -281,19 +265,7 @@ void renderInstance(const Instance& given, const std::string& path, const Render
   if (opt.schedule)
     drawGantt(cr, inst, opt, margin, margin + titleHeight + mapHeight + 50, width - 2 * margin,
               rowHeight);
-  cairo_destroy(cr);
-  cairo_surface_flush(surface);
-  cairo_status_t status = CAIRO_STATUS_SUCCESS;
-  if (ext == ".png") status = cairo_surface_write_to_png(surface, tmp.c_str());
-  cairo_surface_finish(surface);
-  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write picture " + path + ": " +
-                             cairo_status_to_string(status));
-  }
-  std::filesystem::rename(tmp, path);
+  picture.save();
 }
 
 }  // namespace headstart
