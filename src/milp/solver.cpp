@@ -46,15 +46,24 @@ void loadIntoClp(const MilpModel& m, OsiClpSolverInterface& osi) {
     colUb[c] = m.columns[c].upper == kInf ? COIN_DBL_MAX : m.columns[c].upper;
     obj[c] = m.columns[c].objective;
   }
-  CoinPackedMatrix matrix(false, 0, 0);
-  matrix.setDimensions(0, n);
+  // Row-ordered arrays in one go: appending rows one by one reallocates (quadratic time).
+  std::vector<double> elements;
+  std::vector<int> indices, lengths;
+  std::vector<CoinBigIndex> starts;
+  elements.reserve(m.numNonzeros());
+  indices.reserve(m.numNonzeros());
   for (std::size_t r = 0; r < m.rows.size(); ++r) {
     const MilpRow& row = m.rows[r];
-    matrix.appendRow(static_cast<int>(row.columns.size()), row.columns.data(),
-                     row.coefficients.data());
+    starts.push_back(static_cast<CoinBigIndex>(elements.size()));
+    lengths.push_back(static_cast<int>(row.columns.size()));
+    elements.insert(elements.end(), row.coefficients.begin(), row.coefficients.end());
+    indices.insert(indices.end(), row.columns.begin(), row.columns.end());
     rowLb[r] = row.lower == -kInf ? -COIN_DBL_MAX : row.lower;
     rowUb[r] = row.upper == kInf ? COIN_DBL_MAX : row.upper;
   }
+  const CoinPackedMatrix matrix(false, n, static_cast<int>(m.rows.size()),
+                                static_cast<CoinBigIndex>(elements.size()), elements.data(),
+                                indices.data(), starts.data(), lengths.data());
   osi.messageHandler()->setLogLevel(0);
   osi.loadProblem(matrix, colLb.data(), colUb.data(), obj.data(), rowLb.data(), rowUb.data());
   for (int c = 0; c < n; ++c) {
