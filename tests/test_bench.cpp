@@ -192,10 +192,11 @@ TEST(Bench, TwoMpiRanksGiveTheSameRunsAsOneProcess) {
       std::system((std::string(HEADSTART_CLI) + args + (dir / "one").string() + " > /dev/null 2>&1")
                       .c_str()),
       0);
+  // Under the sanitizer build, OpenMPI's dlopen'ed plugins leak at exit in "unknown modules"
+  // that no suppression can name: leak checking is off for the MPI processes only.
   const std::string mpirun =
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
-      "OMPI_MCA_rmaps_base_oversubscribe=1 "
-      "mpirun -n 2 ";
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+      "ASAN_OPTIONS=detect_leaks=0 mpirun -n 2 ";
   ASSERT_EQ(std::system((mpirun + HEADSTART_CLI + args + (dir / "two").string() + " > " +
                          (dir / "mpi.log").string() + " 2>&1")
                             .c_str()),
