@@ -165,7 +165,8 @@ TEST(Bench, SummaryComparesWithBaselineAndOracle) {
     EXPECT_EQ(row["runs"], 4);
     int optimal = 0;
     for (const auto& r : runs)
-      optimal += r["method"] == row["method"] && r["formulation"] == row["formulation"] && r["status"] == "optimal";
+      optimal += r["method"] == row["method"] && r["formulation"] == row["formulation"] &&
+                 r["status"] == "optimal";
     EXPECT_DOUBLE_EQ(row["proven_share"].get<double>(), optimal / 4.0);
     if (row["method"] == "baseline") {
       EXPECT_DOUBLE_EQ(row["ratio_to_baseline_median"].get<double>(), 1.0);
@@ -195,7 +196,8 @@ TEST(Bench, TwoMpiRanksGiveTheSameRunsAsOneProcess) {
   // Under the sanitizer build, OpenMPI's dlopen'ed plugins leak at exit in "unknown modules"
   // that no suppression can name: leak checking is off for the MPI processes only.
   const std::string mpirun =
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 "
       "ASAN_OPTIONS=detect_leaks=0 mpirun -n 2 ";
   ASSERT_EQ(std::system((mpirun + HEADSTART_CLI + args + (dir / "two").string() + " > " +
                          (dir / "mpi.log").string() + " 2>&1")
