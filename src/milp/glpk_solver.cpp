@@ -27,6 +27,20 @@ struct CallbackState {
   bool interrupted = false;
 };
 
+// GLPK's bound kind for [lower, upper] (infinite ends allowed), with the values it wants.
+struct GlpkBounds {
+  int type;
+  double lower, upper;
+};
+GlpkBounds glpkBounds(double lower, double upper) {
+  const bool lo = lower != -kInf, hi = upper != kInf;
+  const int type = lo && hi ? (lower == upper ? GLP_FX : GLP_DB)
+                   : lo     ? GLP_LO
+                   : hi     ? GLP_UP
+                            : GLP_FR;
+  return {type, lo ? lower : 0.0, hi ? upper : 0.0};
+}
+
 void callback(glp_tree* tree, void* info) {
   auto* s = static_cast<CallbackState*>(info);
   int active = 0, current = 0, total = 0;
@@ -71,12 +85,8 @@ class GlpkSolverBackend : public MilpSolver {
     glp_add_cols(lp, n);
     for (int c = 0; c < n; ++c) {
       const MilpColumn& col = m.columns[c];
-      const bool lo = col.lower != -kInf, hi = col.upper != kInf;
-      const int type = lo && hi ? (col.lower == col.upper ? GLP_FX : GLP_DB)
-                       : lo     ? GLP_LO
-                       : hi     ? GLP_UP
-                                : GLP_FR;
-      glp_set_col_bnds(lp, c + 1, type, lo ? col.lower : 0.0, hi ? col.upper : 0.0);
+      const auto [type, lo, hi] = glpkBounds(col.lower, col.upper);
+      glp_set_col_bnds(lp, c + 1, type, lo, hi);
       glp_set_obj_coef(lp, c + 1, col.objective);
       if (col.integer)
         glp_set_col_kind(lp, c + 1, col.lower == 0 && col.upper == 1 ? GLP_BV : GLP_IV);
@@ -87,12 +97,8 @@ class GlpkSolverBackend : public MilpSolver {
     std::vector<double> ar{0.0};
     for (int r = 0; r < rows; ++r) {
       const MilpRow& row = m.rows[r];
-      const bool lo = row.lower != -kInf, hi = row.upper != kInf;
-      const int type = lo && hi ? (row.lower == row.upper ? GLP_FX : GLP_DB)
-                       : lo     ? GLP_LO
-                       : hi     ? GLP_UP
-                                : GLP_FR;
-      glp_set_row_bnds(lp, r + 1, type, lo ? row.lower : 0.0, hi ? row.upper : 0.0);
+      const auto [type, lo, hi] = glpkBounds(row.lower, row.upper);
+      glp_set_row_bnds(lp, r + 1, type, lo, hi);
       for (std::size_t e = 0; e < row.columns.size(); ++e) {
         ia.push_back(r + 1);
         ja.push_back(row.columns[e] + 1);
