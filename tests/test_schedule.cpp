@@ -132,11 +132,10 @@ TEST(QualityScore, FollowsEquationOne) {
 
 // The engine's schedules satisfy every constraint except the windows, whatever the orders.
 TEST(TimingEngine, RandomSequencesPassTheValidatorUpToWindows) {
-  int checked = 0;
   for (int seed = 0; seed < 30; ++seed) {
     const Instance inst = generateInstance(headstart::test::paramsOfSize(4, 9), seed);
     Rng rng(seed);
-    // A random able agent per task, sequences in a random topological order: no deadlock.
+    // A random able agent per task, each sequence in topological order: no deadlock.
     std::vector<int> topo = inst.topologicalOrder();
     std::vector<std::vector<int>> seqs(inst.numAgents());
     for (int k : topo) {
@@ -150,12 +149,10 @@ TEST(TimingEngine, RandomSequencesPassTheValidatorUpToWindows) {
     const ValidationReport v = validateSchedule(inst, r.schedule);
     for (int k = 0; k < inst.numTasks(); ++k)
       for (const auto& why : v.tasks[k].reasons) {
-        ++checked;
         EXPECT_THAT(why, HasSubstr("deadline")) << "seed " << seed << ": " << why;
       }
     EXPECT_EQ(agentSequences(r.schedule, inst.numAgents()), seqs);
   }
-  (void)checked;
 }
 
 TEST(TimingEngine, ReportsADeadlockBetweenOrdersAndConstraints) {
