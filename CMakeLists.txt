@@ -32,6 +32,8 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc osi-clp)
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
+# libtorch (Debian's libtorch-dev, CPU): its config sets TORCH_LIBRARIES.
+find_package(Torch REQUIRED)
 
 add_library(headstart
   src/core/error.cpp
@@ -66,6 +68,11 @@ add_library(headstart
   src/bench/report.cpp
   src/render/chart.cpp
   src/render/picture.cpp
+  src/learn/features.cpp
+  src/learn/expert.cpp
+  src/learn/registry.cpp
+  src/learn/network.cpp
+  src/learn/train.cpp
 )
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                 OUTPUT_VARIABLE HEADSTART_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -97,7 +104,10 @@ target_include_directories(headstart SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS} ${GLPK_
 target_link_libraries(headstart
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt spdlog::spdlog Boost::graph ${OMPL_LIBRARIES} PkgConfig::CAIRO PkgConfig::CBC
-          ${GLPK_LIBRARY} TBB::tbb)
+          ${GLPK_LIBRARY} TBB::tbb ${TORCH_LIBRARIES})
+# Shipped models: found in the source tree when run from the build, else where installed.
+set_source_files_properties(src/learn/registry.cpp PROPERTIES COMPILE_DEFINITIONS
+  "HEADSTART_SOURCE_MODELS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/models\";HEADSTART_INSTALL_MODELS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/headstart/models\"")
 
 add_executable(headstart_cli
   src/cli/main.cpp
@@ -107,6 +117,7 @@ add_executable(headstart_cli
   src/cli/demo.cpp
   src/cli/solve_commands.cpp
   src/cli/bench_command.cpp
+  src/cli/learn_commands.cpp
 )
 set_target_properties(headstart_cli PROPERTIES OUTPUT_NAME headstart)
 headstart_target_settings(headstart_cli)
@@ -129,6 +140,8 @@ install(TARGETS headstart headstart_cli EXPORT headstartTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/headstart DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/models
+        FILES_MATCHING PATTERN "*.pt" PATTERN "*.json")
 install(EXPORT headstartTargets NAMESPACE headstart:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/headstart)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/headstartConfig.cmake.in

@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev
   clang-14 libclang-rt-14-dev
   libopenmpi-dev openmpi-bin
+  libtorch-dev libopenblas0-openmp
 )
 
 SUDO=""

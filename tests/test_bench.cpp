@@ -217,3 +217,29 @@ TEST(Bench, TwoMpiRanksGiveTheSameRunsAsOneProcess) {
         << "shard left behind";
   EXPECT_TRUE(fs::exists(dir / "two" / "report.html"));
 }
+
+// Worker processes (--jobs) shard the runs like MPI ranks and merge them the same way; learned
+// methods run in the workers too.
+TEST(Bench, WorkerProcessesGiveTheSameRunsAsOneProcess) {
+  const fs::path dir = scratch("jobs");
+  auto o = options(tinyInstances(dir, 3), dir / "one");
+  o.methods.push_back(*parseBenchMethod("bcrl"));
+  o.formulations = {Formulation::Strong};
+  runBench(o);
+  auto two = o;
+  two.outDir = (dir / "two").string();
+  two.jobs = 2;
+  EXPECT_EQ(runBench(two), 3 * 5 * 2);
+  const auto a = readRuns((dir / "one" / "runs.jsonl").string());
+  const auto b = readRuns((dir / "two" / "runs.jsonl").string());
+  ASSERT_EQ(a.size(), 3u * 5 * 2);
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (const char* field : {"instance", "method", "formulation", "seed", "status", "start_score"})
+      EXPECT_EQ(a[i].value(field, nlohmann::json()), b[i].value(field, nlohmann::json()))
+          << "line " << i << " field " << field;
+  for (const auto& e : fs::directory_iterator(dir / "two"))
+    EXPECT_EQ(e.path().filename().string().rfind("runs.rank", 0), std::string::npos)
+        << "shard left behind";
+  EXPECT_EQ(runBench(two), 0) << "a finished bench has nothing left to run";
+}

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "headstart/core/files.hpp"
 
 namespace fs = std::filesystem;
@@ -268,4 +270,76 @@ TEST(Cli, InterruptedSolveStopsCleanly) {
   }
   for (const auto& e : fs::directory_iterator(out.parent_path()))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left a temporary file";
+}
+
+// The learned policies through the program: the shipped models, their verdicts, bad models.
+TEST(Cli, LearnedPoliciesScheduleWithTheValidatorsVerdict) {
+  for (const std::string method : {"bc", "bcrl"}) {
+    const auto out = scratch(method + ".json");
+    const CliRun r =
+        run("solve " + kData + "/yard.json --method " + method + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto doc = nlohmann::json::parse(headstart::readFile(out.string()));
+    EXPECT_EQ(doc["method"], method);
+    const CliRun v = run("validate " + kData + "/yard.json " + out.string());
+    EXPECT_EQ(v.status == 0, doc["validation"]["feasible"].get<bool>()) << v.output;
+    const auto warm = scratch(method + "-warm.json");
+    const CliRun w = run("solve " + kData + "/yard.json --warm-start " + method +
+                         " --time-limit 30 --out " + warm.string());
+    ASSERT_EQ(w.status, 0) << w.output;
+    EXPECT_THAT(w.output, HasSubstr("optimal"));
+  }
+}
+
+TEST(Cli, BadModelFilesExitWithStatus2) {
+  const auto bad = scratch("bad.pt");
+  { std::ofstream(bad) << "not a model"; }
+  CliRun r = run("solve " + kData + "/yard.json --method bc --model " + bad.string() + " --out " +
+                 scratch("x.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("bad.pt: not a headstart model"));
+  r = run("solve " + kData + "/yard.json --method edf --model " + bad.string() + " --out " +
+          scratch("x.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("--model: only for"));
+  r = run("bench --instances " + kData + " --methods bc --model bc=" + bad.string() +
+          " --runs 1 --out " + scratch("b").string());
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST(Cli, ExpertTrainAndEvaluateEndToEnd) {
+  const auto dir = scratch("learn");
+  const std::string d = dir.string();
+  CliRun r =
+      run("expert --generate 6 --agents 3 --tasks 6 --seed 70 --time-limit 20 --jobs 2 --out " + d);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("6 instances, 6 solved now"));
+  r = run("expert --generate 6 --agents 3 --tasks 6 --seed 70 --time-limit 20 --out " + d);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("0 solved now, 6 already solved"));
+  r = run("train bc --expert " + d + " --out " + d + "/bc.pt --epochs 3 --hidden 8");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("best epoch"));
+  r = run("train rl --init " + d + "/bc.pt --expert " + d + " --out " + d +
+          "/rl.pt --iterations 2 --batch 2 --samples 2 --solver-weight 0 --eval-every 1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("evaluate --instances " + d + "/instances --best " + d +
+          "/solutions --methods edf,cedf,bc,bcrl --model bc=" + d + "/bc.pt --model bcrl=" + d +
+          "/rl.pt --repeats 1 --out " + d + "/eval");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto ev = nlohmann::json::parse(headstart::readFile(d + "/eval/evaluation.json"));
+  ASSERT_EQ(ev["summary"].size(), 4u);
+  ASSERT_EQ(ev["instances"].size(), 6u);
+  for (const auto& inst : ev["instances"]) {
+    // The reference is the expert's optimum: no feasible schedule may beat it.
+    ASSERT_TRUE(inst["best_from_reference"].get<bool>());
+    for (const std::string m : {"edf", "cedf", "bc", "bcrl"}) {
+      if (inst[m]["feasible"].get<bool>()) {
+        EXPECT_GE(inst[m]["gap"].get<double>(), -1e-9);
+      }
+    }
+  }
+  r = run("train bc --expert " + d + "/instances --out " + d + "/x.pt");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("not an expert folder"));
 }

@@ -1,15 +1,19 @@
 #include "headstart/bench/bench.hpp"
 
 #include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <set>
+#include <thread>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -20,6 +24,7 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
@@ -43,7 +48,7 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     m.mode = *mode;
   }
   if (m.name == "baseline") return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
-  if (m.name == "oracle" || makeHeuristicPolicy(m.name)) return m;
+  if (m.name == "oracle" || makeHeuristicPolicy(m.name) || isLearnedPolicy(m.name)) return m;
   return std::nullopt;
 }
 
@@ -147,6 +152,47 @@ Reference bestKnown(const Instance& inst, const std::string& path, const BenchOp
   return ref;
 }
 
+// Runs work(0 .. jobs-1): inline when jobs is 1, else in forked worker processes (CBC's driver
+// keeps global state, so threads would not be safe), calling poll() every half second while
+// they run. Throws when a worker fails.
+void forEachWorker(int jobs, const std::function<void(int)>& work,
+                   const std::function<void()>& poll) {
+  if (jobs == 1) {
+    work(0);
+    return;
+  }
+  std::vector<pid_t> children;
+  for (int j = 0; j < jobs; ++j) {
+    const pid_t pid = fork();
+    if (pid < 0) throw std::runtime_error("bench: fork failed");
+    if (pid == 0) {
+      int rc = 0;
+      try {
+        work(j);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "headstart: bench worker %d: %s\n", j, e.what());
+        rc = 2;
+      }
+      std::fflush(nullptr);
+      _exit(rc);
+    }
+    children.push_back(pid);
+  }
+  int running = jobs, failed = 0;
+  while (running > 0) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      --running;
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
+      continue;
+    }
+    if (poll) poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  if (failed) throw std::runtime_error(fmt::format("bench: {} worker(s) failed", failed));
+}
+
 }  // namespace
 
 int runBench(const BenchOptions& options) {
@@ -154,11 +200,21 @@ int runBench(const BenchOptions& options) {
   if (options.methods.empty()) throw InputError("--methods: no methods");
   fs::create_directories(fs::path(options.outDir) / "oracle");
   const std::string runsPath = (fs::path(options.outDir) / "runs.jsonl").string();
-  // Under MPI each rank appends to its own shard; rank 0 merges them at the end.
+  // Workers: `jobs` processes on each MPI rank. With more than one, each appends to its own
+  // shard and rank 0 merges them at the end.
   const int rank = parallelRank(), size = parallelSize();
-  const std::string myPath =
-      size > 1 ? (fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", rank)).string()
+  const int jobs = std::max(1, options.jobs);
+  const int workers = size * jobs;
+  auto shardPath = [&](int worker) {
+    return workers > 1
+               ? (fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", worker)).string()
                : runsPath;
+  };
+  auto mine = [&](const std::string& path) {
+    for (int j = 0; j < jobs; ++j)
+      if (path == shardPath(rank * jobs + j)) return true;
+    return false;
+  };
   std::vector<std::string> shards;
   for (const auto& e : fs::directory_iterator(options.outDir)) {
     const std::string name = e.path().filename().string();
@@ -179,9 +235,16 @@ int runBench(const BenchOptions& options) {
       done.insert(runKey(r));
       kept += r.dump() + "\n";
     }
-    if (kept != text && path == myPath) writeFileAtomic(path, kept);
+    if (kept != text && mine(path)) writeFileAtomic(path, kept);
   }
   const RunProvenance prov = runProvenance();
+  // Policies once (learned ones load a model file); bad model files fail before any solve.
+  std::map<std::string, std::unique_ptr<Policy>> policies;
+  for (const BenchMethod& m : options.methods)
+    if (m.name != "oracle" && m.name != "baseline" && !policies.count(m.name)) {
+      const auto model = options.models.find(m.name);
+      policies[m.name] = makePolicy(m.name, model == options.models.end() ? "" : model->second);
+    }
 
   std::vector<Instance> instances;
   for (const auto& p : options.instancePaths) {
@@ -199,113 +262,138 @@ int runBench(const BenchOptions& options) {
             (fs::path(options.instancePaths[n]).stem().string() + ".json"))
         .string();
   };
-  // References first, spread over the ranks; then every rank reads them all.
-  for (std::size_t n = static_cast<std::size_t>(rank); n < instances.size();
-       n += static_cast<std::size_t>(size))
-    bestKnown(instances[n], oraclePath(n), options);
+  // References first, spread over the workers; then every worker reads them all.
+  forEachWorker(jobs,
+                [&](int j) {
+                  const int worker = rank * jobs + j;
+                  for (std::size_t n = static_cast<std::size_t>(worker); n < instances.size();
+                       n += static_cast<std::size_t>(workers))
+                    bestKnown(instances[n], oraclePath(n), options);
+                },
+                {});
   parallelBarrier();
+  // The runs of one worker: position `index` in the canonical order goes to index % workers.
+  auto runShard = [&](int worker, Progress* progress) {
+    const std::string myPath = shardPath(worker);
+    long index = -1;
+    for (std::size_t n = 0; n < instances.size(); ++n) {
+      const Instance& inst = instances[n];
+      const std::string stem = fs::path(options.instancePaths[n]).stem().string();
+      const Reference ref = bestKnown(inst, oraclePath(n), options);
+      for (const Formulation f : options.formulations)
+        for (const BenchMethod& method : options.methods)
+          for (int seed = 1; seed <= options.runs; ++seed) {
+            if (interruptRequested()) return;
+            ++index;
+            if (index % workers != worker) continue;
+            const std::string key =
+                runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed);
+            if (done.count(key)) {
+              if (progress) progress->update(finished += workers);
+              continue;
+            }
+            std::optional<WarmStart> start;
+            double methodSeconds = 0.0;
+            if (method.name == "oracle") {
+              start = WarmStart{ref.schedule, method.mode, "oracle"};
+            } else if (method.name != "baseline") {
+              const auto& policy = policies.at(method.name);
+              const auto t0 = std::chrono::steady_clock::now();
+              Schedule s = policy->schedule(inst);
+              methodSeconds =
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+              start = WarmStart{std::move(s), method.mode, method.name};
+            }
+            MilpSolveOptions o;
+            o.solver = options.solver;
+            o.formulation = f;
+            o.solverOptions.timeLimitSeconds = options.timeLimitSeconds;
+            o.solverOptions.seed = seed;
+            const MilpScheduleResult r = solveSchedulingMilp(inst, o, start ? &*start : nullptr);
+            if (r.solve.status == SolveStatus::Interrupted) return;  // not a result
+            std::vector<std::pair<double, double>> incumbents;
+            for (const auto& e : r.solve.trajectory)
+              incumbents.emplace_back(e.seconds, e.objective);
+            json rec = {
+                {"instance", stem},
+                {"fingerprint", inst.fingerprint()},
+                {"agents", inst.numAgents()},
+                {"tasks", inst.numTasks()},
+                {"method", method.label()},
+                {"formulation", toString(f)},
+                {"solver", options.solver},
+                {"seed", seed},
+                {"time_limit", options.timeLimitSeconds},
+                {"method_seconds", methodSeconds},
+                {"status", toString(r.solve.status)},
+                {"seconds", r.solve.seconds},
+                {"seconds_to_first", numberOrNull(r.solve.secondsToFirst)},
+                {"seconds_to_best", numberOrNull(r.solve.secondsToBest)},
+                {"seconds_to_proof", numberOrNull(r.solve.secondsToProof)},
+                {"objective", numberOrNull(r.solve.objective)},
+                {"bound", numberOrNull(r.solve.bound)},
+                {"gap", numberOrNull(r.solve.gap)},
+                {"nodes", r.solve.nodes},
+                {"best_known", ref.objective},
+                {"best_known_proven", ref.proven},
+                {"primal_integral", primalIntegral(incumbents, ref.objective, r.solve.seconds)},
+                {"start_accepted",
+                 r.solve.startAccepted ? json(*r.solve.startAccepted) : json(nullptr)},
+                {"commit", prov.commit},
+                {"host", prov.host},
+                {"cpu", prov.cpu}};
+            if (start) {
+              const ValidationReport v = validateSchedule(inst, start->schedule);
+              rec["start_feasible"] = v.feasible;
+              rec["start_score"] = qualityScore(inst, v).raw;
+              rec["start_makespan"] = v.makespan;
+            }
+            if (r.schedule)
+              rec["final_score"] = qualityScore(inst, validateSchedule(inst, *r.schedule)).raw;
+            // Primal gap to the best known solution at fixed times (for runs that cannot prove).
+            json gaps = json::object();
+            for (double at : {1.0, 5.0, 10.0, 30.0, 60.0, 120.0, 300.0, 600.0}) {
+              if (at > options.timeLimitSeconds + 1e-9) break;
+              double gap = 1.0;
+              for (const auto& [when, obj] : incumbents)
+                if (when <= at)
+                  gap = std::min(1.0, std::abs(obj - ref.objective) /
+                                          std::max({std::abs(obj), std::abs(ref.objective), 1e-9}));
+              gaps[fmt::format("{:g}", at)] = gap;
+            }
+            rec["primal_gap_at"] = gaps;
+            appendLine(myPath, rec.dump());
+            ++ranNow;
+            if (progress) progress->update(finished += workers);
+          }
+    }
+  };
   std::optional<Progress> progress;
   if (rank == 0) progress.emplace("bench", total);
-  long index = -1;  // position in the canonical order; rank r does index % size == r
-  for (std::size_t n = 0; n < instances.size(); ++n) {
-    const Instance& inst = instances[n];
-    const std::string stem = fs::path(options.instancePaths[n]).stem().string();
-    const Reference ref = bestKnown(inst, oraclePath(n), options);
-    for (const Formulation f : options.formulations)
-      for (const BenchMethod& method : options.methods)
-        for (int seed = 1; seed <= options.runs; ++seed) {
-          if (interruptRequested()) return ranNow;
-          ++index;
-          if (index % size != rank) continue;
-          const std::string key =
-              runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed);
-          if (done.count(key)) {
-            if (progress) progress->update(finished += size);
-            continue;
-          }
-          std::optional<WarmStart> start;
-          double methodSeconds = 0.0;
-          if (method.name == "oracle") {
-            start = WarmStart{ref.schedule, method.mode, "oracle"};
-          } else if (method.name != "baseline") {
-            const auto policy = makeHeuristicPolicy(method.name);
-            const auto t0 = std::chrono::steady_clock::now();
-            Schedule s = policy->schedule(inst);
-            methodSeconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            start = WarmStart{std::move(s), method.mode, method.name};
-          }
-          MilpSolveOptions o;
-          o.solver = options.solver;
-          o.formulation = f;
-          o.solverOptions.timeLimitSeconds = options.timeLimitSeconds;
-          o.solverOptions.seed = seed;
-          const MilpScheduleResult r = solveSchedulingMilp(inst, o, start ? &*start : nullptr);
-          if (r.solve.status == SolveStatus::Interrupted) return ranNow;  // not a result
-          std::vector<std::pair<double, double>> incumbents;
-          for (const auto& e : r.solve.trajectory) incumbents.emplace_back(e.seconds, e.objective);
-          json rec = {
-              {"instance", stem},
-              {"fingerprint", inst.fingerprint()},
-              {"agents", inst.numAgents()},
-              {"tasks", inst.numTasks()},
-              {"method", method.label()},
-              {"formulation", toString(f)},
-              {"solver", options.solver},
-              {"seed", seed},
-              {"time_limit", options.timeLimitSeconds},
-              {"method_seconds", methodSeconds},
-              {"status", toString(r.solve.status)},
-              {"seconds", r.solve.seconds},
-              {"seconds_to_first", numberOrNull(r.solve.secondsToFirst)},
-              {"seconds_to_best", numberOrNull(r.solve.secondsToBest)},
-              {"seconds_to_proof", numberOrNull(r.solve.secondsToProof)},
-              {"objective", numberOrNull(r.solve.objective)},
-              {"bound", numberOrNull(r.solve.bound)},
-              {"gap", numberOrNull(r.solve.gap)},
-              {"nodes", r.solve.nodes},
-              {"best_known", ref.objective},
-              {"best_known_proven", ref.proven},
-              {"primal_integral", primalIntegral(incumbents, ref.objective, r.solve.seconds)},
-              {"start_accepted",
-               r.solve.startAccepted ? json(*r.solve.startAccepted) : json(nullptr)},
-              {"commit", prov.commit},
-              {"host", prov.host},
-              {"cpu", prov.cpu}};
-          if (start) {
-            const ValidationReport v = validateSchedule(inst, start->schedule);
-            rec["start_feasible"] = v.feasible;
-            rec["start_score"] = qualityScore(inst, v).raw;
-            rec["start_makespan"] = v.makespan;
-          }
-          if (r.schedule)
-            rec["final_score"] = qualityScore(inst, validateSchedule(inst, *r.schedule)).raw;
-          // Primal gap to the best known solution at fixed times (for runs that cannot prove).
-          json gaps = json::object();
-          for (double at : {1.0, 5.0, 10.0, 30.0, 60.0, 120.0, 300.0, 600.0}) {
-            if (at > options.timeLimitSeconds + 1e-9) break;
-            double gap = 1.0;
-            for (const auto& [when, obj] : incumbents)
-              if (when <= at)
-                gap = std::min(1.0, std::abs(obj - ref.objective) /
-                                        std::max({std::abs(obj), std::abs(ref.objective), 1e-9}));
-            gaps[fmt::format("{:g}", at)] = gap;
-          }
-          rec["primal_gap_at"] = gaps;
-          appendLine(myPath, rec.dump());
-          ++ranNow;
-          if (progress) progress->update(finished += size);
-        }
+  if (jobs == 1) {
+    runShard(rank, progress ? &*progress : nullptr);
+  } else {
+    // Worker processes; the parent follows their shards for the progress bar.
+    forEachWorker(
+        jobs, [&](int j) { runShard(rank * jobs + j, nullptr); },
+        [&] {
+          if (!progress) return;
+          long lines = 0;
+          for (const auto& e : fs::directory_iterator(options.outDir))
+            if (e.path().extension() == ".jsonl")
+              lines += static_cast<long>(readRuns(e.path().string()).size());
+          progress->update(std::min(total, lines));
+        });
   }
   if (progress) progress->finish();
-  if (size > 1) {
+  if (workers > 1) {
     // Merge: rank 0 writes runs.jsonl as one process would (canonical order), then drops
     // the shards. Every rank's lines are flushed before the barrier.
     parallelBarrier();
     if (rank == 0) {
       std::map<std::string, json> byKey;
       std::vector<std::string> all = {runsPath};
-      for (int r = 0; r < size; ++r)
+      for (int r = 0; r < workers; ++r)
         all.push_back((fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", r)).string());
       for (const auto& e : fs::directory_iterator(options.outDir))
         if (e.path().filename().string().rfind("runs.rank", 0) == 0)
@@ -329,6 +417,13 @@ int runBench(const BenchOptions& options) {
         if (path != runsPath) fs::remove(path);
     }
     parallelBarrier();
+  }
+  if (jobs > 1) {
+    // The workers' runs were counted in their processes: count what the files gained.
+    std::set<std::string> now;
+    for (const json& r : readRuns(runsPath)) now.insert(runKey(r));
+    ranNow = 0;
+    for (const auto& k : now) ranNow += !done.count(k);
   }
   return ranNow;
 }

@@ -10,6 +10,7 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/render/chart.hpp"
 #include "headstart/render/render.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -67,7 +68,8 @@ BarChart chartOf(const json& summary, const std::string& title, const std::strin
 }  // namespace
 
 std::string writeBenchReport(const std::string& outDir, const std::string& exampleInstancePath,
-                             const std::vector<BenchMethod>& methods) {
+                             const std::vector<BenchMethod>& methods,
+                             const std::map<std::string, std::string>& models) {
   const fs::path dir(outDir);
   const auto runs = readRuns((dir / "runs.jsonl").string());
   const json summary = summarizeRuns(runs);
@@ -101,7 +103,7 @@ std::string writeBenchReport(const std::string& outDir, const std::string& examp
           dir / "oracle" / (fs::path(exampleInstancePath).stem().string() + ".json");
       if (!fs::exists(ref)) continue;
       s = readSchedule(ref.string(), inst).schedule;
-    } else if (auto policy = makeHeuristicPolicy(m.name)) {
+    } else if (auto policy = makePolicy(m.name, models.count(m.name) ? models.at(m.name) : "")) {
       s = policy->schedule(inst);
     } else {
       continue;

@@ -14,51 +14,42 @@
 #include "headstart/core/parallel.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "options.hpp"
 
 namespace headstart::cli {
 
 namespace fs = std::filesystem;
 
-namespace {
-std::vector<std::string> splitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-}  // namespace
-
 Command addBench(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "bench", "run the warm-start experiment: methods x instances x solver seeds");
   struct Opts {
-    std::string instances, out, methods = "baseline,edf,cedf,oracle", formulations = "strong",
-                                planner = "visibility", preset;
-    int generate = 0;
-    std::uint64_t seed = 1;
-    GeneratorParams params;
+    std::string out, methods = "baseline,edf,cedf,oracle", formulations = "strong", preset;
+    InstanceSource source;
+    std::vector<std::string> models;
     BenchOptions bench;
   };
   auto o = std::make_shared<Opts>();
-  auto* group = cmd->add_option_group("instances", "where the instances come from");
-  group->add_option("--instances", o->instances, "folder of instance files (*.json)");
-  group->add_option("--generate", o->generate, "generate this many instances into OUT/instances")
-      ->check(CLI::Range(1, 100000));
-  group->require_option(0, 1);
+  addInstanceSourceOptions(cmd, o->source);
   cmd->add_option("--preset", o->preset,
                   "quick: 4 instances of 10x20, 2 seeds, 30 s (a few minutes on 2 cores); "
                   "paper: 100 instances of 10x20, 10 seeds, 120 s (the paper's experiment); "
                   "scale: 10 instances of 20x100, 1 seed, 120 s, primal gaps at fixed times. "
                   "Options given explicitly override the preset")
       ->check(CLI::IsMember({"quick", "paper", "scale"}));
-  addGeneratorOptions(cmd, o->params);
-  cmd->add_option("--seed", o->seed, "seed of the first generated instance")->capture_default_str();
   cmd->add_option("--methods", o->methods,
-                  "comma-separated: baseline (cold), oracle (best known solution), edf, cedf; "
+                  "comma-separated: baseline (cold), oracle (best known solution), edf, cedf, bc, "
+                  "bcrl (the learned policies); "
                   "add :assignment for an assignment-only start (e.g. cedf:assignment)")
+      ->capture_default_str();
+  cmd->add_option("--model", o->models,
+                  "NAME=FILE: the model file of a learned method (bc, bcrl) instead of the shipped "
+                  "one; repeatable");
+  cmd->add_option("--jobs", o->bench.jobs,
+                  "worker processes, each running its share of the runs with a one-thread solver "
+                  "(runs side by side compete for the machine: keep 1 for timings)")
+      ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   cmd->add_option("--formulations", o->formulations, "comma-separated: paper, strong")
       ->capture_default_str();
@@ -83,20 +74,26 @@ Command addBench(CLI::App& app) {
     if (!o->preset.empty()) {
       auto unset = [&](const char* name) { return cmd->count(name) == 0; };
       const BenchPreset p = *benchPreset(o->preset);
-      if (unset("--generate") && o->instances.empty()) o->generate = p.instances;
-      if (unset("--agents")) o->params.numAgents = p.agents;
-      if (unset("--tasks")) o->params.numTasks = p.tasks;
+      if (unset("--generate") && o->source.dir.empty()) o->source.generate = p.instances;
+      if (unset("--agents")) o->source.params.numAgents = p.agents;
+      if (unset("--tasks")) o->source.params.numTasks = p.tasks;
       if (unset("--runs")) b.runs = p.runs;
       if (unset("--time-limit")) b.timeLimitSeconds = p.timeLimitSeconds;
       if (unset("--oracle-time-limit")) b.oracleTimeLimitSeconds = p.oracleTimeLimitSeconds;
     }
-    if (o->generate == 0 && o->instances.empty())
+    if (o->source.generate == 0 && o->source.dir.empty())
       throw InputError("bench: give --instances DIR, --generate N or --preset NAME");
     b.outDir = o->out;
     for (const auto& m : splitList(o->methods)) {
       const auto method = parseBenchMethod(m);
       if (!method) throw InputError("--methods: unknown method \"" + m + "\"");
       b.methods.push_back(*method);
+    }
+    for (const auto& m : o->models) {
+      const auto eq = m.find('=');
+      if (eq == std::string::npos || !isLearnedPolicy(m.substr(0, eq)))
+        throw InputError("--model: \"" + m + "\" (expected bc=FILE or bcrl=FILE)");
+      b.models[m.substr(0, eq)] = m.substr(eq + 1);
     }
     b.formulations.clear();
     for (const auto& f : splitList(o->formulations)) {
@@ -105,27 +102,11 @@ Command addBench(CLI::App& app) {
         throw InputError("--formulations: unknown formulation \"" + f + "\" (paper, strong)");
       b.formulations.push_back(*form);
     }
-    if (o->generate > 0) {
-      o->params.validate();
-      const fs::path dir = fs::path(o->out) / "instances";
-      for (int n = 0; n < o->generate; ++n) {
-        const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(n);
-        const std::string path = (dir / fmt::format("site-{}.json", seed)).string();
-        if (!fs::exists(path)) writeInstance(path, generateInstance(o->params, seed));
-        b.instancePaths.push_back(path);
-      }
-    } else {
-      if (!fs::is_directory(o->instances))
-        throw InputError("--instances: " + o->instances + " is not a folder");
-      for (const auto& e : fs::directory_iterator(o->instances))
-        if (e.path().extension() == ".json") b.instancePaths.push_back(e.path().string());
-      std::sort(b.instancePaths.begin(), b.instancePaths.end());
-      if (b.instancePaths.empty())
-        throw InputError("--instances: no .json files in " + o->instances);
-    }
+    b.instancePaths = resolveInstances(o->source, o->out);
     const int ran = runBench(b);
     if (parallelRank() != 0) return interruptRequested() ? 130 : 0;  // rank 0 reports
-    const std::string report = writeBenchReport(o->out, b.instancePaths.front(), b.methods);
+    const std::string report =
+        writeBenchReport(o->out, b.instancePaths.front(), b.methods, b.models);
     std::cout << readFile((fs::path(o->out) / "summary.md").string())
               << fmt::format("\n{} runs done now; report: {}\n", ran, report);
     return interruptRequested() ? 130 : 0;

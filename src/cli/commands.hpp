@@ -18,5 +18,8 @@ Command addSolve(CLI::App& app);
 Command addValidate(CLI::App& app);
 Command addExportMilp(CLI::App& app);
 Command addBench(CLI::App& app);
+Command addExpert(CLI::App& app);
+Command addTrain(CLI::App& app);
+Command addEvaluate(CLI::App& app);
 
 }  // namespace headstart::cli

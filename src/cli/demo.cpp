@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <thread>
 
 #include "commands.hpp"
 #include "headstart/bench/bench.hpp"
@@ -16,6 +18,7 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/render/render.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -26,12 +29,14 @@ namespace headstart::cli {
 Command addDemo(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "demo",
-      "end to end on a default 10 x 20 site: plan, heuristics, MILP cold and warm, pictures");
+      "end to end on a default 10 x 20 site: plan, heuristics, learned policies, MILP cold and "
+      "warm, pictures, then the quick-preset experiment");
   struct Opts {
     std::string out = "out/demo";
     std::uint64_t seed = 7;
     double timeLimit = 60;
     bool noBench = false;
+    int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--out", o->out, "output folder")->capture_default_str();
@@ -39,6 +44,8 @@ Command addDemo(CLI::App& app) {
   cmd->add_option("--time-limit", o->timeLimit, "solver time limit per solve, seconds")
       ->capture_default_str();
   cmd->add_flag("--no-bench", o->noBench, "skip the quick-preset experiment at the end");
+  cmd->add_option("--jobs", o->jobs, "bench worker processes (default: one per core)")
+      ->check(CLI::Range(1, 1024));
   return [o] {
     namespace fs = std::filesystem;
     installInterruptHandlers();
@@ -58,23 +65,25 @@ Command addDemo(CLI::App& app) {
       ValidationReport report;
     };
     std::vector<Row> rows;
-    std::optional<Schedule> cedf;
-    for (const std::string name : {"edf", "cedf"}) {
+    std::map<std::string, Schedule> starts;
+    for (const std::string name : {"edf", "cedf", "bc", "bcrl"}) {
+      const auto policy = makePolicy(name);  // bc, bcrl: the shipped models
       const auto t0 = std::chrono::steady_clock::now();
-      const Schedule s = makeHeuristicPolicy(name)->schedule(instance);
+      const Schedule s = policy->schedule(instance);
       const double secs =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       writeSchedule((dir / (name + ".json")).string(), instance, s, name);
       rows.push_back({name, secs, "-", validateSchedule(instance, s)});
-      if (name == "cedf") cedf = s;
+      starts[name] = s;
     }
     MilpSolveOptions milp;
     milp.solverOptions.timeLimitSeconds = o->timeLimit;
     std::optional<Schedule> best;
-    for (const bool warm : {false, true}) {
-      const WarmStart ws{*cedf, WarmStartMode::Full, "cedf"};
+    for (const std::string from : {"", "cedf", "bcrl"}) {
+      const bool warm = !from.empty();
+      const WarmStart ws{warm ? starts.at(from) : Schedule{}, WarmStartMode::Full, from};
       const MilpScheduleResult r = solveSchedulingMilp(instance, milp, warm ? &ws : nullptr);
-      const std::string label = warm ? "milp warm-started from cedf" : "milp cold";
+      const std::string label = warm ? "milp warm-started from " + from : "milp cold";
       if (!r.schedule) {
         rows.push_back({label, r.solve.seconds, toString(r.solve.status), {}});
         continue;
@@ -109,9 +118,10 @@ Command addDemo(CLI::App& app) {
     BenchOptions bench;
     bench.outDir = (dir / "bench").string();
     bench.runs = preset.runs;
+    bench.jobs = o->jobs;
     bench.timeLimitSeconds = preset.timeLimitSeconds;
     bench.oracleTimeLimitSeconds = preset.oracleTimeLimitSeconds;
-    for (const char* m : {"baseline", "edf", "cedf", "oracle"})
+    for (const char* m : {"baseline", "edf", "cedf", "bc", "bcrl", "oracle"})
       bench.methods.push_back(*parseBenchMethod(m));
     GeneratorParams quick;
     quick.numAgents = preset.agents;
@@ -124,7 +134,8 @@ Command addDemo(CLI::App& app) {
       bench.instancePaths.push_back(path);
     }
     std::cout << fmt::format(
-        "\nbench, quick preset: {} instances of {}x{}, methods baseline, edf, cedf, oracle, "
+        "\nbench, quick preset: {} instances of {}x{}, methods baseline, edf, cedf, bc, bcrl, "
+        "oracle, "
         "{} solver seeds, {} s limit\n",
         preset.instances, preset.agents, preset.tasks, preset.runs, preset.timeLimitSeconds);
     runBench(bench);

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/parallel.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -33,6 +34,9 @@ int main(int argc, char** argv) {
   add(headstart::cli::addValidate);
   add(headstart::cli::addExportMilp);
   add(headstart::cli::addBench);
+  add(headstart::cli::addExpert);
+  add(headstart::cli::addTrain);
+  add(headstart::cli::addEvaluate);
   add(headstart::cli::addDemo);
 
   headstart::initParallel(&argc, &argv);
@@ -54,6 +58,9 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("headstart"));
   spdlog::set_pattern("[%l] %v");
   spdlog::set_level(spdlog::level::from_str(logLevel));
+  // One intra-op thread for the learned policies: their work is small, and bench and expert
+  // fork worker processes (training commands take --threads).
+  headstart::setTorchThreads(1);
 
   try {
     for (auto& [sub, run] : commands)

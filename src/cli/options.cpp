@@ -1,5 +1,13 @@
 #include "options.hpp"
 
+#include <fmt/format.h>
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+
+#include "headstart/core/error.hpp"
+#include "headstart/io/instance_json.hpp"
+
 namespace headstart::cli {
 
 void addPlannerOptions(CLI::App* cmd, PlannerOptions& options, std::string& plannerName) {
@@ -51,6 +59,48 @@ void addGeneratorOptions(CLI::App* cmd, GeneratorParams& p) {
   cmd->add_option("--site-height", p.siteHeightMeters, "site height, metres")
       ->check(CLI::Range(10.0, 1e5))
       ->capture_default_str();
+}
+
+void addInstanceSourceOptions(CLI::App* cmd, InstanceSource& src) {
+  auto* group = cmd->add_option_group("instances", "where the instances come from");
+  group->add_option("--instances", src.dir, "folder of instance files (*.json)");
+  group->add_option("--generate", src.generate, "generate this many instances into OUT/instances")
+      ->check(CLI::Range(1, 100000));
+  group->require_option(0, 1);
+  addGeneratorOptions(cmd, src.params);
+  cmd->add_option("--seed", src.seed, "seed of the first generated instance")
+      ->capture_default_str();
+}
+
+std::vector<std::string> resolveInstances(InstanceSource& src, const std::string& outDir) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> paths;
+  if (src.generate > 0) {
+    src.params.validate();
+    const fs::path dir = fs::path(outDir) / "instances";
+    for (int n = 0; n < src.generate; ++n) {
+      const std::uint64_t seed = src.seed + static_cast<std::uint64_t>(n);
+      const std::string path = (dir / fmt::format("site-{}.json", seed)).string();
+      if (!fs::exists(path)) writeInstance(path, generateInstance(src.params, seed));
+      paths.push_back(path);
+    }
+    return paths;
+  }
+  if (!fs::is_directory(src.dir)) throw InputError("--instances: " + src.dir + " is not a folder");
+  for (const auto& e : fs::directory_iterator(src.dir))
+    if (e.path().extension() == ".json") paths.push_back(e.path().string());
+  std::sort(paths.begin(), paths.end());
+  if (paths.empty()) throw InputError("--instances: no .json files in " + src.dir);
+  return paths;
+}
+
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
 }
 
 }  // namespace headstart::cli

@@ -3,6 +3,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
 
 #include "headstart/gen/generator.hpp"
 
@@ -12,5 +15,20 @@ void addGeneratorOptions(CLI::App* cmd, GeneratorParams& params);
 void addPlannerOptions(CLI::App* cmd, PlannerOptions& options, std::string& plannerName);
 /// Applies --planner NAME after parsing.
 void applyPlannerName(PlannerOptions& options, const std::string& plannerName);
+
+/// Where a command's instances come from: a folder of instance files, or N generated ones
+/// (seeds seed .. seed + N - 1) written into OUT/instances.
+struct InstanceSource {
+  std::string dir;
+  int generate = 0;
+  std::uint64_t seed = 1;
+  GeneratorParams params;
+};
+/// --instances DIR | --generate N, --seed and the generator options.
+void addInstanceSourceOptions(CLI::App* cmd, InstanceSource& source);
+/// The instance files, sorted; generates the missing ones into outDir/instances.
+std::vector<std::string> resolveInstances(InstanceSource& source, const std::string& outDir);
+/// Splits "a,b,c" (empty items dropped).
+std::vector<std::string> splitList(const std::string& text);
 
 }  // namespace headstart::cli

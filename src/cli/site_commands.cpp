@@ -11,6 +11,7 @@
 #include "headstart/core/progress.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/render/render.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "info.hpp"
@@ -127,13 +128,24 @@ Command addRender(CLI::App& app) {
 }
 
 Command addInfo(CLI::App& app) {
-  auto* cmd = app.add_subcommand("info", "print a summary of an instance");
+  auto* cmd = app.add_subcommand(
+      "info", "print a summary of an instance, or how a model file (.pt) was trained");
   struct Opts {
     std::string instance;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("INSTANCE", o->instance, "instance file")->required();
+  cmd->add_option("FILE", o->instance, "instance file, or model file (.pt)")->required();
   return [o] {
+    if (std::filesystem::path(o->instance).extension() == ".pt") {
+      const auto policy = GnnPolicy::load(o->instance);
+      const auto training = nlohmann::json::parse(policy->trainingJson(), nullptr, false);
+      std::cout << (training.is_discarded()
+                        ? nlohmann::json(policy->trainingJson())
+                        : nlohmann::json{{"name", policy->name()}, {"training", training}})
+                       .dump(2)
+                << "\n";
+      return 0;
+    }
     std::cout << describeInstance(readInstance(o->instance));
     return 0;
   };

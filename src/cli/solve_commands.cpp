@@ -12,72 +12,32 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart::cli {
 
-namespace {
-
-nlohmann::json finiteOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
-nlohmann::json solveStats(const MilpScheduleResult& r, const MilpSolveOptions& o) {
-  nlohmann::json trajectory = nlohmann::json::array();
-  for (const auto& e : r.solve.trajectory)
-    trajectory.push_back(
-        {{"seconds", e.seconds}, {"objective", e.objective}, {"bound", finiteOrNull(e.bound)}});
-  nlohmann::json s = {
-      {"solver", o.solver},
-      {"formulation", toString(o.formulation)},
-      {"objective_kind", toString(o.objective)},
-      {"status", toString(r.solve.status)},
-      {"objective", finiteOrNull(r.solve.objective)},
-      {"bound", finiteOrNull(r.solve.bound)},
-      {"gap", finiteOrNull(r.solve.gap)},
-      {"nodes", r.solve.nodes},
-      {"seconds", r.solve.seconds},
-      {"seconds_to_first", finiteOrNull(r.solve.secondsToFirst)},
-      {"seconds_to_best", finiteOrNull(r.solve.secondsToBest)},
-      {"seconds_to_proof", finiteOrNull(r.solve.secondsToProof)},
-      {"trajectory", trajectory},
-      {"time_limit", o.solverOptions.timeLimitSeconds},
-      {"seed", o.solverOptions.seed},
-      {"threads", o.solverOptions.threads},
-      {"columns", r.numColumns},
-      {"rows", r.numRows},
-      {"integers", r.numIntegers},
-  };
-  if (!r.solve.message.empty()) s["message"] = r.solve.message;
-  if (r.startGiven) {
-    s["warm_start"] = {
-        {"feasible", r.startFeasible},
-        {"accepted",
-         r.solve.startAccepted ? nlohmann::json(*r.solve.startAccepted) : nlohmann::json(nullptr)},
-        {"note", r.startNote.empty() ? r.solve.startNote : r.startNote + "; " + r.solve.startNote}};
-  }
-  return s;
-}
-
-}  // namespace
-
 Command addSolve(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "solve", "schedule an instance: exact MILP or a heuristic, with warm starts");
   struct Opts {
-    std::string instance, out, method = "milp", warmStart, warmStartMode = "full";
+    std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan";
     MilpSolveOptions milp;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
-  cmd->add_option("--method", o->method, "milp (exact), edf or cedf")
-      ->check(CLI::IsMember({"milp", "edf", "cedf"}))
+  cmd->add_option("--method", o->method,
+                  "milp (exact), edf, cedf (heuristics), bc or bcrl (the learned policies)")
+      ->check(CLI::IsMember({"milp", "edf", "cedf", "bc", "bcrl"}))
       ->capture_default_str();
   cmd->add_option("--warm-start", o->warmStart,
-                  "milp only: warm-start the solver from a method (edf, cedf) or a schedule file");
+                  "milp only: warm-start the solver from a method (edf, cedf, bc, bcrl) or a "
+                  "schedule file");
+  cmd->add_option("--model", o->model,
+                  "model file for bc/bcrl (default: the shipped model, see docs/learning.md)");
   cmd->add_option("--warm-start-mode", o->warmStartMode,
                   "full (all values) or assignment (only who does what; the solver completes it)")
       ->check(CLI::IsMember({"full", "assignment"}))
@@ -113,12 +73,14 @@ Command addSolve(CLI::App& app) {
     const Instance instance = readInstance(o->instance);
     if (!instance.hasTravel())
       throw InputError(o->instance + ": travel: missing (a site file: run `headstart plan` first)");
+    if (!o->model.empty() && !isLearnedPolicy(o->method) && !isLearnedPolicy(o->warmStart))
+      throw InputError("--model: only for --method or --warm-start bc|bcrl");
     o->milp.formulation = *formulationFromString(o->formulation);
     o->milp.objective = *objectiveFromString(o->objective);
     if (o->method != "milp") {
       if (!o->warmStart.empty())
         throw InputError("--warm-start: only --method milp takes a warm start");
-      const auto policy = makeHeuristicPolicy(o->method);
+      const auto policy = makePolicy(o->method, o->model);
       const auto t0 = std::chrono::steady_clock::now();
       const Schedule s = policy->schedule(instance);
       const double seconds =
@@ -136,13 +98,13 @@ Command addSolve(CLI::App& app) {
       WarmStart ws;
       ws.mode = *warmStartModeFromString(o->warmStartMode);
       ws.source = o->warmStart;
-      if (auto policy = makeHeuristicPolicy(o->warmStart))
+      if (auto policy = makePolicy(o->warmStart, o->model))
         ws.schedule = policy->schedule(instance);
       else if (std::filesystem::exists(o->warmStart))
         ws.schedule = readSchedule(o->warmStart, instance).schedule;
       else
         throw InputError("--warm-start: \"" + o->warmStart +
-                         "\" is neither a method (edf, cedf) nor a schedule file");
+                         "\" is neither a method (edf, cedf, bc, bcrl) nor a schedule file");
       start = std::move(ws);
     }
     const MilpScheduleResult r = solveSchedulingMilp(instance, o->milp, start ? &*start : nullptr);
@@ -164,7 +126,7 @@ Command addSolve(CLI::App& app) {
       return r.solve.status == SolveStatus::Error ? 3 : 1;
     }
     // An interrupted solve still keeps its best schedule, marked as such.
-    writeSchedule(o->out, instance, *r.schedule, "milp", {{"solve", solveStats(r, o->milp)}});
+    writeSchedule(o->out, instance, *r.schedule, "milp", {{"solve", solveStatsToJson(r, o->milp)}});
     const ValidationReport v = validateSchedule(instance, *r.schedule);
     std::cout << fmt::format("makespan {:.2f} s, {}, wrote {}\n", v.makespan,
                              v.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);

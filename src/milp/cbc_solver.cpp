@@ -147,9 +147,13 @@ class CbcSolverBackend : public MilpSolver {
                                      "-threads",
                                      threadArg,
                                      "-log",
-                                     "1",  // the start's fate is read off level-1 messages
-                                     "-solve",
-                                     "-quit"};
+                                     "1"};  // the start's fate is read off level-1 messages
+    if (options.nodeLimit > 0) {
+      args.push_back("-maxNodes");
+      args.push_back(std::to_string(options.nodeLimit));
+    }
+    args.push_back("-solve");
+    args.push_back("-quit");
     std::vector<const char*> argv;
     for (const auto& a : args) argv.push_back(a.c_str());
     shared->start = Clock::now();

@@ -25,6 +25,8 @@ struct CallbackState {
   std::vector<IncumbentEvent> trajectory;
   long long nodes = 0;
   bool interrupted = false;
+  long long nodeLimit = 0;
+  bool nodeLimitHit = false;
 };
 
 // GLPK's bound kind for [lower, upper] (infinite ends allowed), with the values it wants.
@@ -48,6 +50,11 @@ void callback(glp_tree* tree, void* info) {
   s->nodes = std::max<long long>(s->nodes, total);
   if (interruptRequested()) {
     s->interrupted = true;
+    glp_ios_terminate(tree);
+    return;
+  }
+  if (s->nodeLimit > 0 && total > s->nodeLimit) {
+    s->nodeLimitHit = true;
     glp_ios_terminate(tree);
     return;
   }
@@ -147,6 +154,7 @@ class GlpkSolverBackend : public MilpSolver {
           std::max(1.0, std::min(2e9, (options.timeLimitSeconds - lpSeconds) * 1000.0)));
       parm.cb_func = callback;
       parm.cb_info = &state;
+      state.nodeLimit = options.nodeLimit;
       rc = glp_intopt(lp, &parm);
     }
     result.seconds = std::chrono::duration<double>(Clock::now() - state.start).count();

@@ -3,6 +3,7 @@
 // and a summary that compares every method with the cold solver and with the oracle.
 #pragma once
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -15,7 +16,7 @@ namespace headstart {
 /// A way to start the solver. `baseline` is cold; `oracle` starts from the best known
 /// solution (the most any warm start can give); the others from their own schedule.
 struct BenchMethod {
-  std::string name;  ///< baseline, oracle, edf, cedf
+  std::string name;  ///< baseline, oracle, edf, cedf, bc, bcrl
   WarmStartMode mode = WarmStartMode::Full;
   std::string label() const;  ///< "edf", or "edf:assignment" for assignment-only starts
 };
@@ -40,6 +41,11 @@ struct BenchOptions {
   double timeLimitSeconds = 120.0;
   double oracleTimeLimitSeconds = 600.0;  ///< the reference solve for the best known solution
   std::string outDir;
+  /// Model files of learned methods (bc, bcrl) other than the shipped ones, by method name.
+  std::map<std::string, std::string> models;
+  /// Worker processes on this machine (per MPI rank), each running its share of the runs
+  /// with a one-thread solver. 1 keeps timings free of the runs' contention with each other.
+  int jobs = 1;
 };
 
 /// Runs what `outDir/runs.jsonl` does not hold yet, appending one line per run (an
@@ -69,6 +75,7 @@ namespace headstart {
 /// its planned paths (site.png), each method's schedule on it as a Gantt chart, and
 /// report.html tying them together. Returns the path of report.html.
 std::string writeBenchReport(const std::string& outDir, const std::string& exampleInstancePath,
-                             const std::vector<BenchMethod>& methods);
+                             const std::vector<BenchMethod>& methods,
+                             const std::map<std::string, std::string>& models = {});
 
 }  // namespace headstart

@@ -27,6 +27,9 @@ struct SolverOptions {
   int seed = 1;               ///< CBC's -randomCbcSeed (GLPK has no seed)
   bool deterministic = true;  ///< with threads > 1, CBC's deterministic parallel mode
   int logLevel = 0;           ///< 0 quiet; 1 the solver's log on stderr
+  /// Stop after this many branch-and-bound nodes (0: no limit). A deterministic effort cap,
+  /// unlike the time limit; a run stopped by it reports Feasible or NoSolution.
+  long long nodeLimit = 0;
 };
 
 /// A new incumbent: when (seconds since the solve started), its objective, the bound then.

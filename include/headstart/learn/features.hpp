@@ -1,0 +1,70 @@
+// What the learned policies see: a heterogeneous graph per instance (agent and task nodes,
+// agent-task, order and near-travel edges, each with features) and, at each dispatch step,
+// the candidate (agent, task) pairs with features of the partial schedule. Plain C++ (no
+// torch), so the layout is testable and shared by training and inference.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace headstart {
+
+class Instance;
+class TimingEngine;
+struct Schedule;
+
+/// Bumped whenever a feature below changes meaning; stored in every model file.
+inline constexpr int kFeatureLayoutVersion = 1;
+inline constexpr int kAgentFeatures = 6;
+inline constexpr int kTaskFeatures = 11;
+inline constexpr int kAgentTaskEdgeFeatures = 3;
+inline constexpr int kTaskTaskEdgeFeatures = 1;
+inline constexpr int kCandidateFeatures = 19;
+/// Each task's near-travel edges come from this many nearest other tasks.
+inline constexpr int kNearNeighbours = 5;
+
+/// One edge type: parallel arrays of source and destination node indices and row-major
+/// features (edges x dim).
+struct EdgeSet {
+  std::vector<std::int64_t> src, dst;
+  std::vector<float> features;
+  int size() const { return static_cast<int>(src.size()); }
+};
+
+/// The instance as a graph. Times are divided by the latest deadline, positions by the site
+/// size, so one model serves every instance size.
+struct InstanceGraph {
+  int numAgents = 0, numTasks = 0;
+  std::vector<float> agentFeatures;  ///< numAgents x kAgentFeatures
+  std::vector<float> taskFeatures;   ///< numTasks x kTaskFeatures
+  EdgeSet agentToTask;               ///< agent can do task (src agent, dst task)
+  EdgeSet taskToAgent;               ///< the same edges reversed
+  EdgeSet orderForward;              ///< before -> after, feature: the wait
+  EdgeSet orderBackward;             ///< after -> before
+  EdgeSet nearTravel;                ///< near task -> task, feature: mean travel time
+};
+
+InstanceGraph instanceGraph(const Instance& instance);
+
+/// The choices at one dispatch step: every (agent, task) with the task unscheduled, its
+/// predecessors scheduled and the agent able to do it. Appending any of them keeps the
+/// schedule structurally valid.
+struct DecisionStep {
+  std::vector<std::int32_t> agent, task;
+  std::vector<float> features;  ///< candidates x kCandidateFeatures
+  int size() const { return static_cast<int>(agent.size()); }
+};
+
+/// Fills `step` with the candidates of the engine's current partial schedule (order
+/// constraints respected). Empty only when every task is scheduled.
+void decisionStep(const Instance& instance, const TimingEngine& engine, DecisionStep& step);
+
+/// The dispatch decisions (agent, task) that rebuild `schedule` through the timing engine:
+/// each agent keeps its order, tasks come in the order of their engine start times. Every
+/// decision is a candidate of its step. Throws std::invalid_argument when the schedule is
+/// not structurally valid or cannot be timed.
+std::vector<std::pair<int, int>> dispatchDecisions(const Instance& instance,
+                                                   const Schedule& schedule);
+
+}  // namespace headstart

@@ -1,0 +1,396 @@
+// expert, train, evaluate: the data, the training and the comparison of the learned policies.
+#include <spdlog/spdlog.h>
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "commands.hpp"
+#include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/core/parallel.hpp"
+#include "headstart/core/progress.hpp"
+#include "headstart/core/provenance.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/expert.hpp"
+#include "headstart/learn/gnn_policy.hpp"
+#include "headstart/learn/train.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+#include "options.hpp"
+
+namespace headstart::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+Command addExpert(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "expert", "expert data for behaviour cloning: the exact solver's best schedules");
+  struct Opts {
+    InstanceSource source;
+    std::string out, formulation = "strong";
+    ExpertOptions expert;
+  };
+  auto o = std::make_shared<Opts>();
+  o->expert.jobs = std::max(1u, std::thread::hardware_concurrency());
+  addInstanceSourceOptions(cmd, o->source);
+  cmd->add_option("--time-limit", o->expert.milp.solverOptions.timeLimitSeconds,
+                  "solver time limit per instance, seconds")
+      ->check(CLI::Range(0.1, 1e6))
+      ->capture_default_str();
+  cmd->add_option("--solver", o->expert.milp.solver, "cbc or glpk")
+      ->check(CLI::IsMember({"cbc", "glpk"}))
+      ->capture_default_str();
+  cmd->add_option("--formulation", o->formulation, "paper or strong")
+      ->check(CLI::IsMember({"paper", "strong"}))
+      ->capture_default_str();
+  cmd->add_option("--solver-seed", o->expert.milp.solverOptions.seed, "solver seed")
+      ->capture_default_str();
+  cmd->add_option("--jobs", o->expert.jobs,
+                  "worker processes, one solver thread each (default: the cores; 1 under mpirun)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--out", o->out,
+                  "output folder: instances/, solutions/ (one schedule file per instance, with "
+                  "status and gap), expert.json")
+      ->required();
+  return [o, cmd] {
+    installInterruptHandlers();
+    if (o->source.generate == 0 && o->source.dir.empty())
+      throw InputError("expert: give --instances DIR or --generate N");
+    o->expert.outDir = o->out;
+    o->expert.milp.formulation = *formulationFromString(o->formulation);
+    if (parallelSize() > 1 && cmd->count("--jobs") == 0) o->expert.jobs = 1;
+    if (parallelRank() == 0 || o->source.generate == 0)
+      o->expert.instancePaths = resolveInstances(o->source, o->out);
+    if (o->source.generate > 0 && parallelSize() > 1) {
+      parallelBarrier();  // rank 0 generated them
+      if (parallelRank() != 0) o->expert.instancePaths = resolveInstances(o->source, o->out);
+    }
+    const ExpertSummary s = runExpert(o->expert);
+    if (parallelRank() == 0)
+      std::cout << fmt::format(
+          "expert: {} instances, {} solved now, {} already solved; {} proven optimal, {} "
+          "without a schedule\nwrote {}\n",
+          s.instances, s.solvedNow, s.skipped, s.proven, s.failed,
+          (fs::path(o->out) / "expert.json").string());
+    return interruptRequested() ? 130 : 0;
+  };
+}
+
+Command addTrain(CLI::App& app) {
+  auto* cmd = app.add_subcommand("train", "train the learned policies (bc, then rl)");
+  cmd->require_subcommand(1);
+  auto bc = std::make_shared<BcOptions>();
+  auto* b = cmd->add_subcommand("bc", "behaviour cloning from expert schedules");
+  b->add_option("--expert", bc->expertDir, "expert folder (from `headstart expert`)")->required();
+  b->add_option("--out", bc->out, "model file to write (.pt); checkpoint beside it (.pt.ckpt)")
+      ->required();
+  b->add_option("--name", bc->name, "the policy's name stored in the model")->capture_default_str();
+  b->add_option("--hidden", bc->hidden, "hidden width")
+      ->check(CLI::Range(4, 512))
+      ->capture_default_str();
+  b->add_option("--layers", bc->layers, "graph attention layers")
+      ->check(CLI::Range(0, 8))
+      ->capture_default_str();
+  b->add_option("--epochs", bc->epochs, "most epochs")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  b->add_option("--patience", bc->patience, "stop after this many epochs without improvement")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  b->add_option("--batch", bc->batch, "instances per gradient step")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  b->add_option("--lr", bc->learningRate, "Adam learning rate")
+      ->check(CLI::Range(1e-7, 1.0))
+      ->capture_default_str();
+  b->add_option("--weight-decay", bc->weightDecay, "Adam weight decay")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  b->add_option("--validation", bc->validationFraction,
+                "share of instances held out for validation")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  b->add_option("--max-instances", bc->maxInstances, "use only the first N instances (0: all)")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
+  b->add_option("--seed", bc->seed, "seed of initialisation, split and shuffling")
+      ->capture_default_str();
+  b->add_option("--threads", bc->threads, "torch threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+
+  auto rl = std::make_shared<RlOptions>();
+  auto* r = cmd->add_subcommand("rl", "fine-tune a model with policy gradients (REINFORCE)");
+  r->add_option("--init", rl->init, "model to start from (the BC model)")->required();
+  r->add_option("--expert", rl->expertDir, "expert folder: its instances are trained on")
+      ->required();
+  r->add_option("--out", rl->out, "model file to write (.pt); checkpoint beside it")->required();
+  r->add_option("--name", rl->name, "the policy's name stored in the model")->capture_default_str();
+  r->add_option("--iterations", rl->iterations, "policy-gradient steps")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  r->add_option("--batch", rl->batch, "instances per step")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  r->add_option("--samples", rl->samples, "sampled schedules per instance (baseline: their mean)")
+      ->check(CLI::Range(2, 1024))
+      ->capture_default_str();
+  r->add_option("--lr", rl->learningRate, "Adam learning rate")
+      ->check(CLI::Range(1e-8, 1.0))
+      ->capture_default_str();
+  r->add_option("--temperature", rl->temperature, "sampling temperature")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+  r->add_option("--score-weight", rl->scoreWeight,
+                "weight of the quality score (eq. 1, normalised)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r->add_option("--solver-weight", rl->solverWeight,
+                "weight of the solver effort: min(nodes, cap)/cap of CBC warm-started from the "
+                "schedule, 1 if not proven within the caps (0: no solver in the loop)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r->add_option("--time-weight", rl->timeWeight,
+                "weight of the solver's wall-clock time / its time limit (the paper's R_time; "
+                "noisy)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r->add_option("--node-cap", rl->nodeCap, "solver node cap of the effort measure")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  r->add_option("--solver-time-limit", rl->solverTimeLimit, "solver time cap per reward, seconds")
+      ->check(CLI::Range(0.1, 1e5))
+      ->capture_default_str();
+  r->add_option("--eval-every", rl->evalEvery, "greedy validation every N iterations (best kept)")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  r->add_option("--validation", rl->validationFraction, "share of instances held out")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  r->add_option("--seed", rl->seed, "seed of split and sampling")->capture_default_str();
+  r->add_option("--threads", rl->threads, "torch threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+
+  return [bc, rl, b, r] {
+    installInterruptHandlers();
+    if (b->parsed()) {
+      std::cout
+          << "epoch  train-loss  train-acc  val-loss  val-acc  val-score  val-feasible  time\n";
+      const BcResult res = trainBc(*bc, [](const BcEpoch& e, bool best) {
+        std::cout << fmt::format(
+            "{:5}  {:10.4f}  {:9.3f}  {:8.4f}  {:7.3f}  {:9.4f}  {:12.2f}  {:5.0f}s{}\n", e.epoch,
+            e.trainLoss, e.trainAccuracy, e.validationLoss, e.validationAccuracy, e.validationScore,
+            e.validationFeasible, e.seconds, best ? "  *" : "");
+        std::cout.flush();
+      });
+      if (interruptRequested()) {
+        std::cout << "interrupted: the checkpoint " << bc->out << ".ckpt resumes the run\n";
+        return 130;
+      }
+      const auto best = std::find_if(res.history.begin(), res.history.end(),
+                                     [&](const BcEpoch& e) { return e.epoch == res.bestEpoch; });
+      std::cout << fmt::format(
+          "bc: {} training and {} validation instances, {:.0f} s; best epoch {}: validation "
+          "accuracy {:.3f}, score {:.4f} (expert {:.4f}), {:.0f}% feasible\nwrote {}\n",
+          res.trainInstances, res.validationInstances, res.seconds, res.bestEpoch,
+          best == res.history.end() ? 0.0 : best->validationAccuracy,
+          best == res.history.end() ? 0.0 : best->validationScore, res.expertValidationScore,
+          best == res.history.end() ? 0.0 : 100 * best->validationFeasible, bc->out);
+      return 0;
+    }
+    std::cout << "iteration  reward  sample-score  effort  val-score  time\n";
+    const RlResult res = trainRl(*rl, [](const RlIteration& it) {
+      std::cout << fmt::format(
+          "{:9}  {:6.4f}  {:12.4f}  {:6.3f}  {:>9}  {:5.0f}s\n", it.iteration, it.meanReward,
+          it.meanScore, it.meanEffort,
+          it.validationScore < 0 ? std::string("-") : fmt::format("{:.4f}", it.validationScore),
+          it.seconds);
+      std::cout.flush();
+    });
+    if (interruptRequested()) {
+      std::cout << "interrupted: the checkpoint " << rl->out << ".ckpt resumes the run\n";
+      return 130;
+    }
+    std::cout << fmt::format(
+        "rl: {:.0f} s; validation score {:.4f} at the start, best {:.4f} (iteration {})\nwrote "
+        "{}\n",
+        res.seconds, res.initialValidationScore, res.bestValidationScore, res.bestIteration,
+        rl->out);
+    return 0;
+  };
+}
+
+namespace {
+
+struct MethodRow {
+  std::string name;
+  int instances = 0, feasible = 0, feasibleForGap = 0;
+  double score = 0, rawScore = 0, gapAll = 0, gapFeasible = 0;
+  std::vector<double> millis;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+Command addEvaluate(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "evaluate",
+      "compare scheduling policies (no solver): feasibility, quality score, makespan "
+      "gap to the best known schedule, time per instance");
+  struct Opts {
+    std::string instances, best, methods = "edf,cedf,bc,bcrl", out;
+    std::vector<std::string> models;
+    int repeats = 3;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--instances", o->instances, "folder of instance files")->required();
+  cmd->add_option("--best", o->best,
+                  "folder of best known schedules NAME.json (e.g. an expert folder's solutions/)");
+  cmd->add_option("--methods", o->methods, "comma-separated: edf, cedf, bc, bcrl")
+      ->capture_default_str();
+  cmd->add_option("--model", o->models, "NAME=FILE: model of a learned method; repeatable");
+  cmd->add_option("--repeats", o->repeats, "timing repetitions per instance (median)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "output folder: evaluation.md, evaluation.json")->required();
+  return [o] {
+    installInterruptHandlers();
+    setTorchThreads(1);
+    InstanceSource src;
+    src.dir = o->instances;
+    const std::vector<std::string> paths = resolveInstances(src, o->out);
+    std::map<std::string, std::string> models;
+    for (const auto& m : o->models) {
+      const auto eq = m.find('=');
+      if (eq == std::string::npos) throw InputError("--model: \"" + m + "\" (expected NAME=FILE)");
+      models[m.substr(0, eq)] = m.substr(eq + 1);
+    }
+    std::vector<std::unique_ptr<Policy>> policies;
+    std::vector<MethodRow> rows;
+    for (const auto& m : splitList(o->methods)) {
+      auto p = makePolicy(m, models.count(m) ? models[m] : "");
+      if (!p) throw InputError("--methods: unknown method \"" + m + "\"");
+      policies.push_back(std::move(p));
+      MethodRow row;
+      row.name = m;
+      rows.push_back(std::move(row));
+    }
+    json perInstance = json::array();
+    Progress progress("evaluate", static_cast<long>(paths.size()));
+    int withReference = 0;
+    for (std::size_t n = 0; n < paths.size(); ++n) {
+      if (interruptRequested()) return 130;
+      const Instance inst = readInstance(paths[n]);
+      if (!inst.hasTravel()) throw InputError(paths[n] + ": travel: missing");
+      const std::string name = fs::path(paths[n]).stem().string();
+      double best = kInf;
+      bool reference = false;
+      if (!o->best.empty()) {
+        const fs::path ref = fs::path(o->best) / (name + ".json");
+        if (fs::exists(ref)) {
+          const Schedule s = readSchedule(ref.string(), inst).schedule;
+          const ValidationReport v = validateSchedule(inst, s);
+          if (v.feasible) best = v.makespan, reference = true;
+        }
+      }
+      withReference += reference;
+      std::vector<ValidationReport> reports;
+      json entry = {{"instance", name}};
+      for (std::size_t m = 0; m < policies.size(); ++m) {
+        Schedule s;
+        std::vector<double> times;
+        for (int rep = 0; rep < o->repeats; ++rep) {
+          const auto t0 = std::chrono::steady_clock::now();
+          s = policies[m]->schedule(inst);
+          times.push_back(
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                  .count());
+        }
+        reports.push_back(validateSchedule(inst, s));
+        rows[m].millis.push_back(median(times));
+        if (reports.back().feasible) best = std::min(best, reports.back().makespan);
+      }
+      for (std::size_t m = 0; m < policies.size(); ++m) {
+        const ValidationReport& v = reports[m];
+        MethodRow& row = rows[m];
+        const QualityScore q = qualityScore(inst, v);
+        ++row.instances;
+        row.feasible += v.feasible;
+        row.score += q.normalized;
+        row.rawScore += q.raw;
+        const double gap = std::isfinite(best) ? (v.makespan - best) / best : 0.0;
+        row.gapAll += gap;
+        if (v.feasible) row.gapFeasible += gap, ++row.feasibleForGap;
+        entry[row.name] = {{"feasible", v.feasible},
+                           {"feasible_tasks", v.numFeasible},
+                           {"makespan", v.makespan},
+                           {"score", q.normalized},
+                           {"score_raw", q.raw},
+                           {"gap", gap},
+                           {"milliseconds", row.millis.back()}};
+      }
+      entry["best_known"] = std::isfinite(best) ? json(best) : json(nullptr);
+      entry["best_from_reference"] = reference;
+      perInstance.push_back(entry);
+      progress.update(static_cast<long>(n + 1));
+    }
+    progress.finish();
+    const RunProvenance prov = runProvenance();
+    std::string md = fmt::format(
+        "{} instances from {}; best known makespan: {} ({} instances from the reference "
+        "folder, else the best feasible schedule of the methods). Commit {}, {}.\n\n"
+        "| method | feasible | mean score (normalised) | mean score (raw, of |T|+1) | mean "
+        "makespan gap, all | mean gap, feasible only | median time per instance (ms) |\n"
+        "|---|---|---|---|---|---|---|\n",
+        paths.size(), o->instances, o->best.empty() ? "the methods' best" : o->best, withReference,
+        prov.commit, prov.cpu);
+    json summary = json::array();
+    for (const MethodRow& r : rows) {
+      const double n = std::max(1, r.instances);
+      md += fmt::format("| {} | {:.0f}% | {:.4f} | {:.3f} | {:.2f}% | {} | {:.3f} |\n", r.name,
+                        100.0 * r.feasible / n, r.score / n, r.rawScore / n, 100 * r.gapAll / n,
+                        r.feasibleForGap
+                            ? fmt::format("{:.2f}%", 100 * r.gapFeasible / r.feasibleForGap)
+                            : std::string("-"),
+                        median(r.millis));
+      summary.push_back(
+          {{"method", r.name},
+           {"instances", r.instances},
+           {"feasible_share", r.feasible / n},
+           {"mean_score", r.score / n},
+           {"mean_score_raw", r.rawScore / n},
+           {"mean_gap", r.gapAll / n},
+           {"mean_gap_feasible",
+            r.feasibleForGap ? json(r.gapFeasible / r.feasibleForGap) : json(nullptr)},
+           {"median_milliseconds", median(r.millis)}});
+    }
+    writeFileAtomic((fs::path(o->out) / "evaluation.md").string(), md);
+    writeFileAtomic((fs::path(o->out) / "evaluation.json").string(),
+                    json{{"summary", summary},
+                         {"instances", perInstance},
+                         {"commit", prov.commit},
+                         {"host", prov.host},
+                         {"cpu", prov.cpu}}
+                            .dump(2) +
+                        "\n");
+    std::cout << md << "\nwrote " << (fs::path(o->out) / "evaluation.md").string() << "\n";
+    return 0;
+  };
+}
+
+}  // namespace headstart::cli

@@ -1,0 +1,209 @@
+#include "headstart/learn/features.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "headstart/schedule/schedule.hpp"
+#include "headstart/schedule/timing.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+namespace {
+
+float f(double v) {
+  return static_cast<float>(v);
+}
+
+// The time scale: the latest deadline (positive for every valid instance).
+double timeScale(const Instance& inst) {
+  return std::max(inst.latestDeadline(), 1e-9);
+}
+
+void addEdge(EdgeSet& e, int src, int dst, std::initializer_list<float> feats) {
+  e.src.push_back(src);
+  e.dst.push_back(dst);
+  e.features.insert(e.features.end(), feats);
+}
+
+}  // namespace
+
+InstanceGraph instanceGraph(const Instance& inst) {
+  InstanceGraph g;
+  const int A = inst.numAgents(), T = inst.numTasks();
+  g.numAgents = A;
+  g.numTasks = T;
+  const double tau = timeScale(inst);
+  const double W = inst.data().siteWidthMeters, H = inst.data().siteHeightMeters;
+  double meanSpeed = 0.0;
+  for (int i = 0; i < A; ++i) meanSpeed += inst.agent(i).speedMps / A;
+
+  for (int i = 0; i < A; ++i) {
+    int able = 0;
+    double durSum = 0.0;
+    for (int k = 0; k < T; ++k)
+      if (inst.canDo(i, k)) ++able, durSum += inst.duration(i, k);
+    const Agent& a = inst.agent(i);
+    g.agentFeatures.insert(
+        g.agentFeatures.end(),
+        {f(a.speedMps / meanSpeed), f(a.radiusMeters), f(a.start.x / W), f(a.start.y / H),
+         f(static_cast<double>(able) / T), f(able ? durSum / able / tau : 0.0)});
+  }
+
+  // Depth in the order graph (longest chain of predecessors), from the topological order.
+  std::vector<int> depth(T, 0);
+  for (int k : inst.topologicalOrder())
+    for (int c : inst.outgoingOrder(k)) {
+      const int after = inst.order()[c].after;
+      depth[after] = std::max(depth[after], depth[k] + 1);
+    }
+  const int maxDepth = std::max(1, *std::max_element(depth.begin(), depth.end()));
+  for (int k = 0; k < T; ++k) {
+    const Task& t = inst.task(k);
+    int able = 0;
+    double durSum = 0.0;
+    for (int i = 0; i < A; ++i)
+      if (inst.canDo(i, k)) ++able, durSum += inst.duration(i, k);
+    g.taskFeatures.insert(
+        g.taskFeatures.end(),
+        {f(t.releaseSeconds / tau), f(t.deadlineSeconds / tau),
+         f((t.deadlineSeconds - t.releaseSeconds) / tau), f(inst.fastestDuration(k) / tau),
+         f(able ? durSum / able / tau : 0.0), f(static_cast<double>(able) / A), f(t.location.x / W),
+         f(t.location.y / H), f(static_cast<double>(inst.incomingOrder(k).size()) / 3.0),
+         f(static_cast<double>(inst.outgoingOrder(k).size()) / 3.0),
+         f(static_cast<double>(depth[k]) / maxDepth)});
+  }
+
+  for (int i = 0; i < A; ++i)
+    for (int k = 0; k < T; ++k) {
+      if (!inst.canDo(i, k)) continue;
+      const float d = f(inst.duration(i, k) / tau);
+      const float tr = f(inst.travelFromStart(i, k) / tau);
+      const float rel = f(inst.duration(i, k) / inst.fastestDuration(k) - 1.0);
+      addEdge(g.agentToTask, i, k, {d, tr, rel});
+      addEdge(g.taskToAgent, k, i, {d, tr, rel});
+    }
+  for (const OrderConstraint& oc : inst.order()) {
+    addEdge(g.orderForward, oc.before, oc.after, {f(oc.waitSeconds / tau)});
+    addEdge(g.orderBackward, oc.after, oc.before, {f(oc.waitSeconds / tau)});
+  }
+
+  // Near travel: mean over agents of the travel time, to the kNearNeighbours nearest tasks.
+  std::vector<std::pair<double, int>> near;
+  for (int k = 0; k < T; ++k) {
+    near.clear();
+    for (int j = 0; j < T; ++j) {
+      if (j == k) continue;
+      double sum = 0.0;
+      int n = 0;
+      for (int i = 0; i < A; ++i) {
+        const double t = inst.travelBetween(i, j, k);
+        if (std::isfinite(t)) sum += t, ++n;
+      }
+      if (n) near.emplace_back(sum / n, j);
+    }
+    const std::size_t keep = std::min<std::size_t>(kNearNeighbours, near.size());
+    std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(keep), near.end());
+    for (std::size_t n = 0; n < keep; ++n)
+      addEdge(g.nearTravel, near[n].second, k, {f(near[n].first / tau)});
+  }
+  return g;
+}
+
+void decisionStep(const Instance& inst, const TimingEngine& engine, DecisionStep& step) {
+  step.agent.clear();
+  step.task.clear();
+  step.features.clear();
+  const int A = inst.numAgents(), T = inst.numTasks();
+  const double tau = timeScale(inst);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+
+  std::vector<int> ready;
+  for (int k = 0; k < T; ++k)
+    if (!engine.scheduled(k) && engine.ready(k)) ready.push_back(k);
+  if (ready.empty()) return;
+  std::vector<int> byDeadline = ready;
+  std::sort(byDeadline.begin(), byDeadline.end(), [&](int a, int b) {
+    const double da = inst.task(a).deadlineSeconds, db = inst.task(b).deadlineSeconds;
+    return da != db ? da < db : a < b;
+  });
+  std::vector<int> deadlineRank(T, 0);
+  for (std::size_t r = 0; r < byDeadline.size(); ++r)
+    deadlineRank[byDeadline[r]] = static_cast<int>(r);
+  const double minDeadline = inst.task(byDeadline.front()).deadlineSeconds;
+
+  struct Cand {
+    int agent, task;
+    double est, eft;
+  };
+  std::vector<Cand> cands;
+  std::vector<double> minEftTask(T, inf), minEftAgent(A, inf);
+  std::vector<int> ableNow(T, 0);
+  double minEst = inf;
+  for (int k : ready)
+    for (int i = 0; i < A; ++i) {
+      if (!engine.canAppend(i, k)) continue;
+      const double est = engine.earliestStart(i, k);
+      const double eft = est + inst.duration(i, k);
+      cands.push_back({i, k, est, eft});
+      minEftTask[k] = std::min(minEftTask[k], eft);
+      minEftAgent[i] = std::min(minEftAgent[i], eft);
+      minEst = std::min(minEst, est);
+      ++ableNow[k];
+    }
+  const double progress = static_cast<double>(engine.numScheduled()) / T;
+  for (const Cand& c : cands) {
+    const Task& t = inst.task(c.task);
+    const int prev = engine.lastTask(c.agent);
+    const double travel = prev < 0 ? inst.travelFromStart(c.agent, c.task)
+                                   : inst.travelBetween(c.agent, prev, c.task);
+    const double freeAt = engine.agentFreeAt(c.agent);
+    const double dur = inst.duration(c.agent, c.task);
+    int succ = 0;
+    for (int o : inst.outgoingOrder(c.task))
+      if (!engine.scheduled(inst.order()[o].after)) ++succ;
+    step.agent.push_back(c.agent);
+    step.task.push_back(c.task);
+    step.features.insert(
+        step.features.end(),
+        {f(c.est / tau), f(c.eft / tau), f((t.deadlineSeconds - c.eft) / tau),
+         f((c.est - freeAt) / tau), f(travel / tau), f(dur / tau),
+         f(dur / inst.fastestDuration(c.task) - 1.0), f((c.eft - minEftTask[c.task]) / tau),
+         f(c.eft <= minEftTask[c.task] ? 1.0 : 0.0), f((t.deadlineSeconds - minDeadline) / tau),
+         f(static_cast<double>(deadlineRank[c.task]) / static_cast<double>(ready.size())),
+         f(freeAt / tau), f(progress), f(succ / 3.0), f((c.est - minEst) / tau),
+         f(c.eft > t.deadlineSeconds ? 1.0 : 0.0), f((t.releaseSeconds - freeAt) / tau),
+         f(static_cast<double>(ableNow[c.task]) / A), f((c.eft - minEftAgent[c.agent]) / tau)});
+  }
+}
+
+std::vector<std::pair<int, int>> dispatchDecisions(const Instance& inst, const Schedule& schedule) {
+  const int A = inst.numAgents(), T = inst.numTasks();
+  if (static_cast<int>(schedule.tasks.size()) != T)
+    throw std::invalid_argument("schedule has a different number of tasks");
+  for (int k = 0; k < T; ++k) {
+    const int i = schedule.tasks[k].agent;
+    if (i < 0 || i >= A || !inst.canDo(i, k))
+      throw std::invalid_argument("task " + inst.task(k).id + " has no able agent");
+  }
+  const TimingResult timed =
+      timeSequences(inst, agentSequences(schedule, A), OrderHandling::Respect);
+  if (!timed.complete) throw std::invalid_argument("schedule cannot be timed: " + timed.problem);
+  std::vector<int> order(T);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const ScheduledTask &x = timed.schedule.tasks[a], &y = timed.schedule.tasks[b];
+    if (x.start != y.start) return x.start < y.start;
+    if (x.agent != y.agent) return x.agent < y.agent;
+    return a < b;
+  });
+  std::vector<std::pair<int, int>> decisions;
+  decisions.reserve(T);
+  for (int k : order) decisions.emplace_back(timed.schedule.tasks[k].agent, k);
+  return decisions;
+}
+
+}  // namespace headstart

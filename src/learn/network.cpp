@@ -1,0 +1,366 @@
+#include "network.hpp"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
+#include "headstart/learn/gnn_policy.hpp"
+#include "headstart/schedule/timing.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart::learn {
+
+namespace {
+
+torch::Tensor floatTensor(const std::vector<float>& v, std::int64_t rows, std::int64_t cols) {
+  if (rows == 0) return torch::zeros({0, cols});
+  return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat32).clone();
+}
+
+torch::Tensor longTensor(const std::vector<std::int64_t>& v) {
+  if (v.empty()) return torch::zeros({0}, torch::kInt64);
+  return torch::from_blob(const_cast<std::int64_t*>(v.data()),
+                          {static_cast<std::int64_t>(v.size())}, torch::kInt64)
+      .clone();
+}
+
+torch::Tensor longTensor(const std::vector<std::int32_t>& v) {
+  std::vector<std::int64_t> w(v.begin(), v.end());
+  return longTensor(w);
+}
+
+EdgeTensors toTensors(const EdgeSet& e, int dim) {
+  return {longTensor(e.src), longTensor(e.dst), floatTensor(e.features, e.size(), dim)};
+}
+
+int edgeDim(int relation) {
+  return relation <= TaskToAgent ? kAgentTaskEdgeFeatures : kTaskTaskEdgeFeatures;
+}
+
+}  // namespace
+
+GraphTensors toTensors(const InstanceGraph& g) {
+  GraphTensors t;
+  t.numAgents = g.numAgents;
+  t.numTasks = g.numTasks;
+  t.agentX = floatTensor(g.agentFeatures, g.numAgents, kAgentFeatures);
+  t.taskX = floatTensor(g.taskFeatures, g.numTasks, kTaskFeatures);
+  t.edges[AgentToTask] = toTensors(g.agentToTask, kAgentTaskEdgeFeatures);
+  t.edges[TaskToAgent] = toTensors(g.taskToAgent, kAgentTaskEdgeFeatures);
+  t.edges[OrderForward] = toTensors(g.orderForward, kTaskTaskEdgeFeatures);
+  t.edges[OrderBackward] = toTensors(g.orderBackward, kTaskTaskEdgeFeatures);
+  t.edges[NearTravel] = toTensors(g.nearTravel, kTaskTaskEdgeFeatures);
+  return t;
+}
+
+RelationAttentionImpl::RelationAttentionImpl(int srcDim, int dstDim, int edgeDim, int hidden_)
+    : hidden(hidden_) {
+  message = register_module("message", torch::nn::Linear(srcDim + edgeDim, hidden));
+  query = register_module("query", torch::nn::Linear(dstDim, hidden));
+}
+
+torch::Tensor RelationAttentionImpl::forward(const torch::Tensor& hSrc, const torch::Tensor& hDst,
+                                             const EdgeTensors& e) {
+  const std::int64_t numDst = hDst.size(0);
+  torch::Tensor out = torch::zeros({numDst, hidden}, hDst.options());
+  if (e.src.numel() == 0) return out;
+  const torch::Tensor m =
+      message->forward(torch::cat({hSrc.index_select(0, e.src), e.features}, 1));  // [E, H]
+  const torch::Tensor q = query->forward(hDst).index_select(0, e.dst);             // [E, H]
+  const torch::Tensor logits =
+      torch::leaky_relu((q * m).sum(1) / std::sqrt(static_cast<double>(hidden)), 0.2);
+  // Softmax over each destination's incoming edges. Logits are bounded, so subtracting the
+  // relation's overall maximum (a constant for the gradient) keeps every exp in range.
+  const torch::Tensor bounded = torch::clamp(logits, -20.0, 20.0);
+  const torch::Tensor ex = torch::exp(bounded - bounded.max().detach());
+  const torch::Tensor denom = torch::zeros({numDst}, ex.options()).index_add(0, e.dst, ex);
+  const torch::Tensor alpha = ex / (denom.index_select(0, e.dst) + 1e-12);
+  return out.index_add(0, e.dst, m * alpha.unsqueeze(1));
+}
+
+HetGatLayerImpl::HetGatLayerImpl(int agentDim, int taskDim, int hidden) {
+  selfAgent = register_module("self_agent", torch::nn::Linear(agentDim, hidden));
+  selfTask = register_module("self_task", torch::nn::Linear(taskDim, hidden));
+  const char* names[kRelations] = {"agent_task", "task_agent", "order_fwd", "order_bwd", "near"};
+  for (int r = 0; r < kRelations; ++r) {
+    const int src = r == AgentToTask ? agentDim : taskDim;
+    const int dst = r == TaskToAgent ? agentDim : taskDim;
+    relations[r] = register_module(names[r], RelationAttention(src, dst, edgeDim(r), hidden));
+  }
+  normAgent =
+      register_module("norm_agent", torch::nn::LayerNorm(torch::nn::LayerNormOptions({hidden})));
+  normTask =
+      register_module("norm_task", torch::nn::LayerNorm(torch::nn::LayerNormOptions({hidden})));
+}
+
+std::pair<torch::Tensor, torch::Tensor> HetGatLayerImpl::forward(const torch::Tensor& hA,
+                                                                 const torch::Tensor& hT,
+                                                                 const GraphTensors& g) {
+  torch::Tensor a =
+      selfAgent->forward(hA) + relations[TaskToAgent]->forward(hT, hA, g.edges[TaskToAgent]);
+  torch::Tensor t = selfTask->forward(hT) +
+                    relations[AgentToTask]->forward(hA, hT, g.edges[AgentToTask]) +
+                    relations[OrderForward]->forward(hT, hT, g.edges[OrderForward]) +
+                    relations[OrderBackward]->forward(hT, hT, g.edges[OrderBackward]) +
+                    relations[NearTravel]->forward(hT, hT, g.edges[NearTravel]);
+  return {torch::relu(normAgent->forward(a)), torch::relu(normTask->forward(t))};
+}
+
+PolicyNetImpl::PolicyNetImpl(NetConfig c) : config(c) {
+  const int H = config.hidden;
+  inAgent = register_module("in_agent", torch::nn::Linear(kAgentFeatures, H));
+  inTask = register_module("in_task", torch::nn::Linear(kTaskFeatures, H));
+  layers = register_module("layers", torch::nn::ModuleList());
+  for (int l = 0; l < config.layers; ++l) layers->push_back(HetGatLayer(H, H, H));
+  outAgent = register_module("out_agent", torch::nn::Linear(H, H));
+  outTask = register_module("out_task", torch::nn::Linear(H, H));
+  candidate = register_module("candidate", torch::nn::Linear(kCandidateFeatures, H));
+  hidden2 = register_module("hidden2", torch::nn::Linear(H, H));
+  logit = register_module("logit", torch::nn::Linear(H, 1));
+}
+
+Encoded PolicyNetImpl::encode(const GraphTensors& g) {
+  torch::Tensor a = torch::relu(inAgent->forward(g.agentX));
+  torch::Tensor t = torch::relu(inTask->forward(g.taskX));
+  for (const auto& m : *layers) {
+    auto [a2, t2] = m->as<HetGatLayerImpl>()->forward(a, t, g);
+    a = a + a2;  // residual
+    t = t + t2;
+  }
+  return {outAgent->forward(a), outTask->forward(t)};
+}
+
+torch::Tensor PolicyNetImpl::score(const Encoded& enc, const torch::Tensor& candAgent,
+                                   const torch::Tensor& candTask, const torch::Tensor& features) {
+  torch::Tensor z = torch::relu(enc.agent.index_select(0, candAgent) +
+                                enc.task.index_select(0, candTask) + candidate->forward(features));
+  z = torch::relu(hidden2->forward(z));
+  return logit->forward(z).squeeze(1);
+}
+
+Episode buildEpisode(const Instance& instance, const std::vector<std::pair<int, int>>& decisions) {
+  Episode ep;
+  ep.graph = toTensors(instanceGraph(instance));
+  TimingEngine engine(instance, OrderHandling::Respect);
+  DecisionStep step;
+  std::vector<std::int32_t> agents, tasks;
+  std::vector<float> features;
+  std::vector<std::vector<std::int64_t>> rows;
+  std::vector<std::int64_t> target;
+  std::vector<float> choices;
+  std::int64_t offset = 0;
+  for (const auto& [agent, task] : decisions) {
+    decisionStep(instance, engine, step);
+    int chosen = -1;
+    for (int c = 0; c < step.size(); ++c)
+      if (step.agent[c] == agent && step.task[c] == task) chosen = c;
+    if (chosen < 0)
+      throw std::invalid_argument(fmt::format("decision (agent {}, task {}) is not a candidate",
+                                              instance.agent(agent).id, instance.task(task).id));
+    std::vector<std::int64_t> row(static_cast<std::size_t>(step.size()));
+    for (int c = 0; c < step.size(); ++c) row[static_cast<std::size_t>(c)] = offset + c;
+    offset += step.size();
+    rows.push_back(std::move(row));
+    target.push_back(chosen);
+    choices.push_back(step.size() > 1 ? 1.0f : 0.0f);
+    agents.insert(agents.end(), step.agent.begin(), step.agent.end());
+    tasks.insert(tasks.end(), step.task.begin(), step.task.end());
+    features.insert(features.end(), step.features.begin(), step.features.end());
+    engine.append(agent, task);
+  }
+  ep.steps = static_cast<int>(rows.size());
+  std::size_t width = 1;
+  for (const auto& r : rows) width = std::max(width, r.size());
+  std::vector<std::int64_t> padded(rows.size() * width, offset);  // offset = the padding slot
+  for (std::size_t s = 0; s < rows.size(); ++s)
+    std::copy(rows[s].begin(), rows[s].end(),
+              padded.begin() + static_cast<std::ptrdiff_t>(s * width));
+  ep.candAgent = longTensor(agents);
+  ep.candTask = longTensor(tasks);
+  ep.features = floatTensor(features, offset, kCandidateFeatures);
+  ep.padded = longTensor(padded).view({ep.steps, static_cast<std::int64_t>(width)});
+  ep.target = longTensor(target);
+  ep.choices = torch::from_blob(choices.data(), {ep.steps}, torch::kFloat32).clone();
+  return ep;
+}
+
+EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep) {
+  const Encoded enc = net->encode(ep.graph);
+  const torch::Tensor s = net->score(enc, ep.candAgent, ep.candTask, ep.features);
+  const torch::Tensor withPad = torch::cat({s, torch::full({1}, -1e9, s.options())});
+  const torch::Tensor logits =
+      withPad.index_select(0, ep.padded.reshape({-1})).view({ep.steps, ep.padded.size(1)});
+  const torch::Tensor lp = torch::log_softmax(logits, 1);
+  EpisodeLogProbs out;
+  out.logProb = lp.gather(1, ep.target.unsqueeze(1)).squeeze(1);
+  out.correct = logits.argmax(1).eq(ep.target);
+  return out;
+}
+
+std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
+                                         double temperature) {
+  torch::NoGradGuard noGrad;
+  const GraphTensors g = toTensors(instanceGraph(instance));
+  const Encoded enc = net->encode(g);
+  TimingEngine engine(instance, OrderHandling::Respect);
+  DecisionStep step;
+  std::vector<std::pair<int, int>> decisions;
+  std::vector<std::int64_t> a, t;
+  while (engine.numScheduled() < instance.numTasks()) {
+    decisionStep(instance, engine, step);
+    if (step.size() == 0) throw std::logic_error("dispatch: no candidate left");
+    int chosen = 0;
+    if (step.size() > 1) {
+      a.assign(step.agent.begin(), step.agent.end());
+      t.assign(step.task.begin(), step.task.end());
+      const torch::Tensor s =
+          net->score(enc, longTensor(a), longTensor(t),
+                     floatTensor(step.features, step.size(), kCandidateFeatures));
+      if (!rng) {
+        chosen = static_cast<int>(s.argmax().item<std::int64_t>());
+      } else {
+        // Inverse-CDF sampling with headstart's own generator, so runs repeat everywhere.
+        const torch::Tensor p = torch::softmax(s / temperature, 0).contiguous();
+        const float* pp = p.data_ptr<float>();
+        const double u = rng->uniform();
+        double acc = 0.0;
+        chosen = step.size() - 1;
+        for (int c = 0; c < step.size(); ++c) {
+          acc += pp[c];
+          if (u < acc) {
+            chosen = c;
+            break;
+          }
+        }
+      }
+    }
+    decisions.emplace_back(step.agent[chosen], step.task[chosen]);
+    engine.append(step.agent[chosen], step.task[chosen]);
+  }
+  return decisions;
+}
+
+void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta) {
+  torch::serialize::OutputArchive archive;
+  archive.write("headstart_format", c10::IValue(std::string(kModelFormat)));
+  archive.write("format_version", c10::IValue(static_cast<std::int64_t>(kModelFormatVersion)));
+  archive.write("feature_layout", c10::IValue(static_cast<std::int64_t>(kFeatureLayoutVersion)));
+  archive.write("hidden", c10::IValue(static_cast<std::int64_t>(net->config.hidden)));
+  archive.write("layers", c10::IValue(static_cast<std::int64_t>(net->config.layers)));
+  archive.write("name", c10::IValue(meta.name));
+  archive.write("training", c10::IValue(meta.trainingJson));
+  torch::serialize::OutputArchive weights;
+  net->save(weights);
+  archive.write("net", weights);
+  std::ostringstream out;
+  archive.save_to(out);
+  writeFileAtomic(path, out.str());
+}
+
+PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
+  if (!std::filesystem::exists(path)) throw InputError(path + ": model file not found");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error&) {
+    throw InputError(path + ": not a headstart model (not a torch archive)");
+  }
+  auto readInt = [&](const char* key) -> std::int64_t {
+    c10::IValue v;
+    if (!archive.try_read(key, v) || !v.isInt())
+      throw InputError(fmt::format("{}: not a headstart model ({} missing)", path, key));
+    return v.toInt();
+  };
+  auto readString = [&](const char* key) -> std::string {
+    c10::IValue v;
+    if (!archive.try_read(key, v) || !v.isString())
+      throw InputError(fmt::format("{}: not a headstart model ({} missing)", path, key));
+    return v.toStringRef();
+  };
+  if (readString("headstart_format") != kModelFormat)
+    throw InputError(path + ": headstart_format: not \"" + std::string(kModelFormat) + "\"");
+  if (const auto v = readInt("format_version"); v != kModelFormatVersion)
+    throw InputError(
+        fmt::format("{}: format_version: {} (this build reads {})", path, v, kModelFormatVersion));
+  if (const auto v = readInt("feature_layout"); v != kFeatureLayoutVersion)
+    throw InputError(
+        fmt::format("{}: feature_layout: {} (this build computes layout {}: retrain the model)",
+                    path, v, kFeatureLayoutVersion));
+  NetConfig config;
+  config.hidden = static_cast<int>(readInt("hidden"));
+  config.layers = static_cast<int>(readInt("layers"));
+  if (config.hidden < 1 || config.hidden > 4096 || config.layers < 0 || config.layers > 64)
+    throw InputError(
+        fmt::format("{}: hidden {} / layers {}: out of range", path, config.hidden, config.layers));
+  PolicyNet net(config);
+  try {
+    torch::serialize::InputArchive weights;
+    archive.read("net", weights);
+    net->load(weights);
+  } catch (const c10::Error& e) {
+    throw InputError(path + ": net: weights do not fit the network (" +
+                     std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+  }
+  net->eval();
+  if (meta) {
+    meta->name = readString("name");
+    meta->trainingJson = readString("training");
+  }
+  return net;
+}
+
+}  // namespace headstart::learn
+
+namespace headstart {
+
+struct GnnPolicy::Impl {
+  learn::PolicyNet net{nullptr};
+  learn::ModelMeta meta;
+};
+
+GnnPolicy::GnnPolicy(std::unique_ptr<Impl> impl, std::string path)
+    : impl_(std::move(impl)), path_(std::move(path)) {}
+GnnPolicy::~GnnPolicy() = default;
+
+std::unique_ptr<GnnPolicy> GnnPolicy::load(const std::string& path) {
+  auto impl = std::make_unique<Impl>();
+  impl->net = learn::loadModel(path, &impl->meta);
+  return std::unique_ptr<GnnPolicy>(new GnnPolicy(std::move(impl), path));
+}
+
+std::string GnnPolicy::name() const {
+  return impl_->meta.name;
+}
+
+std::string GnnPolicy::trainingJson() const {
+  return impl_->meta.trainingJson;
+}
+
+namespace {
+
+Schedule replay(const Instance& instance, const std::vector<std::pair<int, int>>& decisions) {
+  TimingEngine engine(instance, OrderHandling::Respect);
+  for (const auto& [agent, task] : decisions) engine.append(agent, task);
+  return engine.schedule();
+}
+
+}  // namespace
+
+Schedule GnnPolicy::schedule(const Instance& instance) const {
+  return replay(instance, learn::rollout(impl_->net, instance, nullptr));
+}
+
+Schedule GnnPolicy::sample(const Instance& instance, std::uint64_t seed, double temperature) const {
+  Rng rng(seed);
+  return replay(instance, learn::rollout(impl_->net, instance, &rng, temperature));
+}
+
+void setTorchThreads(int threads) {
+  at::set_num_threads(std::max(1, threads));
+}
+
+}  // namespace headstart

@@ -1,0 +1,113 @@
+// The policy network (internal, torch): a heterogeneous graph attention encoder in the
+// spirit of HetGAT (one attention per edge type, messages written on index_select and
+// index_add, vectorised over edges) and a scorer for (agent, task) dispatch candidates.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <array>
+#include <string>
+
+#include "headstart/core/random.hpp"
+#include "headstart/learn/features.hpp"
+
+namespace headstart::learn {
+
+struct NetConfig {
+  int hidden = 32;
+  int layers = 2;
+};
+
+/// One edge type as tensors.
+struct EdgeTensors {
+  torch::Tensor src, dst, features;  // int64 [E], int64 [E], float [E, dim]
+};
+
+enum Relation { AgentToTask, TaskToAgent, OrderForward, OrderBackward, NearTravel, kRelations };
+
+struct GraphTensors {
+  int numAgents = 0, numTasks = 0;
+  torch::Tensor agentX, taskX;
+  std::array<EdgeTensors, kRelations> edges;
+};
+
+GraphTensors toTensors(const InstanceGraph& g);
+
+/// Attention of one edge type: messages from source nodes (with the edge features), weighted
+/// by a softmax over each destination's incoming edges.
+struct RelationAttentionImpl : torch::nn::Module {
+  RelationAttentionImpl(int srcDim, int dstDim, int edgeDim, int hidden);
+  /// Aggregated messages per destination node [numDst, hidden].
+  torch::Tensor forward(const torch::Tensor& hSrc, const torch::Tensor& hDst, const EdgeTensors& e);
+  torch::nn::Linear message{nullptr}, query{nullptr};
+  int hidden;
+};
+TORCH_MODULE(RelationAttention);
+
+struct HetGatLayerImpl : torch::nn::Module {
+  HetGatLayerImpl(int agentDim, int taskDim, int hidden);
+  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& hA, const torch::Tensor& hT,
+                                                  const GraphTensors& g);
+  torch::nn::Linear selfAgent{nullptr}, selfTask{nullptr};
+  std::array<RelationAttention, kRelations> relations{nullptr, nullptr, nullptr, nullptr, nullptr};
+  torch::nn::LayerNorm normAgent{nullptr}, normTask{nullptr};
+};
+TORCH_MODULE(HetGatLayer);
+
+/// Per-instance encodings, projected for the scorer.
+struct Encoded {
+  torch::Tensor agent, task;  // [A, hidden], [T, hidden]
+};
+
+struct PolicyNetImpl : torch::nn::Module {
+  explicit PolicyNetImpl(NetConfig config);
+  Encoded encode(const GraphTensors& g);
+  /// One logit per candidate: candAgent, candTask int64 [N], features float [N, F].
+  torch::Tensor score(const Encoded& enc, const torch::Tensor& candAgent,
+                      const torch::Tensor& candTask, const torch::Tensor& features);
+  NetConfig config;
+  torch::nn::Linear inAgent{nullptr}, inTask{nullptr};
+  torch::nn::ModuleList layers;
+  torch::nn::Linear outAgent{nullptr}, outTask{nullptr}, candidate{nullptr}, hidden2{nullptr},
+      logit{nullptr};
+};
+TORCH_MODULE(PolicyNet);
+
+/// A dispatch episode with its decisions, as tensors for one batched forward pass.
+struct Episode {
+  GraphTensors graph;
+  torch::Tensor candAgent, candTask, features;  // all steps' candidates, concatenated
+  torch::Tensor padded;                         // int64 [steps, maxCandidates] into candidates
+                                                // (index N = padding)
+  torch::Tensor target;                         // int64 [steps]: column of the decision
+  torch::Tensor choices;                        // float [steps]: 1 where more than one choice
+  int steps = 0;
+};
+
+/// Replays `decisions` (each must be a candidate of its step) and records every step.
+Episode buildEpisode(const Instance& instance, const std::vector<std::pair<int, int>>& decisions);
+
+/// Log-probabilities of the episode's decisions [steps] and whether each was the argmax.
+struct EpisodeLogProbs {
+  torch::Tensor logProb;  // [steps]
+  torch::Tensor correct;  // bool [steps]
+};
+EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep);
+
+/// Rolls the policy out through the timing engine: greedy (argmax) when `rng` is null, else
+/// sampled from the softmax at `temperature`. Returns the decisions.
+std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
+                                         double temperature = 1.0);
+
+/// Model files: a torch archive with the network and its metadata.
+inline constexpr const char* kModelFormat = "headstart-gnn-policy";
+inline constexpr int kModelFormatVersion = 1;
+struct ModelMeta {
+  std::string name;          ///< bc, bcrl, or what the user called it
+  std::string trainingJson;  ///< how it was trained (JSON text)
+};
+void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta);
+/// Throws InputError naming the file when it is not a headstart model or does not fit.
+PolicyNet loadModel(const std::string& path, ModelMeta* meta = nullptr);
+
+}  // namespace headstart::learn

@@ -1,0 +1,337 @@
+// The learned policies: features, expert decisions, the network, training, model files.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <set>
+
+#include "fixtures.hpp"
+#include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/core/random.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/expert.hpp"
+#include "headstart/learn/features.hpp"
+#include "headstart/learn/gnn_policy.hpp"
+#include "headstart/learn/train.hpp"
+#include "headstart/schedule/timing.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "learn/network.hpp"
+
+namespace fs = std::filesystem;
+using namespace headstart;
+using ::testing::HasSubstr;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("headstart-learn-" + std::to_string(::getpid()) + "-" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+Instance generated(int agents, int tasks, std::uint64_t seed) {
+  return generateInstance(test::paramsOfSize(agents, tasks), seed);
+}
+
+// A random partial schedule: `steps` random candidates appended.
+void randomSteps(const Instance& inst, TimingEngine& engine, Rng& rng, int steps) {
+  DecisionStep step;
+  for (int s = 0; s < steps && engine.numScheduled() < inst.numTasks(); ++s) {
+    decisionStep(inst, engine, step);
+    const auto c = static_cast<std::size_t>(rng.below(static_cast<std::uint64_t>(step.size())));
+    engine.append(step.agent[c], step.task[c]);
+  }
+}
+
+// A small expert folder (CBC optima of 4 x 8 instances), made once for the suite.
+const std::string& tinyExpert() {
+  static const std::string dir = [] {
+    const fs::path d =
+        fs::temp_directory_path() / ("headstart-learn-expert-" + std::to_string(::getpid()));
+    fs::create_directories(d / "in");
+    ExpertOptions o;
+    for (int n = 0; n < 20; ++n) {
+      const std::string p = (d / "in" / ("site-" + std::to_string(500 + n) + ".json")).string();
+      writeInstance(p, generated(4, 8, 500 + static_cast<std::uint64_t>(n)));
+      o.instancePaths.push_back(p);
+    }
+    o.outDir = (d / "expert").string();
+    o.milp.solverOptions.timeLimitSeconds = 20;
+    o.jobs = 2;
+    runExpert(o);
+    return o.outDir;
+  }();
+  return dir;
+}
+
+}  // namespace
+
+TEST(Features, CandidatesAreExactlyTheAbleReadyUnscheduledPairs) {
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const Instance inst =
+        generated(2 + static_cast<int>(seed % 4), 6 + static_cast<int>(seed), seed);
+    Rng rng(seed);
+    TimingEngine engine(inst, OrderHandling::Respect);
+    randomSteps(inst, engine, rng,
+                static_cast<int>(rng.below(static_cast<std::uint64_t>(inst.numTasks()))));
+    DecisionStep step;
+    decisionStep(inst, engine, step);
+    std::set<std::pair<int, int>> expected, got;
+    for (int k = 0; k < inst.numTasks(); ++k) {
+      if (engine.scheduled(k)) continue;
+      bool predsDone = true;
+      for (const OrderConstraint& oc : inst.order())
+        if (oc.after == k && !engine.scheduled(oc.before)) predsDone = false;
+      for (int i = 0; i < inst.numAgents(); ++i)
+        if (predsDone && inst.canDo(i, k)) expected.insert({i, k});
+    }
+    for (int c = 0; c < step.size(); ++c) got.insert({step.agent[c], step.task[c]});
+    EXPECT_EQ(got, expected) << "seed " << seed;
+    EXPECT_EQ(static_cast<int>(got.size()), step.size()) << "a candidate listed twice";
+    ASSERT_EQ(step.features.size(), static_cast<std::size_t>(step.size()) * kCandidateFeatures);
+    for (float f : step.features) EXPECT_TRUE(std::isfinite(f));
+  }
+}
+
+TEST(Features, GraphHasOneEdgePerAbilityAndOrderConstraint) {
+  const Instance inst = generated(5, 12, 3);
+  const InstanceGraph g = instanceGraph(inst);
+  int able = 0;
+  for (int i = 0; i < inst.numAgents(); ++i)
+    for (int k = 0; k < inst.numTasks(); ++k) able += inst.canDo(i, k);
+  EXPECT_EQ(g.agentToTask.size(), able);
+  EXPECT_EQ(g.taskToAgent.size(), able);
+  EXPECT_EQ(g.orderForward.size(), static_cast<int>(inst.order().size()));
+  EXPECT_EQ(g.nearTravel.size(), inst.numTasks() * kNearNeighbours);
+  for (int e = 0; e < g.agentToTask.size(); ++e)
+    EXPECT_TRUE(
+        inst.canDo(static_cast<int>(g.agentToTask.src[e]), static_cast<int>(g.agentToTask.dst[e])));
+  EXPECT_EQ(g.agentFeatures.size(), static_cast<std::size_t>(inst.numAgents() * kAgentFeatures));
+  EXPECT_EQ(g.taskFeatures.size(), static_cast<std::size_t>(inst.numTasks() * kTaskFeatures));
+}
+
+TEST(Features, ExpertDecisionsRebuildTheScheduleNoLater) {
+  for (const ExpertPair& p : readExpertFolder(tinyExpert())) {
+    const Instance inst = readInstance(p.instancePath);
+    const Schedule expert = readSchedule(p.solutionPath, inst).schedule;
+    const auto decisions = dispatchDecisions(inst, expert);
+    ASSERT_EQ(static_cast<int>(decisions.size()), inst.numTasks());
+    TimingEngine engine(inst, OrderHandling::Respect);
+    DecisionStep step;
+    for (const auto& [agent, task] : decisions) {
+      decisionStep(inst, engine, step);
+      bool found = false;
+      for (int c = 0; c < step.size(); ++c) found |= step.agent[c] == agent && step.task[c] == task;
+      ASSERT_TRUE(found) << p.name << ": the expert's decision is not a candidate";
+      engine.append(agent, task);
+    }
+    const Schedule& rebuilt = engine.schedule();
+    for (int k = 0; k < inst.numTasks(); ++k) {
+      EXPECT_EQ(rebuilt.tasks[k].agent, expert.tasks[k].agent);
+      EXPECT_LE(rebuilt.tasks[k].start, expert.tasks[k].start + 1e-6);
+    }
+    EXPECT_TRUE(validateSchedule(inst, rebuilt).feasible) << p.name;
+  }
+}
+
+TEST(Expert, WritesSolutionsAndSkipsThemWhenRunAgain) {
+  const fs::path in = scratch("in");
+  ExpertOptions o;
+  for (int n = 0; n < 3; ++n) {
+    const std::string p = (in / ("s" + std::to_string(n) + ".json")).string();
+    writeInstance(p, generated(3, 5, 40 + static_cast<std::uint64_t>(n)));
+    o.instancePaths.push_back(p);
+  }
+  o.outDir = scratch("out").string();
+  o.milp.solverOptions.timeLimitSeconds = 20;
+  o.jobs = 2;
+  const ExpertSummary first = runExpert(o);
+  EXPECT_EQ(first.solvedNow, 3);
+  EXPECT_EQ(first.proven, 3);
+  const ExpertSummary again = runExpert(o);
+  EXPECT_EQ(again.solvedNow, 0);
+  EXPECT_EQ(again.skipped, 3);
+  const auto pairs = readExpertFolder(o.outDir);
+  ASSERT_EQ(pairs.size(), 3u);
+  for (const auto& p : pairs) {
+    const Instance inst = readInstance(p.instancePath);
+    const ScheduleFile f = readSchedule(p.solutionPath, inst);
+    EXPECT_TRUE(validateSchedule(inst, f.schedule).feasible);
+    EXPECT_EQ(f.document["solve"]["status"], "optimal");
+  }
+  const nlohmann::json summary = nlohmann::json::parse(readFile(o.outDir + "/expert.json"));
+  EXPECT_EQ(summary["entries"].size(), 3u);
+  EXPECT_EQ(summary["proven_optimal"], 3);
+}
+
+TEST(Network, SavedAndLoadedModelsGiveIdenticalOutputs) {
+  torch::manual_seed(3);
+  learn::PolicyNet net(learn::NetConfig{16, 2});
+  const std::string path = scratch("m.pt").string();
+  learn::saveModel(path, net, {"bc", "{}"});
+  learn::ModelMeta meta;
+  learn::PolicyNet loaded = learn::loadModel(path, &meta);
+  EXPECT_EQ(meta.name, "bc");
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const Instance inst = generated(4, 10, seed);
+    Rng rng(seed);
+    const auto decisions = learn::rollout(net, inst, &rng);
+    const learn::Episode ep = learn::buildEpisode(inst, decisions);
+    torch::NoGradGuard noGrad;
+    net->eval();
+    EXPECT_TRUE(torch::equal(learn::episodeLogProbs(net, ep).logProb,
+                             learn::episodeLogProbs(loaded, ep).logProb));
+  }
+  // Through the public interface too: the same schedules, greedy and sampled.
+  const auto a = GnnPolicy::load(path), b = GnnPolicy::load(path);
+  const Instance inst = generated(6, 15, 9);
+  EXPECT_EQ(a->schedule(inst), b->schedule(inst));
+  EXPECT_EQ(a->sample(inst, 4), b->sample(inst, 4));
+  EXPECT_EQ(a->name(), "bc");
+}
+
+TEST(Network, EveryScheduleIsStructurallyValidAndOnlyWindowsCanBreak) {
+  torch::manual_seed(1);
+  learn::PolicyNet net(learn::NetConfig{16, 2});
+  const std::string path = scratch("m.pt").string();
+  learn::saveModel(path, net, {"bc", "{}"});
+  const auto policy = GnnPolicy::load(path);
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Instance inst =
+        generated(1 + static_cast<int>(seed % 7), 3 + 2 * static_cast<int>(seed), seed);
+    for (const Schedule& s : {policy->schedule(inst), policy->sample(inst, seed, 2.0)}) {
+      ASSERT_EQ(static_cast<int>(s.tasks.size()), inst.numTasks());
+      for (int k = 0; k < inst.numTasks(); ++k) {
+        ASSERT_GE(s.tasks[k].agent, 0);
+        EXPECT_TRUE(inst.canDo(s.tasks[k].agent, k));
+      }
+      const ValidationReport v = validateSchedule(inst, s);
+      for (const TaskVerdict& t : v.tasks)
+        for (const std::string& why : t.reasons)
+          EXPECT_THAT(why, HasSubstr("deadline")) << "seed " << seed;
+    }
+  }
+}
+
+TEST(Network, TrainingLossFallsAndValidationAccuracyRises) {
+  BcOptions o;
+  o.expertDir = tinyExpert();
+  o.out = scratch("bc.pt").string();
+  o.epochs = 25;
+  o.patience = 100;
+  o.hidden = 16;
+  o.batch = 4;
+  o.validationFraction = 0.25;
+  o.seed = 2;
+  std::vector<BcEpoch> epochs;
+  const BcResult r = trainBc(o, [&](const BcEpoch& e, bool) { epochs.push_back(e); });
+  ASSERT_EQ(epochs.size(), 25u);
+  EXPECT_EQ(r.trainInstances, 15);
+  EXPECT_EQ(r.validationInstances, 5);
+  EXPECT_LT(epochs.back().trainLoss, 0.8 * epochs.front().trainLoss);
+  double bestLateAccuracy = 0;
+  for (std::size_t e = 10; e < epochs.size(); ++e)
+    bestLateAccuracy = std::max(bestLateAccuracy, epochs[e].validationAccuracy);
+  EXPECT_GT(bestLateAccuracy, epochs.front().validationAccuracy);
+  EXPECT_TRUE(fs::exists(o.out));
+  EXPECT_FALSE(fs::exists(o.out + ".ckpt")) << "the checkpoint outlives a finished run";
+}
+
+TEST(Network, InterruptedTrainingResumesToTheSameModel) {
+  BcOptions o;
+  o.expertDir = tinyExpert();
+  o.epochs = 4;
+  o.patience = 100;
+  o.hidden = 8;
+  o.batch = 4;
+  o.out = scratch("whole.pt").string();
+  trainBc(o);
+  BcOptions cut = o;
+  cut.out = scratch("cut.pt").string();
+  trainBc(cut, [](const BcEpoch& e, bool) {
+    if (e.epoch == 2) setInterruptRequested(true);
+  });
+  setInterruptRequested(false);
+  ASSERT_TRUE(fs::exists(cut.out + ".ckpt"));
+  const BcResult resumed = trainBc(cut);
+  EXPECT_TRUE(resumed.resumed);
+  EXPECT_EQ(resumed.history.size(), 4u);
+  learn::PolicyNet a = learn::loadModel(o.out), b = learn::loadModel(cut.out);
+  const auto pa = a->parameters(), pb = b->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i)
+    EXPECT_TRUE(torch::allclose(pa[i], pb[i], 1e-6, 1e-7));
+}
+
+TEST(Network, ReinforceRunsWithTheSolverRewardAndKeepsTheBest) {
+  BcOptions bc;
+  bc.expertDir = tinyExpert();
+  bc.out = scratch("bc.pt").string();
+  bc.epochs = 3;
+  bc.hidden = 8;
+  trainBc(bc);
+  RlOptions o;
+  o.init = bc.out;
+  o.expertDir = tinyExpert();
+  o.out = scratch("rl.pt").string();
+  o.iterations = 3;
+  o.batch = 2;
+  o.samples = 2;
+  o.evalEvery = 1;
+  o.solverWeight = 0.5;
+  o.nodeCap = 50;
+  o.solverTimeLimit = 10;
+  const RlResult r = trainRl(o);
+  ASSERT_EQ(r.history.size(), 3u);
+  EXPECT_GE(r.bestValidationScore, r.initialValidationScore);
+  for (const RlIteration& it : r.history) {
+    EXPECT_GE(it.meanEffort, 0.0);
+    EXPECT_LE(it.meanEffort, 1.0);
+    EXPECT_NEAR(it.meanReward, it.meanScore - 0.5 * it.meanEffort, 1e-9);
+  }
+  const auto policy = GnnPolicy::load(o.out);
+  EXPECT_EQ(policy->name(), "bcrl");
+}
+
+TEST(Network, BadModelFilesAreClearErrors) {
+  const std::string notTorch = scratch("x.pt").string();
+  writeFileAtomic(notTorch, "{\"format\": \"headstart-instance\"}");
+  EXPECT_THAT([&] { GnnPolicy::load(notTorch); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("x.pt: not a headstart model")));
+  EXPECT_THAT([&] { GnnPolicy::load(scratch("missing.pt").string()); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("model file not found")));
+  // A torch archive of something else.
+  const std::string other = scratch("other.pt").string();
+  {
+    torch::serialize::OutputArchive a;
+    a.write("weights", torch::ones({3}));
+    a.save_to(other);
+  }
+  EXPECT_THAT([&] { GnnPolicy::load(other); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("headstart_format missing")));
+  // Another feature layout.
+  const std::string layout = scratch("layout.pt").string();
+  {
+    torch::serialize::OutputArchive a;
+    a.write("headstart_format", c10::IValue(std::string(learn::kModelFormat)));
+    a.write("format_version", c10::IValue(static_cast<std::int64_t>(learn::kModelFormatVersion)));
+    a.write("feature_layout", c10::IValue(static_cast<std::int64_t>(kFeatureLayoutVersion + 7)));
+    a.save_to(layout);
+  }
+  EXPECT_THAT([&] { GnnPolicy::load(layout); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("feature_layout")));
+  // Truncated.
+  torch::manual_seed(1);
+  learn::PolicyNet net(learn::NetConfig{8, 1});
+  const std::string good = scratch("good.pt").string(), cut = scratch("cut.pt").string();
+  learn::saveModel(good, net, {"bc", "{}"});
+  const std::string bytes = readFile(good);
+  writeFileAtomic(cut, bytes.substr(0, bytes.size() / 2));
+  EXPECT_THROW(GnnPolicy::load(cut), InputError);
+}
