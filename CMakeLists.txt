@@ -57,6 +57,7 @@ add_library(headstart
   src/core/provenance.cpp
   src/core/interrupt.cpp
   src/core/parallel.cpp
+  src/core/workers.cpp
   src/milp/model.cpp
   src/milp/formulation.cpp
   src/milp/solver.cpp

@@ -21,6 +21,7 @@
 #include "headstart/core/parallel.hpp"
 #include "headstart/core/progress.hpp"
 #include "headstart/core/provenance.hpp"
+#include "headstart/core/workers.hpp"
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
@@ -152,47 +153,6 @@ Reference bestKnown(const Instance& inst, const std::string& path, const BenchOp
   return ref;
 }
 
-// Runs work(0 .. jobs-1): inline when jobs is 1, else in forked worker processes (CBC's driver
-// keeps global state, so threads would not be safe), calling poll() every half second while
-// they run. Throws when a worker fails.
-void forEachWorker(int jobs, const std::function<void(int)>& work,
-                   const std::function<void()>& poll) {
-  if (jobs == 1) {
-    work(0);
-    return;
-  }
-  std::vector<pid_t> children;
-  for (int j = 0; j < jobs; ++j) {
-    const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error("bench: fork failed");
-    if (pid == 0) {
-      int rc = 0;
-      try {
-        work(j);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "headstart: bench worker %d: %s\n", j, e.what());
-        rc = 2;
-      }
-      std::fflush(nullptr);
-      _exit(rc);
-    }
-    children.push_back(pid);
-  }
-  int running = jobs, failed = 0;
-  while (running > 0) {
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
-    if (pid > 0) {
-      --running;
-      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
-      continue;
-    }
-    if (poll) poll();
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  }
-  if (failed) throw std::runtime_error(fmt::format("bench: {} worker(s) failed", failed));
-}
-
 }  // namespace
 
 int runBench(const BenchOptions& options) {
@@ -263,14 +223,15 @@ int runBench(const BenchOptions& options) {
         .string();
   };
   // References first, spread over the workers; then every worker reads them all.
-  forEachWorker(jobs,
-                [&](int j) {
-                  const int worker = rank * jobs + j;
-                  for (std::size_t n = static_cast<std::size_t>(worker); n < instances.size();
-                       n += static_cast<std::size_t>(workers))
-                    bestKnown(instances[n], oraclePath(n), options);
-                },
-                {});
+  runWorkerProcesses(
+      jobs,
+      [&](int j) {
+        const int worker = rank * jobs + j;
+        for (std::size_t n = static_cast<std::size_t>(worker); n < instances.size();
+             n += static_cast<std::size_t>(workers))
+          bestKnown(instances[n], oraclePath(n), options);
+      },
+      {}, "bench");
   parallelBarrier();
   // The runs of one worker: position `index` in the canonical order goes to index % workers.
   auto runShard = [&](int worker, Progress* progress) {
@@ -374,7 +335,7 @@ int runBench(const BenchOptions& options) {
     runShard(rank, progress ? &*progress : nullptr);
   } else {
     // Worker processes; the parent follows their shards for the progress bar.
-    forEachWorker(
+    runWorkerProcesses(
         jobs, [&](int j) { runShard(rank * jobs + j, nullptr); },
         [&] {
           if (!progress) return;
@@ -383,7 +344,8 @@ int runBench(const BenchOptions& options) {
             if (e.path().extension() == ".jsonl")
               lines += static_cast<long>(readRuns(e.path().string()).size());
           progress->update(std::min(total, lines));
-        });
+        },
+        "bench");
   }
   if (progress) progress->finish();
   if (workers > 1) {

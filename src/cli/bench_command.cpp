@@ -89,12 +89,7 @@ Command addBench(CLI::App& app) {
       if (!method) throw InputError("--methods: unknown method \"" + m + "\"");
       b.methods.push_back(*method);
     }
-    for (const auto& m : o->models) {
-      const auto eq = m.find('=');
-      if (eq == std::string::npos || !isLearnedPolicy(m.substr(0, eq)))
-        throw InputError("--model: \"" + m + "\" (expected bc=FILE or bcrl=FILE)");
-      b.models[m.substr(0, eq)] = m.substr(eq + 1);
-    }
+    b.models = parseModelOptions(o->models);
     b.formulations.clear();
     for (const auto& f : splitList(o->formulations)) {
       const auto form = formulationFromString(f);

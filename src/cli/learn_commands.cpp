@@ -274,12 +274,7 @@ Command addEvaluate(CLI::App& app) {
     InstanceSource src;
     src.dir = o->instances;
     const std::vector<std::string> paths = resolveInstances(src, o->out);
-    std::map<std::string, std::string> models;
-    for (const auto& m : o->models) {
-      const auto eq = m.find('=');
-      if (eq == std::string::npos) throw InputError("--model: \"" + m + "\" (expected NAME=FILE)");
-      models[m.substr(0, eq)] = m.substr(eq + 1);
-    }
+    std::map<std::string, std::string> models = parseModelOptions(o->models);
     std::vector<std::unique_ptr<Policy>> policies;
     std::vector<MethodRow> rows;
     for (const auto& m : splitList(o->methods)) {

@@ -7,6 +7,7 @@
 
 #include "headstart/core/error.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 
 namespace headstart::cli {
 
@@ -92,6 +93,17 @@ std::vector<std::string> resolveInstances(InstanceSource& src, const std::string
   std::sort(paths.begin(), paths.end());
   if (paths.empty()) throw InputError("--instances: no .json files in " + src.dir);
   return paths;
+}
+
+std::map<std::string, std::string> parseModelOptions(const std::vector<std::string>& options) {
+  std::map<std::string, std::string> models;
+  for (const auto& m : options) {
+    const auto eq = m.find('=');
+    if (eq == std::string::npos || !isLearnedPolicy(m.substr(0, eq)))
+      throw InputError("--model: \"" + m + "\" (expected bc=FILE or bcrl=FILE)");
+    models[m.substr(0, eq)] = m.substr(eq + 1);
+  }
+  return models;
 }
 
 std::vector<std::string> splitList(const std::string& s) {

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,8 @@ struct InstanceSource {
 void addInstanceSourceOptions(CLI::App* cmd, InstanceSource& source);
 /// The instance files, sorted; generates the missing ones into outDir/instances.
 std::vector<std::string> resolveInstances(InstanceSource& source, const std::string& outDir);
+/// --model NAME=FILE options (NAME a learned policy: bc, bcrl) as a map; throws InputError.
+std::map<std::string, std::string> parseModelOptions(const std::vector<std::string>& options);
 /// Splits "a,b,c" (empty items dropped).
 std::vector<std::string> splitList(const std::string& text);
 

@@ -2,14 +2,11 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <thread>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -17,6 +14,7 @@
 #include "headstart/core/parallel.hpp"
 #include "headstart/core/progress.hpp"
 #include "headstart/core/provenance.hpp"
+#include "headstart/core/workers.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/world/instance.hpp"
@@ -118,45 +116,18 @@ ExpertSummary runExpert(const ExpertOptions& o) {
     }
     if (progress) progress->finish();
   } else {
-    // Worker processes (CBC's driver keeps global state, so threads would not be safe).
-    std::vector<pid_t> children;
-    for (int j = 0; j < jobs; ++j) {
-      const pid_t pid = fork();
-      if (pid < 0) throw std::runtime_error("expert: fork failed");
-      if (pid == 0) {
-        int rc = 0;
-        try {
-          work(o, rank * jobs + j, size * jobs);
-        } catch (const std::exception& e) {
-          spdlog::error("expert worker: {}", e.what());
-          rc = 2;
-        }
-        std::fflush(nullptr);
-        _exit(rc);
-      }
-      children.push_back(pid);
-    }
     std::optional<Progress> progress;
     if (rank == 0) progress.emplace("expert", summary.instances);
-    int running = jobs, failedWorkers = 0;
-    while (running > 0) {
-      int status = 0;
-      const pid_t done = waitpid(-1, &status, WNOHANG);
-      if (done > 0) {
-        --running;
-        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failedWorkers;
-        continue;
-      }
-      if (progress) progress->update(countSolved(o));
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    }
+    runWorkerProcesses(
+        jobs, [&](int j) { work(o, rank * jobs + j, size * jobs); },
+        [&] {
+          if (progress) progress->update(countSolved(o));
+        },
+        "expert");
     if (progress) {
       progress->update(countSolved(o));
       progress->finish();
     }
-    if (failedWorkers > 0)
-      throw std::runtime_error(
-          fmt::format("expert: {} worker(s) failed (see above)", failedWorkers));
   }
   parallelBarrier();
   // The summary: every instance's solution, read back from disk (also those of earlier runs).
