@@ -63,6 +63,7 @@ add_library(headstart
   src/milp/solver.cpp
   src/milp/cbc_solver.cpp
   src/milp/glpk_solver.cpp
+  src/milp/isolated_solver.cpp
   src/milp/scheduling_solver.cpp
   src/heuristics/edf.cpp
   src/bench/bench.cpp

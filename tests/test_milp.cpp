@@ -1,7 +1,9 @@
 // The MILP: two solvers and a brute force agree; optimal schedules validate; the paper's
 // missing sequencing row matters; both formulations give the same optimum; warm starts.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <functional>
 
 #include "brute_force.hpp"
@@ -11,6 +13,7 @@
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/schedule/validator.hpp"
+#include "milp/solvers.hpp"
 
 using namespace headstart;
 
@@ -237,4 +240,32 @@ TEST(Milp, TotalCompletionObjective) {
   double msSum = 0;
   for (const auto& t : ms.schedule->tasks) msSum += t.finish;
   EXPECT_GE(msSum, r.solve.objective - 1e-6);
+}
+
+// Each solve runs in a child process: the same answer as in-process, and a crash of the
+// solver library is an Error status with a message instead of the end of the program.
+TEST(Milp, IsolatedSolvesGiveTheSameResultAndSurviveACrash) {
+  for (int seed = 1; seed <= 3; ++seed) {
+    const Instance inst = generateInstance(headstart::test::paramsOfSize(4, 8), seed);
+    const SchedulingMilp milp(inst, Formulation::Strong, MilpObjective::Makespan);
+    const SolveResult in = makeSolver("cbc", false)->solve(milp.model(), SolverOptions{}, nullptr);
+    const SolveResult out = makeSolver("cbc", true)->solve(milp.model(), SolverOptions{}, nullptr);
+    ASSERT_EQ(in.status, SolveStatus::Optimal);
+    EXPECT_EQ(out.status, in.status);
+    EXPECT_EQ(out.objective, in.objective);
+    EXPECT_EQ(out.nodes, in.nodes);
+    EXPECT_EQ(out.solution, in.solution);
+    EXPECT_EQ(out.trajectory.size(), in.trajectory.size());
+  }
+  struct Crashing : MilpSolver {
+    std::string name() const override { return "crashing"; }
+    SolveResult solve(const MilpModel&, const SolverOptions&, const MilpStart*) override {
+      std::raise(SIGSEGV);
+      return {};
+    }
+  };
+  auto s = detail::isolated(std::make_unique<Crashing>());
+  const SolveResult r = s->solve(MilpModel{}, SolverOptions{}, nullptr);
+  EXPECT_EQ(r.status, SolveStatus::Error);
+  EXPECT_THAT(r.message, ::testing::HasSubstr("the crashing solver crashed"));
 }

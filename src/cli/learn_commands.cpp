@@ -303,6 +303,11 @@ Command addEvaluate(CLI::App& app) {
           if (v.feasible) best = v.makespan, reference = true;
         }
       }
+      // The generator's witness (feasible by construction) is a reference too.
+      if (const auto& w = inst.data().witness) {
+        const ValidationReport v = validateSchedule(inst, *w);
+        if (v.feasible) best = std::min(best, v.makespan), reference = true;
+      }
       withReference += reference;
       std::vector<ValidationReport> reports;
       json entry = {{"instance", name}};
@@ -347,8 +352,9 @@ Command addEvaluate(CLI::App& app) {
     progress.finish();
     const RunProvenance prov = runProvenance();
     std::string md = fmt::format(
-        "{} instances from {}; best known makespan: {} ({} instances from the reference "
-        "folder, else the best feasible schedule of the methods). Commit {}, {}.\n\n"
+        "{} instances from {}; best known makespan: the best feasible schedule among {}, the "
+        "generator's witness and the methods' ({} instances with a reference or witness). "
+        "Commit {}, {}.\n\n"
         "| method | feasible | mean score (normalised) | mean score (raw, of |T|+1) | mean "
         "makespan gap, all | mean gap, feasible only | median time per instance (ms) |\n"
         "|---|---|---|---|---|---|---|\n",

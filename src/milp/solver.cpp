@@ -31,10 +31,12 @@ const char* toString(SolveStatus s) {
   return "error";
 }
 
-std::unique_ptr<MilpSolver> makeSolver(const std::string& name) {
-  if (name == "cbc") return detail::makeCbcSolver();
-  if (name == "glpk") return detail::makeGlpkSolver();
-  return nullptr;
+std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate) {
+  std::unique_ptr<MilpSolver> s;
+  if (name == "cbc") s = detail::makeCbcSolver();
+  if (name == "glpk") s = detail::makeGlpkSolver();
+  if (s && isolate) s = detail::isolated(std::move(s));
+  return s;
 }
 
 namespace detail {

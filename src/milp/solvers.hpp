@@ -11,6 +11,8 @@ namespace headstart::detail {
 
 std::unique_ptr<MilpSolver> makeCbcSolver();
 std::unique_ptr<MilpSolver> makeGlpkSolver();
+/// The backend run in a child process per solve: a crash there is an Error status.
+std::unique_ptr<MilpSolver> isolated(std::unique_ptr<MilpSolver> inner);
 
 /// Loads the model (bounds, matrix, integrality, names) into a Clp interface: CBC solves it,
 /// the MPS and LP writers write it.

@@ -67,8 +67,10 @@ class MilpSolver {
                             const MilpStart* start) = 0;
 };
 
-/// "cbc" or "glpk"; nullptr for other names.
-std::unique_ptr<MilpSolver> makeSolver(const std::string& name);
+/// "cbc" or "glpk"; nullptr for other names. Isolated (the default), each solve runs in a
+/// child process, so that a crash inside the solver library is reported as an Error status
+/// (CBC 2.10.8 has been seen to segfault in its post-processing at 20 x 100).
+std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate = true);
 
 /// Writes the model as MPS (.mps) or LP (.lp) with its column and row names.
 void writeModelFile(const MilpModel& model, const std::string& path);

@@ -1,0 +1,219 @@
+// A solver backend behind a process boundary: the solve runs in a forked child that sends
+// its result back through a pipe. CBC 2.10.8 can crash (a segfault in
+// CglPreProcess::postProcess when the time limit ends a large solve at the root with a MIP
+// start); here such a crash becomes an `error` status with a message, never a dead program.
+#include <fmt/format.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <string>
+
+#include "headstart/core/interrupt.hpp"
+#include "solvers.hpp"
+
+namespace headstart::detail {
+
+namespace {
+
+// The result as bytes: fixed fields, then vectors and strings with their lengths.
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void put(const std::string& s) {
+    put(s.size());
+    bytes += s;
+  }
+  std::string bytes;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::string& b) : bytes_(b) {}
+  template <class T>
+  void get(T& v) {
+    need(sizeof v);
+    std::memcpy(&v, bytes_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+  }
+  void get(std::string& s) {
+    std::size_t n = 0;
+    get(n);
+    need(n);
+    s.assign(bytes_, pos_, n);
+    pos_ += n;
+  }
+
+ private:
+  void need(std::size_t n) const {
+    if (pos_ + n > bytes_.size()) throw std::runtime_error("truncated solver result");
+  }
+  const std::string& bytes_;
+  std::size_t pos_ = 0;
+};
+
+std::string encode(const SolveResult& r) {
+  Writer w;
+  w.put(static_cast<int>(r.status));
+  w.put(r.objective);
+  w.put(r.bound);
+  w.put(r.gap);
+  w.put(r.nodes);
+  w.put(r.seconds);
+  w.put(r.secondsToFirst);
+  w.put(r.secondsToBest);
+  w.put(r.secondsToProof);
+  w.put(r.trajectory.size());
+  for (const auto& e : r.trajectory) {
+    w.put(e.seconds);
+    w.put(e.objective);
+    w.put(e.bound);
+  }
+  w.put(r.solution.size());
+  for (double v : r.solution) w.put(v);
+  w.put(r.startGiven);
+  w.put(static_cast<int>(r.startAccepted ? (*r.startAccepted ? 1 : 0) : -1));
+  w.put(r.startNote);
+  w.put(r.message);
+  return w.bytes;
+}
+
+SolveResult decode(const std::string& bytes) {
+  Reader rd(bytes);
+  SolveResult r;
+  int status = 0, accepted = -1;
+  rd.get(status);
+  r.status = static_cast<SolveStatus>(status);
+  rd.get(r.objective);
+  rd.get(r.bound);
+  rd.get(r.gap);
+  rd.get(r.nodes);
+  rd.get(r.seconds);
+  rd.get(r.secondsToFirst);
+  rd.get(r.secondsToBest);
+  rd.get(r.secondsToProof);
+  std::size_t n = 0;
+  rd.get(n);
+  r.trajectory.resize(n);
+  for (auto& e : r.trajectory) {
+    rd.get(e.seconds);
+    rd.get(e.objective);
+    rd.get(e.bound);
+  }
+  rd.get(n);
+  r.solution.resize(n);
+  for (double& v : r.solution) rd.get(v);
+  rd.get(r.startGiven);
+  rd.get(accepted);
+  if (accepted >= 0) r.startAccepted = accepted == 1;
+  rd.get(r.startNote);
+  rd.get(r.message);
+  return r;
+}
+
+bool writeAll(int fd, const std::string& s) {
+  std::size_t done = 0;
+  while (done < s.size()) {
+    const ssize_t n = ::write(fd, s.data() + done, s.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+class IsolatedSolver : public MilpSolver {
+ public:
+  explicit IsolatedSolver(std::unique_ptr<MilpSolver> inner) : inner_(std::move(inner)) {}
+  std::string name() const override { return inner_->name(); }
+
+  SolveResult solve(const MilpModel& model, const SolverOptions& options,
+                    const MilpStart* start) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    int fds[2];
+    if (::pipe(fds) != 0) return inner_->solve(model, options, start);  // no isolation then
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(fds[0]);
+      ::close(fds[1]);
+      return inner_->solve(model, options, start);
+    }
+    if (pid == 0) {
+      ::close(fds[0]);
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // a killed parent takes its solve along
+      int rc = 0;
+      try {
+        rc = writeAll(fds[1], encode(inner_->solve(model, options, start))) ? 0 : 3;
+      } catch (const std::exception& e) {
+        SolveResult r;
+        r.status = SolveStatus::Error;
+        r.message = e.what();
+        rc = writeAll(fds[1], encode(r)) ? 0 : 3;
+      }
+      std::fflush(nullptr);
+      ::_exit(rc);
+    }
+    ::close(fds[1]);
+    std::string bytes;
+    char buf[1 << 16];
+    bool forwarded = false;
+    for (;;) {
+      // A signal that reached only this process is passed on, so the solve stops cleanly.
+      if (interruptRequested() && !forwarded) {
+        ::kill(pid, SIGINT);
+        forwarded = true;
+      }
+      pollfd p{fds[0], POLLIN, 0};
+      const int ready = ::poll(&p, 1, 200);
+      if (ready < 0 && errno == EINTR) continue;
+      if (ready <= 0) continue;
+      const ssize_t n = ::read(fds[0], buf, sizeof buf);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      bytes.append(buf, static_cast<std::size_t>(n));
+    }
+    ::close(fds[0]);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      try {
+        return decode(bytes);
+      } catch (const std::exception&) {
+      }
+    }
+    SolveResult r;
+    r.status = SolveStatus::Error;
+    r.startGiven = start && !start->empty();
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (r.startGiven) r.startNote = "unknown (the solver process ended without a result)";
+    r.message = WIFSIGNALED(status)
+                    ? fmt::format(
+                          "the {} solver crashed ({}); no result from this solve (a solver bug: "
+                          "a shorter or longer time limit, or --formulation paper, may avoid it)",
+                          inner_->name(), ::strsignal(WTERMSIG(status)))
+                    : fmt::format("the {} solver process failed (exit status {})", inner_->name(),
+                                  WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    return r;
+  }
+
+ private:
+  std::unique_ptr<MilpSolver> inner_;
+};
+
+}  // namespace
+
+std::unique_ptr<MilpSolver> isolated(std::unique_ptr<MilpSolver> inner) {
+  return std::make_unique<IsolatedSolver>(std::move(inner));
+}
+
+}  // namespace headstart::detail
