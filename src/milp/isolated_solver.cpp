@@ -196,13 +196,15 @@ class IsolatedSolver : public MilpSolver {
     r.startGiven = start && !start->empty();
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (r.startGiven) r.startNote = "unknown (the solver process ended without a result)";
-    r.message = WIFSIGNALED(status)
-                    ? fmt::format(
-                          "the {} solver crashed ({}); no result from this solve (a solver bug: "
-                          "a shorter or longer time limit, or --formulation paper, may avoid it)",
-                          inner_->name(), ::strsignal(WTERMSIG(status)))
-                    : fmt::format("the {} solver process failed (exit status {})", inner_->name(),
-                                  WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    // A crash shows as a signal, or as an exit status where a sanitizer caught it.
+    const std::string how =
+        WIFSIGNALED(status)
+            ? std::string(::strsignal(WTERMSIG(status)))
+            : fmt::format("exit status {}", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    r.message = fmt::format(
+        "the {} solver process ended without a result ({}): a crash inside the solver library; "
+        "a shorter or longer time limit, or --formulation paper, may avoid it",
+        inner_->name(), how);
     return r;
   }
 
