@@ -8,6 +8,7 @@ option(HEADSTART_BUILD_TESTS "Build the test suite" ON)
 option(HEADSTART_BUILD_BENCH "Build the benchmarks" ON)
 option(HEADSTART_FUZZ "Build the libFuzzer targets (clang)" OFF)
 option(HEADSTART_MPI "Distribute bench runs over MPI ranks (OpenMPI)" ON)
+option(HEADSTART_WITH_TORCH "Build the learned policies and their training (libtorch)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -33,7 +34,9 @@ pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc osi-clp)
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
 # libtorch (Debian's libtorch-dev, CPU): its config sets TORCH_LIBRARIES.
-find_package(Torch REQUIRED)
+if(HEADSTART_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
 
 add_library(headstart
   src/core/error.cpp
@@ -73,9 +76,12 @@ add_library(headstart
   src/learn/features.cpp
   src/learn/expert.cpp
   src/learn/registry.cpp
-  src/learn/network.cpp
-  src/learn/train.cpp
 )
+if(HEADSTART_WITH_TORCH)
+  target_sources(headstart PRIVATE src/learn/network.cpp src/learn/train.cpp)
+else()
+  target_sources(headstart PRIVATE src/learn/no_torch.cpp)
+endif()
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                 OUTPUT_VARIABLE HEADSTART_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT HEADSTART_GIT_COMMIT)

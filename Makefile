@@ -42,7 +42,7 @@ sanitize: deps
 # against the validator, each for FUZZ_SECONDS from the seed corpus in fuzz/corpus.
 fuzz: deps
 	cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
-	  -DHEADSTART_FUZZ=ON -DHEADSTART_BUILD_TESTS=OFF -DHEADSTART_BUILD_BENCH=OFF
+	  -DHEADSTART_FUZZ=ON -DHEADSTART_BUILD_TESTS=OFF -DHEADSTART_BUILD_BENCH=OFF -DHEADSTART_WITH_TORCH=OFF
 	cmake --build build-fuzz -j $(JOBS) --target fuzz_instance fuzz_schedule fuzz_engine
 	for t in instance schedule engine; do \
 	  mkdir -p build-fuzz/corpus-$$t && \

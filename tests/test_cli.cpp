@@ -100,7 +100,9 @@ TEST(Cli, PlanAddsTravelToAHandWrittenSite) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const std::string cmd : {"", "generate", "plan", "render", "info", "demo"}) {
+  for (const std::string cmd :
+       {"", "generate", "plan", "render", "info", "demo", "solve", "validate", "export-milp",
+        "bench", "expert", "train", "train bc", "train rl", "evaluate"}) {
     const CliRun r = run(cmd + " --help");
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_THAT(r.output, HasSubstr("Usage")) << cmd;
