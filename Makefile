@@ -1,5 +1,5 @@
 # The two set-up commands of the README, and a few helpers.
-#   make demo   installs the dependencies, builds Release into build/, runs `headstart demo`
+#   make demo   installs the dependencies, builds the program into build/, runs `headstart demo`
 #   make test   installs the dependencies, builds, runs the whole suite with ctest
 JOBS ?= $(shell nproc)
 BUILD ?= build
