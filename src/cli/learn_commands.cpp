@@ -352,13 +352,14 @@ Command addEvaluate(CLI::App& app) {
     progress.finish();
     const RunProvenance prov = runProvenance();
     std::string md = fmt::format(
-        "{} instances from {}; best known makespan: the best feasible schedule among {}, the "
+        "{} instances from {}; best known makespan: the best feasible schedule among {}the "
         "generator's witness and the methods' ({} instances with a reference or witness). "
         "Commit {}, {}.\n\n"
         "| method | feasible | mean score (normalised) | mean score (raw, of |T|+1) | mean "
         "makespan gap, all | mean gap, feasible only | median time per instance (ms) |\n"
         "|---|---|---|---|---|---|---|\n",
-        paths.size(), o->instances, o->best.empty() ? "the methods' best" : o->best, withReference,
+        paths.size(), o->instances,
+        o->best.empty() ? std::string() : "the files in " + o->best + ", ", withReference,
         prov.commit, prov.cpu);
     json summary = json::array();
     for (const MethodRow& r : rows) {
