@@ -267,5 +267,6 @@ TEST(Milp, IsolatedSolvesGiveTheSameResultAndSurviveACrash) {
   auto s = detail::isolated(std::make_unique<Crashing>());
   const SolveResult r = s->solve(MilpModel{}, SolverOptions{}, nullptr);
   EXPECT_EQ(r.status, SolveStatus::Error);
-  EXPECT_THAT(r.message, ::testing::HasSubstr("the crashing solver process ended without a result"));
+  EXPECT_THAT(r.message,
+              ::testing::HasSubstr("the crashing solver process ended without a result"));
 }

@@ -21,7 +21,8 @@ namespace headstart::cli {
 
 Command addSolve(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "solve", "schedule an instance: exact MILP (warm-startable), a heuristic or a learned policy");
+      "solve",
+      "schedule an instance: exact MILP (warm-startable), a heuristic or a learned policy");
   struct Opts {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan";
