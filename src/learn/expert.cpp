@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -52,16 +53,16 @@ bool solveOne(const ExpertOptions& o, const std::string& instancePath) {
 }
 
 // Worker `worker` of `workers` solves every instance whose index matches, skipping those
-// already solved. Returns the number solved now.
-int work(const ExpertOptions& o, int worker, int workers) {
-  int solved = 0;
+// already solved.
+void work(const ExpertOptions& o, int worker, int workers,
+          const std::function<void()>& afterEach = {}) {
   for (std::size_t n = 0; n < o.instancePaths.size(); ++n) {
     if (static_cast<int>(n % static_cast<std::size_t>(workers)) != worker) continue;
     if (interruptRequested()) break;
     if (fs::exists(solutionPath(o, stemOf(o.instancePaths[n])))) continue;
-    if (solveOne(o, o.instancePaths[n])) ++solved;
+    solveOne(o, o.instancePaths[n]);
+    if (afterEach) afterEach();
   }
-  return solved;
 }
 
 int countSolved(const ExpertOptions& o) {
@@ -107,13 +108,9 @@ ExpertSummary runExpert(const ExpertOptions& o) {
     if (rank == 0 && size == 1) progress.emplace("expert", summary.instances);
     if (progress) progress->update(before);
     // One worker per rank: solve, updating the bar from the files on disk.
-    for (std::size_t n = 0; n < o.instancePaths.size(); ++n) {
-      if (static_cast<int>(n % static_cast<std::size_t>(size)) != rank) continue;
-      if (interruptRequested()) break;
-      if (fs::exists(solutionPath(o, stemOf(o.instancePaths[n])))) continue;
-      solveOne(o, o.instancePaths[n]);
+    work(o, rank, size, [&] {
       if (progress) progress->update(countSolved(o));
-    }
+    });
     if (progress) progress->finish();
   } else {
     std::optional<Progress> progress;

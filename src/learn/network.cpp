@@ -244,6 +244,13 @@ std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instanc
   return decisions;
 }
 
+Schedule replaySchedule(const Instance& instance,
+                        const std::vector<std::pair<int, int>>& decisions) {
+  TimingEngine engine(instance, OrderHandling::Respect);
+  for (const auto& [agent, task] : decisions) engine.append(agent, task);
+  return engine.schedule();
+}
+
 void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta) {
   torch::serialize::OutputArchive archive;
   archive.write("headstart_format", c10::IValue(std::string(kModelFormat)));
@@ -340,23 +347,13 @@ std::string GnnPolicy::trainingJson() const {
   return impl_->meta.trainingJson;
 }
 
-namespace {
-
-Schedule replay(const Instance& instance, const std::vector<std::pair<int, int>>& decisions) {
-  TimingEngine engine(instance, OrderHandling::Respect);
-  for (const auto& [agent, task] : decisions) engine.append(agent, task);
-  return engine.schedule();
-}
-
-}  // namespace
-
 Schedule GnnPolicy::schedule(const Instance& instance) const {
-  return replay(instance, learn::rollout(impl_->net, instance, nullptr));
+  return learn::replaySchedule(instance, learn::rollout(impl_->net, instance, nullptr));
 }
 
 Schedule GnnPolicy::sample(const Instance& instance, std::uint64_t seed, double temperature) const {
   Rng rng(seed);
-  return replay(instance, learn::rollout(impl_->net, instance, &rng, temperature));
+  return learn::replaySchedule(instance, learn::rollout(impl_->net, instance, &rng, temperature));
 }
 
 void setTorchThreads(int threads) {

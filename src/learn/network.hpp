@@ -99,6 +99,10 @@ EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep);
 std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
                                          double temperature = 1.0);
 
+/// The schedule the timing engine builds from dispatch decisions.
+Schedule replaySchedule(const Instance& instance,
+                        const std::vector<std::pair<int, int>>& decisions);
+
 /// Model files: a torch archive with the network and its metadata.
 inline constexpr const char* kModelFormat = "headstart-gnn-policy";
 inline constexpr int kModelFormatVersion = 1;

@@ -84,14 +84,8 @@ std::vector<Example> loadExamples(const std::string& dir, int maxInstances, bool
   return out;
 }
 
-Schedule replay(const Instance& inst, const std::vector<std::pair<int, int>>& decisions) {
-  TimingEngine engine(inst, OrderHandling::Respect);
-  for (const auto& [a, t] : decisions) engine.append(a, t);
-  return engine.schedule();
-}
-
 double greedyScore(learn::PolicyNet& net, const Instance& inst, bool* feasible = nullptr) {
-  const Schedule s = replay(inst, learn::rollout(net, inst, nullptr));
+  const Schedule s = learn::replaySchedule(inst, learn::rollout(net, inst, nullptr));
   const ValidationReport v = validateSchedule(inst, s);
   if (feasible) *feasible = v.feasible;
   return qualityScore(inst, v).normalized;
@@ -400,7 +394,7 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
         Rng sampler(rng.next());
         net->eval();
         const auto decisions = learn::rollout(net, inst, &sampler, o.temperature);
-        const Schedule s = replay(inst, decisions);
+        const Schedule s = learn::replaySchedule(inst, decisions);
         const double score = qualityScore(inst, validateSchedule(inst, s)).normalized;
         double effort = 0, timeTerm = 0;
         if (useSolver) {

@@ -94,6 +94,7 @@ nlohmann::json solveStatsToJson(const MilpScheduleResult& r, const MilpSolveOpti
       {"rows", r.numRows},
       {"integers", r.numIntegers},
   };
+  if (o.solverOptions.nodeLimit > 0) s["node_limit"] = o.solverOptions.nodeLimit;
   if (!r.solve.message.empty()) s["message"] = r.solve.message;
   if (r.startGiven) {
     s["warm_start"] = {
