@@ -24,6 +24,7 @@
 #include "headstart/core/workers.hpp"
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/io/json_reader.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
@@ -76,15 +77,34 @@ double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, 
 
 std::vector<json> readRuns(const std::string& path) {
   std::vector<json> runs;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t pos = 0;
+  int lineNumber = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    const bool last = end == std::string::npos;
+    const std::string line = text.substr(pos, last ? std::string::npos : end - pos);
+    pos = last ? text.size() : end + 1;
+    ++lineNumber;
     if (line.empty()) continue;
+    const std::string where = fmt::format("{}:{}", path, lineNumber);
+    json run;
     try {
-      runs.push_back(json::parse(line));
-    } catch (const json::exception&) {
-      // A torn line from an interrupted write: the run is simply done again.
+      run = parseJson(line, where);
+    } catch (const InputError&) {
+      // Only a torn last line (no newline: an interrupted write) is dropped; its run is done
+      // again. Damage anywhere else is reported, never skipped silently.
+      if (last) break;
+      throw;
     }
+    if (!run.is_object()) throw InputError(where + ": a run must be a JSON object");
+    for (const char* key : {"fingerprint", "method", "formulation", "solver"})
+      if (!run.contains(key) || !run[key].is_string())
+        throw InputError(fmt::format("{}: field \"{}\" is missing or not a string", where, key));
+    if (!run.contains("seed") || !run["seed"].is_number_integer())
+      throw InputError(where + ": field \"seed\" is missing or not an integer");
+    runs.push_back(std::move(run));
   }
   return runs;
 }

@@ -87,6 +87,9 @@ Command addBench(CLI::App& app) {
     for (const auto& m : splitList(o->methods)) {
       const auto method = parseBenchMethod(m);
       if (!method) throw InputError("--methods: unknown method \"" + m + "\"");
+      for (const auto& other : b.methods)
+        if (other.label() == method->label())
+          throw InputError("--methods: \"" + m + "\" is named twice");
       b.methods.push_back(*method);
     }
     b.models = parseModelOptions(o->models);

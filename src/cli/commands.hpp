@@ -4,10 +4,18 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <iostream>
+#include <string>
 
 namespace headstart::cli {
 
 using Command = std::function<int()>;
+
+/// Where a command prints its results: standard output, unless the output file itself goes
+/// there (`--out -`), in which case the words go to standard error.
+inline std::ostream& resultStream(const std::string& out) {
+  return out == "-" ? std::cerr : std::cout;
+}
 
 Command addGenerate(CLI::App& app);
 Command addPlan(CLI::App& app);

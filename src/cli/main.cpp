@@ -6,6 +6,7 @@
 #include <map>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/parallel.hpp"
 #include "headstart/learn/gnn_policy.hpp"
@@ -63,6 +64,7 @@ int main(int argc, char** argv) {
   headstart::setTorchThreads(1);
 
   try {
+    headstart::cli::refuseNonFiniteFloats(app);
     for (auto& [sub, run] : commands)
       if (sub->parsed()) return run();
     return 2;

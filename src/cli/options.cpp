@@ -2,10 +2,14 @@
 
 #include <fmt/format.h>
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 
@@ -55,10 +59,10 @@ void addGeneratorOptions(CLI::App* cmd, GeneratorParams& p) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--site-width", p.siteWidthMeters, "site width, metres")
-      ->check(CLI::Range(10.0, 1e5))
+      ->check(CLI::Range(30.0, 1e5))
       ->capture_default_str();
   cmd->add_option("--site-height", p.siteHeightMeters, "site height, metres")
-      ->check(CLI::Range(10.0, 1e5))
+      ->check(CLI::Range(30.0, 1e5))
       ->capture_default_str();
 }
 
@@ -73,11 +77,31 @@ void addInstanceSourceOptions(CLI::App* cmd, InstanceSource& src) {
       ->capture_default_str();
 }
 
+void requireSeedRange(std::uint64_t seed, int count) {
+  if (count > 0 && seed > std::numeric_limits<std::uint64_t>::max() - (count - 1))
+    throw InputError(fmt::format("--seed: {} with {} instances runs past the largest seed {}",
+                                 seed, count, std::numeric_limits<std::uint64_t>::max()));
+}
+
+void refuseNonFiniteFloats(const CLI::App& app) {
+  for (const CLI::Option* opt : app.get_options()) {
+    if (opt->get_type_name() != "FLOAT") continue;
+    for (const std::string& text : opt->results()) {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      if (end != text.c_str() && *end == '\0' && !std::isfinite(v))
+        throw InputError(opt->get_name() + ": " + text + " is not a finite number");
+    }
+  }
+  for (const CLI::App* sub : app.get_subcommands()) refuseNonFiniteFloats(*sub);
+}
+
 std::vector<std::string> resolveInstances(InstanceSource& src, const std::string& outDir) {
   namespace fs = std::filesystem;
   std::vector<std::string> paths;
   if (src.generate > 0) {
     src.params.validate();
+    requireSeedRange(src.seed, src.generate);
     const fs::path dir = fs::path(outDir) / "instances";
     for (int n = 0; n < src.generate; ++n) {
       const std::uint64_t seed = src.seed + static_cast<std::uint64_t>(n);
@@ -88,6 +112,7 @@ std::vector<std::string> resolveInstances(InstanceSource& src, const std::string
     return paths;
   }
   if (!fs::is_directory(src.dir)) throw InputError("--instances: " + src.dir + " is not a folder");
+  requireOutputNotInput(outDir, {src.dir});
   for (const auto& e : fs::directory_iterator(src.dir))
     if (e.path().extension() == ".json") paths.push_back(e.path().string());
   std::sort(paths.begin(), paths.end());

@@ -31,6 +31,11 @@ void addInstanceSourceOptions(CLI::App* cmd, InstanceSource& source);
 std::vector<std::string> resolveInstances(InstanceSource& source, const std::string& outDir);
 /// --model NAME=FILE options (NAME a learned policy: bc, bcrl) as a map; throws InputError.
 std::map<std::string, std::string> parseModelOptions(const std::vector<std::string>& options);
+/// Throws InputError when seeds seed .. seed + count - 1 would wrap past 2^64 - 1.
+void requireSeedRange(std::uint64_t seed, int count);
+/// Throws InputError for NaN or an infinity given to any floating-point option of the app or
+/// its subcommands (CLI11's ranges let NaN through).
+void refuseNonFiniteFloats(const CLI::App& app);
 /// Splits "a,b,c" (empty items dropped).
 std::vector<std::string> splitList(const std::string& text);
 

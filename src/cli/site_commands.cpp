@@ -42,6 +42,7 @@ Command addGenerate(CLI::App& app) {
   return [o] {
     applyPlannerName(o->params.planner, o->planner);
     o->params.validate();
+    requireSeedRange(o->seed, o->count);
     const bool single = o->count == 1 && std::filesystem::path(o->out).extension() == ".json";
     std::optional<Progress> progress;
     if (!single) progress.emplace("generate", o->count);
@@ -71,6 +72,7 @@ Command addPlan(CLI::App& app) {
   addPlannerOptions(cmd, o->options, o->planner);
   return [o] {
     applyPlannerName(o->options, o->planner);
+    requireOutputNotInput(o->out, {o->site});
     const Instance site = readInstance(o->site);
     std::vector<Unreachable> unreachable;
     Instance planned = [&] {

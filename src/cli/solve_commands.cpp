@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
@@ -71,6 +72,7 @@ Command addSolve(CLI::App& app) {
   cmd->add_option("--out", o->out, "schedule file to write")->required();
   return [o] {
     installInterruptHandlers();
+    requireOutputNotInput(o->out, {o->instance, o->warmStart, o->model});
     const Instance instance = readInstance(o->instance);
     if (!instance.hasTravel())
       throw InputError(o->instance + ": travel: missing (a site file: run `headstart plan` first)");
@@ -88,7 +90,7 @@ Command addSolve(CLI::App& app) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       writeSchedule(o->out, instance, s, o->method, {{"method_seconds", seconds}});
       const ValidationReport r = validateSchedule(instance, s);
-      std::cout << fmt::format(
+      resultStream(o->out) << fmt::format(
           "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f})\nwrote {}\n",
           o->method, r.makespan, r.numFeasible, instance.numTasks(),
           qualityScore(instance, r).normalized, qualityScore(instance, r).raw, o->out);
@@ -111,7 +113,8 @@ Command addSolve(CLI::App& app) {
     const MilpScheduleResult r = solveSchedulingMilp(instance, o->milp, start ? &*start : nullptr);
     if (start && !r.startNote.empty()) spdlog::warn("{}", r.startNote);
     if (r.solve.startGiven) spdlog::info("warm start: {}", r.solve.startNote);
-    std::cout << fmt::format(
+    std::ostream& out = resultStream(o->out);
+    out << fmt::format(
         "milp ({}, {} formulation): {} after {:.2f} s, objective {}, bound {}, gap {}, {} nodes\n",
         o->milp.solver, o->formulation, toString(r.solve.status), r.solve.seconds,
         formatNumber(r.solve.objective), formatNumber(r.solve.bound),
@@ -120,7 +123,7 @@ Command addSolve(CLI::App& app) {
     const bool interrupted = r.solve.status == SolveStatus::Interrupted;
     if (!r.schedule) {
       const std::string why = r.readBackProblem.empty() ? r.solve.message : r.readBackProblem;
-      std::cout << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
+      out << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
       // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
       // error is 3; an interrupted run 130, as shells report SIGINT.
       if (interrupted) return 130;
@@ -129,7 +132,7 @@ Command addSolve(CLI::App& app) {
     // An interrupted solve still keeps its best schedule, marked as such.
     writeSchedule(o->out, instance, *r.schedule, "milp", {{"solve", solveStatsToJson(r, o->milp)}});
     const ValidationReport v = validateSchedule(instance, *r.schedule);
-    std::cout << fmt::format("makespan {:.2f} s, {}, wrote {}\n", v.makespan,
+    out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", v.makespan,
                              v.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
     return interrupted ? 130 : 0;
   };
@@ -184,6 +187,7 @@ Command addExportMilp(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", o->out, "model.mps or model.lp")->required();
   return [o] {
+    requireOutputNotInput(o->out, {o->instance});
     const Instance instance = readInstance(o->instance);
     if (!instance.hasTravel())
       throw InputError(o->instance + ": travel: missing (a site file: run `headstart plan` first)");
@@ -191,11 +195,12 @@ Command addExportMilp(CLI::App& app) {
     const SchedulingMilp milp(instance, *formulationFromString(o->formulation),
                               *objectiveFromString(o->objective));
     writeModelFile(milp.model(), o->out);
-    std::cout << fmt::format("wrote {}: {} columns ({} integer), {} rows, {} nonzeros\n", o->out,
+    std::ostream& out = resultStream(o->out);
+    out << fmt::format("wrote {}: {} columns ({} integer), {} rows, {} nonzeros\n", o->out,
                              milp.model().columns.size(), milp.model().numIntegers(),
                              milp.model().rows.size(), milp.model().numNonzeros());
     for (const auto& [family, count] : milp.rowFamilies())
-      std::cout << fmt::format("  {:5} {} rows\n", family, count);
+      out << fmt::format("  {:5} {} rows\n", family, count);
     return 0;
   };
 }

@@ -20,8 +20,9 @@ void GeneratorParams::validate() const {
   range("tasks", numTasks, 1, 2000);
   range("obstacles", numObstacles, 0, 200);
   range("building_share", buildingShare, 0, 1);
-  range("site_width", siteWidthMeters, 10, 1e5);
-  range("site_height", siteHeightMeters, 10, 1e5);
+  // 30 m: the default footprints (radii up to 1.5 m) may be at most 5% of the shorter side.
+  range("site_width", siteWidthMeters, 30, 1e5);
+  range("site_height", siteHeightMeters, 30, 1e5);
   range("speed_min", speedMinMps, 1e-6, 1e6);
   range("speed_max", speedMaxMps, speedMinMps, 1e6);
   if (radiiMeters.empty()) failField("radii", "needs at least one radius");
@@ -175,7 +176,7 @@ Instance generateInstance(const GeneratorParams& params, Rng& rng, const std::st
       t.durationSeconds[i] = base * rng.uniform(params.durationSpreadMin, params.durationSpreadMax);
     }
     t.releaseSeconds = 0.0;
-    t.deadlineSeconds = 1e12;  // provisional, until the witness sets the windows
+    t.deadlineSeconds = kMaxTimeSeconds;  // provisional, until the witness sets the windows
     d.tasks.push_back(std::move(t));
   }
   // Order constraints: a random topological order; each task may depend on an earlier one.

@@ -9,7 +9,8 @@ namespace headstart {
 
 namespace {
 
-// The able agent that would finish `task` first if it were appended now (ties: lower index).
+// The able agent that would finish `task` first if it were appended now (ties: lower index);
+// -1 when no able agent can reach it from where it stands.
 int fastestFinisher(const TimingEngine& engine, const Instance& instance, int task) {
   int best = -1;
   double bestFinish = kUnreachable;
@@ -34,20 +35,30 @@ Schedule EdfPolicy::schedule(const Instance& instance) const {
   std::sort(order.begin(), order.end(),
             [&](int a, int b) { return earlierDeadline(instance, a, b); });
   TimingEngine engine(instance, OrderHandling::Ignore);
-  for (int k : order) engine.append(fastestFinisher(engine, instance, k), k);
+  for (int k : order)
+    if (const int agent = fastestFinisher(engine, instance, k); agent >= 0) engine.append(agent, k);
   return engine.schedule();
 }
 
 Schedule ConstraintAwareEdfPolicy::schedule(const Instance& instance) const {
   TimingEngine engine(instance, OrderHandling::Respect);
   const int T = instance.numTasks();
-  while (engine.numScheduled() < T) {
-    int next = -1;
+  // Tasks no agent can reach from where it stands are skipped (left unscheduled, as are
+  // their successors); the validator names them.
+  std::vector<char> stuck(T, 0);
+  while (true) {
+    int next = -1, agent = -1;
     for (int k = 0; k < T; ++k)
-      if (!engine.scheduled(k) && engine.ready(k) &&
+      if (!engine.scheduled(k) && !stuck[k] && engine.ready(k) &&
           (next < 0 || earlierDeadline(instance, k, next)))
         next = k;
-    engine.append(fastestFinisher(engine, instance, next), next);
+    if (next < 0) break;
+    agent = fastestFinisher(engine, instance, next);
+    if (agent < 0) {
+      stuck[next] = 1;
+      continue;
+    }
+    engine.append(agent, next);
   }
   return engine.schedule();
 }

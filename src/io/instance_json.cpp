@@ -1,6 +1,7 @@
 #include "headstart/io/instance_json.hpp"
 
 #include <fmt/format.h>
+#include <climits>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -76,10 +77,15 @@ json scheduleTasksToJson(const Instance& instance, const Schedule& schedule) {
   json out = json::array();
   for (int k = 0; k < static_cast<int>(schedule.tasks.size()); ++k) {
     const ScheduledTask& t = schedule.tasks[k];
-    out.push_back({{"task", instance.task(k).id},
-                   {"agent", t.agent >= 0 ? json(instance.agent(t.agent).id) : json(nullptr)},
-                   {"start", t.start},
-                   {"finish", t.finish}});
+    // An unscheduled task (a policy could not place it) is written with null agent and times.
+    if (t.agent < 0)
+      out.push_back(
+          {{"task", instance.task(k).id}, {"agent", nullptr}, {"start", nullptr}, {"finish", nullptr}});
+    else
+      out.push_back({{"task", instance.task(k).id},
+                     {"agent", instance.agent(t.agent).id},
+                     {"start", t.start},
+                     {"finish", t.finish}});
   }
   return out;
 }
@@ -102,6 +108,8 @@ Schedule scheduleTasksFromJson(const json& tasks, const Instance& instance,
     if (seen[k]) entry.at("task").fail("task \"" + instance.task(k).id + "\" appears twice");
     seen[k] = 1;
     ScheduledTask& t = schedule.tasks[k];
+    // agent null: the task is unscheduled (valid input; the validator names it).
+    if (entry.at("agent").value().is_null()) continue;
     t.agent = lookupAgent(entry.at("agent"), agentIds);
     t.start = entry.at("start").number();
     t.finish = entry.at("finish").number();
@@ -271,9 +279,9 @@ Instance instanceFromJson(const json& document, const std::string& source) {
       TravelData tr;
       tr.planner = travelNode->at("planner").string();
       if (auto s = travelNode->find("planner_seed"))
-        tr.plannerSeed = static_cast<std::uint64_t>(s->integer());
+        tr.plannerSeed = s->unsignedInteger();
       if (auto m = travelNode->find("planner_milestones"))
-        tr.plannerMilestones = static_cast<int>(m->integer());
+        tr.plannerMilestones = static_cast<int>(m->integer(0, 100000000));
       if (auto s = travelNode->find("paths_stored")) tr.pathsStored = s->boolean();
       const std::size_t T = d.tasks.size(), A = d.agents.size();
       const JsonNode footprints = travelNode->at("footprints");
@@ -284,13 +292,13 @@ Instance instanceFromJson(const json& document, const std::string& source) {
       }
       const JsonNode af = travelNode->at("agent_footprint");
       for (std::size_t i = 0; i < af.arraySize(); ++i)
-        tr.agentFootprint.push_back(static_cast<int>(af.at(i).integer()));
+        tr.agentFootprint.push_back(static_cast<int>(af.at(i).integer(0, INT_MAX)));
       tr.startDistanceMeters = readMatrix(travelNode->at("start_distances"), A, T);
       if (auto paths = travelNode->find("paths")) {
         for (std::size_t p = 0; p < paths->arraySize(); ++p) {
           const JsonNode node = paths->at(p);
           PlannedPath path;
-          path.footprint = static_cast<int>(node.at("footprint").integer());
+          path.footprint = static_cast<int>(node.at("footprint").integer(0, INT_MAX));
           if (node.has("from_agent"))
             path.fromAgent = lookupAgent(node.at("from_agent"), agentIds);
           else

@@ -2,16 +2,34 @@
 
 #include <fmt/format.h>
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "headstart/core/error.hpp"
 
 namespace headstart {
 
+namespace {
+struct TooDeep {
+  std::size_t offset;
+};
+}  // namespace
+
 nlohmann::json parseJson(const std::string& text, const std::string& source) {
   try {
-    return nlohmann::json::parse(text);
+    // The depth is bounded while parsing: the library itself accepts any depth, and a deeply
+    // nested document overflows the stack later, in dump() or the destructor.
+    const nlohmann::json::parser_callback_t bound = [](int depth, nlohmann::json::parse_event_t,
+                                                       nlohmann::json&) {
+      if (depth > kMaxJsonDepth) throw TooDeep{0};
+      return true;
+    };
+    return nlohmann::json::parse(text, bound);
+  } catch (const TooDeep&) {
+    throw InputError(fmt::format("{}: invalid JSON: nested deeper than {} levels", source,
+                                 kMaxJsonDepth));
   } catch (const nlohmann::json::parse_error& e) {
     // Turn the byte offset into a line and column.
     std::size_t line = 1, column = 1;
@@ -96,10 +114,13 @@ std::string prettyJson(const nlohmann::json& value) {
 }
 
 std::string describeJson(const nlohmann::json& value) {
-  std::string s = value.dump();
+  // Containers are described, not dumped: a message must stay short whatever the input.
+  if (value.is_array()) return fmt::format("array of {} elements", value.size());
+  if (value.is_object()) return fmt::format("object of {} members", value.size());
+  std::string s = value.is_string() ? value.get<std::string>() : value.dump();
   if (s.size() > 40) s = s.substr(0, 37) + "...";
-  const char* type = value.type_name();
-  return fmt::format("{} {}", type, s);
+  if (value.is_string()) s = nlohmann::json(s).dump();
+  return fmt::format("{} {}", value.type_name(), s);
 }
 
 void JsonNode::fail(const std::string& message) const {
@@ -151,7 +172,22 @@ double JsonNode::numberOrNullAsInfinity() const {
 
 long long JsonNode::integer() const {
   if (!value_->is_number_integer()) fail("expected an integer, got " + describeJson(*value_));
+  if (value_->is_number_unsigned() &&
+      value_->get<std::uint64_t>() > static_cast<std::uint64_t>(LLONG_MAX))
+    fail(value_->dump() + " is out of range");
   return value_->get<long long>();
+}
+
+long long JsonNode::integer(long long lo, long long hi) const {
+  const long long v = integer();
+  if (v < lo || v > hi) fail(fmt::format("{} is outside [{}, {}]", v, lo, hi));
+  return v;
+}
+
+std::uint64_t JsonNode::unsignedInteger() const {
+  if (!value_->is_number_integer()) fail("expected an integer, got " + describeJson(*value_));
+  if (!value_->is_number_unsigned()) fail(value_->dump() + " must not be negative");
+  return value_->get<std::uint64_t>();
 }
 
 std::string JsonNode::string() const {

@@ -1,6 +1,7 @@
 #include "headstart/io/schedule_json.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -60,7 +61,12 @@ ScheduleFile readSchedule(const std::string& path, const Instance& instance) {
     const long long version = root.at("version").integer();
     if (version != kScheduleFormatVersion)
       root.at("version").fail(fmt::format("version {} is not supported", version));
-    if (auto inst = root.find("instance")) {
+    const auto inst = root.find("instance");
+    if (!inst || !inst->find("fingerprint"))
+      spdlog::warn("{}: names no instance fingerprint, so it cannot be matched to {}: checking "
+                   "it anyway",
+                   path, instance.name().empty() ? "the instance" : "\"" + instance.name() + "\"");
+    if (inst) {
       if (auto fp = inst->find("fingerprint")) {
         const std::string f = fp->string();
         if (f != instance.fingerprint())

@@ -1,6 +1,8 @@
 #include "network.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <map>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -212,7 +214,8 @@ std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instanc
   std::vector<std::int64_t> a, t;
   while (engine.numScheduled() < instance.numTasks()) {
     decisionStep(instance, engine, step);
-    if (step.size() == 0) throw std::logic_error("dispatch: no candidate left");
+    // No reachable candidate: the rest stays unscheduled (the validator names the tasks).
+    if (step.size() == 0) break;
     int chosen = 0;
     if (step.size() > 1) {
       a.assign(step.agent.begin(), step.agent.end());
@@ -300,10 +303,19 @@ PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
   NetConfig config;
   config.hidden = static_cast<int>(readInt("hidden"));
   config.layers = static_cast<int>(readInt("layers"));
-  if (config.hidden < 1 || config.hidden > 4096 || config.layers < 0 || config.layers > 64)
-    throw InputError(
-        fmt::format("{}: hidden {} / layers {}: out of range", path, config.hidden, config.layers));
+  // The same bounds as training's --hidden and --layers, checked before anything is built, so
+  // that a damaged header cannot make the loader allocate gigabytes.
+  if (config.hidden < kMinHidden || config.hidden > kMaxHidden || config.layers < 0 ||
+      config.layers > kMaxLayers)
+    throw InputError(fmt::format("{}: hidden {} / layers {}: out of range ({}..{} / 0..{})", path,
+                                 config.hidden, config.layers, kMinHidden, kMaxHidden,
+                                 kMaxLayers));
   PolicyNet net(config);
+  // torch's Module::load replaces each tensor with the stored one whatever its shape: record
+  // the shapes the architecture needs and compare after loading.
+  std::map<std::string, std::vector<std::int64_t>> shapes;
+  for (const auto& p : net->named_parameters()) shapes[p.key()] = p.value().sizes().vec();
+  for (const auto& b : net->named_buffers()) shapes[b.key()] = b.value().sizes().vec();
   try {
     torch::serialize::InputArchive weights;
     archive.read("net", weights);
@@ -312,6 +324,19 @@ PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
     throw InputError(path + ": net: weights do not fit the network (" +
                      std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   }
+  auto checkTensor = [&](const std::string& name, const torch::Tensor& t) {
+    const auto it = shapes.find(name);
+    if (it == shapes.end() || t.sizes().vec() != it->second)
+      throw InputError(fmt::format("{}: net.{}: shape {} does not fit the network (needs {})",
+                                   path, name, fmt::join(t.sizes().vec(), "x"),
+                                   it == shapes.end() ? std::string("nothing")
+                                                      : fmt::format("{}", fmt::join(it->second, "x"))));
+    if (!torch::isfinite(t).all().item<bool>())
+      throw InputError(
+          fmt::format("{}: net.{}: holds NaN or infinite weights (a damaged model file)", path, name));
+  };
+  for (const auto& p : net->named_parameters()) checkTensor(p.key(), p.value());
+  for (const auto& b : net->named_buffers()) checkTensor(b.key(), b.value());
   net->eval();
   if (meta) {
     meta->name = readString("name");

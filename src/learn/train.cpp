@@ -158,7 +158,10 @@ json provenanceJson() {
 
 BcResult trainBc(const BcOptions& o, const EpochCallback& onEpoch) {
   if (o.out.empty()) throw InputError("--out: missing");
-  if (o.hidden < 1 || o.layers < 0) throw InputError("--hidden/--layers: out of range");
+  if (o.hidden < learn::kMinHidden || o.hidden > learn::kMaxHidden || o.layers < 0 ||
+      o.layers > learn::kMaxLayers)
+    throw InputError(fmt::format("--hidden/--layers: {} / {} out of range ({}..{} / 0..{})",
+                                 o.hidden, o.layers, learn::kMinHidden, learn::kMaxHidden, learn::kMaxLayers));
   setTorchThreads(o.threads);
   torch::manual_seed(o.seed);
   const auto t0 = Clock::now();

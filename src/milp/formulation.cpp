@@ -55,7 +55,22 @@ std::vector<std::string> safeNames(const std::vector<std::string>& ids, const ch
   return out;
 }
 
+// Travel times capped just past the horizon: a leg longer than the latest deadline can never
+// be part of a feasible schedule, whether it takes 2H or forever, and the cap keeps every
+// coefficient finite and of the instance's own magnitude (unreachable pairs are infinite).
+double travelCap(const Instance& inst) {
+  return 2.0 * inst.latestDeadline() + 1.0;
+}
+
 }  // namespace
+
+double SchedulingMilp::travelIn(int agent, int task) const {
+  return std::min(instance_.travelFromStart(agent, task), travelCap(instance_));
+}
+
+double SchedulingMilp::travelVia(int agent, int from, int to) const {
+  return std::min(instance_.travelBetween(agent, from, to), travelCap(instance_));
+}
 
 void SchedulingMilp::addRow(const std::string& family, std::string name,
                             std::vector<std::pair<int, double>> terms, double lower, double upper) {
@@ -93,7 +108,7 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
       double arrive = kInf, fastest = kInf;
       for (int i = 0; i < A; ++i)
         if (inst.canDo(i, k)) {
-          arrive = std::min(arrive, inst.travelFromStart(i, k));
+          arrive = std::min(arrive, travelIn(i, k));
           fastest = std::min(fastest, inst.duration(i, k));
         }
       minDur[k] = fastest;
@@ -131,7 +146,7 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
   auto possible = [&](int i, int k) {
     if (!inst.canDo(i, k)) return false;
     if (!strong) return true;
-    return std::max(est[k], inst.travelFromStart(i, k)) + inst.duration(i, k) <= lft[k] + 1e-9;
+    return std::max(est[k], travelIn(i, k)) + inst.duration(i, k) <= lft[k] + 1e-9;
   };
   for (int i = 0; i < A; ++i)
     for (int k = 0; k < T; ++k) {
@@ -147,8 +162,8 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
         if (j == k || a_[i * T + j] < 0 || a_[i * T + k] < 0) continue;
         bool ok = true;
         if (strong) {
-          const double finishJ = std::max(est[j], inst.travelFromStart(i, j)) + inst.duration(i, j);
-          const double startK = std::max(est[k], finishJ + inst.travelBetween(i, j, k));
+          const double finishJ = std::max(est[j], travelIn(i, j)) + inst.duration(i, j);
+          const double startK = std::max(est[k], finishJ + travelVia(i, j, k));
           ok = startK + inst.duration(i, k) <= lft[k] + 1e-9 && !ancestor[k][j];
         }
         if (ok)
@@ -172,7 +187,7 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
     for (int k = 0; k < T; ++k) {
       double arrive = kInf;
       for (int i = 0; i < A; ++i)
-        if (a_[i * T + k] >= 0) arrive = std::min(arrive, inst.travelFromStart(i, k));
+        if (a_[i * T + k] >= 0) arrive = std::min(arrive, travelIn(i, k));
       model_.columns[tA_[k]].lower = arrive == kInf ? 0.0 : arrive;
     }
   }
@@ -227,7 +242,7 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
       for (int k = 0; k < T; ++k) {
         const int s = j == k ? -1 : sequenceColumn(i, j, k);
         if (s < 0) continue;
-        const double travel = inst.travelBetween(i, j, k);
+        const double travel = travelVia(i, j, k);
         const double m = std::max(0.0, ubOf(tF_[j]) + travel - lbOf(tA_[k]));
         addRow("C4", fmt::format("C4_{}_{}_{}", an[i], tn[j], tn[k]),
                {{tA_[k], 1.0}, {tF_[j], -1.0}, {a_[i * T + j], -m}, {a_[i * T + k], -m}, {s, -m}},
@@ -237,7 +252,7 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
   for (int i = 0; i < A; ++i)
     for (int k = 0; k < T; ++k) {
       if (a_[i * T + k] < 0) continue;
-      const double travel = inst.travelFromStart(i, k);
+      const double travel = travelIn(i, k);
       const double m = std::max(0.0, travel - lbOf(tA_[k]));
       if (m <= 0.0) continue;  // implied by the bound of t^A_k
       addRow("C5", fmt::format("C5_{}_{}", an[i], tn[k]), {{tA_[k], 1.0}, {a_[i * T + k], -m}},
@@ -275,8 +290,8 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
       std::vector<std::pair<int, double>> arrive = {{tA_[k], 1.0}}, start = {{tS_[k], 1.0}};
       for (int i = 0; i < A; ++i)
         if (a_[i * T + k] >= 0) {
-          arrive.push_back({a_[i * T + k], -inst.travelFromStart(i, k)});
-          start.push_back({a_[i * T + k], -std::max(est[k], inst.travelFromStart(i, k))});
+          arrive.push_back({a_[i * T + k], -travelIn(i, k)});
+          start.push_back({a_[i * T + k], -std::max(est[k], travelIn(i, k))});
         }
       addRow("ARR", "ARR_" + tn[k], arrive, 0, kInf);
       addRow("STA", "STA_" + tn[k], start, 0, kInf);
@@ -287,9 +302,9 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
         std::vector<std::pair<int, double>> terms = {{cmax_, 1.0}};
         for (int k = 0; k < T; ++k) {
           if (a_[i * T + k] < 0) continue;
-          double in = inst.travelFromStart(i, k);
+          double in = travelIn(i, k);
           for (int j = 0; j < T; ++j)
-            if (j != k && a_[i * T + j] >= 0) in = std::min(in, inst.travelBetween(i, j, k));
+            if (j != k && a_[i * T + j] >= 0) in = std::min(in, travelVia(i, j, k));
           terms.push_back({a_[i * T + k], -(inst.duration(i, k) + in)});
         }
         addRow("WL", "WL_" + an[i], terms, 0, kInf);
@@ -320,7 +335,7 @@ SchedulingMilp::StartVector SchedulingMilp::valuesOf(const Schedule& schedule) c
         continue;
       }
       out.x[a] = 1.0;
-      double arrival = inst.travelFromStart(i, k);
+      double arrival = travelIn(i, k);
       for (std::size_t q = 0; q < p; ++q) {
         const int j = seq[q];
         if (a_[i * T + j] < 0) continue;
@@ -331,7 +346,7 @@ SchedulingMilp::StartVector SchedulingMilp::valuesOf(const Schedule& schedule) c
           out.problem =
               fmt::format("\"{}\" before \"{}\" on agent \"{}\" is impossible in this formulation",
                           inst.task(j).id, inst.task(k).id, inst.agent(i).id);
-        arrival = std::max(arrival, schedule.tasks[j].finish + inst.travelBetween(i, j, k));
+        arrival = std::max(arrival, schedule.tasks[j].finish + travelVia(i, j, k));
       }
       out.x[tA_[k]] = std::min(arrival, schedule.tasks[k].start);
       out.x[tS_[k]] = schedule.tasks[k].start;

@@ -4,6 +4,10 @@
 #include <CoinPackedMatrix.hpp>
 #include <OsiClpSolverInterface.hpp>
 
+#include <stdlib.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -84,7 +88,8 @@ void finishTimes(SolveResult& result) {
 }  // namespace detail
 
 void writeModelFile(const MilpModel& m, const std::string& path) {
-  const std::string ext = std::filesystem::path(path).extension().string();
+  // "-" writes MPS to standard output.
+  const std::string ext = path == "-" ? ".mps" : std::filesystem::path(path).extension().string();
   if (ext != ".mps" && ext != ".lp")
     throw InputError(path + ": unknown model format \"" + ext + "\" (use .mps or .lp)");
   const int n = static_cast<int>(m.columns.size());
@@ -93,29 +98,51 @@ void writeModelFile(const MilpModel& m, const std::string& path) {
   std::vector<std::string> colNames, rowNames;
   for (int c = 0; c < n; ++c) colNames.push_back(m.columns[c].name);
   for (const auto& r : m.rows) rowNames.push_back(r.name);
-  // Write beside the target, then rename: an interrupted export leaves no truncated file.
-  const std::string tmp = path + ".tmp" + ext;
-  const std::string stem = tmp.substr(0, tmp.size() - ext.size());
-  if (const auto parent = std::filesystem::path(path).parent_path(); !parent.empty())
-    std::filesystem::create_directories(parent);
+  // COIN's writers neither report write errors nor write atomically: write into a private
+  // temporary folder, check that the file is complete, then hand it to writeFileAtomic,
+  // which checks every write and resolves symlinks, devices and "-".
+  namespace fs = std::filesystem;
+  std::string dirTemplate = (fs::temp_directory_path() / "headstart-model-XXXXXX").string();
+  if (!::mkdtemp(dirTemplate.data()))
+    throw InputError("cannot write " + path + ": no temporary folder: " + std::strerror(errno));
+  const fs::path dir(dirTemplate);
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup{dir};
+  const std::string tmp = (dir / ("model" + ext)).string();
   std::vector<const char*> cn, rn;
   for (auto& s : colNames) cn.push_back(s.c_str());
   for (auto& s : rowNames) rn.push_back(s.c_str());
   rn.push_back("objective");  // the LP writer takes the objective's name after the rows
-  if (ext == ".mps") {
-    CoinMpsIO writer;
-    std::vector<char> integer(n);
-    for (int c = 0; c < n; ++c) integer[c] = m.columns[c].integer;
-    writer.setMpsData(*osi.getMatrixByRow(), COIN_DBL_MAX, osi.getColLower(), osi.getColUpper(),
-                      osi.getObjCoefficients(), integer.data(), osi.getRowLower(),
-                      osi.getRowUpper(), colNames, rowNames);
-    writer.setProblemName("headstart");
-    if (writer.writeMps(tmp.c_str(), 0, 1, 2) != 0)
-      throw std::runtime_error("cannot write " + path);
-  } else {
-    osi.writeLpNative(tmp.c_str(), rn.data(), cn.data(), 1e-12, 10, 15, 1.0, true);
+  try {
+    if (ext == ".mps") {
+      CoinMpsIO writer;
+      std::vector<char> integer(n);
+      for (int c = 0; c < n; ++c) integer[c] = m.columns[c].integer;
+      writer.setMpsData(*osi.getMatrixByRow(), COIN_DBL_MAX, osi.getColLower(), osi.getColUpper(),
+                        osi.getObjCoefficients(), integer.data(), osi.getRowLower(),
+                        osi.getRowUpper(), colNames, rowNames);
+      writer.setProblemName("headstart");
+      if (writer.writeMps(tmp.c_str(), 0, 1, 2) != 0)
+        throw InputError("cannot write " + path + ": the MPS writer failed");
+    } else {
+      osi.writeLpNative(tmp.c_str(), rn.data(), cn.data(), 1e-12, 10, 15, 1.0, true);
+    }
+  } catch (const CoinError& e) {
+    throw InputError("cannot write " + path + ": " + e.message());
   }
-  std::filesystem::rename(tmp, path);
+  const std::string content = readFile(tmp);
+  // Both formats end with a fixed last line; a short file means the writer ran out of space.
+  const std::string trailer = ext == ".mps" ? "ENDATA" : "End";
+  const auto last = content.find_last_not_of("\r\n ");
+  if (last == std::string::npos || last + 1 < trailer.size() ||
+      content.compare(last + 1 - trailer.size(), trailer.size(), trailer) != 0)
+    throw InputError("cannot write " + path + ": the model file came out incomplete (disk full?)");
+  writeFileAtomic(path, content);
 }
 
 }  // namespace headstart

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <algorithm>
 #include <cassert>
+#include <cmath>
+#include <stdexcept>
 
 #include "headstart/world/instance.hpp"
 
@@ -18,7 +20,13 @@ TimingEngine::TimingEngine(const Instance& instance, OrderHandling order)
 }
 
 bool TimingEngine::canAppend(int agent, int task) const {
-  return instance_.canDo(agent, task);
+  if (agent < 0 || agent >= instance_.numAgents() || task < 0 || task >= instance_.numTasks())
+    return false;
+  if (scheduled(task) || !instance_.canDo(agent, task)) return false;
+  const int prev = last_[agent];
+  const double travel = prev < 0 ? instance_.travelFromStart(agent, task)
+                                 : instance_.travelBetween(agent, prev, task);
+  return std::isfinite(travel);
 }
 
 bool TimingEngine::ready(int task) const {
@@ -47,6 +55,13 @@ double TimingEngine::earliestFinish(int agent, int task) const {
 }
 
 double TimingEngine::append(int agent, int task) {
+  // Checked in every build: a caller that appends an impossible pair would otherwise write
+  // out of bounds or time a task at infinity.
+  if (!canAppend(agent, task) || !ready(task))
+    throw std::invalid_argument(fmt::format(
+        "timing engine: cannot append task {} to agent {} (unable, unreachable from its last "
+        "stop, already scheduled, or waiting for a predecessor)",
+        task, agent));
   const double start = earliestStart(agent, task);
   const double finish = start + instance_.duration(agent, task);
   schedule_.tasks[task] = {agent, start, finish};
@@ -91,6 +106,16 @@ TimingResult timeSequences(const Instance& instance, const std::vector<std::vect
     progress = false;
     for (int i = 0; i < A; ++i)
       while (next[i] < sequences[i].size() && engine.ready(sequences[i][next[i]])) {
+        if (!engine.canAppend(i, sequences[i][next[i]])) {
+          const int k = sequences[i][next[i]];
+          const int prev = engine.lastTask(i);
+          result.schedule = engine.schedule();
+          result.problem = fmt::format("agent \"{}\" has no path to task \"{}\" from {}",
+                                       instance.agent(i).id, instance.task(k).id,
+                                       prev < 0 ? std::string("its start")
+                                                : "\"" + instance.task(prev).id + "\"");
+          return result;
+        }
         engine.append(i, sequences[i][next[i]++]);
         progress = true;
       }

@@ -4,11 +4,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include "headstart/core/error.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {
 
 ValidationReport validateSchedule(const Instance& instance, const Schedule& schedule, double tol) {
+  // Without travel the per-agent checks (overlap, travel) cannot be made, and a verdict
+  // without them would call overlapping schedules feasible.
+  if (!instance.hasTravel())
+    throw InputError("travel: missing: the instance has no travel data, so a schedule cannot be "
+                     "validated (run `headstart plan` first)");
   const int T = instance.numTasks(), A = instance.numAgents();
   ValidationReport report;
   report.tasks.assign(T, {});
@@ -42,8 +48,7 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
       flag(k, fmt::format("agent \"{}\" cannot do it", instance.agent(s.agent).id));
       continue;
     }
-    if (instance.hasTravel() &&
-        instance.travel().startDistanceMeters[s.agent * T + k] == kUnreachable) {
+    if (instance.travel().startDistanceMeters[s.agent * T + k] == kUnreachable) {
       flag(k, fmt::format("agent \"{}\" cannot reach it", instance.agent(s.agent).id));
       continue;
     }
@@ -67,36 +72,37 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
            fmt::format("starts at {}, before \"{}\" finishes ({}) plus its wait {}", f1(a.start),
                        instance.task(oc.before).id, f1(b.finish), f1(oc.waitSeconds)));
   }
-  if (instance.hasTravel()) {
-    for (int i = 0; i < A; ++i) {
-      auto& seq = byAgent[i];
-      std::sort(seq.begin(), seq.end(), [&](int x, int y) {
-        if (schedule.tasks[x].start != schedule.tasks[y].start)
-          return schedule.tasks[x].start < schedule.tasks[y].start;
-        return x < y;
-      });
-      const Agent& agent = instance.agent(i);
-      const int f = instance.travel().agentFootprint[i];
-      for (std::size_t p = 0; p < seq.size(); ++p) {
-        const int k = seq[p];
-        const ScheduledTask& s = schedule.tasks[k];
-        double ready;
-        std::string from;
-        if (p == 0) {
-          ready = instance.travel().startDistanceMeters[i * T + k] / agent.speedMps;
-          from = "its start";
-        } else {
-          const int j = seq[p - 1];
-          ready = schedule.tasks[j].finish +
-                  instance.travel().taskDistanceMeters[f][j * T + k] / agent.speedMps;
-          from = "\"" + instance.task(j).id + "\"";
-          if (s.start < schedule.tasks[j].finish - tol)
-            flag(k, fmt::format("overlaps \"{}\" on agent \"{}\"", instance.task(j).id, agent.id));
-        }
-        if (s.start < ready - tol)
-          flag(k, fmt::format("starts at {}, but agent \"{}\" arrives from {} at {}", f1(s.start),
-                              agent.id, from, f1(ready)));
+  for (int i = 0; i < A; ++i) {
+    auto& seq = byAgent[i];
+    std::sort(seq.begin(), seq.end(), [&](int x, int y) {
+      if (schedule.tasks[x].start != schedule.tasks[y].start)
+        return schedule.tasks[x].start < schedule.tasks[y].start;
+      return x < y;
+    });
+    const Agent& agent = instance.agent(i);
+    const int f = instance.travel().agentFootprint[i];
+    // The agent is busy until the latest finish of the tasks it started earlier (not only
+    // the one just before: a short task inside a long one ends first), and it leaves from
+    // the task that ends last.
+    int busy = -1;
+    for (const int k : seq) {
+      const ScheduledTask& s = schedule.tasks[k];
+      double ready;
+      std::string from;
+      if (busy < 0) {
+        ready = instance.travel().startDistanceMeters[i * T + k] / agent.speedMps;
+        from = "its start";
+      } else {
+        const ScheduledTask& b = schedule.tasks[busy];
+        ready = b.finish + instance.travel().taskDistanceMeters[f][busy * T + k] / agent.speedMps;
+        from = "\"" + instance.task(busy).id + "\"";
+        if (s.start < b.finish - tol)
+          flag(k, fmt::format("overlaps \"{}\" on agent \"{}\"", instance.task(busy).id, agent.id));
       }
+      if (!(s.start >= ready - tol))
+        flag(k, fmt::format("starts at {}, but agent \"{}\" arrives from {} at {}", f1(s.start),
+                            agent.id, from, f1(ready)));
+      if (busy < 0 || s.finish > schedule.tasks[busy].finish) busy = k;
     }
   }
   for (const auto& t : report.tasks) report.numFeasible += t.feasible ? 1 : 0;

@@ -77,6 +77,17 @@ std::string agentField(const InstanceData& d, int i) {
   return fmt::format("agents[{}] (\"{}\")", i, d.agents[i].id);
 }
 
+void requireAtMost(const std::string& field, double v, double limit, const char* unit) {
+  if (std::abs(v) > limit)
+    failField(field, fmt::format("{} exceeds the limit of {} {} (docs/limits.md)", num(v),
+                                 num(limit), unit));
+}
+
+void requireTime(const std::string& field, double v) {
+  requireFinite(field, v);
+  requireAtMost(field, v, kMaxTimeSeconds, "s");
+}
+
 void requireInSite(const InstanceData& d, const std::string& field, Point p) {
   requireFinite(field + ".x", p.x);
   requireFinite(field + ".y", p.y);
@@ -126,6 +137,8 @@ void Instance::validate() {
                                        kMaxObstacles));
   requirePositive("site.width", d.siteWidthMeters);
   requirePositive("site.height", d.siteHeightMeters);
+  requireAtMost("site.width", d.siteWidthMeters, kMaxSiteMeters, "m");
+  requireAtMost("site.height", d.siteHeightMeters, kMaxSiteMeters, "m");
 
   // Obstacles.
   std::set<std::string> ids;
@@ -154,7 +167,13 @@ void Instance::validate() {
     if (a.id.empty()) failField(fmt::format("agents[{}].id", i), "must not be empty");
     if (!ids.insert(a.id).second) failField(field + ".id", "duplicate agent id \"" + a.id + "\"");
     requirePositive(field + ".speed", a.speedMps);
+    // A denormal speed passes "> 0" yet turns every finite distance into infinite travel.
+    if (a.speedMps < kMinSpeedMps || a.speedMps > kMaxSpeedMps)
+      failField(field + ".speed", fmt::format("{} is outside [{}, {}] m/s (docs/limits.md)",
+                                              num(a.speedMps), num(kMinSpeedMps),
+                                              num(kMaxSpeedMps)));
     requireNonNegative(field + ".radius", a.radiusMeters);
+    requireAtMost(field + ".radius", a.radiusMeters, kMaxSiteMeters, "m");
     requireInSite(d, field + ".start", a.start);
     for (const Obstacle& ob : d.obstacles) {
       if (strictlyInside(a.start, ob.polygon) ||
@@ -180,7 +199,8 @@ void Instance::validate() {
         failField(field + ".location", fmt::format("({}, {}) lies inside obstacle \"{}\"",
                                                    num(t.location.x), num(t.location.y), ob.id));
     requireNonNegative(field + ".release", t.releaseSeconds);
-    requireFinite(field + ".deadline", t.deadlineSeconds);
+    requireTime(field + ".release", t.releaseSeconds);
+    requireTime(field + ".deadline", t.deadlineSeconds);
     if (t.durationSeconds.size() != d.agents.size())
       failField(field + ".durations", fmt::format("has {} entries but there are {} agents",
                                                   t.durationSeconds.size(), d.agents.size()));
@@ -189,6 +209,7 @@ void Instance::validate() {
       const double dur = t.durationSeconds[i];
       if (dur == kCannotDo) continue;
       requirePositive(fmt::format("{}.durations[{}]", field, i), dur);
+      requireTime(fmt::format("{}.durations[{}]", field, i), dur);
       fastest = std::min(fastest, dur);
     }
     if (fastest == kCannotDo)
@@ -214,6 +235,7 @@ void Instance::validate() {
     if (oc.before == oc.after)
       failField(field, "task \"" + d.tasks[oc.before].id + "\" cannot be ordered before itself");
     requireNonNegative(field + ".wait", oc.waitSeconds);
+    requireTime(field + ".wait", oc.waitSeconds);
     if (!pairs.insert({oc.before, oc.after}).second)
       failField(field, "duplicate constraint \"" + d.tasks[oc.before].id + "\" before \"" +
                            d.tasks[oc.after].id + "\"");
@@ -293,7 +315,10 @@ void Instance::validate() {
         failField(field, fmt::format("has {} entries, needs {} x {}", m.size(), T, T));
       for (std::size_t e = 0; e < m.size(); ++e) {
         const std::string ef = fmt::format("{}[{}][{}]", field, e / T, e % T);
-        if (m[e] != kUnreachable) requireNonNegative(ef, m[e]);
+        if (m[e] != kUnreachable) {
+          requireNonNegative(ef, m[e]);
+          requireAtMost(ef, m[e], kMaxDistanceMeters, "m");
+        }
         if (e / T == e % T && m[e] != 0.0) failField(ef, num(m[e]) + " must be 0 (same task)");
       }
     }
@@ -301,9 +326,11 @@ void Instance::validate() {
       failField("travel.start_distances",
                 fmt::format("has {} entries, needs {} x {}", tr.startDistanceMeters.size(), A, T));
     for (std::size_t e = 0; e < tr.startDistanceMeters.size(); ++e)
-      if (tr.startDistanceMeters[e] != kUnreachable)
-        requireNonNegative(fmt::format("travel.start_distances[{}][{}]", e / T, e % T),
-                           tr.startDistanceMeters[e]);
+      if (tr.startDistanceMeters[e] != kUnreachable) {
+        const std::string ef = fmt::format("travel.start_distances[{}][{}]", e / T, e % T);
+        requireNonNegative(ef, tr.startDistanceMeters[e]);
+        requireAtMost(ef, tr.startDistanceMeters[e], kMaxDistanceMeters, "m");
+      }
     for (std::size_t p = 0; p < tr.paths.size(); ++p) {
       const PlannedPath& path = tr.paths[p];
       const std::string field = fmt::format("travel.paths[{}]", p);
@@ -361,6 +388,17 @@ void Instance::validate() {
     for (double x : t.durationSeconds) h.value(x);
   }
   for (const auto& oc : d.order) h.value(oc.before), h.value(oc.after), h.value(oc.waitSeconds);
+  // Travel is part of the problem: a schedule checked against a site without travel, or
+  // against other travel data, must not pass as belonging to it.
+  h.value(d.travel ? 1 : 0);
+  if (d.travel) {
+    for (double r : d.travel->footprintRadiiMeters) h.value(r);
+    for (int f : d.travel->agentFootprint) h.value(f);
+    for (const auto& m : d.travel->taskDistanceMeters)
+      h.bytes(m.data(), m.size() * sizeof(double));
+    h.bytes(d.travel->startDistanceMeters.data(),
+            d.travel->startDistanceMeters.size() * sizeof(double));
+  }
   fingerprint_ = fmt::format("{:016x}", h.h);
 }
 

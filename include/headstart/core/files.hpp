@@ -2,14 +2,23 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace headstart {
 
 /// Writes `content` to `path` atomically: a reader sees the old file or the new one,
-/// never a truncated one. Creates missing parent folders. Throws std::runtime_error.
+/// never a truncated one. Creates missing parent folders. "-" writes to standard output; a
+/// symlink is followed (the file it names is replaced, the link kept); a device or FIFO is
+/// written in place. Every write, the fsync and the close are checked. Throws InputError
+/// "cannot write PATH: why" (exit 2 from the CLI), naming the path the caller gave.
 void writeFileAtomic(const std::string& path, const std::string& content);
 
-/// Reads a whole file. Throws InputError naming the path when it cannot be read.
+/// Throws InputError when `output` exists and is the same file or folder as one of
+/// `inputs` (so that `solve X --out X` cannot overwrite its instance).
+void requireOutputNotInput(const std::string& output, const std::vector<std::string>& inputs);
+
+/// Reads a whole file ("-": standard input). Throws InputError naming the path when it
+/// cannot be read.
 std::string readFile(const std::string& path);
 
 }  // namespace headstart

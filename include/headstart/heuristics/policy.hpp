@@ -16,8 +16,10 @@ class Policy {
  public:
   virtual ~Policy() = default;
   virtual std::string name() const = 0;
-  /// A complete, structurally valid schedule: each task once, by an agent able to do it.
-  /// It may break windows or order constraints; the validator says which.
+  /// A structurally valid schedule: each task at most once, by an agent able to do it and
+  /// reach it. It may break windows or order constraints; the validator says which. A task
+  /// is left unscheduled (agent -1) only when no able agent can reach it from where it
+  /// stands (an unreachable pair in the travel data).
   virtual Schedule schedule(const Instance& instance) const = 0;
 };
 

@@ -3,12 +3,17 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <cstdint>
 #include <optional>
 #include <string>
 
 namespace headstart {
 
-/// Parses text; a syntax error becomes an InputError "<source>:<line>:<column>: ...".
+/// headstart's formats nest a few levels; a document deeper than this is refused.
+inline constexpr int kMaxJsonDepth = 64;
+
+/// Parses text; a syntax error becomes an InputError "<source>:<line>:<column>: ...", and so
+/// does nesting deeper than kMaxJsonDepth.
 nlohmann::json parseJson(const std::string& text, const std::string& source);
 
 /// A position in a JSON document: the value and its path, e.g. tasks[3].deadline.
@@ -30,7 +35,9 @@ class JsonNode {
   double number() const;          ///< requires a finite number
   /// A number, or infinity for JSON null (how "cannot" and "unreachable" are written).
   double numberOrNullAsInfinity() const;
-  long long integer() const;  ///< requires an integer
+  long long integer() const;  ///< requires an integer that fits a long long
+  long long integer(long long lo, long long hi) const;  ///< ... within [lo, hi]
+  std::uint64_t unsignedInteger() const;                 ///< requires an integer >= 0
   std::string string() const;
   bool boolean() const;
   void requireObject() const;

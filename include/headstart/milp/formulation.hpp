@@ -76,6 +76,9 @@ class SchedulingMilp {
   }
 
  private:
+  /// Travel times as the model uses them: capped just past the horizon (finite always).
+  double travelIn(int agent, int task) const;
+  double travelVia(int agent, int from, int to) const;
   void addRow(const std::string& family, std::string name,
               std::vector<std::pair<int, double>> terms, double lower, double upper);
 

@@ -22,7 +22,8 @@ class TimingEngine {
  public:
   TimingEngine(const Instance& instance, OrderHandling order);
 
-  /// The agent has the skill and a path to the task.
+  /// The task is unscheduled, the agent has the skill, and a finite path leads to the task
+  /// from the agent's last stop (or its start).
   bool canAppend(int agent, int task) const;
   /// All of the task's predecessors are scheduled (always true when order is ignored).
   bool ready(int task) const;
@@ -30,7 +31,8 @@ class TimingEngine {
   /// Earliest start of `task` appended to `agent` now (requires canAppend and ready).
   double earliestStart(int agent, int task) const;
   double earliestFinish(int agent, int task) const;
-  /// Appends at the earliest start; returns the finish time.
+  /// Appends at the earliest start; returns the finish time. Throws std::invalid_argument
+  /// (in every build) unless canAppend(agent, task) and ready(task).
   double append(int agent, int task);
 
   int numScheduled() const { return numScheduled_; }

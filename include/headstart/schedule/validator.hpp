@@ -26,8 +26,9 @@ struct ValidationReport {
 
 /// Checks: each task done once by an able agent; finish = start + that agent's duration;
 /// start >= release; finish <= deadline; order constraints with their waits; per agent no
-/// overlap, with travel from the start and between consecutive tasks. Times are compared
-/// with an absolute tolerance in seconds.
+/// overlap (with every task the agent started earlier), with travel from the start and from
+/// the task the agent ends last. Times are compared with an absolute tolerance in seconds.
+/// Throws InputError when the instance has no travel data (nothing to check travel against).
 ValidationReport validateSchedule(const Instance& instance, const Schedule& schedule,
                                   double toleranceSeconds = 1e-6);
 
