@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -344,4 +345,102 @@ TEST(Cli, ExpertTrainAndEvaluateEndToEnd) {
   r = run("train bc --expert " + d + "/instances --out " + d + "/x.pt");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("not an expert folder"));
+}
+
+TEST(Cli, HostileOptionsAndOutputsAreBadInput) {
+  const std::string inst = kData + "/yard.json";
+  // NaN and infinities in float options (CLI11's ranges let NaN through).
+  for (const char* bad : {"nan", "inf", "-inf", "NaN"}) {
+    const CliRun r =
+        run("solve " + inst + " --time-limit " + bad + " --out " + scratch("x.json").string());
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.output;
+    EXPECT_THAT(r.output,
+                ::testing::AnyOf(HasSubstr("not a finite number"), HasSubstr("not in range")))
+        << bad;
+  }
+  // Seeds that wrap.
+  EXPECT_EQ(run("generate --seed -1 --out " + scratch("s.json").string()).status, 2);
+  EXPECT_EQ(run("bench --generate 1 --seed -5 --out " + scratch("b5").string()).status, 2);
+  const CliRun wrap =
+      run("generate --seed 18446744073709551615 --count 2 --out " + scratch("w").string());
+  EXPECT_EQ(wrap.status, 2) << wrap.output;
+  EXPECT_THAT(wrap.output, HasSubstr("largest seed"));
+  // An output that is an input.
+  const fs::path copy = scratch("copy.json");
+  fs::copy_file(inst, copy);
+  const CliRun same = run("solve " + copy.string() + " --method edf --out " + copy.string());
+  EXPECT_EQ(same.status, 2) << same.output;
+  EXPECT_THAT(same.output, HasSubstr("is also an input"));
+  EXPECT_EQ(headstart::readFile(copy.string()), headstart::readFile(inst));
+  // A write error (a full device) is exit 2 and names the path; export-milp into a folder
+  // that is a file is too.
+  const fs::path fullLink = scratch("full.mps");
+  fs::create_symlink("/dev/full", fullLink);
+  const CliRun full = run("export-milp " + inst + " --out " + fullLink.string());
+  EXPECT_EQ(full.status, 2) << full.output;
+  EXPECT_THAT(full.output, HasSubstr("cannot write " + fullLink.string()));
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  const CliRun notDir = run("export-milp " + inst + " --out " + copy.string() + "/m.mps");
+  EXPECT_EQ(notDir.status, 2) << notDir.output;
+  // A method named twice.
+  const CliRun twice = run("bench --instances " + kData + " --methods edf,edf --runs 1 --out " +
+                           scratch("b").string());
+  EXPECT_EQ(twice.status, 2) << twice.output;
+  EXPECT_THAT(twice.output, HasSubstr("named twice"));
+  // The generator's smallest site is what --help says.
+  EXPECT_EQ(run("generate --seed 1 --site-width 10 --out " + scratch("g.json").string()).status, 2);
+  EXPECT_EQ(run("generate --seed 1 --site-width 30 --site-height 30 --agents 2 --tasks 3 "
+                "--obstacles 0 --out " +
+                scratch("g.json").string())
+                .status,
+            0);
+}
+
+TEST(Cli, OutputsToStdoutSymlinksAndFifos) {
+  const std::string inst = kData + "/yard.json";
+  // "-" writes the schedule to standard output, the words to standard error.
+  const std::string cmd =
+      std::string(HEADSTART_CLI) + " solve " + inst + " --method cedf --out - 2>/dev/null";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
+  EXPECT_EQ(WEXITSTATUS(pclose(pipe)), 0);
+  EXPECT_NO_THROW(nlohmann::json::parse(out)) << out;
+  // A symlinked output keeps the link and replaces the file it names.
+  const fs::path real = scratch("real.json"), link = scratch("link.json");
+  headstart::writeFileAtomic(real.string(), "{}");
+  fs::create_symlink(real, link);
+  ASSERT_EQ(run("solve " + inst + " --method edf --out " + link.string()).status, 0);
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(link)));
+  EXPECT_THAT(headstart::readFile(real.string()), HasSubstr("headstart-schedule"));
+  // A FIFO is written in place, not replaced by a regular file.
+  const fs::path fifo = scratch("fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string got;
+  std::thread reader([&] { got = headstart::readFile(fifo.string()); });
+  const CliRun r = run("solve " + inst + " --method edf --out " + fifo.string());
+  reader.join();
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_THAT(got, HasSubstr("headstart-schedule"));
+}
+
+TEST(Cli, PartialSchedulesValidateAsInfeasibleNamingTheTasks) {
+  const std::string inst = kData + "/yard.json";
+  const auto edf = scratch("edf.json");
+  ASSERT_EQ(run("solve " + inst + " --method edf --out " + edf.string()).status, 0);
+  auto doc = nlohmann::json::parse(headstart::readFile(edf.string()));
+  doc["tasks"][0]["agent"] = nullptr;
+  doc["tasks"][0]["start"] = nullptr;
+  doc["tasks"][0]["finish"] = nullptr;
+  const auto partial = scratch("partial.json");
+  headstart::writeFileAtomic(partial.string(), doc.dump());
+  const CliRun r = run("validate " + inst + " " + partial.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(doc["tasks"][0]["task"].get<std::string>() +
+                                  ": not assigned to any agent"));
+  const CliRun warm = run("solve " + inst + " --warm-start " + partial.string() + " --out " +
+                          scratch("w.json").string());
+  EXPECT_EQ(warm.status, 0) << warm.output;
 }

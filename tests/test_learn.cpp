@@ -335,3 +335,43 @@ TEST(Network, BadModelFilesAreClearErrors) {
   writeFileAtomic(cut, bytes.substr(0, bytes.size() / 2));
   EXPECT_THROW(GnnPolicy::load(cut), InputError);
 }
+
+TEST(Network, DamagedWeightsAndHugeHeadersAreRefusedBeforeUse) {
+  torch::manual_seed(2);
+  learn::PolicyNet net(learn::NetConfig{8, 1});
+  // A NaN weight.
+  {
+    torch::NoGradGuard noGrad;
+    const auto params = net->parameters();
+    params.front().view(-1)[0] = std::numeric_limits<float>::quiet_NaN();
+  }
+  const std::string nan = scratch("nan.pt").string();
+  learn::saveModel(nan, net, {"bc", "{}"});
+  EXPECT_THAT([&] { GnnPolicy::load(nan); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("NaN or infinite weights")));
+  // A weight record of another shape (cut short): torch's loader alone would take it.
+  learn::PolicyNet small(learn::NetConfig{8, 1});
+  {
+    torch::NoGradGuard noGrad;
+    auto params = small->parameters();
+    torch::Tensor p = params.front();
+    p.set_(p.view(-1).narrow(0, 0, p.numel() / 2).clone());
+  }
+  const std::string cut = scratch("short.pt").string();
+  learn::saveModel(cut, small, {"bc", "{}"});
+  EXPECT_THAT([&] { GnnPolicy::load(cut); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("does not fit the network")));
+  // A header asking for a huge network is refused before anything is allocated.
+  const std::string huge = scratch("huge.pt").string();
+  {
+    torch::serialize::OutputArchive a;
+    a.write("headstart_format", c10::IValue(std::string(learn::kModelFormat)));
+    a.write("format_version", c10::IValue(static_cast<std::int64_t>(learn::kModelFormatVersion)));
+    a.write("feature_layout", c10::IValue(static_cast<std::int64_t>(kFeatureLayoutVersion)));
+    a.write("hidden", c10::IValue(static_cast<std::int64_t>(1 << 20)));
+    a.write("layers", c10::IValue(static_cast<std::int64_t>(64)));
+    a.save_to(huge);
+  }
+  EXPECT_THAT([&] { GnnPolicy::load(huge); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("out of range")));
+}

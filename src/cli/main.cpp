@@ -6,10 +6,10 @@
 #include <map>
 
 #include "commands.hpp"
-#include "options.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/parallel.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "options.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
   headstart::setTorchThreads(1);
 
   try {
-    headstart::cli::refuseNonFiniteFloats(app);
+    headstart::cli::refuseBadNumbers(app);
     for (auto& [sub, run] : commands)
       if (sub->parsed()) return run();
     return 2;

@@ -79,13 +79,19 @@ void addInstanceSourceOptions(CLI::App* cmd, InstanceSource& src) {
 
 void requireSeedRange(std::uint64_t seed, int count) {
   if (count > 0 && seed > std::numeric_limits<std::uint64_t>::max() - (count - 1))
-    throw InputError(fmt::format("--seed: {} with {} instances runs past the largest seed {}",
-                                 seed, count, std::numeric_limits<std::uint64_t>::max()));
+    throw InputError(fmt::format("--seed: {} with {} instances runs past the largest seed {}", seed,
+                                 count, std::numeric_limits<std::uint64_t>::max()));
 }
 
-void refuseNonFiniteFloats(const CLI::App& app) {
+void refuseBadNumbers(const CLI::App& app) {
   for (const CLI::Option* opt : app.get_options()) {
-    if (opt->get_type_name() != "FLOAT") continue;
+    const std::string type = opt->get_type_name();
+    // CLI11 reads "-1" into an unsigned option as 2^64 - 1.
+    if (type.rfind("UINT", 0) == 0)
+      for (const std::string& text : opt->results())
+        if (text.find('-') != std::string::npos)
+          throw InputError(opt->get_name() + ": " + text + " must not be negative");
+    if (type.rfind("FLOAT", 0) != 0) continue;
     for (const std::string& text : opt->results()) {
       char* end = nullptr;
       const double v = std::strtod(text.c_str(), &end);
@@ -93,7 +99,7 @@ void refuseNonFiniteFloats(const CLI::App& app) {
         throw InputError(opt->get_name() + ": " + text + " is not a finite number");
     }
   }
-  for (const CLI::App* sub : app.get_subcommands()) refuseNonFiniteFloats(*sub);
+  for (const CLI::App* sub : app.get_subcommands()) refuseBadNumbers(*sub);
 }
 
 std::vector<std::string> resolveInstances(InstanceSource& src, const std::string& outDir) {

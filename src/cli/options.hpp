@@ -34,8 +34,8 @@ std::map<std::string, std::string> parseModelOptions(const std::vector<std::stri
 /// Throws InputError when seeds seed .. seed + count - 1 would wrap past 2^64 - 1.
 void requireSeedRange(std::uint64_t seed, int count);
 /// Throws InputError for NaN or an infinity given to any floating-point option of the app or
-/// its subcommands (CLI11's ranges let NaN through).
-void refuseNonFiniteFloats(const CLI::App& app);
+/// its subcommands (CLI11's ranges let NaN through), and for a negative unsigned option.
+void refuseBadNumbers(const CLI::App& app);
 /// Splits "a,b,c" (empty items dropped).
 std::vector<std::string> splitList(const std::string& text);
 

@@ -1,0 +1,100 @@
+// Repair and large-neighbourhood search: what turns any schedule (a policy's, a heuristic's,
+// a user's file) into a feasible one, and a feasible one into a better one, by small
+// sub-MILPs around it (SubproblemMilp). CBC 2.10 drops a start it cannot complete and gains
+// little from a start 9% above the optimum; a repaired and polished start is what pays.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "headstart/core/random.hpp"
+#include "headstart/milp/solver.hpp"
+#include "headstart/schedule/schedule.hpp"
+#include "headstart/search/subproblem.hpp"
+
+namespace headstart {
+
+class Instance;
+
+struct RepairOptions {
+  SubproblemOptions sub;  ///< caps of each sub-solve
+  /// The largest neighbourhood tried; the instance's task count when that is smaller (then
+  /// the last round is the whole problem, and its infeasibility is a proof).
+  int maxFreed = 60;
+  double timeLimitSeconds = 30.0;  ///< for the whole repair
+};
+
+struct RepairResult {
+  std::optional<Schedule> schedule;  ///< feasible (the validator agrees); empty on failure
+  bool startFeasible = false;        ///< the start needed no repair
+  bool provenInfeasible = false;     ///< every task was freed and the sub-MILP is infeasible
+  int violatedTasks = 0;             ///< tasks of the start that broke a constraint
+  int freedTasks = 0;                ///< tasks re-inserted in the last round
+  int reassignedTasks = 0;           ///< tasks on another agent than in the start
+  int retimedTasks = 0;              ///< tasks whose start time changed
+  int rounds = 0;                    ///< sub-solves tried (the neighbourhood widens each time)
+  double seconds = 0.0;
+  std::string message;  ///< why it failed, or what it did
+};
+
+/// Frees the tasks that break their windows or order constraints (and those the start leaves
+/// unscheduled or cannot time), keeps the rest in order, and re-inserts the freed tasks by a
+/// sub-MILP (makespan, ties to the start's assignment); when that is infeasible, frees the
+/// tasks nearest in time to them as well, doubling each round, up to every task.
+RepairResult repairSchedule(const Instance& instance, const Schedule& start,
+                            const RepairOptions& options = {});
+
+/// Chooses which tasks to free: the incumbent, how many, and the search's generator.
+using NeighbourhoodChooser =
+    std::function<std::vector<int>(const Instance&, const Schedule&, int count, Rng&)>;
+
+struct LnsOptions {
+  double timeLimitSeconds = 10.0;  ///< wall clock for the whole search
+  long long maxIterations = 0;     ///< 0: until the time limit
+  std::uint64_t seed = 1;
+  SubproblemOptions sub = {500, 2.0, 1, 1e-4, 1e-3, false};  ///< caps of each sub-solve
+  int minFreed = 3;
+  int maxFreed = 25;
+  /// Starting difficulty of every neighbourhood, in [0, 1]: the share of [minFreed, maxFreed]
+  /// freed. It grows when a sub-problem is solved to optimality within its caps and shrinks
+  /// when not (as CP-SAT's neighbourhood generators do).
+  double initialDifficulty = 0.3;
+  /// Neighbourhoods by name: random, agents, time-slice, related, critical (all by default).
+  std::vector<std::string> neighbourhoods;
+  /// An extra neighbourhood ("learned"), e.g. from a policy's predictions.
+  NeighbourhoodChooser learned;
+  /// Called on each new incumbent (seconds since the start, makespan); return false to stop.
+  std::function<bool(double, double)> onIncumbent;
+};
+
+struct NeighbourhoodStats {
+  std::string name;
+  int tries = 0, improvements = 0, solvedOptimal = 0;
+  double difficulty = 0.0;
+};
+
+struct LnsResult {
+  Schedule schedule;  ///< never worse than the start
+  double makespan = 0.0;
+  double startMakespan = 0.0;
+  std::vector<IncumbentEvent> trajectory;  ///< (seconds, makespan) of each improvement
+  long long iterations = 0;
+  int improvements = 0;
+  double seconds = 0.0;
+  std::string stopReason;  ///< "time-limit", "iterations", "callback", "interrupted"
+  std::vector<NeighbourhoodStats> neighbourhoods;
+};
+
+/// The names LnsOptions::neighbourhoods accepts.
+std::vector<std::string> lnsNeighbourhoodNames();
+
+/// Improves a feasible schedule by destroy-and-repair with sub-MILPs; accepts a neighbour
+/// that is no worse in makespan (then in total finish time). Deterministic for a seed when
+/// the sub-solves stop on their node caps (not on time) and maxIterations bounds the search.
+/// Throws std::invalid_argument when `start` is not feasible (repair it first).
+LnsResult improveByLns(const Instance& instance, const Schedule& start, const LnsOptions& options);
+
+}  // namespace headstart

@@ -1,0 +1,128 @@
+// The search's mutable state and its sub-problems. A SearchState holds per-agent sequences
+// (loaded from and written back to the immutable Schedule, timed by the one timing engine).
+// A sub-problem frees a set of tasks and keeps every other task on its agent, in its order;
+// its MILP has binaries only for the freed tasks (their agent and their place relative to
+// the other tasks that agent could do), so it stays small whatever the instance's size: the
+// full 20 x 100 model has about 200,000 sequencing columns, a sub-problem of 10 freed tasks
+// a few thousand. Times of all tasks stay free, so fixed tasks shift to make room.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "headstart/milp/model.hpp"
+#include "headstart/milp/solver.hpp"
+#include "headstart/schedule/schedule.hpp"
+#include "headstart/schedule/timing.hpp"
+
+namespace headstart {
+
+class Instance;
+
+/// Per-agent task sequences, re-timed through the timing engine after each change.
+class SearchState {
+ public:
+  /// Every task unscheduled.
+  explicit SearchState(const Instance& instance);
+  /// The sequences of `schedule` (each agent's tasks by start time); tasks the schedule
+  /// leaves unscheduled, or gives to an agent unable to do them, stay out.
+  SearchState(const Instance& instance, const Schedule& schedule);
+
+  const Instance& instance() const { return *instance_; }
+  const std::vector<std::vector<int>>& sequences() const { return sequences_; }
+  /// The agent of a task, -1 while it is out of every sequence.
+  int agentOf(int task) const { return agentOf_[task]; }
+  /// The tasks out of every sequence, by index.
+  std::vector<int> unscheduled() const;
+
+  /// Takes the task out of its agent's sequence (no-op when it is out).
+  void remove(int task);
+  /// Puts the task (which must be out) at `position` of `agent`'s sequence.
+  void insert(int agent, std::size_t position, int task);
+
+  /// Times the sequences (order constraints respected) through the timing engine. Tasks out
+  /// of the sequences are unscheduled in the result; `complete` is false when a task is out,
+  /// a leg is unreachable, or the sequences deadlock with the order constraints.
+  TimingResult timed() const;
+
+ private:
+  const Instance* instance_;
+  std::vector<std::vector<int>> sequences_;
+  std::vector<int> agentOf_;
+};
+
+/// Caps and settings of one sub-solve.
+struct SubproblemOptions {
+  long long nodeLimit = 1000;
+  double timeLimitSeconds = 10.0;
+  int seed = 1;
+  /// Objective weight per freed task moved off the agent it had in the base sequences
+  /// (ties between equal makespans go to the original assignment). Seconds.
+  double changePenaltySeconds = 1e-4;
+  /// Objective weight of the total finish time divided by the number of tasks: a small pull
+  /// that makes room on a makespan plateau (the makespan still decides acceptance).
+  double totalFinishWeight = 1e-3;
+  /// Run the solver in a child process (crash-safe, a few milliseconds more per solve).
+  bool isolate = false;
+};
+
+struct SubproblemResult {
+  SolveStatus status = SolveStatus::Error;
+  /// The re-timed schedule of the sub-problem's best solution (earliest starts for the
+  /// sequences it chose); empty when the solver found none.
+  std::optional<Schedule> schedule;
+  std::vector<std::vector<int>> sequences;
+  double objective = kInf;  ///< the sub-MILP's makespan (before re-timing)
+  long long nodes = 0;
+  double seconds = 0.0;
+  int numColumns = 0, numRows = 0, numIntegers = 0;
+  std::string message;
+};
+
+/// The MILP of a sub-problem: the tasks in `freed` get an agent and a place; all others stay
+/// on their agent in `base`'s order. `base` must hold every task that is not freed, and only
+/// those. `preferredAgent` (per task, -1 for none; may be empty) is the agent a freed task
+/// had: moving it elsewhere costs `changePenaltySeconds` in the objective.
+class SubproblemMilp {
+ public:
+  SubproblemMilp(const Instance& instance, const std::vector<std::vector<int>>& base,
+                 const std::vector<char>& freed, const std::vector<int>& preferredAgent = {},
+                 double changePenaltySeconds = 1e-4, double totalFinishWeight = 0.0);
+
+  const MilpModel& model() const { return model_; }
+  int makespanColumn() const { return cmax_; }
+  /// True when bounds alone show the sub-problem infeasible (a freed task no agent can take).
+  bool trivialInfeasible() const { return !infeasibility_.empty(); }
+  const std::string& infeasibility() const { return infeasibility_; }
+
+  /// Every column's value for a feasible schedule whose sequences keep the fixed tasks in
+  /// `base`'s order; empty when the schedule does not fit the model.
+  std::vector<double> valuesOf(const Schedule& schedule) const;
+  /// Sequences read off a solution (each agent's tasks by start time).
+  std::vector<std::vector<int>> sequencesFrom(const std::vector<double>& x) const;
+
+ private:
+  const Instance& instance_;
+  std::vector<std::vector<int>> base_;
+  std::vector<char> freed_;
+  MilpModel model_;
+  std::vector<int> agentOfFixed_;
+  std::vector<int> start_;                ///< tS column per task
+  std::vector<int> finish_;               ///< tF column per freed task (-1 for fixed ones)
+  std::vector<std::vector<int>> assign_;  ///< [task][agent] A column (freed tasks), or -1
+  int cmax_ = -1;
+  /// S^i_jk columns: (agent, before, after) -> column.
+  std::vector<std::tuple<int, int, int, int>> sequence_;
+  std::string infeasibility_;
+};
+
+/// Builds and solves a sub-problem with CBC; `start` (a feasible schedule consistent with
+/// `base`) becomes the MIP start, so the result is never worse than it.
+SubproblemResult solveSubproblem(const Instance& instance,
+                                 const std::vector<std::vector<int>>& base,
+                                 const std::vector<char>& freed, const SubproblemOptions& options,
+                                 const Schedule* start = nullptr,
+                                 const std::vector<int>& preferredAgent = {});
+
+}  // namespace headstart

@@ -1,0 +1,439 @@
+#include "headstart/search/subproblem.hpp"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+// ---------------------------------------------------------------------------------------
+// SearchState
+
+SearchState::SearchState(const Instance& instance)
+    : instance_(&instance),
+      sequences_(instance.numAgents()),
+      agentOf_(instance.numTasks(), -1) {}
+
+SearchState::SearchState(const Instance& instance, const Schedule& schedule)
+    : SearchState(instance) {
+  auto seqs = agentSequences(schedule, instance.numAgents());
+  for (int i = 0; i < instance.numAgents(); ++i)
+    for (int k : seqs[i])
+      if (k < instance.numTasks() && instance.canDo(i, k) && agentOf_[k] < 0) {
+        sequences_[i].push_back(k);
+        agentOf_[k] = i;
+      }
+}
+
+std::vector<int> SearchState::unscheduled() const {
+  std::vector<int> out;
+  for (int k = 0; k < static_cast<int>(agentOf_.size()); ++k)
+    if (agentOf_[k] < 0) out.push_back(k);
+  return out;
+}
+
+void SearchState::remove(int task) {
+  const int a = agentOf_[task];
+  if (a < 0) return;
+  auto& seq = sequences_[a];
+  seq.erase(std::find(seq.begin(), seq.end(), task));
+  agentOf_[task] = -1;
+}
+
+void SearchState::insert(int agent, std::size_t position, int task) {
+  if (agentOf_[task] >= 0) throw std::invalid_argument("SearchState::insert: task is placed");
+  auto& seq = sequences_[agent];
+  seq.insert(seq.begin() + static_cast<std::ptrdiff_t>(std::min(position, seq.size())), task);
+  agentOf_[task] = agent;
+}
+
+TimingResult SearchState::timed() const {
+  const Instance& inst = *instance_;
+  TimingResult result;
+  // Time what is placed: the engine appends each agent's next task once it is ready.
+  TimingEngine engine(inst, OrderHandling::Respect);
+  const int A = inst.numAgents();
+  std::vector<std::size_t> next(A, 0);
+  bool progress = true;
+  while (progress) {
+    progress = false;
+    for (int i = 0; i < A; ++i)
+      while (next[i] < sequences_[i].size()) {
+        const int k = sequences_[i][next[i]];
+        if (!engine.ready(k) || !engine.canAppend(i, k)) break;
+        engine.append(i, k);
+        ++next[i];
+        progress = true;
+      }
+  }
+  result.schedule = engine.schedule();
+  result.complete = engine.numScheduled() == inst.numTasks();
+  if (!result.complete) {
+    int stuck = 0;
+    for (int i = 0; i < A; ++i) stuck += static_cast<int>(sequences_[i].size() - next[i]);
+    result.problem = fmt::format("{} tasks unplaced, {} blocked (unreachable leg or deadlock)",
+                                 static_cast<int>(unscheduled().size()), stuck);
+  }
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------
+// SubproblemMilp
+
+namespace {
+
+double cappedTravelIn(const Instance& inst, int i, int k) {
+  return std::min(inst.travelFromStart(i, k), 2.0 * inst.latestDeadline() + 1.0);
+}
+double cappedTravelVia(const Instance& inst, int i, int j, int k) {
+  return std::min(inst.travelBetween(i, j, k), 2.0 * inst.latestDeadline() + 1.0);
+}
+
+}  // namespace
+
+SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vector<int>>& base,
+                               const std::vector<char>& freed,
+                               const std::vector<int>& preferredAgent,
+                               double changePenaltySeconds, double totalFinishWeight)
+    : instance_(inst), base_(base), freed_(freed) {
+  const int A = inst.numAgents(), T = inst.numTasks();
+  agentOfFixed_.assign(T, -1);
+  for (int i = 0; i < A; ++i)
+    for (int k : base_[i]) agentOfFixed_[k] = i;
+  for (int k = 0; k < T; ++k)
+    if (!freed_[k] && agentOfFixed_[k] < 0)
+      throw std::invalid_argument(
+          fmt::format("SubproblemMilp: task {} is neither freed nor in the base", k));
+
+  // Order ancestry, for the sequencing fixings (j before k on one agent is impossible when
+  // k must precede j).
+  std::vector<std::vector<char>> ancestor(T, std::vector<char>(T, 0));
+  for (int k : inst.topologicalOrder())
+    for (int c : inst.incomingOrder(k)) {
+      const int b = inst.order()[c].before;
+      ancestor[b][k] = 1;
+      for (int j = 0; j < T; ++j)
+        if (ancestor[j][b]) ancestor[j][k] = 1;
+    }
+
+  auto duration = [&](int i, int k) { return inst.duration(i, k); };
+  auto earliest = [&](int i, int k) {
+    return std::max(inst.task(k).releaseSeconds, cappedTravelIn(inst, i, k));
+  };
+  // j (on agent i) before k (on agent i) fits the windows.
+  auto canPrecede = [&](int i, int j, int k) {
+    if (ancestor[k][j]) return false;
+    const double finishJ = earliest(i, j) + duration(i, j);
+    const double startK = std::max(earliest(i, k), finishJ + cappedTravelVia(inst, i, j, k));
+    return startK + duration(i, k) <= inst.task(k).deadlineSeconds + 1e-9 &&
+           finishJ <= inst.task(j).deadlineSeconds + 1e-9;
+  };
+  auto alone = [&](int i, int k) {
+    return inst.canDo(i, k) &&
+           earliest(i, k) + duration(i, k) <= inst.task(k).deadlineSeconds + 1e-9;
+  };
+
+  // Which agents a freed task may take: able, alone in time, and with some order against
+  // each fixed task of that agent.
+  assign_.assign(T, std::vector<int>(A, -1));
+  std::vector<std::vector<char>> allowed(T, std::vector<char>(A, 0));
+  std::vector<double> minDur(T, kInf);
+  for (int k = 0; k < T; ++k) {
+    if (!freed_[k]) {
+      minDur[k] = duration(agentOfFixed_[k], k);
+      continue;
+    }
+    for (int i = 0; i < A; ++i) {
+      if (!alone(i, k)) continue;
+      bool ok = true;
+      for (int j : base_[i])
+        if (!canPrecede(i, j, k) && !canPrecede(i, k, j)) {
+          ok = false;
+          break;
+        }
+      if (!ok) continue;
+      allowed[k][i] = 1;
+      minDur[k] = std::min(minDur[k], duration(i, k));
+    }
+    if (minDur[k] == kInf && infeasibility_.empty())
+      infeasibility_ = fmt::format("no agent can take task \"{}\" beside the fixed tasks",
+                                   inst.task(k).id);
+  }
+
+  // Columns: times first.
+  start_.assign(T, -1);
+  finish_.assign(T, -1);
+  for (int k = 0; k < T; ++k) {
+    const Task& t = inst.task(k);
+    const double ub = minDur[k] == kInf ? t.deadlineSeconds : t.deadlineSeconds - minDur[k];
+    start_[k] = model_.addColumn(fmt::format("tS_{}", k), t.releaseSeconds,
+                                 std::max(t.releaseSeconds, ub), 0, false);
+    if (freed_[k])
+      finish_[k] =
+          model_.addColumn(fmt::format("tF_{}", k), t.releaseSeconds, t.deadlineSeconds, 0, false);
+  }
+  cmax_ = model_.addColumn("Cmax", 0, inst.latestDeadline(), 1.0, false);
+  // Total finish time / T: the finish column of a freed task, the start of a fixed one (its
+  // duration is a constant).
+  for (int k = 0; k < T; ++k)
+    model_.columns[freed_[k] ? finish_[k] : start_[k]].objective = totalFinishWeight / T;
+  for (int k = 0; k < T; ++k)
+    if (freed_[k])
+      for (int i = 0; i < A; ++i)
+        if (allowed[k][i]) {
+          const bool preferred =
+              !preferredAgent.empty() && preferredAgent[static_cast<std::size_t>(k)] == i;
+          assign_[k][i] = model_.addColumn(fmt::format("A_{}_{}", i, k), 0, 1,
+                                           preferred ? -changePenaltySeconds : 0.0, true);
+        }
+
+  // The finish of task j as terms plus a constant, and its upper bound.
+  auto finishTerms = [&](int j, double sign, std::vector<std::pair<int, double>>& terms) {
+    if (freed_[j]) {
+      terms.push_back({finish_[j], sign});
+      return 0.0;
+    }
+    terms.push_back({start_[j], sign});
+    return sign * duration(agentOfFixed_[j], j);
+  };
+
+  // Freed tasks: one agent, finish = start + duration, arrival from the start position.
+  for (int k = 0; k < T; ++k) {
+    if (!freed_[k]) continue;
+    std::vector<std::pair<int, double>> one, dur = {{finish_[k], 1.0}, {start_[k], -1.0}},
+                                             arrive = {{start_[k], 1.0}};
+    for (int i = 0; i < A; ++i)
+      if (assign_[k][i] >= 0) {
+        one.push_back({assign_[k][i], 1.0});
+        dur.push_back({assign_[k][i], -duration(i, k)});
+        arrive.push_back({assign_[k][i], -earliest(i, k)});
+      }
+    model_.addRow(fmt::format("ONE_{}", k), one, 1, 1);
+    model_.addRow(fmt::format("DUR_{}", k), dur, 0, 0);
+    model_.addRow(fmt::format("ARR_{}", k), arrive, 0, kInf);
+  }
+  // Fixed chains.
+  for (int i = 0; i < A; ++i) {
+    const auto& chain = base_[i];
+    for (std::size_t p = 0; p < chain.size(); ++p) {
+      const int v = chain[p];
+      if (p == 0) {
+        model_.columns[start_[v]].lower = std::max(model_.columns[start_[v]].lower, earliest(i, v));
+        continue;
+      }
+      const int u = chain[p - 1];
+      model_.addRow(fmt::format("CH_{}_{}", u, v), {{start_[v], 1.0}, {start_[u], -1.0}},
+                    duration(i, u) + cappedTravelVia(inst, i, u, v), kInf);
+    }
+  }
+  // Sequencing on agent i: "before" precedes "after" when the column is 1.
+  auto bigM = [&](int before, int after, double travel) {
+    return std::max(0.0, inst.task(before).deadlineSeconds + travel -
+                             model_.columns[start_[after]].lower);
+  };
+  auto addSequence = [&](int i, int before, int after) {
+    const int col = model_.addColumn(fmt::format("S_{}_{}_{}", i, before, after), 0, 1, 0, true);
+    sequence_.emplace_back(i, before, after, col);
+    const double travel = cappedTravelVia(inst, i, before, after);
+    const double m = bigM(before, after, travel);
+    std::vector<std::pair<int, double>> terms = {{start_[after], 1.0}};
+    const double offset = finishTerms(before, -1.0, terms);
+    terms.push_back({col, -m});
+    // tS_after - F_before - m S >= travel - m, with F_before = terms + |offset|.
+    model_.addRow(fmt::format("SQ_{}_{}_{}", i, before, after), terms, travel - m - offset, kInf);
+    return col;
+  };
+  std::map<std::tuple<int, int, int>, int> seqCol;
+  for (int i = 0; i < A; ++i) {
+    const auto& chain = base_[i];
+    for (int k = 0; k < T; ++k) {
+      if (!freed_[k] || assign_[k][i] < 0) continue;
+      // Against each fixed task of the agent: exactly one order when k is on the agent.
+      for (int j : chain) {
+        std::vector<std::pair<int, double>> both;
+        if (canPrecede(i, j, k)) {
+          const int c = addSequence(i, j, k);
+          seqCol[{i, j, k}] = c;
+          both.push_back({c, 1.0});
+        }
+        if (canPrecede(i, k, j)) {
+          const int c = addSequence(i, k, j);
+          seqCol[{i, k, j}] = c;
+          both.push_back({c, 1.0});
+        }
+        both.push_back({assign_[k][i], -1.0});
+        model_.addRow(fmt::format("OR_{}_{}_{}", i, j, k), both, 0, 0);
+      }
+      // Consistency along the chain: after v means after u; before u means before v.
+      for (std::size_t p = 1; p < chain.size(); ++p) {
+        const int u = chain[p - 1], v = chain[p];
+        auto uk = seqCol.find({i, u, k}), vk = seqCol.find({i, v, k});
+        if (vk != seqCol.end()) {
+          if (uk == seqCol.end())
+            model_.columns[vk->second].upper = 0;
+          else
+            model_.addRow(fmt::format("CU_{}_{}_{}", i, p, k),
+                          {{uk->second, 1.0}, {vk->second, -1.0}}, 0, kInf);
+        }
+        auto ku = seqCol.find({i, k, u}), kv = seqCol.find({i, k, v});
+        if (ku != seqCol.end()) {
+          if (kv == seqCol.end())
+            model_.columns[ku->second].upper = 0;
+          else
+            model_.addRow(fmt::format("CV_{}_{}_{}", i, p, k),
+                          {{kv->second, 1.0}, {ku->second, -1.0}}, 0, kInf);
+        }
+      }
+    }
+    // Freed pairs on the agent.
+    for (int j = 0; j < T; ++j) {
+      if (!freed_[j] || assign_[j][i] < 0) continue;
+      for (int k = j + 1; k < T; ++k) {
+        if (!freed_[k] || assign_[k][i] < 0) continue;
+        const int aj = assign_[j][i], ak = assign_[k][i];
+        std::vector<std::pair<int, double>> both;
+        for (auto [b, a] : {std::pair{j, k}, std::pair{k, j}})
+          if (canPrecede(i, b, a)) {
+            const int c = addSequence(i, b, a);
+            both.push_back({c, 1.0});
+            model_.addRow(fmt::format("SA_{}_{}_{}", i, b, a), {{c, 1.0}, {aj, -1.0}}, -kInf, 0);
+            model_.addRow(fmt::format("SB_{}_{}_{}", i, b, a), {{c, 1.0}, {ak, -1.0}}, -kInf, 0);
+          }
+        if (both.empty()) {
+          model_.addRow(fmt::format("PAIR_{}_{}_{}", i, j, k), {{aj, 1.0}, {ak, 1.0}}, -kInf, 1);
+          continue;
+        }
+        auto atLeast = both;
+        atLeast.push_back({aj, -1.0});
+        atLeast.push_back({ak, -1.0});
+        model_.addRow(fmt::format("SP_{}_{}_{}", i, j, k), atLeast, -1, kInf);
+        model_.addRow(fmt::format("SM_{}_{}_{}", i, j, k), both, -kInf, 1);
+      }
+    }
+  }
+  // Order constraints, windows through the bounds, and the makespan.
+  for (const OrderConstraint& oc : inst.order()) {
+    std::vector<std::pair<int, double>> terms = {{start_[oc.after], 1.0}};
+    const double offset = finishTerms(oc.before, -1.0, terms);
+    model_.addRow(fmt::format("ORD_{}_{}", oc.before, oc.after), terms, oc.waitSeconds - offset,
+                  kInf);
+  }
+  for (int k = 0; k < T; ++k) {
+    std::vector<std::pair<int, double>> terms = {{cmax_, 1.0}};
+    const double offset = finishTerms(k, -1.0, terms);
+    model_.addRow(fmt::format("MS_{}", k), terms, -offset, kInf);
+    if (!freed_[k])  // a fixed task's own deadline
+      model_.columns[start_[k]].upper = std::min(model_.columns[start_[k]].upper,
+                                                 inst.task(k).deadlineSeconds -
+                                                     duration(agentOfFixed_[k], k));
+  }
+  for (int k = 0; k < T; ++k)
+    if (model_.columns[start_[k]].upper < model_.columns[start_[k]].lower - 1e-9 &&
+        infeasibility_.empty())
+      infeasibility_ = fmt::format("task \"{}\" cannot meet its window on its fixed agent",
+                                   inst.task(k).id);
+}
+
+std::vector<double> SubproblemMilp::valuesOf(const Schedule& s) const {
+  const Instance& inst = instance_;
+  const int T = inst.numTasks();
+  std::vector<double> x(model_.columns.size(), 0.0);
+  for (int k = 0; k < T; ++k) {
+    const ScheduledTask& t = s.tasks[k];
+    if (t.agent < 0) return {};
+    if (!freed_[k] && t.agent != agentOfFixed_[k]) return {};
+    x[start_[k]] = t.start;
+    if (freed_[k]) {
+      if (assign_[k][t.agent] < 0) return {};
+      x[assign_[k][t.agent]] = 1.0;
+      x[finish_[k]] = t.finish;
+    }
+  }
+  x[cmax_] = makespan(s);
+  for (const auto& [i, before, after, col] : sequence_)
+    x[col] = s.tasks[before].agent == i && s.tasks[after].agent == i &&
+                     s.tasks[before].start < s.tasks[after].start
+                 ? 1.0
+                 : 0.0;
+  // Every pair on one agent needs its sequencing column.
+  for (int k = 0; k < T; ++k) {
+    if (!freed_[k]) continue;
+    const int i = s.tasks[k].agent;
+    int needed = 0, have = 0;
+    for (int j = 0; j < T; ++j)
+      if (j != k && s.tasks[j].agent == i) ++needed;
+    for (const auto& [a, before, after, col] : sequence_)
+      if (a == i && (before == k || after == k) && x[col] > 0.5) ++have;
+    if (have != needed) return {};
+  }
+  return x;
+}
+
+std::vector<std::vector<int>> SubproblemMilp::sequencesFrom(const std::vector<double>& x) const {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
+  std::vector<std::vector<int>> seqs = base_;
+  for (int k = 0; k < T; ++k) {
+    if (!freed_[k]) continue;
+    int best = -1;
+    double value = 0.5;
+    for (int i = 0; i < A; ++i)
+      if (assign_[k][i] >= 0 && x[assign_[k][i]] > value) value = x[assign_[k][i]], best = i;
+    if (best >= 0) seqs[best].push_back(k);
+  }
+  for (auto& seq : seqs)
+    std::stable_sort(seq.begin(), seq.end(),
+                     [&](int a, int b) { return x[start_[a]] < x[start_[b]]; });
+  return seqs;
+}
+
+SubproblemResult solveSubproblem(const Instance& instance,
+                                 const std::vector<std::vector<int>>& base,
+                                 const std::vector<char>& freed, const SubproblemOptions& options,
+                                 const Schedule* start, const std::vector<int>& preferredAgent) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SubproblemResult result;
+  const SubproblemMilp milp(instance, base, freed, preferredAgent, options.changePenaltySeconds,
+                            options.totalFinishWeight);
+  result.numColumns = static_cast<int>(milp.model().columns.size());
+  result.numRows = static_cast<int>(milp.model().rows.size());
+  result.numIntegers = milp.model().numIntegers();
+  if (milp.trivialInfeasible()) {
+    result.status = SolveStatus::Infeasible;
+    result.message = milp.infeasibility();
+    return result;
+  }
+  MilpStart mipStart;
+  if (start) {
+    const std::vector<double> x = milp.valuesOf(*start);
+    for (std::size_t c = 0; c < x.size(); ++c) mipStart.push_back({static_cast<int>(c), x[c]});
+  }
+  SolverOptions so;
+  so.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds);
+  so.nodeLimit = options.nodeLimit;
+  so.seed = options.seed;
+  so.threads = 1;
+  const auto solver = makeSolver("cbc", options.isolate);
+  const SolveResult r = solver->solve(milp.model(), so, mipStart.empty() ? nullptr : &mipStart);
+  result.status = r.status;
+  result.nodes = r.nodes;
+  result.message = r.message;
+  if (!r.solution.empty()) {
+    result.objective = r.solution[static_cast<std::size_t>(milp.makespanColumn())];
+    result.sequences = milp.sequencesFrom(r.solution);
+    const TimingResult timed = timeSequences(instance, result.sequences, OrderHandling::Respect);
+    if (timed.complete)
+      result.schedule = timed.schedule;
+    else
+      result.message = timed.problem;
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace headstart
