@@ -69,6 +69,9 @@ add_library(headstart
   src/milp/isolated_solver.cpp
   src/milp/scheduling_solver.cpp
   src/heuristics/edf.cpp
+  src/search/subproblem.cpp
+  src/search/repair.cpp
+  src/search/lns.cpp
   src/bench/bench.cpp
   src/bench/report.cpp
   src/render/chart.cpp

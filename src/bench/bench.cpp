@@ -29,6 +29,7 @@
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {
@@ -37,7 +38,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string BenchMethod::label() const {
-  return mode == WarmStartMode::Full ? name : name + ":assignment";
+  const std::string base = stage.empty() ? name : name + "+" + stage;
+  return mode == WarmStartMode::Full ? base : base + ":assignment";
 }
 
 std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
@@ -48,6 +50,12 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     const auto mode = warmStartModeFromString(text.substr(colon + 1));
     if (!mode) return std::nullopt;
     m.mode = *mode;
+  }
+  if (const auto plus = m.name.find('+'); plus != std::string::npos) {
+    m.stage = m.name.substr(plus + 1);
+    m.name = m.name.substr(0, plus);
+    if (m.stage != "repair" && m.stage != "lns") return std::nullopt;
+    if (m.name == "baseline") return std::nullopt;
   }
   if (m.name == "baseline") return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
   if (m.name == "oracle" || makeHeuristicPolicy(m.name) || isLearnedPolicy(m.name)) return m;
@@ -274,27 +282,64 @@ int runBench(const BenchOptions& options) {
               continue;
             }
             std::optional<WarmStart> start;
-            double methodSeconds = 0.0;
+            double methodSeconds = 0.0, headSeconds = 0.0;
+            json headStart;
+            // Incumbents the head start found before the proof began, on the run's clock.
+            std::vector<std::pair<double, double>> incumbents;
+            const auto t0 = std::chrono::steady_clock::now();
+            auto since = [&] {
+              return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            };
             if (method.name == "oracle") {
               start = WarmStart{ref.schedule, method.mode, "oracle"};
             } else if (method.name != "baseline") {
               const auto& policy = policies.at(method.name);
-              const auto t0 = std::chrono::steady_clock::now();
               Schedule s = policy->schedule(inst);
-              methodSeconds =
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+              methodSeconds = since();
               start = WarmStart{std::move(s), method.mode, method.name};
             }
+            if (start && !method.stage.empty()) {
+              RepairOptions ro;
+              ro.timeLimitSeconds = options.timeLimitSeconds;
+              const RepairResult rep = repairSchedule(inst, start->schedule, ro);
+              headStart = {{"repair_feasible", rep.schedule.has_value()},
+                           {"repair_seconds", rep.seconds},
+                           {"repair_reassigned", rep.reassignedTasks},
+                           {"repair_freed", rep.freedTasks}};
+              if (rep.schedule) {
+                start->schedule = *rep.schedule;
+                incumbents.emplace_back(since(), makespan(*rep.schedule));
+                if (method.stage == "lns") {
+                  LnsOptions lo;
+                  lo.seed = static_cast<std::uint64_t>(seed);
+                  lo.timeLimitSeconds = options.headStartSeconds;
+                  const double lnsAt = since();
+                  const LnsResult lr = improveByLns(inst, start->schedule, lo);
+                  for (const auto& e : lr.trajectory)
+                    incumbents.emplace_back(lnsAt + e.seconds, e.objective);
+                  start->schedule = lr.schedule;
+                  headStart["lns_iterations"] = lr.iterations;
+                  headStart["lns_makespan"] = lr.makespan;
+                }
+              }
+              headSeconds = since() - methodSeconds;
+              headStart["seconds"] = headSeconds;
+            }
+            // Every method's time counts whole: policy, head start and proof.
+            const double offset = since();
             MilpSolveOptions o;
             o.solver = options.solver;
             o.formulation = f;
-            o.solverOptions.timeLimitSeconds = options.timeLimitSeconds;
+            o.solverOptions.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds - offset);
             o.solverOptions.seed = seed;
-            const MilpScheduleResult r = solveSchedulingMilp(inst, o, start ? &*start : nullptr);
+            MilpScheduleResult r = solveSchedulingMilp(inst, o, start ? &*start : nullptr);
             if (r.solve.status == SolveStatus::Interrupted) return;  // not a result
-            std::vector<std::pair<double, double>> incumbents;
             for (const auto& e : r.solve.trajectory)
-              incumbents.emplace_back(e.seconds, e.objective);
+              incumbents.emplace_back(offset + e.seconds, e.objective);
+            r.solve.seconds += offset;
+            r.solve.secondsToFirst = incumbents.empty() ? kInf : incumbents.front().first;
+            r.solve.secondsToBest += offset;
+            r.solve.secondsToProof += offset;
             json rec = {
                 {"instance", stem},
                 {"fingerprint", inst.fingerprint()},
@@ -306,6 +351,7 @@ int runBench(const BenchOptions& options) {
                 {"seed", seed},
                 {"time_limit", options.timeLimitSeconds},
                 {"method_seconds", methodSeconds},
+                {"head_start_seconds", headSeconds},
                 {"status", toString(r.solve.status)},
                 {"seconds", r.solve.seconds},
                 {"seconds_to_first", numberOrNull(r.solve.secondsToFirst)},
@@ -323,6 +369,7 @@ int runBench(const BenchOptions& options) {
                 {"commit", prov.commit},
                 {"host", prov.host},
                 {"cpu", prov.cpu}};
+            if (!headStart.is_null()) rec["head_start"] = headStart;
             if (start) {
               const ValidationReport v = validateSchedule(inst, start->schedule);
               rec["start_feasible"] = v.feasible;

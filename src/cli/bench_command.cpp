@@ -40,7 +40,9 @@ Command addBench(CLI::App& app) {
       ->check(CLI::IsMember({"quick", "paper", "scale"}));
   cmd->add_option("--methods", o->methods,
                   "comma-separated: baseline (cold), oracle (best known solution), edf, cedf, bc, "
-                  "bcrl (the learned policies); "
+                  "bcrl (the learned policies); START+repair (the start made feasible by "
+                  "sub-MILPs) and START+lns (repaired, then --head-start-time s of "
+                  "large-neighbourhood search) before the proof, e.g. bcrl+lns; "
                   "add :assignment for an assignment-only start (e.g. cedf:assignment)")
       ->capture_default_str();
   cmd->add_option("--model", o->models,
@@ -50,6 +52,10 @@ Command addBench(CLI::App& app) {
                   "worker processes, each running its share of the runs with a one-thread solver "
                   "(runs side by side compete for the machine: keep 1 for timings)")
       ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  cmd->add_option("--head-start-time", o->bench.headStartSeconds,
+                  "LNS seconds of START+lns methods (counted in their time)")
+      ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   cmd->add_option("--formulations", o->formulations, "comma-separated: paper, strong")
       ->capture_default_str();

@@ -16,6 +16,7 @@
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart::cli {
@@ -26,18 +27,33 @@ Command addSolve(CLI::App& app) {
       "schedule an instance: exact MILP (warm-startable), a heuristic or a learned policy");
   struct Opts {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
-    std::string formulation = "strong", objective = "makespan";
+    std::string formulation = "strong", objective = "makespan", headStart;
+    double headStartSeconds = 1.0;
+    std::uint64_t lnsSeed = 1;
     MilpSolveOptions milp;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
   cmd->add_option("--method", o->method,
-                  "milp (exact), edf, cedf (heuristics), bc or bcrl (the learned policies)")
-      ->check(CLI::IsMember({"milp", "edf", "cedf", "bc", "bcrl"}))
+                  "milp (exact), edf, cedf (heuristics), bc or bcrl (the learned policies), "
+                  "repair (make --warm-start feasible by sub-MILPs) or lns (repair, then "
+                  "large-neighbourhood search for --time-limit seconds)")
+      ->check(CLI::IsMember({"milp", "edf", "cedf", "bc", "bcrl", "repair", "lns"}))
       ->capture_default_str();
   cmd->add_option("--warm-start", o->warmStart,
-                  "milp only: warm-start the solver from a method (edf, cedf, bc, bcrl) or a "
-                  "schedule file");
+                  "milp, repair, lns: the start, a method (edf, cedf, bc, bcrl) or a schedule "
+                  "file (repair and lns default to cedf)");
+  cmd->add_option("--head-start", o->headStart,
+                  "milp: polish the warm start before the proof: repair (feasible by sub-MILPs) "
+                  "or lns (repair, then --head-start-time seconds of large-neighbourhood "
+                  "search); the time counts against --time-limit")
+      ->check(CLI::IsMember({"repair", "lns"}));
+  cmd->add_option("--head-start-time", o->headStartSeconds,
+                  "milp --head-start lns: seconds of LNS before the proof")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  cmd->add_option("--lns-seed", o->lnsSeed, "seed of the large-neighbourhood search")
+      ->capture_default_str();
   cmd->add_option("--model", o->model,
                   "model file for bc/bcrl (default: the shipped model, see docs/learning.md)");
   cmd->add_option("--warm-start-mode", o->warmStartMode,
@@ -80,14 +96,28 @@ Command addSolve(CLI::App& app) {
       throw InputError("--model: only for --method or --warm-start bc|bcrl");
     o->milp.formulation = *formulationFromString(o->formulation);
     o->milp.objective = *objectiveFromString(o->objective);
-    if (o->method != "milp") {
+    const bool searchMethod = o->method == "repair" || o->method == "lns";
+    if (!o->headStart.empty() && o->method != "milp")
+      throw InputError("--head-start: only for --method milp (repair and lns are methods)");
+    if (!o->headStart.empty() && o->warmStart.empty())
+      throw InputError("--head-start: needs --warm-start (the schedule to polish)");
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    // The start: a method's schedule or a file.
+    auto startSchedule = [&](const std::string& name) {
+      if (auto policy = makePolicy(name, o->model)) return policy->schedule(instance);
+      if (std::filesystem::exists(name)) return readSchedule(name, instance).schedule;
+      throw InputError("--warm-start: \"" + name +
+                       "\" is neither a method (edf, cedf, bc, bcrl) nor a schedule file");
+    };
+    if (o->method != "milp" && !searchMethod) {
       if (!o->warmStart.empty())
-        throw InputError("--warm-start: only --method milp takes a warm start");
+        throw InputError("--warm-start: only milp, repair and lns take a start");
       const auto policy = makePolicy(o->method, o->model);
-      const auto t0 = std::chrono::steady_clock::now();
       const Schedule s = policy->schedule(instance);
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double seconds = elapsed();
       writeSchedule(o->out, instance, s, o->method, {{"method_seconds", seconds}});
       const ValidationReport r = validateSchedule(instance, s);
       resultStream(o->out) << fmt::format(
@@ -96,20 +126,78 @@ Command addSolve(CLI::App& app) {
           qualityScore(instance, r).normalized, qualityScore(instance, r).raw, o->out);
       return 0;
     }
+    // Repair and LNS, alone (--method repair|lns) or as the head start of the proof.
+    const std::string stage = searchMethod ? o->method : o->headStart;
+    std::optional<Schedule> polished;
+    nlohmann::json headStartJson;
+    if (!stage.empty()) {
+      const std::string startName = o->warmStart.empty() ? "cedf" : o->warmStart;
+      const Schedule raw = startSchedule(startName);
+      RepairOptions ro;
+      ro.timeLimitSeconds = o->milp.solverOptions.timeLimitSeconds;
+      const RepairResult rep = repairSchedule(instance, raw, ro);
+      spdlog::info("repair of {}: {} ({:.2f} s)", startName, rep.message, rep.seconds);
+      headStartJson = {{"start", startName},
+                       {"repair", {{"feasible", rep.schedule.has_value()},
+                                   {"start_feasible", rep.startFeasible},
+                                   {"violated_tasks", rep.violatedTasks},
+                                   {"freed_tasks", rep.freedTasks},
+                                   {"reassigned_tasks", rep.reassignedTasks},
+                                   {"retimed_tasks", rep.retimedTasks},
+                                   {"rounds", rep.rounds},
+                                   {"seconds", rep.seconds},
+                                   {"message", rep.message}}}};
+      if (!rep.schedule) {
+        resultStream(o->out) << "repair: no feasible schedule: " << rep.message << "\n";
+        if (searchMethod) return 1;
+      } else {
+        polished = rep.schedule;
+      }
+      const bool runLns = stage == "lns" && polished;
+      if (runLns) {
+        LnsOptions lo;
+        lo.seed = o->lnsSeed;
+        lo.timeLimitSeconds = searchMethod
+                                  ? std::max(0.0, o->milp.solverOptions.timeLimitSeconds - elapsed())
+                                  : o->headStartSeconds;
+        const LnsResult lr = improveByLns(instance, *polished, lo);
+        spdlog::info("lns: makespan {:.2f} -> {:.2f} s in {} iterations, {} improvements ({:.2f} s)",
+                     lr.startMakespan, lr.makespan, lr.iterations, lr.improvements, lr.seconds);
+        polished = lr.schedule;
+        nlohmann::json traj = nlohmann::json::array();
+        for (const auto& e : lr.trajectory) traj.push_back({e.seconds, e.objective});
+        headStartJson["lns"] = {{"start_makespan", lr.startMakespan},
+                                {"makespan", lr.makespan},
+                                {"iterations", lr.iterations},
+                                {"improvements", lr.improvements},
+                                {"seconds", lr.seconds},
+                                {"seed", o->lnsSeed},
+                                {"stop_reason", lr.stopReason},
+                                {"trajectory", traj}};
+      }
+      headStartJson["seconds"] = elapsed();
+      if (searchMethod) {
+        writeSchedule(o->out, instance, *polished, o->method,
+                      {{"method_seconds", elapsed()}, {"head_start", headStartJson}});
+        const ValidationReport r = validateSchedule(instance, *polished);
+        resultStream(o->out) << fmt::format("{}: makespan {:.2f} s, {}, wrote {}\n", o->method,
+                                            r.makespan, r.feasible ? "feasible" : "INFEASIBLE",
+                                            o->out);
+        return 0;
+      }
+    }
     std::optional<WarmStart> start;
     if (!o->warmStart.empty()) {
       WarmStart ws;
       ws.mode = *warmStartModeFromString(o->warmStartMode);
       ws.source = o->warmStart;
-      if (auto policy = makePolicy(o->warmStart, o->model))
-        ws.schedule = policy->schedule(instance);
-      else if (std::filesystem::exists(o->warmStart))
-        ws.schedule = readSchedule(o->warmStart, instance).schedule;
-      else
-        throw InputError("--warm-start: \"" + o->warmStart +
-                         "\" is neither a method (edf, cedf, bc, bcrl) nor a schedule file");
+      ws.schedule = polished ? *polished : startSchedule(o->warmStart);
+      if (polished) ws.source += "+" + stage;
       start = std::move(ws);
     }
+    // The head start's time counts against the limit.
+    o->milp.solverOptions.timeLimitSeconds =
+        std::max(0.01, o->milp.solverOptions.timeLimitSeconds - elapsed());
     const MilpScheduleResult r = solveSchedulingMilp(instance, o->milp, start ? &*start : nullptr);
     if (start && !r.startNote.empty()) spdlog::warn("{}", r.startNote);
     if (r.solve.startGiven) spdlog::info("warm start: {}", r.solve.startNote);
@@ -130,7 +218,9 @@ Command addSolve(CLI::App& app) {
       return r.solve.status == SolveStatus::Error ? 3 : 1;
     }
     // An interrupted solve still keeps its best schedule, marked as such.
-    writeSchedule(o->out, instance, *r.schedule, "milp", {{"solve", solveStatsToJson(r, o->milp)}});
+    nlohmann::json extra = {{"solve", solveStatsToJson(r, o->milp)}};
+    if (!headStartJson.is_null()) extra["head_start"] = headStartJson;
+    writeSchedule(o->out, instance, *r.schedule, "milp", extra);
     const ValidationReport v = validateSchedule(instance, *r.schedule);
     out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", v.makespan,
                              v.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);

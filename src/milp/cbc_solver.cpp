@@ -152,6 +152,15 @@ class CbcSolverBackend : public MilpSolver {
       args.push_back("-maxNodes");
       args.push_back(std::to_string(options.nodeLimit));
     }
+    if (!options.preprocess) {
+      args.push_back("-preprocess");
+      args.push_back("off");
+    }
+    if (std::isfinite(options.cutoff)) {
+      args.push_back("-cutoff");
+      args.push_back(fmt::format("{:.17g}", options.cutoff));
+    }
+    args.insert(args.end(), options.cbcArguments.begin(), options.cbcArguments.end());
     args.push_back("-solve");
     args.push_back("-quit");
     std::vector<const char*> argv;

@@ -418,6 +418,10 @@ SubproblemResult solveSubproblem(const Instance& instance,
   so.nodeLimit = options.nodeLimit;
   so.seed = options.seed;
   so.threads = 1;
+  so.preprocess = false;
+  // Cuts cost more than they give on these small models (measured: about twice the LNS
+  // iterations per second with -cuts off, the same or better makespans).
+  so.cbcArguments = {"-cuts", "off"};
   const auto solver = makeSolver("cbc", options.isolate);
   const SolveResult r = solver->solve(milp.model(), so, mipStart.empty() ? nullptr : &mipStart);
   result.status = r.status;

@@ -18,9 +18,15 @@ namespace headstart {
 struct BenchMethod {
   std::string name;  ///< baseline, oracle, edf, cedf, bc, bcrl
   WarmStartMode mode = WarmStartMode::Full;
-  std::string label() const;  ///< "edf", or "edf:assignment" for assignment-only starts
+  /// The head start between the policy and the proof: "" (the raw start, the paper's
+  /// experiment), "repair" (made feasible by sub-MILPs) or "lns" (repaired, then polished by
+  /// large-neighbourhood search for BenchOptions::headStartSeconds).
+  std::string stage;
+  /// "edf", "bcrl+lns", or "edf:assignment" for assignment-only starts.
+  std::string label() const;
 };
-/// Parses "edf", "cedf:assignment", "oracle", "baseline"; nullopt for unknown names.
+/// Parses "edf", "cedf:assignment", "bcrl+lns", "cedf+repair", "oracle", "baseline"; nullopt
+/// for unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 
 /// Named experiment sizes: quick (4 instances of 10x20, 2 seeds, 30 s: minutes on 2 cores),
@@ -46,6 +52,8 @@ struct BenchOptions {
   /// Worker processes on this machine (per MPI rank), each running its share of the runs
   /// with a one-thread solver. 1 keeps timings free of the runs' contention with each other.
   int jobs = 1;
+  /// The LNS budget of `+lns` methods, seconds (on top of the repair); counts in their time.
+  double headStartSeconds = 0.5;
 };
 
 /// Runs what `outDir/runs.jsonl` does not hold yet, appending one line per run (an

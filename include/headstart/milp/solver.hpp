@@ -30,6 +30,13 @@ struct SolverOptions {
   /// Stop after this many branch-and-bound nodes (0: no limit). A deterministic effort cap,
   /// unlike the time limit; a run stopped by it reports Feasible or NoSolution.
   long long nodeLimit = 0;
+  /// CBC's preprocessing (CglPreProcess). Off for the search's small sub-MILPs: it buys
+  /// little there, and CBC 2.10.8 crashes in CglPreProcess::postProcess on some of them.
+  bool preprocess = true;
+  /// Solutions must be better than this objective (CBC -cutoff; kInf: none).
+  double cutoff = kInf;
+  /// More arguments for CBC's driver, in its own syntax (e.g. {"-cuts", "off"}); GLPK ignores them.
+  std::vector<std::string> cbcArguments;
 };
 
 /// A new incumbent: when (seconds since the solve started), its objective, the bound then.

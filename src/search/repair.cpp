@@ -1,0 +1,155 @@
+// Repair: from any schedule to a feasible one by sub-MILPs over a widening neighbourhood.
+#include <fmt/format.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// How far apart in time a placed task and a freed task's window are (0 when they overlap).
+double timeDistance(const Instance& inst, const ScheduledTask& placed, int freedTask) {
+  const Task& t = inst.task(freedTask);
+  if (placed.finish < t.releaseSeconds) return t.releaseSeconds - placed.finish;
+  if (placed.start > t.deadlineSeconds) return placed.start - t.deadlineSeconds;
+  return 0.0;
+}
+
+}  // namespace
+
+RepairResult repairSchedule(const Instance& inst, const Schedule& start,
+                            const RepairOptions& options) {
+  const auto t0 = Clock::now();
+  const int T = inst.numTasks();
+  RepairResult result;
+  if (static_cast<int>(start.tasks.size()) != T)
+    throw std::invalid_argument("repairSchedule: the start has the wrong number of tasks");
+  const ValidationReport startReport = validateSchedule(inst, start);
+  for (const auto& v : startReport.tasks) result.violatedTasks += v.feasible ? 0 : 1;
+  if (startReport.feasible) {
+    result.schedule = start;
+    result.startFeasible = true;
+    result.seconds = since(t0);
+    result.message = "the start is feasible";
+    return result;
+  }
+
+  // 1. Free what the start leaves out or cannot time, then whatever breaks a constraint in
+  // the re-timed rest, until the rest (the fixed part) is feasible on its own.
+  SearchState state(inst, start);
+  std::vector<char> freed(T, 0);
+  for (int k : state.unscheduled()) freed[k] = 1;
+  std::vector<int> preferred(T, -1);
+  for (int k = 0; k < T; ++k)
+    if (start.tasks[k].agent >= 0 && start.tasks[k].agent < inst.numAgents())
+      preferred[k] = start.tasks[k].agent;
+  Schedule fixedTimes;
+  for (int pass = 0; pass <= T; ++pass) {
+    const TimingResult timed = state.timed();
+    std::vector<int> bad;
+    for (int k = 0; k < T; ++k) {
+      if (freed[k]) continue;
+      if (timed.schedule.tasks[k].agent < 0) bad.push_back(k);  // blocked: deadlock or leg
+    }
+    if (bad.empty()) {
+      // The placed part, validated alone: unplaced tasks count as violations, ignore them.
+      const ValidationReport r = validateSchedule(inst, timed.schedule);
+      for (int k = 0; k < T; ++k)
+        if (!freed[k] && !r.tasks[k].feasible) bad.push_back(k);
+    }
+    if (bad.empty()) {
+      fixedTimes = timed.schedule;
+      break;
+    }
+    for (int k : bad) {
+      freed[k] = 1;
+      state.remove(k);
+    }
+  }
+  const std::vector<int> violators = [&] {
+    std::vector<int> v;
+    for (int k = 0; k < T; ++k)
+      if (freed[k]) v.push_back(k);
+    return v;
+  }();
+
+  // 2. Re-insert by sub-MILPs; widen by the placed tasks nearest in time to the freed ones.
+  std::vector<int> byDistance;
+  for (int k = 0; k < T; ++k)
+    if (!freed[k]) byDistance.push_back(k);
+  std::vector<double> distance(T, 0.0);
+  for (int k : byDistance) {
+    double d = kInf;
+    for (int f : violators) d = std::min(d, timeDistance(inst, fixedTimes.tasks[k], f));
+    distance[k] = d;
+  }
+  std::stable_sort(byDistance.begin(), byDistance.end(),
+                   [&](int a, int b) { return distance[a] < distance[b]; });
+  const int maxFreed = std::min(T, std::max(options.maxFreed, static_cast<int>(violators.size())));
+  int extra = 0;
+  while (true) {
+    ++result.rounds;
+    std::vector<char> roundFreed = freed;
+    SearchState roundState = state;
+    for (int n = 0; n < extra && n < static_cast<int>(byDistance.size()); ++n) {
+      roundFreed[byDistance[n]] = 1;
+      roundState.remove(byDistance[n]);
+    }
+    const int count = static_cast<int>(std::count(roundFreed.begin(), roundFreed.end(), 1));
+    result.freedTasks = count;
+    SubproblemOptions sub = options.sub;
+    sub.timeLimitSeconds =
+        std::min(sub.timeLimitSeconds, std::max(0.05, options.timeLimitSeconds - since(t0)));
+    const SubproblemResult r =
+        solveSubproblem(inst, roundState.sequences(), roundFreed, sub, nullptr, preferred);
+    if (r.schedule && validateSchedule(inst, *r.schedule).feasible) {
+      result.schedule = r.schedule;
+      break;
+    }
+    const bool everything = count == T;
+    if (everything && r.status == SolveStatus::Infeasible) {
+      result.provenInfeasible = true;
+      result.message = "the instance is infeasible: with every task freed, the sub-MILP (the "
+                       "whole problem) has no solution";
+      break;
+    }
+    if (count >= maxFreed || since(t0) >= options.timeLimitSeconds) {
+      result.message =
+          fmt::format("no feasible schedule found: {} tasks freed in {} rounds ({:.1f} s); last "
+                      "sub-solve {}{}",
+                      count, result.rounds, since(t0), toString(r.status),
+                      r.message.empty() ? "" : ": " + r.message);
+      break;
+    }
+    const int room = maxFreed - static_cast<int>(violators.size());
+    extra = std::min(room, std::max(2 * extra, std::max(2, static_cast<int>(violators.size()))));
+  }
+  if (result.schedule) {
+    for (int k = 0; k < T; ++k) {
+      const ScheduledTask& a = start.tasks[k];
+      const ScheduledTask& b = result.schedule->tasks[k];
+      if (a.agent != b.agent) ++result.reassignedTasks;
+      if (a.agent < 0 || std::abs(a.start - b.start) > 1e-6) ++result.retimedTasks;
+    }
+    result.message = fmt::format(
+        "{} of {} tasks violated a constraint; {} freed; {} reassigned, {} retimed; {} rounds",
+        result.violatedTasks, T, result.freedTasks, result.reassignedTasks, result.retimedTasks,
+        result.rounds);
+  }
+  result.seconds = since(t0);
+  return result;
+}
+
+}  // namespace headstart
