@@ -113,7 +113,9 @@ TEST(Hardening, FullyBlockedTaskLeavesAPartialScheduleNotACrash) {
     const ValidationReport r = validateSchedule(cut, s);
     EXPECT_LE(r.numFeasible, 3) << name;
     for (int k = 0; k < T; ++k)
-      if (s.tasks[k].agent >= 0) EXPECT_TRUE(std::isfinite(s.tasks[k].finish));
+      if (s.tasks[k].agent >= 0) {
+        EXPECT_TRUE(std::isfinite(s.tasks[k].finish));
+      }
   }
 }
 

@@ -300,7 +300,7 @@ int runBench(const BenchOptions& options) {
             }
             if (start && !method.stage.empty()) {
               RepairOptions ro;
-              ro.timeLimitSeconds = options.timeLimitSeconds;
+              ro.timeLimitSeconds = std::min(10.0, options.timeLimitSeconds);
               const RepairResult rep = repairSchedule(inst, start->schedule, ro);
               headStart = {{"repair_feasible", rep.schedule.has_value()},
                            {"repair_seconds", rep.seconds},
@@ -313,6 +313,7 @@ int runBench(const BenchOptions& options) {
                   LnsOptions lo;
                   lo.seed = static_cast<std::uint64_t>(seed);
                   lo.timeLimitSeconds = options.headStartSeconds;
+                  lo.maxStall = options.headStartStall;
                   const double lnsAt = since();
                   const LnsResult lr = improveByLns(inst, start->schedule, lo);
                   for (const auto& e : lr.trajectory)

@@ -138,15 +138,16 @@ Command addSolve(CLI::App& app) {
       const RepairResult rep = repairSchedule(instance, raw, ro);
       spdlog::info("repair of {}: {} ({:.2f} s)", startName, rep.message, rep.seconds);
       headStartJson = {{"start", startName},
-                       {"repair", {{"feasible", rep.schedule.has_value()},
-                                   {"start_feasible", rep.startFeasible},
-                                   {"violated_tasks", rep.violatedTasks},
-                                   {"freed_tasks", rep.freedTasks},
-                                   {"reassigned_tasks", rep.reassignedTasks},
-                                   {"retimed_tasks", rep.retimedTasks},
-                                   {"rounds", rep.rounds},
-                                   {"seconds", rep.seconds},
-                                   {"message", rep.message}}}};
+                       {"repair",
+                        {{"feasible", rep.schedule.has_value()},
+                         {"start_feasible", rep.startFeasible},
+                         {"violated_tasks", rep.violatedTasks},
+                         {"freed_tasks", rep.freedTasks},
+                         {"reassigned_tasks", rep.reassignedTasks},
+                         {"retimed_tasks", rep.retimedTasks},
+                         {"rounds", rep.rounds},
+                         {"seconds", rep.seconds},
+                         {"message", rep.message}}}};
       if (!rep.schedule) {
         resultStream(o->out) << "repair: no feasible schedule: " << rep.message << "\n";
         if (searchMethod) return 1;
@@ -157,12 +158,14 @@ Command addSolve(CLI::App& app) {
       if (runLns) {
         LnsOptions lo;
         lo.seed = o->lnsSeed;
-        lo.timeLimitSeconds = searchMethod
-                                  ? std::max(0.0, o->milp.solverOptions.timeLimitSeconds - elapsed())
-                                  : o->headStartSeconds;
+        lo.timeLimitSeconds =
+            searchMethod ? std::max(0.0, o->milp.solverOptions.timeLimitSeconds - elapsed())
+                         : o->headStartSeconds;
+        if (!searchMethod) lo.maxStall = 8;
         const LnsResult lr = improveByLns(instance, *polished, lo);
-        spdlog::info("lns: makespan {:.2f} -> {:.2f} s in {} iterations, {} improvements ({:.2f} s)",
-                     lr.startMakespan, lr.makespan, lr.iterations, lr.improvements, lr.seconds);
+        spdlog::info(
+            "lns: makespan {:.2f} -> {:.2f} s in {} iterations, {} improvements ({:.2f} s)",
+            lr.startMakespan, lr.makespan, lr.iterations, lr.improvements, lr.seconds);
         polished = lr.schedule;
         nlohmann::json traj = nlohmann::json::array();
         for (const auto& e : lr.trajectory) traj.push_back({e.seconds, e.objective});
@@ -223,7 +226,7 @@ Command addSolve(CLI::App& app) {
     writeSchedule(o->out, instance, *r.schedule, "milp", extra);
     const ValidationReport v = validateSchedule(instance, *r.schedule);
     out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", v.makespan,
-                             v.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
+                       v.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
     return interrupted ? 130 : 0;
   };
 }
@@ -287,8 +290,8 @@ Command addExportMilp(CLI::App& app) {
     writeModelFile(milp.model(), o->out);
     std::ostream& out = resultStream(o->out);
     out << fmt::format("wrote {}: {} columns ({} integer), {} rows, {} nonzeros\n", o->out,
-                             milp.model().columns.size(), milp.model().numIntegers(),
-                             milp.model().rows.size(), milp.model().numNonzeros());
+                       milp.model().columns.size(), milp.model().numIntegers(),
+                       milp.model().rows.size(), milp.model().numNonzeros());
     for (const auto& [family, count] : milp.rowFamilies())
       out << fmt::format("  {:5} {} rows\n", family, count);
     return 0;

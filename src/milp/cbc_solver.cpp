@@ -8,6 +8,7 @@
 #include <CoinPackedMatrix.hpp>
 #include <OsiClpSolverInterface.hpp>
 
+#include <dlfcn.h>
 #include <fmt/format.h>
 #include <chrono>
 #include <cmath>
@@ -110,6 +111,24 @@ class CbcSolverBackend : public MilpSolver {
 
   SolveResult solve(const MilpModel& m, const SolverOptions& options,
                     const MilpStart* start) override {
+    // CBC factorises small LPs densely through LAPACK; with the OpenMP build of OpenBLAS that
+    // starts a thread pool, and a process forked afterwards (the isolated solver's child)
+    // deadlocks in it. One BLAS thread for the solve keeps the pool from ever starting.
+    // OpenMP is looked up at run time: it is there when the OpenMP OpenBLAS is loaded, and a
+    // build without it needs nothing.
+    struct OneBlasThread {
+      using Get = int (*)();
+      using Set = void (*)(int);
+      Get get = reinterpret_cast<Get>(::dlsym(RTLD_DEFAULT, "omp_get_max_threads"));
+      Set set = reinterpret_cast<Set>(::dlsym(RTLD_DEFAULT, "omp_set_num_threads"));
+      int previous = get ? get() : 1;
+      OneBlasThread() {
+        if (set) set(1);
+      }
+      ~OneBlasThread() {
+        if (set) set(previous);
+      }
+    } oneBlasThread;
     SolveResult result;
     const int n = static_cast<int>(m.columns.size());
     OsiClpSolverInterface osi;

@@ -165,12 +165,23 @@ class IsolatedSolver : public MilpSolver {
     ::close(fds[1]);
     std::string bytes;
     char buf[1 << 16];
-    bool forwarded = false;
+    bool forwarded = false, killed = false;
+    // A child that outlives its time limit by more than this is killed: the solver overshoots
+    // (CBC by about a quarter at 20 x 100) but a child can also hang (a forked process that
+    // inherited a broken thread pool).
+    const double killAfter = options.timeLimitSeconds * 1.5 + 10.0;
+    auto elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
     for (;;) {
       // A signal that reached only this process is passed on, so the solve stops cleanly.
       if (interruptRequested() && !forwarded) {
         ::kill(pid, SIGINT);
         forwarded = true;
+      }
+      if (!killed && elapsed() > killAfter) {
+        ::kill(pid, SIGKILL);
+        killed = true;
       }
       pollfd p{fds[0], POLLIN, 0};
       const int ready = ::poll(&p, 1, 200);
@@ -201,10 +212,15 @@ class IsolatedSolver : public MilpSolver {
         WIFSIGNALED(status)
             ? std::string(::strsignal(WTERMSIG(status)))
             : fmt::format("exit status {}", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-    r.message = fmt::format(
-        "the {} solver process ended without a result ({}): a crash inside the solver library; "
-        "a shorter or longer time limit, or --formulation paper, may avoid it",
-        inner_->name(), how);
+    r.message = killed ? fmt::format(
+                             "the {} solver process outlived its time limit of {} s by more than "
+                             "half and was killed after {:.1f} s",
+                             inner_->name(), options.timeLimitSeconds, r.seconds)
+                       : fmt::format(
+                             "the {} solver process ended without a result ({}): a crash inside "
+                             "the solver library; a shorter or longer time limit, or "
+                             "--formulation paper, may avoid it",
+                             inner_->name(), how);
     return r;
   }
 

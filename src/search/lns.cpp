@@ -30,8 +30,7 @@ double totalFinish(const Schedule& s) {
 
 // `count` distinct tasks of `pool` in a seeded random order.
 std::vector<int> sample(std::vector<int> pool, int count, Rng& rng) {
-  for (std::size_t n = pool.size(); n > 1; --n)
-    std::swap(pool[n - 1], pool[rng.below(n)]);
+  for (std::size_t n = pool.size(); n > 1; --n) std::swap(pool[n - 1], pool[rng.below(n)]);
   pool.resize(std::min(pool.size(), static_cast<std::size_t>(std::max(0, count))));
   return pool;
 }
@@ -79,7 +78,9 @@ std::vector<int> relatedTasks(const Instance& inst, const Schedule&, int count, 
   const int seed = static_cast<int>(rng.below(static_cast<std::uint64_t>(inst.numTasks())));
   const double diag = std::hypot(inst.data().siteWidthMeters, inst.data().siteHeightMeters);
   const double horizon = std::max(1e-9, inst.latestDeadline());
-  auto mid = [&](int k) { return 0.5 * (inst.task(k).releaseSeconds + inst.task(k).deadlineSeconds); };
+  auto mid = [&](int k) {
+    return 0.5 * (inst.task(k).releaseSeconds + inst.task(k).deadlineSeconds);
+  };
   auto rel = [&](int k) {
     const Point a = inst.task(seed).location, b = inst.task(k).location;
     return std::hypot(a.x - b.x, a.y - b.y) / diag + std::abs(mid(seed) - mid(k)) / horizon;
@@ -148,12 +149,18 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
       options.neighbourhoods.empty() ? lnsNeighbourhoodNames() : options.neighbourhoods;
   for (const auto& n : names) {
     NeighbourhoodChooser f;
-    if (n == "random") f = randomTasks;
-    else if (n == "agents") f = agentTasks;
-    else if (n == "time-slice") f = timeSlice;
-    else if (n == "related") f = relatedTasks;
-    else if (n == "critical") f = criticalTasks;
-    else throw std::invalid_argument("improveByLns: unknown neighbourhood \"" + n + "\"");
+    if (n == "random")
+      f = randomTasks;
+    else if (n == "agents")
+      f = agentTasks;
+    else if (n == "time-slice")
+      f = timeSlice;
+    else if (n == "related")
+      f = relatedTasks;
+    else if (n == "critical")
+      f = criticalTasks;
+    else
+      throw std::invalid_argument("improveByLns: unknown neighbourhood \"" + n + "\"");
     hoods.push_back({n, f, {n, 0, 0, 0, options.initialDifficulty}});
   }
   if (options.learned)
@@ -167,7 +174,12 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
   const int minFreed = std::clamp(options.minFreed, 1, T);
   const int maxFreed = std::clamp(options.maxFreed, minFreed, T);
   result.stopReason = "time-limit";
+  long long stall = 0;
   while (true) {
+    if (options.maxStall > 0 && stall >= options.maxStall) {
+      result.stopReason = "stall";
+      break;
+    }
     if (interruptRequested()) {
       result.stopReason = "interrupted";
       break;
@@ -179,10 +191,11 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     const double left = options.timeLimitSeconds - since(t0);
     if (left <= 0) break;
     ++result.iterations;
+    ++stall;
     Neighbourhood& h = hoods[rng.below(hoods.size())];
     ++h.stats.tries;
-    const int count = minFreed + static_cast<int>(std::lround(h.stats.difficulty *
-                                                              (maxFreed - minFreed)));
+    const int count =
+        minFreed + static_cast<int>(std::lround(h.stats.difficulty * (maxFreed - minFreed)));
     std::vector<char> freed(T, 0);
     for (int k : h.choose(inst, result.schedule, count, rng))
       if (k >= 0 && k < T) freed[k] = 1;
@@ -198,14 +211,15 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     const SubproblemResult r =
         solveSubproblem(inst, state.sequences(), freed, sub, &result.schedule, preferred);
     const bool solved = r.status == SolveStatus::Optimal;
-    spdlog::debug("lns {} {}: {} freed, {} columns ({} integer), {} after {:.3f} s, {} nodes, "
-                  "makespan {:.3f}",
-                  result.iterations, h.name, count, r.numColumns, r.numIntegers,
-                  toString(r.status), r.seconds, r.nodes,
-                  r.schedule ? makespan(*r.schedule) : kInf);
+    spdlog::debug(
+        "lns {} {}: {} freed, {} columns ({} integer), {} after {:.3f} s, {} nodes, "
+        "makespan {:.3f}",
+        result.iterations, h.name, count, r.numColumns, r.numIntegers, toString(r.status),
+        r.seconds, r.nodes, r.schedule ? makespan(*r.schedule) : kInf);
     if (solved) {
       ++h.stats.solvedOptimal;
-      h.stats.difficulty = std::min(1.0, h.stats.difficulty + 0.1 * (1.0 - h.stats.difficulty) + 0.01);
+      h.stats.difficulty =
+          std::min(1.0, h.stats.difficulty + 0.1 * (1.0 - h.stats.difficulty) + 0.01);
     } else {
       h.stats.difficulty = std::max(0.0, 0.8 * h.stats.difficulty);
     }
@@ -218,6 +232,7 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
       result.schedule = *r.schedule;
       total = tf;
       if (better) {
+        stall = 0;
         result.makespan = ms;
         ++result.improvements;
         ++h.stats.improvements;

@@ -78,6 +78,41 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
       state.remove(k);
     }
   }
+  // 1b. Cheapest feasible insertion, earliest deadline first: most freed tasks fit somewhere
+  // without moving anything else, and what does not goes to the sub-MILPs below.
+  {
+    std::vector<int> order;
+    for (int k = 0; k < T; ++k)
+      if (freed[k]) order.push_back(k);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
+    });
+    for (int k : order) {
+      double bestMakespan = kInf;
+      int bestAgent = -1;
+      std::size_t bestPos = 0;
+      for (int i = 0; i < inst.numAgents(); ++i) {
+        if (!inst.canDo(i, k)) continue;
+        for (std::size_t pos = 0; pos <= state.sequences()[i].size(); ++pos) {
+          state.insert(i, pos, k);
+          const TimingResult timed = state.timed();
+          state.remove(k);
+          const ScheduledTask& t = timed.schedule.tasks[k];
+          if (t.agent < 0 || t.finish > inst.task(k).deadlineSeconds + 1e-6) continue;
+          const ValidationReport r = validateSchedule(inst, timed.schedule);
+          bool ok = true;
+          for (int j = 0; j < T && ok; ++j) ok = (freed[j] && j != k) || r.tasks[j].feasible;
+          if (ok && r.makespan < bestMakespan)
+            bestMakespan = r.makespan, bestAgent = i, bestPos = pos;
+        }
+      }
+      if (bestAgent >= 0) {
+        state.insert(bestAgent, bestPos, k);
+        freed[k] = 0;
+      }
+    }
+    fixedTimes = state.timed().schedule;
+  }
   const std::vector<int> violators = [&] {
     std::vector<int> v;
     for (int k = 0; k < T; ++k)
@@ -85,6 +120,10 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
     return v;
   }();
 
+  if (violators.empty()) {
+    result.schedule = fixedTimes;
+    result.rounds = 0;
+  }
   // 2. Re-insert by sub-MILPs; widen by the placed tasks nearest in time to the freed ones.
   std::vector<int> byDistance;
   for (int k = 0; k < T; ++k)
@@ -99,7 +138,7 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
                    [&](int a, int b) { return distance[a] < distance[b]; });
   const int maxFreed = std::min(T, std::max(options.maxFreed, static_cast<int>(violators.size())));
   int extra = 0;
-  while (true) {
+  while (!result.schedule) {
     ++result.rounds;
     std::vector<char> roundFreed = freed;
     SearchState roundState = state;
@@ -121,16 +160,17 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
     const bool everything = count == T;
     if (everything && r.status == SolveStatus::Infeasible) {
       result.provenInfeasible = true;
-      result.message = "the instance is infeasible: with every task freed, the sub-MILP (the "
-                       "whole problem) has no solution";
+      result.message =
+          "the instance is infeasible: with every task freed, the sub-MILP (the "
+          "whole problem) has no solution";
       break;
     }
     if (count >= maxFreed || since(t0) >= options.timeLimitSeconds) {
-      result.message =
-          fmt::format("no feasible schedule found: {} tasks freed in {} rounds ({:.1f} s); last "
-                      "sub-solve {}{}",
-                      count, result.rounds, since(t0), toString(r.status),
-                      r.message.empty() ? "" : ": " + r.message);
+      result.message = fmt::format(
+          "no feasible schedule found: {} tasks freed in {} rounds ({:.1f} s); last "
+          "sub-solve {}{}",
+          count, result.rounds, since(t0), toString(r.status),
+          r.message.empty() ? "" : ": " + r.message);
       break;
     }
     const int room = maxFreed - static_cast<int>(violators.size());

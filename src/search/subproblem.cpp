@@ -15,9 +15,7 @@ namespace headstart {
 // SearchState
 
 SearchState::SearchState(const Instance& instance)
-    : instance_(&instance),
-      sequences_(instance.numAgents()),
-      agentOf_(instance.numTasks(), -1) {}
+    : instance_(&instance), sequences_(instance.numAgents()), agentOf_(instance.numTasks(), -1) {}
 
 SearchState::SearchState(const Instance& instance, const Schedule& schedule)
     : SearchState(instance) {
@@ -98,8 +96,8 @@ double cappedTravelVia(const Instance& inst, int i, int j, int k) {
 
 SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vector<int>>& base,
                                const std::vector<char>& freed,
-                               const std::vector<int>& preferredAgent,
-                               double changePenaltySeconds, double totalFinishWeight)
+                               const std::vector<int>& preferredAgent, double changePenaltySeconds,
+                               double totalFinishWeight)
     : instance_(inst), base_(base), freed_(freed) {
   const int A = inst.numAgents(), T = inst.numTasks();
   agentOfFixed_.assign(T, -1);
@@ -161,8 +159,8 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
       minDur[k] = std::min(minDur[k], duration(i, k));
     }
     if (minDur[k] == kInf && infeasibility_.empty())
-      infeasibility_ = fmt::format("no agent can take task \"{}\" beside the fixed tasks",
-                                   inst.task(k).id);
+      infeasibility_ =
+          fmt::format("no agent can take task \"{}\" beside the fixed tasks", inst.task(k).id);
   }
 
   // Columns: times first.
@@ -233,8 +231,8 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
   }
   // Sequencing on agent i: "before" precedes "after" when the column is 1.
   auto bigM = [&](int before, int after, double travel) {
-    return std::max(0.0, inst.task(before).deadlineSeconds + travel -
-                             model_.columns[start_[after]].lower);
+    return std::max(
+        0.0, inst.task(before).deadlineSeconds + travel - model_.columns[start_[after]].lower);
   };
   auto addSequence = [&](int i, int before, int after) {
     const int col = model_.addColumn(fmt::format("S_{}_{}_{}", i, before, after), 0, 1, 0, true);
@@ -328,15 +326,15 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
     const double offset = finishTerms(k, -1.0, terms);
     model_.addRow(fmt::format("MS_{}", k), terms, -offset, kInf);
     if (!freed_[k])  // a fixed task's own deadline
-      model_.columns[start_[k]].upper = std::min(model_.columns[start_[k]].upper,
-                                                 inst.task(k).deadlineSeconds -
-                                                     duration(agentOfFixed_[k], k));
+      model_.columns[start_[k]].upper =
+          std::min(model_.columns[start_[k]].upper,
+                   inst.task(k).deadlineSeconds - duration(agentOfFixed_[k], k));
   }
   for (int k = 0; k < T; ++k)
     if (model_.columns[start_[k]].upper < model_.columns[start_[k]].lower - 1e-9 &&
         infeasibility_.empty())
-      infeasibility_ = fmt::format("task \"{}\" cannot meet its window on its fixed agent",
-                                   inst.task(k).id);
+      infeasibility_ =
+          fmt::format("task \"{}\" cannot meet its window on its fixed agent", inst.task(k).id);
 }
 
 std::vector<double> SubproblemMilp::valuesOf(const Schedule& s) const {

@@ -54,6 +54,8 @@ struct BenchOptions {
   int jobs = 1;
   /// The LNS budget of `+lns` methods, seconds (on top of the repair); counts in their time.
   double headStartSeconds = 0.5;
+  /// ... stopping earlier after this many LNS iterations in a row without improvement.
+  long long headStartStall = 8;
 };
 
 /// Runs what `outDir/runs.jsonl` does not hold yet, appending one line per run (an

@@ -20,7 +20,7 @@ namespace headstart {
 class Instance;
 
 struct RepairOptions {
-  SubproblemOptions sub;  ///< caps of each sub-solve
+  SubproblemOptions sub = {2000, 2.0, 1, 1e-4, 1e-3, false};  ///< caps of each sub-solve
   /// The largest neighbourhood tried; the instance's task count when that is smaller (then
   /// the last round is the whole problem, and its infeasibility is a proof).
   int maxFreed = 60;
@@ -54,6 +54,9 @@ using NeighbourhoodChooser =
 struct LnsOptions {
   double timeLimitSeconds = 10.0;  ///< wall clock for the whole search
   long long maxIterations = 0;     ///< 0: until the time limit
+  /// Stop after this many iterations in a row without a better makespan (0: never). A head
+  /// start that has stalled is better handed to the proof than polished on.
+  long long maxStall = 0;
   std::uint64_t seed = 1;
   SubproblemOptions sub = {500, 2.0, 1, 1e-4, 1e-3, false};  ///< caps of each sub-solve
   int minFreed = 3;
@@ -84,7 +87,7 @@ struct LnsResult {
   long long iterations = 0;
   int improvements = 0;
   double seconds = 0.0;
-  std::string stopReason;  ///< "time-limit", "iterations", "callback", "interrupted"
+  std::string stopReason;  ///< "time-limit", "iterations", "stall", "callback", "interrupted"
   std::vector<NeighbourhoodStats> neighbourhoods;
 };
 

@@ -1,0 +1,191 @@
+// The search: sub-problems against the full MILP (every task freed, nothing freed), repair
+// from every policy and from random sequences over seeds and sizes, an infeasible instance,
+// and LNS (never worse than its start, repeatable for a seed under node caps).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "fixtures.hpp"
+#include "headstart/core/random.hpp"
+#include "headstart/heuristics/policy.hpp"
+#include "headstart/learn/gnn_policy.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
+
+using namespace headstart;
+using ::testing::HasSubstr;
+
+namespace {
+
+std::vector<std::vector<int>> sequencesOf(const Instance& inst, const Schedule& s) {
+  return agentSequences(s, inst.numAgents());
+}
+
+// Random sequences: each task to a random able agent, in a random order.
+Schedule randomSchedule(const Instance& inst, Rng& rng) {
+  std::vector<std::vector<int>> seqs(inst.numAgents());
+  std::vector<int> order(inst.numTasks());
+  for (int k = 0; k < inst.numTasks(); ++k) order[k] = k;
+  for (std::size_t n = order.size(); n > 1; --n) std::swap(order[n - 1], order[rng.below(n)]);
+  for (int k : order) {
+    std::vector<int> able;
+    for (int i = 0; i < inst.numAgents(); ++i)
+      if (inst.canDo(i, k)) able.push_back(i);
+    seqs[able[rng.below(able.size())]].push_back(k);
+  }
+  // Timed ignoring order constraints, so that any order can be written down.
+  const TimingResult t = timeSequences(inst, seqs, OrderHandling::Ignore);
+  return t.schedule;
+}
+
+}  // namespace
+
+TEST(Search, StateRemovesInsertsAndTimesThroughTheEngine) {
+  const Instance inst = generateInstance(test::paramsOfSize(3, 8), 5);
+  SearchState state(inst, *inst.data().witness);
+  EXPECT_TRUE(state.unscheduled().empty());
+  const TimingResult whole = state.timed();
+  ASSERT_TRUE(whole.complete) << whole.problem;
+  EXPECT_EQ(whole.schedule,
+            timeSequences(inst, state.sequences(), OrderHandling::Respect).schedule);
+  const int k = 0, agent = state.agentOf(0);
+  state.remove(k);
+  EXPECT_EQ(state.agentOf(k), -1);
+  EXPECT_EQ(state.unscheduled(), std::vector<int>{k});
+  EXPECT_FALSE(state.timed().complete);
+  EXPECT_EQ(state.timed().schedule.tasks[k].agent, -1);
+  state.insert(agent, 0, k);
+  EXPECT_TRUE(state.timed().complete);
+  EXPECT_THROW(state.insert(agent, 0, k), std::invalid_argument);
+}
+
+TEST(Search, EveryTaskFreedGivesTheFullMilpsOptimum) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(3, 6), seed);
+    MilpSolveOptions o;
+    const MilpScheduleResult full = solveSchedulingMilp(inst, o);
+    ASSERT_EQ(full.solve.status, SolveStatus::Optimal) << seed;
+    const std::vector<std::vector<int>> none(inst.numAgents());
+    const std::vector<char> all(inst.numTasks(), 1);
+    SubproblemOptions so;
+    so.nodeLimit = 0;
+    so.changePenaltySeconds = 0.0;
+    so.totalFinishWeight = 0.0;
+    so.timeLimitSeconds = 30;
+    const SubproblemResult sub = solveSubproblem(inst, none, all, so);
+    ASSERT_EQ(sub.status, SolveStatus::Optimal) << seed;
+    EXPECT_NEAR(sub.objective, full.solve.objective, 1e-6) << seed;
+    ASSERT_TRUE(sub.schedule);
+    EXPECT_TRUE(validateSchedule(inst, *sub.schedule).feasible);
+    EXPECT_NEAR(makespan(*sub.schedule), full.solve.objective, 1e-6) << seed;
+  }
+}
+
+TEST(Search, NothingFreedReturnsTheFixedSchedule) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(4, 10), seed);
+    const auto base = sequencesOf(inst, *inst.data().witness);
+    const Schedule fixed = timeSequences(inst, base, OrderHandling::Respect).schedule;
+    const SubproblemResult sub =
+        solveSubproblem(inst, base, std::vector<char>(inst.numTasks(), 0), SubproblemOptions{});
+    ASSERT_TRUE(sub.schedule) << sub.message;
+    EXPECT_EQ(*sub.schedule, fixed);
+    EXPECT_EQ(sub.numIntegers, 0);
+    EXPECT_NEAR(sub.objective, makespan(fixed), 1e-6);
+  }
+}
+
+TEST(Search, SubproblemStartFitsAndTheResultIsNoWorse) {
+  const Instance inst = generateInstance(test::paramsOfSize(5, 12), 3);
+  const Schedule start = *inst.data().witness;
+  const auto seqs = sequencesOf(inst, start);
+  std::vector<char> freed(inst.numTasks(), 0);
+  for (int k : {1, 4, 7, 9}) freed[k] = 1;
+  auto base = seqs;
+  for (auto& s : base) std::erase_if(s, [&](int k) { return freed[k] != 0; });
+  const SubproblemMilp milp(inst, base, freed);
+  const Schedule timed = timeSequences(inst, seqs, OrderHandling::Respect).schedule;
+  EXPECT_FALSE(milp.valuesOf(timed).empty());
+  const auto worst = milp.model().worstViolation(milp.valuesOf(timed));
+  EXPECT_LT(worst.first, 1e-6) << worst.second;
+  const SubproblemResult r = solveSubproblem(inst, base, freed, SubproblemOptions{}, &timed);
+  ASSERT_TRUE(r.schedule);
+  EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+  EXPECT_LE(makespan(*r.schedule), makespan(timed) + 1e-6);
+}
+
+TEST(Search, RepairMakesEveryPolicysScheduleFeasible) {
+  std::vector<std::unique_ptr<Policy>> policies;
+  std::vector<std::string> names = {"edf", "cedf"};
+#ifdef HEADSTART_TEST_LEARNED
+  names.insert(names.end(), {"bc", "bcrl"});
+#endif
+  for (const auto& name : names) policies.push_back(makePolicy(name));
+  int repaired = 0, wereInfeasible = 0;
+  for (const auto& [agents, tasks, seeds] :
+       {std::tuple{3, 6, 4}, std::tuple{5, 10, 4}, std::tuple{10, 20, 1}})
+    for (std::uint64_t seed = 100; seed < 100u + seeds; ++seed) {
+      const Instance inst = generateInstance(test::paramsOfSize(agents, tasks), seed);
+      Rng rng(seed);
+      std::vector<Schedule> starts;
+      for (const auto& p : policies) starts.push_back(p->schedule(inst));
+      starts.push_back(randomSchedule(inst, rng));
+      for (const Schedule& s : starts) {
+        const RepairResult r = repairSchedule(inst, s);
+        ASSERT_TRUE(r.schedule) << agents << "x" << tasks << " seed " << seed << ": " << r.message;
+        const ValidationReport v = validateSchedule(inst, *r.schedule);
+        EXPECT_TRUE(v.feasible);
+        wereInfeasible += r.startFeasible ? 0 : 1;
+        ++repaired;
+        if (r.startFeasible) {
+          EXPECT_EQ(*r.schedule, s);
+        }
+      }
+    }
+  EXPECT_EQ(repaired, 9 * static_cast<int>(names.size() + 1));
+  EXPECT_GT(wereInfeasible, 10);  // the test exercises repair, not only feasible starts
+}
+
+TEST(Search, AnInfeasibleInstanceGetsAClearAnswer) {
+  // One agent, two tasks that must both run in [0, 12] and take 10 s each.
+  InstanceData d = test::smallSite();
+  d.obstacles.clear();
+  d.agents.resize(1);
+  d.tasks.resize(2);
+  for (auto& t : d.tasks) t.durationSeconds.resize(1);
+  d.tasks[0] = {"t0", {2, 3}, 0, 12, {10}};
+  d.tasks[1] = {"t1", {2, 4}, 0, 12, {10}};
+  const Instance inst = test::plannedSmall(d);
+  const Schedule start = makeHeuristicPolicy("cedf")->schedule(inst);
+  const RepairResult r = repairSchedule(inst, start);
+  EXPECT_FALSE(r.schedule);
+  EXPECT_TRUE(r.provenInfeasible);
+  EXPECT_THAT(r.message, HasSubstr("infeasible"));
+}
+
+TEST(Search, LnsIsNeverWorseAndRepeatsForASeed) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(6, 14), seed);
+    const RepairResult rep = repairSchedule(inst, makeHeuristicPolicy("cedf")->schedule(inst));
+    ASSERT_TRUE(rep.schedule);
+    LnsOptions o;
+    o.seed = seed;
+    o.maxIterations = 12;
+    o.timeLimitSeconds = 1e6;  // the node caps and the iteration count decide
+    o.sub.timeLimitSeconds = 1e6;
+    o.sub.nodeLimit = 200;
+    const LnsResult a = improveByLns(inst, *rep.schedule, o);
+    const LnsResult b = improveByLns(inst, *rep.schedule, o);
+    EXPECT_EQ(a.schedule, b.schedule) << seed;
+    EXPECT_EQ(a.iterations, 12);
+    EXPECT_TRUE(validateSchedule(inst, a.schedule).feasible);
+    EXPECT_LE(a.makespan, makespan(*rep.schedule) + 1e-9);
+    EXPECT_DOUBLE_EQ(a.makespan, makespan(a.schedule));
+    for (std::size_t n = 1; n < a.trajectory.size(); ++n)
+      EXPECT_LT(a.trajectory[n].objective, a.trajectory[n - 1].objective);
+  }
+  const Instance inst = generateInstance(test::paramsOfSize(3, 6), 1);
+  Schedule bad = makeHeuristicPolicy("edf")->schedule(inst);
+  bad.tasks[0].start += 1000, bad.tasks[0].finish += 1000;
+  EXPECT_THROW(improveByLns(inst, bad, LnsOptions{}), std::invalid_argument);
+}
