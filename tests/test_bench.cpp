@@ -1,9 +1,11 @@
 // The bench harness: resumable without losing or repeating runs, and its summary arithmetic.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <chrono>
 #include <filesystem>
@@ -151,7 +153,10 @@ TEST(Bench, KilledCommandRestartedEndsWithTheSameRuns) {
             0);
   EXPECT_EQ(keys(dir / "killed"), keys(dir / "straight"));
   EXPECT_EQ(keys(dir / "straight").size(), 3u * 3 * 2);
-  EXPECT_LE(partial, keys(dir / "straight").size());
+  // The kill must have come before the end, or nothing was resumed.
+  ASSERT_FALSE(exited) << "the bench ended before it could be killed";
+  EXPECT_GE(partial, 1u);
+  EXPECT_LT(partial, keys(dir / "straight").size());
 }
 
 TEST(Bench, SummaryComparesWithBaselineAndOracle) {
@@ -168,11 +173,24 @@ TEST(Bench, SummaryComparesWithBaselineAndOracle) {
       optimal += r["method"] == row["method"] && r["formulation"] == row["formulation"] &&
                  r["status"] == "optimal";
     EXPECT_DOUBLE_EQ(row["proven_share"].get<double>(), optimal / 4.0);
-    if (row["method"] == "baseline") {
-      EXPECT_DOUBLE_EQ(row["ratio_to_baseline_median"].get<double>(), 1.0);
-    } else if (row["method"] == "oracle") {
-      EXPECT_DOUBLE_EQ(row["ratio_to_oracle_median"].get<double>(), 1.0);
+    // The ratio to the cold solver, recomputed here from the runs: per instance and seed,
+    // censored time (proof, or the limit) over the baseline's, then the median.
+    auto censored = [](const nlohmann::json& r) {
+      return r["seconds_to_proof"].is_number() ? r["seconds_to_proof"].get<double>()
+                                               : r["time_limit"].get<double>();
+    };
+    std::vector<double> ratios;
+    for (const auto& r : runs) {
+      if (r["method"] != row["method"] || r["formulation"] != row["formulation"]) continue;
+      for (const auto& b : runs)
+        if (b["method"] == "baseline" && b["formulation"] == r["formulation"] &&
+            b["fingerprint"] == r["fingerprint"] && b["seed"] == r["seed"])
+          ratios.push_back(censored(r) / censored(b));
     }
+    ASSERT_EQ(ratios.size(), 4u);
+    std::sort(ratios.begin(), ratios.end());
+    EXPECT_NEAR(row["ratio_to_baseline_median"].get<double>(), 0.5 * (ratios[1] + ratios[2]), 1e-12)
+        << row["method"];
   }
   EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| strong | oracle |"));
 }

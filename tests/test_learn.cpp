@@ -289,7 +289,11 @@ TEST(Network, ReinforceRunsWithTheSolverRewardAndKeepsTheBest) {
   o.solverTimeLimit = 10;
   const RlResult r = trainRl(o);
   ASSERT_EQ(r.history.size(), 3u);
-  EXPECT_GE(r.bestValidationScore, r.initialValidationScore);
+  // The reported best is the best of what was evaluated, the initial model included (a
+  // bookkeeping error in either direction fails here; best >= initial alone cannot).
+  double best = r.initialValidationScore;
+  for (const RlIteration& it : r.history) best = std::max(best, it.validationScore);
+  EXPECT_DOUBLE_EQ(r.bestValidationScore, best);
   for (const RlIteration& it : r.history) {
     EXPECT_GE(it.meanEffort, 0.0);
     EXPECT_LE(it.meanEffort, 1.0);

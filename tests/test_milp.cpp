@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <csignal>
 #include <functional>
 
@@ -197,8 +199,16 @@ TEST(Milp, TimeLimitWithoutIncumbentIsNoSolution) {
   const auto r = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper, 0.01));
   EXPECT_TRUE(r.solve.status == SolveStatus::NoSolution || r.solve.status == SolveStatus::Feasible)
       << toString(r.solve.status);
+  // Either way the result must be consistent: no incumbent, no schedule and an infinite
+  // objective; an incumbent, a schedule the validator accepts and a finite objective.
   if (r.solve.status == SolveStatus::NoSolution) {
     EXPECT_FALSE(r.schedule);
+    EXPECT_FALSE(std::isfinite(r.solve.objective));
+    EXPECT_FALSE(std::isfinite(r.solve.secondsToFirst));
+  } else {
+    ASSERT_TRUE(r.schedule);
+    EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+    EXPECT_TRUE(std::isfinite(r.solve.objective));
   }
 }
 

@@ -1,10 +1,12 @@
 // Repair: from any schedule to a feasible one by sub-MILPs over a widening neighbourhood.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
 
+#include "headstart/core/random.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
@@ -25,6 +27,130 @@ double timeDistance(const Instance& inst, const ScheduledTask& placed, int freed
   if (placed.finish < t.releaseSeconds) return t.releaseSeconds - placed.finish;
   if (placed.start > t.deadlineSeconds) return placed.start - t.deadlineSeconds;
   return 0.0;
+}
+
+double lateness(const Instance& inst, const Schedule& s) {
+  double total = 0.0;
+  for (int k = 0; k < inst.numTasks(); ++k)
+    total += std::max(0.0, s.tasks[k].finish - inst.task(k).deadlineSeconds);
+  return total;
+}
+
+// Soft-deadline repair (penalised slack, as SCIP's repair heuristic): the freed tasks go
+// where they are least late, then sub-MILPs with lateness at a price, each started from the
+// current schedule (so lateness never grows), free the late tasks and those around them
+// until nothing is late. Returns the feasible schedule, or nothing after a stall.
+std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
+                                   const std::vector<int>& freedTasks,
+                                   const std::vector<int>& preferred, const RepairOptions& options,
+                                   Clock::time_point t0, RepairResult& result) {
+  const int T = inst.numTasks();
+  for (int k : freedTasks) {
+    double best = kInf;
+    int bestAgent = -1;
+    std::size_t bestPos = 0;
+    for (int i = 0; i < inst.numAgents(); ++i) {
+      if (!inst.canDo(i, k)) continue;
+      for (std::size_t pos = 0; pos <= state.sequences()[i].size(); ++pos) {
+        state.insert(i, pos, k);
+        const TimingResult timed = state.timed();
+        state.remove(k);
+        if (timed.schedule.tasks[k].agent < 0) continue;
+        double late = 0.0;
+        for (int j = 0; j < T; ++j)
+          if (timed.schedule.tasks[j].agent >= 0)
+            late += std::max(0.0, timed.schedule.tasks[j].finish - inst.task(j).deadlineSeconds);
+        if (late < best) best = late, bestAgent = i, bestPos = pos;
+      }
+    }
+    if (bestAgent < 0) return std::nullopt;  // no reachable place at all
+    state.insert(bestAgent, bestPos, k);
+  }
+  TimingResult timed = state.timed();
+  if (!timed.complete) return std::nullopt;
+  Schedule current = timed.schedule;
+  double late = lateness(inst, current);
+  Rng rng(1);
+  int size = 6, stall = 0;
+  const int maxSize = std::min(T, std::max(options.maxFreed / 2, 8));
+  SubproblemOptions sub = options.sub;
+  sub.lateWeight = 100.0;
+  while (late > 1e-6 && stall < 12 && since(t0) < options.timeLimitSeconds) {
+    ++result.rounds;
+    // The late tasks, what runs just before them on their agents, then tasks at random.
+    std::vector<char> freed(T, 0);
+    std::vector<int> chosen;
+    auto take = [&](int k) {
+      if (k >= 0 && !freed[k] && static_cast<int>(chosen.size()) < size) {
+        freed[k] = 1;
+        chosen.push_back(k);
+      }
+    };
+    std::vector<int> lateTasks;
+    for (int k = 0; k < T; ++k)
+      if (current.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6) lateTasks.push_back(k);
+    for (std::size_t n = lateTasks.size(); n > 1; --n)
+      std::swap(lateTasks[n - 1], lateTasks[rng.below(n)]);
+    // One late task a round: small sub-MILPs solve within their caps; a big one with every
+    // late task at once did not at 20 x 100.
+    const std::size_t numLate = lateTasks.size();
+    lateTasks.resize(1);
+    const auto seqs = agentSequences(current, inst.numAgents());
+    for (int k : lateTasks) take(k);
+    // A late task is often late because a predecessor (by order constraint) is: its
+    // ancestors, nearest first, and what runs just before each on its agent.
+    for (std::size_t n = 0; n < chosen.size() && static_cast<int>(chosen.size()) < size; ++n) {
+      const int k = chosen[n];
+      for (int c : inst.incomingOrder(k)) take(inst.order()[c].before);
+      const auto& seq = seqs[current.tasks[k].agent];
+      const auto at = std::find(seq.begin(), seq.end(), k) - seq.begin();
+      if (at > 0) take(seq[at - 1]);
+    }
+    // The tasks in the way: on agents able to do a late task, those running inside its
+    // window, nearest to its release first, on a few agents chosen at random each round.
+    for (int k : lateTasks) {
+      std::vector<int> agents;
+      for (int i = 0; i < inst.numAgents(); ++i)
+        if (inst.canDo(i, k)) agents.push_back(i);
+      for (std::size_t n = agents.size(); n > 1; --n)
+        std::swap(agents[n - 1], agents[rng.below(n)]);
+      const Task& t = inst.task(k);
+      for (int i : agents) {
+        std::vector<int> inWay;
+        for (int j : seqs[i])
+          if (current.tasks[j].finish > t.releaseSeconds &&
+              current.tasks[j].start < t.deadlineSeconds)
+            inWay.push_back(j);
+        for (int j : inWay) take(j);
+        if (static_cast<int>(chosen.size()) >= size) break;
+      }
+    }
+    SearchState roundState(inst, current);
+    for (int k : chosen) roundState.remove(k);
+    sub.timeLimitSeconds = std::min(options.sub.timeLimitSeconds,
+                                    std::max(0.05, options.timeLimitSeconds - since(t0)));
+    sub.seed = static_cast<int>(result.rounds);
+    const SubproblemResult r =
+        solveSubproblem(inst, roundState.sequences(), freed, sub, &current, preferred);
+    const double newLate = r.schedule ? lateness(inst, *r.schedule) : kInf;
+    spdlog::debug(
+        "soft repair {}: lateness {:.3f}, {} freed ({} late), sub-MILP {} in {:.2f} s "
+        "(objective {:.3f}), lateness after {:.3f}",
+        result.rounds, late, chosen.size(), numLate, toString(r.status), r.seconds, r.objective,
+        newLate);
+    if (newLate < late - 1e-6) {
+      current = *r.schedule;
+      late = newLate;
+      stall = 0;
+      size = std::max(6, size - 2);
+    } else {
+      ++stall;
+      size = std::min(maxSize, size + 2);
+    }
+    result.freedTasks = static_cast<int>(chosen.size());
+  }
+  if (late <= 1e-6 && validateSchedule(inst, current).feasible) return current;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -123,6 +249,8 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
   if (violators.empty()) {
     result.schedule = fixedTimes;
     result.rounds = 0;
+  } else if (auto soft = softRepair(inst, state, violators, preferred, options, t0, result)) {
+    result.schedule = soft;
   }
   // 2. Re-insert by sub-MILPs; widen by the placed tasks nearest in time to the freed ones.
   std::vector<int> byDistance;

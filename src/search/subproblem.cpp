@@ -97,9 +97,14 @@ double cappedTravelVia(const Instance& inst, int i, int j, int k) {
 SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vector<int>>& base,
                                const std::vector<char>& freed,
                                const std::vector<int>& preferredAgent, double changePenaltySeconds,
-                               double totalFinishWeight)
+                               double totalFinishWeight, double lateWeight, double horizon)
     : instance_(inst), base_(base), freed_(freed) {
   const int A = inst.numAgents(), T = inst.numTasks();
+  // Soft deadlines (repair): a task may finish late at a price per second; times are then
+  // bounded by the horizon instead of the deadlines.
+  const bool soft = lateWeight > 0;
+  const double hs = std::max(horizon, inst.latestDeadline());
+  auto deadline = [&](int k) { return soft ? hs : inst.task(k).deadlineSeconds; };
   agentOfFixed_.assign(T, -1);
   for (int i = 0; i < A; ++i)
     for (int k : base_[i]) agentOfFixed_[k] = i;
@@ -126,14 +131,13 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
   // j (on agent i) before k (on agent i) fits the windows.
   auto canPrecede = [&](int i, int j, int k) {
     if (ancestor[k][j]) return false;
+    if (!std::isfinite(inst.travelBetween(i, j, k))) return false;
     const double finishJ = earliest(i, j) + duration(i, j);
     const double startK = std::max(earliest(i, k), finishJ + cappedTravelVia(inst, i, j, k));
-    return startK + duration(i, k) <= inst.task(k).deadlineSeconds + 1e-9 &&
-           finishJ <= inst.task(j).deadlineSeconds + 1e-9;
+    return startK + duration(i, k) <= deadline(k) + 1e-9 && finishJ <= deadline(j) + 1e-9;
   };
   auto alone = [&](int i, int k) {
-    return inst.canDo(i, k) &&
-           earliest(i, k) + duration(i, k) <= inst.task(k).deadlineSeconds + 1e-9;
+    return inst.canDo(i, k) && earliest(i, k) + duration(i, k) <= deadline(k) + 1e-9;
   };
 
   // Which agents a freed task may take: able, alone in time, and with some order against
@@ -168,14 +172,14 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
   finish_.assign(T, -1);
   for (int k = 0; k < T; ++k) {
     const Task& t = inst.task(k);
-    const double ub = minDur[k] == kInf ? t.deadlineSeconds : t.deadlineSeconds - minDur[k];
+    const double ub = minDur[k] == kInf ? deadline(k) : deadline(k) - minDur[k];
     start_[k] = model_.addColumn(fmt::format("tS_{}", k), t.releaseSeconds,
                                  std::max(t.releaseSeconds, ub), 0, false);
     if (freed_[k])
       finish_[k] =
-          model_.addColumn(fmt::format("tF_{}", k), t.releaseSeconds, t.deadlineSeconds, 0, false);
+          model_.addColumn(fmt::format("tF_{}", k), t.releaseSeconds, deadline(k), 0, false);
   }
-  cmax_ = model_.addColumn("Cmax", 0, inst.latestDeadline(), 1.0, false);
+  cmax_ = model_.addColumn("Cmax", 0, hs, 1.0, false);
   // Total finish time / T: the finish column of a freed task, the start of a fixed one (its
   // duration is a constant).
   for (int k = 0; k < T; ++k)
@@ -231,8 +235,7 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
   }
   // Sequencing on agent i: "before" precedes "after" when the column is 1.
   auto bigM = [&](int before, int after, double travel) {
-    return std::max(
-        0.0, inst.task(before).deadlineSeconds + travel - model_.columns[start_[after]].lower);
+    return std::max(0.0, deadline(before) + travel - model_.columns[start_[after]].lower);
   };
   auto addSequence = [&](int i, int before, int after) {
     const int col = model_.addColumn(fmt::format("S_{}_{}_{}", i, before, after), 0, 1, 0, true);
@@ -327,8 +330,18 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
     model_.addRow(fmt::format("MS_{}", k), terms, -offset, kInf);
     if (!freed_[k])  // a fixed task's own deadline
       model_.columns[start_[k]].upper =
-          std::min(model_.columns[start_[k]].upper,
-                   inst.task(k).deadlineSeconds - duration(agentOfFixed_[k], k));
+          std::min(model_.columns[start_[k]].upper, deadline(k) - duration(agentOfFixed_[k], k));
+  }
+  if (soft) {
+    late_.assign(T, -1);
+    for (int k = 0; k < T; ++k) {
+      late_[k] = model_.addColumn(fmt::format("L_{}", k), 0, kInf, lateWeight, false);
+      std::vector<std::pair<int, double>> terms;
+      const double offset = finishTerms(k, 1.0, terms);
+      terms.push_back({late_[k], -1.0});
+      // F_k - L_k <= deadline.
+      model_.addRow(fmt::format("LATE_{}", k), terms, -kInf, inst.task(k).deadlineSeconds - offset);
+    }
   }
   for (int k = 0; k < T; ++k)
     if (model_.columns[start_[k]].upper < model_.columns[start_[k]].lower - 1e-9 &&
@@ -353,6 +366,8 @@ std::vector<double> SubproblemMilp::valuesOf(const Schedule& s) const {
     }
   }
   x[cmax_] = makespan(s);
+  for (int k = 0; k < static_cast<int>(late_.size()); ++k)
+    x[late_[k]] = std::max(0.0, s.tasks[k].finish - inst.task(k).deadlineSeconds);
   for (const auto& [i, before, after, col] : sequence_)
     x[col] = s.tasks[before].agent == i && s.tasks[after].agent == i &&
                      s.tasks[before].start < s.tasks[after].start
@@ -396,8 +411,10 @@ SubproblemResult solveSubproblem(const Instance& instance,
                                  const Schedule* start, const std::vector<int>& preferredAgent) {
   const auto t0 = std::chrono::steady_clock::now();
   SubproblemResult result;
+  double horizon = 0.0;
+  if (start) horizon = 2.0 * makespan(*start) + 1.0;
   const SubproblemMilp milp(instance, base, freed, preferredAgent, options.changePenaltySeconds,
-                            options.totalFinishWeight);
+                            options.totalFinishWeight, options.lateWeight, horizon);
   result.numColumns = static_cast<int>(milp.model().columns.size());
   result.numRows = static_cast<int>(milp.model().rows.size());
   result.numIntegers = milp.model().numIntegers();

@@ -63,6 +63,9 @@ struct SubproblemOptions {
   /// Objective weight of the total finish time divided by the number of tasks: a small pull
   /// that makes room on a makespan plateau (the makespan still decides acceptance).
   double totalFinishWeight = 1e-3;
+  /// > 0: deadlines become soft, each second late costs this much (repair from an infeasible
+  /// start); 0: deadlines are hard.
+  double lateWeight = 0.0;
   /// Run the solver in a child process (crash-safe, a few milliseconds more per solve).
   bool isolate = false;
 };
@@ -88,7 +91,8 @@ class SubproblemMilp {
  public:
   SubproblemMilp(const Instance& instance, const std::vector<std::vector<int>>& base,
                  const std::vector<char>& freed, const std::vector<int>& preferredAgent = {},
-                 double changePenaltySeconds = 1e-4, double totalFinishWeight = 0.0);
+                 double changePenaltySeconds = 1e-4, double totalFinishWeight = 0.0,
+                 double lateWeight = 0.0, double horizon = 0.0);
 
   const MilpModel& model() const { return model_; }
   int makespanColumn() const { return cmax_; }
@@ -110,6 +114,7 @@ class SubproblemMilp {
   std::vector<int> agentOfFixed_;
   std::vector<int> start_;                ///< tS column per task
   std::vector<int> finish_;               ///< tF column per freed task (-1 for fixed ones)
+  std::vector<int> late_;                 ///< lateness column per task (soft deadlines only)
   std::vector<std::vector<int>> assign_;  ///< [task][agent] A column (freed tasks), or -1
   int cmax_ = -1;
   /// S^i_jk columns: (agent, before, after) -> column.
