@@ -28,7 +28,7 @@ Command addSolve(CLI::App& app) {
   struct Opts {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan", headStart;
-    double headStartSeconds = 1.0;
+    double headStartSeconds = 1.0, repairSeconds = 30.0;
     std::uint64_t lnsSeed = 1;
     MilpSolveOptions milp;
   };
@@ -51,6 +51,9 @@ Command addSolve(CLI::App& app) {
   cmd->add_option("--head-start-time", o->headStartSeconds,
                   "milp --head-start lns: seconds of LNS before the proof")
       ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  cmd->add_option("--repair-time", o->repairSeconds, "repair's time limit, seconds")
+      ->check(CLI::Range(0.01, 1e6))
       ->capture_default_str();
   cmd->add_option("--lns-seed", o->lnsSeed, "seed of the large-neighbourhood search")
       ->capture_default_str();
@@ -134,7 +137,7 @@ Command addSolve(CLI::App& app) {
       const std::string startName = o->warmStart.empty() ? "cedf" : o->warmStart;
       const Schedule raw = startSchedule(startName);
       RepairOptions ro;
-      ro.timeLimitSeconds = o->milp.solverOptions.timeLimitSeconds;
+      ro.timeLimitSeconds = std::min(o->repairSeconds, o->milp.solverOptions.timeLimitSeconds);
       const RepairResult rep = repairSchedule(instance, raw, ro);
       spdlog::info("repair of {}: {} ({:.2f} s)", startName, rep.message, rep.seconds);
       headStartJson = {{"start", startName},
