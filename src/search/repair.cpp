@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include "headstart/core/random.hpp"
@@ -29,6 +30,29 @@ double timeDistance(const Instance& inst, const ScheduledTask& placed, int freed
   return 0.0;
 }
 
+// Inserts task k (out of the state) where `cost` of the re-timed schedule is lowest; `cost`
+// returns kInf for a position it refuses. False when every position is refused.
+bool insertBest(SearchState& state, int k, const std::function<double(const Schedule&)>& cost) {
+  const Instance& inst = state.instance();
+  double best = kInf;
+  int bestAgent = -1;
+  std::size_t bestPos = 0;
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    if (!inst.canDo(i, k)) continue;
+    for (std::size_t pos = 0; pos <= state.sequences()[i].size(); ++pos) {
+      state.insert(i, pos, k);
+      const TimingResult timed = state.timed();
+      state.remove(k);
+      if (timed.schedule.tasks[k].agent < 0) continue;
+      const double c = cost(timed.schedule);
+      if (c < best) best = c, bestAgent = i, bestPos = pos;
+    }
+  }
+  if (bestAgent < 0) return false;
+  state.insert(bestAgent, bestPos, k);
+  return true;
+}
+
 double lateness(const Instance& inst, const Schedule& s) {
   double total = 0.0;
   for (int k = 0; k < inst.numTasks(); ++k)
@@ -45,27 +69,16 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
                                    const std::vector<int>& preferred, const RepairOptions& options,
                                    Clock::time_point t0, RepairResult& result) {
   const int T = inst.numTasks();
-  for (int k : freedTasks) {
-    double best = kInf;
-    int bestAgent = -1;
-    std::size_t bestPos = 0;
-    for (int i = 0; i < inst.numAgents(); ++i) {
-      if (!inst.canDo(i, k)) continue;
-      for (std::size_t pos = 0; pos <= state.sequences()[i].size(); ++pos) {
-        state.insert(i, pos, k);
-        const TimingResult timed = state.timed();
-        state.remove(k);
-        if (timed.schedule.tasks[k].agent < 0) continue;
-        double late = 0.0;
-        for (int j = 0; j < T; ++j)
-          if (timed.schedule.tasks[j].agent >= 0)
-            late += std::max(0.0, timed.schedule.tasks[j].finish - inst.task(j).deadlineSeconds);
-        if (late < best) best = late, bestAgent = i, bestPos = pos;
-      }
-    }
-    if (bestAgent < 0) return std::nullopt;  // no reachable place at all
-    state.insert(bestAgent, bestPos, k);
-  }
+  // Least total lateness of the placed tasks.
+  const auto placedLateness = [&](const Schedule& timed) {
+    double total = 0.0;
+    for (int j = 0; j < T; ++j)
+      if (timed.tasks[j].agent >= 0)
+        total += std::max(0.0, timed.tasks[j].finish - inst.task(j).deadlineSeconds);
+    return total;
+  };
+  for (int k : freedTasks)
+    if (!insertBest(state, k, placedLateness)) return std::nullopt;  // no reachable place at all
   TimingResult timed = state.timed();
   if (!timed.complete) return std::nullopt;
   Schedule current = timed.schedule;
@@ -214,28 +227,15 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
       return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
     });
     for (int k : order) {
-      double bestMakespan = kInf;
-      int bestAgent = -1;
-      std::size_t bestPos = 0;
-      for (int i = 0; i < inst.numAgents(); ++i) {
-        if (!inst.canDo(i, k)) continue;
-        for (std::size_t pos = 0; pos <= state.sequences()[i].size(); ++pos) {
-          state.insert(i, pos, k);
-          const TimingResult timed = state.timed();
-          state.remove(k);
-          const ScheduledTask& t = timed.schedule.tasks[k];
-          if (t.agent < 0 || t.finish > inst.task(k).deadlineSeconds + 1e-6) continue;
-          const ValidationReport r = validateSchedule(inst, timed.schedule);
-          bool ok = true;
-          for (int j = 0; j < T && ok; ++j) ok = (freed[j] && j != k) || r.tasks[j].feasible;
-          if (ok && r.makespan < bestMakespan)
-            bestMakespan = r.makespan, bestAgent = i, bestPos = pos;
-        }
-      }
-      if (bestAgent >= 0) {
-        state.insert(bestAgent, bestPos, k);
-        freed[k] = 0;
-      }
+      // The smallest makespan among positions that keep every placed task feasible.
+      const auto makespanIfFeasible = [&](const Schedule& timed) {
+        if (timed.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6) return kInf;
+        const ValidationReport r = validateSchedule(inst, timed);
+        for (int j = 0; j < T; ++j)
+          if (!(freed[j] && j != k) && !r.tasks[j].feasible) return kInf;
+        return r.makespan;
+      };
+      if (insertBest(state, k, makespanIfFeasible)) freed[k] = 0;
     }
     fixedTimes = state.timed().schedule;
   }
