@@ -2,7 +2,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
@@ -74,6 +76,15 @@ TEST(Bench, ParsesMethods) {
   EXPECT_FALSE(parseBenchMethod("nonsense"));
   EXPECT_FALSE(parseBenchMethod("edf:sideways"));
   EXPECT_FALSE(parseBenchMethod("baseline:assignment"));
+  const auto lns = parseBenchMethod("bcrl+lns");
+  ASSERT_TRUE(lns);
+  EXPECT_EQ(lns->name, "bcrl");
+  EXPECT_EQ(lns->stage, "lns");
+  EXPECT_EQ(lns->label(), "bcrl+lns");
+  EXPECT_EQ(parseBenchMethod("cedf+repair:assignment")->label(), "cedf+repair:assignment");
+  EXPECT_FALSE(parseBenchMethod("baseline+lns"));
+  EXPECT_FALSE(parseBenchMethod("edf+polish"));
+  EXPECT_FALSE(parseBenchMethod("nonsense+lns"));
 }
 
 TEST(Bench, PrimalIntegralOfAKnownTrajectory) {
@@ -260,4 +271,60 @@ TEST(Bench, WorkerProcessesGiveTheSameRunsAsOneProcess) {
     EXPECT_EQ(e.path().filename().string().rfind("runs.rank", 0), std::string::npos)
         << "shard left behind";
   EXPECT_EQ(runBench(two), 0) << "a finished bench has nothing left to run";
+}
+
+// A folder resumes only with the settings its runs were made with, and one bench at a time
+// writes it.
+TEST(Bench, ResumeWithOtherSettingsIsRefusedAndTheFolderIsLocked) {
+  const fs::path dir = scratch("settings");
+  const std::string out = (dir / "out").string();
+  const std::string base = std::string(HEADSTART_CLI) +
+                           " bench --generate 1 --agents 3 --tasks 5 --seed 3 --methods edf "
+                           "--runs 1 --oracle-time-limit 5 --out " +
+                           out;
+  ASSERT_EQ(std::system((base + " --time-limit 5 > /dev/null 2>&1").c_str()), 0);
+  const int other =
+      std::system((base + " --time-limit 7 > " + (dir / "log").string() + " 2>&1").c_str());
+  EXPECT_EQ(WEXITSTATUS(other), 2);
+  EXPECT_THAT(readFile((dir / "log").string()), ::testing::HasSubstr("time_limit = 5"));
+  // Same settings: resumes (nothing to do) and exits 0.
+  EXPECT_EQ(std::system((base + " --time-limit 5 > /dev/null 2>&1").c_str()), 0);
+  // A held lock refuses a second bench.
+  const int fd = ::open((fs::path(out) / ".lock").c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const int locked =
+      std::system((base + " --time-limit 5 > " + (dir / "log2").string() + " 2>&1").c_str());
+  EXPECT_EQ(WEXITSTATUS(locked), 2);
+  EXPECT_THAT(readFile((dir / "log2").string()), ::testing::HasSubstr("another bench"));
+  ::close(fd);
+}
+
+// A head-start method's time counts whole: its run records the head start, a feasible
+// start, and times to proof no earlier than the head start itself.
+TEST(Bench, HeadStartMethodsCountTheirWholeTime) {
+  const fs::path dir = scratch("headstart");
+  const std::string out = (dir / "out").string();
+  ASSERT_EQ(std::system((std::string(HEADSTART_CLI) +
+                         " bench --generate 2 --agents 4 --tasks 8 --seed 11 --methods "
+                         "baseline,edf,edf+repair,cedf+lns --runs 1 --time-limit 20 "
+                         "--oracle-time-limit 20 --head-start-time 0.2 --out " +
+                         out + " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  int checked = 0;
+  for (const auto& r : readRuns((fs::path(out) / "runs.jsonl").string())) {
+    if (r["method"] != "edf+repair" && r["method"] != "cedf+lns") continue;
+    ++checked;
+    ASSERT_TRUE(r.contains("head_start")) << r.dump();
+    EXPECT_TRUE(r["head_start"]["repair_feasible"].get<bool>());
+    EXPECT_TRUE(r["start_feasible"].get<bool>());
+    const double head = r["head_start_seconds"].get<double>();
+    EXPECT_GT(head, 0.0);
+    if (r["seconds_to_proof"].is_number()) {
+      EXPECT_GE(r["seconds_to_proof"].get<double>(), head);
+    }
+    EXPECT_GE(r["seconds"].get<double>(), head);
+  }
+  EXPECT_EQ(checked, 4);
 }

@@ -1,12 +1,16 @@
 #include "headstart/bench/bench.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -183,10 +187,56 @@ Reference bestKnown(const Instance& inst, const std::string& path, const BenchOp
 
 }  // namespace
 
+namespace {
+
+// The settings that decide what a run measures; a folder resumes only with the same ones, or
+// its summary would mix runs made with another time limit or other generated instances.
+void requireSameSettings(const BenchOptions& options) {
+  json settings = options.settings.is_object() ? options.settings : json::object();
+  settings["time_limit"] = options.timeLimitSeconds;
+  settings["oracle_time_limit"] = options.oracleTimeLimitSeconds;
+  settings["head_start_time"] = options.headStartSeconds;
+  settings["head_start_stall"] = options.headStartStall;
+  const std::string path = (fs::path(options.outDir) / "settings.json").string();
+  if (fs::exists(path)) {
+    const json old = parseJson(readFile(path), path);
+    for (const auto& [key, value] : settings.items())
+      if (old.contains(key) && old.at(key) != value)
+        throw InputError(fmt::format(
+            "{}: this folder holds runs made with {} = {}, not {}: use another --out, or the "
+            "same settings to resume",
+            path, key, old.at(key).dump(), value.dump()));
+  }
+  writeFileAtomic(path, prettyJson(settings));
+}
+
+// One bench per folder at a time: an exclusive lock on OUT/.lock, held until the process
+// (and the workers it forks, which share the lock) ends.
+void lockFolder(const std::string& outDir) {
+  const std::string path = (fs::path(outDir) / ".lock").string();
+  // A process that runs several benches on one folder (a resume in the same process) holds
+  // the lock once.
+  static std::set<std::string> held;
+  const std::string key = fs::weakly_canonical(path).string();
+  if (held.count(key)) return;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError("cannot write " + path + ": " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
+    throw InputError(outDir + ": another bench is writing this folder (" + path + " is locked)");
+  // Deliberately kept open: the lock lasts as long as the process.
+  held.insert(key);
+}
+
+}  // namespace
+
 int runBench(const BenchOptions& options) {
   if (options.instancePaths.empty()) throw InputError("bench: no instances");
   if (options.methods.empty()) throw InputError("--methods: no methods");
   fs::create_directories(fs::path(options.outDir) / "oracle");
+  if (parallelRank() == 0) {
+    lockFolder(options.outDir);
+    requireSameSettings(options);
+  }
   const std::string runsPath = (fs::path(options.outDir) / "runs.jsonl").string();
   // Workers: `jobs` processes on each MPI rank. With more than one, each appends to its own
   // shard and rank 0 merges them at the end.

@@ -107,6 +107,10 @@ Command addBench(CLI::App& app) {
       b.formulations.push_back(*form);
     }
     b.instancePaths = resolveInstances(o->source, o->out);
+    if (o->source.generate > 0) {
+      b.settings["generator"] = o->source.params.toJson();
+      b.settings["generator_seed"] = o->source.seed;
+    }
     const int ran = runBench(b);
     if (parallelRank() != 0) return interruptRequested() ? 130 : 0;  // rank 0 reports
     const std::string report =

@@ -56,10 +56,15 @@ struct BenchOptions {
   double headStartSeconds = 0.5;
   /// ... stopping earlier after this many LNS iterations in a row without improvement.
   long long headStartStall = 8;
+  /// More settings that decide what the runs measure (the generator's options when the
+  /// instances are generated); with the limits above they are kept in OUT/settings.json, and
+  /// a folder resumes only with the same ones.
+  nlohmann::json settings = nlohmann::json::object();
 };
 
 /// Runs what `outDir/runs.jsonl` does not hold yet, appending one line per run (an
-/// interrupted bench resumes where it stopped). Returns the number of runs done now.
+/// interrupted bench resumes where it stopped). Returns the number of runs done now. Throws
+/// InputError when another bench holds the folder, or when it holds runs of other settings.
 int runBench(const BenchOptions& options);
 
 /// Reads runs.jsonl (a torn last line from an interrupted write is ignored).
