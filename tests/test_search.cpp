@@ -131,7 +131,11 @@ TEST(Search, RepairMakesEveryPolicysScheduleFeasible) {
       for (const auto& p : policies) starts.push_back(p->schedule(inst));
       starts.push_back(randomSchedule(inst, rng));
       for (const Schedule& s : starts) {
-        const RepairResult r = repairSchedule(inst, s);
+        // Node caps, not time caps, decide: the same answer on a slow (sanitizer) build.
+        RepairOptions ro;
+        ro.sub.timeLimitSeconds = 300;
+        ro.timeLimitSeconds = 3000;
+        const RepairResult r = repairSchedule(inst, s, ro);
         ASSERT_TRUE(r.schedule) << agents << "x" << tasks << " seed " << seed << ": " << r.message;
         const ValidationReport v = validateSchedule(inst, *r.schedule);
         EXPECT_TRUE(v.feasible);
