@@ -79,8 +79,10 @@ json scheduleTasksToJson(const Instance& instance, const Schedule& schedule) {
     const ScheduledTask& t = schedule.tasks[k];
     // An unscheduled task (a policy could not place it) is written with null agent and times.
     if (t.agent < 0)
-      out.push_back(
-          {{"task", instance.task(k).id}, {"agent", nullptr}, {"start", nullptr}, {"finish", nullptr}});
+      out.push_back({{"task", instance.task(k).id},
+                     {"agent", nullptr},
+                     {"start", nullptr},
+                     {"finish", nullptr}});
     else
       out.push_back({{"task", instance.task(k).id},
                      {"agent", instance.agent(t.agent).id},
@@ -278,8 +280,7 @@ Instance instanceFromJson(const json& document, const std::string& source) {
     if (auto travelNode = root.find("travel")) {
       TravelData tr;
       tr.planner = travelNode->at("planner").string();
-      if (auto s = travelNode->find("planner_seed"))
-        tr.plannerSeed = s->unsignedInteger();
+      if (auto s = travelNode->find("planner_seed")) tr.plannerSeed = s->unsignedInteger();
       if (auto m = travelNode->find("planner_milestones"))
         tr.plannerMilestones = static_cast<int>(m->integer(0, 100000000));
       if (auto s = travelNode->find("paths_stored")) tr.pathsStored = s->boolean();

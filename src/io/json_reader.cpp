@@ -28,8 +28,8 @@ nlohmann::json parseJson(const std::string& text, const std::string& source) {
     };
     return nlohmann::json::parse(text, bound);
   } catch (const TooDeep&) {
-    throw InputError(fmt::format("{}: invalid JSON: nested deeper than {} levels", source,
-                                 kMaxJsonDepth));
+    throw InputError(
+        fmt::format("{}: invalid JSON: nested deeper than {} levels", source, kMaxJsonDepth));
   } catch (const nlohmann::json::parse_error& e) {
     // Turn the byte offset into a line and column.
     std::size_t line = 1, column = 1;

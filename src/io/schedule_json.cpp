@@ -63,9 +63,10 @@ ScheduleFile readSchedule(const std::string& path, const Instance& instance) {
       root.at("version").fail(fmt::format("version {} is not supported", version));
     const auto inst = root.find("instance");
     if (!inst || !inst->find("fingerprint"))
-      spdlog::warn("{}: names no instance fingerprint, so it cannot be matched to {}: checking "
-                   "it anyway",
-                   path, instance.name().empty() ? "the instance" : "\"" + instance.name() + "\"");
+      spdlog::warn(
+          "{}: names no instance fingerprint, so it cannot be matched to {}: checking "
+          "it anyway",
+          path, instance.name().empty() ? "the instance" : "\"" + instance.name() + "\"");
     if (inst) {
       if (auto fp = inst->find("fingerprint")) {
         const std::string f = fp->string();

@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <map>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "headstart/core/error.hpp"
@@ -308,8 +308,7 @@ PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
   if (config.hidden < kMinHidden || config.hidden > kMaxHidden || config.layers < 0 ||
       config.layers > kMaxLayers)
     throw InputError(fmt::format("{}: hidden {} / layers {}: out of range ({}..{} / 0..{})", path,
-                                 config.hidden, config.layers, kMinHidden, kMaxHidden,
-                                 kMaxLayers));
+                                 config.hidden, config.layers, kMinHidden, kMaxHidden, kMaxLayers));
   PolicyNet net(config);
   // torch's Module::load replaces each tensor with the stored one whatever its shape: record
   // the shapes the architecture needs and compare after loading.
@@ -327,13 +326,14 @@ PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
   auto checkTensor = [&](const std::string& name, const torch::Tensor& t) {
     const auto it = shapes.find(name);
     if (it == shapes.end() || t.sizes().vec() != it->second)
-      throw InputError(fmt::format("{}: net.{}: shape {} does not fit the network (needs {})",
-                                   path, name, fmt::join(t.sizes().vec(), "x"),
-                                   it == shapes.end() ? std::string("nothing")
-                                                      : fmt::format("{}", fmt::join(it->second, "x"))));
+      throw InputError(fmt::format("{}: net.{}: shape {} does not fit the network (needs {})", path,
+                                   name, fmt::join(t.sizes().vec(), "x"),
+                                   it == shapes.end()
+                                       ? std::string("nothing")
+                                       : fmt::format("{}", fmt::join(it->second, "x"))));
     if (!torch::isfinite(t).all().item<bool>())
-      throw InputError(
-          fmt::format("{}: net.{}: holds NaN or infinite weights (a damaged model file)", path, name));
+      throw InputError(fmt::format(
+          "{}: net.{}: holds NaN or infinite weights (a damaged model file)", path, name));
   };
   for (const auto& p : net->named_parameters()) checkTensor(p.key(), p.value());
   for (const auto& b : net->named_buffers()) checkTensor(b.key(), b.value());

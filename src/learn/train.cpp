@@ -161,7 +161,8 @@ BcResult trainBc(const BcOptions& o, const EpochCallback& onEpoch) {
   if (o.hidden < learn::kMinHidden || o.hidden > learn::kMaxHidden || o.layers < 0 ||
       o.layers > learn::kMaxLayers)
     throw InputError(fmt::format("--hidden/--layers: {} / {} out of range ({}..{} / 0..{})",
-                                 o.hidden, o.layers, learn::kMinHidden, learn::kMaxHidden, learn::kMaxLayers));
+                                 o.hidden, o.layers, learn::kMinHidden, learn::kMaxHidden,
+                                 learn::kMaxLayers));
   setTorchThreads(o.threads);
   torch::manual_seed(o.seed);
   const auto t0 = Clock::now();

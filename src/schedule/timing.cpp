@@ -110,10 +110,10 @@ TimingResult timeSequences(const Instance& instance, const std::vector<std::vect
           const int k = sequences[i][next[i]];
           const int prev = engine.lastTask(i);
           result.schedule = engine.schedule();
-          result.problem = fmt::format("agent \"{}\" has no path to task \"{}\" from {}",
-                                       instance.agent(i).id, instance.task(k).id,
-                                       prev < 0 ? std::string("its start")
-                                                : "\"" + instance.task(prev).id + "\"");
+          result.problem = fmt::format(
+              "agent \"{}\" has no path to task \"{}\" from {}", instance.agent(i).id,
+              instance.task(k).id,
+              prev < 0 ? std::string("its start") : "\"" + instance.task(prev).id + "\"");
           return result;
         }
         engine.append(i, sequences[i][next[i]++]);

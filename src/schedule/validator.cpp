@@ -13,8 +13,9 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
   // Without travel the per-agent checks (overlap, travel) cannot be made, and a verdict
   // without them would call overlapping schedules feasible.
   if (!instance.hasTravel())
-    throw InputError("travel: missing: the instance has no travel data, so a schedule cannot be "
-                     "validated (run `headstart plan` first)");
+    throw InputError(
+        "travel: missing: the instance has no travel data, so a schedule cannot be "
+        "validated (run `headstart plan` first)");
   const int T = instance.numTasks(), A = instance.numAgents();
   ValidationReport report;
   report.tasks.assign(T, {});

@@ -169,9 +169,9 @@ void Instance::validate() {
     requirePositive(field + ".speed", a.speedMps);
     // A denormal speed passes "> 0" yet turns every finite distance into infinite travel.
     if (a.speedMps < kMinSpeedMps || a.speedMps > kMaxSpeedMps)
-      failField(field + ".speed", fmt::format("{} is outside [{}, {}] m/s (docs/limits.md)",
-                                              num(a.speedMps), num(kMinSpeedMps),
-                                              num(kMaxSpeedMps)));
+      failField(field + ".speed",
+                fmt::format("{} is outside [{}, {}] m/s (docs/limits.md)", num(a.speedMps),
+                            num(kMinSpeedMps), num(kMaxSpeedMps)));
     requireNonNegative(field + ".radius", a.radiusMeters);
     requireAtMost(field + ".radius", a.radiusMeters, kMaxSiteMeters, "m");
     requireInSite(d, field + ".start", a.start);
@@ -394,8 +394,7 @@ void Instance::validate() {
   if (d.travel) {
     for (double r : d.travel->footprintRadiiMeters) h.value(r);
     for (int f : d.travel->agentFootprint) h.value(f);
-    for (const auto& m : d.travel->taskDistanceMeters)
-      h.bytes(m.data(), m.size() * sizeof(double));
+    for (const auto& m : d.travel->taskDistanceMeters) h.bytes(m.data(), m.size() * sizeof(double));
     h.bytes(d.travel->startDistanceMeters.data(),
             d.travel->startDistanceMeters.size() * sizeof(double));
   }

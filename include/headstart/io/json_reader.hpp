@@ -2,8 +2,8 @@
 // the offending value. Every reader of headstart's formats goes through it.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -37,7 +37,7 @@ class JsonNode {
   double numberOrNullAsInfinity() const;
   long long integer() const;  ///< requires an integer that fits a long long
   long long integer(long long lo, long long hi) const;  ///< ... within [lo, hi]
-  std::uint64_t unsignedInteger() const;                 ///< requires an integer >= 0
+  std::uint64_t unsignedInteger() const;                ///< requires an integer >= 0
   std::string string() const;
   bool boolean() const;
   void requireObject() const;

@@ -24,10 +24,10 @@ inline constexpr int kMaxObstacles = 2000;
 /// Magnitude limits: the MILP's coefficients are the instance's times and distances, and a
 /// solver's tolerances (1e-6 to 1e-9) make values much beyond these unreliable (CBC has called
 /// feasible instances infeasible with a duration of 1e30). See docs/limits.md.
-inline constexpr double kMaxSiteMeters = 1e6;       ///< site width and height
-inline constexpr double kMaxDistanceMeters = 1e7;   ///< any finite planned distance
-inline constexpr double kMaxTimeSeconds = 1e7;      ///< releases, deadlines, durations, waits
-inline constexpr double kMinSpeedMps = 1e-6;        ///< agent speeds, both ends
+inline constexpr double kMaxSiteMeters = 1e6;      ///< site width and height
+inline constexpr double kMaxDistanceMeters = 1e7;  ///< any finite planned distance
+inline constexpr double kMaxTimeSeconds = 1e7;     ///< releases, deadlines, durations, waits
+inline constexpr double kMinSpeedMps = 1e-6;       ///< agent speeds, both ends
 inline constexpr double kMaxSpeedMps = 1e6;
 
 inline constexpr double kUnreachable = std::numeric_limits<double>::infinity();
