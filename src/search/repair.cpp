@@ -53,6 +53,9 @@ bool insertBest(SearchState& state, int k, const std::function<double(const Sche
   return true;
 }
 
+// Above this many tasks repair tries soft deadlines before the widening hard sub-MILPs.
+constexpr int kSoftRepairAboveTasks = 40;
+
 double lateness(const Instance& inst, const Schedule& s) {
   double total = 0.0;
   for (int k = 0; k < inst.numTasks(); ++k)
@@ -249,8 +252,13 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
   if (violators.empty()) {
     result.schedule = fixedTimes;
     result.rounds = 0;
-  } else if (auto soft = softRepair(inst, state, violators, preferred, options, t0, result)) {
-    result.schedule = soft;
+  } else if (T > kSoftRepairAboveTasks) {
+    // Large instances: soft deadlines first (the hard widening below needs neighbourhoods
+    // too large to solve there). Small ones: the hard widening reaches the whole problem
+    // quickly, and soft rounds first only cost time (measured at 10 x 20: 90% of starts
+    // repaired within 10 s instead of 100%).
+    if (auto soft = softRepair(inst, state, violators, preferred, options, t0, result))
+      result.schedule = soft;
   }
   // 2. Re-insert by sub-MILPs; widen by the placed tasks nearest in time to the freed ones.
   std::vector<int> byDistance;
