@@ -193,3 +193,21 @@ TEST(Search, LnsIsNeverWorseAndRepeatsForASeed) {
   bad.tasks[0].start += 1000, bad.tasks[0].finish += 1000;
   EXPECT_THROW(improveByLns(inst, bad, LnsOptions{}), std::invalid_argument);
 }
+
+TEST(Search, SoftDeadlineRepairOnLargerInstances) {
+  // Above 40 tasks repair goes through lateness-priced sub-MILPs; cEDF's schedules of these
+  // two instances need them (their late tasks do not fit back by insertion alone).
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(6, 45), seed);
+    const Schedule start = makeHeuristicPolicy("cedf")->schedule(inst);
+    ASSERT_FALSE(validateSchedule(inst, start).feasible) << seed;
+    RepairOptions ro;
+    ro.sub.timeLimitSeconds = 300;  // node caps decide
+    ro.timeLimitSeconds = 3000;
+    const RepairResult r = repairSchedule(inst, start, ro);
+    ASSERT_TRUE(r.schedule) << seed << ": " << r.message;
+    EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+    EXPECT_GE(r.rounds, 1);
+    EXPECT_GT(r.violatedTasks, 0);
+  }
+}
