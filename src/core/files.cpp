@@ -23,7 +23,8 @@ namespace {
   throw InputError("cannot write " + path + ": " + why);
 }
 
-// Writes all of `content` to an open descriptor, checking every write.
+}  // namespace
+
 bool writeAll(int fd, const std::string& content) {
   std::size_t done = 0;
   while (done < content.size()) {
@@ -34,8 +35,6 @@ bool writeAll(int fd, const std::string& content) {
   }
   return true;
 }
-
-}  // namespace
 
 void writeFileAtomic(const std::string& path, const std::string& content) {
   namespace fs = std::filesystem;

@@ -55,21 +55,21 @@ std::vector<std::string> safeNames(const std::vector<std::string>& ids, const ch
   return out;
 }
 
-// Travel times capped just past the horizon: a leg longer than the latest deadline can never
-// be part of a feasible schedule, whether it takes 2H or forever, and the cap keeps every
-// coefficient finite and of the instance's own magnitude (unreachable pairs are infinite).
-double travelCap(const Instance& inst) {
+}  // namespace
+
+// A leg longer than the latest deadline can never be part of a feasible schedule, whether it
+// takes 2H or forever; the cap keeps every coefficient finite and of the instance's own
+// magnitude (unreachable pairs are infinite).
+double milpTravelCap(const Instance& inst) {
   return 2.0 * inst.latestDeadline() + 1.0;
 }
 
-}  // namespace
-
 double SchedulingMilp::travelIn(int agent, int task) const {
-  return std::min(instance_.travelFromStart(agent, task), travelCap(instance_));
+  return std::min(instance_.travelFromStart(agent, task), milpTravelCap(instance_));
 }
 
 double SchedulingMilp::travelVia(int agent, int from, int to) const {
-  return std::min(instance_.travelBetween(agent, from, to), travelCap(instance_));
+  return std::min(instance_.travelBetween(agent, from, to), milpTravelCap(instance_));
 }
 
 void SchedulingMilp::addRow(const std::string& family, std::string name,

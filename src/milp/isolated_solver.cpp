@@ -14,6 +14,7 @@
 #include <cstring>
 #include <string>
 
+#include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "solvers.hpp"
 
@@ -117,17 +118,6 @@ SolveResult decode(const std::string& bytes) {
   rd.get(r.startNote);
   rd.get(r.message);
   return r;
-}
-
-bool writeAll(int fd, const std::string& s) {
-  std::size_t done = 0;
-  while (done < s.size()) {
-    const ssize_t n = ::write(fd, s.data() + done, s.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    done += static_cast<std::size_t>(n);
-  }
-  return true;
 }
 
 class IsolatedSolver : public MilpSolver {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "headstart/milp/formulation.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -86,10 +87,10 @@ TimingResult SearchState::timed() const {
 namespace {
 
 double cappedTravelIn(const Instance& inst, int i, int k) {
-  return std::min(inst.travelFromStart(i, k), 2.0 * inst.latestDeadline() + 1.0);
+  return std::min(inst.travelFromStart(i, k), milpTravelCap(inst));
 }
 double cappedTravelVia(const Instance& inst, int i, int j, int k) {
-  return std::min(inst.travelBetween(i, j, k), 2.0 * inst.latestDeadline() + 1.0);
+  return std::min(inst.travelBetween(i, j, k), milpTravelCap(inst));
 }
 
 }  // namespace

@@ -13,6 +13,10 @@ namespace headstart {
 /// "cannot write PATH: why" (exit 2 from the CLI), naming the path the caller gave.
 void writeFileAtomic(const std::string& path, const std::string& content);
 
+/// Writes all of `content` to an open file descriptor, retrying interrupted and short writes;
+/// false on the first failed write (errno tells why).
+bool writeAll(int fd, const std::string& content);
+
 /// Throws InputError when `output` exists and is the same file or folder as one of
 /// `inputs` (so that `solve X --out X` cannot overwrite its instance).
 void requireOutputNotInput(const std::string& output, const std::vector<std::string>& inputs);

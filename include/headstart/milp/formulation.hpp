@@ -33,6 +33,10 @@ enum class WarmStartMode {
 const char* toString(WarmStartMode m);
 std::optional<WarmStartMode> warmStartModeFromString(const std::string& name);
 
+/// Travel times in the MILPs (the full model and the search's sub-problems) are capped at
+/// this: 2 x the latest deadline + 1 s.
+double milpTravelCap(const Instance& instance);
+
 class SchedulingMilp {
  public:
   /// Needs travel data. `instance` must outlive this object.
