@@ -85,14 +85,16 @@ if(HEADSTART_WITH_TORCH)
 else()
   target_sources(headstart PRIVATE src/learn/no_torch.cpp)
 endif()
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                OUTPUT_VARIABLE HEADSTART_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT HEADSTART_GIT_COMMIT)
-  set(HEADSTART_GIT_COMMIT unknown)
-endif()
-# A generated source, rewritten only when the commit changes, so nothing else rebuilds.
-configure_file(cmake/build_commit.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp @ONLY)
-target_sources(headstart PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp)
+# A generated source naming the commit, refreshed at every build (cmake/build_commit.cmake)
+# and rewritten only when the commit changes, so nothing else rebuilds.
+set(HEADSTART_COMMIT_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.cpp)
+add_custom_target(headstart_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${HEADSTART_COMMIT_SOURCE}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/build_commit.cmake
+  BYPRODUCTS ${HEADSTART_COMMIT_SOURCE}
+  COMMENT "headstart: commit of this build")
+target_sources(headstart PRIVATE ${HEADSTART_COMMIT_SOURCE})
+add_dependencies(headstart headstart_commit)
 # Boost.Geometry's buffer trips a false -Wmaybe-uninitialized at -O2.
 set_source_files_properties(src/core/geometry.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 add_library(headstart::headstart ALIAS headstart)

@@ -43,8 +43,8 @@ sanitize: deps
 fuzz: deps
 	cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
 	  -DHEADSTART_FUZZ=ON -DHEADSTART_BUILD_TESTS=OFF -DHEADSTART_BUILD_BENCH=OFF -DHEADSTART_WITH_TORCH=OFF
-	cmake --build build-fuzz -j $(JOBS) --target fuzz_instance fuzz_schedule fuzz_engine
-	for t in instance schedule engine; do \
+	cmake --build build-fuzz -j $(JOBS) --target fuzz_instance fuzz_schedule fuzz_engine fuzz_runs
+	for t in instance schedule engine runs; do \
 	  mkdir -p build-fuzz/corpus-$$t && \
 	  ./build-fuzz/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -seed=1 -timeout=10 -rss_limit_mb=2048 \
 	    -print_final_stats=1 build-fuzz/corpus-$$t fuzz/corpus/$$t || exit 1; \

@@ -20,6 +20,7 @@
 #include "headstart/core/files.hpp"
 #include "headstart/core/parallel.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/io/json_reader.hpp"
 
 using namespace headstart;
 namespace fs = std::filesystem;
@@ -327,4 +328,120 @@ TEST(Bench, HeadStartMethodsCountTheirWholeTime) {
     EXPECT_GE(r["seconds"].get<double>(), head);
   }
   EXPECT_EQ(checked, 4);
+}
+
+// An instance without any schedule (here proven infeasible) is recorded and skipped; the
+// other instances are run, a resume does not solve it again, and the summary names it.
+TEST(Bench, AnInfeasibleInstanceIsRecordedAndTheBenchGoesOn) {
+  const fs::path dir = scratch("infeasible");
+  auto paths = tinyInstances(dir, 2);
+  InstanceData d = test::smallSite();
+  d.name = "impossible";
+  d.obstacles.clear();
+  d.agents.resize(1);
+  d.tasks.resize(2);
+  d.tasks[0] = {"t0", {2, 3}, 0, 12, {10}};
+  d.tasks[1] = {"t1", {2, 4}, 0, 12, {10}};
+  const std::string bad = (dir / "impossible.json").string();
+  writeInstance(bad, test::plannedSmall(d));
+  paths.insert(paths.begin() + 1, bad);
+  auto o = options(paths, dir / "out");
+  o.formulations = {Formulation::Strong};
+  EXPECT_EQ(runBench(o), 2 * 4 * 2) << "the two feasible instances are run whole";
+  const fs::path none = dir / "out" / "oracle" / "impossible.none.json";
+  ASSERT_TRUE(fs::exists(none));
+  EXPECT_EQ(parseJson(readFile(none.string()), none.string()).at("status"), "infeasible");
+  for (const auto& k : keys(dir / "out")) EXPECT_EQ(k.find("impossible"), std::string::npos) << k;
+  EXPECT_EQ(runBench(o), 0) << "a resume has nothing left to run";
+  writeBenchReport(o.outDir, paths.front(), o.methods, {});
+  const auto summary = parseJson(readFile((dir / "out" / "summary.json").string()), "summary");
+  ASSERT_TRUE(summary.contains("skipped"));
+  ASSERT_EQ(summary["skipped"].size(), 1u);
+  EXPECT_EQ(summary["skipped"][0]["instance"], "impossible");
+  EXPECT_THAT(readFile((dir / "out" / "summary.md").string()),
+              ::testing::HasSubstr("impossible (infeasible)"));
+}
+
+namespace {
+
+// Starts `headstart bench ... --jobs 2` on a few instances slow enough to be stopped midway,
+// and returns its pid once its workers have written a first run.
+pid_t startBenchWithWorkers(const fs::path& dir) {
+  const auto instances = tinyInstances(dir, 4, 6, 14);
+  fs::create_directories(dir / "in");
+  for (const auto& p : instances) fs::rename(p, dir / "in" / fs::path(p).filename());
+  const std::string cmd = std::string("exec ") + HEADSTART_CLI + " bench --instances " +
+                          (dir / "in").string() +
+                          " --methods baseline,edf,cedf --formulations paper --runs 3 "
+                          "--time-limit 30 --oracle-time-limit 30 --jobs 2 --out " +
+                          (dir / "out").string() + " > " + (dir / "log").string() + " 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::size_t lines = 0;
+    if (fs::is_directory(dir / "out"))
+      for (const auto& e : fs::directory_iterator(dir / "out"))
+        if (e.path().extension() == ".jsonl") lines += readRuns(e.path().string()).size();
+    if (lines >= 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return pid;
+}
+
+std::vector<pid_t> childrenOf(pid_t pid) {
+  std::vector<pid_t> out;
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) +
+                   "/children");
+  for (pid_t c; in >> c;) out.push_back(c);
+  return out;
+}
+
+// Alive and not a zombie (an orphan's zombie waits for a reaper this test does not control).
+bool running(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto paren = text.rfind(')');
+  return paren != std::string::npos && paren + 2 < text.size() && text[paren + 2] != 'Z';
+}
+
+}  // namespace
+
+// SIGTERM reaches the workers: the bench stops soon, exits 130, and leaves no process behind.
+TEST(Bench, TerminatedParentStopsItsWorkers) {
+  const fs::path dir = scratch("term");
+  const pid_t pid = startBenchWithWorkers(dir);
+  const auto workers = childrenOf(pid);
+  ASSERT_EQ(workers.size(), 2u) << "the bench ended before it could be stopped";
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(WIFEXITED(status)) << readFile((dir / "log").string());
+  EXPECT_EQ(WEXITSTATUS(status), 130) << readFile((dir / "log").string());
+  // The whole bench takes minutes; stopping it must not wait for the runs left.
+  EXPECT_LT(seconds, 20.0);
+  for (const pid_t w : workers) EXPECT_FALSE(running(w)) << "worker " << w << " outlived";
+}
+
+// A parent killed outright takes its workers along, and they write nothing more.
+TEST(Bench, KilledParentTakesItsWorkersAlong) {
+  const fs::path dir = scratch("sigkill");
+  const pid_t pid = startBenchWithWorkers(dir);
+  const auto workers = childrenOf(pid);
+  ASSERT_EQ(workers.size(), 2u) << "the bench ended before it could be killed";
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  waitpid(pid, nullptr, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  auto anyRunning = [&] {
+    return std::any_of(workers.begin(), workers.end(), [](pid_t w) { return running(w); });
+  };
+  while (anyRunning() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(anyRunning()) << "a worker outlived its killed parent";
 }

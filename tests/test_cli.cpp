@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -333,12 +334,25 @@ TEST(Cli, ExpertTrainAndEvaluateEndToEnd) {
   const auto ev = nlohmann::json::parse(headstart::readFile(d + "/eval/evaluation.json"));
   ASSERT_EQ(ev["summary"].size(), 4u);
   ASSERT_EQ(ev["instances"].size(), 6u);
+  const auto expert = nlohmann::json::parse(headstart::readFile(d + "/expert.json"));
+  std::map<std::string, std::string> status;
+  for (const auto& e : expert["entries"]) status[e["instance"]] = e["status"];
   for (const auto& inst : ev["instances"]) {
-    // The reference is the expert's optimum: no feasible schedule may beat it.
+    // The reference, read here independently of evaluate, is the expert's proven optimum:
+    // it is the best known makespan, every gap is measured from it, and no feasible schedule
+    // of any method beats it.
+    const std::string name = inst["instance"];
+    ASSERT_EQ(status[name], "optimal") << name;
     ASSERT_TRUE(inst["best_from_reference"].get<bool>());
+    const auto ref =
+        nlohmann::json::parse(headstart::readFile(d + "/solutions/" + name + ".json"));
+    const double optimum = ref["validation"]["makespan"].get<double>();
+    EXPECT_NEAR(inst["best_known"].get<double>(), optimum, 1e-6 * optimum) << name;
     for (const std::string m : {"edf", "cedf", "bc", "bcrl"}) {
+      const double ms = inst[m]["makespan"].get<double>();
+      EXPECT_NEAR(inst[m]["gap"].get<double>(), (ms - optimum) / optimum, 1e-9) << name << " " << m;
       if (inst[m]["feasible"].get<bool>()) {
-        EXPECT_GE(inst[m]["gap"].get<double>(), -1e-9);
+        EXPECT_GE(ms, optimum * (1 - 1e-6)) << name << " " << m << " beats the proven optimum";
       }
     }
   }

@@ -227,7 +227,10 @@ TEST(Hardening, OutOfRangeIntegersAreRefused) {
 TEST(Hardening, RunRecordsNameTheFileAndLineAndDropOnlyATornLastLine) {
   const std::string path = scratch("runs.jsonl").string();
   const std::string good =
-      R"({"fingerprint":"f","method":"m","formulation":"strong","solver":"cbc","seed":1})";
+      R"({"instance":"i","fingerprint":"f","method":"m","formulation":"strong","solver":"cbc",)"
+      R"("seed":1,"status":"optimal","time_limit":5,"seconds":0.5,"seconds_to_first":0.1,)"
+      R"("seconds_to_proof":0.5,"nodes":3,"primal_integral":0.1,"start_accepted":null,)"
+      R"("primal_gap_at":{"1":0.0}})";
   writeFileAtomic(path, good + "\n" + good.substr(0, 20));
   EXPECT_EQ(readRuns(path).size(), 1u);  // torn last line dropped
   writeFileAtomic(path, good + "\n{\"broken\n" + good + "\n");
@@ -236,9 +239,40 @@ TEST(Hardening, RunRecordsNameTheFileAndLineAndDropOnlyATornLastLine) {
   writeFileAtomic(path, good + "\n[1, 2]\n");
   EXPECT_THAT([&] { readRuns(path); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("runs.jsonl:2: a run must be")));
-  writeFileAtomic(path, R"({"fingerprint":"f","method":3})"
-                        "\n");
+  {
+    nlohmann::json run = nlohmann::json::parse(good);
+    run["method"] = 3;
+    writeFileAtomic(path, run.dump() + "\n");
+  }
   EXPECT_THAT([&] { readRuns(path); }, ::testing::ThrowsMessage<InputError>(HasSubstr("method")));
+  // Valid JSON of the wrong shape in any field the summary reads is refused by name, so the
+  // summary never meets it (the fuzz target fuzz_runs drives this further).
+  auto with = [&](const std::string& key, const nlohmann::json& value) {
+    nlohmann::json run = nlohmann::json::parse(good);
+    if (value.is_discarded())
+      run.erase(key);
+    else
+      run[key] = value;
+    return run.dump() + "\n";
+  };
+  const std::pair<std::string, nlohmann::json> bad[] = {
+      {"seed", "1"},
+      {"seed", -4},
+      {"seconds", "0.5"},
+      {"nodes", nlohmann::json::value_t::discarded},
+      {"start_accepted", 1},
+      {"seconds_to_proof", "never"},
+      {"primal_gap_at", {{"soon", 0.5}}},
+      {"primal_gap_at", {{"1", "zero"}}}};
+  for (const auto& [key, value] : bad) {
+    writeFileAtomic(path, good + "\n" + with(key, value));
+    EXPECT_THAT([&] { readRuns(path); },
+                ::testing::ThrowsMessage<InputError>(HasSubstr("runs.jsonl:2: field \"" + key)))
+        << key << " = " << value.dump();
+  }
+  writeFileAtomic(path, good + "\n" + good + "\n");
+  const nlohmann::json summary = summarizeRuns(readRuns(path));
+  EXPECT_EQ(summary.at("runs").get<int>(), 2);
 }
 
 TEST(Hardening, WritesFollowSymlinksWriteFifosInPlaceAndReportErrors) {

@@ -379,3 +379,81 @@ TEST(Network, DamagedWeightsAndHugeHeadersAreRefusedBeforeUse) {
   EXPECT_THAT([&] { GnnPolicy::load(huge); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("out of range")));
 }
+
+// A run resumed after its model file (the best weights so far) was removed is refused, and
+// the checkpoint, the only other copy of the trained weights, is kept.
+TEST(Network, ResumeWithoutTheModelFileIsRefusedAndKeepsTheCheckpoint) {
+  BcOptions o;
+  o.expertDir = tinyExpert();
+  o.epochs = 4;
+  o.patience = 100;
+  o.hidden = 8;
+  o.batch = 4;
+  o.out = scratch("gone.pt").string();
+  trainBc(o, [](const BcEpoch& e, bool) {
+    if (e.epoch == 2) setInterruptRequested(true);
+  });
+  setInterruptRequested(false);
+  ASSERT_TRUE(fs::exists(o.out + ".ckpt"));
+  ASSERT_TRUE(fs::exists(o.out));
+  fs::remove(o.out);
+  try {
+    trainBc(o);
+    FAIL() << "resumed without its model file";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing"));
+    EXPECT_THAT(e.what(), HasSubstr(o.out));
+  }
+  EXPECT_TRUE(fs::exists(o.out + ".ckpt"));
+}
+
+// The model reader against damaged files (libFuzzer cannot build torch's headers with clang
+// 14, so this seeded mutation test stands in for a fuzz target; `make sanitize` runs it under
+// ASan/UBSan): byte flips, zeroed and duplicated ranges and truncations of a real model file
+// are refused with an InputError or load into a policy that schedules every task; nothing
+// else is thrown and nothing crashes.
+TEST(Network, DamagedModelFilesAreRefusedOrWork) {
+  torch::manual_seed(3);
+  learn::PolicyNet net(learn::NetConfig{8, 1});
+  const std::string good = scratch("good.pt").string();
+  learn::saveModel(good, net, {"bc", "{}"});
+  const std::string bytes = readFile(good);
+  ASSERT_GT(bytes.size(), 100u);
+  const Instance inst = generated(3, 6, 11);
+  const std::string path = scratch("damaged.pt").string();
+  Rng rng(20261215);
+  int refused = 0, loaded = 0;
+  for (int trial = 0; trial < 160; ++trial) {
+    std::string b = bytes;
+    const std::size_t at = rng.below(b.size());
+    switch (trial % 4) {
+      case 0:  // a few flipped bytes
+        for (int k = 0; k < 1 + static_cast<int>(rng.below(8)); ++k)
+          b[rng.below(b.size())] ^= static_cast<char>(1 + rng.below(255));
+        break;
+      case 1:  // truncated
+        b.resize(at);
+        break;
+      case 2:  // a zeroed range
+        for (std::size_t k = at; k < std::min(b.size(), at + 1 + rng.below(64)); ++k) b[k] = 0;
+        break;
+      default:  // a duplicated range
+        b.insert(at, b.substr(at, 1 + rng.below(64)));
+        break;
+    }
+    writeFileAtomic(path, b);
+    try {
+      const auto policy = GnnPolicy::load(path);
+      const Schedule s = policy->schedule(inst);
+      EXPECT_EQ(static_cast<int>(s.tasks.size()), inst.numTasks()) << "trial " << trial;
+      ++loaded;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path)) << "trial " << trial;
+      ++refused;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "trial " << trial << ": not an InputError: " << e.what();
+    }
+  }
+  EXPECT_GT(refused, 50) << "the mutations must reach the reader's checks";
+  EXPECT_EQ(refused + loaded, 160);
+}

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <cmath>
 
 #include <csignal>
@@ -279,4 +281,40 @@ TEST(Milp, IsolatedSolvesGiveTheSameResultAndSurviveACrash) {
   EXPECT_EQ(r.status, SolveStatus::Error);
   EXPECT_THAT(r.message,
               ::testing::HasSubstr("the crashing solver process ended without a result"));
+}
+
+// An accepted start is the first incumbent of the trajectory, with its cost, dated when CBC
+// took it (before the search), not at the end of the solve.
+TEST(Milp, AnAcceptedStartIsDatedWhenCbcTakesIt) {
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(8, 16), 5);
+  const auto cold = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong));
+  ASSERT_TRUE(cold.schedule);
+  const WarmStart ws{*cold.schedule, WarmStartMode::Full, "oracle"};
+  const auto warm = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong), &ws);
+  ASSERT_TRUE(warm.solve.startAccepted.has_value());
+  ASSERT_TRUE(*warm.solve.startAccepted) << warm.solve.startNote;
+  ASSERT_FALSE(warm.solve.trajectory.empty());
+  const auto& first = warm.solve.trajectory.front();
+  EXPECT_NEAR(first.objective, cold.solve.objective, 1e-4 * cold.solve.objective);
+  EXPECT_LT(first.seconds, warm.solve.seconds) << "dated at the end of the solve";
+  EXPECT_NEAR(warm.solve.secondsToFirst, first.seconds, 1e-9);
+}
+
+// A time limit is wall-clock time for every backend: a run on an instance neither proves in a
+// second ends near its limit, with the status of a time limit (not a proof, not an error).
+TEST(Milp, TimeLimitIsWallClockForEveryBackend) {
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(12, 30), 17);
+  for (const std::string solver : {"cbc", "glpk"}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = solveSchedulingMilp(inst, opts(solver, Formulation::Paper, 1.0));
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_TRUE(r.solve.status == SolveStatus::Feasible ||
+                r.solve.status == SolveStatus::NoSolution)
+        << solver << ": " << toString(r.solve.status);
+    // Generous for loaded or sanitized builds; what is excluded is a limit in CPU seconds
+    // or one that restarts per phase (several times the limit).
+    EXPECT_LT(r.solve.seconds, 4.0) << solver;
+    EXPECT_LT(wall, 8.0) << solver << " (including the model build)";
+  }
 }

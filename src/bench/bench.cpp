@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -87,10 +89,93 @@ double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, 
   return integral;
 }
 
-std::vector<json> readRuns(const std::string& path) {
+namespace {
+
+// What a run line must hold for the summary to read it: every field summarizeRuns and the
+// report use, with its JSON kind, so that a line of the wrong shape is an InputError naming
+// the file, the line and the field, never a library exception deep in the summary.
+enum class Kind { String, Integer, Number, NumberOrNull, BoolOrNull };
+struct RunField {
+  const char* key;
+  Kind kind;
+  bool required;
+};
+constexpr RunField kRunFields[] = {
+    {"instance", Kind::String, true},          {"fingerprint", Kind::String, true},
+    {"method", Kind::String, true},            {"formulation", Kind::String, true},
+    {"solver", Kind::String, true},            {"seed", Kind::Integer, true},
+    {"status", Kind::String, true},            {"time_limit", Kind::Number, true},
+    {"seconds", Kind::Number, true},           {"seconds_to_first", Kind::NumberOrNull, true},
+    {"seconds_to_proof", Kind::NumberOrNull, true}, {"nodes", Kind::Number, true},
+    {"primal_integral", Kind::Number, true},   {"start_accepted", Kind::BoolOrNull, true},
+    {"objective", Kind::NumberOrNull, false},  {"start_score", Kind::Number, false},
+    {"final_score", Kind::Number, false},      {"start_makespan", Kind::Number, false},
+    {"best_known", Kind::Number, false},
+};
+
+const char* kindName(Kind k) {
+  switch (k) {
+    case Kind::String:
+      return "a string";
+    case Kind::Integer:
+      return "an integer";
+    case Kind::Number:
+      return "a number";
+    case Kind::NumberOrNull:
+      return "a number or null";
+    case Kind::BoolOrNull:
+      return "true, false or null";
+  }
+  return "?";
+}
+
+bool hasKind(const json& v, Kind k) {
+  switch (k) {
+    case Kind::String:
+      return v.is_string();
+    case Kind::Integer:
+      return v.is_number_integer() && v.get<long long>() >= 0 &&
+             v.get<long long>() <= std::numeric_limits<int>::max();
+    case Kind::Number:
+      return v.is_number();
+    case Kind::NumberOrNull:
+      return v.is_number() || v.is_null();
+    case Kind::BoolOrNull:
+      return v.is_boolean() || v.is_null();
+  }
+  return false;
+}
+
+void checkRun(const json& run, const std::string& where) {
+  if (!run.is_object()) throw InputError(where + ": a run must be a JSON object");
+  for (const RunField& f : kRunFields) {
+    if (!run.contains(f.key)) {
+      if (f.required) throw InputError(fmt::format("{}: field \"{}\" is missing", where, f.key));
+      continue;
+    }
+    if (!hasKind(run.at(f.key), f.kind))
+      throw InputError(fmt::format("{}: field \"{}\" must be {}, not {}", where, f.key,
+                                   kindName(f.kind), describeJson(run.at(f.key))));
+  }
+  if (run.contains("primal_gap_at")) {
+    const json& gaps = run.at("primal_gap_at");
+    if (!gaps.is_object())
+      throw InputError(where + ": field \"primal_gap_at\" must be an object");
+    for (const auto& [at, gap] : gaps.items()) {
+      char* end = nullptr;
+      const double t = std::strtod(at.c_str(), &end);
+      if (at.empty() || *end != '\0' || !std::isfinite(t) || !gap.is_number())
+        throw InputError(fmt::format(
+            "{}: field \"primal_gap_at\": \"{}\": must map a time in seconds to a number",
+            where, at.substr(0, 40)));
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<json> parseRuns(const std::string& text, const std::string& path) {
   std::vector<json> runs;
-  std::ifstream in(path, std::ios::binary);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::size_t pos = 0;
   int lineNumber = 0;
   while (pos < text.size()) {
@@ -110,15 +195,15 @@ std::vector<json> readRuns(const std::string& path) {
       if (last) break;
       throw;
     }
-    if (!run.is_object()) throw InputError(where + ": a run must be a JSON object");
-    for (const char* key : {"fingerprint", "method", "formulation", "solver"})
-      if (!run.contains(key) || !run[key].is_string())
-        throw InputError(fmt::format("{}: field \"{}\" is missing or not a string", where, key));
-    if (!run.contains("seed") || !run["seed"].is_number_integer())
-      throw InputError(where + ": field \"seed\" is missing or not an integer");
+    checkRun(run, where);
     runs.push_back(std::move(run));
   }
   return runs;
+}
+
+std::vector<json> readRuns(const std::string& path) {
+  if (!fs::exists(path)) return {};
+  return parseRuns(readFile(path), path);
 }
 
 namespace {
@@ -152,11 +237,26 @@ struct Reference {
   Schedule schedule;
   double objective = kInf;
   bool proven = false;
+  bool available = true;  ///< false: no schedule known (infeasible, or none found in time)
+  std::string status;     ///< when not available: the reference solve's status
 };
+
+// Where a bench records that an instance has no reference (next to oracle/STEM.json), so that
+// a resume skips it at once instead of solving it again.
+std::string noReferencePath(const std::string& oraclePath) {
+  return oraclePath.substr(0, oraclePath.size() - 5) + ".none.json";
+}
 
 // The best known solution of an instance: a long strong-formulation solve, cached on disk.
 Reference bestKnown(const Instance& inst, const std::string& path, const BenchOptions& options) {
   Reference ref;
+  const std::string nonePath = noReferencePath(path);
+  if (fs::exists(nonePath)) {
+    const json none = parseJson(readFile(nonePath), nonePath);
+    ref.available = false;
+    ref.status = none.value("status", "unknown");
+    return ref;
+  }
   if (fs::exists(path)) {
     const ScheduleFile file = readSchedule(path, inst);
     ref.schedule = file.schedule;
@@ -171,9 +271,17 @@ Reference bestKnown(const Instance& inst, const std::string& path, const BenchOp
   const MilpScheduleResult r = solveSchedulingMilp(inst, o);
   if (!r.schedule) {
     // No solution at all: fall back to the generator's witness when there is one.
-    if (!inst.data().witness)
-      throw std::runtime_error(fmt::format("instance {}: no reference solution ({})", inst.name(),
-                                           toString(r.solve.status)));
+    if (!inst.data().witness) {
+      // Recorded and skipped: one infeasible (or, in the time given, unsolvable) instance
+      // does not abort the bench; the summary names it.
+      ref.available = false;
+      ref.status = toString(r.solve.status);
+      writeFileAtomic(nonePath, prettyJson({{"instance", inst.name()},
+                                            {"fingerprint", inst.fingerprint()},
+                                            {"status", ref.status},
+                                            {"reference_seconds", r.solve.seconds}}));
+      return ref;
+    }
     ref.schedule = *inst.data().witness;
   } else {
     ref.schedule = *r.schedule;
@@ -319,6 +427,18 @@ int runBench(const BenchOptions& options) {
       const Instance& inst = instances[n];
       const std::string stem = fs::path(options.instancePaths[n]).stem().string();
       const Reference ref = bestKnown(inst, oraclePath(n), options);
+      if (!ref.available) {
+        const long skipped = static_cast<long>(options.formulations.size() *
+                                               options.methods.size() *
+                                               static_cast<std::size_t>(options.runs));
+        if (worker == 0)
+          spdlog::warn("bench: {}: no reference solution ({}): instance skipped", stem,
+                       ref.status);
+        if (progress) progress->update(finished += skipped);
+        index += static_cast<long>(options.formulations.size() * options.methods.size() *
+                                   static_cast<std::size_t>(options.runs));
+        continue;
+      }
       for (const Formulation f : options.formulations)
         for (const BenchMethod& method : options.methods)
           for (int seed = 1; seed <= options.runs; ++seed) {
@@ -689,6 +809,14 @@ std::string summaryMarkdown(const json& summary) {
         summary.at("instances").get<int>(), summary.at("runs").get<int>(),
         summary["provenance"].value("time_limit", 0.0), summary["provenance"].value("commit", ""),
         summary["provenance"].value("cpu", ""));
+  if (summary.contains("skipped")) {
+    out += fmt::format("\n{} instance(s) skipped, without a reference solution:",
+                       summary.at("skipped").size());
+    for (const json& s : summary.at("skipped"))
+      out += fmt::format(" {} ({});", s.at("instance").get<std::string>(),
+                         s.at("status").get<std::string>());
+    out.back() = '\n';
+  }
   return out;
 }
 

@@ -1,4 +1,5 @@
 #include <fmt/format.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -72,7 +73,24 @@ std::string writeBenchReport(const std::string& outDir, const std::string& examp
                              const std::map<std::string, std::string>& models) {
   const fs::path dir(outDir);
   const auto runs = readRuns((dir / "runs.jsonl").string());
-  const json summary = summarizeRuns(runs);
+  json summary = summarizeRuns(runs);
+  // Instances a bench skipped for want of a reference solution (bench.cpp records them).
+  json skipped = json::array();
+  if (fs::is_directory(dir / "oracle"))
+    for (const auto& e : fs::directory_iterator(dir / "oracle")) {
+      const std::string name = e.path().filename().string();
+      const std::string suffix = ".none.json";
+      if (name.size() <= suffix.size() ||
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+        continue;
+      const json none = parseJson(readFile(e.path().string()), e.path().string());
+      skipped.push_back({{"instance", name.substr(0, name.size() - suffix.size())},
+                         {"status", none.value("status", "unknown")}});
+    }
+  std::sort(skipped.begin(), skipped.end(), [](const json& a, const json& b) {
+    return a.at("instance").get<std::string>() < b.at("instance").get<std::string>();
+  });
+  if (!skipped.empty()) summary["skipped"] = skipped;
   const std::string md = summaryMarkdown(summary);
   writeFileAtomic((dir / "summary.json").string(), prettyJson(summary));
   writeFileAtomic((dir / "summary.md").string(), md);

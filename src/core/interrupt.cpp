@@ -16,7 +16,18 @@ extern "C" void onSignal(int sig) {
     std::raise(sig);
   }
 }
+// A worker's handler only records: its parent forwards SIGTERM and the terminal sends SIGINT
+// to the whole group, so two signals do not mean "now" there; a parent that dies takes its
+// workers along (PR_SET_PDEATHSIG).
+extern "C" void onWorkerSignal(int) {
+  requested = true;
+}
 }  // namespace
+
+void installWorkerInterruptHandlers() {
+  std::signal(SIGINT, onWorkerSignal);
+  std::signal(SIGTERM, onWorkerSignal);
+}
 
 void installInterruptHandlers() {
   std::signal(SIGINT, onSignal);

@@ -8,7 +8,7 @@
 namespace headstart {
 
 namespace detail {
-const char* buildCommit();  // generated at configure time (cmake/build_commit.cpp.in)
+const char* buildCommit();  // generated at build time (cmake/build_commit.cmake)
 }  // namespace detail
 
 RunProvenance runProvenance() {

@@ -1,7 +1,10 @@
 #include "headstart/core/workers.hpp"
 
 #include <fmt/format.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
+
+#include <csignal>
 #include <unistd.h>
 
 #include <chrono>
@@ -9,6 +12,8 @@
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+#include "headstart/core/interrupt.hpp"
 
 namespace headstart {
 
@@ -20,10 +25,20 @@ void runWorkerProcesses(int jobs, const std::function<void(int)>& work,
   }
   std::fflush(nullptr);  // nothing buffered is written twice
   std::vector<pid_t> children;
+  const pid_t parent = ::getpid();
   for (int j = 0; j < jobs; ++j) {
     const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error(fmt::format("{}: fork failed", what));
+    if (pid < 0) {
+      for (const pid_t c : children) ::kill(c, SIGKILL);
+      for (const pid_t c : children) ::waitpid(c, nullptr, 0);
+      throw std::runtime_error(fmt::format("{}: fork failed", what));
+    }
     if (pid == 0) {
+      // A worker dies with its parent, even when the parent is killed (SIGKILL); if the
+      // parent died before this line, getppid() no longer names it.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) _exit(1);
+      installWorkerInterruptHandlers();
       int rc = 0;
       try {
         work(j);
@@ -36,14 +51,27 @@ void runWorkerProcesses(int jobs, const std::function<void(int)>& work,
     }
     children.push_back(pid);
   }
-  int running = jobs, failed = 0;
+  int running = static_cast<int>(children.size()), failed = 0;
+  bool forwarded = false;
   while (running > 0) {
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    pid_t pid = 0;
+    for (const pid_t c : children)
+      if (::waitpid(c, &status, WNOHANG) == c) {
+        pid = c;
+        break;
+      }
     if (pid > 0) {
       --running;
+      std::erase(children, pid);
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
       continue;
+    }
+    if (interruptRequested() && !forwarded) {
+      // SIGTERM (or SIGINT) reached the parent: the workers stop at their next safe point,
+      // keeping what they finished. A second signal kills the parent, and with it them.
+      for (const pid_t c : children) ::kill(c, SIGTERM);
+      forwarded = true;
     }
     if (poll) poll();
     std::this_thread::sleep_for(std::chrono::milliseconds(500));

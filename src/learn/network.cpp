@@ -2,6 +2,13 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstring>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -271,7 +278,87 @@ void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta) {
   writeFileAtomic(path, out.str());
 }
 
+namespace {
+
+PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta);
+
+// A damaged archive makes torch's readers throw whatever their layer throws (c10::Error,
+// TorchScript's parser errors, std::out_of_range from its tables): all of them are bad
+// input here, told in one printable line.
+std::string firstLine(const char* what) {
+  std::string out;
+  for (const char* c = what; *c && *c != '\n' && out.size() < 160; ++c)
+    out += (*c >= 32 && *c < 127) ? *c : '?';
+  return out;
+}
+
+// torch 1.13's archive reader is not safe on hostile files: some damaged archives crash it
+// (SIGSEGV in its TorchScript type parser, found by Network.DamagedModelFilesAreRefusedOrWork).
+// So a model file is first read by a forked child; only a file the child read to the end
+// without crashing is read here. A child that threw is not a crash: the read here throws the
+// same InputError. The child computes nothing (one torch thread, no BLAS), so forking a
+// process that already runs torch is safe.
+void probeInChild(const std::string& path) {
+  int fds[2];
+  if (::pipe(fds) != 0) return;  // cannot probe: read directly, as before
+  std::fflush(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return;
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) _exit(1);
+    try {
+      torch::set_num_threads(1);
+      loadModelChecked(path, nullptr);
+    } catch (...) {
+    }
+    writeAll(fds[1], "ok");
+    _exit(0);
+  }
+  ::close(fds[1]);
+  std::string said;
+  char buf[16];
+  for (ssize_t got; (got = ::read(fds[0], buf, sizeof buf)) != 0;) {
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    said.append(buf, static_cast<std::size_t>(got));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (said != "ok" || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw InputError(
+        path + ": not a headstart model (damaged: torch's reader crashed on it" +
+        (WIFSIGNALED(status) ? std::string(", ") + ::strsignal(WTERMSIG(status)) : std::string()) +
+        ")");
+}
+
+}  // namespace
+
 PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
+  try {
+    if (!std::filesystem::exists(path)) throw InputError(path + ": model file not found");
+    probeInChild(path);
+    return loadModelChecked(path, meta);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path + ": not a headstart model (damaged: " + firstLine(e.what()) + ")");
+  }
+}
+
+namespace {
+
+PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": model file not found");
   torch::serialize::InputArchive archive;
   try {
@@ -344,6 +431,8 @@ PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
   }
   return net;
 }
+
+}  // namespace
 
 }  // namespace headstart::learn
 

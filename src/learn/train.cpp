@@ -141,7 +141,23 @@ json loadCheckpoint(const std::string& path, learn::PolicyNet& net, torch::optim
     throw InputError(path +
                      ": checkpoint of a run with other options (delete it to start over, or use "
                      "the same options)");
+  // The checkpoint holds the last weights; the best so far lives only in the model file.
+  // Resumed without it, a run that finds nothing better would end with no model at all.
+  const std::string model = path.substr(0, path.size() - std::string(".ckpt").size());
+  if (!fs::exists(model))
+    throw InputError(model + ": missing, but the checkpoint " + path +
+                     " resumes a run whose best model was saved there: restore the model file, "
+                     "or delete the checkpoint to start over");
   return state;
+}
+
+// A finished run drops its checkpoint, but only once its model file is there: the checkpoint
+// is the only other copy of the trained weights.
+void finishCheckpoint(const std::string& modelPath) {
+  if (!fs::exists(modelPath))
+    throw std::runtime_error(modelPath + ": no model file was written; the checkpoint " +
+                             checkpointPath(modelPath) + " is kept");
+  fs::remove(checkpointPath(modelPath));
 }
 
 // How a finished model was made, beside it: MODEL.json for MODEL.pt.
@@ -307,7 +323,7 @@ BcResult trainBc(const BcOptions& o, const EpochCallback& onEpoch) {
                          {"seconds", result.seconds},
                          {"provenance", provenanceJson()},
                          {"history", history}});
-    fs::remove(checkpointPath(o.out));
+    finishCheckpoint(o.out);
   }
   return result;
 }
@@ -496,7 +512,7 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
                          {"seconds", result.seconds},
                          {"provenance", provenanceJson()},
                          {"history", history}});
-    fs::remove(checkpointPath(o.out));
+    finishCheckpoint(o.out);
   }
   return result;
 }

@@ -71,6 +71,8 @@ struct StartFindings {
   bool partial = false;  ///< CBC reported a partial start, which it completes by a small search
   double cost = kInf;
   bool echo = false;
+  Clock::time_point start;         ///< the solve's clock
+  double acceptedSeconds = kInf;   ///< when CBC said it took the start
 };
 
 // Keeps CBC's messages off stdout (echoing them to stderr at log level 1) and notes what
@@ -87,6 +89,8 @@ class MessageCatcher : public CoinMessageHandler {
     if (findings_->echo) std::fprintf(stderr, "%s\n", line.c_str());
     if (line.find("MIPStart provided solution") != std::string::npos) {
       findings_->accepted = true;
+      findings_->acceptedSeconds =
+          std::chrono::duration<double>(Clock::now() - findings_->start).count();
       const auto pos = line.find("cost");
       if (pos != std::string::npos) findings_->cost = std::atof(line.c_str() + pos + 4);
     }
@@ -185,6 +189,7 @@ class CbcSolverBackend : public MilpSolver {
     std::vector<const char*> argv;
     for (const auto& a : args) argv.push_back(a.c_str());
     shared->start = Clock::now();
+    findings->start = shared->start;
     int rc = 0;
     try {
       rc = CbcMain1(static_cast<int>(argv.size()), argv.data(), model, noCallback, data);
@@ -232,10 +237,9 @@ class CbcSolverBackend : public MilpSolver {
             result.trajectory.front().objective > findings->cost + 1e-6)
           result.trajectory.insert(
               result.trajectory.begin(),
-              {std::isfinite(shared->preSearchSeconds)
-                   ? shared->preSearchSeconds
-                   : (result.trajectory.empty() ? result.seconds
-                                                : result.trajectory.front().seconds),
+              // Dated when CBC took it: its injection event, else its message (never the
+              // end of the solve, which would make the start look useless until then).
+              {std::min(shared->preSearchSeconds, findings->acceptedSeconds),
                findings->cost, -kInf});
       } else if (findings->partial && !findings->rejected) {
         // A completed partial start arrives as an incumbent before the search proper.

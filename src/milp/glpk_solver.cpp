@@ -27,6 +27,7 @@ struct CallbackState {
   bool interrupted = false;
   long long nodeLimit = 0;
   bool nodeLimitHit = false;
+  double timeLimitSeconds = kInf;  ///< wall clock, from `start` (GLPK's tm_lim is per call)
 };
 
 // GLPK's bound kind for [lower, upper] (infinite ends allowed), with the values it wants.
@@ -51,6 +52,10 @@ void callback(glp_tree* tree, void* info) {
   if (interruptRequested()) {
     s->interrupted = true;
     glp_ios_terminate(tree);
+    return;
+  }
+  if (std::chrono::duration<double>(Clock::now() - s->start).count() > s->timeLimitSeconds) {
+    glp_ios_terminate(tree);  // ends as GLP_ESTOP: a time limit, like GLP_ETMLIM
     return;
   }
   if (s->nodeLimit > 0 && total > s->nodeLimit) {
@@ -155,6 +160,7 @@ class GlpkSolverBackend : public MilpSolver {
       parm.cb_func = callback;
       parm.cb_info = &state;
       state.nodeLimit = options.nodeLimit;
+      state.timeLimitSeconds = options.timeLimitSeconds;
       rc = glp_intopt(lp, &parm);
     }
     result.seconds = std::chrono::duration<double>(Clock::now() - state.start).count();

@@ -67,8 +67,12 @@ struct BenchOptions {
 /// InputError when another bench holds the folder, or when it holds runs of other settings.
 int runBench(const BenchOptions& options);
 
-/// Reads runs.jsonl (a torn last line from an interrupted write is ignored).
+/// Reads runs.jsonl (a torn last line from an interrupted write is ignored; a missing file
+/// holds no runs). Every other line must be a run with the fields the summary reads
+/// (docs/formats.md), else InputError names the file, the line and the field.
 std::vector<nlohmann::json> readRuns(const std::string& path);
+/// The same, from the text of such a file; `path` names it in messages.
+std::vector<nlohmann::json> parseRuns(const std::string& text, const std::string& path);
 
 /// Per formulation and method: share proven optimal, median time to proof, median nodes,
 /// mean and standard deviation of time, time as a ratio to baseline and to oracle (median of
