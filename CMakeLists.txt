@@ -72,6 +72,7 @@ add_library(headstart
   src/search/subproblem.cpp
   src/search/repair.cpp
   src/search/lns.cpp
+  src/methods/methods.cpp
   src/bench/bench.cpp
   src/bench/report.cpp
   src/render/chart.cpp

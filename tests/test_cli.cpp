@@ -458,3 +458,25 @@ TEST(Cli, PartialSchedulesValidateAsInfeasibleNamingTheTasks) {
                           scratch("w.json").string());
   EXPECT_EQ(warm.status, 0) << warm.output;
 }
+
+// The registry's search methods and pipelines through `solve`: feasible schedules that
+// validate, with what the head start did and what stopped the method recorded.
+TEST(Cli, SearchMethodsAndPipelinesWriteFeasibleSchedules) {
+  const std::string inst = kData + "/yard.json";
+  for (const std::string args :
+       {" --method repair --warm-start edf", " --method lns --time-limit 1",
+        " --method repair+milp --warm-start edf",
+        " --method milp --warm-start edf --head-start lns --head-start-time 0.2"}) {
+    const auto out = scratch("s.json");
+    const CliRun r = run("solve " + inst + args + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << args << "\n" << r.output;
+    EXPECT_EQ(run("validate " + inst + " " + out.string()).status, 0) << args;
+    const auto doc = nlohmann::json::parse(headstart::readFile(out.string()));
+    EXPECT_TRUE(doc.contains("head_start")) << args;
+    EXPECT_TRUE(doc.contains("stop_reason")) << args;
+  }
+  const CliRun r =
+      run("solve " + inst + " --method cedf --warm-start edf --out " + scratch("x.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("take a start"));
+}

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
@@ -34,22 +36,19 @@ Command addSolve(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
-  cmd->add_option("--method", o->method,
-                  "milp (exact), edf, cedf (heuristics), bc or bcrl (the learned policies), "
-                  "repair (make --warm-start feasible by sub-MILPs) or lns (repair, then "
-                  "large-neighbourhood search for --time-limit seconds)")
-      ->check(CLI::IsMember({"milp", "edf", "cedf", "bc", "bcrl", "repair", "lns"}))
+  cmd->add_option("--method", o->method, "how to schedule:" + methodHelp())
+      ->check(CLI::IsMember(methodNames()))
       ->capture_default_str();
   cmd->add_option("--warm-start", o->warmStart,
-                  "milp, repair, lns: the start, a method (edf, cedf, bc, bcrl) or a schedule "
-                  "file (repair and lns default to cedf)");
+                  "the start of the methods that take one: a constructive method (" +
+                      fmt::format("{}", fmt::join(methodNames(MethodKind::Constructive), ", ")) +
+                      ") or a schedule file (search and pipelines default to cedf)");
   cmd->add_option("--head-start", o->headStart,
-                  "milp: polish the warm start before the proof: repair (feasible by sub-MILPs) "
-                  "or lns (repair, then --head-start-time seconds of large-neighbourhood "
-                  "search); the time counts against --time-limit")
+                  "milp: polish the warm start before the proof, the same as --method "
+                  "repair+milp or lns+milp; the time counts against --time-limit")
       ->check(CLI::IsMember({"repair", "lns"}));
   cmd->add_option("--head-start-time", o->headStartSeconds,
-                  "milp --head-start lns: seconds of LNS before the proof")
+                  "lns+milp: seconds of LNS before the proof")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   cmd->add_option("--repair-time", o->repairSeconds, "repair's time limit, seconds")
@@ -99,137 +98,106 @@ Command addSolve(CLI::App& app) {
       throw InputError("--model: only for --method or --warm-start bc|bcrl");
     o->milp.formulation = *formulationFromString(o->formulation);
     o->milp.objective = *objectiveFromString(o->objective);
-    const bool searchMethod = o->method == "repair" || o->method == "lns";
     if (!o->headStart.empty() && o->method != "milp")
       throw InputError("--head-start: only for --method milp (repair and lns are methods)");
     if (!o->headStart.empty() && o->warmStart.empty())
       throw InputError("--head-start: needs --warm-start (the schedule to polish)");
-    const auto t0 = std::chrono::steady_clock::now();
-    auto elapsed = [&] {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
-    // The start: a method's schedule or a file.
-    auto startSchedule = [&](const std::string& name) {
-      if (auto policy = makePolicy(name, o->model)) return policy->schedule(instance);
-      if (std::filesystem::exists(name)) return readSchedule(name, instance).schedule;
-      throw InputError("--warm-start: \"" + name +
-                       "\" is neither a method (edf, cedf, bc, bcrl) nor a schedule file");
-    };
-    if (o->method != "milp" && !searchMethod) {
-      if (!o->warmStart.empty())
-        throw InputError("--warm-start: only milp, repair and lns take a start");
-      const auto policy = makePolicy(o->method, o->model);
-      const Schedule s = policy->schedule(instance);
-      const double seconds = elapsed();
-      writeSchedule(o->out, instance, s, o->method, {{"method_seconds", seconds}});
-      const ValidationReport r = validateSchedule(instance, s);
-      resultStream(o->out) << fmt::format(
+    // `--method milp --head-start X` is the pipeline X+milp.
+    const std::string method = o->headStart.empty() ? o->method : o->headStart + "+milp";
+    const MethodInfo& info = *findMethod(method);
+    MethodContext ctx;
+    ctx.timeLimitSeconds = o->milp.solverOptions.timeLimitSeconds;
+    ctx.seed = o->lnsSeed;
+    ctx.model = o->model;
+    ctx.milp = o->milp;
+    ctx.repairSeconds = o->repairSeconds;
+    ctx.headStartSeconds = o->headStartSeconds;
+    ctx.startMode = *warmStartModeFromString(o->warmStartMode);
+    if (!o->warmStart.empty()) {
+      if (!info.takesStart)
+        throw InputError("--warm-start: only " +
+                         fmt::format("{}", fmt::join(methodNames(MethodKind::Exact), ", ")) +
+                         ", the search methods and the pipelines take a start");
+      const MethodInfo* startMethod = findMethod(o->warmStart);
+      if (startMethod && startMethod->kind == MethodKind::Constructive) {
+        ctx.startMethod = o->warmStart;
+      } else if (std::filesystem::exists(o->warmStart)) {
+        ctx.start = readSchedule(o->warmStart, instance).schedule;
+        ctx.startName = o->warmStart;
+      } else {
+        throw InputError("--warm-start: \"" + o->warmStart + "\" is neither a method (" +
+                         fmt::format("{}", fmt::join(methodNames(MethodKind::Constructive), ", ")) +
+                         ") nor a schedule file");
+      }
+    }
+    const MethodResult r = runMethod(method, instance, ctx);
+    if (!r.headStart.is_null())
+      spdlog::info("repair of {}: {}", r.startSource,
+                   r.headStart["repair"].value("message", std::string()));
+    if (r.headStart.contains("lns")) {
+      const auto& l = r.headStart["lns"];
+      spdlog::info("lns: makespan {:.2f} -> {:.2f} s in {} iterations, {} improvements ({:.2f} s)",
+                   l["start_makespan"].get<double>(), l["makespan"].get<double>(),
+                   l["iterations"].get<long long>(), l["improvements"].get<int>(),
+                   l["seconds"].get<double>());
+    }
+    std::ostream& out = resultStream(o->out);
+    if (info.kind == MethodKind::Constructive) {
+      writeSchedule(o->out, instance, *r.schedule, method, {{"method_seconds", r.seconds}});
+      const ValidationReport v = validateSchedule(instance, *r.schedule);
+      out << fmt::format(
           "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f})\nwrote {}\n",
-          o->method, r.makespan, r.numFeasible, instance.numTasks(),
-          qualityScore(instance, r).normalized, qualityScore(instance, r).raw, o->out);
+          method, v.makespan, v.numFeasible, instance.numTasks(),
+          qualityScore(instance, v).normalized, qualityScore(instance, v).raw, o->out);
       return 0;
     }
-    // Repair and LNS, alone (--method repair|lns) or as the head start of the proof.
-    const std::string stage = searchMethod ? o->method : o->headStart;
-    std::optional<Schedule> polished;
-    nlohmann::json headStartJson;
-    if (!stage.empty()) {
-      const std::string startName = o->warmStart.empty() ? "cedf" : o->warmStart;
-      const Schedule raw = startSchedule(startName);
-      RepairOptions ro;
-      ro.timeLimitSeconds = std::min(o->repairSeconds, o->milp.solverOptions.timeLimitSeconds);
-      const RepairResult rep = repairSchedule(instance, raw, ro);
-      spdlog::info("repair of {}: {} ({:.2f} s)", startName, rep.message, rep.seconds);
-      headStartJson = {{"start", startName},
-                       {"repair",
-                        {{"feasible", rep.schedule.has_value()},
-                         {"start_feasible", rep.startFeasible},
-                         {"violated_tasks", rep.violatedTasks},
-                         {"freed_tasks", rep.freedTasks},
-                         {"reassigned_tasks", rep.reassignedTasks},
-                         {"retimed_tasks", rep.retimedTasks},
-                         {"rounds", rep.rounds},
-                         {"seconds", rep.seconds},
-                         {"message", rep.message}}}};
-      if (!rep.schedule) {
-        resultStream(o->out) << "repair: no feasible schedule: " << rep.message << "\n";
-        if (searchMethod) return 1;
-      } else {
-        polished = rep.schedule;
+    if (info.kind == MethodKind::Search) {
+      if (!r.schedule || !r.feasible) {
+        out << method << ": no feasible schedule: " << r.message << "\n";
+        return r.status == SolveStatus::Interrupted ? 130 : 1;
       }
-      const bool runLns = stage == "lns" && polished;
-      if (runLns) {
-        LnsOptions lo;
-        lo.seed = o->lnsSeed;
-        lo.timeLimitSeconds =
-            searchMethod ? std::max(0.0, o->milp.solverOptions.timeLimitSeconds - elapsed())
-                         : o->headStartSeconds;
-        if (!searchMethod) lo.maxStall = 8;
-        const LnsResult lr = improveByLns(instance, *polished, lo);
-        spdlog::info(
-            "lns: makespan {:.2f} -> {:.2f} s in {} iterations, {} improvements ({:.2f} s)",
-            lr.startMakespan, lr.makespan, lr.iterations, lr.improvements, lr.seconds);
-        polished = lr.schedule;
-        nlohmann::json traj = nlohmann::json::array();
-        for (const auto& e : lr.trajectory) traj.push_back({e.seconds, e.objective});
-        headStartJson["lns"] = {{"start_makespan", lr.startMakespan},
-                                {"makespan", lr.makespan},
-                                {"iterations", lr.iterations},
-                                {"improvements", lr.improvements},
-                                {"seconds", lr.seconds},
-                                {"seed", o->lnsSeed},
-                                {"stop_reason", lr.stopReason},
-                                {"trajectory", traj}};
-      }
-      headStartJson["seconds"] = elapsed();
-      if (searchMethod) {
-        writeSchedule(o->out, instance, *polished, o->method,
-                      {{"method_seconds", elapsed()}, {"head_start", headStartJson}});
-        const ValidationReport r = validateSchedule(instance, *polished);
-        resultStream(o->out) << fmt::format("{}: makespan {:.2f} s, {}, wrote {}\n", o->method,
-                                            r.makespan, r.feasible ? "feasible" : "INFEASIBLE",
-                                            o->out);
-        return 0;
-      }
+      writeSchedule(o->out, instance, *r.schedule, method,
+                    {{"method_seconds", r.seconds},
+                     {"stop_reason", r.stopReason},
+                     {"head_start", r.headStart}});
+      out << fmt::format("{}: makespan {:.2f} s, feasible ({}), wrote {}\n", method, r.makespan,
+                         r.stopReason, o->out);
+      return r.status == SolveStatus::Interrupted ? 130 : 0;
     }
-    std::optional<WarmStart> start;
-    if (!o->warmStart.empty()) {
-      WarmStart ws;
-      ws.mode = *warmStartModeFromString(o->warmStartMode);
-      ws.source = o->warmStart;
-      ws.schedule = polished ? *polished : startSchedule(o->warmStart);
-      if (polished) ws.source += "+" + stage;
-      start = std::move(ws);
+    // The exact MILP, alone or after its head start.
+    if (!r.milp) {
+      // A pipeline whose repair proved the instance infeasible needs no proof of its own.
+      out << "no schedule: " << r.message << "\n";
+      return 1;
     }
-    // The head start's time counts against the limit.
-    o->milp.solverOptions.timeLimitSeconds =
-        std::max(0.01, o->milp.solverOptions.timeLimitSeconds - elapsed());
-    const MilpScheduleResult r = solveSchedulingMilp(instance, o->milp, start ? &*start : nullptr);
-    if (start && !r.startNote.empty()) spdlog::warn("{}", r.startNote);
-    if (r.solve.startGiven) spdlog::info("warm start: {}", r.solve.startNote);
-    std::ostream& out = resultStream(o->out);
+    const MilpScheduleResult& m = *r.milp;
+    if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);
+    if (m.solve.startGiven) spdlog::info("warm start: {}", m.solve.startNote);
     out << fmt::format(
         "milp ({}, {} formulation): {} after {:.2f} s, objective {}, bound {}, gap {}, {} nodes\n",
-        o->milp.solver, o->formulation, toString(r.solve.status), r.solve.seconds,
-        formatNumber(r.solve.objective), formatNumber(r.solve.bound),
-        std::isfinite(r.solve.gap) ? fmt::format("{:.2f}%", 100 * r.solve.gap) : "-",
-        r.solve.nodes);
-    const bool interrupted = r.solve.status == SolveStatus::Interrupted;
+        o->milp.solver, o->formulation, toString(m.solve.status), r.seconds,
+        formatNumber(m.solve.objective), formatNumber(m.solve.bound),
+        std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-",
+        m.solve.nodes);
+    const bool interrupted = r.status == SolveStatus::Interrupted;
     if (!r.schedule) {
-      const std::string why = r.readBackProblem.empty() ? r.solve.message : r.readBackProblem;
+      const std::string why = m.readBackProblem.empty() ? m.solve.message : m.readBackProblem;
       out << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
       // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
       // error is 3; an interrupted run 130, as shells report SIGINT.
       if (interrupted) return 130;
-      return r.solve.status == SolveStatus::Error ? 3 : 1;
+      return r.status == SolveStatus::Error ? 3 : 1;
     }
     // An interrupted solve still keeps its best schedule, marked as such.
-    nlohmann::json extra = {{"solve", solveStatsToJson(r, o->milp)}};
-    if (!headStartJson.is_null()) extra["head_start"] = headStartJson;
-    writeSchedule(o->out, instance, *r.schedule, "milp", extra);
-    const ValidationReport v = validateSchedule(instance, *r.schedule);
-    out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", v.makespan,
-                       v.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
+    nlohmann::json extra = {{"solve", solveStatsToJson(m, o->milp)},
+                            {"stop_reason", r.stopReason},
+                            {"method_seconds", r.seconds}};
+    if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
+    if (method != "milp" && !m.schedule)
+      out << "the proof found no incumbent of its own: the polished start is the answer\n";
+    writeSchedule(o->out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);
+    out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", r.makespan,
+                       r.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
     return interrupted ? 130 : 0;
   };
 }

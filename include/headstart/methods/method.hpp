@@ -1,0 +1,107 @@
+// One seam for every way of producing a schedule: the heuristics, the learned policies, the
+// exact MILP, repair, large-neighbourhood search and the pipelines that chain them. Each
+// takes the instance and a context (budget, seed, optional start) and returns one typed
+// result; one registry lists them, and the CLI's method lists and help, bench and the
+// contract test read it.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/schedule/schedule.hpp"
+
+namespace headstart {
+
+class Instance;
+
+enum class MethodKind {
+  Constructive,  ///< builds one schedule by dispatching (edf, cedf, bc, bcrl); takes no start
+  Exact,         ///< the full MILP (milp), optionally warm-started
+  Search,        ///< repair and LNS over sub-MILPs, from a start
+  Pipeline,      ///< a start polished by repair (and LNS), then the full MILP with it
+};
+std::string toString(MethodKind kind);
+
+struct MethodContext {
+  /// The whole budget, seconds: the start's method, repair, LNS and the proof all count.
+  double timeLimitSeconds = 60.0;
+  /// Seed of the LNS (the solver's seed is milp.solverOptions.seed).
+  std::uint64_t seed = 1;
+  /// The start of methods that take one: a schedule given here, else one made by
+  /// `startMethod` (a constructive method; its time counts), else the method's default
+  /// (cedf for search and pipelines, none for milp).
+  std::optional<Schedule> start;
+  std::string startMethod;
+  std::string startName;  ///< what the given start came from (a file), for records
+  WarmStartMode startMode = WarmStartMode::Full;
+  /// Model file of a learned method, as the method or as the start's method (empty: the
+  /// shipped model).
+  std::string model;
+  /// Solver, formulation, objective, threads, log level of every MILP solve; their time
+  /// limits are set from the budget.
+  MilpSolveOptions milp;
+  double repairSeconds = 30.0;  ///< repair's own cap (within the budget)
+  /// Pipelines: the LNS polish before the proof, and its stall limit (0: none).
+  double headStartSeconds = 1.0;
+  long long headStartStall = 8;
+  /// LNS iterations at most (0: until its time is up); with node-capped sub-solves, a
+  /// bound here makes LNS deterministic for a seed.
+  long long lnsIterations = 0;
+};
+
+struct MethodResult {
+  std::string method;
+  /// optimal (proven), feasible (a feasible schedule, not proven optimal), infeasible
+  /// (proven), no-solution (no feasible schedule; `schedule` may still hold an infeasible
+  /// one, e.g. a heuristic's), interrupted, error.
+  SolveStatus status = SolveStatus::Error;
+  /// What ended the method: "done" (a constructive method), "optimal", "infeasible",
+  /// "time-limit", "no-solution", "stall", "iterations", "interrupted", "error".
+  std::string stopReason;
+  std::optional<Schedule> schedule;
+  bool feasible = false;  ///< the validator's verdict on `schedule`
+  double makespan = 0.0;  ///< of `schedule`, as the validator measures it
+  double seconds = 0.0;   ///< the whole method
+  /// Every improving incumbent on the method's clock (seconds since it began, makespan; the
+  /// proof's bound where known), the start's own stages included.
+  std::vector<IncumbentEvent> trajectory;
+  double startSeconds = 0.0;      ///< making the start (its method)
+  double headStartSeconds = 0.0;  ///< repair and LNS before the proof
+  /// The start as given or made, and as handed on (after repair and LNS); empty without one.
+  std::optional<Schedule> rawStart, usedStart;
+  std::string startSource;  ///< its name: a method, a file, "given"
+  /// The full MILP's result (Exact and Pipeline methods), on the method's clock.
+  std::optional<MilpScheduleResult> milp;
+  /// What repair and LNS did (the `head_start` member of schedule files and bench runs).
+  nlohmann::json headStart;
+  std::string message;  ///< a note or why it failed
+};
+
+struct MethodInfo {
+  std::string name;
+  MethodKind kind;
+  std::string description;
+  bool takesStart;
+};
+
+/// Every registered method, in a fixed order.
+const std::vector<MethodInfo>& methodRegistry();
+/// The method of that name, or nullptr.
+const MethodInfo* findMethod(const std::string& name);
+/// The names, optionally only those of one kind.
+std::vector<std::string> methodNames();
+std::vector<std::string> methodNames(MethodKind kind);
+/// "name: description" lines, for help texts.
+std::string methodHelp();
+
+/// Runs a registered method. Throws InputError for an unknown name, for a start given to a
+/// method that takes none, or for a start method that is not constructive.
+MethodResult runMethod(const std::string& name, const Instance& instance,
+                       const MethodContext& context = {});
+
+}  // namespace headstart

@@ -1,0 +1,331 @@
+#include "headstart/methods/method.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/learn/gnn_policy.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const std::vector<MethodInfo> kMethods = {
+    {"edf", MethodKind::Constructive,
+     "earliest deadline first, to the agent that finishes first (ignores order constraints)",
+     false},
+    {"cedf", MethodKind::Constructive,
+     "constraint-aware EDF: only tasks whose predecessors are scheduled are eligible", false},
+    {"bc", MethodKind::Constructive, "the graph network trained by behaviour cloning", false},
+    {"bcrl", MethodKind::Constructive, "the network fine-tuned by reinforcement learning",
+     false},
+    {"milp", MethodKind::Exact, "the exact MILP (CBC or GLPK), warm-started when given a start",
+     true},
+    {"repair", MethodKind::Search,
+     "makes the start feasible by sub-MILPs around its violations (start: cedf by default)",
+     true},
+    {"lns", MethodKind::Search,
+     "repair, then large-neighbourhood search over sub-MILPs for the whole budget", true},
+    {"repair+milp", MethodKind::Pipeline,
+     "the start repaired, then handed to the exact MILP as its incumbent", true},
+    {"lns+milp", MethodKind::Pipeline,
+     "the start repaired and polished by a short LNS (head-start time), then the exact MILP",
+     true},
+};
+
+// A clock for one method run; every stage's events are put on it.
+struct Stopwatch {
+  Clock::time_point t0 = Clock::now();
+  double operator()() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+};
+
+// The validator's verdict on the result's schedule, and the status that follows from it for
+// methods that prove nothing.
+void judge(const Instance& instance, MethodResult& r) {
+  if (!r.schedule) {
+    r.feasible = false;
+    return;
+  }
+  const ValidationReport v = validateSchedule(instance, *r.schedule);
+  r.feasible = v.feasible;
+  r.makespan = v.makespan;
+}
+
+// The start: given, made by a constructive method (timed), or the method's default.
+void makeStart(const Instance& instance, const MethodContext& ctx, const std::string& fallback,
+               const Stopwatch& clock, MethodResult& r) {
+  if (ctx.start) {
+    r.rawStart = ctx.start;
+    r.startSource = ctx.startName.empty() ? "given" : ctx.startName;
+    return;
+  }
+  const std::string name = ctx.startMethod.empty() ? fallback : ctx.startMethod;
+  if (name.empty()) return;
+  const MethodInfo* info = findMethod(name);
+  if (!info || info->kind != MethodKind::Constructive)
+    throw InputError(fmt::format("start: \"{}\" is not a constructive method ({})", name,
+                                 fmt::join(methodNames(MethodKind::Constructive), ", ")));
+  r.rawStart = makePolicy(name, ctx.model)->schedule(instance);
+  r.startSource = name;
+  r.startSeconds = clock();
+}
+
+MethodResult runConstructive(const std::string& name, const Instance& instance,
+                             const MethodContext& ctx) {
+  const Stopwatch clock;
+  MethodResult r;
+  r.schedule = makePolicy(name, ctx.model)->schedule(instance);
+  r.seconds = clock();
+  judge(instance, r);
+  r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
+  r.stopReason = "done";
+  if (r.feasible) r.trajectory.push_back({r.seconds, r.makespan, -kInf});
+  return r;
+}
+
+// Repair, then (lns) LNS for `lnsSeconds`: the head start of pipelines, or the whole of the
+// search methods. Leaves r.usedStart empty when repair found nothing.
+void polish(const Instance& instance, const MethodContext& ctx, bool lns, double lnsSeconds,
+            long long stall, const Stopwatch& clock, MethodResult& r) {
+  const double begin = clock();
+  RepairOptions ro;
+  ro.timeLimitSeconds = std::max(0.01, std::min(ctx.repairSeconds, ctx.timeLimitSeconds - begin));
+  const RepairResult rep = repairSchedule(instance, *r.rawStart, ro);
+  r.headStart = {{"start", r.startSource},
+                 {"repair",
+                  {{"feasible", rep.schedule.has_value()},
+                   {"start_feasible", rep.startFeasible},
+                   {"proven_infeasible", rep.provenInfeasible},
+                   {"violated_tasks", rep.violatedTasks},
+                   {"freed_tasks", rep.freedTasks},
+                   {"reassigned_tasks", rep.reassignedTasks},
+                   {"retimed_tasks", rep.retimedTasks},
+                   {"rounds", rep.rounds},
+                   {"seconds", rep.seconds},
+                   {"message", rep.message}}}};
+  r.message = rep.message;
+  if (rep.provenInfeasible) r.status = SolveStatus::Infeasible;
+  if (!rep.schedule) return;
+  r.usedStart = rep.schedule;
+  r.trajectory.push_back({clock(), makespan(*rep.schedule), -kInf});
+  if (!lns) return;
+  LnsOptions lo;
+  lo.seed = ctx.seed;
+  lo.timeLimitSeconds = std::max(0.0, lnsSeconds);
+  lo.maxStall = stall;
+  lo.maxIterations = ctx.lnsIterations;
+  const double at = clock();
+  const LnsResult lr = improveByLns(instance, *r.usedStart, lo);
+  for (const auto& e : lr.trajectory) r.trajectory.push_back({at + e.seconds, e.objective, -kInf});
+  r.usedStart = lr.schedule;
+  nlohmann::json traj = nlohmann::json::array();
+  for (const auto& e : lr.trajectory) traj.push_back({e.seconds, e.objective});
+  r.headStart["lns"] = {{"start_makespan", lr.startMakespan},
+                        {"makespan", lr.makespan},
+                        {"iterations", lr.iterations},
+                        {"improvements", lr.improvements},
+                        {"seconds", lr.seconds},
+                        {"seed", ctx.seed},
+                        {"stop_reason", lr.stopReason},
+                        {"trajectory", traj}};
+  r.stopReason = lr.stopReason;
+}
+
+MethodResult runSearch(const std::string& name, const Instance& instance,
+                       const MethodContext& ctx) {
+  const Stopwatch clock;
+  MethodResult r;
+  makeStart(instance, ctx, "cedf", clock, r);
+  const bool lns = name == "lns";
+  polish(instance, ctx, lns, ctx.timeLimitSeconds - clock(), 0, clock, r);
+  r.headStartSeconds = clock() - r.startSeconds;
+  r.headStart["seconds"] = r.headStartSeconds;
+  r.schedule = r.usedStart;
+  r.seconds = clock();
+  judge(instance, r);
+  if (r.status != SolveStatus::Infeasible)
+    r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
+  if (interruptRequested()) r.status = SolveStatus::Interrupted;
+  if (r.status == SolveStatus::Interrupted)
+    r.stopReason = "interrupted";
+  else if (!lns || r.stopReason.empty())
+    r.stopReason = r.status == SolveStatus::Infeasible ? "infeasible"
+                   : r.feasible                        ? "done"
+                                                       : "no-solution";
+  return r;
+}
+
+// The full MILP with whatever start there is, on the method's clock.
+void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
+           MethodResult& r) {
+  std::optional<WarmStart> start;
+  const std::optional<Schedule>& handed = r.usedStart ? r.usedStart : r.rawStart;
+  if (handed) start = WarmStart{*handed, ctx.startMode, r.startSource};
+  if (r.usedStart && start) start->source += r.headStart.contains("lns") ? "+lns" : "+repair";
+  const double offset = clock();
+  MilpSolveOptions o = ctx.milp;
+  o.solverOptions.timeLimitSeconds = std::max(0.01, ctx.timeLimitSeconds - offset);
+  MilpScheduleResult m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
+  for (const auto& e : m.solve.trajectory)
+    if (r.trajectory.empty() || e.objective < r.trajectory.back().objective - 1e-9)
+      r.trajectory.push_back({offset + e.seconds, e.objective, e.bound});
+  // A solver's last incumbent can be missing from its events (CBC finds some in places its
+  // event handler does not see): the trajectory ends with the solution returned.
+  if (std::isfinite(m.solve.objective) &&
+      (r.trajectory.empty() || m.solve.objective < r.trajectory.back().objective - 1e-9))
+    r.trajectory.push_back(
+        {std::max(r.trajectory.empty() ? 0.0 : r.trajectory.back().seconds,
+                  offset + std::min(m.solve.secondsToBest, m.solve.seconds)),
+         m.solve.objective, m.solve.bound});
+  m.solve.seconds += offset;
+  m.solve.secondsToBest += offset;
+  m.solve.secondsToProof += offset;
+  m.solve.secondsToFirst = r.trajectory.empty() ? kInf : r.trajectory.front().seconds;
+  r.status = m.solve.status;
+  r.schedule = m.schedule;
+  // The proof may end without an incumbent of its own while the head start had one: the
+  // polished start is then the answer (it is feasible), and the status says so.
+  if (!r.schedule && r.usedStart && r.status != SolveStatus::Interrupted &&
+      r.status != SolveStatus::Error) {
+    r.schedule = r.usedStart;
+    r.status = SolveStatus::Feasible;
+  }
+  r.message = m.solve.message.empty() ? m.readBackProblem : m.solve.message;
+  r.milp = std::move(m);
+  switch (r.status) {
+    case SolveStatus::Optimal:
+      r.stopReason = "optimal";
+      break;
+    case SolveStatus::Infeasible:
+      r.stopReason = "infeasible";
+      break;
+    case SolveStatus::Interrupted:
+      r.stopReason = "interrupted";
+      break;
+    case SolveStatus::Error:
+      r.stopReason = "error";
+      break;
+    default:
+      r.stopReason = r.milp->solve.nodes > 0 && o.solverOptions.nodeLimit > 0 &&
+                             r.milp->solve.nodes >= o.solverOptions.nodeLimit
+                         ? "node-limit"
+                         : "time-limit";
+  }
+}
+
+MethodResult runExact(const Instance& instance, const MethodContext& ctx) {
+  const Stopwatch clock;
+  MethodResult r;
+  makeStart(instance, ctx, "", clock, r);
+  prove(instance, ctx, clock, r);
+  r.seconds = clock();
+  judge(instance, r);
+  return r;
+}
+
+MethodResult runPipeline(const std::string& name, const Instance& instance,
+                         const MethodContext& ctx) {
+  const Stopwatch clock;
+  MethodResult r;
+  makeStart(instance, ctx, "cedf", clock, r);
+  polish(instance, ctx, name == "lns+milp", ctx.headStartSeconds, ctx.headStartStall, clock, r);
+  r.headStartSeconds = clock() - r.startSeconds;
+  r.headStart["seconds"] = r.headStartSeconds;
+  if (r.status == SolveStatus::Infeasible) {
+    // Repair freed every task and the MILP of them all is infeasible: that is the proof.
+    r.seconds = clock();
+    r.stopReason = "infeasible";
+    return r;
+  }
+  prove(instance, ctx, clock, r);
+  r.seconds = clock();
+  judge(instance, r);
+  return r;
+}
+
+}  // namespace
+
+std::string toString(MethodKind kind) {
+  switch (kind) {
+    case MethodKind::Constructive:
+      return "constructive";
+    case MethodKind::Exact:
+      return "exact";
+    case MethodKind::Search:
+      return "search";
+    case MethodKind::Pipeline:
+      return "pipeline";
+  }
+  return "?";
+}
+
+const std::vector<MethodInfo>& methodRegistry() {
+  return kMethods;
+}
+
+const MethodInfo* findMethod(const std::string& name) {
+  for (const MethodInfo& m : kMethods)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+std::vector<std::string> methodNames() {
+  std::vector<std::string> out;
+  for (const MethodInfo& m : kMethods) out.push_back(m.name);
+  return out;
+}
+
+std::vector<std::string> methodNames(MethodKind kind) {
+  std::vector<std::string> out;
+  for (const MethodInfo& m : kMethods)
+    if (m.kind == kind) out.push_back(m.name);
+  return out;
+}
+
+std::string methodHelp() {
+  std::string out;
+  for (const MethodInfo& m : kMethods) out += fmt::format("\n  {:12} {}", m.name, m.description);
+  return out;
+}
+
+MethodResult runMethod(const std::string& name, const Instance& instance,
+                       const MethodContext& context) {
+  const MethodInfo* info = findMethod(name);
+  if (!info)
+    throw InputError(
+        fmt::format("method \"{}\" is not registered ({})", name, fmt::join(methodNames(), ", ")));
+  if (!info->takesStart && (context.start || !context.startMethod.empty()))
+    throw InputError(fmt::format("method {}: takes no start", name));
+  if (!std::isfinite(context.timeLimitSeconds) || context.timeLimitSeconds <= 0)
+    throw InputError(fmt::format("method {}: time limit {} is not a positive number of seconds",
+                                 name, context.timeLimitSeconds));
+  MethodResult r;
+  switch (info->kind) {
+    case MethodKind::Constructive:
+      r = runConstructive(name, instance, context);
+      break;
+    case MethodKind::Exact:
+      r = runExact(instance, context);
+      break;
+    case MethodKind::Search:
+      r = runSearch(name, instance, context);
+      break;
+    case MethodKind::Pipeline:
+      r = runPipeline(name, instance, context);
+      break;
+  }
+  r.method = name;
+  return r;
+}
+
+}  // namespace headstart

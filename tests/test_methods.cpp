@@ -1,0 +1,171 @@
+// The contract every registered method keeps (issue 10, "one method seam"): structurally
+// valid schedules, a reported feasibility equal to the validator's, a status consistent with
+// both, an incumbent trajectory on the method's clock, and, between the exact methods, the
+// same proven optimum whatever the start and its polish.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <set>
+
+#include "fixtures.hpp"
+#include "headstart/core/error.hpp"
+#include "headstart/gen/generator.hpp"
+#include "headstart/methods/method.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+
+using namespace headstart;
+using ::testing::HasSubstr;
+
+namespace {
+
+bool available(const MethodInfo& m) {
+#ifndef HEADSTART_TEST_LEARNED
+  if (m.name == "bc" || m.name == "bcrl") return false;
+#endif
+  (void)m;
+  return true;
+}
+
+MethodContext context() {
+  MethodContext c;
+  c.timeLimitSeconds = 60;  // small instances: every solve proves long before (nothing timed)
+  c.headStartSeconds = 0.2;
+  c.lnsIterations = 20;  // lns would otherwise search for the whole budget
+  return c;
+}
+
+void checkContract(const Instance& inst, const MethodResult& r, const std::string& what) {
+  SCOPED_TRACE(what);
+  if (r.schedule) {
+    ASSERT_EQ(static_cast<int>(r.schedule->tasks.size()), inst.numTasks());
+    for (int k = 0; k < inst.numTasks(); ++k) {
+      const int a = r.schedule->tasks[k].agent;
+      if (a < 0) continue;  // unscheduled: allowed, and then infeasible
+      ASSERT_LT(a, inst.numAgents());
+      EXPECT_TRUE(inst.canDo(a, k)) << "task " << k << " on agent " << a;
+    }
+    const ValidationReport v = validateSchedule(inst, *r.schedule);
+    EXPECT_EQ(r.feasible, v.feasible);
+    if (v.feasible) {
+      EXPECT_NEAR(r.makespan, v.makespan, 1e-9);
+    }
+  } else {
+    EXPECT_FALSE(r.feasible);
+  }
+  switch (r.status) {
+    case SolveStatus::Optimal:
+    case SolveStatus::Feasible:
+      EXPECT_TRUE(r.schedule && r.feasible) << toString(r.status);
+      break;
+    case SolveStatus::Infeasible:
+      EXPECT_FALSE(r.feasible);
+      break;
+    case SolveStatus::NoSolution:
+      EXPECT_FALSE(r.feasible);
+      break;
+    default:
+      ADD_FAILURE() << "status " << toString(r.status) << ": " << r.message;
+  }
+  EXPECT_FALSE(r.stopReason.empty());
+  double lastT = 0, lastObj = kInf;
+  for (const auto& e : r.trajectory) {
+    EXPECT_GE(e.seconds, lastT - 1e-9);
+    EXPECT_LE(e.seconds, r.seconds + 1e-9);
+    EXPECT_LT(e.objective, lastObj + 1e-9);
+    lastT = e.seconds, lastObj = e.objective;
+  }
+  if (r.feasible && !r.trajectory.empty()) {
+    // The makespan objective's tie terms are tiny: the last incumbent is the schedule's.
+    EXPECT_NEAR(r.trajectory.back().objective, r.makespan, 1e-3 * r.makespan)
+        << r.trajectory.size() << " events, first " << r.trajectory.front().objective
+        << (r.milp ? fmt::format(", milp objective {}", r.milp->solve.objective) : "");
+  }
+}
+
+}  // namespace
+
+TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
+  ASSERT_GE(methodRegistry().size(), 9u);
+  std::set<std::string> names;
+  for (const MethodInfo& m : methodRegistry()) {
+    EXPECT_TRUE(names.insert(m.name).second) << m.name << " registered twice";
+    EXPECT_FALSE(m.description.empty()) << m.name;
+    EXPECT_EQ(findMethod(m.name), &m);
+  }
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const int agents = 2 + static_cast<int>(seed), tasks = 4 + 2 * static_cast<int>(seed);
+    const Instance inst = generateInstance(test::paramsOfSize(agents, tasks), 700 + seed);
+    std::vector<double> proven;
+    for (const MethodInfo& m : methodRegistry()) {
+      if (!available(m)) continue;
+      const std::string what = fmt::format("{} on {} x {} seed {}", m.name, agents, tasks, seed);
+      const MethodResult r = runMethod(m.name, inst, context());
+      EXPECT_EQ(r.method, m.name);
+      checkContract(inst, r, what);
+      if (m.kind == MethodKind::Exact || m.kind == MethodKind::Pipeline) {
+        ASSERT_EQ(r.status, SolveStatus::Optimal) << what << ": " << r.message;
+        proven.push_back(r.makespan);
+        ASSERT_TRUE(r.milp.has_value()) << what;
+      }
+      if (m.kind == MethodKind::Search) {
+        // A witness exists, so repair must find a feasible schedule; LNS is no worse than
+        // the repaired start it began from.
+        EXPECT_TRUE(r.feasible) << what << ": " << r.message;
+        ASSERT_TRUE(r.rawStart && r.usedStart) << what;
+        ASSERT_FALSE(r.trajectory.empty()) << what;
+        EXPECT_LE(r.makespan, r.trajectory.front().objective + 1e-9) << what;
+      }
+      if (m.kind == MethodKind::Pipeline) {
+        EXPECT_TRUE(r.headStart.contains("repair")) << what;
+        EXPECT_EQ(r.headStart.contains("lns"), m.name == "lns+milp") << what;
+        EXPECT_LE(r.headStartSeconds, r.seconds) << what;
+      }
+    }
+    ASSERT_FALSE(proven.empty());
+    for (double p : proven) EXPECT_NEAR(p, proven.front(), 1e-5 * proven.front()) << seed;
+  }
+}
+
+TEST(Methods, StartsAreTakenOnlyWhereTheyMeanSomething) {
+  const Instance inst = generateInstance(test::paramsOfSize(3, 6), 5);
+  MethodContext c = context();
+  c.startMethod = "edf";
+  EXPECT_THAT([&] { runMethod("cedf", inst, c); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("takes no start")));
+  c.startMethod = "lns";
+  EXPECT_THAT([&] { runMethod("repair", inst, c); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("not a constructive method")));
+  EXPECT_THAT([&] { runMethod("simplex", inst, context()); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("not registered")));
+  // A given start is used as given, and named.
+  c.startMethod.clear();
+  c.start = runMethod("edf", inst, context()).schedule;
+  c.startName = "my.json";
+  const MethodResult r = runMethod("repair+milp", inst, c);
+  EXPECT_EQ(r.startSource, "my.json");
+  ASSERT_TRUE(r.rawStart);
+  EXPECT_EQ(r.rawStart->tasks.size(), c.start->tasks.size());
+  checkContract(inst, r, "repair+milp from a given start");
+}
+
+TEST(Methods, AnInfeasibleInstanceIsProvenSoOrHasNoSolution) {
+  InstanceData d = test::smallSite();
+  d.obstacles.clear();
+  d.agents.resize(1);
+  d.tasks.resize(2);
+  d.tasks[0] = {"t0", {2, 3}, 0, 12, {10}};
+  d.tasks[1] = {"t1", {2, 4}, 0, 12, {10}};
+  const Instance inst = test::plannedSmall(d);
+  for (const MethodInfo& m : methodRegistry()) {
+    if (!available(m)) continue;
+    const MethodResult r = runMethod(m.name, inst, context());
+    checkContract(inst, r, m.name + " on an infeasible instance");
+    EXPECT_FALSE(r.feasible) << m.name;
+    if (m.kind != MethodKind::Constructive) {
+      EXPECT_EQ(r.status, SolveStatus::Infeasible) << m.name << ": " << r.message;
+    }
+  }
+}
