@@ -32,6 +32,7 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -451,66 +452,63 @@ int runBench(const BenchOptions& options) {
               if (progress) progress->update(finished += workers);
               continue;
             }
-            std::optional<WarmStart> start;
-            double methodSeconds = 0.0, headSeconds = 0.0;
-            json headStart;
-            // Incumbents the head start found before the proof began, on the run's clock.
-            std::vector<std::pair<double, double>> incumbents;
+            // The start: the oracle's reference, or a policy's schedule (timed, the policy
+            // loaded beforehand); then the registry's milp, or its pipeline START+STAGE.
+            MethodContext ctx;
+            ctx.timeLimitSeconds = options.timeLimitSeconds;
+            ctx.seed = static_cast<std::uint64_t>(seed);
+            ctx.milp.solver = options.solver;
+            ctx.milp.formulation = f;
+            ctx.milp.solverOptions.seed = seed;
+            ctx.startMode = method.mode;
+            ctx.repairSeconds = std::min(10.0, options.timeLimitSeconds);
+            ctx.headStartSeconds = options.headStartSeconds;
+            ctx.headStartStall = options.headStartStall;
+            double methodSeconds = 0.0;
             const auto t0 = std::chrono::steady_clock::now();
-            auto since = [&] {
-              return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            };
             if (method.name == "oracle") {
-              start = WarmStart{ref.schedule, method.mode, "oracle"};
+              ctx.start = ref.schedule;
+              ctx.startName = "oracle";
             } else if (method.name != "baseline") {
-              const auto& policy = policies.at(method.name);
-              Schedule s = policy->schedule(inst);
-              methodSeconds = since();
-              start = WarmStart{std::move(s), method.mode, method.name};
-            }
-            if (start && !method.stage.empty()) {
-              RepairOptions ro;
-              ro.timeLimitSeconds = std::min(10.0, options.timeLimitSeconds);
-              const RepairResult rep = repairSchedule(inst, start->schedule, ro);
-              headStart = {{"repair_feasible", rep.schedule.has_value()},
-                           {"repair_seconds", rep.seconds},
-                           {"repair_reassigned", rep.reassignedTasks},
-                           {"repair_freed", rep.freedTasks}};
-              if (rep.schedule) {
-                start->schedule = *rep.schedule;
-                incumbents.emplace_back(since(), makespan(*rep.schedule));
-                if (method.stage == "lns") {
-                  LnsOptions lo;
-                  lo.seed = static_cast<std::uint64_t>(seed);
-                  lo.timeLimitSeconds = options.headStartSeconds;
-                  lo.maxStall = options.headStartStall;
-                  const double lnsAt = since();
-                  const LnsResult lr = improveByLns(inst, start->schedule, lo);
-                  for (const auto& e : lr.trajectory)
-                    incumbents.emplace_back(lnsAt + e.seconds, e.objective);
-                  start->schedule = lr.schedule;
-                  headStart["lns_iterations"] = lr.iterations;
-                  headStart["lns_makespan"] = lr.makespan;
-                }
-              }
-              headSeconds = since() - methodSeconds;
-              headStart["seconds"] = headSeconds;
+              ctx.start = policies.at(method.name)->schedule(inst);
+              ctx.startName = method.name;
+              methodSeconds =
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             }
             // Every method's time counts whole: policy, head start and proof.
-            const double offset = since();
-            MilpSolveOptions o;
-            o.solver = options.solver;
-            o.formulation = f;
-            o.solverOptions.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds - offset);
-            o.solverOptions.seed = seed;
-            MilpScheduleResult r = solveSchedulingMilp(inst, o, start ? &*start : nullptr);
-            if (r.solve.status == SolveStatus::Interrupted) return;  // not a result
-            for (const auto& e : r.solve.trajectory)
-              incumbents.emplace_back(offset + e.seconds, e.objective);
+            ctx.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds - methodSeconds);
+            const MethodResult mr =
+                runMethod(method.stage.empty() ? "milp" : method.stage + "+milp", inst, ctx);
+            if (mr.status == SolveStatus::Interrupted) return;  // not a result
+            const double offset = methodSeconds;
+            std::vector<std::pair<double, double>> incumbents;
+            for (const auto& e : mr.trajectory) incumbents.emplace_back(offset + e.seconds, e.objective);
+            MilpScheduleResult r;
+            if (mr.milp) {
+              r = *mr.milp;
+            } else {
+              r.solve.status = mr.status;  // the head start's repair proved infeasibility
+              r.solve.seconds = mr.seconds;
+            }
             r.solve.seconds += offset;
             r.solve.secondsToFirst = incumbents.empty() ? kInf : incumbents.front().first;
             r.solve.secondsToBest += offset;
             r.solve.secondsToProof += offset;
+            const double headSeconds = mr.headStartSeconds;
+            json headStart;
+            if (!method.stage.empty() && !mr.headStart.is_null()) {
+              const json& rep = mr.headStart.at("repair");
+              headStart = {{"repair_feasible", rep.at("feasible")},
+                           {"repair_seconds", rep.at("seconds")},
+                           {"repair_reassigned", rep.at("reassigned_tasks")},
+                           {"repair_freed", rep.at("freed_tasks")},
+                           {"seconds", headSeconds}};
+              if (mr.headStart.contains("lns")) {
+                headStart["lns_iterations"] = mr.headStart["lns"]["iterations"];
+                headStart["lns_makespan"] = mr.headStart["lns"]["makespan"];
+              }
+            }
+            const std::optional<Schedule>& handed = mr.usedStart ? mr.usedStart : mr.rawStart;
             json rec = {
                 {"instance", stem},
                 {"fingerprint", inst.fingerprint()},
@@ -541,8 +539,8 @@ int runBench(const BenchOptions& options) {
                 {"host", prov.host},
                 {"cpu", prov.cpu}};
             if (!headStart.is_null()) rec["head_start"] = headStart;
-            if (start) {
-              const ValidationReport v = validateSchedule(inst, start->schedule);
+            if (handed) {
+              const ValidationReport v = validateSchedule(inst, *handed);
               rec["start_feasible"] = v.feasible;
               rec["start_score"] = qualityScore(inst, v).raw;
               rec["start_makespan"] = v.makespan;
