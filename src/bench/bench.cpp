@@ -61,11 +61,13 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   if (const auto plus = m.name.find('+'); plus != std::string::npos) {
     m.stage = m.name.substr(plus + 1);
     m.name = m.name.substr(0, plus);
-    if (m.stage != "repair" && m.stage != "lns") return std::nullopt;
+    const MethodInfo* pipeline = findMethod(m.stage + "+milp");
+    if (!pipeline || pipeline->kind != MethodKind::Pipeline) return std::nullopt;
     if (m.name == "baseline") return std::nullopt;
   }
   if (m.name == "baseline") return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
-  if (m.name == "oracle" || makeHeuristicPolicy(m.name) || isLearnedPolicy(m.name)) return m;
+  const MethodInfo* info = findMethod(m.name);
+  if (m.name == "oracle" || (info && info->kind == MethodKind::Constructive)) return m;
   return std::nullopt;
 }
 

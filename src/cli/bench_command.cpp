@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/bench/bench.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -39,8 +40,9 @@ Command addBench(CLI::App& app) {
                   "Options given explicitly override the preset")
       ->check(CLI::IsMember({"quick", "paper", "scale"}));
   cmd->add_option("--methods", o->methods,
-                  "comma-separated: baseline (cold), oracle (best known solution), edf, cedf, bc, "
-                  "bcrl (the learned policies); START+repair (the start made feasible by "
+                  "comma-separated: baseline (cold), oracle (best known solution), " +
+                      joinNames(methodNames(MethodKind::Constructive)) +
+                      " (a constructive method's start); START+repair (the start made feasible by "
                   "sub-MILPs) and START+lns (repaired, then --head-start-time s of "
                   "large-neighbourhood search) before the proof, e.g. bcrl+lns; "
                   "add :assignment for an assignment-only start (e.g. cedf:assignment)")

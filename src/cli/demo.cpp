@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/bench/bench.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
@@ -66,7 +67,7 @@ Command addDemo(CLI::App& app) {
     };
     std::vector<Row> rows;
     std::map<std::string, Schedule> starts;
-    for (const std::string name : {"edf", "cedf", "bc", "bcrl"}) {
+    for (const std::string& name : methodNames(MethodKind::Constructive)) {
       const auto policy = makePolicy(name);  // bc, bcrl: the shipped models
       const auto t0 = std::chrono::steady_clock::now();
       const Schedule s = policy->schedule(instance);
@@ -121,8 +122,10 @@ Command addDemo(CLI::App& app) {
     bench.jobs = o->jobs;
     bench.timeLimitSeconds = preset.timeLimitSeconds;
     bench.oracleTimeLimitSeconds = preset.oracleTimeLimitSeconds;
-    for (const char* m : {"baseline", "edf", "cedf", "bc", "bcrl", "oracle"})
-      bench.methods.push_back(*parseBenchMethod(m));
+    std::vector<std::string> methods = methodNames(MethodKind::Constructive);
+    methods.insert(methods.begin(), "baseline");
+    methods.push_back("oracle");
+    for (const std::string& m : methods) bench.methods.push_back(*parseBenchMethod(m));
     GeneratorParams quick;
     quick.numAgents = preset.agents;
     quick.numTasks = preset.tasks;

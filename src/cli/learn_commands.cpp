@@ -20,6 +20,7 @@
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/expert.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/learn/train.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
@@ -253,7 +254,7 @@ Command addEvaluate(CLI::App& app) {
       "compare scheduling policies (no solver): feasibility, quality score, makespan "
       "gap to the best known schedule, time per instance");
   struct Opts {
-    std::string instances, best, methods = "edf,cedf,bc,bcrl", out;
+    std::string instances, best, methods = joinNames(methodNames(MethodKind::Constructive), ","), out;
     std::vector<std::string> models;
     int repeats = 3;
   };
@@ -261,7 +262,9 @@ Command addEvaluate(CLI::App& app) {
   cmd->add_option("--instances", o->instances, "folder of instance files")->required();
   cmd->add_option("--best", o->best,
                   "folder of best known schedules NAME.json (e.g. an expert folder's solutions/)");
-  cmd->add_option("--methods", o->methods, "comma-separated: edf, cedf, bc, bcrl")
+  cmd->add_option("--methods", o->methods,
+                  "comma-separated constructive methods: " +
+                      joinNames(methodNames(MethodKind::Constructive)))
       ->capture_default_str();
   cmd->add_option("--model", o->models, "NAME=FILE: model of a learned method; repeatable");
   cmd->add_option("--repeats", o->repeats, "timing repetitions per instance (median)")
@@ -278,8 +281,11 @@ Command addEvaluate(CLI::App& app) {
     std::vector<std::unique_ptr<Policy>> policies;
     std::vector<MethodRow> rows;
     for (const auto& m : splitList(o->methods)) {
+      const MethodInfo* info = findMethod(m);
+      if (!info || info->kind != MethodKind::Constructive)
+        throw InputError("--methods: \"" + m + "\" is not a constructive method (" +
+                         joinNames(methodNames(MethodKind::Constructive)) + ")");
       auto p = makePolicy(m, models.count(m) ? models[m] : "");
-      if (!p) throw InputError("--methods: unknown method \"" + m + "\"");
       policies.push_back(std::move(p));
       MethodRow row;
       row.name = m;

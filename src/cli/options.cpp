@@ -147,3 +147,13 @@ std::vector<std::string> splitList(const std::string& s) {
 }
 
 }  // namespace headstart::cli
+
+namespace headstart::cli {
+
+std::string joinNames(const std::vector<std::string>& names, const std::string& separator) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : separator) + n;
+  return out;
+}
+
+}  // namespace headstart::cli

@@ -38,5 +38,7 @@ void requireSeedRange(std::uint64_t seed, int count);
 void refuseBadNumbers(const CLI::App& app);
 /// Splits "a,b,c" (empty items dropped).
 std::vector<std::string> splitList(const std::string& text);
+/// The names joined by `separator` (for help texts and default lists).
+std::string joinNames(const std::vector<std::string>& names, const std::string& separator = ", ");
 
 }  // namespace headstart::cli
