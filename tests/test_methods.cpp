@@ -81,6 +81,7 @@ void checkContract(const Instance& inst, const MethodResult& r, const std::strin
     // The makespan objective's tie terms are tiny: the last incumbent is the schedule's.
     EXPECT_NEAR(r.trajectory.back().objective, r.makespan, 1e-3 * r.makespan)
         << r.trajectory.size() << " events, first " << r.trajectory.front().objective
+        << ", last at " << r.trajectory.back().seconds
         << (r.milp ? fmt::format(", milp objective {}", r.milp->solve.objective) : "");
   }
 }
@@ -124,6 +125,18 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
         EXPECT_LE(r.headStartSeconds, r.seconds) << what;
       }
     }
+    // Every hand-off of the polished start proves the same optimum.
+    for (const std::string handOff : {"cutoff", "both"})
+      for (const std::string pipeline : {"repair+milp", "lns+milp"}) {
+        MethodContext c = context();
+        c.handOff = handOff;
+        const MethodResult r = runMethod(pipeline, inst, c);
+        const std::string what = fmt::format("{} hand-off {} seed {}", pipeline, handOff, seed);
+        checkContract(inst, r, what);
+        ASSERT_EQ(r.status, SolveStatus::Optimal) << what << ": " << r.message;
+        proven.push_back(r.makespan);
+        EXPECT_EQ(r.headStart.value("hand_off", ""), handOff) << what;
+      }
     ASSERT_FALSE(proven.empty());
     for (double p : proven) EXPECT_NEAR(p, proven.front(), 1e-5 * proven.front()) << seed;
   }

@@ -308,15 +308,19 @@ void requireSameSettings(const BenchOptions& options) {
   settings["oracle_time_limit"] = options.oracleTimeLimitSeconds;
   settings["head_start_time"] = options.headStartSeconds;
   settings["head_start_stall"] = options.headStartStall;
+  settings["hand_off"] = options.handOff;
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
   if (fs::exists(path)) {
     const json old = parseJson(readFile(path), path);
-    for (const auto& [key, value] : settings.items())
-      if (old.contains(key) && old.at(key) != value)
+    for (const auto& [key, value] : settings.items()) {
+      // Folders made before the hand-off was a choice handed a start.
+      const json was = old.contains(key) ? old.at(key) : key == "hand_off" ? json("start") : json();
+      if (!was.is_null() && was != value)
         throw InputError(fmt::format(
             "{}: this folder holds runs made with {} = {}, not {}: use another --out, or the "
             "same settings to resume",
-            path, key, old.at(key).dump(), value.dump()));
+            path, key, was.dump(), value.dump()));
+    }
   }
   writeFileAtomic(path, prettyJson(settings));
 }
@@ -466,6 +470,7 @@ int runBench(const BenchOptions& options) {
             ctx.repairSeconds = std::min(10.0, options.timeLimitSeconds);
             ctx.headStartSeconds = options.headStartSeconds;
             ctx.headStartStall = options.headStartStall;
+            ctx.handOff = options.handOff;
             double methodSeconds = 0.0;
             const auto t0 = std::chrono::steady_clock::now();
             if (method.name == "oracle") {

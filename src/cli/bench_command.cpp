@@ -55,6 +55,11 @@ Command addBench(CLI::App& app) {
                   "(runs side by side compete for the machine: keep 1 for timings)")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
+  cmd->add_option("--hand-off", o->bench.handOff,
+                  "how START+repair and START+lns hand their start to the proof: start (a MIP "
+                  "start), cutoff (an objective cutoff just above its makespan) or both")
+      ->check(CLI::IsMember({"start", "cutoff", "both"}))
+      ->capture_default_str();
   cmd->add_option("--head-start-time", o->bench.headStartSeconds,
                   "LNS seconds of START+lns methods (counted in their time)")
       ->check(CLI::Range(0.0, 1e6))

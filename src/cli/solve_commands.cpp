@@ -29,7 +29,7 @@ Command addSolve(CLI::App& app) {
       "schedule an instance: exact MILP (warm-startable), a heuristic or a learned policy");
   struct Opts {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
-    std::string formulation = "strong", objective = "makespan", headStart;
+    std::string formulation = "strong", objective = "makespan", headStart, handOff = "start";
     double headStartSeconds = 1.0, repairSeconds = 30.0;
     std::uint64_t lnsSeed = 1;
     MilpSolveOptions milp;
@@ -47,6 +47,11 @@ Command addSolve(CLI::App& app) {
                   "milp: polish the warm start before the proof, the same as --method "
                   "repair+milp or lns+milp; the time counts against --time-limit")
       ->check(CLI::IsMember({"repair", "lns"}));
+  cmd->add_option("--hand-off", o->handOff,
+                  "repair+milp, lns+milp: hand the polished start to the proof as a MIP start, "
+                  "as an objective cutoff just above its makespan, or both")
+      ->check(CLI::IsMember({"start", "cutoff", "both"}))
+      ->capture_default_str();
   cmd->add_option("--head-start-time", o->headStartSeconds,
                   "lns+milp: seconds of LNS before the proof")
       ->check(CLI::Range(0.0, 1e6))
@@ -112,6 +117,7 @@ Command addSolve(CLI::App& app) {
     ctx.milp = o->milp;
     ctx.repairSeconds = o->repairSeconds;
     ctx.headStartSeconds = o->headStartSeconds;
+    ctx.handOff = o->handOff;
     ctx.startMode = *warmStartModeFromString(o->warmStartMode);
     if (!o->warmStart.empty()) {
       if (!info.takesStart)

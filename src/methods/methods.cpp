@@ -175,7 +175,30 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   const double offset = clock();
   MilpSolveOptions o = ctx.milp;
   o.solverOptions.timeLimitSeconds = std::max(0.01, ctx.timeLimitSeconds - offset);
+  // The cutoff hand-off: only for the makespan objective and a feasible (polished) start.
+  const bool cutoff = r.usedStart && o.objective == MilpObjective::Makespan &&
+                      (ctx.handOff == "cutoff" || ctx.handOff == "both");
+  double cutoffValue = kInf;
+  if (cutoff) {
+    const double ms = makespan(*r.usedStart);
+    cutoffValue = ms + std::max(1e-6, 1e-6 * ms);
+    o.solverOptions.cutoff = cutoffValue;
+    if (ctx.handOff == "cutoff") start.reset();
+  }
   MilpScheduleResult m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
+  if (cutoff) {
+    r.headStart["hand_off"] = ctx.handOff;
+    r.headStart["cutoff"] = cutoffValue;
+    // Nothing below the cutoff: the polished start is optimal (within the cutoff's margin),
+    // and that is what the search proved.
+    if (m.solve.status == SolveStatus::Infeasible) {
+      m.solve.status = SolveStatus::Optimal;
+      m.solve.bound = m.solve.objective = makespan(*r.usedStart);
+      m.solve.gap = 0.0;
+      m.solve.secondsToProof = m.solve.seconds;
+      m.solve.message = "nothing beats the cutoff: the polished start is optimal";
+    }
+  }
   for (const auto& e : m.solve.trajectory)
     if (r.trajectory.empty() || e.objective < r.trajectory.back().objective - 1e-9)
       r.trajectory.push_back({offset + e.seconds, e.objective, e.bound});
@@ -198,7 +221,7 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   if (!r.schedule && r.usedStart && r.status != SolveStatus::Interrupted &&
       r.status != SolveStatus::Error) {
     r.schedule = r.usedStart;
-    r.status = SolveStatus::Feasible;
+    if (r.status != SolveStatus::Optimal) r.status = SolveStatus::Feasible;
   }
   r.message = m.solve.message.empty() ? m.readBackProblem : m.solve.message;
   r.milp = std::move(m);

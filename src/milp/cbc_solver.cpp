@@ -208,6 +208,13 @@ class CbcSolverBackend : public MilpSolver {
       result.solution.assign(best, best + n);
       result.objective = m.objectiveValue(result.solution);
     }
+    // CBC's events read the objective of the model they come from; with a cutoff (and its
+    // preprocessing) some report values no solution has, 0 among them. An incumbent better
+    // than the best solution returned is impossible: such events are dropped.
+    std::erase_if(result.trajectory, [&](const IncumbentEvent& e) {
+      return !std::isfinite(e.objective) ||
+             e.objective < result.objective - 1e-6 * std::max(1.0, std::abs(result.objective));
+    });
     result.bound = model.getBestPossibleObjValue();
     if (model.isProvenOptimal() && best) {
       result.status = SolveStatus::Optimal;
@@ -231,6 +238,19 @@ class CbcSolverBackend : public MilpSolver {
     // whose model has no solution yet: add it to the trajectory at that event's time.
     if (result.startGiven) {
       if (findings->accepted) {
+        // The start's cost, from its own values where they cover the objective: the cost
+        // CBC prints is off under a cutoff (seen below the start's true makespan).
+        std::vector<double> value(m.columns.size(), 0.0);
+        std::vector<bool> given(m.columns.size(), false);
+        for (auto [c, v] : *start) value[c] = v, given[c] = true;
+        bool covers = true;
+        double own = 0.0;
+        for (std::size_t c = 0; c < m.columns.size(); ++c)
+          if (m.columns[c].objective != 0.0) {
+            covers = covers && given[c];
+            own += m.columns[c].objective * value[c];
+          }
+        if (covers) findings->cost = own;
         result.startAccepted = true;
         result.startNote = fmt::format("CBC accepted the start (cost {:.6g})", findings->cost);
         if (result.trajectory.empty() ||

@@ -56,6 +56,9 @@ struct BenchOptions {
   double headStartSeconds = 0.5;
   /// ... stopping earlier after this many LNS iterations in a row without improvement.
   long long headStartStall = 8;
+  /// How `+repair`/`+lns` methods hand their start to the proof: start, cutoff or both
+  /// (MethodContext::handOff).
+  std::string handOff = "start";
   /// More settings that decide what the runs measure (the generator's options when the
   /// instances are generated); with the limits above they are kept in OUT/settings.json, and
   /// a folder resumes only with the same ones.

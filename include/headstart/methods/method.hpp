@@ -49,6 +49,10 @@ struct MethodContext {
   /// Pipelines: the LNS polish before the proof, and its stall limit (0: none).
   double headStartSeconds = 1.0;
   long long headStartStall = 8;
+  /// How a pipeline hands its polished start to the proof: "start" (a MIP start), "cutoff"
+  /// (only an objective cutoff just above the start's makespan: CBC prunes by it, and a
+  /// proof that nothing beats the cutoff proves the start optimal), or "both".
+  std::string handOff = "start";
   /// LNS iterations at most (0: until its time is up); with node-capped sub-solves, a
   /// bound here makes LNS deterministic for a seed.
   long long lnsIterations = 0;
