@@ -394,8 +394,7 @@ pid_t startBenchWithWorkers(const fs::path& dir) {
 
 std::vector<pid_t> childrenOf(pid_t pid) {
   std::vector<pid_t> out;
-  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) +
-                   "/children");
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
   for (pid_t c; in >> c;) out.push_back(c);
   return out;
 }

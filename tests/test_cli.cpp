@@ -10,8 +10,8 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -344,8 +344,7 @@ TEST(Cli, ExpertTrainAndEvaluateEndToEnd) {
     const std::string name = inst["instance"];
     ASSERT_EQ(status[name], "optimal") << name;
     ASSERT_TRUE(inst["best_from_reference"].get<bool>());
-    const auto ref =
-        nlohmann::json::parse(headstart::readFile(d + "/solutions/" + name + ".json"));
+    const auto ref = nlohmann::json::parse(headstart::readFile(d + "/solutions/" + name + ".json"));
     const double optimum = ref["validation"]["makespan"].get<double>();
     EXPECT_NEAR(inst["best_known"].get<double>(), optimum, 1e-6 * optimum) << name;
     for (const std::string m : {"edf", "cedf", "bc", "bcrl"}) {

@@ -32,8 +32,8 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
 #include "headstart/io/schedule_json.hpp"
-#include "headstart/methods/method.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
@@ -104,15 +104,24 @@ struct RunField {
   bool required;
 };
 constexpr RunField kRunFields[] = {
-    {"instance", Kind::String, true},          {"fingerprint", Kind::String, true},
-    {"method", Kind::String, true},            {"formulation", Kind::String, true},
-    {"solver", Kind::String, true},            {"seed", Kind::Integer, true},
-    {"status", Kind::String, true},            {"time_limit", Kind::Number, true},
-    {"seconds", Kind::Number, true},           {"seconds_to_first", Kind::NumberOrNull, true},
-    {"seconds_to_proof", Kind::NumberOrNull, true}, {"nodes", Kind::Number, true},
-    {"primal_integral", Kind::Number, true},   {"start_accepted", Kind::BoolOrNull, true},
-    {"objective", Kind::NumberOrNull, false},  {"start_score", Kind::Number, false},
-    {"final_score", Kind::Number, false},      {"start_makespan", Kind::Number, false},
+    {"instance", Kind::String, true},
+    {"fingerprint", Kind::String, true},
+    {"method", Kind::String, true},
+    {"formulation", Kind::String, true},
+    {"solver", Kind::String, true},
+    {"seed", Kind::Integer, true},
+    {"status", Kind::String, true},
+    {"time_limit", Kind::Number, true},
+    {"seconds", Kind::Number, true},
+    {"seconds_to_first", Kind::NumberOrNull, true},
+    {"seconds_to_proof", Kind::NumberOrNull, true},
+    {"nodes", Kind::Number, true},
+    {"primal_integral", Kind::Number, true},
+    {"start_accepted", Kind::BoolOrNull, true},
+    {"objective", Kind::NumberOrNull, false},
+    {"start_score", Kind::Number, false},
+    {"final_score", Kind::Number, false},
+    {"start_makespan", Kind::Number, false},
     {"best_known", Kind::Number, false},
 };
 
@@ -162,15 +171,14 @@ void checkRun(const json& run, const std::string& where) {
   }
   if (run.contains("primal_gap_at")) {
     const json& gaps = run.at("primal_gap_at");
-    if (!gaps.is_object())
-      throw InputError(where + ": field \"primal_gap_at\" must be an object");
+    if (!gaps.is_object()) throw InputError(where + ": field \"primal_gap_at\" must be an object");
     for (const auto& [at, gap] : gaps.items()) {
       char* end = nullptr;
       const double t = std::strtod(at.c_str(), &end);
       if (at.empty() || *end != '\0' || !std::isfinite(t) || !gap.is_number())
         throw InputError(fmt::format(
-            "{}: field \"primal_gap_at\": \"{}\": must map a time in seconds to a number",
-            where, at.substr(0, 40)));
+            "{}: field \"primal_gap_at\": \"{}\": must map a time in seconds to a number", where,
+            at.substr(0, 40)));
     }
   }
 }
@@ -435,12 +443,11 @@ int runBench(const BenchOptions& options) {
       const std::string stem = fs::path(options.instancePaths[n]).stem().string();
       const Reference ref = bestKnown(inst, oraclePath(n), options);
       if (!ref.available) {
-        const long skipped = static_cast<long>(options.formulations.size() *
-                                               options.methods.size() *
-                                               static_cast<std::size_t>(options.runs));
+        const long skipped =
+            static_cast<long>(options.formulations.size() * options.methods.size() *
+                              static_cast<std::size_t>(options.runs));
         if (worker == 0)
-          spdlog::warn("bench: {}: no reference solution ({}): instance skipped", stem,
-                       ref.status);
+          spdlog::warn("bench: {}: no reference solution ({}): instance skipped", stem, ref.status);
         if (progress) progress->update(finished += skipped);
         index += static_cast<long>(options.formulations.size() * options.methods.size() *
                                    static_cast<std::size_t>(options.runs));
@@ -489,7 +496,8 @@ int runBench(const BenchOptions& options) {
             if (mr.status == SolveStatus::Interrupted) return;  // not a result
             const double offset = methodSeconds;
             std::vector<std::pair<double, double>> incumbents;
-            for (const auto& e : mr.trajectory) incumbents.emplace_back(offset + e.seconds, e.objective);
+            for (const auto& e : mr.trajectory)
+              incumbents.emplace_back(offset + e.seconds, e.objective);
             MilpScheduleResult r;
             if (mr.milp) {
               r = *mr.milp;

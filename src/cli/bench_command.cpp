@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "headstart/methods/method.hpp"
 #include "headstart/bench/bench.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -16,6 +15,7 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/methods/method.hpp"
 #include "options.hpp"
 
 namespace headstart::cli {
@@ -43,9 +43,9 @@ Command addBench(CLI::App& app) {
                   "comma-separated: baseline (cold), oracle (best known solution), " +
                       joinNames(methodNames(MethodKind::Constructive)) +
                       " (a constructive method's start); START+repair (the start made feasible by "
-                  "sub-MILPs) and START+lns (repaired, then --head-start-time s of "
-                  "large-neighbourhood search) before the proof, e.g. bcrl+lns; "
-                  "add :assignment for an assignment-only start (e.g. cedf:assignment)")
+                      "sub-MILPs) and START+lns (repaired, then --head-start-time s of "
+                      "large-neighbourhood search) before the proof, e.g. bcrl+lns; "
+                      "add :assignment for an assignment-only start (e.g. cedf:assignment)")
       ->capture_default_str();
   cmd->add_option("--model", o->models,
                   "NAME=FILE: the model file of a learned method (bc, bcrl) instead of the shipped "

@@ -11,7 +11,6 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "headstart/methods/method.hpp"
 #include "headstart/bench/bench.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
@@ -20,6 +19,7 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/render/render.hpp"
 #include "headstart/schedule/validator.hpp"

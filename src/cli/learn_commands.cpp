@@ -20,8 +20,8 @@
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/expert.hpp"
 #include "headstart/learn/gnn_policy.hpp"
-#include "headstart/methods/method.hpp"
 #include "headstart/learn/train.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 #include "options.hpp"
@@ -254,7 +254,8 @@ Command addEvaluate(CLI::App& app) {
       "compare scheduling policies (no solver): feasibility, quality score, makespan "
       "gap to the best known schedule, time per instance");
   struct Opts {
-    std::string instances, best, methods = joinNames(methodNames(MethodKind::Constructive), ","), out;
+    std::string instances, best, methods = joinNames(methodNames(MethodKind::Constructive), ","),
+                                 out;
     std::vector<std::string> models;
     int repeats = 3;
   };

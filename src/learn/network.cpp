@@ -6,11 +6,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <map>
 #include <sstream>

@@ -27,20 +27,17 @@ const std::vector<MethodInfo> kMethods = {
     {"cedf", MethodKind::Constructive,
      "constraint-aware EDF: only tasks whose predecessors are scheduled are eligible", false},
     {"bc", MethodKind::Constructive, "the graph network trained by behaviour cloning", false},
-    {"bcrl", MethodKind::Constructive, "the network fine-tuned by reinforcement learning",
-     false},
+    {"bcrl", MethodKind::Constructive, "the network fine-tuned by reinforcement learning", false},
     {"milp", MethodKind::Exact, "the exact MILP (CBC or GLPK), warm-started when given a start",
      true},
     {"repair", MethodKind::Search,
-     "makes the start feasible by sub-MILPs around its violations (start: cedf by default)",
-     true},
+     "makes the start feasible by sub-MILPs around its violations (start: cedf by default)", true},
     {"lns", MethodKind::Search,
      "repair, then large-neighbourhood search over sub-MILPs for the whole budget", true},
     {"repair+milp", MethodKind::Pipeline,
      "the start repaired, then handed to the exact MILP as its incumbent", true},
     {"lns+milp", MethodKind::Pipeline,
-     "the start repaired and polished by a short LNS (head-start time), then the exact MILP",
-     true},
+     "the start repaired and polished by a short LNS (head-start time), then the exact MILP", true},
 };
 
 // A clock for one method run; every stage's events are put on it.
@@ -206,10 +203,9 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   // event handler does not see): the trajectory ends with the solution returned.
   if (std::isfinite(m.solve.objective) &&
       (r.trajectory.empty() || m.solve.objective < r.trajectory.back().objective - 1e-9))
-    r.trajectory.push_back(
-        {std::max(r.trajectory.empty() ? 0.0 : r.trajectory.back().seconds,
-                  offset + std::min(m.solve.secondsToBest, m.solve.seconds)),
-         m.solve.objective, m.solve.bound});
+    r.trajectory.push_back({std::max(r.trajectory.empty() ? 0.0 : r.trajectory.back().seconds,
+                                     offset + std::min(m.solve.secondsToBest, m.solve.seconds)),
+                            m.solve.objective, m.solve.bound});
   m.solve.seconds += offset;
   m.solve.secondsToBest += offset;
   m.solve.secondsToProof += offset;

@@ -71,8 +71,8 @@ struct StartFindings {
   bool partial = false;  ///< CBC reported a partial start, which it completes by a small search
   double cost = kInf;
   bool echo = false;
-  Clock::time_point start;         ///< the solve's clock
-  double acceptedSeconds = kInf;   ///< when CBC said it took the start
+  Clock::time_point start;        ///< the solve's clock
+  double acceptedSeconds = kInf;  ///< when CBC said it took the start
 };
 
 // Keeps CBC's messages off stdout (echoing them to stderr at log level 1) and notes what
@@ -259,8 +259,8 @@ class CbcSolverBackend : public MilpSolver {
               result.trajectory.begin(),
               // Dated when CBC took it: its injection event, else its message (never the
               // end of the solve, which would make the start look useless until then).
-              {std::min(shared->preSearchSeconds, findings->acceptedSeconds),
-               findings->cost, -kInf});
+              {std::min(shared->preSearchSeconds, findings->acceptedSeconds), findings->cost,
+               -kInf});
       } else if (findings->partial && !findings->rejected) {
         // A completed partial start arrives as an incumbent before the search proper.
         result.startAccepted = shared->preSearchIncumbents > 0;
