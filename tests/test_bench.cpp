@@ -315,6 +315,16 @@ TEST(Bench, HeadStartMethodsCountTheirWholeTime) {
             0);
   int checked = 0;
   for (const auto& r : readRuns((fs::path(out) / "runs.jsonl").string())) {
+    // Every claimed proof is consistent: an objective, a time to proof, none contradicted
+    // (a pipeline proven by the makespan lower bound runs no MILP, and must say so whole).
+    EXPECT_FALSE(r.value("proof_contradicted", false)) << r.dump();
+    if (r["status"] == "optimal") {
+      EXPECT_TRUE(r["objective"].is_number()) << r.dump();
+      EXPECT_TRUE(r["seconds_to_proof"].is_number()) << r.dump();
+      EXPECT_NEAR(r["objective"].get<double>(), r["best_known"].get<double>(),
+                  1e-6 * r["best_known"].get<double>())
+          << r.dump();
+    }
     if (r["method"] != "edf+repair" && r["method"] != "cedf+lns") continue;
     ++checked;
     ASSERT_TRUE(r.contains("head_start")) << r.dump();
@@ -367,12 +377,14 @@ namespace {
 // Starts `headstart bench ... --jobs 2` on a few instances slow enough to be stopped midway,
 // and returns its pid once its workers have written a first run.
 pid_t startBenchWithWorkers(const fs::path& dir) {
-  const auto instances = tinyInstances(dir, 4, 6, 14);
+  // Many short runs: the bench takes long, each solve (the latency of a stop) very little,
+  // in the release build and under the sanitizers alike.
+  const auto instances = tinyInstances(dir, 4, 5, 10);
   fs::create_directories(dir / "in");
   for (const auto& p : instances) fs::rename(p, dir / "in" / fs::path(p).filename());
   const std::string cmd = std::string("exec ") + HEADSTART_CLI + " bench --instances " +
                           (dir / "in").string() +
-                          " --methods baseline,edf,cedf --formulations paper --runs 3 "
+                          " --methods baseline,edf,cedf --formulations paper --runs 60 "
                           "--time-limit 30 --oracle-time-limit 30 --jobs 2 --out " +
                           (dir / "out").string() + " > " + (dir / "log").string() + " 2>&1";
   const pid_t pid = fork();

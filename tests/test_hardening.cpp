@@ -273,6 +273,22 @@ TEST(Hardening, RunRecordsNameTheFileAndLineAndDropOnlyATornLastLine) {
   writeFileAtomic(path, good + "\n" + good + "\n");
   const nlohmann::json summary = summarizeRuns(readRuns(path));
   EXPECT_EQ(summary.at("runs").get<int>(), 2);
+  // A run whose claimed proof the best known solution contradicts counts as unproven, at the
+  // time limit, and the summary says so.
+  nlohmann::json wrong = nlohmann::json::parse(good);
+  wrong["seed"] = 2;
+  wrong["proof_contradicted"] = true;
+  writeFileAtomic(path, good + "\n" + wrong.dump() + "\n");
+  const nlohmann::json marked = summarizeRuns(readRuns(path));
+  ASSERT_EQ(marked.at("rows").size(), 1u);
+  EXPECT_DOUBLE_EQ(marked["rows"][0]["proven_share"].get<double>(), 0.5);
+  EXPECT_EQ(marked["rows"][0]["contradicted_proofs"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(marked["rows"][0]["mean_seconds"].get<double>(), (0.5 + 5.0) / 2);
+  EXPECT_THAT(summaryMarkdown(marked), HasSubstr("1 run(s) claimed a proof of optimality"));
+  wrong["proof_contradicted"] = "yes";
+  writeFileAtomic(path, wrong.dump() + "\n");
+  EXPECT_THAT([&] { readRuns(path); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("proof_contradicted")));
 }
 
 TEST(Hardening, WritesFollowSymlinksWriteFifosInPlaceAndReportErrors) {

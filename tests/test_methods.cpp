@@ -13,6 +13,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/milp/formulation.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -109,7 +110,14 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
       if (m.kind == MethodKind::Exact || m.kind == MethodKind::Pipeline) {
         ASSERT_EQ(r.status, SolveStatus::Optimal) << what << ": " << r.message;
         proven.push_back(r.makespan);
-        ASSERT_TRUE(r.milp.has_value()) << what;
+        // Only a pipeline whose polished start reached the makespan lower bound skips the
+        // MILP: its proof is the bound.
+        ASSERT_TRUE(r.milp.has_value() ||
+                    (m.kind == MethodKind::Pipeline && r.stopReason == "bound"))
+            << what << ": stop " << r.stopReason;
+        if (r.stopReason == "bound") {
+          EXPECT_LE(r.makespan, makespanLowerBound(inst) * (1 + 1e-9) + 1e-9) << what;
+        }
       }
       if (m.kind == MethodKind::Search) {
         // A witness exists, so repair must find a feasible schedule; LNS is no worse than

@@ -97,7 +97,7 @@ namespace {
 // What a run line must hold for the summary to read it: every field summarizeRuns and the
 // report use, with its JSON kind, so that a line of the wrong shape is an InputError naming
 // the file, the line and the field, never a library exception deep in the summary.
-enum class Kind { String, Integer, Number, NumberOrNull, BoolOrNull };
+enum class Kind { String, Integer, Number, NumberOrNull, Bool, BoolOrNull };
 struct RunField {
   const char* key;
   Kind kind;
@@ -123,6 +123,8 @@ constexpr RunField kRunFields[] = {
     {"final_score", Kind::Number, false},
     {"start_makespan", Kind::Number, false},
     {"best_known", Kind::Number, false},
+    {"proof_contradicted", Kind::Bool, false},
+    {"beats_proven_reference", Kind::Bool, false},
 };
 
 const char* kindName(Kind k) {
@@ -135,6 +137,8 @@ const char* kindName(Kind k) {
       return "a number";
     case Kind::NumberOrNull:
       return "a number or null";
+    case Kind::Bool:
+      return "true or false";
     case Kind::BoolOrNull:
       return "true, false or null";
   }
@@ -152,6 +156,8 @@ bool hasKind(const json& v, Kind k) {
       return v.is_number();
     case Kind::NumberOrNull:
       return v.is_number() || v.is_null();
+    case Kind::Bool:
+      return v.is_boolean();
     case Kind::BoolOrNull:
       return v.is_boolean() || v.is_null();
   }
@@ -317,12 +323,17 @@ void requireSameSettings(const BenchOptions& options) {
   settings["head_start_time"] = options.headStartSeconds;
   settings["head_start_stall"] = options.headStartStall;
   settings["hand_off"] = options.handOff;
+  settings["proof_preprocess"] = options.proofPreprocess;
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
   if (fs::exists(path)) {
     const json old = parseJson(readFile(path), path);
     for (const auto& [key, value] : settings.items()) {
       // Folders made before the hand-off was a choice handed a start.
-      const json was = old.contains(key) ? old.at(key) : key == "hand_off" ? json("start") : json();
+      // Folders made before these were choices handed a start, with CBC's preprocessing on.
+      const json was = old.contains(key)           ? old.at(key)
+                       : key == "hand_off"         ? json("start")
+                       : key == "proof_preprocess" ? json("on")
+                                                   : json();
       if (!was.is_null() && was != value)
         throw InputError(fmt::format(
             "{}: this folder holds runs made with {} = {}, not {}: use another --out, or the "
@@ -478,6 +489,7 @@ int runBench(const BenchOptions& options) {
             ctx.headStartSeconds = options.headStartSeconds;
             ctx.headStartStall = options.headStartStall;
             ctx.handOff = options.handOff;
+            ctx.proofPreprocess = options.proofPreprocess;
             double methodSeconds = 0.0;
             const auto t0 = std::chrono::steady_clock::now();
             if (method.name == "oracle") {
@@ -502,8 +514,18 @@ int runBench(const BenchOptions& options) {
             if (mr.milp) {
               r = *mr.milp;
             } else {
-              r.solve.status = mr.status;  // the head start's repair proved infeasibility
+              // No MILP ran: repair proved the instance infeasible, or the polished start
+              // reached the makespan lower bound (optimal: the bound is the proof).
+              r.solve.status = mr.status;
               r.solve.seconds = mr.seconds;
+              r.schedule = mr.schedule;
+              if (mr.schedule && mr.status == SolveStatus::Optimal) {
+                r.solve.objective = r.solve.bound = mr.makespan;
+                r.solve.gap = 0.0;
+                r.solve.secondsToProof = mr.seconds;
+                r.solve.secondsToBest =
+                    mr.trajectory.empty() ? mr.seconds : mr.trajectory.back().seconds;
+              }
             }
             r.solve.seconds += offset;
             r.solve.secondsToFirst = incumbents.empty() ? kInf : incumbents.front().first;
@@ -574,6 +596,21 @@ int runBench(const BenchOptions& options) {
               gaps[fmt::format("{:g}", at)] = gap;
             }
             rec["primal_gap_at"] = gaps;
+            // A proof the best known solution contradicts: CBC 2.10.8 has been seen to call a
+            // start-fed strong-formulation solve optimal above the true optimum (preprocessing
+            // and cuts together; docs/benchmarks.md). Such a run is kept, marked, and counted
+            // as unproven; a run that beats a proven reference marks the reference instead.
+            const double tol = 1e-6 * std::max(1.0, std::abs(ref.objective));
+            if (r.solve.status == SolveStatus::Optimal && r.solve.objective > ref.objective + tol) {
+              rec["proof_contradicted"] = true;
+              spdlog::warn(
+                  "bench: {} {} seed {}: the solver claims optimal at {:.6g}, but {:.6g} is known: "
+                  "counted as unproven",
+                  stem, method.label(), seed, r.solve.objective, ref.objective);
+            }
+            if (std::isfinite(r.solve.objective) && r.solve.objective < ref.objective - tol &&
+                ref.proven)
+              rec["beats_proven_reference"] = true;
             appendLine(myPath, rec.dump());
             ++ranNow;
             if (progress) progress->update(finished += workers);
@@ -669,8 +706,10 @@ double stddev(const std::vector<double>& v) {
 }
 // Time to proof, with unproven runs counted at the time limit (censored).
 double censoredTime(const json& r) {
-  return r.at("seconds_to_proof").is_number() ? r.at("seconds_to_proof").get<double>()
-                                              : r.at("time_limit").get<double>();
+  const bool contradicted = r.value("proof_contradicted", false);
+  return r.at("seconds_to_proof").is_number() && !contradicted
+             ? r.at("seconds_to_proof").get<double>()
+             : r.at("time_limit").get<double>();
 }
 
 }  // namespace
@@ -694,14 +733,15 @@ json summarizeRuns(const std::vector<json>& runs) {
   for (const auto& group : order) {
     const auto& list = groups[group];
     std::vector<double> t, nodes, toBaseline, toOracle, startScores, finalScores, pis, first;
-    int proven = 0, accepted = 0, startsKnown = 0;
+    int proven = 0, accepted = 0, startsKnown = 0, contradicted = 0;
     for (const json* r : list) {
       t.push_back(censoredTime(*r));
       nodes.push_back(r->at("nodes").get<double>());
       pis.push_back(r->at("primal_integral").get<double>());
       if (r->at("seconds_to_first").is_number())
         first.push_back(r->at("seconds_to_first").get<double>());
-      proven += r->at("status") == "optimal";
+      proven += r->at("status") == "optimal" && !r->value("proof_contradicted", false);
+      contradicted += r->value("proof_contradicted", false);
       if (r->at("start_accepted").is_boolean()) {
         ++startsKnown;
         accepted += r->at("start_accepted").get<bool>();
@@ -735,6 +775,7 @@ json summarizeRuns(const std::vector<json>& runs) {
          {"method", any->at("method")},
          {"runs", list.size()},
          {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
+         {"contradicted_proofs", contradicted},
          {"median_seconds", median(t)},
          {"mean_seconds", mean(t)},
          {"std_seconds", stddev(t)},
@@ -822,6 +863,13 @@ std::string summaryMarkdown(const json& summary) {
         summary.at("instances").get<int>(), summary.at("runs").get<int>(),
         summary["provenance"].value("time_limit", 0.0), summary["provenance"].value("commit", ""),
         summary["provenance"].value("cpu", ""));
+  int contradicted = 0;
+  for (const json& r : summary.at("rows")) contradicted += r.value("contradicted_proofs", 0);
+  if (contradicted > 0)
+    out += fmt::format(
+        "\n{} run(s) claimed a proof of optimality above the best known solution; they count as "
+        "unproven (runs.jsonl marks them `proof_contradicted`).\n",
+        contradicted);
   if (summary.contains("skipped")) {
     out += fmt::format("\n{} instance(s) skipped, without a reference solution:",
                        summary.at("skipped").size());

@@ -60,6 +60,11 @@ Command addBench(CLI::App& app) {
                   "start), cutoff (an objective cutoff just above its makespan) or both")
       ->check(CLI::IsMember({"start", "cutoff", "both"}))
       ->capture_default_str();
+  cmd->add_option("--proof-preprocess", o->bench.proofPreprocess,
+                  "CBC's preprocessing in the proofs: on, off, or auto (off in START+repair and "
+                  "START+lns, CBC's default for baseline, oracle and raw starts)")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
   cmd->add_option("--head-start-time", o->bench.headStartSeconds,
                   "LNS seconds of START+lns methods (counted in their time)")
       ->check(CLI::Range(0.0, 1e6))

@@ -29,7 +29,8 @@ Command addSolve(CLI::App& app) {
       "schedule an instance: exact MILP (warm-startable), a heuristic or a learned policy");
   struct Opts {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
-    std::string formulation = "strong", objective = "makespan", headStart, handOff = "start";
+    std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
+                proofPreprocess = "auto";
     double headStartSeconds = 1.0, repairSeconds = 30.0;
     std::uint64_t lnsSeed = 1;
     MilpSolveOptions milp;
@@ -51,6 +52,11 @@ Command addSolve(CLI::App& app) {
                   "repair+milp, lns+milp: hand the polished start to the proof as a MIP start, "
                   "as an objective cutoff just above its makespan, or both")
       ->check(CLI::IsMember({"start", "cutoff", "both"}))
+      ->capture_default_str();
+  cmd->add_option("--proof-preprocess", o->proofPreprocess,
+                  "CBC's preprocessing in the full MILP: on, off, or auto (off in the "
+                  "pipelines' proof, CBC's default in milp)")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
       ->capture_default_str();
   cmd->add_option("--head-start-time", o->headStartSeconds,
                   "lns+milp: seconds of LNS before the proof")
@@ -118,6 +124,7 @@ Command addSolve(CLI::App& app) {
     ctx.repairSeconds = o->repairSeconds;
     ctx.headStartSeconds = o->headStartSeconds;
     ctx.handOff = o->handOff;
+    ctx.proofPreprocess = o->proofPreprocess;
     ctx.startMode = *warmStartModeFromString(o->warmStartMode);
     if (!o->warmStart.empty()) {
       if (!info.takesStart)
@@ -172,9 +179,22 @@ Command addSolve(CLI::App& app) {
     }
     // The exact MILP, alone or after its head start.
     if (!r.milp) {
-      // A pipeline whose repair proved the instance infeasible needs no proof of its own.
-      out << "no schedule: " << r.message << "\n";
-      return 1;
+      // A pipeline needs no MILP when its repair proved the instance infeasible, or when its
+      // polished start reached the makespan lower bound (then it is optimal).
+      if (!r.schedule) {
+        out << "no schedule: " << r.message << "\n";
+        return 1;
+      }
+      writeSchedule(o->out, instance, *r.schedule, method,
+                    {{"method_seconds", r.seconds},
+                     {"status", toString(r.status)},
+                     {"stop_reason", r.stopReason},
+                     {"head_start", r.headStart}});
+      out << fmt::format(
+          "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
+          "needed), wrote {}\n",
+          method, r.seconds, r.makespan, o->out);
+      return 0;
     }
     const MilpScheduleResult& m = *r.milp;
     if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);

@@ -10,6 +10,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/milp/formulation.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
@@ -45,6 +46,15 @@ struct Stopwatch {
   Clock::time_point t0 = Clock::now();
   double operator()() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 };
+
+// The makespan lower bound proves a schedule optimal when the schedule reaches it (up to
+// rounding: the bound and the timing engine add the same travel times and durations).
+double boundTarget(double bound) {
+  return bound + 1e-9 * std::max(1.0, bound);
+}
+bool atBound(const Schedule& s, double bound) {
+  return makespan(s) <= boundTarget(bound);
+}
 
 // The validator's verdict on the result's schedule, and the status that follows from it for
 // methods that prove nothing.
@@ -115,12 +125,21 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   if (!rep.schedule) return;
   r.usedStart = rep.schedule;
   r.trajectory.push_back({clock(), makespan(*rep.schedule), -kInf});
+  // A schedule at the makespan lower bound is optimal: nothing is left to search or prove.
+  const double bound = makespanLowerBound(instance);
+  r.headStart["lower_bound"] = bound;
+  if (atBound(*r.usedStart, bound)) {
+    r.status = SolveStatus::Optimal;
+    r.stopReason = "bound";
+    return;
+  }
   if (!lns) return;
   LnsOptions lo;
   lo.seed = ctx.seed;
   lo.timeLimitSeconds = std::max(0.0, lnsSeconds);
   lo.maxStall = stall;
   lo.maxIterations = ctx.lnsIterations;
+  lo.targetMakespan = boundTarget(bound);
   const double at = clock();
   const LnsResult lr = improveByLns(instance, *r.usedStart, lo);
   for (const auto& e : lr.trajectory) r.trajectory.push_back({at + e.seconds, e.objective, -kInf});
@@ -136,6 +155,10 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
                         {"stop_reason", lr.stopReason},
                         {"trajectory", traj}};
   r.stopReason = lr.stopReason;
+  if (lr.stopReason == "target") {
+    r.status = SolveStatus::Optimal;
+    r.stopReason = "bound";
+  }
 }
 
 MethodResult runSearch(const std::string& name, const Instance& instance,
@@ -150,11 +173,13 @@ MethodResult runSearch(const std::string& name, const Instance& instance,
   r.schedule = r.usedStart;
   r.seconds = clock();
   judge(instance, r);
-  if (r.status != SolveStatus::Infeasible)
+  if (r.status != SolveStatus::Infeasible && !(r.status == SolveStatus::Optimal && r.feasible))
     r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
   if (interruptRequested()) r.status = SolveStatus::Interrupted;
   if (r.status == SolveStatus::Interrupted)
     r.stopReason = "interrupted";
+  else if (r.status == SolveStatus::Optimal)
+    r.stopReason = "bound";
   else if (!lns || r.stopReason.empty())
     r.stopReason = r.status == SolveStatus::Infeasible ? "infeasible"
                    : r.feasible                        ? "done"
@@ -164,7 +189,7 @@ MethodResult runSearch(const std::string& name, const Instance& instance,
 
 // The full MILP with whatever start there is, on the method's clock.
 void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
-           MethodResult& r) {
+           MethodResult& r, bool pipeline) {
   std::optional<WarmStart> start;
   const std::optional<Schedule>& handed = r.usedStart ? r.usedStart : r.rawStart;
   if (handed) start = WarmStart{*handed, ctx.startMode, r.startSource};
@@ -172,6 +197,12 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   const double offset = clock();
   MilpSolveOptions o = ctx.milp;
   o.solverOptions.timeLimitSeconds = std::max(0.01, ctx.timeLimitSeconds - offset);
+  // A pipeline's proof skips CBC's preprocessing unless told otherwise (see
+  // MethodContext::proofPreprocess); `milp`, cold or with a raw start, keeps CBC's default.
+  if (ctx.proofPreprocess == "off" || (ctx.proofPreprocess == "auto" && pipeline))
+    o.solverOptions.preprocess = false;
+  else if (ctx.proofPreprocess == "on")
+    o.solverOptions.preprocess = true;
   // The cutoff hand-off: only for the makespan objective and a feasible (polished) start.
   const bool cutoff = r.usedStart && o.objective == MilpObjective::Makespan &&
                       (ctx.handOff == "cutoff" || ctx.handOff == "both");
@@ -246,7 +277,7 @@ MethodResult runExact(const Instance& instance, const MethodContext& ctx) {
   const Stopwatch clock;
   MethodResult r;
   makeStart(instance, ctx, "", clock, r);
-  prove(instance, ctx, clock, r);
+  prove(instance, ctx, clock, r, false);
   r.seconds = clock();
   judge(instance, r);
   return r;
@@ -266,7 +297,15 @@ MethodResult runPipeline(const std::string& name, const Instance& instance,
     r.stopReason = "infeasible";
     return r;
   }
-  prove(instance, ctx, clock, r);
+  if (r.status == SolveStatus::Optimal) {
+    // The polished start reached the makespan lower bound: optimal, and no MILP is needed.
+    r.schedule = r.usedStart;
+    r.seconds = clock();
+    r.stopReason = "bound";
+    judge(instance, r);
+    return r;
+  }
+  prove(instance, ctx, clock, r, true);
   r.seconds = clock();
   judge(instance, r);
   return r;

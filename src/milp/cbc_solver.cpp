@@ -220,8 +220,14 @@ class CbcSolverBackend : public MilpSolver {
       result.status = SolveStatus::Optimal;
       result.bound = std::min(result.bound, result.objective);
       result.secondsToProof = result.seconds;
-    } else if (model.isProvenInfeasible()) {
+    } else if (model.isProvenInfeasible() && result.seconds < 0.98 * options.timeLimitSeconds) {
       result.status = SolveStatus::Infeasible;
+    } else if (model.isProvenInfeasible()) {
+      // CBC 2.10.8 reports a feasible model infeasible when its time limit ends it during
+      // preprocessing (seen on a 12 x 30 instance with a 1 s limit under ASan): at the
+      // limit, "infeasible" is not a proof.
+      result.status = best ? SolveStatus::Feasible : SolveStatus::NoSolution;
+      result.message = "CBC stopped at its time limit saying infeasible: not counted as a proof";
     } else if (shared->interrupted || interruptRequested()) {
       result.status = SolveStatus::Interrupted;
     } else if (best) {

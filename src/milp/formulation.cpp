@@ -64,6 +64,30 @@ double milpTravelCap(const Instance& inst) {
   return 2.0 * inst.latestDeadline() + 1.0;
 }
 
+double makespanLowerBound(const Instance& inst) {
+  const int A = inst.numAgents(), T = inst.numTasks();
+  const double cap = milpTravelCap(inst);
+  std::vector<double> est(T), minDur(T);
+  for (int k = 0; k < T; ++k) {
+    double arrive = kInf, fastest = kInf;
+    for (int i = 0; i < A; ++i)
+      if (inst.canDo(i, k)) {
+        arrive = std::min(arrive, std::min(inst.travelFromStart(i, k), cap));
+        fastest = std::min(fastest, inst.duration(i, k));
+      }
+    minDur[k] = fastest;
+    est[k] = std::max(inst.task(k).releaseSeconds, arrive);
+  }
+  for (int k : inst.topologicalOrder())
+    for (int c : inst.incomingOrder(k)) {
+      const OrderConstraint& oc = inst.order()[c];
+      est[k] = std::max(est[k], est[oc.before] + minDur[oc.before] + oc.waitSeconds);
+    }
+  double lb = 0.0;
+  for (int k = 0; k < T; ++k) lb = std::max(lb, est[k] + minDur[k]);
+  return lb;
+}
+
 double SchedulingMilp::travelIn(int agent, int task) const {
   return std::min(instance_.travelFromStart(agent, task), milpTravelCap(instance_));
 }

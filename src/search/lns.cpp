@@ -176,6 +176,10 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
   result.stopReason = "time-limit";
   long long stall = 0;
   while (true) {
+    if (result.makespan <= options.targetMakespan) {
+      result.stopReason = "target";
+      break;
+    }
     if (options.maxStall > 0 && stall >= options.maxStall) {
       result.stopReason = "stall";
       break;

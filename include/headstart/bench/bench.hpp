@@ -59,6 +59,8 @@ struct BenchOptions {
   /// How `+repair`/`+lns` methods hand their start to the proof: start, cutoff or both
   /// (MethodContext::handOff).
   std::string handOff = "start";
+  /// CBC's preprocessing in the proofs (MethodContext::proofPreprocess).
+  std::string proofPreprocess = "auto";
   /// More settings that decide what the runs measure (the generator's options when the
   /// instances are generated); with the limits above they are kept in OUT/settings.json, and
   /// a folder resumes only with the same ones.

@@ -53,6 +53,11 @@ struct MethodContext {
   /// (only an objective cutoff just above the start's makespan: CBC prunes by it, and a
   /// proof that nothing beats the cutoff proves the start optimal), or "both".
   std::string handOff = "start";
+  /// CBC's preprocessing in the full MILP: "on", "off", or "auto" (off in the pipelines'
+  /// proof, CBC's default in `milp`). With a good start it mostly costs time, and CBC 2.10.8
+  /// was seen to prove a wrong optimum with preprocessing and a start above the optimum
+  /// (docs/benchmarks.md, "CBC's wrong proofs with a start").
+  std::string proofPreprocess = "auto";
   /// LNS iterations at most (0: until its time is up); with node-capped sub-solves, a
   /// bound here makes LNS deterministic for a seed.
   long long lnsIterations = 0;

@@ -37,6 +37,12 @@ std::optional<WarmStartMode> warmStartModeFromString(const std::string& name);
 /// this: 2 x the latest deadline + 1 s.
 double milpTravelCap(const Instance& instance);
 
+/// A lower bound on the makespan of every feasible schedule: the latest over tasks of its
+/// earliest start (release, the quickest able agent's travel from its start, predecessors'
+/// earliest finish plus waits, propagated in order) plus its fastest duration. It is the
+/// strong formulation's lower bound on Cmax; a schedule that reaches it is optimal.
+double makespanLowerBound(const Instance& instance);
+
 class SchedulingMilp {
  public:
   /// Needs travel data. `instance` must outlive this object.

@@ -57,6 +57,9 @@ struct LnsOptions {
   /// Stop after this many iterations in a row without a better makespan (0: never). A head
   /// start that has stalled is better handed to the proof than polished on.
   long long maxStall = 0;
+  /// Stop as soon as the makespan is at most this (e.g. makespanLowerBound: the incumbent is
+  /// then optimal); stop reason "target".
+  double targetMakespan = -kInf;
   std::uint64_t seed = 1;
   SubproblemOptions sub = {500, 2.0, 1, 1e-4, 1e-3, false};  ///< caps of each sub-solve
   int minFreed = 3;
@@ -87,7 +90,8 @@ struct LnsResult {
   long long iterations = 0;
   int improvements = 0;
   double seconds = 0.0;
-  std::string stopReason;  ///< "time-limit", "iterations", "stall", "callback", "interrupted"
+  /// "time-limit", "iterations", "stall", "target", "callback", "interrupted"
+  std::string stopReason;
   std::vector<NeighbourhoodStats> neighbourhoods;
 };
 
