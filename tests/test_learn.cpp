@@ -243,14 +243,24 @@ TEST(Network, TrainingLossFallsAndValidationAccuracyRises) {
   EXPECT_FALSE(fs::exists(o.out + ".ckpt")) << "the checkpoint outlives a finished run";
 }
 
-TEST(Network, InterruptedTrainingResumesToTheSameModel) {
+namespace {
+
+// A short behaviour-cloning run on the tiny expert set, the one the resume tests interrupt.
+BcOptions fourEpochs(const std::string& model) {
   BcOptions o;
   o.expertDir = tinyExpert();
   o.epochs = 4;
   o.patience = 100;
   o.hidden = 8;
   o.batch = 4;
-  o.out = scratch("whole.pt").string();
+  o.out = scratch(model).string();
+  return o;
+}
+
+}  // namespace
+
+TEST(Network, InterruptedTrainingResumesToTheSameModel) {
+  BcOptions o = fourEpochs("whole.pt");
   trainBc(o);
   BcOptions cut = o;
   cut.out = scratch("cut.pt").string();
@@ -383,13 +393,7 @@ TEST(Network, DamagedWeightsAndHugeHeadersAreRefusedBeforeUse) {
 // A run resumed after its model file (the best weights so far) was removed is refused, and
 // the checkpoint, the only other copy of the trained weights, is kept.
 TEST(Network, ResumeWithoutTheModelFileIsRefusedAndKeepsTheCheckpoint) {
-  BcOptions o;
-  o.expertDir = tinyExpert();
-  o.epochs = 4;
-  o.patience = 100;
-  o.hidden = 8;
-  o.batch = 4;
-  o.out = scratch("gone.pt").string();
+  BcOptions o = fourEpochs("gone.pt");
   trainBc(o, [](const BcEpoch& e, bool) {
     if (e.epoch == 2) setInterruptRequested(true);
   });
