@@ -161,6 +161,10 @@ TEST(Methods, StartsAreTakenOnlyWhereTheyMeanSomething) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("not a constructive method")));
   EXPECT_THAT([&] { runMethod("simplex", inst, context()); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("not registered")));
+  MethodContext typo = context();
+  typo.handOff = "cutof";
+  EXPECT_THAT([&] { runMethod("lns+milp", inst, typo); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("hand-off \"cutof\"")));
   // A given start is used as given, and named.
   c.startMethod.clear();
   c.start = runMethod("edf", inst, context()).schedule;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
@@ -364,6 +365,15 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
         fmt::format("method \"{}\" is not registered ({})", name, fmt::join(methodNames(), ", ")));
   if (!info->takesStart && (context.start || !context.startMethod.empty()))
     throw InputError(fmt::format("method {}: takes no start", name));
+  auto oneOf = [&](const std::string& value, std::initializer_list<const char*> allowed,
+                   const char* field) {
+    for (const char* a : allowed)
+      if (value == a) return;
+    throw InputError(fmt::format("method {}: {} \"{}\" is not one of {}", name, field, value,
+                                 fmt::join(allowed, ", ")));
+  };
+  oneOf(context.handOff, {"start", "cutoff", "both"}, "hand-off");
+  oneOf(context.proofPreprocess, {"auto", "on", "off"}, "proof preprocessing");
   if (!std::isfinite(context.timeLimitSeconds) || context.timeLimitSeconds <= 0)
     throw InputError(fmt::format("method {}: time limit {} is not a positive number of seconds",
                                  name, context.timeLimitSeconds));
