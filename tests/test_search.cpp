@@ -195,8 +195,9 @@ TEST(Search, LnsIsNeverWorseAndRepeatsForASeed) {
 }
 
 TEST(Search, SoftDeadlineRepairOnLargerInstances) {
-  // Above 40 tasks repair goes through lateness-priced sub-MILPs; cEDF's schedules of these
-  // two instances need them (their late tasks do not fit back by insertion alone).
+  // Above 40 tasks repair goes through lateness-priced sub-MILPs (here with ruin and recreate
+  // turned off, so that they alone must do it); cEDF's schedules of these two instances need
+  // them (their late tasks do not fit back by insertion alone).
   for (std::uint64_t seed = 1; seed <= 2; ++seed) {
     const Instance inst = generateInstance(test::paramsOfSize(6, 45), seed);
     const Schedule start = makeHeuristicPolicy("cedf")->schedule(inst);
@@ -204,10 +205,46 @@ TEST(Search, SoftDeadlineRepairOnLargerInstances) {
     RepairOptions ro;
     ro.sub.timeLimitSeconds = 300;  // node caps decide
     ro.timeLimitSeconds = 3000;
+    ro.descentStall = 0;
     const RepairResult r = repairSchedule(inst, start, ro);
     ASSERT_TRUE(r.schedule) << seed << ": " << r.message;
     EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
     EXPECT_GE(r.rounds, 1);
     EXPECT_GT(r.violatedTasks, 0);
   }
+}
+
+TEST(Search, RuinAndRecreateRepairsLargeInstancesFromEveryStart) {
+  // Above 40 tasks repair first re-inserts tasks where lateness grows least (no MILP). Over
+  // seeds and sizes, from heuristic and random starts: the result validates, a start that
+  // was feasible comes back unchanged, and the same inputs give the same schedule (the
+  // descent stops on lateness 0 or on its stall count, not on time, with this budget).
+  int descended = 0;
+  for (const auto& [agents, tasks, seed] : {std::tuple{8, 45, 1}, std::tuple{12, 50, 2},
+                                            std::tuple{12, 60, 3}, std::tuple{20, 100, 4}}) {
+    const Instance inst = generateInstance(test::paramsOfSize(agents, tasks), seed);
+    Rng rng(seed);
+    std::vector<Schedule> starts = {makeHeuristicPolicy("edf")->schedule(inst),
+                                    makeHeuristicPolicy("cedf")->schedule(inst),
+                                    randomSchedule(inst, rng)};
+    for (std::size_t n = 0; n < starts.size(); ++n) {
+      RepairOptions ro;
+      ro.sub.timeLimitSeconds = 300;
+      ro.timeLimitSeconds = 3000;
+      const RepairResult r = repairSchedule(inst, starts[n], ro);
+      ASSERT_TRUE(r.schedule) << agents << "x" << tasks << " start " << n << ": " << r.message;
+      EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+      if (r.startFeasible) {
+        EXPECT_EQ(*r.schedule, starts[n]);
+        continue;
+      }
+      descended += r.descentIterations > 0 ? 1 : 0;
+      if (n == 2) {  // repeatable
+        const RepairResult again = repairSchedule(inst, starts[n], ro);
+        ASSERT_TRUE(again.schedule);
+        EXPECT_EQ(*again.schedule, *r.schedule);
+      }
+    }
+  }
+  EXPECT_GE(descended, 6);
 }

@@ -119,6 +119,7 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
                    {"reassigned_tasks", rep.reassignedTasks},
                    {"retimed_tasks", rep.retimedTasks},
                    {"rounds", rep.rounds},
+                   {"descent_steps", rep.descentIterations},
                    {"seconds", rep.seconds},
                    {"message", rep.message}}}};
   r.message = rep.message;

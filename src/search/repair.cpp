@@ -7,6 +7,7 @@
 #include <functional>
 #include <numeric>
 
+#include "headstart/core/interrupt.hpp"
 #include "headstart/core/random.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
@@ -51,6 +52,232 @@ bool insertBest(SearchState& state, int k, const std::function<double(const Sche
   if (bestAgent < 0) return false;
   state.insert(bestAgent, bestPos, k);
   return true;
+}
+
+// Total lateness of the placed tasks, plus a large price for each task left out (or blocked).
+struct Lateness {
+  double late = kInf;
+  double span = kInf;
+  bool operator<(const Lateness& o) const {
+    if (late < o.late - 1e-9) return true;
+    if (late > o.late + 1e-9) return false;
+    return span < o.span - 1e-9;
+  }
+};
+
+constexpr double kUnplacedPrice = 1e6;
+
+Lateness latenessOf(const Instance& inst, const Schedule& timed) {
+  Lateness c{0.0, 0.0};
+  for (int k = 0; k < inst.numTasks(); ++k) {
+    const ScheduledTask& t = timed.tasks[k];
+    if (t.agent < 0) {
+      c.late += kUnplacedPrice;
+      continue;
+    }
+    c.late += std::max(0.0, t.finish - inst.task(k).deadlineSeconds);
+    c.span = std::max(c.span, t.finish);
+  }
+  return c;
+}
+
+// Puts task k (out of the state) where the state's lateness, then makespan, is least, looking
+// only at positions that can matter: not before a task that ends before k's release, and not
+// after the first task that ends past k's deadline. `noise` > 0 perturbs the comparison
+// (diversification). False when no position times at all.
+bool insertLeastLate(SearchState& state, int k, const Schedule& current, double noise, Rng& rng) {
+  const Instance& inst = state.instance();
+  const Task& task = inst.task(k);
+  Lateness best;
+  double bestKey = kInf;
+  int bestAgent = -1;
+  std::size_t bestPos = 0;
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    if (!inst.canDo(i, k)) continue;
+    const std::vector<int> seq = state.sequences()[i];
+    for (std::size_t pos = 0; pos <= seq.size(); ++pos) {
+      if (pos < seq.size()) {
+        const ScheduledTask& next = current.tasks[seq[pos]];
+        if (next.agent >= 0 && next.finish < task.releaseSeconds && pos + 1 < seq.size()) continue;
+      }
+      const bool lastUseful = pos > 0 && current.tasks[seq[pos - 1]].agent >= 0 &&
+                              current.tasks[seq[pos - 1]].finish > task.deadlineSeconds;
+      state.insert(i, pos, k);
+      const TimingResult timed = state.timed();
+      state.remove(k);
+      if (timed.schedule.tasks[k].agent >= 0) {
+        const Lateness c = latenessOf(inst, timed.schedule);
+        // One comparable number: lateness first (seconds), makespan as a small tie-break.
+        const double key =
+            (c.late + 1e-4 * c.span) * (noise > 0 ? 1.0 + noise * rng.uniform() : 1.0);
+        if (key < bestKey) bestKey = key, best = c, bestAgent = i, bestPos = pos;
+      }
+      if (lastUseful) break;
+    }
+  }
+  if (bestAgent < 0) return false;
+  state.insert(bestAgent, bestPos, k);
+  return true;
+}
+
+// The tasks a destroy step frees to make room for the late task L: L, what its order
+// ancestors are (nearest first), what runs just before it on its agent, and the tasks in
+// its window on a few of the agents able to do it.
+std::vector<int> aroundLateTask(const Instance& inst, const Schedule& s, int late, int count,
+                                Rng& rng) {
+  const int T = inst.numTasks();
+  std::vector<char> taken(T, 0);
+  std::vector<int> out;
+  auto take = [&](int k) {
+    if (k >= 0 && !taken[k] && static_cast<int>(out.size()) < count) {
+      taken[k] = 1;
+      out.push_back(k);
+    }
+  };
+  take(late);
+  const auto seqs = agentSequences(s, inst.numAgents());
+  for (std::size_t n = 0; n < out.size() && n < 3; ++n) {
+    const int k = out[n];
+    for (int c : inst.incomingOrder(k)) take(inst.order()[c].before);
+    if (s.tasks[k].agent >= 0) {
+      const auto& seq = seqs[s.tasks[k].agent];
+      const auto at = std::find(seq.begin(), seq.end(), k) - seq.begin();
+      if (at > 0) take(seq[at - 1]);
+    }
+  }
+  std::vector<int> agents;
+  for (int i = 0; i < inst.numAgents(); ++i)
+    if (inst.canDo(i, late)) agents.push_back(i);
+  for (std::size_t n = agents.size(); n > 1; --n) std::swap(agents[n - 1], agents[rng.below(n)]);
+  const Task& t = inst.task(late);
+  for (int i : agents) {
+    if (static_cast<int>(out.size()) >= count) break;
+    std::vector<int> inWay;
+    for (int j : seqs[i])
+      if (s.tasks[j].finish > t.releaseSeconds && s.tasks[j].start < t.deadlineSeconds)
+        inWay.push_back(j);
+    for (std::size_t n = inWay.size(); n > 1; --n) std::swap(inWay[n - 1], inWay[rng.below(n)]);
+    for (int j : inWay) take(j);
+  }
+  return out;
+}
+
+// Ruin and recreate on lateness (as insertion-based LNS for vehicle routing with time
+// windows): free a late task and what stands in its way (or tasks at random, or tasks
+// running near a random moment), re-insert them one by one, earliest deadline first with
+// noise, each where the lateness grows least; keep the result when it is no later. No MILP:
+// a few hundred iterations a second at 20 x 100. Returns the least late state found; its
+// lateness is 0 when it is feasible.
+SearchState latenessDescent(const Instance& inst, SearchState state, const RepairOptions& options,
+                            Clock::time_point t0, double budgetSeconds, RepairResult& result) {
+  const int T = inst.numTasks();
+  Rng rng(options.sub.seed + 7919);
+  // Place what is out first.
+  {
+    std::vector<int> out = state.unscheduled();
+    std::stable_sort(out.begin(), out.end(), [&](int a, int b) {
+      return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
+    });
+    for (int k : out) insertLeastLate(state, k, state.timed().schedule, 0.0, rng);
+  }
+  Schedule current = state.timed().schedule;
+  Lateness cost = latenessOf(inst, current);
+  SearchState best = state;
+  Lateness bestCost = cost;
+  const int maxCount = std::max(4, std::min(20, T / 4));
+  long long iteration = 0, sinceBest = 0;
+  const auto stop = [&] { return since(t0) >= budgetSeconds || interruptRequested(); };
+  while (bestCost.late > 1e-6 && sinceBest < options.descentStall && !stop()) {
+    ++iteration;
+    ++sinceBest;
+    std::vector<int> lateTasks;
+    for (int k = 0; k < T; ++k)
+      if (current.tasks[k].agent < 0 ||
+          current.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6)
+        lateTasks.push_back(k);
+    const int count = 2 + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxCount - 1)));
+    std::vector<int> freed;
+    const double pick = rng.uniform();
+    if (!lateTasks.empty() && pick < 0.7) {
+      const int late = lateTasks[rng.below(lateTasks.size())];
+      freed = aroundLateTask(inst, current, late, count, rng);
+    } else if (pick < 0.85) {
+      std::vector<int> all(T);
+      std::iota(all.begin(), all.end(), 0);
+      for (std::size_t n = all.size(); n > 1; --n) std::swap(all[n - 1], all[rng.below(n)]);
+      all.resize(static_cast<std::size_t>(count));
+      freed = all;
+    } else {
+      const double at = rng.uniform(0.0, std::max(1e-9, makespan(current)));
+      std::vector<int> all(T);
+      std::iota(all.begin(), all.end(), 0);
+      auto gap = [&](int k) {
+        const auto& t = current.tasks[k];
+        return at < t.start ? t.start - at : (at > t.finish ? at - t.finish : 0.0);
+      };
+      std::stable_sort(all.begin(), all.end(), [&](int a, int b) { return gap(a) < gap(b); });
+      all.resize(static_cast<std::size_t>(count));
+      freed = all;
+    }
+    SearchState trial = state;
+    for (int k : freed) trial.remove(k);
+    // Earliest deadline first, perturbed.
+    std::vector<std::pair<double, int>> order;
+    for (int k : freed)
+      order.push_back(
+          {inst.task(k).deadlineSeconds +
+               rng.uniform(0.0, 0.3) * (inst.task(k).deadlineSeconds - inst.task(k).releaseSeconds),
+           k});
+    std::sort(order.begin(), order.end());
+    // Half of the time the late task that seeded the neighbourhood goes back first.
+    if (!lateTasks.empty() && pick < 0.7 && rng.bernoulli(0.5))
+      std::stable_partition(order.begin(), order.end(),
+                            [&](const auto& o) { return o.second == freed.front(); });
+    const double noise = rng.bernoulli(0.3) ? 0.1 : 0.0;
+    bool ok = true;
+    for (const auto& [key, k] : order)
+      if (!insertLeastLate(trial, k, trial.timed().schedule, noise, rng)) {
+        ok = false;
+        break;
+      }
+    if (!ok) continue;
+    const Schedule timed = trial.timed().schedule;
+    const Lateness c = latenessOf(inst, timed);
+    // No worse: accept (plateau moves included); worse: accept now and then, less often the
+    // worse it is and the longer the search has run (simulated annealing on lateness).
+    const double temperature = 0.5 * std::max(0.05, 1.0 - since(t0) / budgetSeconds);
+    const bool accept =
+        !(cost < c) ||
+        (c.late < kUnplacedPrice && rng.uniform() < std::exp(-(c.late - cost.late) / temperature));
+    if (accept) {
+      state = std::move(trial);
+      current = timed;
+      cost = c;
+      if (c < bestCost) {
+        if (c.late < bestCost.late - 1e-6) sinceBest = 0;
+        best = state;
+        bestCost = c;
+      }
+    }
+    // Stuck on a plateau far from the best: go back to it.
+    if (sinceBest > 0 && sinceBest % 200 == 0) {
+      state = best;
+      current = state.timed().schedule;
+      cost = bestCost;
+    }
+  }
+  spdlog::debug("lateness descent: {} iterations in {:.2f} s, lateness {:.3f}", iteration,
+                since(t0), bestCost.late);
+  {
+    const Schedule b = best.timed().schedule;
+    for (int k = 0; k < T; ++k)
+      if (b.tasks[k].agent >= 0 && b.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6)
+        spdlog::debug("  late: {} on agent {} [{:.2f}, {:.2f}] window [{:.2f}, {:.2f}]",
+                      inst.task(k).id, b.tasks[k].agent, b.tasks[k].start, b.tasks[k].finish,
+                      inst.task(k).releaseSeconds, inst.task(k).deadlineSeconds);
+  }
+  result.descentIterations += iteration;
+  return best;
 }
 
 // Above this many tasks repair tries soft deadlines before the widening hard sub-MILPs.
@@ -257,7 +484,16 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
     // too large to solve there). Small ones: the hard widening reaches the whole problem
     // quickly, and soft rounds first only cost time (measured at 10 x 20: 90% of starts
     // repaired within 10 s instead of 100%).
-    if (auto soft = softRepair(inst, state, violators, preferred, options, t0, result))
+    // Ruin and recreate on lateness first (fast, no MILP); what it leaves late goes to the
+    // soft sub-MILPs, started from its least late schedule.
+    const SearchState descended =
+        options.descentStall > 0
+            ? latenessDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result)
+            : state;
+    const Schedule timed = descended.timed().schedule;
+    if (latenessOf(inst, timed).late <= 1e-6 && validateSchedule(inst, timed).feasible)
+      result.schedule = timed;
+    else if (auto soft = softRepair(inst, descended, {}, preferred, options, t0, result))
       result.schedule = soft;
   }
   // 2. Re-insert by sub-MILPs; widen by the placed tasks nearest in time to the freed ones.
@@ -320,9 +556,13 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
       if (a.agent < 0 || std::abs(a.start - b.start) > 1e-6) ++result.retimedTasks;
     }
     result.message = fmt::format(
-        "{} of {} tasks violated a constraint; {} freed; {} reassigned, {} retimed; {} rounds",
-        result.violatedTasks, T, result.freedTasks, result.reassignedTasks, result.retimedTasks,
-        result.rounds);
+        "{} of {} tasks violated a constraint; {} reassigned, {} retimed; {}{} sub-MILP "
+        "rounds ({} tasks freed in the last)",
+        result.violatedTasks, T, result.reassignedTasks, result.retimedTasks,
+        result.descentIterations > 0
+            ? fmt::format("{} ruin-and-recreate steps on lateness, ", result.descentIterations)
+            : std::string(),
+        result.rounds, result.freedTasks);
   }
   result.seconds = since(t0);
   return result;

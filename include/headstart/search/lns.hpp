@@ -25,6 +25,10 @@ struct RepairOptions {
   /// the last round is the whole problem, and its infeasibility is a proof).
   int maxFreed = 60;
   double timeLimitSeconds = 30.0;  ///< for the whole repair
+  /// Above 40 tasks: ruin and recreate on lateness (insertion only, no MILP) before the
+  /// soft-deadline sub-MILPs, for at most 60% of the time limit and until this many steps
+  /// in a row bring no less late schedule. 0 turns it off.
+  long long descentStall = 3000;
 };
 
 struct RepairResult {
@@ -36,6 +40,7 @@ struct RepairResult {
   int reassignedTasks = 0;           ///< tasks on another agent than in the start
   int retimedTasks = 0;              ///< tasks whose start time changed
   int rounds = 0;                    ///< sub-solves tried (the neighbourhood widens each time)
+  long long descentIterations = 0;   ///< ruin-and-recreate steps on lateness (large instances)
   double seconds = 0.0;
   std::string message;  ///< why it failed, or what it did
 };
