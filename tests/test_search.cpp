@@ -188,6 +188,26 @@ TEST(Search, LnsIsNeverWorseAndRepeatsForASeed) {
     for (std::size_t n = 1; n < a.trajectory.size(); ++n)
       EXPECT_LT(a.trajectory[n].objective, a.trajectory[n - 1].objective);
   }
+  {
+    // Above 40 tasks insertion steps run between the sub-MILPs: still never worse, still
+    // the same schedule for a seed.
+    const Instance inst = generateInstance(test::paramsOfSize(8, 45), 5);
+    const RepairResult rep = repairSchedule(inst, makeHeuristicPolicy("cedf")->schedule(inst));
+    ASSERT_TRUE(rep.schedule) << rep.message;
+    LnsOptions o;
+    o.maxIterations = 3;
+    o.timeLimitSeconds = 1e6;
+    o.sub.timeLimitSeconds = 1e6;
+    o.sub.nodeLimit = 100;
+    const LnsResult a = improveByLns(inst, *rep.schedule, o);
+    const LnsResult b = improveByLns(inst, *rep.schedule, o);
+    EXPECT_EQ(a.schedule, b.schedule);
+    EXPECT_EQ(a.insertionSteps, 3 * 50);
+    EXPECT_TRUE(validateSchedule(inst, a.schedule).feasible);
+    EXPECT_LE(a.makespan, makespan(*rep.schedule) + 1e-9);
+    o.insertionsPerMilp = 0;
+    EXPECT_EQ(improveByLns(inst, *rep.schedule, o).insertionSteps, 0);
+  }
   const Instance inst = generateInstance(test::paramsOfSize(3, 6), 1);
   Schedule bad = makeHeuristicPolicy("edf")->schedule(inst);
   bad.tasks[0].start += 1000, bad.tasks[0].finish += 1000;

@@ -149,10 +149,12 @@ Command addSolve(CLI::App& app) {
                    r.headStart["repair"].value("message", std::string()));
     if (r.headStart.contains("lns")) {
       const auto& l = r.headStart["lns"];
-      spdlog::info("lns: makespan {:.2f} -> {:.2f} s in {} iterations, {} improvements ({:.2f} s)",
-                   l["start_makespan"].get<double>(), l["makespan"].get<double>(),
-                   l["iterations"].get<long long>(), l["improvements"].get<int>(),
-                   l["seconds"].get<double>());
+      spdlog::info(
+          "lns: makespan {:.2f} -> {:.2f} s in {} sub-MILPs and {} insertion steps, {} "
+          "improvements ({:.2f} s)",
+          l["start_makespan"].get<double>(), l["makespan"].get<double>(),
+          l["iterations"].get<long long>(), l.value("insertion_steps", 0LL),
+          l["improvements"].get<int>(), l["seconds"].get<double>());
     }
     std::ostream& out = resultStream(o->out);
     if (info.kind == MethodKind::Constructive) {

@@ -151,6 +151,7 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   r.headStart["lns"] = {{"start_makespan", lr.startMakespan},
                         {"makespan", lr.makespan},
                         {"iterations", lr.iterations},
+                        {"insertion_steps", lr.insertionSteps},
                         {"improvements", lr.improvements},
                         {"seconds", lr.seconds},
                         {"seed", ctx.seed},

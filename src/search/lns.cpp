@@ -175,6 +175,30 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
   const int maxFreed = std::clamp(options.maxFreed, minFreed, T);
   result.stopReason = "time-limit";
   long long stall = 0;
+  const int insertions = options.insertionsPerMilp >= 0 ? options.insertionsPerMilp
+                         : T > 40                       ? 50
+                                                        : 0;
+  // Takes a candidate that is feasible (the validator has the last word) and no worse in
+  // makespan, then in total finish time; true when the search must stop (the callback).
+  const auto offer = [&](const Schedule& candidate, NeighbourhoodStats& stats) {
+    if (!validateSchedule(inst, candidate).feasible) return false;
+    const double ms = makespan(candidate), tf = totalFinish(candidate);
+    const bool better = ms < result.makespan - 1e-9;
+    if (!better && !(ms <= result.makespan + 1e-9 && tf < total - 1e-9)) return false;
+    result.schedule = candidate;
+    total = tf;
+    if (!better) return false;
+    stall = 0;
+    result.makespan = ms;
+    ++result.improvements;
+    ++stats.improvements;
+    result.trajectory.push_back({since(t0), ms, -kInf});
+    if (options.onIncumbent && !options.onIncumbent(since(t0), ms)) {
+      result.stopReason = "callback";
+      return true;
+    }
+    return false;
+  };
   while (true) {
     if (result.makespan <= options.targetMakespan) {
       result.stopReason = "target";
@@ -227,26 +251,40 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     } else {
       h.stats.difficulty = std::max(0.0, 0.8 * h.stats.difficulty);
     }
-    if (!r.schedule) continue;
-    const ValidationReport v = validateSchedule(inst, *r.schedule);
-    if (!v.feasible) continue;  // the validator has the last word
-    const double ms = makespan(*r.schedule), tf = totalFinish(*r.schedule);
-    const bool better = ms < result.makespan - 1e-9;
-    if (better || (ms <= result.makespan + 1e-9 && tf < total - 1e-9)) {
-      result.schedule = *r.schedule;
-      total = tf;
-      if (better) {
-        stall = 0;
-        result.makespan = ms;
-        ++result.improvements;
-        ++h.stats.improvements;
-        result.trajectory.push_back({since(t0), ms, -kInf});
-        if (options.onIncumbent && !options.onIncumbent(since(t0), ms)) {
-          result.stopReason = "callback";
+    if (r.schedule && offer(*r.schedule, h.stats)) break;
+    // Cheap steps between two sub-MILPs: the same neighbourhoods, re-inserted by insertion.
+    bool stop = false;
+    for (int n = 0; n < insertions && !stop; ++n) {
+      if (interruptRequested() || since(t0) >= options.timeLimitSeconds) break;
+      Neighbourhood& g = hoods[rng.below(hoods.size())];
+      const int c =
+          minFreed + static_cast<int>(std::lround(g.stats.difficulty * (maxFreed - minFreed)));
+      std::vector<int> out = g.choose(inst, result.schedule, c, rng);
+      SearchState trial(inst, result.schedule);
+      std::vector<std::pair<double, int>> order;
+      for (int k : out)
+        if (k >= 0 && k < T && trial.agentOf(k) >= 0) {
+          trial.remove(k);
+          const Task& t = inst.task(k);
+          order.push_back(
+              {t.deadlineSeconds + rng.uniform(0.0, 0.5) * (t.deadlineSeconds - t.releaseSeconds),
+               k});
+        }
+      std::sort(order.begin(), order.end());
+      ++result.insertionSteps;
+      bool placed = true;
+      for (const auto& [key, k] : order)
+        if (!insertCheapest(trial, k, 0.0, rng)) {
+          placed = false;
           break;
         }
-      }
+      if (!placed) continue;
+      const TimingResult timed = trial.timed();
+      if (!timed.complete) continue;
+      if (insertionCost(inst, timed.schedule).late > 1e-9) continue;
+      stop = offer(timed.schedule, g.stats);
     }
+    if (stop) break;
   }
   for (const auto& h : hoods) result.neighbourhoods.push_back(h.stats);
   result.seconds = since(t0);

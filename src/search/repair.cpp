@@ -54,72 +54,6 @@ bool insertBest(SearchState& state, int k, const std::function<double(const Sche
   return true;
 }
 
-// Total lateness of the placed tasks, plus a large price for each task left out (or blocked).
-struct Lateness {
-  double late = kInf;
-  double span = kInf;
-  bool operator<(const Lateness& o) const {
-    if (late < o.late - 1e-9) return true;
-    if (late > o.late + 1e-9) return false;
-    return span < o.span - 1e-9;
-  }
-};
-
-constexpr double kUnplacedPrice = 1e6;
-
-Lateness latenessOf(const Instance& inst, const Schedule& timed) {
-  Lateness c{0.0, 0.0};
-  for (int k = 0; k < inst.numTasks(); ++k) {
-    const ScheduledTask& t = timed.tasks[k];
-    if (t.agent < 0) {
-      c.late += kUnplacedPrice;
-      continue;
-    }
-    c.late += std::max(0.0, t.finish - inst.task(k).deadlineSeconds);
-    c.span = std::max(c.span, t.finish);
-  }
-  return c;
-}
-
-// Puts task k (out of the state) where the state's lateness, then makespan, is least, looking
-// only at positions that can matter: not before a task that ends before k's release, and not
-// after the first task that ends past k's deadline. `noise` > 0 perturbs the comparison
-// (diversification). False when no position times at all.
-bool insertLeastLate(SearchState& state, int k, const Schedule& current, double noise, Rng& rng) {
-  const Instance& inst = state.instance();
-  const Task& task = inst.task(k);
-  Lateness best;
-  double bestKey = kInf;
-  int bestAgent = -1;
-  std::size_t bestPos = 0;
-  for (int i = 0; i < inst.numAgents(); ++i) {
-    if (!inst.canDo(i, k)) continue;
-    const std::vector<int> seq = state.sequences()[i];
-    for (std::size_t pos = 0; pos <= seq.size(); ++pos) {
-      if (pos < seq.size()) {
-        const ScheduledTask& next = current.tasks[seq[pos]];
-        if (next.agent >= 0 && next.finish < task.releaseSeconds && pos + 1 < seq.size()) continue;
-      }
-      const bool lastUseful = pos > 0 && current.tasks[seq[pos - 1]].agent >= 0 &&
-                              current.tasks[seq[pos - 1]].finish > task.deadlineSeconds;
-      state.insert(i, pos, k);
-      const TimingResult timed = state.timed();
-      state.remove(k);
-      if (timed.schedule.tasks[k].agent >= 0) {
-        const Lateness c = latenessOf(inst, timed.schedule);
-        // One comparable number: lateness first (seconds), makespan as a small tie-break.
-        const double key =
-            (c.late + 1e-4 * c.span) * (noise > 0 ? 1.0 + noise * rng.uniform() : 1.0);
-        if (key < bestKey) bestKey = key, best = c, bestAgent = i, bestPos = pos;
-      }
-      if (lastUseful) break;
-    }
-  }
-  if (bestAgent < 0) return false;
-  state.insert(bestAgent, bestPos, k);
-  return true;
-}
-
 // The tasks a destroy step frees to make room for the late task L: L, what its order
 // ancestors are (nearest first), what runs just before it on its agent, and the tasks in
 // its window on a few of the agents able to do it.
@@ -178,12 +112,12 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
     std::stable_sort(out.begin(), out.end(), [&](int a, int b) {
       return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
     });
-    for (int k : out) insertLeastLate(state, k, state.timed().schedule, 0.0, rng);
+    for (int k : out) insertCheapest(state, k, 0.0, rng);
   }
   Schedule current = state.timed().schedule;
-  Lateness cost = latenessOf(inst, current);
+  InsertionCost cost = insertionCost(inst, current);
   SearchState best = state;
-  Lateness bestCost = cost;
+  InsertionCost bestCost = cost;
   const int maxCount = std::max(4, std::min(20, T / 4));
   long long iteration = 0, sinceBest = 0;
   const auto stop = [&] { return since(t0) >= budgetSeconds || interruptRequested(); };
@@ -236,19 +170,19 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
     const double noise = rng.bernoulli(0.3) ? 0.1 : 0.0;
     bool ok = true;
     for (const auto& [key, k] : order)
-      if (!insertLeastLate(trial, k, trial.timed().schedule, noise, rng)) {
+      if (!insertCheapest(trial, k, noise, rng)) {
         ok = false;
         break;
       }
     if (!ok) continue;
     const Schedule timed = trial.timed().schedule;
-    const Lateness c = latenessOf(inst, timed);
+    const InsertionCost c = insertionCost(inst, timed);
     // No worse: accept (plateau moves included); worse: accept now and then, less often the
     // worse it is and the longer the search has run (simulated annealing on lateness).
     const double temperature = 0.5 * std::max(0.05, 1.0 - since(t0) / budgetSeconds);
     const bool accept =
-        !(cost < c) ||
-        (c.late < kUnplacedPrice && rng.uniform() < std::exp(-(c.late - cost.late) / temperature));
+        !(cost < c) || (c.late < kUnplacedSeconds &&
+                        rng.uniform() < std::exp(-(c.late - cost.late) / temperature));
     if (accept) {
       state = std::move(trial);
       current = timed;
@@ -300,7 +234,7 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
                                    Clock::time_point t0, RepairResult& result) {
   const int T = inst.numTasks();
   // Least total lateness of the placed tasks.
-  const auto placedLateness = [&](const Schedule& timed) {
+  const auto placedInsertionCost = [&](const Schedule& timed) {
     double total = 0.0;
     for (int j = 0; j < T; ++j)
       if (timed.tasks[j].agent >= 0)
@@ -308,7 +242,8 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
     return total;
   };
   for (int k : freedTasks)
-    if (!insertBest(state, k, placedLateness)) return std::nullopt;  // no reachable place at all
+    if (!insertBest(state, k, placedInsertionCost))
+      return std::nullopt;  // no reachable place at all
   TimingResult timed = state.timed();
   if (!timed.complete) return std::nullopt;
   Schedule current = timed.schedule;
@@ -491,7 +426,7 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
             ? latenessDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result)
             : state;
     const Schedule timed = descended.timed().schedule;
-    if (latenessOf(inst, timed).late <= 1e-6 && validateSchedule(inst, timed).feasible)
+    if (insertionCost(inst, timed).late <= 1e-6 && validateSchedule(inst, timed).feasible)
       result.schedule = timed;
     else if (auto soft = softRepair(inst, descended, {}, preferred, options, t0, result))
       result.schedule = soft;

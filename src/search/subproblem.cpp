@@ -82,6 +82,72 @@ TimingResult SearchState::timed() const {
 }
 
 // ---------------------------------------------------------------------------------------
+// Insertion
+
+bool InsertionCost::operator<(const InsertionCost& o) const {
+  if (late < o.late - 1e-9) return true;
+  if (late > o.late + 1e-9) return false;
+  if (span < o.span - 1e-9) return true;
+  if (span > o.span + 1e-9) return false;
+  return total < o.total - 1e-9;
+}
+
+InsertionCost insertionCost(const Instance& inst, const Schedule& timed) {
+  InsertionCost c{0.0, 0.0, 0.0};
+  for (int k = 0; k < inst.numTasks(); ++k) {
+    const ScheduledTask& t = timed.tasks[k];
+    if (t.agent < 0) {
+      c.late += kUnplacedSeconds;
+      continue;
+    }
+    c.late += std::max(0.0, t.finish - inst.task(k).deadlineSeconds);
+    c.span = std::max(c.span, t.finish);
+    c.total += t.finish;
+  }
+  return c;
+}
+
+bool insertCheapest(SearchState& state, int k, double noise, Rng& rng) {
+  const Instance& inst = state.instance();
+  const Task& task = inst.task(k);
+  const Schedule current = state.timed().schedule;
+  InsertionCost best;
+  double bestNoise = 1.0;
+  int bestAgent = -1;
+  std::size_t bestPos = 0;
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    if (!inst.canDo(i, k)) continue;
+    const std::vector<int> seq = state.sequences()[i];
+    for (std::size_t pos = 0; pos <= seq.size(); ++pos) {
+      // Not before a task that ends before k's release (unless it is the agent's last).
+      if (pos + 1 < seq.size()) {
+        const ScheduledTask& next = current.tasks[seq[pos]];
+        if (next.agent >= 0 && next.finish < task.releaseSeconds) continue;
+      }
+      const bool lastUseful = pos > 0 && current.tasks[seq[pos - 1]].agent >= 0 &&
+                              current.tasks[seq[pos - 1]].finish > task.deadlineSeconds;
+      state.insert(i, pos, k);
+      const TimingResult timed = state.timed();
+      state.remove(k);
+      if (timed.schedule.tasks[k].agent >= 0) {
+        const InsertionCost c = insertionCost(inst, timed.schedule);
+        const double factor = noise > 0 ? 1.0 + noise * rng.uniform() : 1.0;
+        // With noise, the lateness and the makespan are compared scaled by a random factor.
+        const InsertionCost scaled{c.late * factor, c.span * factor, c.total * factor};
+        const InsertionCost bestScaled{best.late * bestNoise, best.span * bestNoise,
+                                       best.total * bestNoise};
+        if (bestAgent < 0 || scaled < bestScaled)
+          best = c, bestNoise = factor, bestAgent = i, bestPos = pos;
+      }
+      if (lastUseful) break;
+    }
+  }
+  if (bestAgent < 0) return false;
+  state.insert(bestAgent, bestPos, k);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
 // SubproblemMilp
 
 namespace {

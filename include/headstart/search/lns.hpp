@@ -77,6 +77,10 @@ struct LnsOptions {
   std::vector<std::string> neighbourhoods;
   /// An extra neighbourhood ("learned"), e.g. from a policy's predictions.
   NeighbourhoodChooser learned;
+  /// Insertion steps after each sub-MILP: the same neighbourhoods, freed and put back by
+  /// insertCheapest (no MILP; about a hundred times cheaper than a sub-MILP at 50 x 500).
+  /// -1: 50 above 40 tasks, none below (where the sub-MILPs are fast).
+  int insertionsPerMilp = -1;
   /// Called on each new incumbent (seconds since the start, makespan); return false to stop.
   std::function<bool(double, double)> onIncumbent;
 };
@@ -92,7 +96,8 @@ struct LnsResult {
   double makespan = 0.0;
   double startMakespan = 0.0;
   std::vector<IncumbentEvent> trajectory;  ///< (seconds, makespan) of each improvement
-  long long iterations = 0;
+  long long iterations = 0;                ///< sub-MILPs
+  long long insertionSteps = 0;            ///< insertion steps between them
   int improvements = 0;
   double seconds = 0.0;
   /// "time-limit", "iterations", "stall", "target", "callback", "interrupted"

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "headstart/core/random.hpp"
 #include "headstart/milp/model.hpp"
 #include "headstart/milp/solver.hpp"
 #include "headstart/schedule/schedule.hpp"
@@ -51,6 +52,25 @@ class SearchState {
   std::vector<std::vector<int>> sequences_;
   std::vector<int> agentOf_;
 };
+
+/// What insertion minimises, in this order: the total lateness of the timed tasks (each task
+/// left out or blocked counts kUnplacedSeconds), the makespan, the total finish time.
+struct InsertionCost {
+  double late = kInf;
+  double span = kInf;
+  double total = kInf;
+  bool operator<(const InsertionCost& other) const;  ///< lexicographic, 1e-9 s tolerance
+};
+inline constexpr double kUnplacedSeconds = 1e6;
+InsertionCost insertionCost(const Instance& instance, const Schedule& timed);
+
+/// Puts `task` (which must be out of the state) at the position of an able agent where the
+/// timed state's InsertionCost is least. Looks only at positions that can matter: not before
+/// a task that ends before the task's release, not after the first one that ends past its
+/// deadline. `noise` > 0 scales each candidate's cost by a random factor in [1, 1 + noise)
+/// (diversification, drawn from `rng`). False, and the state unchanged, when no position
+/// times at all.
+bool insertCheapest(SearchState& state, int task, double noise, Rng& rng);
 
 /// Caps and settings of one sub-solve.
 struct SubproblemOptions {
