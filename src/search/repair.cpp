@@ -79,11 +79,26 @@ std::vector<int> aroundLateTask(const Instance& inst, const Schedule& s, int lat
       if (at > 0) take(seq[at - 1]);
     }
   }
+  // The tasks nearest to L in place that may run before it: on time, L may need one of
+  // them just before it on its agent (its start position can be too far).
+  const Task& t = inst.task(late);
+  {
+    std::vector<std::pair<double, int>> near;
+    for (int j = 0; j < inst.numTasks(); ++j)
+      if (j != late && inst.task(j).releaseSeconds < t.deadlineSeconds)
+        near.push_back({std::hypot(inst.task(j).location.x - t.location.x,
+                                   inst.task(j).location.y - t.location.y),
+                        j});
+    const std::size_t keep = std::min<std::size_t>(near.size(), 5);
+    std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(keep), near.end());
+    near.resize(keep);
+    for (std::size_t n = near.size(); n > 1; --n) std::swap(near[n - 1], near[rng.below(n)]);
+    for (std::size_t n = 0; n < near.size() && n < 3; ++n) take(near[n].second);
+  }
   std::vector<int> agents;
   for (int i = 0; i < inst.numAgents(); ++i)
     if (inst.canDo(i, late)) agents.push_back(i);
   for (std::size_t n = agents.size(); n > 1; --n) std::swap(agents[n - 1], agents[rng.below(n)]);
-  const Task& t = inst.task(late);
   for (int i : agents) {
     if (static_cast<int>(out.size()) >= count) break;
     std::vector<int> inWay;
@@ -116,6 +131,7 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
   }
   Schedule current = state.timed().schedule;
   InsertionCost cost = insertionCost(inst, current);
+  const SearchState first = state;
   SearchState best = state;
   InsertionCost bestCost = cost;
   const int maxCount = std::max(4, std::min(20, T / 4));
@@ -129,7 +145,9 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
       if (current.tasks[k].agent < 0 ||
           current.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6)
         lateTasks.push_back(k);
-    const int count = 2 + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxCount - 1)));
+    // Stuck for long: larger neighbourhoods (up to twice as many tasks) around the late ones.
+    const int reach = sinceBest > 300 ? std::min(T, 2 * maxCount) : maxCount;
+    const int count = 2 + static_cast<int>(rng.below(static_cast<std::uint64_t>(reach - 1)));
     std::vector<int> freed;
     const double pick = rng.uniform();
     if (!lateTasks.empty() && pick < 0.7) {
@@ -193,11 +211,12 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
         bestCost = c;
       }
     }
-    // Stuck on a plateau far from the best: go back to it.
+    // Stuck far from the best: go back to it; stuck at it: start again from the first
+    // state on another random path (the descent's luck differs a lot between paths).
     if (sinceBest > 0 && sinceBest % 200 == 0) {
-      state = best;
+      state = sinceBest % 400 == 0 ? first : best;
       current = state.timed().schedule;
-      cost = bestCost;
+      cost = insertionCost(inst, current);
     }
   }
   spdlog::debug("lateness descent: {} iterations in {:.2f} s, lateness {:.3f}", iteration,
