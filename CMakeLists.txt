@@ -141,6 +141,49 @@ if(HEADSTART_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The Python module (pybind11), on where Debian's python3 and pybind11 are found: build/python
+# holds an importable package (PYTHONPATH=build/python). Pinned to /usr/bin/python3 (the
+# interpreter python3-dev and python3-torch belong to) unless Python3_EXECUTABLE is given.
+option(HEADSTART_PYTHON "Build the Python module (pybind11)" ON)
+set(HEADSTART_PYTHON_BUILT OFF)
+if(HEADSTART_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python of the bindings and their tests")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 2.10 CONFIG)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(HEADSTART_PYTHON_BUILT ON)
+    set_target_properties(headstart PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    pybind11_add_module(headstart_python MODULE NO_EXTRAS src/python/bindings.cpp)
+    set_target_properties(headstart_python PROPERTIES OUTPUT_NAME _headstart
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/headstart)
+    headstart_target_settings(headstart_python)
+    target_link_libraries(headstart_python PRIVATE headstart)
+    file(GLOB HEADSTART_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/headstart/*.py
+         ${CMAKE_CURRENT_SOURCE_DIR}/python/headstart/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/python/headstart/py.typed)
+    add_custom_command(TARGET headstart_python POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E copy_if_different ${HEADSTART_PY_SOURCES} ${CMAKE_BINARY_DIR}/python/headstart/
+      COMMENT "headstart: the Python package in build/python")
+    set(HEADSTART_PYTHON_INSTALL_DIR
+      "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+      CACHE STRING "Where the Python package is installed, relative to the prefix")
+    install(TARGETS headstart_python LIBRARY DESTINATION ${HEADSTART_PYTHON_INSTALL_DIR}/headstart)
+    install(FILES ${HEADSTART_PY_SOURCES} DESTINATION ${HEADSTART_PYTHON_INSTALL_DIR}/headstart)
+    if(HEADSTART_BUILD_TESTS)
+      add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+               ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
+      set_tests_properties(python PROPERTIES TIMEOUT 600
+        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;HEADSTART_CLI=$<TARGET_FILE:headstart_cli>")
+    endif()
+    message(STATUS "headstart: Python module on (${Python3_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
+  else()
+    message(STATUS "headstart: Python module off (python3-dev or pybind11-dev missing)")
+  endif()
+endif()
 if(HEADSTART_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -13,6 +13,7 @@ packages=(
   clang-14 libclang-rt-14-dev
   libopenmpi-dev openmpi-bin
   libtorch-dev libopenblas0-openmp
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 SUDO=""

@@ -1,0 +1,191 @@
+"""The Python API against the C++ library it wraps: the validator has the last word on every
+schedule, the CLI and the module agree on the same instance, and bad input raises ValueError
+naming what is wrong."""
+
+import json
+import os
+import signal
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import headstart as hs
+
+CLI = os.environ.get("HEADSTART_CLI", "headstart")
+
+
+@pytest.fixture(scope="module")
+def small():
+    return hs.generate(agents=4, tasks=8, seed=11)
+
+
+def test_generate_is_seeded_and_round_trips(tmp_path, small):
+    again = hs.generate(agents=4, tasks=8, seed=11)
+    assert again.fingerprint == small.fingerprint
+    assert hs.generate(agents=4, tasks=8, seed=12).fingerprint != small.fingerprint
+    path = tmp_path / "i.json"
+    small.save(str(path))
+    loaded = hs.Instance.load(str(path))
+    assert loaded.fingerprint == small.fingerprint
+    assert hs.Instance.from_dict(small.to_dict()).fingerprint == small.fingerprint
+    assert (small.num_agents, small.num_tasks) == (4, 8)
+    assert len(small.task_ids) == 8 and len(small.agent_ids) == 4
+
+
+def test_the_cli_generates_the_same_instance(tmp_path, small):
+    out = tmp_path / "cli.json"
+    subprocess.run([CLI, "generate", "--agents", "4", "--tasks", "8", "--seed", "11",
+                    "--out", str(out)], check=True, capture_output=True)
+    assert hs.Instance.load(str(out)).fingerprint == small.fingerprint
+
+
+def test_arrays_match_the_instance_data(small):
+    d = small.to_dict()
+    dur = small.durations
+    assert dur.shape == (4, 8)
+    able = small.able
+    for k, task in enumerate(d["tasks"]):
+        for a, value in enumerate(task["durations"]):
+            if value is None:
+                assert not able[a, k] and np.isnan(dur[a, k])
+            else:
+                assert able[a, k] and dur[a, k] == pytest.approx(value)
+        assert small.releases[k] == pytest.approx(task["release"])
+        assert small.deadlines[k] == pytest.approx(task["deadline"])
+    assert small.travel_from_start().shape == (4, 8)
+    tb = small.travel_between(0)
+    assert tb.shape == (8, 8) and np.all(np.diag(tb) == 0)
+    with pytest.raises(ValueError, match="agent"):
+        small.travel_between(9)
+
+
+def test_every_registered_method_gives_what_the_validator_says(small):
+    names = hs.method_names()
+    assert {"edf", "cedf", "milp", "repair", "lns", "lns+milp"} <= set(names)
+    for m in hs.methods():
+        r = hs.solve(small, method=m["name"], time_limit=5, lns_iterations=5)
+        assert r.method == m["name"]
+        assert r.status in {"optimal", "feasible", "no-solution"}, (m["name"], r.status)
+        if r.schedule is None:
+            continue
+        report = hs.validate(small, r.schedule)
+        assert report["feasible"] == r.feasible, m["name"]
+        if r.feasible:
+            assert r.makespan == pytest.approx(r.schedule.makespan)
+        for t, (s, f) in enumerate(zip(r.schedule.starts, r.schedule.finishes)):
+            assert f >= s
+
+
+def test_milp_proves_and_the_search_meets_it(small):
+    exact = hs.solve(small, method="milp", time_limit=60)
+    assert exact.status == "optimal" and exact.feasible
+    assert exact.bound == pytest.approx(exact.makespan, rel=1e-6)
+    assert small.makespan_lower_bound() <= exact.makespan + 1e-6
+    pipeline = hs.solve(small, method="lns+milp", warm_start="cedf", time_limit=60)
+    assert pipeline.status == "optimal"
+    assert pipeline.makespan == pytest.approx(exact.makespan, rel=1e-6)
+    times = [t for t, _, _ in pipeline.trajectory]
+    assert times == sorted(times)
+
+
+def test_schedules_convert_to_and_from_plain_data(tmp_path, small):
+    r = hs.solve(small, method="cedf")
+    s = r.schedule
+    records = s.to_dict(small)
+    assert len(records) == small.num_tasks
+    back = hs.Schedule(small, records)
+    assert back == s
+    assert hs.Schedule(small, {"tasks": records}) == s
+    path = tmp_path / "s.json"
+    s.save(str(path), small, method="cedf")
+    assert hs.Schedule.load(str(path), small) == s
+    doc = json.loads(path.read_text())
+    assert doc["method"] == "cedf"
+    seqs = s.sequences(small)
+    timed = hs.Schedule.from_sequences(small, seqs)
+    assert hs.validate(small, timed)["feasible"] == hs.validate(small, s)["feasible"]
+    arrays = hs.Schedule.from_arrays(small, list(s.agents), list(s.starts))
+    assert np.allclose(arrays.finishes, s.finishes)
+
+
+def test_a_python_policy_is_a_warm_start_everywhere(small):
+    calls = []
+
+    class FirstAble:
+        """Every task to its first able agent, in deadline order: a policy in a few lines."""
+
+        def schedule(self, instance):
+            calls.append(instance.name)
+            able = instance.able
+            order = np.argsort(instance.deadlines)
+            seqs = [[] for _ in range(instance.num_agents)]
+            for k in order:
+                seqs[int(np.argmax(able[:, k]))].append(int(k))
+            return hs.Schedule.from_sequences(instance, seqs)
+
+    for method in ("repair", "lns", "lns+milp"):
+        r = hs.solve(small, method=method, warm_start=FirstAble(), time_limit=30,
+                     lns_iterations=5)
+        assert r.feasible, (method, r.message)
+        assert r.start_source.startswith("python:")
+        assert r.raw_start is not None
+        assert r.policy_seconds >= 0
+    assert len(calls) == 3
+    # A plain callable returning task records works too.
+    cedf = hs.solve(small, method="cedf").schedule
+    r = hs.solve(small, method="repair", warm_start=lambda inst: cedf.to_dict(inst))
+    assert r.feasible
+
+
+def test_bad_input_raises_value_error_naming_it(tmp_path, small):
+    with pytest.raises(ValueError, match="no-such-method"):
+        hs.solve(small, method="no-such-method")
+    with pytest.raises(ValueError, match="warm_start"):
+        hs.solve(small, method="lns", warm_start="not-a-method-or-file")
+    with pytest.raises(ValueError):
+        hs.solve(small, method="cedf", warm_start="edf")  # a constructive method takes none
+    with pytest.raises(ValueError, match="formulation"):
+        hs.solve(small, method="milp", formulation="weak")
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "headstart-instance", "version": 1, "agents": 3}')
+    with pytest.raises(ValueError, match="bad.json"):
+        hs.Instance.load(str(bad))
+    with pytest.raises(ValueError):
+        hs.Schedule(small, [{"task": "nope", "agent": "a0", "start": 0, "finish": 1}])
+    with pytest.raises(ValueError, match="one entry per task"):
+        hs.Schedule.from_arrays(small, [0], [0.0])
+    with pytest.raises(ValueError):
+        hs.generate(agents=0)
+    assert issubclass(hs.InputError, ValueError)
+
+
+def test_pictures_and_the_milp_export(tmp_path, small):
+    s = hs.solve(small, method="cedf").schedule
+    png = hs.render_png(small, s, width=400)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    svg = tmp_path / "site.svg"
+    hs.render(small, str(svg), schedule=s)
+    assert svg.read_text().lstrip().startswith("<?xml")
+    lp = tmp_path / "m.lp"
+    hs.export_milp(small, str(lp))
+    assert "Cmax" in lp.read_text()
+
+
+def test_ctrl_c_stops_a_solve_cleanly(small):
+    big = hs.generate(agents=8, tasks=30, seed=5)
+    timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        r = hs.solve(big, method="lns", warm_start="cedf", time_limit=60)
+    finally:
+        timer.cancel()
+    assert r.stop_reason == "interrupted"
+    assert r.seconds < 30
+    assert r.feasible
+    # Python's own handler is back: the next SIGINT is a KeyboardInterrupt again.
+    with pytest.raises(KeyboardInterrupt):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):
+            sum(range(1000))

@@ -1,0 +1,567 @@
+// The Python module headstart._headstart (pybind11): instances, schedules, every method of
+// the method registry, the validator, pictures and the MILP export, on top of the C++
+// library. The pure-Python package (python/headstart/__init__.py) re-exports it.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/gen/generator.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/methods/method.hpp"
+#include "headstart/milp/formulation.hpp"
+#include "headstart/milp/solver.hpp"
+#include "headstart/render/render.hpp"
+#include "headstart/schedule/timing.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace py = pybind11;
+using namespace headstart;
+
+namespace {
+
+using InstancePtr = std::shared_ptr<Instance>;
+
+// JSON crosses the boundary as text through Python's own json module: plain dicts and lists
+// on the Python side, nlohmann::json on ours.
+py::object toPython(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+nlohmann::json fromPython(const py::handle& value, const std::string& what) {
+  const std::string text = py::module_::import("json").attr("dumps")(value).cast<std::string>();
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(what + ": not JSON data: " + e.what());
+  }
+}
+
+// SIGINT during a solve: stop at the next safe point (as the CLI does) instead of Python's
+// KeyboardInterrupt, which could not reach C++ code running without the GIL. The previous
+// handler comes back afterwards.
+class ScopedInterrupt {
+ public:
+  ScopedInterrupt() {
+    setInterruptRequested(false);
+    struct sigaction sa {};
+    sa.sa_handler = [](int) { setInterruptRequested(true); };
+    sigemptyset(&sa.sa_mask);
+    installed_ = sigaction(SIGINT, &sa, &previous_) == 0;
+  }
+  ~ScopedInterrupt() {
+    if (installed_) sigaction(SIGINT, &previous_, nullptr);
+    setInterruptRequested(false);
+  }
+  ScopedInterrupt(const ScopedInterrupt&) = delete;
+  ScopedInterrupt& operator=(const ScopedInterrupt&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+  bool installed_ = false;
+};
+
+const Instance& requireTravel(const Instance& inst) {
+  if (!inst.hasTravel())
+    throw InputError("instance \"" + inst.name() +
+                     "\": travel: missing (a site without planned travel: plan it first)");
+  return inst;
+}
+const Instance& requireTravel(const InstancePtr& inst) {
+  return requireTravel(*inst);
+}
+
+// A schedule from what Python may hold: a Schedule, a list of task records, a schedule
+// document (with "tasks").
+Schedule scheduleFrom(const py::handle& value, const Instance& inst, const std::string& what) {
+  if (py::isinstance<Schedule>(value)) {
+    Schedule s = value.cast<Schedule>();
+    if (static_cast<int>(s.tasks.size()) != inst.numTasks())
+      throw InputError(what + ": " + std::to_string(s.tasks.size()) + " tasks, the instance has " +
+                       std::to_string(inst.numTasks()));
+    return s;
+  }
+  nlohmann::json j = fromPython(value, what);
+  if (j.is_object() && j.contains("tasks")) j = j["tasks"];
+  return scheduleTasksFromJson(j, inst, what);
+}
+
+py::array_t<double> matrix(int rows, int cols, const std::function<double(int, int)>& f) {
+  py::array_t<double> a({rows, cols});
+  auto m = a.mutable_unchecked<2>();
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) m(r, c) = f(r, c);
+  return a;
+}
+
+struct PyResult {
+  MethodResult r;
+  double policySeconds = 0.0;  ///< a Python policy's own time (counted in seconds)
+};
+
+PyResult solve(const InstancePtr& instance, const std::string& method, const py::object& warmStart,
+               double timeLimit, std::uint64_t seed, int solverSeed, const std::string& solver,
+               const std::string& formulation, double headStartTime, const std::string& handOff,
+               const std::string& proofPreprocess, double repairTime, long long lnsIterations,
+               const std::string& model, int solverLog) {
+  const Instance& inst = requireTravel(instance);
+  MethodContext ctx;
+  ctx.timeLimitSeconds = timeLimit;
+  ctx.seed = seed;
+  ctx.milp.solver = solver;
+  const auto f = formulationFromString(formulation);
+  if (!f) throw InputError("formulation: must be paper or strong, not \"" + formulation + "\"");
+  ctx.milp.formulation = *f;
+  ctx.milp.solverOptions.seed = solverSeed;
+  ctx.milp.solverOptions.logLevel = solverLog;
+  ctx.headStartSeconds = headStartTime;
+  ctx.handOff = handOff;
+  ctx.proofPreprocess = proofPreprocess;
+  ctx.repairSeconds = repairTime;
+  ctx.lnsIterations = lnsIterations;
+  ctx.model = model;
+  PyResult out;
+  if (!warmStart.is_none()) {
+    if (py::isinstance<py::str>(warmStart)) {
+      const std::string s = warmStart.cast<std::string>();
+      if (findMethod(s)) {
+        ctx.startMethod = s;
+      } else if (std::filesystem::exists(s)) {
+        ctx.start = readSchedule(s, inst).schedule;
+        ctx.startName = s;
+      } else {
+        throw InputError("warm_start: \"" + s +
+                         "\" is neither a constructive method nor a schedule file");
+      }
+    } else if (py::hasattr(warmStart, "schedule") || PyCallable_Check(warmStart.ptr())) {
+      // A user's policy: an object with schedule(instance), or a callable(instance).
+      const py::object call =
+          py::hasattr(warmStart, "schedule") ? warmStart.attr("schedule") : warmStart;
+      const auto t0 = std::chrono::steady_clock::now();
+      const py::object made = call(instance);
+      out.policySeconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ctx.start = scheduleFrom(made, inst, "warm_start policy's schedule");
+      ctx.startName =
+          "python:" + py::str(py::type::of(warmStart).attr("__name__")).cast<std::string>();
+      ctx.timeLimitSeconds = std::max(0.01, timeLimit - out.policySeconds);
+    } else {
+      ctx.start = scheduleFrom(warmStart, inst, "warm_start");
+      ctx.startName = "given";
+    }
+  }
+  {
+    ScopedInterrupt interrupt;
+    py::gil_scoped_release release;
+    out.r = runMethod(method, inst, ctx);
+  }
+  out.r.seconds += out.policySeconds;
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_headstart, m) {
+  m.doc() =
+      "headstart: schedules teams of heterogeneous robots and gives MILP solvers a head start";
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+
+  py::class_<Instance, std::shared_ptr<Instance>>(m, "Instance",
+                                                  "A validated scheduling instance (immutable).")
+      .def_static(
+          "load",
+          [](const std::string& path) { return std::make_shared<Instance>(readInstance(path)); },
+          py::arg("path"), "Reads an instance (or site) file; errors name the file and the field.")
+      .def_static(
+          "from_dict",
+          [](const py::object& d) {
+            return std::make_shared<Instance>(
+                instanceFromJson(fromPython(d, "instance"), "<dict>"));
+          },
+          py::arg("data"), "An instance from the file format as plain Python data.")
+      .def(
+          "to_dict", [](const Instance& i) { return toPython(instanceToJson(i)); },
+          "The instance in the file format, as plain Python data.")
+      .def(
+          "save", [](const Instance& i, const std::string& path) { writeInstance(path, i); },
+          py::arg("path"), "Writes the instance file atomically.")
+      .def_property_readonly("name", &Instance::name)
+      .def_property_readonly("num_agents", &Instance::numAgents)
+      .def_property_readonly("num_tasks", &Instance::numTasks)
+      .def_property_readonly("fingerprint", &Instance::fingerprint)
+      .def_property_readonly("has_travel", &Instance::hasTravel)
+      .def_property_readonly("agent_ids",
+                             [](const Instance& i) {
+                               std::vector<std::string> v;
+                               for (int a = 0; a < i.numAgents(); ++a) v.push_back(i.agent(a).id);
+                               return v;
+                             })
+      .def_property_readonly("task_ids",
+                             [](const Instance& i) {
+                               std::vector<std::string> v;
+                               for (int k = 0; k < i.numTasks(); ++k) v.push_back(i.task(k).id);
+                               return v;
+                             })
+      .def_property_readonly(
+          "releases",
+          [](const Instance& i) {
+            return matrix(1, i.numTasks(), [&](int, int k) { return i.task(k).releaseSeconds; })
+                .attr("reshape")(i.numTasks());
+          },
+          "Release time of each task (seconds), shape (tasks,).")
+      .def_property_readonly(
+          "deadlines",
+          [](const Instance& i) {
+            return matrix(1, i.numTasks(), [&](int, int k) { return i.task(k).deadlineSeconds; })
+                .attr("reshape")(i.numTasks());
+          },
+          "Deadline of each task (seconds), shape (tasks,).")
+      .def_property_readonly(
+          "durations",
+          [](const Instance& i) {
+            return matrix(i.numAgents(), i.numTasks(), [&](int a, int k) {
+              return i.canDo(a, k) ? i.duration(a, k) : std::numeric_limits<double>::quiet_NaN();
+            });
+          },
+          "Duration of each task per agent, shape (agents, tasks); NaN where the agent cannot.")
+      .def_property_readonly(
+          "able",
+          [](const Instance& i) {
+            py::array_t<bool> a({i.numAgents(), i.numTasks()});
+            auto v = a.mutable_unchecked<2>();
+            for (int r = 0; r < i.numAgents(); ++r)
+              for (int k = 0; k < i.numTasks(); ++k) v(r, k) = i.canDo(r, k);
+            return a;
+          },
+          "Whether each agent can do each task, shape (agents, tasks).")
+      .def(
+          "travel_from_start",
+          [](const Instance& i) {
+            requireTravel(i);
+            return matrix(i.numAgents(), i.numTasks(),
+                          [&](int a, int k) { return i.travelFromStart(a, k); });
+          },
+          "Seconds from each agent's start to each task, shape (agents, tasks); inf: no path.")
+      .def(
+          "travel_between",
+          [](const Instance& i, int agent) {
+            requireTravel(i);
+            if (agent < 0 || agent >= i.numAgents())
+              throw InputError("agent: must be in 0.." + std::to_string(i.numAgents() - 1) +
+                               ", not " + std::to_string(agent));
+            return matrix(i.numTasks(), i.numTasks(), [&](int a, int b) {
+              return a == b ? 0.0 : i.travelBetween(agent, a, b);
+            });
+          },
+          py::arg("agent"),
+          "Seconds from task to task for one agent, shape (tasks, tasks); inf: no path.")
+      .def_property_readonly(
+          "order",
+          [](const Instance& i) {
+            std::vector<std::tuple<int, int, double>> v;
+            for (const auto& o : i.order()) v.emplace_back(o.before, o.after, o.waitSeconds);
+            return v;
+          },
+          "Order constraints as (before, after, wait seconds) task indices.")
+      .def("makespan_lower_bound", &makespanLowerBound,
+           "A lower bound on every feasible schedule's makespan (the search stops at it).")
+      .def("__repr__", [](const Instance& i) {
+        return "<headstart.Instance " + i.name() + ": " + std::to_string(i.numAgents()) +
+               " agents, " + std::to_string(i.numTasks()) + " tasks>";
+      });
+
+  py::class_<Schedule>(m, "Schedule",
+                       "Who does each task and when (indexed by task; agent -1 = unscheduled).")
+      .def(py::init([](const InstancePtr& inst, const py::object& data) {
+             return scheduleFrom(data, *inst, "schedule");
+           }),
+           py::arg("instance"), py::arg("data"),
+           "From task records [{'task', 'agent', 'start', 'finish'}] or a schedule document.")
+      .def_static(
+          "from_arrays",
+          [](const InstancePtr& inst, const std::vector<int>& agents,
+             const std::vector<double>& starts) {
+            // Finishes follow from the durations; the validator judges the rest.
+            if (static_cast<int>(agents.size()) != inst->numTasks() ||
+                starts.size() != agents.size())
+              throw InputError("from_arrays: agents and starts must have one entry per task (" +
+                               std::to_string(inst->numTasks()) + ")");
+            Schedule s;
+            s.tasks.resize(agents.size());
+            for (std::size_t k = 0; k < agents.size(); ++k) {
+              const int a = agents[k];
+              if (a < -1 || a >= inst->numAgents())
+                throw InputError("from_arrays: agents[" + std::to_string(k) + "]: no agent " +
+                                 std::to_string(a));
+              s.tasks[k].agent = a;
+              s.tasks[k].start = starts[k];
+              s.tasks[k].finish = a >= 0 && inst->canDo(a, static_cast<int>(k))
+                                      ? starts[k] + inst->duration(a, static_cast<int>(k))
+                                      : starts[k];
+            }
+            return s;
+          },
+          py::arg("instance"), py::arg("agents"), py::arg("starts"),
+          "From an agent index (or -1) and a start time per task.")
+      .def_static(
+          "from_sequences",
+          [](const InstancePtr& inst, const std::vector<std::vector<int>>& sequences) {
+            if (static_cast<int>(sequences.size()) != inst->numAgents())
+              throw InputError("from_sequences: one sequence per agent (" +
+                               std::to_string(inst->numAgents()) + "), not " +
+                               std::to_string(sequences.size()));
+            const TimingResult t =
+                timeSequences(requireTravel(inst), sequences, OrderHandling::Respect);
+            if (!t.complete) throw InputError("from_sequences: " + t.problem);
+            return t.schedule;
+          },
+          py::arg("instance"), py::arg("sequences"),
+          "Times per-agent task sequences (task indices) at their earliest starts.")
+      .def_static(
+          "load",
+          [](const std::string& path, const InstancePtr& inst) {
+            return readSchedule(path, *inst).schedule;
+          },
+          py::arg("path"), py::arg("instance"))
+      .def(
+          "save",
+          [](const Schedule& s, const std::string& path, const InstancePtr& inst,
+             const std::string& method) { writeSchedule(path, requireTravel(inst), s, method); },
+          py::arg("path"), py::arg("instance"), py::arg("method") = "python")
+      .def(
+          "to_dict",
+          [](const Schedule& s, const InstancePtr& inst) {
+            return toPython(scheduleTasksToJson(*inst, s));
+          },
+          py::arg("instance"), "Task records with task and agent ids, as in schedule files.")
+      .def_property_readonly("agents",
+                             [](const Schedule& s) {
+                               py::array_t<int> a(static_cast<py::ssize_t>(s.tasks.size()));
+                               auto v = a.mutable_unchecked<1>();
+                               for (std::size_t k = 0; k < s.tasks.size(); ++k)
+                                 v(k) = s.tasks[k].agent;
+                               return a;
+                             })
+      .def_property_readonly("starts",
+                             [](const Schedule& s) {
+                               py::array_t<double> a(static_cast<py::ssize_t>(s.tasks.size()));
+                               auto v = a.mutable_unchecked<1>();
+                               for (std::size_t k = 0; k < s.tasks.size(); ++k)
+                                 v(k) = s.tasks[k].start;
+                               return a;
+                             })
+      .def_property_readonly("finishes",
+                             [](const Schedule& s) {
+                               py::array_t<double> a(static_cast<py::ssize_t>(s.tasks.size()));
+                               auto v = a.mutable_unchecked<1>();
+                               for (std::size_t k = 0; k < s.tasks.size(); ++k)
+                                 v(k) = s.tasks[k].finish;
+                               return a;
+                             })
+      .def_property_readonly("makespan", [](const Schedule& s) { return makespan(s); })
+      .def(
+          "sequences",
+          [](const Schedule& s, const InstancePtr& inst) {
+            return agentSequences(s, inst->numAgents());
+          },
+          py::arg("instance"), "Each agent's task indices in order of start.")
+      .def("__len__", [](const Schedule& s) { return s.tasks.size(); })
+      .def("__eq__", [](const Schedule& a, const Schedule& b) { return a == b; })
+      .def("__repr__", [](const Schedule& s) {
+        return "<headstart.Schedule " + std::to_string(s.tasks.size()) + " tasks, makespan " +
+               std::to_string(makespan(s)) + " s>";
+      });
+
+  py::class_<PyResult>(m, "Result", "What a method returned.")
+      .def_property_readonly("method", [](const PyResult& p) { return p.r.method; })
+      .def_property_readonly(
+          "status", [](const PyResult& p) { return std::string(toString(p.r.status)); },
+          "optimal, feasible, infeasible, no-solution, interrupted or error")
+      .def_property_readonly("stop_reason", [](const PyResult& p) { return p.r.stopReason; })
+      .def_property_readonly(
+          "schedule", [](const PyResult& p) { return p.r.schedule; },
+          "The schedule (None when the method found none).")
+      .def_property_readonly("feasible", [](const PyResult& p) { return p.r.feasible; })
+      .def_property_readonly("makespan",
+                             [](const PyResult& p) -> py::object {
+                               if (!p.r.schedule) return py::none();
+                               return py::float_(p.r.makespan);
+                             })
+      .def_property_readonly(
+          "seconds", [](const PyResult& p) { return p.r.seconds; },
+          "The whole method, a Python policy's own time included.")
+      .def_property_readonly("policy_seconds", [](const PyResult& p) { return p.policySeconds; })
+      .def_property_readonly("start_seconds", [](const PyResult& p) { return p.r.startSeconds; })
+      .def_property_readonly("head_start_seconds",
+                             [](const PyResult& p) { return p.r.headStartSeconds; })
+      .def_property_readonly(
+          "trajectory",
+          [](const PyResult& p) {
+            std::vector<std::tuple<double, double, double>> v;
+            for (const auto& e : p.r.trajectory) v.emplace_back(e.seconds, e.objective, e.bound);
+            return v;
+          },
+          "Each improving incumbent: (seconds, makespan, bound); the bound is -inf where "
+          "unknown.")
+      .def_property_readonly("raw_start", [](const PyResult& p) { return p.r.rawStart; })
+      .def_property_readonly("used_start", [](const PyResult& p) { return p.r.usedStart; })
+      .def_property_readonly("start_source", [](const PyResult& p) { return p.r.startSource; })
+      .def_property_readonly(
+          "head_start", [](const PyResult& p) { return toPython(p.r.headStart); },
+          "What repair and LNS did, as in schedule files.")
+      .def_property_readonly("bound",
+                             [](const PyResult& p) -> py::object {
+                               if (!p.r.milp) return py::none();
+                               return py::float_(p.r.milp->solve.bound);
+                             })
+      .def_property_readonly("nodes",
+                             [](const PyResult& p) -> py::object {
+                               if (!p.r.milp) return py::none();
+                               return py::int_(p.r.milp->solve.nodes);
+                             })
+      .def_property_readonly("message", [](const PyResult& p) { return p.r.message; })
+      .def("__repr__", [](const PyResult& p) {
+        return "<headstart.Result " + p.r.method + ": " + toString(p.r.status) + " (" +
+               p.r.stopReason + ")" +
+               (p.r.schedule ? ", makespan " + std::to_string(p.r.makespan) + " s" : "") + ">";
+      });
+
+  m.def(
+      "generate",
+      [](int agents, int tasks, std::uint64_t seed, int obstacles, double releaseSlack,
+         double deadlineSlack, double skillProbability, double precedenceDensity, double siteWidth,
+         double siteHeight) {
+        GeneratorParams p;
+        p.numAgents = agents;
+        p.numTasks = tasks;
+        p.numObstacles = obstacles;
+        p.releaseSlack = releaseSlack;
+        p.deadlineSlack = deadlineSlack;
+        p.skillProbability = skillProbability;
+        p.precedenceDensity = precedenceDensity;
+        p.siteWidthMeters = siteWidth;
+        p.siteHeightMeters = siteHeight;
+        p.validate();
+        py::gil_scoped_release release;
+        return std::make_shared<Instance>(generateInstance(p, seed));
+      },
+      py::arg("agents") = 10, py::arg("tasks") = 20, py::arg("seed") = 1, py::arg("obstacles") = 8,
+      py::arg("release_slack") = 0.3, py::arg("deadline_slack") = 0.3,
+      py::arg("skill_probability") = 0.8, py::arg("precedence_density") = 0.2,
+      py::arg("site_width") = 100.0, py::arg("site_height") = 100.0,
+      "A seeded construction-like instance (travel planned), as `headstart generate`.");
+
+  m.def(
+      "methods",
+      [] {
+        std::vector<py::dict> v;
+        for (const auto& mi : methodRegistry()) {
+          py::dict d;
+          d["name"] = mi.name;
+          d["kind"] = toString(mi.kind);
+          d["description"] = mi.description;
+          d["takes_start"] = mi.takesStart;
+          v.push_back(d);
+        }
+        return v;
+      },
+      "Every registered method: name, kind, description, whether it takes a warm start.");
+
+  m.def("solve", &solve, py::arg("instance"), py::arg("method") = "lns",
+        py::arg("warm_start") = py::none(), py::arg("time_limit") = 10.0, py::arg("seed") = 1,
+        py::arg("solver_seed") = 1, py::arg("solver") = "cbc", py::arg("formulation") = "strong",
+        py::arg("head_start_time") = 1.0, py::arg("hand_off") = "start",
+        py::arg("proof_preprocess") = "auto", py::arg("repair_time") = 30.0,
+        py::arg("lns_iterations") = 0, py::arg("model") = "", py::arg("solver_log") = 0,
+        "Runs a registered method (see methods()). warm_start: None, a constructive method's "
+        "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
+        "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
+        "the method at its next safe point; it then returns with stop_reason 'interrupted'.");
+
+  m.def(
+      "validate",
+      [](const InstancePtr& inst, const Schedule& s) {
+        return toPython(validationToJson(requireTravel(inst), s));
+      },
+      py::arg("instance"), py::arg("schedule"),
+      "The independent validator's report: feasible, violations per task, makespan, score.");
+
+  m.def(
+      "export_milp",
+      [](const InstancePtr& inst, const std::string& path, const std::string& formulation,
+         const std::string& objective) {
+        const auto f = formulationFromString(formulation);
+        const auto o = objectiveFromString(objective);
+        if (!f)
+          throw InputError("formulation: must be paper or strong, not \"" + formulation + "\"");
+        if (!o)
+          throw InputError("objective: must be makespan or total-completion, not \"" + objective +
+                           "\"");
+        requireMilpSize(requireTravel(inst));
+        const SchedulingMilp milp(*inst, *f, *o);
+        writeModelFile(milp.model(), path);
+      },
+      py::arg("instance"), py::arg("path"), py::arg("formulation") = "strong",
+      py::arg("objective") = "makespan", "Writes the scheduling MILP as MPS (.mps) or LP (.lp).");
+
+  m.def(
+      "render",
+      [](const InstancePtr& inst, const std::string& path, const std::optional<Schedule>& schedule,
+         int width, bool paths, const std::string& title) {
+        RenderOptions o;
+        o.widthPixels = width;
+        o.showPaths = paths;
+        o.title = title;
+        std::vector<std::string> violations;
+        if (schedule) {
+          o.schedule = &*schedule;
+          const ValidationReport rep = validateSchedule(requireTravel(inst), *schedule);
+          for (const auto& t : rep.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
+          o.violations = &violations;
+        }
+        renderInstance(*inst, path, o);
+      },
+      py::arg("instance"), py::arg("path"), py::arg("schedule") = py::none(),
+      py::arg("width") = 1100, py::arg("paths") = true, py::arg("title") = "",
+      "Draws the site (and a schedule's routes and Gantt chart) to .svg, .png or .pdf.");
+
+  m.def(
+      "render_png",
+      [](const InstancePtr& inst, const std::optional<Schedule>& schedule, int width) {
+        // Through a temporary file: Cairo writes files, and the picture code writes
+        // atomically.
+        const auto dir = std::filesystem::temp_directory_path();
+        const std::string path =
+            (dir / ("headstart-py-" + std::to_string(::getpid()) + "-" +
+                    std::to_string(reinterpret_cast<std::uintptr_t>(&schedule)) + ".png"))
+                .string();
+        RenderOptions o;
+        o.widthPixels = width;
+        std::vector<std::string> violations;
+        if (schedule) {
+          o.schedule = &*schedule;
+          const ValidationReport rep = validateSchedule(requireTravel(inst), *schedule);
+          for (const auto& t : rep.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
+          o.violations = &violations;
+        }
+        renderInstance(*inst, path, o);
+        std::ifstream in(path, std::ios::binary);
+        std::stringstream buf;
+        buf << in.rdbuf();
+        std::filesystem::remove(path);
+        return py::bytes(buf.str());
+      },
+      py::arg("instance"), py::arg("schedule") = py::none(), py::arg("width") = 800,
+      "The picture as PNG bytes (for notebooks: IPython.display.Image(data=...)).");
+}
