@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One executable per module keeps rebuilds small; each test case is its own CTest test.
 function(headstart_test name)
-  add_executable(${name} ${ARGN})
+  add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/scratch_cleanup.cpp)
   headstart_target_settings(${name})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE headstart GTest::gtest GTest::gtest_main GTest::gmock fmt::fmt
