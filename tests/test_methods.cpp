@@ -14,6 +14,7 @@
 #include "headstart/gen/generator.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/formulation.hpp"
+#include "headstart/milp/solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -192,5 +193,81 @@ TEST(Methods, AnInfeasibleInstanceIsProvenSoOrHasNoSolution) {
     if (m.kind != MethodKind::Constructive) {
       EXPECT_EQ(r.status, SolveStatus::Infeasible) << m.name << ": " << r.message;
     }
+  }
+}
+
+TEST(Methods, TheIncumbentCallbackSeesEveryImprovementAndCanStop) {
+  // Every registered method (milp and the pipelines through an isolated CBC process, whose
+  // events come back through a pipe): the callback's events improve strictly, run forward in
+  // time on the method's clock, and the last one is the result's makespan; a callback that
+  // says stop at its first event ends the method with that schedule, stop reason "callback".
+  const Instance inst = generateInstance(test::paramsOfSize(5, 10), 21);
+  for (const MethodInfo& m : methodRegistry()) {
+    if (!available(m)) continue;
+    SCOPED_TRACE(m.name);
+    std::vector<std::pair<double, double>> seen;
+    MethodContext c = context();
+    c.onIncumbent = [&](double t, double v) {
+      seen.emplace_back(t, v);
+      return true;
+    };
+    const MethodResult r = runMethod(m.name, inst, c);
+    if (!r.feasible) {
+      EXPECT_TRUE(seen.empty());
+      continue;
+    }
+    ASSERT_FALSE(seen.empty());
+    for (std::size_t n = 1; n < seen.size(); ++n) {
+      EXPECT_LT(seen[n].second, seen[n - 1].second);
+      EXPECT_GE(seen[n].first, seen[n - 1].first);
+    }
+    EXPECT_NEAR(seen.back().second, r.makespan, 1e-6 * std::max(1.0, r.makespan));
+    EXPECT_LE(seen.back().first, r.seconds + 1e-9);
+
+    if (m.kind == MethodKind::Constructive) continue;  // one event, nothing left to stop
+    std::vector<double> first;
+    c.onIncumbent = [&](double, double v) {
+      first.push_back(v);
+      return false;
+    };
+    const MethodResult s = runMethod(m.name, inst, c);
+    ASSERT_EQ(first.size(), 1u);
+    ASSERT_TRUE(s.schedule);
+    EXPECT_TRUE(s.feasible);
+    EXPECT_NEAR(s.makespan, first[0], 1e-6 * std::max(1.0, first[0]));
+    // Where the first schedule was already optimal, the method may prove it before the stop
+    // takes effect (the lower bound, or a MILP that ends first).
+    if (s.stopReason != "bound" && s.stopReason != "optimal") {
+      EXPECT_EQ(s.stopReason, "callback");
+    }
+  }
+  // The MILP stopped at its first incumbent, on an instance whose cold proof takes seconds.
+  const Instance hard = generateInstance(test::paramsOfSize(10, 20), 21005);
+  {
+    MethodContext c = context();
+    std::vector<double> first;
+    c.onIncumbent = [&](double, double v) {
+      first.push_back(v);
+      return false;
+    };
+    const MethodResult s = runMethod("milp", hard, c);
+    ASSERT_GE(first.size(), 1u);
+    EXPECT_EQ(s.stopReason, "callback") << s.message;
+    EXPECT_NE(s.status, SolveStatus::Optimal);
+    ASSERT_TRUE(s.schedule);
+    EXPECT_TRUE(s.feasible);
+  }
+  // The solvers in this process (CBC's event handler, GLPK's callback) stop the same way.
+  const SchedulingMilp milp(hard, Formulation::Strong, MilpObjective::Makespan);
+  for (const std::string solver : {"cbc", "glpk"}) {
+    SCOPED_TRACE(solver);
+    SolverOptions so;
+    so.timeLimitSeconds = 120;
+    int calls = 0;
+    so.onIncumbent = [&](const IncumbentEvent&) { return ++calls < 1; };
+    const SolveResult r = makeSolver(solver, false)->solve(milp.model(), so, nullptr);
+    EXPECT_EQ(calls, 1);
+    EXPECT_TRUE(r.stoppedByCallback) << toString(r.status) << " " << r.message;
+    EXPECT_EQ(r.status, SolveStatus::Feasible);
   }
 }

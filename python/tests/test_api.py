@@ -189,3 +189,29 @@ def test_ctrl_c_stops_a_solve_cleanly(small):
         os.kill(os.getpid(), signal.SIGINT)
         for _ in range(1000):
             sum(range(1000))
+
+
+def test_the_incumbent_callback_sees_improvements_and_can_stop(small):
+    seen = []
+    r = hs.solve(small, method="lns+milp", warm_start="edf", time_limit=60,
+                 on_incumbent=lambda t, v: seen.append((t, v)))
+    assert r.feasible and seen
+    assert all(b[1] < a[1] for a, b in zip(seen, seen[1:]))
+    assert seen[-1][1] == pytest.approx(r.makespan, rel=1e-6)
+
+    hard = hs.generate(agents=10, tasks=20, seed=21005)
+    firsts = []
+
+    def stop_at_first(t, v):
+        firsts.append(v)
+        return False
+
+    r = hs.solve(hard, method="milp", time_limit=120, on_incumbent=stop_at_first)
+    assert r.stop_reason == "callback" and len(firsts) == 1
+    assert r.feasible
+
+    def broken(t, v):
+        raise RuntimeError("my callback broke")
+
+    with pytest.raises(RuntimeError, match="my callback broke"):
+        hs.solve(small, method="lns", warm_start="cedf", time_limit=10, on_incumbent=broken)

@@ -143,6 +143,12 @@ Command addSolve(CLI::App& app) {
                          ") nor a schedule file");
       }
     }
+    // A line on each new best schedule, from every stage, on the method's clock.
+    if (info.kind != MethodKind::Constructive)
+      ctx.onIncumbent = [](double seconds, double objective) {
+        spdlog::info("{:8.2f} s  new incumbent {:.3f}", seconds, objective);
+        return true;
+      };
     const MethodResult r = runMethod(method, instance, ctx);
     if (!r.headStart.is_null())
       spdlog::info("repair of {}: {}", r.startSource,

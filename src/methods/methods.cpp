@@ -42,11 +42,28 @@ const std::vector<MethodInfo> kMethods = {
      "the start repaired and polished by a short LNS (head-start time), then the exact MILP", true},
 };
 
-// A clock for one method run; every stage's events are put on it.
+// A clock for one method run; every stage's events are put on it, and the improving ones go
+// to the context's incumbent callback.
 struct Stopwatch {
   Clock::time_point t0 = Clock::now();
+  std::function<bool(double, double)> callback;
+  mutable double best = kInf;
+  mutable bool stopped = false;  ///< the callback asked to stop
   double operator()() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  /// A new incumbent; false when the method must stop (now or earlier).
+  bool notify(double seconds, double objective) const {
+    if (stopped) return false;
+    if (!callback || !(objective < best - 1e-9)) return true;
+    best = objective;
+    if (!callback(seconds, objective)) stopped = true;
+    return !stopped;
+  }
 };
+Stopwatch clockFor(const MethodContext& ctx) {
+  Stopwatch w;
+  w.callback = ctx.onIncumbent;
+  return w;
+}
 
 // The makespan lower bound proves a schedule optimal when the schedule reaches it (up to
 // rounding: the bound and the timing engine add the same travel times and durations).
@@ -90,14 +107,17 @@ void makeStart(const Instance& instance, const MethodContext& ctx, const std::st
 
 MethodResult runConstructive(const std::string& name, const Instance& instance,
                              const MethodContext& ctx) {
-  const Stopwatch clock;
+  const Stopwatch clock = clockFor(ctx);
   MethodResult r;
   r.schedule = makePolicy(name, ctx.model)->schedule(instance);
   r.seconds = clock();
   judge(instance, r);
   r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
   r.stopReason = "done";
-  if (r.feasible) r.trajectory.push_back({r.seconds, r.makespan, -kInf});
+  if (r.feasible) {
+    r.trajectory.push_back({r.seconds, r.makespan, -kInf});
+    clock.notify(r.seconds, r.makespan);
+  }
   return r;
 }
 
@@ -127,12 +147,17 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   if (!rep.schedule) return;
   r.usedStart = rep.schedule;
   r.trajectory.push_back({clock(), makespan(*rep.schedule), -kInf});
+  const bool goOn = clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
   // A schedule at the makespan lower bound is optimal: nothing is left to search or prove.
   const double bound = makespanLowerBound(instance);
   r.headStart["lower_bound"] = bound;
   if (atBound(*r.usedStart, bound)) {
     r.status = SolveStatus::Optimal;
     r.stopReason = "bound";
+    return;
+  }
+  if (!goOn) {
+    r.stopReason = "callback";
     return;
   }
   if (!lns) return;
@@ -143,6 +168,8 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   lo.maxIterations = ctx.lnsIterations;
   lo.targetMakespan = boundTarget(bound);
   const double at = clock();
+  if (clock.callback)
+    lo.onIncumbent = [&clock, at](double t, double ms) { return clock.notify(at + t, ms); };
   const LnsResult lr = improveByLns(instance, *r.usedStart, lo);
   for (const auto& e : lr.trajectory) r.trajectory.push_back({at + e.seconds, e.objective, -kInf});
   r.usedStart = lr.schedule;
@@ -166,7 +193,7 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
 
 MethodResult runSearch(const std::string& name, const Instance& instance,
                        const MethodContext& ctx) {
-  const Stopwatch clock;
+  const Stopwatch clock = clockFor(ctx);
   MethodResult r;
   makeStart(instance, ctx, "cedf", clock, r);
   const bool lns = name == "lns";
@@ -181,6 +208,8 @@ MethodResult runSearch(const std::string& name, const Instance& instance,
   if (interruptRequested()) r.status = SolveStatus::Interrupted;
   if (r.status == SolveStatus::Interrupted)
     r.stopReason = "interrupted";
+  else if (clock.stopped)
+    r.stopReason = "callback";
   else if (r.status == SolveStatus::Optimal)
     r.stopReason = "bound";
   else if (!lns || r.stopReason.empty())
@@ -216,6 +245,13 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
     o.solverOptions.cutoff = cutoffValue;
     if (ctx.handOff == "cutoff") start.reset();
   }
+  // The MILP's incumbents go to the callback on the method's clock; with another objective
+  // than the makespan they are compared among themselves only.
+  if (o.objective != MilpObjective::Makespan) clock.best = kInf;
+  if (clock.callback)
+    o.solverOptions.onIncumbent = [&clock, offset](const IncumbentEvent& e) {
+      return clock.notify(offset + e.seconds, e.objective);
+    };
   MilpScheduleResult m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
   if (cutoff) {
     r.headStart["hand_off"] = ctx.handOff;
@@ -269,6 +305,10 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
       r.stopReason = "error";
       break;
     default:
+      if (r.milp->solve.stoppedByCallback) {
+        r.stopReason = "callback";
+        break;
+      }
       r.stopReason = r.milp->solve.nodes > 0 && o.solverOptions.nodeLimit > 0 &&
                              r.milp->solve.nodes >= o.solverOptions.nodeLimit
                          ? "node-limit"
@@ -277,7 +317,7 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
 }
 
 MethodResult runExact(const Instance& instance, const MethodContext& ctx) {
-  const Stopwatch clock;
+  const Stopwatch clock = clockFor(ctx);
   MethodResult r;
   makeStart(instance, ctx, "", clock, r);
   prove(instance, ctx, clock, r, false);
@@ -288,7 +328,7 @@ MethodResult runExact(const Instance& instance, const MethodContext& ctx) {
 
 MethodResult runPipeline(const std::string& name, const Instance& instance,
                          const MethodContext& ctx) {
-  const Stopwatch clock;
+  const Stopwatch clock = clockFor(ctx);
   MethodResult r;
   makeStart(instance, ctx, "cedf", clock, r);
   polish(instance, ctx, name == "lns+milp", ctx.headStartSeconds, ctx.headStartStall, clock, r);
@@ -298,6 +338,16 @@ MethodResult runPipeline(const std::string& name, const Instance& instance,
     // Repair freed every task and the MILP of them all is infeasible: that is the proof.
     r.seconds = clock();
     r.stopReason = "infeasible";
+    return r;
+  }
+  if (clock.stopped && r.usedStart) {
+    // The incumbent callback asked to stop during the head start: its schedule is the answer.
+    r.schedule = r.usedStart;
+    r.seconds = clock();
+    judge(instance, r);
+    if (r.status != SolveStatus::Optimal)
+      r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
+    r.stopReason = "callback";
     return r;
   }
   if (r.status == SolveStatus::Optimal) {

@@ -28,6 +28,9 @@ struct SharedState {
   Clock::time_point start;
   std::vector<IncumbentEvent> trajectory;
   long long preSearchIncumbents = 0;
+  std::function<bool(const IncumbentEvent&)> onIncumbent;
+  const MilpModel* model = nullptr;  ///< set when CBC works in the original space
+  bool stoppedByCallback = false;
   double preSearchSeconds = kInf;  ///< first incumbent event before the search (the start)
   bool interrupted = false;
 };
@@ -44,6 +47,7 @@ class IncumbentRecorder : public CbcEventHandler {
       state_->interrupted = true;
       return stop;
     }
+    if (state_->stoppedByCallback) return stop;
     if (which != solution && which != heuristicSolution) return noAction;
     if (!model_ || model_->parentModel() != nullptr) return noAction;  // sub-MIP heuristics
     const double t = std::chrono::duration<double>(Clock::now() - state_->start).count();
@@ -52,10 +56,20 @@ class IncumbentRecorder : public CbcEventHandler {
       if (state_->preSearchIncumbents++ == 0) state_->preSearchSeconds = t;
       return noAction;
     }
-    const double obj = model_->getObjValue();
+    double obj = model_->getObjValue();
+    if (state_->model && model_->getNumCols() == static_cast<int>(state_->model->columns.size())) {
+      const double* x = model_->bestSolution();
+      obj = state_->model->objectiveValue(std::vector<double>(x, x + model_->getNumCols()));
+    }
     const double bound = model_->getBestPossibleObjValue();
     auto& tr = state_->trajectory;
-    if (tr.empty() || obj < tr.back().objective - 1e-9) tr.push_back({t, obj, bound});
+    if (tr.empty() || obj < tr.back().objective - 1e-9) {
+      tr.push_back({t, obj, bound});
+      if (state_->onIncumbent && std::isfinite(obj) && !state_->onIncumbent(tr.back())) {
+        state_->stoppedByCallback = true;
+        return stop;
+      }
+    }
     return noAction;
   }
 
@@ -147,6 +161,8 @@ class CbcSolverBackend : public MilpSolver {
     MessageCatcher messages(findings);
     model.passInMessageHandler(&messages);
     auto shared = std::make_shared<SharedState>();
+    shared->onIncumbent = options.onIncumbent;
+    if (!options.preprocess) shared->model = &m;
     IncumbentRecorder recorder(shared);
     model.passInEventHandler(&recorder);
     if (start && !start->empty()) {
@@ -228,6 +244,10 @@ class CbcSolverBackend : public MilpSolver {
       // limit, "infeasible" is not a proof.
       result.status = best ? SolveStatus::Feasible : SolveStatus::NoSolution;
       result.message = "CBC stopped at its time limit saying infeasible: not counted as a proof";
+    } else if (shared->stoppedByCallback) {
+      result.stoppedByCallback = true;
+      result.status = best ? SolveStatus::Feasible : SolveStatus::NoSolution;
+      result.message = "stopped by the incumbent callback";
     } else if (shared->interrupted || interruptRequested()) {
       result.status = SolveStatus::Interrupted;
     } else if (best) {

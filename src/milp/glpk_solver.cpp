@@ -28,6 +28,8 @@ struct CallbackState {
   long long nodeLimit = 0;
   bool nodeLimitHit = false;
   double timeLimitSeconds = kInf;  ///< wall clock, from `start` (GLPK's tm_lim is per call)
+  std::function<bool(const IncumbentEvent&)> onIncumbent;
+  bool stoppedByCallback = false;
 };
 
 // GLPK's bound kind for [lower, upper] (infinite ends allowed), with the values it wants.
@@ -76,6 +78,10 @@ void callback(glp_tree* tree, void* info) {
       const int best = glp_ios_best_node(tree);
       const double bound = best ? glp_ios_node_bound(tree, best) : -kInf;
       s->trajectory.push_back({t, glp_mip_obj_val(p), bound});
+      if (s->onIncumbent && !s->onIncumbent(s->trajectory.back())) {
+        s->stoppedByCallback = true;
+        glp_ios_terminate(tree);
+      }
       break;
     }
     default:
@@ -160,6 +166,7 @@ class GlpkSolverBackend : public MilpSolver {
       parm.cb_func = callback;
       parm.cb_info = &state;
       state.nodeLimit = options.nodeLimit;
+      state.onIncumbent = options.onIncumbent;
       state.timeLimitSeconds = options.timeLimitSeconds;
       rc = glp_intopt(lp, &parm);
     }
@@ -180,6 +187,10 @@ class GlpkSolverBackend : public MilpSolver {
         result.secondsToProof = result.seconds;
       } else if (mipStatus == GLP_NOFEAS) {
         result.status = SolveStatus::Infeasible;
+      } else if (state.stoppedByCallback) {
+        result.stoppedByCallback = true;
+        result.status = haveSolution ? SolveStatus::Feasible : SolveStatus::NoSolution;
+        result.message = "stopped by the incumbent callback";
       } else if (state.interrupted) {
         result.status = SolveStatus::Interrupted;
       } else if (rc == GLP_ETMLIM || rc == GLP_ESTOP || rc == GLP_EMIPGAP || lpRc == GLP_ETMLIM) {

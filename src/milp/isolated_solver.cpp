@@ -128,21 +128,40 @@ class IsolatedSolver : public MilpSolver {
   SolveResult solve(const MilpModel& model, const SolverOptions& options,
                     const MilpStart* start) override {
     const auto t0 = std::chrono::steady_clock::now();
-    int fds[2];
+    int fds[2], evs[2] = {-1, -1};
     if (::pipe(fds) != 0) return inner_->solve(model, options, start);  // no isolation then
-    std::fflush(nullptr);
-    const pid_t pid = ::fork();
-    if (pid < 0) {
+    // Incumbent events travel on a second pipe, as they happen, to the caller's callback.
+    if (options.onIncumbent && ::pipe(evs) != 0) {
       ::close(fds[0]);
       ::close(fds[1]);
       return inner_->solve(model, options, start);
     }
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      for (int fd : {fds[0], fds[1], evs[0], evs[1]})
+        if (fd >= 0) ::close(fd);
+      return inner_->solve(model, options, start);
+    }
     if (pid == 0) {
       ::close(fds[0]);
+      if (evs[0] >= 0) ::close(evs[0]);
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // a killed parent takes its solve along
+      // A SIGINT from the parent (its interrupt, or its callback asking to stop) only
+      // records, whatever the parent's own handlers are (an embedding program may have none).
+      installWorkerInterruptHandlers();
+      SolverOptions childOptions = options;
+      if (evs[1] >= 0) {
+        const int ev = evs[1];
+        childOptions.onIncumbent = [ev](const IncumbentEvent& e) {
+          const double v[3] = {e.seconds, e.objective, e.bound};
+          (void)writeAll(ev, std::string(reinterpret_cast<const char*>(v), sizeof v));
+          return true;  // the parent decides, and stops the child by SIGINT
+        };
+      }
       int rc = 0;
       try {
-        rc = writeAll(fds[1], encode(inner_->solve(model, options, start))) ? 0 : 3;
+        rc = writeAll(fds[1], encode(inner_->solve(model, childOptions, start))) ? 0 : 3;
       } catch (const std::exception& e) {
         SolveResult r;
         r.status = SolveStatus::Error;
@@ -153,9 +172,10 @@ class IsolatedSolver : public MilpSolver {
       ::_exit(rc);
     }
     ::close(fds[1]);
-    std::string bytes;
+    if (evs[1] >= 0) ::close(evs[1]);
+    std::string bytes, events;
     char buf[1 << 16];
-    bool forwarded = false, killed = false;
+    bool forwarded = false, killed = false, stopAsked = false;
     // A child that outlives its time limit by more than this is killed: the solver overshoots
     // (CBC by about a quarter at 20 x 100) but a child can also hang (a forked process that
     // inherited a broken thread pool).
@@ -173,22 +193,51 @@ class IsolatedSolver : public MilpSolver {
         ::kill(pid, SIGKILL);
         killed = true;
       }
-      pollfd p{fds[0], POLLIN, 0};
-      const int ready = ::poll(&p, 1, 200);
+      pollfd p[2] = {{fds[0], POLLIN, 0}, {evs[0], POLLIN, 0}};
+      const int ready = ::poll(p, evs[0] >= 0 ? 2 : 1, 200);
       if (ready < 0 && errno == EINTR) continue;
       if (ready <= 0) continue;
+      if (evs[0] >= 0 && (p[1].revents & (POLLIN | POLLHUP))) {
+        const ssize_t n = ::read(evs[0], buf, sizeof buf);
+        if (n > 0) {
+          events.append(buf, static_cast<std::size_t>(n));
+          constexpr std::size_t kEvent = 3 * sizeof(double);
+          std::size_t used = 0;
+          for (; used + kEvent <= events.size(); used += kEvent) {
+            double v[3];
+            std::memcpy(v, events.data() + used, kEvent);
+            if (!stopAsked && !options.onIncumbent({v[0], v[1], v[2]})) {
+              stopAsked = true;
+              ::kill(pid, SIGINT);
+            }
+          }
+          events.erase(0, used);
+        } else if (n == 0 || (n < 0 && errno != EINTR)) {
+          ::close(evs[0]);
+          evs[0] = -1;
+        }
+      }
+      if (!(p[0].revents & (POLLIN | POLLHUP))) continue;
       const ssize_t n = ::read(fds[0], buf, sizeof buf);
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) break;
       bytes.append(buf, static_cast<std::size_t>(n));
     }
     ::close(fds[0]);
+    if (evs[0] >= 0) ::close(evs[0]);
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
       try {
-        return decode(bytes);
+        SolveResult r = decode(bytes);
+        if (stopAsked && r.status == SolveStatus::Interrupted) {
+          // The child stopped because the callback asked, not because of a user's signal.
+          r.stoppedByCallback = true;
+          r.status = r.solution.empty() ? SolveStatus::NoSolution : SolveStatus::Feasible;
+          r.message = "stopped by the incumbent callback";
+        }
+        return r;
       } catch (const std::exception&) {
       }
     }

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "headstart/core/error.hpp"
@@ -114,7 +115,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                double timeLimit, std::uint64_t seed, int solverSeed, const std::string& solver,
                const std::string& formulation, double headStartTime, const std::string& handOff,
                const std::string& proofPreprocess, double repairTime, long long lnsIterations,
-               const std::string& model, int solverLog) {
+               const std::string& model, int solverLog, const py::object& onIncumbent) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -161,11 +162,29 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
       ctx.startName = "given";
     }
   }
+  // The user's incumbent callback runs with the GIL; an exception in it stops the method and
+  // is raised from solve().
+  std::optional<py::error_already_set> raised;
+  if (!onIncumbent.is_none()) {
+    if (!PyCallable_Check(onIncumbent.ptr()))
+      throw InputError("on_incumbent: must be callable (seconds, objective) -> bool");
+    ctx.onIncumbent = [&onIncumbent, &raised](double seconds, double objective) {
+      py::gil_scoped_acquire gil;
+      try {
+        const py::object r = onIncumbent(seconds, objective);
+        return r.is_none() || py::bool_(r).cast<bool>();
+      } catch (py::error_already_set& e) {
+        raised = std::move(e);
+        return false;
+      }
+    };
+  }
   {
     ScopedInterrupt interrupt;
     py::gil_scoped_release release;
     out.r = runMethod(method, inst, ctx);
   }
+  if (raised) throw std::move(*raised);
   out.r.seconds += out.policySeconds;
   return out;
 }
@@ -484,10 +503,13 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("head_start_time") = 1.0, py::arg("hand_off") = "start",
         py::arg("proof_preprocess") = "auto", py::arg("repair_time") = 30.0,
         py::arg("lns_iterations") = 0, py::arg("model") = "", py::arg("solver_log") = 0,
+        py::arg("on_incumbent") = py::none(),
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
-        "the method at its next safe point; it then returns with stop_reason 'interrupted'.");
+        "the method at its next safe point; it then returns with stop_reason 'interrupted'. "
+        "on_incumbent(seconds, objective) is called on each new best schedule of any stage; "
+        "returning False stops the method (stop_reason 'callback').");
 
   m.def(
       "validate",

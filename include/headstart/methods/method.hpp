@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,6 +62,13 @@ struct MethodContext {
   /// LNS iterations at most (0: until its time is up); with node-capped sub-solves, a
   /// bound here makes LNS deterministic for a seed.
   long long lnsIterations = 0;
+  /// Called on each new best schedule from any stage (a constructive method's feasible
+  /// schedule, repair's, each LNS improvement, each MILP incumbent), with the seconds on the
+  /// method's clock and the makespan (the MILP's objective in its stage); strictly improving.
+  /// Return false to stop the method at its next safe point: the result then holds the best
+  /// schedule so far, with stop reason "callback". Called in the calling thread, also when
+  /// the MILP runs in an isolated process (its events come back through a pipe).
+  std::function<bool(double seconds, double objective)> onIncumbent;
 };
 
 struct MethodResult {
@@ -70,7 +78,8 @@ struct MethodResult {
   /// one, e.g. a heuristic's), interrupted, error.
   SolveStatus status = SolveStatus::Error;
   /// What ended the method: "done" (a constructive method), "optimal", "infeasible",
-  /// "time-limit", "no-solution", "stall", "iterations", "interrupted", "error".
+  /// "time-limit", "no-solution", "stall", "iterations", "bound", "callback" (the incumbent
+  /// callback asked), "interrupted", "error".
   std::string stopReason;
   std::optional<Schedule> schedule;
   bool feasible = false;  ///< the validator's verdict on `schedule`

@@ -2,6 +2,7 @@
 // statistics out. Outcomes a user must handle are statuses, never exceptions.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +22,13 @@ enum class SolveStatus {
 };
 const char* toString(SolveStatus s);
 
+/// A new incumbent: when (seconds since the solve started), its objective, the bound then.
+struct IncumbentEvent {
+  double seconds = 0.0;
+  double objective = 0.0;
+  double bound = 0.0;
+};
+
 struct SolverOptions {
   double timeLimitSeconds = 60.0;
   int threads = 1;
@@ -37,13 +45,13 @@ struct SolverOptions {
   double cutoff = kInf;
   /// More arguments for CBC's driver, in its own syntax (e.g. {"-cuts", "off"}); GLPK ignores them.
   std::vector<std::string> cbcArguments;
-};
-
-/// A new incumbent: when (seconds since the solve started), its objective, the bound then.
-struct IncumbentEvent {
-  double seconds = 0.0;
-  double objective = 0.0;
-  double bound = 0.0;
+  /// Called on each new incumbent (seconds since the solve started, objective, bound then);
+  /// return false to stop the solve (SolveResult::stoppedByCallback). In an isolated solve it
+  /// runs in the calling process, which receives the events from the solver's process. With
+  /// CBC's preprocessing on, the objective is CBC's own report of the incumbent (CBC 2.10.8
+  /// was seen to report values no solution has under a cutoff; SolveResult::trajectory drops
+  /// those afterwards); with it off, the objective is computed from the incumbent's values.
+  std::function<bool(const IncumbentEvent&)> onIncumbent;
 };
 
 struct SolveResult {
@@ -61,8 +69,9 @@ struct SolveResult {
   bool startGiven = false;
   /// Whether the solver took the warm start as a solution (unknown for some paths).
   std::optional<bool> startAccepted;
-  std::string startNote;  ///< what happened to the start, in words
-  std::string message;    ///< solver error or note
+  std::string startNote;           ///< what happened to the start, in words
+  std::string message;             ///< solver error or note
+  bool stoppedByCallback = false;  ///< SolverOptions::onIncumbent asked to stop
 };
 
 class MilpSolver {
