@@ -106,6 +106,15 @@ py::array_t<double> matrix(int rows, int cols, const std::function<double(int, i
   return a;
 }
 
+// One entry per task of a schedule, as a numpy array.
+template <typename T, typename Member>
+py::array_t<T> perTask(const Schedule& s, Member ScheduledTask::*member) {
+  py::array_t<T> a(static_cast<py::ssize_t>(s.tasks.size()));
+  auto v = a.template mutable_unchecked<1>();
+  for (std::size_t k = 0; k < s.tasks.size(); ++k) v(k) = static_cast<T>(s.tasks[k].*member);
+  return a;
+}
+
 struct PyResult {
   MethodResult r;
   double policySeconds = 0.0;  ///< a Python policy's own time (counted in seconds)
@@ -364,30 +373,12 @@ PYBIND11_MODULE(_headstart, m) {
             return toPython(scheduleTasksToJson(*inst, s));
           },
           py::arg("instance"), "Task records with task and agent ids, as in schedule files.")
-      .def_property_readonly("agents",
-                             [](const Schedule& s) {
-                               py::array_t<int> a(static_cast<py::ssize_t>(s.tasks.size()));
-                               auto v = a.mutable_unchecked<1>();
-                               for (std::size_t k = 0; k < s.tasks.size(); ++k)
-                                 v(k) = s.tasks[k].agent;
-                               return a;
-                             })
-      .def_property_readonly("starts",
-                             [](const Schedule& s) {
-                               py::array_t<double> a(static_cast<py::ssize_t>(s.tasks.size()));
-                               auto v = a.mutable_unchecked<1>();
-                               for (std::size_t k = 0; k < s.tasks.size(); ++k)
-                                 v(k) = s.tasks[k].start;
-                               return a;
-                             })
-      .def_property_readonly("finishes",
-                             [](const Schedule& s) {
-                               py::array_t<double> a(static_cast<py::ssize_t>(s.tasks.size()));
-                               auto v = a.mutable_unchecked<1>();
-                               for (std::size_t k = 0; k < s.tasks.size(); ++k)
-                                 v(k) = s.tasks[k].finish;
-                               return a;
-                             })
+      .def_property_readonly(
+          "agents", [](const Schedule& s) { return perTask<int>(s, &ScheduledTask::agent); })
+      .def_property_readonly(
+          "starts", [](const Schedule& s) { return perTask<double>(s, &ScheduledTask::start); })
+      .def_property_readonly(
+          "finishes", [](const Schedule& s) { return perTask<double>(s, &ScheduledTask::finish); })
       .def_property_readonly("makespan", [](const Schedule& s) { return makespan(s); })
       .def(
           "sequences",
