@@ -215,3 +215,24 @@ def test_the_incumbent_callback_sees_improvements_and_can_stop(small):
 
     with pytest.raises(RuntimeError, match="my callback broke"):
         hs.solve(small, method="lns", warm_start="cedf", time_limit=10, on_incumbent=broken)
+
+
+def test_bench_from_python_writes_the_records_the_cli_reads(tmp_path):
+    paths = []
+    for seed in (31, 32):
+        p = tmp_path / f"site-{seed}.json"
+        hs.generate(agents=3, tasks=6, seed=seed).save(str(p))
+        paths.append(str(p))
+    out = tmp_path / "b"
+    done = hs.bench(paths, ["baseline", "cedf+lns"], str(out), runs=1, time_limit=20,
+                    oracle_time_limit=20)
+    assert done["runs_done"] == 4
+    runs = hs.read_runs(str(out / "runs.jsonl"))
+    assert len(runs) == 4
+    assert {r["method"] for r in runs} == {"baseline", "cedf+lns"}
+    assert done["summary"] is not None
+    # Resumed: nothing left to run.
+    assert hs.bench(paths, ["baseline", "cedf+lns"], str(out), runs=1, time_limit=20,
+                    oracle_time_limit=20)["runs_done"] == 0
+    with pytest.raises(ValueError, match="unknown method"):
+        hs.bench(paths, ["nope"], str(tmp_path / "c"))

@@ -15,7 +15,9 @@
 #include <optional>
 #include <sstream>
 
+#include "headstart/bench/bench.hpp"
 #include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/io/instance_json.hpp"
@@ -501,6 +503,70 @@ PYBIND11_MODULE(_headstart, m) {
         "the method at its next safe point; it then returns with stop_reason 'interrupted'. "
         "on_incumbent(seconds, objective) is called on each new best schedule of any stage; "
         "returning False stops the method (stop_reason 'callback').");
+
+  m.def(
+      "bench",
+      [](const std::vector<std::string>& instances, const std::vector<std::string>& methods,
+         const std::string& out, int runs, double timeLimit, double oracleTimeLimit,
+         const std::vector<std::string>& formulations, const std::string& solver, int jobs,
+         double headStartTime, const std::string& handOff, const std::string& proofPreprocess) {
+        BenchOptions b;
+        if (instances.empty()) throw InputError("instances: give at least one instance file");
+        b.instancePaths = instances;
+        for (const auto& name : methods) {
+          const auto method = parseBenchMethod(name);
+          if (!method) throw InputError("methods: unknown method \"" + name + "\"");
+          b.methods.push_back(*method);
+        }
+        if (b.methods.empty()) throw InputError("methods: give at least one method");
+        b.formulations.clear();
+        for (const auto& f : formulations) {
+          const auto form = formulationFromString(f);
+          if (!form) throw InputError("formulations: unknown formulation \"" + f + "\"");
+          b.formulations.push_back(*form);
+        }
+        b.outDir = out;
+        b.runs = runs;
+        b.timeLimitSeconds = timeLimit;
+        b.oracleTimeLimitSeconds = oracleTimeLimit;
+        b.solver = solver;
+        b.jobs = jobs;
+        b.headStartSeconds = headStartTime;
+        b.handOff = handOff;
+        b.proofPreprocess = proofPreprocess;
+        int ran = 0;
+        {
+          ScopedInterrupt interrupt;
+          py::gil_scoped_release release;
+          ran = runBench(b);
+        }
+        const std::string report = writeBenchReport(out, instances.front(), b.methods, b.models);
+        py::dict d;
+        d["runs_done"] = ran;
+        d["report"] = report;
+        const auto summary = std::filesystem::path(out) / "summary.json";
+        d["summary"] = std::filesystem::exists(summary)
+                           ? toPython(nlohmann::json::parse(readFile(summary.string())))
+                           : py::none();
+        return d;
+      },
+      py::arg("instances"), py::arg("methods"), py::arg("out"), py::arg("runs") = 1,
+      py::arg("time_limit") = 60.0, py::arg("oracle_time_limit") = 600.0,
+      py::arg("formulations") = std::vector<std::string>{"strong"}, py::arg("solver") = "cbc",
+      py::arg("jobs") = 1, py::arg("head_start_time") = 0.5, py::arg("hand_off") = "start",
+      py::arg("proof_preprocess") = "auto",
+      "Runs `headstart bench` on instance files (methods as in its --methods: baseline, oracle, "
+      "edf, ..., cedf+lns, bcrl+lns); resumes what `out` holds. Returns the runs done now, the "
+      "report's path and the summary.");
+
+  m.def(
+      "read_runs",
+      [](const std::string& path) {
+        std::vector<py::object> v;
+        for (const auto& r : readRuns(path)) v.push_back(toPython(r));
+        return v;
+      },
+      py::arg("path"), "The records of a bench's runs.jsonl (docs/formats.md), as dicts.");
 
   m.def(
       "validate",
