@@ -479,3 +479,25 @@ TEST(Cli, SearchMethodsAndPipelinesWriteFeasibleSchedules) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("take a start"));
 }
+
+TEST(Cli, HelpWithoutArgumentsAndVersionWithTheLibraries) {
+  const auto bare = run("");
+  EXPECT_EQ(bare.status, 0);
+  EXPECT_THAT(bare.output, HasSubstr("Subcommands:"));
+  EXPECT_THAT(bare.output, HasSubstr("solve"));
+  const auto help = run("help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_EQ(help.output, bare.output);
+  const auto one = run("help solve");
+  EXPECT_EQ(one.status, 0);
+  EXPECT_THAT(one.output, HasSubstr("--warm-start"));
+  const auto unknown = run("help nosuch");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_THAT(unknown.output, HasSubstr("no command \"nosuch\""));
+  const auto version = run("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_THAT(version.output, HasSubstr("headstart 0.1.0 (commit "));
+  EXPECT_THAT(version.output, HasSubstr("CBC 2."));
+  EXPECT_THAT(version.output, HasSubstr("GLPK "));
+  EXPECT_THAT(version.output, HasSubstr("torch"));
+}

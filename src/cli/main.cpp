@@ -2,13 +2,19 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/parallel.hpp"
+#include "headstart/core/provenance.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/milp/solver.hpp"
 #include "options.hpp"
 
 int main(int argc, char** argv) {
@@ -16,7 +22,10 @@ int main(int argc, char** argv) {
       "headstart: schedules teams of heterogeneous robots on construction-like sites and gives "
       "MILP solvers a head start.\nRun `headstart COMMAND --help` for each command."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "headstart 0.1.0");
+  app.set_version_flag("--version", [] {
+    return fmt::format("headstart 0.1.0 (commit {})\n{}, {}", headstart::runProvenance().commit,
+                       headstart::solverVersions(), headstart::torchVersion());
+  });
   std::string logLevel = "info";
   app.add_option("--log-level", logLevel, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
@@ -40,6 +49,28 @@ int main(int argc, char** argv) {
   add(headstart::cli::addEvaluate);
   add(headstart::cli::addDemo);
 
+  // No arguments, or `headstart help [COMMAND]`: the help screen, not an error.
+  std::vector<char*> args(argv, argv + argc);
+  static char helpFlag[] = "--help";
+  if (argc == 1 || (argc <= 3 && std::string(argv[1]) == "help")) {
+    if (argc == 3) {
+      bool known = false;
+      for (const CLI::App* sub : app.get_subcommands({}))
+        known = known || sub->get_name() == argv[2];
+      if (!known) {
+        std::fprintf(stderr, "headstart: error: help: no command \"%s\" (run `headstart help`)\n",
+                     argv[2]);
+        return 2;
+      }
+      args = {argv[0], argv[2], helpFlag};
+    } else {
+      app.name("headstart");
+      std::fputs(app.help().c_str(), stdout);
+      return 0;
+    }
+  }
+  argc = static_cast<int>(args.size());
+  argv = args.data();
   headstart::initParallel(&argc, &argv);
   struct Finalize {
     ~Finalize() { headstart::finalizeParallel(); }

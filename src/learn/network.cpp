@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
+#include <torch/version.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -468,6 +469,11 @@ Schedule GnnPolicy::schedule(const Instance& instance) const {
 Schedule GnnPolicy::sample(const Instance& instance, std::uint64_t seed, double temperature) const {
   Rng rng(seed);
   return learn::replaySchedule(instance, learn::rollout(impl_->net, instance, &rng, temperature));
+}
+
+std::string torchVersion() {
+  return fmt::format("libtorch {}.{}.{}", TORCH_VERSION_MAJOR, TORCH_VERSION_MINOR,
+                     TORCH_VERSION_PATCH);
 }
 
 void setTorchThreads(int threads) {

@@ -35,6 +35,9 @@ std::string GnnPolicy::trainingJson() const {
   noTorch();
 }
 void setTorchThreads(int) {}
+std::string torchVersion() {
+  return "no libtorch";
+}
 BcResult trainBc(const BcOptions&, const EpochCallback&) {
   noTorch();
 }

@@ -1,5 +1,8 @@
 #include "headstart/milp/solver.hpp"
 
+#include <CbcConfig.h>
+#include <fmt/format.h>
+#include <glpk.h>
 #include <CoinMpsIO.hpp>
 #include <CoinPackedMatrix.hpp>
 #include <OsiClpSolverInterface.hpp>
@@ -33,6 +36,10 @@ const char* toString(SolveStatus s) {
       return "error";
   }
   return "error";
+}
+
+std::string solverVersions() {
+  return fmt::format("CBC {}, GLPK {}", CBC_VERSION, glp_version());
 }
 
 std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate) {

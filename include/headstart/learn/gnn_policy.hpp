@@ -49,5 +49,7 @@ bool isLearnedPolicy(const std::string& name);
 
 /// Torch's intra-op threads (the default here is 1).
 void setTorchThreads(int threads);
+/// "libtorch 1.13.0", or "no libtorch" in a build without it.
+std::string torchVersion();
 
 }  // namespace headstart

@@ -88,6 +88,9 @@ class MilpSolver {
 /// (CBC 2.10.8 has been seen to segfault in its post-processing at 20 x 100).
 std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate = true);
 
+/// "CBC 2.10.8, GLPK 5.0": the solver libraries this build uses.
+std::string solverVersions();
+
 /// Writes the model as MPS (.mps) or LP (.lp) with its column and row names.
 void writeModelFile(const MilpModel& model, const std::string& path);
 
