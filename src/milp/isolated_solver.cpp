@@ -2,6 +2,7 @@
 // its result back through a pipe. CBC 2.10.8 can crash (a segfault in
 // CglPreProcess::postProcess when the time limit ends a large solve at the root with a MIP
 // start); here such a crash becomes an `error` status with a message, never a dead program.
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <poll.h>
 #include <signal.h>
@@ -180,6 +181,27 @@ class IsolatedSolver : public MilpSolver {
     // (CBC by about a quarter at 20 x 100) but a child can also hang (a forked process that
     // inherited a broken thread pool).
     const double killAfter = options.timeLimitSeconds * 1.5 + 10.0;
+    // Passes the complete events read so far to the callback; closes the pipe at its end.
+    const auto readEvents = [&] {
+      const ssize_t n = ::read(evs[0], buf, sizeof buf);
+      if (n > 0) {
+        events.append(buf, static_cast<std::size_t>(n));
+        constexpr std::size_t kEvent = 3 * sizeof(double);
+        std::size_t used = 0;
+        for (; used + kEvent <= events.size(); used += kEvent) {
+          double v[3];
+          std::memcpy(v, events.data() + used, kEvent);
+          if (!stopAsked && !options.onIncumbent({v[0], v[1], v[2]})) {
+            stopAsked = true;
+            ::kill(pid, SIGINT);
+          }
+        }
+        events.erase(0, used);
+      } else if (n == 0 || errno != EINTR) {
+        ::close(evs[0]);
+        evs[0] = -1;
+      }
+    };
     auto elapsed = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
@@ -197,26 +219,7 @@ class IsolatedSolver : public MilpSolver {
       const int ready = ::poll(p, evs[0] >= 0 ? 2 : 1, 200);
       if (ready < 0 && errno == EINTR) continue;
       if (ready <= 0) continue;
-      if (evs[0] >= 0 && (p[1].revents & (POLLIN | POLLHUP))) {
-        const ssize_t n = ::read(evs[0], buf, sizeof buf);
-        if (n > 0) {
-          events.append(buf, static_cast<std::size_t>(n));
-          constexpr std::size_t kEvent = 3 * sizeof(double);
-          std::size_t used = 0;
-          for (; used + kEvent <= events.size(); used += kEvent) {
-            double v[3];
-            std::memcpy(v, events.data() + used, kEvent);
-            if (!stopAsked && !options.onIncumbent({v[0], v[1], v[2]})) {
-              stopAsked = true;
-              ::kill(pid, SIGINT);
-            }
-          }
-          events.erase(0, used);
-        } else if (n == 0 || (n < 0 && errno != EINTR)) {
-          ::close(evs[0]);
-          evs[0] = -1;
-        }
-      }
+      if (evs[0] >= 0 && (p[1].revents & (POLLIN | POLLHUP))) readEvents();
       if (!(p[0].revents & (POLLIN | POLLHUP))) continue;
       const ssize_t n = ::read(fds[0], buf, sizeof buf);
       if (n < 0 && errno == EINTR) continue;
@@ -224,7 +227,10 @@ class IsolatedSolver : public MilpSolver {
       bytes.append(buf, static_cast<std::size_t>(n));
     }
     ::close(fds[0]);
-    if (evs[0] >= 0) ::close(evs[0]);
+    // Events written just before the result (already in the pipe: the child writes them
+    // before its result); without blocking, in case another process holds the write end.
+    if (evs[0] >= 0) ::fcntl(evs[0], F_SETFL, O_NONBLOCK);
+    while (evs[0] >= 0) readEvents();
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
