@@ -117,6 +117,14 @@ py::array_t<T> perTask(const Schedule& s, Member ScheduledTask::*member) {
   return a;
 }
 
+// One entry per task of an instance, as a numpy array.
+py::array_t<double> perTaskOf(const Instance& inst, double Task::*member) {
+  py::array_t<double> a(static_cast<py::ssize_t>(inst.numTasks()));
+  auto v = a.mutable_unchecked<1>();
+  for (int k = 0; k < inst.numTasks(); ++k) v(k) = inst.task(k).*member;
+  return a;
+}
+
 struct PyResult {
   MethodResult r;
   double policySeconds = 0.0;  ///< a Python policy's own time (counted in seconds)
@@ -244,18 +252,10 @@ PYBIND11_MODULE(_headstart, m) {
                                return v;
                              })
       .def_property_readonly(
-          "releases",
-          [](const Instance& i) {
-            return matrix(1, i.numTasks(), [&](int, int k) { return i.task(k).releaseSeconds; })
-                .attr("reshape")(i.numTasks());
-          },
+          "releases", [](const Instance& i) { return perTaskOf(i, &Task::releaseSeconds); },
           "Release time of each task (seconds), shape (tasks,).")
       .def_property_readonly(
-          "deadlines",
-          [](const Instance& i) {
-            return matrix(1, i.numTasks(), [&](int, int k) { return i.task(k).deadlineSeconds; })
-                .attr("reshape")(i.numTasks());
-          },
+          "deadlines", [](const Instance& i) { return perTaskOf(i, &Task::deadlineSeconds); },
           "Deadline of each task (seconds), shape (tasks,).")
       .def_property_readonly(
           "durations",

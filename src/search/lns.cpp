@@ -139,6 +139,15 @@ std::vector<std::string> lnsNeighbourhoodNames() {
   return {"random", "agents", "time-slice", "related", "critical"};
 }
 
+NeighbourhoodChooser lnsNeighbourhood(const std::string& name) {
+  if (name == "random") return randomTasks;
+  if (name == "agents") return agentTasks;
+  if (name == "time-slice") return timeSlice;
+  if (name == "related") return relatedTasks;
+  if (name == "critical") return criticalTasks;
+  throw std::invalid_argument("improveByLns: unknown neighbourhood \"" + name + "\"");
+}
+
 LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOptions& options) {
   const auto t0 = Clock::now();
   if (!validateSchedule(inst, start).feasible)
@@ -147,22 +156,8 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
   std::vector<Neighbourhood> hoods;
   const std::vector<std::string> names =
       options.neighbourhoods.empty() ? lnsNeighbourhoodNames() : options.neighbourhoods;
-  for (const auto& n : names) {
-    NeighbourhoodChooser f;
-    if (n == "random")
-      f = randomTasks;
-    else if (n == "agents")
-      f = agentTasks;
-    else if (n == "time-slice")
-      f = timeSlice;
-    else if (n == "related")
-      f = relatedTasks;
-    else if (n == "critical")
-      f = criticalTasks;
-    else
-      throw std::invalid_argument("improveByLns: unknown neighbourhood \"" + n + "\"");
-    hoods.push_back({n, f, {n, 0, 0, 0, options.initialDifficulty}});
-  }
+  for (const auto& n : names)
+    hoods.push_back({n, lnsNeighbourhood(n), {n, 0, 0, 0, options.initialDifficulty}});
   if (options.learned)
     hoods.push_back({"learned", options.learned, {"learned", 0, 0, 0, options.initialDifficulty}});
 
@@ -175,6 +170,10 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
   const int maxFreed = std::clamp(options.maxFreed, minFreed, T);
   result.stopReason = "time-limit";
   long long stall = 0;
+  // How many tasks a neighbourhood frees now: its difficulty's share of [minFreed, maxFreed].
+  const auto sizeOf = [&](const Neighbourhood& h) {
+    return minFreed + static_cast<int>(std::lround(h.stats.difficulty * (maxFreed - minFreed)));
+  };
   const int insertions = options.insertionsPerMilp >= 0 ? options.insertionsPerMilp
                          : T > 40                       ? 50
                                                         : 0;
@@ -222,8 +221,7 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     ++stall;
     Neighbourhood& h = hoods[rng.below(hoods.size())];
     ++h.stats.tries;
-    const int count =
-        minFreed + static_cast<int>(std::lround(h.stats.difficulty * (maxFreed - minFreed)));
+    const int count = sizeOf(h);
     std::vector<char> freed(T, 0);
     for (int k : h.choose(inst, result.schedule, count, rng))
       if (k >= 0 && k < T) freed[k] = 1;
@@ -257,9 +255,7 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     for (int n = 0; n < insertions && !stop; ++n) {
       if (interruptRequested() || since(t0) >= options.timeLimitSeconds) break;
       Neighbourhood& g = hoods[rng.below(hoods.size())];
-      const int c =
-          minFreed + static_cast<int>(std::lround(g.stats.difficulty * (maxFreed - minFreed)));
-      std::vector<int> out = g.choose(inst, result.schedule, c, rng);
+      std::vector<int> out = g.choose(inst, result.schedule, sizeOf(g), rng);
       SearchState trial(inst, result.schedule);
       std::vector<std::pair<double, int>> order;
       for (int k : out)

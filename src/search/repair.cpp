@@ -134,6 +134,8 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
   const SearchState first = state;
   SearchState best = state;
   InsertionCost bestCost = cost;
+  const NeighbourhoodChooser randomTasks = lnsNeighbourhood("random");
+  const NeighbourhoodChooser timeSlice = lnsNeighbourhood("time-slice");
   const int maxCount = std::max(4, std::min(20, T / 4));
   long long iteration = 0, sinceBest = 0;
   const auto stop = [&] { return since(t0) >= budgetSeconds || interruptRequested(); };
@@ -153,23 +155,8 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
     if (!lateTasks.empty() && pick < 0.7) {
       const int late = lateTasks[rng.below(lateTasks.size())];
       freed = aroundLateTask(inst, current, late, count, rng);
-    } else if (pick < 0.85) {
-      std::vector<int> all(T);
-      std::iota(all.begin(), all.end(), 0);
-      for (std::size_t n = all.size(); n > 1; --n) std::swap(all[n - 1], all[rng.below(n)]);
-      all.resize(static_cast<std::size_t>(count));
-      freed = all;
     } else {
-      const double at = rng.uniform(0.0, std::max(1e-9, makespan(current)));
-      std::vector<int> all(T);
-      std::iota(all.begin(), all.end(), 0);
-      auto gap = [&](int k) {
-        const auto& t = current.tasks[k];
-        return at < t.start ? t.start - at : (at > t.finish ? at - t.finish : 0.0);
-      };
-      std::stable_sort(all.begin(), all.end(), [&](int a, int b) { return gap(a) < gap(b); });
-      all.resize(static_cast<std::size_t>(count));
-      freed = all;
+      freed = (pick < 0.85 ? randomTasks : timeSlice)(inst, current, count, rng);
     }
     SearchState trial = state;
     for (int k : freed) trial.remove(k);

@@ -107,6 +107,9 @@ struct LnsResult {
 
 /// The names LnsOptions::neighbourhoods accepts.
 std::vector<std::string> lnsNeighbourhoodNames();
+/// The neighbourhood of that name (std::invalid_argument for another); repair's descent uses
+/// "random" and "time-slice" too.
+NeighbourhoodChooser lnsNeighbourhood(const std::string& name);
 
 /// Improves a feasible schedule by destroy-and-repair with sub-MILPs; accepts a neighbour
 /// that is no worse in makespan (then in total finish time). Deterministic for a seed when
