@@ -74,6 +74,7 @@ add_library(headstart
   src/search/lns.cpp
   src/methods/methods.cpp
   src/bench/bench.cpp
+  src/bench/evaluate.cpp
   src/bench/report.cpp
   src/render/chart.cpp
   src/render/picture.cpp
@@ -165,9 +166,15 @@ if(HEADSTART_PYTHON)
     target_link_libraries(headstart_python PRIVATE headstart)
     file(GLOB HEADSTART_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/headstart/*.py
          ${CMAKE_CURRENT_SOURCE_DIR}/python/headstart/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/python/headstart/py.typed)
-    add_custom_command(TARGET headstart_python POST_BUILD
+    # The pure-Python files beside the module, copied again whenever one of them changes.
+    add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/headstart.stamp
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/python/headstart
       COMMAND ${CMAKE_COMMAND} -E copy_if_different ${HEADSTART_PY_SOURCES} ${CMAKE_BINARY_DIR}/python/headstart/
+      COMMAND ${CMAKE_COMMAND} -E touch ${CMAKE_BINARY_DIR}/python/headstart.stamp
+      DEPENDS ${HEADSTART_PY_SOURCES}
       COMMENT "headstart: the Python package in build/python")
+    add_custom_target(headstart_python_files ALL DEPENDS ${CMAKE_BINARY_DIR}/python/headstart.stamp)
+    add_dependencies(headstart_python headstart_python_files)
     set(HEADSTART_PYTHON_INSTALL_DIR
       "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
       CACHE STRING "Where the Python package is installed, relative to the prefix")

@@ -140,6 +140,49 @@ TEST(Features, ExpertDecisionsRebuildTheScheduleNoLater) {
   }
 }
 
+TEST(Features, AChooserOfOnesOwnDispatchesThroughTheEngine) {
+  EXPECT_EQ(static_cast<int>(agentFeatureNames().size()), kAgentFeatures);
+  EXPECT_EQ(static_cast<int>(taskFeatureNames().size()), kTaskFeatures);
+  EXPECT_EQ(static_cast<int>(candidateFeatureNames().size()), kCandidateFeatures);
+  std::set<std::string> unique(candidateFeatureNames().begin(), candidateFeatureNames().end());
+  EXPECT_EQ(static_cast<int>(unique.size()), kCandidateFeatures);
+  for (const ExpertPair& p : readExpertFolder(tinyExpert())) {
+    const Instance inst = readInstance(p.instancePath);
+    const Schedule expert = readSchedule(p.solutionPath, inst).schedule;
+    const auto decisions = dispatchDecisions(inst, expert);
+    // Choosing the expert's decision at every step rebuilds the engine's replay of them.
+    std::size_t at = 0;
+    const Schedule chosen = dispatchSchedule(inst, [&](const DecisionStep& step, const Schedule&) {
+      EXPECT_EQ(static_cast<int>(step.features.size()), step.size() * kCandidateFeatures);
+      const auto [agent, task] = decisions.at(at++);
+      for (int c = 0; c < step.size(); ++c)
+        if (step.agent[c] == agent && step.task[c] == task) return c;
+      ADD_FAILURE() << p.name << ": the expert's decision is not a candidate";
+      return 0;
+    });
+    EXPECT_EQ(at, decisions.size());
+    TimingEngine engine(inst, OrderHandling::Respect);
+    for (const auto& [agent, task] : decisions) engine.append(agent, task);
+    EXPECT_EQ(chosen, engine.schedule()) << p.name;
+    // The partial schedule handed to the chooser grows by one task a step.
+    int seen = 0;
+    const Schedule first = dispatchSchedule(inst, [&](const DecisionStep&, const Schedule& s) {
+      int placed = 0;
+      for (const ScheduledTask& t : s.tasks) placed += t.agent >= 0;
+      EXPECT_EQ(placed, seen++);
+      return 0;
+    });
+    EXPECT_EQ(seen, inst.numTasks());
+    for (int k = 0; k < inst.numTasks(); ++k)
+      EXPECT_TRUE(inst.canDo(first.tasks[k].agent, k)) << p.name << " task " << k;
+    EXPECT_THAT(
+        [&] {
+          dispatchSchedule(inst, [](const DecisionStep& s, const Schedule&) { return s.size(); });
+        },
+        ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("is not one of the")));
+  }
+}
+
 TEST(Expert, WritesSolutionsAndSkipsThemWhenRunAgain) {
   const fs::path in = scratch("in");
   ExpertOptions o;

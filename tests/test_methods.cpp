@@ -7,14 +7,17 @@
 
 #include <fmt/format.h>
 
+#include <numeric>
 #include <set>
 
 #include "fixtures.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/gen/generator.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
+#include "headstart/schedule/timing.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -96,7 +99,8 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
   for (const MethodInfo& m : methodRegistry()) {
     EXPECT_TRUE(names.insert(m.name).second) << m.name << " registered twice";
     EXPECT_FALSE(m.description.empty()) << m.name;
-    EXPECT_EQ(findMethod(m.name), &m);
+    ASSERT_TRUE(findMethod(m.name)) << m.name;
+    EXPECT_EQ(findMethod(m.name)->kind, m.kind) << m.name;
   }
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     const int agents = 2 + static_cast<int>(seed), tasks = 4 + 2 * static_cast<int>(seed);
@@ -270,4 +274,97 @@ TEST(Methods, TheIncumbentCallbackSeesEveryImprovementAndCanStop) {
     EXPECT_TRUE(r.stoppedByCallback) << toString(r.status) << " " << r.message;
     EXPECT_EQ(r.status, SolveStatus::Feasible);
   }
+}
+
+namespace {
+
+// A user's policy in a few lines: every task to the first agent able to do it, in order of
+// deadline, timed by the engine through timeSequences.
+class FirstAblePolicy : public Policy {
+ public:
+  explicit FirstAblePolicy(std::string name, int breakTask = -1)
+      : name_(std::move(name)), breakTask_(breakTask) {}
+  std::string name() const override { return name_; }
+  Schedule schedule(const Instance& inst) const override {
+    ++calls;
+    std::vector<int> order(inst.numTasks());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
+    });
+    std::vector<std::vector<int>> seqs(inst.numAgents());
+    for (int k : order)
+      for (int i = 0; i < inst.numAgents(); ++i)
+        if (inst.canDo(i, k)) {
+          seqs[i].push_back(k);
+          break;
+        }
+    Schedule s = timeSequences(inst, seqs, OrderHandling::Ignore).schedule;
+    if (breakTask_ >= 0) {
+      // Hand the task to an agent that cannot do it (a user's bug).
+      for (int i = 0; i < inst.numAgents(); ++i)
+        if (!inst.canDo(i, breakTask_)) s.tasks[breakTask_].agent = i;
+    }
+    return s;
+  }
+  mutable int calls = 0;
+
+ private:
+  std::string name_;
+  int breakTask_;
+};
+
+}  // namespace
+
+TEST(Methods, AUsersRegisteredPolicyIsUsedWhereverABuiltInOneIs) {
+  const Instance inst = generateInstance(test::paramsOfSize(3, 7), 17);
+  auto mine = std::make_shared<FirstAblePolicy>("first-able");
+  registerPolicy(mine, "first able agent, by deadline");
+  ASSERT_TRUE(findMethod("first-able"));
+  EXPECT_EQ(findMethod("first-able")->kind, MethodKind::Constructive);
+  EXPECT_TRUE(findMethod("first-able")->user);
+  EXPECT_THAT(methodNames(MethodKind::Constructive), ::testing::Contains("first-able"));
+  // As the method: its own schedule, judged by the validator.
+  const MethodResult alone = runMethod("first-able", inst, context());
+  checkContract(inst, alone, "first-able");
+  ASSERT_TRUE(alone.schedule);
+  EXPECT_EQ(*alone.schedule, mine->schedule(inst));
+  // As the start of repair and of a pipeline: made by it, named by it, and repaired.
+  MethodContext c = context();
+  c.startMethod = "first-able";
+  for (const char* method : {"repair", "lns+milp"}) {
+    const int before = mine->calls;
+    const MethodResult r = runMethod(method, inst, c);
+    checkContract(inst, r, std::string(method) + " from first-able");
+    EXPECT_EQ(r.startSource, "first-able");
+    EXPECT_EQ(mine->calls, before + 1);
+    EXPECT_TRUE(r.feasible) << method << ": " << r.message;
+  }
+  // Names are checked: a built-in's, an empty one, one with a '+'.
+  EXPECT_THAT([] { registerPolicy(std::make_shared<FirstAblePolicy>("cedf")); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("built-in")));
+  EXPECT_THAT([] { registerPolicy(std::make_shared<FirstAblePolicy>("")); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("letters, digits")));
+  EXPECT_THAT([] { registerPolicy(std::make_shared<FirstAblePolicy>("a+lns")); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("\"a+lns\"")));
+  // A policy whose schedule is broken is refused with its name and the task, never used.
+  int bad = -1;
+  for (int k = 0; k < inst.numTasks() && bad < 0; ++k)
+    for (int i = 0; i < inst.numAgents(); ++i)
+      if (!inst.canDo(i, k)) bad = k;
+  ASSERT_GE(bad, 0) << "the instance gives every agent every skill";
+  registerPolicy(std::make_shared<FirstAblePolicy>("broken", bad));
+  EXPECT_THAT([&] { runMethod("broken", inst, context()); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  HasSubstr("policy broken"), HasSubstr("task " + inst.task(bad).id),
+                  HasSubstr("cannot do it"))));
+  // Registered again under the same name: replaced. Unregistered: gone.
+  registerPolicy(std::make_shared<FirstAblePolicy>("broken"));
+  EXPECT_TRUE(runMethod("broken", inst, context()).schedule);
+  EXPECT_TRUE(unregisterPolicy("broken"));
+  EXPECT_TRUE(unregisterPolicy("first-able"));
+  EXPECT_FALSE(unregisterPolicy("first-able"));
+  EXPECT_FALSE(findMethod("first-able"));
+  EXPECT_THAT([&] { runMethod("first-able", inst, context()); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("not registered")));
 }

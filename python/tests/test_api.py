@@ -139,6 +139,130 @@ def test_a_python_policy_is_a_warm_start_everywhere(small):
     assert r.feasible
 
 
+class FirstAble:
+    """Every task to its first able agent, in deadline order."""
+
+    name = "first-able"
+
+    def __init__(self):
+        self.calls = 0
+
+    def schedule(self, instance):
+        self.calls += 1
+        able = instance.able
+        seqs = [[] for _ in range(instance.num_agents)]
+        for k in np.argsort(instance.deadlines, kind="stable"):
+            seqs[int(np.argmax(able[:, k]))].append(int(k))
+        return hs.Schedule.from_sequences(instance, seqs)
+
+
+def test_dispatch_rules_features_and_expert_steps(small):
+    names = hs.candidate_feature_names()
+    assert len(names) == len(set(names)) == 19
+    g = hs.instance_graph(small)
+    assert g["agents"].shape == (small.num_agents, len(hs.agent_feature_names()))
+    assert g["tasks"].shape == (small.num_tasks, len(hs.task_feature_names()))
+    assert len(g["agent_to_task"]["src"]) == int(small.able.sum())
+    assert len(g["order_forward"]["src"]) == len(small.order)
+
+    steps = []
+
+    def first(step):
+        assert step.features.shape == (len(step), len(names))
+        assert step.features.dtype == np.float32
+        assert step.num_scheduled == len(steps)
+        # Every candidate is an able agent and a ready, unscheduled task.
+        assert all(small.able[a, t] for a, t in zip(step.agents, step.tasks))
+        assert all(step.schedule.agents[t] == -1 for t in step.tasks)
+        steps.append(len(step))
+        return 0
+
+    s = hs.dispatch(small, first)
+    assert len(steps) == small.num_tasks
+    assert (s.agents >= 0).all()
+
+    col = names.index("earliest_finish")
+    greedy = hs.DispatchPolicy(lambda step: int(np.argmin(step.features[:, col])), "greedy")
+    r = hs.solve(small, method="repair", warm_start=greedy)
+    assert r.feasible and r.start_source == "python:DispatchPolicy"
+    with pytest.raises(ValueError, match="is not one of the"):
+        hs.dispatch(small, lambda step: len(step))
+
+    # Expert steps: choosing the expert's candidate at every step rebuilds its assignment.
+    best = hs.solve(small, method="milp", time_limit=60).schedule
+    data = hs.expert_steps(small, best)
+    n = small.num_tasks
+    assert len(data["chosen"]) == len(data["offsets"]) == n
+    assert data["features"].shape == (len(data["agents"]), len(names))
+    assert (np.diff(data["step"]) >= 0).all()
+    at = iter(range(n))
+    rebuilt = hs.dispatch(small, lambda step: int(data["chosen"][next(at)]))
+    assert (rebuilt.agents == best.agents).all()
+    assert (rebuilt.starts <= best.starts + 1e-6).all()
+    for k in range(n):
+        row = data["offsets"][k] + data["chosen"][k]
+        assert data["step"][row] == k
+
+
+def test_a_registered_policy_is_a_method_of_its_own(tmp_path, small):
+    mine = FirstAble()
+    assert hs.register_policy(mine, description="first able agent") == "first-able"
+    try:
+        assert "first-able" in hs.method_names("constructive")
+        r = hs.solve(small, method="first-able")
+        assert r.schedule is not None and mine.calls == 1
+        assert hs.validate(small, r.schedule)["feasible"] == r.feasible
+        lns = hs.solve(small, method="lns", warm_start="first-able", time_limit=10,
+                       lns_iterations=5)
+        assert lns.feasible and lns.start_source == "first-able"
+        paths = []
+        for seed in (41, 42):
+            p = tmp_path / f"site-{seed}.json"
+            hs.generate(agents=3, tasks=6, seed=seed).save(str(p))
+            paths.append(str(p))
+        done = hs.bench(paths, ["first-able", "first-able+lns"], str(tmp_path / "b"),
+                        time_limit=20, oracle_time_limit=20)
+        assert done["runs_done"] == 4
+        runs = hs.read_runs(str(tmp_path / "b" / "runs.jsonl"))
+        assert {r["method"] for r in runs} == {"first-able", "first-able+lns"}
+        ev = hs.evaluate(paths, ["cedf", "first-able"], repeats=1)
+        assert [m["method"] for m in ev["summary"]] == ["cedf", "first-able"]
+        assert len(ev["instances"]) == 2 and "first-able" in ev["markdown"]
+    finally:
+        assert hs.unregister_policy("first-able")
+    assert "first-able" not in hs.method_names()
+    with pytest.raises(ValueError, match="not registered"):
+        hs.solve(small, method="first-able")
+
+    # A broken policy: its error names it; a schedule with an unable agent is refused.
+    def broken(instance):
+        raise RuntimeError("my policy broke")
+
+    hs.register_policy(broken, name="broken")
+    try:
+        with pytest.raises(RuntimeError, match="policy broken raised.*my policy broke"):
+            hs.solve(small, method="broken")
+        unable = [(a, k) for a in range(small.num_agents) for k in range(small.num_tasks)
+                  if not small.able[a, k]]
+        assert unable, "the fixture gives every agent every skill"
+        a, k = unable[0]
+
+        def wrong(instance):
+            s = FirstAble().schedule(instance).to_dict(instance)
+            s[k]["agent"] = instance.agent_ids[a]
+            return s
+
+        hs.register_policy(wrong, name="broken")
+        with pytest.raises(ValueError, match="broken"):
+            hs.solve(small, method="broken")
+    finally:
+        hs.unregister_policy("broken")
+    with pytest.raises(ValueError, match="built-in"):
+        hs.register_policy(FirstAble(), name="cedf")
+    with pytest.raises(ValueError, match="name"):
+        hs.register_policy(lambda i: None)
+
+
 def test_bad_input_raises_value_error_naming_it(tmp_path, small):
     with pytest.raises(ValueError, match="no-such-method"):
         hs.solve(small, method="no-such-method")
@@ -236,3 +360,14 @@ def test_bench_from_python_writes_the_records_the_cli_reads(tmp_path):
                     oracle_time_limit=20)["runs_done"] == 0
     with pytest.raises(ValueError, match="unknown method"):
         hs.bench(paths, ["nope"], str(tmp_path / "c"))
+
+
+def test_the_own_policy_example_trains_and_plugs_in(tmp_path):
+    example = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "python",
+                           "own_policy.py")
+    import sys
+    out = subprocess.run(
+        [sys.executable, example, "--out", str(tmp_path), "--agents", "3", "--tasks", "6",
+         "--train", "4", "--test", "2", "--epochs", "50"],
+        check=True, capture_output=True, text=True, timeout=300).stdout
+    assert "expert decisions" in out and "| linear |" in out and "| cedf |" in out

@@ -61,12 +61,12 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   if (const auto plus = m.name.find('+'); plus != std::string::npos) {
     m.stage = m.name.substr(plus + 1);
     m.name = m.name.substr(0, plus);
-    const MethodInfo* pipeline = findMethod(m.stage + "+milp");
+    const auto pipeline = findMethod(m.stage + "+milp");
     if (!pipeline || pipeline->kind != MethodKind::Pipeline) return std::nullopt;
     if (m.name == "baseline") return std::nullopt;
   }
   if (m.name == "baseline") return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
-  const MethodInfo* info = findMethod(m.name);
+  const auto info = findMethod(m.name);
   if (m.name == "oracle" || (info && info->kind == MethodKind::Constructive)) return m;
   return std::nullopt;
 }
@@ -415,7 +415,8 @@ int runBench(const BenchOptions& options) {
   for (const BenchMethod& m : options.methods)
     if (m.name != "oracle" && m.name != "baseline" && !policies.count(m.name)) {
       const auto model = options.models.find(m.name);
-      policies[m.name] = makePolicy(m.name, model == options.models.end() ? "" : model->second);
+      policies[m.name] =
+          constructivePolicy(m.name, model == options.models.end() ? "" : model->second);
     }
 
   std::vector<Instance> instances;

@@ -12,6 +12,7 @@
 #include "headstart/io/json_reader.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/render/chart.hpp"
 #include "headstart/render/render.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -121,8 +122,9 @@ std::string writeBenchReport(const std::string& outDir, const std::string& examp
           dir / "oracle" / (fs::path(exampleInstancePath).stem().string() + ".json");
       if (!fs::exists(ref)) continue;
       s = readSchedule(ref.string(), inst).schedule;
-    } else if (auto policy = makePolicy(m.name, models.count(m.name) ? models.at(m.name) : "")) {
-      s = policy->schedule(inst);
+    } else if (const auto info = findMethod(m.name);
+               info && info->kind == MethodKind::Constructive) {
+      s = constructivePolicy(m.name, models.count(m.name) ? models.at(m.name) : "")->schedule(inst);
     } else {
       continue;
     }

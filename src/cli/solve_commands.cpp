@@ -115,7 +115,7 @@ Command addSolve(CLI::App& app) {
       throw InputError("--head-start: needs --warm-start (the schedule to polish)");
     // `--method milp --head-start X` is the pipeline X+milp.
     const std::string method = o->headStart.empty() ? o->method : o->headStart + "+milp";
-    const MethodInfo& info = *findMethod(method);
+    const MethodInfo info = *findMethod(method);
     MethodContext ctx;
     ctx.timeLimitSeconds = o->milp.solverOptions.timeLimitSeconds;
     ctx.seed = o->lnsSeed;
@@ -131,7 +131,7 @@ Command addSolve(CLI::App& app) {
         throw InputError("--warm-start: only " +
                          fmt::format("{}", fmt::join(methodNames(MethodKind::Exact), ", ")) +
                          ", the search methods and the pipelines take a start");
-      const MethodInfo* startMethod = findMethod(o->warmStart);
+      const auto startMethod = findMethod(o->warmStart);
       if (startMethod && startMethod->kind == MethodKind::Constructive) {
         ctx.startMethod = o->warmStart;
       } else if (std::filesystem::exists(o->warmStart)) {

@@ -6,6 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "headstart/core/error.hpp"
 #include "headstart/schedule/schedule.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/world/instance.hpp"
@@ -178,6 +179,60 @@ void decisionStep(const Instance& inst, const TimingEngine& engine, DecisionStep
          f(c.eft > t.deadlineSeconds ? 1.0 : 0.0), f((t.releaseSeconds - freeAt) / tau),
          f(static_cast<double>(ableNow[c.task]) / A), f((c.eft - minEftAgent[c.agent]) / tau)});
   }
+}
+
+const std::vector<std::string>& agentFeatureNames() {
+  static const std::vector<std::string> names = {"relative_speed", "radius",     "start_x",
+                                                 "start_y",        "able_share", "mean_duration"};
+  return names;
+}
+
+const std::vector<std::string>& taskFeatureNames() {
+  static const std::vector<std::string> names = {
+      "release", "deadline", "window",         "fastest_duration", "mean_duration", "able_fraction",
+      "x",       "y",        "predecessors_3", "successors_3",     "order_depth"};
+  return names;
+}
+
+const std::vector<std::string>& candidateFeatureNames() {
+  static const std::vector<std::string> names = {
+      "earliest_start",
+      "earliest_finish",
+      "slack_to_deadline",
+      "idle_before",
+      "travel",
+      "duration",
+      "relative_duration",
+      "finish_after_task_best",
+      "is_task_best_agent",
+      "deadline_after_most_urgent",
+      "deadline_rank",
+      "agent_free_at",
+      "progress",
+      "unscheduled_successors",
+      "start_after_earliest_candidate",
+      "misses_deadline",
+      "release_after_agent_free",
+      "able_now_share",
+      "finish_after_agent_best",
+  };
+  return names;
+}
+
+Schedule dispatchSchedule(const Instance& inst, const DispatchChooser& choose) {
+  TimingEngine engine(inst, OrderHandling::Respect);
+  DecisionStep step;
+  while (engine.numScheduled() < inst.numTasks()) {
+    decisionStep(inst, engine, step);
+    if (step.size() == 0) break;
+    const int c = choose(step, engine.schedule());
+    if (c < 0 || c >= step.size())
+      throw InputError("dispatch chooser: candidate " + std::to_string(c) + " is not one of the " +
+                       std::to_string(step.size()) + " candidates of step " +
+                       std::to_string(engine.numScheduled()));
+    engine.append(step.agent[c], step.task[c]);
+  }
+  return engine.schedule();
 }
 
 std::vector<std::pair<int, int>> dispatchDecisions(const Instance& inst, const Schedule& schedule) {

@@ -4,12 +4,15 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <initializer_list>
+#include <mutex>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -41,6 +44,65 @@ const std::vector<MethodInfo> kMethods = {
     {"lns+milp", MethodKind::Pipeline,
      "the start repaired and polished by a short LNS (head-start time), then the exact MILP", true},
 };
+
+// The users' registered policies, after the built-in methods.
+struct UserPolicy {
+  MethodInfo info;
+  std::shared_ptr<const Policy> policy;
+};
+std::mutex& userMutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<UserPolicy>& userPolicies() {
+  static std::vector<UserPolicy> v;
+  return v;
+}
+std::shared_ptr<const Policy> findUserPolicy(const std::string& name) {
+  const std::lock_guard lock(userMutex());
+  for (const UserPolicy& u : userPolicies())
+    if (u.info.name == name) return u.policy;
+  return nullptr;
+}
+
+// A user's policy behind the Policy interface, its schedules checked before anyone uses
+// them (a user's code may return anything).
+class CheckedPolicy : public Policy {
+ public:
+  explicit CheckedPolicy(std::shared_ptr<const Policy> p) : p_(std::move(p)) {}
+  std::string name() const override { return p_->name(); }
+  Schedule schedule(const Instance& instance) const override {
+    Schedule s = p_->schedule(instance);
+    const std::string who = "policy " + p_->name();
+    if (static_cast<int>(s.tasks.size()) != instance.numTasks())
+      throw InputError(fmt::format("{}: its schedule has {} tasks, the instance {}", who,
+                                   s.tasks.size(), instance.numTasks()));
+    for (int k = 0; k < instance.numTasks(); ++k) {
+      const ScheduledTask& t = s.tasks[k];
+      const std::string task = fmt::format("{}: task {}", who, instance.task(k).id);
+      if (t.agent < -1 || t.agent >= instance.numAgents())
+        throw InputError(fmt::format("{}: agent {} does not exist ({} agents)", task, t.agent,
+                                     instance.numAgents()));
+      if (t.agent >= 0 && !instance.canDo(t.agent, k))
+        throw InputError(
+            fmt::format("{}: agent {} cannot do it", task, instance.agent(t.agent).id));
+      if (!std::isfinite(t.start) || !std::isfinite(t.finish) || t.finish < t.start)
+        throw InputError(
+            fmt::format("{}: start {} and finish {} are not finite with finish >= start", task,
+                        t.start, t.finish));
+    }
+    return s;
+  }
+
+ private:
+  std::shared_ptr<const Policy> p_;
+};
+
+bool validPolicyName(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  return std::all_of(name.begin(), name.end(),
+                     [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '-'; });
+}
 
 // A clock for one method run; every stage's events are put on it, and the improving ones go
 // to the context's incumbent callback.
@@ -96,11 +158,11 @@ void makeStart(const Instance& instance, const MethodContext& ctx, const std::st
   }
   const std::string name = ctx.startMethod.empty() ? fallback : ctx.startMethod;
   if (name.empty()) return;
-  const MethodInfo* info = findMethod(name);
+  const auto info = findMethod(name);
   if (!info || info->kind != MethodKind::Constructive)
     throw InputError(fmt::format("start: \"{}\" is not a constructive method ({})", name,
                                  fmt::join(methodNames(MethodKind::Constructive), ", ")));
-  r.rawStart = makePolicy(name, ctx.model)->schedule(instance);
+  r.rawStart = constructivePolicy(name, ctx.model)->schedule(instance);
   r.startSource = name;
   r.startSeconds = clock();
 }
@@ -109,7 +171,7 @@ MethodResult runConstructive(const std::string& name, const Instance& instance,
                              const MethodContext& ctx) {
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
-  r.schedule = makePolicy(name, ctx.model)->schedule(instance);
+  r.schedule = constructivePolicy(name, ctx.model)->schedule(instance);
   r.seconds = clock();
   judge(instance, r);
   r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
@@ -380,38 +442,82 @@ std::string toString(MethodKind kind) {
   return "?";
 }
 
-const std::vector<MethodInfo>& methodRegistry() {
-  return kMethods;
+std::vector<MethodInfo> methodRegistry() {
+  std::vector<MethodInfo> all = kMethods;
+  const std::lock_guard lock(userMutex());
+  for (const UserPolicy& u : userPolicies()) all.push_back(u.info);
+  return all;
 }
 
-const MethodInfo* findMethod(const std::string& name) {
-  for (const MethodInfo& m : kMethods)
-    if (m.name == name) return &m;
-  return nullptr;
+std::optional<MethodInfo> findMethod(const std::string& name) {
+  for (const MethodInfo& m : methodRegistry())
+    if (m.name == name) return m;
+  return std::nullopt;
 }
 
 std::vector<std::string> methodNames() {
   std::vector<std::string> out;
-  for (const MethodInfo& m : kMethods) out.push_back(m.name);
+  for (const MethodInfo& m : methodRegistry()) out.push_back(m.name);
   return out;
 }
 
 std::vector<std::string> methodNames(MethodKind kind) {
   std::vector<std::string> out;
-  for (const MethodInfo& m : kMethods)
+  for (const MethodInfo& m : methodRegistry())
     if (m.kind == kind) out.push_back(m.name);
   return out;
 }
 
 std::string methodHelp() {
   std::string out;
-  for (const MethodInfo& m : kMethods) out += fmt::format("\n  {:12} {}", m.name, m.description);
+  for (const MethodInfo& m : methodRegistry())
+    out += fmt::format("\n  {:12} {}", m.name, m.description);
   return out;
+}
+
+void registerPolicy(std::shared_ptr<const Policy> policy, const std::string& description) {
+  if (!policy) throw InputError("register policy: no policy given");
+  const std::string name = policy->name();
+  if (!validPolicyName(name))
+    throw InputError(
+        fmt::format("register policy: name \"{}\" must be 1-64 letters, digits, '_' or '-'", name));
+  for (const MethodInfo& m : kMethods)
+    if (m.name == name)
+      throw InputError(fmt::format("register policy: \"{}\" is a built-in method's name", name));
+  if (name == "baseline" || name == "oracle")
+    throw InputError(fmt::format("register policy: \"{}\" is a bench method's name", name));
+  const std::lock_guard lock(userMutex());
+  MethodInfo info{name, MethodKind::Constructive,
+                  description.empty() ? std::string("a user's registered policy") : description,
+                  false, true};
+  for (UserPolicy& u : userPolicies())
+    if (u.info.name == name) {
+      u = {std::move(info), std::move(policy)};
+      return;
+    }
+  userPolicies().push_back({std::move(info), std::move(policy)});
+}
+
+bool unregisterPolicy(const std::string& name) {
+  const std::lock_guard lock(userMutex());
+  auto& v = userPolicies();
+  const auto it =
+      std::find_if(v.begin(), v.end(), [&](const UserPolicy& u) { return u.info.name == name; });
+  if (it == v.end()) return false;
+  v.erase(it);
+  return true;
+}
+
+std::unique_ptr<Policy> constructivePolicy(const std::string& name, const std::string& modelPath) {
+  if (auto user = findUserPolicy(name)) return std::make_unique<CheckedPolicy>(std::move(user));
+  if (auto p = makePolicy(name, modelPath)) return p;
+  throw InputError(fmt::format("\"{}\" is not a constructive method ({})", name,
+                               fmt::join(methodNames(MethodKind::Constructive), ", ")));
 }
 
 MethodResult runMethod(const std::string& name, const Instance& instance,
                        const MethodContext& context) {
-  const MethodInfo* info = findMethod(name);
+  const auto info = findMethod(name);
   if (!info)
     throw InputError(
         fmt::format("method \"{}\" is not registered ({})", name, fmt::join(methodNames(), ", ")));

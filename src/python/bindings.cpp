@@ -8,20 +8,28 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <sstream>
 
 #include "headstart/bench/bench.hpp"
+#include "headstart/bench/evaluate.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/provenance.hpp"
 #include "headstart/gen/generator.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/expert.hpp"
+#include "headstart/learn/features.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
@@ -125,6 +133,75 @@ py::array_t<double> perTaskOf(const Instance& inst, double Task::*member) {
   return a;
 }
 
+// A Python policy registered under a name: C++ calls it with the GIL, on a copy of the
+// instance (Python code takes Instance objects that own their data). A Python exception
+// becomes a C++ error naming the policy (it may be raised in a bench worker process).
+class PythonPolicy : public Policy {
+ public:
+  PythonPolicy(std::string name, py::object call)
+      : name_(std::move(name)), call_(std::move(call)) {}
+  ~PythonPolicy() override {
+    py::gil_scoped_acquire gil;
+    call_ = py::object();
+  }
+  std::string name() const override { return name_; }
+  Schedule schedule(const Instance& instance) const override {
+    py::gil_scoped_acquire gil;
+    try {
+      const py::object made = call_(std::make_shared<Instance>(instance));
+      return scheduleFrom(made, instance, "policy " + name_ + "'s schedule");
+    } catch (py::error_already_set& e) {
+      throw std::runtime_error("policy " + name_ + " raised " + e.what());
+    }
+  }
+
+ private:
+  std::string name_;
+  py::object call_;
+};
+
+// The names registered from Python: unregistered at exit, while the interpreter can still
+// release their Python objects.
+std::vector<std::string>& pythonPolicyNames() {
+  static std::vector<std::string> names;
+  return names;
+}
+
+py::object policyCall(const py::object& policy, const char* what) {
+  if (py::hasattr(policy, "schedule")) return policy.attr("schedule");
+  if (PyCallable_Check(policy.ptr())) return policy;
+  throw InputError(std::string(what) +
+                   ": a policy is a callable(instance) or an object with schedule(instance)");
+}
+
+// One dispatch step as Python sees it: the candidates, their features, the schedule so far.
+struct PyStep {
+  py::array_t<std::int32_t> agents, tasks;
+  py::array_t<float> features;
+  Schedule partial;
+  int numScheduled = 0;
+};
+
+template <typename T>
+py::array_t<T> vectorArray(const std::vector<T>& v) {
+  py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+py::array_t<float> rowsArray(const std::vector<float>& v, int cols) {
+  const py::ssize_t rows = cols ? static_cast<py::ssize_t>(v.size()) / cols : 0;
+  py::array_t<float> a({rows, static_cast<py::ssize_t>(cols)});
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+py::dict edgesDict(const EdgeSet& e, int cols) {
+  py::dict d;
+  d["src"] = vectorArray(e.src);
+  d["dst"] = vectorArray(e.dst);
+  d["features"] = rowsArray(e.features, cols);
+  return d;
+}
+
 struct PyResult {
   MethodResult r;
   double policySeconds = 0.0;  ///< a Python policy's own time (counted in seconds)
@@ -166,8 +243,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
       }
     } else if (py::hasattr(warmStart, "schedule") || PyCallable_Check(warmStart.ptr())) {
       // A user's policy: an object with schedule(instance), or a callable(instance).
-      const py::object call =
-          py::hasattr(warmStart, "schedule") ? warmStart.attr("schedule") : warmStart;
+      const py::object call = policyCall(warmStart, "warm_start");
       const auto t0 = std::chrono::steady_clock::now();
       const py::object made = call(instance);
       out.policySeconds =
@@ -214,6 +290,10 @@ PYBIND11_MODULE(_headstart, m) {
   m.doc() =
       "headstart: schedules teams of heterogeneous robots and gives MILP solvers a head start";
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  py::module_::import("atexit").attr("register")(py::cpp_function([] {
+    for (const std::string& name : pythonPolicyNames()) unregisterPolicy(name);
+    pythonPolicyNames().clear();
+  }));
 
   py::class_<Instance, std::shared_ptr<Instance>>(m, "Instance",
                                                   "A validated scheduling instance (immutable).")
@@ -484,6 +564,7 @@ PYBIND11_MODULE(_headstart, m) {
           d["kind"] = toString(mi.kind);
           d["description"] = mi.description;
           d["takes_start"] = mi.takesStart;
+          d["user"] = mi.user;
           v.push_back(d);
         }
         return v;
@@ -503,6 +584,171 @@ PYBIND11_MODULE(_headstart, m) {
         "the method at its next safe point; it then returns with stop_reason 'interrupted'. "
         "on_incumbent(seconds, objective) is called on each new best schedule of any stage; "
         "returning False stops the method (stop_reason 'callback').");
+
+  m.def("set_torch_threads", &setTorchThreads, py::arg("threads"),
+        "libtorch's intra-op threads for the learned policies (the CLI uses 1). The process "
+        "has one libtorch: with PyTorch imported this is torch.set_num_threads too.");
+  m.def(
+      "versions",
+      [] {
+        const RunProvenance prov = runProvenance();
+        py::dict d;
+        d["commit"] = prov.commit;
+        d["solvers"] = solverVersions();
+        d["torch"] = torchVersion();
+        d["cpu"] = prov.cpu;
+        return d;
+      },
+      "The commit this module was built from, the versions of CBC, GLPK and libtorch, and "
+      "the CPU (for benchmark records).");
+
+  m.def(
+      "register_policy",
+      [](const py::object& policy, const std::string& name, const std::string& description) {
+        std::string n = name;
+        if (n.empty()) {
+          if (py::hasattr(policy, "name") && py::isinstance<py::str>(policy.attr("name")))
+            n = policy.attr("name").cast<std::string>();
+          else
+            throw InputError("register_policy: name: give one (the policy has no name attribute)");
+        }
+        registerPolicy(std::make_shared<PythonPolicy>(n, policyCall(policy, "register_policy")),
+                       description);
+        auto& names = pythonPolicyNames();
+        if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+        return n;
+      },
+      py::arg("policy"), py::arg("name") = "", py::arg("description") = "",
+      "Registers a Python policy (a callable(instance) or an object with schedule(instance), "
+      "returning a Schedule or task records) as a constructive method of that name (default: "
+      "its `name` attribute): then solve(method=NAME), warm_start=NAME, bench methods NAME, "
+      "NAME+lns, NAME+repair and evaluate use it like a built-in policy. Its schedules are "
+      "checked (an agent that cannot do a task is a ValueError naming both). Returns the name.");
+  m.def(
+      "unregister_policy",
+      [](const std::string& name) {
+        auto& names = pythonPolicyNames();
+        names.erase(std::remove(names.begin(), names.end(), name), names.end());
+        return unregisterPolicy(name);
+      },
+      py::arg("name"), "Removes a registered policy; False when none has that name.");
+
+  py::class_<PyStep>(m, "DispatchStep",
+                     "One dispatch step: the candidate (agent, task) pairs whose task is ready "
+                     "and unscheduled, their features, and the schedule so far.")
+      .def_readonly("agents", &PyStep::agents, "Candidate agents, shape (candidates,).")
+      .def_readonly("tasks", &PyStep::tasks, "Candidate tasks, shape (candidates,).")
+      .def_readonly("features", &PyStep::features,
+                    "Candidate features, shape (candidates, len(candidate_feature_names())); "
+                    "what the learned policies score (docs/learning.md).")
+      .def_readonly("schedule", &PyStep::partial,
+                    "The partial schedule (unscheduled tasks: agent -1).")
+      .def_readonly("num_scheduled", &PyStep::numScheduled)
+      .def("__len__", [](const PyStep& s) { return s.agents.size(); });
+
+  m.def(
+      "dispatch",
+      [](const InstancePtr& inst, const py::object& choose) {
+        if (!PyCallable_Check(choose.ptr()))
+          throw InputError("dispatch: choose must be callable(step) -> candidate index");
+        return dispatchSchedule(
+            requireTravel(inst), [&](const DecisionStep& d, const Schedule& partial) {
+              PyStep step{vectorArray(d.agent), vectorArray(d.task),
+                          rowsArray(d.features, kCandidateFeatures), partial, 0};
+              for (const ScheduledTask& t : partial.tasks) step.numScheduled += t.agent >= 0;
+              const py::object c = choose(step);
+              if (!py::isinstance<py::int_>(c) && !py::hasattr(c, "__index__"))
+                throw InputError("dispatch: choose must return a candidate index (an int)");
+              return py::int_(c).cast<int>();
+            });
+      },
+      py::arg("instance"), py::arg("choose"),
+      "Builds a schedule through the timing engine, asking choose(step) for the index of the "
+      "candidate to append at each step (see DispatchStep): the way the learned policies "
+      "dispatch, with your own choice.");
+
+  m.def("candidate_feature_names", &candidateFeatureNames,
+        "The columns of DispatchStep.features and expert_steps()['features'].");
+  m.def("agent_feature_names", &agentFeatureNames, "The columns of instance_graph()['agents'].");
+  m.def("task_feature_names", &taskFeatureNames, "The columns of instance_graph()['tasks'].");
+
+  m.def(
+      "instance_graph",
+      [](const InstancePtr& inst) {
+        const InstanceGraph g = instanceGraph(requireTravel(inst));
+        py::dict d;
+        d["agents"] = rowsArray(g.agentFeatures, kAgentFeatures);
+        d["tasks"] = rowsArray(g.taskFeatures, kTaskFeatures);
+        d["agent_to_task"] = edgesDict(g.agentToTask, kAgentTaskEdgeFeatures);
+        d["task_to_agent"] = edgesDict(g.taskToAgent, kAgentTaskEdgeFeatures);
+        d["order_forward"] = edgesDict(g.orderForward, kTaskTaskEdgeFeatures);
+        d["order_backward"] = edgesDict(g.orderBackward, kTaskTaskEdgeFeatures);
+        d["near_travel"] = edgesDict(g.nearTravel, kTaskTaskEdgeFeatures);
+        d["feature_layout"] = kFeatureLayoutVersion;
+        return d;
+      },
+      py::arg("instance"),
+      "The heterogeneous graph the learned policies encode: node features (agents, tasks) "
+      "and edge sets (src, dst, features), as numpy arrays.");
+
+  m.def(
+      "expert_steps",
+      [](const InstancePtr& instance, const Schedule& expert) {
+        const Instance& inst = requireTravel(instance);
+        std::vector<std::pair<int, int>> decisions;
+        try {
+          decisions = dispatchDecisions(inst, expert);
+        } catch (const std::invalid_argument& e) {
+          throw InputError(std::string("expert_steps: schedule: ") + e.what());
+        }
+        std::vector<float> features;
+        std::vector<std::int32_t> agents, tasks, stepOf;
+        std::vector<std::int64_t> chosen, offsets;
+        TimingEngine engine(inst, OrderHandling::Respect);
+        DecisionStep step;
+        for (std::size_t n = 0; n < decisions.size(); ++n) {
+          decisionStep(inst, engine, step);
+          offsets.push_back(static_cast<std::int64_t>(agents.size()));
+          std::int64_t pick = -1;
+          for (int c = 0; c < step.size(); ++c) {
+            if (step.agent[c] == decisions[n].first && step.task[c] == decisions[n].second)
+              pick = c;
+            stepOf.push_back(static_cast<std::int32_t>(n));
+          }
+          chosen.push_back(pick);
+          agents.insert(agents.end(), step.agent.begin(), step.agent.end());
+          tasks.insert(tasks.end(), step.task.begin(), step.task.end());
+          features.insert(features.end(), step.features.begin(), step.features.end());
+          engine.append(decisions[n].first, decisions[n].second);
+        }
+        py::dict d;
+        d["features"] = rowsArray(features, kCandidateFeatures);
+        d["agents"] = vectorArray(agents);
+        d["tasks"] = vectorArray(tasks);
+        d["step"] = vectorArray(stepOf);
+        d["offsets"] = vectorArray(offsets);
+        d["chosen"] = vectorArray(chosen);
+        return d;
+      },
+      py::arg("instance"), py::arg("schedule"),
+      "Behaviour-cloning data from an expert schedule: the dispatch decisions that rebuild "
+      "it, with every step's candidates stacked (features, agents, tasks; step: the step of "
+      "each row; offsets: each step's first row) and chosen: the expert's candidate within "
+      "each step.");
+
+  m.def(
+      "read_expert",
+      [](const std::string& dir) {
+        std::vector<py::tuple> out;
+        for (const ExpertPair& p : readExpertFolder(dir)) {
+          auto inst = std::make_shared<Instance>(readInstance(p.instancePath));
+          Schedule s = readSchedule(p.solutionPath, *inst).schedule;
+          out.push_back(py::make_tuple(p.name, inst, s));
+        }
+        return out;
+      },
+      py::arg("folder"),
+      "The (name, Instance, Schedule) pairs of an expert folder (`headstart expert --out`).");
 
   m.def(
       "bench",
@@ -558,6 +804,37 @@ PYBIND11_MODULE(_headstart, m) {
       "Runs `headstart bench` on instance files (methods as in its --methods: baseline, oracle, "
       "edf, ..., cedf+lns, bcrl+lns); resumes what `out` holds. Returns the runs done now, the "
       "report's path and the summary.");
+
+  m.def(
+      "evaluate",
+      [](const std::vector<std::string>& instances, const std::vector<std::string>& methods,
+         const std::string& best, int repeats, const std::map<std::string, std::string>& models) {
+        if (instances.empty()) throw InputError("instances: give at least one instance file");
+        if (repeats < 1 || repeats > 1000)
+          throw InputError("repeats: must be in 1..1000, not " + std::to_string(repeats));
+        EvaluationOptions eo;
+        eo.instancePaths = instances;
+        eo.methods = methods;
+        eo.bestDir = best;
+        eo.repeats = repeats;
+        eo.models = models;
+        eo.source = std::to_string(instances.size()) + " files";
+        Evaluation ev;
+        {
+          ScopedInterrupt interrupt;
+          py::gil_scoped_release release;
+          ev = evaluatePolicies(eo);
+        }
+        py::dict d = toPython(ev.document);
+        d["markdown"] = ev.markdown;
+        d["interrupted"] = ev.interrupted;
+        return d;
+      },
+      py::arg("instances"), py::arg("methods"), py::arg("best") = "", py::arg("repeats") = 3,
+      py::arg("models") = std::map<std::string, std::string>{},
+      "`headstart evaluate` on instance files: each constructive method's (registered "
+      "policies' too) feasibility, quality score, makespan gap to the best known schedule "
+      "(best: a folder of NAME.json schedules) and time. Returns summary, instances, markdown.");
 
   m.def(
       "read_runs",

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -59,6 +61,19 @@ struct DecisionStep {
 /// Fills `step` with the candidates of the engine's current partial schedule (order
 /// constraints respected). Empty only when every task is scheduled.
 void decisionStep(const Instance& instance, const TimingEngine& engine, DecisionStep& step);
+
+/// What each feature column means, in order (kAgentFeatures, kTaskFeatures,
+/// kCandidateFeatures names): short snake_case names, documented in docs/learning.md.
+const std::vector<std::string>& agentFeatureNames();
+const std::vector<std::string>& taskFeatureNames();
+const std::vector<std::string>& candidateFeatureNames();
+
+/// A dispatch rollout with a chooser of one's own: at each step `choose(step, partial)` gets
+/// the candidates and the schedule so far and returns the index of the candidate to append.
+/// Stops when every task is scheduled or no candidate is left (those tasks stay unscheduled).
+/// Throws InputError when the chooser returns an index outside the step.
+using DispatchChooser = std::function<int(const DecisionStep& step, const Schedule& partial)>;
+Schedule dispatchSchedule(const Instance& instance, const DispatchChooser& choose);
 
 /// The dispatch decisions (agent, task) that rebuild `schedule` through the timing engine:
 /// each agent keeps its order, tasks come in the order of their engine start times. Every

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 namespace headstart {
 
 class Instance;
+class Policy;
 
 enum class MethodKind {
   Constructive,  ///< builds one schedule by dispatching (edf, cedf, bc, bcrl); takes no start
@@ -105,17 +107,35 @@ struct MethodInfo {
   MethodKind kind;
   std::string description;
   bool takesStart;
+  bool user = false;  ///< a user's registered policy (registerPolicy)
 };
 
-/// Every registered method, in a fixed order.
-const std::vector<MethodInfo>& methodRegistry();
-/// The method of that name, or nullptr.
-const MethodInfo* findMethod(const std::string& name);
+/// Every registered method: the built-in ones in a fixed order, then the users' policies in
+/// the order they were registered.
+std::vector<MethodInfo> methodRegistry();
+/// The method of that name, or nothing.
+std::optional<MethodInfo> findMethod(const std::string& name);
 /// The names, optionally only those of one kind.
 std::vector<std::string> methodNames();
 std::vector<std::string> methodNames(MethodKind kind);
 /// "name: description" lines, for help texts.
 std::string methodHelp();
+
+/// A user's policy (C++, or Python through the bindings) registered under its name() as a
+/// constructive method: from then on it is used wherever a built-in policy's name is, as the
+/// method, as the start of the search methods and pipelines, in bench (NAME, NAME+lns,
+/// NAME+repair) and in evaluation. The name must be 1-64 letters, digits, '_' or '-' and not
+/// a built-in method's; registering a name again replaces its policy. The schedules it
+/// returns are checked (one entry per task, an able agent or -1 for a task left out, finite
+/// times with finish >= start); one that fails is an InputError naming the policy and the
+/// task. Registration is not meant to run concurrently with methods in other threads.
+void registerPolicy(std::shared_ptr<const Policy> policy, const std::string& description = "");
+/// Removes a registered user policy; false when none has that name.
+bool unregisterPolicy(const std::string& name);
+/// The policy of a constructive method: a registered user policy, else a built-in one
+/// (makePolicy, with `modelPath` for a learned one). Throws InputError for an unknown name.
+std::unique_ptr<Policy> constructivePolicy(const std::string& name,
+                                           const std::string& modelPath = "");
 
 /// Runs a registered method. Throws InputError for an unknown name, for a start given to a
 /// method that takes none, or for a start method that is not constructive.

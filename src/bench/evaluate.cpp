@@ -1,0 +1,168 @@
+#include "headstart/bench/evaluate.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/core/progress.hpp"
+#include "headstart/core/provenance.hpp"
+#include "headstart/heuristics/policy.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/methods/method.hpp"
+#include "headstart/milp/model.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct MethodRow {
+  std::string name;
+  int instances = 0, feasible = 0, feasibleForGap = 0;
+  double score = 0, rawScore = 0, gapAll = 0, gapFeasible = 0;
+  std::vector<double> millis;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress) {
+  Evaluation out;
+  std::vector<std::unique_ptr<Policy>> policies;
+  std::vector<MethodRow> rows;
+  for (const auto& m : options.methods) {
+    const auto info = findMethod(m);
+    if (!info || info->kind != MethodKind::Constructive)
+      throw InputError(fmt::format("methods: \"{}\" is not a constructive method ({})", m,
+                                   fmt::join(methodNames(MethodKind::Constructive), ", ")));
+    auto p = constructivePolicy(m, options.models.count(m) ? options.models.at(m) : "");
+    policies.push_back(std::move(p));
+    MethodRow row;
+    row.name = m;
+    rows.push_back(std::move(row));
+  }
+  json perInstance = json::array();
+  int withReference = 0;
+  for (std::size_t n = 0; n < options.instancePaths.size(); ++n) {
+    if (interruptRequested()) {
+      out.interrupted = true;
+      break;
+    }
+    const Instance inst = readInstance(options.instancePaths[n]);
+    if (!inst.hasTravel()) throw InputError(options.instancePaths[n] + ": travel: missing");
+    const std::string name = fs::path(options.instancePaths[n]).stem().string();
+    double best = kInf;
+    bool reference = false;
+    if (!options.bestDir.empty()) {
+      const fs::path ref = fs::path(options.bestDir) / (name + ".json");
+      if (fs::exists(ref)) {
+        const Schedule s = readSchedule(ref.string(), inst).schedule;
+        const ValidationReport v = validateSchedule(inst, s);
+        if (v.feasible) best = v.makespan, reference = true;
+      }
+    }
+    // The generator's witness (feasible by construction) is a reference too.
+    if (const auto& w = inst.data().witness) {
+      const ValidationReport v = validateSchedule(inst, *w);
+      if (v.feasible) best = std::min(best, v.makespan), reference = true;
+    }
+    withReference += reference;
+    std::vector<ValidationReport> reports;
+    json entry = {{"instance", name}};
+    for (std::size_t m = 0; m < policies.size(); ++m) {
+      Schedule s;
+      std::vector<double> times;
+      for (int rep = 0; rep < options.repeats; ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        s = policies[m]->schedule(inst);
+        times.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+      }
+      reports.push_back(validateSchedule(inst, s));
+      rows[m].millis.push_back(median(times));
+      if (reports.back().feasible) best = std::min(best, reports.back().makespan);
+    }
+    for (std::size_t m = 0; m < policies.size(); ++m) {
+      const ValidationReport& v = reports[m];
+      MethodRow& row = rows[m];
+      const QualityScore q = qualityScore(inst, v);
+      ++row.instances;
+      row.feasible += v.feasible;
+      row.score += q.normalized;
+      row.rawScore += q.raw;
+      const double gap = std::isfinite(best) ? (v.makespan - best) / best : 0.0;
+      row.gapAll += gap;
+      if (v.feasible) row.gapFeasible += gap, ++row.feasibleForGap;
+      entry[row.name] = {{"feasible", v.feasible},
+                         {"feasible_tasks", v.numFeasible},
+                         {"makespan", v.makespan},
+                         {"score", q.normalized},
+                         {"score_raw", q.raw},
+                         {"gap", gap},
+                         {"milliseconds", row.millis.back()}};
+    }
+    entry["best_known"] = std::isfinite(best) ? json(best) : json(nullptr);
+    entry["best_from_reference"] = reference;
+    perInstance.push_back(entry);
+    if (progress) progress->update(static_cast<long>(n + 1));
+  }
+  const RunProvenance prov = runProvenance();
+  std::string md = fmt::format(
+      "{} instances from {}; best known makespan: the best feasible schedule among {}the "
+      "generator's witness and the methods' ({} instances with a reference or witness). "
+      "Commit {}, {}.\n\n"
+      "| method | feasible | mean score (normalised) | mean score (raw, of |T|+1) | mean "
+      "makespan gap, all | mean gap, feasible only | median time per instance (ms) |\n"
+      "|---|---|---|---|---|---|---|\n",
+      options.instancePaths.size(), options.source,
+      options.bestDir.empty() ? std::string() : "the files in " + options.bestDir + ", ", withReference,
+      prov.commit, prov.cpu);
+  json summary = json::array();
+  for (const MethodRow& r : rows) {
+    const double n = std::max(1, r.instances);
+    md += fmt::format("| {} | {:.0f}% | {:.4f} | {:.3f} | {:.2f}% | {} | {:.3f} |\n", r.name,
+                      100.0 * r.feasible / n, r.score / n, r.rawScore / n, 100 * r.gapAll / n,
+                      r.feasibleForGap
+                          ? fmt::format("{:.2f}%", 100 * r.gapFeasible / r.feasibleForGap)
+                          : std::string("-"),
+                      median(r.millis));
+    summary.push_back(
+        {{"method", r.name},
+         {"instances", r.instances},
+         {"feasible_share", r.feasible / n},
+         {"mean_score", r.score / n},
+         {"mean_score_raw", r.rawScore / n},
+         {"mean_gap", r.gapAll / n},
+         {"mean_gap_feasible",
+          r.feasibleForGap ? json(r.gapFeasible / r.feasibleForGap) : json(nullptr)},
+         {"median_milliseconds", median(r.millis)}});
+  }
+  out.markdown = md;
+  out.document = json{{"summary", summary},
+                      {"instances", perInstance},
+                      {"commit", prov.commit},
+                      {"host", prov.host},
+                      {"cpu", prov.cpu}};
+  return out;
+}
+
+}  // namespace headstart
