@@ -26,8 +26,10 @@ struct Call {
   long long lnsIterations;
 };
 constexpr Call kCalls[] = {
-    {"cedf", "cedf", "", 0},          {"bcrl", "bcrl", "", 0},
-    {"repair_edf", "repair", "edf", 0}, {"lns_cedf_30", "lns", "cedf", 30},
+    {"cedf", "cedf", "", 0},
+    {"bcrl", "bcrl", "", 0},
+    {"repair_edf", "repair", "edf", 0},
+    {"lns_cedf_30", "lns", "cedf", 30},
     {"milp", "milp", "", 0},
 };
 

@@ -201,10 +201,18 @@ TEST(Cli, SolveWritesAScheduleThatValidates) {
   }
 }
 
-TEST(Cli, SolveRefusesASiteWithoutTravelAndBadWarmStarts) {
-  const CliRun site = run("solve " + kExample + " --out " + scratch("x.json").string());
-  EXPECT_EQ(site.status, 2);
-  EXPECT_THAT(site.output, HasSubstr("travel: missing"));
+TEST(Cli, SolvePlansASiteWithoutTravelFirstAndRefusesBadWarmStarts) {
+  // A site file is planned first, saying so; the schedule validates against the same site
+  // (the visibility planner is deterministic) and against the instance `plan` writes.
+  const auto out = scratch("site-schedule.json");
+  const CliRun site = run("solve " + kExample + " --method cedf --out " + out.string());
+  ASSERT_EQ(site.status, 0) << site.output;
+  EXPECT_THAT(site.output, HasSubstr("planning it first"));
+  const CliRun again = run("validate " + kExample + " " + out.string());
+  EXPECT_NE(again.status, 2) << again.output;
+  const auto planned = scratch("site-planned.json");
+  ASSERT_EQ(run("plan " + kExample + " --out " + planned.string()).status, 0);
+  EXPECT_EQ(run("validate " + planned.string() + " " + out.string()).status, again.status);
   const CliRun ws =
       run("solve " + kData + "/yard.json --warm-start nosuch --out " + scratch("x.json").string());
   EXPECT_EQ(ws.status, 2);

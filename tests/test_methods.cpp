@@ -368,3 +368,55 @@ TEST(Methods, AUsersRegisteredPolicyIsUsedWhereverABuiltInOneIs) {
   EXPECT_THAT([&] { runMethod("first-able", inst, context()); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("not registered")));
 }
+
+TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
+  // Sizes the MILP proves in seconds but not at its root.
+  const Instance inst = generateInstance(test::paramsOfSize(6, 12), 3);
+  const double bound = makespanLowerBound(inst);
+  // --gap: the answer is within the gap of the bound the result reports (the MILP's, or the
+  // makespan lower bound before the proof).
+  for (const char* method : {"milp", "lns+milp", "lns"}) {
+    MethodContext c = context();
+    c.relativeGap = 0.05;
+    c.timeLimitSeconds = 60;
+    if (std::string(method) != "milp") c.startMethod = "cedf";
+    const MethodResult r = runMethod(method, inst, c);
+    checkContract(inst, r, std::string(method) + " with a gap");
+    ASSERT_TRUE(r.feasible) << method << ": " << r.message;
+    double proven = bound;
+    if (r.milp && std::isfinite(r.milp->solve.bound))
+      proven = std::max(proven, r.milp->solve.bound);
+    if (r.stopReason == "gap") {
+      EXPECT_LE((r.makespan - proven) / r.makespan, 0.05 + 1e-9) << method;
+      EXPECT_EQ(r.status, SolveStatus::Feasible) << method;
+    } else if (std::string(method) == "lns") {
+      // The search alone knows only the makespan lower bound: it may not get within 5%.
+      EXPECT_GT((r.makespan - bound) / r.makespan, 0.05) << method << " " << r.stopReason;
+    } else {
+      EXPECT_THAT(r.stopReason, ::testing::AnyOf("optimal", "bound")) << method;
+      EXPECT_EQ(r.status, SolveStatus::Optimal) << method;
+    }
+  }
+  // --first-feasible: one incumbent, then stop.
+  for (const char* method : {"milp", "lns", "lns+milp"}) {
+    MethodContext c = context();
+    c.firstFeasible = true;
+    c.lnsIterations = 0;
+    if (std::string(method) != "milp") c.startMethod = "cedf";
+    int events = 0;
+    c.onIncumbent = [&](double, double) { return ++events > 0; };
+    const MethodResult r = runMethod(method, inst, c);
+    checkContract(inst, r, std::string(method) + " first feasible");
+    ASSERT_TRUE(r.schedule) << method;
+    EXPECT_EQ(events, 1) << method;
+    if (r.status != SolveStatus::Optimal) EXPECT_EQ(r.stopReason, "first-feasible") << method;
+  }
+  // --node-limit: the MILP stops at it (or proves before).
+  MethodContext c = context();
+  c.milp.solverOptions.nodeLimit = 1;
+  const MethodResult r = runMethod("milp", inst, c);
+  checkContract(inst, r, "milp with a node limit");
+  EXPECT_THAT(r.stopReason, ::testing::AnyOf("node-limit", "optimal"));
+  ASSERT_TRUE(r.milp);
+  if (r.stopReason == "node-limit") EXPECT_LE(r.milp->solve.nodes, 2);
+}

@@ -371,3 +371,15 @@ def test_the_own_policy_example_trains_and_plugs_in(tmp_path):
          "--train", "4", "--test", "2", "--epochs", "50"],
         check=True, capture_output=True, text=True, timeout=300).stdout
     assert "expert decisions" in out and "| linear |" in out and "| cedf |" in out
+
+
+def test_stopping_rules_beside_the_time_limit(small):
+    first = hs.solve(small, method="lns", warm_start="cedf", first_feasible=True, time_limit=30)
+    assert first.feasible and first.stop_reason in {"first-feasible", "bound"}
+    assert len(first.trajectory) == 1
+    gap = hs.solve(small, method="milp", gap=0.5, time_limit=30)
+    assert gap.stop_reason in {"gap", "optimal"}
+    if gap.stop_reason == "gap":
+        assert (gap.makespan - gap.bound) / gap.makespan <= 0.5 + 1e-9
+    with pytest.raises(ValueError, match="gap"):
+        hs.solve(small, method="milp", gap=2.0)

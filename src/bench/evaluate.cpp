@@ -134,8 +134,8 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
       "makespan gap, all | mean gap, feasible only | median time per instance (ms) |\n"
       "|---|---|---|---|---|---|---|\n",
       options.instancePaths.size(), options.source,
-      options.bestDir.empty() ? std::string() : "the files in " + options.bestDir + ", ", withReference,
-      prov.commit, prov.cpu);
+      options.bestDir.empty() ? std::string() : "the files in " + options.bestDir + ", ",
+      withReference, prov.commit, prov.cpu);
   json summary = json::array();
   for (const MethodRow& r : rows) {
     const double n = std::max(1, r.instances);
@@ -145,16 +145,15 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
                           ? fmt::format("{:.2f}%", 100 * r.gapFeasible / r.feasibleForGap)
                           : std::string("-"),
                       median(r.millis));
-    summary.push_back(
-        {{"method", r.name},
-         {"instances", r.instances},
-         {"feasible_share", r.feasible / n},
-         {"mean_score", r.score / n},
-         {"mean_score_raw", r.rawScore / n},
-         {"mean_gap", r.gapAll / n},
-         {"mean_gap_feasible",
-          r.feasibleForGap ? json(r.gapFeasible / r.feasibleForGap) : json(nullptr)},
-         {"median_milliseconds", median(r.millis)}});
+    summary.push_back({{"method", r.name},
+                       {"instances", r.instances},
+                       {"feasible_share", r.feasible / n},
+                       {"mean_score", r.score / n},
+                       {"mean_score_raw", r.rawScore / n},
+                       {"mean_gap", r.gapAll / n},
+                       {"mean_gap_feasible",
+                        r.feasibleForGap ? json(r.gapFeasible / r.feasibleForGap) : json(nullptr)},
+                       {"median_milliseconds", median(r.millis)}});
   }
   out.markdown = md;
   out.document = json{{"summary", summary},

@@ -8,10 +8,13 @@
 #include <limits>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
+
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/motion/planner.hpp"
 
 namespace headstart::cli {
 
@@ -30,6 +33,20 @@ void addPlannerOptions(CLI::App* cmd, PlannerOptions& options, std::string& plan
 
 void applyPlannerName(PlannerOptions& options, const std::string& plannerName) {
   options.kind = *plannerKindFromString(plannerName);
+}
+
+Instance readPlannedInstance(const std::string& path) {
+  Instance inst = readInstance(path);
+  if (inst.hasTravel()) return inst;
+  spdlog::info(
+      "{}: a site without travel data: planning it first (visibility planner; "
+      "`headstart plan {} --out FILE` saves the planned instance)",
+      path, path);
+  try {
+    return planInstance(inst, PlannerOptions{});
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
 }
 
 void addGeneratorOptions(CLI::App* cmd, GeneratorParams& p) {

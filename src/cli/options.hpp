@@ -36,6 +36,10 @@ void requireSeedRange(std::uint64_t seed, int count);
 /// Throws InputError for NaN or an infinity given to any floating-point option of the app or
 /// its subcommands (CLI11's ranges let NaN through), and for a negative unsigned option.
 void refuseBadNumbers(const CLI::App& app);
+/// Reads an instance file; a site without travel data is planned first (the visibility
+/// planner, deterministic, so the same site always gives the same instance and fingerprint),
+/// saying so on the log.
+Instance readPlannedInstance(const std::string& path);
 /// Splits "a,b,c" (empty items dropped).
 std::vector<std::string> splitList(const std::string& text);
 /// The names joined by `separator` (for help texts and default lists).

@@ -20,6 +20,7 @@
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
+#include "options.hpp"
 
 namespace headstart::cli {
 
@@ -31,7 +32,8 @@ Command addSolve(CLI::App& app) {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
                 proofPreprocess = "auto";
-    double headStartSeconds = 1.0, repairSeconds = 30.0;
+    double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0;
+    bool firstFeasible = false;
     std::uint64_t lnsSeed = 1;
     MilpSolveOptions milp;
   };
@@ -86,6 +88,18 @@ Command addSolve(CLI::App& app) {
                   "solver time limit, seconds")
       ->check(CLI::Range(0.01, 1e7))
       ->capture_default_str();
+  cmd->add_option("--gap", o->gap,
+                  "stop when the best schedule is within this relative gap of a proven bound, "
+                  "(makespan - bound) / makespan (0: prove optimality); stop reason \"gap\"")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--node-limit", o->milp.solverOptions.nodeLimit,
+                  "stop the MILP after this many branch-and-bound nodes (0: none); stop reason "
+                  "\"node-limit\"")
+      ->check(CLI::Range(0LL, 1LL << 50))
+      ->capture_default_str();
+  cmd->add_flag("--first-feasible", o->firstFeasible,
+                "stop at the first feasible schedule of any stage; stop reason \"first-feasible\"");
   cmd->add_option("--seed", o->milp.solverOptions.seed, "solver seed")
       ->check(CLI::Range(0, 1 << 30))
       ->capture_default_str();
@@ -102,9 +116,7 @@ Command addSolve(CLI::App& app) {
   return [o] {
     installInterruptHandlers();
     requireOutputNotInput(o->out, {o->instance, o->warmStart, o->model});
-    const Instance instance = readInstance(o->instance);
-    if (!instance.hasTravel())
-      throw InputError(o->instance + ": travel: missing (a site file: run `headstart plan` first)");
+    const Instance instance = readPlannedInstance(o->instance);
     if (!o->model.empty() && !isLearnedPolicy(o->method) && !isLearnedPolicy(o->warmStart))
       throw InputError("--model: only for --method or --warm-start bc|bcrl");
     o->milp.formulation = *formulationFromString(o->formulation);
@@ -125,6 +137,8 @@ Command addSolve(CLI::App& app) {
     ctx.headStartSeconds = o->headStartSeconds;
     ctx.handOff = o->handOff;
     ctx.proofPreprocess = o->proofPreprocess;
+    ctx.relativeGap = o->gap;
+    ctx.firstFeasible = o->firstFeasible;
     ctx.startMode = *warmStartModeFromString(o->warmStartMode);
     if (!o->warmStart.empty()) {
       if (!info.takesStart)
@@ -163,6 +177,11 @@ Command addSolve(CLI::App& app) {
           l["improvements"].get<int>(), l["seconds"].get<double>());
     }
     std::ostream& out = resultStream(o->out);
+    // The stopping rules the run had, recorded beside the stop reason.
+    const nlohmann::json stopping = {{"time_limit", ctx.timeLimitSeconds},
+                                     {"gap", ctx.relativeGap},
+                                     {"node_limit", o->milp.solverOptions.nodeLimit},
+                                     {"first_feasible", ctx.firstFeasible}};
     if (info.kind == MethodKind::Constructive) {
       writeSchedule(o->out, instance, *r.schedule, method, {{"method_seconds", r.seconds}});
       const ValidationReport v = validateSchedule(instance, *r.schedule);
@@ -180,6 +199,7 @@ Command addSolve(CLI::App& app) {
       writeSchedule(o->out, instance, *r.schedule, method,
                     {{"method_seconds", r.seconds},
                      {"stop_reason", r.stopReason},
+                     {"stopping", stopping},
                      {"head_start", r.headStart}});
       out << fmt::format("{}: makespan {:.2f} s, feasible ({}), wrote {}\n", method, r.makespan,
                          r.stopReason, o->out);
@@ -197,19 +217,27 @@ Command addSolve(CLI::App& app) {
                     {{"method_seconds", r.seconds},
                      {"status", toString(r.status)},
                      {"stop_reason", r.stopReason},
+                     {"stopping", stopping},
                      {"head_start", r.headStart}});
-      out << fmt::format(
-          "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
-          "needed), wrote {}\n",
-          method, r.seconds, r.makespan, o->out);
-      return 0;
+      if (r.stopReason == "bound")
+        out << fmt::format(
+            "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
+            "needed), wrote {}\n",
+            method, r.seconds, r.makespan, o->out);
+      else
+        out << fmt::format(
+            "{}: {} after {:.2f} s, stopped before the MILP ({}): makespan "
+            "{:.2f} s, wrote {}\n",
+            method, toString(r.status), r.seconds, r.stopReason, r.makespan, o->out);
+      return r.status == SolveStatus::Interrupted ? 130 : 0;
     }
     const MilpScheduleResult& m = *r.milp;
     if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);
     if (m.solve.startGiven) spdlog::info("warm start: {}", m.solve.startNote);
     out << fmt::format(
-        "milp ({}, {} formulation): {} after {:.2f} s, objective {}, bound {}, gap {}, {} nodes\n",
-        o->milp.solver, o->formulation, toString(m.solve.status), r.seconds,
+        "milp ({}, {} formulation): {} ({}) after {:.2f} s, objective {}, bound {}, gap {}, {} "
+        "nodes\n",
+        o->milp.solver, o->formulation, toString(m.solve.status), r.stopReason, r.seconds,
         formatNumber(m.solve.objective), formatNumber(m.solve.bound),
         std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-",
         m.solve.nodes);
@@ -225,6 +253,7 @@ Command addSolve(CLI::App& app) {
     // An interrupted solve still keeps its best schedule, marked as such.
     nlohmann::json extra = {{"solve", solveStatsToJson(m, o->milp)},
                             {"stop_reason", r.stopReason},
+                            {"stopping", stopping},
                             {"method_seconds", r.seconds}};
     if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
     if (method != "milp" && !m.schedule)
@@ -248,7 +277,7 @@ Command addValidate(CLI::App& app) {
   cmd->add_option("SCHEDULE", o->schedule, "schedule file")->required();
   cmd->add_flag("--json", o->json, "print the report as JSON");
   return [o] {
-    const Instance instance = readInstance(o->instance);
+    const Instance instance = readPlannedInstance(o->instance);
     const ScheduleFile file = readSchedule(o->schedule, instance);
     const nlohmann::json report = validationToJson(instance, file.schedule);
     if (o->json) {

@@ -106,25 +106,42 @@ bool validPolicyName(const std::string& name) {
 
 // A clock for one method run; every stage's events are put on it, and the improving ones go
 // to the context's incumbent callback.
+// A first-feasible rule stops the method at the first event, after the user's callback saw it.
 struct Stopwatch {
   Clock::time_point t0 = Clock::now();
   std::function<bool(double, double)> callback;
+  bool firstFeasible = false;
   mutable double best = kInf;
-  mutable bool stopped = false;  ///< the callback asked to stop
+  mutable bool stopped = false;  ///< the callback (or the first-feasible rule) asked to stop
+  mutable std::string why;       ///< "callback" or "first-feasible"
   double operator()() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  bool watching() const { return callback || firstFeasible; }
   /// A new incumbent; false when the method must stop (now or earlier).
   bool notify(double seconds, double objective) const {
     if (stopped) return false;
-    if (!callback || !(objective < best - 1e-9)) return true;
+    if (!watching() || !(objective < best - 1e-9)) return true;
     best = objective;
-    if (!callback(seconds, objective)) stopped = true;
+    if (callback && !callback(seconds, objective)) {
+      stopped = true;
+      why = "callback";
+    } else if (firstFeasible) {
+      stopped = true;
+      why = "first-feasible";
+    }
     return !stopped;
   }
 };
 Stopwatch clockFor(const MethodContext& ctx) {
   Stopwatch w;
   w.callback = ctx.onIncumbent;
+  w.firstFeasible = ctx.firstFeasible;
   return w;
+}
+
+// The gap rule: (makespan - bound) / makespan within the context's relative gap.
+bool withinGap(const MethodContext& ctx, double ms, double bound) {
+  return ctx.relativeGap > 0 && std::isfinite(bound) && ms > 0 &&
+         (ms - bound) / ms <= ctx.relativeGap + 1e-12;
 }
 
 // The makespan lower bound proves a schedule optimal when the schedule reaches it (up to
@@ -219,7 +236,11 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
     return;
   }
   if (!goOn) {
-    r.stopReason = "callback";
+    r.stopReason = clock.why;
+    return;
+  }
+  if (withinGap(ctx, makespan(*r.usedStart), bound)) {
+    r.stopReason = "gap";
     return;
   }
   if (!lns) return;
@@ -228,9 +249,13 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   lo.timeLimitSeconds = std::max(0.0, lnsSeconds);
   lo.maxStall = stall;
   lo.maxIterations = ctx.lnsIterations;
-  lo.targetMakespan = boundTarget(bound);
+  // With a gap rule, LNS stops at a makespan within the gap of the lower bound.
+  lo.targetMakespan =
+      ctx.relativeGap > 0
+          ? std::max(boundTarget(bound), bound / (1.0 - std::min(ctx.relativeGap, 0.999)))
+          : boundTarget(bound);
   const double at = clock();
-  if (clock.callback)
+  if (clock.watching())
     lo.onIncumbent = [&clock, at](double t, double ms) { return clock.notify(at + t, ms); };
   const LnsResult lr = improveByLns(instance, *r.usedStart, lo);
   for (const auto& e : lr.trajectory) r.trajectory.push_back({at + e.seconds, e.objective, -kInf});
@@ -246,10 +271,14 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
                         {"seed", ctx.seed},
                         {"stop_reason", lr.stopReason},
                         {"trajectory", traj}};
-  r.stopReason = lr.stopReason;
+  r.stopReason = clock.stopped ? clock.why : lr.stopReason;
   if (lr.stopReason == "target") {
-    r.status = SolveStatus::Optimal;
-    r.stopReason = "bound";
+    if (atBound(*r.usedStart, bound)) {
+      r.status = SolveStatus::Optimal;
+      r.stopReason = "bound";
+    } else {
+      r.stopReason = "gap";
+    }
   }
 }
 
@@ -271,9 +300,11 @@ MethodResult runSearch(const std::string& name, const Instance& instance,
   if (r.status == SolveStatus::Interrupted)
     r.stopReason = "interrupted";
   else if (clock.stopped)
-    r.stopReason = "callback";
+    r.stopReason = clock.why;
   else if (r.status == SolveStatus::Optimal)
     r.stopReason = "bound";
+  else if (r.stopReason == "gap" && r.feasible)
+    ;  // the gap rule ended it
   else if (!lns || r.stopReason.empty())
     r.stopReason = r.status == SolveStatus::Infeasible ? "infeasible"
                    : r.feasible                        ? "done"
@@ -310,7 +341,8 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   // The MILP's incumbents go to the callback on the method's clock; with another objective
   // than the makespan they are compared among themselves only.
   if (o.objective != MilpObjective::Makespan) clock.best = kInf;
-  if (clock.callback)
+  if (ctx.relativeGap > 0) o.solverOptions.relativeGap = ctx.relativeGap;
+  if (clock.watching())
     o.solverOptions.onIncumbent = [&clock, offset](const IncumbentEvent& e) {
       return clock.notify(offset + e.seconds, e.objective);
     };
@@ -368,7 +400,11 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
       break;
     default:
       if (r.milp->solve.stoppedByCallback) {
-        r.stopReason = "callback";
+        r.stopReason = clock.why.empty() ? "callback" : clock.why;
+        break;
+      }
+      if (r.milp->solve.stoppedByGap) {
+        r.stopReason = "gap";
         break;
       }
       r.stopReason = r.milp->solve.nodes > 0 && o.solverOptions.nodeLimit > 0 &&
@@ -402,14 +438,15 @@ MethodResult runPipeline(const std::string& name, const Instance& instance,
     r.stopReason = "infeasible";
     return r;
   }
-  if (clock.stopped && r.usedStart) {
-    // The incumbent callback asked to stop during the head start: its schedule is the answer.
+  if ((clock.stopped || r.stopReason == "gap") && r.usedStart) {
+    // The incumbent callback, the first-feasible rule or the gap rule ended the head start:
+    // its schedule is the answer.
     r.schedule = r.usedStart;
     r.seconds = clock();
     judge(instance, r);
     if (r.status != SolveStatus::Optimal)
       r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
-    r.stopReason = "callback";
+    if (clock.stopped) r.stopReason = clock.why;
     return r;
   }
   if (r.status == SolveStatus::Optimal) {

@@ -191,6 +191,10 @@ class CbcSolverBackend : public MilpSolver {
       args.push_back("-maxNodes");
       args.push_back(std::to_string(options.nodeLimit));
     }
+    if (options.relativeGap > 0) {
+      args.push_back("-ratioGap");
+      args.push_back(fmt::format("{:.17g}", options.relativeGap));
+    }
     if (!options.preprocess) {
       args.push_back("-preprocess");
       args.push_back("off");
@@ -232,7 +236,16 @@ class CbcSolverBackend : public MilpSolver {
              e.objective < result.objective - 1e-6 * std::max(1.0, std::abs(result.objective));
     });
     result.bound = model.getBestPossibleObjValue();
-    if (model.isProvenOptimal() && best) {
+    // CBC calls a search that ended on its gap tolerance optimal (secondary status 2): it is
+    // not a proof unless the bound met the incumbent.
+    const bool gapStop =
+        best && options.relativeGap > 0 && model.secondaryStatus() == 2 &&
+        result.objective - result.bound > 1e-9 * std::max(1.0, std::abs(result.objective));
+    if (gapStop) {
+      result.status = SolveStatus::Feasible;
+      result.stoppedByGap = true;
+      result.message = fmt::format("stopped within the relative gap {}", options.relativeGap);
+    } else if (model.isProvenOptimal() && best) {
       result.status = SolveStatus::Optimal;
       result.bound = std::min(result.bound, result.objective);
       result.secondsToProof = result.seconds;

@@ -30,6 +30,7 @@ struct CallbackState {
   double timeLimitSeconds = kInf;  ///< wall clock, from `start` (GLPK's tm_lim is per call)
   std::function<bool(const IncumbentEvent&)> onIncumbent;
   bool stoppedByCallback = false;
+  double lastBound = -kInf;  ///< the best node's bound when the callback last ran
 };
 
 // GLPK's bound kind for [lower, upper] (infinite ends allowed), with the values it wants.
@@ -51,6 +52,7 @@ void callback(glp_tree* tree, void* info) {
   int active = 0, current = 0, total = 0;
   glp_ios_tree_size(tree, &active, &current, &total);
   s->nodes = std::max<long long>(s->nodes, total);
+  if (const int best = glp_ios_best_node(tree)) s->lastBound = glp_ios_node_bound(tree, best);
   if (interruptRequested()) {
     s->interrupted = true;
     glp_ios_terminate(tree);
@@ -163,6 +165,7 @@ class GlpkSolverBackend : public MilpSolver {
       parm.presolve = GLP_OFF;
       parm.tm_lim = static_cast<int>(
           std::max(1.0, std::min(2e9, (options.timeLimitSeconds - lpSeconds) * 1000.0)));
+      if (options.relativeGap > 0) parm.mip_gap = options.relativeGap;
       parm.cb_func = callback;
       parm.cb_info = &state;
       state.nodeLimit = options.nodeLimit;
@@ -193,7 +196,11 @@ class GlpkSolverBackend : public MilpSolver {
         result.message = "stopped by the incumbent callback";
       } else if (state.interrupted) {
         result.status = SolveStatus::Interrupted;
-      } else if (rc == GLP_ETMLIM || rc == GLP_ESTOP || rc == GLP_EMIPGAP || lpRc == GLP_ETMLIM) {
+      } else if (rc == GLP_EMIPGAP) {
+        result.status = haveSolution ? SolveStatus::Feasible : SolveStatus::NoSolution;
+        result.stoppedByGap = haveSolution;
+        result.message = fmt::format("stopped within the relative gap {}", options.relativeGap);
+      } else if (rc == GLP_ETMLIM || rc == GLP_ESTOP || lpRc == GLP_ETMLIM) {
         result.status = haveSolution ? SolveStatus::Feasible : SolveStatus::NoSolution;
       } else if (rc != 0) {
         result.status = SolveStatus::Error;
@@ -202,7 +209,9 @@ class GlpkSolverBackend : public MilpSolver {
         result.status = haveSolution ? SolveStatus::Feasible : SolveStatus::NoSolution;
       }
       if (!result.trajectory.empty() && result.status != SolveStatus::Optimal)
-        result.bound = result.trajectory.back().bound;
+        result.bound =
+            std::max(result.trajectory.back().bound,
+                     haveSolution ? std::min(state.lastBound, result.objective) : state.lastBound);
       if (haveSolution && std::isfinite(result.bound))
         result.gap = std::max(
             0.0, (result.objective - result.bound) / std::max(1e-9, std::abs(result.objective)));

@@ -85,6 +85,7 @@ std::string encode(const SolveResult& r) {
   w.put(static_cast<int>(r.startAccepted ? (*r.startAccepted ? 1 : 0) : -1));
   w.put(r.startNote);
   w.put(r.message);
+  w.put(r.stoppedByGap);
   return w.bytes;
 }
 
@@ -118,6 +119,7 @@ SolveResult decode(const std::string& bytes) {
   if (accepted >= 0) r.startAccepted = accepted == 1;
   rd.get(r.startNote);
   rd.get(r.message);
+  rd.get(r.stoppedByGap);
   return r;
 }
 

@@ -211,7 +211,8 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                double timeLimit, std::uint64_t seed, int solverSeed, const std::string& solver,
                const std::string& formulation, double headStartTime, const std::string& handOff,
                const std::string& proofPreprocess, double repairTime, long long lnsIterations,
-               const std::string& model, int solverLog, const py::object& onIncumbent) {
+               const std::string& model, int solverLog, const py::object& onIncumbent, double gap,
+               long long nodeLimit, bool firstFeasible) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -228,6 +229,12 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   ctx.repairSeconds = repairTime;
   ctx.lnsIterations = lnsIterations;
   ctx.model = model;
+  if (!(gap >= 0 && gap <= 1)) throw InputError("gap: must be in 0..1, not " + std::to_string(gap));
+  if (nodeLimit < 0)
+    throw InputError("node_limit: must be 0 (none) or positive, not " + std::to_string(nodeLimit));
+  ctx.relativeGap = gap;
+  ctx.milp.solverOptions.nodeLimit = nodeLimit;
+  ctx.firstFeasible = firstFeasible;
   PyResult out;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
@@ -577,13 +584,16 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("head_start_time") = 1.0, py::arg("hand_off") = "start",
         py::arg("proof_preprocess") = "auto", py::arg("repair_time") = 30.0,
         py::arg("lns_iterations") = 0, py::arg("model") = "", py::arg("solver_log") = 0,
-        py::arg("on_incumbent") = py::none(),
+        py::arg("on_incumbent") = py::none(), py::arg("gap") = 0.0, py::arg("node_limit") = 0,
+        py::arg("first_feasible") = false,
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
         "the method at its next safe point; it then returns with stop_reason 'interrupted'. "
         "on_incumbent(seconds, objective) is called on each new best schedule of any stage; "
-        "returning False stops the method (stop_reason 'callback').");
+        "returning False stops the method (stop_reason 'callback'). Stopping rules beside "
+        "time_limit: gap (stop within this relative gap of a proven bound, stop_reason 'gap'), "
+        "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible').");
 
   m.def("set_torch_threads", &setTorchThreads, py::arg("threads"),
         "libtorch's intra-op threads for the learned policies (the CLI uses 1). The process "

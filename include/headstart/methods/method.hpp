@@ -71,6 +71,13 @@ struct MethodContext {
   /// schedule so far, with stop reason "callback". Called in the calling thread, also when
   /// the MILP runs in an isolated process (its events come back through a pipe).
   std::function<bool(double seconds, double objective)> onIncumbent;
+  /// Stopping rules beside the time limit (and milp.solverOptions.nodeLimit, the full MILP's
+  /// node limit): stop as soon as the best schedule is within this relative gap of a proven
+  /// bound ((makespan - bound) / makespan; the makespan lower bound before the proof, the
+  /// MILP's bound in it; 0: none), stop reason "gap"; stop at the first feasible schedule of
+  /// any stage, stop reason "first-feasible".
+  double relativeGap = 0.0;
+  bool firstFeasible = false;
 };
 
 struct MethodResult {
@@ -80,8 +87,8 @@ struct MethodResult {
   /// one, e.g. a heuristic's), interrupted, error.
   SolveStatus status = SolveStatus::Error;
   /// What ended the method: "done" (a constructive method), "optimal", "infeasible",
-  /// "time-limit", "no-solution", "stall", "iterations", "bound", "callback" (the incumbent
-  /// callback asked), "interrupted", "error".
+  /// "time-limit", "node-limit", "gap", "first-feasible", "no-solution", "stall",
+  /// "iterations", "bound", "callback" (the incumbent callback asked), "interrupted", "error".
   std::string stopReason;
   std::optional<Schedule> schedule;
   bool feasible = false;  ///< the validator's verdict on `schedule`

@@ -38,6 +38,10 @@ struct SolverOptions {
   /// Stop after this many branch-and-bound nodes (0: no limit). A deterministic effort cap,
   /// unlike the time limit; a run stopped by it reports Feasible or NoSolution.
   long long nodeLimit = 0;
+  /// Stop when the incumbent is within this relative gap of the bound,
+  /// (objective - bound) / |objective| <= relativeGap (0: prove optimality); a run stopped
+  /// by it reports Feasible with SolveResult::stoppedByGap (CBC -ratioGap, GLPK mip_gap).
+  double relativeGap = 0.0;
   /// CBC's preprocessing (CglPreProcess). Off for the search's small sub-MILPs: it buys
   /// little there, and CBC 2.10.8 crashes in CglPreProcess::postProcess on some of them.
   bool preprocess = true;
@@ -72,6 +76,7 @@ struct SolveResult {
   std::string startNote;           ///< what happened to the start, in words
   std::string message;             ///< solver error or note
   bool stoppedByCallback = false;  ///< SolverOptions::onIncumbent asked to stop
+  bool stoppedByGap = false;       ///< within SolverOptions::relativeGap, not proven optimal
 };
 
 class MilpSolver {
