@@ -53,6 +53,7 @@ add_library(headstart
   src/schedule/validator.cpp
   src/gen/generator.cpp
   src/io/json_reader.cpp
+  src/io/import.cpp
   src/io/instance_json.cpp
   src/io/schedule_json.cpp
   src/render/render.cpp

@@ -60,7 +60,7 @@ def main():
         cpp = cpp_times(args.cpp, args.seed, args.min_time)
         for label, (seconds, iterations) in cpp.items():
             ratios.setdefault(label, []).append(py_time(inst, label, iterations) / seconds)
-            print(f"round {r + 1}: {label}: C++ {seconds * 1000:.2f} ms x {iterations}, "
+            print(f"round {r + 1}: {label}: C++ {seconds * 1000:.4f} ms x {iterations}, "
                   f"Python / C++ {ratios[label][-1]:.3f}", flush=True)
     v = hs.versions()
     print(f"\ncommit {v['commit']}, {v['cpu']}, instance 10 x 20 seed {args.seed}, "

@@ -509,3 +509,18 @@ TEST(Cli, HelpWithoutArgumentsAndVersionWithTheLibraries) {
   EXPECT_THAT(version.output, HasSubstr("GLPK "));
   EXPECT_THAT(version.output, HasSubstr("torch"));
 }
+
+TEST(Cli, ImportOfAUsersTablesGoesStraightToSolve) {
+  const std::string examples = HEADSTART_TEST_DATA "/../../examples/import";
+  const auto inst = scratch("imported.json");
+  const CliRun imported = run("import " + examples + "/matrix --out " + inst.string());
+  ASSERT_EQ(imported.status, 0) << imported.output;
+  EXPECT_THAT(imported.output, HasSubstr("travel as given"));
+  const auto out = scratch("imported-schedule.json");
+  const CliRun solved = run("solve " + inst.string() + " --method milp --out " + out.string());
+  ASSERT_EQ(solved.status, 0) << solved.output;
+  EXPECT_EQ(run("validate " + inst.string() + " " + out.string()).status, 0);
+  const CliRun bad = run("import " + examples + "/no-such-folder --out " + inst.string());
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_THAT(bad.output, HasSubstr("no-such-folder"));
+}

@@ -383,3 +383,20 @@ def test_stopping_rules_beside_the_time_limit(small):
         assert (gap.makespan - gap.bound) / gap.makespan <= 0.5 + 1e-9
     with pytest.raises(ValueError, match="gap"):
         hs.solve(small, method="milp", gap=2.0)
+
+
+def test_import_from_tables_and_from_a_dict():
+    examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "import")
+    inst = hs.import_instance(os.path.join(examples, "matrix"))
+    assert inst.num_agents == 3 and inst.num_tasks == 5
+    r = hs.solve(inst, method="milp", time_limit=30)
+    assert r.status == "optimal" and hs.validate(inst, r.schedule)["feasible"]
+    doc = {"agents": [{"id": "a", "start": "home"}],
+           "tasks": [{"id": "t", "location": "job", "deadline": 100, "duration": 5}],
+           "travel": {"locations": ["home", "job"], "seconds": [[0, 7], [7, 0]]}}
+    one = hs.import_instance(doc, name="one")
+    assert one.travel_from_start()[0, 0] == 7
+    assert hs.solve(one, method="milp").makespan == pytest.approx(12)
+    with pytest.raises(ValueError, match="tasks\\[0\\]: missing required field \"deadline\""):
+        del doc["tasks"][0]["deadline"]
+        hs.import_instance(doc)

@@ -19,6 +19,7 @@ inline std::ostream& resultStream(const std::string& out) {
 
 Command addGenerate(CLI::App& app);
 Command addPlan(CLI::App& app);
+Command addImport(CLI::App& app);
 Command addRender(CLI::App& app);
 Command addInfo(CLI::App& app);
 Command addDemo(CLI::App& app);

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   };
   add(headstart::cli::addGenerate);
   add(headstart::cli::addPlan);
+  add(headstart::cli::addImport);
   add(headstart::cli::addRender);
   add(headstart::cli::addInfo);
   add(headstart::cli::addSolve);

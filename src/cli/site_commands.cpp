@@ -9,6 +9,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/progress.hpp"
+#include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
@@ -90,6 +91,39 @@ Command addPlan(CLI::App& app) {
     writeInstance(o->out, planned);
     spdlog::info("wrote {} ({} planner, {} footprints)", o->out, o->planner,
                  planned.travel().footprintRadiiMeters.size());
+    return 0;
+  };
+}
+
+Command addImport(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "import",
+      "make an instance from your own data: a folder of CSV files (agents.csv, tasks.csv, "
+      "order.csv, site.json, travel.csv or travel.TYPE.csv) or one JSON document; with a "
+      "travel-time matrix it is used as given, else the site is planned (docs/formats.md, "
+      "\"Import\")");
+  struct Opts {
+    std::string source, out, name, planner = "visibility";
+    ImportOptions options;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("SOURCE", o->source, "folder of CSV files, or an import .json")->required();
+  cmd->add_option("--out", o->out, "instance file to write")->required();
+  cmd->add_option("--name", o->name, "the instance's name (default: the folder's or file's)");
+  addPlannerOptions(cmd, o->options.planner, o->planner);
+  return [o] {
+    applyPlannerName(o->options.planner, o->planner);
+    requireOutputNotInput(o->out, {o->source});
+    o->options.name = o->name;
+    const Instance inst = importInstance(o->source, o->options);
+    writeInstance(o->out, inst);
+    const TravelData& tr = inst.travel();
+    std::cout << fmt::format(
+        "imported {}: {} agents, {} tasks, {} order constraints; travel {}\nwrote {}\n",
+        inst.name(), inst.numAgents(), inst.numTasks(), inst.order().size(),
+        tr.planner == "given" ? std::string("as given (the matrix's seconds; speeds unused)")
+                              : fmt::format("planned ({} planner)", tr.planner),
+        o->out);
     return 0;
   };
 }

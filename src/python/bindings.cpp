@@ -25,6 +25,7 @@
 #include "headstart/core/provenance.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/expert.hpp"
@@ -560,6 +561,25 @@ PYBIND11_MODULE(_headstart, m) {
       py::arg("skill_probability") = 0.8, py::arg("precedence_density") = 0.2,
       py::arg("site_width") = 100.0, py::arg("site_height") = 100.0,
       "A seeded construction-like instance (travel planned), as `headstart generate`.");
+
+  m.def(
+      "import_instance",
+      [](const py::object& source, const std::string& name) {
+        ImportOptions o;
+        o.name = name;
+        if (py::isinstance<py::str>(source)) {
+          const std::string path = source.cast<std::string>();
+          py::gil_scoped_release release;
+          return std::make_shared<Instance>(importInstance(path, o));
+        }
+        return std::make_shared<Instance>(
+            importDocument(fromPython(source, "import document"), "<dict>", o));
+      },
+      py::arg("source"), py::arg("name") = "",
+      "An instance from your own data, as `headstart import`: a folder of CSV files "
+      "(agents.csv, tasks.csv, order.csv, site.json, travel.csv), an import .json file, or the "
+      "import document as a dict (docs/formats.md, \"Import\"). A travel-time matrix is used "
+      "as given; without one the site is planned.");
 
   m.def(
       "methods",

@@ -1,0 +1,39 @@
+// A user's own fleet and jobs in: CSV files in a folder, or one JSON document, with either
+// site geometry (planned by the motion planner) or a travel-time matrix of the user's own
+// (from their routing engine), used as given. `headstart import`; the formats are in
+// docs/formats.md ("Import"), an example folder in examples/import.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "headstart/motion/planner.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+inline constexpr const char* kImportFormat = "headstart-import";
+inline constexpr int kImportFormatVersion = 1;
+
+struct ImportOptions {
+  std::string name;        ///< the instance's name (default: the folder's or file's stem)
+  PlannerOptions planner;  ///< for geometry (no travel matrix given)
+};
+
+/// The import document (one JSON, kImportFormat) that the CSV files of a folder say:
+/// agents.csv, tasks.csv, order.csv (optional), site.json (optional), travel.csv or
+/// travel.TYPE.csv (optional: a matrix makes it a matrix import). Errors name the file, the
+/// line and the column.
+nlohmann::json csvFolderToImportDocument(const std::string& dir);
+
+/// The instance an import document describes, validated, with travel: planned around the
+/// site's obstacles, or the user's matrix in seconds. Errors name `source`, the field and
+/// the value.
+Instance importDocument(const nlohmann::json& document, const std::string& source,
+                        const ImportOptions& options = {});
+
+/// A folder of CSV files or a .json import document.
+Instance importInstance(const std::string& path, const ImportOptions& options = {});
+
+}  // namespace headstart

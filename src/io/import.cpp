@@ -1,0 +1,660 @@
+#include "headstart/io/import.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/json_reader.hpp"
+
+namespace headstart {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// ---- CSV (RFC 4180: commas, double quotes with "" inside, CRLF or LF) ----
+
+struct Csv {
+  std::string file;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<int> lines;  ///< the line each row starts on
+  int column(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  }
+};
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+Csv readCsv(const std::string& path) {
+  Csv csv;
+  csv.file = path;
+  const std::string text = readFile(path);
+  std::vector<std::string> record;
+  std::string field;
+  bool quoted = false, wasQuoted = false;
+  int line = 1, recordLine = 1;
+  auto endField = [&] {
+    record.push_back(wasQuoted ? field : trim(field));
+    field.clear();
+    wasQuoted = false;
+  };
+  auto endRecord = [&] {
+    endField();
+    const bool blank = record.size() == 1 && record[0].empty();
+    const bool comment = !record.empty() && !record[0].empty() && record[0][0] == '#';
+    if (!blank && !comment) {
+      if (csv.header.empty()) {
+        csv.header = record;
+      } else {
+        csv.rows.push_back(record);
+        csv.lines.push_back(recordLine);
+      }
+    }
+    record.clear();
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        if (c == '\n') ++line;
+        field += c;
+      }
+      continue;
+    }
+    if (c == '"' && trim(field).empty()) {
+      quoted = wasQuoted = true;
+      field.clear();
+    } else if (c == ',') {
+      endField();
+    } else if (c == '\n') {
+      if (!field.empty() && field.back() == '\r') field.pop_back();
+      endRecord();
+      recordLine = ++line;
+    } else {
+      field += c;
+    }
+  }
+  if (quoted) throw InputError(fmt::format("{}:{}: a quoted field is not closed", path, line));
+  if (!field.empty() || !record.empty()) {
+    if (!field.empty() && field.back() == '\r') field.pop_back();
+    endRecord();
+  }
+  if (csv.header.empty()) throw InputError(path + ": empty (a header row is needed)");
+  std::set<std::string> seen;
+  for (const auto& h : csv.header)
+    if (!seen.insert(h).second)
+      throw InputError(fmt::format("{}:1: column \"{}\" appears twice", path, h));
+  for (std::size_t r = 0; r < csv.rows.size(); ++r)
+    if (csv.rows[r].size() != csv.header.size())
+      throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path, csv.lines[r],
+                                   csv.rows[r].size(), csv.header.size()));
+  return csv;
+}
+
+[[noreturn]] void cellFail(const Csv& c, std::size_t row, int col, const std::string& message) {
+  throw InputError(
+      fmt::format("{}:{}: column \"{}\": {}", c.file, c.lines[row], c.header[col], message));
+}
+
+double cellNumber(const Csv& c, std::size_t row, int col) {
+  const std::string& s = c.rows[row][col];
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v))
+    cellFail(c, row, col, fmt::format("\"{}\" is not a number", s));
+  return v;
+}
+
+// The columns a table may have; a column starting with '#' is a comment.
+void requireKnownColumns(const Csv& c, const std::vector<std::string>& known,
+                         const std::string& prefix = "") {
+  for (const auto& h : c.header) {
+    if (h.empty() || h[0] == '#') continue;
+    if (std::find(known.begin(), known.end(), h) != known.end()) continue;
+    if (!prefix.empty() && h.rfind(prefix, 0) == 0 && h.size() > prefix.size()) continue;
+    throw InputError(fmt::format(
+        "{}:1: unknown column \"{}\" (known: {}{}; a column named #... is ignored)", c.file, h,
+        fmt::join(known, ", "), prefix.empty() ? "" : ", " + prefix + "TYPE"));
+  }
+}
+
+void requireColumn(const Csv& c, const std::string& name) {
+  if (c.column(name) < 0)
+    throw InputError(fmt::format("{}:1: missing column \"{}\"", c.file, name));
+}
+
+// A cell into a JSON member: numbers as numbers, an empty cell leaves it out.
+void putNumber(json& obj, const char* key, const Csv& c, std::size_t row, int col) {
+  if (col >= 0 && !c.rows[row][col].empty()) obj[key] = cellNumber(c, row, col);
+}
+void putString(json& obj, const char* key, const Csv& c, std::size_t row, int col) {
+  if (col >= 0 && !c.rows[row][col].empty()) obj[key] = c.rows[row][col];
+}
+// x and y columns as a [x, y] point, or a location id column.
+void putPlace(json& obj, const char* key, const Csv& c, std::size_t row, int xCol, int yCol,
+              int idCol) {
+  const bool hasX = xCol >= 0 && !c.rows[row][xCol].empty();
+  const bool hasY = yCol >= 0 && !c.rows[row][yCol].empty();
+  if (hasX != hasY) cellFail(c, row, hasX ? yCol : xCol, "give both x and y, or neither");
+  if (hasX) obj[key] = json::array({cellNumber(c, row, xCol), cellNumber(c, row, yCol)});
+  if (idCol >= 0 && !c.rows[row][idCol].empty()) {
+    if (hasX) cellFail(c, row, idCol, "give a location id or x and y, not both");
+    obj[key] = c.rows[row][idCol];
+  }
+}
+
+json travelMatrix(const Csv& c, std::vector<std::string>& locations) {
+  std::vector<std::string> ids(c.header.begin() + 1, c.header.end());
+  if (ids.empty()) throw InputError(c.file + ":1: no locations in the header");
+  if (!locations.empty() && ids != locations)
+    throw InputError(c.file + ":1: the locations differ from the other travel files'");
+  locations = ids;
+  if (c.rows.size() != ids.size())
+    throw InputError(fmt::format("{}: {} rows, the header names {} locations", c.file,
+                                 c.rows.size(), ids.size()));
+  json m = json::array();
+  for (std::size_t r = 0; r < c.rows.size(); ++r) {
+    if (c.rows[r][0] != ids[r])
+      cellFail(c, r, 0,
+               fmt::format("row {} is \"{}\", the header's location {} is \"{}\"", r + 1,
+                           c.rows[r][0], r + 1, ids[r]));
+    json row = json::array();
+    for (std::size_t k = 1; k < c.header.size(); ++k)
+      row.push_back(c.rows[r][k].empty() ? json(nullptr)
+                                         : json(cellNumber(c, r, static_cast<int>(k))));
+    m.push_back(row);
+  }
+  return m;
+}
+
+// ---- the import document ----
+
+struct Place {
+  bool isPoint = false;
+  Point point;
+  std::string location;
+};
+
+Place readPlace(const JsonNode& n) {
+  Place p;
+  if (n.value().is_string()) {
+    p.location = n.string();
+    return p;
+  }
+  if (n.arraySize() != 2) n.fail("expected [x, y] or a location id");
+  p.isPoint = true;
+  p.point = {n.at(std::size_t{0}).number(), n.at(std::size_t{1}).number()};
+  return p;
+}
+
+// Positions for pictures and for the search's notion of nearby tasks when only a matrix is
+// given: classical multidimensional scaling of the symmetrised matrix (mean over matrices,
+// unreachable pairs at the largest finite time), by power iteration, scaled into the site.
+std::vector<Point> layoutFromMatrices(const std::vector<std::vector<double>>& seconds, int L,
+                                      double width, double height) {
+  std::vector<double> d2(static_cast<std::size_t>(L) * L, 0.0);
+  double largest = 0.0;
+  for (const auto& m : seconds)
+    for (double v : m)
+      if (std::isfinite(v)) largest = std::max(largest, v);
+  for (int a = 0; a < L; ++a)
+    for (int b = 0; b < L; ++b) {
+      double sum = 0.0;
+      for (const auto& m : seconds) {
+        const double ab = m[a * L + b], ba = m[b * L + a];
+        sum += 0.5 * ((std::isfinite(ab) ? ab : largest) + (std::isfinite(ba) ? ba : largest));
+      }
+      const double d = a == b ? 0.0 : sum / static_cast<double>(seconds.size());
+      d2[a * L + b] = d * d;
+    }
+  // B = -1/2 J D2 J (double centring).
+  std::vector<double> rowMean(L, 0.0);
+  double all = 0.0;
+  for (int a = 0; a < L; ++a) {
+    for (int b = 0; b < L; ++b) rowMean[a] += d2[a * L + b] / L;
+    all += rowMean[a] / L;
+  }
+  std::vector<double> B(d2.size());
+  for (int a = 0; a < L; ++a)
+    for (int b = 0; b < L; ++b)
+      B[a * L + b] = -0.5 * (d2[a * L + b] - rowMean[a] - rowMean[b] + all);
+  // The two leading eigenvectors of B, scaled by the square roots of their eigenvalues.
+  std::vector<std::vector<double>> coords;
+  std::vector<std::vector<double>> found;  // unit eigenvectors, for deflation
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<double> v(L), w(L);
+    for (int a = 0; a < L; ++a) v[a] = 1.0 + 0.01 * ((a * 7919 + axis * 104729) % 101);
+    double lambda = 0.0;
+    for (int it = 0; it < 300; ++it) {
+      for (int a = 0; a < L; ++a) {
+        double s = 0.0;
+        for (int b = 0; b < L; ++b) s += B[a * L + b] * v[b];
+        w[a] = s;
+      }
+      for (const auto& u : found) {
+        double dot = 0.0;
+        for (int a = 0; a < L; ++a) dot += w[a] * u[a];
+        for (int a = 0; a < L; ++a) w[a] -= dot * u[a];
+      }
+      double norm = 0.0;
+      for (double x : w) norm += x * x;
+      norm = std::sqrt(norm);
+      if (norm < 1e-12) break;
+      lambda = norm;
+      for (int a = 0; a < L; ++a) v[a] = w[a] / norm;
+    }
+    found.push_back(v);
+    const double scale = std::sqrt(std::max(0.0, lambda));
+    for (double& x : v) x *= scale;
+    coords.push_back(v);
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  double minX = inf, maxX = -inf, minY = inf, maxY = -inf;
+  for (int a = 0; a < L; ++a) {
+    minX = std::min(minX, coords[0][a]), maxX = std::max(maxX, coords[0][a]);
+    minY = std::min(minY, coords[1][a]), maxY = std::max(maxY, coords[1][a]);
+  }
+  // One scale for both axes (distances keep their proportions), centred in the site.
+  const double span = std::max({maxX - minX, maxY - minY, 1e-9});
+  const double padX = 0.5 * (span - (maxX - minX)), padY = 0.5 * (span - (maxY - minY));
+  std::vector<Point> pts(L);
+  for (int a = 0; a < L; ++a)
+    pts[a] = {0.05 * width + 0.9 * width * (coords[0][a] - minX + padX) / span,
+              0.05 * height + 0.9 * height * (coords[1][a] - minY + padY) / span};
+  return pts;
+}
+
+}  // namespace
+
+nlohmann::json csvFolderToImportDocument(const std::string& dir) {
+  const fs::path root(dir);
+  if (!fs::is_directory(root)) throw InputError(dir + ": not a folder");
+  json doc = {{"format", kImportFormat}, {"version", kImportFormatVersion}};
+  const fs::path agentsPath = root / "agents.csv", tasksPath = root / "tasks.csv";
+  for (const auto& p : {agentsPath, tasksPath})
+    if (!fs::exists(p)) throw InputError(p.string() + ": missing (an import folder needs it)");
+
+  const Csv agents = readCsv(agentsPath.string());
+  requireKnownColumns(agents, {"id", "type", "speed", "radius", "x", "y", "start"});
+  requireColumn(agents, "id");
+  json agentList = json::array();
+  for (std::size_t r = 0; r < agents.rows.size(); ++r) {
+    json a;
+    putString(a, "id", agents, r, agents.column("id"));
+    if (!a.contains("id")) cellFail(agents, r, agents.column("id"), "empty");
+    putString(a, "type", agents, r, agents.column("type"));
+    putNumber(a, "speed", agents, r, agents.column("speed"));
+    putNumber(a, "radius", agents, r, agents.column("radius"));
+    putPlace(a, "start", agents, r, agents.column("x"), agents.column("y"), agents.column("start"));
+    agentList.push_back(a);
+  }
+  doc["agents"] = agentList;
+
+  const Csv tasks = readCsv(tasksPath.string());
+  requireKnownColumns(tasks, {"id", "release", "deadline", "x", "y", "location", "duration"},
+                      "duration:");
+  requireColumn(tasks, "id");
+  requireColumn(tasks, "deadline");
+  json taskList = json::array();
+  for (std::size_t r = 0; r < tasks.rows.size(); ++r) {
+    json t;
+    putString(t, "id", tasks, r, tasks.column("id"));
+    if (!t.contains("id")) cellFail(tasks, r, tasks.column("id"), "empty");
+    putNumber(t, "release", tasks, r, tasks.column("release"));
+    putNumber(t, "deadline", tasks, r, tasks.column("deadline"));
+    putPlace(t, "location", tasks, r, tasks.column("x"), tasks.column("y"),
+             tasks.column("location"));
+    putNumber(t, "duration", tasks, r, tasks.column("duration"));
+    json byType = json::object();
+    for (std::size_t c = 0; c < tasks.header.size(); ++c) {
+      const std::string& h = tasks.header[c];
+      if (h.rfind("duration:", 0) != 0) continue;
+      const std::string& cell = tasks.rows[r][c];
+      byType[h.substr(9)] = cell.empty() || cell == "-"
+                                ? json(nullptr)
+                                : json(cellNumber(tasks, r, static_cast<int>(c)));
+    }
+    if (!byType.empty()) t["durations"] = byType;
+    taskList.push_back(t);
+  }
+  doc["tasks"] = taskList;
+
+  json order = json::array();
+  if (fs::exists(root / "order.csv")) {
+    const Csv oc = readCsv((root / "order.csv").string());
+    requireKnownColumns(oc, {"before", "after", "wait"});
+    requireColumn(oc, "before");
+    requireColumn(oc, "after");
+    for (std::size_t r = 0; r < oc.rows.size(); ++r) {
+      json o;
+      putString(o, "before", oc, r, oc.column("before"));
+      putString(o, "after", oc, r, oc.column("after"));
+      putNumber(o, "wait", oc, r, oc.column("wait"));
+      order.push_back(o);
+    }
+  }
+  doc["order"] = order;
+
+  if (fs::exists(root / "site.json"))
+    doc["site"] = parseJson(readFile((root / "site.json").string()), (root / "site.json").string());
+
+  std::vector<std::string> locations;
+  json byType = json::object();
+  json single;
+  for (const auto& e : fs::directory_iterator(root)) {
+    const std::string name = e.path().filename().string();
+    if (name == "travel.csv") {
+      single = travelMatrix(readCsv(e.path().string()), locations);
+    } else if (name.rfind("travel.", 0) == 0 && e.path().extension() == ".csv") {
+      const std::string type = name.substr(7, name.size() - 7 - 4);
+      byType[type] = travelMatrix(readCsv(e.path().string()), locations);
+    }
+  }
+  if (!single.is_null() && !byType.empty())
+    throw InputError(dir + ": travel.csv and travel.TYPE.csv files: give one or the other");
+  if (!single.is_null()) doc["travel"] = {{"locations", locations}, {"seconds", single}};
+  if (!byType.empty()) doc["travel"] = {{"locations", locations}, {"seconds_by_type", byType}};
+  return doc;
+}
+
+Instance importDocument(const nlohmann::json& document, const std::string& source,
+                        const ImportOptions& options) {
+  try {
+    const JsonNode root(document, "");
+    root.requireObject();
+    if (auto f = root.find("format"); f && f->string() != kImportFormat)
+      f->fail(fmt::format("expected \"{}\", got \"{}\"", kImportFormat, f->string()));
+    if (auto v = root.find("version"); v && v->integer() != kImportFormatVersion)
+      v->fail(fmt::format("version {} is not supported (this build reads {})", v->integer(),
+                          kImportFormatVersion));
+    const auto travelNode = root.find("travel");
+    const bool matrix = travelNode.has_value();
+    InstanceData d;
+    d.name = !options.name.empty() ? options.name
+             : root.has("name")    ? root.at("name").string()
+                                   : fs::path(source).stem().string();
+
+    // Agents and their types.
+    const JsonNode agentsNode = root.at("agents");
+    std::vector<std::string> agentType;
+    std::vector<Place> agentStart;
+    std::set<std::string> types;
+    for (std::size_t i = 0; i < agentsNode.arraySize(); ++i) {
+      const JsonNode a = agentsNode.at(i);
+      Agent agent;
+      agent.id = a.at("id").string();
+      agentType.push_back(a.has("type") ? a.at("type").string() : agent.id);
+      types.insert(agentType.back());
+      agent.speedMps = a.has("speed") ? a.at("speed").number() : 1.0;
+      agent.radiusMeters = a.has("radius") ? a.at("radius").number() : (matrix ? 0.0 : 0.5);
+      if (!a.has("start"))
+        a.fail(matrix ? "missing \"start\": the travel location the agent starts from"
+                      : "missing \"start\": [x, y] where the agent starts");
+      agentStart.push_back(readPlace(a.at("start")));
+      if (matrix && agentStart.back().isPoint)
+        a.at("start").fail("with a travel matrix, give the location id the agent starts from");
+      if (!matrix && !agentStart.back().isPoint)
+        a.at("start").fail("without a travel matrix, give [x, y] (a location id needs one)");
+      if (matrix) agent.speedMps = 1.0;  // travel is given in seconds; speeds are not used
+      d.agents.push_back(agent);
+    }
+    const int A = static_cast<int>(d.agents.size());
+
+    // Tasks: windows, durations by agent type, places.
+    const JsonNode tasksNode = root.at("tasks");
+    std::vector<Place> taskPlace;
+    std::map<std::string, int> taskIndex;
+    for (std::size_t k = 0; k < tasksNode.arraySize(); ++k) {
+      const JsonNode t = tasksNode.at(k);
+      Task task;
+      task.id = t.at("id").string();
+      taskIndex.emplace(task.id, static_cast<int>(k));
+      task.releaseSeconds = t.has("release") ? t.at("release").number() : 0.0;
+      task.deadlineSeconds = t.at("deadline").number();
+      task.durationSeconds.assign(A, kCannotDo);
+      const bool one = t.has("duration"), byType = t.has("durations");
+      if (one == byType)
+        t.fail(
+            "give \"duration\" (seconds, every agent) or \"durations\" (seconds by agent "
+            "type, null or missing: cannot)");
+      if (one) {
+        const double v = t.at("duration").number();
+        std::fill(task.durationSeconds.begin(), task.durationSeconds.end(), v);
+      } else {
+        const JsonNode m = t.at("durations");
+        m.requireObject();
+        for (const auto& [type, value] : m.value().items()) {
+          if (!types.count(type))
+            m.at(type).fail(
+                fmt::format("no agent has type \"{}\" (types: {})", type, fmt::join(types, ", ")));
+          const double v = m.at(type).numberOrNullAsInfinity();
+          for (int i = 0; i < A; ++i)
+            if (agentType[i] == type) task.durationSeconds[i] = v;
+        }
+      }
+      if (t.has("location")) {
+        taskPlace.push_back(readPlace(t.at("location")));
+      } else if (matrix) {
+        taskPlace.push_back({false, {}, task.id});  // the task's own id names its location
+      } else {
+        t.fail("missing \"location\": [x, y]");
+      }
+      if (matrix && taskPlace.back().isPoint)
+        t.at("location").fail("with a travel matrix, give a location id");
+      if (!matrix && !taskPlace.back().isPoint)
+        t.at("location").fail("without a travel matrix, give [x, y]");
+      d.tasks.push_back(task);
+    }
+    const int T = static_cast<int>(d.tasks.size());
+
+    if (auto orderNode = root.find("order")) {
+      for (std::size_t c = 0; c < orderNode->arraySize(); ++c) {
+        const JsonNode o = orderNode->at(c);
+        OrderConstraint oc;
+        auto task = [&](const char* key) {
+          const JsonNode n = o.at(key);
+          const auto it = taskIndex.find(n.string());
+          if (it == taskIndex.end()) n.fail(fmt::format("no task \"{}\"", n.string()));
+          return it->second;
+        };
+        oc.before = task("before");
+        oc.after = task("after");
+        oc.waitSeconds = o.has("wait") ? o.at("wait").number() : 0.0;
+        d.order.push_back(oc);
+      }
+    }
+
+    d.provenance = {{"imported_from", fs::path(source).filename().string()},
+                    {"travel", matrix ? "given matrix (seconds)" : "planned"}};
+    if (!matrix) {
+      // Geometry: the site (its size and obstacles, in the instance format's notation), then
+      // the motion planner.
+      double maxX = 1.0, maxY = 1.0;
+      for (const auto& p : agentStart)
+        maxX = std::max(maxX, p.point.x), maxY = std::max(maxY, p.point.y);
+      for (const auto& p : taskPlace)
+        maxX = std::max(maxX, p.point.x), maxY = std::max(maxY, p.point.y);
+      json site = {{"width", std::ceil(maxX * 1.05)}, {"height", std::ceil(maxY * 1.05)}};
+      json obstacles = json::array();
+      if (auto s = root.find("site")) {
+        s->requireObject();
+        if (s->has("width")) site["width"] = s->at("width").number();
+        if (s->has("height")) site["height"] = s->at("height").number();
+        if (s->has("obstacles")) obstacles = s->at("obstacles").value();
+      }
+      // Through the instance reader: one place checks sites, obstacles, windows and order.
+      json inst = {{"format", "headstart-instance"},
+                   {"version", 1},
+                   {"name", d.name},
+                   {"site", site},
+                   {"obstacles", obstacles}};
+      json agentsJ = json::array(), tasksJ = json::array(), orderJ = json::array();
+      for (int i = 0; i < A; ++i)
+        agentsJ.push_back({{"id", d.agents[i].id},
+                           {"start", {agentStart[i].point.x, agentStart[i].point.y}},
+                           {"speed", d.agents[i].speedMps},
+                           {"radius", d.agents[i].radiusMeters}});
+      for (int k = 0; k < T; ++k) {
+        json durs = json::array();
+        for (double v : d.tasks[k].durationSeconds)
+          durs.push_back(std::isfinite(v) ? json(v) : json(nullptr));
+        tasksJ.push_back({{"id", d.tasks[k].id},
+                          {"location", {taskPlace[k].point.x, taskPlace[k].point.y}},
+                          {"release", d.tasks[k].releaseSeconds},
+                          {"deadline", d.tasks[k].deadlineSeconds},
+                          {"durations", durs}});
+      }
+      for (const auto& o : d.order)
+        orderJ.push_back({{"before", d.tasks[o.before].id},
+                          {"after", d.tasks[o.after].id},
+                          {"wait", o.waitSeconds}});
+      inst["agents"] = agentsJ;
+      inst["tasks"] = tasksJ;
+      inst["order"] = orderJ;
+      inst["provenance"] = d.provenance;
+      const Instance bare = instanceFromJson(inst, source);
+      return planInstance(bare, options.planner);
+    }
+
+    // A matrix of the user's: seconds between locations, one for every agent or one per type.
+    const JsonNode locNode = travelNode->at("locations");
+    std::vector<std::string> locations;
+    std::map<std::string, int> locIndex;
+    for (std::size_t l = 0; l < locNode.arraySize(); ++l) {
+      locations.push_back(locNode.at(l).string());
+      if (!locIndex.emplace(locations.back(), static_cast<int>(l)).second)
+        locNode.at(l).fail(fmt::format("location \"{}\" appears twice", locations.back()));
+    }
+    const int L = static_cast<int>(locations.size());
+    auto readSeconds = [&](const JsonNode& m) {
+      if (static_cast<int>(m.arraySize()) != L)
+        m.fail(fmt::format("{} rows, there are {} locations", m.arraySize(), L));
+      std::vector<double> out(static_cast<std::size_t>(L) * L);
+      for (int a = 0; a < L; ++a) {
+        const JsonNode row = m.at(static_cast<std::size_t>(a));
+        if (static_cast<int>(row.arraySize()) != L)
+          row.fail(fmt::format("{} entries, there are {} locations", row.arraySize(), L));
+        for (int b = 0; b < L; ++b) {
+          const JsonNode cell = row.at(static_cast<std::size_t>(b));
+          const double v = a == b ? 0.0 : cell.numberOrNullAsInfinity();
+          if (v < 0) cell.fail(fmt::format("travel time {} is negative", v));
+          out[a * L + b] = v;
+        }
+      }
+      return out;
+    };
+    std::vector<std::vector<double>> matrices;
+    std::vector<int> agentMatrix(A, 0);
+    const bool hasOne = travelNode->has("seconds"), hasByType = travelNode->has("seconds_by_type");
+    if (hasOne == hasByType)
+      travelNode->fail("give \"seconds\" (one matrix) or \"seconds_by_type\" (one per agent type)");
+    if (hasOne) {
+      matrices.push_back(readSeconds(travelNode->at("seconds")));
+    } else {
+      const JsonNode byType = travelNode->at("seconds_by_type");
+      byType.requireObject();
+      std::map<std::string, int> typeMatrix;
+      for (const auto& [type, value] : byType.value().items()) {
+        (void)value;
+        if (!types.count(type)) byType.at(type).fail(fmt::format("no agent has type \"{}\"", type));
+        typeMatrix[type] = static_cast<int>(matrices.size());
+        matrices.push_back(readSeconds(byType.at(type)));
+      }
+      for (int i = 0; i < A; ++i) {
+        const auto it = typeMatrix.find(agentType[i]);
+        if (it == typeMatrix.end())
+          byType.fail(fmt::format("no matrix for agent \"{}\" of type \"{}\"", d.agents[i].id,
+                                  agentType[i]));
+        agentMatrix[i] = it->second;
+      }
+    }
+    auto locationOf = [&](const Place& p, const JsonNode& where) {
+      const auto it = locIndex.find(p.location);
+      if (it == locIndex.end())
+        where.fail(fmt::format("location \"{}\" is not one of the travel matrix's", p.location));
+      return it->second;
+    };
+    std::vector<int> startLoc(A), taskLoc(T);
+    for (int i = 0; i < A; ++i)
+      startLoc[i] =
+          locationOf(agentStart[i], agentsNode.at(static_cast<std::size_t>(i)).at("start"));
+    for (int k = 0; k < T; ++k)
+      taskLoc[k] = locationOf(taskPlace[k], tasksNode.at(static_cast<std::size_t>(k)));
+
+    // Pictures and the search's nearness need positions: scaled multidimensional scaling.
+    d.siteWidthMeters = d.siteHeightMeters = 100.0;
+    const std::vector<Point> pos =
+        layoutFromMatrices(matrices, L, d.siteWidthMeters, d.siteHeightMeters);
+    for (int i = 0; i < A; ++i) d.agents[i].start = pos[startLoc[i]];
+    for (int k = 0; k < T; ++k) d.tasks[k].location = pos[taskLoc[k]];
+    d.provenance["layout"] = "multidimensional scaling of the travel times (for pictures)";
+
+    // One footprint per (matrix, radius): distances are the seconds, speeds are 1.
+    TravelData tr;
+    tr.planner = "given";
+    tr.pathsStored = true;
+    std::map<std::pair<int, double>, int> footprintOf;
+    for (int i = 0; i < A; ++i) {
+      const auto key = std::make_pair(agentMatrix[i], d.agents[i].radiusMeters);
+      auto [it, added] = footprintOf.emplace(key, static_cast<int>(tr.footprintRadiiMeters.size()));
+      if (added) {
+        tr.footprintRadiiMeters.push_back(d.agents[i].radiusMeters);
+        std::vector<double> dist(static_cast<std::size_t>(T) * T);
+        const auto& m = matrices[agentMatrix[i]];
+        for (int j = 0; j < T; ++j)
+          for (int k = 0; k < T; ++k)
+            dist[j * T + k] = j == k ? 0.0 : m[taskLoc[j] * L + taskLoc[k]];
+        tr.taskDistanceMeters.push_back(std::move(dist));
+      }
+      tr.agentFootprint.push_back(it->second);
+    }
+    tr.startDistanceMeters.resize(static_cast<std::size_t>(A) * T);
+    for (int i = 0; i < A; ++i)
+      for (int k = 0; k < T; ++k)
+        tr.startDistanceMeters[i * T + k] = matrices[agentMatrix[i]][startLoc[i] * L + taskLoc[k]];
+    d.travel = std::move(tr);
+    return Instance(std::move(d));
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    if (what.rfind(source, 0) == 0) throw;
+    throw InputError(source + ": " + what);
+  }
+}
+
+Instance importInstance(const std::string& path, const ImportOptions& options) {
+  ImportOptions o = options;
+  if (o.name.empty()) o.name = fs::path(path).lexically_normal().filename().string();
+  if (o.name.empty() || o.name == ".")
+    o.name = fs::absolute(path).lexically_normal().filename().string();
+  if (fs::is_directory(path)) return importDocument(csvFolderToImportDocument(path), path, o);
+  const json doc = parseJson(readFile(path), path);
+  if (fs::path(path).extension() == ".json" && o.name == fs::path(path).filename().string())
+    o.name = fs::path(path).stem().string();
+  if (doc.is_object() && doc.contains("name") && options.name.empty())
+    o.name = doc["name"].is_string() ? doc["name"].get<std::string>() : o.name;
+  return importDocument(doc, path, o);
+}
+
+}  // namespace headstart
