@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <functional>
 #include <numeric>
 #include <set>
 
@@ -419,4 +421,114 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
   EXPECT_THAT(r.stopReason, ::testing::AnyOf("node-limit", "optimal"));
   ASSERT_TRUE(r.milp);
   if (r.stopReason == "node-limit") EXPECT_LE(r.milp->solve.nodes, 2);
+}
+
+namespace {
+
+// The most tasks on time over every assignment and every per-agent order (earliest starts by
+// fixpoint over travel, releases and order constraints, all hard), then the least makespan.
+std::pair<int, double> bruteForceOnTime(const Instance& inst) {
+  const int A = inst.numAgents(), T = inst.numTasks();
+  std::pair<int, double> best{-1, 0.0};
+  std::vector<int> assign(T, 0);
+  std::vector<std::vector<int>> seq(A);
+  std::function<void(int)> orders = [&](int i) {
+    if (i < A) {
+      std::sort(seq[i].begin(), seq[i].end());
+      do orders(i + 1);
+      while (std::next_permutation(seq[i].begin(), seq[i].end()));
+      return;
+    }
+    std::vector<double> finish(T, -1.0);
+    for (int round = 0; round <= T + 1; ++round) {
+      bool changed = false;
+      for (int a = 0; a < A; ++a)
+        for (std::size_t s = 0; s < seq[a].size(); ++s) {
+          const int t = seq[a][s];
+          double at = inst.travelFromStart(a, t);
+          if (s > 0) {
+            const int prev = seq[a][s - 1];
+            if (finish[prev] < 0) continue;
+            at = finish[prev] + inst.travelBetween(a, prev, t);
+          }
+          at = std::max(at, inst.task(t).releaseSeconds);
+          bool known = true;
+          for (int c : inst.incomingOrder(t)) {
+            const OrderConstraint& oc = inst.order()[c];
+            if (finish[oc.before] < 0) known = false;
+            at = std::max(at, finish[oc.before] + oc.waitSeconds);
+          }
+          if (!known) continue;
+          const double f = at + inst.duration(a, t);
+          if (f != finish[t]) finish[t] = f, changed = true;
+        }
+      if (!changed) break;
+    }
+    int onTime = 0;
+    double ms = 0.0;
+    for (int t = 0; t < T; ++t) {
+      if (finish[t] < 0) return;  // the orders wait on each other
+      onTime += finish[t] <= inst.task(t).deadlineSeconds + 1e-9;
+      ms = std::max(ms, finish[t]);
+    }
+    if (onTime > best.first || (onTime == best.first && ms < best.second)) best = {onTime, ms};
+  };
+  std::function<void(int)> assignments = [&](int k) {
+    if (k == T) {
+      for (auto& s : seq) s.clear();
+      for (int t = 0; t < T; ++t) seq[assign[t]].push_back(t);
+      orders(0);
+      return;
+    }
+    for (int i = 0; i < A; ++i)
+      if (inst.canDo(i, k)) {
+        assign[k] = i;
+        assignments(k + 1);
+      }
+  };
+  assignments(0);
+  return best;
+}
+
+}  // namespace
+
+TEST(Methods, TheOnTimeObjectiveSchedulesTheMostTasksPossible) {
+  int overConstrained = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    InstanceData d = generateInstance(test::paramsOfSize(3, 5), 9100 + seed).data();
+    for (Task& t : d.tasks) {
+      const double fastest = *std::min_element(t.durationSeconds.begin(), t.durationSeconds.end());
+      t.deadlineSeconds = std::max(t.releaseSeconds + fastest + 0.5,
+                                   t.releaseSeconds + 0.3 * (t.deadlineSeconds - t.releaseSeconds));
+    }
+    d.witness.reset();
+    const Instance inst(d);
+    const auto [most, makespan] = bruteForceOnTime(inst);
+    ASSERT_GE(most, 0);
+    overConstrained += most < inst.numTasks();
+    for (const Formulation f : {Formulation::Strong, Formulation::Paper}) {
+      MethodContext c = context();
+      c.milp.objective = MilpObjective::OnTime;
+      c.milp.formulation = f;
+      const MethodResult r = runMethod("milp", inst, c);
+      const std::string what = fmt::format("seed {} {}", seed, toString(f));
+      checkContract(inst, r, what);
+      ASSERT_TRUE(r.milp && r.schedule) << what;
+      ASSERT_EQ(r.milp->solve.status, SolveStatus::Optimal) << what << ": " << r.message;
+      // Statuses stay about meeting every deadline: proven impossible, or met.
+      EXPECT_EQ(r.status, most < inst.numTasks() ? SolveStatus::Infeasible : SolveStatus::Optimal)
+          << what;
+      const ValidationReport v = validateSchedule(inst, *r.schedule);
+      EXPECT_EQ(v.numFeasible, most) << what;
+      EXPECT_NEAR(v.makespan, makespan, 1e-6) << what;
+      // Only deadlines are missed: every violation is a late finish.
+      for (const auto& t : v.tasks)
+        for (const auto& reason : t.reasons) EXPECT_THAT(reason, HasSubstr("after its deadline"));
+    }
+  }
+  EXPECT_GE(overConstrained, 2) << "the instances must be over-constrained to test anything";
+  MethodContext lns = context();
+  lns.milp.objective = MilpObjective::OnTime;
+  EXPECT_THAT([&] { runMethod("lns", generateInstance(test::paramsOfSize(3, 5), 1), lns); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("objective on-time")));
 }

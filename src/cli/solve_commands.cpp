@@ -24,6 +24,28 @@
 
 namespace headstart::cli {
 
+namespace {
+
+// The tasks a schedule does not do in time, with what is wrong, on the terminal.
+void printLateTasks(std::ostream& out, const Instance& instance, const Schedule& schedule) {
+  const ValidationReport v = validateSchedule(instance, schedule);
+  if (v.feasible) return;
+  int shown = 0;
+  out << fmt::format("{} of {} tasks on time; the others:\n", v.numFeasible, instance.numTasks());
+  for (int k = 0; k < instance.numTasks(); ++k) {
+    const auto& t = v.tasks[k];
+    if (t.feasible) continue;
+    if (++shown > 20) {
+      out << fmt::format("  ... and {} more (validate --json lists them all)\n",
+                         instance.numTasks() - v.numFeasible - 20);
+      break;
+    }
+    out << fmt::format("  {}: {}\n", instance.task(k).id, t.reasons.front());
+  }
+}
+
+}  // namespace
+
 Command addSolve(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "solve",
@@ -81,8 +103,10 @@ Command addSolve(CLI::App& app) {
   cmd->add_option("--formulation", o->formulation, "paper (C1-C10 as printed) or strong")
       ->check(CLI::IsMember({"paper", "strong"}))
       ->capture_default_str();
-  cmd->add_option("--objective", o->objective, "makespan or total-completion")
-      ->check(CLI::IsMember({"makespan", "total-completion"}))
+  cmd->add_option("--objective", o->objective,
+                  "makespan, total-completion, or on-time (best effort for an over-constrained "
+                  "site: as many tasks on time as possible, then the makespan; --method milp)")
+      ->check(CLI::IsMember({"makespan", "total-completion", "on-time"}))
       ->capture_default_str();
   cmd->add_option("--time-limit", o->milp.solverOptions.timeLimitSeconds,
                   "solver time limit, seconds")
@@ -189,6 +213,7 @@ Command addSolve(CLI::App& app) {
           "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f})\nwrote {}\n",
           method, v.makespan, v.numFeasible, instance.numTasks(),
           qualityScore(instance, v).normalized, qualityScore(instance, v).raw, o->out);
+      printLateTasks(out, instance, *r.schedule);
       return 0;
     }
     if (info.kind == MethodKind::Search) {
@@ -245,6 +270,9 @@ Command addSolve(CLI::App& app) {
     if (!r.schedule) {
       const std::string why = m.readBackProblem.empty() ? m.solve.message : m.readBackProblem;
       out << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
+      if (r.status == SolveStatus::Infeasible && o->milp.objective != MilpObjective::OnTime)
+        out << "no schedule meets every deadline: --objective on-time schedules as many tasks "
+               "on time as possible and names the late ones\n";
       // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
       // error is 3; an interrupted run 130, as shells report SIGINT.
       if (interrupted) return 130;
@@ -261,6 +289,7 @@ Command addSolve(CLI::App& app) {
     writeSchedule(o->out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);
     out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", r.makespan,
                        r.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
+    printLateTasks(out, instance, *r.schedule);
     return interrupted ? 130 : 0;
   };
 }
@@ -309,8 +338,8 @@ Command addExportMilp(CLI::App& app) {
   cmd->add_option("--formulation", o->formulation, "paper or strong")
       ->check(CLI::IsMember({"paper", "strong"}))
       ->capture_default_str();
-  cmd->add_option("--objective", o->objective, "makespan or total-completion")
-      ->check(CLI::IsMember({"makespan", "total-completion"}))
+  cmd->add_option("--objective", o->objective, "makespan, total-completion or on-time")
+      ->check(CLI::IsMember({"makespan", "total-completion", "on-time"}))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "model.mps or model.lp")->required();
   return [o] {

@@ -421,6 +421,18 @@ MethodResult runExact(const Instance& instance, const MethodContext& ctx) {
   prove(instance, ctx, clock, r, false);
   r.seconds = clock();
   judge(instance, r);
+  if (ctx.milp.objective == MilpObjective::OnTime && r.schedule && !r.feasible) {
+    // The best effort misses deadlines: statuses stay about meeting all of them (no
+    // schedule does, or none was found), the MILP's own status says what it proved.
+    const ValidationReport v = validateSchedule(instance, *r.schedule);
+    r.message = fmt::format(
+        "on-time objective: {} of {} tasks on time ({})", v.numFeasible, instance.numTasks(),
+        r.status == SolveStatus::Optimal ? "the most possible, proven" : "the most found");
+    if (r.status == SolveStatus::Optimal)
+      r.status = SolveStatus::Infeasible;
+    else if (r.status == SolveStatus::Feasible)
+      r.status = SolveStatus::NoSolution;
+  }
   return r;
 }
 
@@ -568,6 +580,12 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
                                  fmt::join(allowed, ", ")));
   };
   oneOf(context.handOff, {"start", "cutoff", "both"}, "hand-off");
+  if (context.milp.objective == MilpObjective::OnTime && info->kind != MethodKind::Exact &&
+      info->kind != MethodKind::Constructive)
+    throw InputError(fmt::format(
+        "method {}: objective on-time is the full MILP's (--method milp): repair and LNS "
+        "search for schedules that meet every deadline",
+        name));
   oneOf(context.proofPreprocess, {"auto", "on", "off"}, "proof preprocessing");
   if (!std::isfinite(context.timeLimitSeconds) || context.timeLimitSeconds <= 0)
     throw InputError(fmt::format("method {}: time limit {} is not a positive number of seconds",

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 
+#include "headstart/core/error.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -20,11 +21,20 @@ std::optional<Formulation> formulationFromString(const std::string& name) {
   return std::nullopt;
 }
 const char* toString(MilpObjective o) {
-  return o == MilpObjective::Makespan ? "makespan" : "total-completion";
+  switch (o) {
+    case MilpObjective::Makespan:
+      return "makespan";
+    case MilpObjective::TotalCompletion:
+      return "total-completion";
+    case MilpObjective::OnTime:
+      return "on-time";
+  }
+  return "?";
 }
 std::optional<MilpObjective> objectiveFromString(const std::string& name) {
   if (name == "makespan") return MilpObjective::Makespan;
   if (name == "total-completion") return MilpObjective::TotalCompletion;
+  if (name == "on-time") return MilpObjective::OnTime;
   return std::nullopt;
 }
 const char* toString(WarmStartMode m) {
@@ -102,12 +112,53 @@ void SchedulingMilp::addRow(const std::string& family, std::string name,
   model_.addRow(std::move(name), std::move(terms), lower, upper);
 }
 
-SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
+namespace {
+
+// A horizon no schedule worth having passes: every task after the latest release, one after
+// another, each with its slowest able duration, its longest way in and its waits.
+double relaxedHorizon(const Instance& inst) {
+  const int A = inst.numAgents(), T = inst.numTasks();
+  double h = 0.0;
+  for (int k = 0; k < T; ++k) {
+    h = std::max(h, inst.task(k).releaseSeconds);
+    h = std::max(h, inst.task(k).deadlineSeconds);
+  }
+  for (int k = 0; k < T; ++k) {
+    double dur = 0.0, in = 0.0;
+    for (int i = 0; i < A; ++i) {
+      if (!inst.canDo(i, k)) continue;
+      dur = std::max(dur, inst.duration(i, k));
+      if (std::isfinite(inst.travelFromStart(i, k))) in = std::max(in, inst.travelFromStart(i, k));
+      for (int j = 0; j < T; ++j) {
+        const double t = j == k ? 0.0 : inst.travelBetween(i, j, k);
+        if (std::isfinite(t)) in = std::max(in, t);
+      }
+    }
+    h += dur + in;
+  }
+  for (const OrderConstraint& oc : inst.order()) h += oc.waitSeconds;
+  return std::min(std::ceil(h + 1.0), kMaxTimeSeconds);
+}
+
+std::unique_ptr<const Instance> relaxedDeadlines(const Instance& inst, double horizon) {
+  InstanceData d = inst.data();
+  for (Task& t : d.tasks) t.deadlineSeconds = horizon;
+  d.witness.reset();
+  return std::make_unique<const Instance>(std::move(d));
+}
+
+}  // namespace
+
+SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
                                MilpObjective objective)
-    : instance_(inst),
+    : relaxed_(objective == MilpObjective::OnTime ? relaxedDeadlines(given, relaxedHorizon(given))
+                                                  : nullptr),
+      instance_(relaxed_ ? *relaxed_ : given),
+      given_(given),
       formulation_(formulation),
       objective_(objective),
-      numTasks_(inst.numTasks()) {
+      numTasks_(given.numTasks()) {
+  const Instance& inst = instance_;
   assert(inst.hasTravel());
   const int A = inst.numAgents(), T = inst.numTasks();
   const bool strong = formulation == Formulation::Strong;
@@ -215,7 +266,7 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
       model_.columns[tA_[k]].lower = arrive == kInf ? 0.0 : arrive;
     }
   }
-  if (objective == MilpObjective::Makespan) {
+  if (objective == MilpObjective::Makespan || objective == MilpObjective::OnTime) {
     double lb = 0.0;
     if (strong)
       for (int k = 0; k < T; ++k) lb = std::max(lb, est[k] + minDur[k]);
@@ -302,6 +353,21 @@ SchedulingMilp::SchedulingMilp(const Instance& inst, Formulation formulation,
                  {{tF_[k], 1.0}, {tS_[k], -1.0}, {a_[i * T + k], -inst.duration(i, k)}}, 0, kInf);
     }
   }
+  // OnTime: soft deadlines, t^F_k <= e_k + M_k L_k, each late task weighing more than any
+  // makespan the model allows (Cmax <= the horizon).
+  if (objective == MilpObjective::OnTime) {
+    horizon_ = inst.latestDeadline();
+    lateWeight_ = horizon_ + 1.0;
+    model_.columns[cmax_].upper = horizon_;
+    late_.assign(T, -1);
+    for (int k = 0; k < T; ++k) {
+      const double e = given.task(k).deadlineSeconds;
+      const double m = ubOf(tF_[k]) - e;
+      if (m <= 1e-9) continue;  // cannot be late
+      late_[k] = model_.addColumn("L_" + tn[k], 0, 1, lateWeight_, true);
+      addRow("LATE", "LATE_" + tn[k], {{tF_[k], 1.0}, {late_[k], -m}}, -kInf, e);
+    }
+  }
   // Objective link: Cmax >= t^F_k.
   if (cmax_ >= 0)
     for (int k = 0; k < T; ++k)
@@ -379,6 +445,10 @@ SchedulingMilp::StartVector SchedulingMilp::valuesOf(const Schedule& schedule) c
     }
   }
   if (cmax_ >= 0) out.x[cmax_] = cmax;
+  for (int k = 0; k < T && !late_.empty(); ++k)
+    if (late_[k] >= 0)
+      out.x[late_[k]] =
+          schedule.tasks[k].finish > given_.task(k).deadlineSeconds + 1e-9 ? 1.0 : 0.0;
   return out;
 }
 

@@ -213,7 +213,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                const std::string& formulation, double headStartTime, const std::string& handOff,
                const std::string& proofPreprocess, double repairTime, long long lnsIterations,
                const std::string& model, int solverLog, const py::object& onIncumbent, double gap,
-               long long nodeLimit, bool firstFeasible) {
+               long long nodeLimit, bool firstFeasible, const std::string& objective) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -222,6 +222,11 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   const auto f = formulationFromString(formulation);
   if (!f) throw InputError("formulation: must be paper or strong, not \"" + formulation + "\"");
   ctx.milp.formulation = *f;
+  const auto obj = objectiveFromString(objective);
+  if (!obj)
+    throw InputError("objective: must be makespan, total-completion or on-time, not \"" +
+                     objective + "\"");
+  ctx.milp.objective = *obj;
   ctx.milp.solverOptions.seed = solverSeed;
   ctx.milp.solverOptions.logLevel = solverLog;
   ctx.headStartSeconds = headStartTime;
@@ -605,7 +610,7 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("proof_preprocess") = "auto", py::arg("repair_time") = 30.0,
         py::arg("lns_iterations") = 0, py::arg("model") = "", py::arg("solver_log") = 0,
         py::arg("on_incumbent") = py::none(), py::arg("gap") = 0.0, py::arg("node_limit") = 0,
-        py::arg("first_feasible") = false,
+        py::arg("first_feasible") = false, py::arg("objective") = "makespan",
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
@@ -613,7 +618,9 @@ PYBIND11_MODULE(_headstart, m) {
         "on_incumbent(seconds, objective) is called on each new best schedule of any stage; "
         "returning False stops the method (stop_reason 'callback'). Stopping rules beside "
         "time_limit: gap (stop within this relative gap of a proven bound, stop_reason 'gap'), "
-        "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible').");
+        "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible'). "
+        "objective: makespan, total-completion, or on-time (milp: as many tasks on time as "
+        "possible, then the makespan; the late tasks are the validator's violations).");
 
   m.def("set_torch_threads", &setTorchThreads, py::arg("threads"),
         "libtorch's intra-op threads for the learned policies (the CLI uses 1). The process "
@@ -892,8 +899,8 @@ PYBIND11_MODULE(_headstart, m) {
         if (!f)
           throw InputError("formulation: must be paper or strong, not \"" + formulation + "\"");
         if (!o)
-          throw InputError("objective: must be makespan or total-completion, not \"" + objective +
-                           "\"");
+          throw InputError("objective: must be makespan, total-completion or on-time, not \"" +
+                           objective + "\"");
         requireMilpSize(requireTravel(inst));
         const SchedulingMilp milp(*inst, *f, *o);
         writeModelFile(milp.model(), path);

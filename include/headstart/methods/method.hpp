@@ -84,7 +84,9 @@ struct MethodResult {
   std::string method;
   /// optimal (proven), feasible (a feasible schedule, not proven optimal), infeasible
   /// (proven), no-solution (no feasible schedule; `schedule` may still hold an infeasible
-  /// one, e.g. a heuristic's), interrupted, error.
+  /// one, e.g. a heuristic's), interrupted, error. With the on-time objective a best-effort
+  /// schedule that misses deadlines comes with infeasible (proven: it is the most on time)
+  /// or no-solution (not proven), the MILP's own status in `milp`.
   SolveStatus status = SolveStatus::Error;
   /// What ended the method: "done" (a constructive method), "optimal", "infeasible",
   /// "time-limit", "node-limit", "gap", "first-feasible", "no-solution", "stall",

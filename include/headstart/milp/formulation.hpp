@@ -4,6 +4,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,7 +23,12 @@ enum class Formulation {
 const char* toString(Formulation f);
 std::optional<Formulation> formulationFromString(const std::string& name);
 
-enum class MilpObjective { Makespan, TotalCompletion };
+/// Makespan: min Cmax. TotalCompletion: min the sum of finish times. OnTime (best effort for
+/// over-constrained sites, the paper's quality score): as many tasks on time as possible,
+/// then the makespan. Deadlines become soft (a binary L_k per task with
+/// t^F_k <= e_k + M_k L_k) and the objective is W * sum L_k + Cmax, W above any makespan the
+/// model allows; releases, capabilities and order constraints stay hard.
+enum class MilpObjective { Makespan, TotalCompletion, OnTime };
 const char* toString(MilpObjective o);
 std::optional<MilpObjective> objectiveFromString(const std::string& name);
 
@@ -81,6 +87,13 @@ class SchedulingMilp {
   int fixedSequences() const { return fixedS_; }
 
   int assignmentColumn(int agent, int task) const { return a_[agent * numTasks_ + task]; }
+  /// OnTime: the column L_k (1: task k finishes after its deadline), or -1 when the task
+  /// cannot be late in this model (or another objective).
+  int lateColumn(int task) const { return late_.empty() ? -1 : late_[task]; }
+  /// OnTime: the weight W of one late task in the objective (0 otherwise).
+  double lateWeight() const { return lateWeight_; }
+  /// OnTime: the horizon the deadlines were relaxed to (0 otherwise).
+  double horizon() const { return horizon_; }
   int sequenceColumn(int agent, int before, int after) const {
     return s_[(static_cast<std::size_t>(agent) * numTasks_ + before) * numTasks_ + after];
   }
@@ -92,13 +105,19 @@ class SchedulingMilp {
   void addRow(const std::string& family, std::string name,
               std::vector<std::pair<int, double>> terms, double lower, double upper);
 
+  /// OnTime: the instance with every deadline at the horizon (the model's time bounds and
+  /// fixings come from it); `instance_` then refers to it.
+  std::unique_ptr<const Instance> relaxed_;
   const Instance& instance_;
+  const Instance& given_;  ///< the instance as given (its deadlines)
   Formulation formulation_;
   MilpObjective objective_;
   int numTasks_;
   MilpModel model_;
   std::vector<int> a_, s_, tA_, tS_, tF_;
   int cmax_ = -1;
+  std::vector<int> late_;
+  double lateWeight_ = 0.0, horizon_ = 0.0;
   std::map<std::string, int> families_;
   int fixedA_ = 0, fixedS_ = 0;
   std::string infeasibility_;
