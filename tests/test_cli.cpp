@@ -17,7 +17,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+
 #include "headstart/core/files.hpp"
+#include "headstart/io/instance_json.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -523,4 +526,23 @@ TEST(Cli, ImportOfAUsersTablesGoesStraightToSolve) {
   const CliRun bad = run("import " + examples + "/no-such-folder --out " + inst.string());
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_THAT(bad.output, HasSubstr("no-such-folder"));
+}
+
+TEST(Cli, InfoSummarisesInstancesAsJsonAndModelsReadably) {
+  const auto inst = scratch("info-instance.json");
+  ASSERT_EQ(run("generate --agents 3 --tasks 6 --seed 4 --out " + inst.string()).status, 0);
+  const CliRun j = run("info --json " + inst.string());
+  ASSERT_EQ(j.status, 0) << j.output;
+  const auto doc = nlohmann::json::parse(j.output.substr(j.output.find('{')));
+  EXPECT_EQ(doc["kind"], "instance");
+  EXPECT_EQ(doc["agents"], 3);
+  EXPECT_EQ(doc["tasks"], 6);
+  EXPECT_EQ(doc["fingerprint"], headstart::readInstance(inst.string()).fingerprint());
+#ifdef HEADSTART_TEST_LEARNED
+  const CliRun m = run("info " + std::string(HEADSTART_TEST_DATA) + "/../../models/bcrl.pt");
+  ASSERT_EQ(m.status, 0) << m.output;
+  EXPECT_THAT(m.output, HasSubstr("behaviour cloning"));
+  EXPECT_THAT(m.output, HasSubstr("REINFORCE"));
+  EXPECT_LT(std::count(m.output.begin(), m.output.end(), '\n'), 12);
+#endif
 }

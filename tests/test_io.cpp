@@ -4,8 +4,10 @@
 
 #include "fixtures.hpp"
 #include "headstart/core/error.hpp"
+#include "headstart/gen/generator.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
+#include "headstart/io/schedule_json.hpp"
 
 using namespace headstart;
 using ::testing::HasSubstr;
@@ -98,4 +100,54 @@ TEST(InstanceJson, NullDurationMeansCannotDo) {
   const auto doc = instanceToJson(inst);
   EXPECT_TRUE(doc["tasks"][1]["durations"][1].is_null());
   EXPECT_FALSE(instanceFromJson(doc, "mem").canDo(1, 1));
+}
+
+TEST(ScheduleJson, RoutesAndMachineReadableViolationsAgreeWithTheSchedule) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(4, 9), 300 + seed);
+    // The generator's witness: feasible, so every stop arrives before it starts.
+    const Schedule& s = *inst.data().witness;
+    const nlohmann::json doc = scheduleDocument(inst, s, "witness", nlohmann::json::object());
+    ASSERT_EQ(doc["routes"].size(), static_cast<std::size_t>(inst.numAgents()));
+    std::size_t stops = 0;
+    for (std::size_t i = 0; i < doc["routes"].size(); ++i) {
+      const auto& r = doc["routes"][i];
+      EXPECT_EQ(r["agent"], inst.agent(static_cast<int>(i)).id);
+      double last = -1;
+      for (const auto& stop : r["stops"]) {
+        ++stops;
+        const int k = *inst.taskIndex(stop["task"].get<std::string>());
+        EXPECT_EQ(s.tasks[k].agent, static_cast<int>(i));
+        EXPECT_DOUBLE_EQ(stop["start"].get<double>(), s.tasks[k].start);
+        EXPECT_GE(stop["start"].get<double>(), last);
+        last = stop["start"].get<double>();
+        EXPECT_GE(stop["wait"].get<double>(), 0.0);
+        EXPECT_NEAR(stop["arrival"].get<double>() + stop["wait"].get<double>(),
+                    std::max(stop["arrival"].get<double>(), s.tasks[k].start), 1e-9);
+        EXPECT_LE(stop["arrival"].get<double>(), s.tasks[k].start + 1e-6);
+      }
+    }
+    EXPECT_EQ(stops, static_cast<std::size_t>(inst.numTasks()));
+    EXPECT_TRUE(doc["validation"]["violations"].empty());
+    // Late by 7 s: one "late" detail with the amount, beside the text.
+    Schedule late = s;
+    int k = 0;
+    for (int t = 1; t < inst.numTasks(); ++t)
+      if (late.tasks[t].finish > late.tasks[k].finish) k = t;  // the last to finish: shifts alone
+    const double shift = inst.task(k).deadlineSeconds - late.tasks[k].finish + 7.0;
+    late.tasks[k].start += shift;
+    late.tasks[k].finish += shift;
+    const nlohmann::json bad = validationToJson(inst, late);
+    ASSERT_EQ(bad["violations"].size(), 1u) << bad.dump();
+    const auto& v = bad["violations"][0];
+    EXPECT_EQ(v["task"], inst.task(k).id);
+    ASSERT_EQ(v["details"].size(), v["reasons"].size());
+    bool sawLate = false;
+    for (const auto& d : v["details"])
+      if (d["kind"] == "late") {
+        sawLate = true;
+        EXPECT_NEAR(d["amount"].get<double>(), 7.0, 1e-6);
+      }
+    EXPECT_TRUE(sawLate) << v.dump();
+  }
 }

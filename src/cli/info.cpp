@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <numeric>
 
 #include "headstart/schedule/validator.hpp"
@@ -48,6 +50,103 @@ std::string describeInstance(const Instance& inst) {
     out += fmt::format("  witness      makespan {:.1f} s, {}\n", r.makespan,
                        r.feasible ? "feasible" : "INFEASIBLE");
   }
+  return out;
+}
+
+nlohmann::json instanceSummary(const Instance& inst) {
+  const auto& d = inst.data();
+  int capable = 0;
+  for (int i = 0; i < inst.numAgents(); ++i)
+    for (int k = 0; k < inst.numTasks(); ++k) capable += inst.canDo(i, k);
+  double wmin = INFINITY, wmax = 0, wsum = 0;
+  for (const auto& t : d.tasks) {
+    const double w = t.deadlineSeconds - t.releaseSeconds;
+    wmin = std::min(wmin, w), wmax = std::max(wmax, w), wsum += w;
+  }
+  double smin = INFINITY, smax = 0;
+  for (const auto& a : d.agents)
+    smin = std::min(smin, a.speedMps), smax = std::max(smax, a.speedMps);
+  nlohmann::json j = {
+      {"kind", "instance"},
+      {"name", d.name},
+      {"fingerprint", inst.fingerprint()},
+      {"site",
+       {{"width", d.siteWidthMeters},
+        {"height", d.siteHeightMeters},
+        {"obstacles", d.obstacles.size()}}},
+      {"agents", inst.numAgents()},
+      {"speeds", {smin, smax}},
+      {"tasks", inst.numTasks()},
+      {"possible_pairs_share", static_cast<double>(capable) / (inst.numAgents() * inst.numTasks())},
+      {"windows", {{"min", wmin}, {"max", wmax}, {"mean", wsum / inst.numTasks()}}},
+      {"latest_deadline", inst.latestDeadline()},
+      {"order_constraints", d.order.size()},
+      {"provenance", d.provenance}};
+  if (inst.hasTravel()) {
+    const auto& tr = inst.travel();
+    j["travel"] = {{"planner", tr.planner},
+                   {"footprints", tr.footprintRadiiMeters.size()},
+                   {"bending_paths", tr.paths.size()}};
+  } else {
+    j["travel"] = nullptr;
+  }
+  if (d.witness && inst.hasTravel()) {
+    const ValidationReport r = validateSchedule(inst, *d.witness);
+    j["witness"] = {{"makespan", r.makespan}, {"feasible", r.feasible}};
+  }
+  return j;
+}
+
+std::string describeModel(const std::string& path, const std::string& name,
+                          const nlohmann::json& training) {
+  auto num = [](const nlohmann::json& j, const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+  };
+  auto base = [](const nlohmann::json& j, const char* key) {
+    if (!j.contains(key) || !j[key].is_string()) return std::string("?");
+    const std::string s = j[key].get<std::string>();
+    const auto p = std::filesystem::path(s).lexically_normal();
+    return p.filename().empty() ? p.parent_path().filename().string() : p.filename().string();
+  };
+  std::string out = fmt::format("model {} ({})\n", name, path);
+  // Stages nest the one they started from (bc_training); print them oldest first.
+  std::vector<const nlohmann::json*> stages;
+  for (const nlohmann::json* st = &training; st && st->is_object();
+       st = st->contains("bc_training") ? &(*st)["bc_training"] : nullptr)
+    stages.push_back(st);
+  for (std::size_t n = stages.size(); n-- > 0;) {
+    const nlohmann::json& stage = *stages[n];
+    const int number = static_cast<int>(stages.size() - n);
+    const std::string kind = stage.value("kind", std::string("?"));
+    if (kind == "rl")
+      out += fmt::format(
+          "  stage {}      REINFORCE fine-tuning of {}: {} iterations (best {}), {} samples, "
+          "validation score {:.4f}, solver weight {}\n",
+          number, base(stage, "init"), stage.value("iterations", 0),
+          stage.value("best_iteration", 0), stage.value("samples", 0),
+          num(stage, "validation_score"), num(stage, "solver_weight"));
+    else if (kind == "bc")
+      out += fmt::format(
+          "  stage {}      behaviour cloning: {} epochs (best {}), validation accuracy {:.3f}, "
+          "{:.0f}% feasible, score {:.4f}; hidden {}, layers {}\n",
+          number, stage.value("epochs", 0), stage.value("best_epoch", 0),
+          num(stage, "validation_accuracy"), 100 * num(stage, "validation_feasible"),
+          num(stage, "validation_score"), stage.value("hidden", 0), stage.value("layers", 0));
+    else
+      out += fmt::format("  stage {}      {}\n", number, stage.dump());
+  }
+  out +=
+      fmt::format("  data         {} instances from \"{}\"{}, validation share {}\n",
+                  training.value("instances", 0), base(training, "expert"),
+                  training.contains("expert_fingerprint")
+                      ? " (fingerprint " + training["expert_fingerprint"].get<std::string>() + ")"
+                      : std::string(),
+                  num(training, "validation_fraction"));
+  if (training.contains("provenance"))
+    out += fmt::format("  trained      commit {}, {}\n",
+                       training["provenance"].value("commit", std::string("?")),
+                       training["provenance"].value("cpu", std::string("?")));
+  out += "  (info --json prints the whole record)\n";
   return out;
 }
 

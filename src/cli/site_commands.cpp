@@ -168,21 +168,31 @@ Command addInfo(CLI::App& app) {
       "info", "print a summary of an instance, or how a model file (.pt) was trained");
   struct Opts {
     std::string instance;
+    bool json = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("FILE", o->instance, "instance file, or model file (.pt)")->required();
+  cmd->add_flag("--json", o->json, "print the summary as JSON");
   return [o] {
     if (std::filesystem::path(o->instance).extension() == ".pt") {
       const auto policy = GnnPolicy::load(o->instance);
       const auto training = nlohmann::json::parse(policy->trainingJson(), nullptr, false);
-      std::cout << (training.is_discarded()
-                        ? nlohmann::json(policy->trainingJson())
-                        : nlohmann::json{{"name", policy->name()}, {"training", training}})
-                       .dump(2)
-                << "\n";
+      if (o->json || training.is_discarded() || !training.is_object())
+        std::cout << (training.is_discarded() ? nlohmann::json(policy->trainingJson())
+                                              : nlohmann::json{{"kind", "model"},
+                                                               {"name", policy->name()},
+                                                               {"training", training}})
+                         .dump(2)
+                  << "\n";
+      else
+        std::cout << describeModel(o->instance, policy->name(), training);
       return 0;
     }
-    std::cout << describeInstance(readInstance(o->instance));
+    const Instance inst = readInstance(o->instance);
+    if (o->json)
+      std::cout << instanceSummary(inst).dump(2) << "\n";
+    else
+      std::cout << describeInstance(inst);
     return 0;
   };
 }

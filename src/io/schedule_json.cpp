@@ -18,14 +18,53 @@ json validationToJson(const Instance& instance, const Schedule& schedule) {
   const QualityScore score = qualityScore(instance, report);
   json violations = json::array();
   for (int k = 0; k < instance.numTasks(); ++k)
-    if (!report.tasks[k].feasible)
-      violations.push_back({{"task", instance.task(k).id}, {"reasons", report.tasks[k].reasons}});
+    if (!report.tasks[k].feasible) {
+      json details = json::array();
+      for (const Violation& v : report.tasks[k].violations) {
+        json d = {{"kind", v.kind}, {"amount", v.amount}};
+        if (!v.other.empty()) d["other"] = v.other;
+        details.push_back(d);
+      }
+      violations.push_back({{"task", instance.task(k).id},
+                            {"reasons", report.tasks[k].reasons},
+                            {"details", details}});
+    }
   return {{"feasible", report.feasible},
           {"feasible_tasks", report.numFeasible},
           {"tasks", instance.numTasks()},
           {"makespan", report.makespan},
           {"score", {{"raw", score.raw}, {"normalized", score.normalized}}},
           {"violations", violations}};
+}
+
+json routesToJson(const Instance& instance, const Schedule& schedule) {
+  const int A = instance.numAgents(), T = instance.numTasks();
+  json routes = json::array();
+  if (static_cast<int>(schedule.tasks.size()) != T) return routes;
+  const auto seqs = agentSequences(schedule, A);
+  for (int i = 0; i < A; ++i) {
+    json stops = json::array();
+    double freeAt = 0.0;
+    int prev = -1;
+    for (const int k : seqs[i]) {
+      const ScheduledTask& s = schedule.tasks[k];
+      const double travel =
+          prev < 0 ? instance.travelFromStart(i, k) : instance.travelBetween(i, prev, k);
+      const double arrival = freeAt + travel;
+      json stop = {
+          {"task", instance.task(k).id},
+          {"travel", std::isfinite(travel) ? json(travel) : json(nullptr)},
+          {"arrival", std::isfinite(arrival) ? json(arrival) : json(nullptr)},
+          {"wait", std::isfinite(arrival) ? json(std::max(0.0, s.start - arrival)) : json(nullptr)},
+          {"start", s.start},
+          {"finish", s.finish}};
+      stops.push_back(stop);
+      freeAt = std::max(freeAt, s.finish);
+      prev = k;
+    }
+    routes.push_back({{"agent", instance.agent(i).id}, {"stops", stops}});
+  }
+  return routes;
 }
 
 json scheduleDocument(const Instance& instance, const Schedule& schedule, const std::string& method,
@@ -36,6 +75,7 @@ json scheduleDocument(const Instance& instance, const Schedule& schedule, const 
   doc["instance"] = {{"name", instance.name()}, {"fingerprint", instance.fingerprint()}};
   doc["method"] = method;
   doc["tasks"] = scheduleTasksToJson(instance, schedule);
+  doc["routes"] = routesToJson(instance, schedule);
   const json verdict = validationToJson(instance, schedule);
   doc["validation"] = verdict;
   doc["makespan"] = verdict["makespan"];

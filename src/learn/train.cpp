@@ -40,6 +40,22 @@ struct Example {
   double expertScore = 0;
 };
 
+// The data set as a record names it: the folder as given (no absolute path of the training
+// machine) and a fingerprint of its instances, in order, so that a copy elsewhere is
+// recognised and a changed one is not.
+std::string dataFingerprint(const std::vector<Example>& data) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const Example& e : data)
+    for (const char c : e.name + ":" + e.instance->fingerprint() + ";") {
+      h ^= static_cast<unsigned char>(c);
+      h *= 1099511628211ull;
+    }
+  return fmt::format("{:016x}", h);
+}
+std::string asRecorded(const std::string& path) {
+  return fs::path(path).lexically_normal().string();
+}
+
 // Train / validation split: a seeded shuffle, the first share for validation.
 void split(std::size_t n, double fraction, std::uint64_t seed, std::vector<std::size_t>& train,
            std::vector<std::size_t>& validation) {
@@ -196,7 +212,8 @@ BcResult trainBc(const BcOptions& o, const EpochCallback& onEpoch) {
   torch::optim::Adam opt(net->parameters(),
                          torch::optim::AdamOptions(o.learningRate).weight_decay(o.weightDecay));
   const json optionsJson = {{"kind", "bc"},
-                            {"expert", fs::absolute(o.expertDir).string()},
+                            {"expert", asRecorded(o.expertDir)},
+                            {"expert_fingerprint", dataFingerprint(data)},
                             {"hidden", o.hidden},
                             {"layers", o.layers},
                             {"epochs", o.epochs},
@@ -343,8 +360,9 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
   if (train.empty()) throw InputError(o.expertDir + ": too few instances to train on");
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.learningRate));
   const json optionsJson = {{"kind", "rl"},
-                            {"init", fs::absolute(o.init).string()},
-                            {"expert", fs::absolute(o.expertDir).string()},
+                            {"init", fs::path(o.init).filename().string()},
+                            {"expert", asRecorded(o.expertDir)},
+                            {"expert_fingerprint", dataFingerprint(data)},
                             {"iterations", o.iterations},
                             {"batch", o.batch},
                             {"samples", o.samples},

@@ -19,13 +19,16 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
   const int T = instance.numTasks(), A = instance.numAgents();
   ValidationReport report;
   report.tasks.assign(T, {});
-  auto flag = [&](int k, std::string reason) {
+  auto flag = [&](int k, std::string reason, std::string kind, double amount = 0.0,
+                  std::string other = "") {
     report.tasks[k].feasible = false;
     report.tasks[k].reasons.push_back(std::move(reason));
+    report.tasks[k].violations.push_back({std::move(kind), amount, std::move(other)});
   };
   if (static_cast<int>(schedule.tasks.size()) != T) {
     for (int k = 0; k < T; ++k)
-      flag(k, fmt::format("the schedule has {} entries for {} tasks", schedule.tasks.size(), T));
+      flag(k, fmt::format("the schedule has {} entries for {} tasks", schedule.tasks.size(), T),
+           "entries");
     report.feasible = false;
     return report;
   }
@@ -36,33 +39,38 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
     const Task& task = instance.task(k);
     const ScheduledTask& s = schedule.tasks[k];
     if (s.agent < 0 || s.agent >= A) {
-      flag(k, "not assigned to any agent");
+      flag(k, "not assigned to any agent", "unassigned");
       continue;
     }
     if (!std::isfinite(s.start) || !std::isfinite(s.finish)) {
-      flag(k, "start or finish is not a finite number");
+      flag(k, "start or finish is not a finite number", "not-finite");
       continue;
     }
     report.makespan = std::max(report.makespan, s.finish);
     const double dur = task.durationSeconds[s.agent];
     if (dur == kCannotDo) {
-      flag(k, fmt::format("agent \"{}\" cannot do it", instance.agent(s.agent).id));
+      flag(k, fmt::format("agent \"{}\" cannot do it", instance.agent(s.agent).id), "incapable");
       continue;
     }
     if (instance.travel().startDistanceMeters[s.agent * T + k] == kUnreachable) {
-      flag(k, fmt::format("agent \"{}\" cannot reach it", instance.agent(s.agent).id));
+      flag(k, fmt::format("agent \"{}\" cannot reach it", instance.agent(s.agent).id),
+           "unreachable");
       continue;
     }
     byAgent[s.agent].push_back(k);
     if (std::abs(s.finish - (s.start + dur)) > tol)
       flag(k,
-           fmt::format("finish {} != start {} + duration {}", f1(s.finish), f1(s.start), f1(dur)));
+           fmt::format("finish {} != start {} + duration {}", f1(s.finish), f1(s.start), f1(dur)),
+           "duration", s.finish - (s.start + dur));
     if (s.start < task.releaseSeconds - tol)
       flag(k,
-           fmt::format("starts at {} before its release {}", f1(s.start), f1(task.releaseSeconds)));
+           fmt::format("starts at {} before its release {}", f1(s.start), f1(task.releaseSeconds)),
+           "early", task.releaseSeconds - s.start);
     if (s.finish > task.deadlineSeconds + tol)
-      flag(k, fmt::format("finishes at {} after its deadline {}", f1(s.finish),
-                          f1(task.deadlineSeconds)));
+      flag(k,
+           fmt::format("finishes at {} after its deadline {}", f1(s.finish),
+                       f1(task.deadlineSeconds)),
+           "late", s.finish - task.deadlineSeconds);
   }
   for (const OrderConstraint& oc : instance.order()) {
     const ScheduledTask& b = schedule.tasks[oc.before];
@@ -71,7 +79,8 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
     if (a.start < b.finish + oc.waitSeconds - tol)
       flag(oc.after,
            fmt::format("starts at {}, before \"{}\" finishes ({}) plus its wait {}", f1(a.start),
-                       instance.task(oc.before).id, f1(b.finish), f1(oc.waitSeconds)));
+                       instance.task(oc.before).id, f1(b.finish), f1(oc.waitSeconds)),
+           "order", b.finish + oc.waitSeconds - a.start, instance.task(oc.before).id);
   }
   for (int i = 0; i < A; ++i) {
     auto& seq = byAgent[i];
@@ -98,11 +107,15 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
         ready = b.finish + instance.travel().taskDistanceMeters[f][busy * T + k] / agent.speedMps;
         from = "\"" + instance.task(busy).id + "\"";
         if (s.start < b.finish - tol)
-          flag(k, fmt::format("overlaps \"{}\" on agent \"{}\"", instance.task(busy).id, agent.id));
+          flag(k, fmt::format("overlaps \"{}\" on agent \"{}\"", instance.task(busy).id, agent.id),
+               "overlap", b.finish - s.start, instance.task(busy).id);
       }
       if (!(s.start >= ready - tol))
-        flag(k, fmt::format("starts at {}, but agent \"{}\" arrives from {} at {}", f1(s.start),
-                            agent.id, from, f1(ready)));
+        flag(k,
+             fmt::format("starts at {}, but agent \"{}\" arrives from {} at {}", f1(s.start),
+                         agent.id, from, f1(ready)),
+             "travel", std::isfinite(ready - s.start) ? ready - s.start : 0.0,
+             busy < 0 ? std::string() : instance.task(busy).id);
       if (busy < 0 || s.finish > schedule.tasks[busy].finish) busy = k;
     }
   }

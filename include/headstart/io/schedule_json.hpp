@@ -30,6 +30,10 @@ void writeSchedule(const std::string& path, const Instance& instance, const Sche
                    const std::string& method,
                    const nlohmann::json& extra = nlohmann::json::object());
 
+/// Each agent's stops in order: task, travel from the previous stop (or the start), arrival,
+/// wait before the start, start, finish (seconds). The agent leaves a stop when it finishes.
+nlohmann::json routesToJson(const Instance& instance, const Schedule& schedule);
+
 /// The validator's report as JSON (used in schedule files and by `validate --json`).
 nlohmann::json validationToJson(const Instance& instance, const Schedule& schedule);
 

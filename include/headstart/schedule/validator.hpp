@@ -12,9 +12,24 @@ namespace headstart {
 
 class Instance;
 
+/// One broken constraint, machine-readable. kind: "entries" (the schedule has the wrong size),
+/// "unassigned", "not-finite", "incapable", "unreachable", "duration" (finish != start +
+/// duration; amount: the difference), "early" (starts before its release; amount: how much),
+/// "late" (finishes after its deadline; amount: how much), "order" (starts before a
+/// predecessor's finish plus wait; other: the predecessor; amount: how much), "overlap"
+/// (other: the task it overlaps on its agent; amount: the overlap), "travel" (starts before
+/// its agent can arrive; other: where from, empty for the start; amount: how much). Amounts
+/// in seconds, 0 where none applies.
+struct Violation {
+  std::string kind;
+  double amount = 0.0;
+  std::string other;  ///< the other task's id, where one is involved
+};
+
 struct TaskVerdict {
   bool feasible = true;
-  std::vector<std::string> reasons;  ///< empty when feasible
+  std::vector<std::string> reasons;   ///< empty when feasible
+  std::vector<Violation> violations;  ///< one per reason, in the same order
 };
 
 struct ValidationReport {
