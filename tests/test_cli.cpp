@@ -546,3 +546,23 @@ TEST(Cli, InfoSummarisesInstancesAsJsonAndModelsReadably) {
   EXPECT_LT(std::count(m.output.begin(), m.output.end(), '\n'), 12);
 #endif
 }
+
+TEST(Cli, MisspeltWordsGetASuggestionAndGlobalOptionsGoAnywhere) {
+  const CliRun typo =
+      run("solve " + kData + "/yard.json --time-limt 5 --out " + scratch("x.json").string());
+  EXPECT_EQ(typo.status, 2);
+  EXPECT_THAT(typo.output, HasSubstr("did you mean --time-limit"));
+  const CliRun command = run("slove " + kData + "/yard.json");
+  EXPECT_EQ(command.status, 2);
+  EXPECT_THAT(command.output, HasSubstr("did you mean `headstart solve`"));
+  // --quiet and --log-level after the command; a pipe from generate to solve to validate.
+  const auto out = scratch("piped.json");
+  const std::string cli = HEADSTART_CLI;
+  const CliRun piped = run("generate --agents 3 --tasks 5 --seed 2 --out - --log-level warn | " +
+                           cli + " solve - --method cedf --out " + out.string() + " --quiet");
+  ASSERT_EQ(piped.status, 0) << piped.output;
+  EXPECT_THAT(piped.output, ::testing::Not(HasSubstr("[info]")));
+  const auto inst = scratch("piped-instance.json");
+  ASSERT_EQ(run("generate --agents 3 --tasks 5 --seed 2 --out " + inst.string()).status, 0);
+  EXPECT_NE(run("validate " + inst.string() + " " + out.string()).status, 2);
+}

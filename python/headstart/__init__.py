@@ -37,9 +37,9 @@ from ._headstart import (  # noqa: F401
     solve,
     task_feature_names,
     unregister_policy,
-    validate,
     versions,
 )
+from . import _headstart
 
 __all__ = [
     "DispatchPolicy",
@@ -71,6 +71,7 @@ __all__ = [
     "unregister_policy",
     "validate",
     "versions",
+    "Report",
 ]
 
 
@@ -104,3 +105,20 @@ class DispatchPolicy:
 
     def __repr__(self):
         return f"<headstart.DispatchPolicy {self.name}>"
+
+
+class Report(dict):
+    """The validator's report: the JSON of ``headstart validate --json`` as a dict whose keys
+    are also attributes (``report.feasible``, ``report["violations"]``)."""
+
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+def validate(instance, schedule):
+    """The independent validator's report on a schedule: feasible, feasible_tasks, tasks,
+    makespan, score, violations (each with reasons and machine-readable details)."""
+    return Report(_headstart.validate(instance, schedule))

@@ -1,6 +1,6 @@
 """Type stubs of the compiled core (headstart._headstart)."""
 
-from typing import Any, Callable, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -120,10 +120,14 @@ def solve(instance: Instance, method: str = "lns",
           on_incumbent: Optional[Callable[[float, float], Optional[bool]]] = None,
           gap: float = 0.0, node_limit: int = 0, first_feasible: bool = False,
           objective: str = "makespan") -> Result: ...
-def validate(instance: Instance, schedule: Schedule) -> dict: ...
+def validate(instance: Instance, schedule: Schedule) -> dict: ...  # the package wraps it: Report
 def export_milp(instance: Instance, path: str, formulation: str = "strong",
                 objective: str = "makespan") -> None: ...
+@overload
 def render(instance: Instance, path: str, schedule: Optional[Schedule] = None, width: int = 1100,
+           paths: bool = True, title: str = "") -> None: ...
+@overload
+def render(instance: Instance, schedule: Schedule, path: str, width: int = 1100,
            paths: bool = True, title: str = "") -> None: ...
 def render_png(instance: Instance, schedule: Optional[Schedule] = None, width: int = 800) -> bytes: ...
 def bench(instances: Sequence[str], methods: Sequence[str], out: str, runs: int = 1,

@@ -400,3 +400,13 @@ def test_import_from_tables_and_from_a_dict():
     with pytest.raises(ValueError, match="tasks\\[0\\]: missing required field \"deadline\""):
         del doc["tasks"][0]["deadline"]
         hs.import_instance(doc)
+
+
+def test_the_issues_five_lines_work_as_written(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    import headstart as hs
+    inst = hs.generate(agents=10, tasks=20, seed=3)
+    res = hs.solve(inst, method="milp", warm_start="bcrl", time_limit=60)
+    print(hs.validate(inst, res.schedule).feasible, res.status, res.schedule.makespan)
+    hs.render(inst, res.schedule, "schedule.png")
+    assert (tmp_path / "schedule.png").stat().st_size > 1000

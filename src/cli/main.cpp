@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -17,11 +18,69 @@
 #include "headstart/milp/solver.hpp"
 #include "options.hpp"
 
+namespace {
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// For a command line CLI11 refused: the nearest known command or option to each unknown
+// word ("did you mean --time-limit?").
+void suggest(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> commands;
+  for (const CLI::App* sub : app.get_subcommands({})) commands.push_back(sub->get_name());
+  const CLI::App* chosen = nullptr;
+  for (const CLI::App* sub : app.get_subcommands({}))
+    for (int i = 1; i < argc; ++i)
+      if (sub->get_name() == argv[i]) chosen = chosen ? chosen : sub;
+  std::vector<std::string> options;
+  auto addOptions = [&](const CLI::App* a) {
+    for (const CLI::Option* o : a->get_options())
+      for (const std::string& n : o->get_lnames()) options.push_back("--" + n);
+  };
+  addOptions(&app);
+  if (chosen) addOptions(chosen);
+  auto nearest = [](const std::string& word, const std::vector<std::string>& names) {
+    std::string best;
+    std::size_t bestD = std::max<std::size_t>(2, word.size() / 4) + 1;
+    for (const auto& n : names)
+      if (const std::size_t d = editDistance(word, n); d < bestD) bestD = d, best = n;
+    return best;
+  };
+  for (int i = 1; i < argc; ++i) {
+    std::string word = argv[i];
+    if (word.rfind("--", 0) == 0) {
+      word = word.substr(0, word.find('='));
+      if (std::find(options.begin(), options.end(), word) != options.end()) continue;
+      if (const std::string s = nearest(word, options); !s.empty())
+        std::fprintf(stderr, "headstart: did you mean %s (not %s)?\n", s.c_str(), word.c_str());
+    } else if (!chosen && i == 1 && word[0] != '-') {
+      if (const std::string s = nearest(word, commands); !s.empty())
+        std::fprintf(stderr, "headstart: did you mean `headstart %s`?\n", s.c_str());
+    }
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{
       "headstart: schedules teams of heterogeneous robots on construction-like sites and gives "
       "MILP solvers a head start.\nRun `headstart COMMAND --help` for each command."};
   app.require_subcommand(1);
+  // Global options (--log-level, --quiet) anywhere on the line, after the command too.
+  app.fallthrough(true);
   app.set_version_flag("--version", [] {
     return fmt::format("headstart 0.1.0 (commit {})\n{}, {}", headstart::runProvenance().commit,
                        headstart::solverVersions(), headstart::torchVersion());
@@ -29,6 +88,8 @@ int main(int argc, char** argv) {
   std::string logLevel = "info";
   app.add_option("--log-level", logLevel, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "only warnings and errors on stderr (--log-level warn)");
 
   std::map<CLI::App*, headstart::cli::Command> commands;
   auto add = [&](headstart::cli::Command (*adder)(CLI::App&)) {
@@ -86,11 +147,12 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
+    suggest(app, argc, argv);
     return 2;
   }
   spdlog::set_default_logger(spdlog::stderr_color_mt("headstart"));
   spdlog::set_pattern("[%l] %v");
-  spdlog::set_level(spdlog::level::from_str(logLevel));
+  spdlog::set_level(spdlog::level::from_str(quiet && logLevel == "info" ? "warn" : logLevel));
   // One intra-op thread for the learned policies: their work is small, and bench and expert
   // fork worker processes (training commands take --threads).
   headstart::setTorchThreads(1);

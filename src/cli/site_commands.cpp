@@ -44,7 +44,8 @@ Command addGenerate(CLI::App& app) {
     applyPlannerName(o->params.planner, o->planner);
     o->params.validate();
     requireSeedRange(o->seed, o->count);
-    const bool single = o->count == 1 && std::filesystem::path(o->out).extension() == ".json";
+    const bool single =
+        o->count == 1 && (o->out == "-" || std::filesystem::path(o->out).extension() == ".json");
     std::optional<Progress> progress;
     if (!single) progress.emplace("generate", o->count);
     for (int n = 0; n < o->count; ++n) {

@@ -908,26 +908,35 @@ PYBIND11_MODULE(_headstart, m) {
       py::arg("instance"), py::arg("path"), py::arg("formulation") = "strong",
       py::arg("objective") = "makespan", "Writes the scheduling MILP as MPS (.mps) or LP (.lp).");
 
+  // render(instance, path, schedule=None) and, as the README's five lines have it,
+  // render(instance, schedule, path).
+  const auto renderTo = [](const InstancePtr& inst, const std::string& path,
+                           const std::optional<Schedule>& schedule, int width, bool paths,
+                           const std::string& title) {
+    RenderOptions o;
+    o.widthPixels = width;
+    o.showPaths = paths;
+    o.title = title;
+    std::vector<std::string> violations;
+    if (schedule) {
+      o.schedule = &*schedule;
+      const ValidationReport rep = validateSchedule(requireTravel(inst), *schedule);
+      for (const auto& t : rep.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
+      o.violations = &violations;
+    }
+    renderInstance(*inst, path, o);
+  };
+  m.def("render", renderTo, py::arg("instance"), py::arg("path"), py::arg("schedule") = py::none(),
+        py::arg("width") = 1100, py::arg("paths") = true, py::arg("title") = "",
+        "Draws the site (and a schedule's routes and Gantt chart) to .svg, .png or .pdf.");
   m.def(
       "render",
-      [](const InstancePtr& inst, const std::string& path, const std::optional<Schedule>& schedule,
-         int width, bool paths, const std::string& title) {
-        RenderOptions o;
-        o.widthPixels = width;
-        o.showPaths = paths;
-        o.title = title;
-        std::vector<std::string> violations;
-        if (schedule) {
-          o.schedule = &*schedule;
-          const ValidationReport rep = validateSchedule(requireTravel(inst), *schedule);
-          for (const auto& t : rep.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
-          o.violations = &violations;
-        }
-        renderInstance(*inst, path, o);
-      },
-      py::arg("instance"), py::arg("path"), py::arg("schedule") = py::none(),
-      py::arg("width") = 1100, py::arg("paths") = true, py::arg("title") = "",
-      "Draws the site (and a schedule's routes and Gantt chart) to .svg, .png or .pdf.");
+      [renderTo](const InstancePtr& inst, const Schedule& schedule, const std::string& path,
+                 int width, bool paths,
+                 const std::string& title) { renderTo(inst, path, schedule, width, paths, title); },
+      py::arg("instance"), py::arg("schedule"), py::arg("path"), py::arg("width") = 1100,
+      py::arg("paths") = true, py::arg("title") = "",
+      "The same with the schedule before the path: render(instance, schedule, 'out.png').");
 
   m.def(
       "render_png",
