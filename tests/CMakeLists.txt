@@ -42,3 +42,14 @@ if(HEADSTART_WITH_TORCH)
   headstart_test(test_learn test_learn.cpp)
   target_link_libraries(test_learn PRIVATE ${TORCH_LIBRARIES})
 endif()
+
+# The installed package from a user's own CMake project (examples/cpp). Not under the
+# sanitizers: the example is built without them.
+if(NOT HEADSTART_SANITIZE)
+  add_test(NAME installed_package
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSOURCE=${CMAKE_SOURCE_DIR}
+                   -DWORK=${CMAKE_BINARY_DIR}/installed-package-test
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/installed_package.cmake)
+  set_tests_properties(installed_package PROPERTIES TIMEOUT 600
+                       PASS_REGULAR_EXPRESSION "validator: feasible")
+endif()
