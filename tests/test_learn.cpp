@@ -11,6 +11,7 @@
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "headstart/core/random.hpp"
+#include "headstart/gen/generator.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/expert.hpp"
@@ -503,4 +504,29 @@ TEST(Network, DamagedModelFilesAreRefusedOrWork) {
   }
   EXPECT_GT(refused, 50) << "the mutations must reach the reader's checks";
   EXPECT_EQ(refused + loaded, 160);
+}
+
+TEST(Network, PredictedAssignmentsAreDistributionsOverAbleAgentsAndRepeat) {
+  const auto policy = GnnPolicy::load(findShippedModel("bcrl"));
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(5, 10), 600 + seed);
+    const AssignmentPrediction p = policy->predictAssignments(inst, 8, seed);
+    ASSERT_EQ(p.probability.size(), static_cast<std::size_t>(inst.numAgents() * inst.numTasks()));
+    for (int k = 0; k < inst.numTasks(); ++k) {
+      double sum = 0.0;
+      for (int i = 0; i < inst.numAgents(); ++i) {
+        if (!inst.canDo(i, k)) EXPECT_EQ(p(i, k), 0.0) << "task " << k << " agent " << i;
+        sum += p(i, k);
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-9) << "task " << k;
+      EXPECT_GE(p.confidence(k), 1.0 / inst.numAgents() - 1e-9);
+    }
+    const AssignmentPrediction again = policy->predictAssignments(inst, 8, seed);
+    EXPECT_EQ(p.probability, again.probability);
+    // One sample is one rollout: every share is 0 or 1.
+    for (double v : policy->predictAssignments(inst, 1, seed).probability)
+      EXPECT_TRUE(v == 0.0 || v == 1.0);
+  }
+  EXPECT_THROW(policy->predictAssignments(generateInstance(test::paramsOfSize(3, 5), 1), 0, 1),
+               InputError);
 }

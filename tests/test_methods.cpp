@@ -532,3 +532,24 @@ TEST(Methods, TheOnTimeObjectiveSchedulesTheMostTasksPossible) {
   EXPECT_THAT([&] { runMethod("lns", generateInstance(test::paramsOfSize(3, 5), 1), lns); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("objective on-time")));
 }
+
+TEST(Methods, LnsGuidedByALearnedPolicysPrediction) {
+  const Instance inst = generateInstance(test::paramsOfSize(4, 9), 21);
+  MethodContext c = context();
+  c.startMethod = "cedf";
+  c.lnsGuidance = "cedf";
+  EXPECT_THAT([&] { runMethod("lns", inst, c); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("not a learned policy")));
+#ifdef HEADSTART_TEST_LEARNED
+  c.lnsGuidance = "bcrl";
+  c.guidanceSamples = 4;
+  const MethodResult r = runMethod("lns", inst, c);
+  checkContract(inst, r, "lns guided by bcrl");
+  EXPECT_TRUE(r.feasible);
+  if (r.headStart.contains("lns")) {
+    ASSERT_TRUE(r.headStart.contains("guidance")) << r.headStart.dump();
+    EXPECT_EQ(r.headStart["guidance"]["samples"], 4);
+    EXPECT_EQ(r.headStart["lns"]["neighbourhoods"].back()["name"], "learned");
+  }
+#endif
+}

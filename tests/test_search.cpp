@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "fixtures.hpp"
 #include "headstart/core/random.hpp"
 #include "headstart/heuristics/policy.hpp"
@@ -267,4 +269,40 @@ TEST(Search, RuinAndRecreateRepairsLargeInstancesFromEveryStart) {
     }
   }
   EXPECT_GE(descended, 6);
+}
+
+TEST(Search, APredictedNeighbourhoodFreesDoubtedTasksAndKeepsLnsRepeatable) {
+  const Instance inst = generateInstance(test::paramsOfSize(5, 12), 77);
+  const int A = inst.numAgents(), T = inst.numTasks();
+  const RepairResult rep = repairSchedule(inst, makeHeuristicPolicy("cedf")->schedule(inst));
+  ASSERT_TRUE(rep.schedule);
+  // A prediction that agrees with the incumbent everywhere except on task 4.
+  std::vector<double> p(static_cast<std::size_t>(A) * T, 0.0);
+  for (int k = 0; k < T; ++k) p[rep.schedule->tasks[k].agent * T + k] = 1.0;
+  p[rep.schedule->tasks[4].agent * T + 4] = 0.0;
+  const NeighbourhoodChooser choose = predictedNeighbourhood(p, A, T);
+  Rng rng(5);
+  int seededAtFour = 0;
+  for (int draw = 0; draw < 50; ++draw) {
+    const std::vector<int> freed = choose(inst, *rep.schedule, 4, rng);
+    ASSERT_EQ(freed.size(), 4u);
+    EXPECT_EQ(std::set<int>(freed.begin(), freed.end()).size(), 4u);
+    seededAtFour += freed.front() == 4;
+  }
+  // Weight 1.05 for the doubted task against 0.05 for each other: most draws start there.
+  EXPECT_GT(seededAtFour, 25);
+  EXPECT_THROW(predictedNeighbourhood(std::vector<double>(3, 0.0), A, T), std::invalid_argument);
+  LnsOptions o;
+  o.seed = 3;
+  o.maxIterations = 10;
+  o.timeLimitSeconds = 1e6;
+  o.sub.timeLimitSeconds = 1e6;
+  o.sub.nodeLimit = 200;
+  o.learned = choose;
+  const LnsResult a = improveByLns(inst, *rep.schedule, o);
+  const LnsResult b = improveByLns(inst, *rep.schedule, o);
+  EXPECT_EQ(a.schedule, b.schedule);
+  EXPECT_TRUE(validateSchedule(inst, a.schedule).feasible);
+  EXPECT_LE(a.makespan, makespan(*rep.schedule) + 1e-9);
+  EXPECT_EQ(a.neighbourhoods.back().name, "learned");
 }

@@ -56,6 +56,7 @@ Command addSolve(CLI::App& app) {
                 proofPreprocess = "auto";
     double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0;
     bool firstFeasible = false;
+    std::string lnsGuidance;
     std::uint64_t lnsSeed = 1;
     MilpSolveOptions milp;
   };
@@ -122,6 +123,10 @@ Command addSolve(CLI::App& app) {
                   "\"node-limit\"")
       ->check(CLI::Range(0LL, 1LL << 50))
       ->capture_default_str();
+  cmd->add_option("--lns-guidance", o->lnsGuidance,
+                  "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
+                  "neighbourhood frees the tasks it doubts or the incumbent contradicts")
+      ->check(CLI::IsMember({"bc", "bcrl"}));
   cmd->add_flag("--first-feasible", o->firstFeasible,
                 "stop at the first feasible schedule of any stage; stop reason \"first-feasible\"");
   cmd->add_option("--seed", o->milp.solverOptions.seed, "solver seed")
@@ -163,6 +168,7 @@ Command addSolve(CLI::App& app) {
     ctx.proofPreprocess = o->proofPreprocess;
     ctx.relativeGap = o->gap;
     ctx.firstFeasible = o->firstFeasible;
+    ctx.lnsGuidance = o->lnsGuidance;
     ctx.startMode = *warmStartModeFromString(o->warmStartMode);
     if (!o->warmStart.empty()) {
       if (!info.takesStart)

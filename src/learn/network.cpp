@@ -211,11 +211,37 @@ EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep) {
   return out;
 }
 
+namespace {
+std::vector<std::pair<int, int>> rolloutEncoded(PolicyNet& net, const Instance& instance,
+                                                const Encoded& enc, Rng* rng, double temperature);
+}  // namespace
+
 std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
                                          double temperature) {
   torch::NoGradGuard noGrad;
   const GraphTensors g = toTensors(instanceGraph(instance));
   const Encoded enc = net->encode(g);
+  return rolloutEncoded(net, instance, enc, rng, temperature);
+}
+
+std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Instance& instance,
+                                                       int samples, std::uint64_t seed,
+                                                       double temperature) {
+  torch::NoGradGuard noGrad;
+  const GraphTensors g = toTensors(instanceGraph(instance));
+  const Encoded enc = net->encode(g);  // once for every sample
+  std::vector<std::vector<std::pair<int, int>>> out;
+  for (int s = 0; s < samples; ++s) {
+    Rng rng(seed + static_cast<std::uint64_t>(s));
+    out.push_back(rolloutEncoded(net, instance, enc, &rng, temperature));
+  }
+  return out;
+}
+
+namespace {
+std::vector<std::pair<int, int>> rolloutEncoded(PolicyNet& net, const Instance& instance,
+                                                const Encoded& enc, Rng* rng, double temperature) {
+  torch::NoGradGuard noGrad;
   TimingEngine engine(instance, OrderHandling::Respect);
   DecisionStep step;
   std::vector<std::pair<int, int>> decisions;
@@ -254,6 +280,7 @@ std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instanc
   }
   return decisions;
 }
+}  // namespace
 
 Schedule replaySchedule(const Instance& instance,
                         const std::vector<std::pair<int, int>>& decisions) {
@@ -464,6 +491,20 @@ std::string GnnPolicy::trainingJson() const {
 
 Schedule GnnPolicy::schedule(const Instance& instance) const {
   return learn::replaySchedule(instance, learn::rollout(impl_->net, instance, nullptr));
+}
+
+AssignmentPrediction GnnPolicy::predictAssignments(const Instance& instance, int samples,
+                                                   std::uint64_t seed, double temperature) const {
+  if (samples < 1) throw InputError("predictions: samples must be at least 1");
+  const int A = instance.numAgents(), T = instance.numTasks();
+  AssignmentPrediction p;
+  p.numAgents = A;
+  p.numTasks = T;
+  p.samples = samples;
+  p.probability.assign(static_cast<std::size_t>(A) * T, 0.0);
+  for (const auto& decisions : learn::rollouts(impl_->net, instance, samples, seed, temperature))
+    for (const auto& [agent, task] : decisions) p.probability[agent * T + task] += 1.0 / samples;
+  return p;
 }
 
 Schedule GnnPolicy::sample(const Instance& instance, std::uint64_t seed, double temperature) const {

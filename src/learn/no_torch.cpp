@@ -31,6 +31,10 @@ Schedule GnnPolicy::schedule(const Instance&) const {
 Schedule GnnPolicy::sample(const Instance&, std::uint64_t, double) const {
   noTorch();
 }
+AssignmentPrediction GnnPolicy::predictAssignments(const Instance&, int, std::uint64_t,
+                                                   double) const {
+  noTorch();
+}
 std::string GnnPolicy::trainingJson() const {
   noTorch();
 }

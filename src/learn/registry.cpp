@@ -88,6 +88,10 @@ class SharedModelPolicy : public Policy {
 
 }  // namespace
 
+std::shared_ptr<const GnnPolicy> sharedModel(const std::string& path) {
+  return loadCached(path);
+}
+
 std::unique_ptr<Policy> makePolicy(const std::string& name, const std::string& modelPath) {
   if (auto h = makeHeuristicPolicy(name)) return h;
   if (!isLearnedPolicy(name)) return nullptr;

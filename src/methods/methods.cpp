@@ -254,6 +254,26 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
       ctx.relativeGap > 0
           ? std::max(boundTarget(bound), bound / (1.0 - std::min(ctx.relativeGap, 0.999)))
           : boundTarget(bound);
+  if (!ctx.lnsGuidance.empty()) {
+    const double before = clock();
+    if (!isLearnedPolicy(ctx.lnsGuidance))
+      throw InputError(
+          fmt::format("lns guidance: \"{}\" is not a learned policy (bc, bcrl)", ctx.lnsGuidance));
+    const std::string model = !ctx.model.empty() && ctx.startMethod == ctx.lnsGuidance
+                                  ? ctx.model
+                                  : findShippedModel(ctx.lnsGuidance);
+    const AssignmentPrediction pred =
+        sharedModel(model)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
+    lo.learned = predictedNeighbourhood(pred.probability, pred.numAgents, pred.numTasks);
+    double meanConfidence = 0.0;
+    for (int k = 0; k < instance.numTasks(); ++k)
+      meanConfidence += pred.confidence(k) / instance.numTasks();
+    r.headStart["guidance"] = {{"policy", ctx.lnsGuidance},
+                               {"samples", ctx.guidanceSamples},
+                               {"mean_confidence", meanConfidence},
+                               {"seconds", clock() - before}};
+    lo.timeLimitSeconds = std::max(0.0, lo.timeLimitSeconds - (clock() - before));
+  }
   const double at = clock();
   if (clock.watching())
     lo.onIncumbent = [&clock, at](double t, double ms) { return clock.notify(at + t, ms); };
@@ -271,6 +291,13 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
                         {"seed", ctx.seed},
                         {"stop_reason", lr.stopReason},
                         {"trajectory", traj}};
+  nlohmann::json hoods = nlohmann::json::array();
+  for (const auto& n : lr.neighbourhoods)
+    hoods.push_back({{"name", n.name},
+                     {"tries", n.tries},
+                     {"improvements", n.improvements},
+                     {"solved_optimal", n.solvedOptimal}});
+  r.headStart["lns"]["neighbourhoods"] = hoods;
   r.stopReason = clock.stopped ? clock.why : lr.stopReason;
   if (lr.stopReason == "target") {
     if (atBound(*r.usedStart, bound)) {

@@ -213,7 +213,8 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                const std::string& formulation, double headStartTime, const std::string& handOff,
                const std::string& proofPreprocess, double repairTime, long long lnsIterations,
                const std::string& model, int solverLog, const py::object& onIncumbent, double gap,
-               long long nodeLimit, bool firstFeasible, const std::string& objective) {
+               long long nodeLimit, bool firstFeasible, const std::string& objective,
+               const std::string& lnsGuidance) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -241,6 +242,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   ctx.relativeGap = gap;
   ctx.milp.solverOptions.nodeLimit = nodeLimit;
   ctx.firstFeasible = firstFeasible;
+  ctx.lnsGuidance = lnsGuidance;
   PyResult out;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
@@ -611,6 +613,7 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("lns_iterations") = 0, py::arg("model") = "", py::arg("solver_log") = 0,
         py::arg("on_incumbent") = py::none(), py::arg("gap") = 0.0, py::arg("node_limit") = 0,
         py::arg("first_feasible") = false, py::arg("objective") = "makespan",
+        py::arg("lns_guidance") = "",
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "

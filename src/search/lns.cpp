@@ -135,6 +135,52 @@ struct Neighbourhood {
 
 }  // namespace
 
+NeighbourhoodChooser predictedNeighbourhood(std::vector<double> probability, int numAgents,
+                                            int numTasks) {
+  if (static_cast<int>(probability.size()) != numAgents * numTasks)
+    throw std::invalid_argument("predictedNeighbourhood: the prediction has the wrong size");
+  return [p = std::move(probability), numAgents, numTasks](const Instance& inst, const Schedule& s,
+                                                           int count, Rng& rng) {
+    const int T = inst.numTasks();
+    if (T != numTasks || inst.numAgents() != numAgents)
+      throw std::invalid_argument("predictedNeighbourhood: made for another instance");
+    std::vector<double> doubt(T);
+    double total = 0.0;
+    for (int k = 0; k < T; ++k) {
+      const int a = s.tasks[k].agent;
+      doubt[k] = 1.05 - (a >= 0 ? p[a * T + k] : 0.0);
+      total += doubt[k];
+    }
+    double u = rng.uniform(0.0, total);
+    int seed = T - 1;
+    for (int k = 0; k < T; ++k) {
+      u -= doubt[k];
+      if (u <= 0) {
+        seed = k;
+        break;
+      }
+    }
+    const double diag = std::hypot(inst.data().siteWidthMeters, inst.data().siteHeightMeters);
+    const double horizon = std::max(1e-9, inst.latestDeadline());
+    auto mid = [&](int k) {
+      return 0.5 * (inst.task(k).releaseSeconds + inst.task(k).deadlineSeconds);
+    };
+    auto score = [&](int k) {
+      const Point a = inst.task(seed).location, b = inst.task(k).location;
+      const double rel =
+          std::hypot(a.x - b.x, a.y - b.y) / diag + std::abs(mid(seed) - mid(k)) / horizon;
+      return rel * (1.6 - doubt[k]);  // nearer, and doubted, first
+    };
+    std::vector<int> tasks = allTasks(inst);
+    std::stable_sort(tasks.begin(), tasks.end(), [&](int a, int b) {
+      if (a == seed || b == seed) return a == seed && b != seed;
+      return score(a) < score(b);
+    });
+    tasks.resize(std::min<std::size_t>(tasks.size(), static_cast<std::size_t>(count)));
+    return tasks;
+  };
+}
+
 std::vector<std::string> lnsNeighbourhoodNames() {
   return {"random", "agents", "time-slice", "related", "critical"};
 }

@@ -3,13 +3,30 @@
 // as EDF and constraint-aware EDF. Torch stays behind this header.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "headstart/heuristics/policy.hpp"
 
 namespace headstart {
+
+/// A policy's predicted assignment: for each (agent, task), the share of sampled rollouts
+/// that give the task to the agent. Over a task's able agents the shares sum to 1 (a task no
+/// rollout could place has none). Their agreement is a free confidence score.
+struct AssignmentPrediction {
+  int numAgents = 0, numTasks = 0, samples = 0;
+  std::vector<double> probability;  ///< row-major agents x tasks
+  double operator()(int agent, int task) const { return probability[agent * numTasks + task]; }
+  /// The largest share of a task over agents: 1 when every rollout agrees.
+  double confidence(int task) const {
+    double best = 0.0;
+    for (int i = 0; i < numAgents; ++i) best = std::max(best, (*this)(i, task));
+    return best;
+  }
+};
 
 class GnnPolicy : public Policy {
  public:
@@ -23,6 +40,10 @@ class GnnPolicy : public Policy {
   Schedule schedule(const Instance& instance) const override;
   /// Sampled from the softmax over candidates at `temperature`, seeded.
   Schedule sample(const Instance& instance, std::uint64_t seed, double temperature = 1.0) const;
+  /// `samples` rollouts sampled at `temperature` (rollout s seeded seed + s), the graph
+  /// encoded once: the same seed gives the same prediction.
+  AssignmentPrediction predictAssignments(const Instance& instance, int samples, std::uint64_t seed,
+                                          double temperature = 1.0) const;
   /// How the model was trained (JSON text stored in the file).
   std::string trainingJson() const;
   const std::string& path() const { return path_; }
@@ -43,6 +64,8 @@ std::string findShippedModel(const std::string& name);
 /// models). `modelPath`, when given, replaces the shipped model of a learned policy. Returns
 /// nullptr for an unknown name; throws InputError when a model file is missing or bad.
 std::unique_ptr<Policy> makePolicy(const std::string& name, const std::string& modelPath = "");
+/// A model file loaded once and kept while the file is unchanged (what makePolicy uses).
+std::shared_ptr<const GnnPolicy> sharedModel(const std::string& path);
 /// Every name makePolicy knows.
 std::vector<std::string> policyNames();
 bool isLearnedPolicy(const std::string& name);

@@ -78,6 +78,12 @@ struct MethodContext {
   /// any stage, stop reason "first-feasible".
   double relativeGap = 0.0;
   bool firstFeasible = false;
+  /// LNS guided by a learned policy ("bc", "bcrl"; empty: none): its predicted assignment
+  /// from `guidanceSamples` sampled rollouts (their time counts) drives an extra
+  /// neighbourhood that frees the tasks the prediction doubts or the incumbent contradicts
+  /// (predictedNeighbourhood), beside the random and structured ones.
+  std::string lnsGuidance;
+  int guidanceSamples = 16;
 };
 
 struct MethodResult {

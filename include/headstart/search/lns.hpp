@@ -111,6 +111,13 @@ std::vector<std::string> lnsNeighbourhoodNames();
 /// "random" and "time-slice" too.
 NeighbourhoodChooser lnsNeighbourhood(const std::string& name);
 
+/// A neighbourhood from a predicted assignment (row-major agents x tasks, e.g. a learned
+/// policy's AssignmentPrediction): a task drawn with weight 1.05 - p(the incumbent's agent
+/// of it) (where the prediction disagrees with the incumbent or is unsure), then the tasks
+/// nearest to it in place and window, those the prediction doubts first. LnsOptions::learned.
+NeighbourhoodChooser predictedNeighbourhood(std::vector<double> probability, int numAgents,
+                                            int numTasks);
+
 /// Improves a feasible schedule by destroy-and-repair with sub-MILPs; accepts a neighbour
 /// that is no worse in makespan (then in total finish time). Deterministic for a seed when
 /// the sub-solves stop on their node caps (not on time) and maxIterations bounds the search.
