@@ -290,6 +290,12 @@ TEST(Bench, ResumeWithOtherSettingsIsRefusedAndTheFolderIsLocked) {
   EXPECT_THAT(readFile((dir / "log").string()), ::testing::HasSubstr("time_limit = 5"));
   // Same settings: resumes (nothing to do) and exits 0.
   EXPECT_EQ(std::system((base + " --time-limit 5 > /dev/null 2>&1").c_str()), 0);
+  // LNS guidance is a setting of the folder too: a guided ablation needs a folder of its own.
+  const int guided = std::system(
+      (base + " --time-limit 5 --lns-guidance bcrl > " + (dir / "log3").string() + " 2>&1")
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(guided), 2);
+  EXPECT_THAT(readFile((dir / "log3").string()), ::testing::HasSubstr("lns_guidance"));
   // A held lock refuses a second bench.
   const int fd = ::open((fs::path(out) / ".lock").c_str(), O_RDWR);
   ASSERT_GE(fd, 0);

@@ -324,6 +324,7 @@ void requireSameSettings(const BenchOptions& options) {
   settings["head_start_stall"] = options.headStartStall;
   settings["hand_off"] = options.handOff;
   settings["proof_preprocess"] = options.proofPreprocess;
+  settings["lns_guidance"] = options.lnsGuidance;  // "" for none
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
   if (fs::exists(path)) {
     const json old = parseJson(readFile(path), path);
@@ -333,6 +334,7 @@ void requireSameSettings(const BenchOptions& options) {
       const json was = old.contains(key)           ? old.at(key)
                        : key == "hand_off"         ? json("start")
                        : key == "proof_preprocess" ? json("on")
+                       : key == "lns_guidance"     ? json("")
                                                    : json();
       if (!was.is_null() && was != value)
         throw InputError(fmt::format(
@@ -491,6 +493,7 @@ int runBench(const BenchOptions& options) {
             ctx.headStartStall = options.headStartStall;
             ctx.handOff = options.handOff;
             ctx.proofPreprocess = options.proofPreprocess;
+            ctx.lnsGuidance = options.lnsGuidance;
             double methodSeconds = 0.0;
             const auto t0 = std::chrono::steady_clock::now();
             if (method.name == "oracle") {
@@ -544,6 +547,10 @@ int runBench(const BenchOptions& options) {
               if (mr.headStart.contains("lns")) {
                 headStart["lns_iterations"] = mr.headStart["lns"]["iterations"];
                 headStart["lns_makespan"] = mr.headStart["lns"]["makespan"];
+              }
+              if (mr.headStart.contains("guidance")) {
+                headStart["guidance"] = mr.headStart["guidance"]["policy"];
+                headStart["guidance_seconds"] = mr.headStart["guidance"]["seconds"];
               }
             }
             const std::optional<Schedule>& handed = mr.usedStart ? mr.usedStart : mr.rawStart;

@@ -65,6 +65,10 @@ Command addBench(CLI::App& app) {
                   "START+lns, CBC's default for baseline, oracle and raw starts)")
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->capture_default_str();
+  cmd->add_option("--lns-guidance", o->bench.lnsGuidance,
+                  "guide the LNS of START+lns methods by a learned policy's predicted "
+                  "assignment (bc, bcrl); a setting of the folder (compare in another --out)")
+      ->check(CLI::IsMember({"bc", "bcrl"}));
   cmd->add_option("--head-start-time", o->bench.headStartSeconds,
                   "LNS seconds of START+lns methods (counted in their time)")
       ->check(CLI::Range(0.0, 1e6))

@@ -203,6 +203,24 @@ py::dict edgesDict(const EdgeSet& e, int cols) {
   return d;
 }
 
+// A picture of the site, with a schedule's routes, Gantt chart and violations when given.
+void renderTo(const InstancePtr& inst, const std::string& path,
+              const std::optional<Schedule>& schedule, int width, bool paths,
+              const std::string& title) {
+  RenderOptions o;
+  o.widthPixels = width;
+  o.showPaths = paths;
+  o.title = title;
+  std::vector<std::string> violations;
+  if (schedule) {
+    o.schedule = &*schedule;
+    const ValidationReport rep = validateSchedule(requireTravel(inst), *schedule);
+    for (const auto& t : rep.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
+    o.violations = &violations;
+  }
+  renderInstance(*inst, path, o);
+}
+
 struct PyResult {
   MethodResult r;
   double policySeconds = 0.0;  ///< a Python policy's own time (counted in seconds)
@@ -913,30 +931,14 @@ PYBIND11_MODULE(_headstart, m) {
 
   // render(instance, path, schedule=None) and, as the README's five lines have it,
   // render(instance, schedule, path).
-  const auto renderTo = [](const InstancePtr& inst, const std::string& path,
-                           const std::optional<Schedule>& schedule, int width, bool paths,
-                           const std::string& title) {
-    RenderOptions o;
-    o.widthPixels = width;
-    o.showPaths = paths;
-    o.title = title;
-    std::vector<std::string> violations;
-    if (schedule) {
-      o.schedule = &*schedule;
-      const ValidationReport rep = validateSchedule(requireTravel(inst), *schedule);
-      for (const auto& t : rep.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
-      o.violations = &violations;
-    }
-    renderInstance(*inst, path, o);
-  };
   m.def("render", renderTo, py::arg("instance"), py::arg("path"), py::arg("schedule") = py::none(),
         py::arg("width") = 1100, py::arg("paths") = true, py::arg("title") = "",
         "Draws the site (and a schedule's routes and Gantt chart) to .svg, .png or .pdf.");
   m.def(
       "render",
-      [renderTo](const InstancePtr& inst, const Schedule& schedule, const std::string& path,
-                 int width, bool paths,
-                 const std::string& title) { renderTo(inst, path, schedule, width, paths, title); },
+      [](const InstancePtr& inst, const Schedule& schedule, const std::string& path, int width,
+         bool paths,
+         const std::string& title) { renderTo(inst, path, schedule, width, paths, title); },
       py::arg("instance"), py::arg("schedule"), py::arg("path"), py::arg("width") = 1100,
       py::arg("paths") = true, py::arg("title") = "",
       "The same with the schedule before the path: render(instance, schedule, 'out.png').");
@@ -951,16 +953,7 @@ PYBIND11_MODULE(_headstart, m) {
             (dir / ("headstart-py-" + std::to_string(::getpid()) + "-" +
                     std::to_string(reinterpret_cast<std::uintptr_t>(&schedule)) + ".png"))
                 .string();
-        RenderOptions o;
-        o.widthPixels = width;
-        std::vector<std::string> violations;
-        if (schedule) {
-          o.schedule = &*schedule;
-          const ValidationReport rep = validateSchedule(requireTravel(inst), *schedule);
-          for (const auto& t : rep.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
-          o.violations = &violations;
-        }
-        renderInstance(*inst, path, o);
+        renderTo(inst, path, schedule, width, true, "");
         std::ifstream in(path, std::ios::binary);
         std::stringstream buf;
         buf << in.rdbuf();

@@ -61,6 +61,9 @@ struct BenchOptions {
   std::string handOff = "start";
   /// CBC's preprocessing in the proofs (MethodContext::proofPreprocess).
   std::string proofPreprocess = "auto";
+  /// `+lns` methods' LNS guided by a learned policy's prediction (MethodContext::lnsGuidance;
+  /// empty: none). A setting of the folder: the ablation runs it in a folder of its own.
+  std::string lnsGuidance;
   /// More settings that decide what the runs measure (the generator's options when the
   /// instances are generated); with the limits above they are kept in OUT/settings.json, and
   /// a folder resumes only with the same ones.
