@@ -208,7 +208,9 @@ TEST(Import, AUsersTravelMatrixIsUsedAsGiven) {
     for (int k = 0; k < 4; ++k) {
       EXPECT_DOUBLE_EQ(inst.travelFromStart(i, k), seconds(i, 3 + k)) << i << " " << k;
       for (int j = 0; j < 4; ++j)
-        if (j != k) EXPECT_DOUBLE_EQ(inst.travelBetween(i, j, k), seconds(3 + j, 3 + k));
+        if (j != k) {
+          EXPECT_DOUBLE_EQ(inst.travelBetween(i, j, k), seconds(3 + j, 3 + k));
+        }
     }
   EXPECT_FALSE(inst.canDo(1, 1));  // t2: haul cannot
   EXPECT_DOUBLE_EQ(inst.duration(2, 0), 10.0);

@@ -515,7 +515,9 @@ TEST(Network, PredictedAssignmentsAreDistributionsOverAbleAgentsAndRepeat) {
     for (int k = 0; k < inst.numTasks(); ++k) {
       double sum = 0.0;
       for (int i = 0; i < inst.numAgents(); ++i) {
-        if (!inst.canDo(i, k)) EXPECT_EQ(p(i, k), 0.0) << "task " << k << " agent " << i;
+        if (!inst.canDo(i, k)) {
+          EXPECT_EQ(p(i, k), 0.0) << "task " << k << " agent " << i;
+        }
         sum += p(i, k);
       }
       EXPECT_NEAR(sum, 1.0, 1e-9) << "task " << k;

@@ -411,7 +411,9 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
     checkContract(inst, r, std::string(method) + " first feasible");
     ASSERT_TRUE(r.schedule) << method;
     EXPECT_EQ(events, 1) << method;
-    if (r.status != SolveStatus::Optimal) EXPECT_EQ(r.stopReason, "first-feasible") << method;
+    if (r.status != SolveStatus::Optimal) {
+      EXPECT_EQ(r.stopReason, "first-feasible") << method;
+    }
   }
   // --node-limit: the MILP stops at it (or proves before).
   MethodContext c = context();
@@ -420,7 +422,9 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
   checkContract(inst, r, "milp with a node limit");
   EXPECT_THAT(r.stopReason, ::testing::AnyOf("node-limit", "optimal"));
   ASSERT_TRUE(r.milp);
-  if (r.stopReason == "node-limit") EXPECT_LE(r.milp->solve.nodes, 2);
+  if (r.stopReason == "node-limit") {
+    EXPECT_LE(r.milp->solve.nodes, 2);
+  }
 }
 
 namespace {
