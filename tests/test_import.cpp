@@ -47,12 +47,12 @@ double seconds(int from, int to) {
 
 std::string matrixCsv() {
   std::string text = "from";
-  for (const auto& l : kLocations) text += "," + l;
+  for (const auto& l : kLocations) text += fmt::format(",{}", l);
   text += "\n";
   for (std::size_t a = 0; a < kLocations.size(); ++a) {
     text += kLocations[a];
     for (std::size_t b = 0; b < kLocations.size(); ++b)
-      text += "," + fmt::format("{}", seconds(static_cast<int>(a), static_cast<int>(b)));
+      text += fmt::format(",{}", seconds(static_cast<int>(a), static_cast<int>(b)));
     text += "\n";
   }
   return text;

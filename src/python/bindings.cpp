@@ -296,10 +296,10 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   if (!onIncumbent.is_none()) {
     if (!PyCallable_Check(onIncumbent.ptr()))
       throw InputError("on_incumbent: must be callable (seconds, objective) -> bool");
-    ctx.onIncumbent = [&onIncumbent, &raised](double seconds, double objective) {
+    ctx.onIncumbent = [&onIncumbent, &raised](double seconds, double value) {
       py::gil_scoped_acquire gil;
       try {
-        const py::object r = onIncumbent(seconds, objective);
+        const py::object r = onIncumbent(seconds, value);
         return r.is_none() || py::bool_(r).cast<bool>();
       } catch (py::error_already_set& e) {
         raised = std::move(e);
