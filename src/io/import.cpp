@@ -644,17 +644,15 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
 }
 
 Instance importInstance(const std::string& path, const ImportOptions& options) {
+  if (!fs::is_directory(path))  // a JSON document: its own name, else the file's stem
+    return importDocument(parseJson(readFile(path), path), path, options);
   ImportOptions o = options;
-  if (o.name.empty()) o.name = fs::path(path).lexically_normal().filename().string();
-  if (o.name.empty() || o.name == ".")
-    o.name = fs::absolute(path).lexically_normal().filename().string();
-  if (fs::is_directory(path)) return importDocument(csvFolderToImportDocument(path), path, o);
-  const json doc = parseJson(readFile(path), path);
-  if (fs::path(path).extension() == ".json" && o.name == fs::path(path).filename().string())
-    o.name = fs::path(path).stem().string();
-  if (doc.is_object() && doc.contains("name") && options.name.empty())
-    o.name = doc["name"].is_string() ? doc["name"].get<std::string>() : o.name;
-  return importDocument(doc, path, o);
+  if (o.name.empty()) {  // the folder's name, also when given as "dir/" or "."
+    fs::path dir = fs::absolute(path).lexically_normal();
+    if (!dir.has_filename()) dir = dir.parent_path();
+    o.name = dir.filename().string();
+  }
+  return importDocument(csvFolderToImportDocument(path), path, o);
 }
 
 }  // namespace headstart
