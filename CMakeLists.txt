@@ -57,6 +57,7 @@ add_library(headstart
   src/io/instance_json.cpp
   src/io/schedule_json.cpp
   src/render/render.cpp
+  src/render/viewer.cpp
   src/core/progress.cpp
   src/core/provenance.cpp
   src/core/interrupt.cpp

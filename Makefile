@@ -33,7 +33,7 @@ bench: build
 
 # The suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 sanitize: deps
-	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADSTART_SANITIZE=ON -DHEADSTART_WERROR=$(WERROR) -DHEADSTART_PYTHON=OFF
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADSTART_SANITIZE=ON -DHEADSTART_WERROR=$(WERROR) -DHEADSTART_PYTHON=OFF -DHEADSTART_BUILD_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --output-on-failure -j $(JOBS)

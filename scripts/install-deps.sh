@@ -14,6 +14,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   libtorch-dev libopenblas0-openmp
   pybind11-dev python3-dev python3-numpy python3-pytest
+  chromium  # headless, to test the viewer and the bench report in a real browser
 )
 
 SUDO=""

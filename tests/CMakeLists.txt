@@ -11,6 +11,10 @@ function(headstart_test name)
   target_compile_definitions(${name} PRIVATE
     HEADSTART_CLI="$<TARGET_FILE:headstart_cli>"
     HEADSTART_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  if(HEADSTART_SANITIZE)
+    # The sanitizer run repeats the numerical property tests over fewer seeds (test::seeds).
+    target_compile_definitions(${name} PRIVATE HEADSTART_TEST_UNDER_SANITIZER=1)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
@@ -33,6 +37,8 @@ endif()
 headstart_test(test_milp test_milp.cpp)
 headstart_test(test_bench test_bench.cpp)
 add_dependencies(test_bench headstart_cli)
+headstart_test(test_pages test_pages.cpp)
+add_dependencies(test_pages headstart_cli)
 headstart_test(test_cli test_cli.cpp)
 add_dependencies(test_cli headstart_cli)
 if(HEADSTART_WITH_TORCH)

@@ -104,7 +104,7 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
     ASSERT_TRUE(findMethod(m.name)) << m.name;
     EXPECT_EQ(findMethod(m.name)->kind, m.kind) << m.name;
   }
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(4, 2)); ++seed) {
     const int agents = 2 + static_cast<int>(seed), tasks = 4 + 2 * static_cast<int>(seed);
     const Instance inst = generateInstance(test::paramsOfSize(agents, tasks), 700 + seed);
     std::vector<double> proven;

@@ -124,8 +124,9 @@ TEST(Search, RepairMakesEveryPolicysScheduleFeasible) {
 #endif
   for (const auto& name : names) policies.push_back(makePolicy(name));
   int repaired = 0, wereInfeasible = 0;
+  const int few = test::seeds(4, 2);
   for (const auto& [agents, tasks, seeds] :
-       {std::tuple{3, 6, 4}, std::tuple{5, 10, 4}, std::tuple{10, 20, 1}})
+       {std::tuple{3, 6, few}, std::tuple{5, 10, few}, std::tuple{10, 20, 1}})
     for (std::uint64_t seed = 100; seed < 100u + seeds; ++seed) {
       const Instance inst = generateInstance(test::paramsOfSize(agents, tasks), seed);
       Rng rng(seed);
@@ -148,8 +149,8 @@ TEST(Search, RepairMakesEveryPolicysScheduleFeasible) {
         }
       }
     }
-  EXPECT_EQ(repaired, 9 * static_cast<int>(names.size() + 1));
-  EXPECT_GT(wereInfeasible, 10);  // the test exercises repair, not only feasible starts
+  EXPECT_EQ(repaired, (2 * few + 1) * static_cast<int>(names.size() + 1));
+  EXPECT_GT(wereInfeasible, test::kUnderSanitizer ? 4 : 10);  // the test exercises repair, not only feasible starts
 }
 
 TEST(Search, AnInfeasibleInstanceGetsAClearAnswer) {
@@ -170,7 +171,7 @@ TEST(Search, AnInfeasibleInstanceGetsAClearAnswer) {
 }
 
 TEST(Search, LnsIsNeverWorseAndRepeatsForASeed) {
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(3, 1)); ++seed) {
     const Instance inst = generateInstance(test::paramsOfSize(6, 14), seed);
     const RepairResult rep = repairSchedule(inst, makeHeuristicPolicy("cedf")->schedule(inst));
     ASSERT_TRUE(rep.schedule);
@@ -220,7 +221,7 @@ TEST(Search, SoftDeadlineRepairOnLargerInstances) {
   // Above 40 tasks repair goes through lateness-priced sub-MILPs (here with ruin and recreate
   // turned off, so that they alone must do it); cEDF's schedules of these two instances need
   // them (their late tasks do not fit back by insertion alone).
-  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(2, 1)); ++seed) {
     const Instance inst = generateInstance(test::paramsOfSize(6, 45), seed);
     const Schedule start = makeHeuristicPolicy("cedf")->schedule(inst);
     ASSERT_FALSE(validateSchedule(inst, start).feasible) << seed;

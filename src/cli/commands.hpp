@@ -21,6 +21,7 @@ Command addGenerate(CLI::App& app);
 Command addPlan(CLI::App& app);
 Command addImport(CLI::App& app);
 Command addRender(CLI::App& app);
+Command addView(CLI::App& app);
 Command addInfo(CLI::App& app);
 Command addDemo(CLI::App& app);
 Command addSolve(CLI::App& app);

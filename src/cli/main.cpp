@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   add(headstart::cli::addPlan);
   add(headstart::cli::addImport);
   add(headstart::cli::addRender);
+  add(headstart::cli::addView);
   add(headstart::cli::addInfo);
   add(headstart::cli::addSolve);
   add(headstart::cli::addValidate);

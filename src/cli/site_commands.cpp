@@ -13,7 +13,9 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/render/render.hpp"
+#include "headstart/render/viewer.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "info.hpp"
 #include "options.hpp"
@@ -160,6 +162,65 @@ Command addRender(CLI::App& app) {
     }
     renderInstance(instance, o->out, options);
     std::cout << "wrote " << o->out << "\n";
+    return 0;
+  };
+}
+
+Command addView(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "view",
+      "write an interactive page (one self-contained HTML file) with the site, the routes and "
+      "the Gantt charts of one or more schedules, a time slider and hover details");
+  struct Opts {
+    std::string instance, out, title;
+    std::vector<std::string> schedules;
+    std::vector<std::string> models;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("INSTANCE", o->instance, "instance file (a site without travel is planned first)")
+      ->required();
+  cmd->add_option("SCHEDULE", o->schedules,
+                  "schedule files, or names of constructive methods to run here (" +
+                      joinNames(methodNames(MethodKind::Constructive)) + ")")
+      ->required();
+  cmd->add_option("--out", o->out, "the page (.html; - for standard output)")->required();
+  cmd->add_option("--title", o->title, "heading of the page (default: the instance's name)");
+  cmd->add_option("--model", o->models, "NAME=FILE: the model of a learned method given by name");
+  return [o] {
+    requireOutputNotInput(o->out, [&] {
+      std::vector<std::string> in = o->schedules;
+      in.push_back(o->instance);
+      return in;
+    }());
+    const Instance instance = readPlannedInstance(o->instance);
+    const auto models = parseModelOptions(o->models);
+    std::vector<ViewedSchedule> schedules;
+    std::map<std::string, int> seen;
+    for (const std::string& arg : o->schedules) {
+      ViewedSchedule v;
+      const auto method = findMethod(arg);
+      if (arg != "-" && !std::filesystem::exists(arg) && method &&
+          method->kind == MethodKind::Constructive) {
+        v.schedule =
+            constructivePolicy(arg, models.count(arg) ? models.at(arg) : "")->schedule(instance);
+        v.label = arg;
+      } else {
+        if (arg != "-" && !std::filesystem::exists(arg))
+          throw InputError(fmt::format(
+              "{}: no such schedule file, and not a constructive method ({})", arg,
+              joinNames(methodNames(MethodKind::Constructive))));
+        ScheduleFile file = readSchedule(arg, instance);
+        v.schedule = std::move(file.schedule);
+        v.label = file.method.empty() ? std::filesystem::path(arg).stem().string() : file.method;
+      }
+      // Two schedules of one method keep apart by their file names.
+      if (seen[v.label]++ > 0) v.label += fmt::format(" ({})", arg);
+      schedules.push_back(std::move(v));
+    }
+    writeFileAtomic(o->out, viewerPage(instance, schedules, o->title));
+    resultStream(o->out) << fmt::format("wrote {} ({} schedule{} of {})\n", o->out,
+                                        schedules.size(), schedules.size() == 1 ? "" : "s",
+                                        instance.name());
     return 0;
   };
 }
