@@ -15,7 +15,9 @@ inline constexpr bool kUnderSanitizer = false;
 
 /// How many seeds a numerical property test runs: `full` in the Release suite, `sanitized`
 /// under AddressSanitizer (which checks memory, not more numerics, and is ~5x slower).
-constexpr int seeds(int full, int sanitized) { return kUnderSanitizer ? sanitized : full; }
+constexpr int seeds(int full, int sanitized) {
+  return kUnderSanitizer ? sanitized : full;
+}
 
 /// A 20 x 20 site with one square obstacle in the middle, 2 agents and 3 tasks; no order
 /// constraints, wide windows. Callers adjust the data, then build the Instance.

@@ -369,7 +369,7 @@ TEST(Bench, AnInfeasibleInstanceIsRecordedAndTheBenchGoesOn) {
   EXPECT_EQ(parseJson(readFile(none.string()), none.string()).at("status"), "infeasible");
   for (const auto& k : keys(dir / "out")) EXPECT_EQ(k.find("impossible"), std::string::npos) << k;
   EXPECT_EQ(runBench(o), 0) << "a resume has nothing left to run";
-  writeBenchReport(o.outDir, paths.front(), o.methods, {});
+  writeBenchReport(o.outDir, paths, o.methods, {});
   const auto summary = parseJson(readFile((dir / "out" / "summary.json").string()), "summary");
   ASSERT_TRUE(summary.contains("skipped"));
   ASSERT_EQ(summary["skipped"].size(), 1u);

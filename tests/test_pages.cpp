@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "headstart/core/files.hpp"
+#include "headstart/render/chart.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -36,7 +38,9 @@ Ran shell(const std::string& cmd) {
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw), out};
 }
 
-Ran cli(const std::string& args) { return shell(std::string(HEADSTART_CLI) + " " + args); }
+Ran cli(const std::string& args) {
+  return shell(std::string(HEADSTART_CLI) + " " + args);
+}
 
 fs::path scratch(const std::string& name) {
   const fs::path dir =
@@ -46,7 +50,9 @@ fs::path scratch(const std::string& name) {
   return dir / name;
 }
 
-bool haveChromium() { return shell("command -v chromium").status == 0; }
+bool haveChromium() {
+  return shell("command -v chromium").status == 0;
+}
 
 struct Page {
   std::string dom;      ///< the document after its scripts ran
@@ -168,9 +174,64 @@ TEST(Pages, TheViewerRefusesWhatItCannotShow) {
   EXPECT_EQ(help.status, 0);
   EXPECT_THAT(help.output, HasSubstr("time slider"));
   // To standard output, with the data in the page.
-  const Ran out =
-      shell("{ " + std::string(HEADSTART_CLI) + " view " + inst.string() + " edf --out - 2>/dev/null; }");
+  const Ran out = shell("{ " + std::string(HEADSTART_CLI) + " view " + inst.string() +
+                        " edf --out - 2>/dev/null; }");
   EXPECT_EQ(out.status, 0);
   EXPECT_THAT(out.output, HasSubstr("\"format\":\"headstart-view\""));
   EXPECT_THAT(out.output, Not(HasSubstr("wrote -")));
+}
+
+TEST(Pages, TheBenchReportLoadsWholeInABrowser) {
+  if (!haveChromium()) GTEST_SKIP() << "chromium is not installed (scripts/install-deps.sh)";
+  const fs::path out = scratch("bench");
+  const Ran bench =
+      cli("bench --generate 2 --agents 3 --tasks 6 --methods baseline,oracle,edf,cedf "
+          "--time-limit 5 --quiet --out " +
+          out.string());
+  ASSERT_EQ(bench.status, 0) << bench.output;
+  const std::string html = headstart::readFile((out / "report.html").string());
+  const Page p = load(out / "report.html");
+  ASSERT_FALSE(p.dom.empty()) << p.console;
+  EXPECT_EQ(consoleErrors(p.console), "");
+  EXPECT_EQ(attribute(p.dom, "body", "data-ready"), "yes");
+  // Every picture the page shows loaded: the charts (time, score, primal gap), the site and
+  // one Gantt chart per method with a start (oracle, edf, cedf).
+  EXPECT_EQ(attribute(p.dom, "body", "data-broken-images"), "");
+  EXPECT_EQ(attribute(p.dom, "body", "data-images"), std::to_string(count(html, "<img ")));
+  EXPECT_EQ(count(html, "<img "), 7u);
+  EXPECT_THAT(p.dom, HasSubstr("the cold solve proves 100% of its runs"));
+  EXPECT_EQ(count(p.dom, "<a href=\"instances/site-"), 2u);  // the per-instance table
+  EXPECT_EQ(count(p.dom, "<a href=\"oracle/site-"), 2u);
+  for (const char* file : {"runs.jsonl", "summary.json", "view.html", "gap.svg"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+
+  // The viewer it links to shows the three starts.
+  const Page v = load(out / "view.html", "#schedule=2");
+  EXPECT_EQ(attribute(v.dom, "body", "data-ready"), "yes");
+  EXPECT_EQ(attribute(v.dom, "body", "data-schedule"), "cedf");
+  EXPECT_EQ(count(v.dom, "<option "), 3u);
+
+  // The test can fail: a missing picture is named.
+  fs::remove(out / "gantt-edf.png");
+  const Page broken = load(out / "report.html");
+  EXPECT_EQ(attribute(broken.dom, "body", "data-broken-images"), "gantt-edf.png");
+}
+
+TEST(Pages, ThePaletteStaysDistinctPastTenColours) {
+  // Agents and series past the tenth get golden-angle hues: no two of the first 30 colours are
+  // alike (Euclidean distance in RGB), and the viewer's script uses the same rule.
+  double closest = 1e9;
+  int a = -1, b = -1;
+  for (int i = 0; i < 30; ++i)
+    for (int j = i + 1; j < 30; ++j) {
+      const headstart::Rgb x = headstart::paletteColor(i), y = headstart::paletteColor(j);
+      const double d = std::hypot(x.r - y.r, x.g - y.g, x.b - y.b);
+      if (d < closest) closest = d, a = i, b = j;
+    }
+  EXPECT_GT(closest, 0.15) << "colours " << a << " and " << b;
+  const headstart::Rgb c11 = headstart::paletteColor(11);
+  for (double v : {c11.r, c11.g, c11.b}) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0);
+  }
 }

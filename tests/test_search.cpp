@@ -150,7 +150,8 @@ TEST(Search, RepairMakesEveryPolicysScheduleFeasible) {
       }
     }
   EXPECT_EQ(repaired, (2 * few + 1) * static_cast<int>(names.size() + 1));
-  EXPECT_GT(wereInfeasible, test::kUnderSanitizer ? 4 : 10);  // the test exercises repair, not only feasible starts
+  EXPECT_GT(wereInfeasible,
+            test::kUnderSanitizer ? 4 : 10);  // the test exercises repair, not only feasible starts
 }
 
 TEST(Search, AnInfeasibleInstanceGetsAClearAnswer) {

@@ -175,6 +175,16 @@ void checkRun(const json& run, const std::string& where) {
       throw InputError(fmt::format("{}: field \"{}\" must be {}, not {}", where, f.key,
                                    kindName(f.kind), describeJson(run.at(f.key))));
   }
+  if (run.contains("incumbents")) {
+    const json& inc = run.at("incumbents");
+    bool ok = inc.is_array();
+    for (std::size_t n = 0; ok && n < inc.size(); ++n)
+      ok =
+          inc[n].is_array() && inc[n].size() == 2 && inc[n][0].is_number() && inc[n][1].is_number();
+    if (!ok)
+      throw InputError(where +
+                       ": field \"incumbents\" must be a list of [seconds, objective] pairs");
+  }
   if (run.contains("primal_gap_at")) {
     const json& gaps = run.at("primal_gap_at");
     if (!gaps.is_object()) throw InputError(where + ": field \"primal_gap_at\" must be an object");
@@ -604,6 +614,13 @@ int runBench(const BenchOptions& options) {
               gaps[fmt::format("{:g}", at)] = gap;
             }
             rec["primal_gap_at"] = gaps;
+            // The incumbent trajectory (seconds from the run's start, objective), for the
+            // report's primal gap over time.
+            json trajectory = json::array();
+            for (const auto& [when, obj] : incumbents)
+              if (std::isfinite(when) && std::isfinite(obj))
+                trajectory.push_back(json::array({when, obj}));
+            rec["incumbents"] = trajectory;
             // A proof the best known solution contradicts: CBC 2.10.8 has been seen to call a
             // start-fed strong-formulation solve optimal above the true optimum (preprocessing
             // and cuts together; docs/benchmarks.md). Such a run is kept, marked, and counted
@@ -766,6 +783,41 @@ json summarizeRuns(const std::vector<json>& runs) {
         toOracle.push_back(censoredTime(*r) / o->second);
     }
     const json* any = list.front();
+    // Primal gap over time (median and quartiles over the runs that kept their incumbents),
+    // on a grid of times from the earliest incumbent to the time limit, spaced by factors.
+    json curve = nullptr;
+    {
+      std::vector<const json*> kept;
+      for (const json* r : list)
+        if (r->contains("incumbents") && r->contains("best_known")) kept.push_back(r);
+      const double limit = any->at("time_limit").get<double>();
+      if (!kept.empty() && limit > 0) {
+        std::vector<double> grid;
+        for (double at = std::min(0.01, limit); at < limit * (1 - 1e-9); at *= 1.25)
+          grid.push_back(at);
+        grid.push_back(limit);
+        json med = json::array(), lo = json::array(), hi = json::array();
+        for (const double at : grid) {
+          std::vector<double> g;
+          for (const json* r : kept) {
+            const double best = r->at("best_known").get<double>();
+            double gap = 1.0;
+            for (const json& e : r->at("incumbents"))
+              if (e[0].get<double>() <= at) {
+                const double obj = e[1].get<double>();
+                gap = std::min(
+                    1.0, std::abs(obj - best) / std::max({std::abs(obj), std::abs(best), 1e-9}));
+              }
+            g.push_back(gap);
+          }
+          med.push_back(median(g));
+          lo.push_back(quantile(g, 0.25));
+          hi.push_back(quantile(g, 0.75));
+        }
+        curve = {
+            {"seconds", grid}, {"median", med}, {"q25", lo}, {"q75", hi}, {"runs", kept.size()}};
+      }
+    }
     // Mean primal gap at each fixed time that every run of the group recorded.
     json gapAt = json::object();
     const json checkpoints = any->value("primal_gap_at", json::object());  // keep it alive
@@ -785,6 +837,8 @@ json summarizeRuns(const std::vector<json>& runs) {
          {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
          {"contradicted_proofs", contradicted},
          {"median_seconds", median(t)},
+         {"q25_seconds", quantile(t, 0.25)},
+         {"q75_seconds", quantile(t, 0.75)},
          {"mean_seconds", mean(t)},
          {"std_seconds", stddev(t)},
          {"median_nodes", median(nodes)},
@@ -801,11 +855,43 @@ json summarizeRuns(const std::vector<json>& runs) {
           startsKnown ? json(static_cast<double>(accepted) / startsKnown) : json(nullptr)},
          {"mean_start_score", startScores.empty() ? json(nullptr) : json(mean(startScores))},
          {"std_start_score", startScores.empty() ? json(nullptr) : json(stddev(startScores))},
+         {"median_start_score", startScores.empty() ? json(nullptr) : json(median(startScores))},
+         {"q25_start_score",
+          startScores.empty() ? json(nullptr) : json(quantile(startScores, 0.25))},
+         {"q75_start_score",
+          startScores.empty() ? json(nullptr) : json(quantile(startScores, 0.75))},
+         {"primal_gap_curve", curve},
          {"mean_final_score", finalScores.empty() ? json(nullptr) : json(mean(finalScores))}});
   }
   std::set<std::string> instances;
   for (const json& r : runs) instances.insert(r.at("fingerprint").get<std::string>());
-  json out = {{"rows", rows}, {"instances", instances.size()}, {"runs", runs.size()}};
+  // Per instance and formulation: each method's median time to proof over the seeds.
+  std::map<std::string, std::map<std::string, std::vector<double>>> perInstance;
+  std::map<std::string, json> instanceInfo;
+  std::vector<std::string> instanceOrder;
+  for (const json& r : runs) {
+    const std::string key =
+        r.at("instance").get<std::string>() + "|" + r.at("formulation").get<std::string>();
+    if (!instanceInfo.count(key)) {
+      instanceOrder.push_back(key);
+      instanceInfo[key] = {{"instance", r.at("instance")},
+                           {"formulation", r.at("formulation")},
+                           {"best_known", r.value("best_known", json(nullptr))}};
+    }
+    perInstance[key][r.at("method").get<std::string>()].push_back(censoredTime(r));
+  }
+  json instanceRows = json::array();
+  for (const auto& key : instanceOrder) {
+    json row = instanceInfo[key];
+    json secs = json::object();
+    for (const auto& [m, ts] : perInstance[key]) secs[m] = median(ts);
+    row["median_seconds"] = secs;
+    instanceRows.push_back(row);
+  }
+  json out = {{"rows", rows},
+              {"instances", instances.size()},
+              {"runs", runs.size()},
+              {"per_instance", instanceRows}};
   if (!runs.empty())
     out["provenance"] = {{"commit", runs.front().value("commit", "")},
                          {"cpu", runs.front().value("cpu", "")},

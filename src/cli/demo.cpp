@@ -142,8 +142,7 @@ Command addDemo(CLI::App& app) {
         "{} solver seeds, {} s limit\n",
         preset.instances, preset.agents, preset.tasks, preset.runs, preset.timeLimitSeconds);
     runBench(bench);
-    const std::string report =
-        writeBenchReport(bench.outDir, bench.instancePaths.front(), bench.methods);
+    const std::string report = writeBenchReport(bench.outDir, bench.instancePaths, bench.methods);
     std::cout << "\n"
               << readFile((dir / "bench" / "summary.md").string()) << "\nreport:   " << report
               << "\n";

@@ -132,34 +132,41 @@ Command addImport(CLI::App& app) {
 }
 
 Command addRender(CLI::App& app) {
-  auto* cmd = app.add_subcommand("render", "draw a site, its paths and optionally a schedule");
+  auto* cmd = app.add_subcommand(
+      "render",
+      "draw a site (legend, scale bar) and optionally a schedule's routes and Gantt chart");
   struct Opts {
-    std::string instance, schedule, out;
+    std::string instance, schedule, out, title;
     int width = 1100;
-    bool noPaths = false;
+    bool noPaths = false, allPaths = false, ganttOnly = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
   cmd->add_option("--schedule", o->schedule, "schedule file: adds routes and a Gantt chart");
   cmd->add_option("--out", o->out, "picture: .svg, .png or .pdf")->required();
-  cmd->add_option("--width", o->width, "width in pixels")
+  cmd->add_option("--width", o->width, "width in pixels (labels scale with it)")
       ->check(CLI::Range(200, 10000))
       ->capture_default_str();
-  cmd->add_flag("--no-paths", o->noPaths, "leave out the planned paths");
+  cmd->add_option("--title", o->title, "title (default: the instance's name and sizes)");
+  cmd->add_flag("--no-paths", o->noPaths, "with --schedule: leave out the routes");
+  cmd->add_flag("--all-paths", o->allPaths,
+                "without --schedule: draw every planned task-to-task path, faintly");
+  cmd->add_flag("--gantt-only", o->ganttOnly, "with --schedule: only the Gantt chart");
   return [o] {
     const Instance instance = readInstance(o->instance);
     RenderOptions options;
     options.widthPixels = o->width;
     options.showPaths = !o->noPaths;
+    options.allPaths = o->allPaths;
+    options.title = o->title;
     std::optional<ScheduleFile> schedule;
-    std::vector<std::string> violations;
     if (!o->schedule.empty()) {
       schedule = readSchedule(o->schedule, instance);
       options.schedule = &schedule->schedule;
-      const ValidationReport report = validateSchedule(instance, schedule->schedule);
-      for (const auto& t : report.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
-      options.violations = &violations;
+      options.method = schedule->method;
     }
+    if (o->ganttOnly && !schedule) throw InputError("render: --gantt-only needs --schedule FILE");
+    options.ganttOnly = o->ganttOnly;
     renderInstance(instance, o->out, options);
     std::cout << "wrote " << o->out << "\n";
     return 0;
@@ -206,9 +213,9 @@ Command addView(CLI::App& app) {
         v.label = arg;
       } else {
         if (arg != "-" && !std::filesystem::exists(arg))
-          throw InputError(fmt::format(
-              "{}: no such schedule file, and not a constructive method ({})", arg,
-              joinNames(methodNames(MethodKind::Constructive))));
+          throw InputError(
+              fmt::format("{}: no such schedule file, and not a constructive method ({})", arg,
+                          joinNames(methodNames(MethodKind::Constructive))));
         ScheduleFile file = readSchedule(arg, instance);
         v.schedule = std::move(file.schedule);
         v.label = file.method.empty() ? std::filesystem::path(arg).stem().string() : file.method;

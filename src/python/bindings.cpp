@@ -211,12 +211,9 @@ void renderTo(const InstancePtr& inst, const std::string& path,
   o.widthPixels = width;
   o.showPaths = paths;
   o.title = title;
-  std::vector<std::string> violations;
   if (schedule) {
+    requireTravel(inst);
     o.schedule = &*schedule;
-    const ValidationReport rep = validateSchedule(requireTravel(inst), *schedule);
-    for (const auto& t : rep.tasks) violations.push_back(t.feasible ? "" : t.reasons.front());
-    o.violations = &violations;
   }
   renderInstance(*inst, path, o);
 }
@@ -844,7 +841,7 @@ PYBIND11_MODULE(_headstart, m) {
           py::gil_scoped_release release;
           ran = runBench(b);
         }
-        const std::string report = writeBenchReport(out, instances.front(), b.methods, b.models);
+        const std::string report = writeBenchReport(out, instances, b.methods, b.models);
         py::dict d;
         d["runs_done"] = ran;
         d["report"] = report;

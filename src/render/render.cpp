@@ -1,57 +1,29 @@
 #include "headstart/render/render.hpp"
 
-#include <cairo-pdf.h>
-#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <numbers>
 #include <stdexcept>
 
 #include "headstart/core/error.hpp"
 #include "headstart/motion/planner.hpp"
+#include "headstart/render/chart.hpp"
+#include "headstart/schedule/validator.hpp"
 #include "picture.hpp"
 
 namespace headstart {
 
 namespace {
 
-struct Rgb {
-  double r, g, b;
-};
-
-Rgb agentColor(int i) {
-  // A qualitative palette that stays readable on white.
-  static const Rgb palette[] = {{0.12, 0.47, 0.71}, {1.00, 0.50, 0.05}, {0.17, 0.63, 0.17},
-                                {0.84, 0.15, 0.16}, {0.58, 0.40, 0.74}, {0.55, 0.34, 0.29},
-                                {0.89, 0.47, 0.76}, {0.50, 0.50, 0.50}, {0.74, 0.74, 0.13},
-                                {0.09, 0.75, 0.81}};
-  return palette[i % 10];
-}
-
-class Canvas {
- public:
-  Canvas(cairo_t* cr, const Instance& instance, double x0, double y0, double scale)
-      : cr_(cr), height_(instance.data().siteHeightMeters), x0_(x0), y0_(y0), scale_(scale) {}
-  double x(double mx) const { return x0_ + mx * scale_; }
-  double y(double my) const { return y0_ + (height_ - my) * scale_; }
-  void moveTo(Point p) { cairo_move_to(cr_, x(p.x), y(p.y)); }
-  void lineTo(Point p) { cairo_line_to(cr_, x(p.x), y(p.y)); }
-  void polyline(const std::vector<Point>& pts) {
-    if (pts.empty()) return;
-    moveTo(pts.front());
-    for (std::size_t i = 1; i < pts.size(); ++i) lineTo(pts[i]);
-  }
-  double scale() const { return scale_; }
-
- private:
-  cairo_t* cr_;
-  double height_, x0_, y0_, scale_;
-};
+constexpr Rgb kOrderColor{0.85, 0.33, 0.10};
+constexpr Rgb kBuilding{0.45, 0.47, 0.52};
+constexpr Rgb kStockpile{0.80, 0.66, 0.42};
+constexpr Rgb kOther{0.60, 0.60, 0.60};
+constexpr Rgb kViolation{0.90, 0.0, 0.0};
 
 void setColor(cairo_t* cr, Rgb c, double alpha = 1.0) {
   cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha);
@@ -63,11 +35,15 @@ void text(cairo_t* cr, double px, double py, const std::string& s, double size) 
   cairo_show_text(cr, s.c_str());
 }
 
-void arrow(cairo_t* cr, double x1, double y1, double x2, double y2, double head) {
+double textWidth(cairo_t* cr, const std::string& s, double size) {
+  cairo_set_font_size(cr, size);
+  cairo_text_extents_t ext;
+  cairo_text_extents(cr, s.c_str(), &ext);
+  return ext.x_advance;
+}
+
+void arrowHead(cairo_t* cr, double x1, double y1, double x2, double y2, double head) {
   const double a = std::atan2(y2 - y1, x2 - x1);
-  cairo_move_to(cr, x1, y1);
-  cairo_line_to(cr, x2, y2);
-  cairo_stroke(cr);
   cairo_move_to(cr, x2, y2);
   cairo_line_to(cr, x2 - head * std::cos(a - 0.4), y2 - head * std::sin(a - 0.4));
   cairo_line_to(cr, x2 - head * std::cos(a + 0.4), y2 - head * std::sin(a + 0.4));
@@ -75,9 +51,104 @@ void arrow(cairo_t* cr, double x1, double y1, double x2, double y2, double head)
   cairo_fill(cr);
 }
 
-void drawSite(cairo_t* cr, const Instance& inst, Canvas& cv, const RenderOptions& opt) {
+void arrow(cairo_t* cr, double x1, double y1, double x2, double y2, double head) {
+  cairo_move_to(cr, x1, y1);
+  cairo_line_to(cr, x2, y2);
+  cairo_stroke(cr);
+  arrowHead(cr, x1, y1, x2, y2, head);
+}
+
+void triangle(cairo_t* cr, double cx, double top, double size) {
+  cairo_move_to(cr, cx, top);
+  cairo_line_to(cr, cx + size * 0.6, top + size);
+  cairo_line_to(cr, cx - size * 0.6, top + size);
+  cairo_close_path(cr);
+  cairo_fill(cr);
+}
+
+Rgb obstacleColor(ObstacleKind k) {
+  return k == ObstacleKind::Building    ? kBuilding
+         : k == ObstacleKind::Stockpile ? kStockpile
+                                        : kOther;
+}
+
+class Canvas {
+ public:
+  Canvas(const Instance& instance, double x0, double y0, double scale)
+      : height_(instance.data().siteHeightMeters), x0_(x0), y0_(y0), scale_(scale) {}
+  double x(double mx) const { return x0_ + mx * scale_; }
+  double y(double my) const { return y0_ + (height_ - my) * scale_; }
+  void polyline(cairo_t* cr, const std::vector<Point>& pts) const {
+    if (pts.empty()) return;
+    cairo_move_to(cr, x(pts.front().x), y(pts.front().y));
+    for (std::size_t i = 1; i < pts.size(); ++i) cairo_line_to(cr, x(pts[i].x), y(pts[i].y));
+  }
+  double scale() const { return scale_; }
+
+ private:
+  double height_, x0_, y0_, scale_;
+};
+
+struct Rect {
+  double x0, y0, x1, y1;
+  double overlap(const Rect& o) const {
+    const double w = std::min(x1, o.x1) - std::max(x0, o.x0);
+    const double h = std::min(y1, o.y1) - std::max(y0, o.y0);
+    return w > 0 && h > 0 ? w * h : 0.0;
+  }
+};
+
+// Greedy label placement: each label takes the first of eight places around its anchor that
+// overlaps nothing placed so far (markers and labels), else the one that overlaps least.
+class LabelPlacer {
+ public:
+  LabelPlacer(cairo_t* cr, Rect bounds) : cr_(cr), bounds_(bounds) {}
+  void block(Rect r) { taken_.push_back(r); }
+  /// Places a block of lines (the first `size`, the rest `size2`) next to (ax, ay), a marker of
+  /// half-size `gap`; returns the top-left corner chosen.
+  void place(double ax, double ay, double gap, const std::vector<std::string>& lines, double size,
+             double size2, Rgb first, Rgb rest) {
+    double w = 0;
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      w = std::max(w, textWidth(cr_, lines[i], i ? size2 : size));
+    const double h = size + static_cast<double>(lines.size() - 1) * (size2 + 1);
+    const std::pair<double, double> offsets[] = {
+        {gap + 2, -h / 2},   {-gap - 2 - w, -h / 2},   {-w / 2, -gap - 2 - h}, {-w / 2, gap + 2},
+        {gap + 2, -gap - h}, {-gap - 2 - w, -gap - h}, {gap + 2, gap},         {-gap - 2 - w, gap}};
+    Rect best{};
+    double bestOverlap = INFINITY;
+    for (const auto& [dx, dy] : offsets) {
+      Rect r{ax + dx, ay + dy, ax + dx + w, ay + dy + h};
+      double o = 0;
+      for (const Rect& t : taken_) o += t.overlap(r);
+      // Leaving the picture counts as overlapping.
+      o += (r.x1 - r.x0) * (r.y1 - r.y0) - Rect{r}.overlap(bounds_);
+      if (o < bestOverlap) bestOverlap = o, best = r;
+      if (o <= 0) break;
+    }
+    taken_.push_back(best);
+    double y = best.y0 + size * 0.85;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      setColor(cr_, i ? rest : first);
+      text(cr_, best.x0, y, lines[i], i ? size2 : size);
+      y += size2 + 1;
+    }
+  }
+
+ private:
+  cairo_t* cr_;
+  Rect bounds_;
+  std::vector<Rect> taken_;
+};
+
+struct Layout {
+  double width, margin, font, titleHeight, mapTop, scale, mapHeight, legendTop, legendHeight,
+      ganttTop, ganttHeight, rowHeight, height;
+};
+
+void drawSite(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout& L,
+              const RenderOptions& opt, const ValidationReport* report) {
   const auto& d = inst.data();
-  // Site.
   cairo_set_source_rgb(cr, 0.97, 0.97, 0.95);
   cairo_rectangle(cr, cv.x(0), cv.y(d.siteHeightMeters), d.siteWidthMeters * cv.scale(),
                   d.siteHeightMeters * cv.scale());
@@ -86,185 +157,410 @@ void drawSite(cairo_t* cr, const Instance& inst, Canvas& cv, const RenderOptions
   cairo_set_line_width(cr, 1.5);
   cairo_stroke(cr);
 
-  // Planned paths: every task-to-task path of the smallest footprint, faintly, or the routes.
-  if (opt.showPaths && inst.hasTravel()) {
-    cairo_set_line_width(cr, 1.0);
-    if (!opt.schedule) {
+  const double f = L.font;
+  if (inst.hasTravel()) {
+    if (!opt.schedule && opt.allPaths) {
       int smallest = 0;
       const auto& radii = inst.travel().footprintRadiiMeters;
-      for (int f = 1; f < static_cast<int>(radii.size()); ++f)
-        if (radii[f] < radii[smallest]) smallest = f;
+      for (int r = 1; r < static_cast<int>(radii.size()); ++r)
+        if (radii[r] < radii[smallest]) smallest = r;
       int agent = 0;
       while (agent < inst.numAgents() && inst.travel().agentFootprint[agent] != smallest) ++agent;
       setColor(cr, {0.2, 0.4, 0.8}, 0.10);
+      cairo_set_line_width(cr, 1.0);
       for (int j = 0; j < inst.numTasks(); ++j)
         for (int k = j + 1; k < inst.numTasks(); ++k) {
-          cv.polyline(travelPath(inst, agent, j, k));
+          cv.polyline(cr, travelPath(inst, agent, j, k));
           cairo_stroke(cr);
         }
-    } else {
+    } else if (opt.schedule && opt.showPaths) {
       const auto seqs = agentSequences(*opt.schedule, inst.numAgents());
-      cairo_set_line_width(cr, 2.2);
+      cairo_set_line_width(cr, std::max(1.6, f / 5));
       for (int i = 0; i < inst.numAgents(); ++i) {
         if (seqs[i].empty()) continue;
-        setColor(cr, agentColor(i), 0.85);
+        setColor(cr, paletteColor(i), 0.85);
         std::vector<Point> route = startPath(inst, i, seqs[i][0]);
         for (std::size_t s = 1; s < seqs[i].size(); ++s) {
           auto leg = travelPath(inst, i, seqs[i][s - 1], seqs[i][s]);
           route.insert(route.end(), leg.begin() + (leg.empty() ? 0 : 1), leg.end());
         }
-        cv.polyline(route);
+        cv.polyline(cr, route);
         cairo_stroke(cr);
       }
     }
   }
 
-  // Obstacles.
+  LabelPlacer labels(cr, {cv.x(0), cv.y(d.siteHeightMeters), cv.x(d.siteWidthMeters), cv.y(0)});
   for (const Obstacle& ob : d.obstacles) {
-    if (ob.kind == ObstacleKind::Building)
-      cairo_set_source_rgb(cr, 0.45, 0.47, 0.52);
-    else if (ob.kind == ObstacleKind::Stockpile)
-      cairo_set_source_rgb(cr, 0.80, 0.66, 0.42);
-    else
-      cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
-    cv.polyline(ob.polygon);
+    setColor(cr, obstacleColor(ob.kind));
+    cv.polyline(cr, ob.polygon);
     cairo_close_path(cr);
     cairo_fill_preserve(cr);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
     cairo_set_line_width(cr, 1.0);
     cairo_stroke(cr);
     const Box b = boundingBox(ob.polygon);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    text(cr, cv.x((b.minX + b.maxX) / 2) - 6, cv.y((b.minY + b.maxY) / 2) + 4, ob.id, 11);
+    const double w = textWidth(cr, ob.id, f * 0.9);
+    if (w < (b.maxX - b.minX) * cv.scale()) {  // the id inside, when it fits
+      cairo_set_source_rgb(cr, 1, 1, 1);
+      text(cr, cv.x((b.minX + b.maxX) / 2) - w / 2, cv.y((b.minY + b.maxY) / 2) + f * 0.35, ob.id,
+           f * 0.9);
+    }
   }
 
-  // Order constraints as arrows.
-  cairo_set_line_width(cr, 1.6);
+  cairo_set_line_width(cr, std::max(1.2, f / 7));
   for (const OrderConstraint& oc : d.order) {
     const Point a = d.tasks[oc.before].location, b = d.tasks[oc.after].location;
     const double len = distance(a, b);
     if (len <= 0) continue;
-    const double shrink = std::min(0.45, 1.8 / len);
-    setColor(cr, {0.85, 0.33, 0.10}, 0.9);
+    const double shrink = std::min(0.45, (f * 0.8 / cv.scale()) / len);
+    setColor(cr, kOrderColor, 0.9);
     arrow(cr, cv.x(a.x + (b.x - a.x) * shrink), cv.y(a.y + (b.y - a.y) * shrink),
-          cv.x(b.x - (b.x - a.x) * shrink), cv.y(b.y - (b.y - a.y) * shrink), 9);
+          cv.x(b.x - (b.x - a.x) * shrink), cv.y(b.y - (b.y - a.y) * shrink), f * 0.8);
   }
 
-  // Tasks with their windows.
+  // Markers first (labels must avoid them), then the labels.
+  const double half = std::max(3.5, f * 0.4);
   for (int k = 0; k < inst.numTasks(); ++k) {
-    const Task& t = inst.task(k);
-    const double px = cv.x(t.location.x), py = cv.y(t.location.y);
-    Rgb fill{0.1, 0.1, 0.1};
-    if (opt.schedule && opt.schedule->tasks[k].agent >= 0)
-      fill = agentColor(opt.schedule->tasks[k].agent);
-    setColor(cr, fill);
-    cairo_rectangle(cr, px - 4.5, py - 4.5, 9, 9);
+    const Point p = inst.task(k).location;
+    const double px = cv.x(p.x), py = cv.y(p.y);
+    const bool assigned = opt.schedule && opt.schedule->tasks[k].agent >= 0;
+    setColor(cr, assigned ? paletteColor(opt.schedule->tasks[k].agent) : Rgb{0.1, 0.1, 0.1});
+    cairo_rectangle(cr, px - half, py - half, 2 * half, 2 * half);
     cairo_fill(cr);
-    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-    text(cr, px + 6, py - 3, t.id, 11);
-    cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
-    text(cr, px + 6, py + 9, fmt::format("[{:.0f}, {:.0f}]", t.releaseSeconds, t.deadlineSeconds),
-         9);
+    if (report && !report->tasks[k].feasible) {
+      setColor(cr, kViolation);
+      cairo_set_line_width(cr, 2.2);
+      cairo_rectangle(cr, px - half - 2, py - half - 2, 2 * half + 4, 2 * half + 4);
+      cairo_stroke(cr);
+    }
+    labels.block({px - half, py - half, px + half, py + half});
   }
-
-  // Agents: footprint to scale (at least a few pixels), id and speed.
   for (int i = 0; i < inst.numAgents(); ++i) {
     const Agent& a = inst.agent(i);
     const double px = cv.x(a.start.x), py = cv.y(a.start.y);
-    setColor(cr, agentColor(i));
-    cairo_arc(cr, px, py, std::max(4.0, a.radiusMeters * cv.scale()), 0, 2 * std::numbers::pi);
+    const double r = std::max(half, a.radiusMeters * cv.scale());
+    setColor(cr, paletteColor(i));
+    cairo_arc(cr, px, py, r, 0, 2 * std::numbers::pi);
     cairo_fill(cr);
-    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-    text(cr, px + 7, py + 4, fmt::format("{} ({:.2f} m/s)", a.id, a.speedMps), 10);
+    labels.block({px - r, py - r, px + r, py + r});
+  }
+  for (int k = 0; k < inst.numTasks(); ++k) {
+    const Task& t = inst.task(k);
+    const bool bad = report && !report->tasks[k].feasible;
+    labels.place(cv.x(t.location.x), cv.y(t.location.y), half,
+                 {t.id + (bad ? " !" : ""),
+                  fmt::format("[{:.0f}, {:.0f}] s", t.releaseSeconds, t.deadlineSeconds)},
+                 f, f * 0.8, bad ? kViolation : Rgb{0.1, 0.1, 0.1}, {0.35, 0.35, 0.35});
+  }
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    const Agent& a = inst.agent(i);
+    labels.place(cv.x(a.start.x), cv.y(a.start.y), std::max(half, a.radiusMeters * cv.scale()),
+                 {fmt::format("{} {:.2f} m/s", a.id, a.speedMps)}, f * 0.9, f * 0.9,
+                 {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1});
   }
 }
 
-void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt, double x0, double y0,
-               double width, double rowHeight) {
-  const Schedule& s = *opt.schedule;
-  double horizon = std::max(inst.latestDeadline(), makespan(s));
-  if (horizon <= 0) horizon = 1;
-  const double labelWidth = 60;
-  const double scale = (width - labelWidth - 10) / horizon;
+// A scale bar of a round length near a fifth of the site's width, and the site's size.
+void drawScaleBar(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout& L) {
+  const double target = inst.data().siteWidthMeters / 5;
+  const double m = std::pow(10.0, std::floor(std::log10(target)));
+  double len = m;
+  for (double f : {1.0, 2.0, 5.0, 10.0})
+    if (f * m <= target) len = f * m;
+  const double y = L.legendTop + L.font * 0.6, x0 = cv.x(0);
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-  text(cr, x0, y0 - 8, fmt::format("Gantt chart (makespan {:.1f} s)", makespan(s)), 13);
-  for (int i = 0; i < inst.numAgents(); ++i) {
-    const double ry = y0 + i * rowHeight;
-    cairo_set_source_rgb(cr, i % 2 ? 0.96 : 0.92, i % 2 ? 0.96 : 0.92, i % 2 ? 0.96 : 0.92);
-    cairo_rectangle(cr, x0 + labelWidth, ry, width - labelWidth - 10, rowHeight);
+  cairo_set_line_width(cr, 2.5);
+  cairo_move_to(cr, x0, y);
+  cairo_line_to(cr, x0 + len * cv.scale(), y);
+  cairo_stroke(cr);
+  for (double at : {0.0, len * cv.scale()}) {
+    cairo_move_to(cr, x0 + at, y - 4);
+    cairo_line_to(cr, x0 + at, y + 4);
+    cairo_stroke(cr);
+  }
+  text(cr, x0 + len * cv.scale() + 6, y + L.font * 0.35,
+       fmt::format("{:g} m (site {:g} m x {:g} m)", len, inst.data().siteWidthMeters,
+                   inst.data().siteHeightMeters),
+       L.font * 0.9);
+}
+
+// The key: one entry per kind of mark, wrapping at the picture's width.
+void drawLegend(cairo_t* cr, const Layout& L, const RenderOptions& opt) {
+  const double f = L.font * 0.9, right = L.width - L.margin;
+  double x = L.margin, y = L.legendTop + L.font * 2.2;
+  auto entry = [&](const std::string& name, auto&& swatch) {
+    const double w = 26 + textWidth(cr, name, f);
+    if (x + w > right && x > L.margin) x = L.margin, y += f * 1.6;
+    swatch(x, y - f * 0.35);
+    cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+    text(cr, x + 22, y, name, f);
+    x += w + 14;
+  };
+  auto square = [&](Rgb c) {
+    return [&, c](double sx, double sy) {
+      setColor(cr, c);
+      cairo_rectangle(cr, sx, sy - f * 0.45, f * 0.9, f * 0.9);
+      cairo_fill(cr);
+    };
+  };
+  entry("building", square(kBuilding));
+  entry("stockpile", square(kStockpile));
+  entry(opt.schedule ? "task, its agent's colour; [release, deadline] s"
+                     : "task; [release, deadline] s",
+        square(opt.schedule ? paletteColor(0) : Rgb{0.1, 0.1, 0.1}));
+  entry("order constraint (before -> after)", [&](double sx, double sy) {
+    setColor(cr, kOrderColor);
+    cairo_set_line_width(cr, 1.6);
+    arrow(cr, sx, sy, sx + 16, sy, f * 0.6);
+  });
+  entry("agent at its start, footprint to scale", [&](double sx, double sy) {
+    setColor(cr, paletteColor(1));
+    cairo_arc(cr, sx + 7, sy, f * 0.45, 0, 2 * std::numbers::pi);
     cairo_fill(cr);
-    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-    text(cr, x0, ry + rowHeight * 0.65, inst.agent(i).id, 11);
+  });
+  if (opt.schedule) {
+    entry("route along the planned paths", [&](double sx, double sy) {
+      setColor(cr, paletteColor(2));
+      cairo_set_line_width(cr, 2.2);
+      cairo_move_to(cr, sx, sy);
+      cairo_line_to(cr, sx + 16, sy);
+      cairo_stroke(cr);
+    });
+    entry("violated (red edge, !)", [&](double sx, double sy) {
+      setColor(cr, kViolation);
+      cairo_set_line_width(cr, 2.0);
+      cairo_rectangle(cr, sx, sy - f * 0.45, f * 0.9, f * 0.9);
+      cairo_stroke(cr);
+    });
+  } else if (opt.allPaths) {
+    entry("planned path (smallest footprint)", [&](double sx, double sy) {
+      setColor(cr, {0.2, 0.4, 0.8}, 0.5);
+      cairo_set_line_width(cr, 1.5);
+      cairo_move_to(cr, sx, sy);
+      cairo_line_to(cr, sx + 16, sy);
+      cairo_stroke(cr);
+    });
   }
-  for (int k = 0; k < inst.numTasks(); ++k) {
-    const ScheduledTask& t = s.tasks[k];
-    if (t.agent < 0) continue;
-    const double ry = y0 + t.agent * rowHeight;
-    const bool bad = opt.violations && !(*opt.violations)[k].empty();
-    setColor(cr, agentColor(t.agent), 0.85);
-    cairo_rectangle(cr, x0 + labelWidth + t.start * scale, ry + 3, (t.finish - t.start) * scale,
-                    rowHeight - 6);
-    cairo_fill_preserve(cr);
-    if (bad) {
-      cairo_set_source_rgb(cr, 0.9, 0.0, 0.0);
-      cairo_set_line_width(cr, 2.5);
-    } else {
-      cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-      cairo_set_line_width(cr, 0.8);
+}
+
+void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
+               const ValidationReport& report, const Layout& L) {
+  const Schedule& s = *opt.schedule;
+  const double ms = makespan(s);
+  double horizon = std::max(inst.latestDeadline(), std::isfinite(ms) ? ms : 0.0);
+  if (horizon <= 0) horizon = 1;
+  const double f = L.font, x0 = L.margin, width = L.width - 2 * L.margin, rowH = L.rowHeight;
+  double labelWidth = 0;
+  for (int i = 0; i < inst.numAgents(); ++i)
+    labelWidth = std::max(labelWidth, textWidth(cr, inst.agent(i).id, f));
+  labelWidth += 12;
+  const double plotW = width - labelWidth - 10, scale = plotW / horizon;
+  const double top = L.ganttTop + f * 2.4;
+  auto gx = [&](double t) { return x0 + labelWidth + t * scale; };
+
+  const int late = inst.numTasks() - report.numFeasible;
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  text(cr, x0, L.ganttTop + f * 1.1,
+       fmt::format("{}{}, makespan {:.1f} s", opt.method.empty() ? "" : opt.method + ": ",
+                   report.feasible
+                       ? "feasible"
+                       : fmt::format("infeasible ({} of {} tasks violated)", late, inst.numTasks()),
+                   ms),
+       f * 1.2);
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    const double ry = top + i * rowH;
+    const double shade = i % 2 ? 0.96 : 0.92;
+    cairo_set_source_rgb(cr, shade, shade, shade);
+    cairo_rectangle(cr, gx(0), ry, plotW, rowH);
+    cairo_fill(cr);
+    setColor(cr, paletteColor(i));
+    text(cr, x0, ry + rowH * 0.62, inst.agent(i).id, f);
+  }
+  // Time axis: ticks at a round step, grid lines, "time (s)".
+  const double raw = horizon / 8, mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+    if (m * mag <= raw * 1.3) step = m * mag;
+  const double axisY = top + inst.numAgents() * rowH;
+  cairo_set_line_width(cr, 0.6);
+  for (double tick = 0; tick <= horizon + 1e-9; tick += step) {
+    cairo_set_source_rgb(cr, 0.78, 0.78, 0.78);
+    cairo_move_to(cr, gx(tick), top);
+    cairo_line_to(cr, gx(tick), axisY + 4);
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    const std::string label = fmt::format("{:g}", tick);
+    text(cr, gx(tick) - textWidth(cr, label, f * 0.85) / 2, axisY + f * 1.2, label, f * 0.85);
+  }
+  text(cr, gx(horizon / 2) - textWidth(cr, "time (s)", f) / 2, axisY + f * 2.5, "time (s)", f);
+
+  const auto seqs = agentSequences(s, inst.numAgents());
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    const double ry = top + i * rowH;
+    double freeAt = 0.0;
+    int prev = -1;
+    for (const int k : seqs[i]) {
+      const ScheduledTask& t = s.tasks[k];
+      const Task& task = inst.task(k);
+      // The window, as a thin bar along the row's foot.
+      cairo_set_source_rgba(cr, 0.1, 0.1, 0.1, 0.55);
+      cairo_set_line_width(cr, 1.2);
+      cairo_move_to(cr, gx(task.releaseSeconds), ry + rowH - 2);
+      cairo_line_to(cr, gx(task.deadlineSeconds), ry + rowH - 2);
+      cairo_stroke(cr);
+      // Travel (solid, the agent's colour), then waiting (dashed grey).
+      if (inst.hasTravel()) {
+        const double travel =
+            prev < 0 ? inst.travelFromStart(i, k) : inst.travelBetween(i, prev, k);
+        const double arrive = std::isfinite(travel) ? std::min(freeAt + travel, t.start) : t.start;
+        setColor(cr, paletteColor(i));
+        cairo_set_line_width(cr, 2.0);
+        cairo_move_to(cr, gx(freeAt), ry + rowH / 2);
+        cairo_line_to(cr, gx(arrive), ry + rowH / 2);
+        cairo_stroke(cr);
+        if (t.start > arrive + 1e-9) {
+          const double dash[] = {3.0, 3.0};
+          cairo_set_dash(cr, dash, 2, 0);
+          cairo_set_source_rgb(cr, 0.4, 0.4, 0.4);
+          cairo_move_to(cr, gx(arrive), ry + rowH / 2);
+          cairo_line_to(cr, gx(t.start), ry + rowH / 2);
+          cairo_stroke(cr);
+          cairo_set_dash(cr, nullptr, 0, 0);
+        }
+      }
+      const bool bad = !report.tasks[k].feasible;
+      setColor(cr, paletteColor(i), 0.85);
+      cairo_rectangle(cr, gx(t.start), ry + 3, std::max(1.0, (t.finish - t.start) * scale),
+                      rowH - 8);
+      cairo_fill_preserve(cr);
+      if (bad) {
+        setColor(cr, kViolation);
+        cairo_set_line_width(cr, 2.5);
+      } else {
+        cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+        cairo_set_line_width(cr, 0.8);
+      }
+      cairo_stroke(cr);
+      if (bad) {  // shape as well as colour: a triangle over the box's end
+        setColor(cr, kViolation);
+        triangle(cr, gx(t.finish), ry - 1, f * 0.7);
+      }
+      const std::string id = task.id + (bad ? "!" : "");
+      if (textWidth(cr, id, f * 0.8) + 3 < (t.finish - t.start) * scale) {
+        setColor(cr, bad ? Rgb{0.7, 0.0, 0.0} : Rgb{0.05, 0.05, 0.05});
+        text(cr, gx(t.start) + 2, ry + rowH * 0.58, id, f * 0.8);
+      }
+      freeAt = std::max(freeAt, t.finish);
+      prev = k;
     }
-    cairo_stroke(cr);
-    // The task's window as a thin bar under the box.
-    cairo_set_source_rgba(cr, 0.1, 0.1, 0.1, 0.5);
-    cairo_set_line_width(cr, 1.0);
-    const Task& task = inst.task(k);
-    cairo_move_to(cr, x0 + labelWidth + task.releaseSeconds * scale, ry + rowHeight - 2);
-    cairo_line_to(cr, x0 + labelWidth + task.deadlineSeconds * scale, ry + rowHeight - 2);
-    cairo_stroke(cr);
-    cairo_set_source_rgb(cr, bad ? 0.8 : 0.05, 0.05, 0.05);
-    text(cr, x0 + labelWidth + t.start * scale + 2, ry + rowHeight * 0.62,
-         inst.task(k).id + (bad ? "!" : ""), 10);
   }
-  // Time axis.
-  cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-  const double axisY = y0 + inst.numAgents() * rowHeight + 14;
-  const double step = std::pow(10.0, std::floor(std::log10(horizon))) /
-                      (horizon / std::pow(10.0, std::floor(std::log10(horizon))) < 3 ? 4 : 1);
-  for (double tick = 0; tick <= horizon + 1e-9; tick += step)
-    text(cr, x0 + labelWidth + tick * scale - 6, axisY, fmt::format("{:.0f}", tick), 9);
+  if (std::isfinite(ms)) {
+    const double dash[] = {6.0, 3.0};
+    cairo_set_dash(cr, dash, 2, 0);
+    setColor(cr, {0.8, 0.0, 0.0});
+    cairo_set_line_width(cr, 1.5);
+    cairo_move_to(cr, gx(ms), top - 4);
+    cairo_line_to(cr, gx(ms), axisY);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+    const std::string label = fmt::format("makespan {:.1f} s", ms);
+    const double w = textWidth(cr, label, f * 0.85);
+    text(cr, std::min(gx(ms) + 3, x0 + width - w), top - 5, label, f * 0.85);
+  }
+  // The Gantt chart's key.
+  double kx = x0 + labelWidth;
+  const double ky = axisY + f * 4.0;
+  auto key = [&](const std::string& name, auto&& swatch) {
+    swatch(kx, ky - f * 0.35);
+    cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+    text(cr, kx + 22, ky, name, f * 0.85);
+    kx += 40 + textWidth(cr, name, f * 0.85);
+  };
+  key("work", [&](double sx, double sy) {
+    setColor(cr, paletteColor(0), 0.85);
+    cairo_rectangle(cr, sx, sy - f * 0.4, 16, f * 0.8);
+    cairo_fill(cr);
+  });
+  key("travel", [&](double sx, double sy) {
+    setColor(cr, paletteColor(0));
+    cairo_set_line_width(cr, 2);
+    cairo_move_to(cr, sx, sy);
+    cairo_line_to(cr, sx + 16, sy);
+    cairo_stroke(cr);
+  });
+  key("waiting", [&](double sx, double sy) {
+    const double dash[] = {3.0, 3.0};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_source_rgb(cr, 0.4, 0.4, 0.4);
+    cairo_set_line_width(cr, 2);
+    cairo_move_to(cr, sx, sy);
+    cairo_line_to(cr, sx + 16, sy);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+  });
+  key("window [release, deadline]", [&](double sx, double sy) {
+    cairo_set_source_rgba(cr, 0.1, 0.1, 0.1, 0.55);
+    cairo_set_line_width(cr, 1.2);
+    cairo_move_to(cr, sx, sy + f * 0.4);
+    cairo_line_to(cr, sx + 16, sy + f * 0.4);
+    cairo_stroke(cr);
+  });
+  key("violated", [&](double sx, double sy) {
+    setColor(cr, kViolation);
+    triangle(cr, sx + 8, sy - f * 0.4, f * 0.8);
+  });
 }
 
 }  // namespace
 
 void renderInstance(const Instance& given, const std::string& path, const RenderOptions& opt) {
-  const Instance inst = opt.showPaths && given.hasTravel() && !given.travel().pathsStored
-                            ? withStoredPaths(given)
-                            : given;
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext != ".svg" && ext != ".png" && ext != ".pdf")
     throw InputError(path + ": unknown picture format \"" + ext + "\" (use .svg, .png or .pdf)");
-  const auto& d = inst.data();
-  const double margin = 30, titleHeight = 30;
-  const double width = opt.widthPixels;
-  const double scale = (width - 2 * margin) / d.siteWidthMeters;
-  const double mapHeight = d.siteHeightMeters * scale;
-  const double rowHeight = 22;
-  const double ganttHeight = opt.schedule ? 50 + inst.numAgents() * rowHeight + 20 : 0;
-  const double height = titleHeight + mapHeight + 2 * margin + ganttHeight;
+  if (opt.ganttOnly && !opt.schedule)
+    throw std::invalid_argument("renderInstance: a Gantt chart needs a schedule");
+  if (opt.schedule && static_cast<int>(opt.schedule->tasks.size()) != given.numTasks())
+    throw std::invalid_argument("renderInstance: the schedule has another number of tasks");
+  const bool needPaths = given.hasTravel() && !given.travel().pathsStored && !opt.ganttOnly &&
+                         (opt.schedule ? opt.showPaths : opt.allPaths);
+  const Instance inst = needPaths ? withStoredPaths(given) : given;
+  std::optional<ValidationReport> report;
+  if (opt.schedule) report = validateSchedule(inst, *opt.schedule);
 
-  detail::PictureFile picture(path, width, height);
+  const auto& d = inst.data();
+  Layout L{};
+  L.width = opt.widthPixels;
+  L.font = std::clamp(L.width / 100.0, 8.0, 22.0);
+  L.margin = std::max(20.0, L.font * 2.5);
+  L.titleHeight = opt.ganttOnly ? 0 : L.font * 2.6;
+  L.mapTop = L.margin + L.titleHeight;
+  L.scale = (L.width - 2 * L.margin) / d.siteWidthMeters;
+  L.mapHeight = opt.ganttOnly ? 0 : d.siteHeightMeters * L.scale;
+  L.legendTop = L.mapTop + L.mapHeight + L.font;
+  L.legendHeight = opt.ganttOnly ? 0 : L.font * (opt.schedule ? 6.5 : 5.0);
+  L.rowHeight = std::max(18.0, L.font * 2.0);
+  L.ganttTop = opt.ganttOnly ? L.margin * 0.6 : L.legendTop + L.legendHeight;
+  L.ganttHeight = opt.schedule ? L.font * 9 + inst.numAgents() * L.rowHeight : 0;
+  L.height = L.ganttTop + L.ganttHeight + L.margin * 0.5;
+  if (opt.ganttOnly) L.legendTop = L.ganttTop;
+
+  detail::PictureFile picture(path, L.width, L.height);
   cairo_t* cr = picture.context();
-  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-  const std::string title =
-      opt.title.empty()
-          ? fmt::format("{}: {} agents, {} tasks, {} obstacles, {} order constraints", d.name,
-                        inst.numAgents(), inst.numTasks(), d.obstacles.size(), d.order.size())
-          : opt.title;
-  text(cr, margin, margin, title, 15);
-  Canvas canvas(cr, inst, margin, margin + titleHeight, scale);
-  drawSite(cr, inst, canvas, opt);
-  if (opt.schedule)
-    drawGantt(cr, inst, opt, margin, margin + titleHeight + mapHeight + 50, width - 2 * margin,
-              rowHeight);
+  if (!opt.ganttOnly) {
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    const std::string title =
+        opt.title.empty()
+            ? fmt::format("{}: {} agents, {} tasks, {} obstacles, {} order constraints", d.name,
+                          inst.numAgents(), inst.numTasks(), d.obstacles.size(), d.order.size())
+            : opt.title;
+    text(cr, L.margin, L.margin + L.font * 0.6, title, L.font * 1.35);
+    const Canvas canvas(inst, L.margin, L.mapTop, L.scale);
+    drawSite(cr, inst, canvas, L, opt, report ? &*report : nullptr);
+    drawScaleBar(cr, inst, canvas, L);
+    drawLegend(cr, L, opt);
+  }
+  if (opt.schedule) drawGantt(cr, inst, opt, *report, L);
   picture.save();
 }
 

@@ -14,7 +14,9 @@ using nlohmann::json;
 
 namespace {
 
-json point(Point p) { return json::array({p.x, p.y}); }
+json point(Point p) {
+  return json::array({p.x, p.y});
+}
 
 json legsOf(const Instance& inst, const Schedule& s, int agent, const std::vector<int>& seq) {
   json legs = json::array();
@@ -100,8 +102,9 @@ json viewerData(const Instance& given, const std::vector<ViewedSchedule>& schedu
   for (const ViewedSchedule& vs : schedules) {
     const Schedule& s = vs.schedule;
     if (static_cast<int>(s.tasks.size()) != inst.numTasks())
-      throw std::invalid_argument(fmt::format("viewer: schedule \"{}\" has {} tasks, the instance {}",
-                                              vs.label, s.tasks.size(), inst.numTasks()));
+      throw std::invalid_argument(
+          fmt::format("viewer: schedule \"{}\" has {} tasks, the instance {}", vs.label,
+                      s.tasks.size(), inst.numTasks()));
     const ValidationReport v = validateSchedule(inst, s);
     json st = json::array();
     for (int k = 0; k < inst.numTasks(); ++k) {
@@ -197,8 +200,8 @@ var BASE = ['#1f77b4','#ff7f0e','#2ca02c','#d62728','#9467bd','#8c564b','#e377c2
 function color(i) {
   if (i < 0) return '#222';
   if (i < BASE.length) return BASE[i];
-  var h = (i * 137.508) % 360, l = [40, 55, 68][i % 3];
-  return 'hsl(' + h.toFixed(1) + ',70%,' + l + '%)';
+  var h = (i * 137.508 + 325) % 360, l = [35, 60, 80][i % 3];
+  return 'hsl(' + h.toFixed(1) + ',90%,' + l + '%)';
 }
 function fmt(x, d) { return x === null || x === undefined ? '-' : Number(x).toFixed(d === undefined ? 1 : d); }
 function sy(y) { return H - y; }  // site metres, y up -> SVG y down
@@ -535,7 +538,8 @@ std::string viewerPage(const Instance& instance, const std::vector<ViewedSchedul
       "<span><i class=\"sw\" style=\"background:#cca96b\"></i>stockpile</span>"
       "<span><i class=\"sw\" style=\"background:#fff\"></i>task (coloured by its agent; red "
       "edge: violated)</span><span style=\"color:#d9541a\">&rarr; order constraint</span>"
-      "<span>&#9679; agent at the slider's time (dashed ring: its start)</span><span>Gantt: box = work, line = travel, "
+      "<span>&#9679; agent at the slider's time (dashed ring: its start)</span><span>Gantt: box = "
+      "work, line = travel, "
       "dashes = waiting, bar below = window, &#9650; = violation</span></div>\n"
       "<div id=\"main\"><svg id=\"map\" xmlns=\"http://www.w3.org/2000/svg\" "
       "width=\"640\"></svg>\n"

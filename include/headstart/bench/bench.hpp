@@ -97,11 +97,15 @@ double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, 
 
 namespace headstart {
 
-/// Writes the report of a bench folder: summary.md and summary.json, bar charts of time and
-/// score with error bars (time.svg/png, score.svg/png), the site of `exampleInstancePath` with
-/// its planned paths (site.png), each method's schedule on it as a Gantt chart, and
-/// report.html tying them together. Returns the path of report.html.
-std::string writeBenchReport(const std::string& outDir, const std::string& exampleInstancePath,
+/// Writes the report of a bench folder: summary.md and summary.json, charts of the median
+/// time to proof and start score with interquartile whiskers (time.svg/png, score.svg/png)
+/// and of the primal gap over time (gap.svg/png), the site of the first instance
+/// (site.png) beside each method's start on it as a Gantt chart, the interactive viewer of
+/// those starts (view.html), and report.html tying them together: a headline sentence, the
+/// summary, primal-gap and per-instance tables, links to the files. `instancePaths` are the
+/// bench's instances (the first is the example). Returns the path of report.html.
+std::string writeBenchReport(const std::string& outDir,
+                             const std::vector<std::string>& instancePaths,
                              const std::vector<BenchMethod>& methods,
                              const std::map<std::string, std::string>& models = {});
 

@@ -1,5 +1,6 @@
-// Bar charts with error bars (mean and standard deviation per category), drawn with Cairo as
-// SVG, PNG or PDF: the paper's Fig. 3 (optimisation time) and Fig. 4 (quality score).
+// Charts drawn with Cairo as SVG, PNG or PDF (by extension), written atomically: bar charts
+// with whiskers (the paper's Fig. 3, optimisation time, and Fig. 4, quality score, as
+// medians with interquartile ranges) and line charts with bands (primal gap over time).
 #pragma once
 
 #include <string>
@@ -8,20 +9,46 @@
 namespace headstart {
 
 struct BarSeries {
-  std::string name;            ///< legend entry (e.g. a formulation)
-  std::vector<double> means;   ///< one per category; NaN leaves a gap
-  std::vector<double> errors;  ///< standard deviations, same length
+  std::string name;           ///< legend entry (e.g. a formulation)
+  std::vector<double> value;  ///< bar height, one per category; NaN leaves a gap
+  std::vector<double> low;    ///< whisker ends (e.g. quartiles); NaN or empty: no whisker
+  std::vector<double> high;
 };
 
 struct BarChart {
   std::string title;
   std::string yLabel;
-  std::vector<std::string> categories;  ///< e.g. methods
+  std::string whiskers = "bars: median; whiskers: interquartile range";  ///< the key's text
+  std::vector<std::string> categories;                                   ///< e.g. methods
   std::vector<BarSeries> series;
 };
 
-/// Writes the chart atomically; the format follows the extension (.svg, .png, .pdf).
 void renderBarChart(const BarChart& chart, const std::string& path, int widthPixels = 900,
                     int heightPixels = 500);
+
+struct LineSeries {
+  std::string name;
+  std::vector<double> x, y;       ///< same length
+  std::vector<double> low, high;  ///< a shaded band (empty: none)
+};
+
+struct LineChart {
+  std::string title, xLabel, yLabel;
+  bool logX = false;  ///< a logarithmic x axis (x must be > 0)
+  double yMin = 0.0;  ///< the y axis's range; NaN yMax: from the data
+  double yMax = 1.0;
+  std::vector<LineSeries> series;
+};
+
+void renderLineChart(const LineChart& chart, const std::string& path, int widthPixels = 900,
+                     int heightPixels = 500);
+
+/// The colour of series or agent `i`: ten qualitative colours, then golden-angle hues at
+/// three lightnesses (chosen so that no two of the first 30 are closer than 0.2 in RGB). r, g, b in
+/// [0, 1].
+struct Rgb {
+  double r, g, b;
+};
+Rgb paletteColor(int i);
 
 }  // namespace headstart
