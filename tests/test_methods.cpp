@@ -278,6 +278,60 @@ TEST(Methods, TheIncumbentCallbackSeesEveryImprovementAndCanStop) {
   }
 }
 
+TEST(Methods, ProgressReportsComeWhileTheMilpAndLnsRun) {
+  // On an instance whose cold proof takes seconds: the MILP (isolated CBC, its reports through
+  // the pipe) and LNS report on the method's clock, forward in time, with figures consistent
+  // with the result; the solvers in this process report too.
+  const Instance hard = generateInstance(test::paramsOfSize(10, 20), 21005);
+  for (const std::string method : {"milp", "lns"}) {
+    SCOPED_TRACE(method);
+    MethodContext c = context();
+    c.timeLimitSeconds = 3;
+    c.lnsIterations = 0;
+    c.progressSeconds = 0.2;
+    std::vector<MethodProgress> seen;
+    c.onProgress = [&](const MethodProgress& p) { seen.push_back(p); };
+    const MethodResult r = runMethod(method, hard, c);
+    ASSERT_GE(seen.size(), 2u);
+    for (std::size_t n = 0; n < seen.size(); ++n) {
+      EXPECT_EQ(seen[n].stage, method);
+      EXPECT_LE(seen[n].seconds, r.seconds + 1.0);
+      if (n > 0) {
+        EXPECT_GE(seen[n].seconds, seen[n - 1].seconds);
+        EXPECT_GE(seen[n].work, seen[n - 1].work);
+      }
+      if (std::isfinite(seen[n].bound) && r.feasible) {
+        EXPECT_LE(seen[n].bound, r.makespan + 1e-6);
+      }
+      if (std::isfinite(seen[n].objective) && r.feasible) {
+        EXPECT_GE(seen[n].objective, r.makespan - 1e-6);
+      }
+    }
+    if (method == "lns") {
+      EXPECT_DOUBLE_EQ(seen.front().bound, makespanLowerBound(hard));
+    }
+  }
+  const SchedulingMilp milp(hard, Formulation::Strong, MilpObjective::Makespan);
+  for (const std::string solver : {"cbc", "glpk"}) {
+    SCOPED_TRACE(solver);
+    SolverOptions so;
+    // CBC reports from its node events: the root (cuts, heuristics) is silent in this process.
+    so.timeLimitSeconds = solver == "cbc" ? 6 : 1;
+    so.progressIntervalSeconds = 0.05;
+    std::vector<ProgressEvent> seen;
+    so.onProgress = [&](const ProgressEvent& e) { seen.push_back(e); };
+    const SolveResult r = makeSolver(solver, false)->solve(milp.model(), so, nullptr);
+    ASSERT_GE(seen.size(), 1u) << toString(r.status);
+    for (const ProgressEvent& e : seen) {
+      EXPECT_LE(e.seconds, r.seconds + 0.5);
+      EXPECT_GE(e.nodes, 0);
+      if (std::isfinite(e.bound) && std::isfinite(r.objective)) {
+        EXPECT_LE(e.bound, r.objective + 1e-6);
+      }
+    }
+  }
+}
+
 namespace {
 
 // A user's policy in a few lines: every task to the first agent able to do it, in order of

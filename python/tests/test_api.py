@@ -341,6 +341,20 @@ def test_the_incumbent_callback_sees_improvements_and_can_stop(small):
         hs.solve(small, method="lns", warm_start="cedf", time_limit=10, on_incumbent=broken)
 
 
+def test_progress_reports_while_the_milp_runs():
+    hard = hs.generate(agents=10, tasks=20, seed=21005)
+    seen = []
+    r = hs.solve(hard, method="milp", time_limit=2, on_progress=seen.append,
+                 progress_every=0.3)
+    assert len(seen) >= 2
+    assert all(p["stage"] == "milp" and "nodes" in p for p in seen)
+    assert all(b["seconds"] >= a["seconds"] for a, b in zip(seen, seen[1:]))
+    if r.feasible:
+        assert all(p["bound"] <= r.makespan + 1e-6 for p in seen)
+    with pytest.raises(ValueError, match="progress_every"):
+        hs.solve(hard, method="milp", time_limit=1, on_progress=print, progress_every=0)
+
+
 def test_bench_from_python_writes_the_records_the_cli_reads(tmp_path):
     paths = []
     for seed in (31, 32):

@@ -26,6 +26,23 @@ namespace headstart::cli {
 
 namespace {
 
+// "  12.00 s  milp: incumbent 201.345, bound 190.112, gap 5.58%, 1532 nodes"
+std::string progressLine(const MethodProgress& p) {
+  const bool inc = std::isfinite(p.objective), bnd = std::isfinite(p.bound);
+  std::string gap = "-";
+  if (inc && bnd && p.objective != 0)
+    gap = fmt::format("{:.2f}%",
+                      100.0 * std::max(0.0, p.objective - p.bound) / std::abs(p.objective));
+  return fmt::format("{:8.2f} s  {}: incumbent {}, bound {}, gap {}, {:.0f} {}", p.seconds, p.stage,
+                     inc ? fmt::format("{:.3f}", p.objective) : std::string("none"),
+                     bnd ? fmt::format("{:.3f}", p.bound) : std::string("none"), gap, p.work,
+                     p.stage == "lns" ? "sub-MILPs" : "nodes");
+}
+
+}  // namespace
+
+namespace {
+
 // The tasks a schedule does not do in time, with what is wrong, on the terminal.
 void printLateTasks(std::ostream& out, const Instance& instance, const Schedule& schedule) {
   const ValidationReport v = validateSchedule(instance, schedule);
@@ -54,7 +71,7 @@ Command addSolve(CLI::App& app) {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
                 proofPreprocess = "auto";
-    double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0;
+    double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0, progressSeconds = 5.0;
     bool firstFeasible = false;
     std::string lnsGuidance;
     std::uint64_t lnsSeed = 1;
@@ -127,6 +144,11 @@ Command addSolve(CLI::App& app) {
                   "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                   "neighbourhood frees the tasks it doubts or the incumbent contradicts")
       ->check(CLI::IsMember({"bc", "bcrl"}));
+  cmd->add_option("--progress-every", o->progressSeconds,
+                  "a progress line (time, incumbent, bound, gap, nodes) this often while a MILP "
+                  "or LNS runs, seconds (0: only the new-incumbent lines); --quiet silences both")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   cmd->add_flag("--first-feasible", o->firstFeasible,
                 "stop at the first feasible schedule of any stage; stop reason \"first-feasible\"");
   cmd->add_option("--seed", o->milp.solverOptions.seed, "solver seed")
@@ -193,6 +215,10 @@ Command addSolve(CLI::App& app) {
         spdlog::info("{:8.2f} s  new incumbent {:.3f}", seconds, objective);
         return true;
       };
+    if (info.kind != MethodKind::Constructive && o->progressSeconds > 0) {
+      ctx.progressSeconds = o->progressSeconds;
+      ctx.onProgress = [](const MethodProgress& p) { spdlog::info("{}", progressLine(p)); };
+    }
     const MethodResult r = runMethod(method, instance, ctx);
     if (!r.headStart.is_null())
       spdlog::info("repair of {}: {}", r.startSource,

@@ -277,6 +277,13 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   const double at = clock();
   if (clock.watching())
     lo.onIncumbent = [&clock, at](double t, double ms) { return clock.notify(at + t, ms); };
+  if (ctx.onProgress) {
+    lo.progressSeconds = ctx.progressSeconds;
+    lo.onProgress = [&ctx, at, lb = makespanLowerBound(instance)](double t, long long it,
+                                                                  double ms) {
+      ctx.onProgress({at + t, "lns", ms, lb, static_cast<double>(it)});
+    };
+  }
   const LnsResult lr = improveByLns(instance, *r.usedStart, lo);
   for (const auto& e : lr.trajectory) r.trajectory.push_back({at + e.seconds, e.objective, -kInf});
   r.usedStart = lr.schedule;
@@ -373,6 +380,12 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
     o.solverOptions.onIncumbent = [&clock, offset](const IncumbentEvent& e) {
       return clock.notify(offset + e.seconds, e.objective);
     };
+  if (ctx.onProgress) {
+    o.solverOptions.progressIntervalSeconds = ctx.progressSeconds;
+    o.solverOptions.onProgress = [&ctx, offset](const ProgressEvent& e) {
+      ctx.onProgress({offset + e.seconds, "milp", e.objective, e.bound, e.nodes});
+    };
+  }
   MilpScheduleResult m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
   if (cutoff) {
     r.headStart["hand_off"] = ctx.handOff;

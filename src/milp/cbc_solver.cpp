@@ -29,6 +29,9 @@ struct SharedState {
   std::vector<IncumbentEvent> trajectory;
   long long preSearchIncumbents = 0;
   std::function<bool(const IncumbentEvent&)> onIncumbent;
+  std::function<void(const ProgressEvent&)> onProgress;
+  double progressInterval = 5.0;
+  double lastProgress = 0.0;
   const MilpModel* model = nullptr;  ///< set when CBC works in the original space
   bool stoppedByCallback = false;
   double preSearchSeconds = kInf;  ///< first incumbent event before the search (the start)
@@ -48,6 +51,17 @@ class IncumbentRecorder : public CbcEventHandler {
       return stop;
     }
     if (state_->stoppedByCallback) return stop;
+    if ((which == node || which == treeStatus) && state_->onProgress && model_ &&
+        model_->parentModel() == nullptr) {
+      const double t = std::chrono::duration<double>(Clock::now() - state_->start).count();
+      if (t - state_->lastProgress >= state_->progressInterval) {
+        state_->lastProgress = t;
+        const auto& tr = state_->trajectory;
+        state_->onProgress({t, tr.empty() ? kInf : tr.back().objective,
+                            model_->getBestPossibleObjValue(),
+                            static_cast<double>(model_->getNodeCount())});
+      }
+    }
     if (which != solution && which != heuristicSolution) return noAction;
     if (!model_ || model_->parentModel() != nullptr) return noAction;  // sub-MIP heuristics
     const double t = std::chrono::duration<double>(Clock::now() - state_->start).count();
@@ -162,6 +176,8 @@ class CbcSolverBackend : public MilpSolver {
     model.passInMessageHandler(&messages);
     auto shared = std::make_shared<SharedState>();
     shared->onIncumbent = options.onIncumbent;
+    shared->onProgress = options.onProgress;
+    shared->progressInterval = options.progressIntervalSeconds;
     if (!options.preprocess) shared->model = &m;
     IncumbentRecorder recorder(shared);
     model.passInEventHandler(&recorder);

@@ -29,6 +29,9 @@ struct CallbackState {
   bool nodeLimitHit = false;
   double timeLimitSeconds = kInf;  ///< wall clock, from `start` (GLPK's tm_lim is per call)
   std::function<bool(const IncumbentEvent&)> onIncumbent;
+  std::function<void(const ProgressEvent&)> onProgress;
+  double progressInterval = 5.0;
+  double lastProgress = 0.0;
   bool stoppedByCallback = false;
   double lastBound = -kInf;  ///< the best node's bound when the callback last ran
 };
@@ -53,6 +56,14 @@ void callback(glp_tree* tree, void* info) {
   glp_ios_tree_size(tree, &active, &current, &total);
   s->nodes = std::max<long long>(s->nodes, total);
   if (const int best = glp_ios_best_node(tree)) s->lastBound = glp_ios_node_bound(tree, best);
+  if (s->onProgress) {
+    const double t = std::chrono::duration<double>(Clock::now() - s->start).count();
+    if (t - s->lastProgress >= s->progressInterval) {
+      s->lastProgress = t;
+      s->onProgress({t, s->trajectory.empty() ? kInf : s->trajectory.back().objective, s->lastBound,
+                     static_cast<double>(s->nodes)});
+    }
+  }
   if (interruptRequested()) {
     s->interrupted = true;
     glp_ios_terminate(tree);
@@ -170,6 +181,8 @@ class GlpkSolverBackend : public MilpSolver {
       parm.cb_info = &state;
       state.nodeLimit = options.nodeLimit;
       state.onIncumbent = options.onIncumbent;
+      state.onProgress = options.onProgress;
+      state.progressInterval = options.progressIntervalSeconds;
       state.timeLimitSeconds = options.timeLimitSeconds;
       rc = glp_intopt(lp, &parm);
     }

@@ -10,8 +10,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -133,8 +135,11 @@ class IsolatedSolver : public MilpSolver {
     const auto t0 = std::chrono::steady_clock::now();
     int fds[2], evs[2] = {-1, -1};
     if (::pipe(fds) != 0) return inner_->solve(model, options, start);  // no isolation then
-    // Incumbent events travel on a second pipe, as they happen, to the caller's callback.
-    if (options.onIncumbent && ::pipe(evs) != 0) {
+    // Incumbent and progress events travel on a second pipe, as they happen, to the
+    // caller's callbacks: five doubles each, (kind, seconds, objective, bound, nodes), kind 0
+    // an incumbent, 1 a progress report.
+    const bool events = options.onIncumbent || options.onProgress;
+    if (events && ::pipe(evs) != 0) {
       ::close(fds[0]);
       ::close(fds[1]);
       return inner_->solve(model, options, start);
@@ -156,11 +161,17 @@ class IsolatedSolver : public MilpSolver {
       SolverOptions childOptions = options;
       if (evs[1] >= 0) {
         const int ev = evs[1];
-        childOptions.onIncumbent = [ev](const IncumbentEvent& e) {
-          const double v[3] = {e.seconds, e.objective, e.bound};
-          (void)writeAll(ev, std::string(reinterpret_cast<const char*>(v), sizeof v));
-          return true;  // the parent decides, and stops the child by SIGINT
-        };
+        if (options.onIncumbent)
+          childOptions.onIncumbent = [ev](const IncumbentEvent& e) {
+            const double v[5] = {0.0, e.seconds, e.objective, e.bound, 0.0};
+            (void)writeAll(ev, std::string(reinterpret_cast<const char*>(v), sizeof v));
+            return true;  // the parent decides, and stops the child by SIGINT
+          };
+        if (options.onProgress)
+          childOptions.onProgress = [ev](const ProgressEvent& e) {
+            const double v[5] = {1.0, e.seconds, e.objective, e.bound, e.nodes};
+            (void)writeAll(ev, std::string(reinterpret_cast<const char*>(v), sizeof v));
+          };
       }
       int rc = 0;
       try {
@@ -176,7 +187,10 @@ class IsolatedSolver : public MilpSolver {
     }
     ::close(fds[1]);
     if (evs[1] >= 0) ::close(evs[1]);
-    std::string bytes, events;
+    std::string bytes, pending;
+    // The last figures heard, for the reports made while the solver is silent.
+    ProgressEvent last;
+    double lastReport = 0.0;
     char buf[1 << 16];
     bool forwarded = false, killed = false, stopAsked = false;
     // A child that outlives its time limit by more than this is killed: the solver overshoots
@@ -187,18 +201,26 @@ class IsolatedSolver : public MilpSolver {
     const auto readEvents = [&] {
       const ssize_t n = ::read(evs[0], buf, sizeof buf);
       if (n > 0) {
-        events.append(buf, static_cast<std::size_t>(n));
-        constexpr std::size_t kEvent = 3 * sizeof(double);
+        pending.append(buf, static_cast<std::size_t>(n));
+        constexpr std::size_t kEvent = 5 * sizeof(double);
         std::size_t used = 0;
-        for (; used + kEvent <= events.size(); used += kEvent) {
-          double v[3];
-          std::memcpy(v, events.data() + used, kEvent);
-          if (!stopAsked && !options.onIncumbent({v[0], v[1], v[2]})) {
-            stopAsked = true;
-            ::kill(pid, SIGINT);
+        for (; used + kEvent <= pending.size(); used += kEvent) {
+          double v[5];
+          std::memcpy(v, pending.data() + used, kEvent);
+          if (v[0] == 0.0) {
+            last.objective = v[2];
+            if (std::isfinite(v[3])) last.bound = std::max(last.bound, v[3]);
+            if (options.onIncumbent && !stopAsked && !options.onIncumbent({v[1], v[2], v[3]})) {
+              stopAsked = true;
+              ::kill(pid, SIGINT);
+            }
+          } else {
+            last = {v[1], v[2], v[3], v[4]};
+            lastReport = v[1];
+            if (options.onProgress) options.onProgress(last);
           }
         }
-        events.erase(0, used);
+        pending.erase(0, used);
       } else if (n == 0 || errno != EINTR) {
         ::close(evs[0]);
         evs[0] = -1;
@@ -220,6 +242,14 @@ class IsolatedSolver : public MilpSolver {
       pollfd p[2] = {{fds[0], POLLIN, 0}, {evs[0], POLLIN, 0}};
       const int ready = ::poll(p, evs[0] >= 0 ? 2 : 1, 200);
       if (ready < 0 && errno == EINTR) continue;
+      // A solver silent for a whole interval (CBC in its root cuts sends nothing) still gets
+      // its line, with the last figures heard and the time now.
+      if (options.onProgress && elapsed() - lastReport >= 1.5 * options.progressIntervalSeconds) {
+        lastReport = elapsed();
+        ProgressEvent now = last;
+        now.seconds = lastReport;
+        options.onProgress(now);
+      }
       if (ready <= 0) continue;
       if (evs[0] >= 0 && (p[1].revents & (POLLIN | POLLHUP))) readEvents();
       if (!(p[0].revents & (POLLIN | POLLHUP))) continue;

@@ -229,7 +229,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                const std::string& proofPreprocess, double repairTime, long long lnsIterations,
                const std::string& model, int solverLog, const py::object& onIncumbent, double gap,
                long long nodeLimit, bool firstFeasible, const std::string& objective,
-               const std::string& lnsGuidance) {
+               const std::string& lnsGuidance, const py::object& onProgress, double progressEvery) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -301,6 +301,28 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
       } catch (py::error_already_set& e) {
         raised = std::move(e);
         return false;
+      }
+    };
+  }
+  if (!onProgress.is_none()) {
+    if (!PyCallable_Check(onProgress.ptr()))
+      throw InputError("on_progress: must be callable (dict) -> None");
+    if (!(progressEvery > 0))
+      throw InputError("progress_every: must be positive, not " + std::to_string(progressEvery));
+    ctx.progressSeconds = progressEvery;
+    ctx.onProgress = [&onProgress, &raised](const MethodProgress& p) {
+      py::gil_scoped_acquire gil;
+      if (raised) return;
+      try {
+        py::dict d;
+        d["seconds"] = p.seconds;
+        d["stage"] = p.stage;
+        d["objective"] = p.objective;
+        d["bound"] = p.bound;
+        d[p.stage == "lns" ? "sub_milps" : "nodes"] = p.work;
+        onProgress(d);
+      } catch (py::error_already_set& e) {
+        raised = std::move(e);
       }
     };
   }
@@ -628,13 +650,17 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("lns_iterations") = 0, py::arg("model") = "", py::arg("solver_log") = 0,
         py::arg("on_incumbent") = py::none(), py::arg("gap") = 0.0, py::arg("node_limit") = 0,
         py::arg("first_feasible") = false, py::arg("objective") = "makespan",
-        py::arg("lns_guidance") = "",
+        py::arg("lns_guidance") = "", py::arg("on_progress") = py::none(),
+        py::arg("progress_every") = 5.0,
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
         "the method at its next safe point; it then returns with stop_reason 'interrupted'. "
         "on_incumbent(seconds, objective) is called on each new best schedule of any stage; "
-        "returning False stops the method (stop_reason 'callback'). Stopping rules beside "
+        "returning False stops the method (stop_reason 'callback'). on_progress(dict) is "
+        "called about every progress_every seconds while a MILP or LNS stage runs, with "
+        "seconds, stage ('milp' or 'lns'), objective, bound (inf when none) and nodes or "
+        "sub_milps. Stopping rules beside "
         "time_limit: gap (stop within this relative gap of a proven bound, stop_reason 'gap'), "
         "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible'). "
         "objective: makespan, total-completion, or on-time (milp: as many tasks on time as "

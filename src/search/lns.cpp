@@ -244,7 +244,12 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     }
     return false;
   };
+  double lastProgress = since(t0);
   while (true) {
+    if (options.onProgress && since(t0) - lastProgress >= options.progressSeconds) {
+      lastProgress = since(t0);
+      options.onProgress(lastProgress, result.iterations, result.makespan);
+    }
     if (result.makespan <= options.targetMakespan) {
       result.stopReason = "target";
       break;

@@ -30,6 +30,15 @@ enum class MethodKind {
 };
 std::string toString(MethodKind kind);
 
+/// A periodic report of a running method (MethodContext::onProgress).
+struct MethodProgress {
+  double seconds = 0.0;     ///< on the method's clock
+  std::string stage;        ///< "milp" or "lns"
+  double objective = kInf;  ///< the stage's best objective (the makespan; kInf: none yet)
+  double bound = -kInf;     ///< the best proven bound (the MILP's; LNS: the makespan lower bound)
+  double work = 0;          ///< branch-and-bound nodes (milp) or sub-MILPs (lns) so far
+};
+
 struct MethodContext {
   /// The whole budget, seconds: the start's method, repair, LNS and the proof all count.
   double timeLimitSeconds = 60.0;
@@ -71,6 +80,10 @@ struct MethodContext {
   /// schedule so far, with stop reason "callback". Called in the calling thread, also when
   /// the MILP runs in an isolated process (its events come back through a pipe).
   std::function<bool(double seconds, double objective)> onIncumbent;
+  /// Called about every progressSeconds while a MILP or LNS stage runs (in the calling
+  /// thread, also for an isolated MILP), for a line a user can watch.
+  std::function<void(const MethodProgress&)> onProgress;
+  double progressSeconds = 5.0;
   /// Stopping rules beside the time limit (and milp.solverOptions.nodeLimit, the full MILP's
   /// node limit): stop as soon as the best schedule is within this relative gap of a proven
   /// bound ((makespan - bound) / makespan; the makespan lower bound before the proof, the

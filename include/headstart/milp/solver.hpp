@@ -29,6 +29,14 @@ struct IncumbentEvent {
   double bound = 0.0;
 };
 
+/// A periodic report of a running solve (SolverOptions::onProgress).
+struct ProgressEvent {
+  double seconds = 0.0;     ///< since the solve started
+  double objective = kInf;  ///< the incumbent's (kInf: none yet)
+  double bound = -kInf;     ///< the best proven bound (-kInf: none yet)
+  double nodes = 0;         ///< branch-and-bound nodes so far
+};
+
 struct SolverOptions {
   double timeLimitSeconds = 60.0;
   int threads = 1;
@@ -56,6 +64,11 @@ struct SolverOptions {
   /// was seen to report values no solution has under a cutoff; SolveResult::trajectory drops
   /// those afterwards); with it off, the objective is computed from the incumbent's values.
   std::function<bool(const IncumbentEvent&)> onIncumbent;
+  /// Called about every progressIntervalSeconds while the solve runs (CBC: from its node
+  /// events; GLPK: from its search callback; an isolated solve also reports, with the last
+  /// known figures, while the solver is silent, e.g. in CBC's root cuts).
+  std::function<void(const ProgressEvent&)> onProgress;
+  double progressIntervalSeconds = 5.0;
 };
 
 struct SolveResult {

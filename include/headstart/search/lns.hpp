@@ -83,6 +83,10 @@ struct LnsOptions {
   int insertionsPerMilp = -1;
   /// Called on each new incumbent (seconds since the start, makespan); return false to stop.
   std::function<bool(double, double)> onIncumbent;
+  /// Called about every progressSeconds, between iterations: seconds since the start,
+  /// sub-MILPs so far, the makespan.
+  std::function<void(double seconds, long long iterations, double makespan)> onProgress;
+  double progressSeconds = 5.0;
 };
 
 struct NeighbourhoodStats {
