@@ -470,7 +470,7 @@ TEST(Network, DamagedModelFilesAreRefusedOrWork) {
   const Instance inst = generated(3, 6, 11);
   const std::string path = scratch("damaged.pt").string();
   Rng rng(20261215);
-  int refused = 0, loaded = 0;
+  int refused = 0, loaded = 0, checksums = 0;
   for (int trial = 0; trial < 160; ++trial) {
     std::string b = bytes;
     const std::size_t at = rng.below(b.size());
@@ -498,12 +498,16 @@ TEST(Network, DamagedModelFilesAreRefusedOrWork) {
     } catch (const InputError& e) {
       EXPECT_THAT(e.what(), HasSubstr(path)) << "trial " << trial;
       ++refused;
+      checksums += std::string(e.what()).find("checksum") != std::string::npos;
     } catch (const std::exception& e) {
       ADD_FAILURE() << "trial " << trial << ": not an InputError: " << e.what();
     }
   }
   EXPECT_GT(refused, 50) << "the mutations must reach the reader's checks";
   EXPECT_EQ(refused + loaded, 160);
+  // Damage inside an entry is caught by its CRC-32 before torch reads the archive (torch's
+  // reader crashed, sometimes only, on some of these files).
+  EXPECT_GT(checksums, 10);
 }
 
 TEST(Network, PredictedAssignmentsAreDistributionsOverAbleAgentsAndRepeat) {

@@ -315,9 +315,11 @@ TEST(Methods, ProgressReportsComeWhileTheMilpAndLnsRun) {
   for (const std::string solver : {"cbc", "glpk"}) {
     SCOPED_TRACE(solver);
     SolverOptions so;
-    // CBC reports from its node events: the root (cuts, heuristics) is silent in this process.
-    so.timeLimitSeconds = solver == "cbc" ? 6 : 1;
-    so.progressIntervalSeconds = 0.05;
+    // CBC reports from its node events: the root (cuts, heuristics) is silent in this
+    // process, so the test turns the cuts off to reach the tree at once.
+    so.timeLimitSeconds = 2;
+    so.progressIntervalSeconds = 0.0;
+    so.cbcArguments = {"-cuts", "off"};
     std::vector<ProgressEvent> seen;
     so.onProgress = [&](const ProgressEvent& e) { seen.push_back(e); };
     const SolveResult r = makeSolver(solver, false)->solve(milp.model(), so, nullptr);

@@ -7,10 +7,13 @@
 #include <torch/version.h>
 #include <unistd.h>
 
+#include <boost/crc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -370,11 +373,65 @@ void probeInChild(const std::string& path) {
         ")");
 }
 
+// A torch archive is a zip file whose entries are stored uncompressed, each with its CRC-32 in
+// the central directory. Checking every entry's CRC (and that the directory's offsets stay in
+// the file) before torch reads anything refuses damaged files deterministically: the forked
+// probe alone is not enough, since some damaged archives crash torch's reader only sometimes
+// (it reads garbage whose effect depends on the memory layout), so a probe that survived does
+// not prove the read here will. Entries the check cannot follow (compressed, zip64) are left
+// to the probe.
+void verifyArchiveChecksums(const std::string& path) {
+  const std::string b = readFile(path);
+  auto damaged = [&](const std::string& why) {
+    return InputError(path + ": not a headstart model (damaged: " + why + ")");
+  };
+  auto u16 = [&](std::size_t at) -> std::uint32_t {
+    return static_cast<std::uint8_t>(b[at]) | static_cast<std::uint8_t>(b[at + 1]) << 8;
+  };
+  auto u32 = [&](std::size_t at) -> std::uint32_t { return u16(at) | u16(at + 2) << 16; };
+  if (b.size() < 22) throw damaged("too short for a zip archive");
+  // The end-of-central-directory record: the last signature within its comment's reach.
+  std::size_t eocd = std::string::npos;
+  for (std::size_t at = b.size() - 22;; --at) {
+    if (u32(at) == 0x06054b50u) {
+      eocd = at;
+      break;
+    }
+    if (at == 0 || b.size() - at > 22 + 0xFFFF) break;
+  }
+  if (eocd == std::string::npos) throw damaged("no zip directory");
+  const std::uint32_t entries = u16(eocd + 10), dirSize = u32(eocd + 12), dirAt = u32(eocd + 16);
+  if (entries == 0xFFFF || dirSize == 0xFFFFFFFFu || dirAt == 0xFFFFFFFFu) return;  // zip64
+  if (static_cast<std::uint64_t>(dirAt) + dirSize > eocd) throw damaged("zip directory out of place");
+  std::size_t at = dirAt;
+  for (std::uint32_t n = 0; n < entries; ++n) {
+    if (at + 46 > eocd || u32(at) != 0x02014b50u) throw damaged("zip directory entry");
+    const std::uint32_t method = u16(at + 10), crc = u32(at + 16), size = u32(at + 20);
+    const std::uint32_t nameLen = u16(at + 28), extraLen = u16(at + 30), commentLen = u16(at + 32);
+    const std::uint32_t local = u32(at + 42);
+    if (size == 0xFFFFFFFFu || local == 0xFFFFFFFFu) return;  // zip64 entry
+    if (static_cast<std::uint64_t>(local) + 30 > dirAt || u32(local) != 0x04034b50u)
+      throw damaged("zip entry header");
+    const std::uint64_t data = static_cast<std::uint64_t>(local) + 30 + u16(local + 26) +
+                               u16(local + 28);
+    if (data + size > dirAt) throw damaged("zip entry out of place");
+    if (method == 0) {
+      boost::crc_32_type sum;
+      sum.process_bytes(b.data() + data, size);
+      if (sum.checksum() != crc)
+        throw damaged(fmt::format("checksum of entry {} of {}", n + 1, entries));
+    }
+    at += 46 + static_cast<std::size_t>(nameLen) + extraLen + commentLen;
+  }
+  if (at != static_cast<std::size_t>(dirAt) + dirSize) throw damaged("zip directory size");
+}
+
 }  // namespace
 
 PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
   try {
     if (!std::filesystem::exists(path)) throw InputError(path + ": model file not found");
+    verifyArchiveChecksums(path);
     probeInChild(path);
     return loadModelChecked(path, meta);
   } catch (const InputError&) {
