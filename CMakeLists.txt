@@ -59,6 +59,7 @@ add_library(headstart
   src/render/render.cpp
   src/render/viewer.cpp
   src/core/progress.cpp
+  src/core/option_registry.cpp
   src/core/provenance.cpp
   src/core/interrupt.cpp
   src/core/parallel.cpp

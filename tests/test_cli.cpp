@@ -19,7 +19,10 @@
 
 #include <algorithm>
 
+#include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
+#include "headstart/core/option_registry.hpp"
+#include "headstart/gen/generator.hpp"
 #include "headstart/io/instance_json.hpp"
 
 namespace fs = std::filesystem;
@@ -580,4 +583,37 @@ TEST(Cli, AMilpSolvePrintsProgressLinesUnlessQuiet) {
   EXPECT_EQ(quiet.status, 0) << quiet.output;
   EXPECT_THAT(quiet.output, ::testing::Not(HasSubstr("milp: incumbent")));
   EXPECT_THAT(quiet.output, ::testing::Not(HasSubstr("new incumbent")));
+}
+
+TEST(Cli, OneOptionRegistryForTheCliTheLibraryAndTheDocs) {
+  // docs/options.md is `headstart help options`, so the docs cannot drift from the registry.
+  const CliRun help = run("help options");
+  ASSERT_EQ(help.status, 0);
+  const std::string docs = headstart::readFile(kData + "/../../docs/options.md");
+  EXPECT_EQ(help.output, docs) << "regenerate: build/headstart help options > docs/options.md";
+  // Each registered range is the CLI's and the library's: one past the end is refused by
+  // both, naming the option.
+  for (const auto& [option, command] : std::vector<std::pair<std::string, std::string>>{
+           {"agents", "generate --agents 501 --out -"},
+           {"time-limit", "solve x.json --time-limit 0.001"},
+           {"width", "render x.json --out y.png --width 100"},
+           {"hidden", "train bc --expert e --out m.pt --hidden 513"}}) {
+    const CliRun r = run(command);
+    EXPECT_EQ(r.status, 2) << command << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--" + option)) << command;
+  }
+  headstart::GeneratorParams p;
+  p.numAgents = static_cast<int>(headstart::optionSpec("agents").max) + 1;
+  EXPECT_THROW(p.validate(), headstart::InputError);
+  p.numAgents = static_cast<int>(headstart::optionSpec("agents").max);
+  EXPECT_NO_THROW(p.validate());
+  try {
+    headstart::requireInRange("hidden", 513, "model.pt");
+    ADD_FAILURE() << "513 hidden accepted";
+  } catch (const headstart::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("model.pt: hidden must be an integer in [4, 512], not 513"));
+  }
+  EXPECT_THROW(headstart::requireChoice("solver", "gurobi"), headstart::InputError);
+  EXPECT_NO_THROW(headstart::requireChoice("solver", "glpk"));
+  EXPECT_THROW(headstart::optionSpec("no-such-option"), std::out_of_range);
 }

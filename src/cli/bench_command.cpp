@@ -50,11 +50,9 @@ Command addBench(CLI::App& app) {
   cmd->add_option("--model", o->models,
                   "NAME=FILE: the model file of a learned method (bc, bcrl) instead of the shipped "
                   "one; repeatable");
-  cmd->add_option("--jobs", o->bench.jobs,
-                  "worker processes, each running its share of the runs with a one-thread solver "
-                  "(runs side by side compete for the machine: keep 1 for timings)")
-      ->check(CLI::Range(1, 1024))
-      ->capture_default_str();
+  addRegistered(cmd, "jobs", o->bench.jobs,
+                "each runs its share of the runs with a one-thread solver (runs side by side "
+                "compete for the machine: keep 1 for timings)");
   cmd->add_option("--hand-off", o->bench.handOff,
                   "how START+repair and START+lns hand their start to the proof: start (a MIP "
                   "start), cutoff (an objective cutoff just above its makespan) or both")
@@ -75,15 +73,11 @@ Command addBench(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--formulations", o->formulations, "comma-separated: paper, strong")
       ->capture_default_str();
-  cmd->add_option("--solver", o->bench.solver, "cbc or glpk")
-      ->check(CLI::IsMember({"cbc", "glpk"}))
-      ->capture_default_str();
+  addRegistered(cmd, "solver", o->bench.solver);
   cmd->add_option("--runs", o->bench.runs, "solver seeds per instance and method")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->add_option("--time-limit", o->bench.timeLimitSeconds, "solver time limit per run, seconds")
-      ->check(CLI::Range(0.1, 1e6))
-      ->capture_default_str();
+  addRegistered(cmd, "time-limit", o->bench.timeLimitSeconds, "per run");
   cmd->add_option("--oracle-time-limit", o->bench.oracleTimeLimitSeconds,
                   "time limit of the reference solve that finds the best known solution")
       ->check(CLI::Range(0.1, 1e6))

@@ -24,6 +24,7 @@
 #include "headstart/render/render.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "info.hpp"
+#include "options.hpp"
 
 namespace headstart::cli {
 
@@ -42,11 +43,9 @@ Command addDemo(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   cmd->add_option("--out", o->out, "output folder")->capture_default_str();
   cmd->add_option("--seed", o->seed, "instance seed")->capture_default_str();
-  cmd->add_option("--time-limit", o->timeLimit, "solver time limit per solve, seconds")
-      ->capture_default_str();
+  addRegistered(cmd, "time-limit", o->timeLimit, "per solve");
   cmd->add_flag("--no-bench", o->noBench, "skip the quick-preset experiment at the end");
-  cmd->add_option("--jobs", o->jobs, "bench worker processes (default: one per core)")
-      ->check(CLI::Range(1, 1024));
+  addRegistered(cmd, "jobs", o->jobs, "of the bench (default: one per core)");
   return [o] {
     namespace fs = std::filesystem;
     installInterruptHandlers();

@@ -43,21 +43,12 @@ Command addExpert(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   o->expert.jobs = std::max(1u, std::thread::hardware_concurrency());
   addInstanceSourceOptions(cmd, o->source);
-  cmd->add_option("--time-limit", o->expert.milp.solverOptions.timeLimitSeconds,
-                  "solver time limit per instance, seconds")
-      ->check(CLI::Range(0.1, 1e6))
-      ->capture_default_str();
-  cmd->add_option("--solver", o->expert.milp.solver, "cbc or glpk")
-      ->check(CLI::IsMember({"cbc", "glpk"}))
-      ->capture_default_str();
-  cmd->add_option("--formulation", o->formulation, "paper or strong")
-      ->check(CLI::IsMember({"paper", "strong"}))
-      ->capture_default_str();
-  cmd->add_option("--solver-seed", o->expert.milp.solverOptions.seed, "solver seed")
-      ->capture_default_str();
-  cmd->add_option("--jobs", o->expert.jobs,
-                  "worker processes, one solver thread each (default: the cores; 1 under mpirun)")
-      ->check(CLI::Range(1, 1024));
+  addRegistered(cmd, "time-limit", o->expert.milp.solverOptions.timeLimitSeconds, "per instance");
+  addRegistered(cmd, "solver", o->expert.milp.solver);
+  addRegistered(cmd, "formulation", o->formulation);
+  addRegistered(cmd, "solver-seed", o->expert.milp.solverOptions.seed);
+  addRegistered(cmd, "jobs", o->expert.jobs,
+                "one solver thread each (default: the cores; 1 under mpirun)");
   cmd->add_option("--out", o->out,
                   "output folder: instances/, solutions/ (one schedule file per instance, with "
                   "status and gap), expert.json")
@@ -95,39 +86,20 @@ Command addTrain(CLI::App& app) {
   b->add_option("--out", bc->out, "model file to write (.pt); checkpoint beside it (.pt.ckpt)")
       ->required();
   b->add_option("--name", bc->name, "the policy's name stored in the model")->capture_default_str();
-  b->add_option("--hidden", bc->hidden, "hidden width")
-      ->check(CLI::Range(4, 512))
-      ->capture_default_str();
-  b->add_option("--layers", bc->layers, "graph attention layers")
-      ->check(CLI::Range(0, 8))
-      ->capture_default_str();
-  b->add_option("--epochs", bc->epochs, "most epochs")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
-  b->add_option("--patience", bc->patience, "stop after this many epochs without improvement")
-      ->check(CLI::Range(0, 100000))
-      ->capture_default_str();
-  b->add_option("--batch", bc->batch, "instances per gradient step")
-      ->check(CLI::Range(1, 4096))
-      ->capture_default_str();
-  b->add_option("--lr", bc->learningRate, "Adam learning rate")
-      ->check(CLI::Range(1e-7, 1.0))
-      ->capture_default_str();
-  b->add_option("--weight-decay", bc->weightDecay, "Adam weight decay")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  b->add_option("--validation", bc->validationFraction,
-                "share of instances held out for validation")
-      ->check(CLI::Range(0.0, 0.9))
-      ->capture_default_str();
+  addRegistered(b, "hidden", bc->hidden);
+  addRegistered(b, "layers", bc->layers);
+  addRegistered(b, "epochs", bc->epochs);
+  addRegistered(b, "patience", bc->patience);
+  addRegistered(b, "batch", bc->batch);
+  addRegistered(b, "lr", bc->learningRate);
+  addRegistered(b, "weight-decay", bc->weightDecay);
+  addRegistered(b, "validation", bc->validationFraction);
   b->add_option("--max-instances", bc->maxInstances, "use only the first N instances (0: all)")
       ->check(CLI::Range(0, 10000000))
       ->capture_default_str();
   b->add_option("--seed", bc->seed, "seed of initialisation, split and shuffling")
       ->capture_default_str();
-  b->add_option("--threads", bc->threads, "torch threads")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  addRegistered(b, "threads", bc->threads, "torch's here");
 
   auto rl = std::make_shared<RlOptions>();
   auto* r = cmd->add_subcommand("rl", "fine-tune a model with policy gradients (REINFORCE)");
@@ -139,15 +111,11 @@ Command addTrain(CLI::App& app) {
   r->add_option("--iterations", rl->iterations, "policy-gradient steps")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
-  r->add_option("--batch", rl->batch, "instances per step")
-      ->check(CLI::Range(1, 4096))
-      ->capture_default_str();
+  addRegistered(r, "batch", rl->batch);
   r->add_option("--samples", rl->samples, "sampled schedules per instance (baseline: their mean)")
       ->check(CLI::Range(2, 1024))
       ->capture_default_str();
-  r->add_option("--lr", rl->learningRate, "Adam learning rate")
-      ->check(CLI::Range(1e-8, 1.0))
-      ->capture_default_str();
+  addRegistered(r, "lr", rl->learningRate);
   r->add_option("--temperature", rl->temperature, "sampling temperature")
       ->check(CLI::Range(0.01, 100.0))
       ->capture_default_str();
@@ -178,9 +146,7 @@ Command addTrain(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
   r->add_option("--seed", rl->seed, "seed of split and sampling")->capture_default_str();
-  r->add_option("--threads", rl->threads, "torch threads")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  addRegistered(r, "threads", rl->threads, "torch's here");
 
   return [bc, rl, b, r] {
     installInterruptHandlers();

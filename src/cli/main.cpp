@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "headstart/core/error.hpp"
+#include "headstart/core/option_registry.hpp"
 #include "headstart/core/parallel.hpp"
 #include "headstart/core/provenance.hpp"
 #include "headstart/learn/gnn_policy.hpp"
@@ -116,6 +117,18 @@ int main(int argc, char** argv) {
   std::vector<char*> args(argv, argv + argc);
   static char helpFlag[] = "--help";
   if (argc == 1 || (argc <= 3 && std::string(argv[1]) == "help")) {
+    if (argc == 3 && std::string(argv[2]) == "options") {
+      // The option registry (docs/options.md is this output).
+      std::fputs(("# Options\n\nThe options that several commands share or the library "
+                  "checks, defined once in the option registry (`headstart/core/"
+                  "option_registry.hpp`): the command line, the library's validation and the "
+                  "JSON records use these names, ranges and choices. This page is the output of "
+                  "`headstart help options`.\n\n" +
+                  headstart::optionsMarkdown())
+                     .c_str(),
+                 stdout);
+      return 0;
+    }
     if (argc == 3) {
       bool known = false;
       for (const CLI::App* sub : app.get_subcommands({}))

@@ -8,9 +8,26 @@
 #include <string>
 #include <vector>
 
+#include "headstart/core/option_registry.hpp"
 #include "headstart/gen/generator.hpp"
 
 namespace headstart::cli {
+
+/// An option of the registry (headstart/core/option_registry.hpp): its name, its help (with
+/// `note` appended for what it means in this command), its range or choices, the default
+/// shown. `alias` is a second name (e.g. solve's --seed for --solver-seed).
+template <class T>
+CLI::Option* addRegistered(CLI::App* cmd, const std::string& name, T& target,
+                           const std::string& note = "", const std::string& alias = "") {
+  const OptionSpec& s = optionSpec(name);
+  const std::string flags = "--" + name + (alias.empty() ? "" : ",--" + alias);
+  CLI::Option* o = cmd->add_option(flags, target, note.empty() ? s.help : s.help + "; " + note);
+  if (s.type == OptionType::Choice)
+    o->check(CLI::IsMember(s.choices));
+  else
+    o->check(CLI::Range(s.min, s.max));
+  return o->capture_default_str();
+}
 
 void addGeneratorOptions(CLI::App* cmd, GeneratorParams& params);
 void addPlannerOptions(CLI::App* cmd, PlannerOptions& options, std::string& plannerName);

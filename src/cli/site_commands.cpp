@@ -144,9 +144,7 @@ Command addRender(CLI::App& app) {
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
   cmd->add_option("--schedule", o->schedule, "schedule file: adds routes and a Gantt chart");
   cmd->add_option("--out", o->out, "picture: .svg, .png or .pdf")->required();
-  cmd->add_option("--width", o->width, "width in pixels (labels scale with it)")
-      ->check(CLI::Range(200, 10000))
-      ->capture_default_str();
+  addRegistered(cmd, "width", o->width);
   cmd->add_option("--title", o->title, "title (default: the instance's name and sizes)");
   cmd->add_flag("--no-paths", o->noPaths, "with --schedule: leave out the routes");
   cmd->add_flag("--all-paths", o->allPaths,

@@ -115,48 +115,24 @@ Command addSolve(CLI::App& app) {
                   "full (all values) or assignment (only who does what; the solver completes it)")
       ->check(CLI::IsMember({"full", "assignment"}))
       ->capture_default_str();
-  cmd->add_option("--solver", o->milp.solver, "cbc or glpk")
-      ->check(CLI::IsMember({"cbc", "glpk"}))
-      ->capture_default_str();
-  cmd->add_option("--formulation", o->formulation, "paper (C1-C10 as printed) or strong")
-      ->check(CLI::IsMember({"paper", "strong"}))
-      ->capture_default_str();
-  cmd->add_option("--objective", o->objective,
-                  "makespan, total-completion, or on-time (best effort for an over-constrained "
-                  "site: as many tasks on time as possible, then the makespan; --method milp)")
-      ->check(CLI::IsMember({"makespan", "total-completion", "on-time"}))
-      ->capture_default_str();
-  cmd->add_option("--time-limit", o->milp.solverOptions.timeLimitSeconds,
-                  "solver time limit, seconds")
-      ->check(CLI::Range(0.01, 1e7))
-      ->capture_default_str();
-  cmd->add_option("--gap", o->gap,
-                  "stop when the best schedule is within this relative gap of a proven bound, "
-                  "(makespan - bound) / makespan (0: prove optimality); stop reason \"gap\"")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--node-limit", o->milp.solverOptions.nodeLimit,
-                  "stop the MILP after this many branch-and-bound nodes (0: none); stop reason "
-                  "\"node-limit\"")
-      ->check(CLI::Range(0LL, 1LL << 50))
-      ->capture_default_str();
+  addRegistered(cmd, "solver", o->milp.solver);
+  addRegistered(cmd, "formulation", o->formulation);
+  addRegistered(cmd, "objective", o->objective);
+  addRegistered(cmd, "time-limit", o->milp.solverOptions.timeLimitSeconds,
+                "the whole method's budget");
+  addRegistered(cmd, "gap", o->gap, "stop reason \"gap\"");
+  addRegistered(cmd, "node-limit", o->milp.solverOptions.nodeLimit, "stop reason \"node-limit\"");
   cmd->add_option("--lns-guidance", o->lnsGuidance,
                   "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                   "neighbourhood frees the tasks it doubts or the incumbent contradicts")
       ->check(CLI::IsMember({"bc", "bcrl"}));
-  cmd->add_option("--progress-every", o->progressSeconds,
-                  "a progress line (time, incumbent, bound, gap, nodes) this often while a MILP "
-                  "or LNS runs, seconds (0: only the new-incumbent lines); --quiet silences both")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
+  addRegistered(cmd, "progress-every", o->progressSeconds,
+                "time, incumbent, bound, gap, nodes; --quiet silences it and the new-incumbent "
+                "lines");
   cmd->add_flag("--first-feasible", o->firstFeasible,
                 "stop at the first feasible schedule of any stage; stop reason \"first-feasible\"");
-  cmd->add_option("--seed", o->milp.solverOptions.seed, "solver seed")
-      ->check(CLI::Range(0, 1 << 30))
-      ->capture_default_str();
-  cmd->add_option("--threads", o->milp.solverOptions.threads, "solver threads (CBC)")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  addRegistered(cmd, "solver-seed", o->milp.solverOptions.seed, "", "seed");
+  addRegistered(cmd, "threads", o->milp.solverOptions.threads);
   cmd->add_flag("!--nondeterministic", o->milp.solverOptions.deterministic,
                 "with threads > 1, let CBC run non-deterministically (faster, not repeatable)");
   cmd->add_option("--solver-log", o->milp.solverOptions.logLevel,
@@ -367,12 +343,8 @@ Command addExportMilp(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
-  cmd->add_option("--formulation", o->formulation, "paper or strong")
-      ->check(CLI::IsMember({"paper", "strong"}))
-      ->capture_default_str();
-  cmd->add_option("--objective", o->objective, "makespan, total-completion or on-time")
-      ->check(CLI::IsMember({"makespan", "total-completion", "on-time"}))
-      ->capture_default_str();
+  addRegistered(cmd, "formulation", o->formulation);
+  addRegistered(cmd, "objective", o->objective);
   cmd->add_option("--out", o->out, "model.mps or model.lp")->required();
   return [o] {
     requireOutputNotInput(o->out, {o->instance});

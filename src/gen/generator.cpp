@@ -1,5 +1,7 @@
 #include "headstart/gen/generator.hpp"
 
+#include "headstart/core/option_registry.hpp"
+
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
@@ -16,28 +18,33 @@ void GeneratorParams::validate() const {
       failField(name, fmt::format("{} is outside [{}, {}]", formatNumber(v), formatNumber(lo),
                                   formatNumber(hi)));
   };
-  range("agents", numAgents, 1, 500);
-  range("tasks", numTasks, 1, 2000);
-  range("obstacles", numObstacles, 0, 200);
+  // The ranges of the options a user sets come from the option registry (the CLI's too).
+  auto registered = [&](const char* field, double v) {
+    const OptionSpec& s = optionSpec(field);
+    range(field, v, s.min, s.max);
+  };
+  registered("agents", numAgents);
+  registered("tasks", numTasks);
+  registered("obstacles", numObstacles);
   range("building_share", buildingShare, 0, 1);
   // 30 m: the default footprints (radii up to 1.5 m) may be at most 5% of the shorter side.
-  range("site_width", siteWidthMeters, 30, 1e5);
-  range("site_height", siteHeightMeters, 30, 1e5);
+  registered("site_width", siteWidthMeters);
+  registered("site_height", siteHeightMeters);
   range("speed_min", speedMinMps, 1e-6, 1e6);
   range("speed_max", speedMaxMps, speedMinMps, 1e6);
   if (radiiMeters.empty()) failField("radii", "needs at least one radius");
   for (double r : radiiMeters)
     range("radii", r, 0, 0.05 * std::min(siteWidthMeters, siteHeightMeters));
-  range("skill_probability", skillProbability, 0, 1);
+  registered("skill_probability", skillProbability);
   range("base_duration_min", baseDurationMinSeconds, 1e-6, 1e7);
   range("base_duration_max", baseDurationMaxSeconds, baseDurationMinSeconds, 1e7);
   range("duration_spread_min", durationSpreadMin, 1e-3, 100);
   range("duration_spread_max", durationSpreadMax, durationSpreadMin, 100);
-  range("precedence_density", precedenceDensity, 0, 1);
+  registered("precedence_density", precedenceDensity);
   range("wait_max", waitMaxSeconds, 0, 1e7);
-  range("release_slack", releaseSlack, 0, 100);
-  range("deadline_slack", deadlineSlack, 0, 100);
-  range("roadmap_milestones", planner.roadmapMilestones, 10, 1e6);
+  registered("release_slack", releaseSlack);
+  registered("deadline_slack", deadlineSlack);
+  registered("roadmap_milestones", planner.roadmapMilestones);
 }
 
 nlohmann::json GeneratorParams::toJson() const {

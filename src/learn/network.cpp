@@ -12,8 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -21,6 +21,7 @@
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
+#include "headstart/core/option_registry.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/world/instance.hpp"
@@ -402,7 +403,8 @@ void verifyArchiveChecksums(const std::string& path) {
   if (eocd == std::string::npos) throw damaged("no zip directory");
   const std::uint32_t entries = u16(eocd + 10), dirSize = u32(eocd + 12), dirAt = u32(eocd + 16);
   if (entries == 0xFFFF || dirSize == 0xFFFFFFFFu || dirAt == 0xFFFFFFFFu) return;  // zip64
-  if (static_cast<std::uint64_t>(dirAt) + dirSize > eocd) throw damaged("zip directory out of place");
+  if (static_cast<std::uint64_t>(dirAt) + dirSize > eocd)
+    throw damaged("zip directory out of place");
   std::size_t at = dirAt;
   for (std::uint32_t n = 0; n < entries; ++n) {
     if (at + 46 > eocd || u32(at) != 0x02014b50u) throw damaged("zip directory entry");
@@ -412,8 +414,8 @@ void verifyArchiveChecksums(const std::string& path) {
     if (size == 0xFFFFFFFFu || local == 0xFFFFFFFFu) return;  // zip64 entry
     if (static_cast<std::uint64_t>(local) + 30 > dirAt || u32(local) != 0x04034b50u)
       throw damaged("zip entry header");
-    const std::uint64_t data = static_cast<std::uint64_t>(local) + 30 + u16(local + 26) +
-                               u16(local + 28);
+    const std::uint64_t data =
+        static_cast<std::uint64_t>(local) + 30 + u16(local + 26) + u16(local + 28);
     if (data + size > dirAt) throw damaged("zip entry out of place");
     if (method == 0) {
       boost::crc_32_type sum;
@@ -477,10 +479,8 @@ PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
   config.layers = static_cast<int>(readInt("layers"));
   // The same bounds as training's --hidden and --layers, checked before anything is built, so
   // that a damaged header cannot make the loader allocate gigabytes.
-  if (config.hidden < kMinHidden || config.hidden > kMaxHidden || config.layers < 0 ||
-      config.layers > kMaxLayers)
-    throw InputError(fmt::format("{}: hidden {} / layers {}: out of range ({}..{} / 0..{})", path,
-                                 config.hidden, config.layers, kMinHidden, kMaxHidden, kMaxLayers));
+  requireInRange("hidden", config.hidden, path);
+  requireInRange("layers", config.layers, path);
   PolicyNet net(config);
   // torch's Module::load replaces each tensor with the stored one whatever its shape: record
   // the shapes the architecture needs and compare after loading.

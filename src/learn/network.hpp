@@ -110,10 +110,6 @@ Schedule replaySchedule(const Instance& instance,
 /// Model files: a torch archive with the network and its metadata.
 inline constexpr const char* kModelFormat = "headstart-gnn-policy";
 inline constexpr int kModelFormatVersion = 1;
-/// Network sizes a model file may ask for (the same bounds as `train bc --hidden/--layers`).
-inline constexpr int kMinHidden = 4;
-inline constexpr int kMaxHidden = 512;
-inline constexpr int kMaxLayers = 8;
 struct ModelMeta {
   std::string name;          ///< bc, bcrl, or what the user called it
   std::string trainingJson;  ///< how it was trained (JSON text)

@@ -13,6 +13,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/option_registry.hpp"
 #include "headstart/core/provenance.hpp"
 #include "headstart/core/random.hpp"
 #include "headstart/io/instance_json.hpp"
@@ -190,11 +191,16 @@ json provenanceJson() {
 
 BcResult trainBc(const BcOptions& o, const EpochCallback& onEpoch) {
   if (o.out.empty()) throw InputError("--out: missing");
-  if (o.hidden < learn::kMinHidden || o.hidden > learn::kMaxHidden || o.layers < 0 ||
-      o.layers > learn::kMaxLayers)
-    throw InputError(fmt::format("--hidden/--layers: {} / {} out of range ({}..{} / 0..{})",
-                                 o.hidden, o.layers, learn::kMinHidden, learn::kMaxHidden,
-                                 learn::kMaxLayers));
+  for (const auto& [name, v] : {std::pair<const char*, double>{"hidden", o.hidden},
+                                {"layers", o.layers},
+                                {"epochs", o.epochs},
+                                {"patience", o.patience},
+                                {"batch", o.batch},
+                                {"learning_rate", o.learningRate},
+                                {"weight_decay", o.weightDecay},
+                                {"validation_fraction", o.validationFraction},
+                                {"threads", o.threads}})
+    requireInRange(name, v, "train bc");
   setTorchThreads(o.threads);
   torch::manual_seed(o.seed);
   const auto t0 = Clock::now();
