@@ -74,6 +74,7 @@ add_library(headstart
   src/heuristics/edf.cpp
   src/search/subproblem.cpp
   src/search/repair.cpp
+  src/search/trust_region.cpp
   src/search/lns.cpp
   src/methods/methods.cpp
   src/bench/bench.cpp

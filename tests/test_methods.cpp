@@ -278,6 +278,36 @@ TEST(Methods, TheIncumbentCallbackSeesEveryImprovementAndCanStop) {
   }
 }
 
+#ifdef HEADSTART_TEST_LEARNED
+TEST(Methods, PredictAndSearchBeforeTheProofKeepsItExact) {
+  // The trust region (BC+RL's predictions) runs between the head start and the proof; the
+  // pipeline still proves the MILP's own optimum, and says what the trust region did.
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(3, 1)); ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(5, 10), 800 + seed);
+    const MethodResult cold = runMethod("milp", inst, context());
+    ASSERT_EQ(cold.status, SolveStatus::Optimal);
+    for (const std::string name : {"repair+milp", "lns+milp"}) {
+      MethodContext c = context();
+      c.trustRegion = "bcrl";
+      const MethodResult r = runMethod(name, inst, c);
+      checkContract(inst, r, name);
+      ASSERT_EQ(r.status, SolveStatus::Optimal) << name << " seed " << seed;
+      EXPECT_NEAR(r.makespan, cold.makespan, 1e-6 * std::max(1.0, cold.makespan)) << name;
+      if (r.stopReason == "bound" && !r.headStart.contains("trust_region")) continue;
+      ASSERT_TRUE(r.headStart.contains("trust_region")) << name << " " << r.stopReason;
+      const auto& tr = r.headStart["trust_region"];
+      EXPECT_EQ(tr["policy"], "bcrl");
+      EXPECT_EQ(tr["tasks"], 6);
+      EXPECT_EQ(tr["delta"], 1);
+    }
+  }
+  MethodContext bad = context();
+  bad.trustRegion = "cedf";
+  EXPECT_THROW(runMethod("lns+milp", generateInstance(test::paramsOfSize(5, 10), 801), bad),
+               InputError);
+}
+#endif
+
 TEST(Methods, ProgressReportsComeWhileTheMilpAndLnsRun) {
   // On an instance whose cold proof takes seconds: the MILP (isolated CBC, its reports through
   // the pipe) and LNS report on the method's clock, forward in time, with figures consistent

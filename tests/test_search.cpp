@@ -11,8 +11,10 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/milp/solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
+#include "headstart/search/trust_region.hpp"
 
 using namespace headstart;
 using ::testing::HasSubstr;
@@ -152,6 +154,55 @@ TEST(Search, RepairMakesEveryPolicysScheduleFeasible) {
   EXPECT_EQ(repaired, (2 * few + 1) * static_cast<int>(names.size() + 1));
   EXPECT_GT(wereInfeasible,
             test::kUnderSanitizer ? 4 : 10);  // the test exercises repair, not only feasible starts
+}
+
+TEST(Search, ALargeEnoughTrustRegionHasTheFullMilpsOptimum) {
+  // Predict-and-search's trust region, differential: with delta as large as the region the
+  // row restricts nothing, so the optimum is the full MILP's; with delta 0 every task of the
+  // region keeps its predicted agent and the optimum can only be worse. The "prediction" is
+  // random here (the row does not care where it came from).
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(5, 2)); ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(3, 7), 40 + seed);
+    const SchedulingMilp milp(inst, Formulation::Strong, MilpObjective::Makespan);
+    const MilpScheduleResult full = solveSchedulingMilp(inst, MilpSolveOptions{});
+    ASSERT_EQ(full.solve.status, SolveStatus::Optimal) << seed;
+    Rng rng(seed);
+    std::vector<double> p(static_cast<std::size_t>(inst.numAgents() * inst.numTasks()));
+    for (double& v : p) v = rng.uniform();
+    SolverOptions so;
+    so.timeLimitSeconds = 60;
+    for (const int delta : {5, 0}) {
+      const TrustRegion region =
+          trustRegionFrom(milp, p, inst.numAgents(), inst.numTasks(), 5, delta);
+      ASSERT_EQ(region.tasks.size(), 5u);
+      for (std::size_t n = 1; n < region.certainty.size(); ++n)
+        EXPECT_GE(region.certainty[n - 1], region.certainty[n]);
+      const MilpModel model = withTrustRegion(milp, region);
+      EXPECT_EQ(model.rows.size(), milp.model().rows.size() + 1);
+      const SolveResult r = makeSolver("cbc")->solve(model, so, nullptr);
+      if (delta == 5) {
+        ASSERT_EQ(r.status, SolveStatus::Optimal) << seed;
+        EXPECT_NEAR(r.objective, full.solve.objective, 1e-6) << seed;
+        continue;
+      }
+      if (r.status == SolveStatus::Infeasible) continue;  // nothing keeps all five
+      ASSERT_EQ(r.status, SolveStatus::Optimal) << seed;
+      EXPECT_GE(r.objective, full.solve.objective - 1e-6) << seed;
+      const SchedulingMilp::ReadBack back = milp.scheduleFrom(r.solution);
+      ASSERT_EQ(back.problem, "");
+      EXPECT_TRUE(validateSchedule(inst, back.schedule).feasible);
+      for (std::size_t n = 0; n < region.tasks.size(); ++n)
+        EXPECT_EQ(back.schedule.tasks[region.tasks[n]].agent, region.agents[n]) << seed;
+    }
+  }
+  const Instance inst = generateInstance(test::paramsOfSize(3, 7), 41);
+  const SchedulingMilp milp(inst, Formulation::Strong, MilpObjective::Makespan);
+  EXPECT_THROW(trustRegionFrom(milp, {0.5}, 3, 7, 5, 1), std::invalid_argument);
+  // Delta is clamped to the region, the region to the tasks.
+  const TrustRegion all = trustRegionFrom(milp, std::vector<double>(21, 1.0 / 3), inst.numAgents(),
+                                          inst.numTasks(), 100, 500);
+  EXPECT_LE(all.tasks.size(), 7u);
+  EXPECT_EQ(all.delta, static_cast<int>(all.tasks.size()));
 }
 
 TEST(Search, AnInfeasibleInstanceGetsAClearAnswer) {

@@ -335,6 +335,7 @@ void requireSameSettings(const BenchOptions& options) {
   settings["hand_off"] = options.handOff;
   settings["proof_preprocess"] = options.proofPreprocess;
   settings["lns_guidance"] = options.lnsGuidance;  // "" for none
+  settings["trust_region"] = options.trustRegion;  // "" for none
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
   if (fs::exists(path)) {
     const json old = parseJson(readFile(path), path);
@@ -345,6 +346,7 @@ void requireSameSettings(const BenchOptions& options) {
                        : key == "hand_off"         ? json("start")
                        : key == "proof_preprocess" ? json("on")
                        : key == "lns_guidance"     ? json("")
+                       : key == "trust_region"     ? json("")
                                                    : json();
       if (!was.is_null() && was != value)
         throw InputError(fmt::format(
@@ -504,6 +506,7 @@ int runBench(const BenchOptions& options) {
             ctx.handOff = options.handOff;
             ctx.proofPreprocess = options.proofPreprocess;
             ctx.lnsGuidance = options.lnsGuidance;
+            ctx.trustRegion = options.trustRegion;
             double methodSeconds = 0.0;
             const auto t0 = std::chrono::steady_clock::now();
             if (method.name == "oracle") {

@@ -67,6 +67,11 @@ Command addBench(CLI::App& app) {
                   "guide the LNS of START+lns methods by a learned policy's predicted "
                   "assignment (bc, bcrl); a setting of the folder (compare in another --out)")
       ->check(CLI::IsMember({"bc", "bcrl"}));
+  cmd->add_option("--trust-region", o->bench.trustRegion,
+                  "START+repair and START+lns: predict-and-search before the proof, a trust "
+                  "region around a learned policy's predicted assignment (bc, bcrl); a setting "
+                  "of the folder")
+      ->check(CLI::IsMember({"bc", "bcrl"}));
   cmd->add_option("--head-start-time", o->bench.headStartSeconds,
                   "LNS seconds of START+lns methods (counted in their time)")
       ->check(CLI::Range(0.0, 1e6))

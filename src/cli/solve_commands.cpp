@@ -73,7 +73,7 @@ Command addSolve(CLI::App& app) {
                 proofPreprocess = "auto";
     double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0, progressSeconds = 5.0;
     bool firstFeasible = false;
-    std::string lnsGuidance;
+    std::string lnsGuidance, trustRegion;
     std::uint64_t lnsSeed = 1;
     MilpSolveOptions milp;
   };
@@ -122,6 +122,11 @@ Command addSolve(CLI::App& app) {
                 "the whole method's budget");
   addRegistered(cmd, "gap", o->gap, "stop reason \"gap\"");
   addRegistered(cmd, "node-limit", o->milp.solverOptions.nodeLimit, "stop reason \"node-limit\"");
+  cmd->add_option("--trust-region", o->trustRegion,
+                  "repair+milp, lns+milp: predict-and-search before the proof, a MILP where the "
+                  "tasks a learned policy (bc or bcrl) is surest of keep its agent (all but a "
+                  "few); its schedule becomes the proof's start, the proof stays exact")
+      ->check(CLI::IsMember({"bc", "bcrl"}));
   cmd->add_option("--lns-guidance", o->lnsGuidance,
                   "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                   "neighbourhood frees the tasks it doubts or the incumbent contradicts")
@@ -167,6 +172,12 @@ Command addSolve(CLI::App& app) {
     ctx.relativeGap = o->gap;
     ctx.firstFeasible = o->firstFeasible;
     ctx.lnsGuidance = o->lnsGuidance;
+    ctx.trustRegion = o->trustRegion;
+    if (!o->trustRegion.empty() && findMethod(method)->kind != MethodKind::Pipeline)
+      throw InputError(
+          "--trust-region: only for the pipelines (repair+milp, lns+milp, or milp "
+          "with --head-start), not --method " +
+          method);
     ctx.startMode = *warmStartModeFromString(o->warmStartMode);
     if (!o->warmStart.empty()) {
       if (!info.takesStart)

@@ -26,8 +26,8 @@ OptionSpec real(std::string name, std::string field, double lo, double hi, std::
 }
 OptionSpec choice(std::string name, std::string field, std::vector<std::string> choices,
                   std::string help, std::string group) {
-  return {std::move(name), std::move(field), OptionType::Choice, -kInf, kInf,
-          std::move(choices), std::move(help), std::move(group)};
+  return {std::move(name),    std::move(field), OptionType::Choice, -kInf, kInf,
+          std::move(choices), std::move(help),  std::move(group)};
 }
 
 std::vector<OptionSpec> build() {
@@ -79,8 +79,8 @@ std::vector<OptionSpec> build() {
       integer("hidden", "hidden", 4, 512, "hidden width of the network", "training"),
       integer("layers", "layers", 0, 8, "graph attention layers", "training"),
       integer("epochs", "epochs", 1, 100000, "most epochs", "training"),
-      integer("patience", "patience", 0, 100000,
-              "stop after this many epochs without improvement", "training"),
+      integer("patience", "patience", 0, 100000, "stop after this many epochs without improvement",
+              "training"),
       integer("batch", "batch", 1, 4096, "instances per gradient step", "training"),
       real("lr", "learning_rate", 1e-8, 1.0, "Adam learning rate", "training"),
       real("weight-decay", "weight_decay", 0, 1, "Adam weight decay", "training"),

@@ -15,8 +15,10 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/formulation.hpp"
+#include "headstart/milp/solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
+#include "headstart/search/trust_region.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {
@@ -476,8 +478,70 @@ MethodResult runExact(const Instance& instance, const MethodContext& ctx) {
   return r;
 }
 
+// Predict-and-search: the trust-region MILP around the policy's predicted assignment, solved
+// before the proof; a better schedule from it becomes r.usedStart.
+void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
+                       MethodResult& r) {
+  const double begin = clock();
+  const std::string model = !ctx.model.empty() && ctx.startMethod == ctx.trustRegion
+                                ? ctx.model
+                                : findShippedModel(ctx.trustRegion);
+  const AssignmentPrediction pred =
+      sharedModel(model)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
+  const SchedulingMilp milp(instance, ctx.milp.formulation, MilpObjective::Makespan);
+  const int count = static_cast<int>(std::lround(ctx.trustRegionShare * instance.numTasks()));
+  const TrustRegion region =
+      trustRegionFrom(milp, pred.probability, pred.numAgents, pred.numTasks, count,
+                      static_cast<int>(std::ceil(ctx.trustRegionDelta * count)));
+  const MilpModel model2 = withTrustRegion(milp, region);
+  SolverOptions so = ctx.milp.solverOptions;
+  so.timeLimitSeconds =
+      std::max(0.01, std::min(ctx.trustRegionSeconds, ctx.timeLimitSeconds - clock()));
+  so.onIncumbent = nullptr;
+  so.onProgress = nullptr;
+  // Only a better schedule than the polished one is of use: the start's makespan is a cutoff;
+  // and, as in the pipelines' proof, CBC's preprocessing costs more than it buys here.
+  if (r.usedStart)
+    so.cutoff = makespan(*r.usedStart) - 1e-6 * std::max(1.0, makespan(*r.usedStart));
+  so.preprocess = ctx.proofPreprocess == "on";
+  // The polished start is its MIP start when it lies in the region.
+  std::optional<MilpStart> start;
+  if (r.usedStart) {
+    const SchedulingMilp::StartVector v = milp.valuesOf(*r.usedStart);
+    if (v.problem.empty() && model2.worstViolation(v.x).first <= 1e-6)
+      start = milp.startFrom(*r.usedStart, WarmStartMode::Full);
+  }
+  const auto solver = makeSolver(ctx.milp.solver);
+  if (!solver) throw InputError("trust region: unknown solver \"" + ctx.milp.solver + "\"");
+  const SolveResult s = solver->solve(model2, so, start ? &*start : nullptr);
+  nlohmann::json info = {{"policy", ctx.trustRegion},
+                         {"tasks", region.tasks.size()},
+                         {"delta", region.delta},
+                         {"start_inside", start.has_value()},
+                         {"status", toString(s.status)},
+                         {"objective", std::isfinite(s.objective) ? nlohmann::json(s.objective)
+                                                                  : nlohmann::json(nullptr)},
+                         {"nodes", s.nodes},
+                         {"improved", false}};
+  if (!s.solution.empty()) {
+    const SchedulingMilp::ReadBack back = milp.scheduleFrom(s.solution);
+    if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
+        (!r.usedStart || makespan(back.schedule) < makespan(*r.usedStart) - 1e-9)) {
+      r.usedStart = back.schedule;
+      info["improved"] = true;
+      r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
+      clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
+    }
+  }
+  info["seconds"] = clock() - begin;
+  r.headStart["trust_region"] = info;
+}
+
 MethodResult runPipeline(const std::string& name, const Instance& instance,
                          const MethodContext& ctx) {
+  if (!ctx.trustRegion.empty() && !isLearnedPolicy(ctx.trustRegion))
+    throw InputError(
+        fmt::format("trust region: \"{}\" is not a learned policy (bc, bcrl)", ctx.trustRegion));
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
   makeStart(instance, ctx, "cedf", clock, r);
@@ -509,6 +573,19 @@ MethodResult runPipeline(const std::string& name, const Instance& instance,
     judge(instance, r);
     return r;
   }
+  if (!ctx.trustRegion.empty() && !clock.stopped) {
+    searchTrustRegion(instance, ctx, clock, r);
+    if (r.usedStart && atBound(*r.usedStart, makespanLowerBound(instance))) {
+      r.schedule = r.usedStart;
+      r.status = SolveStatus::Optimal;
+      r.seconds = clock();
+      r.stopReason = "bound";
+      judge(instance, r);
+      return r;
+    }
+  }
+  r.headStartSeconds = clock() - r.startSeconds;
+  r.headStart["seconds"] = r.headStartSeconds;
   prove(instance, ctx, clock, r, true);
   r.seconds = clock();
   judge(instance, r);

@@ -229,7 +229,8 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                const std::string& proofPreprocess, double repairTime, long long lnsIterations,
                const std::string& model, int solverLog, const py::object& onIncumbent, double gap,
                long long nodeLimit, bool firstFeasible, const std::string& objective,
-               const std::string& lnsGuidance, const py::object& onProgress, double progressEvery) {
+               const std::string& lnsGuidance, const py::object& onProgress, double progressEvery,
+               const std::string& trustRegion) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -258,6 +259,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   ctx.milp.solverOptions.nodeLimit = nodeLimit;
   ctx.firstFeasible = firstFeasible;
   ctx.lnsGuidance = lnsGuidance;
+  ctx.trustRegion = trustRegion;
   PyResult out;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
@@ -651,7 +653,7 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("on_incumbent") = py::none(), py::arg("gap") = 0.0, py::arg("node_limit") = 0,
         py::arg("first_feasible") = false, py::arg("objective") = "makespan",
         py::arg("lns_guidance") = "", py::arg("on_progress") = py::none(),
-        py::arg("progress_every") = 5.0,
+        py::arg("progress_every") = 5.0, py::arg("trust_region") = "",
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
@@ -660,7 +662,8 @@ PYBIND11_MODULE(_headstart, m) {
         "returning False stops the method (stop_reason 'callback'). on_progress(dict) is "
         "called about every progress_every seconds while a MILP or LNS stage runs, with "
         "seconds, stage ('milp' or 'lns'), objective, bound (inf when none) and nodes or "
-        "sub_milps. Stopping rules beside "
+        "sub_milps. trust_region ('bc' or 'bcrl', pipelines): "
+        "predict-and-search before the proof. Stopping rules beside "
         "time_limit: gap (stop within this relative gap of a proven bound, stop_reason 'gap'), "
         "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible'). "
         "objective: makespan, total-completion, or on-time (milp: as many tasks on time as "

@@ -64,6 +64,10 @@ struct BenchOptions {
   /// `+lns` methods' LNS guided by a learned policy's prediction (MethodContext::lnsGuidance;
   /// empty: none). A setting of the folder: the ablation runs it in a folder of its own.
   std::string lnsGuidance;
+  /// START+repair and START+lns: predict-and-search before the proof with this learned
+  /// policy (MethodContext::trustRegion; empty: none). A setting of the folder, like
+  /// lnsGuidance.
+  std::string trustRegion;
   /// More settings that decide what the runs measure (the generator's options when the
   /// instances are generated); with the limits above they are kept in OUT/settings.json, and
   /// a folder resumes only with the same ones.

@@ -97,6 +97,16 @@ struct MethodContext {
   /// (predictedNeighbourhood), beside the random and structured ones.
   std::string lnsGuidance;
   int guidanceSamples = 16;
+  /// Pipelines: predict-and-search before the proof (Han et al., ICLR 2023) with a learned
+  /// policy ("bc", "bcrl"; empty: none). From its predicted assignment (guidanceSamples
+  /// rollouts) the trustRegionShare of the tasks it is surest of keep their predicted agent,
+  /// all but trustRegionDelta of them (a share of those), in a MILP of the whole problem
+  /// solved for up to trustRegionSeconds with the polished start as its MIP start; a better
+  /// schedule it finds becomes the proof's start. The proof itself stays exact.
+  std::string trustRegion;
+  double trustRegionShare = 0.6;
+  double trustRegionDelta = 0.1;
+  double trustRegionSeconds = 5.0;
 };
 
 struct MethodResult {
