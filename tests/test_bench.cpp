@@ -86,6 +86,14 @@ TEST(Bench, ParsesMethods) {
   EXPECT_FALSE(parseBenchMethod("baseline+lns"));
   EXPECT_FALSE(parseBenchMethod("edf+polish"));
   EXPECT_FALSE(parseBenchMethod("nonsense+lns"));
+  const auto pas = parseBenchMethod("cedf+lns+pas");
+  ASSERT_TRUE(pas);
+  EXPECT_EQ(pas->name, "cedf");
+  EXPECT_EQ(pas->stage, "lns");
+  EXPECT_TRUE(pas->trustRegion);
+  EXPECT_EQ(pas->label(), "cedf+lns+pas");
+  EXPECT_FALSE(parseBenchMethod("cedf+pas"));  // predict-and-search comes after a head start
+  EXPECT_FALSE(lns->trustRegion);
 }
 
 TEST(Bench, PrimalIntegralOfAKnownTrajectory) {

@@ -45,7 +45,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string BenchMethod::label() const {
-  const std::string base = stage.empty() ? name : name + "+" + stage;
+  const std::string base =
+      (stage.empty() ? name : name + "+" + stage) + (trustRegion ? "+pas" : "");
   return mode == WarmStartMode::Full ? base : base + ":assignment";
 }
 
@@ -53,6 +54,11 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   BenchMethod m;
   const auto colon = text.find(':');
   m.name = text.substr(0, colon);
+  if (m.name.size() > 4 && m.name.compare(m.name.size() - 4, 4, "+pas") == 0) {
+    m.trustRegion = true;
+    m.name.resize(m.name.size() - 4);
+    if (m.name.find('+') == std::string::npos) return std::nullopt;  // +pas needs a stage
+  }
   if (colon != std::string::npos) {
     const auto mode = warmStartModeFromString(text.substr(colon + 1));
     if (!mode) return std::nullopt;
@@ -506,7 +512,9 @@ int runBench(const BenchOptions& options) {
             ctx.handOff = options.handOff;
             ctx.proofPreprocess = options.proofPreprocess;
             ctx.lnsGuidance = options.lnsGuidance;
-            ctx.trustRegion = options.trustRegion;
+            ctx.trustRegion = !method.trustRegion           ? options.trustRegion
+                              : options.trustRegion.empty() ? std::string("bcrl")
+                                                            : options.trustRegion;
             double methodSeconds = 0.0;
             const auto t0 = std::chrono::steady_clock::now();
             if (method.name == "oracle") {
@@ -560,6 +568,14 @@ int runBench(const BenchOptions& options) {
               if (mr.headStart.contains("lns")) {
                 headStart["lns_iterations"] = mr.headStart["lns"]["iterations"];
                 headStart["lns_makespan"] = mr.headStart["lns"]["makespan"];
+              }
+              if (mr.headStart.contains("trust_region")) {
+                const json& tr = mr.headStart["trust_region"];
+                headStart["trust_region"] = {{"policy", tr["policy"]},
+                                             {"status", tr["status"]},
+                                             {"improved", tr["improved"]},
+                                             {"start_inside", tr["start_inside"]},
+                                             {"seconds", tr["seconds"]}};
               }
               if (mr.headStart.contains("guidance")) {
                 headStart["guidance"] = mr.headStart["guidance"]["policy"];

@@ -27,18 +27,7 @@ using nlohmann::json;
 namespace {
 
 std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
+  return escapeHtml(s);
 }
 
 std::string rowLabel(const json& r, bool severalFormulations) {

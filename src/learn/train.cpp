@@ -191,16 +191,22 @@ json provenanceJson() {
 
 BcResult trainBc(const BcOptions& o, const EpochCallback& onEpoch) {
   if (o.out.empty()) throw InputError("--out: missing");
-  for (const auto& [name, v] : {std::pair<const char*, double>{"hidden", o.hidden},
-                                {"layers", o.layers},
-                                {"epochs", o.epochs},
-                                {"patience", o.patience},
-                                {"batch", o.batch},
-                                {"learning_rate", o.learningRate},
-                                {"weight_decay", o.weightDecay},
-                                {"validation_fraction", o.validationFraction},
-                                {"threads", o.threads}})
-    requireInRange(name, v, "train bc");
+  // The settings as the model's record holds them; the registered ones are checked against
+  // the option registry before anything is built.
+  const json settings = {{"hidden", o.hidden},
+                         {"layers", o.layers},
+                         {"epochs", o.epochs},
+                         {"patience", o.patience},
+                         {"batch", o.batch},
+                         {"learning_rate", o.learningRate},
+                         {"weight_decay", o.weightDecay},
+                         {"validation_fraction", o.validationFraction},
+                         {"max_instances", o.maxInstances},
+                         {"seed", o.seed}};
+  for (const char* key : {"hidden", "layers", "epochs", "patience", "batch", "learning_rate",
+                          "weight_decay", "validation_fraction"})
+    requireInRange(key, settings.at(key).get<double>(), "train bc");
+  requireInRange("threads", o.threads, "train bc");
   setTorchThreads(o.threads);
   torch::manual_seed(o.seed);
   const auto t0 = Clock::now();
@@ -217,20 +223,11 @@ BcResult trainBc(const BcOptions& o, const EpochCallback& onEpoch) {
   learn::PolicyNet net(learn::NetConfig{o.hidden, o.layers});
   torch::optim::Adam opt(net->parameters(),
                          torch::optim::AdamOptions(o.learningRate).weight_decay(o.weightDecay));
-  const json optionsJson = {{"kind", "bc"},
-                            {"expert", asRecorded(o.expertDir)},
-                            {"expert_fingerprint", dataFingerprint(data)},
-                            {"hidden", o.hidden},
-                            {"layers", o.layers},
-                            {"epochs", o.epochs},
-                            {"patience", o.patience},
-                            {"batch", o.batch},
-                            {"learning_rate", o.learningRate},
-                            {"weight_decay", o.weightDecay},
-                            {"validation_fraction", o.validationFraction},
-                            {"max_instances", o.maxInstances},
-                            {"seed", o.seed},
-                            {"instances", data.size()}};
+  json optionsJson = settings;
+  optionsJson["kind"] = "bc";
+  optionsJson["expert"] = asRecorded(o.expertDir);
+  optionsJson["expert_fingerprint"] = dataFingerprint(data);
+  optionsJson["instances"] = data.size();
   int startEpoch = 1, sinceBest = 0;
   double bestScore = -1, bestLoss = 1e300;
   double elapsedBefore = 0;

@@ -129,8 +129,6 @@ json viewerData(const Instance& given, const std::vector<ViewedSchedule>& schedu
   return doc;
 }
 
-namespace {
-
 std::string escapeHtml(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -147,6 +145,8 @@ std::string escapeHtml(const std::string& s) {
   }
   return out;
 }
+
+namespace {
 
 // The page's style and script. The data comes in a <script type="application/json"> element;
 // the script draws everything from it, so the page needs nothing from outside.

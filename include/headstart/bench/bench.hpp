@@ -22,11 +22,15 @@ struct BenchMethod {
   /// experiment), "repair" (made feasible by sub-MILPs) or "lns" (repaired, then polished by
   /// large-neighbourhood search for BenchOptions::headStartSeconds).
   std::string stage;
-  /// "edf", "bcrl+lns", or "edf:assignment" for assignment-only starts.
+  /// "+pas" after the stage: predict-and-search before the proof (MethodContext::trustRegion,
+  /// with BenchOptions::trustRegion's policy, bcrl when none is set), so that one folder
+  /// compares the pipeline with and without it side by side.
+  bool trustRegion = false;
+  /// "edf", "bcrl+lns", "cedf+lns+pas", or "edf:assignment" for assignment-only starts.
   std::string label() const;
 };
-/// Parses "edf", "cedf:assignment", "bcrl+lns", "cedf+repair", "oracle", "baseline"; nullopt
-/// for unknown names.
+/// Parses "edf", "cedf:assignment", "bcrl+lns", "cedf+repair", "cedf+lns+pas", "oracle",
+/// "baseline"; nullopt for unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 
 /// Named experiment sizes: quick (4 instances of 10x20, 2 seeds, 30 s: minutes on 2 cores),

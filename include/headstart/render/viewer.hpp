@@ -27,6 +27,9 @@ struct ViewedSchedule {
 nlohmann::json viewerData(const Instance& instance, const std::vector<ViewedSchedule>& schedules,
                           const std::string& title = "");
 
+/// Text for HTML: <, >, & and " as entities (the viewer and the bench report).
+std::string escapeHtml(const std::string& text);
+
 /// The whole page. The script marks the body `data-ready="yes"` (and sets the title to
 /// "headstart view: NAME") once everything is drawn, or `data-error` with the message.
 std::string viewerPage(const Instance& instance, const std::vector<ViewedSchedule>& schedules,

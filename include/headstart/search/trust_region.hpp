@@ -14,10 +14,10 @@
 namespace headstart {
 
 struct TrustRegion {
-  std::vector<int> tasks;   ///< the region, most certain first
-  std::vector<int> agents;  ///< the predicted agent of each
+  std::vector<int> tasks;         ///< the region, most certain first
+  std::vector<int> agents;        ///< the predicted agent of each
   std::vector<double> certainty;  ///< its probability
-  int delta = 0;            ///< how many of them may change agent
+  int delta = 0;                  ///< how many of them may change agent
 };
 
 /// The `count` tasks whose most probable agent (probability row-major agents x tasks, e.g. a
