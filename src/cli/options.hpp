@@ -24,6 +24,8 @@ CLI::Option* addRegistered(CLI::App* cmd, const std::string& name, T& target,
   CLI::Option* o = cmd->add_option(flags, target, note.empty() ? s.help : s.help + "; " + note);
   if (s.type == OptionType::Choice)
     o->check(CLI::IsMember(s.choices));
+  else if (s.type == OptionType::Integer)
+    o->check(CLI::Range(static_cast<long long>(s.min), static_cast<long long>(s.max)));
   else
     o->check(CLI::Range(s.min, s.max));
   return o->capture_default_str();
