@@ -431,7 +431,8 @@ TEST(Network, DamagedWeightsAndHugeHeadersAreRefusedBeforeUse) {
     a.save_to(huge);
   }
   EXPECT_THAT([&] { GnnPolicy::load(huge); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("out of range")));
+              ::testing::ThrowsMessage<InputError>(
+                  HasSubstr("hidden must be an integer in [4, 512], not 1048576")));
 }
 
 // A run resumed after its model file (the best weights so far) was removed is refused, and

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <cstdio>
 
 namespace headstart {
@@ -19,6 +20,8 @@ Progress::~Progress() {
 
 void Progress::update(long done) {
   done_ = done;
+  // Progress is information: quiet (--quiet, --log-level warn and above) silences it too.
+  if (!spdlog::should_log(spdlog::level::info)) return;
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double doneD = static_cast<double>(done_), totalD = static_cast<double>(total_);
@@ -44,7 +47,7 @@ void Progress::update(long done) {
 void Progress::finish() {
   if (finished_) return;
   finished_ = true;
-  if (tty_ && done_ > 0) std::fprintf(stderr, "\n");
+  if (tty_ && done_ > 0 && spdlog::should_log(spdlog::level::info)) std::fprintf(stderr, "\n");
 }
 
 }  // namespace headstart
