@@ -100,15 +100,16 @@ std::string headline(const json& summary) {
     std::string sentence = fmt::format(
         "{} formulation: the cold solve proves {:.0f}% of its runs, median time to proof {:.2f} "
         "s (unproven runs count at the limit). ",
-        f, 100 * cold->at("proven_share").get<double>(), cold->at("median_seconds").get<double>());
+        escape(f), 100 * cold->at("proven_share").get<double>(),
+        cold->at("median_seconds").get<double>());
     if (best) {
       const double ratio = best->at("ratio_to_baseline_median").get<double>();
       sentence += fmt::format(
           "{} <strong>{}</strong>: {:.2f}x the cold solve's time on the median (interquartile "
           "range {:.2f} to {:.2f} over instance and seed), proving {:.0f}% of its runs",
           ratio < 1 ? "The best start is" : "No start beats the cold solve; the best is",
-          best->at("method").get<std::string>(), ratio, numberOr(best->at("ratio_to_baseline_q25")),
-          numberOr(best->at("ratio_to_baseline_q75")),
+          escape(best->at("method").get<std::string>()), ratio,
+          numberOr(best->at("ratio_to_baseline_q25")), numberOr(best->at("ratio_to_baseline_q75")),
           100 * best->at("proven_share").get<double>());
       if (best->at("ratio_to_oracle_median").is_number())
         sentence +=
@@ -119,13 +120,7 @@ std::string headline(const json& summary) {
       sentence += fmt::format(
           "The oracle start (the best known solution, what no start can beat) gives {:.2f}x.",
           oracle->at("ratio_to_baseline_median").get<double>());
-    out += "<p class=\"headline\">" + escape(sentence) + "</p>\n";
-  }
-  // escape() left the <strong> tags escaped; restore them.
-  for (const char* tag : {"strong", "/strong"}) {
-    const std::string from = std::string("&lt;") + tag + "&gt;", to = std::string("<") + tag + ">";
-    for (auto at = out.find(from); at != std::string::npos; at = out.find(from, at))
-      out.replace(at, from.size(), to);
+    out += "<p class=\"headline\">" + sentence + "</p>\n";  // names escaped above
   }
   return out;
 }
