@@ -62,7 +62,8 @@ INSTANTIATE_TEST_SUITE_P(Seeds, Tiny, ::testing::Range(0, 8));
 // schedule read back is no longer than the MILP's objective.
 TEST(Milp, OptimalSchedulesAlwaysValidate) {
   int proven = 0;
-  for (int seed = 100; seed < 120; ++seed) {
+  const int count = headstart::test::seeds(20, 8);
+  for (int seed = 100; seed < 100 + count; ++seed) {
     const Instance inst = generateInstance(headstart::test::paramsOfSize(4, 8), seed);
     const MilpScheduleResult r = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong, 30));
     if (r.solve.status != SolveStatus::Optimal) continue;
@@ -72,11 +73,11 @@ TEST(Milp, OptimalSchedulesAlwaysValidate) {
     EXPECT_TRUE(v.feasible) << "seed " << seed;
     EXPECT_LE(v.makespan, r.solve.objective + 1e-6);
   }
-  EXPECT_GE(proven, 18);
+  EXPECT_GE(proven, count - 2);
 }
 
 TEST(Milp, PaperAndStrongFormulationsGiveTheSameOptimum) {
-  for (int seed = 1; seed <= 4; ++seed) {
+  for (int seed = 1; seed <= headstart::test::seeds(4, 2); ++seed) {
     const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), seed);
     const auto paper = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper, 120));
     const auto strong = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong, 120));
