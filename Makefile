@@ -31,7 +31,7 @@ test: build
 bench: build
 	./$(BUILD)/bench/headstart_bench_planner
 
-# The suite under AddressSanitizer and UndefinedBehaviorSanitizer, less three tests the Release
+# The suite under AddressSanitizer and UndefinedBehaviorSanitizer, less some tests the Release
 # suite runs: the help of every command and the demo (under ASan their time is the program's
 # start-up, and other sanitized tests run the same code), and the browser tests (Chromium is
 # not instrumented). Numerical property tests run over fewer seeds there (tests/fixtures.hpp).
