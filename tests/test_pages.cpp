@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <regex>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -74,10 +73,18 @@ Page load(const fs::path& page, const std::string& fragment = "") {
           fs::exists(log) ? headstart::readFile(log.string()) : ""};
 }
 
+// The value of attribute `name` of the first <tag ...> element ("" when absent). Plain string
+// search: std::regex trips GCC 12's maybe-uninitialized warning under the sanitizers.
 std::string attribute(const std::string& dom, const std::string& tag, const std::string& name) {
-  const std::regex re("<" + tag + "[^>]*\\s" + name + "=\"([^\"]*)\"");
-  std::smatch m;
-  return std::regex_search(dom, m, re) ? m[1].str() : "";
+  const auto open = dom.find("<" + tag);
+  if (open == std::string::npos) return "";
+  const auto close = dom.find('>', open);
+  const std::string element = dom.substr(open, close == std::string::npos ? close : close - open);
+  const auto at = element.find(" " + name + "=\"");
+  if (at == std::string::npos) return "";
+  const auto begin = at + name.size() + 3;
+  const auto end = element.find('"', begin);
+  return end == std::string::npos ? "" : element.substr(begin, end - begin);
 }
 
 std::size_t count(const std::string& text, const std::string& what) {
