@@ -575,12 +575,13 @@ TEST(Cli, AMilpSolvePrintsProgressLinesUnlessQuiet) {
   ASSERT_EQ(run("generate --agents 10 --tasks 20 --seed 21005 --out " + inst.string()).status, 0);
   const std::string solve =
       "solve " + inst.string() + " --method milp --time-limit 2 --progress-every 0.3 --out ";
+  // 2 s may end before the first incumbent on a slow (sanitizer) build: exit 1, no schedule.
   const CliRun r = run(solve + scratch("s.json").string());
-  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(r.status == 0 || r.status == 1) << r.output;
   EXPECT_THAT(r.output, ::testing::ContainsRegex("s  milp: incumbent [0-9.]+|none, bound"));
   EXPECT_THAT(r.output, HasSubstr("nodes"));
   const CliRun quiet = run(solve + scratch("q.json").string() + " --quiet");
-  EXPECT_EQ(quiet.status, 0) << quiet.output;
+  EXPECT_TRUE(quiet.status == 0 || quiet.status == 1) << quiet.output;
   EXPECT_THAT(quiet.output, ::testing::Not(HasSubstr("milp: incumbent")));
   EXPECT_THAT(quiet.output, ::testing::Not(HasSubstr("new incumbent")));
 }

@@ -346,10 +346,12 @@ TEST(Methods, ProgressReportsComeWhileTheMilpAndLnsRun) {
     SCOPED_TRACE(solver);
     SolverOptions so;
     // CBC reports from its node events: the root (cuts, heuristics) is silent in this
-    // process, so the test turns the cuts off to reach the tree at once.
-    so.timeLimitSeconds = 2;
+    // process, so the test turns cuts and heuristics off to reach the tree at once, and a node
+    // limit (not the clock) ends it, the same on a slow sanitizer build.
+    so.timeLimitSeconds = solver == "cbc" ? 120 : 2;
+    so.nodeLimit = solver == "cbc" ? 30 : 0;
     so.progressIntervalSeconds = 0.0;
-    so.cbcArguments = {"-cuts", "off"};
+    so.cbcArguments = {"-cuts", "off", "-heuristicsOnOff", "off"};
     std::vector<ProgressEvent> seen;
     so.onProgress = [&](const ProgressEvent& e) { seen.push_back(e); };
     const SolveResult r = makeSolver(solver, false)->solve(milp.model(), so, nullptr);
