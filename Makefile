@@ -33,14 +33,14 @@ bench: build
 
 # The suite under AddressSanitizer and UndefinedBehaviorSanitizer, less some tests the Release
 # suite runs: the help of every command and the demo (under ASan their time is the program's
-# start-up, and other sanitized tests run the same code), and the browser tests (Chromium is
+# start-up, and other sanitized tests run the same code), and the tests in a browser (Chromium is
 # not instrumented). Numerical property tests run over fewer seeds there (tests/fixtures.hpp).
 sanitize: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADSTART_SANITIZE=ON -DHEADSTART_WERROR=$(WERROR) -DHEADSTART_PYTHON=OFF -DHEADSTART_BUILD_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --output-on-failure -j $(JOBS) \
-	  -E '^(Cli\.EveryCommandHasHelp|Cli\.DemoSaysWhereItsPictureIs|Pages\..*)$$'
+	  -E '^(Cli\.EveryCommandHasHelp|Cli\.DemoSaysWhereItsPictureIs|Pages\..*InABrowser)$$'
 
 # libFuzzer targets (clang 14) over the instance and schedule readers and the timing engine
 # against the validator, each for FUZZ_SECONDS from the seed corpus in fuzz/corpus.
