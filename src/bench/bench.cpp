@@ -919,6 +919,17 @@ json summarizeRuns(const std::vector<json>& runs) {
   return out;
 }
 
+std::vector<std::string> primalGapTimes(const json& summary) {
+  std::vector<std::string> times;
+  const auto& rows = summary.at("rows");
+  if (rows.empty()) return times;
+  const json gaps = rows.front().value("mean_primal_gap_at", json::object());  // kept alive
+  for (const auto& [at, v] : gaps.items()) times.push_back(at);
+  std::sort(times.begin(), times.end(),
+            [](const std::string& a, const std::string& b) { return std::stod(a) < std::stod(b); });
+  return times;
+}
+
 std::string summaryMarkdown(const json& summary) {
   auto cell = [](const json& v, const char* fmtSpec) -> std::string {
     if (!v.is_number()) return "-";
@@ -949,11 +960,7 @@ std::string summaryMarkdown(const json& summary) {
   // Primal gaps at fixed times, when the runs recorded them.
   const auto& rows = summary.at("rows");
   if (!rows.empty() && !rows.front().value("mean_primal_gap_at", json::object()).empty()) {
-    std::vector<std::string> times;
-    for (const auto& [at, v] : rows.front().at("mean_primal_gap_at").items()) times.push_back(at);
-    std::sort(times.begin(), times.end(), [](const std::string& a, const std::string& b) {
-      return std::stod(a) < std::stod(b);
-    });
+    const std::vector<std::string> times = primalGapTimes(summary);
     out +=
         "\nMean primal gap to the best known solution (1 = no incumbent yet):\n\n| formulation | "
         "method |";

@@ -306,11 +306,7 @@ std::string writeBenchReport(const std::string& outDir,
   // Primal gap at fixed times and over time.
   const auto& rows = summary.at("rows");
   if (!rows.empty() && !rows.front().value("mean_primal_gap_at", json::object()).empty()) {
-    std::vector<std::string> times;
-    for (const auto& [at, v] : rows.front().at("mean_primal_gap_at").items()) times.push_back(at);
-    std::sort(times.begin(), times.end(), [](const std::string& a, const std::string& b) {
-      return std::stod(a) < std::stod(b);
-    });
+    const std::vector<std::string> times = primalGapTimes(summary);
     html +=
         "<h2>Primal gap</h2>\n<p>Mean primal gap to the best known solution at fixed times "
         "(1 = no incumbent yet).</p>\n<table><tr><th class=\"l\">formulation</th><th "

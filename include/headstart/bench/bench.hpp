@@ -95,6 +95,8 @@ std::vector<nlohmann::json> parseRuns(const std::string& text, const std::string
 /// per instance-and-seed ratios), start acceptance and quality scores.
 nlohmann::json summarizeRuns(const std::vector<nlohmann::json>& runs);
 std::string summaryMarkdown(const nlohmann::json& summary);
+/// The times (seconds, as the summary's keys) of the rows' mean_primal_gap_at, in order.
+std::vector<std::string> primalGapTimes(const nlohmann::json& summary);
 
 /// The primal integral of a run over [0, horizon]: integral of the primal gap
 /// |obj(t) - best| / max(|obj(t)|, |best|), 1 while there is no incumbent.
