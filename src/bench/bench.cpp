@@ -45,8 +45,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string BenchMethod::label() const {
-  const std::string base =
-      (stage.empty() ? name : name + "+" + stage) + (trustRegion ? "+pas" : "");
+  const std::string base = (stage.empty() ? name : name + "+" + stage) +
+                           (trustRegion ? "+pas" : "") + (proofBounds ? "+bounds" : "");
   return mode == WarmStartMode::Full ? base : base + ":assignment";
 }
 
@@ -54,11 +54,19 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   BenchMethod m;
   const auto colon = text.find(':');
   m.name = text.substr(0, colon);
-  if (m.name.size() > 4 && m.name.compare(m.name.size() - 4, 4, "+pas") == 0) {
-    m.trustRegion = true;
-    m.name.resize(m.name.size() - 4);
-    if (m.name.find('+') == std::string::npos) return std::nullopt;  // +pas needs a stage
-  }
+  // Suffixes after the stage, in the order the label writes them: +pas, then +bounds.
+  auto strip = [&m](const std::string& suffix) {
+    if (m.name.size() <= suffix.size() ||
+        m.name.compare(m.name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      return false;
+    m.name.resize(m.name.size() - suffix.size());
+    return true;
+  };
+  m.proofBounds = strip("+bounds");
+  m.trustRegion = strip("+pas");
+  // Both need a stage: they change the pipelines' proof.
+  if ((m.proofBounds || m.trustRegion) && m.name.find('+') == std::string::npos)
+    return std::nullopt;
   if (colon != std::string::npos) {
     const auto mode = warmStartModeFromString(text.substr(colon + 1));
     if (!mode) return std::nullopt;
@@ -511,6 +519,7 @@ int runBench(const BenchOptions& options) {
             ctx.headStartStall = options.headStartStall;
             ctx.handOff = options.handOff;
             ctx.proofPreprocess = options.proofPreprocess;
+            ctx.proofBounds = method.proofBounds ? "on" : "off";
             ctx.lnsGuidance = options.lnsGuidance;
             ctx.trustRegion = !method.trustRegion           ? options.trustRegion
                               : options.trustRegion.empty() ? std::string("bcrl")

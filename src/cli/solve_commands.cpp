@@ -70,7 +70,7 @@ Command addSolve(CLI::App& app) {
   struct Opts {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
-                proofPreprocess = "auto";
+                proofPreprocess = "auto", proofBounds = "off";
     double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0, progressSeconds = 5.0;
     bool firstFeasible = false;
     std::string lnsGuidance, trustRegion;
@@ -99,6 +99,11 @@ Command addSolve(CLI::App& app) {
                   "CBC's preprocessing in the full MILP: on, off, or auto (off in the "
                   "pipelines' proof, CBC's default in milp)")
       ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
+  cmd->add_option("--proof-bounds", o->proofBounds,
+                  "repair+milp, lns+milp: prove on the model tightened by the bounds the "
+                  "polished start implies (every latest finish at most its makespan), or not")
+      ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   cmd->add_option("--head-start-time", o->headStartSeconds,
                   "lns+milp: seconds of LNS before the proof")
@@ -169,6 +174,7 @@ Command addSolve(CLI::App& app) {
     ctx.headStartSeconds = o->headStartSeconds;
     ctx.handOff = o->handOff;
     ctx.proofPreprocess = o->proofPreprocess;
+    ctx.proofBounds = o->proofBounds;
     ctx.relativeGap = o->gap;
     ctx.firstFeasible = o->firstFeasible;
     ctx.lnsGuidance = o->lnsGuidance;

@@ -374,6 +374,14 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
     o.solverOptions.cutoff = cutoffValue;
     if (ctx.handOff == "cutoff") start.reset();
   }
+  // The bounds the polished start implies: no better schedule finishes any task after its
+  // makespan (the same margin as the cutoff, so the start itself stays in the model).
+  if (pipeline && ctx.proofBounds == "on" && r.usedStart &&
+      o.objective == MilpObjective::Makespan && o.formulation == Formulation::Strong) {
+    const double ms = makespan(*r.usedStart);
+    o.makespanBound = ms + std::max(1e-6, 1e-6 * ms);
+    r.headStart["proof_bound"] = o.makespanBound;
+  }
   // The MILP's incumbents go to the callback on the method's clock; with another objective
   // than the makespan they are compared among themselves only.
   if (o.objective != MilpObjective::Makespan) clock.best = kInf;
@@ -697,6 +705,7 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
                                  fmt::join(allowed, ", ")));
   };
   oneOf(context.handOff, {"start", "cutoff", "both"}, "hand-off");
+  oneOf(context.proofBounds, {"on", "off"}, "proof-bounds");
   if (context.milp.objective == MilpObjective::OnTime && info->kind != MethodKind::Exact &&
       info->kind != MethodKind::Constructive)
     throw InputError(fmt::format(

@@ -150,7 +150,7 @@ std::unique_ptr<const Instance> relaxedDeadlines(const Instance& inst, double ho
 }  // namespace
 
 SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
-                               MilpObjective objective)
+                               MilpObjective objective, double makespanBound)
     : relaxed_(objective == MilpObjective::OnTime ? relaxedDeadlines(given, relaxedHorizon(given))
                                                   : nullptr),
       instance_(relaxed_ ? *relaxed_ : given),
@@ -178,6 +178,12 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
   // Order ancestry (transitive), used by the strong fixings.
   std::vector<std::vector<char>> ancestor(T,
                                           std::vector<char>(T, 0));  // ancestor[j][k]: j before k
+  // A makespan bound (an incumbent's) caps every latest finish; only with the makespan
+  // objective, where no better schedule passes it.
+  const bool bounded =
+      strong && objective == MilpObjective::Makespan && std::isfinite(makespanBound);
+  if (bounded)
+    for (int k = 0; k < T; ++k) lft[k] = std::min(lft[k], makespanBound);
   if (strong) {
     for (int k = 0; k < T; ++k) {
       double arrive = kInf, fastest = kInf;
@@ -270,7 +276,9 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
     double lb = 0.0;
     if (strong)
       for (int k = 0; k < T; ++k) lb = std::max(lb, est[k] + minDur[k]);
-    cmax_ = model_.addColumn("Cmax", lb, strong ? inst.latestDeadline() : kInf, 1.0, false);
+    double ub = strong ? inst.latestDeadline() : kInf;
+    if (bounded) ub = std::min(ub, makespanBound);
+    cmax_ = model_.addColumn("Cmax", lb, ub, 1.0, false);
   }
 
   auto lbOf = [&](int col) { return std::max(0.0, model_.columns[col].lower); };

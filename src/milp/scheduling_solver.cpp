@@ -28,7 +28,8 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
   auto solver = makeSolver(options.solver);
   if (!solver) throw InputError("--solver: unknown solver \"" + options.solver + "\" (cbc, glpk)");
   requireMilpSize(instance);
-  const SchedulingMilp milp(instance, options.formulation, options.objective);
+  const SchedulingMilp milp(instance, options.formulation, options.objective,
+                            options.makespanBound);
   MilpScheduleResult out;
   out.numColumns = static_cast<int>(milp.model().columns.size());
   out.numRows = static_cast<int>(milp.model().rows.size());

@@ -26,10 +26,15 @@ struct BenchMethod {
   /// with BenchOptions::trustRegion's policy, bcrl when none is set), so that one folder
   /// compares the pipeline with and without it side by side.
   bool trustRegion = false;
-  /// "edf", "bcrl+lns", "cedf+lns+pas", or "edf:assignment" for assignment-only starts.
+  /// "+bounds" (last): the proof with the bounds its polished start implies
+  /// (MethodContext::proofBounds "on"); without it the proof runs on the model as it is.
+  bool proofBounds = false;
+  /// "edf", "bcrl+lns", "cedf+lns+pas", "cedf+lns+bounds", or "edf:assignment" for
+  /// assignment-only starts.
   std::string label() const;
 };
-/// Parses "edf", "cedf:assignment", "bcrl+lns", "cedf+repair", "cedf+lns+pas", "oracle",
+/// Parses "edf", "cedf:assignment", "bcrl+lns", "cedf+repair", "cedf+lns+pas",
+/// "bcrl+lns+pas+bounds", "oracle",
 /// "baseline"; nullopt for unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 

@@ -70,6 +70,11 @@ struct MethodContext {
   /// was seen to prove a wrong optimum with preprocessing and a start above the optimum
   /// (docs/benchmarks.md, "CBC's wrong proofs with a start").
   std::string proofPreprocess = "auto";
+  /// Pipelines' proof (strong formulation, makespan objective): "on" applies the bounds the
+  /// polished start implies (every latest finish at most its makespan, propagated: more
+  /// fixed assignments and sequences, smaller big-M constants; SchedulingMilp's
+  /// makespanBound), "off" proves on the model as it is.
+  std::string proofBounds = "off";
   /// LNS iterations at most (0: until its time is up); with node-capped sub-solves, a
   /// bound here makes LNS deterministic for a seed.
   long long lnsIterations = 0;

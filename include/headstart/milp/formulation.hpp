@@ -51,8 +51,14 @@ double makespanLowerBound(const Instance& instance);
 
 class SchedulingMilp {
  public:
-  /// Needs travel data. `instance` must outlive this object.
-  SchedulingMilp(const Instance& instance, Formulation formulation, MilpObjective objective);
+  /// Needs travel data. `instance` must outlive this object. `makespanBound` (strong
+  /// formulation, makespan objective; infinite: none) is a makespan no better schedule
+  /// exceeds, typically an incumbent's: every task's latest finish becomes at most that and
+  /// is propagated back through the order constraints, so more assignments and sequences
+  /// are fixed to zero and the big-M constants shrink. Valid for every schedule of makespan
+  /// <= makespanBound, the incumbent's own included.
+  SchedulingMilp(const Instance& instance, Formulation formulation, MilpObjective objective,
+                 double makespanBound = kInf);
 
   const MilpModel& model() const { return model_; }
   Formulation formulation() const { return formulation_; }

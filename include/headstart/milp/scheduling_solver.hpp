@@ -22,6 +22,9 @@ struct MilpSolveOptions {
   Formulation formulation = Formulation::Strong;
   MilpObjective objective = MilpObjective::Makespan;
   SolverOptions solverOptions;
+  /// An upper bound on the optimal makespan (an incumbent's), applied to the strong model as
+  /// SchedulingMilp's makespanBound; infinite: none.
+  double makespanBound = kInf;
 };
 
 struct WarmStart {
