@@ -94,6 +94,26 @@ TEST(Bench, ParsesMethods) {
   EXPECT_EQ(pas->label(), "cedf+lns+pas");
   EXPECT_FALSE(parseBenchMethod("cedf+pas"));  // predict-and-search comes after a head start
   EXPECT_FALSE(lns->trustRegion);
+  EXPECT_FALSE(lns->proofBounds);
+  EXPECT_EQ(lns->branching, "");
+  const auto all = parseBenchMethod("bcrl+lns+pas+bounds+lprio");
+  ASSERT_TRUE(all);
+  EXPECT_EQ(all->name, "bcrl");
+  EXPECT_EQ(all->stage, "lns");
+  EXPECT_TRUE(all->trustRegion);
+  EXPECT_TRUE(all->proofBounds);
+  EXPECT_EQ(all->branching, "lprio");
+  EXPECT_EQ(all->label(), "bcrl+lns+pas+bounds+lprio");
+  const auto prio = parseBenchMethod("cedf+repair+bounds+prio");
+  ASSERT_TRUE(prio);
+  EXPECT_EQ(prio->stage, "repair");
+  EXPECT_TRUE(prio->proofBounds);
+  EXPECT_FALSE(prio->trustRegion);
+  EXPECT_EQ(prio->branching, "prio");
+  EXPECT_EQ(prio->label(), "cedf+repair+bounds+prio");
+  EXPECT_FALSE(parseBenchMethod("cedf+bounds"));        // the proof's bounds need a head start
+  EXPECT_FALSE(parseBenchMethod("cedf+prio"));          // and so do its branching hints
+  EXPECT_FALSE(parseBenchMethod("cedf+lns+prio+pas"));  // suffixes in the label's order only
 }
 
 TEST(Bench, PrimalIntegralOfAKnownTrajectory) {

@@ -341,3 +341,48 @@ TEST(Milp, MakespanLowerBoundIsTheStrongBoundAndBelowTheOptimum) {
   }
   RecordProperty("instances_at_the_bound", atTheBound);
 }
+
+// The bounds an incumbent implies are valid: with the makespan bound of a feasible schedule
+// the strong model keeps that schedule and the optimum (differential against the brute force
+// and the unbounded model), has no more columns, and with a bound below the optimum it has
+// no solution at all (so the bound is applied, not ignored).
+TEST(Milp, IncumbentBoundsKeepTheOptimumAndCutBelowIt) {
+  int smaller = 0;
+  for (int seed = 0; seed < headstart::test::seeds(8, 4); ++seed) {
+    const Instance inst = seed % 2 == 0 ? tiny(seed)
+                                        : generateInstance(headstart::test::paramsOfSize(4, 8),
+                                                           static_cast<std::uint64_t>(700 + seed));
+    ASSERT_TRUE(inst.data().witness);
+    const Schedule& incumbent = *inst.data().witness;
+    ASSERT_TRUE(validateSchedule(inst, incumbent).feasible);
+    const double ms = makespan(incumbent);
+    const double bound = ms + std::max(1e-6, 1e-6 * ms);
+    const SchedulingMilp full(inst, Formulation::Strong, MilpObjective::Makespan);
+    const SchedulingMilp bounded(inst, Formulation::Strong, MilpObjective::Makespan, bound);
+    ASSERT_FALSE(bounded.provenInfeasible()) << seed << ": " << bounded.infeasibility();
+    const auto values = bounded.valuesOf(incumbent);
+    EXPECT_EQ(values.problem, "") << seed;
+    EXPECT_LE(bounded.model().worstViolation(values.x).first, 1e-6) << seed;
+    EXPECT_LE(bounded.model().columns.size(), full.model().columns.size());
+    smaller += bounded.model().columns.size() < full.model().columns.size();
+
+    MilpSolveOptions o = opts("cbc", Formulation::Strong);
+    const MilpScheduleResult cold = solveSchedulingMilp(inst, o);
+    ASSERT_EQ(cold.solve.status, SolveStatus::Optimal) << seed;
+    if (seed % 2 == 0) {
+      EXPECT_NEAR(cold.solve.objective, headstart::test::bruteForceMakespan(inst), 1e-5);
+    }
+    o.makespanBound = bound;
+    const MilpScheduleResult tight = solveSchedulingMilp(inst, o);
+    ASSERT_EQ(tight.solve.status, SolveStatus::Optimal) << seed;
+    EXPECT_NEAR(tight.solve.objective, cold.solve.objective, 1e-5) << seed;
+    ASSERT_TRUE(tight.schedule);
+    EXPECT_TRUE(validateSchedule(inst, *tight.schedule).feasible);
+
+    o.makespanBound = cold.solve.objective - 0.5;
+    const MilpScheduleResult below = solveSchedulingMilp(inst, o);
+    EXPECT_EQ(below.solve.status, SolveStatus::Infeasible) << seed;
+    EXPECT_FALSE(below.schedule) << seed;
+  }
+  EXPECT_GT(smaller, 0) << "no bound fixed anything";
+}

@@ -119,7 +119,10 @@ def solve(instance: Instance, method: str = "lns",
           solver_log: int = 0,
           on_incumbent: Optional[Callable[[float, float], Optional[bool]]] = None,
           gap: float = 0.0, node_limit: int = 0, first_feasible: bool = False,
-          objective: str = "makespan", lns_guidance: str = "") -> Result: ...
+          objective: str = "makespan", lns_guidance: str = "",
+          on_progress: Optional[Callable[[dict], None]] = None, progress_every: float = 5.0,
+          trust_region: str = "", proof_bounds: str = "off",
+          proof_branching: str = "off") -> Result: ...
 def validate(instance: Instance, schedule: Schedule) -> dict: ...  # the package wraps it: Report
 def export_milp(instance: Instance, path: str, formulation: str = "strong",
                 objective: str = "makespan") -> None: ...

@@ -88,6 +88,13 @@ def test_milp_proves_and_the_search_meets_it(small):
     assert pipeline.makespan == pytest.approx(exact.makespan, rel=1e-6)
     times = [t for t, _, _ in pipeline.trajectory]
     assert times == sorted(times)
+    # The proof on the bounded model, branching on the start's assignment, proves the same.
+    tight = hs.solve(small, method="repair+milp", warm_start="cedf", time_limit=60,
+                     proof_bounds="on", proof_branching="start")
+    assert tight.status == "optimal"
+    assert tight.makespan == pytest.approx(exact.makespan, rel=1e-6)
+    with pytest.raises(ValueError, match="proof-branching"):
+        hs.solve(small, method="lns+milp", warm_start="cedf", proof_branching="sideways")
 
 
 def test_schedules_convert_to_and_from_plain_data(tmp_path, small):

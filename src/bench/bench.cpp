@@ -46,7 +46,8 @@ using nlohmann::json;
 
 std::string BenchMethod::label() const {
   const std::string base = (stage.empty() ? name : name + "+" + stage) +
-                           (trustRegion ? "+pas" : "") + (proofBounds ? "+bounds" : "");
+                           (trustRegion ? "+pas" : "") + (proofBounds ? "+bounds" : "") +
+                           (branching.empty() ? "" : "+" + branching);
   return mode == WarmStartMode::Full ? base : base + ":assignment";
 }
 
@@ -54,7 +55,6 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   BenchMethod m;
   const auto colon = text.find(':');
   m.name = text.substr(0, colon);
-  // Suffixes after the stage, in the order the label writes them: +pas, then +bounds.
   auto strip = [&m](const std::string& suffix) {
     if (m.name.size() <= suffix.size() ||
         m.name.compare(m.name.size() - suffix.size(), suffix.size(), suffix) != 0)
@@ -62,10 +62,15 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     m.name.resize(m.name.size() - suffix.size());
     return true;
   };
+  // Suffixes after the stage, in the order the label writes them (checked from the end):
+  // +pas, +bounds, then +prio or +lprio.
+  for (const char* b : {"+prio", "+lprio"})
+    if (m.branching.empty() && strip(b)) m.branching = b + 1;
   m.proofBounds = strip("+bounds");
   m.trustRegion = strip("+pas");
-  // Both need a stage: they change the pipelines' proof.
-  if ((m.proofBounds || m.trustRegion) && m.name.find('+') == std::string::npos)
+  // All need a stage: they change the pipelines' proof.
+  if ((m.proofBounds || m.trustRegion || !m.branching.empty()) &&
+      m.name.find('+') == std::string::npos)
     return std::nullopt;
   if (colon != std::string::npos) {
     const auto mode = warmStartModeFromString(text.substr(colon + 1));
@@ -520,6 +525,12 @@ int runBench(const BenchOptions& options) {
             ctx.handOff = options.handOff;
             ctx.proofPreprocess = options.proofPreprocess;
             ctx.proofBounds = method.proofBounds ? "on" : "off";
+            // +prio: the polished start's assignment; +lprio: the learned policy's
+            // prediction (the folder's trust-region policy, bcrl when none is set).
+            ctx.proofBranching = method.branching.empty()      ? std::string("off")
+                                 : method.branching == "prio"  ? std::string("start")
+                                 : options.trustRegion.empty() ? std::string("bcrl")
+                                                               : options.trustRegion;
             ctx.lnsGuidance = options.lnsGuidance;
             ctx.trustRegion = !method.trustRegion           ? options.trustRegion
                               : options.trustRegion.empty() ? std::string("bcrl")

@@ -70,7 +70,7 @@ Command addSolve(CLI::App& app) {
   struct Opts {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
-                proofPreprocess = "auto", proofBounds = "off";
+                proofPreprocess = "auto", proofBounds = "off", proofBranching = "off";
     double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0, progressSeconds = 5.0;
     bool firstFeasible = false;
     std::string lnsGuidance, trustRegion;
@@ -104,6 +104,12 @@ Command addSolve(CLI::App& app) {
                   "repair+milp, lns+milp: prove on the model tightened by the bounds the "
                   "polished start implies (every latest finish at most its makespan), or not")
       ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  cmd->add_option("--proof-branching", o->proofBranching,
+                  "repair+milp, lns+milp: CBC's branching priorities in the proof: off (CBC's "
+                  "own), start (the polished start's assignment first) or a learned policy's "
+                  "predicted assignment (bc, bcrl), most certain first")
+      ->check(CLI::IsMember({"off", "start", "bc", "bcrl"}))
       ->capture_default_str();
   cmd->add_option("--head-start-time", o->headStartSeconds,
                   "lns+milp: seconds of LNS before the proof")
@@ -175,6 +181,7 @@ Command addSolve(CLI::App& app) {
     ctx.handOff = o->handOff;
     ctx.proofPreprocess = o->proofPreprocess;
     ctx.proofBounds = o->proofBounds;
+    ctx.proofBranching = o->proofBranching;
     ctx.relativeGap = o->gap;
     ctx.firstFeasible = o->firstFeasible;
     ctx.lnsGuidance = o->lnsGuidance;

@@ -382,6 +382,37 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
     o.makespanBound = ms + std::max(1e-6, 1e-6 * ms);
     r.headStart["proof_bound"] = o.makespanBound;
   }
+  // Branching hints: the start's assignment, or a learned policy's prediction.
+  if (pipeline && ctx.proofBranching != "off") {
+    const double begin = clock();
+    nlohmann::json info = {{"source", ctx.proofBranching}};
+    if (ctx.proofBranching == "start" && r.usedStart) {
+      for (int k = 0; k < instance.numTasks(); ++k)
+        o.assignmentHints.push_back({r.usedStart->tasks[k].agent, k, 1, 1});
+    } else if (ctx.proofBranching != "start") {
+      const std::string file = !ctx.model.empty() && ctx.startMethod == ctx.proofBranching
+                                   ? ctx.model
+                                   : findShippedModel(ctx.proofBranching);
+      const AssignmentPrediction pred =
+          sharedModel(file)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
+      std::vector<std::pair<double, int>> sure;  // (certainty, task)
+      std::vector<int> agentOf(pred.numTasks, -1);
+      for (int k = 0; k < pred.numTasks; ++k) {
+        double best = -1.0;
+        for (int i = 0; i < pred.numAgents; ++i)
+          if (pred.probability[i * pred.numTasks + k] > best)
+            best = pred.probability[i * pred.numTasks + k], agentOf[k] = i;
+        sure.emplace_back(best, k);
+      }
+      std::stable_sort(sure.begin(), sure.end(),
+                       [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (std::size_t rank = 0; rank < sure.size(); ++rank)
+        o.assignmentHints.push_back(
+            {agentOf[sure[rank].second], sure[rank].second, static_cast<int>(rank) + 1, 1});
+    }
+    info["seconds"] = clock() - begin;
+    r.headStart["branching"] = info;
+  }
   // The MILP's incumbents go to the callback on the method's clock; with another objective
   // than the makespan they are compared among themselves only.
   if (o.objective != MilpObjective::Makespan) clock.best = kInf;
@@ -397,6 +428,7 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
     };
   }
   MilpScheduleResult m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
+  if (r.headStart.contains("branching")) r.headStart["branching"]["hints"] = m.numBranchingHints;
   if (cutoff) {
     r.headStart["hand_off"] = ctx.handOff;
     r.headStart["cutoff"] = cutoffValue;
@@ -706,6 +738,7 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
   };
   oneOf(context.handOff, {"start", "cutoff", "both"}, "hand-off");
   oneOf(context.proofBounds, {"on", "off"}, "proof-bounds");
+  oneOf(context.proofBranching, {"off", "start", "bc", "bcrl"}, "proof-branching");
   if (context.milp.objective == MilpObjective::OnTime && info->kind != MethodKind::Exact &&
       info->kind != MethodKind::Constructive)
     throw InputError(fmt::format(

@@ -13,6 +13,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "headstart/core/interrupt.hpp"
@@ -23,6 +27,21 @@ namespace headstart::detail {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// A temporary folder of this process, removed with everything in it at scope exit.
+struct PrivateFolder {
+  std::filesystem::path dir;
+  bool create() {
+    std::error_code ec;
+    std::string name = (std::filesystem::temp_directory_path(ec) / "headstart-cbc-XXXXXX").string();
+    if (!ec && ::mkdtemp(name.data())) dir = name;
+    return !dir.empty();
+  }
+  ~PrivateFolder() {
+    std::error_code ec;
+    if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+  }
+};
 
 struct SharedState {
   Clock::time_point start;
@@ -220,6 +239,32 @@ class CbcSolverBackend : public MilpSolver {
       args.push_back(fmt::format("{:.17g}", options.cutoff));
     }
     args.insert(args.end(), options.cbcArguments.begin(), options.cbcArguments.end());
+    // Branching hints go through CBC's own priority file (csv: name, priority, direction),
+    // the driver's documented way; the file lives in a private folder for the solve.
+    PrivateFolder hints;
+    if (!options.branching.empty()) {
+      const std::string path =
+          hints.create() ? (hints.dir / "priorities.csv").string() : std::string();
+      std::ofstream csv;
+      if (!path.empty()) csv.open(path);
+      csv << "name,priority,direction\n";
+      for (const BranchHint& h : options.branching) {
+        if (h.column < 0 || h.column >= n || !m.columns[h.column].integer) continue;
+        csv << m.columns[h.column].name << ',' << h.priority << ','
+            << (h.direction > 0   ? 'U'
+                : h.direction < 0 ? 'D'
+                                  : 'N')
+            << '\n';
+      }
+      csv.close();
+      if (!csv) {
+        result.status = SolveStatus::Error;
+        result.message = "CBC: cannot write the branching priorities to a temporary file " + path;
+        return result;
+      }
+      args.push_back("-priorityIn");
+      args.push_back(path);
+    }
     args.push_back("-solve");
     args.push_back("-quit");
     std::vector<const char*> argv;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <cmath>
+#include <stdexcept>
 
 #include "headstart/core/error.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -52,7 +53,17 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
     out.solve.message = "bound propagation: " + milp.infeasibility();
     return out;
   }
-  out.solve = solver->solve(milp.model(), options.solverOptions, start ? &startValues : nullptr);
+  SolverOptions so = options.solverOptions;
+  for (const auto& h : options.assignmentHints) {
+    if (h.agent < 0 || h.agent >= instance.numAgents() || h.task < 0 ||
+        h.task >= instance.numTasks())
+      throw std::invalid_argument("assignment hint out of range");
+    const int c = milp.assignmentColumn(h.agent, h.task);
+    if (c >= 0) so.branching.push_back({c, h.priority, h.direction});
+  }
+  out.numBranchingHints = static_cast<int>(so.branching.size()) -
+                          static_cast<int>(options.solverOptions.branching.size());
+  out.solve = solver->solve(milp.model(), so, start ? &startValues : nullptr);
   if (!out.solve.solution.empty()) {
     auto back = milp.scheduleFrom(out.solve.solution);
     if (back.problem.empty())
@@ -96,6 +107,8 @@ nlohmann::json solveStatsToJson(const MilpScheduleResult& r, const MilpSolveOpti
       {"integers", r.numIntegers},
   };
   if (o.solverOptions.nodeLimit > 0) s["node_limit"] = o.solverOptions.nodeLimit;
+  if (r.numBranchingHints > 0) s["branching_hints"] = r.numBranchingHints;
+  if (std::isfinite(o.makespanBound)) s["makespan_bound"] = o.makespanBound;
   if (!r.solve.message.empty()) s["message"] = r.solve.message;
   if (r.startGiven) {
     s["warm_start"] = {

@@ -230,7 +230,8 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                const std::string& model, int solverLog, const py::object& onIncumbent, double gap,
                long long nodeLimit, bool firstFeasible, const std::string& objective,
                const std::string& lnsGuidance, const py::object& onProgress, double progressEvery,
-               const std::string& trustRegion) {
+               const std::string& trustRegion, const std::string& proofBounds,
+               const std::string& proofBranching) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -260,6 +261,8 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   ctx.firstFeasible = firstFeasible;
   ctx.lnsGuidance = lnsGuidance;
   ctx.trustRegion = trustRegion;
+  ctx.proofBounds = proofBounds;
+  ctx.proofBranching = proofBranching;
   PyResult out;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
@@ -654,6 +657,7 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("first_feasible") = false, py::arg("objective") = "makespan",
         py::arg("lns_guidance") = "", py::arg("on_progress") = py::none(),
         py::arg("progress_every") = 5.0, py::arg("trust_region") = "",
+        py::arg("proof_bounds") = "off", py::arg("proof_branching") = "off",
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
@@ -663,7 +667,10 @@ PYBIND11_MODULE(_headstart, m) {
         "called about every progress_every seconds while a MILP or LNS stage runs, with "
         "seconds, stage ('milp' or 'lns'), objective, bound (inf when none) and nodes or "
         "sub_milps. trust_region ('bc' or 'bcrl', pipelines): "
-        "predict-and-search before the proof. Stopping rules beside "
+        "predict-and-search before the proof; proof_bounds ('on', 'off'): the proof on the "
+        "model tightened by the polished start's makespan; proof_branching ('off', 'start', "
+        "'bc', 'bcrl'): CBC's branching priorities from the start or a policy's prediction. "
+        "Stopping rules beside "
         "time_limit: gap (stop within this relative gap of a proven bound, stop_reason 'gap'), "
         "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible'). "
         "objective: makespan, total-completion, or on-time (milp: as many tasks on time as "

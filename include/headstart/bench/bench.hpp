@@ -29,12 +29,16 @@ struct BenchMethod {
   /// "+bounds" (last): the proof with the bounds its polished start implies
   /// (MethodContext::proofBounds "on"); without it the proof runs on the model as it is.
   bool proofBounds = false;
+  /// "+prio" (last): the proof branches first on the polished start's assignment, up;
+  /// "+lprio": on a learned policy's predicted assignment, most certain first
+  /// (MethodContext::proofBranching). Empty: CBC's own branching.
+  std::string branching;
   /// "edf", "bcrl+lns", "cedf+lns+pas", "cedf+lns+bounds", or "edf:assignment" for
   /// assignment-only starts.
   std::string label() const;
 };
 /// Parses "edf", "cedf:assignment", "bcrl+lns", "cedf+repair", "cedf+lns+pas",
-/// "bcrl+lns+pas+bounds", "oracle",
+/// "bcrl+lns+pas+bounds", "bcrl+lns+lprio", "oracle",
 /// "baseline"; nullopt for unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 

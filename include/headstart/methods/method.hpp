@@ -75,6 +75,11 @@ struct MethodContext {
   /// fixed assignments and sequences, smaller big-M constants; SchedulingMilp's
   /// makespanBound), "off" proves on the model as it is.
   std::string proofBounds = "off";
+  /// Pipelines' proof: branching priorities and directions for CBC on the assignment
+  /// columns. "off": CBC's own; "start": the polished start's assignment first, up; "bc" or
+  /// "bcrl": that learned policy's predicted assignment (guidanceSamples rollouts; their
+  /// time counts), the most certain task first, up.
+  std::string proofBranching = "off";
   /// LNS iterations at most (0: until its time is up); with node-capped sub-solves, a
   /// bound here makes LNS deterministic for a seed.
   long long lnsIterations = 0;

@@ -25,6 +25,15 @@ struct MilpSolveOptions {
   /// An upper bound on the optimal makespan (an incumbent's), applied to the strong model as
   /// SchedulingMilp's makespanBound; infinite: none.
   double makespanBound = kInf;
+  /// Branching hints on assignment columns by (agent, task), mapped onto the model once it
+  /// is built (assignments it fixed to zero are skipped) and added to
+  /// solverOptions.branching: CBC branches on them before every other column.
+  struct AssignmentHint {
+    int agent = -1, task = -1;
+    int priority = 1;
+    int direction = 1;
+  };
+  std::vector<AssignmentHint> assignmentHints;
 };
 
 struct WarmStart {
@@ -41,6 +50,7 @@ struct MilpScheduleResult {
   bool startFeasible = false;  ///< the validator's verdict on the warm-start schedule
   std::string startNote;
   int numColumns = 0, numRows = 0, numIntegers = 0;
+  int numBranchingHints = 0;  ///< assignment hints that reached the solver
 };
 
 /// Throws InputError when the instance's MILP would be over kMaxMilpSequencingColumns.

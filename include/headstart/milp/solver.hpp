@@ -37,6 +37,16 @@ struct ProgressEvent {
   double nodes = 0;         ///< branch-and-bound nodes so far
 };
 
+/// A branching hint for one integer column (SolverOptions::branching): the solver branches
+/// on columns of lower `priority` first (CBC's default priority is 1000; columns without a
+/// hint keep it) and, on this column, tries the up branch first for direction +1, the down
+/// branch for -1 (0: the solver's choice).
+struct BranchHint {
+  int column = -1;
+  int priority = 1000;
+  int direction = 0;
+};
+
 struct SolverOptions {
   double timeLimitSeconds = 60.0;
   int threads = 1;
@@ -57,6 +67,8 @@ struct SolverOptions {
   double cutoff = kInf;
   /// More arguments for CBC's driver, in its own syntax (e.g. {"-cuts", "off"}); GLPK ignores them.
   std::vector<std::string> cbcArguments;
+  /// Branching priorities and preferred directions (CBC's -priorityIn; GLPK ignores them).
+  std::vector<BranchHint> branching;
   /// Called on each new incumbent (seconds since the solve started, objective, bound then);
   /// return false to stop the solve (SolveResult::stoppedByCallback). In an isolated solve it
   /// runs in the calling process, which receives the events from the solver's process. With
