@@ -111,6 +111,11 @@ TEST(Bench, ParsesMethods) {
   EXPECT_FALSE(prio->trustRegion);
   EXPECT_EQ(prio->branching, "prio");
   EXPECT_EQ(prio->label(), "cedf+repair+bounds+prio");
+  EXPECT_FALSE(prio->localBranching);
+  const auto local = parseBenchMethod("bcrl+lns+bounds+local+lprio");
+  ASSERT_TRUE(local);
+  EXPECT_TRUE(local->localBranching);
+  EXPECT_EQ(local->label(), "bcrl+lns+bounds+local+lprio");
   EXPECT_FALSE(parseBenchMethod("cedf+bounds"));        // the proof's bounds need a head start
   EXPECT_FALSE(parseBenchMethod("cedf+prio"));          // and so do its branching hints
   EXPECT_FALSE(parseBenchMethod("cedf+lns+prio+pas"));  // suffixes in the label's order only

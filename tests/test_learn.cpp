@@ -222,6 +222,14 @@ TEST(Network, SavedAndLoadedModelsGiveIdenticalOutputs) {
   learn::ModelMeta meta;
   learn::PolicyNet loaded = learn::loadModel(path, &meta);
   EXPECT_EQ(meta.name, "bc");
+  EXPECT_EQ(meta.predicts, learn::kModelPredicts);
+  EXPECT_EQ(meta.formatVersion, learn::kModelFormatVersion);
+  // The shipped models are of format version 1 (before `predicts`): still read, as what they
+  // are.
+  learn::ModelMeta shipped;
+  learn::loadModel(findShippedModel("bcrl"), &shipped);
+  EXPECT_EQ(shipped.formatVersion, 1);
+  EXPECT_EQ(shipped.predicts, learn::kModelPredicts);
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     const Instance inst = generated(4, 10, seed);
     Rng rng(seed);
@@ -384,6 +392,30 @@ TEST(Network, BadModelFilesAreClearErrors) {
   }
   EXPECT_THAT([&] { GnnPolicy::load(layout); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("feature_layout")));
+  // A model of another kind (what it predicts), and a format from the future.
+  const std::string kind = scratch("kind.pt").string();
+  {
+    torch::serialize::OutputArchive a;
+    a.write("headstart_format", c10::IValue(std::string(learn::kModelFormat)));
+    a.write("format_version", c10::IValue(static_cast<std::int64_t>(learn::kModelFormatVersion)));
+    a.write("feature_layout", c10::IValue(static_cast<std::int64_t>(kFeatureLayoutVersion)));
+    a.write("predicts", c10::IValue(std::string("task-durations")));
+    a.save_to(kind);
+  }
+  EXPECT_THAT([&] { GnnPolicy::load(kind); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr(
+                  "kind.pt: predicts: \"task-durations\" (this build's policies use models that "
+                  "predict \"assignment-scores\")")));
+  const std::string future = scratch("future.pt").string();
+  {
+    torch::serialize::OutputArchive a;
+    a.write("headstart_format", c10::IValue(std::string(learn::kModelFormat)));
+    a.write("format_version",
+            c10::IValue(static_cast<std::int64_t>(learn::kModelFormatVersion + 1)));
+    a.save_to(future);
+  }
+  EXPECT_THAT([&] { GnnPolicy::load(future); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("format_version: 3")));
   // Truncated.
   torch::manual_seed(1);
   learn::PolicyNet net(learn::NetConfig{8, 1});
@@ -426,6 +458,7 @@ TEST(Network, DamagedWeightsAndHugeHeadersAreRefusedBeforeUse) {
     a.write("headstart_format", c10::IValue(std::string(learn::kModelFormat)));
     a.write("format_version", c10::IValue(static_cast<std::int64_t>(learn::kModelFormatVersion)));
     a.write("feature_layout", c10::IValue(static_cast<std::int64_t>(kFeatureLayoutVersion)));
+    a.write("predicts", c10::IValue(std::string(learn::kModelPredicts)));
     a.write("hidden", c10::IValue(static_cast<std::int64_t>(1 << 20)));
     a.write("layers", c10::IValue(static_cast<std::int64_t>(64)));
     a.save_to(huge);

@@ -140,17 +140,40 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
         EXPECT_LE(r.headStartSeconds, r.seconds) << what;
       }
     }
-    // Every hand-off of the polished start proves the same optimum.
-    for (const std::string handOff : {"cutoff", "both"})
+    // Every hand-off of the polished start proves the same optimum, also on the model the
+    // start's bounds tighten, with branching hints, and after local branching.
+    struct Way {
+      std::string handOff, bounds, branching;
+    };
+    for (const Way& way :
+         {Way{"cutoff", "off", "off"}, Way{"both", "off", "off"}, Way{"start", "on", "start"},
+          Way{"local", "on", "off"}, Way{"local", "off", "start"}})
       for (const std::string pipeline : {"repair+milp", "lns+milp"}) {
         MethodContext c = context();
-        c.handOff = handOff;
+        c.handOff = way.handOff;
+        c.proofBounds = way.bounds;
+        c.proofBranching = way.branching;
         const MethodResult r = runMethod(pipeline, inst, c);
-        const std::string what = fmt::format("{} hand-off {} seed {}", pipeline, handOff, seed);
+        const std::string what =
+            fmt::format("{} hand-off {} bounds {} branching {} seed {}", pipeline, way.handOff,
+                        way.bounds, way.branching, seed);
         checkContract(inst, r, what);
         ASSERT_EQ(r.status, SolveStatus::Optimal) << what << ": " << r.message;
         proven.push_back(r.makespan);
-        EXPECT_EQ(r.headStart.value("hand_off", ""), handOff) << what;
+        if (r.stopReason == "bound" && !r.milp) continue;  // the head start reached the bound
+        if (way.handOff == "local") {
+          ASSERT_TRUE(r.headStart.contains("local_branching")) << what;
+          EXPECT_GE(r.headStart["local_branching"]["rounds"].size(), 1u) << what;
+        } else if (way.handOff != "start") {
+          EXPECT_EQ(r.headStart.value("hand_off", ""), way.handOff) << what;
+        }
+        ASSERT_TRUE(r.milp) << what;
+        if (way.bounds == "on") {
+          EXPECT_TRUE(r.headStart.contains("proof_bound")) << what;
+        }
+        if (way.branching == "start") {
+          EXPECT_EQ(r.headStart["branching"]["hints"], inst.numTasks()) << what;
+        }
       }
     ASSERT_FALSE(proven.empty());
     for (double p : proven) EXPECT_NEAR(p, proven.front(), 1e-5 * proven.front()) << seed;

@@ -47,6 +47,7 @@ using nlohmann::json;
 std::string BenchMethod::label() const {
   const std::string base = (stage.empty() ? name : name + "+" + stage) +
                            (trustRegion ? "+pas" : "") + (proofBounds ? "+bounds" : "") +
+                           (localBranching ? "+local" : "") +
                            (branching.empty() ? "" : "+" + branching);
   return mode == WarmStartMode::Full ? base : base + ":assignment";
 }
@@ -63,13 +64,14 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     return true;
   };
   // Suffixes after the stage, in the order the label writes them (checked from the end):
-  // +pas, +bounds, then +prio or +lprio.
+  // +pas, +bounds, +local, then +prio or +lprio.
   for (const char* b : {"+prio", "+lprio"})
     if (m.branching.empty() && strip(b)) m.branching = b + 1;
+  m.localBranching = strip("+local");
   m.proofBounds = strip("+bounds");
   m.trustRegion = strip("+pas");
   // All need a stage: they change the pipelines' proof.
-  if ((m.proofBounds || m.trustRegion || !m.branching.empty()) &&
+  if ((m.proofBounds || m.trustRegion || m.localBranching || !m.branching.empty()) &&
       m.name.find('+') == std::string::npos)
     return std::nullopt;
   if (colon != std::string::npos) {
@@ -522,7 +524,7 @@ int runBench(const BenchOptions& options) {
             ctx.repairSeconds = std::min(10.0, options.timeLimitSeconds);
             ctx.headStartSeconds = options.headStartSeconds;
             ctx.headStartStall = options.headStartStall;
-            ctx.handOff = options.handOff;
+            ctx.handOff = method.localBranching ? std::string("local") : options.handOff;
             ctx.proofPreprocess = options.proofPreprocess;
             ctx.proofBounds = method.proofBounds ? "on" : "off";
             // +prio: the polished start's assignment; +lprio: the learned policy's

@@ -55,8 +55,9 @@ Command addBench(CLI::App& app) {
                 "compete for the machine: keep 1 for timings)");
   cmd->add_option("--hand-off", o->bench.handOff,
                   "how START+repair and START+lns hand their start to the proof: start (a MIP "
-                  "start), cutoff (an objective cutoff just above its makespan) or both")
-      ->check(CLI::IsMember({"start", "cutoff", "both"}))
+                  "start), cutoff (an objective cutoff just above its makespan), both, or local "
+                  "(local branching first; also per method: START+lns+local)")
+      ->check(CLI::IsMember({"start", "cutoff", "both", "local"}))
       ->capture_default_str();
   cmd->add_option("--proof-preprocess", o->bench.proofPreprocess,
                   "CBC's preprocessing in the proofs: on, off, or auto (off in START+repair and "

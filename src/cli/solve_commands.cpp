@@ -92,8 +92,9 @@ Command addSolve(CLI::App& app) {
       ->check(CLI::IsMember({"repair", "lns"}));
   cmd->add_option("--hand-off", o->handOff,
                   "repair+milp, lns+milp: hand the polished start to the proof as a MIP start, "
-                  "as an objective cutoff just above its makespan, or both")
-      ->check(CLI::IsMember({"start", "cutoff", "both"}))
+                  "as an objective cutoff just above its makespan, both, or local (local branching "
+                  "around it first: neighbourhoods proven to hold nothing better are cut off)")
+      ->check(CLI::IsMember({"start", "cutoff", "both", "local"}))
       ->capture_default_str();
   cmd->add_option("--proof-preprocess", o->proofPreprocess,
                   "CBC's preprocessing in the full MILP: on, off, or auto (off in the "

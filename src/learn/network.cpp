@@ -298,6 +298,7 @@ void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta) {
   archive.write("headstart_format", c10::IValue(std::string(kModelFormat)));
   archive.write("format_version", c10::IValue(static_cast<std::int64_t>(kModelFormatVersion)));
   archive.write("feature_layout", c10::IValue(static_cast<std::int64_t>(kFeatureLayoutVersion)));
+  archive.write("predicts", c10::IValue(std::string(kModelPredicts)));
   archive.write("hidden", c10::IValue(static_cast<std::int64_t>(net->config.hidden)));
   archive.write("layers", c10::IValue(static_cast<std::int64_t>(net->config.layers)));
   archive.write("name", c10::IValue(meta.name));
@@ -467,13 +468,21 @@ PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
   };
   if (readString("headstart_format") != kModelFormat)
     throw InputError(path + ": headstart_format: not \"" + std::string(kModelFormat) + "\"");
-  if (const auto v = readInt("format_version"); v != kModelFormatVersion)
-    throw InputError(
-        fmt::format("{}: format_version: {} (this build reads {})", path, v, kModelFormatVersion));
+  const auto version = readInt("format_version");
+  if (version < 1 || version > kModelFormatVersion)
+    throw InputError(fmt::format("{}: format_version: {} (this build reads 1 to {})", path, version,
+                                 kModelFormatVersion));
   if (const auto v = readInt("feature_layout"); v != kFeatureLayoutVersion)
     throw InputError(
         fmt::format("{}: feature_layout: {} (this build computes layout {}: retrain the model)",
                     path, v, kFeatureLayoutVersion));
+  // What the model predicts: recorded from version 2 on; a network of another kind, even
+  // with weights of the right shapes, would be read as something it is not.
+  const std::string predicts = version >= 2 ? readString("predicts") : kModelPredicts;
+  if (predicts != kModelPredicts)
+    throw InputError(
+        fmt::format("{}: predicts: \"{}\" (this build's policies use models that predict \"{}\")",
+                    path, predicts, kModelPredicts));
   NetConfig config;
   config.hidden = static_cast<int>(readInt("hidden"));
   config.layers = static_cast<int>(readInt("layers"));
@@ -513,6 +522,8 @@ PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
   if (meta) {
     meta->name = readString("name");
     meta->trainingJson = readString("training");
+    meta->predicts = predicts;
+    meta->formatVersion = static_cast<int>(version);
   }
   return net;
 }

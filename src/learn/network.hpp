@@ -109,10 +109,18 @@ Schedule replaySchedule(const Instance& instance,
 
 /// Model files: a torch archive with the network and its metadata.
 inline constexpr const char* kModelFormat = "headstart-gnn-policy";
-inline constexpr int kModelFormatVersion = 1;
+/// Version 2 added `predicts`; version 1 files are read as predicting kModelPredicts (the
+/// only kind they could be).
+inline constexpr int kModelFormatVersion = 2;
+/// What the network outputs, recorded in the file: one score per able (agent, task) pair at
+/// each dispatch step, from which come a schedule (greedy or sampled rollouts) and, through
+/// the softmax over a task's able agents and over rollouts, assignment probabilities.
+inline constexpr const char* kModelPredicts = "assignment-scores";
 struct ModelMeta {
   std::string name;          ///< bc, bcrl, or what the user called it
   std::string trainingJson;  ///< how it was trained (JSON text)
+  std::string predicts = kModelPredicts;
+  int formatVersion = kModelFormatVersion;  ///< of the file read (loadModel)
 };
 void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta);
 /// Throws InputError naming the file when it is not a headstart model or does not fit.

@@ -348,9 +348,104 @@ MethodResult runSearch(const std::string& name, const Instance& instance,
   return r;
 }
 
+// Local branching around the polished start (MethodContext::handOff "local"): returns the
+// cuts that remove the neighbourhoods proven to hold nothing better than r.usedStart, which
+// it may improve. Every region solve is a restriction of the full model, so what it finds
+// is feasible; an exhausted region holds nothing below the cutoff, so the cuts keep every
+// better schedule.
+std::vector<MilpSolveOptions::AssignmentRow> localBranching(const Instance& instance,
+                                                            const MethodContext& ctx,
+                                                            const Stopwatch& clock,
+                                                            MethodResult& r) {
+  std::vector<MilpSolveOptions::AssignmentRow> cuts;
+  if (!r.usedStart || ctx.milp.objective != MilpObjective::Makespan) return cuts;
+  const int T = instance.numTasks();
+  const int k =
+      std::min(T, std::max(2, static_cast<int>(std::lround(ctx.localBranchingShare * T))));
+  const double begin = clock();
+  const double until = std::min(begin + ctx.localBranchingSeconds, ctx.timeLimitSeconds);
+  nlohmann::json rounds = nlohmann::json::array();
+  const auto solver = makeSolver(ctx.milp.solver);
+  if (!solver) throw InputError("local branching: unknown solver \"" + ctx.milp.solver + "\"");
+  const double lowerBound = makespanLowerBound(instance);
+  while (clock() < until - 0.01 && !clock.stopped && !interruptRequested() &&
+         !atBound(*r.usedStart, lowerBound)) {
+    const double ms = makespan(*r.usedStart);
+    // The model of this round: bounded by the centre's makespan when the proof is, so that
+    // the region's MILP is as small as the proof's.
+    const SchedulingMilp milp(instance, ctx.milp.formulation, MilpObjective::Makespan,
+                              ctx.proofBounds == "on" ? ms + std::max(1e-6, 1e-6 * ms) : kInf);
+    MilpSolveOptions::AssignmentRow cut;
+    cut.name = fmt::format("local_branching_{}", cuts.size());
+    TrustRegion region;
+    for (int t = 0; t < T; ++t) {
+      region.tasks.push_back(t);
+      region.agents.push_back(r.usedStart->tasks[t].agent);
+      cut.cells.emplace_back(r.usedStart->tasks[t].agent, t);
+    }
+    region.delta = k;
+    MilpModel model = withTrustRegion(milp, region);
+    for (const auto& c : cuts) {  // earlier regions hold nothing better either
+      std::vector<std::pair<int, double>> terms;
+      for (const auto& [agent, task] : c.cells)
+        if (const int col = milp.assignmentColumn(agent, task); col >= 0)
+          terms.emplace_back(col, 1.0);
+      model.addRow(c.name, std::move(terms), c.lower, c.upper);
+    }
+    SolverOptions so = ctx.milp.solverOptions;
+    so.timeLimitSeconds = std::max(0.01, until - clock());
+    so.onIncumbent = nullptr;
+    so.onProgress = nullptr;
+    so.cutoff = ms - 1e-6 * std::max(1.0, ms);
+    so.preprocess = ctx.proofPreprocess == "on";
+    const SolveResult sr = solver->solve(model, so, nullptr);
+    nlohmann::json round = {{"status", toString(sr.status)},
+                            {"nodes", sr.nodes},
+                            {"seconds", sr.seconds},
+                            {"improved", false}};
+    bool improved = false;
+    if (!sr.solution.empty()) {
+      const SchedulingMilp::ReadBack back = milp.scheduleFrom(sr.solution);
+      if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
+          makespan(back.schedule) < ms - 1e-9) {
+        improved = true;
+        round["improved"] = true;
+        round["makespan"] = makespan(back.schedule);
+        r.usedStart = back.schedule;
+        r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
+        clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
+      }
+    }
+    // Proven: nothing in the region beats the cutoff (infeasible), or its best was found
+    // (optimal): either way the region holds nothing better than the new centre.
+    const bool exhausted =
+        sr.status == SolveStatus::Infeasible || sr.status == SolveStatus::Optimal;
+    if (exhausted) {
+      cut.upper = static_cast<double>(T - k - 1);
+      cuts.push_back(std::move(cut));
+    }
+    rounds.push_back(round);
+    if (!exhausted || !improved) break;  // out of time, or the centre is locally optimal
+  }
+  r.headStart["local_branching"] = {
+      {"k", k}, {"rounds", rounds}, {"cuts", cuts.size()}, {"seconds", clock() - begin}};
+  return cuts;
+}
+
 // The full MILP with whatever start there is, on the method's clock.
 void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
            MethodResult& r, bool pipeline) {
+  std::vector<MilpSolveOptions::AssignmentRow> localCuts;
+  if (pipeline && ctx.handOff == "local" && r.usedStart) {
+    localCuts = localBranching(instance, ctx, clock, r);
+    if (atBound(*r.usedStart, makespanLowerBound(instance))) {
+      // Local branching reached the makespan lower bound: optimal, no proof needed.
+      r.schedule = r.usedStart;
+      r.status = SolveStatus::Optimal;
+      r.stopReason = "bound";
+      return;
+    }
+  }
   std::optional<WarmStart> start;
   const std::optional<Schedule>& handed = r.usedStart ? r.usedStart : r.rawStart;
   if (handed) start = WarmStart{*handed, ctx.startMode, r.startSource};
@@ -365,14 +460,17 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   else if (ctx.proofPreprocess == "on")
     o.solverOptions.preprocess = true;
   // The cutoff hand-off: only for the makespan objective and a feasible (polished) start.
+  // With local branching's cuts the start lies outside the proof's model: the cutoff alone
+  // carries it.
   const bool cutoff = r.usedStart && o.objective == MilpObjective::Makespan &&
-                      (ctx.handOff == "cutoff" || ctx.handOff == "both");
+                      (ctx.handOff == "cutoff" || ctx.handOff == "both" || !localCuts.empty());
+  o.assignmentRows = localCuts;
   double cutoffValue = kInf;
   if (cutoff) {
     const double ms = makespan(*r.usedStart);
     cutoffValue = ms + std::max(1e-6, 1e-6 * ms);
     o.solverOptions.cutoff = cutoffValue;
-    if (ctx.handOff == "cutoff") start.reset();
+    if (ctx.handOff == "cutoff" || !localCuts.empty()) start.reset();
   }
   // The bounds the polished start implies: no better schedule finishes any task after its
   // makespan (the same margin as the cutoff, so the start itself stays in the model).
@@ -736,7 +834,7 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
     throw InputError(fmt::format("method {}: {} \"{}\" is not one of {}", name, field, value,
                                  fmt::join(allowed, ", ")));
   };
-  oneOf(context.handOff, {"start", "cutoff", "both"}, "hand-off");
+  oneOf(context.handOff, {"start", "cutoff", "both", "local"}, "hand-off");
   oneOf(context.proofBounds, {"on", "off"}, "proof-bounds");
   oneOf(context.proofBranching, {"off", "start", "bc", "bcrl"}, "proof-branching");
   if (context.milp.objective == MilpObjective::OnTime && info->kind != MethodKind::Exact &&

@@ -9,7 +9,9 @@
 #include <OsiClpSolverInterface.hpp>
 
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +29,31 @@ namespace headstart::detail {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// CBC's driver prints what it read from a priority file with printf, whatever its log
+// level: with the log off, standard output is pointed at /dev/null for the solve. (The
+// default isolated solve runs in a child process of its own; in-process, other threads'
+// output to stdout is silenced too for that time.)
+struct QuietStdout {
+  int saved = -1;
+  explicit QuietStdout(bool on) {
+    if (!on) return;
+    std::fflush(stdout);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (null < 0) return;
+    saved = ::dup(STDOUT_FILENO);
+    if (saved >= 0) ::dup2(null, STDOUT_FILENO);
+    ::close(null);
+  }
+  ~QuietStdout() {
+    if (saved < 0) return;
+    std::fflush(stdout);
+    ::dup2(saved, STDOUT_FILENO);
+    ::close(saved);
+  }
+  QuietStdout(const QuietStdout&) = delete;
+  QuietStdout& operator=(const QuietStdout&) = delete;
+};
 
 // A temporary folder of this process, removed with everything in it at scope exit.
 struct PrivateFolder {
@@ -273,6 +300,7 @@ class CbcSolverBackend : public MilpSolver {
     findings->start = shared->start;
     int rc = 0;
     try {
+      const QuietStdout quiet(!options.branching.empty() && options.logLevel == 0);
       rc = CbcMain1(static_cast<int>(argv.size()), argv.data(), model, noCallback, data);
     } catch (const CoinError& e) {
       result.status = SolveStatus::Error;

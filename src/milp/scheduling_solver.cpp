@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "headstart/core/error.hpp"
@@ -63,7 +64,22 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
   }
   out.numBranchingHints = static_cast<int>(so.branching.size()) -
                           static_cast<int>(options.solverOptions.branching.size());
-  out.solve = solver->solve(milp.model(), so, start ? &startValues : nullptr);
+  std::optional<MilpModel> extended;
+  if (!options.assignmentRows.empty()) {
+    extended = milp.model();
+    for (const auto& row : options.assignmentRows) {
+      std::vector<std::pair<int, double>> terms;
+      for (const auto& [agent, task] : row.cells) {
+        if (agent < 0 || agent >= instance.numAgents() || task < 0 || task >= instance.numTasks())
+          throw std::invalid_argument("assignment row cell out of range");
+        if (const int c = milp.assignmentColumn(agent, task); c >= 0) terms.emplace_back(c, 1.0);
+      }
+      extended->addRow(row.name, std::move(terms), row.lower, row.upper);
+    }
+    out.numRows = static_cast<int>(extended->rows.size());
+  }
+  out.solve =
+      solver->solve(extended ? *extended : milp.model(), so, start ? &startValues : nullptr);
   if (!out.solve.solution.empty()) {
     auto back = milp.scheduleFrom(out.solve.solution);
     if (back.problem.empty())

@@ -29,6 +29,9 @@ struct BenchMethod {
   /// "+bounds" (last): the proof with the bounds its polished start implies
   /// (MethodContext::proofBounds "on"); without it the proof runs on the model as it is.
   bool proofBounds = false;
+  /// "+local": local branching around the polished start before the proof
+  /// (MethodContext::handOff "local"), whatever the folder's hand-off.
+  bool localBranching = false;
   /// "+prio" (last): the proof branches first on the polished start's assignment, up;
   /// "+lprio": on a learned policy's predicted assignment, most certain first
   /// (MethodContext::proofBranching). Empty: CBC's own branching.
@@ -38,7 +41,7 @@ struct BenchMethod {
   std::string label() const;
 };
 /// Parses "edf", "cedf:assignment", "bcrl+lns", "cedf+repair", "cedf+lns+pas",
-/// "bcrl+lns+pas+bounds", "bcrl+lns+lprio", "oracle",
+/// "bcrl+lns+pas+bounds", "bcrl+lns+bounds+local", "bcrl+lns+lprio", "oracle",
 /// "baseline"; nullopt for unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 

@@ -63,8 +63,18 @@ struct MethodContext {
   long long headStartStall = 8;
   /// How a pipeline hands its polished start to the proof: "start" (a MIP start), "cutoff"
   /// (only an objective cutoff just above the start's makespan: CBC prunes by it, and a
-  /// proof that nothing beats the cutoff proves the start optimal), or "both".
+  /// proof that nothing beats the cutoff proves the start optimal), "both", or "local"
+  /// (local branching first, below).
   std::string handOff = "start";
+  /// The hand-off "local": local branching (Fischetti and Lodi 2003) around the polished
+  /// start before the proof. The MILP of the schedules that give at most
+  /// localBranchingShare of the tasks (at least 2) another agent than the start does is
+  /// solved with a cutoff below the start, recentred on each improvement, for up to
+  /// localBranchingSeconds in all; every neighbourhood proven to hold nothing better is cut
+  /// off from the proof (at least k + 1 tasks change agent), whose start is then only its
+  /// cutoff. The proof stays exact.
+  double localBranchingShare = 0.1;
+  double localBranchingSeconds = 5.0;
   /// CBC's preprocessing in the full MILP: "on", "off", or "auto" (off in the pipelines'
   /// proof, CBC's default in `milp`). With a good start it mostly costs time, and CBC 2.10.8
   /// was seen to prove a wrong optimum with preprocessing and a start above the optimum

@@ -34,6 +34,14 @@ struct MilpSolveOptions {
     int direction = 1;
   };
   std::vector<AssignmentHint> assignmentHints;
+  /// Extra rows over assignment cells, lower <= sum of A[agent][task] <= upper, added to the
+  /// model once built (cells it fixed to zero count 0): local branching's cuts.
+  struct AssignmentRow {
+    std::vector<std::pair<int, int>> cells;  ///< (agent, task)
+    double lower = -kInf, upper = kInf;
+    std::string name;
+  };
+  std::vector<AssignmentRow> assignmentRows;
 };
 
 struct WarmStart {
