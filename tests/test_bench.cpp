@@ -156,7 +156,10 @@ TEST(Bench, TornRunsFileResumesToTheSameRuns) {
 
 TEST(Bench, KilledCommandRestartedEndsWithTheSameRuns) {
   const fs::path dir = scratch("kill");
-  const auto instances = tinyInstances(dir, 3, 5, 10);
+  // Fewer and smaller instances under the sanitizer (its program start-ups and solves are
+  // slow); the kill comes after the first run either way.
+  const int count = test::seeds(3, 2);
+  const auto instances = tinyInstances(dir, count, test::seeds(5, 4), test::seeds(10, 8));
   fs::create_directories(dir / "in");
   for (const auto& p : instances) fs::rename(p, dir / "in" / fs::path(p).filename());
   const std::string args =
@@ -197,7 +200,7 @@ TEST(Bench, KilledCommandRestartedEndsWithTheSameRuns) {
                             .c_str()),
             0);
   EXPECT_EQ(keys(dir / "killed"), keys(dir / "straight"));
-  EXPECT_EQ(keys(dir / "straight").size(), 3u * 3 * 2);
+  EXPECT_EQ(keys(dir / "straight").size(), static_cast<std::size_t>(count) * 3 * 2);
   // The kill must have come before the end, or nothing was resumed.
   ASSERT_FALSE(exited) << "the bench ended before it could be killed";
   EXPECT_GE(partial, 1u);
@@ -246,7 +249,8 @@ TEST(Bench, TwoMpiRanksGiveTheSameRunsAsOneProcess) {
   if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "built without MPI or no mpirun";
   const fs::path dir = scratch("mpi");
-  const auto instances = tinyInstances(dir, 3, 3, 6);
+  const int count = test::seeds(3, 2);
+  const auto instances = tinyInstances(dir, count, 3, 6);
   fs::create_directories(dir / "in");
   for (const auto& p : instances) fs::rename(p, dir / "in" / fs::path(p).filename());
   const std::string args =
@@ -269,7 +273,7 @@ TEST(Bench, TwoMpiRanksGiveTheSameRunsAsOneProcess) {
       << readFile((dir / "mpi.log").string());
   const auto one = readRuns((dir / "one" / "runs.jsonl").string());
   const auto two = readRuns((dir / "two" / "runs.jsonl").string());
-  ASSERT_EQ(one.size(), 3u * 3 * 2 * 2);
+  ASSERT_EQ(one.size(), static_cast<std::size_t>(count) * 3 * 2 * 2);
   ASSERT_EQ(two.size(), one.size());
   for (std::size_t i = 0; i < one.size(); ++i)
     for (const char* field : {"instance", "method", "formulation", "seed", "status"})

@@ -121,7 +121,7 @@ def solve(instance: Instance, method: str = "lns",
           gap: float = 0.0, node_limit: int = 0, first_feasible: bool = False,
           objective: str = "makespan", lns_guidance: str = "",
           on_progress: Optional[Callable[[dict], None]] = None, progress_every: float = 5.0,
-          trust_region: str = "", proof_bounds: str = "off",
+          trust_region: str = "", proof_bounds: str = "on",
           proof_branching: str = "off") -> Result: ...
 def validate(instance: Instance, schedule: Schedule) -> dict: ...  # the package wraps it: Report
 def export_milp(instance: Instance, path: str, formulation: str = "strong",
@@ -137,7 +137,7 @@ def bench(instances: Sequence[str], methods: Sequence[str], out: str, runs: int 
           time_limit: float = 60.0, oracle_time_limit: float = 600.0,
           formulations: Sequence[str] = ("strong",), solver: str = "cbc", jobs: int = 1,
           head_start_time: float = 0.5, hand_off: str = "start",
-          proof_preprocess: str = "auto") -> dict: ...
+          proof_preprocess: str = "auto", proof_bounds: str = "on") -> dict: ...
 def read_runs(path: str) -> list[dict]: ...
 def evaluate(instances: Sequence[str], methods: Sequence[str], best: str = "", repeats: int = 3,
              models: dict[str, str] = ...) -> dict: ...

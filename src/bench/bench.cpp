@@ -355,6 +355,7 @@ void requireSameSettings(const BenchOptions& options) {
   settings["head_start_stall"] = options.headStartStall;
   settings["hand_off"] = options.handOff;
   settings["proof_preprocess"] = options.proofPreprocess;
+  settings["proof_bounds"] = options.proofBounds;
   settings["lns_guidance"] = options.lnsGuidance;  // "" for none
   settings["trust_region"] = options.trustRegion;  // "" for none
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
@@ -526,7 +527,7 @@ int runBench(const BenchOptions& options) {
             ctx.headStartStall = options.headStartStall;
             ctx.handOff = method.localBranching ? std::string("local") : options.handOff;
             ctx.proofPreprocess = options.proofPreprocess;
-            ctx.proofBounds = method.proofBounds ? "on" : "off";
+            ctx.proofBounds = method.proofBounds ? std::string("on") : options.proofBounds;
             // +prio: the polished start's assignment; +lprio: the learned policy's
             // prediction (the folder's trust-region policy, bcrl when none is set).
             ctx.proofBranching = method.branching.empty()      ? std::string("off")

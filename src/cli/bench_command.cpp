@@ -64,6 +64,12 @@ Command addBench(CLI::App& app) {
                   "START+lns, CBC's default for baseline, oracle and raw starts)")
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->capture_default_str();
+  cmd->add_option("--proof-bounds", o->bench.proofBounds,
+                  "START+repair and START+lns: the proof on the model tightened by the start's "
+                  "makespan (on), or on the model as it is (off; a method's +bounds turns it on "
+                  "for that method)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   cmd->add_option("--lns-guidance", o->bench.lnsGuidance,
                   "guide the LNS of START+lns methods by a learned policy's predicted "
                   "assignment (bc, bcrl); a setting of the folder (compare in another --out)")

@@ -70,7 +70,7 @@ Command addSolve(CLI::App& app) {
   struct Opts {
     std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
-                proofPreprocess = "auto", proofBounds = "off", proofBranching = "off";
+                proofPreprocess = "auto", proofBounds = "on", proofBranching = "off";
     double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0, progressSeconds = 5.0;
     bool firstFeasible = false;
     std::string lnsGuidance, trustRegion;

@@ -657,7 +657,7 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("first_feasible") = false, py::arg("objective") = "makespan",
         py::arg("lns_guidance") = "", py::arg("on_progress") = py::none(),
         py::arg("progress_every") = 5.0, py::arg("trust_region") = "",
-        py::arg("proof_bounds") = "off", py::arg("proof_branching") = "off",
+        py::arg("proof_bounds") = "on", py::arg("proof_branching") = "off",
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
@@ -846,7 +846,8 @@ PYBIND11_MODULE(_headstart, m) {
       [](const std::vector<std::string>& instances, const std::vector<std::string>& methods,
          const std::string& out, int runs, double timeLimit, double oracleTimeLimit,
          const std::vector<std::string>& formulations, const std::string& solver, int jobs,
-         double headStartTime, const std::string& handOff, const std::string& proofPreprocess) {
+         double headStartTime, const std::string& handOff, const std::string& proofPreprocess,
+         const std::string& proofBounds) {
         BenchOptions b;
         if (instances.empty()) throw InputError("instances: give at least one instance file");
         b.instancePaths = instances;
@@ -871,6 +872,9 @@ PYBIND11_MODULE(_headstart, m) {
         b.headStartSeconds = headStartTime;
         b.handOff = handOff;
         b.proofPreprocess = proofPreprocess;
+        if (proofBounds != "on" && proofBounds != "off")
+          throw InputError("proof_bounds: must be on or off, not \"" + proofBounds + "\"");
+        b.proofBounds = proofBounds;
         int ran = 0;
         {
           ScopedInterrupt interrupt;
@@ -891,7 +895,7 @@ PYBIND11_MODULE(_headstart, m) {
       py::arg("time_limit") = 60.0, py::arg("oracle_time_limit") = 600.0,
       py::arg("formulations") = std::vector<std::string>{"strong"}, py::arg("solver") = "cbc",
       py::arg("jobs") = 1, py::arg("head_start_time") = 0.5, py::arg("hand_off") = "start",
-      py::arg("proof_preprocess") = "auto",
+      py::arg("proof_preprocess") = "auto", py::arg("proof_bounds") = "on",
       "Runs `headstart bench` on instance files (methods as in its --methods: baseline, oracle, "
       "edf, ..., cedf+lns, bcrl+lns); resumes what `out` holds. Returns the runs done now, the "
       "report's path and the summary.");

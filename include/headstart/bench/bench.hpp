@@ -77,6 +77,10 @@ struct BenchOptions {
   std::string handOff = "start";
   /// CBC's preprocessing in the proofs (MethodContext::proofPreprocess).
   std::string proofPreprocess = "auto";
+  /// The pipelines' proof on the model tightened by the start's makespan
+  /// (MethodContext::proofBounds); a method's "+bounds" turns it on for that method, so
+  /// that a folder with "off" compares both side by side.
+  std::string proofBounds = "on";
   /// `+lns` methods' LNS guided by a learned policy's prediction (MethodContext::lnsGuidance;
   /// empty: none). A setting of the folder: the ablation runs it in a folder of its own.
   std::string lnsGuidance;

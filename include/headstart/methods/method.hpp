@@ -83,8 +83,9 @@ struct MethodContext {
   /// Pipelines' proof (strong formulation, makespan objective): "on" applies the bounds the
   /// polished start implies (every latest finish at most its makespan, propagated: more
   /// fixed assignments and sequences, smaller big-M constants; SchedulingMilp's
-  /// makespanBound), "off" proves on the model as it is.
-  std::string proofBounds = "off";
+  /// makespanBound; the default: measured faster on 32 and 30 of 40 instances, see
+  /// docs/benchmarks.md), "off" proves on the model as it is.
+  std::string proofBounds = "on";
   /// Pipelines' proof: branching priorities and directions for CBC on the assignment
   /// columns. "off": CBC's own; "start": the polished start's assignment first, up; "bc" or
   /// "bcrl": that learned policy's predicted assignment (guidanceSamples rollouts; their
