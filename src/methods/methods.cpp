@@ -9,6 +9,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <mutex>
+#include <numeric>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
@@ -375,23 +376,17 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranching(const Instance& inst
     // the region's MILP is as small as the proof's.
     const SchedulingMilp milp(instance, ctx.milp.formulation, MilpObjective::Makespan,
                               ctx.proofBounds == "on" ? ms + std::max(1e-6, 1e-6 * ms) : kInf);
+    // The neighbourhood: at least T - k tasks keep the centre's agent; the earlier
+    // neighbourhoods, which hold nothing better either, stay cut off.
     MilpSolveOptions::AssignmentRow cut;
     cut.name = fmt::format("local_branching_{}", cuts.size());
-    TrustRegion region;
-    for (int t = 0; t < T; ++t) {
-      region.tasks.push_back(t);
-      region.agents.push_back(r.usedStart->tasks[t].agent);
-      cut.cells.emplace_back(r.usedStart->tasks[t].agent, t);
-    }
-    region.delta = k;
-    MilpModel model = withTrustRegion(milp, region);
-    for (const auto& c : cuts) {  // earlier regions hold nothing better either
-      std::vector<std::pair<int, double>> terms;
-      for (const auto& [agent, task] : c.cells)
-        if (const int col = milp.assignmentColumn(agent, task); col >= 0)
-          terms.emplace_back(col, 1.0);
-      model.addRow(c.name, std::move(terms), c.lower, c.upper);
-    }
+    for (int t = 0; t < T; ++t) cut.cells.emplace_back(r.usedStart->tasks[t].agent, t);
+    MilpSolveOptions::AssignmentRow region = cut;
+    region.name = "neighbourhood";
+    region.lower = static_cast<double>(T - k);
+    MilpModel model = milp.model();
+    addAssignmentRows(milp, cuts, model);
+    addAssignmentRows(milp, {region}, model);
     SolverOptions so = ctx.milp.solverOptions;
     so.timeLimitSeconds = std::max(0.01, until - clock());
     so.onIncumbent = nullptr;
@@ -493,20 +488,13 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
                                    : findShippedModel(ctx.proofBranching);
       const AssignmentPrediction pred =
           sharedModel(file)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
-      std::vector<std::pair<double, int>> sure;  // (certainty, task)
-      std::vector<int> agentOf(pred.numTasks, -1);
-      for (int k = 0; k < pred.numTasks; ++k) {
-        double best = -1.0;
-        for (int i = 0; i < pred.numAgents; ++i)
-          if (pred.probability[i * pred.numTasks + k] > best)
-            best = pred.probability[i * pred.numTasks + k], agentOf[k] = i;
-        sure.emplace_back(best, k);
-      }
-      std::stable_sort(sure.begin(), sure.end(),
-                       [](const auto& a, const auto& b) { return a.first > b.first; });
-      for (std::size_t rank = 0; rank < sure.size(); ++rank)
+      std::vector<int> tasks(pred.numTasks);
+      std::iota(tasks.begin(), tasks.end(), 0);
+      std::stable_sort(tasks.begin(), tasks.end(),
+                       [&pred](int a, int b) { return pred.confidence(a) > pred.confidence(b); });
+      for (std::size_t rank = 0; rank < tasks.size(); ++rank)
         o.assignmentHints.push_back(
-            {agentOf[sure[rank].second], sure[rank].second, static_cast<int>(rank) + 1, 1});
+            {pred.likeliestAgent(tasks[rank]), tasks[rank], static_cast<int>(rank) + 1, 1});
     }
     info["seconds"] = clock() - begin;
     r.headStart["branching"] = info;

@@ -25,6 +25,20 @@ void requireMilpSize(const Instance& instance) {
                     kMaxMilpSequencingColumns));
 }
 
+void addAssignmentRows(const SchedulingMilp& milp,
+                       const std::vector<MilpSolveOptions::AssignmentRow>& rows, MilpModel& model) {
+  const int A = milp.numAgents(), T = milp.numTasks();
+  for (const auto& row : rows) {
+    std::vector<std::pair<int, double>> terms;
+    for (const auto& [agent, task] : row.cells) {
+      if (agent < 0 || agent >= A || task < 0 || task >= T)
+        throw std::invalid_argument("assignment row cell out of range");
+      if (const int c = milp.assignmentColumn(agent, task); c >= 0) terms.emplace_back(c, 1.0);
+    }
+    model.addRow(row.name, std::move(terms), row.lower, row.upper);
+  }
+}
+
 MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
                                        const WarmStart* start) {
   auto solver = makeSolver(options.solver);
@@ -67,15 +81,7 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
   std::optional<MilpModel> extended;
   if (!options.assignmentRows.empty()) {
     extended = milp.model();
-    for (const auto& row : options.assignmentRows) {
-      std::vector<std::pair<int, double>> terms;
-      for (const auto& [agent, task] : row.cells) {
-        if (agent < 0 || agent >= instance.numAgents() || task < 0 || task >= instance.numTasks())
-          throw std::invalid_argument("assignment row cell out of range");
-        if (const int c = milp.assignmentColumn(agent, task); c >= 0) terms.emplace_back(c, 1.0);
-      }
-      extended->addRow(row.name, std::move(terms), row.lower, row.upper);
-    }
+    addAssignmentRows(milp, options.assignmentRows, *extended);
     out.numRows = static_cast<int>(extended->rows.size());
   }
   out.solve =

@@ -26,6 +26,13 @@ struct AssignmentPrediction {
     for (int i = 0; i < numAgents; ++i) best = std::max(best, (*this)(i, task));
     return best;
   }
+  /// The agent with that share (the lowest index among ties).
+  int likeliestAgent(int task) const {
+    int agent = 0;
+    for (int i = 1; i < numAgents; ++i)
+      if ((*this)(i, task) > (*this)(agent, task)) agent = i;
+    return agent;
+  }
 };
 
 class GnnPolicy : public Policy {

@@ -61,6 +61,11 @@ struct MilpScheduleResult {
   int numBranchingHints = 0;  ///< assignment hints that reached the solver
 };
 
+/// Adds each row over assignment cells to `model` (a copy of milp.model()), cells the model
+/// fixed to zero counting 0. Throws std::invalid_argument for a cell out of range.
+void addAssignmentRows(const SchedulingMilp& milp,
+                       const std::vector<MilpSolveOptions::AssignmentRow>& rows, MilpModel& model);
+
 /// Throws InputError when the instance's MILP would be over kMaxMilpSequencingColumns.
 void requireMilpSize(const Instance& instance);
 
