@@ -98,6 +98,10 @@ double makespanLowerBound(const Instance& inst) {
   return lb;
 }
 
+int SchedulingMilp::numAgents() const {
+  return instance_.numAgents();
+}
+
 double SchedulingMilp::travelIn(int agent, int task) const {
   return std::min(instance_.travelFromStart(agent, task), milpTravelCap(instance_));
 }

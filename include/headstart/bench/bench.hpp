@@ -26,8 +26,8 @@ struct BenchMethod {
   /// with BenchOptions::trustRegion's policy, bcrl when none is set), so that one folder
   /// compares the pipeline with and without it side by side.
   bool trustRegion = false;
-  /// "+bounds" (last): the proof with the bounds its polished start implies
-  /// (MethodContext::proofBounds "on"); without it the proof runs on the model as it is.
+  /// "+bounds" (after +pas): the proof with the bounds its polished start implies
+  /// (MethodContext::proofBounds "on"), whatever the folder's --proof-bounds.
   bool proofBounds = false;
   /// "+local": local branching around the polished start before the proof
   /// (MethodContext::handOff "local"), whatever the folder's hand-off.

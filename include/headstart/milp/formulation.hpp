@@ -3,7 +3,6 @@
 // docs/milp.md maps every row family to the paper's equations.
 #pragma once
 
-#include <algorithm>
 #include <map>
 #include <memory>
 #include <optional>
@@ -93,7 +92,7 @@ class SchedulingMilp {
   int fixedAssignments() const { return fixedA_; }
   int fixedSequences() const { return fixedS_; }
 
-  int numAgents() const { return static_cast<int>(a_.size()) / std::max(1, numTasks_); }
+  int numAgents() const;
   int numTasks() const { return numTasks_; }
   int assignmentColumn(int agent, int task) const { return a_[agent * numTasks_ + task]; }
   /// OnTime: the column L_k (1: task k finishes after its deadline), or -1 when the task
