@@ -25,7 +25,13 @@ demo: deps
 	cmake --build $(BUILD) -j $(JOBS) --target headstart_cli
 	./$(BUILD)/headstart demo --out out/demo
 
+# A fresh build folder has no test timings, and CTest would then start the longest tests last
+# and end on one busy core: the timings measured here (tests/costs/) seed it, so that they
+# start first. CTest keeps its own from then on.
+COSTS = Testing/Temporary/CTestCostData.txt
+
 test: build
+	@mkdir -p $(BUILD)/Testing/Temporary && [ -f $(BUILD)/$(COSTS) ] || cp tests/costs/release.txt $(BUILD)/$(COSTS)
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 bench: build
@@ -38,6 +44,7 @@ bench: build
 sanitize: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADSTART_SANITIZE=ON -DHEADSTART_WERROR=$(WERROR) -DHEADSTART_PYTHON=OFF -DHEADSTART_BUILD_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
+	@mkdir -p build-asan/Testing/Temporary && [ -f build-asan/$(COSTS) ] || cp tests/costs/sanitize.txt build-asan/$(COSTS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --output-on-failure -j $(JOBS) \
 	  -E '^(Cli\.EveryCommandHasHelp|Cli\.DemoSaysWhereItsPictureIs|Pages\..*InABrowser)$$'

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
 
@@ -12,14 +13,18 @@
 #include "headstart/core/interrupt.hpp"
 #include "headstart/core/random.hpp"
 #include "headstart/gen/generator.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/expert.hpp"
 #include "headstart/learn/features.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/learn/train.hpp"
+#include "headstart/milp/formulation.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
 #include "learn/network.hpp"
 
 namespace fs = std::filesystem;
@@ -214,6 +219,65 @@ TEST(Expert, WritesSolutionsAndSkipsThemWhenRunAgain) {
   EXPECT_EQ(summary["proven_optimal"], 3);
 }
 
+TEST(Expert, SearchMethodsGiveFeasibleExpertSchedules) {
+  // Where the full MILP finds nothing (20 x 100 and up), LNS runs are the experts. Here on
+  // small instances: every solution validates, its recorded objective is the validator's
+  // makespan, and no LNS expert is better than the MILP's proven optimum.
+  const fs::path in = scratch("in");
+  ExpertOptions o;
+  for (int n = 0; n < 3; ++n) {
+    const std::string p = (in / ("s" + std::to_string(n) + ".json")).string();
+    writeInstance(p, generated(4, 9, 60 + static_cast<std::uint64_t>(n)));
+    o.instancePaths.push_back(p);
+  }
+  ExpertOptions milp = o;
+  milp.outDir = scratch("milp").string();
+  milp.milp.solverOptions.timeLimitSeconds = 30;
+  milp.jobs = 2;
+  ASSERT_EQ(runExpert(milp).proven, 3);
+  o.outDir = scratch("lns").string();
+  o.method = "lns";
+  o.startMethod = "edf";
+  o.seed = 3;
+  o.milp.solverOptions.timeLimitSeconds = 1;
+  o.jobs = 2;
+  EXPECT_EQ(runExpert(o).withSchedule, 3);
+  const auto pairs = readExpertFolder(o.outDir);
+  const auto exact = readExpertFolder(milp.outDir);
+  ASSERT_EQ(pairs.size(), 3u);
+  for (std::size_t n = 0; n < pairs.size(); ++n) {
+    const Instance inst = readInstance(pairs[n].instancePath);
+    const ScheduleFile f = readSchedule(pairs[n].solutionPath, inst);
+    const ValidationReport v = validateSchedule(inst, f.schedule);
+    EXPECT_TRUE(v.feasible);
+    const nlohmann::json& solve = f.document["solve"];
+    EXPECT_EQ(solve["method"], "lns");
+    EXPECT_EQ(solve["start"], "edf");
+    EXPECT_EQ(solve["lns_seed"], 3);
+    EXPECT_NEAR(solve["objective"].get<double>(), v.makespan, 1e-6);
+    EXPECT_LE(solve["bound"].get<double>(), v.makespan + 1e-6);
+    const double optimum =
+        readSchedule(exact[n].solutionPath, inst).document["solve"]["objective"].get<double>();
+    EXPECT_GE(v.makespan, optimum - 1e-4) << pairs[n].name;
+  }
+  const nlohmann::json summary = nlohmann::json::parse(readFile(o.outDir + "/expert.json"));
+  EXPECT_EQ(summary["method"], "lns");
+  EXPECT_EQ(summary["start"], "edf");
+  // What cannot be an expert: a constructive method, a start for the MILP.
+  ExpertOptions bad = o;
+  bad.method = "cedf";
+  EXPECT_THAT([&] { runExpert(bad); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("--method: \"cedf\"")));
+  bad = o;
+  bad.method = "milp";
+  EXPECT_THAT([&] { runExpert(bad); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("--warm-start")));
+  bad = o;
+  bad.startMethod = "lns";
+  EXPECT_THAT([&] { runExpert(bad); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("--warm-start: \"lns\"")));
+}
+
 TEST(Network, SavedAndLoadedModelsGiveIdenticalOutputs) {
   torch::manual_seed(3);
   learn::PolicyNet net(learn::NetConfig{16, 2});
@@ -363,6 +427,76 @@ TEST(Network, ReinforceRunsWithTheSolverRewardAndKeepsTheBest) {
   }
   const auto policy = GnnPolicy::load(o.out);
   EXPECT_EQ(policy->name(), "bcrl");
+}
+
+TEST(Network, PipelineRewardsEnterTheRewardAsDocumented) {
+  BcOptions bc;
+  bc.expertDir = tinyExpert();
+  bc.out = scratch("bc.pt").string();
+  bc.epochs = 2;
+  bc.hidden = 8;
+  trainBc(bc);
+  RlOptions o;
+  o.init = bc.out;
+  o.expertDir = tinyExpert();
+  o.out = scratch("rl.pt").string();
+  o.iterations = 2;
+  o.batch = 2;
+  o.samples = 3;
+  o.evalEvery = 1;
+  o.solverWeight = 0;
+  o.feasibleWeight = 0.3;
+  o.pipelineWeight = 0.5;
+  o.pipelineIterations = 2;
+  const RlResult r = trainRl(o);
+  ASSERT_EQ(r.history.size(), 2u);
+  for (const RlIteration& it : r.history) {
+    EXPECT_GE(it.meanFeasible, 0.0);
+    EXPECT_LE(it.meanFeasible, 1.0);
+    EXPECT_GE(it.meanPipelineGap, 0.0);
+    EXPECT_LE(it.meanPipelineGap, 1.0);
+    EXPECT_NEAR(it.meanReward, it.meanScore + 0.3 * it.meanFeasible - 0.5 * it.meanPipelineGap,
+                1e-9);
+  }
+  const nlohmann::json side =
+      nlohmann::json::parse(readFile(fs::path(o.out).replace_extension(".json").string()));
+  EXPECT_EQ(side["options"]["feasible_weight"], 0.3);
+  EXPECT_TRUE(side["history"][0].contains("mean_pipeline_gap"));
+}
+
+TEST(Network, PipelineGapIsRepeatableAndNoWorseThanTheRepairedStart) {
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(4, 2)); ++seed) {
+    const Instance inst = generated(5, 12, 900 + seed);
+    const double lb = makespanLowerBound(inst);
+    for (const char* name : {"edf", "cedf"}) {
+      const Schedule start = makeHeuristicPolicy(name)->schedule(inst);
+      const double gap = pipelineGap(inst, start, 4);
+      EXPECT_DOUBLE_EQ(gap, pipelineGap(inst, start, 4)) << seed << " " << name;
+      EXPECT_GE(gap, 0.0);
+      EXPECT_LE(gap, 1.0);
+      // LNS never makes the repaired start worse: its gap bounds the pipeline's.
+      RepairOptions ro;
+      ro.sub.timeLimitSeconds = 30;
+      ro.timeLimitSeconds = 300;
+      const RepairResult rep = repairSchedule(inst, start, ro);
+      if (!rep.schedule) {
+        EXPECT_EQ(gap, 1.0);
+        continue;
+      }
+      const double repaired =
+          std::clamp((validateSchedule(inst, *rep.schedule).makespan - lb) / lb, 0.0, 1.0);
+      EXPECT_LE(gap, repaired + 1e-9) << seed << " " << name;
+      EXPECT_DOUBLE_EQ(pipelineGap(inst, start, 0), repaired) << seed << " " << name;
+    }
+  }
+  // The optimum's gap is its own distance to the bound: nothing improves on it.
+  const Instance inst = generated(3, 6, 77);
+  const MilpScheduleResult opt = solveSchedulingMilp(inst, {});
+  ASSERT_EQ(opt.solve.status, SolveStatus::Optimal);
+  const double lb = makespanLowerBound(inst);
+  EXPECT_NEAR(pipelineGap(inst, *opt.schedule, 3),
+              std::clamp((validateSchedule(inst, *opt.schedule).makespan - lb) / lb, 0.0, 1.0),
+              1e-6);
 }
 
 TEST(Network, BadModelFilesAreClearErrors) {

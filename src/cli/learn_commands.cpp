@@ -34,7 +34,9 @@ using nlohmann::json;
 
 Command addExpert(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "expert", "expert data for behaviour cloning: the exact solver's best schedules");
+      "expert",
+      "expert data for behaviour cloning: the exact solver's best schedules, or a search "
+      "method's (long LNS runs)");
   struct Opts {
     InstanceSource source;
     std::string out, formulation = "strong";
@@ -44,6 +46,23 @@ Command addExpert(CLI::App& app) {
   o->expert.jobs = std::max(1u, std::thread::hardware_concurrency());
   addInstanceSourceOptions(cmd, o->source);
   addRegistered(cmd, "time-limit", o->expert.milp.solverOptions.timeLimitSeconds, "per instance");
+  std::vector<std::string> methods = {"milp"};
+  for (auto k : {MethodKind::Search, MethodKind::Pipeline})
+    for (const auto& m : methodNames(k)) methods.push_back(m);
+  cmd->add_option("--method", o->expert.method,
+                  "where the expert schedules come from: milp (the full MILP), or a search "
+                  "method or pipeline (" +
+                      fmt::format("{}", fmt::join(methods.begin() + 1, methods.end(), ", ")) +
+                      ") run for --time-limit per instance; use lns where the MILP finds "
+                      "nothing (20 x 100 and up)")
+      ->check(CLI::IsMember(methods))
+      ->capture_default_str();
+  cmd->add_option("--warm-start", o->expert.startMethod,
+                  "the start of a search --method: a constructive method (" +
+                      fmt::format("{}", fmt::join(methodNames(MethodKind::Constructive), ", ")) +
+                      "; default cedf)");
+  cmd->add_option("--lns-seed", o->expert.seed, "seed of a search --method's LNS")
+      ->capture_default_str();
   addRegistered(cmd, "solver", o->expert.milp.solver);
   addRegistered(cmd, "formulation", o->formulation);
   addRegistered(cmd, "solver-seed", o->expert.milp.solverOptions.seed);
@@ -139,6 +158,20 @@ Command addTrain(CLI::App& app) {
   r->add_option("--solver-time-limit", rl->solverTimeLimit, "solver time cap per reward, seconds")
       ->check(CLI::Range(0.1, 1e5))
       ->capture_default_str();
+  r->add_option("--feasible-weight", rl->feasibleWeight,
+                "reward for a sampled schedule feasible as it stands (repair has nothing to do)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r->add_option("--pipeline-weight", rl->pipelineWeight,
+                "weight of the pipeline's gap: the relative gap to the makespan lower bound that "
+                "repair and --pipeline-iterations node-capped LNS sub-MILPs reach from the "
+                "schedule (deterministic; 1 if repair fails)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r->add_option("--pipeline-iterations", rl->pipelineIterations,
+                "LNS sub-MILPs of the pipeline's gap (0: repair only)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   r->add_option("--eval-every", rl->evalEvery, "greedy validation every N iterations (best kept)")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
@@ -175,11 +208,11 @@ Command addTrain(CLI::App& app) {
           best == res.history.end() ? 0.0 : 100 * best->validationFeasible, bc->out);
       return 0;
     }
-    std::cout << "iteration  reward  sample-score  effort  val-score  time\n";
+    std::cout << "iteration  reward  sample-score  feasible  effort  gap     val-score  time\n";
     const RlResult res = trainRl(*rl, [](const RlIteration& it) {
       std::cout << fmt::format(
-          "{:9}  {:6.4f}  {:12.4f}  {:6.3f}  {:>9}  {:5.0f}s\n", it.iteration, it.meanReward,
-          it.meanScore, it.meanEffort,
+          "{:9}  {:6.4f}  {:12.4f}  {:8.2f}  {:6.3f}  {:6.4f}  {:>9}  {:5.0f}s\n", it.iteration,
+          it.meanReward, it.meanScore, it.meanFeasible, it.meanEffort, it.meanPipelineGap,
           it.validationScore < 0 ? std::string("-") : fmt::format("{:.4f}", it.validationScore),
           it.seconds);
       std::cout.flush();

@@ -18,6 +18,8 @@
 #include "headstart/core/workers.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/methods/method.hpp"
+#include "headstart/milp/formulation.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {
@@ -35,12 +37,49 @@ std::string stemOf(const std::string& path) {
   return fs::path(path).stem().string();
 }
 
+// The expert schedule of a search method or pipeline: its best feasible schedule, with a
+// `solve` member of the same fields as the MILP's (status, objective, bound, gap, seconds,
+// nodes; the bound and gap are the proof's, else the makespan lower bound's).
+bool searchOne(const ExpertOptions& o, const Instance& inst, const std::string& name) {
+  MethodContext ctx;
+  ctx.timeLimitSeconds = o.milp.solverOptions.timeLimitSeconds;
+  ctx.seed = o.seed;
+  ctx.milp = o.milp;
+  ctx.startMethod = o.startMethod;
+  const MethodResult r = runMethod(o.method, inst, ctx);
+  if (r.status == SolveStatus::Interrupted) return false;
+  if (!r.schedule || !r.feasible) {
+    spdlog::warn("expert: {}: no feasible schedule from {} ({}{})", name, o.method,
+                 toString(r.status), r.message.empty() ? "" : ": " + r.message);
+    return false;
+  }
+  json solve;
+  if (r.milp) solve = solveStatsToJson(*r.milp, ctx.milp);
+  const double bound =
+      r.milp && std::isfinite(r.milp->solve.bound) ? r.milp->solve.bound : makespanLowerBound(inst);
+  solve["status"] = toString(r.status);
+  solve["objective"] = r.makespan;
+  solve["bound"] = bound;
+  solve["gap"] = r.makespan > 0 ? std::max(0.0, (r.makespan - bound) / r.makespan) : 0.0;
+  solve["seconds"] = r.seconds;
+  if (!solve.contains("nodes")) solve["nodes"] = nullptr;
+  solve["method"] = o.method;
+  solve["start"] = r.startSource;
+  solve["lns_seed"] = o.seed;
+  solve["stop_reason"] = r.stopReason;
+  json extra = {{"solve", solve}, {"method_seconds", r.seconds}};
+  if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
+  writeSchedule(solutionPath(o, name), inst, *r.schedule, o.method, extra);
+  return true;
+}
+
 // Solves one instance into solutions/NAME.json; returns false when no schedule was found.
 bool solveOne(const ExpertOptions& o, const std::string& instancePath) {
   const std::string name = stemOf(instancePath);
   const Instance inst = readInstance(instancePath);
   if (!inst.hasTravel())
     throw InputError(instancePath + ": travel: missing (run `headstart plan` first)");
+  if (o.method != "milp") return searchOne(o, inst, name);
   const MilpScheduleResult r = solveSchedulingMilp(inst, o.milp);
   if (r.solve.status == SolveStatus::Interrupted) return false;  // not a result: redo later
   if (!r.schedule) {
@@ -77,6 +116,24 @@ int countSolved(const ExpertOptions& o) {
 ExpertSummary runExpert(const ExpertOptions& o) {
   if (o.instancePaths.empty()) throw InputError("expert: no instances");
   if (o.jobs < 1) throw InputError(fmt::format("--jobs: {} (at least 1)", o.jobs));
+  if (o.method != "milp") {
+    const auto info = findMethod(o.method);
+    if (!info || (info->kind != MethodKind::Search && info->kind != MethodKind::Pipeline))
+      throw InputError("--method: \"" + o.method +
+                       "\" (expert data comes from milp, a search method or a pipeline: " +
+                       fmt::format("{}, {}", fmt::join(methodNames(MethodKind::Search), ", "),
+                                   fmt::join(methodNames(MethodKind::Pipeline), ", ")) +
+                       ")");
+  }
+  if (!o.startMethod.empty()) {
+    if (o.method == "milp")
+      throw InputError("--warm-start: only with a search method or pipeline as --method");
+    const auto info = findMethod(o.startMethod);
+    if (!info || info->kind != MethodKind::Constructive)
+      throw InputError("--warm-start: \"" + o.startMethod + "\" (a constructive method: " +
+                       fmt::format("{}", fmt::join(methodNames(MethodKind::Constructive), ", ")) +
+                       ")");
+  }
   {
     std::vector<std::string> names;
     for (const auto& p : o.instancePaths) names.push_back(stemOf(p));
@@ -152,6 +209,11 @@ ExpertSummary runExpert(const ExpertOptions& o) {
     writeFileAtomic((fs::path(o.outDir) / "expert.json").string(),
                     json{{"format", "headstart-expert"},
                          {"version", 1},
+                         {"method", o.method},
+                         {"start", o.method == "milp"      ? json(nullptr)
+                                   : o.startMethod.empty() ? json("cedf")
+                                                           : json(o.startMethod)},
+                         {"lns_seed", o.method == "milp" ? json(nullptr) : json(o.seed)},
                          {"solver", o.milp.solver},
                          {"formulation", toString(o.milp.formulation)},
                          {"time_limit", o.milp.solverOptions.timeLimitSeconds},

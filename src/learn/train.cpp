@@ -20,9 +20,11 @@
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/expert.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/milp/formulation.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
 #include "network.hpp"
 
@@ -107,6 +109,30 @@ double greedyScore(learn::PolicyNet& net, const Instance& inst, bool* feasible =
   if (feasible) *feasible = v.feasible;
   return qualityScore(inst, v).normalized;
 }
+
+}  // namespace
+
+double pipelineGap(const Instance& inst, const Schedule& start, long long iterations) {
+  RepairOptions ro;
+  ro.sub.timeLimitSeconds = 30;
+  ro.timeLimitSeconds = 300;
+  const RepairResult r = repairSchedule(inst, start, ro);
+  if (!r.schedule) return 1.0;
+  const double lb = makespanLowerBound(inst);
+  double makespan = validateSchedule(inst, *r.schedule).makespan;
+  if (iterations > 0 && makespan > lb + 1e-6) {
+    LnsOptions lo;
+    lo.timeLimitSeconds = 1e6;
+    lo.maxIterations = iterations;
+    lo.seed = 1;
+    lo.sub.timeLimitSeconds = 30;
+    lo.targetMakespan = lb;
+    makespan = improveByLns(inst, *r.schedule, lo).makespan;
+  }
+  return lb > 0 ? std::clamp((makespan - lb) / lb, 0.0, 1.0) : 0.0;
+}
+
+namespace {
 
 // The mean negative log-likelihood per decision with a real choice, and the accuracy.
 std::pair<torch::Tensor, double> episodeLoss(learn::PolicyNet& net, const learn::Episode& ep) {
@@ -376,6 +402,9 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
                             {"time_weight", o.timeWeight},
                             {"node_cap", o.nodeCap},
                             {"solver_time_limit", o.solverTimeLimit},
+                            {"feasible_weight", o.feasibleWeight},
+                            {"pipeline_weight", o.pipelineWeight},
+                            {"pipeline_iterations", o.pipelineIterations},
                             {"eval_every", o.evalEvery},
                             {"validation_fraction", o.validationFraction},
                             {"seed", o.seed},
@@ -385,8 +414,16 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     torch::NoGradGuard noGrad;
     net->eval();
     double s = 0;
-    for (std::size_t v : val)
-      s += greedyScore(net, *data[v].instance) / static_cast<double>(val.size());
+    for (std::size_t v : val) {
+      const Instance& inst = *data[v].instance;
+      const Schedule g = learn::replaySchedule(inst, learn::rollout(net, inst, nullptr));
+      const ValidationReport rep = validateSchedule(inst, g);
+      double value = qualityScore(inst, rep).normalized;
+      if (rep.feasible) value += o.feasibleWeight;
+      if (o.pipelineWeight > 0)
+        value -= o.pipelineWeight * pipelineGap(inst, g, o.pipelineIterations);
+      s += value / static_cast<double>(val.size());
+    }
     return s;
   };
   auto saveBest = [&](int iteration, double score) {
@@ -406,7 +443,9 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     result.bestIteration = st.at("best_iteration");
     elapsedBefore = st.at("seconds");
     for (const json& h : st.at("history"))
-      result.history.push_back({h[0], h[1], h[2], h[3], h[4], h[5]});
+      result.history.push_back({h[0], h[1], h[2], h[3], h[4], h[5],
+                                h.size() > 6 ? h[6].get<double>() : 0.0,
+                                h.size() > 7 ? h[7].get<double>() : 0.0});
     result.resumed = true;
     spdlog::info("train rl: resuming after iteration {}", startIteration - 1);
   } else {
@@ -436,7 +475,9 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
         net->eval();
         const auto decisions = learn::rollout(net, inst, &sampler, o.temperature);
         const Schedule s = learn::replaySchedule(inst, decisions);
-        const double score = qualityScore(inst, validateSchedule(inst, s)).normalized;
+        const ValidationReport rep = validateSchedule(inst, s);
+        const double score = qualityScore(inst, rep).normalized;
+        const double gap = o.pipelineWeight > 0 ? pipelineGap(inst, s, o.pipelineIterations) : 0;
         double effort = 0, timeTerm = 0;
         if (useSolver) {
           MilpSolveOptions mo;
@@ -455,12 +496,15 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
                        : 1.0;
           timeTerm = std::min(1.0, r.solve.seconds / o.solverTimeLimit);
         }
-        const double reward =
-            o.scoreWeight * score - o.solverWeight * effort - o.timeWeight * timeTerm;
+        const double reward = o.scoreWeight * score - o.solverWeight * effort -
+                              o.timeWeight * timeTerm + (rep.feasible ? o.feasibleWeight : 0.0) -
+                              o.pipelineWeight * gap;
         rewards.push_back(reward);
         rec.meanReward += reward;
         rec.meanScore += score;
         rec.meanEffort += effort;
+        rec.meanFeasible += rep.feasible ? 1.0 : 0.0;
+        rec.meanPipelineGap += gap;
         episodes.push_back(learn::buildEpisode(inst, decisions));
       }
       if (stopped) break;
@@ -473,6 +517,8 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     rec.meanReward /= n;
     rec.meanScore /= n;
     rec.meanEffort /= n;
+    rec.meanFeasible /= n;
+    rec.meanPipelineGap /= n;
     double sd = 0;
     for (double a : advantages) sd += a * a / n;
     sd = std::sqrt(sd);
@@ -501,8 +547,8 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     result.history.push_back(rec);
     json history = json::array();
     for (const RlIteration& h : result.history)
-      history.push_back(
-          {h.iteration, h.meanReward, h.meanScore, h.meanEffort, h.validationScore, h.seconds});
+      history.push_back({h.iteration, h.meanReward, h.meanScore, h.meanEffort, h.validationScore,
+                         h.seconds, h.meanFeasible, h.meanPipelineGap});
     saveCheckpoint(checkpointPath(o.out), net, opt,
                    {{"options", optionsJson},
                     {"iteration", it},
@@ -517,11 +563,10 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
   if (!interruptRequested()) {
     json history = json::array();
     for (const RlIteration& h : result.history) {
-      json e = {{"iteration", h.iteration},
-                {"mean_reward", h.meanReward},
-                {"mean_sample_score", h.meanScore},
-                {"mean_effort", h.meanEffort},
-                {"seconds", h.seconds}};
+      json e = {{"iteration", h.iteration},         {"mean_reward", h.meanReward},
+                {"mean_sample_score", h.meanScore}, {"mean_effort", h.meanEffort},
+                {"mean_feasible", h.meanFeasible},  {"seconds", h.seconds}};
+      if (o.pipelineWeight > 0) e["mean_pipeline_gap"] = h.meanPipelineGap;
       if (h.validationScore >= 0) e["validation_score"] = h.validationScore;
       history.push_back(e);
     }

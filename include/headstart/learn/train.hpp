@@ -10,6 +10,9 @@
 
 namespace headstart {
 
+class Instance;
+struct Schedule;
+
 struct BcOptions {
   std::string expertDir;  ///< from `headstart expert`
   std::string out;        ///< model file (.pt); the checkpoint is out + ".ckpt"
@@ -50,7 +53,12 @@ BcResult trainBc(const BcOptions& options, const EpochCallback& onEpoch = {});
 /// effort, where effort = min(nodes, nodeCap) / nodeCap of CBC warm-started from the
 /// schedule (1 when it does not prove optimality within the caps). solverWeight 0 skips the
 /// solver; timeWeight > 0 adds - timeWeight * seconds / timeCap, the paper's wall-clock term
-/// (noisy, off by default).
+/// (noisy, off by default). Two terms from the search pipeline a start feeds (off by
+/// default): + feasibleWeight when the schedule is feasible as it stands (repair has nothing
+/// to do), and - pipelineWeight * the relative gap of the makespan that repair and
+/// pipelineIterations LNS sub-MILPs (node-capped, LNS seed 1: deterministic) reach from it
+/// to the makespan lower bound (1 when repair fails). The validation measure that picks the
+/// model kept is the greedy schedule's score plus the same two terms.
 struct RlOptions {
   std::string init;  ///< model to start from (the BC model)
   std::string expertDir;
@@ -66,6 +74,9 @@ struct RlOptions {
   double timeWeight = 0.0;
   long long nodeCap = 200;
   double solverTimeLimit = 10.0;
+  double feasibleWeight = 0.0;
+  double pipelineWeight = 0.0;
+  long long pipelineIterations = 10;
   int evalEvery = 5;  ///< greedy validation score every this many iterations
   double validationFraction = 0.2;
   std::uint64_t seed = 1;
@@ -77,6 +88,8 @@ struct RlIteration {
   double meanReward = 0, meanScore = 0, meanEffort = 0;
   double validationScore = -1;  ///< when evaluated this iteration, else -1
   double seconds = 0;
+  double meanFeasible = 0;     ///< share of the sampled schedules feasible as they stand
+  double meanPipelineGap = 0;  ///< their mean gap after repair and LNS (pipelineWeight > 0)
 };
 
 struct RlResult {
@@ -86,6 +99,12 @@ struct RlResult {
   double seconds = 0;
   bool resumed = false;
 };
+
+/// The pipeline's gap of a start (RlOptions::pipelineWeight): the relative gap to the makespan
+/// lower bound, (makespan - bound) / bound clamped to [0, 1], of the schedule that repair and
+/// then `lnsIterations` LNS sub-MILPs (LNS seed 1) make from it, with node caps deciding
+/// rather than time, so that the same start gives the same gap. 1 when repair fails.
+double pipelineGap(const Instance& instance, const Schedule& start, long long lnsIterations);
 
 using IterationCallback = std::function<void(const RlIteration&)>;
 RlResult trainRl(const RlOptions& options, const IterationCallback& onIteration = {});
