@@ -322,6 +322,22 @@ TEST(Methods, PredictAndSearchBeforeTheProofKeepsItExact) {
       EXPECT_EQ(tr["policy"], "bcrl");
       EXPECT_EQ(tr["tasks"], 6);
       EXPECT_EQ(tr["delta"], 1);
+      // On the model the proof uses: bounded by the polished start's makespan (the proof's
+      // bound), with no more columns than the unbounded model of the same start has.
+      ASSERT_TRUE(tr["makespan_bound"].is_number()) << name;
+      if (tr["improved"].get<bool>()) {  // the proof is bounded by the better schedule
+        EXPECT_LT(r.headStart["proof_bound"].get<double>(), tr["makespan_bound"].get<double>());
+        EXPECT_LE(tr["objective"].get<double>(), tr["makespan_bound"].get<double>());
+      } else {
+        EXPECT_DOUBLE_EQ(tr["makespan_bound"].get<double>(),
+                         r.headStart["proof_bound"].get<double>());
+      }
+      c.proofBounds = "off";
+      const MethodResult off = runMethod(name, inst, c);
+      ASSERT_EQ(off.status, SolveStatus::Optimal) << name;
+      ASSERT_TRUE(off.headStart.contains("trust_region")) << name;
+      EXPECT_TRUE(off.headStart["trust_region"]["makespan_bound"].is_null());
+      EXPECT_LE(tr["columns"].get<int>(), off.headStart["trust_region"]["columns"].get<int>());
     }
   }
   MethodContext bad = context();

@@ -614,7 +614,12 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
                                 : findShippedModel(ctx.trustRegion);
   const AssignmentPrediction pred =
       sharedModel(model)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
-  const SchedulingMilp milp(instance, ctx.milp.formulation, MilpObjective::Makespan);
+  // On the model the polished start bounds, as the proof does (the same margin, so that the
+  // start stays in it): with the bounds on, every latest finish is at most its makespan.
+  const double bound = ctx.proofBounds == "on" && r.usedStart
+                           ? makespan(*r.usedStart) + std::max(1e-6, 1e-6 * makespan(*r.usedStart))
+                           : kInf;
+  const SchedulingMilp milp(instance, ctx.milp.formulation, MilpObjective::Makespan, bound);
   const int count = static_cast<int>(std::lround(ctx.trustRegionShare * instance.numTasks()));
   const TrustRegion region =
       trustRegionFrom(milp, pred.probability, pred.numAgents, pred.numTasks, count,
@@ -640,15 +645,18 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
   const auto solver = makeSolver(ctx.milp.solver);
   if (!solver) throw InputError("trust region: unknown solver \"" + ctx.milp.solver + "\"");
   const SolveResult s = solver->solve(model2, so, start ? &*start : nullptr);
-  nlohmann::json info = {{"policy", ctx.trustRegion},
-                         {"tasks", region.tasks.size()},
-                         {"delta", region.delta},
-                         {"start_inside", start.has_value()},
-                         {"status", toString(s.status)},
-                         {"objective", std::isfinite(s.objective) ? nlohmann::json(s.objective)
-                                                                  : nlohmann::json(nullptr)},
-                         {"nodes", s.nodes},
-                         {"improved", false}};
+  nlohmann::json info = {
+      {"policy", ctx.trustRegion},
+      {"tasks", region.tasks.size()},
+      {"delta", region.delta},
+      {"start_inside", start.has_value()},
+      {"makespan_bound", std::isfinite(bound) ? nlohmann::json(bound) : nlohmann::json(nullptr)},
+      {"columns", model2.columns.size()},
+      {"status", toString(s.status)},
+      {"objective",
+       std::isfinite(s.objective) ? nlohmann::json(s.objective) : nlohmann::json(nullptr)},
+      {"nodes", s.nodes},
+      {"improved", false}};
   if (!s.solution.empty()) {
     const SchedulingMilp::ReadBack back = milp.scheduleFrom(s.solution);
     if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
