@@ -72,6 +72,9 @@ Command addSolve(CLI::App& app) {
     std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
                 proofPreprocess = "auto", proofBounds = "on", proofBranching = "off";
     double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0, progressSeconds = 5.0;
+    double trustRegionShare = MethodContext{}.trustRegionShare,
+           trustRegionDelta = MethodContext{}.trustRegionDelta,
+           trustRegionSeconds = MethodContext{}.trustRegionSeconds;
     bool firstFeasible = false;
     std::string lnsGuidance, trustRegion;
     std::uint64_t lnsSeed = 1;
@@ -139,6 +142,20 @@ Command addSolve(CLI::App& app) {
                   "tasks a learned policy (bc or bcrl) is surest of keep its agent (all but a "
                   "few); its schedule becomes the proof's start, the proof stays exact")
       ->check(CLI::IsMember({"bc", "bcrl"}));
+  cmd->add_option("--trust-region-share", o->trustRegionShare,
+                  "--trust-region: the share of the tasks, those the policy is surest of, that "
+                  "keep its predicted agent")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--trust-region-delta", o->trustRegionDelta,
+                  "--trust-region: how many of those may change agent after all, as a share of "
+                  "them (rounded up)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--trust-region-time", o->trustRegionSeconds,
+                  "--trust-region: seconds for its MILP at most")
+      ->check(CLI::Range(0.01, 1e6))
+      ->capture_default_str();
   cmd->add_option("--lns-guidance", o->lnsGuidance,
                   "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                   "neighbourhood frees the tasks it doubts or the incumbent contradicts")
@@ -157,7 +174,7 @@ Command addSolve(CLI::App& app) {
       ->check(CLI::Range(0, 1))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "schedule file to write")->required();
-  return [o] {
+  return [o, cmd] {
     installInterruptHandlers();
     requireOutputNotInput(o->out, {o->instance, o->warmStart, o->model});
     const Instance instance = readPlannedInstance(o->instance);
@@ -187,6 +204,12 @@ Command addSolve(CLI::App& app) {
     ctx.firstFeasible = o->firstFeasible;
     ctx.lnsGuidance = o->lnsGuidance;
     ctx.trustRegion = o->trustRegion;
+    for (const char* opt : {"--trust-region-share", "--trust-region-delta", "--trust-region-time"})
+      if (cmd->count(opt) > 0 && o->trustRegion.empty())
+        throw InputError(std::string(opt) + ": only with --trust-region");
+    ctx.trustRegionShare = o->trustRegionShare;
+    ctx.trustRegionDelta = o->trustRegionDelta;
+    ctx.trustRegionSeconds = o->trustRegionSeconds;
     if (!o->trustRegion.empty() && findMethod(method)->kind != MethodKind::Pipeline)
       throw InputError(
           "--trust-region: only for the pipelines (repair+milp, lns+milp, or milp "
