@@ -385,6 +385,15 @@ TEST(Cli, HostileOptionsAndOutputsAreBadInput) {
                 ::testing::AnyOf(HasSubstr("not a finite number"), HasSubstr("not in range")))
         << bad;
   }
+  // A setting of a stage that is not asked for, and expert data from a constructive method.
+  const CliRun share = run("solve " + inst + " --method lns+milp --trust-region-share 0.5 --out " +
+                           scratch("x.json").string());
+  EXPECT_EQ(share.status, 2) << share.output;
+  EXPECT_THAT(share.output, HasSubstr("--trust-region-share: only with --trust-region"));
+  const CliRun expertCedf =
+      run("expert --generate 1 --agents 2 --tasks 3 --method cedf --out " + scratch("ex").string());
+  EXPECT_EQ(expertCedf.status, 2) << expertCedf.output;
+  EXPECT_THAT(expertCedf.output, HasSubstr("--method"));
   // Seeds that wrap.
   EXPECT_EQ(run("generate --seed -1 --out " + scratch("s.json").string()).status, 2);
   EXPECT_EQ(run("bench --generate 1 --seed -5 --out " + scratch("b5").string()).status, 2);
