@@ -7,6 +7,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <initializer_list>
 #include <mutex>
 #include <numeric>
@@ -272,6 +273,7 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
     for (int k = 0; k < instance.numTasks(); ++k)
       meanConfidence += pred.confidence(k) / instance.numTasks();
     r.headStart["guidance"] = {{"policy", ctx.lnsGuidance},
+                               {"model", std::filesystem::path(model).filename().string()},
                                {"samples", ctx.guidanceSamples},
                                {"mean_confidence", meanConfidence},
                                {"seconds", clock() - before}};
@@ -647,6 +649,7 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
   const SolveResult s = solver->solve(model2, so, start ? &*start : nullptr);
   nlohmann::json info = {
       {"policy", ctx.trustRegion},
+      {"model", std::filesystem::path(model).filename().string()},
       {"tasks", region.tasks.size()},
       {"delta", region.delta},
       {"start_inside", start.has_value()},
