@@ -556,6 +556,12 @@ TEST(Cli, InfoSummarisesInstancesAsJsonAndModelsReadably) {
   EXPECT_THAT(m.output, HasSubstr("behaviour cloning"));
   EXPECT_THAT(m.output, HasSubstr("REINFORCE"));
   EXPECT_LT(std::count(m.output.begin(), m.output.end(), '\n'), 12);
+  // The 20 x 100 model: the shipped BC+RL fine-tuned there with the feasibility reward.
+  const CliRun big = run("info " + std::string(HEADSTART_TEST_DATA) + "/../../models/bcrl100.pt");
+  ASSERT_EQ(big.status, 0) << big.output;
+  EXPECT_THAT(big.output, HasSubstr("model bcrl100"));
+  EXPECT_THAT(big.output, HasSubstr("REINFORCE fine-tuning of bcrl.pt"));
+  EXPECT_THAT(big.output, HasSubstr("feasible weight 1"));
 #endif
 }
 

@@ -118,14 +118,22 @@ std::string describeModel(const std::string& path, const std::string& name,
     const nlohmann::json& stage = *stages[n];
     const int number = static_cast<int>(stages.size() - n);
     const std::string kind = stage.value("kind", std::string("?"));
-    if (kind == "rl")
+    if (kind == "rl") {
+      // The pipeline's terms, when a stage had them (older records have neither).
+      std::string pipeline;
+      if (num(stage, "feasible_weight") > 0)
+        pipeline += fmt::format(", feasible weight {}", num(stage, "feasible_weight"));
+      if (num(stage, "pipeline_weight") > 0)
+        pipeline +=
+            fmt::format(", pipeline weight {} ({} LNS sub-MILPs)", num(stage, "pipeline_weight"),
+                        stage.value("pipeline_iterations", 0LL));
       out += fmt::format(
           "  stage {}      REINFORCE fine-tuning of {}: {} iterations (best {}), {} samples, "
-          "validation score {:.4f}, solver weight {}\n",
+          "validation score {:.4f}, solver weight {}{}\n",
           number, base(stage, "init"), stage.value("iterations", 0),
           stage.value("best_iteration", 0), stage.value("samples", 0),
-          num(stage, "validation_score"), num(stage, "solver_weight"));
-    else if (kind == "bc")
+          num(stage, "validation_score"), num(stage, "solver_weight"), pipeline);
+    } else if (kind == "bc")
       out += fmt::format(
           "  stage {}      behaviour cloning: {} epochs (best {}), validation accuracy {:.3f}, "
           "{:.0f}% feasible, score {:.4f}; hidden {}, layers {}\n",
