@@ -446,6 +446,7 @@ TEST(Network, PipelineRewardsEnterTheRewardAsDocumented) {
   o.evalEvery = 1;
   o.solverWeight = 0;
   o.feasibleWeight = 0.3;
+  o.violationWeight = 2.0;
   o.pipelineWeight = 0.5;
   o.pipelineIterations = 2;
   const RlResult r = trainRl(o);
@@ -455,12 +456,25 @@ TEST(Network, PipelineRewardsEnterTheRewardAsDocumented) {
     EXPECT_LE(it.meanFeasible, 1.0);
     EXPECT_GE(it.meanPipelineGap, 0.0);
     EXPECT_LE(it.meanPipelineGap, 1.0);
-    EXPECT_NEAR(it.meanReward, it.meanScore + 0.3 * it.meanFeasible - 0.5 * it.meanPipelineGap,
-                1e-9);
+    EXPECT_GE(it.meanViolation, 0.0);
+    EXPECT_LE(it.meanViolation, 1.0);
+    // A sample is feasible exactly when it has no violation: the shares cannot both be 1 or 0.
+    if (it.meanFeasible == 1.0) {
+      EXPECT_EQ(it.meanViolation, 0.0);
+    }
+    if (it.meanViolation == 0.0) {
+      EXPECT_EQ(it.meanFeasible, 1.0);
+    }
+    EXPECT_NEAR(
+        it.meanReward,
+        it.meanScore + 0.3 * it.meanFeasible - 2.0 * it.meanViolation - 0.5 * it.meanPipelineGap,
+        1e-9);
   }
   const nlohmann::json side =
       nlohmann::json::parse(readFile(fs::path(o.out).replace_extension(".json").string()));
   EXPECT_EQ(side["options"]["feasible_weight"], 0.3);
+  EXPECT_EQ(side["options"]["violation_weight"], 2.0);
+  EXPECT_TRUE(side["history"][0].contains("mean_violation"));
   EXPECT_TRUE(side["history"][0].contains("mean_pipeline_gap"));
 }
 

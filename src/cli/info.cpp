@@ -123,6 +123,8 @@ std::string describeModel(const std::string& path, const std::string& name,
       std::string pipeline;
       if (num(stage, "feasible_weight") > 0)
         pipeline += fmt::format(", feasible weight {}", num(stage, "feasible_weight"));
+      if (num(stage, "violation_weight") > 0)
+        pipeline += fmt::format(", violation weight {}", num(stage, "violation_weight"));
       if (num(stage, "pipeline_weight") > 0)
         pipeline +=
             fmt::format(", pipeline weight {} ({} LNS sub-MILPs)", num(stage, "pipeline_weight"),

@@ -162,6 +162,11 @@ Command addTrain(CLI::App& app) {
                 "reward for a sampled schedule feasible as it stands (repair has nothing to do)")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
+  r->add_option("--violation-weight", rl->violationWeight,
+                "weight of the sampled schedule's violations: their amounts (seconds late, "
+                "early, out of order) summed over the latest deadline, at most 1")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   r->add_option("--pipeline-weight", rl->pipelineWeight,
                 "weight of the pipeline's gap: the relative gap to the makespan lower bound that "
                 "repair and --pipeline-iterations node-capped LNS sub-MILPs reach from the "
@@ -208,11 +213,13 @@ Command addTrain(CLI::App& app) {
           best == res.history.end() ? 0.0 : 100 * best->validationFeasible, bc->out);
       return 0;
     }
-    std::cout << "iteration  reward  sample-score  feasible  effort  gap     val-score  time\n";
+    std::cout << "iteration  reward  sample-score  feasible  violation  effort  gap     val-score  "
+                 "time\n";
     const RlResult res = trainRl(*rl, [](const RlIteration& it) {
       std::cout << fmt::format(
-          "{:9}  {:6.4f}  {:12.4f}  {:8.2f}  {:6.3f}  {:6.4f}  {:>9}  {:5.0f}s\n", it.iteration,
-          it.meanReward, it.meanScore, it.meanFeasible, it.meanEffort, it.meanPipelineGap,
+          "{:9}  {:6.4f}  {:12.4f}  {:8.2f}  {:9.4f}  {:6.3f}  {:6.4f}  {:>9}  {:5.0f}s\n",
+          it.iteration, it.meanReward, it.meanScore, it.meanFeasible, it.meanViolation,
+          it.meanEffort, it.meanPipelineGap,
           it.validationScore < 0 ? std::string("-") : fmt::format("{:.4f}", it.validationScore),
           it.seconds);
       std::cout.flush();

@@ -112,6 +112,20 @@ double greedyScore(learn::PolicyNet& net, const Instance& inst, bool* feasible =
 
 }  // namespace
 
+namespace {
+// The violations of a schedule (their amounts: seconds late, early, out of order) summed
+// over the instance's latest deadline, clamped to [0, 1]; a violation without an amount (a
+// task left unassigned, an agent that cannot do or reach it) counts as the whole horizon.
+// 0 exactly when the schedule is feasible.
+double violationShare(const Instance& inst, const ValidationReport& rep) {
+  const double horizon = std::max(1e-9, inst.latestDeadline());
+  double sum = 0.0;
+  for (const TaskVerdict& t : rep.tasks)
+    for (const Violation& v : t.violations) sum += v.amount > 0 ? v.amount : horizon;
+  return std::clamp(sum / horizon, 0.0, 1.0);
+}
+}  // namespace
+
 double pipelineGap(const Instance& inst, const Schedule& start, long long iterations) {
   RepairOptions ro;
   ro.sub.timeLimitSeconds = 30;
@@ -403,6 +417,7 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
                             {"node_cap", o.nodeCap},
                             {"solver_time_limit", o.solverTimeLimit},
                             {"feasible_weight", o.feasibleWeight},
+                            {"violation_weight", o.violationWeight},
                             {"pipeline_weight", o.pipelineWeight},
                             {"pipeline_iterations", o.pipelineIterations},
                             {"eval_every", o.evalEvery},
@@ -420,6 +435,7 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
       const ValidationReport rep = validateSchedule(inst, g);
       double value = qualityScore(inst, rep).normalized;
       if (rep.feasible) value += o.feasibleWeight;
+      value -= o.violationWeight * violationShare(inst, rep);
       if (o.pipelineWeight > 0)
         value -= o.pipelineWeight * pipelineGap(inst, g, o.pipelineIterations);
       s += value / static_cast<double>(val.size());
@@ -443,9 +459,9 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     result.bestIteration = st.at("best_iteration");
     elapsedBefore = st.at("seconds");
     for (const json& h : st.at("history"))
-      result.history.push_back({h[0], h[1], h[2], h[3], h[4], h[5],
-                                h.size() > 6 ? h[6].get<double>() : 0.0,
-                                h.size() > 7 ? h[7].get<double>() : 0.0});
+      result.history.push_back(
+          {h[0], h[1], h[2], h[3], h[4], h[5], h.size() > 6 ? h[6].get<double>() : 0.0,
+           h.size() > 7 ? h[7].get<double>() : 0.0, h.size() > 8 ? h[8].get<double>() : 0.0});
     result.resumed = true;
     spdlog::info("train rl: resuming after iteration {}", startIteration - 1);
   } else {
@@ -496,15 +512,17 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
                        : 1.0;
           timeTerm = std::min(1.0, r.solve.seconds / o.solverTimeLimit);
         }
+        const double violation = violationShare(inst, rep);
         const double reward = o.scoreWeight * score - o.solverWeight * effort -
                               o.timeWeight * timeTerm + (rep.feasible ? o.feasibleWeight : 0.0) -
-                              o.pipelineWeight * gap;
+                              o.violationWeight * violation - o.pipelineWeight * gap;
         rewards.push_back(reward);
         rec.meanReward += reward;
         rec.meanScore += score;
         rec.meanEffort += effort;
         rec.meanFeasible += rep.feasible ? 1.0 : 0.0;
         rec.meanPipelineGap += gap;
+        rec.meanViolation += violation;
         episodes.push_back(learn::buildEpisode(inst, decisions));
       }
       if (stopped) break;
@@ -519,6 +537,7 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     rec.meanEffort /= n;
     rec.meanFeasible /= n;
     rec.meanPipelineGap /= n;
+    rec.meanViolation /= n;
     double sd = 0;
     for (double a : advantages) sd += a * a / n;
     sd = std::sqrt(sd);
@@ -548,7 +567,7 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     json history = json::array();
     for (const RlIteration& h : result.history)
       history.push_back({h.iteration, h.meanReward, h.meanScore, h.meanEffort, h.validationScore,
-                         h.seconds, h.meanFeasible, h.meanPipelineGap});
+                         h.seconds, h.meanFeasible, h.meanPipelineGap, h.meanViolation});
     saveCheckpoint(checkpointPath(o.out), net, opt,
                    {{"options", optionsJson},
                     {"iteration", it},
@@ -567,6 +586,7 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
                 {"mean_sample_score", h.meanScore}, {"mean_effort", h.meanEffort},
                 {"mean_feasible", h.meanFeasible},  {"seconds", h.seconds}};
       if (o.pipelineWeight > 0) e["mean_pipeline_gap"] = h.meanPipelineGap;
+      if (o.violationWeight > 0) e["mean_violation"] = h.meanViolation;
       if (h.validationScore >= 0) e["validation_score"] = h.validationScore;
       history.push_back(e);
     }

@@ -55,10 +55,13 @@ BcResult trainBc(const BcOptions& options, const EpochCallback& onEpoch = {});
 /// solver; timeWeight > 0 adds - timeWeight * seconds / timeCap, the paper's wall-clock term
 /// (noisy, off by default). Two terms from the search pipeline a start feeds (off by
 /// default): + feasibleWeight when the schedule is feasible as it stands (repair has nothing
-/// to do), and - pipelineWeight * the relative gap of the makespan that repair and
+/// to do), - violationWeight * the sum of its violations' amounts (seconds late, early or
+/// out of order; a task left unassigned counts the whole horizon) over the latest deadline,
+/// at most 1 (a dense form of the same aim: 0 exactly when feasible), and
+/// - pipelineWeight * the relative gap of the makespan that repair and
 /// pipelineIterations LNS sub-MILPs (node-capped, LNS seed 1: deterministic) reach from it
 /// to the makespan lower bound (1 when repair fails). The validation measure that picks the
-/// model kept is the greedy schedule's score plus the same two terms.
+/// model kept is the greedy schedule's score plus the same terms.
 struct RlOptions {
   std::string init;  ///< model to start from (the BC model)
   std::string expertDir;
@@ -75,6 +78,7 @@ struct RlOptions {
   long long nodeCap = 200;
   double solverTimeLimit = 10.0;
   double feasibleWeight = 0.0;
+  double violationWeight = 0.0;
   double pipelineWeight = 0.0;
   long long pipelineIterations = 10;
   int evalEvery = 5;  ///< greedy validation score every this many iterations
@@ -90,6 +94,7 @@ struct RlIteration {
   double seconds = 0;
   double meanFeasible = 0;     ///< share of the sampled schedules feasible as they stand
   double meanPipelineGap = 0;  ///< their mean gap after repair and LNS (pipelineWeight > 0)
+  double meanViolation = 0;    ///< their mean violation share (the violationWeight term)
 };
 
 struct RlResult {
