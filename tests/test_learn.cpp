@@ -395,21 +395,32 @@ TEST(Network, InterruptedTrainingResumesToTheSameModel) {
     EXPECT_TRUE(torch::allclose(pa[i], pb[i], 1e-6, 1e-7));
 }
 
-TEST(Network, ReinforceRunsWithTheSolverRewardAndKeepsTheBest) {
+namespace {
+
+// RL options from a small BC model trained on the tiny expert folder (batch 2, validation
+// every iteration), for the RL tests to set their rewards on.
+RlOptions rlFromTinyBc(int bcEpochs, int iterations, int samples) {
   BcOptions bc;
   bc.expertDir = tinyExpert();
   bc.out = scratch("bc.pt").string();
-  bc.epochs = 3;
+  bc.epochs = bcEpochs;
   bc.hidden = 8;
   trainBc(bc);
   RlOptions o;
   o.init = bc.out;
   o.expertDir = tinyExpert();
   o.out = scratch("rl.pt").string();
-  o.iterations = 3;
+  o.iterations = iterations;
   o.batch = 2;
-  o.samples = 2;
+  o.samples = samples;
   o.evalEvery = 1;
+  return o;
+}
+
+}  // namespace
+
+TEST(Network, ReinforceRunsWithTheSolverRewardAndKeepsTheBest) {
+  RlOptions o = rlFromTinyBc(3, 3, 2);
   o.solverWeight = 0.5;
   o.nodeCap = 50;
   o.solverTimeLimit = 10;
@@ -430,20 +441,7 @@ TEST(Network, ReinforceRunsWithTheSolverRewardAndKeepsTheBest) {
 }
 
 TEST(Network, PipelineRewardsEnterTheRewardAsDocumented) {
-  BcOptions bc;
-  bc.expertDir = tinyExpert();
-  bc.out = scratch("bc.pt").string();
-  bc.epochs = 2;
-  bc.hidden = 8;
-  trainBc(bc);
-  RlOptions o;
-  o.init = bc.out;
-  o.expertDir = tinyExpert();
-  o.out = scratch("rl.pt").string();
-  o.iterations = 2;
-  o.batch = 2;
-  o.samples = 3;
-  o.evalEvery = 1;
+  RlOptions o = rlFromTinyBc(2, 2, 3);
   o.solverWeight = 0;
   o.feasibleWeight = 0.3;
   o.violationWeight = 2.0;
