@@ -75,6 +75,7 @@ Command addSolve(CLI::App& app) {
     double trustRegionShare = MethodContext{}.trustRegionShare,
            trustRegionDelta = MethodContext{}.trustRegionDelta,
            trustRegionSeconds = MethodContext{}.trustRegionSeconds;
+    int guidanceSamples = MethodContext{}.guidanceSamples;
     bool firstFeasible = false;
     std::string lnsGuidance, trustRegion;
     std::uint64_t lnsSeed = 1;
@@ -156,6 +157,11 @@ Command addSolve(CLI::App& app) {
                   "--trust-region: seconds for its MILP at most")
       ->check(CLI::Range(0.01, 1e6))
       ->capture_default_str();
+  cmd->add_option("--prediction-samples", o->guidanceSamples,
+                  "rollouts of the learned policy's predicted assignment (for --lns-guidance, "
+                  "--trust-region and --proof-branching bc|bcrl; their time counts)")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
   cmd->add_option("--lns-guidance", o->lnsGuidance,
                   "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                   "neighbourhood frees the tasks it doubts or the incumbent contradicts")
@@ -203,6 +209,7 @@ Command addSolve(CLI::App& app) {
     ctx.relativeGap = o->gap;
     ctx.firstFeasible = o->firstFeasible;
     ctx.lnsGuidance = o->lnsGuidance;
+    ctx.guidanceSamples = o->guidanceSamples;
     ctx.trustRegion = o->trustRegion;
     for (const char* opt : {"--trust-region-share", "--trust-region-delta", "--trust-region-time"})
       if (cmd->count(opt) > 0 && o->trustRegion.empty())
