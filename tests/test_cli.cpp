@@ -497,6 +497,20 @@ TEST(Cli, SearchMethodsAndPipelinesWriteFeasibleSchedules) {
     EXPECT_TRUE(doc.contains("head_start")) << args;
     EXPECT_TRUE(doc.contains("stop_reason")) << args;
   }
+#ifdef HEADSTART_TEST_LEARNED
+  // The guided search records its prediction with the model file and the rollouts asked for.
+  const auto guided = scratch("g.json");
+  const CliRun g = run("solve " + inst +
+                       " --method lns --warm-start bcrl --lns-guidance bcrl --prediction-samples 3 "
+                       "--time-limit 1 --out " +
+                       guided.string());
+  ASSERT_EQ(g.status, 0) << g.output;
+  const auto gdoc = nlohmann::json::parse(headstart::readFile(guided.string()));
+  if (gdoc["head_start"].contains("lns")) {  // else repair already reached the lower bound
+    EXPECT_EQ(gdoc["head_start"]["guidance"]["samples"], 3);
+    EXPECT_EQ(gdoc["head_start"]["guidance"]["model"], "bcrl.pt");
+  }
+#endif
   const CliRun r =
       run("solve " + inst + " --method cedf --warm-start edf --out " + scratch("x.json").string());
   EXPECT_EQ(r.status, 2);
