@@ -122,7 +122,8 @@ def solve(instance: Instance, method: str = "lns",
           objective: str = "makespan", lns_guidance: str = "",
           on_progress: Optional[Callable[[dict], None]] = None, progress_every: float = 5.0,
           trust_region: str = "", proof_bounds: str = "on",
-          proof_branching: str = "off") -> Result: ...
+          proof_branching: str = "off", prediction_samples: int = 16,
+          trust_region_share: float = 0.6, trust_region_delta: float = 0.1) -> Result: ...
 def validate(instance: Instance, schedule: Schedule) -> dict: ...  # the package wraps it: Report
 def export_milp(instance: Instance, path: str, formulation: str = "strong",
                 objective: str = "makespan") -> None: ...

@@ -95,6 +95,10 @@ def test_milp_proves_and_the_search_meets_it(small):
     assert tight.makespan == pytest.approx(exact.makespan, rel=1e-6)
     with pytest.raises(ValueError, match="proof-branching"):
         hs.solve(small, method="lns+milp", warm_start="cedf", proof_branching="sideways")
+    with pytest.raises(ValueError, match="trust-region share"):
+        hs.solve(small, method="lns+milp", warm_start="cedf", trust_region_share=1.5)
+    with pytest.raises(ValueError, match="prediction samples"):
+        hs.solve(small, method="lns", warm_start="cedf", prediction_samples=0)
 
 
 def test_schedules_convert_to_and_from_plain_data(tmp_path, small):

@@ -846,6 +846,13 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
   if (!std::isfinite(context.timeLimitSeconds) || context.timeLimitSeconds <= 0)
     throw InputError(fmt::format("method {}: time limit {} is not a positive number of seconds",
                                  name, context.timeLimitSeconds));
+  for (const auto& [value, field] : {std::pair{context.trustRegionShare, "trust-region share"},
+                                     std::pair{context.trustRegionDelta, "trust-region delta"}})
+    if (!(value >= 0.0 && value <= 1.0))
+      throw InputError(fmt::format("method {}: {} {} is not in [0, 1]", name, field, value));
+  if (context.guidanceSamples < 1)
+    throw InputError(fmt::format("method {}: prediction samples {} (at least 1)", name,
+                                 context.guidanceSamples));
   MethodResult r;
   switch (info->kind) {
     case MethodKind::Constructive:

@@ -231,7 +231,8 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                long long nodeLimit, bool firstFeasible, const std::string& objective,
                const std::string& lnsGuidance, const py::object& onProgress, double progressEvery,
                const std::string& trustRegion, const std::string& proofBounds,
-               const std::string& proofBranching) {
+               const std::string& proofBranching, int predictionSamples, double trustRegionShare,
+               double trustRegionDelta) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -263,6 +264,9 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   ctx.trustRegion = trustRegion;
   ctx.proofBounds = proofBounds;
   ctx.proofBranching = proofBranching;
+  ctx.guidanceSamples = predictionSamples;
+  ctx.trustRegionShare = trustRegionShare;
+  ctx.trustRegionDelta = trustRegionDelta;
   PyResult out;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
@@ -658,6 +662,8 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("lns_guidance") = "", py::arg("on_progress") = py::none(),
         py::arg("progress_every") = 5.0, py::arg("trust_region") = "",
         py::arg("proof_bounds") = "on", py::arg("proof_branching") = "off",
+        py::arg("prediction_samples") = 16, py::arg("trust_region_share") = 0.6,
+        py::arg("trust_region_delta") = 0.1,
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
@@ -669,7 +675,10 @@ PYBIND11_MODULE(_headstart, m) {
         "sub_milps. trust_region ('bc' or 'bcrl', pipelines): "
         "predict-and-search before the proof; proof_bounds ('on', 'off'): the proof on the "
         "model tightened by the polished start's makespan; proof_branching ('off', 'start', "
-        "'bc', 'bcrl'): CBC's branching priorities from the start or a policy's prediction. "
+        "'bc', 'bcrl'): CBC's branching priorities from the start or a policy's prediction; "
+        "prediction_samples: the rollouts of that prediction (and of lns_guidance's, "
+        "trust_region's); trust_region_share, trust_region_delta: the share of the tasks "
+        "that keep the predicted agent, and how many of those may change it. "
         "Stopping rules beside "
         "time_limit: gap (stop within this relative gap of a proven bound, stop_reason 'gap'), "
         "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible'). "
