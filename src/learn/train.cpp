@@ -110,9 +110,6 @@ double greedyScore(learn::PolicyNet& net, const Instance& inst, bool* feasible =
   return qualityScore(inst, v).normalized;
 }
 
-}  // namespace
-
-namespace {
 // The violations of a schedule (their amounts: seconds late, early, out of order) summed
 // over the instance's latest deadline, clamped to [0, 1]; a violation without an amount (a
 // task left unassigned, an agent that cannot do or reach it) counts as the whole horizon.
@@ -124,6 +121,7 @@ double violationShare(const Instance& inst, const ValidationReport& rep) {
     for (const Violation& v : t.violations) sum += v.amount > 0 ? v.amount : horizon;
   return std::clamp(sum / horizon, 0.0, 1.0);
 }
+
 }  // namespace
 
 double pipelineGap(const Instance& inst, const Schedule& start, long long iterations) {
@@ -147,6 +145,27 @@ double pipelineGap(const Instance& inst, const Schedule& start, long long iterat
 }
 
 namespace {
+
+// The pipeline's terms of a schedule's reward (RlOptions): whether it is feasible, its
+// violation share and, when weighted, its gap after repair and LNS. One place for the
+// samples' rewards and the validation measure.
+struct PipelineTerms {
+  bool feasible = false;
+  double violation = 0.0, gap = 0.0;
+  double value(const RlOptions& o) const {
+    return (feasible ? o.feasibleWeight : 0.0) - o.violationWeight * violation -
+           o.pipelineWeight * gap;
+  }
+};
+
+PipelineTerms pipelineTerms(const RlOptions& o, const Instance& inst, const Schedule& s,
+                            const ValidationReport& rep) {
+  PipelineTerms t;
+  t.feasible = rep.feasible;
+  t.violation = violationShare(inst, rep);
+  if (o.pipelineWeight > 0) t.gap = pipelineGap(inst, s, o.pipelineIterations);
+  return t;
+}
 
 // The mean negative log-likelihood per decision with a real choice, and the accuracy.
 std::pair<torch::Tensor, double> episodeLoss(learn::PolicyNet& net, const learn::Episode& ep) {
@@ -433,11 +452,8 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
       const Instance& inst = *data[v].instance;
       const Schedule g = learn::replaySchedule(inst, learn::rollout(net, inst, nullptr));
       const ValidationReport rep = validateSchedule(inst, g);
-      double value = qualityScore(inst, rep).normalized;
-      if (rep.feasible) value += o.feasibleWeight;
-      value -= o.violationWeight * violationShare(inst, rep);
-      if (o.pipelineWeight > 0)
-        value -= o.pipelineWeight * pipelineGap(inst, g, o.pipelineIterations);
+      const double value =
+          qualityScore(inst, rep).normalized + pipelineTerms(o, inst, g, rep).value(o);
       s += value / static_cast<double>(val.size());
     }
     return s;
@@ -493,7 +509,7 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
         const Schedule s = learn::replaySchedule(inst, decisions);
         const ValidationReport rep = validateSchedule(inst, s);
         const double score = qualityScore(inst, rep).normalized;
-        const double gap = o.pipelineWeight > 0 ? pipelineGap(inst, s, o.pipelineIterations) : 0;
+        const PipelineTerms terms = pipelineTerms(o, inst, s, rep);
         double effort = 0, timeTerm = 0;
         if (useSolver) {
           MilpSolveOptions mo;
@@ -512,17 +528,15 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
                        : 1.0;
           timeTerm = std::min(1.0, r.solve.seconds / o.solverTimeLimit);
         }
-        const double violation = violationShare(inst, rep);
         const double reward = o.scoreWeight * score - o.solverWeight * effort -
-                              o.timeWeight * timeTerm + (rep.feasible ? o.feasibleWeight : 0.0) -
-                              o.violationWeight * violation - o.pipelineWeight * gap;
+                              o.timeWeight * timeTerm + terms.value(o);
         rewards.push_back(reward);
         rec.meanReward += reward;
         rec.meanScore += score;
         rec.meanEffort += effort;
-        rec.meanFeasible += rep.feasible ? 1.0 : 0.0;
-        rec.meanPipelineGap += gap;
-        rec.meanViolation += violation;
+        rec.meanFeasible += terms.feasible ? 1.0 : 0.0;
+        rec.meanPipelineGap += terms.gap;
+        rec.meanViolation += terms.violation;
         episodes.push_back(learn::buildEpisode(inst, decisions));
       }
       if (stopped) break;

@@ -27,6 +27,12 @@ namespace headstart {
 
 namespace {
 
+// Just above a makespan: the margin of every cutoff and bound the pipelines derive from a
+// schedule, so that the schedule itself stays inside what they allow.
+double justAbove(double ms) {
+  return ms + std::max(1e-6, 1e-6 * ms);
+}
+
 using Clock = std::chrono::steady_clock;
 
 const std::vector<MethodInfo> kMethods = {
@@ -377,7 +383,7 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranching(const Instance& inst
     // The model of this round: bounded by the centre's makespan when the proof is, so that
     // the region's MILP is as small as the proof's.
     const SchedulingMilp milp(instance, ctx.milp.formulation, MilpObjective::Makespan,
-                              ctx.proofBounds == "on" ? ms + std::max(1e-6, 1e-6 * ms) : kInf);
+                              ctx.proofBounds == "on" ? justAbove(ms) : kInf);
     // The neighbourhood: at least T - k tasks keep the centre's agent; the earlier
     // neighbourhoods, which hold nothing better either, stay cut off.
     MilpSolveOptions::AssignmentRow cut;
@@ -465,7 +471,7 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   double cutoffValue = kInf;
   if (cutoff) {
     const double ms = makespan(*r.usedStart);
-    cutoffValue = ms + std::max(1e-6, 1e-6 * ms);
+    cutoffValue = justAbove(ms);
     o.solverOptions.cutoff = cutoffValue;
     if (ctx.handOff == "cutoff" || !localCuts.empty()) start.reset();
   }
@@ -474,7 +480,7 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   if (pipeline && ctx.proofBounds == "on" && r.usedStart &&
       o.objective == MilpObjective::Makespan && o.formulation == Formulation::Strong) {
     const double ms = makespan(*r.usedStart);
-    o.makespanBound = ms + std::max(1e-6, 1e-6 * ms);
+    o.makespanBound = justAbove(ms);
     r.headStart["proof_bound"] = o.makespanBound;
   }
   // Branching hints: the start's assignment, or a learned policy's prediction.
@@ -618,9 +624,8 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
       sharedModel(model)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
   // On the model the polished start bounds, as the proof does (the same margin, so that the
   // start stays in it): with the bounds on, every latest finish is at most its makespan.
-  const double bound = ctx.proofBounds == "on" && r.usedStart
-                           ? makespan(*r.usedStart) + std::max(1e-6, 1e-6 * makespan(*r.usedStart))
-                           : kInf;
+  const double bound =
+      ctx.proofBounds == "on" && r.usedStart ? justAbove(makespan(*r.usedStart)) : kInf;
   const SchedulingMilp milp(instance, ctx.milp.formulation, MilpObjective::Makespan, bound);
   const int count = static_cast<int>(std::lround(ctx.trustRegionShare * instance.numTasks()));
   const TrustRegion region =
