@@ -369,6 +369,29 @@ TEST(Cli, ExpertTrainAndEvaluateEndToEnd) {
       }
     }
   }
+  // The best of 4 rollouts of each learned policy: recorded, and never less feasible per
+  // instance than the greedy schedule evaluated above.
+  r = run("evaluate --instances " + d + "/instances --methods bc,bcrl --model bc=" + d +
+          "/bc.pt --model bcrl=" + d + "/rl.pt --repeats 1 --policy-rollouts 4 --seed 9 --out " +
+          d + "/eval4");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("the best of 4 rollouts"));
+  const auto ev4 = nlohmann::json::parse(headstart::readFile(d + "/eval4/evaluation.json"));
+  EXPECT_EQ(ev4["policy_rollouts"].get<int>(), 4);
+  EXPECT_EQ(ev4["seed"].get<int>(), 9);
+  ASSERT_EQ(ev4["instances"].size(), ev["instances"].size());
+  for (std::size_t n = 0; n < ev4["instances"].size(); ++n)
+    for (const std::string m : {"bc", "bcrl"})
+      if (ev["instances"][n][m]["feasible"].get<bool>()) {
+        EXPECT_TRUE(ev4["instances"][n][m]["feasible"].get<bool>()) << m << " " << n;
+      }
+  r = run("solve " + d + "/instances/" + ev["instances"][0]["instance"].get<std::string>() +
+          ".json --method bcrl --model " + d + "/rl.pt --policy-rollouts 3 --out " + d +
+          "/best3.json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto best3 = nlohmann::json::parse(headstart::readFile(d + "/best3.json"));
+  EXPECT_EQ(best3["rollouts"]["rollouts"].get<int>(), 3);
+  EXPECT_EQ(best3["rollouts"]["model"].get<std::string>(), "rl.pt");
   r = run("train bc --expert " + d + "/instances --out " + d + "/x.pt");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("not an expert folder"));
@@ -390,6 +413,14 @@ TEST(Cli, HostileOptionsAndOutputsAreBadInput) {
                            scratch("x.json").string());
   EXPECT_EQ(share.status, 2) << share.output;
   EXPECT_THAT(share.output, HasSubstr("--trust-region-share: only with --trust-region"));
+  const CliRun rollouts = run("solve " + inst + " --method lns --policy-rollouts 4 --out " +
+                              scratch("x.json").string());
+  EXPECT_EQ(rollouts.status, 2) << rollouts.output;
+  EXPECT_THAT(rollouts.output, HasSubstr("--policy-rollouts"));
+  EXPECT_EQ(run("solve " + inst + " --method bcrl --policy-rollouts 0 --out " +
+                scratch("x.json").string())
+                .status,
+            2);
   const CliRun expertCedf =
       run("expert --generate 1 --agents 2 --tasks 3 --method cedf --out " + scratch("ex").string());
   EXPECT_EQ(expertCedf.status, 2) << expertCedf.output;

@@ -263,7 +263,14 @@ TEST(Hardening, RunRecordsNameTheFileAndLineAndDropOnlyATornLastLine) {
       {"start_accepted", 1},
       {"seconds_to_proof", "never"},
       {"primal_gap_at", {{"soon", 0.5}}},
-      {"primal_gap_at", {{"1", "zero"}}}};
+      {"primal_gap_at", {{"1", "zero"}}},
+      // Found by fuzz_runs: provenance of another kind, and a time out of a double's range
+      // (std::stod threw on it where the summary sorted the times).
+      {"commit", 5},
+      {"cpu", nlohmann::json::array()},
+      {"host", false},
+      {"primal_gap_at", {{"1e-400", 0.5}, {"3", 0.2}}},
+      {"primal_gap_at", {{"1e400", 0.5}}}};
   for (const auto& [key, value] : bad) {
     writeFileAtomic(path, good + "\n" + with(key, value));
     EXPECT_THAT([&] { readRuns(path); },
@@ -273,6 +280,26 @@ TEST(Hardening, RunRecordsNameTheFileAndLineAndDropOnlyATornLastLine) {
   writeFileAtomic(path, good + "\n" + good + "\n");
   const nlohmann::json summary = summarizeRuns(readRuns(path));
   EXPECT_EQ(summary.at("runs").get<int>(), 2);
+  // Gap times sort by value, not as text.
+  {
+    nlohmann::json run = nlohmann::json::parse(good);
+    run["primal_gap_at"] = {{"10", 0.0}, {"2.5", 0.1}, {"1e-3", 0.9}};
+    writeFileAtomic(path, run.dump() + "\n");
+    EXPECT_EQ(primalGapTimes(summarizeRuns(readRuns(path))),
+              (std::vector<std::string>{"1e-3", "2.5", "10"}));
+  }
+  // A bench's record of an instance without a reference, of the wrong shape.
+  const std::string none = scratch("site.none.json").string();
+  writeFileAtomic(none, R"({"status": "infeasible"})");
+  EXPECT_EQ(readNoReferenceStatus(none), "infeasible");
+  writeFileAtomic(none, R"({})");
+  EXPECT_EQ(readNoReferenceStatus(none), "unknown");
+  writeFileAtomic(none, R"({"status": 3})");
+  EXPECT_THAT([&] { readNoReferenceStatus(none); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("site.none.json: field \"status\"")));
+  writeFileAtomic(none, R"([1])");
+  EXPECT_THAT([&] { readNoReferenceStatus(none); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("site.none.json")));
   // A run whose claimed proof the best known solution contradicts counts as unproven, at the
   // time limit, and the summary says so.
   nlohmann::json wrong = nlohmann::json::parse(good);

@@ -716,3 +716,44 @@ TEST(Network, PredictedAssignmentsAreDistributionsOverAbleAgentsAndRepeat) {
   EXPECT_THROW(policy->predictAssignments(generateInstance(test::paramsOfSize(3, 5), 1), 0, 1),
                InputError);
 }
+
+TEST(Network, TheBestOfRolloutsIsTheBestOfItsRolloutsMadeOneByOne) {
+  // bestRollout against the rollouts made one at a time (schedule() and sample(), each
+  // encoding the graph itself) and ranked here: feasible and shortest first, else least
+  // violated; ties to the earlier. One rollout is the greedy schedule; a seed repeats.
+  const auto policy = GnnPolicy::load(findShippedModel("bcrl"));
+  int improved = 0;
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(6, 2)); ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(6, 14), 700 + seed);
+    const int K = 6;
+    const double temperature = 0.7;
+    const BestRollout best = policy->bestRollout(inst, K, seed, temperature);
+    std::vector<Schedule> all = {policy->schedule(inst)};
+    for (int s = 1; s < K; ++s) all.push_back(policy->sample(inst, seed + s - 1, temperature));
+    int expected = 0, feasible = 0;
+    std::vector<std::pair<double, double>> keys;
+    for (const Schedule& s : all) {
+      const ValidationReport v = validateSchedule(inst, s);
+      feasible += v.feasible;
+      keys.emplace_back(violationShare(inst, v), v.makespan);
+      EXPECT_EQ(v.feasible, keys.back().first == 0.0);
+    }
+    for (int s = 1; s < K; ++s)
+      if (keys[s] < keys[expected]) expected = s;
+    EXPECT_EQ(best.rollouts, K);
+    EXPECT_EQ(best.chosen, expected) << seed;
+    EXPECT_EQ(best.feasible, feasible) << seed;
+    EXPECT_DOUBLE_EQ(best.violation, keys[expected].first);
+    EXPECT_TRUE(best.schedule == all[expected]) << seed;
+    improved += keys[expected] < keys[0];
+    EXPECT_TRUE(policy->bestRollout(inst, K, seed, temperature).schedule == best.schedule);
+    const BestRollout one = policy->bestRollout(inst, 1, seed, temperature);
+    EXPECT_EQ(one.chosen, 0);
+    EXPECT_TRUE(one.schedule == all[0]);
+  }
+  RecordProperty("improved_on_greedy", improved);
+  const Instance small = generateInstance(test::paramsOfSize(3, 5), 1);
+  EXPECT_THROW(policy->bestRollout(small, 0, 1), InputError);
+  EXPECT_THROW(policy->bestRollout(small, 4, 1, 0.0), InputError);
+  EXPECT_THROW(policy->bestRollout(small, 4, 1, std::nan("")), InputError);
+}

@@ -16,6 +16,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
@@ -204,6 +205,49 @@ TEST(Methods, StartsAreTakenOnlyWhereTheyMeanSomething) {
   ASSERT_TRUE(r.rawStart);
   EXPECT_EQ(r.rawStart->tasks.size(), c.start->tasks.size());
   checkContract(inst, r, "repair+milp from a given start");
+}
+
+TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
+  const Instance inst = generateInstance(test::paramsOfSize(5, 12), 31);
+  MethodContext c = context();
+  c.policyRollouts = 8;
+  c.seed = 4;
+  // As the method: the library's best of rollouts, recorded; the heuristics are unaffected.
+  const MethodResult r = runMethod("bcrl", inst, c);
+  ASSERT_FALSE(r.rollouts.is_null());
+  EXPECT_EQ(r.rollouts.at("rollouts").get<int>(), 8);
+  EXPECT_EQ(r.rollouts.at("seed").get<int>(), 4);
+  const BestRollout best = sharedModel(findShippedModel("bcrl"))->bestRollout(inst, 8, 4, 0.5);
+  ASSERT_TRUE(r.schedule);
+  EXPECT_TRUE(*r.schedule == best.schedule);
+  EXPECT_EQ(r.rollouts.at("chosen").get<int>(), best.chosen);
+  EXPECT_EQ(r.feasible, best.violation == 0.0);
+  // Never worse than the greedy schedule by the same ranking.
+  const MethodResult greedy = runMethod("bcrl", inst, context());
+  EXPECT_TRUE(greedy.rollouts.is_null());
+  const ValidationReport vb = validateSchedule(inst, *r.schedule),
+                         vg = validateSchedule(inst, *greedy.schedule);
+  EXPECT_LE(std::pair(violationShare(inst, vb), vb.makespan),
+            std::pair(violationShare(inst, vg), vg.makespan));
+  const MethodResult h = runMethod("cedf", inst, c);
+  EXPECT_TRUE(h.rollouts.is_null());
+  EXPECT_TRUE(*h.schedule == *runMethod("cedf", inst, context()).schedule);
+  // As a start: the same schedule, recorded in head_start.
+  c.startMethod = "bcrl";
+  const MethodResult s = runMethod("repair", inst, c);
+  ASSERT_TRUE(s.rawStart);
+  EXPECT_TRUE(*s.rawStart == best.schedule);
+  EXPECT_EQ(s.headStart.at("start_rollouts").at("chosen").get<int>(), best.chosen);
+  checkContract(inst, s, "repair from the best of bcrl's rollouts");
+  for (const auto& [rollouts, temperature] :
+       {std::pair{0, 0.5}, std::pair{10001, 0.5}, std::pair{4, 0.0}, std::pair{4, -1.0}}) {
+    MethodContext bad = context();
+    bad.policyRollouts = rollouts;
+    bad.policyTemperature = temperature;
+    EXPECT_THAT([&] { runMethod("bcrl", inst, bad); },
+                ::testing::ThrowsMessage<InputError>(HasSubstr("policy")))
+        << rollouts << " " << temperature;
+  }
 }
 
 TEST(Methods, AnInfeasibleInstanceIsProvenSoOrHasNoSolution) {

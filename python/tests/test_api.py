@@ -99,6 +99,16 @@ def test_milp_proves_and_the_search_meets_it(small):
         hs.solve(small, method="lns+milp", warm_start="cedf", trust_region_share=1.5)
     with pytest.raises(ValueError, match="prediction samples"):
         hs.solve(small, method="lns", warm_start="cedf", prediction_samples=0)
+    # The best of several rollouts of a learned policy, recorded; the same seed, the same one.
+    best = hs.solve(small, method="bcrl", policy_rollouts=6, seed=3)
+    assert best.rollouts["rollouts"] == 6 and 0 <= best.rollouts["chosen"] < 6
+    assert best.rollouts["feasible"] >= (1 if best.feasible else 0)
+    assert hs.solve(small, method="bcrl", policy_rollouts=6, seed=3).schedule == best.schedule
+    assert hs.solve(small, method="bcrl").rollouts is None
+    with pytest.raises(ValueError, match="policy rollouts"):
+        hs.solve(small, method="bcrl", policy_rollouts=0)
+    with pytest.raises(ValueError, match="policy temperature"):
+        hs.solve(small, method="bcrl", policy_rollouts=4, policy_temperature=-1.0)
 
 
 def test_schedules_convert_to_and_from_plain_data(tmp_path, small):

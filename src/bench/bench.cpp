@@ -146,6 +146,10 @@ constexpr RunField kRunFields[] = {
     {"best_known", Kind::Number, false},
     {"proof_contradicted", Kind::Bool, false},
     {"beats_proven_reference", Kind::Bool, false},
+    // Provenance: the summary and the report print them.
+    {"commit", Kind::String, false},
+    {"cpu", Kind::String, false},
+    {"host", Kind::String, false},
 };
 
 const char* kindName(Kind k) {
@@ -211,8 +215,10 @@ void checkRun(const json& run, const std::string& where) {
     if (!gaps.is_object()) throw InputError(where + ": field \"primal_gap_at\" must be an object");
     for (const auto& [at, gap] : gaps.items()) {
       char* end = nullptr;
+      errno = 0;
       const double t = std::strtod(at.c_str(), &end);
-      if (at.empty() || *end != '\0' || !std::isfinite(t) || !gap.is_number())
+      // Out of range (1e-400, 1e400) is refused too: the summary sorts the times by value.
+      if (at.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(t) || !gap.is_number())
         throw InputError(fmt::format(
             "{}: field \"primal_gap_at\": \"{}\": must map a time in seconds to a number", where,
             at.substr(0, 40)));
@@ -247,6 +253,17 @@ std::vector<json> parseRuns(const std::string& text, const std::string& path) {
     runs.push_back(std::move(run));
   }
   return runs;
+}
+
+std::string readNoReferenceStatus(const std::string& path) {
+  const json none = parseJson(readFile(path), path);
+  if (!none.is_object())
+    throw InputError(path + ": a record of an instance without a reference must be a JSON object");
+  if (!none.contains("status")) return "unknown";
+  if (!none.at("status").is_string())
+    throw InputError(fmt::format("{}: field \"status\" must be a string, not {}", path,
+                                 describeJson(none.at("status"))));
+  return none.at("status").get<std::string>();
 }
 
 std::vector<json> readRuns(const std::string& path) {
@@ -300,9 +317,8 @@ Reference bestKnown(const Instance& inst, const std::string& path, const BenchOp
   Reference ref;
   const std::string nonePath = noReferencePath(path);
   if (fs::exists(nonePath)) {
-    const json none = parseJson(readFile(nonePath), nonePath);
     ref.available = false;
-    ref.status = none.value("status", "unknown");
+    ref.status = readNoReferenceStatus(nonePath);
     return ref;
   }
   if (fs::exists(path)) {
@@ -358,18 +374,22 @@ void requireSameSettings(const BenchOptions& options) {
   settings["proof_bounds"] = options.proofBounds;
   settings["lns_guidance"] = options.lnsGuidance;  // "" for none
   settings["trust_region"] = options.trustRegion;  // "" for none
+  settings["policy_rollouts"] = options.policyRollouts;
+  settings["policy_temperature"] = options.policyTemperature;
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
   if (fs::exists(path)) {
     const json old = parseJson(readFile(path), path);
     for (const auto& [key, value] : settings.items()) {
       // Folders made before the hand-off was a choice handed a start.
       // Folders made before these were choices handed a start, with CBC's preprocessing on.
-      const json was = old.contains(key)           ? old.at(key)
-                       : key == "hand_off"         ? json("start")
-                       : key == "proof_preprocess" ? json("on")
-                       : key == "lns_guidance"     ? json("")
-                       : key == "trust_region"     ? json("")
-                                                   : json();
+      const json was = old.contains(key)             ? old.at(key)
+                       : key == "hand_off"           ? json("start")
+                       : key == "proof_preprocess"   ? json("on")
+                       : key == "lns_guidance"       ? json("")
+                       : key == "trust_region"       ? json("")
+                       : key == "policy_rollouts"    ? json(1)
+                       : key == "policy_temperature" ? json(0.5)
+                                                     : json();
       if (!was.is_null() && was != value)
         throw InputError(fmt::format(
             "{}: this folder holds runs made with {} = {}, not {}: use another --out, or the "
@@ -539,13 +559,20 @@ int runBench(const BenchOptions& options) {
                               : options.trustRegion.empty() ? std::string("bcrl")
                                                             : options.trustRegion;
             double methodSeconds = 0.0;
+            json rollouts;  // the start's, when it is the best of several rollouts
             const auto t0 = std::chrono::steady_clock::now();
             if (method.name == "oracle") {
               ctx.start = ref.schedule;
               ctx.startName = "oracle";
             } else if (method.name != "baseline") {
-              ctx.start = policies.at(method.name)->schedule(inst);
+              ctx.policyRollouts = options.policyRollouts;
+              ctx.policyTemperature = options.policyTemperature;
+              ctx.model = options.models.count(method.name) ? options.models.at(method.name) : "";
+              ctx.start = options.policyRollouts > 1 && isLearnedPolicy(method.name)
+                              ? constructiveSchedule(method.name, inst, ctx, &rollouts)
+                              : policies.at(method.name)->schedule(inst);
               ctx.startName = method.name;
+              ctx.model.clear();  // the start is made
               methodSeconds =
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             }
@@ -636,6 +663,7 @@ int runBench(const BenchOptions& options) {
                 {"host", prov.host},
                 {"cpu", prov.cpu}};
             if (!headStart.is_null()) rec["head_start"] = headStart;
+            if (!rollouts.is_null()) rec["start_rollouts"] = rollouts;
             if (handed) {
               const ValidationReport v = validateSchedule(inst, *handed);
               rec["start_feasible"] = v.feasible;
@@ -948,8 +976,10 @@ std::vector<std::string> primalGapTimes(const json& summary) {
   if (rows.empty()) return times;
   const json gaps = rows.front().value("mean_primal_gap_at", json::object());  // kept alive
   for (const auto& [at, v] : gaps.items()) times.push_back(at);
-  std::sort(times.begin(), times.end(),
-            [](const std::string& a, const std::string& b) { return std::stod(a) < std::stod(b); });
+  // By value (strtod, which never throws: the keys were checked when the runs were read).
+  std::sort(times.begin(), times.end(), [](const std::string& a, const std::string& b) {
+    return std::strtod(a.c_str(), nullptr) < std::strtod(b.c_str(), nullptr);
+  });
   return times;
 }
 

@@ -16,6 +16,7 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/model.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -47,14 +48,25 @@ double median(std::vector<double> v) {
 Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress) {
   Evaluation out;
   std::vector<std::unique_ptr<Policy>> policies;
+  std::vector<MethodContext> contexts;  // of the learned methods' rollouts
+  std::vector<bool> sampled;
   std::vector<MethodRow> rows;
   for (const auto& m : options.methods) {
     const auto info = findMethod(m);
     if (!info || info->kind != MethodKind::Constructive)
       throw InputError(fmt::format("methods: \"{}\" is not a constructive method ({})", m,
                                    fmt::join(methodNames(MethodKind::Constructive), ", ")));
-    auto p = constructivePolicy(m, options.models.count(m) ? options.models.at(m) : "");
+    const std::string model = options.models.count(m) ? options.models.at(m) : "";
+    auto p = constructivePolicy(m, model);
     policies.push_back(std::move(p));
+    MethodContext ctx;
+    ctx.model = model;
+    ctx.policyRollouts = options.policyRollouts;
+    ctx.policyTemperature = options.policyTemperature;
+    ctx.seed = options.seed;
+    requirePolicyRollouts(ctx, "evaluate");
+    contexts.push_back(ctx);
+    sampled.push_back(options.policyRollouts > 1 && isLearnedPolicy(m));
     MethodRow row;
     row.name = m;
     rows.push_back(std::move(row));
@@ -92,7 +104,8 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
       std::vector<double> times;
       for (int rep = 0; rep < options.repeats; ++rep) {
         const auto t0 = std::chrono::steady_clock::now();
-        s = policies[m]->schedule(inst);
+        s = sampled[m] ? constructiveSchedule(options.methods[m], inst, contexts[m])
+                       : policies[m]->schedule(inst);
         times.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count());
@@ -129,13 +142,19 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
   std::string md = fmt::format(
       "{} instances from {}; best known makespan: the best feasible schedule among {}the "
       "generator's witness and the methods' ({} instances with a reference or witness). "
-      "Commit {}, {}.\n\n"
+      "Commit {}, {}.{}\n\n"
       "| method | feasible | mean score (normalised) | mean score (raw, of |T|+1) | mean "
       "makespan gap, all | mean gap, feasible only | median time per instance (ms) |\n"
       "|---|---|---|---|---|---|---|\n",
       options.instancePaths.size(), options.source,
       options.bestDir.empty() ? std::string() : "the files in " + options.bestDir + ", ",
-      withReference, prov.commit, prov.cpu);
+      withReference, prov.commit, prov.cpu,
+      options.policyRollouts > 1
+          ? fmt::format(" Learned methods: the best of {} rollouts (the greedy one and {} sampled "
+                        "at temperature {}, seed {}).",
+                        options.policyRollouts, options.policyRollouts - 1,
+                        options.policyTemperature, options.seed)
+          : std::string());
   json summary = json::array();
   for (const MethodRow& r : rows) {
     const double n = std::max(1, r.instances);
@@ -157,6 +176,9 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
   }
   out.markdown = md;
   out.document = json{{"summary", summary},
+                      {"policy_rollouts", options.policyRollouts},
+                      {"policy_temperature", options.policyTemperature},
+                      {"seed", options.seed},
                       {"instances", perInstance},
                       {"commit", prov.commit},
                       {"host", prov.host},

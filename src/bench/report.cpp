@@ -151,9 +151,8 @@ std::string writeBenchReport(const std::string& outDir,
       if (name.size() <= suffix.size() ||
           name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
         continue;
-      const json none = parseJson(readFile(e.path().string()), e.path().string());
       skipped.push_back({{"instance", name.substr(0, name.size() - suffix.size())},
-                         {"status", none.value("status", "unknown")}});
+                         {"status", readNoReferenceStatus(e.path().string())}});
     }
   std::sort(skipped.begin(), skipped.end(), [](const json& a, const json& b) {
     return a.at("instance").get<std::string>() < b.at("instance").get<std::string>();

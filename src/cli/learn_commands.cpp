@@ -247,6 +247,9 @@ Command addEvaluate(CLI::App& app) {
                                  out;
     std::vector<std::string> models;
     int repeats = 3;
+    int policyRollouts = 1;
+    double policyTemperature = EvaluationOptions{}.policyTemperature;
+    std::uint64_t seed = 1;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--instances", o->instances, "folder of instance files")->required();
@@ -259,6 +262,10 @@ Command addEvaluate(CLI::App& app) {
   cmd->add_option("--model", o->models, "NAME=FILE: model of a learned method; repeatable");
   cmd->add_option("--repeats", o->repeats, "timing repetitions per instance (median)")
       ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  addRegistered(cmd, "policy-rollouts", o->policyRollouts, "seeded by --seed");
+  addRegistered(cmd, "policy-temperature", o->policyTemperature);
+  cmd->add_option("--seed", o->seed, "seed of the sampled rollouts (--policy-rollouts)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output folder: evaluation.md, evaluation.json")->required();
   return [o] {
@@ -277,6 +284,9 @@ Command addEvaluate(CLI::App& app) {
                          joinNames(methodNames(MethodKind::Constructive)) + ")");
     eo.models = parseModelOptions(o->models);
     eo.repeats = o->repeats;
+    eo.policyRollouts = o->policyRollouts;
+    eo.policyTemperature = o->policyTemperature;
+    eo.seed = o->seed;
     eo.source = o->instances;
     Progress progress("evaluate", static_cast<long>(paths.size()));
     const Evaluation ev = evaluatePolicies(eo, &progress);

@@ -76,6 +76,8 @@ Command addSolve(CLI::App& app) {
            trustRegionDelta = MethodContext{}.trustRegionDelta,
            trustRegionSeconds = MethodContext{}.trustRegionSeconds;
     int guidanceSamples = MethodContext{}.guidanceSamples;
+    int policyRollouts = MethodContext{}.policyRollouts;
+    double policyTemperature = MethodContext{}.policyTemperature;
     bool firstFeasible = false;
     std::string lnsGuidance, trustRegion;
     std::uint64_t lnsSeed = 1;
@@ -162,6 +164,9 @@ Command addSolve(CLI::App& app) {
                   "--trust-region and --proof-branching bc|bcrl; their time counts)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
+  addRegistered(cmd, "policy-rollouts", o->policyRollouts,
+                "as --method or --warm-start, seeded by --lns-seed");
+  addRegistered(cmd, "policy-temperature", o->policyTemperature);
   cmd->add_option("--lns-guidance", o->lnsGuidance,
                   "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                   "neighbourhood frees the tasks it doubts or the incumbent contradicts")
@@ -210,6 +215,12 @@ Command addSolve(CLI::App& app) {
     ctx.firstFeasible = o->firstFeasible;
     ctx.lnsGuidance = o->lnsGuidance;
     ctx.guidanceSamples = o->guidanceSamples;
+    ctx.policyRollouts = o->policyRollouts;
+    ctx.policyTemperature = o->policyTemperature;
+    if ((cmd->count("--policy-rollouts") > 0 || cmd->count("--policy-temperature") > 0) &&
+        !isLearnedPolicy(o->method) && !isLearnedPolicy(o->warmStart))
+      throw InputError(
+          "--policy-rollouts, --policy-temperature: only for --method or --warm-start bc|bcrl");
     ctx.trustRegion = o->trustRegion;
     for (const char* opt : {"--trust-region-share", "--trust-region-delta", "--trust-region-time"})
       if (cmd->count(opt) > 0 && o->trustRegion.empty())
@@ -270,7 +281,9 @@ Command addSolve(CLI::App& app) {
                                      {"node_limit", o->milp.solverOptions.nodeLimit},
                                      {"first_feasible", ctx.firstFeasible}};
     if (info.kind == MethodKind::Constructive) {
-      writeSchedule(o->out, instance, *r.schedule, method, {{"method_seconds", r.seconds}});
+      nlohmann::json extra = {{"method_seconds", r.seconds}};
+      if (!r.rollouts.is_null()) extra["rollouts"] = r.rollouts;
+      writeSchedule(o->out, instance, *r.schedule, method, extra);
       const ValidationReport v = validateSchedule(instance, *r.schedule);
       out << fmt::format(
           "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f})\nwrote {}\n",
@@ -347,6 +360,8 @@ Command addSolve(CLI::App& app) {
                             {"stopping", stopping},
                             {"method_seconds", r.seconds}};
     if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
+    // milp with a learned start (the pipelines record it in head_start).
+    if (!r.rollouts.is_null() && r.headStart.is_null()) extra["start_rollouts"] = r.rollouts;
     if (method != "milp" && !m.schedule)
       out << "the proof found no incumbent of its own: the polished start is the answer\n";
     writeSchedule(o->out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);

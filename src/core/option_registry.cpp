@@ -86,6 +86,15 @@ std::vector<OptionSpec> build() {
       real("weight-decay", "weight_decay", 0, 1, "Adam weight decay", "training"),
       real("validation", "validation_fraction", 0, 0.9,
            "share of instances held out for validation", "training"),
+      integer("policy-rollouts", "policy_rollouts", 1, 10000,
+              "learned policies (bc, bcrl): the best of the greedy rollout and N - 1 sampled "
+              "ones by the validator (feasible and shortest first, else least violated; their "
+              "time counts); 1: the greedy one",
+              "policies"),
+      real("policy-temperature", "policy_temperature", 0.01, 100,
+           "learned policies: the softmax temperature of the sampled rollouts of "
+           "--policy-rollouts",
+           "policies"),
       // Pictures.
       integer("width", "width", 200, 10000, "picture width in pixels (labels scale with it)",
               "pictures"),

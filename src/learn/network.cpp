@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -24,6 +25,7 @@
 #include "headstart/core/option_registry.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/schedule/timing.hpp"
+#include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart::learn {
@@ -230,11 +232,12 @@ std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instanc
 
 std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Instance& instance,
                                                        int samples, std::uint64_t seed,
-                                                       double temperature) {
+                                                       double temperature, bool greedyFirst) {
   torch::NoGradGuard noGrad;
   const GraphTensors g = toTensors(instanceGraph(instance));
   const Encoded enc = net->encode(g);  // once for every sample
   std::vector<std::vector<std::pair<int, int>>> out;
+  if (greedyFirst) out.push_back(rolloutEncoded(net, instance, enc, nullptr, temperature));
   for (int s = 0; s < samples; ++s) {
     Rng rng(seed + static_cast<std::uint64_t>(s));
     out.push_back(rolloutEncoded(net, instance, enc, &rng, temperature));
@@ -573,6 +576,33 @@ AssignmentPrediction GnnPolicy::predictAssignments(const Instance& instance, int
   for (const auto& decisions : learn::rollouts(impl_->net, instance, samples, seed, temperature))
     for (const auto& [agent, task] : decisions) p.probability[agent * T + task] += 1.0 / samples;
   return p;
+}
+
+BestRollout GnnPolicy::bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
+                                   double temperature) const {
+  if (rollouts < 1) throw InputError("policy rollouts must be at least 1");
+  if (!(temperature > 0.0) || !std::isfinite(temperature))
+    throw InputError(fmt::format("policy temperature {} is not a positive number", temperature));
+  BestRollout best;
+  best.rollouts = rollouts;
+  double bestViolation = std::numeric_limits<double>::infinity(), bestMakespan = bestViolation;
+  int s = 0;
+  for (const auto& decisions :
+       learn::rollouts(impl_->net, instance, rollouts - 1, seed, temperature, true)) {
+    Schedule schedule = learn::replaySchedule(instance, decisions);
+    const ValidationReport v = validateSchedule(instance, schedule);
+    const double violation = violationShare(instance, v);
+    best.feasible += v.feasible;
+    if (violation < bestViolation || (violation == bestViolation && v.makespan < bestMakespan)) {
+      bestViolation = violation;
+      bestMakespan = v.makespan;
+      best.schedule = std::move(schedule);
+      best.chosen = s;
+      best.violation = violation;
+    }
+    ++s;
+  }
+  return best;
 }
 
 Schedule GnnPolicy::sample(const Instance& instance, std::uint64_t seed, double temperature) const {

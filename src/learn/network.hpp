@@ -96,10 +96,12 @@ EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep);
 
 /// Rolls the policy out through the timing engine: greedy (argmax) when `rng` is null, else
 /// sampled from the softmax at `temperature`. Returns the decisions.
-/// `samples` sampled rollouts (sample s seeded seed + s) with the graph encoded once.
+/// `samples` sampled rollouts (sample s seeded seed + s) with the graph encoded once;
+/// `greedyFirst`: the greedy rollout before them.
 std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Instance& instance,
                                                        int samples, std::uint64_t seed,
-                                                       double temperature);
+                                                       double temperature,
+                                                       bool greedyFirst = false);
 std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
                                          double temperature = 1.0);
 

@@ -110,18 +110,6 @@ double greedyScore(learn::PolicyNet& net, const Instance& inst, bool* feasible =
   return qualityScore(inst, v).normalized;
 }
 
-// The violations of a schedule (their amounts: seconds late, early, out of order) summed
-// over the instance's latest deadline, clamped to [0, 1]; a violation without an amount (a
-// task left unassigned, an agent that cannot do or reach it) counts as the whole horizon.
-// 0 exactly when the schedule is feasible.
-double violationShare(const Instance& inst, const ValidationReport& rep) {
-  const double horizon = std::max(1e-9, inst.latestDeadline());
-  double sum = 0.0;
-  for (const TaskVerdict& t : rep.tasks)
-    for (const Violation& v : t.violations) sum += v.amount > 0 ? v.amount : horizon;
-  return std::clamp(sum / horizon, 0.0, 1.0);
-}
-
 }  // namespace
 
 double pipelineGap(const Instance& inst, const Schedule& start, long long iterations) {

@@ -175,6 +175,10 @@ void judge(const Instance& instance, MethodResult& r) {
   r.makespan = v.makespan;
 }
 
+Schedule constructiveSchedule(const std::string& name, const Instance& instance,
+                              const MethodContext& ctx, MethodResult& r) {
+  return constructiveSchedule(name, instance, ctx, &r.rollouts);
+}
 // The start: given, made by a constructive method (timed), or the method's default.
 void makeStart(const Instance& instance, const MethodContext& ctx, const std::string& fallback,
                const Stopwatch& clock, MethodResult& r) {
@@ -189,7 +193,7 @@ void makeStart(const Instance& instance, const MethodContext& ctx, const std::st
   if (!info || info->kind != MethodKind::Constructive)
     throw InputError(fmt::format("start: \"{}\" is not a constructive method ({})", name,
                                  fmt::join(methodNames(MethodKind::Constructive), ", ")));
-  r.rawStart = constructivePolicy(name, ctx.model)->schedule(instance);
+  r.rawStart = constructiveSchedule(name, instance, ctx, r);
   r.startSource = name;
   r.startSeconds = clock();
 }
@@ -198,7 +202,7 @@ MethodResult runConstructive(const std::string& name, const Instance& instance,
                              const MethodContext& ctx) {
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
-  r.schedule = constructivePolicy(name, ctx.model)->schedule(instance);
+  r.schedule = constructiveSchedule(name, instance, ctx, r);
   r.seconds = clock();
   judge(instance, r);
   r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
@@ -231,6 +235,7 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
                    {"descent_steps", rep.descentIterations},
                    {"seconds", rep.seconds},
                    {"message", rep.message}}}};
+  if (!r.rollouts.is_null()) r.headStart["start_rollouts"] = r.rollouts;
   r.message = rep.message;
   if (rep.provenInfeasible) r.status = SolveStatus::Infeasible;
   if (!rep.schedule) return;
@@ -823,6 +828,34 @@ std::unique_ptr<Policy> constructivePolicy(const std::string& name, const std::s
                                fmt::join(methodNames(MethodKind::Constructive), ", ")));
 }
 
+void requirePolicyRollouts(const MethodContext& ctx, const std::string& where) {
+  if (ctx.policyRollouts < 1 || ctx.policyRollouts > 10000)
+    throw InputError(fmt::format("{}: policy rollouts {} (1 to 10000)", where, ctx.policyRollouts));
+  if (!(ctx.policyTemperature > 0.0) || !std::isfinite(ctx.policyTemperature))
+    throw InputError(fmt::format("{}: policy temperature {} is not a positive number", where,
+                                 ctx.policyTemperature));
+}
+
+Schedule constructiveSchedule(const std::string& name, const Instance& instance,
+                              const MethodContext& ctx, nlohmann::json* record) {
+  requirePolicyRollouts(ctx, name);
+  if (ctx.policyRollouts == 1 || !isLearnedPolicy(name))
+    return constructivePolicy(name, ctx.model)->schedule(instance);
+  const std::string model = ctx.model.empty() ? findShippedModel(name) : ctx.model;
+  BestRollout best = sharedModel(model)->bestRollout(instance, ctx.policyRollouts, ctx.seed,
+                                                     ctx.policyTemperature);
+  if (record)
+    *record = {{"policy", name},
+               {"model", std::filesystem::path(model).filename().string()},
+               {"rollouts", best.rollouts},
+               {"temperature", ctx.policyTemperature},
+               {"seed", ctx.seed},
+               {"chosen", best.chosen},
+               {"feasible", best.feasible},
+               {"violation", best.violation}};
+  return std::move(best.schedule);
+}
+
 MethodResult runMethod(const std::string& name, const Instance& instance,
                        const MethodContext& context) {
   const auto info = findMethod(name);
@@ -855,6 +888,7 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
                                      std::pair{context.trustRegionDelta, "trust-region delta"}})
     if (!(value >= 0.0 && value <= 1.0))
       throw InputError(fmt::format("method {}: {} {} is not in [0, 1]", name, field, value));
+  requirePolicyRollouts(context, "method " + name);
   if (context.guidanceSamples < 1)
     throw InputError(fmt::format("method {}: prediction samples {} (at least 1)", name,
                                  context.guidanceSamples));

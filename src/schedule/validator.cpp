@@ -131,4 +131,12 @@ QualityScore qualityScore(const Instance& instance, const ValidationReport& repo
   return score;
 }
 
+double violationShare(const Instance& instance, const ValidationReport& report) {
+  const double horizon = std::max(1e-9, instance.latestDeadline());
+  double sum = 0.0;
+  for (const TaskVerdict& t : report.tasks)
+    for (const Violation& v : t.violations) sum += v.amount > 0 ? v.amount : horizon;
+  return std::clamp(sum / horizon, 0.0, 1.0);
+}
+
 }  // namespace headstart

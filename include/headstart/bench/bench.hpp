@@ -88,6 +88,11 @@ struct BenchOptions {
   /// policy (MethodContext::trustRegion; empty: none). A setting of the folder, like
   /// lnsGuidance.
   std::string trustRegion;
+  /// The starts of learned methods: the best of this many rollouts (MethodContext::
+  /// policyRollouts; 1: the greedy one, the paper's), sampled at policyTemperature, seeded by
+  /// the run's seed. A setting of the folder.
+  int policyRollouts = 1;
+  double policyTemperature = 0.5;
   /// More settings that decide what the runs measure (the generator's options when the
   /// instances are generated); with the limits above they are kept in OUT/settings.json, and
   /// a folder resumes only with the same ones.
@@ -105,6 +110,10 @@ int runBench(const BenchOptions& options);
 std::vector<nlohmann::json> readRuns(const std::string& path);
 /// The same, from the text of such a file; `path` names it in messages.
 std::vector<nlohmann::json> parseRuns(const std::string& text, const std::string& path);
+/// The status recorded in OUT/oracle/NAME.none.json, where a bench notes an instance it could
+/// find no reference solution for ("unknown" when the record has none). InputError when the
+/// file is not a JSON object or its status is not a string.
+std::string readNoReferenceStatus(const std::string& path);
 
 /// Per formulation and method: share proven optimal, median time to proof, median nodes,
 /// mean and standard deviation of time, time as a ratio to baseline and to oracle (median of

@@ -35,6 +35,15 @@ struct AssignmentPrediction {
   }
 };
 
+/// The best of a policy's rollouts (GnnPolicy::bestRollout) and how it was chosen.
+struct BestRollout {
+  Schedule schedule;
+  int rollouts = 0;        ///< the greedy one and rollouts - 1 sampled
+  int chosen = 0;          ///< which: 0 the greedy one, s the s-th sampled
+  int feasible = 0;        ///< how many were feasible as they stood
+  double violation = 0.0;  ///< the chosen one's violationShare (0: feasible)
+};
+
 class GnnPolicy : public Policy {
  public:
   /// Loads a model file; throws InputError naming the file when it is not a headstart model,
@@ -51,6 +60,12 @@ class GnnPolicy : public Policy {
   /// encoded once: the same seed gives the same prediction.
   AssignmentPrediction predictAssignments(const Instance& instance, int samples, std::uint64_t seed,
                                           double temperature = 1.0) const;
+  /// The greedy rollout and `rollouts - 1` sampled at `temperature` (sample s seeded
+  /// seed + s - 1), the graph encoded once; the best by the validator: a feasible one with the
+  /// smallest makespan, else the one of least violationShare (then makespan); ties go to the
+  /// earlier, so one rollout is the greedy schedule. The same seed gives the same schedule.
+  BestRollout bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
+                          double temperature = 0.5) const;
   /// How the model was trained (JSON text stored in the file).
   std::string trainingJson() const;
   const std::string& path() const { return path_; }

@@ -56,4 +56,10 @@ struct QualityScore {
 };
 QualityScore qualityScore(const Instance& instance, const ValidationReport& report);
 
+/// How far a schedule is from feasible: its violations' amounts (seconds late, early, out of
+/// order) summed over the instance's latest deadline, clamped to [0, 1]; a violation without
+/// an amount (a task left unassigned, an agent that cannot do or reach it) counts as the
+/// whole horizon. 0 exactly when the schedule is feasible.
+double violationShare(const Instance& instance, const ValidationReport& report);
+
 }  // namespace headstart
