@@ -229,9 +229,20 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
                          vg = validateSchedule(inst, *greedy.schedule);
   EXPECT_LE(std::pair(violationShare(inst, vb), vb.makespan),
             std::pair(violationShare(inst, vg), vg.makespan));
-  const MethodResult h = runMethod("cedf", inst, c);
+  const MethodResult h = runMethod("edf", inst, c);
   EXPECT_TRUE(h.rollouts.is_null());
-  EXPECT_TRUE(*h.schedule == *runMethod("cedf", inst, context()).schedule);
+  EXPECT_TRUE(*h.schedule == *runMethod("edf", inst, context()).schedule);
+  // cEDF, the non-learned counterpart: the best of its greedy schedule and randomised ones.
+  c.heuristicTemperature = 0.8;
+  const MethodResult ce = runMethod("cedf", inst, c);
+  ASSERT_FALSE(ce.rollouts.is_null());
+  EXPECT_FALSE(ce.rollouts.contains("model"));
+  EXPECT_DOUBLE_EQ(ce.rollouts.at("temperature").get<double>(), 0.8);
+  const ConstraintAwareEdfPolicy cedf;
+  std::vector<Schedule> all = {cedf.schedule(inst)};
+  for (std::uint64_t s = 0; s < 7; ++s) all.push_back(cedf.sample(inst, 4 + s, 0.8));
+  EXPECT_TRUE(*ce.schedule == bestOf(inst, all).schedule);
+  c.heuristicTemperature = 0.5;
   // As a start: the same schedule, recorded in head_start.
   c.startMethod = "bcrl";
   const MethodResult s = runMethod("repair", inst, c);
@@ -244,6 +255,7 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
     MethodContext bad = context();
     bad.policyRollouts = rollouts;
     bad.policyTemperature = temperature;
+    bad.heuristicTemperature = temperature;
     EXPECT_THAT([&] { runMethod("bcrl", inst, bad); },
                 ::testing::ThrowsMessage<InputError>(HasSubstr("policy")))
         << rollouts << " " << temperature;

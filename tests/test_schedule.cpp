@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.hpp"
+#include "headstart/core/error.hpp"
 #include "headstart/core/random.hpp"
+#include "headstart/gen/generator.hpp"
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -202,6 +204,46 @@ TEST(Heuristics, DeadlinesMissedByGreedinessAreCounted) {
     EXPECT_FALSE(r.tasks[1].feasible) << policy->name();
     EXPECT_THAT(r.tasks[1].reasons.front(), HasSubstr("after its deadline 25"));
   }
+}
+
+TEST(Heuristics, SampledConstraintAwareEdfIsValidRepeatsAndCoolsToTheGreedyOne) {
+  // Over seeds and sizes: each sampled schedule places every task once, by an able agent,
+  // after its predecessors (only windows can break, as for the greedy one); the same seed
+  // gives the same schedule; a tiny temperature gives cEDF's; a high one varies.
+  const ConstraintAwareEdfPolicy cedf;
+  int differs = 0;
+  for (int seed = 0; seed < test::seeds(12, 4); ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(3 + seed % 5, 8 + 2 * seed), seed);
+    const Schedule greedy = cedf.schedule(inst);
+    const Schedule s = cedf.sample(inst, 100 + seed, 1.0);
+    ASSERT_EQ(s.tasks.size(), greedy.tasks.size());
+    for (int k = 0; k < inst.numTasks(); ++k) {
+      ASSERT_GE(s.tasks[k].agent, 0) << seed << " task " << k;
+      EXPECT_TRUE(inst.canDo(s.tasks[k].agent, k));
+    }
+    for (const auto& t : validateSchedule(inst, s).tasks)
+      for (const auto& v : t.violations) {
+        EXPECT_TRUE(v.kind == "late" || v.kind == "early") << seed << ": " << v.kind;
+      }
+    EXPECT_TRUE(cedf.sample(inst, 100 + seed, 1.0) == s);
+    EXPECT_TRUE(cedf.sample(inst, 7, 1e-6) == greedy) << seed;
+    differs += !(s == greedy);
+    // The best of the greedy schedule and samples is the best of them by the validator's
+    // ranking, and never worse than the greedy one.
+    std::vector<Schedule> all = {greedy, s, cedf.sample(inst, 200 + seed, 2.0)};
+    const BestRollout best = bestOf(inst, all);
+    EXPECT_EQ(best.rollouts, 3);
+    const ValidationReport vb = validateSchedule(inst, best.schedule);
+    for (const Schedule& x : all) {
+      const ValidationReport v = validateSchedule(inst, x);
+      EXPECT_LE(std::pair(violationShare(inst, vb), vb.makespan),
+                std::pair(violationShare(inst, v), v.makespan));
+    }
+    EXPECT_TRUE(best.schedule == all[best.chosen]);
+  }
+  EXPECT_GT(differs, 0);
+  EXPECT_THROW(cedf.sample(generateInstance(test::paramsOfSize(2, 3), 1), 1, 0.0), InputError);
+  EXPECT_THROW(bestOf(generateInstance(test::paramsOfSize(2, 3), 1), {}), std::invalid_argument);
 }
 
 TEST(Heuristics, SchedulesAreStructurallyValidOnGeneratedInstances) {

@@ -376,20 +376,22 @@ void requireSameSettings(const BenchOptions& options) {
   settings["trust_region"] = options.trustRegion;  // "" for none
   settings["policy_rollouts"] = options.policyRollouts;
   settings["policy_temperature"] = options.policyTemperature;
+  settings["heuristic_temperature"] = options.heuristicTemperature;
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
   if (fs::exists(path)) {
     const json old = parseJson(readFile(path), path);
     for (const auto& [key, value] : settings.items()) {
       // Folders made before the hand-off was a choice handed a start.
       // Folders made before these were choices handed a start, with CBC's preprocessing on.
-      const json was = old.contains(key)             ? old.at(key)
-                       : key == "hand_off"           ? json("start")
-                       : key == "proof_preprocess"   ? json("on")
-                       : key == "lns_guidance"       ? json("")
-                       : key == "trust_region"       ? json("")
-                       : key == "policy_rollouts"    ? json(1)
-                       : key == "policy_temperature" ? json(0.5)
-                                                     : json();
+      const json was = old.contains(key)                ? old.at(key)
+                       : key == "hand_off"              ? json("start")
+                       : key == "proof_preprocess"      ? json("on")
+                       : key == "lns_guidance"          ? json("")
+                       : key == "trust_region"          ? json("")
+                       : key == "policy_rollouts"       ? json(1)
+                       : key == "policy_temperature"    ? json(0.5)
+                       : key == "heuristic_temperature" ? json(0.25)
+                                                        : json();
       if (!was.is_null() && was != value)
         throw InputError(fmt::format(
             "{}: this folder holds runs made with {} = {}, not {}: use another --out, or the "
@@ -567,8 +569,9 @@ int runBench(const BenchOptions& options) {
             } else if (method.name != "baseline") {
               ctx.policyRollouts = options.policyRollouts;
               ctx.policyTemperature = options.policyTemperature;
+              ctx.heuristicTemperature = options.heuristicTemperature;
               ctx.model = options.models.count(method.name) ? options.models.at(method.name) : "";
-              ctx.start = options.policyRollouts > 1 && isLearnedPolicy(method.name)
+              ctx.start = options.policyRollouts > 1 && rollsOut(method.name)
                               ? constructiveSchedule(method.name, inst, ctx, &rollouts)
                               : policies.at(method.name)->schedule(inst);
               ctx.startName = method.name;

@@ -63,10 +63,11 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
     ctx.model = model;
     ctx.policyRollouts = options.policyRollouts;
     ctx.policyTemperature = options.policyTemperature;
+    ctx.heuristicTemperature = options.heuristicTemperature;
     ctx.seed = options.seed;
     requirePolicyRollouts(ctx, "evaluate");
     contexts.push_back(ctx);
-    sampled.push_back(options.policyRollouts > 1 && isLearnedPolicy(m));
+    sampled.push_back(options.policyRollouts > 1 && rollsOut(m));
     MethodRow row;
     row.name = m;
     rows.push_back(std::move(row));
@@ -150,10 +151,10 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
       options.bestDir.empty() ? std::string() : "the files in " + options.bestDir + ", ",
       withReference, prov.commit, prov.cpu,
       options.policyRollouts > 1
-          ? fmt::format(" Learned methods: the best of {} rollouts (the greedy one and {} sampled "
-                        "at temperature {}, seed {}).",
+          ? fmt::format(" Learned methods and cedf: the best of {} rollouts (the greedy one and "
+                        "{} sampled at temperature {}, cedf's at {}; seed {}).",
                         options.policyRollouts, options.policyRollouts - 1,
-                        options.policyTemperature, options.seed)
+                        options.policyTemperature, options.heuristicTemperature, options.seed)
           : std::string());
   json summary = json::array();
   for (const MethodRow& r : rows) {
@@ -178,6 +179,7 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
   out.document = json{{"summary", summary},
                       {"policy_rollouts", options.policyRollouts},
                       {"policy_temperature", options.policyTemperature},
+                      {"heuristic_temperature", options.heuristicTemperature},
                       {"seed", options.seed},
                       {"instances", perInstance},
                       {"commit", prov.commit},

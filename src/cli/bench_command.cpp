@@ -79,9 +79,11 @@ Command addBench(CLI::App& app) {
                   "region around a learned policy's predicted assignment (bc, bcrl); a setting "
                   "of the folder")
       ->check(CLI::IsMember({"bc", "bcrl"}));
-  addRegistered(cmd, "policy-rollouts", o->bench.policyRollouts,
-                "the starts of bc and bcrl, seeded by the run's seed; a setting of the folder");
+  addRegistered(
+      cmd, "policy-rollouts", o->bench.policyRollouts,
+      "the starts of bc, bcrl and cedf, seeded by the run's seed; a setting of the folder");
   addRegistered(cmd, "policy-temperature", o->bench.policyTemperature);
+  addRegistered(cmd, "heuristic-temperature", o->bench.heuristicTemperature);
   cmd->add_option("--head-start-time", o->bench.headStartSeconds,
                   "LNS seconds of START+lns methods (counted in their time)")
       ->check(CLI::Range(0.0, 1e6))

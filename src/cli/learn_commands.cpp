@@ -248,7 +248,8 @@ Command addEvaluate(CLI::App& app) {
     std::vector<std::string> models;
     int repeats = 3;
     int policyRollouts = 1;
-    double policyTemperature = EvaluationOptions{}.policyTemperature;
+    double policyTemperature = EvaluationOptions{}.policyTemperature,
+           heuristicTemperature = EvaluationOptions{}.heuristicTemperature;
     std::uint64_t seed = 1;
   };
   auto o = std::make_shared<Opts>();
@@ -265,6 +266,7 @@ Command addEvaluate(CLI::App& app) {
       ->capture_default_str();
   addRegistered(cmd, "policy-rollouts", o->policyRollouts, "seeded by --seed");
   addRegistered(cmd, "policy-temperature", o->policyTemperature);
+  addRegistered(cmd, "heuristic-temperature", o->heuristicTemperature);
   cmd->add_option("--seed", o->seed, "seed of the sampled rollouts (--policy-rollouts)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output folder: evaluation.md, evaluation.json")->required();
@@ -286,6 +288,7 @@ Command addEvaluate(CLI::App& app) {
     eo.repeats = o->repeats;
     eo.policyRollouts = o->policyRollouts;
     eo.policyTemperature = o->policyTemperature;
+    eo.heuristicTemperature = o->heuristicTemperature;
     eo.seed = o->seed;
     eo.source = o->instances;
     Progress progress("evaluate", static_cast<long>(paths.size()));

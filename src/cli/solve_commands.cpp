@@ -77,7 +77,8 @@ Command addSolve(CLI::App& app) {
            trustRegionSeconds = MethodContext{}.trustRegionSeconds;
     int guidanceSamples = MethodContext{}.guidanceSamples;
     int policyRollouts = MethodContext{}.policyRollouts;
-    double policyTemperature = MethodContext{}.policyTemperature;
+    double policyTemperature = MethodContext{}.policyTemperature,
+           heuristicTemperature = MethodContext{}.heuristicTemperature;
     bool firstFeasible = false;
     std::string lnsGuidance, trustRegion;
     std::uint64_t lnsSeed = 1;
@@ -165,8 +166,9 @@ Command addSolve(CLI::App& app) {
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   addRegistered(cmd, "policy-rollouts", o->policyRollouts,
-                "as --method or --warm-start, seeded by --lns-seed");
+                "as --method or --warm-start (bc, bcrl, cedf), seeded by --lns-seed");
   addRegistered(cmd, "policy-temperature", o->policyTemperature);
+  addRegistered(cmd, "heuristic-temperature", o->heuristicTemperature);
   cmd->add_option("--lns-guidance", o->lnsGuidance,
                   "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                   "neighbourhood frees the tasks it doubts or the incumbent contradicts")
@@ -217,10 +219,13 @@ Command addSolve(CLI::App& app) {
     ctx.guidanceSamples = o->guidanceSamples;
     ctx.policyRollouts = o->policyRollouts;
     ctx.policyTemperature = o->policyTemperature;
-    if ((cmd->count("--policy-rollouts") > 0 || cmd->count("--policy-temperature") > 0) &&
-        !isLearnedPolicy(o->method) && !isLearnedPolicy(o->warmStart))
+    ctx.heuristicTemperature = o->heuristicTemperature;
+    if ((cmd->count("--policy-rollouts") > 0 || cmd->count("--policy-temperature") > 0 ||
+         cmd->count("--heuristic-temperature") > 0) &&
+        !rollsOut(o->method) && !rollsOut(o->warmStart))
       throw InputError(
-          "--policy-rollouts, --policy-temperature: only for --method or --warm-start bc|bcrl");
+          "--policy-rollouts, --policy-temperature, --heuristic-temperature: only for --method "
+          "or --warm-start bc|bcrl|cedf");
     ctx.trustRegion = o->trustRegion;
     for (const char* opt : {"--trust-region-share", "--trust-region-delta", "--trust-region-time"})
       if (cmd->count(opt) > 0 && o->trustRegion.empty())

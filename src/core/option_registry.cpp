@@ -87,10 +87,14 @@ std::vector<OptionSpec> build() {
       real("validation", "validation_fraction", 0, 0.9,
            "share of instances held out for validation", "training"),
       integer("policy-rollouts", "policy_rollouts", 1, 10000,
-              "learned policies (bc, bcrl): the best of the greedy rollout and N - 1 sampled "
-              "ones by the validator (feasible and shortest first, else least violated; their "
-              "time counts); 1: the greedy one",
+              "the learned policies (bc, bcrl) and cedf: the best of the greedy schedule and "
+              "N - 1 sampled ones by the validator (feasible and shortest first, else least "
+              "violated; their time counts); 1: the greedy one",
               "policies"),
+      real("heuristic-temperature", "heuristic_temperature", 0.01, 100,
+           "cedf's sampled rollouts of --policy-rollouts: tasks and agents drawn with weight "
+           "exp(-(deadline or finish - the smallest) / (T x mean fastest duration))",
+           "policies"),
       real("policy-temperature", "policy_temperature", 0.01, 100,
            "learned policies: the softmax temperature of the sampled rollouts of "
            "--policy-rollouts",

@@ -583,26 +583,11 @@ BestRollout GnnPolicy::bestRollout(const Instance& instance, int rollouts, std::
   if (rollouts < 1) throw InputError("policy rollouts must be at least 1");
   if (!(temperature > 0.0) || !std::isfinite(temperature))
     throw InputError(fmt::format("policy temperature {} is not a positive number", temperature));
-  BestRollout best;
-  best.rollouts = rollouts;
-  double bestViolation = std::numeric_limits<double>::infinity(), bestMakespan = bestViolation;
-  int s = 0;
+  std::vector<Schedule> schedules;
   for (const auto& decisions :
-       learn::rollouts(impl_->net, instance, rollouts - 1, seed, temperature, true)) {
-    Schedule schedule = learn::replaySchedule(instance, decisions);
-    const ValidationReport v = validateSchedule(instance, schedule);
-    const double violation = violationShare(instance, v);
-    best.feasible += v.feasible;
-    if (violation < bestViolation || (violation == bestViolation && v.makespan < bestMakespan)) {
-      bestViolation = violation;
-      bestMakespan = v.makespan;
-      best.schedule = std::move(schedule);
-      best.chosen = s;
-      best.violation = violation;
-    }
-    ++s;
-  }
-  return best;
+       learn::rollouts(impl_->net, instance, rollouts - 1, seed, temperature, true))
+    schedules.push_back(learn::replaySchedule(instance, decisions));
+  return bestOf(instance, std::move(schedules));
 }
 
 Schedule GnnPolicy::sample(const Instance& instance, std::uint64_t seed, double temperature) const {

@@ -828,31 +828,50 @@ std::unique_ptr<Policy> constructivePolicy(const std::string& name, const std::s
                                fmt::join(methodNames(MethodKind::Constructive), ", ")));
 }
 
+bool rollsOut(const std::string& method) {
+  return method == "cedf" || isLearnedPolicy(method);
+}
+
 void requirePolicyRollouts(const MethodContext& ctx, const std::string& where) {
   if (ctx.policyRollouts < 1 || ctx.policyRollouts > 10000)
     throw InputError(fmt::format("{}: policy rollouts {} (1 to 10000)", where, ctx.policyRollouts));
   if (!(ctx.policyTemperature > 0.0) || !std::isfinite(ctx.policyTemperature))
     throw InputError(fmt::format("{}: policy temperature {} is not a positive number", where,
                                  ctx.policyTemperature));
+  if (!(ctx.heuristicTemperature > 0.0) || !std::isfinite(ctx.heuristicTemperature))
+    throw InputError(fmt::format("{}: heuristic temperature {} is not a positive number", where,
+                                 ctx.heuristicTemperature));
 }
 
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
                               const MethodContext& ctx, nlohmann::json* record) {
   requirePolicyRollouts(ctx, name);
-  if (ctx.policyRollouts == 1 || !isLearnedPolicy(name))
+  if (ctx.policyRollouts == 1 || !rollsOut(name))
     return constructivePolicy(name, ctx.model)->schedule(instance);
-  const std::string model = ctx.model.empty() ? findShippedModel(name) : ctx.model;
-  BestRollout best = sharedModel(model)->bestRollout(instance, ctx.policyRollouts, ctx.seed,
-                                                     ctx.policyTemperature);
-  if (record)
+  BestRollout best;
+  std::string model;
+  double temperature = ctx.policyTemperature;
+  if (name == "cedf") {
+    const ConstraintAwareEdfPolicy cedf;
+    temperature = ctx.heuristicTemperature;
+    std::vector<Schedule> all = {cedf.schedule(instance)};
+    for (int s = 0; s + 1 < ctx.policyRollouts; ++s)
+      all.push_back(cedf.sample(instance, ctx.seed + static_cast<std::uint64_t>(s), temperature));
+    best = bestOf(instance, std::move(all));
+  } else {
+    model = ctx.model.empty() ? findShippedModel(name) : ctx.model;
+    best = sharedModel(model)->bestRollout(instance, ctx.policyRollouts, ctx.seed, temperature);
+  }
+  if (record) {
     *record = {{"policy", name},
-               {"model", std::filesystem::path(model).filename().string()},
                {"rollouts", best.rollouts},
-               {"temperature", ctx.policyTemperature},
+               {"temperature", temperature},
                {"seed", ctx.seed},
                {"chosen", best.chosen},
                {"feasible", best.feasible},
                {"violation", best.violation}};
+    if (!model.empty()) (*record)["model"] = std::filesystem::path(model).filename().string();
+  }
   return std::move(best.schedule);
 }
 

@@ -232,7 +232,8 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                const std::string& lnsGuidance, const py::object& onProgress, double progressEvery,
                const std::string& trustRegion, const std::string& proofBounds,
                const std::string& proofBranching, int predictionSamples, double trustRegionShare,
-               double trustRegionDelta, int policyRollouts, double policyTemperature) {
+               double trustRegionDelta, int policyRollouts, double policyTemperature,
+               double heuristicTemperature) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -269,6 +270,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   ctx.trustRegionDelta = trustRegionDelta;
   ctx.policyRollouts = policyRollouts;
   ctx.policyTemperature = policyTemperature;
+  ctx.heuristicTemperature = heuristicTemperature;
   PyResult out;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
@@ -671,7 +673,7 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("proof_bounds") = "on", py::arg("proof_branching") = "off",
         py::arg("prediction_samples") = 16, py::arg("trust_region_share") = 0.6,
         py::arg("trust_region_delta") = 0.1, py::arg("policy_rollouts") = 1,
-        py::arg("policy_temperature") = 0.5,
+        py::arg("policy_temperature") = 0.5, py::arg("heuristic_temperature") = 0.25,
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
@@ -687,9 +689,9 @@ PYBIND11_MODULE(_headstart, m) {
         "prediction_samples: the rollouts of that prediction (and of lns_guidance's, "
         "trust_region's); trust_region_share, trust_region_delta: the share of the tasks "
         "that keep the predicted agent, and how many of those may change it. "
-        "policy_rollouts (bc, bcrl as the method or the start): the best of the greedy rollout "
-        "and policy_rollouts - 1 sampled at policy_temperature, seeded by seed (result.rollouts "
-        "says which was chosen). "
+        "policy_rollouts (bc, bcrl, cedf as the method or the start): the best of the greedy "
+        "schedule and policy_rollouts - 1 sampled at policy_temperature (cedf: "
+        "heuristic_temperature), seeded by seed (result.rollouts says which was chosen). "
         "Stopping rules beside "
         "time_limit: gap (stop within this relative gap of a proven bound, stop_reason 'gap'), "
         "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible'). "
@@ -924,7 +926,8 @@ PYBIND11_MODULE(_headstart, m) {
       "evaluate",
       [](const std::vector<std::string>& instances, const std::vector<std::string>& methods,
          const std::string& best, int repeats, const std::map<std::string, std::string>& models,
-         int policyRollouts, double policyTemperature, std::uint64_t seed) {
+         int policyRollouts, double policyTemperature, double heuristicTemperature,
+         std::uint64_t seed) {
         if (instances.empty()) throw InputError("instances: give at least one instance file");
         if (repeats < 1 || repeats > 1000)
           throw InputError("repeats: must be in 1..1000, not " + std::to_string(repeats));
@@ -936,6 +939,7 @@ PYBIND11_MODULE(_headstart, m) {
         eo.models = models;
         eo.policyRollouts = policyRollouts;
         eo.policyTemperature = policyTemperature;
+        eo.heuristicTemperature = heuristicTemperature;
         eo.seed = seed;
         eo.source = std::to_string(instances.size()) + " files";
         Evaluation ev;
@@ -951,7 +955,8 @@ PYBIND11_MODULE(_headstart, m) {
       },
       py::arg("instances"), py::arg("methods"), py::arg("best") = "", py::arg("repeats") = 3,
       py::arg("models") = std::map<std::string, std::string>{}, py::arg("policy_rollouts") = 1,
-      py::arg("policy_temperature") = 0.5, py::arg("seed") = 1,
+      py::arg("policy_temperature") = 0.5, py::arg("heuristic_temperature") = 0.25,
+      py::arg("seed") = 1,
       "`headstart evaluate` on instance files: each constructive method's (registered "
       "policies' too) feasibility, quality score, makespan gap to the best known schedule "
       "(best: a folder of NAME.json schedules) and time; policy_rollouts: the learned methods' "

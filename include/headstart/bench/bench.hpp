@@ -88,11 +88,13 @@ struct BenchOptions {
   /// policy (MethodContext::trustRegion; empty: none). A setting of the folder, like
   /// lnsGuidance.
   std::string trustRegion;
-  /// The starts of learned methods: the best of this many rollouts (MethodContext::
-  /// policyRollouts; 1: the greedy one, the paper's), sampled at policyTemperature, seeded by
-  /// the run's seed. A setting of the folder.
+  /// The starts of learned methods and cedf: the best of this many rollouts
+  /// (MethodContext::policyRollouts; 1: the greedy one, the paper's), sampled at
+  /// policyTemperature (learned) or heuristicTemperature (cedf), seeded by the run's seed. A
+  /// setting of the folder.
   int policyRollouts = 1;
   double policyTemperature = 0.5;
+  double heuristicTemperature = 0.25;
   /// More settings that decide what the runs measure (the generator's options when the
   /// instances are generated); with the limits above they are kept in OUT/settings.json, and
   /// a folder resumes only with the same ones.

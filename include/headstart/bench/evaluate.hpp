@@ -21,10 +21,12 @@ struct EvaluationOptions {
   std::vector<std::string> methods;           ///< constructive methods
   std::map<std::string, std::string> models;  ///< NAME -> model file of a learned method
   int repeats = 3;                            ///< timing repetitions per instance (median)
-  /// Learned methods: the best of this many rollouts (MethodContext::policyRollouts; 1: the
-  /// greedy one), sampled at policyTemperature from `seed`.
+  /// Learned methods and cedf: the best of this many rollouts (MethodContext::
+  /// policyRollouts; 1: the greedy one), sampled at policyTemperature (cedf:
+  /// heuristicTemperature) from `seed`.
   int policyRollouts = 1;
   double policyTemperature = 0.5;
+  double heuristicTemperature = 0.25;
   std::uint64_t seed = 1;
   std::string source;  ///< how the instances are named in the table
 };

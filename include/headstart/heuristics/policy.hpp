@@ -2,6 +2,7 @@
 // the learned policies. Each builds its schedule through the timing engine.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,7 +39,26 @@ class ConstraintAwareEdfPolicy : public Policy {
  public:
   std::string name() const override { return "cedf"; }
   Schedule schedule(const Instance& instance) const override;
+  /// Randomised (the non-learned counterpart of a learned policy's sampled rollouts): at each
+  /// step the ready task is drawn with weight exp(-(deadline - earliest ready deadline) /
+  /// (temperature x mean fastest duration)) and its agent with weight exp(-(finish - earliest
+  /// finish) / (temperature x mean fastest duration)); as the temperature goes to 0 this is
+  /// schedule(). Seeded: the same seed gives the same schedule.
+  Schedule sample(const Instance& instance, std::uint64_t seed, double temperature) const;
 };
+
+/// The best of several schedules of one instance and how it was chosen.
+struct BestRollout {
+  Schedule schedule;
+  int rollouts = 0;        ///< how many were compared
+  int chosen = 0;          ///< which (0: the first, the greedy one where rollouts are made)
+  int feasible = 0;        ///< how many were feasible as they stood
+  double violation = 0.0;  ///< the chosen one's violationShare (0: feasible)
+};
+/// The best by the validator: a feasible schedule with the smallest makespan, else the one of
+/// least violationShare (then makespan); ties go to the earlier. Throws std::invalid_argument
+/// for no schedules.
+BestRollout bestOf(const Instance& instance, std::vector<Schedule> schedules);
 
 /// The built-in policy of that name ("edf", "cedf"), or nullptr.
 std::unique_ptr<Policy> makeHeuristicPolicy(const std::string& name);

@@ -35,15 +35,6 @@ struct AssignmentPrediction {
   }
 };
 
-/// The best of a policy's rollouts (GnnPolicy::bestRollout) and how it was chosen.
-struct BestRollout {
-  Schedule schedule;
-  int rollouts = 0;        ///< the greedy one and rollouts - 1 sampled
-  int chosen = 0;          ///< which: 0 the greedy one, s the s-th sampled
-  int feasible = 0;        ///< how many were feasible as they stood
-  double violation = 0.0;  ///< the chosen one's violationShare (0: feasible)
-};
-
 class GnnPolicy : public Policy {
  public:
   /// Loads a model file; throws InputError naming the file when it is not a headstart model,

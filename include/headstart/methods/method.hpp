@@ -112,13 +112,16 @@ struct MethodContext {
   /// any stage, stop reason "first-feasible".
   double relativeGap = 0.0;
   bool firstFeasible = false;
-  /// The learned constructive methods (bc, bcrl), as methods and as the start of the
-  /// search methods, pipelines and milp: 1 is the greedy rollout (the paper's); K > 1 the best
-  /// of the greedy one and K - 1 rollouts sampled at policyTemperature, seeded by `seed`
-  /// (GnnPolicy::bestRollout: feasible and shortest first, else least violated); their time
-  /// counts. The heuristics and users' policies are deterministic and not affected.
+  /// The learned constructive methods (bc, bcrl) and cedf, as methods and as the start of
+  /// the search methods, pipelines and milp: 1 is the greedy schedule (the paper's); K > 1 the
+  /// best of the greedy one and K - 1 sampled ones, seeded by `seed` (bestOf: feasible and
+  /// shortest first, else least violated); their time counts. A learned policy samples its
+  /// softmax at policyTemperature (GnnPolicy::bestRollout); cedf, the non-learned
+  /// counterpart, draws its tasks and agents at heuristicTemperature
+  /// (ConstraintAwareEdfPolicy::sample). edf and users' policies are not affected.
   int policyRollouts = 1;
   double policyTemperature = 0.5;
+  double heuristicTemperature = 0.25;
   /// LNS guided by a learned policy ("bc", "bcrl"; empty: none): its predicted assignment
   /// from `guidanceSamples` sampled rollouts (their time counts) drives an extra
   /// neighbourhood that frees the tasks the prediction doubts or the incumbent contradicts
@@ -161,9 +164,10 @@ struct MethodResult {
   /// The start as given or made, and as handed on (after repair and LNS); empty without one.
   std::optional<Schedule> rawStart, usedStart;
   std::string startSource;  ///< its name: a method, a file, "given"
-  /// When the schedule or the start came from the best of several rollouts of a learned
-  /// policy (MethodContext::policyRollouts > 1): policy, rollouts, temperature, seed, chosen
-  /// (0: the greedy one), feasible (how many were), violation (the chosen one's); else null.
+  /// When the schedule or the start came from the best of several rollouts
+  /// (MethodContext::policyRollouts > 1): policy, model (a learned one's file), rollouts,
+  /// temperature, seed, chosen (0: the greedy one), feasible (how many were), violation (the
+  /// chosen one's); else null.
   nlohmann::json rollouts;
   /// The full MILP's result (Exact and Pipeline methods), on the method's clock.
   std::optional<MilpScheduleResult> milp;
@@ -207,12 +211,14 @@ bool unregisterPolicy(const std::string& name);
 std::unique_ptr<Policy> constructivePolicy(const std::string& name,
                                            const std::string& modelPath = "");
 
-/// Throws InputError (naming `where`) for policy rollouts outside 1 to 10000 or a policy
-/// temperature that is not a positive number.
+/// Whether MethodContext::policyRollouts applies to a constructive method (bc, bcrl, cedf).
+bool rollsOut(const std::string& method);
+/// Throws InputError (naming `where`) for policy rollouts outside 1 to 10000 or a policy or
+/// heuristic temperature that is not a positive number.
 void requirePolicyRollouts(const MethodContext& context, const std::string& where);
 /// A constructive method's schedule as runMethod makes it: its policy's, or for a learned
-/// policy with context.policyRollouts > 1 the best of that many rollouts (`record`, when
-/// given, gets MethodResult::rollouts' record; untouched for a greedy schedule).
+/// policy or cedf with context.policyRollouts > 1 the best of that many rollouts (`record`,
+/// when given, gets MethodResult::rollouts' record; untouched for a greedy schedule).
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
                               const MethodContext& context, nlohmann::json* record = nullptr);
 
