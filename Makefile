@@ -39,20 +39,29 @@ bench: build
 
 # The suite under AddressSanitizer and UndefinedBehaviorSanitizer, less some tests the Release
 # suite runs: the help of every command and the demo (under ASan their time is the program's
-# start-up, and other sanitized tests run the same code), and the tests in a browser (Chromium is
-# not instrumented). Numerical property tests run over fewer seeds there (tests/fixtures.hpp).
+# start-up, and other sanitized tests run the same code), the tests in a browser (Chromium is
+# not instrumented), and the bench tests whose subject is processes (MPI ranks, worker
+# processes, killed and restarted parents: signals and fork, run by the Release suite; the
+# sanitized bench tests keep the bench's own code). Numerical property tests run over fewer
+# seeds there (tests/fixtures.hpp). Debug information is line tables only (-g1: reports keep
+# file and line; the build is about a quarter faster, measured on src/bench/bench.cpp), and
+# ASan records 4 frames of each allocation and does not fill new blocks (measured about 20%
+# off the sanitized tests' time; a bad access's own stack stays whole).
+SANITIZE_SKIP = Cli\.EveryCommandHasHelp|Cli\.DemoSaysWhereItsPictureIs|Pages\..*InABrowser|Bench\.TwoMpiRanksGiveTheSameRunsAsOneProcess|Bench\.WorkerProcessesGiveTheSameRunsAsOneProcess|Bench\.KilledParentTakesItsWorkersAlong|Bench\.TerminatedParentStopsItsWorkers|Bench\.KilledCommandRestartedEndsWithTheSameRuns
+
 sanitize: deps
-	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADSTART_SANITIZE=ON -DHEADSTART_WERROR=$(WERROR) -DHEADSTART_PYTHON=OFF -DHEADSTART_BUILD_BENCH=OFF
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DHEADSTART_SANITIZE=ON -DHEADSTART_WERROR=$(WERROR) -DHEADSTART_PYTHON=OFF -DHEADSTART_BUILD_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
 	@mkdir -p build-asan/Testing/Temporary && [ -f build-asan/$(COSTS) ] || cp tests/costs/sanitize.txt build-asan/$(COSTS)
-	cd build-asan && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1:malloc_context_size=4:max_malloc_fill_size=0 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --output-on-failure -j $(JOBS) \
-	  -E '^(Cli\.EveryCommandHasHelp|Cli\.DemoSaysWhereItsPictureIs|Pages\..*InABrowser)$$'
+	  -E '^($(SANITIZE_SKIP))$$'
 
 # libFuzzer targets (clang 14) over the instance and schedule readers and the timing engine
 # against the validator, each for FUZZ_SECONDS from the seed corpus in fuzz/corpus.
 fuzz: deps
-	cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+	cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_CXX_COMPILER=clang++-14 \
 	  -DHEADSTART_FUZZ=ON -DHEADSTART_BUILD_TESTS=OFF -DHEADSTART_BUILD_BENCH=OFF -DHEADSTART_WITH_TORCH=OFF -DHEADSTART_PYTHON=OFF
 	cmake --build build-fuzz -j $(JOBS) --target fuzz_instance fuzz_schedule fuzz_engine fuzz_runs
 	for t in instance schedule engine runs; do \
