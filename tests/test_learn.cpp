@@ -717,6 +717,80 @@ TEST(Network, PredictedAssignmentsAreDistributionsOverAbleAgentsAndRepeat) {
                InputError);
 }
 
+TEST(Network, TheScorerOfRolloutsAgreesWithTheNetworksScore) {
+  // The rollouts' scorer (plain C++, CandidateScorer) against the network's torch score() on
+  // the candidates of random partial schedules: the shipped model and fresh networks of the
+  // widths it has code for (16, 32, 64) and of one it does not (24), with the AVX2 code (where
+  // the CPU has it) and the baseline code. Then the greedy rollout against one scored by
+  // torch step by step: the same decisions.
+  std::vector<learn::PolicyNet> nets = {learn::loadModel(findShippedModel("bcrl"))};
+  for (int width : {16, 24, 32, 64}) {
+    torch::manual_seed(static_cast<std::uint64_t>(width));
+    learn::NetConfig config;
+    config.hidden = width;
+    nets.emplace_back(config);
+    nets.back()->eval();
+  }
+  torch::NoGradGuard noGrad;
+  double worst = 0.0;
+  int scored = 0;
+  for (std::size_t m = 0; m < nets.size(); ++m) {
+    learn::PolicyNet& net = nets[m];
+    for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(4, 2)); ++seed) {
+      const Instance inst = generated(5 + static_cast<int>(seed), 12 + 3 * static_cast<int>(seed),
+                                      800 + seed + 10 * m);
+      const learn::Encoded enc = net->encode(learn::toTensors(instanceGraph(inst)));
+      const learn::CandidateScorer scorer(net, enc), baseline(net, enc, false);
+      Rng rng(seed);
+      TimingEngine engine(inst, OrderHandling::Respect);
+      DecisionStep step;
+      while (engine.numScheduled() < inst.numTasks()) {
+        decisionStep(inst, engine, step);
+        ASSERT_GT(step.size(), 0);
+        std::vector<std::int64_t> a(step.agent.begin(), step.agent.end()),
+            t(step.task.begin(), step.task.end());
+        const torch::Tensor reference =
+            net->score(enc, torch::tensor(a), torch::tensor(t),
+                       torch::tensor(step.features).view({step.size(), kCandidateFeatures}))
+                .contiguous();
+        for (const learn::CandidateScorer* sc : {&scorer, &baseline}) {
+          std::vector<float> mine(static_cast<std::size_t>(step.size()));
+          sc->score(step.agent.data(), step.task.data(), step.features.data(), step.size(),
+                    mine.data());
+          for (int c = 0; c < step.size(); ++c) {
+            const double r = reference[c].item<float>();
+            worst = std::max(worst, std::abs(mine[static_cast<std::size_t>(c)] - r) /
+                                        std::max(1.0, std::abs(r)));
+            ++scored;
+          }
+        }
+        const auto c = static_cast<std::size_t>(rng.below(static_cast<std::uint64_t>(step.size())));
+        engine.append(step.agent[c], step.task[c]);
+      }
+      // Greedy, scored by torch at every step.
+      TimingEngine greedy(inst, OrderHandling::Respect);
+      std::vector<std::pair<int, int>> byTorch;
+      while (greedy.numScheduled() < inst.numTasks()) {
+        decisionStep(inst, greedy, step);
+        std::vector<std::int64_t> a(step.agent.begin(), step.agent.end()),
+            t(step.task.begin(), step.task.end());
+        const auto c =
+            net->score(enc, torch::tensor(a), torch::tensor(t),
+                       torch::tensor(step.features).view({step.size(), kCandidateFeatures}))
+                .argmax()
+                .item<std::int64_t>();
+        byTorch.emplace_back(step.agent[static_cast<std::size_t>(c)],
+                             step.task[static_cast<std::size_t>(c)]);
+        greedy.append(byTorch.back().first, byTorch.back().second);
+      }
+      EXPECT_EQ(learn::rollout(net, inst, nullptr), byTorch) << "model " << m << " seed " << seed;
+    }
+  }
+  EXPECT_GT(scored, 100);
+  EXPECT_LT(worst, 1e-4);
+  RecordProperty("worst_relative_difference", std::to_string(worst));
+}
+
 TEST(Network, TheBestOfRolloutsIsTheBestOfItsRolloutsMadeOneByOne) {
   // bestRollout against the rollouts made one at a time (schedule() and sample(), each
   // encoding the graph itself) and ranked here: feasible and shortest first, else least

@@ -19,6 +19,8 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <type_traits>
+#include <vector>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -218,16 +220,17 @@ EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep) {
 }
 
 namespace {
-std::vector<std::pair<int, int>> rolloutEncoded(PolicyNet& net, const Instance& instance,
-                                                const Encoded& enc, Rng* rng, double temperature);
+std::vector<std::pair<int, int>> rolloutScored(const CandidateScorer& scorer,
+                                               const Instance& instance, Rng* rng,
+                                               double temperature);
 }  // namespace
 
 std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
                                          double temperature) {
   torch::NoGradGuard noGrad;
   const GraphTensors g = toTensors(instanceGraph(instance));
-  const Encoded enc = net->encode(g);
-  return rolloutEncoded(net, instance, enc, rng, temperature);
+  const CandidateScorer scorer(net, net->encode(g));
+  return rolloutScored(scorer, instance, rng, temperature);
 }
 
 std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Instance& instance,
@@ -235,46 +238,178 @@ std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Ins
                                                        double temperature, bool greedyFirst) {
   torch::NoGradGuard noGrad;
   const GraphTensors g = toTensors(instanceGraph(instance));
-  const Encoded enc = net->encode(g);  // once for every sample
+  const CandidateScorer scorer(net, net->encode(g));  // once for every sample
   std::vector<std::vector<std::pair<int, int>>> out;
-  if (greedyFirst) out.push_back(rolloutEncoded(net, instance, enc, nullptr, temperature));
+  if (greedyFirst) out.push_back(rolloutScored(scorer, instance, nullptr, temperature));
   for (int s = 0; s < samples; ++s) {
     Rng rng(seed + static_cast<std::uint64_t>(s));
-    out.push_back(rolloutEncoded(net, instance, enc, &rng, temperature));
+    out.push_back(rolloutScored(scorer, instance, &rng, temperature));
   }
   return out;
 }
 
 namespace {
-std::vector<std::pair<int, int>> rolloutEncoded(PolicyNet& net, const Instance& instance,
-                                                const Encoded& enc, Rng* rng, double temperature) {
+
+std::vector<float> floats(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kFloat32).contiguous();
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
+}  // namespace
+
+CandidateScorer::CandidateScorer(PolicyNet& net, const Encoded& enc, bool vectorExtensions)
+    : hidden_(static_cast<int>(enc.agent.size(1))), vectorExtensions_(vectorExtensions) {
   torch::NoGradGuard noGrad;
+  const torch::Tensor bias = net->candidate->bias.detach();
+  agent_ = floats(enc.agent + bias.unsqueeze(0));
+  task_ = floats(enc.task);
+  candidateT_ = floats(net->candidate->weight.t());
+  hidden2T_ = floats(net->hidden2->weight.t());
+  hidden2B_ = floats(net->hidden2->bias);
+  logitW_ = floats(net->logit->weight.reshape({-1}));
+  logitB_ = floats(net->logit->bias).at(0);
+}
+
+namespace {
+
+// The scorer's arithmetic for a hidden width known at compile time (the shipped models' 32
+// and the other widths training offers are instantiated), so that the hidden vector stays
+// in registers; H = 0 is the general loop for any other width.
+template <int HFixed>
+inline __attribute__((always_inline)) void scoreCandidates(
+    int hidden, const float* agentEnc, const float* taskEnc, const float* candidateT,
+    const float* hidden2T, const float* hidden2B, const float* logitW, float logitB,
+    const std::int32_t* agent, const std::int32_t* task, const float* features, int n, float* out) {
+  const std::size_t H =
+      HFixed > 0 ? static_cast<std::size_t>(HFixed) : static_cast<std::size_t>(hidden);
+  constexpr std::size_t kStack = HFixed > 0 ? static_cast<std::size_t>(HFixed) : 1;
+  float zs[kStack], hs[kStack];
+  std::vector<float> zv, hv;
+  if (HFixed == 0) {
+    zv.resize(H);
+    hv.resize(H);
+  }
+  float* z = HFixed > 0 ? zs : zv.data();
+  float* h = HFixed > 0 ? hs : hv.data();
+  for (int c = 0; c < n; ++c) {
+    // z = relu(agent + task + candidate(features)); h = relu(hidden2(z)); the loops run over
+    // contiguous rows of the transposed weights, so the compiler vectorises them.
+    const float* ea = agentEnc + static_cast<std::size_t>(agent[c]) * H;
+    const float* et = taskEnc + static_cast<std::size_t>(task[c]) * H;
+    for (std::size_t j = 0; j < H; ++j) z[j] = ea[j] + et[j];
+    const float* x = features + static_cast<std::size_t>(c) * kCandidateFeatures;
+    for (int f = 0; f < kCandidateFeatures; ++f) {
+      const float xf = x[f];
+      const float* w = candidateT + static_cast<std::size_t>(f) * H;
+      for (std::size_t j = 0; j < H; ++j) z[j] += w[j] * xf;
+    }
+    for (std::size_t i = 0; i < H; ++i) h[i] = hidden2B[i];
+    for (std::size_t j = 0; j < H; ++j) {
+      const float zj = std::max(z[j], 0.0f);
+      const float* w = hidden2T + j * H;
+      for (std::size_t i = 0; i < H; ++i) h[i] += w[i] * zj;
+    }
+    float logit = logitB;
+    for (std::size_t i = 0; i < H; ++i) logit += logitW[i] * std::max(h[i], 0.0f);
+    out[c] = logit;
+  }
+}
+
+}  // namespace
+
+// Each width is compiled twice, for AVX2 with FMA and for the baseline x86-64; the first is
+// used where the CPU has both (checked once).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define HEADSTART_SCORER_FAST 1
+#define HEADSTART_TARGET_AVX2 __attribute__((target("avx2,fma")))
+#else
+#define HEADSTART_SCORER_FAST 0
+#define HEADSTART_TARGET_AVX2
+#endif
+
+using ScoreFn = void (*)(int, const float*, const float*, const float*, const float*, const float*,
+                         const float*, float, const std::int32_t*, const std::int32_t*,
+                         const float*, int, float*);
+
+#define HEADSTART_SCORER(NAME, TARGET, WIDTH)                                                  \
+  TARGET void NAME(int hidden, const float* a, const float* t, const float* c, const float* w, \
+                   const float* b, const float* l, float lb, const std::int32_t* agent,        \
+                   const std::int32_t* task, const float* features, int n, float* out) {       \
+    scoreCandidates<WIDTH>(hidden, a, t, c, w, b, l, lb, agent, task, features, n, out);       \
+  }
+namespace {
+HEADSTART_SCORER(score16, , 16)
+HEADSTART_SCORER(score32, , 32)
+HEADSTART_SCORER(score64, , 64)
+HEADSTART_SCORER(scoreAny, , 0)
+#if HEADSTART_SCORER_FAST
+HEADSTART_SCORER(score16Avx2, HEADSTART_TARGET_AVX2, 16)
+HEADSTART_SCORER(score32Avx2, HEADSTART_TARGET_AVX2, 32)
+HEADSTART_SCORER(score64Avx2, HEADSTART_TARGET_AVX2, 64)
+HEADSTART_SCORER(scoreAnyAvx2, HEADSTART_TARGET_AVX2, 0)
+#endif
+
+ScoreFn scorerFor(int hidden, bool vectorExtensions) {
+#if HEADSTART_SCORER_FAST
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (avx2 && vectorExtensions)
+    return hidden == 16   ? score16Avx2
+           : hidden == 32 ? score32Avx2
+           : hidden == 64 ? score64Avx2
+                          : scoreAnyAvx2;
+#else
+  (void)vectorExtensions;
+#endif
+  return hidden == 16 ? score16 : hidden == 32 ? score32 : hidden == 64 ? score64 : scoreAny;
+}
+}  // namespace
+#undef HEADSTART_SCORER
+
+void CandidateScorer::score(const std::int32_t* agent, const std::int32_t* task,
+                            const float* features, int n, float* out) const {
+  scorerFor(hidden_, vectorExtensions_)(hidden_, agent_.data(), task_.data(), candidateT_.data(),
+                                        hidden2T_.data(), hidden2B_.data(), logitW_.data(), logitB_,
+                                        agent, task, features, n, out);
+}
+
+namespace {
+
+// One rollout through the timing engine: the argmax at each step with a null generator,
+// else inverse-CDF sampling from the softmax at `temperature` with headstart's own
+// generator (so runs repeat everywhere), in double precision.
+std::vector<std::pair<int, int>> rolloutScored(const CandidateScorer& scorer,
+                                               const Instance& instance, Rng* rng,
+                                               double temperature) {
   TimingEngine engine(instance, OrderHandling::Respect);
   DecisionStep step;
   std::vector<std::pair<int, int>> decisions;
-  std::vector<std::int64_t> a, t;
+  decisions.reserve(static_cast<std::size_t>(instance.numTasks()));
+  std::vector<float> s;
+  std::vector<double> weight;
   while (engine.numScheduled() < instance.numTasks()) {
     decisionStep(instance, engine, step);
     // No reachable candidate: the rest stays unscheduled (the validator names the tasks).
     if (step.size() == 0) break;
+    const int n = step.size();
     int chosen = 0;
-    if (step.size() > 1) {
-      a.assign(step.agent.begin(), step.agent.end());
-      t.assign(step.task.begin(), step.task.end());
-      const torch::Tensor s =
-          net->score(enc, longTensor(a), longTensor(t),
-                     floatTensor(step.features, step.size(), kCandidateFeatures));
+    if (n > 1) {
+      s.resize(static_cast<std::size_t>(n));
+      scorer.score(step.agent.data(), step.task.data(), step.features.data(), n, s.data());
       if (!rng) {
-        chosen = static_cast<int>(s.argmax().item<std::int64_t>());
+        for (int c = 1; c < n; ++c)
+          if (s[c] > s[chosen]) chosen = c;  // the first of the highest
       } else {
-        // Inverse-CDF sampling with headstart's own generator, so runs repeat everywhere.
-        const torch::Tensor p = torch::softmax(s / temperature, 0).contiguous();
-        const float* pp = p.data_ptr<float>();
-        const double u = rng->uniform();
+        const double top = *std::max_element(s.begin(), s.end());
+        weight.resize(static_cast<std::size_t>(n));
+        double total = 0.0;
+        for (int c = 0; c < n; ++c)
+          total += weight[static_cast<std::size_t>(c)] =
+              std::exp((static_cast<double>(s[c]) - top) / temperature);
+        const double u = rng->uniform() * total;
         double acc = 0.0;
-        chosen = step.size() - 1;
-        for (int c = 0; c < step.size(); ++c) {
-          acc += pp[c];
+        chosen = n - 1;
+        for (int c = 0; c < n; ++c) {
+          acc += weight[static_cast<std::size_t>(c)];
           if (u < acc) {
             chosen = c;
             break;
@@ -287,6 +422,7 @@ std::vector<std::pair<int, int>> rolloutEncoded(PolicyNet& net, const Instance& 
   }
   return decisions;
 }
+
 }  // namespace
 
 Schedule replaySchedule(const Instance& instance,

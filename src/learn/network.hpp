@@ -6,7 +6,9 @@
 #include <torch/torch.h>
 
 #include <array>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "headstart/core/random.hpp"
 #include "headstart/learn/features.hpp"
@@ -72,6 +74,29 @@ struct PolicyNetImpl : torch::nn::Module {
       logit{nullptr};
 };
 TORCH_MODULE(PolicyNet);
+
+/// PolicyNetImpl::score for inference, in plain C++: the scorer's weights and one instance's
+/// encodings copied out of torch once, each candidate then scored in cache with no tensor
+/// made. At these sizes torch's cost per call and per intermediate tensor, not arithmetic,
+/// dominates a rollout; the logits agree with score()'s to float rounding (a test checks).
+class CandidateScorer {
+ public:
+  /// `vectorExtensions`: use the AVX2/FMA code where the CPU has it (false: the baseline
+  /// x86-64 code everywhere, for tests).
+  CandidateScorer(PolicyNet& net, const Encoded& enc, bool vectorExtensions = true);
+  /// The logits of n candidates: agent[c], task[c], features row c (kCandidateFeatures).
+  void score(const std::int32_t* agent, const std::int32_t* task, const float* features, int n,
+             float* out) const;
+
+ private:
+  int hidden_;
+  bool vectorExtensions_;
+  std::vector<float> agent_, task_;         // [A, H], [T, H] (the candidate bias in agent_)
+  std::vector<float> candidateT_;           // [F, H]: the candidate layer, transposed
+  std::vector<float> hidden2T_, hidden2B_;  // [H, H] transposed, [H]
+  std::vector<float> logitW_;               // [H]
+  float logitB_ = 0.0f;
+};
 
 /// A dispatch episode with its decisions, as tensors for one batched forward pass.
 struct Episode {
