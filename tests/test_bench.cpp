@@ -333,6 +333,15 @@ TEST(Bench, ResumeWithOtherSettingsIsRefusedAndTheFolderIsLocked) {
           .c_str());
   EXPECT_EQ(WEXITSTATUS(guided), 2);
   EXPECT_THAT(readFile((dir / "log3").string()), ::testing::HasSubstr("lns_guidance"));
+  // So is how the predictions are made; the folder's default is the one older folders had.
+  const int softmax = std::system(
+      (base + " --time-limit 5 --prediction softmax > " + (dir / "log4").string() + " 2>&1")
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(softmax), 2);
+  EXPECT_THAT(readFile((dir / "log4").string()),
+              ::testing::HasSubstr("prediction = \"rollouts\", not \"softmax\""));
+  EXPECT_EQ(std::system((base + " --time-limit 5 --prediction rollouts > /dev/null 2>&1").c_str()),
+            0);
   // A held lock refuses a second bench.
   const int fd = ::open((fs::path(out) / ".lock").c_str(), O_RDWR);
   ASSERT_GE(fd, 0);

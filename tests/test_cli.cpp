@@ -421,6 +421,18 @@ TEST(Cli, HostileOptionsAndOutputsAreBadInput) {
                 scratch("x.json").string())
                 .status,
             2);
+  // A prediction that samples nothing, given samples; an unknown way to predict.
+  const CliRun softSamples =
+      run("solve " + inst +
+          " --method lns --warm-start cedf --lns-guidance bcrl --prediction softmax "
+          "--prediction-samples 4 --out " +
+          scratch("x.json").string());
+  EXPECT_EQ(softSamples.status, 2) << softSamples.output;
+  EXPECT_THAT(softSamples.output, HasSubstr("--prediction-samples: not with --prediction softmax"));
+  EXPECT_EQ(run("solve " + inst + " --method lns --warm-start cedf --prediction sampled --out " +
+                scratch("x.json").string())
+                .status,
+            2);
   const CliRun expertCedf =
       run("expert --generate 1 --agents 2 --tasks 3 --method cedf --out " + scratch("ex").string());
   EXPECT_EQ(expertCedf.status, 2) << expertCedf.output;

@@ -717,6 +717,62 @@ TEST(Network, PredictedAssignmentsAreDistributionsOverAbleAgentsAndRepeat) {
                InputError);
 }
 
+TEST(Network, SoftmaxPredictionsAreDistributionsThatTheGreedyRolloutFollows) {
+  // predictSoftmax: for each task, the network's softmax over the agents it could go to at the
+  // step the greedy rollout dispatched it. Over a task's able agents it sums to 1, it repeats,
+  // and the greedy schedule gives each task the agent the prediction is surest of (the
+  // greedy choice is the highest score of its step, so the highest among that task's).
+  // Against the softmax of torch's scores, replayed step by step here.
+  const auto policy = GnnPolicy::load(findShippedModel("bcrl"));
+  learn::PolicyNet net = learn::loadModel(findShippedModel("bcrl"));
+  torch::NoGradGuard noGrad;
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(5, 2)); ++seed) {
+    const Instance inst =
+        generated(4 + static_cast<int>(seed), 8 + 4 * static_cast<int>(seed), 640 + seed);
+    const AssignmentPrediction p = policy->predictSoftmax(inst);
+    EXPECT_EQ(p.samples, 0);
+    ASSERT_EQ(p.probability.size(), static_cast<std::size_t>(inst.numAgents() * inst.numTasks()));
+    const Schedule greedy = policy->schedule(inst);
+    for (int k = 0; k < inst.numTasks(); ++k) {
+      double sum = 0.0;
+      for (int i = 0; i < inst.numAgents(); ++i) {
+        if (!inst.canDo(i, k)) {
+          EXPECT_EQ(p(i, k), 0.0) << "task " << k << " agent " << i;
+        }
+        EXPECT_GE(p(i, k), 0.0);
+        sum += p(i, k);
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-9) << "task " << k << " seed " << seed;
+      EXPECT_EQ(p.likeliestAgent(k), greedy.tasks[static_cast<std::size_t>(k)].agent)
+          << "task " << k << " seed " << seed;
+    }
+    EXPECT_EQ(policy->predictSoftmax(inst).probability, p.probability);
+    // The reference: torch's scores of the greedy rollout's steps, softmax over the
+    // dispatched task's candidates.
+    const learn::Encoded enc = net->encode(learn::toTensors(instanceGraph(inst)));
+    TimingEngine engine(inst, OrderHandling::Respect);
+    DecisionStep step;
+    while (engine.numScheduled() < inst.numTasks()) {
+      decisionStep(inst, engine, step);
+      std::vector<std::int64_t> a(step.agent.begin(), step.agent.end()),
+          t(step.task.begin(), step.task.end());
+      const torch::Tensor sc =
+          net->score(enc, torch::tensor(a), torch::tensor(t),
+                     torch::tensor(step.features).view({step.size(), kCandidateFeatures}));
+      const auto c = static_cast<std::size_t>(sc.argmax().item<std::int64_t>());
+      const int task = step.task[c];
+      const torch::Tensor mine = torch::tensor(t).eq(task);
+      const torch::Tensor soft = torch::softmax(sc.masked_select(mine).to(torch::kFloat64), 0);
+      int at = 0;
+      for (int j = 0; j < step.size(); ++j)
+        if (step.task[static_cast<std::size_t>(j)] == task)
+          EXPECT_NEAR(p(step.agent[static_cast<std::size_t>(j)], task), soft[at++].item<double>(),
+                      1e-4);
+      engine.append(step.agent[c], task);
+    }
+  }
+}
+
 TEST(Network, TheScorerOfRolloutsAgreesWithTheNetworksScore) {
   // The rollouts' scorer (plain C++, CandidateScorer) against the network's torch score() on
   // the candidates of random partial schedules: the shipped model and fresh networks of the

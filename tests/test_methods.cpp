@@ -736,7 +736,25 @@ TEST(Methods, LnsGuidedByALearnedPolicysPrediction) {
   if (r.headStart.contains("lns")) {
     ASSERT_TRUE(r.headStart.contains("guidance")) << r.headStart.dump();
     EXPECT_EQ(r.headStart["guidance"]["samples"], 4);
+    EXPECT_EQ(r.headStart["guidance"]["prediction"], "rollouts");
     EXPECT_EQ(r.headStart["lns"]["neighbourhoods"].back()["name"], "learned");
   }
+  // From the greedy rollout's softmax: recorded, and the guidance's confidence is the mean
+  // of the library's prediction.
+  c.prediction = "softmax";
+  const MethodResult soft = runMethod("lns", inst, c);
+  checkContract(inst, soft, "lns guided by bcrl's softmax");
+  if (soft.headStart.contains("lns")) {
+    ASSERT_TRUE(soft.headStart.contains("guidance")) << soft.headStart.dump();
+    EXPECT_EQ(soft.headStart["guidance"]["prediction"], "softmax");
+    EXPECT_EQ(soft.headStart["guidance"]["samples"], 0);
+    const AssignmentPrediction p = sharedModel(findShippedModel("bcrl"))->predictSoftmax(inst);
+    double mean = 0.0;
+    for (int k = 0; k < inst.numTasks(); ++k) mean += p.confidence(k) / inst.numTasks();
+    EXPECT_NEAR(soft.headStart["guidance"]["mean_confidence"].get<double>(), mean, 1e-12);
+  }
+  c.prediction = "sampled";
+  EXPECT_THAT([&] { runMethod("lns", inst, c); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("prediction \"sampled\"")));
 #endif
 }

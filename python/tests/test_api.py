@@ -99,6 +99,8 @@ def test_milp_proves_and_the_search_meets_it(small):
         hs.solve(small, method="lns+milp", warm_start="cedf", trust_region_share=1.5)
     with pytest.raises(ValueError, match="prediction samples"):
         hs.solve(small, method="lns", warm_start="cedf", prediction_samples=0)
+    with pytest.raises(ValueError, match="prediction"):
+        hs.solve(small, method="lns", warm_start="cedf", prediction="sampled")
     # The best of several rollouts of a learned policy, recorded; the same seed, the same one.
     best = hs.solve(small, method="bcrl", policy_rollouts=6, seed=3)
     assert best.rollouts["rollouts"] == 6 and 0 <= best.rollouts["chosen"] < 6

@@ -374,6 +374,7 @@ void requireSameSettings(const BenchOptions& options) {
   settings["proof_bounds"] = options.proofBounds;
   settings["lns_guidance"] = options.lnsGuidance;  // "" for none
   settings["trust_region"] = options.trustRegion;  // "" for none
+  settings["prediction"] = options.prediction;
   settings["policy_rollouts"] = options.policyRollouts;
   settings["policy_temperature"] = options.policyTemperature;
   settings["heuristic_temperature"] = options.heuristicTemperature;
@@ -388,6 +389,7 @@ void requireSameSettings(const BenchOptions& options) {
                        : key == "proof_preprocess"      ? json("on")
                        : key == "lns_guidance"          ? json("")
                        : key == "trust_region"          ? json("")
+                       : key == "prediction"            ? json("rollouts")
                        : key == "policy_rollouts"       ? json(1)
                        : key == "policy_temperature"    ? json(0.5)
                        : key == "heuristic_temperature" ? json(0.25)
@@ -557,6 +559,7 @@ int runBench(const BenchOptions& options) {
                                  : options.trustRegion.empty() ? std::string("bcrl")
                                                                : options.trustRegion;
             ctx.lnsGuidance = options.lnsGuidance;
+            ctx.prediction = options.prediction;
             ctx.trustRegion = !method.trustRegion           ? options.trustRegion
                               : options.trustRegion.empty() ? std::string("bcrl")
                                                             : options.trustRegion;

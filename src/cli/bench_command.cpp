@@ -79,6 +79,12 @@ Command addBench(CLI::App& app) {
                   "region around a learned policy's predicted assignment (bc, bcrl); a setting "
                   "of the folder")
       ->check(CLI::IsMember({"bc", "bcrl"}));
+  cmd->add_option("--prediction", o->bench.prediction,
+                  "how those learned predictions (--lns-guidance, --trust-region, +lprio) are "
+                  "made: rollouts (16 sampled) or softmax (the greedy rollout's); a setting of "
+                  "the folder")
+      ->check(CLI::IsMember({"rollouts", "softmax"}))
+      ->capture_default_str();
   addRegistered(
       cmd, "policy-rollouts", o->bench.policyRollouts,
       "the starts of bc, bcrl and cedf, seeded by the run's seed; a setting of the folder");

@@ -76,6 +76,7 @@ Command addSolve(CLI::App& app) {
            trustRegionDelta = MethodContext{}.trustRegionDelta,
            trustRegionSeconds = MethodContext{}.trustRegionSeconds;
     int guidanceSamples = MethodContext{}.guidanceSamples;
+    std::string prediction = MethodContext{}.prediction;
     int policyRollouts = MethodContext{}.policyRollouts;
     double policyTemperature = MethodContext{}.policyTemperature,
            heuristicTemperature = MethodContext{}.heuristicTemperature;
@@ -165,6 +166,12 @@ Command addSolve(CLI::App& app) {
                   "--trust-region and --proof-branching bc|bcrl; their time counts)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
+  cmd->add_option("--prediction", o->prediction,
+                  "how that predicted assignment is made: rollouts (the shares of "
+                  "--prediction-samples sampled rollouts) or softmax (the network's softmax over "
+                  "each task's agents in the greedy rollout: one rollout, no sampling)")
+      ->check(CLI::IsMember({"rollouts", "softmax"}))
+      ->capture_default_str();
   addRegistered(cmd, "policy-rollouts", o->policyRollouts,
                 "as --method or --warm-start (bc, bcrl, cedf), seeded by --lns-seed");
   addRegistered(cmd, "policy-temperature", o->policyTemperature);
@@ -217,6 +224,9 @@ Command addSolve(CLI::App& app) {
     ctx.firstFeasible = o->firstFeasible;
     ctx.lnsGuidance = o->lnsGuidance;
     ctx.guidanceSamples = o->guidanceSamples;
+    ctx.prediction = o->prediction;
+    if (o->prediction == "softmax" && cmd->count("--prediction-samples") > 0)
+      throw InputError("--prediction-samples: not with --prediction softmax (it samples nothing)");
     ctx.policyRollouts = o->policyRollouts;
     ctx.policyTemperature = o->policyTemperature;
     ctx.heuristicTemperature = o->heuristicTemperature;

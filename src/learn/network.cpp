@@ -222,8 +222,19 @@ EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep) {
 namespace {
 std::vector<std::pair<int, int>> rolloutScored(const CandidateScorer& scorer,
                                                const Instance& instance, Rng* rng,
-                                               double temperature);
+                                               double temperature,
+                                               std::vector<double>* shares = nullptr);
 }  // namespace
+
+std::vector<double> softmaxAssignments(PolicyNet& net, const Instance& instance) {
+  torch::NoGradGuard noGrad;
+  const CandidateScorer scorer(net, net->encode(toTensors(instanceGraph(instance))));
+  std::vector<double> shares(static_cast<std::size_t>(instance.numAgents()) *
+                                 static_cast<std::size_t>(instance.numTasks()),
+                             0.0);
+  rolloutScored(scorer, instance, nullptr, 1.0, &shares);
+  return shares;
+}
 
 std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
                                          double temperature) {
@@ -376,10 +387,12 @@ namespace {
 
 // One rollout through the timing engine: the argmax at each step with a null generator,
 // else inverse-CDF sampling from the softmax at `temperature` with headstart's own
-// generator (so runs repeat everywhere), in double precision.
+// generator (so runs repeat everywhere), in double precision. `shares` (agents x tasks),
+// when given, receives for each task dispatched the softmax (temperature 1, as trained)
+// over its candidates at that step: the network's probability of each agent for it.
 std::vector<std::pair<int, int>> rolloutScored(const CandidateScorer& scorer,
                                                const Instance& instance, Rng* rng,
-                                               double temperature) {
+                                               double temperature, std::vector<double>* shares) {
   TimingEngine engine(instance, OrderHandling::Respect);
   DecisionStep step;
   std::vector<std::pair<int, int>> decisions;
@@ -415,6 +428,26 @@ std::vector<std::pair<int, int>> rolloutScored(const CandidateScorer& scorer,
             break;
           }
         }
+      }
+    }
+    if (shares) {
+      const int task = step.task[chosen];
+      const auto at = [&](int c) {
+        return static_cast<std::size_t>(step.agent[c]) *
+                   static_cast<std::size_t>(instance.numTasks()) +
+               static_cast<std::size_t>(task);
+      };
+      if (n == 1) {
+        (*shares)[at(0)] = 1.0;
+      } else {
+        double top = -std::numeric_limits<double>::infinity(), total = 0.0;
+        for (int c = 0; c < n; ++c)
+          if (step.task[c] == task) top = std::max(top, static_cast<double>(s[c]));
+        for (int c = 0; c < n; ++c)
+          if (step.task[c] == task) total += std::exp(static_cast<double>(s[c]) - top);
+        for (int c = 0; c < n; ++c)
+          if (step.task[c] == task)
+            (*shares)[at(c)] = std::exp(static_cast<double>(s[c]) - top) / total;
       }
     }
     decisions.emplace_back(step.agent[chosen], step.task[chosen]);
@@ -711,6 +744,15 @@ AssignmentPrediction GnnPolicy::predictAssignments(const Instance& instance, int
   p.probability.assign(static_cast<std::size_t>(A) * T, 0.0);
   for (const auto& decisions : learn::rollouts(impl_->net, instance, samples, seed, temperature))
     for (const auto& [agent, task] : decisions) p.probability[agent * T + task] += 1.0 / samples;
+  return p;
+}
+
+AssignmentPrediction GnnPolicy::predictSoftmax(const Instance& instance) const {
+  AssignmentPrediction p;
+  p.numAgents = instance.numAgents();
+  p.numTasks = instance.numTasks();
+  p.samples = 0;
+  p.probability = learn::softmaxAssignments(impl_->net, instance);
   return p;
 }
 

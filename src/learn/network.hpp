@@ -130,6 +130,10 @@ std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Ins
 std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
                                          double temperature = 1.0);
 
+/// The greedy rollout's softmax (temperature 1) over each task's candidates at the step it
+/// was dispatched, agents x tasks, row-major; a task never dispatched has none.
+std::vector<double> softmaxAssignments(PolicyNet& net, const Instance& instance);
+
 /// The schedule the timing engine builds from dispatch decisions.
 Schedule replaySchedule(const Instance& instance,
                         const std::vector<std::pair<int, int>>& decisions);

@@ -35,6 +35,9 @@ AssignmentPrediction GnnPolicy::predictAssignments(const Instance&, int, std::ui
                                                    double) const {
   noTorch();
 }
+AssignmentPrediction GnnPolicy::predictSoftmax(const Instance&) const {
+  noTorch();
+}
 BestRollout GnnPolicy::bestRollout(const Instance&, int, std::uint64_t, double) const {
   noTorch();
 }

@@ -35,6 +35,15 @@ double justAbove(double ms) {
 
 using Clock = std::chrono::steady_clock;
 
+// A learned policy's predicted assignment, made as ctx.prediction says.
+AssignmentPrediction predictionOf(const std::string& model, const Instance& instance,
+                                  const MethodContext& ctx) {
+  const auto policy = sharedModel(model);
+  return ctx.prediction == "softmax"
+             ? policy->predictSoftmax(instance)
+             : policy->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
+}
+
 const std::vector<MethodInfo> kMethods = {
     {"edf", MethodKind::Constructive,
      "earliest deadline first, to the agent that finishes first (ignores order constraints)",
@@ -277,15 +286,15 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
     const std::string model = !ctx.model.empty() && ctx.startMethod == ctx.lnsGuidance
                                   ? ctx.model
                                   : findShippedModel(ctx.lnsGuidance);
-    const AssignmentPrediction pred =
-        sharedModel(model)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
+    const AssignmentPrediction pred = predictionOf(model, instance, ctx);
     lo.learned = predictedNeighbourhood(pred.probability, pred.numAgents, pred.numTasks);
     double meanConfidence = 0.0;
     for (int k = 0; k < instance.numTasks(); ++k)
       meanConfidence += pred.confidence(k) / instance.numTasks();
     r.headStart["guidance"] = {{"policy", ctx.lnsGuidance},
                                {"model", std::filesystem::path(model).filename().string()},
-                               {"samples", ctx.guidanceSamples},
+                               {"prediction", ctx.prediction},
+                               {"samples", pred.samples},
                                {"mean_confidence", meanConfidence},
                                {"seconds", clock() - before}};
     lo.timeLimitSeconds = std::max(0.0, lo.timeLimitSeconds - (clock() - before));
@@ -492,6 +501,7 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   if (pipeline && ctx.proofBranching != "off") {
     const double begin = clock();
     nlohmann::json info = {{"source", ctx.proofBranching}};
+    if (ctx.proofBranching != "start") info["prediction"] = ctx.prediction;
     if (ctx.proofBranching == "start" && r.usedStart) {
       for (int k = 0; k < instance.numTasks(); ++k)
         o.assignmentHints.push_back({r.usedStart->tasks[k].agent, k, 1, 1});
@@ -499,8 +509,7 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
       const std::string file = !ctx.model.empty() && ctx.startMethod == ctx.proofBranching
                                    ? ctx.model
                                    : findShippedModel(ctx.proofBranching);
-      const AssignmentPrediction pred =
-          sharedModel(file)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
+      const AssignmentPrediction pred = predictionOf(file, instance, ctx);
       std::vector<int> tasks(pred.numTasks);
       std::iota(tasks.begin(), tasks.end(), 0);
       std::stable_sort(tasks.begin(), tasks.end(),
@@ -625,8 +634,7 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
   const std::string model = !ctx.model.empty() && ctx.startMethod == ctx.trustRegion
                                 ? ctx.model
                                 : findShippedModel(ctx.trustRegion);
-  const AssignmentPrediction pred =
-      sharedModel(model)->predictAssignments(instance, ctx.guidanceSamples, ctx.seed);
+  const AssignmentPrediction pred = predictionOf(model, instance, ctx);
   // On the model the polished start bounds, as the proof does (the same margin, so that the
   // start stays in it): with the bounds on, every latest finish is at most its makespan.
   const double bound =
@@ -660,6 +668,7 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
   nlohmann::json info = {
       {"policy", ctx.trustRegion},
       {"model", std::filesystem::path(model).filename().string()},
+      {"prediction", ctx.prediction},
       {"tasks", region.tasks.size()},
       {"delta", region.delta},
       {"start_inside", start.has_value()},
@@ -911,6 +920,9 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
   if (context.guidanceSamples < 1)
     throw InputError(fmt::format("method {}: prediction samples {} (at least 1)", name,
                                  context.guidanceSamples));
+  if (context.prediction != "rollouts" && context.prediction != "softmax")
+    throw InputError(fmt::format("method {}: prediction \"{}\" (rollouts or softmax)", name,
+                                 context.prediction));
   MethodResult r;
   switch (info->kind) {
     case MethodKind::Constructive:

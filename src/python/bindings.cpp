@@ -233,7 +233,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                const std::string& trustRegion, const std::string& proofBounds,
                const std::string& proofBranching, int predictionSamples, double trustRegionShare,
                double trustRegionDelta, int policyRollouts, double policyTemperature,
-               double heuristicTemperature) {
+               double heuristicTemperature, const std::string& prediction) {
   const Instance& inst = requireTravel(instance);
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
@@ -266,6 +266,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   ctx.proofBounds = proofBounds;
   ctx.proofBranching = proofBranching;
   ctx.guidanceSamples = predictionSamples;
+  ctx.prediction = prediction;
   ctx.trustRegionShare = trustRegionShare;
   ctx.trustRegionDelta = trustRegionDelta;
   ctx.policyRollouts = policyRollouts;
@@ -674,6 +675,7 @@ PYBIND11_MODULE(_headstart, m) {
         py::arg("prediction_samples") = 16, py::arg("trust_region_share") = 0.6,
         py::arg("trust_region_delta") = 0.1, py::arg("policy_rollouts") = 1,
         py::arg("policy_temperature") = 0.5, py::arg("heuristic_temperature") = 0.25,
+        py::arg("prediction") = "rollouts",
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
@@ -687,7 +689,9 @@ PYBIND11_MODULE(_headstart, m) {
         "model tightened by the polished start's makespan; proof_branching ('off', 'start', "
         "'bc', 'bcrl'): CBC's branching priorities from the start or a policy's prediction; "
         "prediction_samples: the rollouts of that prediction (and of lns_guidance's, "
-        "trust_region's); trust_region_share, trust_region_delta: the share of the tasks "
+        "trust_region's); prediction: 'rollouts' (the shares of those sampled rollouts) or "
+        "'softmax' (the network's softmax over each task's agents in the greedy rollout: one "
+        "rollout, no sampling); trust_region_share, trust_region_delta: the share of the tasks "
         "that keep the predicted agent, and how many of those may change it. "
         "policy_rollouts (bc, bcrl, cedf as the method or the start): the best of the greedy "
         "schedule and policy_rollouts - 1 sampled at policy_temperature (cedf: "

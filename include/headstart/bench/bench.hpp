@@ -88,6 +88,9 @@ struct BenchOptions {
   /// policy (MethodContext::trustRegion; empty: none). A setting of the folder, like
   /// lnsGuidance.
   std::string trustRegion;
+  /// How those learned predictions are made (MethodContext::prediction: "rollouts" or
+  /// "softmax"). A setting of the folder.
+  std::string prediction = "rollouts";
   /// The starts of learned methods and cedf: the best of this many rollouts
   /// (MethodContext::policyRollouts; 1: the greedy one, the paper's), sampled at
   /// policyTemperature (learned) or heuristicTemperature (cedf), seeded by the run's seed. A

@@ -14,8 +14,10 @@
 namespace headstart {
 
 /// A policy's predicted assignment: for each (agent, task), the share of sampled rollouts
-/// that give the task to the agent. Over a task's able agents the shares sum to 1 (a task no
-/// rollout could place has none). Their agreement is a free confidence score.
+/// that give the task to the agent (predictAssignments), or the network's softmax over the
+/// task's agents in the greedy rollout (predictSoftmax, samples = 0). Over a task's able
+/// agents the shares sum to 1 (a task no rollout could place has none). Their agreement is a
+/// free confidence score.
 struct AssignmentPrediction {
   int numAgents = 0, numTasks = 0, samples = 0;
   std::vector<double> probability;  ///< row-major agents x tasks
@@ -51,6 +53,10 @@ class GnnPolicy : public Policy {
   /// encoded once: the same seed gives the same prediction.
   AssignmentPrediction predictAssignments(const Instance& instance, int samples, std::uint64_t seed,
                                           double temperature = 1.0) const;
+  /// From the greedy rollout alone, no sampling: for each task, the network's softmax over
+  /// the agents it could go to at the step the rollout dispatched it (samples = 0). Costs one
+  /// rollout; the same instance gives the same prediction.
+  AssignmentPrediction predictSoftmax(const Instance& instance) const;
   /// The greedy rollout and `rollouts - 1` sampled at `temperature` (sample s seeded
   /// seed + s - 1), the graph encoded once; the best by the validator: a feasible one with the
   /// smallest makespan, else the one of least violationShare (then makespan); ties go to the

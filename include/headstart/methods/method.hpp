@@ -128,6 +128,10 @@ struct MethodContext {
   /// (predictedNeighbourhood), beside the random and structured ones.
   std::string lnsGuidance;
   int guidanceSamples = 16;
+  /// How the learned predictions (LNS guidance, trust region, branching) are made:
+  /// "rollouts", the shares of guidanceSamples sampled rollouts; "softmax", the network's
+  /// softmax over each task's agents in the greedy rollout (one rollout, no sampling).
+  std::string prediction = "rollouts";
   /// Pipelines: predict-and-search before the proof (Han et al., ICLR 2023) with a learned
   /// policy ("bc", "bcrl"; empty: none). From its predicted assignment (guidanceSamples
   /// rollouts) the trustRegionShare of the tasks it is surest of keep their predicted agent,
