@@ -12,6 +12,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -83,6 +84,20 @@ TEST(Bench, ParsesMethods) {
   EXPECT_EQ(lns->stage, "lns");
   EXPECT_EQ(lns->label(), "bcrl+lns");
   EXPECT_EQ(parseBenchMethod("cedf+repair:assignment")->label(), "cedf+repair:assignment");
+  // The best of N rollouts of a start that rolls out, whatever the folder's setting.
+  const auto rolled = parseBenchMethod("cedf@1024+lns+pas");
+  ASSERT_TRUE(rolled);
+  EXPECT_EQ(rolled->name, "cedf");
+  EXPECT_EQ(rolled->rollouts, 1024);
+  EXPECT_EQ(rolled->stage, "lns");
+  EXPECT_TRUE(rolled->trustRegion);
+  EXPECT_EQ(rolled->label(), "cedf@1024+lns+pas");
+  EXPECT_EQ(parseBenchMethod("bcrl@16")->label(), "bcrl@16");
+  EXPECT_EQ(parseBenchMethod("bc@1+repair:assignment")->label(), "bc@1+repair:assignment");
+  EXPECT_EQ(lns->rollouts, 0);
+  for (const char* bad : {"edf@4+lns", "oracle@2", "baseline@3", "cedf@0+lns", "cedf@+lns",
+                          "cedf@10001", "cedf@016", "cedf@4x+lns", "cedf@-4", "bcrl@99999999999"})
+    EXPECT_FALSE(parseBenchMethod(bad)) << bad;
   EXPECT_FALSE(parseBenchMethod("baseline+lns"));
   EXPECT_FALSE(parseBenchMethod("edf+polish"));
   EXPECT_FALSE(parseBenchMethod("nonsense+lns"));
@@ -309,6 +324,36 @@ TEST(Bench, WorkerProcessesGiveTheSameRunsAsOneProcess) {
     EXPECT_EQ(e.path().filename().string().rfind("runs.rank", 0), std::string::npos)
         << "shard left behind";
   EXPECT_EQ(runBench(two), 0) << "a finished bench has nothing left to run";
+}
+
+// "@N" gives one start the best of N rollouts whatever the folder's policy_rollouts, so one
+// folder compares starts given different numbers of tries; each run records what it used.
+TEST(Bench, PerMethodRolloutsShareAFolder) {
+  const fs::path dir = scratch("rollouts");
+  BenchOptions o = options(tinyInstances(dir, 2), dir / "out");
+  o.methods.clear();
+  for (const char* m : {"cedf+lns", "cedf@8+lns", "cedf@1+lns"})
+    o.methods.push_back(*parseBenchMethod(m));
+  o.formulations = {Formulation::Strong};
+  o.runs = 1;
+  o.policyRollouts = 4;
+  o.headStartSeconds = 0.2;
+  ASSERT_EQ(runBench(o), 2 * 3);  // the runs made
+  std::map<std::string, int> seen;
+  for (const auto& r : readRuns((dir / "out" / "runs.jsonl").string())) {
+    const std::string m = r.at("method").get<std::string>();
+    ++seen[m];
+    const int expected = m == "cedf+lns" ? 4 : m == "cedf@8+lns" ? 8 : 1;
+    if (expected == 1) {
+      EXPECT_FALSE(r.contains("start_rollouts")) << r.dump();
+    } else {
+      ASSERT_TRUE(r.contains("start_rollouts")) << r.dump();
+      EXPECT_EQ(r.at("start_rollouts").at("rollouts").get<int>(), expected) << m;
+      EXPECT_EQ(r.at("start_rollouts").at("policy").get<std::string>(), "cedf");
+    }
+  }
+  EXPECT_EQ(seen,
+            (std::map<std::string, int>{{"cedf+lns", 2}, {"cedf@8+lns", 2}, {"cedf@1+lns", 2}}));
 }
 
 // A folder resumes only with the settings its runs were made with, and one bench at a time

@@ -45,7 +45,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string BenchMethod::label() const {
-  const std::string base = (stage.empty() ? name : name + "+" + stage) +
+  const std::string start = rollouts > 0 ? name + "@" + std::to_string(rollouts) : name;
+  const std::string base = (stage.empty() ? start : start + "+" + stage) +
                            (trustRegion ? "+pas" : "") + (proofBounds ? "+bounds" : "") +
                            (localBranching ? "+local" : "") +
                            (branching.empty() ? "" : "+" + branching);
@@ -85,6 +86,16 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     const auto pipeline = findMethod(m.stage + "+milp");
     if (!pipeline || pipeline->kind != MethodKind::Pipeline) return std::nullopt;
     if (m.name == "baseline") return std::nullopt;
+  }
+  if (const auto at = m.name.find('@'); at != std::string::npos) {
+    // "@N": digits only, 1 to 10000, on a start that rolls out.
+    const std::string digits = m.name.substr(at + 1);
+    m.name.resize(at);
+    if (digits.empty() || digits.size() > 5 || digits.front() == '0' ||
+        digits.find_first_not_of("0123456789") != std::string::npos || !rollsOut(m.name))
+      return std::nullopt;
+    m.rollouts = std::stoi(digits);
+    if (m.rollouts > 10000) return std::nullopt;
   }
   if (m.name == "baseline") return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
   const auto info = findMethod(m.name);
@@ -570,11 +581,11 @@ int runBench(const BenchOptions& options) {
               ctx.start = ref.schedule;
               ctx.startName = "oracle";
             } else if (method.name != "baseline") {
-              ctx.policyRollouts = options.policyRollouts;
+              ctx.policyRollouts = method.rollouts > 0 ? method.rollouts : options.policyRollouts;
               ctx.policyTemperature = options.policyTemperature;
               ctx.heuristicTemperature = options.heuristicTemperature;
               ctx.model = options.models.count(method.name) ? options.models.at(method.name) : "";
-              ctx.start = options.policyRollouts > 1 && rollsOut(method.name)
+              ctx.start = ctx.policyRollouts > 1 && rollsOut(method.name)
                               ? constructiveSchedule(method.name, inst, ctx, &rollouts)
                               : policies.at(method.name)->schedule(inst);
               ctx.startName = method.name;

@@ -45,6 +45,8 @@ Command addBench(CLI::App& app) {
                       " (a constructive method's start); START+repair (the start made feasible by "
                       "sub-MILPs) and START+lns (repaired, then --head-start-time s of "
                       "large-neighbourhood search) before the proof, e.g. bcrl+lns; "
+                      "START@N (cedf, bc, bcrl) for the best of N rollouts whatever "
+                      "--policy-rollouts (e.g. cedf@1024+lns); "
                       "add :assignment for an assignment-only start (e.g. cedf:assignment)")
       ->capture_default_str();
   cmd->add_option("--model", o->models,

@@ -17,6 +17,10 @@ namespace headstart {
 /// solution (the most any warm start can give); the others from their own schedule.
 struct BenchMethod {
   std::string name;  ///< baseline, oracle, edf, cedf, bc, bcrl
+  /// "@N" after the name of a start that rolls out (cedf, bc, bcrl): the best of N rollouts
+  /// (MethodContext::policyRollouts), whatever the folder's policy_rollouts; 0: the folder's.
+  /// So one folder compares, say, cedf@1024+lns with bcrl@16+lns.
+  int rollouts = 0;
   WarmStartMode mode = WarmStartMode::Full;
   /// The head start between the policy and the proof: "" (the raw start, the paper's
   /// experiment), "repair" (made feasible by sub-MILPs) or "lns" (repaired, then polished by
@@ -40,7 +44,7 @@ struct BenchMethod {
   /// assignment-only starts.
   std::string label() const;
 };
-/// Parses "edf", "cedf:assignment", "bcrl+lns", "cedf+repair", "cedf+lns+pas",
+/// Parses "edf", "cedf:assignment", "bcrl+lns", "bcrl@16+lns", "cedf+repair", "cedf+lns+pas",
 /// "bcrl+lns+pas+bounds", "bcrl+lns+bounds+local", "bcrl+lns+lprio", "oracle",
 /// "baseline"; nullopt for unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
