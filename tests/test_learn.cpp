@@ -764,10 +764,11 @@ TEST(Network, SoftmaxPredictionsAreDistributionsThatTheGreedyRolloutFollows) {
       const torch::Tensor mine = torch::tensor(t).eq(task);
       const torch::Tensor soft = torch::softmax(sc.masked_select(mine).to(torch::kFloat64), 0);
       int at = 0;
-      for (int j = 0; j < step.size(); ++j)
-        if (step.task[static_cast<std::size_t>(j)] == task)
-          EXPECT_NEAR(p(step.agent[static_cast<std::size_t>(j)], task), soft[at++].item<double>(),
-                      1e-4);
+      for (int j = 0; j < step.size(); ++j) {
+        if (step.task[static_cast<std::size_t>(j)] != task) continue;
+        EXPECT_NEAR(p(step.agent[static_cast<std::size_t>(j)], task), soft[at++].item<double>(),
+                    1e-4);
+      }
       engine.append(step.agent[c], task);
     }
   }
