@@ -137,7 +137,7 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
       }
       if (m.kind == MethodKind::Pipeline) {
         EXPECT_TRUE(r.headStart.contains("repair")) << what;
-        EXPECT_EQ(r.headStart.contains("lns"), m.name == "lns+milp") << what;
+        EXPECT_EQ(r.headStart.contains("lns"), m.name == "lns+milp" || m.name == "auto") << what;
         EXPECT_LE(r.headStartSeconds, r.seconds) << what;
       }
     }
@@ -757,4 +757,90 @@ TEST(Methods, LnsGuidedByALearnedPolicysPrediction) {
   EXPECT_THAT([&] { runMethod("lns", inst, c); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("prediction \"sampled\"")));
 #endif
+}
+
+TEST(Methods, SearchEndsAtOnceOnAnInstanceBoundPropagationProvesInfeasible) {
+  // t2 cannot start before 50 s and must precede t0 by 90 s of waiting, while t0 is due by
+  // 100 s: each window alone is fine, together they are impossible.
+  InstanceData d = test::smallSite();
+  d.tasks[2].releaseSeconds = 50;
+  d.order.push_back({2, 0, 90.0});
+  const Instance inst = test::plannedSmall(d);
+  const std::string why = boundPropagationInfeasibility(inst);
+  ASSERT_THAT(why, HasSubstr("\"t"));
+  MethodContext c = context();
+  c.timeLimitSeconds = 30;
+  c.lnsIterations = 0;  // were it not caught, lns would search the whole budget
+  for (const std::string m : {"repair", "lns", "repair+milp", "lns+milp", "auto"}) {
+    const MethodResult r = runMethod(m, inst, c);
+    EXPECT_EQ(r.status, SolveStatus::Infeasible) << m << ": " << r.message;
+    EXPECT_EQ(r.stopReason, "infeasible") << m;
+    EXPECT_THAT(r.message, HasSubstr(why)) << m;
+    EXPECT_FALSE(r.schedule) << m;
+    EXPECT_LT(r.seconds, 3.0) << m;
+  }
+  // The full MILP agrees (its own model's propagation, then CBC).
+  EXPECT_EQ(runMethod("milp", inst, c).status, SolveStatus::Infeasible);
+  // And an instance it does not prove infeasible is not called so.
+  EXPECT_EQ(boundPropagationInfeasibility(test::plannedSmall()), "");
+}
+
+TEST(Methods, AutoChoosesItsPlanByTheSizeOfTheFullMilp) {
+  const Instance small = generateInstance(test::paramsOfSize(10, 20), 11);
+  const AutoPlan p = autoPlan(small, context());
+  EXPECT_EQ(p.method, "lns+milp");
+  EXPECT_EQ(p.startMethod, "cedf");
+  EXPECT_EQ(p.policyRollouts, 1024);
+  EXPECT_DOUBLE_EQ(p.sequencingColumns, 10.0 * 20 * 20);
+  EXPECT_THAT(p.reason, HasSubstr("10 x 20"));
+  // Just above the threshold (10 x 45: 20,250 columns) the search has the whole budget.
+  GeneratorParams big = test::paramsOfSize(10, 45);
+  const Instance large = generateInstance(big, 12);
+  ASSERT_GT(10.0 * 45 * 45, kAutoProofColumns);
+  const AutoPlan q = autoPlan(large, context());
+  EXPECT_EQ(q.method, "lns");
+  EXPECT_TRUE(q.startMethod == "bcrl" || q.startMethod == "cedf") << q.startMethod;
+  EXPECT_THAT(q.reason, HasSubstr("whole budget"));
+  // A start of the user's own is kept; another objective is the full MILP's.
+  MethodContext own = context();
+  own.startMethod = "edf";
+  EXPECT_EQ(autoPlan(large, own).startMethod, "");
+  MethodContext onTime = context();
+  onTime.milp.objective = MilpObjective::OnTime;
+  EXPECT_EQ(autoPlan(small, onTime).method, "milp");
+  // Run, it records the plan and keeps the contract.
+  MethodContext c = context();
+  c.timeLimitSeconds = 20;
+  const MethodResult r = runMethod("auto", small, c);
+  checkContract(small, r, "auto 10 x 20");
+  EXPECT_EQ(r.method, "auto");
+  EXPECT_EQ(r.plan.value("method", ""), "lns+milp");
+  EXPECT_EQ(r.status, SolveStatus::Optimal) << r.message;
+  EXPECT_FALSE(r.bestStage.empty());
+}
+
+TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
+  // A start with every task on the first agent, all at once, and repair given 10 ms: the
+  // sub-MILPs it needs cannot run in that time; the search goes on from other starts (each
+  // with a quarter of what is left) and ends with a feasible schedule.
+  GeneratorParams p = test::paramsOfSize(8, 30);
+  p.deadlineSlack = 0.1;
+  const Instance inst = generateInstance(p, 77);
+  Schedule bad;
+  for (int k = 0; k < inst.numTasks(); ++k) {
+    int agent = 0;
+    while (!inst.canDo(agent, k)) ++agent;
+    bad.tasks.push_back({agent, 0.0, inst.duration(agent, k)});
+  }
+  ASSERT_FALSE(validateSchedule(inst, bad).feasible);
+  MethodContext c = context();
+  c.start = bad;
+  c.repairSeconds = 0.01;
+  c.timeLimitSeconds = 20;
+  const MethodResult r = runMethod("repair", inst, c);
+  checkContract(inst, r, "repair with restarts");
+  ASSERT_TRUE(r.headStart.contains("restarts")) << r.message;
+  EXPECT_TRUE(r.feasible) << r.headStart.dump();
+  EXPECT_NE(r.startSource, "given");
+  EXPECT_GE(r.headStart["restarts"].size(), 1u);
 }

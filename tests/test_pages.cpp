@@ -242,3 +242,40 @@ TEST(Pages, ThePaletteStaysDistinctPastTenColours) {
     EXPECT_LE(v, 1.0);
   }
 }
+
+TEST(Pages, TheViewerDrawsWhateverTheNamesHold) {
+  // A schedule label, a task id and the title holding what would end or restart a script
+  // element ("<!--<script>" made the parser swallow the rest of the page): the page still
+  // draws, and shows the names as text.
+  if (!haveChromium()) GTEST_SKIP() << "chromium is not installed (scripts/install-deps.sh)";
+  const fs::path inst = scratch("site.json"), sched = scratch("cedf.json"),
+                 page = scratch("view.html");
+  ASSERT_EQ(cli("generate --agents 3 --tasks 6 --seed 5 --out " + inst.string()).status, 0);
+  nlohmann::json site = nlohmann::json::parse(headstart::readFile(inst.string()));
+  const std::string hostile = "<!--<script>x</script><!--";
+  const std::string old = site["tasks"][0]["id"].get<std::string>();
+  site["tasks"][0]["id"] = hostile;
+  for (auto& oc : site["order"])
+    for (const char* end : {"before", "after"})
+      if (oc.contains(end) && oc[end] == old) oc[end] = hostile;
+  if (site.contains("witness")) site.erase("witness");
+  headstart::writeFileAtomic(inst.string(), site.dump());
+  ASSERT_EQ(cli("solve " + inst.string() + " --method cedf --out " + sched.string()).status, 0);
+  nlohmann::json doc = nlohmann::json::parse(headstart::readFile(sched.string()));
+  doc["method"] = "<!--<script>label";
+  headstart::writeFileAtomic(sched.string(), doc.dump());
+  const Ran r = cli("view " + inst.string() + " " + sched.string() + " --title '</script><!--' --out " +
+                    page.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string html = headstart::readFile(page.string());
+  const auto data = html.find("headstart-data");
+  ASSERT_NE(data, std::string::npos);
+  EXPECT_EQ(html.find("<!--<script>", data), std::string::npos) << "raw markup in the data";
+  const Page p = load(page);
+  ASSERT_FALSE(p.dom.empty()) << p.console;
+  EXPECT_EQ(consoleErrors(p.console), "");
+  EXPECT_EQ(attribute(p.dom, "body", "data-error"), "");
+  EXPECT_EQ(attribute(p.dom, "body", "data-ready"), "yes");
+  EXPECT_EQ(count(p.dom, "class=\"task-bar\""), 6u);
+  EXPECT_THAT(p.dom, HasSubstr("&lt;!--&lt;script&gt;label"));
+}

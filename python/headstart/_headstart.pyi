@@ -113,8 +113,8 @@ def generate(agents: int = 10, tasks: int = 20, seed: int = 1, obstacles: int = 
              site_width: float = 100.0, site_height: float = 100.0) -> Instance: ...
 def methods() -> list[dict]: ...
 def import_instance(source: Union[str, dict], name: str = "") -> Instance: ...
-def solve(instance: Instance, method: str = "lns",
-          warm_start: Union[None, str, ScheduleData, Policy] = None, time_limit: float = 10.0,
+def solve(instance: Instance, method: str = "auto",
+          warm_start: Union[None, str, ScheduleData, Policy] = None, time_limit: float = 60.0,
           seed: int = 1, solver_seed: int = 1, solver: str = "cbc", formulation: str = "strong",
           head_start_time: float = 1.0, hand_off: str = "start", proof_preprocess: str = "auto",
           repair_time: float = 30.0, lns_iterations: int = 0, model: str = "",

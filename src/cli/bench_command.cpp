@@ -124,6 +124,9 @@ Command addBench(CLI::App& app) {
     }
     if (o->source.generate == 0 && o->source.dir.empty())
       throw InputError("bench: give --instances DIR, --generate N or --preset NAME");
+    if (o->out == "-")
+      throw InputError("--out: - is standard output, but bench writes a folder (runs.jsonl, "
+                       "summary.md, the report): name a folder");
     b.outDir = o->out;
     for (const auto& m : splitList(o->methods)) {
       const auto method = parseBenchMethod(m);

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -76,10 +78,32 @@ void refuseBadNumbers(const CLI::App& app) {
   for (const CLI::Option* opt : app.get_options()) {
     const std::string type = opt->get_type_name();
     // CLI11 reads "-1" into an unsigned option as 2^64 - 1.
-    if (type.rfind("UINT", 0) == 0)
+    // CLI11 reads "-1" into an unsigned option as 2^64 - 1, and a number past 2^64 - 1 as
+    // 2^64 - 1 too (strtoull saturates); the same goes for the signed integers' ends.
+    const bool isUnsigned = type.rfind("UINT", 0) == 0;
+    if (isUnsigned)
       for (const std::string& text : opt->results())
         if (text.find('-') != std::string::npos)
           throw InputError(opt->get_name() + ": " + text + " must not be negative");
+    if (isUnsigned || type.rfind("INT", 0) == 0)
+      for (const std::string& text : opt->results()) {
+        const char* b = text.data() + (!text.empty() && text[0] == '+' ? 1 : 0);
+        const char* e = text.data() + text.size();
+        if (b == e || (*b != '-' && !std::isdigit(static_cast<unsigned char>(*b)))) continue;
+        bool overflow = false;
+        if (isUnsigned) {
+          std::uint64_t v = 0;
+          overflow = std::from_chars(b, e, v).ec == std::errc::result_out_of_range;
+        } else {
+          long long v = 0;
+          overflow = std::from_chars(b, e, v).ec == std::errc::result_out_of_range;
+        }
+        if (overflow)
+          throw InputError(fmt::format("{}: {} is out of range (at most {})", opt->get_name(),
+                                       text,
+                                       isUnsigned ? std::to_string(std::numeric_limits<std::uint64_t>::max())
+                                                  : std::to_string(std::numeric_limits<long long>::max())));
+      }
     if (type.rfind("FLOAT", 0) != 0) continue;
     for (const std::string& text : opt->results()) {
       char* end = nullptr;

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <fmt/format.h>
+#include <cctype>
 #include <filesystem>
 #include <iostream>
 
@@ -192,6 +193,13 @@ Command addView(CLI::App& app) {
   cmd->add_option("--title", o->title, "heading of the page (default: the instance's name)");
   cmd->add_option("--model", o->models, "NAME=FILE: the model of a learned method given by name");
   return [o] {
+    if (o->out != "-") {
+      std::string ext = std::filesystem::path(o->out).extension().string();
+      for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (ext != ".html" && ext != ".htm")
+        throw InputError("--out: " + o->out + ": the page is HTML: name it .html (or - for "
+                         "standard output), not \"" + ext + "\"");
+    }
     requireOutputNotInput(o->out, [&] {
       std::vector<std::string> in = o->schedules;
       in.push_back(o->instance);

@@ -3,7 +3,11 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
@@ -39,6 +43,33 @@ std::string progressLine(const MethodProgress& p) {
                      p.stage == "lns" ? "sub-MILPs" : "nodes");
 }
 
+// Seconds since this process started (the kernel's start time of the process: loading the
+// program's libraries, libtorch's 0.7 s among them, counts), or 0 where unknown.
+double processAgeSeconds() {
+  std::FILE* f = std::fopen("/proc/self/stat", "r");
+  if (!f) return 0.0;
+  char buf[4096];
+  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  buf[n] = '\0';
+  // Field 22 (starttime, clock ticks since boot) counts from after the ')' of the name.
+  const char* p = std::strrchr(buf, ')');
+  if (!p) return 0.0;
+  unsigned long long start = 0;
+  int field = 2;
+  for (const char* q = p + 1; *q && field < 22; ++q)
+    if (*q == ' ' && ++field == 22) start = std::strtoull(q + 1, nullptr, 10);
+  std::FILE* u = std::fopen("/proc/uptime", "r");
+  if (!u) return 0.0;
+  double uptime = 0.0;
+  const int got = std::fscanf(u, "%lf", &uptime);
+  std::fclose(u);
+  const long ticks = ::sysconf(_SC_CLK_TCK);
+  if (got != 1 || ticks <= 0 || start == 0) return 0.0;
+  const double age = uptime - static_cast<double>(start) / static_cast<double>(ticks);
+  return age > 0.0 && age < 3600.0 ? age : 0.0;
+}
+
 }  // namespace
 
 namespace {
@@ -68,7 +99,7 @@ Command addSolve(CLI::App& app) {
       "solve",
       "schedule an instance: exact MILP (warm-startable), a heuristic or a learned policy");
   struct Opts {
-    std::string instance, out, method = "milp", warmStart, warmStartMode = "full", model;
+    std::string instance, out, method = kDefaultMethod, warmStart, warmStartMode = "full", model;
     std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
                 proofPreprocess = "auto", proofBounds = "on", proofBranching = "off";
     double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0, progressSeconds = 5.0;
@@ -209,6 +240,10 @@ Command addSolve(CLI::App& app) {
     // `--method milp --head-start X` is the pipeline X+milp.
     const std::string method = o->headStart.empty() ? o->method : o->headStart + "+milp";
     const MethodInfo info = *findMethod(method);
+    if (info.kind == MethodKind::Constructive && o->milp.objective != MilpObjective::Makespan)
+      throw InputError("--objective " + o->objective + ": --method " + method +
+                       " dispatches by deadlines and optimises no objective; the objective is "
+                       "the MILP's (--method milp or auto)");
     MethodContext ctx;
     ctx.timeLimitSeconds = o->milp.solverOptions.timeLimitSeconds;
     ctx.seed = o->lnsSeed;
@@ -266,35 +301,60 @@ Command addSolve(CLI::App& app) {
                          ") nor a schedule file");
       }
     }
-    // A line on each new best schedule, from every stage, on the method's clock.
-    if (info.kind != MethodKind::Constructive)
-      ctx.onIncumbent = [](double seconds, double objective) {
-        spdlog::info("{:8.2f} s  new incumbent {:.3f}", seconds, objective);
-        return true;
-      };
     if (info.kind != MethodKind::Constructive && o->progressSeconds > 0) {
       ctx.progressSeconds = o->progressSeconds;
       ctx.onProgress = [](const MethodProgress& p) { spdlog::info("{}", progressLine(p)); };
     }
-    const MethodResult r = runMethod(method, instance, ctx);
-    if (!r.headStart.is_null())
-      spdlog::info("repair of {}: {}", r.startSource,
-                   r.headStart["repair"].value("message", std::string()));
-    if (r.headStart.contains("lns")) {
-      const auto& l = r.headStart["lns"];
-      spdlog::info(
-          "lns: makespan {:.2f} -> {:.2f} s in {} sub-MILPs and {} insertion steps, {} "
-          "improvements ({:.2f} s)",
-          l["start_makespan"].get<double>(), l["makespan"].get<double>(),
-          l["iterations"].get<long long>(), l.value("insertion_steps", 0LL),
-          l["improvements"].get<int>(), l["seconds"].get<double>());
+    // Stage lines as the stages begin and end; an incumbent line names the stage it came from.
+    auto stage = std::make_shared<std::string>(info.kind == MethodKind::Exact ? "milp" : "start");
+    if (info.kind != MethodKind::Constructive)
+      ctx.onStage = [stage](const MethodStageEvent& e) {
+        *stage = e.stage;
+        spdlog::info("{:8.2f} s  {}: {}", e.seconds, e.stage, e.text);
+      };
+    if (info.kind != MethodKind::Constructive)
+      ctx.onIncumbent = [stage](double seconds, double objective) {
+        spdlog::info("{:8.2f} s  {}: new incumbent {:.3f}", seconds, *stage, objective);
+        return true;
+      };
+    // One budget for the whole command: what the program's start and reading the input took
+    // is already spent (docs/limits.md).
+    const double spent = processAgeSeconds();
+    ctx.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - spent);
+    if (method == "auto") {
+      const AutoPlan plan = autoPlan(instance, ctx);
+      spdlog::info("auto: {}{}{}: {}", plan.method,
+                   plan.startMethod.empty() ? std::string()
+                                            : " from " + plan.startMethod +
+                                                  (plan.policyRollouts > 1
+                                                       ? fmt::format(" best of {}", plan.policyRollouts)
+                                                       : std::string()),
+                   plan.model.empty()
+                       ? std::string()
+                       : " (" + std::filesystem::path(plan.model).filename().string() + ")",
+                   plan.reason);
     }
+    const MethodResult r = runMethod(method, instance, ctx);
     std::ostream& out = resultStream(o->out);
     // The stopping rules the run had, recorded beside the stop reason.
-    const nlohmann::json stopping = {{"time_limit", ctx.timeLimitSeconds},
+    const nlohmann::json stopping = {{"time_limit", o->milp.solverOptions.timeLimitSeconds},
+                                     {"grace", budgetGraceSeconds(o->milp.solverOptions.timeLimitSeconds)},
+                                     {"spent_before_method", spent},
                                      {"gap", ctx.relativeGap},
                                      {"node_limit", o->milp.solverOptions.nodeLimit},
                                      {"first_feasible", ctx.firstFeasible}};
+    // What every non-constructive schedule file records beside its method's own fields: the
+    // stage that found the schedule, auto's plan, and the time of each stage.
+    const auto recorded = [&](nlohmann::json extra) {
+      extra["best_stage"] = r.bestStage;
+      if (!r.plan.is_null()) extra["plan"] = r.plan;
+      nlohmann::json stages = {{"start", r.startSeconds}, {"head_start", r.headStartSeconds}};
+      if (r.milp) stages["proof_build"] = r.milp->buildSeconds;
+      if (r.milp) stages["proof"] = r.milp->solve.seconds - r.startSeconds - r.headStartSeconds;
+      stages["total"] = r.seconds;
+      extra["stage_seconds"] = stages;
+      return extra;
+    };
     if (info.kind == MethodKind::Constructive) {
       nlohmann::json extra = {{"method_seconds", r.seconds}};
       if (!r.rollouts.is_null()) extra["rollouts"] = r.rollouts;
@@ -313,29 +373,35 @@ Command addSolve(CLI::App& app) {
         return r.status == SolveStatus::Interrupted ? 130 : 1;
       }
       writeSchedule(o->out, instance, *r.schedule, method,
-                    {{"method_seconds", r.seconds},
-                     {"stop_reason", r.stopReason},
-                     {"stopping", stopping},
-                     {"head_start", r.headStart}});
-      out << fmt::format("{}: makespan {:.2f} s, feasible ({}), wrote {}\n", method, r.makespan,
-                         r.stopReason, o->out);
+                    recorded({{"method_seconds", r.seconds},
+                              {"status", toString(r.status)},
+                              {"stop_reason", r.stopReason},
+                              {"stopping", stopping},
+                              {"head_start", r.headStart}}));
+      out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
+                         r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
+                         r.stopReason, r.bestStage, o->out);
       return r.status == SolveStatus::Interrupted ? 130 : 0;
     }
     // The exact MILP, alone or after its head start.
     if (!r.milp) {
       // A pipeline needs no MILP when its repair proved the instance infeasible, or when its
       // polished start reached the makespan lower bound (then it is optimal).
-      if (!r.schedule) {
-        out << "no schedule: " << r.message << "\n";
-        return 1;
+      if (!r.schedule || !r.feasible) {
+        out << method << ": no feasible schedule: " << r.message << "\n";
+        return r.status == SolveStatus::Interrupted ? 130 : 1;
       }
       writeSchedule(o->out, instance, *r.schedule, method,
-                    {{"method_seconds", r.seconds},
-                     {"status", toString(r.status)},
-                     {"stop_reason", r.stopReason},
-                     {"stopping", stopping},
-                     {"head_start", r.headStart}});
-      if (r.stopReason == "bound")
+                    recorded({{"method_seconds", r.seconds},
+                              {"status", toString(r.status)},
+                              {"stop_reason", r.stopReason},
+                              {"stopping", stopping},
+                              {"head_start", r.headStart}}));
+      if (method == "auto" && r.plan.value("method", "") == "lns")
+        out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
+                           r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
+                           r.stopReason, r.bestStage, o->out);
+      else if (r.stopReason == "bound")
         out << fmt::format(
             "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
             "needed), wrote {}\n",
@@ -370,14 +436,17 @@ Command addSolve(CLI::App& app) {
       return r.status == SolveStatus::Error ? 3 : 1;
     }
     // An interrupted solve still keeps its best schedule, marked as such.
-    nlohmann::json extra = {{"solve", solveStatsToJson(m, o->milp)},
-                            {"stop_reason", r.stopReason},
-                            {"stopping", stopping},
-                            {"method_seconds", r.seconds}};
+    nlohmann::json extra = recorded({{"solve", solveStatsToJson(m, o->milp)},
+                                     {"status", toString(r.status)},
+                                     {"stop_reason", r.stopReason},
+                                     {"stopping", stopping},
+                                     {"method_seconds", r.seconds}});
     if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
     // milp with a learned start (the pipelines record it in head_start).
     if (!r.rollouts.is_null() && r.headStart.is_null()) extra["start_rollouts"] = r.rollouts;
-    if (method != "milp" && !m.schedule)
+    if (r.stopReason == "proof-failed")
+      out << "the proof failed (" << m.solve.message << "): the head start's schedule is the answer\n";
+    else if (method != "milp" && !m.schedule)
       out << "the proof found no incumbent of its own: the polished start is the answer\n";
     writeSchedule(o->out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);
     out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", r.makespan,
@@ -392,15 +461,18 @@ Command addValidate(CLI::App& app) {
       "validate", "check a schedule against its instance (exit 0 feasible, 1 not, 2 bad input)");
   struct Opts {
     std::string instance, schedule;
-    bool json = false;
+    bool json = false, ignoreFingerprint = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
   cmd->add_option("SCHEDULE", o->schedule, "schedule file")->required();
   cmd->add_flag("--json", o->json, "print the report as JSON");
+  cmd->add_flag("--ignore-fingerprint", o->ignoreFingerprint,
+                "check a schedule whose instance fingerprint differs (a file written by an "
+                "older headstart) against this instance anyway, with a warning");
   return [o] {
     const Instance instance = readPlannedInstance(o->instance);
-    const ScheduleFile file = readSchedule(o->schedule, instance);
+    const ScheduleFile file = readSchedule(o->schedule, instance, o->ignoreFingerprint);
     const nlohmann::json report = validationToJson(instance, file.schedule);
     if (o->json) {
       std::cout << report.dump(2) << "\n";

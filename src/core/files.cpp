@@ -1,6 +1,7 @@
 #include "headstart/core/files.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -14,6 +15,7 @@
 #include <stdexcept>
 
 #include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
 
 namespace headstart {
 
@@ -45,21 +47,57 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
   }
   std::error_code ec;
   fs::path target(path);
-  // A symlink is followed: the real file is replaced, in its own folder, and the link stays.
-  if (fs::is_symlink(fs::symlink_status(target, ec))) {
-    target = fs::weakly_canonical(target, ec);
+  // A symlink is followed: the real file is replaced (or made, for a dangling link), in its
+  // own folder, and the link stays.
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    if (hops == 40) cannotWrite(path, "too many levels of symbolic links");
+    const fs::path to = fs::read_symlink(target, ec);
     if (ec) cannotWrite(path, "cannot resolve the symbolic link: " + ec.message());
+    target = to.is_absolute() ? to : target.parent_path() / to;
   }
   const fs::file_status st = fs::status(target, ec);
   if (fs::exists(st) && fs::is_directory(st)) cannotWrite(path, "is a folder");
   // Devices, FIFOs and sockets are written in place: renaming over them would replace, say,
   // /dev/null with a regular file.
   if (fs::exists(st) && !fs::is_regular_file(st)) {
-    const int fd = ::open(target.c_str(), O_WRONLY | O_CLOEXEC);
+    // Without blocking: a FIFO with no reader yet is retried until one comes or SIGINT or
+    // SIGTERM arrives; a full pipe is waited on the same way.
+    int fd = -1;
+    for (;;) {
+      fd = ::open(target.c_str(), O_WRONLY | O_CLOEXEC | O_NONBLOCK);
+      if (fd >= 0 || (errno != ENXIO && errno != EINTR)) break;
+      if (interruptRequested()) cannotWrite(path, "interrupted while waiting for a reader");
+      ::poll(nullptr, 0, 50);
+    }
     if (fd < 0) cannotWrite(path, std::strerror(errno));
-    const bool ok = writeAll(fd, content);
-    const int err = errno;
-    if (::close(fd) != 0 || !ok) cannotWrite(path, std::strerror(ok ? errno : err));
+    std::size_t done = 0;
+    bool ok = true;
+    int err = 0;
+    while (done < content.size()) {
+      const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+      if (n > 0) {
+        done += static_cast<std::size_t>(n);
+        continue;
+      }
+      if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
+        if (interruptRequested()) {
+          ok = false;
+          err = EINTR;
+          break;
+        }
+        pollfd p = {fd, POLLOUT, 0};
+        ::poll(&p, 1, 200);
+        continue;
+      }
+      ok = false;
+      err = errno;
+      break;
+    }
+    if (::close(fd) != 0 && ok) {
+      ok = false;
+      err = errno;
+    }
+    if (!ok) cannotWrite(path, err == EINTR ? "interrupted" : std::strerror(err));
     return;
   }
   if (target.has_parent_path()) {
@@ -87,12 +125,24 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
 void requireOutputNotInput(const std::string& output, const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   if (output == "-" || output.empty()) return;
+  std::error_code ec;
+  if (!fs::exists(output, ec)) return;
   for (const std::string& input : inputs) {
     if (input.empty() || input == "-") continue;
-    std::error_code ec;
-    if (fs::exists(output, ec) && fs::equivalent(output, input, ec))
+    if (fs::equivalent(output, input, ec))
       throw InputError("--out: " + output + " is also an input (" + input +
                        "); writing it would destroy the input");
+    // A folder of inputs (a CSV import, a folder of instances): none of its files either.
+    if (!fs::is_directory(input, ec) || fs::is_directory(output, ec)) continue;
+    int seen = 0;
+    for (auto it = fs::recursive_directory_iterator(
+             input, fs::directory_options::skip_permission_denied, ec);
+         !ec && it != fs::recursive_directory_iterator() && ++seen <= 100000; it.increment(ec)) {
+      std::error_code e2;
+      if (it->is_regular_file(e2) && fs::equivalent(output, it->path(), e2))
+        throw InputError("--out: " + output + " is one of the input files of " + input + " (" +
+                         it->path().string() + "); writing it would destroy the input");
+    }
   }
 }
 

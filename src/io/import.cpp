@@ -45,7 +45,35 @@ std::string trim(const std::string& s) {
 Csv readCsv(const std::string& path) {
   Csv csv;
   csv.file = path;
-  const std::string text = readFile(path);
+  std::string text = readFile(path);
+  // Excel's "CSV UTF-8" begins with a byte-order mark: not part of the first column's name.
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
+  // Every name and id ends up in JSON, which holds UTF-8 only: a file in another encoding is
+  // refused here, at its line, not by the JSON library later.
+  {
+    int line = 1;
+    for (std::size_t i = 0; i < text.size();) {
+      const auto c = static_cast<unsigned char>(text[i]);
+      if (c == '\n') ++line;
+      std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+      bool ok = n > 0 && i + n <= text.size() && !(n == 2 && c < 0xC2);
+      for (std::size_t k = 1; ok && k < n; ++k)
+        ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+      if (ok && n == 3) {
+        const auto c1 = static_cast<unsigned char>(text[i + 1]);
+        ok = !(c == 0xE0 && c1 < 0xA0) && !(c == 0xED && c1 >= 0xA0);
+      }
+      if (ok && n == 4) {
+        const auto c1 = static_cast<unsigned char>(text[i + 1]);
+        ok = c <= 0xF4 && !(c == 0xF0 && c1 < 0x90) && !(c == 0xF4 && c1 >= 0x90);
+      }
+      if (!ok)
+        throw InputError(fmt::format(
+            "{}:{}: byte {} (0x{:02X}) is not UTF-8: save the file as UTF-8 (Excel: \"CSV UTF-8\")",
+            path, line, i + 1, c));
+      i += n;
+    }
+  }
   std::vector<std::string> record;
   std::string field;
   bool quoted = false, wasQuoted = false;
@@ -181,9 +209,20 @@ json travelMatrix(const Csv& c, std::vector<std::string>& locations) {
                fmt::format("row {} is \"{}\", the header's location {} is \"{}\"", r + 1,
                            c.rows[r][0], r + 1, ids[r]));
     json row = json::array();
-    for (std::size_t k = 1; k < c.header.size(); ++k)
-      row.push_back(c.rows[r][k].empty() ? json(nullptr)
-                                         : json(cellNumber(c, r, static_cast<int>(k))));
+    for (std::size_t k = 1; k < c.header.size(); ++k) {
+      if (c.rows[r][k].empty()) {
+        row.push_back(nullptr);
+        continue;
+      }
+      const double v = cellNumber(c, r, static_cast<int>(k));
+      // The cell itself is named, not what a time out of range would break later.
+      if (v < 0 || v > kMaxTimeSeconds)
+        cellFail(c, r, static_cast<int>(k),
+                 fmt::format("travel time {} s from {} to {} is outside [0, {:g}] s (an empty "
+                             "cell: no way between them)",
+                             c.rows[r][k], ids[r], ids[k - 1], kMaxTimeSeconds));
+      row.push_back(v);
+    }
     m.push_back(row);
   }
   return m;

@@ -89,7 +89,8 @@ void writeSchedule(const std::string& path, const Instance& instance, const Sche
   writeFileAtomic(path, prettyJson(scheduleDocument(instance, schedule, method, extra)));
 }
 
-ScheduleFile readSchedule(const std::string& path, const Instance& instance) {
+ScheduleFile readSchedule(const std::string& path, const Instance& instance,
+                          bool ignoreFingerprint) {
   const json doc = parseJson(readFile(path), path);
   try {
     const JsonNode root(doc, "");
@@ -110,10 +111,26 @@ ScheduleFile readSchedule(const std::string& path, const Instance& instance) {
     if (inst) {
       if (auto fp = inst->find("fingerprint")) {
         const std::string f = fp->string();
-        if (f != instance.fingerprint())
+        const bool sameName = inst->find("name") && inst->at("name").value().is_string() &&
+                              inst->at("name").string() == instance.name();
+        if (f != instance.fingerprint() && ignoreFingerprint)
+          spdlog::warn("{}: fingerprint {} is not the instance's ({}): checking it anyway "
+                       "(--ignore-fingerprint)",
+                       path, f, instance.fingerprint());
+        else if (f != instance.fingerprint() && sameName)
+          fp->fail(fmt::format(
+              "fingerprint {} is not that of instance \"{}\" ({}): the schedule names this "
+              "instance, so either the instance changed since, or the file predates "
+              "fingerprints that cover the travel data (headstart before December 2026); "
+              "check it anyway with `headstart validate INSTANCE SCHEDULE "
+              "--ignore-fingerprint`, or solve again",
+              f, instance.name(), instance.fingerprint()));
+        else if (f != instance.fingerprint())
           fp->fail(
               fmt::format("this schedule belongs to another instance (fingerprint {}, the "
-                          "instance given has {})",
+                          "instance given has {}); if it was written for this one by an older "
+                          "headstart, `headstart validate INSTANCE SCHEDULE "
+                          "--ignore-fingerprint` checks it anyway",
                           f, instance.fingerprint()));
       }
     }

@@ -35,6 +35,16 @@ double justAbove(double ms) {
 
 using Clock = std::chrono::steady_clock;
 
+// The shipped model of a learned policy that fits the instance: bcrl100 (trained at
+// 20 x 100) from 50 tasks up where it is shipped, else the policy's own (10 x 20).
+std::string shippedModelFor(const std::string& policy, const Instance& instance) {
+  if (policy == "bcrl" && instance.numTasks() >= 50) try {
+      return findShippedModel("bcrl100");
+    } catch (const InputError&) {
+    }
+  return findShippedModel(policy);
+}
+
 // A learned policy's predicted assignment, made as ctx.prediction says.
 AssignmentPrediction predictionOf(const std::string& model, const Instance& instance,
                                   const MethodContext& ctx) {
@@ -62,6 +72,11 @@ const std::vector<MethodInfo> kMethods = {
      "the start repaired, then handed to the exact MILP as its incumbent", true},
     {"lns+milp", MethodKind::Pipeline,
      "the start repaired and polished by a short LNS (head-start time), then the exact MILP", true},
+    {"auto", MethodKind::Pipeline,
+     "the fastest measured plan for the instance's size (docs/search.md): where the full MILP "
+     "proves, cEDF's best of 1024 + LNS + the proof; above, LNS from the best start for the "
+     "whole budget",
+     true},
 };
 
 // The users' registered policies, after the built-in methods.
@@ -133,7 +148,12 @@ struct Stopwatch {
   mutable double best = kInf;
   mutable bool stopped = false;  ///< the callback (or the first-feasible rule) asked to stop
   mutable std::string why;       ///< "callback" or "first-feasible"
+  std::function<void(const MethodStageEvent&)> onStage;
   double operator()() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  /// A stage began or ended: a line for the context's onStage.
+  void say(const std::string& stage, const std::string& text) const {
+    if (onStage) onStage({(*this)(), stage, text});
+  }
   bool watching() const { return callback || firstFeasible; }
   /// A new incumbent; false when the method must stop (now or earlier).
   bool notify(double seconds, double objective) const {
@@ -154,6 +174,7 @@ Stopwatch clockFor(const MethodContext& ctx) {
   Stopwatch w;
   w.callback = ctx.onIncumbent;
   w.firstFeasible = ctx.firstFeasible;
+  w.onStage = ctx.onStage;
   return w;
 }
 
@@ -205,6 +226,15 @@ void makeStart(const Instance& instance, const MethodContext& ctx, const std::st
   r.rawStart = constructiveSchedule(name, instance, ctx, r);
   r.startSource = name;
   r.startSeconds = clock();
+  const ValidationReport v = validateSchedule(instance, *r.rawStart);
+  clock.say("start", fmt::format("{}{}: makespan {:.2f}, {}", name,
+                                 ctx.policyRollouts > 1 && rollsOut(name)
+                                     ? fmt::format(" best of {}", ctx.policyRollouts)
+                                     : std::string(),
+                                 v.makespan,
+                                 v.feasible ? std::string("feasible")
+                                            : fmt::format("{} of {} tasks feasible", v.numFeasible,
+                                                          instance.numTasks())));
 }
 
 MethodResult runConstructive(const std::string& name, const Instance& instance,
@@ -213,6 +243,7 @@ MethodResult runConstructive(const std::string& name, const Instance& instance,
   MethodResult r;
   r.schedule = constructiveSchedule(name, instance, ctx, r);
   r.seconds = clock();
+  r.bestStage = name;
   judge(instance, r);
   r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
   r.stopReason = "done";
@@ -223,14 +254,90 @@ MethodResult runConstructive(const std::string& name, const Instance& instance,
   return r;
 }
 
+// When repair fails from the start: other starts, each repaired in turn, until one is
+// feasible or the clock reaches `until`: cEDF's randomised rollouts (a new seed and a
+// warmer temperature each time round), the learned policy (where a model loads), and every
+// task inserted from empty. Recorded in r.headStart["restarts"]; r.startSource names the
+// start that worked.
+std::optional<Schedule> restartRepairs(const Instance& instance, const MethodContext& ctx,
+                                       const Stopwatch& clock, double until, MethodResult& r) {
+  nlohmann::json tries = nlohmann::json::array();
+  bool learnedOk = true, emptyTried = false;
+  std::optional<Schedule> found;
+  for (int round = 0; !found && clock() < until - 0.05 && !interruptRequested() && round < 1000;
+       ++round) {
+    const int kind = round % 3;
+    std::string name;
+    Schedule start;
+    const double begin = clock();
+    try {
+      if (kind == 0) {
+        MethodContext c = ctx;
+        c.policyRollouts = 64;
+        c.seed = ctx.seed + 7919ull * static_cast<std::uint64_t>(round + 1);
+        c.heuristicTemperature = ctx.heuristicTemperature * (1.0 + round / 3);
+        start = constructiveSchedule("cedf", instance, c, nullptr);
+        name = fmt::format("cedf@64 (seed {}, temperature {:.3g})", c.seed,
+                           c.heuristicTemperature);
+      } else if (kind == 1) {
+        if (!learnedOk) continue;
+        MethodContext c = ctx;
+        c.policyRollouts = 16;
+        c.seed = ctx.seed + 104729ull * static_cast<std::uint64_t>(round + 1);
+        c.policyTemperature = 1.0;
+        c.model = shippedModelFor("bcrl", instance);
+        start = constructiveSchedule("bcrl", instance, c, nullptr);
+        name = "bcrl@16 (" + std::filesystem::path(c.model).filename().string() + ")";
+      } else {
+        if (emptyTried) continue;
+        emptyTried = true;
+        start.tasks.assign(static_cast<std::size_t>(instance.numTasks()), ScheduledTask{});
+        name = "empty (every task inserted)";
+      }
+    } catch (const std::exception& e) {
+      // No learned model here (a build without libtorch, no model file): skip it.
+      if (kind == 1) learnedOk = false;
+      tries.push_back({{"start", kind == 1 ? "bcrl" : "cedf"}, {"error", e.what()}});
+      continue;
+    }
+    // Each restart gets repair's own cap, or a quarter of what is left when that is more: a
+    // cap too short for the first start must not doom the others.
+    RepairOptions ro;
+    const double left = until - clock();
+    ro.timeLimitSeconds = std::max(0.05, std::min(left, std::max(ctx.repairSeconds, 0.25 * left)));
+    clock.say("restart", "repair from " + name);
+    const RepairResult rep = repairSchedule(instance, start, ro);
+    clock.say("restart", fmt::format("from {}: {}", name, rep.message));
+    tries.push_back({{"start", name},
+                     {"feasible", rep.schedule.has_value()},
+                     {"seconds", clock() - begin},
+                     {"message", rep.message}});
+    if (rep.provenInfeasible) {
+      r.status = SolveStatus::Infeasible;
+      r.message = rep.message;
+      break;
+    }
+    if (rep.schedule) {
+      found = rep.schedule;
+      r.startSource = name;
+      r.message = rep.message;
+    }
+  }
+  r.headStart["restarts"] = tries;
+  return found;
+}
+
 // Repair, then (lns) LNS for `lnsSeconds`: the head start of pipelines, or the whole of the
-// search methods. Leaves r.usedStart empty when repair found nothing.
+// search methods. Leaves r.usedStart empty when repair found nothing, from the start or
+// from the others tried after it (restartRepairs).
 void polish(const Instance& instance, const MethodContext& ctx, bool lns, double lnsSeconds,
-            long long stall, const Stopwatch& clock, MethodResult& r) {
+            long long stall, const Stopwatch& clock, MethodResult& r, bool pipelineProof = false) {
   const double begin = clock();
   RepairOptions ro;
   ro.timeLimitSeconds = std::max(0.01, std::min(ctx.repairSeconds, ctx.timeLimitSeconds - begin));
+  clock.say("repair", "started");
   const RepairResult rep = repairSchedule(instance, *r.rawStart, ro);
+  clock.say("repair", rep.message.empty() ? std::string("done") : rep.message);
   r.headStart = {{"start", r.startSource},
                  {"repair",
                   {{"feasible", rep.schedule.has_value()},
@@ -247,9 +354,19 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   if (!r.rollouts.is_null()) r.headStart["start_rollouts"] = r.rollouts;
   r.message = rep.message;
   if (rep.provenInfeasible) r.status = SolveStatus::Infeasible;
-  if (!rep.schedule) return;
-  r.usedStart = rep.schedule;
-  r.trajectory.push_back({clock(), makespan(*rep.schedule), -kInf});
+  std::optional<Schedule> repaired = rep.schedule;
+  if (!repaired && !rep.provenInfeasible) {
+    // Never give up with time left: other starts, each repaired, until one is feasible.
+    // A pipeline keeps half of what is left for its proof.
+    const double until = lns ? ctx.timeLimitSeconds
+                             : (pipelineProof ? clock() + 0.5 * (ctx.timeLimitSeconds - clock())
+                                              : ctx.timeLimitSeconds);
+    repaired = restartRepairs(instance, ctx, clock, until, r);
+  }
+  if (!repaired) return;
+  r.usedStart = repaired;
+  r.bestStage = rep.schedule && rep.startFeasible ? "start" : "repair";
+  r.trajectory.push_back({clock(), makespan(*r.usedStart), -kInf});
   const bool goOn = clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
   // A schedule at the makespan lower bound is optimal: nothing is left to search or prove.
   const double bound = makespanLowerBound(instance);
@@ -270,7 +387,8 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   if (!lns) return;
   LnsOptions lo;
   lo.seed = ctx.seed;
-  lo.timeLimitSeconds = std::max(0.0, lnsSeconds);
+  // The LNS's share, within what is left of the budget after the start and repair.
+  lo.timeLimitSeconds = std::max(0.0, std::min(lnsSeconds, ctx.timeLimitSeconds - clock()));
   lo.maxStall = stall;
   lo.maxIterations = ctx.lnsIterations;
   // With a gap rule, LNS stops at a makespan within the gap of the lower bound.
@@ -309,8 +427,15 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
       ctx.onProgress({at + t, "lns", ms, lb, static_cast<double>(it)});
     };
   }
+  clock.say("lns", fmt::format("started from makespan {:.2f} ({:.2f} s at most)",
+                               makespan(*r.usedStart), lo.timeLimitSeconds));
   const LnsResult lr = improveByLns(instance, *r.usedStart, lo);
+  clock.say("lns", fmt::format("makespan {:.2f} -> {:.2f} in {} sub-MILPs and {} insertion "
+                               "steps, {} improvements ({:.2f} s, {})",
+                               lr.startMakespan, lr.makespan, lr.iterations, lr.insertionSteps,
+                               lr.improvements, lr.seconds, lr.stopReason));
   for (const auto& e : lr.trajectory) r.trajectory.push_back({at + e.seconds, e.objective, -kInf});
+  if (lr.improvements > 0) r.bestStage = "lns";
   r.usedStart = lr.schedule;
   nlohmann::json traj = nlohmann::json::array();
   for (const auto& e : lr.trajectory) traj.push_back({e.seconds, e.objective});
@@ -341,10 +466,23 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   }
 }
 
+// Bound propagation before any search: an instance it proves infeasible ends at once, with
+// the explanation (true then).
+bool provenInfeasibleFirst(const Instance& instance, const Stopwatch& clock, MethodResult& r) {
+  const std::string why = boundPropagationInfeasibility(instance);
+  if (why.empty()) return false;
+  r.status = SolveStatus::Infeasible;
+  r.stopReason = "infeasible";
+  r.message = "the instance is infeasible (bound propagation): " + why;
+  r.seconds = clock();
+  return true;
+}
+
 MethodResult runSearch(const std::string& name, const Instance& instance,
                        const MethodContext& ctx) {
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
+  if (provenInfeasibleFirst(instance, clock, r)) return r;
   makeStart(instance, ctx, "cedf", clock, r);
   const bool lns = name == "lns";
   polish(instance, ctx, lns, ctx.timeLimitSeconds - clock(), 0, clock, r);
@@ -429,6 +567,7 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranching(const Instance& inst
         round["improved"] = true;
         round["makespan"] = makespan(back.schedule);
         r.usedStart = back.schedule;
+        r.bestStage = "local-branching";
         r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
         clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
       }
@@ -470,6 +609,9 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   const double offset = clock();
   MilpSolveOptions o = ctx.milp;
   o.solverOptions.timeLimitSeconds = std::max(0.01, ctx.timeLimitSeconds - offset);
+  // A solver process still running at the end of the budget is stopped, then killed within
+  // half the budget's grace (its best streamed incumbent kept).
+  o.solverOptions.killAfterSeconds = 0.5 * budgetGraceSeconds(ctx.timeLimitSeconds);
   // A pipeline's proof skips CBC's preprocessing unless told otherwise (see
   // MethodContext::proofPreprocess); `milp`, cold or with a raw start, keeps CBC's default.
   if (ctx.proofPreprocess == "off" || (ctx.proofPreprocess == "auto" && pipeline))
@@ -526,16 +668,35 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   if (o.objective != MilpObjective::Makespan) clock.best = kInf;
   if (ctx.relativeGap > 0) o.solverOptions.relativeGap = ctx.relativeGap;
   if (clock.watching())
-    o.solverOptions.onIncumbent = [&clock, offset](const IncumbentEvent& e) {
-      return clock.notify(offset + e.seconds, e.objective);
+    // On the method's clock as the events arrive (the solver's own starts after the build).
+    o.solverOptions.onIncumbent = [&clock](const IncumbentEvent& e) {
+      return clock.notify(clock(), e.objective);
     };
   if (ctx.onProgress) {
     o.solverOptions.progressIntervalSeconds = ctx.progressSeconds;
-    o.solverOptions.onProgress = [&ctx, offset](const ProgressEvent& e) {
-      ctx.onProgress({offset + e.seconds, "milp", e.objective, e.bound, e.nodes});
+    o.solverOptions.onProgress = [&ctx, &clock, pipeline](const ProgressEvent& e) {
+      ctx.onProgress({clock(), pipeline ? "proof" : "milp", e.objective, e.bound, e.nodes});
     };
   }
-  MilpScheduleResult m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
+  const std::string stageName = pipeline ? "proof" : "milp";
+  clock.say(stageName, fmt::format("building the model ({} x {}{})", instance.numAgents(),
+                                   instance.numTasks(),
+                                   start ? ", start " + start->source : std::string()));
+  MilpScheduleResult m;
+  try {
+    m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
+  } catch (const InputError& e) {
+    if (!r.usedStart) throw;
+    // A model the solver cannot take (too large) after a head start: the head start's
+    // schedule is the answer, the failed proof its stop reason.
+    m = {};
+    m.solve.status = SolveStatus::Error;
+    m.solve.message = std::string("the proof could not start: ") + e.what();
+  } catch (const std::bad_alloc&) {
+    m = {};
+    m.solve.status = SolveStatus::Error;
+    m.solve.message = "the proof ran out of memory building its model";
+  }
   if (r.headStart.contains("branching")) r.headStart["branching"]["hints"] = m.numBranchingHints;
   if (cutoff) {
     r.headStart["hand_off"] = ctx.handOff;
@@ -550,28 +711,52 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
       m.solve.message = "nothing beats the cutoff: the polished start is optimal";
     }
   }
+  clock.say(stageName,
+            fmt::format("{} after {:.2f} s ({} columns, built in {:.2f} s): objective {}, bound {}, "
+                        "{} nodes{}",
+                        toString(m.solve.status), clock() - offset, m.numColumns, m.buildSeconds,
+                        std::isfinite(m.solve.objective) ? fmt::format("{:.3f}", m.solve.objective)
+                                                         : std::string("none"),
+                        std::isfinite(m.solve.bound) ? fmt::format("{:.3f}", m.solve.bound)
+                                                     : std::string("none"),
+                        m.solve.nodes, m.solve.message.empty() ? "" : "; " + m.solve.message));
+  // The solver's clock starts once the model is built.
+  const double solveAt = offset + m.buildSeconds;
   for (const auto& e : m.solve.trajectory)
     if (r.trajectory.empty() || e.objective < r.trajectory.back().objective - 1e-9)
-      r.trajectory.push_back({offset + e.seconds, e.objective, e.bound});
+      r.trajectory.push_back({solveAt + e.seconds, e.objective, e.bound});
   // A solver's last incumbent can be missing from its events (CBC finds some in places its
   // event handler does not see): the trajectory ends with the solution returned.
   if (std::isfinite(m.solve.objective) &&
       (r.trajectory.empty() || m.solve.objective < r.trajectory.back().objective - 1e-9))
     r.trajectory.push_back({std::max(r.trajectory.empty() ? 0.0 : r.trajectory.back().seconds,
-                                     offset + std::min(m.solve.secondsToBest, m.solve.seconds)),
+                                     solveAt + std::min(m.solve.secondsToBest, m.solve.seconds)),
                             m.solve.objective, m.solve.bound});
-  m.solve.seconds += offset;
-  m.solve.secondsToBest += offset;
-  m.solve.secondsToProof += offset;
+  m.solve.seconds += solveAt;
+  m.solve.secondsToBest += solveAt;
+  m.solve.secondsToProof += solveAt;
   m.solve.secondsToFirst = r.trajectory.empty() ? kInf : r.trajectory.front().seconds;
   r.status = m.solve.status;
   r.schedule = m.schedule;
-  // The proof may end without an incumbent of its own while the head start had one: the
-  // polished start is then the answer (it is feasible), and the status says so.
-  if (!r.schedule && r.usedStart && r.status != SolveStatus::Interrupted &&
-      r.status != SolveStatus::Error) {
+  const std::string stageBefore = r.bestStage;
+  if (r.schedule) r.bestStage = pipeline ? "proof" : "milp";
+  // Best so far, always: the proof may end without an incumbent of its own (a time limit,
+  // a killed or failed solver process, an interrupt) or with a worse one than the head
+  // start's (a start the solver did not take): the polished start is then the answer.
+  const bool proofBetter =
+      r.schedule && (!r.usedStart || (validateSchedule(instance, *r.schedule).feasible &&
+                                      makespan(*r.schedule) <=
+                                          makespan(*r.usedStart) +
+                                              1e-6 * std::max(1.0, makespan(*r.usedStart))));
+  const bool proofFailed = r.status == SolveStatus::Error;
+  if (r.usedStart && !proofBetter && r.status != SolveStatus::Infeasible) {
     r.schedule = r.usedStart;
-    if (r.status != SolveStatus::Optimal) r.status = SolveStatus::Feasible;
+    r.bestStage = stageBefore;
+    // Optimal without a schedule of its own: the cutoff proved the polished start optimal.
+    // Optimal with a worse schedule than the start's would be a wrong proof: not claimed.
+    if ((r.status == SolveStatus::Optimal && m.schedule) || r.status == SolveStatus::Error ||
+        r.status == SolveStatus::NoSolution)
+      r.status = SolveStatus::Feasible;
   }
   r.message = m.solve.message.empty() ? m.readBackProblem : m.solve.message;
   r.milp = std::move(m);
@@ -589,6 +774,11 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
       r.stopReason = "error";
       break;
     default:
+      if (proofFailed) {
+        // The head start's schedule stands; the proof's failure is why the method ended.
+        r.stopReason = "proof-failed";
+        break;
+      }
       if (r.milp->solve.stoppedByCallback) {
         r.stopReason = clock.why.empty() ? "callback" : clock.why;
         break;
@@ -684,6 +874,7 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
     if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
         (!r.usedStart || makespan(back.schedule) < makespan(*r.usedStart) - 1e-9)) {
       r.usedStart = back.schedule;
+      r.bestStage = "trust-region";
       info["improved"] = true;
       r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
       clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
@@ -700,8 +891,45 @@ MethodResult runPipeline(const std::string& name, const Instance& instance,
         fmt::format("trust region: \"{}\" is not a learned policy (bc, bcrl)", ctx.trustRegion));
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
+  if (provenInfeasibleFirst(instance, clock, r)) return r;
   makeStart(instance, ctx, "cedf", clock, r);
-  polish(instance, ctx, name == "lns+milp", ctx.headStartSeconds, ctx.headStartStall, clock, r);
+  // A full MILP too large to build: no proof can follow, so the head start (LNS for
+  // lns+milp) has the whole budget, and the result says why.
+  bool proofPossible = true;
+  try {
+    requireMilpSize(instance);
+  } catch (const InputError& e) {
+    proofPossible = false;
+    r.message = e.what();
+  }
+  if (!proofPossible) {
+    const std::string why = r.message;
+    polish(instance, ctx, name == "lns+milp", ctx.timeLimitSeconds, 0, clock, r);
+    r.headStartSeconds = clock() - r.startSeconds;
+    r.headStart["seconds"] = r.headStartSeconds;
+    r.headStart["proof_skipped"] = why;
+    r.schedule = r.usedStart;
+    r.seconds = clock();
+    judge(instance, r);
+    if (r.status != SolveStatus::Infeasible && r.status != SolveStatus::Optimal)
+      r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
+    if (interruptRequested()) r.status = SolveStatus::Interrupted;
+    // The head start's own stop reason stands (time-limit, gap, bound, ...).
+    if (r.status == SolveStatus::Interrupted)
+      r.stopReason = "interrupted";
+    else if (r.status == SolveStatus::Infeasible)
+      r.stopReason = "infeasible";
+    else if (r.status == SolveStatus::Optimal)
+      r.stopReason = "bound";
+    else if (!r.feasible)
+      r.stopReason = "no-solution";
+    else if (r.stopReason.empty())
+      r.stopReason = "done";
+    r.message = "no proof (" + why + "); the head start had the whole budget";
+    return r;
+  }
+  polish(instance, ctx, name == "lns+milp", ctx.headStartSeconds, ctx.headStartStall, clock, r,
+         true);
   r.headStartSeconds = clock() - r.startSeconds;
   r.headStart["seconds"] = r.headStartSeconds;
   if (r.status == SolveStatus::Infeasible) {
@@ -748,7 +976,86 @@ MethodResult runPipeline(const std::string& name, const Instance& instance,
   return r;
 }
 
+// `auto`: the plan autoPlan chooses, run as that method and recorded as the result's plan.
+MethodResult runAuto(const Instance& instance, const MethodContext& ctx) {
+  const AutoPlan plan = autoPlan(instance, ctx);
+  MethodContext c = ctx;
+  if (!plan.startMethod.empty()) c.startMethod = plan.startMethod;
+  if (!plan.model.empty()) c.model = plan.model;
+  c.policyRollouts = plan.policyRollouts;
+  c.policyTemperature = plan.policyTemperature > 0 ? plan.policyTemperature : ctx.policyTemperature;
+  MethodResult r = plan.method == "lns"    ? runSearch(plan.method, instance, c)
+                   : plan.method == "milp" ? runExact(instance, c)
+                                           : runPipeline(plan.method, instance, c);
+  r.plan = {{"method", plan.method},
+            {"start", c.start ? (c.startName.empty() ? "given" : c.startName) : c.startMethod},
+            {"policy_rollouts", c.policyRollouts},
+            {"sequencing_columns", plan.sequencingColumns},
+            {"threshold", kAutoProofColumns},
+            {"reason", plan.reason}};
+  if (!plan.model.empty())
+    r.plan["model"] = std::filesystem::path(plan.model).filename().string();
+  return r;
+}
+
 }  // namespace
+
+AutoPlan autoPlan(const Instance& instance, const MethodContext& ctx) {
+  AutoPlan p;
+  const double columns =
+      static_cast<double>(instance.numAgents()) * instance.numTasks() * instance.numTasks();
+  p.sequencingColumns = columns;
+  const bool userStart = ctx.start.has_value() || !ctx.startMethod.empty();
+  if (ctx.milp.objective != MilpObjective::Makespan) {
+    // The search optimises the makespan only: another objective is the full MILP's.
+    p.method = "milp";
+    p.startMethod = userStart ? std::string() : "cedf";
+    p.policyRollouts = ctx.policyRollouts;
+    p.reason = fmt::format("objective {}: only the full MILP optimises it (from cEDF's start)",
+                           toString(ctx.milp.objective));
+    return p;
+  }
+  if (columns <= kAutoProofColumns) {
+    p.method = "lns+milp";
+    p.startMethod = userStart ? std::string() : "cedf";
+    p.policyRollouts = userStart ? ctx.policyRollouts : 1024;
+    p.reason = fmt::format(
+        "{} x {}: about {:.0f} sequencing columns, at most {:.0f}, where the full MILP proves "
+        "(10 x 20: 16 of 16 within 60 s): the best measured start, a short LNS, then the proof",
+        instance.numAgents(), instance.numTasks(), columns, kAutoProofColumns);
+    return p;
+  }
+  p.method = "lns";
+  p.reason = fmt::format(
+      "{} x {}: about {:.0f} sequencing columns, over {:.0f}, where the full MILP finds no "
+      "schedule within a minute (20 x 100): LNS from the best start for the whole budget, "
+      "optimal when it reaches the makespan lower bound",
+      instance.numAgents(), instance.numTasks(), columns, kAutoProofColumns);
+  if (userStart) {
+    p.policyRollouts = ctx.policyRollouts;
+    return p;
+  }
+  // The learned start where a model fits the size (measured best at 20 x 100, and the one
+  // that repaired at 50 x 500); cEDF where no model loads. Either way, a start that repair
+  // cannot fix is followed by the others (restarts).
+  try {
+    p.model = shippedModelFor("bcrl", instance);
+    (void)sharedModel(p.model);
+    p.startMethod = "bcrl";
+    p.policyRollouts = instance.numTasks() <= 150 ? 16 : 1;
+    p.policyTemperature = instance.numTasks() <= 150 ? 0.5 : ctx.policyTemperature;
+  } catch (const std::exception& e) {
+    p.model.clear();
+    p.startMethod = "cedf";
+    p.policyRollouts = 1;
+    p.reason += fmt::format(" (no learned model: {}; cEDF's start)", e.what());
+  }
+  return p;
+}
+
+double budgetGraceSeconds(double timeLimitSeconds) {
+  return 1.0 + 0.02 * std::max(0.0, timeLimitSeconds);
+}
 
 std::string toString(MethodKind kind) {
   switch (kind) {
@@ -903,7 +1210,7 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
   oneOf(context.proofBounds, {"on", "off"}, "proof-bounds");
   oneOf(context.proofBranching, {"off", "start", "bc", "bcrl"}, "proof-branching");
   if (context.milp.objective == MilpObjective::OnTime && info->kind != MethodKind::Exact &&
-      info->kind != MethodKind::Constructive)
+      info->kind != MethodKind::Constructive && name != "auto")
     throw InputError(fmt::format(
         "method {}: objective on-time is the full MILP's (--method milp): repair and LNS "
         "search for schedules that meet every deadline",
@@ -935,7 +1242,7 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
       r = runSearch(name, instance, context);
       break;
     case MethodKind::Pipeline:
-      r = runPipeline(name, instance, context);
+      r = name == "auto" ? runAuto(instance, context) : runPipeline(name, instance, context);
       break;
   }
   r.method = name;

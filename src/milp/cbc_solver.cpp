@@ -76,6 +76,7 @@ struct SharedState {
   long long preSearchIncumbents = 0;
   std::function<bool(const IncumbentEvent&)> onIncumbent;
   std::function<void(const ProgressEvent&)> onProgress;
+  std::function<void(const std::vector<double>&)> onSolution;
   double progressInterval = 5.0;
   double lastProgress = 0.0;
   const MilpModel* model = nullptr;  ///< set when CBC works in the original space
@@ -117,14 +118,17 @@ class IncumbentRecorder : public CbcEventHandler {
       return noAction;
     }
     double obj = model_->getObjValue();
+    std::vector<double> values;
     if (state_->model && model_->getNumCols() == static_cast<int>(state_->model->columns.size())) {
       const double* x = model_->bestSolution();
-      obj = state_->model->objectiveValue(std::vector<double>(x, x + model_->getNumCols()));
+      values.assign(x, x + model_->getNumCols());
+      obj = state_->model->objectiveValue(values);
     }
     const double bound = model_->getBestPossibleObjValue();
     auto& tr = state_->trajectory;
     if (tr.empty() || obj < tr.back().objective - 1e-9) {
       tr.push_back({t, obj, bound});
+      if (state_->onSolution && !values.empty()) state_->onSolution(values);
       if (state_->onIncumbent && std::isfinite(obj) && !state_->onIncumbent(tr.back())) {
         state_->stoppedByCallback = true;
         return stop;
@@ -147,6 +151,9 @@ struct StartFindings {
   bool echo = false;
   Clock::time_point start;        ///< the solve's clock
   double acceptedSeconds = kInf;  ///< when CBC said it took the start
+  double ownCost = kInf;          ///< the start's objective from its own values, where known
+  /// Told when CBC takes the start: from then on it is the solve's incumbent.
+  std::function<void(double seconds, double cost)> onAccepted;
 };
 
 // Keeps CBC's messages off stdout (echoing them to stderr at log level 1) and notes what
@@ -167,6 +174,10 @@ class MessageCatcher : public CoinMessageHandler {
           std::chrono::duration<double>(Clock::now() - findings_->start).count();
       const auto pos = line.find("cost");
       if (pos != std::string::npos) findings_->cost = std::atof(line.c_str() + pos + 4);
+      if (findings_->onAccepted)
+        findings_->onAccepted(findings_->acceptedSeconds, std::isfinite(findings_->ownCost)
+                                                              ? findings_->ownCost
+                                                              : findings_->cost);
     }
     if (line.find("mipstart values could not be used") != std::string::npos)
       findings_->rejected = true;
@@ -223,6 +234,7 @@ class CbcSolverBackend : public MilpSolver {
     auto shared = std::make_shared<SharedState>();
     shared->onIncumbent = options.onIncumbent;
     shared->onProgress = options.onProgress;
+    shared->onSolution = options.onSolution;
     shared->progressInterval = options.progressIntervalSeconds;
     if (!options.preprocess) shared->model = &m;
     IncumbentRecorder recorder(shared);
@@ -232,6 +244,18 @@ class CbcSolverBackend : public MilpSolver {
       for (auto [c, v] : *start) named.emplace_back(m.columns[c].name, v);
       model.setMIPStart(named);
       result.startGiven = true;
+      // The start's cost from its own values, where they cover the objective.
+      std::vector<char> given(m.columns.size(), 0);
+      double own = 0.0;
+      for (auto [c, v] : *start) given[c] = 1, own += m.columns[c].objective * v;
+      bool covers = true;
+      for (std::size_t c = 0; c < m.columns.size(); ++c)
+        covers = covers && (m.columns[c].objective == 0.0 || given[c]);
+      if (covers) findings->ownCost = own;
+      if (options.onIncumbent)
+        findings->onAccepted = [cb = options.onIncumbent](double t, double cost) {
+          if (std::isfinite(cost)) (void)cb({t, cost, -kInf});
+        };
     }
     const int threads = std::max(1, options.threads);
     const std::string threadArg =

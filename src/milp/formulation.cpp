@@ -74,10 +74,19 @@ double milpTravelCap(const Instance& inst) {
   return 2.0 * inst.latestDeadline() + 1.0;
 }
 
-double makespanLowerBound(const Instance& inst) {
+namespace {
+
+// Every task's earliest start and fastest duration (release, the quickest able agent's way
+// in, predecessors' earliest finish plus waits, in order) and its latest finish (deadline,
+// successors' latest start less the wait, back in order): the strong formulation's time
+// bounds without a makespan bound.
+struct TimeWindows {
+  std::vector<double> est, lft, minDur;
+};
+TimeWindows propagateWindows(const Instance& inst) {
   const int A = inst.numAgents(), T = inst.numTasks();
   const double cap = milpTravelCap(inst);
-  std::vector<double> est(T), minDur(T);
+  TimeWindows w{std::vector<double>(T), std::vector<double>(T), std::vector<double>(T)};
   for (int k = 0; k < T; ++k) {
     double arrive = kInf, fastest = kInf;
     for (int i = 0; i < A; ++i)
@@ -85,17 +94,53 @@ double makespanLowerBound(const Instance& inst) {
         arrive = std::min(arrive, std::min(inst.travelFromStart(i, k), cap));
         fastest = std::min(fastest, inst.duration(i, k));
       }
-    minDur[k] = fastest;
-    est[k] = std::max(inst.task(k).releaseSeconds, arrive);
+    w.minDur[k] = fastest;
+    w.est[k] = std::max(inst.task(k).releaseSeconds, arrive);
+    w.lft[k] = inst.task(k).deadlineSeconds;
   }
   for (int k : inst.topologicalOrder())
     for (int c : inst.incomingOrder(k)) {
       const OrderConstraint& oc = inst.order()[c];
-      est[k] = std::max(est[k], est[oc.before] + minDur[oc.before] + oc.waitSeconds);
+      w.est[k] = std::max(w.est[k], w.est[oc.before] + w.minDur[oc.before] + oc.waitSeconds);
     }
+  const auto& topo = inst.topologicalOrder();
+  for (auto it = topo.rbegin(); it != topo.rend(); ++it)
+    for (int c : inst.outgoingOrder(*it)) {
+      const OrderConstraint& oc = inst.order()[c];
+      w.lft[oc.before] =
+          std::min(w.lft[oc.before], w.lft[oc.after] - w.minDur[oc.after] - oc.waitSeconds);
+    }
+  return w;
+}
+
+}  // namespace
+
+double makespanLowerBound(const Instance& inst) {
+  const TimeWindows w = propagateWindows(inst);
   double lb = 0.0;
-  for (int k = 0; k < T; ++k) lb = std::max(lb, est[k] + minDur[k]);
+  for (int k = 0; k < inst.numTasks(); ++k) lb = std::max(lb, w.est[k] + w.minDur[k]);
   return lb;
+}
+
+std::string boundPropagationInfeasibility(const Instance& inst) {
+  const TimeWindows w = propagateWindows(inst);
+  const int A = inst.numAgents(), T = inst.numTasks();
+  const double cap = milpTravelCap(inst);
+  for (int k = 0; k < T; ++k)
+    if (w.est[k] + w.minDur[k] > w.lft[k] + 1e-9)
+      return fmt::format(
+          "task \"{}\" cannot start before {:.6g} s (release, travel, predecessors) yet must "
+          "finish by {:.6g} s (its deadline and its successors')",
+          inst.task(k).id, w.est[k], w.lft[k]);
+  for (int k = 0; k < T; ++k) {
+    bool some = false;
+    for (int i = 0; i < A && !some; ++i)
+      some = inst.canDo(i, k) &&
+             std::max(w.est[k], std::min(inst.travelFromStart(i, k), cap)) + inst.duration(i, k) <=
+                 w.lft[k] + 1e-9;
+    if (!some) return fmt::format("no agent can do task \"{}\" within its window", inst.task(k).id);
+  }
+  return {};
 }
 
 int SchedulingMilp::numAgents() const {

@@ -30,6 +30,7 @@ struct CallbackState {
   double timeLimitSeconds = kInf;  ///< wall clock, from `start` (GLPK's tm_lim is per call)
   std::function<bool(const IncumbentEvent&)> onIncumbent;
   std::function<void(const ProgressEvent&)> onProgress;
+  std::function<void(const std::vector<double>&)> onSolution;
   double progressInterval = 5.0;
   double lastProgress = 0.0;
   bool stoppedByCallback = false;
@@ -91,6 +92,12 @@ void callback(glp_tree* tree, void* info) {
       const int best = glp_ios_best_node(tree);
       const double bound = best ? glp_ios_node_bound(tree, best) : -kInf;
       s->trajectory.push_back({t, glp_mip_obj_val(p), bound});
+      if (s->onSolution) {
+        std::vector<double> x(static_cast<std::size_t>(glp_get_num_cols(p)));
+        for (std::size_t c = 0; c < x.size(); ++c)
+          x[c] = glp_get_col_prim(p, static_cast<int>(c) + 1);
+        s->onSolution(x);
+      }
       if (s->onIncumbent && !s->onIncumbent(s->trajectory.back())) {
         s->stoppedByCallback = true;
         glp_ios_terminate(tree);
@@ -182,6 +189,7 @@ class GlpkSolverBackend : public MilpSolver {
       state.nodeLimit = options.nodeLimit;
       state.onIncumbent = options.onIncumbent;
       state.onProgress = options.onProgress;
+      state.onSolution = options.onSolution;
       state.progressInterval = options.progressIntervalSeconds;
       state.timeLimitSeconds = options.timeLimitSeconds;
       rc = glp_intopt(lp, &parm);

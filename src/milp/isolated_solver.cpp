@@ -137,8 +137,10 @@ class IsolatedSolver : public MilpSolver {
     if (::pipe(fds) != 0) return inner_->solve(model, options, start);  // no isolation then
     // Incumbent and progress events travel on a second pipe, as they happen, to the
     // caller's callbacks: five doubles each, (kind, seconds, objective, bound, nodes), kind 0
-    // an incumbent, 1 a progress report.
-    const bool events = options.onIncumbent || options.onProgress;
+    // an incumbent, 1 a progress report, 2 an incumbent's column values (then the count in
+    // place of the seconds, and that many doubles after the five). Solutions always travel
+    // where the solver can give them: a child killed past its time limit leaves its best.
+    const bool events = true;
     if (events && ::pipe(evs) != 0) {
       ::close(fds[0]);
       ::close(fds[1]);
@@ -161,8 +163,7 @@ class IsolatedSolver : public MilpSolver {
       SolverOptions childOptions = options;
       if (evs[1] >= 0) {
         const int ev = evs[1];
-        if (options.onIncumbent)
-          childOptions.onIncumbent = [ev](const IncumbentEvent& e) {
+        childOptions.onIncumbent = [ev](const IncumbentEvent& e) {
             const double v[5] = {0.0, e.seconds, e.objective, e.bound, 0.0};
             (void)writeAll(ev, std::string(reinterpret_cast<const char*>(v), sizeof v));
             return true;  // the parent decides, and stops the child by SIGINT
@@ -172,6 +173,12 @@ class IsolatedSolver : public MilpSolver {
             const double v[5] = {1.0, e.seconds, e.objective, e.bound, e.nodes};
             (void)writeAll(ev, std::string(reinterpret_cast<const char*>(v), sizeof v));
           };
+        childOptions.onSolution = [ev](const std::vector<double>& x) {
+          const double v[5] = {2.0, static_cast<double>(x.size()), 0.0, 0.0, 0.0};
+          std::string msg(reinterpret_cast<const char*>(v), sizeof v);
+          msg.append(reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double));
+          (void)writeAll(ev, msg);
+        };
       }
       int rc = 0;
       try {
@@ -192,11 +199,18 @@ class IsolatedSolver : public MilpSolver {
     ProgressEvent last;
     double lastReport = 0.0;
     char buf[1 << 16];
-    bool forwarded = false, killed = false, stopAsked = false;
-    // A child that outlives its time limit by more than this is killed: the solver overshoots
-    // (CBC by about a quarter at 20 x 100) but a child can also hang (a forked process that
-    // inherited a broken thread pool).
-    const double killAfter = options.timeLimitSeconds * 1.5 + 10.0;
+    bool forwarded = false, killed = false, stopAsked = false, limitAsked = false;
+    // The incumbents heard and the last solution streamed: what a killed child leaves.
+    std::vector<IncumbentEvent> heard;
+    std::vector<double> lastSolution;
+    // A child still running at its time limit is asked to stop (SIGINT), and killed when it
+    // outlives the limit by killAfterSeconds: the solver overshoots (CBC by about a quarter
+    // at 20 x 100, more in its root LP and cuts, where it looks at no clock) and a child can
+    // also hang (a forked process that inherited a broken thread pool).
+    const bool budgeted = options.killAfterSeconds >= 0.0;
+    const double askAfter = budgeted ? options.timeLimitSeconds + 0.05 : kInf;
+    const double killAfter = budgeted ? options.timeLimitSeconds + options.killAfterSeconds
+                                      : options.timeLimitSeconds * 1.5 + 10.0;
     // Passes the complete events read so far to the callback; closes the pipe at its end.
     const auto readEvents = [&] {
       const ssize_t n = ::read(evs[0], buf, sizeof buf);
@@ -207,7 +221,17 @@ class IsolatedSolver : public MilpSolver {
         for (; used + kEvent <= pending.size(); used += kEvent) {
           double v[5];
           std::memcpy(v, pending.data() + used, kEvent);
+          if (v[0] == 2.0) {
+            const auto count = static_cast<std::size_t>(v[1]);
+            if (used + kEvent + count * sizeof(double) > pending.size()) break;  // not all here
+            lastSolution.resize(count);
+            std::memcpy(lastSolution.data(), pending.data() + used + kEvent,
+                        count * sizeof(double));
+            used += count * sizeof(double);
+            continue;
+          }
           if (v[0] == 0.0) {
+            heard.push_back({v[1], v[2], v[3]});
             last.objective = v[2];
             if (std::isfinite(v[3])) last.bound = std::max(last.bound, v[3]);
             if (options.onIncumbent && !stopAsked && !options.onIncumbent({v[1], v[2], v[3]})) {
@@ -234,6 +258,10 @@ class IsolatedSolver : public MilpSolver {
       if (interruptRequested() && !forwarded) {
         ::kill(pid, SIGINT);
         forwarded = true;
+      }
+      if (!limitAsked && !forwarded && elapsed() > askAfter) {
+        ::kill(pid, SIGINT);
+        limitAsked = true;
       }
       if (!killed && elapsed() > killAfter) {
         ::kill(pid, SIGKILL);
@@ -274,6 +302,13 @@ class IsolatedSolver : public MilpSolver {
           r.stoppedByCallback = true;
           r.status = r.solution.empty() ? SolveStatus::NoSolution : SolveStatus::Feasible;
           r.message = "stopped by the incumbent callback";
+        } else if (limitAsked && !forwarded && !interruptRequested() &&
+                   r.status == SolveStatus::Interrupted) {
+          // Asked to stop at its time limit: a time limit, not a user's signal.
+          r.status = r.solution.empty() ? SolveStatus::NoSolution : SolveStatus::Feasible;
+          r.message = fmt::format("the {} solver ran past its time limit of {:.2f} s and was "
+                                  "stopped",
+                                  inner_->name(), options.timeLimitSeconds);
         }
         return r;
       } catch (const std::exception&) {
@@ -284,6 +319,28 @@ class IsolatedSolver : public MilpSolver {
     r.startGiven = start && !start->empty();
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (r.startGiven) r.startNote = "unknown (the solver process ended without a result)";
+    if (killed && budgeted) {
+      // Killed at the budget's end: a time limit, and its best streamed solution the result.
+      r.killed = true;
+      r.trajectory = heard;
+      r.bound = last.bound;
+      if (lastSolution.size() == model.columns.size()) {
+        r.solution = lastSolution;
+        r.objective = model.objectiveValue(r.solution);
+        r.status = SolveStatus::Feasible;
+        if (std::isfinite(r.bound))
+          r.gap = std::max(0.0, (r.objective - r.bound) / std::max(1e-9, std::abs(r.objective)));
+      } else {
+        r.status = SolveStatus::NoSolution;
+      }
+      r.message = fmt::format(
+          "the {} solver process did not stop at its time limit of {:.2f} s and was killed "
+          "after {:.2f} s{}",
+          inner_->name(), options.timeLimitSeconds, r.seconds,
+          r.solution.empty() ? " (no incumbent of its own)" : "; its last incumbent is kept");
+      finishTimes(r);
+      return r;
+    }
     // A crash shows as a signal, or as an exit status where a sanitizer caught it.
     const std::string how =
         WIFSIGNALED(status)

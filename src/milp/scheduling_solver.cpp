@@ -1,6 +1,7 @@
 #include "headstart/milp/scheduling_solver.hpp"
 
 #include <fmt/format.h>
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -41,6 +42,7 @@ void addAssignmentRows(const SchedulingMilp& milp,
 
 MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
                                        const WarmStart* start) {
+  const auto t0 = std::chrono::steady_clock::now();
   auto solver = makeSolver(options.solver);
   if (!solver) throw InputError("--solver: unknown solver \"" + options.solver + "\" (cbc, glpk)");
   requireMilpSize(instance);
@@ -76,6 +78,9 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
     const int c = milp.assignmentColumn(h.agent, h.task);
     if (c >= 0) so.branching.push_back({c, h.priority, h.direction});
   }
+  // Building the model counts against the time limit: the solver gets what is left.
+  out.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  so.timeLimitSeconds = std::max(0.01, so.timeLimitSeconds - out.buildSeconds);
   out.numBranchingHints = static_cast<int>(so.branching.size()) -
                           static_cast<int>(options.solverOptions.branching.size());
   std::optional<MilpModel> extended;
@@ -124,6 +129,7 @@ nlohmann::json solveStatsToJson(const MilpScheduleResult& r, const MilpSolveOpti
       {"time_limit", o.solverOptions.timeLimitSeconds},
       {"seed", o.solverOptions.seed},
       {"threads", o.solverOptions.threads},
+      {"build_seconds", r.buildSeconds},
       {"columns", r.numColumns},
       {"rows", r.numRows},
       {"integers", r.numIntegers},

@@ -22,6 +22,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/option_registry.hpp"
 #include "headstart/core/provenance.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/heuristics/policy.hpp"
@@ -41,6 +42,30 @@
 
 namespace py = pybind11;
 using namespace headstart;
+
+// None is no instance and no schedule: pybind11 would hand a null holder (or a null
+// reference) to the bindings, and the first use crashes the interpreter. These casters
+// refuse None, so every binding taking an Instance or a Schedule raises TypeError for it.
+namespace pybind11::detail {
+template <>
+class type_caster<std::shared_ptr<headstart::Instance>>
+    : public copyable_holder_caster<headstart::Instance, std::shared_ptr<headstart::Instance>> {
+ public:
+  bool load(handle src, bool convert) {
+    if (src.is_none()) return false;
+    return copyable_holder_caster<headstart::Instance,
+                                  std::shared_ptr<headstart::Instance>>::load(src, convert);
+  }
+};
+template <>
+class type_caster<headstart::Schedule> : public type_caster_base<headstart::Schedule> {
+ public:
+  bool load(handle src, bool convert) {
+    if (src.is_none()) return false;
+    return type_caster_base<headstart::Schedule>::load(src, convert);
+  }
+};
+}  // namespace pybind11::detail
 
 namespace {
 
@@ -235,6 +260,16 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
                double trustRegionDelta, int policyRollouts, double policyTemperature,
                double heuristicTemperature, const std::string& prediction) {
   const Instance& inst = requireTravel(instance);
+  // The same ranges as the command line's (the option registry).
+  requireInRange("time_limit", timeLimit, "solve");
+  requireInRange("solver_seed", solverSeed, "solve");
+  requireInRange("solver_log", solverLog, "solve");
+  requireInRange("head_start_time", headStartTime, "solve");
+  requireInRange("repair_time", repairTime, "solve");
+  requireChoice("solver", solver, "solve");
+  if (lnsIterations < 0)
+    throw InputError("solve: lns_iterations must be 0 (no limit) or positive, not " +
+                     std::to_string(lnsIterations));
   MethodContext ctx;
   ctx.timeLimitSeconds = timeLimit;
   ctx.seed = seed;
@@ -661,8 +696,8 @@ PYBIND11_MODULE(_headstart, m) {
       },
       "Every registered method: name, kind, description, whether it takes a warm start.");
 
-  m.def("solve", &solve, py::arg("instance"), py::arg("method") = "lns",
-        py::arg("warm_start") = py::none(), py::arg("time_limit") = 10.0, py::arg("seed") = 1,
+  m.def("solve", &solve, py::arg("instance"), py::arg("method") = kDefaultMethod,
+        py::arg("warm_start") = py::none(), py::arg("time_limit") = kDefaultTimeLimitSeconds, py::arg("seed") = 1,
         py::arg("solver_seed") = 1, py::arg("solver") = "cbc", py::arg("formulation") = "strong",
         py::arg("head_start_time") = 1.0, py::arg("hand_off") = "start",
         py::arg("proof_preprocess") = "auto", py::arg("repair_time") = 30.0,

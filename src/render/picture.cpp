@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <stdlib.h>
+
 #include "headstart/core/error.hpp"
+#include "headstart/core/files.hpp"
 
 namespace headstart::detail {
 
@@ -15,9 +18,18 @@ PictureFile::PictureFile(const std::string& path, double width, double height)
     : path_(path), ext_(std::filesystem::path(path).extension().string()) {
   if (ext_ != ".svg" && ext_ != ".png" && ext_ != ".pdf")
     throw InputError(path + ": unknown picture format \"" + ext_ + "\" (use .svg, .png or .pdf)");
-  if (const auto parent = std::filesystem::path(path).parent_path(); !parent.empty())
-    std::filesystem::create_directories(parent);
-  tmp_ = path + ".tmp" + ext_;
+  // Drawn into a private temporary folder, then handed to writeFileAtomic: the one writer
+  // of every output (symlinks followed, FIFOs and devices written in place, a folder that
+  // cannot be written an InputError naming the file).
+  {
+    std::error_code ec;
+    std::string dir =
+        (std::filesystem::temp_directory_path(ec) / "headstart-picture-XXXXXX").string();
+    if (ec || !::mkdtemp(dir.data()))
+      throw InputError("cannot write " + path + ": no temporary folder for the picture");
+    dir_ = dir;
+  }
+  tmp_ = (std::filesystem::path(dir_) / ("picture" + ext_)).string();
   if (ext_ == ".svg")
     surface_ = cairo_svg_surface_create(tmp_.c_str(), width, height);
   else if (ext_ == ".pdf")
@@ -38,10 +50,9 @@ PictureFile::PictureFile(const std::string& path, double width, double height)
 
 PictureFile::~PictureFile() {
   if (cr_) cairo_destroy(cr_);
-  if (surface_) {
-    cairo_surface_destroy(surface_);
-    std::remove(tmp_.c_str());  // not saved: leave nothing behind
-  }
+  if (surface_) cairo_surface_destroy(surface_);
+  std::error_code ec;
+  if (!dir_.empty()) std::filesystem::remove_all(dir_, ec);  // leave nothing behind
 }
 
 void PictureFile::save() {
@@ -54,12 +65,9 @@ void PictureFile::save() {
   if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface_);
   cairo_surface_destroy(surface_);
   surface_ = nullptr;
-  if (status != CAIRO_STATUS_SUCCESS) {
-    std::remove(tmp_.c_str());
-    throw std::runtime_error("cannot write picture " + path_ + ": " +
-                             cairo_status_to_string(status));
-  }
-  std::filesystem::rename(tmp_, path_);
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw InputError("cannot write " + path_ + ": " + cairo_status_to_string(status));
+  writeFileAtomic(path_, readFile(tmp_));
 }
 
 }  // namespace headstart::detail

@@ -22,7 +22,7 @@ class PictureFile {
   void save();
 
  private:
-  std::string path_, tmp_, ext_;
+  std::string path_, tmp_, ext_, dir_;
   cairo_surface_t* surface_ = nullptr;
   cairo_t* cr_ = nullptr;
 };

@@ -514,9 +514,30 @@ document.body.setAttribute('data-schedules', D.schedules.length);
 std::string viewerPage(const Instance& instance, const std::vector<ViewedSchedule>& schedules,
                        const std::string& title) {
   std::string data = viewerData(instance, schedules, title).dump();
-  // Inside <script>, "</" could end the element early; "<\/" is the same JSON string.
-  for (std::size_t at = data.find("</"); at != std::string::npos; at = data.find("</", at + 3))
-    data.replace(at, 2, "<\\/");
+  // Inside <script>, "</script", "<!--" and "<script" change how the HTML parser reads the
+  // element ("<!--<script>" makes it swallow the rest of the page): no '<' (nor '>', '&')
+  // is left in the data at all. JSON reads \u003c as the same character, and '<' occurs
+  // only inside strings. U+2028 and U+2029 are escaped too (line terminators in old JS).
+  {
+    std::string safe;
+    safe.reserve(data.size());
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      const char c = data[i];
+      if (c == '<')
+        safe += "\\u003c";
+      else if (c == '>')
+        safe += "\\u003e";
+      else if (c == '&')
+        safe += "\\u0026";
+      else if (c == '\xE2' && i + 2 < data.size() && data[i + 1] == '\x80' &&
+               (data[i + 2] == '\xA8' || data[i + 2] == '\xA9')) {
+        safe += data[i + 2] == '\xA8' ? "\\u2028" : "\\u2029";
+        i += 2;
+      } else
+        safe += c;
+    }
+    data = std::move(safe);
+  }
   const std::string heading = title.empty() ? instance.name() : title;
   std::string page;
   page += "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n";

@@ -20,7 +20,8 @@ struct ScheduleFile {
 };
 
 /// Reads a schedule for `instance`; errors name the file, the field and the value.
-ScheduleFile readSchedule(const std::string& path, const Instance& instance);
+ScheduleFile readSchedule(const std::string& path, const Instance& instance,
+                          bool ignoreFingerprint = false);
 
 /// The document: format, instance fingerprint, method, tasks, the validator's verdict,
 /// makespan, score, plus `extra` members (solver statistics and the like).

@@ -39,9 +39,22 @@ struct MethodProgress {
   double work = 0;          ///< branch-and-bound nodes (milp) or sub-MILPs (lns) so far
 };
 
+/// A stage of a running method began or ended (MethodContext::onStage): its name ("start",
+/// "repair", "restart", "lns", "trust-region", "local-branching", "proof", "milp") and a line
+/// for a person.
+struct MethodStageEvent {
+  double seconds = 0.0;  ///< on the method's clock
+  std::string stage;
+  std::string text;
+};
+
+/// The defaults of `solve` everywhere (the CLI, Python): the method and the budget.
+inline constexpr const char* kDefaultMethod = "auto";
+inline constexpr double kDefaultTimeLimitSeconds = 60.0;
+
 struct MethodContext {
   /// The whole budget, seconds: the start's method, repair, LNS and the proof all count.
-  double timeLimitSeconds = 60.0;
+  double timeLimitSeconds = kDefaultTimeLimitSeconds;
   /// Seed of the LNS (the solver's seed is milp.solverOptions.seed).
   std::uint64_t seed = 1;
   /// The start of methods that take one: a schedule given here, else one made by
@@ -105,6 +118,9 @@ struct MethodContext {
   /// thread, also for an isolated MILP), for a line a user can watch.
   std::function<void(const MethodProgress&)> onProgress;
   double progressSeconds = 5.0;
+  /// Called as each stage begins and ends (in the calling thread), so that a summary shows
+  /// when its stage ends and an incumbent can be told by its stage.
+  std::function<void(const MethodStageEvent&)> onStage;
   /// Stopping rules beside the time limit (and milp.solverOptions.nodeLimit, the full MILP's
   /// node limit): stop as soon as the best schedule is within this relative gap of a proven
   /// bound ((makespan - bound) / makespan; the makespan lower bound before the proof, the
@@ -154,7 +170,9 @@ struct MethodResult {
   SolveStatus status = SolveStatus::Error;
   /// What ended the method: "done" (a constructive method), "optimal", "infeasible",
   /// "time-limit", "node-limit", "gap", "first-feasible", "no-solution", "stall",
-  /// "iterations", "bound", "callback" (the incumbent callback asked), "interrupted", "error".
+  /// "iterations", "bound", "callback" (the incumbent callback asked), "interrupted", "error",
+  /// "proof-failed" (a pipeline's proof failed, e.g. its solver process died or its model
+  /// was too large: the head start's schedule is the result).
   std::string stopReason;
   std::optional<Schedule> schedule;
   bool feasible = false;  ///< the validator's verdict on `schedule`
@@ -178,7 +196,17 @@ struct MethodResult {
   /// What repair and LNS did (the `head_start` member of schedule files and bench runs).
   nlohmann::json headStart;
   std::string message;  ///< a note or why it failed
+  /// The stage whose schedule `schedule` is: the constructive method's name, "start" (a
+  /// start feasible as given), "repair", "lns", "trust-region", "local-branching", "proof"
+  /// (a pipeline's MILP) or "milp"; empty without a schedule.
+  std::string bestStage;
+  /// `auto`: the plan it chose and why ({"plan", "method", "start", "reason", ...}); else null.
+  nlohmann::json plan;
 };
+
+/// The grace a budget allows past its time limit, seconds: 1 s + 2% of the limit. Every
+/// method, and every command with --time-limit, ends within limit + grace (docs/limits.md).
+double budgetGraceSeconds(double timeLimitSeconds);
 
 struct MethodInfo {
   std::string name;
@@ -225,6 +253,24 @@ void requirePolicyRollouts(const MethodContext& context, const std::string& wher
 /// when given, gets MethodResult::rollouts' record; untouched for a greedy schedule).
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
                               const MethodContext& context, nlohmann::json* record = nullptr);
+
+/// `auto` proves (lns+milp from cEDF's best of 1024) at most this many sequencing columns
+/// (agents x tasks^2; 10 x 20 is 4,000, where the full MILP proves; 20 x 100 is 200,000,
+/// where it finds nothing in a minute), and searches (lns for the whole budget) above.
+inline constexpr double kAutoProofColumns = 20000.0;
+
+/// What `auto` runs on an instance (docs/search.md, "auto"): the method, its start and
+/// rollouts, the model of a learned start, and why.
+struct AutoPlan {
+  std::string method;       ///< "lns+milp" or "lns"
+  std::string startMethod;  ///< empty: the context's own start
+  std::string model;        ///< a learned start's model file
+  int policyRollouts = 1;
+  double policyTemperature = 0.0;  ///< 0: the context's
+  double sequencingColumns = 0.0;
+  std::string reason;
+};
+AutoPlan autoPlan(const Instance& instance, const MethodContext& context);
 
 /// Runs a registered method. Throws InputError for an unknown name, for a start given to a
 /// method that takes none, or for a start method that is not constructive.

@@ -49,6 +49,13 @@ double milpTravelCap(const Instance& instance);
 /// strong formulation's lower bound on Cmax; a schedule that reaches it is optimal.
 double makespanLowerBound(const Instance& instance);
 
+/// Bound propagation alone, without building the model (O(agents x tasks + order)): why the
+/// instance is infeasible (a task whose earliest start lies after its latest start, or one
+/// no able agent can reach and finish within its window), or empty when it proves nothing.
+/// The strong formulation finds the same (SchedulingMilp::infeasibility); the search methods
+/// check it first.
+std::string boundPropagationInfeasibility(const Instance& instance);
+
 class SchedulingMilp {
  public:
   /// Needs travel data. `instance` must outlive this object. `makespanBound` (strong

@@ -59,6 +59,9 @@ struct MilpScheduleResult {
   std::string startNote;
   int numColumns = 0, numRows = 0, numIntegers = 0;
   int numBranchingHints = 0;  ///< assignment hints that reached the solver
+  /// Building the model and the start's values: counted against the time limit (the
+  /// solver's own limit is what is left of it).
+  double buildSeconds = 0.0;
 };
 
 /// Adds each row over assignment cells to `model` (a copy of milp.model()), cells the model

@@ -81,6 +81,17 @@ struct SolverOptions {
   /// known figures, while the solver is silent, e.g. in CBC's root cuts).
   std::function<void(const ProgressEvent&)> onProgress;
   double progressIntervalSeconds = 5.0;
+  /// Called with the column values of each new incumbent where the solver works in the
+  /// model's own columns (CBC with preprocessing off; GLPK), right after onIncumbent. An
+  /// isolated solve streams them to the calling process as they are found, so that a solver
+  /// process killed past its time limit still leaves its best solution.
+  std::function<void(const std::vector<double>&)> onSolution;
+  /// An isolated solve still running at its time limit is asked to stop (SIGINT: the solver
+  /// returns its best at its next event) and its process is killed this many seconds after
+  /// the limit; its best streamed solution is then the result (status Feasible, or
+  /// NoSolution without one, SolveResult::killed). Negative: half the time limit plus 10 s.
+  /// A command's budget sets it from its grace (docs/limits.md).
+  double killAfterSeconds = -1.0;
 };
 
 struct SolveResult {
@@ -102,6 +113,9 @@ struct SolveResult {
   std::string message;             ///< solver error or note
   bool stoppedByCallback = false;  ///< SolverOptions::onIncumbent asked to stop
   bool stoppedByGap = false;       ///< within SolverOptions::relativeGap, not proven optimal
+  /// The isolated solver's process did not stop at its time limit and was killed
+  /// (SolverOptions::killAfterSeconds): `solution` is its last streamed incumbent, if any.
+  bool killed = false;
 };
 
 class MilpSolver {
