@@ -15,6 +15,7 @@
 #   bplain  --warm-start bcrl                        (learned start, plain LNS)
 #   soft    --warm-start bcrl --lns-guidance bcrl --prediction softmax
 #   roll16  --warm-start bcrl --lns-guidance bcrl    (16 sampled rollouts' prediction)
+#   auto    --method auto                            (solve's default, in place of lns)
 # Which model "bcrl" is: $HEADSTART_MODELS (a folder with bcrl.pt), else the shipped one.
 # Each run writes OUT_DIR/VARIANT/SEED-INSTANCE.json and .log (the log has the incumbents).
 set -euo pipefail
@@ -53,6 +54,7 @@ for v in "$@"; do
       bplain) extra="--warm-start bcrl" ;;
       soft) extra="--warm-start bcrl --lns-guidance bcrl --prediction softmax" ;;
       roll16) extra="--warm-start bcrl --lns-guidance bcrl" ;;
+      auto) extra="--method auto" ;;  # solve's default: its own start and plan
       *) echo "lns-ablation: unknown variant \"$name\" (give NAME=OPTIONS)" >&2; exit 2 ;;
     esac
   fi
@@ -80,7 +82,10 @@ worker() {
         mkdir -p "$dir"
         [ -f "$dir/$s-$base.json" ] && continue
         # shellcheck disable=SC2086
-        "$bin" solve "$f" --method lns ${extras[$k]} --time-limit "$limit" --lns-seed "$s" \
+        local method="--method lns"
+        [[ " ${extras[$k]} " == *" --method "* ]] && method=""
+        # shellcheck disable=SC2086
+        "$bin" solve "$f" $method ${extras[$k]} --time-limit "$limit" --lns-seed "$s" \
           --out "$dir/$s-$base.json" > "$dir/$s-$base.log" 2>&1 ||
           echo "lns-ablation: ${names[$k]} on $base seed $s failed (see $dir/$s-$base.log)" >&2
       done

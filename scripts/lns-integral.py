@@ -17,7 +17,8 @@ import re
 import statistics
 import sys
 
-INCUMBENT = re.compile(r"\]\s+([\d.]+) s  new incumbent ([\d.]+)")
+# "[info]    0.45 s  lns: new incumbent 181.592" (older logs: no stage before "new")
+INCUMBENT = re.compile(r"\]\s+([\d.]+) s  (?:[\w+-]+: )?new incumbent ([\d.]+)")
 
 
 def incumbents(log):

@@ -131,9 +131,25 @@ TEST(Bench, ParsesMethods) {
   ASSERT_TRUE(local);
   EXPECT_TRUE(local->localBranching);
   EXPECT_EQ(local->label(), "bcrl+lns+bounds+local+lprio");
-  EXPECT_FALSE(parseBenchMethod("cedf+bounds"));        // the proof's bounds need a head start
-  EXPECT_FALSE(parseBenchMethod("cedf+prio"));          // and so do its branching hints
-  EXPECT_FALSE(parseBenchMethod("cedf+lns+prio+pas"));  // suffixes in the label's order only
+  EXPECT_FALSE(parseBenchMethod("cedf+bounds"));  // the proof's bounds need a head start
+  EXPECT_FALSE(parseBenchMethod("cedf+prio"));    // and so do its branching hints
+  // Suffixes in any order name the same method (the label's order is canonical), each once.
+  for (const char* other : {"bcrl+lns+local+bounds+lprio", "bcrl+lns+lprio+local+bounds",
+                            "bcrl+lns+local+lprio+bounds"}) {
+    const auto same = parseBenchMethod(other);
+    ASSERT_TRUE(same) << other;
+    EXPECT_EQ(same->label(), "bcrl+lns+bounds+local+lprio") << other;
+  }
+  const auto reordered = parseBenchMethod("cedf+lns+prio+pas");
+  ASSERT_TRUE(reordered);
+  EXPECT_EQ(reordered->label(), "cedf+lns+pas+prio");
+  const auto autoMethod = parseBenchMethod("auto");
+  ASSERT_TRUE(autoMethod);
+  EXPECT_EQ(autoMethod->label(), "auto");
+  for (const char* bad : {"auto+lns", "auto@4", "auto:assignment", "auto+bounds"})
+    EXPECT_FALSE(parseBenchMethod(bad)) << bad;
+  EXPECT_FALSE(parseBenchMethod("cedf+lns+bounds+bounds"));
+  EXPECT_FALSE(parseBenchMethod("cedf+lns+prio+lprio"));
 }
 
 TEST(Bench, PrimalIntegralOfAKnownTrajectory) {
@@ -552,4 +568,28 @@ TEST(Bench, KilledParentTakesItsWorkersAlong) {
   while (anyRunning() && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_FALSE(anyRunning()) << "a worker outlived its killed parent";
+}
+
+TEST(Bench, AutoRunsBesideTheBaselineInOneFolder) {
+  // auto, solve's default, as a bench method: its own start and plan, recorded per run, and
+  // the same proven optimum as the cold MILP.
+  const fs::path dir = scratch("auto");
+  BenchOptions o = options(tinyInstances(dir, 2), dir / "out");
+  o.methods = {*parseBenchMethod("baseline"), *parseBenchMethod("auto")};
+  o.formulations = {Formulation::Strong};
+  o.runs = 1;
+  o.headStartSeconds = 0.2;
+  ASSERT_EQ(runBench(o), 2 * 2);
+  std::map<std::string, double> baseline, autoRun;
+  for (const auto& r : readRuns((dir / "out" / "runs.jsonl").string())) {
+    const std::string m = r.at("method").get<std::string>();
+    EXPECT_EQ(r.at("status").get<std::string>(), "optimal") << r.dump();
+    (m == "auto" ? autoRun : baseline)[r.at("instance").get<std::string>()] =
+        r.at("objective").get<double>();
+    if (m == "auto") {
+      EXPECT_EQ(r.value("plan", ""), "lns+milp") << r.dump();
+    }
+  }
+  ASSERT_EQ(autoRun.size(), 2u);
+  for (const auto& [inst, obj] : autoRun) EXPECT_NEAR(obj, baseline.at(inst), 1e-5 * obj) << inst;
 }

@@ -24,6 +24,7 @@
 #include "headstart/core/option_registry.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/methods/method.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -650,8 +651,14 @@ TEST(Cli, AMilpSolvePrintsProgressLinesUnlessQuiet) {
   // 2 s may end before the first incumbent on a slow (sanitizer) build: exit 1, no schedule.
   const CliRun r = run(solve + scratch("s.json").string());
   EXPECT_TRUE(r.status == 0 || r.status == 1) << r.output;
-  EXPECT_THAT(r.output, ::testing::ContainsRegex("s  milp: incumbent [0-9.]+|none, bound"));
+  EXPECT_THAT(r.output, ::testing::ContainsRegex(
+                            "s  milp: (root LP and cuts|tree), incumbent [0-9.]+|none, bound"));
   EXPECT_THAT(r.output, HasSubstr("nodes"));
+  // Each stage line and each incumbent names its stage.
+  EXPECT_THAT(r.output, HasSubstr("milp: building the model (10 x 20)"));
+  if (r.status == 0) {
+    EXPECT_THAT(r.output, ::testing::ContainsRegex("s  milp: new incumbent [0-9.]+"));
+  }
   const CliRun quiet = run(solve + scratch("q.json").string() + " --quiet");
   EXPECT_TRUE(quiet.status == 0 || quiet.status == 1) << quiet.output;
   EXPECT_THAT(quiet.output, ::testing::Not(HasSubstr("milp: incumbent")));
@@ -689,4 +696,125 @@ TEST(Cli, OneOptionRegistryForTheCliTheLibraryAndTheDocs) {
   EXPECT_THROW(headstart::requireChoice("solver", "gurobi"), headstart::InputError);
   EXPECT_NO_THROW(headstart::requireChoice("solver", "glpk"));
   EXPECT_THROW(headstart::optionSpec("no-such-option"), std::out_of_range);
+}
+
+namespace {
+// A 20 x 100 site (where the full MILP finds nothing within seconds), planned.
+fs::path largeSite() {
+  const fs::path site = scratch("site-20x100.json");
+  if (!fs::exists(site)) {
+    const CliRun g = run("generate --agents 20 --tasks 100 --seed 930000 --out " + site.string());
+    EXPECT_EQ(g.status, 0) << g.output;
+  }
+  return site;
+}
+}  // namespace
+
+TEST(Cli, AKilledProofStillWritesTheHeadStartsSchedule) {
+  // The proof's solver process is killed from outside while it runs (as the kernel's OOM
+  // killer or a crash would end it): the pipeline still writes the schedule its head start
+  // found, and says why the proof ended.
+  const fs::path site = largeSite(), out = scratch("proof.json"), log = scratch("log.txt");
+  const std::string script =
+      std::string(HEADSTART_CLI) + " solve " + site.string() +
+      " --method lns+milp --warm-start cedf --head-start-time 0.5 --time-limit 40 --out " +
+      out.string() + " > " + log.string() +
+      " 2>&1 & p=$!; c=; for i in $(seq 1 600); do c=$(pgrep -P $p | head -n 1); "
+      "[ -n \"$c\" ] && break; sleep 0.05; done; sleep 0.5; [ -n \"$c\" ] && kill -9 $c; "
+      "wait $p; echo \"rc=$?\"";
+  FILE* pipe = popen(("sh -c '" + script + "'").c_str(), "r");
+  std::string said;
+  std::array<char, 256> buf{};
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe)) said.append(buf.data(), n);
+  pclose(pipe);
+  const std::string output = fs::exists(log) ? headstart::readFile(log.string()) : "";
+  ASSERT_THAT(said, HasSubstr("rc=0")) << output;
+  ASSERT_TRUE(fs::exists(out)) << output;
+  const nlohmann::json doc = nlohmann::json::parse(headstart::readFile(out.string()));
+  EXPECT_EQ(doc.value("stop_reason", ""), "proof-failed") << output;
+  EXPECT_THAT(doc.value("best_stage", ""), ::testing::AnyOf("start", "repair", "lns"));
+  EXPECT_THAT(output, HasSubstr("the proof failed"));
+  EXPECT_EQ(run("validate " + site.string() + " " + out.string()).status, 0);
+}
+
+TEST(Cli, ATimeLimitEndsEveryMethodWithinItsGrace) {
+  // --time-limit 2 on a 20 x 100 site: every registered method ends within the limit plus
+  // its grace (1 s + 2%) and the program's start. The bound here is generous (a loaded
+  // machine); docs/benchmarks.md ("The budget") holds the measured figures.
+  const fs::path site = largeSite();
+  for (const std::string& m : headstart::methodNames()) {
+    const fs::path out = scratch(m + ".json");
+    const auto t0 = std::chrono::steady_clock::now();
+    const CliRun r =
+        run("solve " + site.string() + " --method " + m + " --time-limit 2 --out " + out.string());
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LE(wall, 2.0 + headstart::budgetGraceSeconds(2.0) + 4.0) << m << "\n" << r.output;
+    EXPECT_TRUE(r.status == 0 || r.status == 1) << m << "\n" << r.output;
+    // Every search method and pipeline has a schedule of 20 x 100 within 2 s.
+    if (m != "milp") {
+      EXPECT_EQ(r.status, 0) << m << "\n" << r.output;
+    }
+  }
+}
+
+TEST(Cli, OutputsNeverDestroyInputsHangOrLandInTheWrongFormat) {
+  const std::string inst = kData + "/yard.json";
+  const std::string folder = kData + "/../../examples/import/matrix";
+  // import into one of its own input files: refused, the file intact.
+  const fs::path copyDir = scratch("matrix");
+  fs::create_directories(copyDir);
+  for (const auto& e : fs::directory_iterator(folder))
+    fs::copy_file(e.path(), copyDir / e.path().filename());
+  const std::string before = headstart::readFile((copyDir / "travel.csv").string());
+  const CliRun own =
+      run("import " + copyDir.string() + " --out " + (copyDir / "travel.csv").string());
+  EXPECT_EQ(own.status, 2) << own.output;
+  EXPECT_THAT(own.output, HasSubstr("is one of the input files"));
+  EXPECT_EQ(headstart::readFile((copyDir / "travel.csv").string()), before);
+  // view writes HTML only to .html; bench's --out is a folder, never standard output.
+  const CliRun png = run("view " + inst + " cedf --out " + scratch("x.png").string());
+  EXPECT_EQ(png.status, 2) << png.output;
+  EXPECT_FALSE(fs::exists(scratch("x.png")));
+  const CliRun dash = run("bench --generate 1 --agents 2 --tasks 3 --out -");
+  EXPECT_EQ(dash.status, 2) << dash.output;
+  EXPECT_FALSE(fs::exists("-"));
+  // render into a folder it may not write: exit 2 naming the file (root ignores modes, so a
+  // path under a regular file stands in for it).
+  const fs::path file = scratch("plain");
+  headstart::writeFileAtomic(file.string(), "x");
+  const CliRun ro = run("render " + inst + " --out " + (file / "site.png").string());
+  EXPECT_EQ(ro.status, 2) << ro.output;
+  EXPECT_THAT(ro.output, HasSubstr("cannot write"));
+  // A dangling symlink is followed: the file is made where it points, the link stays.
+  const fs::path target = scratch("made.png"), link = scratch("link.png");
+  fs::create_symlink(target, link);
+  ASSERT_EQ(run("render " + inst + " --out " + link.string()).status, 0);
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_TRUE(fs::is_regular_file(target));
+  // A FIFO is written in place (render too), and one with no reader does not hang: SIGTERM
+  // ends the wait.
+  const fs::path fifo = scratch("pipe.png");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  const CliRun read = run("render " + inst + " --out " + fifo.string() + " & cat " + fifo.string() +
+                          " | wc -c; wait");
+  EXPECT_EQ(read.status, 0) << read.output;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliRun blocked = run("solve " + inst + " --method cedf --out " + fifo.string() +
+                             " & p=$!; sleep 1; kill -TERM $p; wait $p; echo rc=$?");
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(waited, 20.0) << blocked.output;
+  EXPECT_THAT(blocked.output, ::testing::ContainsRegex("rc=[1-9]")) << blocked.output;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  // Numbers past their type, and an objective a dispatcher does not have.
+  const CliRun seed =
+      run("generate --seed 18446744073709551616 --out " + scratch("s.json").string());
+  EXPECT_EQ(seed.status, 2) << seed.output;
+  EXPECT_THAT(seed.output, HasSubstr("out of range"));
+  const CliRun obj = run("solve " + inst + " --method cedf --objective on-time --out " +
+                         scratch("o.json").string());
+  EXPECT_EQ(obj.status, 2) << obj.output;
+  EXPECT_THAT(obj.output, HasSubstr("optimises no objective"));
 }

@@ -265,3 +265,33 @@ TEST(Import, BadTablesNameTheFileTheLineAndTheColumn) {
   expectError("agents.csv", "id,type\nA,lift\n", "missing \"start\"");
   expectError("tasks.csv", "id,location,deadline,duration\n\"t1,p1,30,3\n", "not closed");
 }
+
+TEST(Import, ExcelsByteOrderMarkInvalidUtf8AndOutOfRangeTravelCells) {
+  // Files as Excel's "CSV UTF-8" writes them (a byte-order mark, CRLF): the same instance.
+  const Instance plain = importInstance(matrixFolder().string(), {"matrix", {}});
+  const fs::path d = matrixFolder();
+  for (const char* f : {"agents.csv", "tasks.csv", "order.csv", "travel.csv"}) {
+    std::string text = headstart::readFile((d / f).string()), crlf;
+    for (char c : text) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    write(d / f, "\xEF\xBB\xBF" + crlf);
+  }
+  EXPECT_EQ(importInstance(d.string(), {"matrix", {}}).fingerprint(), plain.fingerprint());
+  // A file in Latin-1 ("é" as one byte): refused at its line, naming the byte.
+  const fs::path l = matrixFolder();
+  const std::string agents = headstart::readFile((l / "agents.csv").string());
+  write(l / "agents.csv", agents + "D\xE9,lift,s0\n");
+  EXPECT_THAT([&] { importInstance(l.string()); },
+              ::testing::ThrowsMessage<InputError>(
+                  ::testing::AllOf(HasSubstr("agents.csv:5: byte"), HasSubstr("is not UTF-8"))));
+  write(l / "agents.csv", agents);
+  // A travel time no site has (1e308 s) names its cell, not what it would break later.
+  std::string travel = headstart::readFile((l / "travel.csv").string());
+  const auto line2 = travel.find('\n') + 1;
+  const auto comma = travel.find(',', line2);
+  const auto next = travel.find(',', comma + 1);
+  travel.replace(comma + 1, next - comma - 1, "1e308");
+  write(l / "travel.csv", travel);
+  EXPECT_THAT([&] { importInstance(l.string()); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  HasSubstr("travel.csv:2:"), HasSubstr("1e308 s"), HasSubstr("outside"))));
+}

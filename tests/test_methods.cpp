@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <numeric>
 #include <set>
@@ -607,6 +608,20 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
   ASSERT_TRUE(r.milp);
   if (r.stopReason == "node-limit") {
     EXPECT_LE(r.milp->solve.nodes, 2);
+  }
+  // GLPK too: it counts explored nodes (not the children branching created) and reports
+  // the root LP's bound when no node improved it, never -infinity.
+  MethodContext g = context();
+  g.milp.solver = "glpk";
+  g.milp.solverOptions.nodeLimit = 1;
+  const MethodResult rg = runMethod("milp", inst, g);
+  checkContract(inst, rg, "glpk milp with a node limit");
+  ASSERT_TRUE(rg.milp);
+  EXPECT_THAT(rg.stopReason, ::testing::AnyOf("node-limit", "optimal"));
+  EXPECT_LE(rg.milp->solve.nodes, 1);
+  EXPECT_TRUE(std::isfinite(rg.milp->solve.bound)) << rg.milp->solve.bound;
+  if (rg.schedule && rg.feasible) {
+    EXPECT_LE(rg.milp->solve.bound, rg.makespan + 1e-6);
   }
 }
 

@@ -253,19 +253,18 @@ TEST(Pages, TheViewerDrawsWhateverTheNamesHold) {
   ASSERT_EQ(cli("generate --agents 3 --tasks 6 --seed 5 --out " + inst.string()).status, 0);
   nlohmann::json site = nlohmann::json::parse(headstart::readFile(inst.string()));
   const std::string hostile = "<!--<script>x</script><!--";
-  const std::string old = site["tasks"][0]["id"].get<std::string>();
-  site["tasks"][0]["id"] = hostile;
-  for (auto& oc : site["order"])
-    for (const char* end : {"before", "after"})
-      if (oc.contains(end) && oc[end] == old) oc[end] = hostile;
-  if (site.contains("witness")) site.erase("witness");
-  headstart::writeFileAtomic(inst.string(), site.dump());
+  // Every mention of the first task's id (order constraints, planned paths) is renamed.
+  const std::string old = "\"" + site["tasks"][0]["id"].get<std::string>() + "\"";
+  std::string text = site.dump();
+  for (auto at = text.find(old); at != std::string::npos; at = text.find(old, at + 1))
+    text.replace(at, old.size(), nlohmann::json(hostile).dump());
+  headstart::writeFileAtomic(inst.string(), text);
   ASSERT_EQ(cli("solve " + inst.string() + " --method cedf --out " + sched.string()).status, 0);
   nlohmann::json doc = nlohmann::json::parse(headstart::readFile(sched.string()));
   doc["method"] = "<!--<script>label";
   headstart::writeFileAtomic(sched.string(), doc.dump());
-  const Ran r = cli("view " + inst.string() + " " + sched.string() + " --title '</script><!--' --out " +
-                    page.string());
+  const Ran r = cli("view " + inst.string() + " " + sched.string() +
+                    " --title '</script><!--' --out " + page.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string html = headstart::readFile(page.string());
   const auto data = html.find("headstart-data");

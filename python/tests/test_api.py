@@ -447,3 +447,34 @@ def test_the_issues_five_lines_work_as_written(tmp_path, monkeypatch):
     print(hs.validate(inst, res.schedule).feasible, res.status, res.schedule.makespan)
     hs.render(inst, res.schedule, "schedule.png")
     assert (tmp_path / "schedule.png").stat().st_size > 1000
+
+
+def test_none_and_wrong_types_raise_instead_of_crashing(tmp_path, small):
+    # None where an instance or a schedule belongs once crashed the interpreter (exit 139).
+    cedf = hs.solve(small, method="cedf").schedule
+    for call in (lambda: hs.solve(None),
+                 lambda: hs.Schedule.from_arrays(None, [0], [0.0]),
+                 lambda: hs.export_milp(None, str(tmp_path / "m.mps")),
+                 lambda: hs.render(None, str(tmp_path / "x.png")),
+                 lambda: hs.validate(small, None),
+                 lambda: hs.validate(None, cedf),
+                 lambda: hs.solve("not an instance")):
+        with pytest.raises(TypeError):
+            call()
+
+
+def test_solve_refuses_what_the_cli_refuses(small):
+    for bad in (dict(head_start_time=float("nan")), dict(solver_log=7), dict(solver_seed=-1),
+                dict(repair_time=0.0), dict(time_limit=0.0), dict(time_limit=float("inf")),
+                dict(lns_iterations=-1), dict(solver="gurobi")):
+        with pytest.raises(ValueError):
+            hs.solve(small, method="lns", time_limit=bad.pop("time_limit", 2.0), **bad)
+
+
+def test_the_default_is_auto_and_records_its_plan(small):
+    r = hs.solve(small, time_limit=5)
+    assert r.method == "auto"
+    assert r.feasible
+    assert r.plan["method"] == "lns+milp" and r.plan["start"] == "cedf"
+    assert r.best_stage
+    assert hs.solve(small, method="cedf").plan is None

@@ -64,13 +64,25 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     m.name.resize(m.name.size() - suffix.size());
     return true;
   };
-  // Suffixes after the stage, in the order the label writes them (checked from the end):
-  // +pas, +bounds, +local, then +prio or +lprio.
-  for (const char* b : {"+prio", "+lprio"})
-    if (m.branching.empty() && strip(b)) m.branching = b + 1;
-  m.localBranching = strip("+local");
-  m.proofBounds = strip("+bounds");
-  m.trustRegion = strip("+pas");
+  // Suffixes after the stage, in any order (the label writes them +pas, +bounds, +local,
+  // then +prio or +lprio), each at most once.
+  for (bool found = true; found;) {
+    found = false;
+    for (const char* b : {"+prio", "+lprio"})
+      if (strip(b)) {
+        if (!m.branching.empty()) return std::nullopt;
+        m.branching = b + 1;
+        found = true;
+      }
+    for (auto [suffix, flag] :
+         {std::pair{"+local", &m.localBranching}, std::pair{"+bounds", &m.proofBounds},
+          std::pair{"+pas", &m.trustRegion}})
+      if (strip(suffix)) {
+        if (*flag) return std::nullopt;
+        *flag = true;
+        found = true;
+      }
+  }
   // All need a stage: they change the pipelines' proof.
   if ((m.proofBounds || m.trustRegion || m.localBranching || !m.branching.empty()) &&
       m.name.find('+') == std::string::npos)
@@ -98,6 +110,12 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     if (m.rollouts > 10000) return std::nullopt;
   }
   if (m.name == "baseline") return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
+  // auto: the method as `solve` runs it by default, its own start and plan (no stage).
+  if (m.name == "auto")
+    return m.stage.empty() && m.mode == WarmStartMode::Full && m.rollouts == 0 && !m.proofBounds &&
+                   !m.trustRegion && !m.localBranching && m.branching.empty()
+               ? std::optional(m)
+               : std::nullopt;
   const auto info = findMethod(m.name);
   if (m.name == "oracle" || (info && info->kind == MethodKind::Constructive)) return m;
   return std::nullopt;
@@ -484,7 +502,7 @@ int runBench(const BenchOptions& options) {
   // Policies once (learned ones load a model file); bad model files fail before any solve.
   std::map<std::string, std::unique_ptr<Policy>> policies;
   for (const BenchMethod& m : options.methods)
-    if (m.name != "oracle" && m.name != "baseline" && !policies.count(m.name)) {
+    if (m.name != "oracle" && m.name != "baseline" && m.name != "auto" && !policies.count(m.name)) {
       const auto model = options.models.find(m.name);
       policies[m.name] =
           constructivePolicy(m.name, model == options.models.end() ? "" : model->second);
@@ -580,6 +598,8 @@ int runBench(const BenchOptions& options) {
             if (method.name == "oracle") {
               ctx.start = ref.schedule;
               ctx.startName = "oracle";
+            } else if (method.name == "auto") {
+              // auto makes its own start (its time counts inside the method).
             } else if (method.name != "baseline") {
               ctx.policyRollouts = method.rollouts > 0 ? method.rollouts : options.policyRollouts;
               ctx.policyTemperature = options.policyTemperature;
@@ -595,8 +615,10 @@ int runBench(const BenchOptions& options) {
             }
             // Every method's time counts whole: policy, head start and proof.
             ctx.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds - methodSeconds);
-            const MethodResult mr =
-                runMethod(method.stage.empty() ? "milp" : method.stage + "+milp", inst, ctx);
+            const MethodResult mr = runMethod(method.name == "auto"  ? std::string("auto")
+                                              : method.stage.empty() ? std::string("milp")
+                                                                     : method.stage + "+milp",
+                                              inst, ctx);
             if (mr.status == SolveStatus::Interrupted) return;  // not a result
             const double offset = methodSeconds;
             std::vector<std::pair<double, double>> incumbents;
@@ -625,7 +647,8 @@ int runBench(const BenchOptions& options) {
             r.solve.secondsToProof += offset;
             const double headSeconds = mr.headStartSeconds;
             json headStart;
-            if (!method.stage.empty() && !mr.headStart.is_null()) {
+            if ((!method.stage.empty() || method.name == "auto") && !mr.headStart.is_null() &&
+                mr.headStart.contains("repair")) {
               const json& rep = mr.headStart.at("repair");
               headStart = {{"repair_feasible", rep.at("feasible")},
                            {"repair_seconds", rep.at("seconds")},
@@ -680,6 +703,7 @@ int runBench(const BenchOptions& options) {
                 {"host", prov.host},
                 {"cpu", prov.cpu}};
             if (!headStart.is_null()) rec["head_start"] = headStart;
+            if (!mr.plan.is_null()) rec["plan"] = mr.plan.value("method", "");
             if (!rollouts.is_null()) rec["start_rollouts"] = rollouts;
             if (handed) {
               const ValidationReport v = validateSchedule(inst, *handed);

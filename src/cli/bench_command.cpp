@@ -46,7 +46,8 @@ Command addBench(CLI::App& app) {
                       "sub-MILPs) and START+lns (repaired, then --head-start-time s of "
                       "large-neighbourhood search) before the proof, e.g. bcrl+lns; "
                       "START@N (cedf, bc, bcrl) for the best of N rollouts whatever "
-                      "--policy-rollouts (e.g. cedf@1024+lns); "
+                      "--policy-rollouts (e.g. cedf@1024+lns); auto (solve's default, the "
+                      "recommended method: its own start and plan, docs/search.md); "
                       "add :assignment for an assignment-only start (e.g. cedf:assignment)")
       ->capture_default_str();
   cmd->add_option("--model", o->models,
@@ -125,8 +126,9 @@ Command addBench(CLI::App& app) {
     if (o->source.generate == 0 && o->source.dir.empty())
       throw InputError("bench: give --instances DIR, --generate N or --preset NAME");
     if (o->out == "-")
-      throw InputError("--out: - is standard output, but bench writes a folder (runs.jsonl, "
-                       "summary.md, the report): name a folder");
+      throw InputError(
+          "--out: - is standard output, but bench writes a folder (runs.jsonl, "
+          "summary.md, the report): name a folder");
     b.outDir = o->out;
     for (const auto& m : splitList(o->methods)) {
       const auto method = parseBenchMethod(m);

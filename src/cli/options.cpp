@@ -99,10 +99,10 @@ void refuseBadNumbers(const CLI::App& app) {
           overflow = std::from_chars(b, e, v).ec == std::errc::result_out_of_range;
         }
         if (overflow)
-          throw InputError(fmt::format("{}: {} is out of range (at most {})", opt->get_name(),
-                                       text,
-                                       isUnsigned ? std::to_string(std::numeric_limits<std::uint64_t>::max())
-                                                  : std::to_string(std::numeric_limits<long long>::max())));
+          throw InputError(
+              fmt::format("{}: {} is out of range (at most {})", opt->get_name(), text,
+                          isUnsigned ? std::to_string(std::numeric_limits<std::uint64_t>::max())
+                                     : std::to_string(std::numeric_limits<long long>::max())));
       }
     if (type.rfind("FLOAT", 0) != 0) continue;
     for (const std::string& text : opt->results()) {

@@ -197,8 +197,10 @@ Command addView(CLI::App& app) {
       std::string ext = std::filesystem::path(o->out).extension().string();
       for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
       if (ext != ".html" && ext != ".htm")
-        throw InputError("--out: " + o->out + ": the page is HTML: name it .html (or - for "
-                         "standard output), not \"" + ext + "\"");
+        throw InputError("--out: " + o->out +
+                         ": the page is HTML: name it .html (or - for "
+                         "standard output), not \"" +
+                         ext + "\"");
     }
     requireOutputNotInput(o->out, [&] {
       std::vector<std::string> in = o->schedules;

@@ -37,8 +37,13 @@ std::string progressLine(const MethodProgress& p) {
   if (inc && bnd && p.objective != 0)
     gap = fmt::format("{:.2f}%",
                       100.0 * std::max(0.0, p.objective - p.bound) / std::abs(p.objective));
-  return fmt::format("{:8.2f} s  {}: incumbent {}, bound {}, gap {}, {:.0f} {}", p.seconds, p.stage,
-                     inc ? fmt::format("{:.3f}", p.objective) : std::string("none"),
+  // The MILP's phase: before its first node it is in the root (LP, cuts, heuristics), where
+  // CBC reports nothing; then the tree.
+  const std::string phase = p.stage == "lns" ? std::string()
+                            : p.work > 0     ? std::string("tree, ")
+                                             : std::string("root LP and cuts, ");
+  return fmt::format("{:8.2f} s  {}: {}incumbent {}, bound {}, gap {}, {:.0f} {}", p.seconds,
+                     p.stage, phase, inc ? fmt::format("{:.3f}", p.objective) : std::string("none"),
                      bnd ? fmt::format("{:.3f}", p.bound) : std::string("none"), gap, p.work,
                      p.stage == "lns" ? "sub-MILPs" : "nodes");
 }
@@ -323,26 +328,27 @@ Command addSolve(CLI::App& app) {
     ctx.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - spent);
     if (method == "auto") {
       const AutoPlan plan = autoPlan(instance, ctx);
-      spdlog::info("auto: {}{}{}: {}", plan.method,
-                   plan.startMethod.empty() ? std::string()
-                                            : " from " + plan.startMethod +
-                                                  (plan.policyRollouts > 1
-                                                       ? fmt::format(" best of {}", plan.policyRollouts)
-                                                       : std::string()),
-                   plan.model.empty()
-                       ? std::string()
-                       : " (" + std::filesystem::path(plan.model).filename().string() + ")",
-                   plan.reason);
+      spdlog::info(
+          "auto: {}{}{}: {}", plan.method,
+          plan.startMethod.empty()
+              ? std::string()
+              : " from " + plan.startMethod +
+                    (plan.policyRollouts > 1 ? fmt::format(" best of {}", plan.policyRollouts)
+                                             : std::string()),
+          plan.model.empty() ? std::string()
+                             : " (" + std::filesystem::path(plan.model).filename().string() + ")",
+          plan.reason);
     }
     const MethodResult r = runMethod(method, instance, ctx);
     std::ostream& out = resultStream(o->out);
     // The stopping rules the run had, recorded beside the stop reason.
-    const nlohmann::json stopping = {{"time_limit", o->milp.solverOptions.timeLimitSeconds},
-                                     {"grace", budgetGraceSeconds(o->milp.solverOptions.timeLimitSeconds)},
-                                     {"spent_before_method", spent},
-                                     {"gap", ctx.relativeGap},
-                                     {"node_limit", o->milp.solverOptions.nodeLimit},
-                                     {"first_feasible", ctx.firstFeasible}};
+    const nlohmann::json stopping = {
+        {"time_limit", o->milp.solverOptions.timeLimitSeconds},
+        {"grace", budgetGraceSeconds(o->milp.solverOptions.timeLimitSeconds)},
+        {"spent_before_method", spent},
+        {"gap", ctx.relativeGap},
+        {"node_limit", o->milp.solverOptions.nodeLimit},
+        {"first_feasible", ctx.firstFeasible}};
     // What every non-constructive schedule file records beside its method's own fields: the
     // stage that found the schedule, auto's plan, and the time of each stage.
     const auto recorded = [&](nlohmann::json extra) {
@@ -445,7 +451,8 @@ Command addSolve(CLI::App& app) {
     // milp with a learned start (the pipelines record it in head_start).
     if (!r.rollouts.is_null() && r.headStart.is_null()) extra["start_rollouts"] = r.rollouts;
     if (r.stopReason == "proof-failed")
-      out << "the proof failed (" << m.solve.message << "): the head start's schedule is the answer\n";
+      out << "the proof failed (" << m.solve.message
+          << "): the head start's schedule is the answer\n";
     else if (method != "milp" && !m.schedule)
       out << "the proof found no incumbent of its own: the polished start is the answer\n";
     writeSchedule(o->out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);

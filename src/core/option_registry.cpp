@@ -47,8 +47,7 @@ std::vector<OptionSpec> build() {
       integer("solver-log", "solver_log", 0, 1, "0 quiet, 1 the solver's log on stderr", "solver"),
       real("head-start-time", "head_start_time", 0, 1e6,
            "lns+milp: seconds of LNS before the proof (within the time limit)", "solver"),
-      real("repair-time", "repair_time", 0.01, 1e6, "repair's own time limit, seconds",
-           "solver"),
+      real("repair-time", "repair_time", 0.01, 1e6, "repair's own time limit, seconds", "solver"),
       integer("threads", "threads", 1, 256, "threads (CBC's; torch's for training)", "solver"),
       real("gap", "gap", 0, 1,
            "stop when the best schedule is within this relative gap of a proven bound, "

@@ -55,7 +55,11 @@ Csv readCsv(const std::string& path) {
     for (std::size_t i = 0; i < text.size();) {
       const auto c = static_cast<unsigned char>(text[i]);
       if (c == '\n') ++line;
-      std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+      std::size_t n = c < 0x80           ? 1
+                      : (c >> 5) == 0x6  ? 2
+                      : (c >> 4) == 0xE  ? 3
+                      : (c >> 3) == 0x1E ? 4
+                                         : 0;
       bool ok = n > 0 && i + n <= text.size() && !(n == 2 && c < 0xC2);
       for (std::size_t k = 1; ok && k < n; ++k)
         ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;

@@ -114,9 +114,10 @@ ScheduleFile readSchedule(const std::string& path, const Instance& instance,
         const bool sameName = inst->find("name") && inst->at("name").value().is_string() &&
                               inst->at("name").string() == instance.name();
         if (f != instance.fingerprint() && ignoreFingerprint)
-          spdlog::warn("{}: fingerprint {} is not the instance's ({}): checking it anyway "
-                       "(--ignore-fingerprint)",
-                       path, f, instance.fingerprint());
+          spdlog::warn(
+              "{}: fingerprint {} is not the instance's ({}): checking it anyway "
+              "(--ignore-fingerprint)",
+              path, f, instance.fingerprint());
         else if (f != instance.fingerprint() && sameName)
           fp->fail(fmt::format(
               "fingerprint {} is not that of instance \"{}\" ({}): the schedule names this "

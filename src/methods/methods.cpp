@@ -277,8 +277,7 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
         c.seed = ctx.seed + 7919ull * static_cast<std::uint64_t>(round + 1);
         c.heuristicTemperature = ctx.heuristicTemperature * (1.0 + round / 3);
         start = constructiveSchedule("cedf", instance, c, nullptr);
-        name = fmt::format("cedf@64 (seed {}, temperature {:.3g})", c.seed,
-                           c.heuristicTemperature);
+        name = fmt::format("cedf@64 (seed {}, temperature {:.3g})", c.seed, c.heuristicTemperature);
       } else if (kind == 1) {
         if (!learnedOk) continue;
         MethodContext c = ctx;
@@ -679,9 +678,9 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
     };
   }
   const std::string stageName = pipeline ? "proof" : "milp";
-  clock.say(stageName, fmt::format("building the model ({} x {}{})", instance.numAgents(),
-                                   instance.numTasks(),
-                                   start ? ", start " + start->source : std::string()));
+  clock.say(stageName,
+            fmt::format("building the model ({} x {}{})", instance.numAgents(), instance.numTasks(),
+                        start ? ", start " + start->source : std::string()));
   MilpScheduleResult m;
   try {
     m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
@@ -711,15 +710,16 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
       m.solve.message = "nothing beats the cutoff: the polished start is optimal";
     }
   }
-  clock.say(stageName,
-            fmt::format("{} after {:.2f} s ({} columns, built in {:.2f} s): objective {}, bound {}, "
-                        "{} nodes{}",
-                        toString(m.solve.status), clock() - offset, m.numColumns, m.buildSeconds,
-                        std::isfinite(m.solve.objective) ? fmt::format("{:.3f}", m.solve.objective)
-                                                         : std::string("none"),
-                        std::isfinite(m.solve.bound) ? fmt::format("{:.3f}", m.solve.bound)
-                                                     : std::string("none"),
-                        m.solve.nodes, m.solve.message.empty() ? "" : "; " + m.solve.message));
+  clock.say(
+      stageName,
+      fmt::format(
+          "{} after {:.2f} s ({} columns, built in {:.2f} s): objective {}, bound {}, "
+          "{} nodes{}",
+          toString(m.solve.status), clock() - offset, m.numColumns, m.buildSeconds,
+          std::isfinite(m.solve.objective) ? fmt::format("{:.3f}", m.solve.objective)
+                                           : std::string("none"),
+          std::isfinite(m.solve.bound) ? fmt::format("{:.3f}", m.solve.bound) : std::string("none"),
+          m.solve.nodes, m.solve.message.empty() ? "" : "; " + m.solve.message));
   // The solver's clock starts once the model is built.
   const double solveAt = offset + m.buildSeconds;
   for (const auto& e : m.solve.trajectory)
@@ -744,10 +744,10 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   // a killed or failed solver process, an interrupt) or with a worse one than the head
   // start's (a start the solver did not take): the polished start is then the answer.
   const bool proofBetter =
-      r.schedule && (!r.usedStart || (validateSchedule(instance, *r.schedule).feasible &&
-                                      makespan(*r.schedule) <=
-                                          makespan(*r.usedStart) +
-                                              1e-6 * std::max(1.0, makespan(*r.usedStart))));
+      r.schedule &&
+      (!r.usedStart || (validateSchedule(instance, *r.schedule).feasible &&
+                        makespan(*r.schedule) <=
+                            makespan(*r.usedStart) + 1e-6 * std::max(1.0, makespan(*r.usedStart))));
   const bool proofFailed = r.status == SolveStatus::Error;
   if (r.usedStart && !proofBetter && r.status != SolveStatus::Infeasible) {
     r.schedule = r.usedStart;
@@ -993,8 +993,7 @@ MethodResult runAuto(const Instance& instance, const MethodContext& ctx) {
             {"sequencing_columns", plan.sequencingColumns},
             {"threshold", kAutoProofColumns},
             {"reason", plan.reason}};
-  if (!plan.model.empty())
-    r.plan["model"] = std::filesystem::path(plan.model).filename().string();
+  if (!plan.model.empty()) r.plan["model"] = std::filesystem::path(plan.model).filename().string();
   return r;
 }
 
@@ -1036,8 +1035,16 @@ AutoPlan autoPlan(const Instance& instance, const MethodContext& ctx) {
     return p;
   }
   // The learned start where a model fits the size (measured best at 20 x 100, and the one
-  // that repaired at 50 x 500); cEDF where no model loads. Either way, a start that repair
-  // cannot fix is followed by the others (restarts).
+  // that repaired at 50 x 500) and the budget leaves room for its rollouts and repair; cEDF
+  // where no model loads or the budget is short (under 10 s: a learned start that repair
+  // could not fix within 1.3 s was seen at 20 x 100, where cEDF's repaired at once). Either
+  // way, a start that repair cannot fix is followed by the others (restarts).
+  if (ctx.timeLimitSeconds < kAutoLearnedStartSeconds) {
+    p.startMethod = "cedf";
+    p.policyRollouts = 1;
+    p.reason += fmt::format(" (cEDF's start: a budget under {:.0f} s)", kAutoLearnedStartSeconds);
+    return p;
+  }
   try {
     p.model = shippedModelFor("bcrl", instance);
     (void)sharedModel(p.model);

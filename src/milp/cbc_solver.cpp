@@ -259,7 +259,7 @@ class CbcSolverBackend : public MilpSolver {
     }
     const int threads = std::max(1, options.threads);
     const std::string threadArg =
-        threads == 1 ? "1" : std::to_string(options.deterministic ? 100 + threads : threads);
+        threads == 1 ? "0" : std::to_string(options.deterministic ? 100 + threads : threads);
     std::vector<std::string> args = {"headstart",
                                      "-sec",
                                      fmt::format("{}", options.timeLimitSeconds),

@@ -55,7 +55,9 @@ void callback(glp_tree* tree, void* info) {
   auto* s = static_cast<CallbackState*>(info);
   int active = 0, current = 0, total = 0;
   glp_ios_tree_size(tree, &active, &current, &total);
-  s->nodes = std::max<long long>(s->nodes, total);
+  // Explored nodes: those created less those still waiting (the current one included).
+  const long long explored = static_cast<long long>(total) - active;
+  s->nodes = std::max<long long>(s->nodes, explored);
   if (const int best = glp_ios_best_node(tree)) s->lastBound = glp_ios_node_bound(tree, best);
   if (s->onProgress) {
     const double t = std::chrono::duration<double>(Clock::now() - s->start).count();
@@ -74,7 +76,9 @@ void callback(glp_tree* tree, void* info) {
     glp_ios_terminate(tree);  // ends as GLP_ESTOP: a time limit, like GLP_ETMLIM
     return;
   }
-  if (s->nodeLimit > 0 && total > s->nodeLimit) {
+  // The limit is on explored nodes (GLPK's own count includes the children branching has
+  // created but not solved: 3 after the root).
+  if (s->nodeLimit > 0 && explored >= s->nodeLimit) {
     s->nodeLimitHit = true;
     glp_ios_terminate(tree);
     return;
@@ -177,6 +181,9 @@ class GlpkSolverBackend : public MilpSolver {
     if (lpRc == 0 && glp_get_status(lp) == GLP_NOFEAS) {
       result.status = SolveStatus::Infeasible;
     } else if (lpRc == 0 && glp_get_status(lp) == GLP_OPT) {
+      // The root LP's optimum bounds every integer solution: the bound of a search stopped
+      // before any node had one of its own.
+      state.lastBound = glp_get_obj_val(lp);
       glp_iocp parm;
       glp_init_iocp(&parm);
       parm.msg_lev = options.logLevel > 0 ? GLP_MSG_ON : GLP_MSG_OFF;
@@ -229,9 +236,9 @@ class GlpkSolverBackend : public MilpSolver {
       } else {
         result.status = haveSolution ? SolveStatus::Feasible : SolveStatus::NoSolution;
       }
-      if (!result.trajectory.empty() && result.status != SolveStatus::Optimal)
+      if (result.status != SolveStatus::Optimal && result.status != SolveStatus::Infeasible)
         result.bound =
-            std::max(result.trajectory.back().bound,
+            std::max(result.trajectory.empty() ? -kInf : result.trajectory.back().bound,
                      haveSolution ? std::min(state.lastBound, result.objective) : state.lastBound);
       if (haveSolution && std::isfinite(result.bound))
         result.gap = std::max(

@@ -164,10 +164,10 @@ class IsolatedSolver : public MilpSolver {
       if (evs[1] >= 0) {
         const int ev = evs[1];
         childOptions.onIncumbent = [ev](const IncumbentEvent& e) {
-            const double v[5] = {0.0, e.seconds, e.objective, e.bound, 0.0};
-            (void)writeAll(ev, std::string(reinterpret_cast<const char*>(v), sizeof v));
-            return true;  // the parent decides, and stops the child by SIGINT
-          };
+          const double v[5] = {0.0, e.seconds, e.objective, e.bound, 0.0};
+          (void)writeAll(ev, std::string(reinterpret_cast<const char*>(v), sizeof v));
+          return true;  // the parent decides, and stops the child by SIGINT
+        };
         if (options.onProgress)
           childOptions.onProgress = [ev](const ProgressEvent& e) {
             const double v[5] = {1.0, e.seconds, e.objective, e.bound, e.nodes};
@@ -306,9 +306,10 @@ class IsolatedSolver : public MilpSolver {
                    r.status == SolveStatus::Interrupted) {
           // Asked to stop at its time limit: a time limit, not a user's signal.
           r.status = r.solution.empty() ? SolveStatus::NoSolution : SolveStatus::Feasible;
-          r.message = fmt::format("the {} solver ran past its time limit of {:.2f} s and was "
-                                  "stopped",
-                                  inner_->name(), options.timeLimitSeconds);
+          r.message = fmt::format(
+              "the {} solver ran past its time limit of {:.2f} s and was "
+              "stopped",
+              inner_->name(), options.timeLimitSeconds);
         }
         return r;
       } catch (const std::exception&) {

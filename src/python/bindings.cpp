@@ -53,8 +53,8 @@ class type_caster<std::shared_ptr<headstart::Instance>>
  public:
   bool load(handle src, bool convert) {
     if (src.is_none()) return false;
-    return copyable_holder_caster<headstart::Instance,
-                                  std::shared_ptr<headstart::Instance>>::load(src, convert);
+    return copyable_holder_caster<headstart::Instance, std::shared_ptr<headstart::Instance>>::load(
+        src, convert);
   }
 };
 template <>
@@ -583,6 +583,16 @@ PYBIND11_MODULE(_headstart, m) {
           "optimal, feasible, infeasible, no-solution, interrupted or error")
       .def_property_readonly("stop_reason", [](const PyResult& p) { return p.r.stopReason; })
       .def_property_readonly(
+          "best_stage", [](const PyResult& p) { return p.r.bestStage; },
+          "The stage whose schedule this is: start, repair, lns, trust-region, local-branching, "
+          "proof, milp, or the constructive method's name.")
+      .def_property_readonly(
+          "plan",
+          [](const PyResult& p) {
+            return p.r.plan.is_null() ? py::object(py::none()) : toPython(p.r.plan);
+          },
+          "auto's plan (method, start, policy_rollouts, reason, ...); None for other methods.")
+      .def_property_readonly(
           "schedule", [](const PyResult& p) { return p.r.schedule; },
           "The schedule (None when the method found none).")
       .def_property_readonly("feasible", [](const PyResult& p) { return p.r.feasible; })
@@ -697,20 +707,20 @@ PYBIND11_MODULE(_headstart, m) {
       "Every registered method: name, kind, description, whether it takes a warm start.");
 
   m.def("solve", &solve, py::arg("instance"), py::arg("method") = kDefaultMethod,
-        py::arg("warm_start") = py::none(), py::arg("time_limit") = kDefaultTimeLimitSeconds, py::arg("seed") = 1,
-        py::arg("solver_seed") = 1, py::arg("solver") = "cbc", py::arg("formulation") = "strong",
-        py::arg("head_start_time") = 1.0, py::arg("hand_off") = "start",
-        py::arg("proof_preprocess") = "auto", py::arg("repair_time") = 30.0,
-        py::arg("lns_iterations") = 0, py::arg("model") = "", py::arg("solver_log") = 0,
-        py::arg("on_incumbent") = py::none(), py::arg("gap") = 0.0, py::arg("node_limit") = 0,
-        py::arg("first_feasible") = false, py::arg("objective") = "makespan",
-        py::arg("lns_guidance") = "", py::arg("on_progress") = py::none(),
-        py::arg("progress_every") = 5.0, py::arg("trust_region") = "",
-        py::arg("proof_bounds") = "on", py::arg("proof_branching") = "off",
-        py::arg("prediction_samples") = 16, py::arg("trust_region_share") = 0.6,
-        py::arg("trust_region_delta") = 0.1, py::arg("policy_rollouts") = 1,
-        py::arg("policy_temperature") = 0.5, py::arg("heuristic_temperature") = 0.25,
-        py::arg("prediction") = "rollouts",
+        py::arg("warm_start") = py::none(), py::arg("time_limit") = kDefaultTimeLimitSeconds,
+        py::arg("seed") = 1, py::arg("solver_seed") = 1, py::arg("solver") = "cbc",
+        py::arg("formulation") = "strong", py::arg("head_start_time") = 1.0,
+        py::arg("hand_off") = "start", py::arg("proof_preprocess") = "auto",
+        py::arg("repair_time") = 30.0, py::arg("lns_iterations") = 0, py::arg("model") = "",
+        py::arg("solver_log") = 0, py::arg("on_incumbent") = py::none(), py::arg("gap") = 0.0,
+        py::arg("node_limit") = 0, py::arg("first_feasible") = false,
+        py::arg("objective") = "makespan", py::arg("lns_guidance") = "",
+        py::arg("on_progress") = py::none(), py::arg("progress_every") = 5.0,
+        py::arg("trust_region") = "", py::arg("proof_bounds") = "on",
+        py::arg("proof_branching") = "off", py::arg("prediction_samples") = 16,
+        py::arg("trust_region_share") = 0.6, py::arg("trust_region_delta") = 0.1,
+        py::arg("policy_rollouts") = 1, py::arg("policy_temperature") = 0.5,
+        py::arg("heuristic_temperature") = 0.25, py::arg("prediction") = "rollouts",
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "

@@ -258,6 +258,9 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
 /// (agents x tasks^2; 10 x 20 is 4,000, where the full MILP proves; 20 x 100 is 200,000,
 /// where it finds nothing in a minute), and searches (lns for the whole budget) above.
 inline constexpr double kAutoProofColumns = 20000.0;
+/// Above it, `auto` starts from the learned policy (bcrl, its model for the size) with at
+/// least this budget, from cEDF with less.
+inline constexpr double kAutoLearnedStartSeconds = 10.0;
 
 /// What `auto` runs on an instance (docs/search.md, "auto"): the method, its start and
 /// rollouts, the model of a learned start, and why.
