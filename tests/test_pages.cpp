@@ -243,7 +243,7 @@ TEST(Pages, ThePaletteStaysDistinctPastTenColours) {
   }
 }
 
-TEST(Pages, TheViewerDrawsWhateverTheNamesHold) {
+TEST(Pages, TheViewerDrawsWhateverTheNamesHoldInABrowser) {
   // A schedule label, a task id and the title holding what would end or restart a script
   // element ("<!--<script>" made the parser swallow the rest of the page): the page still
   // draws, and shows the names as text.

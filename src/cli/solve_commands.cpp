@@ -322,12 +322,11 @@ Command addSolve(CLI::App& app) {
         spdlog::info("{:8.2f} s  {}: new incumbent {:.3f}", seconds, *stage, objective);
         return true;
       };
-    // One budget for the whole command: what the program's start and reading the input took
-    // is already spent (docs/limits.md).
-    const double spent = processAgeSeconds();
-    ctx.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - spent);
+    // The plan first (it loads a learned start's model); then what is left of the budget.
     if (method == "auto") {
-      const AutoPlan plan = autoPlan(instance, ctx);
+      MethodContext left = ctx;  // the plan as the method will see its budget
+      left.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - processAgeSeconds());
+      const AutoPlan plan = autoPlan(instance, left);
       spdlog::info(
           "auto: {}{}{}: {}", plan.method,
           plan.startMethod.empty()
@@ -339,6 +338,10 @@ Command addSolve(CLI::App& app) {
                              : " (" + std::filesystem::path(plan.model).filename().string() + ")",
           plan.reason);
     }
+    // One budget for the whole command: what the program's start, reading the input and
+    // choosing the plan took is already spent (docs/limits.md).
+    const double spent = processAgeSeconds();
+    ctx.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - spent);
     const MethodResult r = runMethod(method, instance, ctx);
     std::ostream& out = resultStream(o->out);
     // The stopping rules the run had, recorded beside the stop reason.

@@ -550,6 +550,7 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranching(const Instance& inst
     so.timeLimitSeconds = std::max(0.01, until - clock());
     so.onIncumbent = nullptr;
     so.onProgress = nullptr;
+    so.killAfterSeconds = 0.1 * budgetGraceSeconds(ctx.timeLimitSeconds);
     so.cutoff = ms - 1e-6 * std::max(1.0, ms);
     so.preprocess = ctx.proofPreprocess == "on";
     const SolveResult sr = solver->solve(model, so, nullptr);
@@ -608,9 +609,11 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   const double offset = clock();
   MilpSolveOptions o = ctx.milp;
   o.solverOptions.timeLimitSeconds = std::max(0.01, ctx.timeLimitSeconds - offset);
-  // A solver process still running at the end of the budget is stopped, then killed within
-  // half the budget's grace (its best streamed incumbent kept).
-  o.solverOptions.killAfterSeconds = 0.5 * budgetGraceSeconds(ctx.timeLimitSeconds);
+  // A solver process still running at the end of the budget is stopped, then killed a tenth
+  // of the budget's grace later (its best streamed incumbent kept): the rest of the grace is
+  // for reading back, writing the result and the program's exit (measured 0.64 to 0.9 s from
+  // the kill to the end of the command at 20 x 100).
+  o.solverOptions.killAfterSeconds = 0.1 * budgetGraceSeconds(ctx.timeLimitSeconds);
   // A pipeline's proof skips CBC's preprocessing unless told otherwise (see
   // MethodContext::proofPreprocess); `milp`, cold or with a raw start, keeps CBC's default.
   if (ctx.proofPreprocess == "off" || (ctx.proofPreprocess == "auto" && pipeline))
@@ -840,6 +843,7 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
       std::max(0.01, std::min(ctx.trustRegionSeconds, ctx.timeLimitSeconds - clock()));
   so.onIncumbent = nullptr;
   so.onProgress = nullptr;
+  so.killAfterSeconds = 0.1 * budgetGraceSeconds(ctx.timeLimitSeconds);
   // Only a better schedule than the polished one is of use: the start's makespan is a cutoff;
   // and, as in the pipelines' proof, CBC's preprocessing costs more than it buys here.
   if (r.usedStart)
@@ -1048,9 +1052,11 @@ AutoPlan autoPlan(const Instance& instance, const MethodContext& ctx) {
   try {
     p.model = shippedModelFor("bcrl", instance);
     (void)sharedModel(p.model);
+    // Its greedy rollout, as measured (the 20 x 100 ablation's learned start); the best of 16
+    // delayed the first schedule by about 0.3 s there, which costs more of the primal
+    // integral than the better start gains (docs/benchmarks.md, "The budget").
     p.startMethod = "bcrl";
-    p.policyRollouts = instance.numTasks() <= 150 ? 16 : 1;
-    p.policyTemperature = instance.numTasks() <= 150 ? 0.5 : ctx.policyTemperature;
+    p.policyRollouts = 1;
   } catch (const std::exception& e) {
     p.model.clear();
     p.startMethod = "cedf";
