@@ -45,6 +45,12 @@ std::string shippedModelFor(const std::string& policy, const Instance& instance)
   return findShippedModel(policy);
 }
 
+// How long past its limit a MILP child of the method may run before it is killed: a tenth of
+// the budget's grace, the rest left for reading back, writing and the program's exit.
+double killAfterBudget(const MethodContext& ctx) {
+  return 0.1 * budgetGraceSeconds(ctx.timeLimitSeconds);
+}
+
 // A learned policy's predicted assignment, made as ctx.prediction says.
 AssignmentPrediction predictionOf(const std::string& model, const Instance& instance,
                                   const MethodContext& ctx) {
@@ -226,6 +232,7 @@ void makeStart(const Instance& instance, const MethodContext& ctx, const std::st
   r.rawStart = constructiveSchedule(name, instance, ctx, r);
   r.startSource = name;
   r.startSeconds = clock();
+  if (!clock.onStage) return;  // the line below is all the validation is for
   const ValidationReport v = validateSchedule(instance, *r.rawStart);
   clock.say("start", fmt::format("{}{}: makespan {:.2f}, {}", name,
                                  ctx.policyRollouts > 1 && rollsOut(name)
@@ -550,7 +557,7 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranching(const Instance& inst
     so.timeLimitSeconds = std::max(0.01, until - clock());
     so.onIncumbent = nullptr;
     so.onProgress = nullptr;
-    so.killAfterSeconds = 0.1 * budgetGraceSeconds(ctx.timeLimitSeconds);
+    so.killAfterSeconds = killAfterBudget(ctx);
     so.cutoff = ms - 1e-6 * std::max(1.0, ms);
     so.preprocess = ctx.proofPreprocess == "on";
     const SolveResult sr = solver->solve(model, so, nullptr);
@@ -613,7 +620,7 @@ void prove(const Instance& instance, const MethodContext& ctx, const Stopwatch& 
   // of the budget's grace later (its best streamed incumbent kept): the rest of the grace is
   // for reading back, writing the result and the program's exit (measured 0.64 to 0.9 s from
   // the kill to the end of the command at 20 x 100).
-  o.solverOptions.killAfterSeconds = 0.1 * budgetGraceSeconds(ctx.timeLimitSeconds);
+  o.solverOptions.killAfterSeconds = killAfterBudget(ctx);
   // A pipeline's proof skips CBC's preprocessing unless told otherwise (see
   // MethodContext::proofPreprocess); `milp`, cold or with a raw start, keeps CBC's default.
   if (ctx.proofPreprocess == "off" || (ctx.proofPreprocess == "auto" && pipeline))
@@ -843,7 +850,7 @@ void searchTrustRegion(const Instance& instance, const MethodContext& ctx, const
       std::max(0.01, std::min(ctx.trustRegionSeconds, ctx.timeLimitSeconds - clock()));
   so.onIncumbent = nullptr;
   so.onProgress = nullptr;
-  so.killAfterSeconds = 0.1 * budgetGraceSeconds(ctx.timeLimitSeconds);
+  so.killAfterSeconds = killAfterBudget(ctx);
   // Only a better schedule than the polished one is of use: the start's makespan is a cutoff;
   // and, as in the pipelines' proof, CBC's preprocessing costs more than it buys here.
   if (r.usedStart)
