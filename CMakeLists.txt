@@ -69,6 +69,7 @@ add_library(headstart
   src/milp/solver.cpp
   src/milp/cbc_solver.cpp
   src/milp/glpk_solver.cpp
+  src/milp/highs_solver.cpp
   src/milp/isolated_solver.cpp
   src/milp/scheduling_solver.cpp
   src/heuristics/edf.cpp
@@ -126,6 +127,10 @@ target_link_libraries(headstart
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt spdlog::spdlog Boost::graph ${OMPL_LIBRARIES} PkgConfig::CAIRO PkgConfig::CBC
           ${GLPK_LIBRARY} TBB::tbb ${TORCH_LIBRARIES})
+# HiGHS's worker (tools/highs: worker.mjs and the npm package highs): found in the source tree
+# when run from the build, else where installed.
+set_source_files_properties(src/milp/highs_solver.cpp PROPERTIES COMPILE_DEFINITIONS
+  "HEADSTART_SOURCE_HIGHS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/tools/highs\";HEADSTART_INSTALL_HIGHS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/headstart/highs\"")
 # Shipped models: found in the source tree when run from the build, else where installed.
 set_source_files_properties(src/learn/registry.cpp PROPERTIES COMPILE_DEFINITIONS
   "HEADSTART_SOURCE_MODELS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/models\";HEADSTART_INSTALL_MODELS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/headstart/models\"")
@@ -212,6 +217,9 @@ install(TARGETS headstart headstart_cli EXPORT headstartTargets
 install(DIRECTORY include/headstart DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/models
         FILES_MATCHING PATTERN "*.pt" PATTERN "*.json")
+# HiGHS's worker with its npm package, where make deps installed it.
+install(DIRECTORY tools/highs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/highs
+        PATTERN "package-lock.json" EXCLUDE)
 install(EXPORT headstartTargets NAMESPACE headstart:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/headstart)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/headstartConfig.cmake.in

@@ -7,3 +7,7 @@ target_link_libraries(headstart_bench_planner PRIVATE headstart benchmark::bench
 add_executable(headstart_bench_methods methods_bench.cpp)
 headstart_target_settings(headstart_bench_methods)
 target_link_libraries(headstart_bench_methods PRIVATE headstart benchmark::benchmark)
+
+add_executable(headstart_bench_engines engines_bench.cpp)
+headstart_target_settings(headstart_bench_engines)
+target_link_libraries(headstart_bench_engines PRIVATE headstart benchmark::benchmark)

@@ -27,12 +27,31 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# Node.js and npm run HiGHS (--solver highs, its WebAssembly build from the npm registry).
+# Debian's packages where the machine has no Node; a Node installed otherwise (with its own
+# npm) is used as it is.
+command -v node >/dev/null 2>&1 || command -v nodejs >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
+
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  echo "install-deps: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${missing[*]}"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# HiGHS: the pinned npm package (tools/highs/package-lock.json) into the project's own
+# folder, never a global install; again only when the pinned version is not there.
+here="$(cd "$(dirname "$0")/.." && pwd)"
+highs="$here/tools/highs"
+want="$(sed -n 's/.*"highs": *"\([0-9.]*\)".*/\1/p' "$highs/package.json")"
+have=""
+if [ -f "$highs/node_modules/highs/package.json" ]; then
+  have="$(sed -n 's/^ *"version": *"\([0-9.]*\)".*/\1/p' "$highs/node_modules/highs/package.json" | head -1)"
+fi
+if [ "$have" != "$want" ]; then
+  echo "install-deps: npm ci in tools/highs (highs $want)"
+  (cd "$highs" && npm ci --no-audit --no-fund --loglevel=error)
+fi
 echo "install-deps: done"

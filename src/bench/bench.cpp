@@ -49,7 +49,8 @@ std::string BenchMethod::label() const {
   const std::string base = (stage.empty() ? start : start + "+" + stage) +
                            (trustRegion ? "+pas" : "") + (proofBounds ? "+bounds" : "") +
                            (localBranching ? "+local" : "") +
-                           (branching.empty() ? "" : "+" + branching);
+                           (branching.empty() ? "" : "+" + branching) +
+                           (solver.empty() ? "" : "+" + solver);
   return mode == WarmStartMode::Full ? base : base + ":assignment";
 }
 
@@ -68,6 +69,12 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   // then +prio or +lprio), each at most once.
   for (bool found = true; found;) {
     found = false;
+    for (const std::string& solver : solverNames())
+      if (strip("+" + solver)) {
+        if (!m.solver.empty()) return std::nullopt;
+        m.solver = solver;
+        found = true;
+      }
     for (const char* b : {"+prio", "+lprio"})
       if (strip(b)) {
         if (!m.branching.empty()) return std::nullopt;
@@ -571,7 +578,7 @@ int runBench(const BenchOptions& options) {
             MethodContext ctx;
             ctx.timeLimitSeconds = options.timeLimitSeconds;
             ctx.seed = static_cast<std::uint64_t>(seed);
-            ctx.milp.solver = options.solver;
+            ctx.milp.solver = method.solver.empty() ? options.solver : method.solver;
             ctx.milp.formulation = f;
             ctx.milp.solverOptions.seed = seed;
             ctx.startMode = method.mode;
@@ -681,6 +688,9 @@ int runBench(const BenchOptions& options) {
                 {"method", method.label()},
                 {"formulation", toString(f)},
                 {"solver", options.solver},
+                {"engine", !mr.milp               ? std::string()
+                           : mr.plan.contains("solver") ? mr.plan["solver"].get<std::string>()
+                                                        : ctx.milp.solver},
                 {"seed", seed},
                 {"time_limit", options.timeLimitSeconds},
                 {"method_seconds", methodSeconds},

@@ -428,7 +428,8 @@ Command addSolve(CLI::App& app) {
     out << fmt::format(
         "milp ({}, {} formulation): {} ({}) after {:.2f} s, objective {}, bound {}, gap {}, {} "
         "nodes\n",
-        o->milp.solver, o->formulation, toString(m.solve.status), r.stopReason, r.seconds,
+        r.plan.is_object() ? r.plan.value("solver", o->milp.solver) : o->milp.solver,
+        o->formulation, toString(m.solve.status), r.stopReason, r.seconds,
         formatNumber(m.solve.objective), formatNumber(m.solve.bound),
         std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-",
         m.solve.nodes);

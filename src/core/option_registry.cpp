@@ -33,7 +33,7 @@ OptionSpec choice(std::string name, std::string field, std::vector<std::string> 
 std::vector<OptionSpec> build() {
   std::vector<OptionSpec> r = {
       // The MILP and its solver.
-      choice("solver", "solver", {"cbc", "glpk"}, "MILP solver", "solver"),
+      choice("solver", "solver", {"cbc", "glpk", "highs"}, "MILP solver", "solver"),
       choice("formulation", "formulation", {"paper", "strong"},
              "the MILP: paper (C1-C10 as printed) or strong (tightened big-M constants and "
              "bounds, the same optimum)",

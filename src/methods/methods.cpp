@@ -68,7 +68,7 @@ const std::vector<MethodInfo> kMethods = {
      "constraint-aware EDF: only tasks whose predecessors are scheduled are eligible", false},
     {"bc", MethodKind::Constructive, "the graph network trained by behaviour cloning", false},
     {"bcrl", MethodKind::Constructive, "the network fine-tuned by reinforcement learning", false},
-    {"milp", MethodKind::Exact, "the exact MILP (CBC or GLPK), warm-started when given a start",
+    {"milp", MethodKind::Exact, "the exact MILP (CBC, GLPK or HiGHS), warm-started when given a start",
      true},
     {"repair", MethodKind::Search,
      "makes the start feasible by sub-MILPs around its violations (start: cedf by default)", true},
@@ -995,6 +995,7 @@ MethodResult runAuto(const Instance& instance, const MethodContext& ctx) {
   if (!plan.model.empty()) c.model = plan.model;
   c.policyRollouts = plan.policyRollouts;
   c.policyTemperature = plan.policyTemperature > 0 ? plan.policyTemperature : ctx.policyTemperature;
+  c.milp.solver = plan.solver;
   MethodResult r = plan.method == "lns"    ? runSearch(plan.method, instance, c)
                    : plan.method == "milp" ? runExact(instance, c)
                                            : runPipeline(plan.method, instance, c);
@@ -1003,6 +1004,7 @@ MethodResult runAuto(const Instance& instance, const MethodContext& ctx) {
             {"policy_rollouts", c.policyRollouts},
             {"sequencing_columns", plan.sequencingColumns},
             {"threshold", kAutoProofColumns},
+            {"solver", plan.solver},
             {"reason", plan.reason}};
   if (!plan.model.empty()) r.plan["model"] = std::filesystem::path(plan.model).filename().string();
   return r;
@@ -1010,7 +1012,18 @@ MethodResult runAuto(const Instance& instance, const MethodContext& ctx) {
 
 }  // namespace
 
-AutoPlan autoPlan(const Instance& instance, const MethodContext& ctx) {
+// The engine of a plan's full MILP: the context's (CBC by default). Measured at 10 x 20 (50
+// instances, docs/milp.md): after the head start CBC's proof is the faster on the median
+// (0.53 of cold CBC against 0.62 with HiGHS's), HiGHS's on the hard tail (sums 154 s against
+// 185 s); the plan keeps CBC and says so.
+static void chooseEngine(AutoPlan& p, const MethodContext& ctx) {
+  p.solver = ctx.milp.solver;
+  if (p.method != "lns" && p.solver == "cbc")
+    p.reason += "; CBC's proof (after the head start it proves faster than HiGHS on the median)";
+}
+
+// The method, start and rollouts of the plan.
+static AutoPlan autoPlanMethod(const Instance& instance, const MethodContext& ctx) {
   AutoPlan p;
   const double columns =
       static_cast<double>(instance.numAgents()) * instance.numTasks() * instance.numTasks();
@@ -1070,6 +1083,12 @@ AutoPlan autoPlan(const Instance& instance, const MethodContext& ctx) {
     p.policyRollouts = 1;
     p.reason += fmt::format(" (no learned model: {}; cEDF's start)", e.what());
   }
+  return p;
+}
+
+AutoPlan autoPlan(const Instance& instance, const MethodContext& ctx) {
+  AutoPlan p = autoPlanMethod(instance, ctx);
+  chooseEngine(p, ctx);
   return p;
 }
 
@@ -1229,6 +1248,18 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
   oneOf(context.handOff, {"start", "cutoff", "both", "local"}, "hand-off");
   oneOf(context.proofBounds, {"on", "off"}, "proof-bounds");
   oneOf(context.proofBranching, {"off", "start", "bc", "bcrl"}, "proof-branching");
+  oneOf(context.milp.solver, {"cbc", "glpk", "highs"}, "solver");
+  const bool usesMilp = info->kind != MethodKind::Constructive &&
+                        (info->kind != MethodKind::Search || name == "auto");
+  if (context.milp.solver == "highs" && usesMilp) {
+    if (context.proofBranching != "off")
+      throw InputError(fmt::format(
+          "method {}: --proof-branching {} gives CBC branching priorities; HiGHS takes none "
+          "(use --solver cbc, or --proof-branching off)",
+          name, context.proofBranching));
+    if (const std::string why = highsUnavailable(); !why.empty())
+      throw InputError(fmt::format("method {}: {}", name, why));
+  }
   if (context.milp.objective == MilpObjective::OnTime && info->kind != MethodKind::Exact &&
       info->kind != MethodKind::Constructive && name != "auto")
     throw InputError(fmt::format(

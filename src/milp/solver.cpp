@@ -39,7 +39,9 @@ const char* toString(SolveStatus s) {
 }
 
 std::string solverVersions() {
-  return fmt::format("CBC {}, GLPK {}", CBC_VERSION, glp_version());
+  const std::string highs = highsVersion();
+  return fmt::format("CBC {}, GLPK {}, HiGHS {}", CBC_VERSION, glp_version(),
+                     highs.empty() ? "not installed (" + highsUnavailable() + ")" : highs);
 }
 
 std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate) {
@@ -47,6 +49,7 @@ std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate) {
   if (name == "cbc") s = detail::makeCbcSolver();
   if (name == "glpk") s = detail::makeGlpkSolver();
   if (s && isolate) s = detail::isolated(std::move(s));
+  if (name == "highs") s = detail::makeHighsSolver();  // a process of its own already
   return s;
 }
 

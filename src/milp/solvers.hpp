@@ -11,6 +11,8 @@ namespace headstart::detail {
 
 std::unique_ptr<MilpSolver> makeCbcSolver();
 std::unique_ptr<MilpSolver> makeGlpkSolver();
+/// HiGHS in a Node worker process of its own (src/milp/highs_solver.cpp): never isolated again.
+std::unique_ptr<MilpSolver> makeHighsSolver();
 /// The backend run in a child process per solve: a crash there is an Error status.
 std::unique_ptr<MilpSolver> isolated(std::unique_ptr<MilpSolver> inner);
 

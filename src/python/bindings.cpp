@@ -761,7 +761,7 @@ PYBIND11_MODULE(_headstart, m) {
         d["cpu"] = prov.cpu;
         return d;
       },
-      "The commit this module was built from, the versions of CBC, GLPK and libtorch, and "
+      "The commit this module was built from, the versions of CBC, GLPK, HiGHS and libtorch, and "
       "the CPU (for benchmark records).");
 
   m.def(

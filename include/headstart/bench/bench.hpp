@@ -40,13 +40,18 @@ struct BenchMethod {
   /// "+lprio": on a learned policy's predicted assignment, most certain first
   /// (MethodContext::proofBranching). Empty: CBC's own branching.
   std::string branching;
+  /// "+cbc", "+glpk" or "+highs" (anywhere among the suffixes): the MILP engine of this
+  /// method's full MILP (the cold solve's, the raw start's, the pipeline's proof), whatever the
+  /// folder's --solver; empty: the folder's. The runs' `solver` stays the folder's, so that
+  /// `baseline+highs` is paired with the folder's cold `baseline`; `engine` names the one used.
+  std::string solver;
   /// "edf", "bcrl+lns", "cedf+lns+pas", "cedf+lns+bounds", or "edf:assignment" for
   /// assignment-only starts.
   std::string label() const;
 };
 /// Parses "edf", "cedf:assignment", "bcrl+lns", "bcrl@16+lns", "cedf+repair", "cedf+lns+pas",
 /// "bcrl+lns+pas+bounds", "bcrl+lns+bounds+local", "bcrl+lns+lprio", "oracle",
-/// "baseline"; nullopt for unknown names.
+/// "baseline", "baseline+highs", "cedf@1024+lns+highs"; nullopt for unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 
 /// Named experiment sizes: quick (4 instances of 10x20, 2 seeds, 30 s: minutes on 2 cores),

@@ -271,6 +271,9 @@ struct AutoPlan {
   int policyRollouts = 1;
   double policyTemperature = 0.0;  ///< 0: the context's
   double sequencingColumns = 0.0;
+  /// The engine of its full MILP (the proof): the context's solver (docs/milp.md has the
+  /// measurements behind keeping CBC).
+  std::string solver;
   std::string reason;
 };
 AutoPlan autoPlan(const Instance& instance, const MethodContext& context);

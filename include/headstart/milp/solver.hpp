@@ -1,4 +1,4 @@
-// One interface for every MILP solver backend (CBC, GLPK): options in, a status and
+// One interface for every MILP solver backend (CBC, GLPK, HiGHS): options in, a status and
 // statistics out. Outcomes a user must handle are statuses, never exceptions.
 #pragma once
 
@@ -101,6 +101,9 @@ struct SolveResult {
   double gap = kInf;        ///< (objective - bound) / max(1e-9, |objective|)
   long long nodes = 0;
   double seconds = 0.0;          ///< wall time of the whole solve
+  /// Of that wall time, the solver process's start before the solver ran (HiGHS: Node, the
+  /// WebAssembly module and the model's transfer; 0 for CBC and GLPK).
+  double startupSeconds = 0.0;
   double secondsToFirst = kInf;  ///< first incumbent
   double secondsToBest = kInf;   ///< the final incumbent
   double secondsToProof = kInf;  ///< proof of optimality (kInf when not proven)
@@ -127,12 +130,26 @@ class MilpSolver {
                             const MilpStart* start) = 0;
 };
 
-/// "cbc" or "glpk"; nullptr for other names. Isolated (the default), each solve runs in a
-/// child process, so that a crash inside the solver library is reported as an Error status
-/// (CBC 2.10.8 has been seen to segfault in its post-processing at 20 x 100).
+/// "cbc", "glpk" or "highs"; nullptr for other names. Isolated (the default), each CBC or GLPK
+/// solve runs in a child process, so that a crash inside the solver library is reported as an
+/// Error status (CBC 2.10.8 has been seen to segfault in its post-processing at 20 x 100).
+/// HiGHS always runs in a process of its own: its WebAssembly build under Node (docs/milp.md).
 std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate = true);
 
-/// "CBC 2.10.8, GLPK 5.0": the solver libraries this build uses.
+/// The solver names makeSolver knows, in the order the documentation lists them.
+inline const std::vector<std::string>& solverNames() {
+  static const std::vector<std::string> names = {"cbc", "glpk", "highs"};
+  return names;
+}
+
+/// Why `--solver highs` cannot run here (Node or the npm package highs missing, with what to
+/// install), or "" when it can.
+std::string highsUnavailable();
+/// The HiGHS version of the installed worker ("1.15.1"), "" when it is not installed. The
+/// first call starts the worker once (about 0.3 s).
+std::string highsVersion();
+
+/// "CBC 2.10.8, GLPK 5.0, HiGHS 1.15.1": the solver libraries this build uses.
 std::string solverVersions();
 
 /// Writes the model as MPS (.mps) or LP (.lp) with its column and row names.

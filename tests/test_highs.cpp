@@ -1,0 +1,336 @@
+// The HiGHS backend (HiGHS's WebAssembly build under Node, in a worker process): it agrees
+// with CBC on the optimum, takes a start as its first incumbent, honours a cutoff, a time
+// limit, a node limit and a callback's stop, survives its worker's death, and says what to
+// install where Node or the package is missing. Skipped, with the reason, where HiGHS is not
+// installed (make deps installs it; CI runs these).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+#include "brute_force.hpp"
+#include "fixtures.hpp"
+#include "headstart/bench/bench.hpp"
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/methods/method.hpp"
+#include "headstart/milp/formulation.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/schedule/validator.hpp"
+
+using namespace headstart;
+using ::testing::HasSubstr;
+
+namespace {
+
+#define REQUIRE_HIGHS()                                                          \
+  do {                                                                           \
+    if (const std::string why = highsUnavailable(); !why.empty()) {              \
+      GTEST_SKIP() << "HiGHS is not installed here (" << why << ")";           \
+    }                                                                          \
+  } while (0)
+
+MilpSolveOptions opts(const std::string& solver, Formulation f, double limit = 60) {
+  MilpSolveOptions o;
+  o.solver = solver;
+  o.formulation = f;
+  o.solverOptions.timeLimitSeconds = limit;
+  return o;
+}
+
+// Sets an environment variable for one scope.
+struct ScopedEnv {
+  std::string name;
+  std::optional<std::string> old;
+  ScopedEnv(const std::string& n, const std::string& value) : name(n) {
+    if (const char* v = std::getenv(n.c_str())) old = v;
+    ::setenv(n.c_str(), value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    if (old)
+      ::setenv(name.c_str(), old->c_str(), 1);
+    else
+      ::unsetenv(name.c_str());
+  }
+};
+
+std::filesystem::path scratchDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("headstart-highs-" + std::to_string(::getpid()) + "-" + name);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+// Differential: HiGHS, CBC and (on the smallest) a brute force find the same optimum, in both
+// formulations, and HiGHS's schedule validates.
+TEST(Highs, AgreesWithCbcOnTheOptimumOfSeededInstances) {
+  REQUIRE_HIGHS();
+  int compared = 0;
+  for (int seed = 0; seed < 8; ++seed) {
+    GeneratorParams p = seed < 5 ? headstart::test::paramsOfSize(3, 5)
+                                 : headstart::test::paramsOfSize(5, 10);
+    p.numObstacles = 3;
+    p.precedenceDensity = 0.3;
+    const Instance inst = generateInstance(p, static_cast<std::uint64_t>(seed));
+    const double brute = seed < 5 ? headstart::test::bruteForceMakespan(inst) : kInf;
+    for (const Formulation f : {Formulation::Paper, Formulation::Strong}) {
+      const auto cbc = solveSchedulingMilp(inst, opts("cbc", f));
+      const auto highs = solveSchedulingMilp(inst, opts("highs", f));
+      ASSERT_EQ(cbc.solve.status, SolveStatus::Optimal) << seed;
+      ASSERT_EQ(highs.solve.status, SolveStatus::Optimal)
+          << seed << " " << toString(f) << ": " << highs.solve.message;
+      EXPECT_NEAR(highs.solve.objective, cbc.solve.objective, 1e-5 * cbc.solve.objective)
+          << seed << " " << toString(f);
+      if (std::isfinite(brute)) {
+        EXPECT_NEAR(highs.solve.objective, brute, 1e-5) << seed;
+      }
+      ASSERT_TRUE(highs.schedule);
+      EXPECT_TRUE(validateSchedule(inst, *highs.schedule).feasible) << seed;
+      EXPECT_LE(highs.solve.bound, highs.solve.objective + 1e-9);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 16);
+}
+
+TEST(Highs, TakesAFeasibleStartAsItsFirstIncumbent) {
+  REQUIRE_HIGHS();
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(8, 16), 5);
+  const auto cold = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong));
+  ASSERT_TRUE(cold.schedule);
+  const WarmStart ws{*cold.schedule, WarmStartMode::Full, "oracle"};
+  const auto warm = solveSchedulingMilp(inst, opts("highs", Formulation::Strong), &ws);
+  EXPECT_EQ(warm.solve.status, SolveStatus::Optimal) << warm.solve.message;
+  ASSERT_TRUE(warm.solve.startAccepted.has_value());
+  EXPECT_TRUE(*warm.solve.startAccepted) << warm.solve.startNote;
+  ASSERT_FALSE(warm.solve.trajectory.empty());
+  EXPECT_NEAR(warm.solve.trajectory.front().objective, cold.solve.objective,
+              1e-5 * cold.solve.objective);
+  EXPECT_LT(warm.solve.trajectory.front().seconds, warm.solve.seconds);
+  // An assignment-only start is completed by HiGHS (the LP with its integers fixed).
+  const WarmStart partial{*cold.schedule, WarmStartMode::Assignment, "oracle"};
+  const auto completed = solveSchedulingMilp(inst, opts("highs", Formulation::Strong), &partial);
+  EXPECT_EQ(completed.solve.status, SolveStatus::Optimal);
+  EXPECT_NEAR(completed.solve.objective, cold.solve.objective, 1e-5 * cold.solve.objective);
+}
+
+// A cutoff below the optimum leaves nothing to find: infeasible under the cutoff, as CBC says.
+TEST(Highs, ACutoffBelowTheOptimumIsInfeasibleUnderTheCutoff) {
+  REQUIRE_HIGHS();
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), 3);
+  const SchedulingMilp milp(inst, Formulation::Strong, MilpObjective::Makespan);
+  const auto solver = makeSolver("highs");
+  ASSERT_TRUE(solver);
+  SolverOptions so;
+  so.timeLimitSeconds = 30;
+  const SolveResult free = solver->solve(milp.model(), so, nullptr);
+  ASSERT_EQ(free.status, SolveStatus::Optimal) << free.message;
+  for (const auto& [cutoff, expected] :
+       {std::pair{free.objective * 0.99, SolveStatus::Infeasible},
+        std::pair{free.objective * 1.01, SolveStatus::Optimal}}) {
+    so.cutoff = cutoff;
+    const SolveResult r = solver->solve(milp.model(), so, nullptr);
+    EXPECT_EQ(r.status, expected) << "cutoff " << cutoff << ": " << r.message;
+    if (expected == SolveStatus::Optimal) {
+      EXPECT_NEAR(r.objective, free.objective, 1e-6);
+    }
+  }
+  const auto cbc = makeSolver("cbc");
+  so.cutoff = free.objective * 0.99;
+  EXPECT_EQ(cbc->solve(milp.model(), so, nullptr).status, SolveStatus::Infeasible);
+}
+
+// One second on an instance HiGHS cannot solve in one: the solve ends within the budget's
+// grace (the worker killed a tenth of it past the limit if it does not stop), with a time
+// limit's status and, if it found one, a validated schedule.
+TEST(Highs, ATimeLimitOfOneSecondEndsWithinTheGrace) {
+  REQUIRE_HIGHS();
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(20, 100), 930000);
+  MilpSolveOptions o = opts("highs", Formulation::Strong, 1.0);
+  o.solverOptions.killAfterSeconds = 0.1 * budgetGraceSeconds(1.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = solveSchedulingMilp(inst, o);
+  const double wall = secondsSince(t0);
+  EXPECT_TRUE(r.solve.status == SolveStatus::NoSolution || r.solve.status == SolveStatus::Feasible)
+      << toString(r.solve.status) << ": " << r.solve.message;
+  EXPECT_LT(r.solve.seconds, 1.0 + budgetGraceSeconds(1.0));
+  EXPECT_LT(wall, 1.0 + budgetGraceSeconds(1.0) + r.buildSeconds) << "model built in "
+                                                                   << r.buildSeconds << " s";
+  if (r.schedule) {
+    EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+  }
+}
+
+// Stopping rules: a node limit and the incumbent callback's stop end the search with the
+// best so far; an interrupt ends it as interrupted.
+TEST(Highs, StopsAtANodeLimitAtTheCallbacksWordAndOnAnInterrupt) {
+  REQUIRE_HIGHS();
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(10, 20), 24002);
+  const SchedulingMilp milp(inst, Formulation::Strong, MilpObjective::Makespan);
+  const auto solver = makeSolver("highs");
+  SolverOptions so;
+  so.timeLimitSeconds = 60;
+  int heard = 0;
+  so.onIncumbent = [&](const IncumbentEvent&) { return ++heard < 1; };
+  std::vector<double> streamed;
+  so.onSolution = [&](const std::vector<double>& x) { streamed = x; };
+  const SolveResult stopped = solver->solve(milp.model(), so, nullptr);
+  EXPECT_TRUE(stopped.stoppedByCallback) << toString(stopped.status) << ": " << stopped.message;
+  EXPECT_EQ(stopped.status, SolveStatus::Feasible);
+  EXPECT_EQ(heard, 1);
+  ASSERT_EQ(streamed.size(), milp.model().columns.size());
+  EXPECT_LE(milp.model().worstViolation(stopped.solution).first, 1e-5);
+
+  so.onIncumbent = nullptr;
+  so.nodeLimit = 1;
+  const SolveResult limited = solver->solve(milp.model(), so, nullptr);
+  EXPECT_TRUE(limited.status == SolveStatus::Feasible ||
+              limited.status == SolveStatus::NoSolution || limited.status == SolveStatus::Optimal)
+      << toString(limited.status) << ": " << limited.message;
+  EXPECT_LE(limited.nodes, 2);
+
+  so.nodeLimit = 0;
+  so.onIncumbent = [](const IncumbentEvent&) {
+    setInterruptRequested(true);
+    return true;
+  };
+  const SolveResult interrupted = solver->solve(milp.model(), so, nullptr);
+  setInterruptRequested(false);
+  EXPECT_EQ(interrupted.status, SolveStatus::Interrupted) << interrupted.message;
+}
+
+// The worker killed mid-solve (here by a Node wrapper that kills itself after a while): an
+// error status that says so, with the incumbent it had streamed, never a crash.
+TEST(Highs, AWorkerKilledMidSolveIsAClearStopNotACrash) {
+  REQUIRE_HIGHS();
+  const std::filesystem::path dir = scratchDir("killed");
+  const std::filesystem::path wrapper = dir / "node";
+  {
+    std::ofstream f(wrapper);
+    f << "#!/bin/sh\n(sleep 1.5; kill -9 $$) &\nexec node \"$@\"\n";
+  }
+  std::filesystem::permissions(wrapper, std::filesystem::perms::owner_all);
+  const ScopedEnv env("HEADSTART_NODE", wrapper.string());
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(20, 100), 930001);
+  const SchedulingMilp milp(inst, Formulation::Strong, MilpObjective::Makespan);
+  SolverOptions so;
+  so.timeLimitSeconds = 30;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SolveResult r = makeSolver("highs")->solve(milp.model(), so, nullptr);
+  EXPECT_LT(secondsSince(t0), 20.0);
+  EXPECT_TRUE(r.status == SolveStatus::Error || r.status == SolveStatus::Feasible)
+      << toString(r.status);
+  EXPECT_THAT(r.message, HasSubstr("the HiGHS worker ended without a result"));
+  EXPECT_THAT(r.message, HasSubstr("Killed"));
+  EXPECT_FALSE(r.killed) << "not killed by the budget";
+}
+
+// Without Node, or without the npm package, the error names what to install, at once.
+TEST(Highs, WithoutNodeTheErrorNamesWhatToInstall) {
+  {
+    const ScopedEnv path("PATH", "/nonexistent");
+    ::unsetenv("HEADSTART_NODE");
+    const std::string why = highsUnavailable();
+    EXPECT_THAT(why, HasSubstr("Node.js"));
+    EXPECT_THAT(why, HasSubstr("apt-get install nodejs"));
+    const Instance inst = generateInstance(headstart::test::paramsOfSize(3, 5), 1);
+    const auto r = solveSchedulingMilp(inst, opts("highs", Formulation::Strong));
+    EXPECT_EQ(r.solve.status, SolveStatus::Error);
+    EXPECT_THAT(r.solve.message, HasSubstr("Node.js"));
+    // The methods refuse it as bad input (exit 2 from the CLI), before any work.
+    MethodContext ctx;
+    ctx.milp.solver = "highs";
+    ctx.timeLimitSeconds = 5;
+    EXPECT_THROW(runMethod("milp", inst, ctx), InputError);
+    // auto with it is refused the same way.
+    EXPECT_THROW(runMethod("auto", generateInstance(headstart::test::paramsOfSize(10, 20), 24000), ctx),
+                 InputError);
+  }
+  {
+    const ScopedEnv dir("HEADSTART_HIGHS_DIR", "/nonexistent/highs");
+    // The source tree's copy is still found when it is there; an installed build without it
+    // names the folders it looked in.
+    const std::string why = highsUnavailable();
+    if (!why.empty()) {
+      EXPECT_THAT(why, HasSubstr("npm package highs"));
+    }
+  }
+}
+
+// A model HiGHS's 4 GiB of WebAssembly memory would not hold is refused with its size, before
+// any worker starts.
+TEST(Highs, AModelTooLargeForWebAssemblyIsRefusedWithItsSize) {
+  REQUIRE_HIGHS();
+  MilpModel big;
+  big.columns.resize(900000, MilpColumn{"", 0.0, 1.0, 1.0, true});
+  for (int r = 0; r < 2; ++r) {
+    MilpRow row;
+    row.columns.resize(big.columns.size());
+    std::iota(row.columns.begin(), row.columns.end(), 0);
+    row.coefficients.assign(big.columns.size(), 1.0);
+    row.lower = 1.0;
+    big.rows.push_back(std::move(row));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const SolveResult r = makeSolver("highs")->solve(big, SolverOptions{}, nullptr);
+  EXPECT_EQ(r.status, SolveStatus::Error);
+  EXPECT_THAT(r.message, HasSubstr("1800000 nonzeros"));
+  EXPECT_THAT(r.message, HasSubstr("4 GiB"));
+  EXPECT_LT(secondsSince(t0), 5.0);
+}
+
+TEST(Highs, BranchingPrioritiesAreRefusedWithTheReason) {
+  REQUIRE_HIGHS();
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), 3);
+  MethodContext ctx;
+  ctx.milp.solver = "highs";
+  ctx.proofBranching = "start";
+  ctx.timeLimitSeconds = 5;
+  try {
+    (void)runMethod("lns+milp", inst, ctx);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("HiGHS takes none"));
+  }
+  // auto keeps the context's engine for its proof (CBC unless told), and names it.
+  ctx.proofBranching = "off";
+  ctx.milp.solver = "cbc";
+  const Instance small = generateInstance(headstart::test::paramsOfSize(10, 20), 24000);
+  EXPECT_EQ(autoPlan(small, ctx).solver, "cbc");
+  ctx.milp.solver = "highs";
+  EXPECT_EQ(autoPlan(small, ctx).solver, "highs");
+  const MethodResult r = runMethod("auto", small, ctx);
+  EXPECT_EQ(r.plan.value("solver", ""), "highs");
+  ASSERT_TRUE(r.schedule);
+  EXPECT_TRUE(validateSchedule(small, *r.schedule).feasible);
+}
+
+// bench's engine suffix: anywhere among the suffixes, once, on every method.
+TEST(Highs, BenchMethodsTakeTheEngineSuffixInAnyOrder) {
+  const auto a = parseBenchMethod("cedf@64+lns+bounds+highs");
+  const auto b = parseBenchMethod("cedf@64+lns+highs+bounds");
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->label(), b->label());
+  EXPECT_EQ(a->solver, "highs");
+  EXPECT_TRUE(a->proofBounds);
+  ASSERT_TRUE(parseBenchMethod("baseline+highs"));
+  EXPECT_EQ(parseBenchMethod("baseline+highs")->label(), "baseline+highs");
+  EXPECT_EQ(parseBenchMethod("edf+highs:assignment")->label(), "edf+highs:assignment");
+  EXPECT_EQ(parseBenchMethod("auto+cbc")->solver, "cbc");
+  EXPECT_FALSE(parseBenchMethod("baseline+highs+cbc"));
+  EXPECT_FALSE(parseBenchMethod("baseline+highs+highs"));
+  EXPECT_FALSE(parseBenchMethod("baseline+gurobi"));
+}
