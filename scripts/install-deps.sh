@@ -52,6 +52,9 @@ if [ -f "$highs/node_modules/highs/package.json" ]; then
 fi
 if [ "$have" != "$want" ]; then
   echo "install-deps: npm ci in tools/highs (highs $want)"
-  (cd "$highs" && npm ci --no-audit --no-fund --loglevel=error)
+  # A registry out of reach leaves HiGHS out (--solver highs then says what is missing; its
+  # tests skip with the reason), not the build.
+  (cd "$highs" && npm ci --no-audit --no-fund --loglevel=error) ||
+    echo "install-deps: npm ci in tools/highs failed: --solver highs will be unavailable" >&2
 fi
 echo "install-deps: done"

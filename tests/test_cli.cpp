@@ -25,6 +25,7 @@
 #include "headstart/gen/generator.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/milp/solver.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -580,7 +581,36 @@ TEST(Cli, HelpWithoutArgumentsAndVersionWithTheLibraries) {
   EXPECT_THAT(version.output, HasSubstr("headstart 0.1.0 (commit "));
   EXPECT_THAT(version.output, HasSubstr("CBC 2."));
   EXPECT_THAT(version.output, HasSubstr("GLPK "));
+  EXPECT_THAT(version.output, HasSubstr("HiGHS "));  // its version, or "not installed (why)"
   EXPECT_THAT(version.output, HasSubstr("torch"));
+}
+
+// --solver highs where Node is missing: bad input (exit 2) that names what to install, before
+// any work; and the engine named in the result line where it is there.
+TEST(Cli, SolverHighsSaysWhatToInstallOrNamesItself) {
+  const auto inst = scratch("a.json");
+  ASSERT_EQ(run("generate --agents 3 --tasks 5 --seed 4 --out " + inst.string()).status, 0);
+  // run() with the program's PATH emptied of Node (env is found by the shell first).
+  const std::string noNode =
+      std::string("/usr/bin/env PATH=/nonexistent HEADSTART_NODE= ") + HEADSTART_CLI + " solve " +
+      inst.string() + " --method milp --solver highs --out " + scratch("n.json").string() + " 2>&1";
+  FILE* pipe = popen(noNode.c_str(), "r");
+  CliRun missing;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe))
+    missing.output.append(buf.data(), n);
+  const int raw = pclose(pipe);
+  missing.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  EXPECT_EQ(missing.status, 2) << missing.output;
+  EXPECT_THAT(missing.output, HasSubstr("needs Node.js"));
+  EXPECT_FALSE(fs::exists(scratch("n.json")));
+  if (!headstart::highsUnavailable().empty()) {
+    GTEST_SKIP() << headstart::highsUnavailable();
+  }
+  const auto solved = run("solve " + inst.string() + " --method milp --solver highs --out " +
+                          scratch("h.json").string());
+  EXPECT_EQ(solved.status, 0) << solved.output;
+  EXPECT_THAT(solved.output, HasSubstr("milp (highs, strong formulation): optimal"));
 }
 
 TEST(Cli, ImportOfAUsersTablesGoesStraightToSolve) {

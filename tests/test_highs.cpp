@@ -30,11 +30,11 @@ using ::testing::HasSubstr;
 
 namespace {
 
-#define REQUIRE_HIGHS()                                                          \
-  do {                                                                           \
-    if (const std::string why = highsUnavailable(); !why.empty()) {              \
-      GTEST_SKIP() << "HiGHS is not installed here (" << why << ")";           \
-    }                                                                          \
+#define REQUIRE_HIGHS()                                              \
+  do {                                                               \
+    if (const std::string why = highsUnavailable(); !why.empty()) {  \
+      GTEST_SKIP() << "HiGHS is not installed here (" << why << ")"; \
+    }                                                                \
   } while (0)
 
 MilpSolveOptions opts(const std::string& solver, Formulation f, double limit = 60) {
@@ -80,8 +80,8 @@ TEST(Highs, AgreesWithCbcOnTheOptimumOfSeededInstances) {
   REQUIRE_HIGHS();
   int compared = 0;
   for (int seed = 0; seed < 8; ++seed) {
-    GeneratorParams p = seed < 5 ? headstart::test::paramsOfSize(3, 5)
-                                 : headstart::test::paramsOfSize(5, 10);
+    GeneratorParams p =
+        seed < 5 ? headstart::test::paramsOfSize(3, 5) : headstart::test::paramsOfSize(5, 10);
     p.numObstacles = 3;
     p.precedenceDensity = 0.3;
     const Instance inst = generateInstance(p, static_cast<std::uint64_t>(seed));
@@ -138,9 +138,8 @@ TEST(Highs, ACutoffBelowTheOptimumIsInfeasibleUnderTheCutoff) {
   so.timeLimitSeconds = 30;
   const SolveResult free = solver->solve(milp.model(), so, nullptr);
   ASSERT_EQ(free.status, SolveStatus::Optimal) << free.message;
-  for (const auto& [cutoff, expected] :
-       {std::pair{free.objective * 0.99, SolveStatus::Infeasible},
-        std::pair{free.objective * 1.01, SolveStatus::Optimal}}) {
+  for (const auto& [cutoff, expected] : {std::pair{free.objective * 0.99, SolveStatus::Infeasible},
+                                         std::pair{free.objective * 1.01, SolveStatus::Optimal}}) {
     so.cutoff = cutoff;
     const SolveResult r = solver->solve(milp.model(), so, nullptr);
     EXPECT_EQ(r.status, expected) << "cutoff " << cutoff << ": " << r.message;
@@ -167,8 +166,8 @@ TEST(Highs, ATimeLimitOfOneSecondEndsWithinTheGrace) {
   EXPECT_TRUE(r.solve.status == SolveStatus::NoSolution || r.solve.status == SolveStatus::Feasible)
       << toString(r.solve.status) << ": " << r.solve.message;
   EXPECT_LT(r.solve.seconds, 1.0 + budgetGraceSeconds(1.0));
-  EXPECT_LT(wall, 1.0 + budgetGraceSeconds(1.0) + r.buildSeconds) << "model built in "
-                                                                   << r.buildSeconds << " s";
+  EXPECT_LT(wall, 1.0 + budgetGraceSeconds(1.0) + r.buildSeconds)
+      << "model built in " << r.buildSeconds << " s";
   if (r.schedule) {
     EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
   }
@@ -256,8 +255,9 @@ TEST(Highs, WithoutNodeTheErrorNamesWhatToInstall) {
     ctx.timeLimitSeconds = 5;
     EXPECT_THROW(runMethod("milp", inst, ctx), InputError);
     // auto with it is refused the same way.
-    EXPECT_THROW(runMethod("auto", generateInstance(headstart::test::paramsOfSize(10, 20), 24000), ctx),
-                 InputError);
+    EXPECT_THROW(
+        runMethod("auto", generateInstance(headstart::test::paramsOfSize(10, 20), 24000), ctx),
+        InputError);
   }
   {
     const ScopedEnv dir("HEADSTART_HIGHS_DIR", "/nonexistent/highs");

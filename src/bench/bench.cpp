@@ -46,11 +46,10 @@ using nlohmann::json;
 
 std::string BenchMethod::label() const {
   const std::string start = rollouts > 0 ? name + "@" + std::to_string(rollouts) : name;
-  const std::string base = (stage.empty() ? start : start + "+" + stage) +
-                           (trustRegion ? "+pas" : "") + (proofBounds ? "+bounds" : "") +
-                           (localBranching ? "+local" : "") +
-                           (branching.empty() ? "" : "+" + branching) +
-                           (solver.empty() ? "" : "+" + solver);
+  const std::string base =
+      (stage.empty() ? start : start + "+" + stage) + (trustRegion ? "+pas" : "") +
+      (proofBounds ? "+bounds" : "") + (localBranching ? "+local" : "") +
+      (branching.empty() ? "" : "+" + branching) + (solver.empty() ? "" : "+" + solver);
   return mode == WarmStartMode::Full ? base : base + ":assignment";
 }
 
@@ -688,7 +687,7 @@ int runBench(const BenchOptions& options) {
                 {"method", method.label()},
                 {"formulation", toString(f)},
                 {"solver", options.solver},
-                {"engine", !mr.milp               ? std::string()
+                {"engine", !mr.milp                     ? std::string()
                            : mr.plan.contains("solver") ? mr.plan["solver"].get<std::string>()
                                                         : ctx.milp.solver},
                 {"seed", seed},

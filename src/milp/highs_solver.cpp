@@ -8,13 +8,13 @@
 // them for CBC and GLPK: a worker killed past its limit leaves its last incumbent.
 #include <fcntl.h>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -46,8 +46,8 @@ using detail::finishTimes;
 
 // Where the worker and its node_modules are, or why they are not there.
 struct HighsSetup {
-  std::string node;    ///< the Node executable ("" when not found)
-  std::string worker;  ///< tools/highs/worker.mjs or its installed copy ("" when not found)
+  std::string node;     ///< the Node executable ("" when not found)
+  std::string worker;   ///< tools/highs/worker.mjs or its installed copy ("" when not found)
   std::string problem;  ///< why HiGHS cannot run ("" when it can)
 };
 
@@ -67,7 +67,8 @@ std::string findOnPath(const std::string& name) {
 HighsSetup locate() {
   HighsSetup s;
   if (const char* env = std::getenv("HEADSTART_NODE"); env && *env) {
-    if (::access(env, X_OK) == 0) s.node = env;
+    if (::access(env, X_OK) == 0)
+      s.node = env;
     else
       s.problem = fmt::format("HEADSTART_NODE={} is not an executable", env);
   } else {
@@ -381,15 +382,15 @@ class HighsSolverBackend : public MilpSolver {
         std::vector<double> x(v.begin() + 3, v.end());
         if (x.size() != m.columns.size()) return;
         const double objective = m.objectiveValue(x);
-        if (!result.trajectory.empty() &&
-            objective >= result.trajectory.back().objective - 1e-9)
+        if (!result.trajectory.empty() && objective >= result.trajectory.back().objective - 1e-9)
           return;
         result.trajectory.push_back({elapsed(), objective, v[2]});
         last.objective = objective;
         if (std::isfinite(v[2])) last.bound = std::max(last.bound, v[2]);
         lastSolution = x;
         if (options.onSolution) options.onSolution(x);
-        if (options.onIncumbent && !callbackAsked && !options.onIncumbent(result.trajectory.back())) {
+        if (options.onIncumbent && !callbackAsked &&
+            !options.onIncumbent(result.trajectory.back())) {
           callbackAsked = true;
           askStop();
         }
@@ -482,12 +483,14 @@ class HighsSolverBackend : public MilpSolver {
             "the HiGHS worker did not stop at its time limit of {:.2f} s and was killed after "
             "{:.2f} s{}",
             options.timeLimitSeconds, result.seconds,
-            result.solution.empty() ? " (no incumbent of its own)" : "; its last incumbent is kept");
+            result.solution.empty() ? " (no incumbent of its own)"
+                                    : "; its last incumbent is kept");
       } else {
         result.status = SolveStatus::Error;
         const std::string how =
-            WIFSIGNALED(status) ? std::string(::strsignal(WTERMSIG(status)))
-                                : fmt::format("exit status {}", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+            WIFSIGNALED(status)
+                ? std::string(::strsignal(WTERMSIG(status)))
+                : fmt::format("exit status {}", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
         std::string detail = final.is_object() && final.contains("error")
                                  ? final["error"].get<std::string>()
                                  : errorText;
@@ -502,8 +505,8 @@ class HighsSolverBackend : public MilpSolver {
         }
       }
       if (!result.solution.empty() && std::isfinite(result.bound))
-        result.gap = std::max(0.0, (result.objective - result.bound) /
-                                       std::max(1e-9, std::abs(result.objective)));
+        result.gap = std::max(
+            0.0, (result.objective - result.bound) / std::max(1e-9, std::abs(result.objective)));
       if (result.startGiven) result.startNote = "unknown (the HiGHS worker ended without a result)";
       return result;
     }
@@ -561,9 +564,9 @@ class HighsSolverBackend : public MilpSolver {
         } else {
           result.status = have ? SolveStatus::Feasible : SolveStatus::NoSolution;
           if (limitAsked)
-            result.message = fmt::format(
-                "the HiGHS worker ran past its time limit of {:.2f} s and was stopped",
-                options.timeLimitSeconds);
+            result.message =
+                fmt::format("the HiGHS worker ran past its time limit of {:.2f} s and was stopped",
+                            options.timeLimitSeconds);
         }
         break;
       case 11:  // objective bound
@@ -612,9 +615,9 @@ class HighsSolverBackend : public MilpSolver {
       // The start is the first incumbent, dated at the first one HiGHS reported.
       if (std::isfinite(value) &&
           (r.trajectory.empty() || r.trajectory.front().objective > value + 1e-6))
-        r.trajectory.insert(r.trajectory.begin(),
-                            {r.trajectory.empty() ? r.seconds : r.trajectory.front().seconds,
-                             value, -kInf});
+        r.trajectory.insert(
+            r.trajectory.begin(),
+            {r.trajectory.empty() ? r.seconds : r.trajectory.front().seconds, value, -kInf});
       finishTimes(r);
     } else if (complete && m.worstViolation(x).first > 1e-6) {
       r.startNote = "HiGHS could not use the start: it violates " + m.worstViolation(x).second +

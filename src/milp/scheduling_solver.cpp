@@ -44,7 +44,8 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
                                        const WarmStart* start) {
   const auto t0 = std::chrono::steady_clock::now();
   auto solver = makeSolver(options.solver);
-  if (!solver) throw InputError("--solver: unknown solver \"" + options.solver + "\" (cbc, glpk, highs)");
+  if (!solver)
+    throw InputError("--solver: unknown solver \"" + options.solver + "\" (cbc, glpk, highs)");
   requireMilpSize(instance);
   const SchedulingMilp milp(instance, options.formulation, options.objective,
                             options.makespanBound);

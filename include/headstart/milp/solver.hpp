@@ -100,7 +100,7 @@ struct SolveResult {
   double bound = -kInf;     ///< best proven lower bound
   double gap = kInf;        ///< (objective - bound) / max(1e-9, |objective|)
   long long nodes = 0;
-  double seconds = 0.0;          ///< wall time of the whole solve
+  double seconds = 0.0;  ///< wall time of the whole solve
   /// Of that wall time, the solver process's start before the solver ran (HiGHS: Node, the
   /// WebAssembly module and the model's transfer; 0 for CBC and GLPK).
   double startupSeconds = 0.0;
