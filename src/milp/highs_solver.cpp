@@ -43,6 +43,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using detail::finishTimes;
+using detail::reportWhileSilent;
 
 // Where the worker and its node_modules are, or why they are not there.
 struct HighsSetup {
@@ -425,12 +426,7 @@ class HighsSolverBackend : public MilpSolver {
       pollfd p[2] = {{w.frames, POLLIN, 0}, {w.errors, POLLIN, 0}};
       const int ready = ::poll(p, w.errors >= 0 ? 2 : 1, 100);
       if (ready < 0 && errno == EINTR) continue;
-      if (options.onProgress && elapsed() - lastReport >= 1.5 * options.progressIntervalSeconds) {
-        lastReport = elapsed();
-        ProgressEvent now = last;
-        now.seconds = lastReport;
-        options.onProgress(now);
-      }
+      reportWhileSilent(options, last, elapsed(), lastReport);
       if (ready <= 0) continue;
       if (w.errors >= 0 && (p[1].revents & (POLLIN | POLLHUP))) {
         const ssize_t n = ::read(w.errors, buf, sizeof buf);

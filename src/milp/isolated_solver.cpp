@@ -272,12 +272,7 @@ class IsolatedSolver : public MilpSolver {
       if (ready < 0 && errno == EINTR) continue;
       // A solver silent for a whole interval (CBC in its root cuts sends nothing) still gets
       // its line, with the last figures heard and the time now.
-      if (options.onProgress && elapsed() - lastReport >= 1.5 * options.progressIntervalSeconds) {
-        lastReport = elapsed();
-        ProgressEvent now = last;
-        now.seconds = lastReport;
-        options.onProgress(now);
-      }
+      reportWhileSilent(options, last, elapsed(), lastReport);
       if (ready <= 0) continue;
       if (evs[0] >= 0 && (p[1].revents & (POLLIN | POLLHUP))) readEvents();
       if (!(p[0].revents & (POLLIN | POLLHUP))) continue;

@@ -90,6 +90,15 @@ void loadIntoClp(const MilpModel& m, OsiClpSolverInterface& osi) {
     osi.setRowName(static_cast<int>(r), m.rows[r].name);
 }
 
+void reportWhileSilent(const SolverOptions& options, const ProgressEvent& last, double now,
+                       double& lastReport) {
+  if (!options.onProgress || now - lastReport < 1.5 * options.progressIntervalSeconds) return;
+  lastReport = now;
+  ProgressEvent event = last;
+  event.seconds = now;
+  options.onProgress(event);
+}
+
 void finishTimes(SolveResult& result) {
   if (result.trajectory.empty()) return;
   result.secondsToFirst = result.trajectory.front().seconds;

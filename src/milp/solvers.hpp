@@ -23,4 +23,9 @@ void loadIntoClp(const MilpModel& model, OsiClpSolverInterface& osi);
 /// Fills secondsToFirst / secondsToBest from the trajectory.
 void finishTimes(SolveResult& result);
 
+/// For a solver process silent for a whole progress interval (CBC in its root cuts, HiGHS in
+/// its root): reports the last figures heard at the time `now`, and remembers when.
+void reportWhileSilent(const SolverOptions& options, const ProgressEvent& last, double now,
+                       double& lastReport);
+
 }  // namespace headstart::detail
