@@ -79,13 +79,15 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 TEST(Highs, AgreesWithCbcOnTheOptimumOfSeededInstances) {
   REQUIRE_HIGHS();
   int compared = 0;
-  for (int seed = 0; seed < 8; ++seed) {
+  // 8 seeds, the last 3 at 5 x 10; 4 under the sanitizers (CBC is several times slower there).
+  const int count = headstart::test::seeds(8, 4), tiny = count - 3;
+  for (int seed = 0; seed < count; ++seed) {
     GeneratorParams p =
-        seed < 5 ? headstart::test::paramsOfSize(3, 5) : headstart::test::paramsOfSize(5, 10);
+        seed < tiny ? headstart::test::paramsOfSize(3, 5) : headstart::test::paramsOfSize(5, 10);
     p.numObstacles = 3;
     p.precedenceDensity = 0.3;
     const Instance inst = generateInstance(p, static_cast<std::uint64_t>(seed));
-    const double brute = seed < 5 ? headstart::test::bruteForceMakespan(inst) : kInf;
+    const double brute = p.numTasks == 5 ? headstart::test::bruteForceMakespan(inst) : kInf;
     for (const Formulation f : {Formulation::Paper, Formulation::Strong}) {
       const auto cbc = solveSchedulingMilp(inst, opts("cbc", f));
       const auto highs = solveSchedulingMilp(inst, opts("highs", f));
@@ -103,7 +105,7 @@ TEST(Highs, AgreesWithCbcOnTheOptimumOfSeededInstances) {
       ++compared;
     }
   }
-  EXPECT_EQ(compared, 16);
+  EXPECT_EQ(compared, 2 * count);
 }
 
 TEST(Highs, TakesAFeasibleStartAsItsFirstIncumbent) {
