@@ -598,8 +598,11 @@ class HighsSolverBackend : public MilpSolver {
     for (auto [c, v] : start)
       if (c >= 0 && static_cast<std::size_t>(c) < n) x[c] = v, given[c] = 1;
     const bool complete = std::all_of(given.begin(), given.end(), [](char g) { return g; });
-    const bool accepted = final.value("startAccepted", false) == true;
-    const bool completed = final.value("startCompleting", false) == true;
+    const auto flag = [&final](const char* key) {
+      const auto it = final.find(key);
+      return it != final.end() && it->is_boolean() && it->get<bool>();
+    };
+    const bool accepted = flag("startAccepted"), completed = flag("startCompleting");
     r.startAccepted = accepted;
     if (accepted) {
       const auto cost = final.find("startCost");
