@@ -1,11 +1,13 @@
 // MILP engines on the search's small sub-MILPs: one LNS-sized neighbourhood of a 20 x 100
 // instance (12 tasks freed from a repaired cEDF schedule, the rest fixed, the schedule as the
-// MIP start), solved by CBC as the LNS solves it (its own process, preprocessing and cuts
+// MIP start), solved by CBC as the LNS solves it (in this process, preprocessing and cuts
 // off) and by HiGHS (a Node worker per solve). The counter `outside_s` is the time per solve
 // outside HiGHS's own run (the worker's start, the model's transfer, its exit): what a
 // persistent worker would save at most; `engine_s` HiGHS's run itself.
 //   headstart_bench_engines [--seed N] [google benchmark flags]
 #include <benchmark/benchmark.h>
+
+#include "bench_args.hpp"
 
 #include <cstdlib>
 #include <cstring>
@@ -61,7 +63,9 @@ void solveWith(benchmark::State& state, const Neighbourhood* n, const char* engi
   so.threads = 1;
   so.preprocess = false;
   so.cbcArguments = {"-cuts", "off"};
-  const auto solver = makeSolver(engine);
+  // CBC in this process, as the LNS's sub-MILPs run (SubproblemOptions::isolate is off);
+  // HiGHS in its worker, the only way it runs.
+  const auto solver = makeSolver(engine, false);
   double startup = 0.0, total = 0.0;
   for (auto _ : state) {
     const SolveResult r = solver->solve(n->model, so, &n->start);
@@ -81,15 +85,8 @@ void solveWith(benchmark::State& state, const Neighbourhood* n, const char* engi
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::uint64_t seed = 930000;
   std::vector<char*> rest;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--seed") == 0 && i + 1 < argc) {
-      seed = std::strtoull(argv[++i], nullptr, 10);
-      continue;
-    }
-    rest.push_back(argv[i]);
-  }
+  const std::uint64_t seed = benchargs::takeSeed(argc, argv, rest, 930000);
   GeneratorParams p;
   p.numAgents = 20;
   p.numTasks = 100;

@@ -4,6 +4,8 @@
 //   headstart_bench_methods [--seed N] [google benchmark flags]
 #include <benchmark/benchmark.h>
 
+#include "bench_args.hpp"
+
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -48,15 +50,8 @@ void runCall(benchmark::State& state, const Instance* inst, Call call) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::uint64_t seed = 3;
   std::vector<char*> rest;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--seed") == 0 && i + 1 < argc) {
-      seed = std::strtoull(argv[++i], nullptr, 10);
-      continue;
-    }
-    rest.push_back(argv[i]);
-  }
+  const std::uint64_t seed = benchargs::takeSeed(argc, argv, rest, 3);
   GeneratorParams p;
   p.numAgents = 10;
   p.numTasks = 20;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "headstart/gen/generator.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/motion/planner.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -12,6 +13,15 @@ inline constexpr bool kUnderSanitizer = true;
 #else
 inline constexpr bool kUnderSanitizer = false;
 #endif
+
+/// The full MILP with `solver` on formulation `f`, within `limit` seconds.
+inline MilpSolveOptions milpOptions(const std::string& solver, Formulation f, double limit = 60) {
+  MilpSolveOptions o;
+  o.solver = solver;
+  o.formulation = f;
+  o.solverOptions.timeLimitSeconds = limit;
+  return o;
+}
 
 /// How many seeds a numerical property test runs: `full` in the Release suite, `sanitized`
 /// under AddressSanitizer (which checks memory, not more numerics, and is ~5x slower).

@@ -37,13 +37,7 @@ namespace {
     }                                                                \
   } while (0)
 
-MilpSolveOptions opts(const std::string& solver, Formulation f, double limit = 60) {
-  MilpSolveOptions o;
-  o.solver = solver;
-  o.formulation = f;
-  o.solverOptions.timeLimitSeconds = limit;
-  return o;
-}
+using headstart::test::milpOptions;
 
 // Sets an environment variable for one scope.
 struct ScopedEnv {
@@ -89,8 +83,8 @@ TEST(Highs, AgreesWithCbcOnTheOptimumOfSeededInstances) {
     const Instance inst = generateInstance(p, static_cast<std::uint64_t>(seed));
     const double brute = p.numTasks == 5 ? headstart::test::bruteForceMakespan(inst) : kInf;
     for (const Formulation f : {Formulation::Paper, Formulation::Strong}) {
-      const auto cbc = solveSchedulingMilp(inst, opts("cbc", f));
-      const auto highs = solveSchedulingMilp(inst, opts("highs", f));
+      const auto cbc = solveSchedulingMilp(inst, milpOptions("cbc", f));
+      const auto highs = solveSchedulingMilp(inst, milpOptions("highs", f));
       ASSERT_EQ(cbc.solve.status, SolveStatus::Optimal) << seed;
       ASSERT_EQ(highs.solve.status, SolveStatus::Optimal)
           << seed << " " << toString(f) << ": " << highs.solve.message;
@@ -111,10 +105,10 @@ TEST(Highs, AgreesWithCbcOnTheOptimumOfSeededInstances) {
 TEST(Highs, TakesAFeasibleStartAsItsFirstIncumbent) {
   REQUIRE_HIGHS();
   const Instance inst = generateInstance(headstart::test::paramsOfSize(8, 16), 5);
-  const auto cold = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong));
+  const auto cold = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Strong));
   ASSERT_TRUE(cold.schedule);
   const WarmStart ws{*cold.schedule, WarmStartMode::Full, "oracle"};
-  const auto warm = solveSchedulingMilp(inst, opts("highs", Formulation::Strong), &ws);
+  const auto warm = solveSchedulingMilp(inst, milpOptions("highs", Formulation::Strong), &ws);
   EXPECT_EQ(warm.solve.status, SolveStatus::Optimal) << warm.solve.message;
   ASSERT_TRUE(warm.solve.startAccepted.has_value());
   EXPECT_TRUE(*warm.solve.startAccepted) << warm.solve.startNote;
@@ -124,7 +118,8 @@ TEST(Highs, TakesAFeasibleStartAsItsFirstIncumbent) {
   EXPECT_LT(warm.solve.trajectory.front().seconds, warm.solve.seconds);
   // An assignment-only start is completed by HiGHS (the LP with its integers fixed).
   const WarmStart partial{*cold.schedule, WarmStartMode::Assignment, "oracle"};
-  const auto completed = solveSchedulingMilp(inst, opts("highs", Formulation::Strong), &partial);
+  const auto completed =
+      solveSchedulingMilp(inst, milpOptions("highs", Formulation::Strong), &partial);
   EXPECT_EQ(completed.solve.status, SolveStatus::Optimal);
   EXPECT_NEAR(completed.solve.objective, cold.solve.objective, 1e-5 * cold.solve.objective);
 }
@@ -160,7 +155,7 @@ TEST(Highs, ACutoffBelowTheOptimumIsInfeasibleUnderTheCutoff) {
 TEST(Highs, ATimeLimitOfOneSecondEndsWithinTheGrace) {
   REQUIRE_HIGHS();
   const Instance inst = generateInstance(headstart::test::paramsOfSize(20, 100), 930000);
-  MilpSolveOptions o = opts("highs", Formulation::Strong, 1.0);
+  MilpSolveOptions o = milpOptions("highs", Formulation::Strong, 1.0);
   o.solverOptions.killAfterSeconds = 0.1 * budgetGraceSeconds(1.0);
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = solveSchedulingMilp(inst, o);
@@ -248,7 +243,7 @@ TEST(Highs, WithoutNodeTheErrorNamesWhatToInstall) {
     EXPECT_THAT(why, HasSubstr("Node.js"));
     EXPECT_THAT(why, HasSubstr("apt-get install nodejs"));
     const Instance inst = generateInstance(headstart::test::paramsOfSize(3, 5), 1);
-    const auto r = solveSchedulingMilp(inst, opts("highs", Formulation::Strong));
+    const auto r = solveSchedulingMilp(inst, milpOptions("highs", Formulation::Strong));
     EXPECT_EQ(r.solve.status, SolveStatus::Error);
     EXPECT_THAT(r.solve.message, HasSubstr("Node.js"));
     // The methods refuse it as bad input (exit 2 from the CLI), before any work.
@@ -262,13 +257,11 @@ TEST(Highs, WithoutNodeTheErrorNamesWhatToInstall) {
         InputError);
   }
   {
+    // A folder without the package in HEADSTART_HIGHS_DIR falls back to the build's own copy
+    // (the source tree's tools/highs), where there is one.
+    const bool installed = highsUnavailable().empty();
     const ScopedEnv dir("HEADSTART_HIGHS_DIR", "/nonexistent/highs");
-    // The source tree's copy is still found when it is there; an installed build without it
-    // names the folders it looked in.
-    const std::string why = highsUnavailable();
-    if (!why.empty()) {
-      EXPECT_THAT(why, HasSubstr("npm package highs"));
-    }
+    EXPECT_EQ(highsUnavailable().empty(), installed) << highsUnavailable();
   }
 }
 

@@ -23,13 +23,7 @@ using namespace headstart;
 
 namespace {
 
-MilpSolveOptions opts(const std::string& solver, Formulation f, double limit = 60) {
-  MilpSolveOptions o;
-  o.solver = solver;
-  o.formulation = f;
-  o.solverOptions.timeLimitSeconds = limit;
-  return o;
-}
+using headstart::test::milpOptions;
 
 Instance tiny(int seed) {
   GeneratorParams p = headstart::test::paramsOfSize(3, 5);
@@ -48,7 +42,7 @@ TEST_P(Tiny, CbcGlpkAndBruteForceAgreeOnTheOptimum) {
   ASSERT_TRUE(std::isfinite(brute));  // the witness is feasible, so an optimum exists
   for (const std::string solver : {"cbc", "glpk"})
     for (const Formulation f : {Formulation::Paper, Formulation::Strong}) {
-      const MilpScheduleResult r = solveSchedulingMilp(inst, opts(solver, f));
+      const MilpScheduleResult r = solveSchedulingMilp(inst, milpOptions(solver, f));
       ASSERT_EQ(r.solve.status, SolveStatus::Optimal) << solver << " " << toString(f);
       EXPECT_NEAR(r.solve.objective, brute, 1e-5) << solver << " " << toString(f);
       ASSERT_TRUE(r.schedule);
@@ -65,7 +59,8 @@ TEST(Milp, OptimalSchedulesAlwaysValidate) {
   const int count = headstart::test::seeds(20, 8);
   for (int seed = 100; seed < 100 + count; ++seed) {
     const Instance inst = generateInstance(headstart::test::paramsOfSize(4, 8), seed);
-    const MilpScheduleResult r = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong, 30));
+    const MilpScheduleResult r =
+        solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Strong, 30));
     if (r.solve.status != SolveStatus::Optimal) continue;
     ++proven;
     ASSERT_TRUE(r.schedule) << r.readBackProblem;
@@ -79,8 +74,8 @@ TEST(Milp, OptimalSchedulesAlwaysValidate) {
 TEST(Milp, PaperAndStrongFormulationsGiveTheSameOptimum) {
   for (int seed = 1; seed <= headstart::test::seeds(4, 2); ++seed) {
     const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), seed);
-    const auto paper = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper, 120));
-    const auto strong = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong, 120));
+    const auto paper = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Paper, 120));
+    const auto strong = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Strong, 120));
     ASSERT_EQ(paper.solve.status, SolveStatus::Optimal);
     ASSERT_EQ(strong.solve.status, SolveStatus::Optimal);
     EXPECT_NEAR(paper.solve.objective, strong.solve.objective, 1e-5) << "seed " << seed;
@@ -97,7 +92,8 @@ TEST(Milp, TheMissingSequencingRowPreventsOverlap) {
   d.tasks = {{"t0", {2, 10}, 0, 500, {10}}, {"t1", {18, 10}, 0, 500, {10}}};
   const Instance inst = headstart::test::plannedSmall(d);
   SchedulingMilp milp(inst, Formulation::Paper, MilpObjective::Makespan);
-  const double withRow = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper)).solve.objective;
+  const double withRow =
+      solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Paper)).solve.objective;
 
   MilpModel printed = milp.model();
   std::erase_if(printed.rows, [](const MilpRow& r) { return r.name.rfind("SEQ_", 0) == 0; });
@@ -116,7 +112,7 @@ TEST(Milp, OracleStartIsAcceptedAndNeedsNoMoreNodesThanCold) {
   int cheaper = 0, compared = 0, accepted = 0;
   for (int seed = 1; seed <= 6; ++seed) {
     const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), seed);
-    MilpSolveOptions o = opts("cbc", Formulation::Paper, 60);
+    MilpSolveOptions o = milpOptions("cbc", Formulation::Paper, 60);
     const MilpScheduleResult cold = solveSchedulingMilp(inst, o);
     ASSERT_EQ(cold.solve.status, SolveStatus::Optimal);
     ASSERT_TRUE(cold.schedule);
@@ -153,11 +149,11 @@ TEST(Milp, InfeasibleStartIsReportedAndTheSolveStillEndsCorrectly) {
   seqs[0] = inst.topologicalOrder();
   const Schedule bad = timeSequences(inst, seqs, OrderHandling::Respect).schedule;
   for (const Formulation f : {Formulation::Paper, Formulation::Strong}) {
-    const auto cold = solveSchedulingMilp(inst, opts("cbc", f));
+    const auto cold = solveSchedulingMilp(inst, milpOptions("cbc", f));
     ASSERT_EQ(cold.solve.status, SolveStatus::Optimal);
     for (const std::string solver : {"cbc", "glpk"}) {
       const WarmStart ws{bad, WarmStartMode::Full, "one-agent"};
-      const auto r = solveSchedulingMilp(inst, opts(solver, f), &ws);
+      const auto r = solveSchedulingMilp(inst, milpOptions(solver, f), &ws);
       EXPECT_FALSE(r.startFeasible);
       EXPECT_FALSE(r.startNote.empty());
       ASSERT_TRUE(r.solve.startAccepted.has_value());
@@ -173,12 +169,12 @@ TEST(Milp, InfeasibleStartIsReportedAndTheSolveStillEndsCorrectly) {
 // the right assignment and orders but wrong times is repaired, not rejected.
 TEST(Milp, CbcRepairsTheTimesOfAStart) {
   const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), 3);
-  const auto cold = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper));
+  const auto cold = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Paper));
   ASSERT_TRUE(cold.schedule);
   Schedule shifted = *cold.schedule;
   for (auto& t : shifted.tasks) t.start += 1000, t.finish += 1000;
   const WarmStart ws{shifted, WarmStartMode::Full, "shifted"};
-  const auto r = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper), &ws);
+  const auto r = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Paper), &ws);
   EXPECT_FALSE(r.startFeasible);
   ASSERT_TRUE(r.solve.startAccepted.has_value());
   EXPECT_TRUE(*r.solve.startAccepted) << r.solve.startNote;
@@ -187,10 +183,10 @@ TEST(Milp, CbcRepairsTheTimesOfAStart) {
 
 TEST(Milp, AssignmentOnlyStartIsCompletedBySolver) {
   const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), 1);
-  const auto cold = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper));
+  const auto cold = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Paper));
   ASSERT_TRUE(cold.schedule);
   const WarmStart ws{*cold.schedule, WarmStartMode::Assignment, "oracle"};
-  const auto warm = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper), &ws);
+  const auto warm = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Paper), &ws);
   EXPECT_EQ(warm.solve.status, SolveStatus::Optimal);
   EXPECT_NEAR(warm.solve.objective, cold.solve.objective, 1e-5);
   ASSERT_TRUE(warm.solve.startAccepted.has_value());
@@ -199,7 +195,7 @@ TEST(Milp, AssignmentOnlyStartIsCompletedBySolver) {
 
 TEST(Milp, TimeLimitWithoutIncumbentIsNoSolution) {
   const Instance inst = generateInstance(headstart::test::paramsOfSize(10, 20), 7);
-  const auto r = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper, 0.01));
+  const auto r = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Paper, 0.01));
   EXPECT_TRUE(r.solve.status == SolveStatus::NoSolution || r.solve.status == SolveStatus::Feasible)
       << toString(r.solve.status);
   // Either way the result must be consistent: no incumbent, no schedule and an infinite
@@ -224,7 +220,8 @@ TEST(Milp, InfeasibleInstanceIsReportedAsSuch) {
   const Instance inst = headstart::test::plannedSmall(d);
   for (const std::string solver : {"cbc", "glpk"})
     for (const Formulation f : {Formulation::Paper, Formulation::Strong})
-      EXPECT_EQ(solveSchedulingMilp(inst, opts(solver, f)).solve.status, SolveStatus::Infeasible)
+      EXPECT_EQ(solveSchedulingMilp(inst, milpOptions(solver, f)).solve.status,
+                SolveStatus::Infeasible)
           << solver << " " << toString(f);
 }
 
@@ -240,7 +237,7 @@ TEST(Milp, StrongFormulationFixesVariables) {
 
 TEST(Milp, TotalCompletionObjective) {
   const Instance inst = tiny(3);
-  MilpSolveOptions o = opts("cbc", Formulation::Strong);
+  MilpSolveOptions o = milpOptions("cbc", Formulation::Strong);
   o.objective = MilpObjective::TotalCompletion;
   const auto r = solveSchedulingMilp(inst, o);
   ASSERT_EQ(r.solve.status, SolveStatus::Optimal);
@@ -249,7 +246,7 @@ TEST(Milp, TotalCompletionObjective) {
   for (const auto& t : r.schedule->tasks) sum += t.finish;
   EXPECT_LE(sum, r.solve.objective + 1e-6);  // left-shifted by the timing engine
   // The makespan optimum's total completion cannot beat it.
-  const auto ms = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong));
+  const auto ms = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Strong));
   double msSum = 0;
   for (const auto& t : ms.schedule->tasks) msSum += t.finish;
   EXPECT_GE(msSum, r.solve.objective - 1e-6);
@@ -288,10 +285,10 @@ TEST(Milp, IsolatedSolvesGiveTheSameResultAndSurviveACrash) {
 // took it (before the search), not at the end of the solve.
 TEST(Milp, AnAcceptedStartIsDatedWhenCbcTakesIt) {
   const Instance inst = generateInstance(headstart::test::paramsOfSize(8, 16), 5);
-  const auto cold = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong));
+  const auto cold = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Strong));
   ASSERT_TRUE(cold.schedule);
   const WarmStart ws{*cold.schedule, WarmStartMode::Full, "oracle"};
-  const auto warm = solveSchedulingMilp(inst, opts("cbc", Formulation::Strong), &ws);
+  const auto warm = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Strong), &ws);
   ASSERT_TRUE(warm.solve.startAccepted.has_value());
   ASSERT_TRUE(*warm.solve.startAccepted) << warm.solve.startNote;
   ASSERT_FALSE(warm.solve.trajectory.empty());
@@ -307,7 +304,7 @@ TEST(Milp, TimeLimitIsWallClockForEveryBackend) {
   const Instance inst = generateInstance(headstart::test::paramsOfSize(12, 30), 17);
   for (const std::string solver : {"cbc", "glpk"}) {
     const auto t0 = std::chrono::steady_clock::now();
-    const auto r = solveSchedulingMilp(inst, opts(solver, Formulation::Paper, 1.0));
+    const auto r = solveSchedulingMilp(inst, milpOptions(solver, Formulation::Paper, 1.0));
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_TRUE(r.solve.status == SolveStatus::Feasible ||
@@ -334,7 +331,7 @@ TEST(Milp, MakespanLowerBoundIsTheStrongBoundAndBelowTheOptimum) {
     for (const auto& c : strong.model().columns)
       if (c.name == "Cmax") cmaxLower = c.lower;
     EXPECT_NEAR(lb, cmaxLower, 1e-9 * lb) << seed;
-    const auto r = solveSchedulingMilp(inst, opts("cbc", Formulation::Paper));
+    const auto r = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Paper));
     ASSERT_EQ(r.solve.status, SolveStatus::Optimal) << seed;
     EXPECT_LE(lb, r.solve.objective * (1 + 1e-9)) << seed;
     atTheBound += lb >= r.solve.objective * (1 - 1e-9);
@@ -366,7 +363,7 @@ TEST(Milp, IncumbentBoundsKeepTheOptimumAndCutBelowIt) {
     EXPECT_LE(bounded.model().columns.size(), full.model().columns.size());
     smaller += bounded.model().columns.size() < full.model().columns.size();
 
-    MilpSolveOptions o = opts("cbc", Formulation::Strong);
+    MilpSolveOptions o = milpOptions("cbc", Formulation::Strong);
     const MilpScheduleResult cold = solveSchedulingMilp(inst, o);
     ASSERT_EQ(cold.solve.status, SolveStatus::Optimal) << seed;
     if (seed % 2 == 0) {

@@ -994,7 +994,6 @@ MethodResult runAuto(const Instance& instance, const MethodContext& ctx) {
   if (!plan.startMethod.empty()) c.startMethod = plan.startMethod;
   if (!plan.model.empty()) c.model = plan.model;
   c.policyRollouts = plan.policyRollouts;
-  c.policyTemperature = plan.policyTemperature > 0 ? plan.policyTemperature : ctx.policyTemperature;
   c.milp.solver = plan.solver;
   MethodResult r = plan.method == "lns"    ? runSearch(plan.method, instance, c)
                    : plan.method == "milp" ? runExact(instance, c)
@@ -1248,7 +1247,10 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
   oneOf(context.handOff, {"start", "cutoff", "both", "local"}, "hand-off");
   oneOf(context.proofBounds, {"on", "off"}, "proof-bounds");
   oneOf(context.proofBranching, {"off", "start", "bc", "bcrl"}, "proof-branching");
-  oneOf(context.milp.solver, {"cbc", "glpk", "highs"}, "solver");
+  if (std::find(solverNames().begin(), solverNames().end(), context.milp.solver) ==
+      solverNames().end())
+    throw InputError(fmt::format("method {}: solver \"{}\" is not one of {}", name,
+                                 context.milp.solver, fmt::join(solverNames(), ", ")));
   const bool usesMilp = info->kind != MethodKind::Constructive &&
                         (info->kind != MethodKind::Search || name == "auto");
   if (context.milp.solver == "highs" && usesMilp) {

@@ -129,8 +129,7 @@ void appendArray(std::string& out, const std::vector<T>& v) {
 }
 
 // The request: the settings line, then the model's arrays and the start.
-std::string encodeRequest(const MilpModel& m, const SolverOptions& o, const MilpStart* start,
-                          double timeLimit) {
+std::string encodeRequest(const MilpModel& m, const SolverOptions& o, const MilpStart* start) {
   const std::size_t n = m.columns.size(), rows = m.rows.size();
   std::vector<double> cost(n), lower(n), upper(n), rowLower(rows), rowUpper(rows), values;
   std::vector<int32_t> integer(n), starts{0}, indices;
@@ -172,7 +171,7 @@ std::string encodeRequest(const MilpModel& m, const SolverOptions& o, const Milp
       {"numCols", n},
       {"numRows", rows},
       {"nnz", indices.size()},
-      {"timeLimit", timeLimit},
+      {"timeLimit", o.timeLimitSeconds},
       {"seed", o.seed},
       {"nodeLimit", o.nodeLimit},
       {"relativeGap", o.relativeGap},
@@ -345,7 +344,7 @@ class HighsSolverBackend : public MilpSolver {
           m.columns.size(), m.rows.size(), m.numNonzeros(), estimate / (1024.0 * 1024 * 1024));
       return result;
     }
-    std::string request = encodeRequest(m, options, start, options.timeLimitSeconds);
+    std::string request = encodeRequest(m, options, start);
     Worker w;
     if (const std::string why = spawn(w, {s.node, s.worker}, options.logLevel > 0); !why.empty()) {
       result.status = SolveStatus::Error;
@@ -618,8 +617,8 @@ class HighsSolverBackend : public MilpSolver {
             r.trajectory.begin(),
             {r.trajectory.empty() ? r.seconds : r.trajectory.front().seconds, value, -kInf});
       finishTimes(r);
-    } else if (complete && m.worstViolation(x).first > 1e-6) {
-      r.startNote = "HiGHS could not use the start: it violates " + m.worstViolation(x).second +
+    } else if (const auto [worst, where] = m.worstViolation(x); complete && worst > 1e-6) {
+      r.startNote = "HiGHS could not use the start: it violates " + where +
                     " and no solution has its integer values";
     } else {
       r.startNote = complete ? "HiGHS did not take the start (not better than the cutoff?)"

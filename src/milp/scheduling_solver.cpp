@@ -1,6 +1,7 @@
 #include "headstart/milp/scheduling_solver.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -45,7 +46,8 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
   const auto t0 = std::chrono::steady_clock::now();
   auto solver = makeSolver(options.solver);
   if (!solver)
-    throw InputError("--solver: unknown solver \"" + options.solver + "\" (cbc, glpk, highs)");
+    throw InputError(fmt::format("--solver: unknown solver \"{}\" ({})", options.solver,
+                                 fmt::join(solverNames(), ", ")));
   requireMilpSize(instance);
   const SchedulingMilp milp(instance, options.formulation, options.objective,
                             options.makespanBound);

@@ -269,7 +269,6 @@ struct AutoPlan {
   std::string startMethod;  ///< empty: the context's own start
   std::string model;        ///< a learned start's model file
   int policyRollouts = 1;
-  double policyTemperature = 0.0;  ///< 0: the context's
   double sequencingColumns = 0.0;
   /// The engine of its full MILP (the proof): the context's solver (docs/milp.md has the
   /// measurements behind keeping CBC).
