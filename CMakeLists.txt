@@ -56,10 +56,12 @@ add_library(headstart
   src/io/import.cpp
   src/io/instance_json.cpp
   src/io/schedule_json.cpp
+  src/io/option_json.cpp
   src/render/render.cpp
   src/render/viewer.cpp
   src/core/progress.cpp
   src/core/option_registry.cpp
+  src/core/names.cpp
   src/core/provenance.cpp
   src/core/interrupt.cpp
   src/core/parallel.cpp
@@ -73,11 +75,21 @@ add_library(headstart
   src/milp/isolated_solver.cpp
   src/milp/scheduling_solver.cpp
   src/heuristics/edf.cpp
+  src/heuristics/registry.cpp
   src/search/subproblem.cpp
   src/search/repair.cpp
   src/search/trust_region.cpp
   src/search/lns.cpp
-  src/methods/methods.cpp
+  src/methods/method_run.cpp
+  src/methods/registry.cpp
+  src/methods/options.cpp
+  src/methods/start.cpp
+  src/methods/repair_stage.cpp
+  src/methods/lns_stage.cpp
+  src/methods/trust_region_stage.cpp
+  src/methods/local_branching.cpp
+  src/methods/proof.cpp
+  src/methods/recipes.cpp
   src/bench/bench.cpp
   src/bench/evaluate.cpp
   src/bench/report.cpp

@@ -39,7 +39,7 @@ void runCall(benchmark::State& state, const Instance* inst, Call call) {
   MethodContext ctx;
   ctx.timeLimitSeconds = 60;
   ctx.startMethod = call.start;
-  ctx.lnsIterations = call.lnsIterations;
+  ctx.lns.iterations = call.lnsIterations;
   for (auto _ : state) {
     MethodResult r = runMethod(call.method, *inst, ctx);
     benchmark::DoNotOptimize(r);

@@ -19,6 +19,7 @@ function(headstart_test name)
 endfunction()
 
 headstart_test(test_geometry test_geometry.cpp)
+headstart_test(test_options test_options.cpp)
 headstart_test(test_instance test_instance.cpp)
 headstart_test(test_io test_io.cpp)
 headstart_test(test_import test_import.cpp)
@@ -60,3 +61,6 @@ if(NOT HEADSTART_SANITIZE)
   set_tests_properties(installed_package PROPERTIES TIMEOUT 600
                        PASS_REGULAR_EXPRESSION "validator: feasible")
 endif()
+
+# The floors of docs/architecture.md: no header includes one of a higher floor.
+add_test(NAME layers COMMAND sh ${CMAKE_SOURCE_DIR}/scripts/check-layers.sh)

@@ -152,6 +152,27 @@ TEST(Bench, ParsesMethods) {
   EXPECT_FALSE(parseBenchMethod("cedf+lns+prio+lprio"));
 }
 
+TEST(Bench, EverySuffixOrderParsesToTheSameMethod) {
+  // The stage and the proof's switches in all 720 orders name one method, one label.
+  std::vector<std::string> tokens = {"lns", "pas", "bounds", "local", "lprio", "highs"};
+  std::sort(tokens.begin(), tokens.end());
+  int orders = 0;
+  do {
+    std::string text = "bcrl@16";
+    for (const std::string& t : tokens) text += "+" + t;
+    const auto m = parseBenchMethod(text + ":assignment");
+    ASSERT_TRUE(m) << text;
+    EXPECT_EQ(m->label(), "bcrl@16+lns+pas+bounds+local+lprio+highs:assignment") << text;
+    EXPECT_EQ(m->stage, "lns");
+    EXPECT_EQ(m->solver, "highs");
+    ++orders;
+  } while (std::next_permutation(tokens.begin(), tokens.end()));
+  EXPECT_EQ(orders, 720);
+  for (const char* bad : {"cedf+lns+repair", "cedf+lns+nope", "cedf+", "+lns", "cedf+lns+cbc+glpk",
+                          "cedf+pas", "baseline+lns"})
+    EXPECT_FALSE(parseBenchMethod(bad)) << bad;
+}
+
 TEST(Bench, PrimalIntegralOfAKnownTrajectory) {
   // No incumbent for 2 s (gap 1), then 10% off for 3 s, then optimal: 2 + 0.3 = 2.3.
   EXPECT_NEAR(primalIntegral({{2.0, 110.0}, {5.0, 100.0}}, 100.0, 10.0), 2.0 + 3.0 * 10.0 / 110.0,
@@ -352,8 +373,8 @@ TEST(Bench, PerMethodRolloutsShareAFolder) {
     o.methods.push_back(*parseBenchMethod(m));
   o.formulations = {Formulation::Strong};
   o.runs = 1;
-  o.policyRollouts = 4;
-  o.headStartSeconds = 0.2;
+  o.rollouts.count = 4;
+  o.lns.headStartSeconds = 0.2;
   ASSERT_EQ(runBench(o), 2 * 3);  // the runs made
   std::map<std::string, int> seen;
   for (const auto& r : readRuns((dir / "out" / "runs.jsonl").string())) {
@@ -578,7 +599,7 @@ TEST(Bench, AutoRunsBesideTheBaselineInOneFolder) {
   o.methods = {*parseBenchMethod("baseline"), *parseBenchMethod("auto")};
   o.formulations = {Formulation::Strong};
   o.runs = 1;
-  o.headStartSeconds = 0.2;
+  o.lns.headStartSeconds = 0.2;
   ASSERT_EQ(runBench(o), 2 * 2);
   std::map<std::string, double> baseline, autoRun;
   for (const auto& r : readRuns((dir / "out" / "runs.jsonl").string())) {

@@ -292,7 +292,7 @@ TEST(Highs, BranchingPrioritiesAreRefusedWithTheReason) {
   const Instance inst = generateInstance(headstart::test::paramsOfSize(5, 10), 3);
   MethodContext ctx;
   ctx.milp.solver = "highs";
-  ctx.proofBranching = "start";
+  ctx.proof.branching = ProofBranching::Start;
   ctx.timeLimitSeconds = 5;
   try {
     (void)runMethod("lns+milp", inst, ctx);
@@ -301,7 +301,7 @@ TEST(Highs, BranchingPrioritiesAreRefusedWithTheReason) {
     EXPECT_THAT(e.what(), HasSubstr("HiGHS takes none"));
   }
   // auto keeps the context's engine for its proof (CBC unless told), and names it.
-  ctx.proofBranching = "off";
+  ctx.proof.branching = ProofBranching::Off;
   ctx.milp.solver = "cbc";
   const Instance small = generateInstance(headstart::test::paramsOfSize(10, 20), 24000);
   EXPECT_EQ(autoPlan(small, ctx).solver, "cbc");

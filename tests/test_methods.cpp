@@ -41,8 +41,8 @@ bool available(const MethodInfo& m) {
 MethodContext context() {
   MethodContext c;
   c.timeLimitSeconds = 60;  // small instances: every solve proves long before (nothing timed)
-  c.headStartSeconds = 0.2;
-  c.lnsIterations = 20;  // lns would otherwise search for the whole budget
+  c.lns.headStartSeconds = 0.2;
+  c.lns.iterations = 20;  // lns would otherwise search for the whole budget
   return c;
 }
 
@@ -78,7 +78,7 @@ void checkContract(const Instance& inst, const MethodResult& r, const std::strin
     default:
       ADD_FAILURE() << "status " << toString(r.status) << ": " << r.message;
   }
-  EXPECT_FALSE(r.stopReason.empty());
+  EXPECT_NE(r.stopReason, StopReason::None);
   double lastT = 0, lastObj = kInf;
   for (const auto& e : r.trajectory) {
     EXPECT_GE(e.seconds, lastT - 1e-9);
@@ -122,9 +122,9 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
         // Only a pipeline whose polished start reached the makespan lower bound skips the
         // MILP: its proof is the bound.
         ASSERT_TRUE(r.milp.has_value() ||
-                    (m.kind == MethodKind::Pipeline && r.stopReason == "bound"))
+                    (m.kind == MethodKind::Pipeline && r.stopReason == StopReason::Bound))
             << what << ": stop " << r.stopReason;
-        if (r.stopReason == "bound") {
+        if (r.stopReason == StopReason::Bound) {
           EXPECT_LE(r.makespan, makespanLowerBound(inst) * (1 + 1e-9) + 1e-9) << what;
         }
       }
@@ -152,9 +152,9 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
           Way{"local", "on", "off"}, Way{"local", "off", "start"}})
       for (const std::string pipeline : {"repair+milp", "lns+milp"}) {
         MethodContext c = context();
-        c.handOff = way.handOff;
-        c.proofBounds = way.bounds;
-        c.proofBranching = way.branching;
+        c.proof.handOff = *enumFromName<HandOff>(way.handOff);
+        c.proof.bounds = std::string(way.bounds) == "on";
+        c.proof.branching = *enumFromName<ProofBranching>(way.branching);
         const MethodResult r = runMethod(pipeline, inst, c);
         const std::string what =
             fmt::format("{} hand-off {} bounds {} branching {} seed {}", pipeline, way.handOff,
@@ -162,7 +162,8 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
         checkContract(inst, r, what);
         ASSERT_EQ(r.status, SolveStatus::Optimal) << what << ": " << r.message;
         proven.push_back(r.makespan);
-        if (r.stopReason == "bound" && !r.milp) continue;  // the head start reached the bound
+        if (r.stopReason == StopReason::Bound && !r.milp)
+          continue;  // the head start reached the bound
         if (way.handOff == "local") {
           ASSERT_TRUE(r.headStart.contains("local_branching")) << what;
           EXPECT_GE(r.headStart["local_branching"]["rounds"].size(), 1u) << what;
@@ -193,10 +194,13 @@ TEST(Methods, StartsAreTakenOnlyWhereTheyMeanSomething) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("not a constructive method")));
   EXPECT_THAT([&] { runMethod("simplex", inst, context()); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("not registered")));
-  MethodContext typo = context();
-  typo.handOff = "cutof";
-  EXPECT_THAT([&] { runMethod("lns+milp", inst, typo); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("hand-off \"cutof\"")));
+  // A misspelt choice is refused where text becomes the option's value, with the nearest.
+  EXPECT_THAT(
+      [&] {
+        (void)parseOptionText(methodOptions().require("hand_off", "test").spec, "cutof",
+                              "--hand-off");
+      },
+      ::testing::ThrowsMessage<InputError>(HasSubstr("not \"cutof\" (did you mean cutoff?)")));
   // A given start is used as given, and named.
   c.startMethod.clear();
   c.start = runMethod("edf", inst, context()).schedule;
@@ -211,7 +215,7 @@ TEST(Methods, StartsAreTakenOnlyWhereTheyMeanSomething) {
 TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
   const Instance inst = generateInstance(test::paramsOfSize(5, 12), 31);
   MethodContext c = context();
-  c.policyRollouts = 8;
+  c.rollouts.count = 8;
   c.seed = 4;
   // As the method: the library's best of rollouts, recorded; the heuristics are unaffected.
   const MethodResult r = runMethod("bcrl", inst, c);
@@ -234,7 +238,7 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
   EXPECT_TRUE(h.rollouts.is_null());
   EXPECT_TRUE(*h.schedule == *runMethod("edf", inst, context()).schedule);
   // cEDF, the non-learned counterpart: the best of its greedy schedule and randomised ones.
-  c.heuristicTemperature = 0.8;
+  c.rollouts.heuristicTemperature = 0.8;
   const MethodResult ce = runMethod("cedf", inst, c);
   ASSERT_FALSE(ce.rollouts.is_null());
   EXPECT_FALSE(ce.rollouts.contains("model"));
@@ -243,7 +247,7 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
   std::vector<Schedule> all = {cedf.schedule(inst)};
   for (std::uint64_t s = 0; s < 7; ++s) all.push_back(cedf.sample(inst, 4 + s, 0.8));
   EXPECT_TRUE(*ce.schedule == bestOf(inst, all).schedule);
-  c.heuristicTemperature = 0.5;
+  c.rollouts.heuristicTemperature = 0.5;
   // As a start: the same schedule, recorded in head_start.
   c.startMethod = "bcrl";
   const MethodResult s = runMethod("repair", inst, c);
@@ -254,9 +258,9 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
   for (const auto& [rollouts, temperature] :
        {std::pair{0, 0.5}, std::pair{10001, 0.5}, std::pair{4, 0.0}, std::pair{4, -1.0}}) {
     MethodContext bad = context();
-    bad.policyRollouts = rollouts;
-    bad.policyTemperature = temperature;
-    bad.heuristicTemperature = temperature;
+    bad.rollouts.count = rollouts;
+    bad.rollouts.policyTemperature = temperature;
+    bad.rollouts.heuristicTemperature = temperature;
     EXPECT_THAT([&] { runMethod("bcrl", inst, bad); },
                 ::testing::ThrowsMessage<InputError>(HasSubstr("policy")))
         << rollouts << " " << temperature;
@@ -323,8 +327,8 @@ TEST(Methods, TheIncumbentCallbackSeesEveryImprovementAndCanStop) {
     EXPECT_NEAR(s.makespan, first[0], 1e-6 * std::max(1.0, first[0]));
     // Where the first schedule was already optimal, the method may prove it before the stop
     // takes effect (the lower bound, or a MILP that ends first).
-    if (s.stopReason != "bound" && s.stopReason != "optimal") {
-      EXPECT_EQ(s.stopReason, "callback");
+    if (s.stopReason != StopReason::Bound && s.stopReason != StopReason::Optimal) {
+      EXPECT_EQ(s.stopReason, StopReason::Callback);
     }
   }
   // The MILP stopped at its first incumbent, on an instance whose cold proof takes seconds.
@@ -338,7 +342,7 @@ TEST(Methods, TheIncumbentCallbackSeesEveryImprovementAndCanStop) {
     };
     const MethodResult s = runMethod("milp", hard, c);
     ASSERT_GE(first.size(), 1u);
-    EXPECT_EQ(s.stopReason, "callback") << s.message;
+    EXPECT_EQ(s.stopReason, StopReason::Callback) << s.message;
     EXPECT_NE(s.status, SolveStatus::Optimal);
     ASSERT_TRUE(s.schedule);
     EXPECT_TRUE(s.feasible);
@@ -368,12 +372,12 @@ TEST(Methods, PredictAndSearchBeforeTheProofKeepsItExact) {
     ASSERT_EQ(cold.status, SolveStatus::Optimal);
     for (const std::string name : {"repair+milp", "lns+milp"}) {
       MethodContext c = context();
-      c.trustRegion = "bcrl";
+      c.trustRegion.policy = "bcrl";
       const MethodResult r = runMethod(name, inst, c);
       checkContract(inst, r, name);
       ASSERT_EQ(r.status, SolveStatus::Optimal) << name << " seed " << seed;
       EXPECT_NEAR(r.makespan, cold.makespan, 1e-6 * std::max(1.0, cold.makespan)) << name;
-      if (r.stopReason == "bound" && !r.headStart.contains("trust_region")) continue;
+      if (r.stopReason == StopReason::Bound && !r.headStart.contains("trust_region")) continue;
       ASSERT_TRUE(r.headStart.contains("trust_region")) << name << " " << r.stopReason;
       const auto& tr = r.headStart["trust_region"];
       EXPECT_EQ(tr["policy"], "bcrl");
@@ -389,7 +393,7 @@ TEST(Methods, PredictAndSearchBeforeTheProofKeepsItExact) {
         EXPECT_DOUBLE_EQ(tr["makespan_bound"].get<double>(),
                          r.headStart["proof_bound"].get<double>());
       }
-      c.proofBounds = "off";
+      c.proof.bounds = false;
       const MethodResult off = runMethod(name, inst, c);
       ASSERT_EQ(off.status, SolveStatus::Optimal) << name;
       ASSERT_TRUE(off.headStart.contains("trust_region")) << name;
@@ -398,7 +402,7 @@ TEST(Methods, PredictAndSearchBeforeTheProofKeepsItExact) {
     }
   }
   MethodContext bad = context();
-  bad.trustRegion = "cedf";
+  bad.trustRegion.policy = "cedf";
   EXPECT_THROW(runMethod("lns+milp", generateInstance(test::paramsOfSize(5, 10), 801), bad),
                InputError);
 }
@@ -413,7 +417,7 @@ TEST(Methods, ProgressReportsComeWhileTheMilpAndLnsRun) {
     SCOPED_TRACE(method);
     MethodContext c = context();
     c.timeLimitSeconds = 3;
-    c.lnsIterations = 0;
+    c.lns.iterations = 0;
     c.progressSeconds = 0.2;
     std::vector<MethodProgress> seen;
     c.onProgress = [&](const MethodProgress& p) { seen.push_back(p); };
@@ -572,14 +576,14 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
     double proven = bound;
     if (r.milp && std::isfinite(r.milp->solve.bound))
       proven = std::max(proven, r.milp->solve.bound);
-    if (r.stopReason == "gap") {
+    if (r.stopReason == StopReason::Gap) {
       EXPECT_LE((r.makespan - proven) / r.makespan, 0.05 + 1e-9) << method;
       EXPECT_EQ(r.status, SolveStatus::Feasible) << method;
     } else if (std::string(method) == "lns") {
       // The search alone knows only the makespan lower bound: it may not get within 5%.
       EXPECT_GT((r.makespan - bound) / r.makespan, 0.05) << method << " " << r.stopReason;
     } else {
-      EXPECT_THAT(r.stopReason, ::testing::AnyOf("optimal", "bound")) << method;
+      EXPECT_THAT(r.stopReason, ::testing::AnyOf(StopReason::Optimal, StopReason::Bound)) << method;
       EXPECT_EQ(r.status, SolveStatus::Optimal) << method;
     }
   }
@@ -587,7 +591,7 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
   for (const char* method : {"milp", "lns", "lns+milp"}) {
     MethodContext c = context();
     c.firstFeasible = true;
-    c.lnsIterations = 0;
+    c.lns.iterations = 0;
     if (std::string(method) != "milp") c.startMethod = "cedf";
     int events = 0;
     c.onIncumbent = [&](double, double) { return ++events > 0; };
@@ -596,7 +600,7 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
     ASSERT_TRUE(r.schedule) << method;
     EXPECT_EQ(events, 1) << method;
     if (r.status != SolveStatus::Optimal) {
-      EXPECT_EQ(r.stopReason, "first-feasible") << method;
+      EXPECT_EQ(r.stopReason, StopReason::FirstFeasible) << method;
     }
   }
   // --node-limit: the MILP stops at it (or proves before).
@@ -604,9 +608,9 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
   c.milp.solverOptions.nodeLimit = 1;
   const MethodResult r = runMethod("milp", inst, c);
   checkContract(inst, r, "milp with a node limit");
-  EXPECT_THAT(r.stopReason, ::testing::AnyOf("node-limit", "optimal"));
+  EXPECT_THAT(r.stopReason, ::testing::AnyOf(StopReason::NodeLimit, StopReason::Optimal));
   ASSERT_TRUE(r.milp);
-  if (r.stopReason == "node-limit") {
+  if (r.stopReason == StopReason::NodeLimit) {
     EXPECT_LE(r.milp->solve.nodes, 2);
   }
   // GLPK too: it counts explored nodes (not the children branching created) and reports
@@ -617,7 +621,7 @@ TEST(Methods, StoppingRulesBesideTheTimeLimitStopWhereTheySay) {
   const MethodResult rg = runMethod("milp", inst, g);
   checkContract(inst, rg, "glpk milp with a node limit");
   ASSERT_TRUE(rg.milp);
-  EXPECT_THAT(rg.stopReason, ::testing::AnyOf("node-limit", "optimal"));
+  EXPECT_THAT(rg.stopReason, ::testing::AnyOf(StopReason::NodeLimit, StopReason::Optimal));
   EXPECT_LE(rg.milp->solve.nodes, 1);
   EXPECT_TRUE(std::isfinite(rg.milp->solve.bound)) << rg.milp->solve.bound;
   if (rg.schedule && rg.feasible) {
@@ -739,12 +743,13 @@ TEST(Methods, LnsGuidedByALearnedPolicysPrediction) {
   const Instance inst = generateInstance(test::paramsOfSize(4, 9), 21);
   MethodContext c = context();
   c.startMethod = "cedf";
-  c.lnsGuidance = "cedf";
+  c.lns.guidance = "cedf";
   EXPECT_THAT([&] { runMethod("lns", inst, c); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("not a learned policy")));
+              ::testing::ThrowsMessage<InputError>(HasSubstr(
+                  "method lns: lns_guidance must be one of \"\" (none), bc, bcrl, not \"cedf\"")));
 #ifdef HEADSTART_TEST_LEARNED
-  c.lnsGuidance = "bcrl";
-  c.guidanceSamples = 4;
+  c.lns.guidance = "bcrl";
+  c.prediction.samples = 4;
   const MethodResult r = runMethod("lns", inst, c);
   checkContract(inst, r, "lns guided by bcrl");
   EXPECT_TRUE(r.feasible);
@@ -756,7 +761,7 @@ TEST(Methods, LnsGuidedByALearnedPolicysPrediction) {
   }
   // From the greedy rollout's softmax: recorded, and the guidance's confidence is the mean
   // of the library's prediction.
-  c.prediction = "softmax";
+  c.prediction.mode = PredictionMode::Softmax;
   const MethodResult soft = runMethod("lns", inst, c);
   checkContract(inst, soft, "lns guided by bcrl's softmax");
   if (soft.headStart.contains("lns")) {
@@ -768,9 +773,13 @@ TEST(Methods, LnsGuidedByALearnedPolicysPrediction) {
     for (int k = 0; k < inst.numTasks(); ++k) mean += p.confidence(k) / inst.numTasks();
     EXPECT_NEAR(soft.headStart["guidance"]["mean_confidence"].get<double>(), mean, 1e-12);
   }
-  c.prediction = "sampled";
-  EXPECT_THAT([&] { runMethod("lns", inst, c); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("prediction \"sampled\"")));
+  EXPECT_THAT(
+      [&] {
+        (void)parseOptionText(methodOptions().require("prediction", "test").spec, "sampled",
+                              "--prediction");
+      },
+      ::testing::ThrowsMessage<InputError>(
+          HasSubstr("--prediction must be one of rollouts, softmax")));
 #endif
 }
 
@@ -785,11 +794,11 @@ TEST(Methods, SearchEndsAtOnceOnAnInstanceBoundPropagationProvesInfeasible) {
   ASSERT_THAT(why, HasSubstr("\"t"));
   MethodContext c = context();
   c.timeLimitSeconds = 30;
-  c.lnsIterations = 0;  // were it not caught, lns would search the whole budget
+  c.lns.iterations = 0;  // were it not caught, lns would search the whole budget
   for (const std::string m : {"repair", "lns", "repair+milp", "lns+milp", "auto"}) {
     const MethodResult r = runMethod(m, inst, c);
     EXPECT_EQ(r.status, SolveStatus::Infeasible) << m << ": " << r.message;
-    EXPECT_EQ(r.stopReason, "infeasible") << m;
+    EXPECT_EQ(r.stopReason, StopReason::Infeasible) << m;
     EXPECT_THAT(r.message, HasSubstr(why)) << m;
     EXPECT_FALSE(r.schedule) << m;
     EXPECT_LT(r.seconds, 3.0) << m;
@@ -850,7 +859,7 @@ TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
   ASSERT_FALSE(validateSchedule(inst, bad).feasible);
   MethodContext c = context();
   c.start = bad;
-  c.repairSeconds = 0.01;
+  c.repair.seconds = 0.01;
   c.timeLimitSeconds = 20;
   const MethodResult r = runMethod("repair", inst, c);
   checkContract(inst, r, "repair with restarts");

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   const MethodResult r = runMethod("lns+milp", site, ctx);
   const ValidationReport v = validateSchedule(site, *r.schedule);
   std::printf("%s (%s) after %.2f s: makespan %.2f s, validator: %s\n", toString(r.status),
-              r.stopReason.c_str(), r.seconds, v.makespan, v.feasible ? "feasible" : "INFEASIBLE");
+              toString(r.stopReason), r.seconds, v.makespan,
+              v.feasible ? "feasible" : "INFEASIBLE");
   return v.feasible ? 0 : 1;
 }

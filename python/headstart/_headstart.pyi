@@ -118,20 +118,25 @@ def generate(agents: int = 10, tasks: int = 20, seed: int = 1, obstacles: int = 
 def methods() -> list[dict]: ...
 def import_instance(source: Union[str, dict], name: str = "") -> Instance: ...
 def solve(instance: Instance, method: str = "auto",
-          warm_start: Union[None, str, ScheduleData, Policy] = None, time_limit: float = 60.0,
-          seed: int = 1, solver_seed: int = 1, solver: str = "cbc", formulation: str = "strong",
-          head_start_time: float = 1.0, hand_off: str = "start", proof_preprocess: str = "auto",
-          repair_time: float = 30.0, lns_iterations: int = 0, model: str = "",
-          solver_log: int = 0,
+          warm_start: Union[None, str, ScheduleData, Policy] = None, *,
           on_incumbent: Optional[Callable[[float, float], Optional[bool]]] = None,
-          gap: float = 0.0, node_limit: int = 0, first_feasible: bool = False,
-          objective: str = "makespan", lns_guidance: str = "",
-          on_progress: Optional[Callable[[dict], None]] = None, progress_every: float = 5.0,
-          trust_region: str = "", proof_bounds: str = "on",
-          proof_branching: str = "off", prediction_samples: int = 16,
-          trust_region_share: float = 0.6, trust_region_delta: float = 0.1,
-          policy_rollouts: int = 1, policy_temperature: float = 0.5,
-          heuristic_temperature: float = 0.25, prediction: str = "rollouts") -> Result: ...
+          on_progress: Optional[Callable[[dict], None]] = None,
+          # The method options: solve_options(), docs/options.md (a test keeps them equal).
+          time_limit: float = 60.0, gap: float = 0.0, node_limit: int = 0,
+          first_feasible: bool = False, progress_every: float = 5.0, seed: int = 1,
+          solver_seed: int = 1, solver: str = "cbc", formulation: str = "strong",
+          objective: str = "makespan", threads: int = 1, solver_log: int = 0,
+          warm_start_mode: str = "full", model: str = "", policy_rollouts: int = 1,
+          policy_temperature: float = 0.5, heuristic_temperature: float = 0.25,
+          repair_time: float = 30.0, head_start_time: float = 1.0, head_start_stall: int = 8,
+          lns_iterations: int = 0, lns_guidance: str = "", prediction: str = "rollouts",
+          prediction_samples: int = 16, trust_region: str = "", trust_region_share: float = 0.6,
+          trust_region_delta: float = 0.1, trust_region_time: float = 5.0,
+          local_branching_share: float = 0.1, local_branching_time: float = 5.0,
+          hand_off: str = "start", proof_preprocess: str = "auto", proof_bounds: str = "on",
+          proof_branching: str = "off") -> Result: ...
+def solve_options() -> list[dict]: ...
+def bench_options() -> list[dict]: ...
 def validate(instance: Instance, schedule: Schedule) -> dict: ...  # the package wraps it: Report
 def export_milp(instance: Instance, path: str, formulation: str = "strong",
                 objective: str = "makespan") -> None: ...
@@ -142,11 +147,16 @@ def render(instance: Instance, path: str, schedule: Optional[Schedule] = None, w
 def render(instance: Instance, schedule: Schedule, path: str, width: int = 1100,
            paths: bool = True, title: str = "") -> None: ...
 def render_png(instance: Instance, schedule: Optional[Schedule] = None, width: int = 800) -> bytes: ...
-def bench(instances: Sequence[str], methods: Sequence[str], out: str, runs: int = 1,
-          time_limit: float = 60.0, oracle_time_limit: float = 600.0,
+def bench(instances: Sequence[str], methods: Sequence[str], out: str, *, runs: int = 1,
           formulations: Sequence[str] = ("strong",), solver: str = "cbc", jobs: int = 1,
-          head_start_time: float = 0.5, hand_off: str = "start",
-          proof_preprocess: str = "auto", proof_bounds: str = "on") -> dict: ...
+          # The folder's settings: bench_options() (a test keeps them equal).
+          time_limit: float = 120.0, oracle_time_limit: float = 600.0, policy_rollouts: int = 1,
+          policy_temperature: float = 0.5, heuristic_temperature: float = 0.25,
+          head_start_time: float = 0.5, head_start_stall: int = 8, lns_iterations: int = 0,
+          lns_guidance: str = "", hand_off: str = "start", proof_preprocess: str = "auto",
+          proof_bounds: str = "on", proof_branching: str = "off", prediction: str = "rollouts",
+          prediction_samples: int = 16, trust_region: str = "", trust_region_share: float = 0.6,
+          trust_region_delta: float = 0.1, trust_region_time: float = 5.0) -> dict: ...
 def read_runs(path: str) -> list[dict]: ...
 def evaluate(instances: Sequence[str], methods: Sequence[str], best: str = "", repeats: int = 3,
              models: dict[str, str] = ..., policy_rollouts: int = 1,

@@ -93,11 +93,11 @@ def test_milp_proves_and_the_search_meets_it(small):
                      proof_bounds="on", proof_branching="start")
     assert tight.status == "optimal"
     assert tight.makespan == pytest.approx(exact.makespan, rel=1e-6)
-    with pytest.raises(ValueError, match="proof-branching"):
+    with pytest.raises(ValueError, match="proof_branching must be one of off, start, bc, bcrl"):
         hs.solve(small, method="lns+milp", warm_start="cedf", proof_branching="sideways")
-    with pytest.raises(ValueError, match="trust-region share"):
+    with pytest.raises(ValueError, match=r"trust_region_share must be in \[0, 1\], not 1.5"):
         hs.solve(small, method="lns+milp", warm_start="cedf", trust_region_share=1.5)
-    with pytest.raises(ValueError, match="prediction samples"):
+    with pytest.raises(ValueError, match="prediction_samples must be an integer in"):
         hs.solve(small, method="lns", warm_start="cedf", prediction_samples=0)
     with pytest.raises(ValueError, match="prediction"):
         hs.solve(small, method="lns", warm_start="cedf", prediction="sampled")
@@ -107,9 +107,9 @@ def test_milp_proves_and_the_search_meets_it(small):
     assert best.rollouts["feasible"] >= (1 if best.feasible else 0)
     assert hs.solve(small, method="bcrl", policy_rollouts=6, seed=3).schedule == best.schedule
     assert hs.solve(small, method="bcrl").rollouts is None
-    with pytest.raises(ValueError, match="policy rollouts"):
+    with pytest.raises(ValueError, match="policy_rollouts must be an integer in"):
         hs.solve(small, method="bcrl", policy_rollouts=0)
-    with pytest.raises(ValueError, match="policy temperature"):
+    with pytest.raises(ValueError, match=r"policy_temperature must be in \[0.01, 100\], not -1"):
         hs.solve(small, method="bcrl", policy_rollouts=4, policy_temperature=-1.0)
 
 
@@ -488,3 +488,57 @@ def test_auto_names_the_engine_of_its_proof(small):
         named = hs.solve(small, time_limit=10, solver="highs")
         assert named.plan["solver"] == "highs"
         assert named.makespan == pytest.approx(r.makespan, rel=1e-6)
+
+
+def _stub_keywords(function):
+    """The keyword-only parameters of a function in _headstart.pyi, with their defaults."""
+    import ast
+    import pathlib
+    stub = pathlib.Path(hs.__file__).with_name("_headstart.pyi")
+    for node in ast.parse(stub.read_text()).body:
+        if isinstance(node, ast.FunctionDef) and node.name == function:
+            return {a.arg: ast.literal_eval(d)
+                    for a, d in zip(node.args.kwonlyargs, node.args.kw_defaults)}
+    raise AssertionError(f"{function} is not in the stub")
+
+
+def test_the_stub_matches_the_option_registry():
+    # solve's and bench's keywords in _headstart.pyi are the registry's, with its defaults
+    # (the callbacks and bench's own arguments beside them).
+    solve = _stub_keywords("solve")
+    assert solve.pop("on_incumbent") is None and solve.pop("on_progress") is None
+    assert solve == {o["name"]: o["default"] for o in hs.solve_options()}
+    bench = _stub_keywords("bench")
+    for own in ("runs", "formulations", "solver", "jobs"):
+        bench.pop(own)
+    assert bench == {o["name"]: o["default"] for o in hs.bench_options()}
+
+
+def test_a_misspelt_keyword_names_the_nearest(small):
+    with pytest.raises(TypeError, match=r"'tim_limit' \(did you mean time_limit\?\)"):
+        hs.solve(small, method="cedf", tim_limit=2)
+    with pytest.raises(TypeError, match=r"did you mean hand_off"):
+        hs.solve(small, method="lns+milp", handoff="cutoff")
+    with pytest.raises(ValueError, match=r"hand_off .* not \"cutof\" \(did you mean cutoff\?\)"):
+        hs.solve(small, method="lns+milp", hand_off="cutof")
+    with pytest.raises(ValueError, match=r"time_limit must be a number, not str"):
+        hs.solve(small, method="lns", time_limit="10")
+    with pytest.raises(TypeError, match=r"did you mean proof_bounds"):
+        hs.bench([], ["baseline"], "out", proof_bound="on")
+    # Only the instance, the method and the start go by position.
+    with pytest.raises(TypeError):
+        hs.solve(small, "lns", None, 5.0)
+
+
+def test_solve_options_describe_every_keyword_as_the_cli_does():
+    opts = {o["name"]: o for o in hs.solve_options()}
+    assert opts["hand_off"]["choices"] == ["start", "cutoff", "both", "local"]
+    assert opts["hand_off"]["flag"] == "--hand-off"
+    assert opts["seed"]["flag"] == "--lns-seed"
+    assert opts["time_limit"]["default"] == 60.0 and opts["time_limit"]["min"] == 0.01
+    assert {o["group"] for o in opts.values()} >= {"budget", "proof", "lns", "trust region"}
+    # Every default is accepted back as a value (the registry round-trips).
+    small = hs.generate(agents=2, tasks=3, seed=1)
+    r = hs.solve(small, method="cedf", **{n: o["default"] for n, o in opts.items()
+                                           if n not in ("model",)})
+    assert r.feasible is not None

@@ -31,6 +31,7 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
+#include "headstart/io/option_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
@@ -54,57 +55,49 @@ std::string BenchMethod::label() const {
 }
 
 std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
+  // START[@N][+TOKEN...][:MODE]: the tokens (the stage, repair or lns; pas, bounds, local,
+  // prio or lprio, an engine) in any order, each once; the label writes them in one order.
   BenchMethod m;
   const auto colon = text.find(':');
-  m.name = text.substr(0, colon);
-  auto strip = [&m](const std::string& suffix) {
-    if (m.name.size() <= suffix.size() ||
-        m.name.compare(m.name.size() - suffix.size(), suffix.size(), suffix) != 0)
-      return false;
-    m.name.resize(m.name.size() - suffix.size());
-    return true;
-  };
-  // Suffixes after the stage, in any order (the label writes them +pas, +bounds, +local,
-  // then +prio or +lprio), each at most once.
-  for (bool found = true; found;) {
-    found = false;
-    for (const std::string& solver : solverNames())
-      if (strip("+" + solver)) {
-        if (!m.solver.empty()) return std::nullopt;
-        m.solver = solver;
-        found = true;
-      }
-    for (const char* b : {"+prio", "+lprio"})
-      if (strip(b)) {
-        if (!m.branching.empty()) return std::nullopt;
-        m.branching = b + 1;
-        found = true;
-      }
-    for (auto [suffix, flag] :
-         {std::pair{"+local", &m.localBranching}, std::pair{"+bounds", &m.proofBounds},
-          std::pair{"+pas", &m.trustRegion}})
-      if (strip(suffix)) {
-        if (*flag) return std::nullopt;
-        *flag = true;
-        found = true;
-      }
-  }
-  // All need a stage: they change the pipelines' proof.
-  if ((m.proofBounds || m.trustRegion || m.localBranching || !m.branching.empty()) &&
-      m.name.find('+') == std::string::npos)
-    return std::nullopt;
   if (colon != std::string::npos) {
     const auto mode = warmStartModeFromString(text.substr(colon + 1));
     if (!mode) return std::nullopt;
     m.mode = *mode;
   }
-  if (const auto plus = m.name.find('+'); plus != std::string::npos) {
-    m.stage = m.name.substr(plus + 1);
-    m.name = m.name.substr(0, plus);
-    const auto pipeline = findMethod(m.stage + "+milp");
-    if (!pipeline || pipeline->kind != MethodKind::Pipeline) return std::nullopt;
-    if (m.name == "baseline") return std::nullopt;
+  std::vector<std::string> tokens;
+  for (std::size_t from = 0, plus = 0; plus != std::string::npos; from = plus + 1) {
+    plus = text.substr(0, colon).find('+', from);
+    tokens.push_back(text.substr(from, (plus == std::string::npos ? colon : plus) - from));
   }
+  m.name = tokens.front();
+  for (std::size_t i = 1; i < tokens.size(); ++i) {
+    const std::string& t = tokens[i];
+    bool* flag = t == "pas"      ? &m.trustRegion
+                 : t == "bounds" ? &m.proofBounds
+                 : t == "local"  ? &m.localBranching
+                                 : nullptr;
+    if (flag) {
+      if (*flag) return std::nullopt;
+      *flag = true;
+    } else if (t == "prio" || t == "lprio") {
+      if (!m.branching.empty()) return std::nullopt;
+      m.branching = t;
+    } else if (std::find(solverNames().begin(), solverNames().end(), t) != solverNames().end()) {
+      if (!m.solver.empty()) return std::nullopt;
+      m.solver = t;
+    } else if (const auto pipeline = findMethod(t + "+milp");
+               pipeline && pipeline->kind == MethodKind::Pipeline && t != "auto") {
+      if (!m.stage.empty()) return std::nullopt;
+      m.stage = t;
+    } else {
+      return std::nullopt;
+    }
+  }
+  // All need a stage: they change the pipelines' proof.
+  if ((m.proofBounds || m.trustRegion || m.localBranching || !m.branching.empty()) &&
+      m.stage.empty())
+    return std::nullopt;
+  if (!m.stage.empty() && m.name == "baseline") return std::nullopt;
   if (const auto at = m.name.find('@'); at != std::string::npos) {
     // "@N": digits only, 1 to 10000, on a start that rolls out.
     const std::string digits = m.name.substr(at + 1);
@@ -125,6 +118,23 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   const auto info = findMethod(m.name);
   if (m.name == "oracle" || (info && info->kind == MethodKind::Constructive)) return m;
   return std::nullopt;
+}
+
+const OptionSet<BenchOptions>& benchOptionSet() {
+  static const OptionSet<BenchOptions> set = [] {
+    using B = BenchOptions;
+    OptionSet<B> s("bench");
+    s.shared<double>("time-limit", &B::timeLimitSeconds, "per run")
+        .number("oracle-time-limit", &B::oracleTimeLimitSeconds, 0.1, 1e6,
+                "time limit of the reference solve that finds the best known solution")
+        .nest(&B::rollouts, rolloutOptionSet())
+        .nest(&B::lns, lnsOptionSet())
+        .nest(&B::proof, proofOptionSet())
+        .nest(&B::prediction, predictionOptionSet())
+        .nest(&B::trustRegion, trustRegionOptionSet());
+    return s;
+  }();
+  return set;
 }
 
 std::optional<BenchPreset> benchPreset(const std::string& name) {
@@ -402,33 +412,22 @@ void requireSameSettings(const BenchOptions& options) {
   json settings = options.settings.is_object() ? options.settings : json::object();
   settings["time_limit"] = options.timeLimitSeconds;
   settings["oracle_time_limit"] = options.oracleTimeLimitSeconds;
-  settings["head_start_time"] = options.headStartSeconds;
-  settings["head_start_stall"] = options.headStartStall;
-  settings["hand_off"] = options.handOff;
-  settings["proof_preprocess"] = options.proofPreprocess;
-  settings["proof_bounds"] = options.proofBounds;
-  settings["lns_guidance"] = options.lnsGuidance;  // "" for none
-  settings["trust_region"] = options.trustRegion;  // "" for none
-  settings["prediction"] = options.prediction;
-  settings["policy_rollouts"] = options.policyRollouts;
-  settings["policy_temperature"] = options.policyTemperature;
-  settings["heuristic_temperature"] = options.heuristicTemperature;
+  const json stages = optionsToJson(benchOptionSet(), options);
+  for (const auto& [key, value] : stages.items())
+    if (key != "time_limit" && key != "oracle_time_limit") settings[key] = value;
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
   if (fs::exists(path)) {
     const json old = parseJson(readFile(path), path);
     for (const auto& [key, value] : settings.items()) {
       // Folders made before the hand-off was a choice handed a start.
       // Folders made before these were choices handed a start, with CBC's preprocessing on.
-      const json was = old.contains(key)                ? old.at(key)
-                       : key == "hand_off"              ? json("start")
-                       : key == "proof_preprocess"      ? json("on")
-                       : key == "lns_guidance"          ? json("")
-                       : key == "trust_region"          ? json("")
-                       : key == "prediction"            ? json("rollouts")
-                       : key == "policy_rollouts"       ? json(1)
-                       : key == "policy_temperature"    ? json(0.5)
-                       : key == "heuristic_temperature" ? json(0.25)
-                                                        : json();
+      // A setting the folder does not record had its default then (folders made before
+      // the proof's preprocessing was a choice ran CBC's, on).
+      const BoundOption<BenchOptions>* known = benchOptionSet().find(key);
+      const json was = old.contains(key)           ? old.at(key)
+                       : key == "proof_preprocess" ? json("on")
+                       : known                     ? optionValueJson(known->defaultValue)
+                                                   : json();
       if (!was.is_null() && was != value)
         throw InputError(fmt::format(
             "{}: this folder holds runs made with {} = {}, not {}: use another --out, or the "
@@ -581,23 +580,23 @@ int runBench(const BenchOptions& options) {
             ctx.milp.formulation = f;
             ctx.milp.solverOptions.seed = seed;
             ctx.startMode = method.mode;
-            ctx.repairSeconds = std::min(10.0, options.timeLimitSeconds);
-            ctx.headStartSeconds = options.headStartSeconds;
-            ctx.headStartStall = options.headStartStall;
-            ctx.handOff = method.localBranching ? std::string("local") : options.handOff;
-            ctx.proofPreprocess = options.proofPreprocess;
-            ctx.proofBounds = method.proofBounds ? std::string("on") : options.proofBounds;
+            ctx.repair.seconds = std::min(10.0, options.timeLimitSeconds);
+            ctx.lns = options.lns;
+            ctx.proof = options.proof;
+            ctx.prediction = options.prediction;
+            ctx.trustRegion = options.trustRegion;
+            if (method.localBranching) ctx.proof.handOff = HandOff::Local;
+            if (method.proofBounds) ctx.proof.bounds = true;
             // +prio: the polished start's assignment; +lprio: the learned policy's
             // prediction (the folder's trust-region policy, bcrl when none is set).
-            ctx.proofBranching = method.branching.empty()      ? std::string("off")
-                                 : method.branching == "prio"  ? std::string("start")
-                                 : options.trustRegion.empty() ? std::string("bcrl")
-                                                               : options.trustRegion;
-            ctx.lnsGuidance = options.lnsGuidance;
-            ctx.prediction = options.prediction;
-            ctx.trustRegion = !method.trustRegion           ? options.trustRegion
-                              : options.trustRegion.empty() ? std::string("bcrl")
-                                                            : options.trustRegion;
+            const std::string learned = options.trustRegion.policy.empty()
+                                            ? std::string("bcrl")
+                                            : options.trustRegion.policy;
+            if (method.branching == "prio")
+              ctx.proof.branching = ProofBranching::Start;
+            else if (method.branching == "lprio")
+              ctx.proof.branching = *enumFromName<ProofBranching>(learned);
+            if (method.trustRegion) ctx.trustRegion.policy = learned;
             double methodSeconds = 0.0;
             json rollouts;  // the start's, when it is the best of several rollouts
             const auto t0 = std::chrono::steady_clock::now();
@@ -607,11 +606,10 @@ int runBench(const BenchOptions& options) {
             } else if (method.name == "auto") {
               // auto makes its own start (its time counts inside the method).
             } else if (method.name != "baseline") {
-              ctx.policyRollouts = method.rollouts > 0 ? method.rollouts : options.policyRollouts;
-              ctx.policyTemperature = options.policyTemperature;
-              ctx.heuristicTemperature = options.heuristicTemperature;
+              ctx.rollouts = options.rollouts;
+              if (method.rollouts > 0) ctx.rollouts.count = method.rollouts;
               ctx.model = options.models.count(method.name) ? options.models.at(method.name) : "";
-              ctx.start = ctx.policyRollouts > 1 && rollsOut(method.name)
+              ctx.start = ctx.rollouts.count > 1 && rollsOut(method.name)
                               ? constructiveSchedule(method.name, inst, ctx, &rollouts)
                               : policies.at(method.name)->schedule(inst);
               ctx.startName = method.name;

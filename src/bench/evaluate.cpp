@@ -61,13 +61,11 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
     policies.push_back(std::move(p));
     MethodContext ctx;
     ctx.model = model;
-    ctx.policyRollouts = options.policyRollouts;
-    ctx.policyTemperature = options.policyTemperature;
-    ctx.heuristicTemperature = options.heuristicTemperature;
+    ctx.rollouts = options.rollouts;
     ctx.seed = options.seed;
     requirePolicyRollouts(ctx, "evaluate");
     contexts.push_back(ctx);
-    sampled.push_back(options.policyRollouts > 1 && rollsOut(m));
+    sampled.push_back(options.rollouts.count > 1 && rollsOut(m));
     MethodRow row;
     row.name = m;
     rows.push_back(std::move(row));
@@ -150,11 +148,12 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
       options.instancePaths.size(), options.source,
       options.bestDir.empty() ? std::string() : "the files in " + options.bestDir + ", ",
       withReference, prov.commit, prov.cpu,
-      options.policyRollouts > 1
+      options.rollouts.count > 1
           ? fmt::format(" Learned methods and cedf: the best of {} rollouts (the greedy one and "
                         "{} sampled at temperature {}, cedf's at {}; seed {}).",
-                        options.policyRollouts, options.policyRollouts - 1,
-                        options.policyTemperature, options.heuristicTemperature, options.seed)
+                        options.rollouts.count, options.rollouts.count - 1,
+                        options.rollouts.policyTemperature, options.rollouts.heuristicTemperature,
+                        options.seed)
           : std::string());
   json summary = json::array();
   for (const MethodRow& r : rows) {
@@ -177,9 +176,9 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
   }
   out.markdown = md;
   out.document = json{{"summary", summary},
-                      {"policy_rollouts", options.policyRollouts},
-                      {"policy_temperature", options.policyTemperature},
-                      {"heuristic_temperature", options.heuristicTemperature},
+                      {"policy_rollouts", options.rollouts.count},
+                      {"policy_temperature", options.rollouts.policyTemperature},
+                      {"heuristic_temperature", options.rollouts.heuristicTemperature},
                       {"seed", options.seed},
                       {"instances", perInstance},
                       {"commit", prov.commit},

@@ -56,57 +56,20 @@ Command addBench(CLI::App& app) {
   addRegistered(cmd, "jobs", o->bench.jobs,
                 "each runs its share of the runs with a one-thread solver (runs side by side "
                 "compete for the machine: keep 1 for timings)");
-  cmd->add_option("--hand-off", o->bench.handOff,
-                  "how START+repair and START+lns hand their start to the proof: start (a MIP "
-                  "start), cutoff (an objective cutoff just above its makespan), both, or local "
-                  "(local branching first; also per method: START+lns+local)")
-      ->check(CLI::IsMember({"start", "cutoff", "both", "local"}))
-      ->capture_default_str();
-  cmd->add_option("--proof-preprocess", o->bench.proofPreprocess,
-                  "CBC's preprocessing in the proofs: on, off, or auto (off in START+repair and "
-                  "START+lns, CBC's default for baseline, oracle and raw starts)")
-      ->check(CLI::IsMember({"auto", "on", "off"}))
-      ->capture_default_str();
-  cmd->add_option("--proof-bounds", o->bench.proofBounds,
-                  "START+repair and START+lns: the proof on the model tightened by the start's "
-                  "makespan (on), or on the model as it is (off; a method's +bounds turns it on "
-                  "for that method)")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  cmd->add_option("--lns-guidance", o->bench.lnsGuidance,
-                  "guide the LNS of START+lns methods by a learned policy's predicted "
-                  "assignment (bc, bcrl); a setting of the folder (compare in another --out)")
-      ->check(CLI::IsMember({"bc", "bcrl"}));
-  cmd->add_option("--trust-region", o->bench.trustRegion,
-                  "START+repair and START+lns: predict-and-search before the proof, a trust "
-                  "region around a learned policy's predicted assignment (bc, bcrl); a setting "
-                  "of the folder")
-      ->check(CLI::IsMember({"bc", "bcrl"}));
-  cmd->add_option("--prediction", o->bench.prediction,
-                  "how those learned predictions (--lns-guidance, --trust-region, +lprio) are "
-                  "made: rollouts (16 sampled) or softmax (the greedy rollout's); a setting of "
-                  "the folder")
-      ->check(CLI::IsMember({"rollouts", "softmax"}))
-      ->capture_default_str();
-  addRegistered(
-      cmd, "policy-rollouts", o->bench.policyRollouts,
-      "the starts of bc, bcrl and cedf, seeded by the run's seed; a setting of the folder");
-  addRegistered(cmd, "policy-temperature", o->bench.policyTemperature);
-  addRegistered(cmd, "heuristic-temperature", o->bench.heuristicTemperature);
-  cmd->add_option("--head-start-time", o->bench.headStartSeconds,
-                  "LNS seconds of START+lns methods (counted in their time)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
+  // The stages' options (the same as solve's, with the folder's defaults: docs/options.md)
+  // and the time limits, from the registry.
+  addOptionSet(cmd, benchOptionSet(), o->bench,
+               {{"hand-off", "a method's +local turns local on for that method"},
+                {"proof-bounds", "a method's +bounds turns it on for that method"},
+                {"proof-branching", "a method's +prio or +lprio sets it for that method"},
+                {"trust-region", "a method's +pas runs it (bcrl when none is set here)"},
+                {"policy-rollouts", "seeded by the run's seed; a method's @N overrides it"},
+                {"head-start-time", "START+lns methods (counted in their time)"}});
   cmd->add_option("--formulations", o->formulations, "comma-separated: paper, strong")
       ->capture_default_str();
   addRegistered(cmd, "solver", o->bench.solver);
   cmd->add_option("--runs", o->bench.runs, "solver seeds per instance and method")
       ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  addRegistered(cmd, "time-limit", o->bench.timeLimitSeconds, "per run");
-  cmd->add_option("--oracle-time-limit", o->bench.oracleTimeLimitSeconds,
-                  "time limit of the reference solve that finds the best known solution")
-      ->check(CLI::Range(0.1, 1e6))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output folder: runs.jsonl, summary.md, summary.json")
       ->required();

@@ -247,9 +247,7 @@ Command addEvaluate(CLI::App& app) {
                                  out;
     std::vector<std::string> models;
     int repeats = 3;
-    int policyRollouts = 1;
-    double policyTemperature = EvaluationOptions{}.policyTemperature,
-           heuristicTemperature = EvaluationOptions{}.heuristicTemperature;
+    RolloutOptions rollouts;
     std::uint64_t seed = 1;
   };
   auto o = std::make_shared<Opts>();
@@ -264,9 +262,7 @@ Command addEvaluate(CLI::App& app) {
   cmd->add_option("--repeats", o->repeats, "timing repetitions per instance (median)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  addRegistered(cmd, "policy-rollouts", o->policyRollouts, "seeded by --seed");
-  addRegistered(cmd, "policy-temperature", o->policyTemperature);
-  addRegistered(cmd, "heuristic-temperature", o->heuristicTemperature);
+  addOptionSet(cmd, rolloutOptionSet(), o->rollouts, {{"policy-rollouts", "seeded by --seed"}});
   cmd->add_option("--seed", o->seed, "seed of the sampled rollouts (--policy-rollouts)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output folder: evaluation.md, evaluation.json")->required();
@@ -286,9 +282,7 @@ Command addEvaluate(CLI::App& app) {
                          joinNames(methodNames(MethodKind::Constructive)) + ")");
     eo.models = parseModelOptions(o->models);
     eo.repeats = o->repeats;
-    eo.policyRollouts = o->policyRollouts;
-    eo.policyTemperature = o->policyTemperature;
-    eo.heuristicTemperature = o->heuristicTemperature;
+    eo.rollouts = o->rollouts;
     eo.seed = o->seed;
     eo.source = o->instances;
     Progress progress("evaluate", static_cast<long>(paths.size()));

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "headstart/core/error.hpp"
+#include "headstart/core/names.hpp"
 #include "headstart/core/option_registry.hpp"
 #include "headstart/core/parallel.hpp"
 #include "headstart/core/provenance.hpp"
@@ -20,21 +21,6 @@
 #include "options.hpp"
 
 namespace {
-
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
 
 // For a command line CLI11 refused: the nearest known command or option to each unknown
 // word ("did you mean --time-limit?").
@@ -52,22 +38,15 @@ void suggest(const CLI::App& app, int argc, char** argv) {
   };
   addOptions(&app);
   if (chosen) addOptions(chosen);
-  auto nearest = [](const std::string& word, const std::vector<std::string>& names) {
-    std::string best;
-    std::size_t bestD = std::max<std::size_t>(2, word.size() / 4) + 1;
-    for (const auto& n : names)
-      if (const std::size_t d = editDistance(word, n); d < bestD) bestD = d, best = n;
-    return best;
-  };
   for (int i = 1; i < argc; ++i) {
     std::string word = argv[i];
     if (word.rfind("--", 0) == 0) {
       word = word.substr(0, word.find('='));
       if (std::find(options.begin(), options.end(), word) != options.end()) continue;
-      if (const std::string s = nearest(word, options); !s.empty())
+      if (const std::string s = headstart::nearestName(word, options); !s.empty())
         std::fprintf(stderr, "headstart: did you mean %s (not %s)?\n", s.c_str(), word.c_str());
     } else if (!chosen && i == 1 && word[0] != '-') {
-      if (const std::string s = nearest(word, commands); !s.empty())
+      if (const std::string s = headstart::nearestName(word, commands); !s.empty())
         std::fprintf(stderr, "headstart: did you mean `headstart %s`?\n", s.c_str());
     }
   }
@@ -119,14 +98,7 @@ int main(int argc, char** argv) {
   if (argc == 1 || (argc <= 3 && std::string(argv[1]) == "help")) {
     if (argc == 3 && std::string(argv[2]) == "options") {
       // The option registry (docs/options.md is this output).
-      std::fputs(("# Options\n\nThe options that several commands share or the library "
-                  "checks, defined once in the option registry (`headstart/core/"
-                  "option_registry.hpp`): the command line, the library's validation and the "
-                  "JSON records use these names, ranges and choices. This page is the output of "
-                  "`headstart help options`.\n\n" +
-                  headstart::optionsMarkdown())
-                     .c_str(),
-                 stdout);
+      std::fputs(headstart::cli::optionsPage().c_str(), stdout);
       return 0;
     }
     if (argc == 3) {

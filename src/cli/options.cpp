@@ -12,13 +12,54 @@
 
 #include <spdlog/spdlog.h>
 
+#include "headstart/bench/bench.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/motion/planner.hpp"
 
 namespace headstart::cli {
+
+const OptionSpec& registeredSpec(const std::string& name) {
+  for (const OptionSpec& s : optionRegistry())
+    if (s.name == name) return s;
+  if (const auto* o = methodOptions().find(name)) return o->spec;
+  return optionSpec(name);  // throws: a programming error
+}
+
+std::string optionsPage() {
+  std::vector<OptionSpec> specs;
+  std::vector<std::string> defaults;
+  for (const auto& o : methodOptions().options()) {
+    specs.push_back(o.spec);
+    defaults.push_back(optionValueText(o.defaultValue));
+  }
+  std::string benchDefaults;
+  for (const auto& o : benchOptionSet().options())
+    if (const auto* m = methodOptions().find(o.spec.name);
+        m && optionValueText(m->defaultValue) != optionValueText(o.defaultValue))
+      benchDefaults +=
+          fmt::format("- `--{}`: {} (solve: {})\n", o.spec.name, optionValueText(o.defaultValue),
+                      optionValueText(m->defaultValue));
+  std::vector<OptionSpec> others;
+  for (const OptionSpec& s : optionRegistry())
+    if (!methodOptions().find(s.name)) others.push_back(s);
+  return "# Options\n\nEvery option is defined once, bound to the field it sets "
+         "(`headstart/core/option_set.hpp`; each stage's options in its own source file, "
+         "docs/architecture.md): the command line, Python's keywords, the JSON records and this "
+         "page are built from those definitions, with the same names, defaults, ranges and "
+         "choices. This page is the output of `headstart help options`.\n\n"
+         "## Method options\n\n`headstart solve` takes each as `--NAME`; Python's "
+         "`headstart.solve` as the keyword FIELD; schedule files record them under "
+         "`settings`.\n\n" +
+         optionsMarkdown(specs, defaults) +
+         "\n## bench\n\n`headstart bench` takes the stages' options (start, lns, proof, "
+         "prediction, trust region) and the time limit as folder settings, kept in "
+         "OUT/settings.json. Its defaults differ here:\n\n" +
+         benchDefaults + "\n## Other shared options\n\n" + optionsMarkdown(others);
+}
 
 void addPlannerOptions(CLI::App* cmd, PlannerOptions& options, std::string& plannerName) {
   addRegistered(cmd, "planner", plannerName);

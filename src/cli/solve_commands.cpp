@@ -17,6 +17,7 @@
 #include "headstart/core/interrupt.hpp"
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/io/option_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
@@ -104,22 +105,8 @@ Command addSolve(CLI::App& app) {
       "solve",
       "schedule an instance: exact MILP (warm-startable), a heuristic or a learned policy");
   struct Opts {
-    std::string instance, out, method = kDefaultMethod, warmStart, warmStartMode = "full", model;
-    std::string formulation = "strong", objective = "makespan", headStart, handOff = "start",
-                proofPreprocess = "auto", proofBounds = "on", proofBranching = "off";
-    double headStartSeconds = 1.0, repairSeconds = 30.0, gap = 0.0, progressSeconds = 5.0;
-    double trustRegionShare = MethodContext{}.trustRegionShare,
-           trustRegionDelta = MethodContext{}.trustRegionDelta,
-           trustRegionSeconds = MethodContext{}.trustRegionSeconds;
-    int guidanceSamples = MethodContext{}.guidanceSamples;
-    std::string prediction = MethodContext{}.prediction;
-    int policyRollouts = MethodContext{}.policyRollouts;
-    double policyTemperature = MethodContext{}.policyTemperature,
-           heuristicTemperature = MethodContext{}.heuristicTemperature;
-    bool firstFeasible = false;
-    std::string lnsGuidance, trustRegion;
-    std::uint64_t lnsSeed = 1;
-    MilpSolveOptions milp;
+    std::string instance, out, method = kDefaultMethod, warmStart, headStart;
+    MethodContext ctx;  ///< every registered option (methodOptions()) writes here
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
@@ -134,110 +121,29 @@ Command addSolve(CLI::App& app) {
                   "milp: polish the warm start before the proof, the same as --method "
                   "repair+milp or lns+milp; the time counts against --time-limit")
       ->check(CLI::IsMember({"repair", "lns"}));
-  cmd->add_option("--hand-off", o->handOff,
-                  "repair+milp, lns+milp: hand the polished start to the proof as a MIP start, "
-                  "as an objective cutoff just above its makespan, both, or local (local branching "
-                  "around it first: neighbourhoods proven to hold nothing better are cut off)")
-      ->check(CLI::IsMember({"start", "cutoff", "both", "local"}))
-      ->capture_default_str();
-  cmd->add_option("--proof-preprocess", o->proofPreprocess,
-                  "CBC's preprocessing in the full MILP: on, off, or auto (off in the "
-                  "pipelines' proof, CBC's default in milp)")
-      ->check(CLI::IsMember({"auto", "on", "off"}))
-      ->capture_default_str();
-  cmd->add_option("--proof-bounds", o->proofBounds,
-                  "repair+milp, lns+milp: prove on the model tightened by the bounds the "
-                  "polished start implies (every latest finish at most its makespan), or not")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  cmd->add_option("--proof-branching", o->proofBranching,
-                  "repair+milp, lns+milp: CBC's branching priorities in the proof: off (CBC's "
-                  "own), start (the polished start's assignment first) or a learned policy's "
-                  "predicted assignment (bc, bcrl), most certain first")
-      ->check(CLI::IsMember({"off", "start", "bc", "bcrl"}))
-      ->capture_default_str();
-  cmd->add_option("--head-start-time", o->headStartSeconds,
-                  "lns+milp: seconds of LNS before the proof")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
-  cmd->add_option("--repair-time", o->repairSeconds, "repair's time limit, seconds")
-      ->check(CLI::Range(0.01, 1e6))
-      ->capture_default_str();
-  cmd->add_option("--lns-seed", o->lnsSeed, "seed of the large-neighbourhood search")
-      ->capture_default_str();
-  cmd->add_option("--model", o->model,
-                  "model file for bc/bcrl (default: the shipped model, see docs/learning.md)");
-  cmd->add_option("--warm-start-mode", o->warmStartMode,
-                  "full (all values) or assignment (only who does what; the solver completes it)")
-      ->check(CLI::IsMember({"full", "assignment"}))
-      ->capture_default_str();
-  addRegistered(cmd, "solver", o->milp.solver);
-  addRegistered(cmd, "formulation", o->formulation);
-  addRegistered(cmd, "objective", o->objective);
-  addRegistered(cmd, "time-limit", o->milp.solverOptions.timeLimitSeconds,
-                "the whole method's budget");
-  addRegistered(cmd, "gap", o->gap, "stop reason \"gap\"");
-  addRegistered(cmd, "node-limit", o->milp.solverOptions.nodeLimit, "stop reason \"node-limit\"");
-  cmd->add_option("--trust-region", o->trustRegion,
-                  "repair+milp, lns+milp: predict-and-search before the proof, a MILP where the "
-                  "tasks a learned policy (bc or bcrl) is surest of keep its agent (all but a "
-                  "few); its schedule becomes the proof's start, the proof stays exact")
-      ->check(CLI::IsMember({"bc", "bcrl"}));
-  cmd->add_option("--trust-region-share", o->trustRegionShare,
-                  "--trust-region: the share of the tasks, those the policy is surest of, that "
-                  "keep its predicted agent")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--trust-region-delta", o->trustRegionDelta,
-                  "--trust-region: how many of those may change agent after all, as a share of "
-                  "them (rounded up)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--trust-region-time", o->trustRegionSeconds,
-                  "--trust-region: seconds for its MILP at most")
-      ->check(CLI::Range(0.01, 1e6))
-      ->capture_default_str();
-  cmd->add_option("--prediction-samples", o->guidanceSamples,
-                  "rollouts of the learned policy's predicted assignment (for --lns-guidance, "
-                  "--trust-region and --proof-branching bc|bcrl; their time counts)")
-      ->check(CLI::Range(1, 10000))
-      ->capture_default_str();
-  cmd->add_option("--prediction", o->prediction,
-                  "how that predicted assignment is made: rollouts (the shares of "
-                  "--prediction-samples sampled rollouts) or softmax (the network's softmax over "
-                  "each task's agents in the greedy rollout: one rollout, no sampling)")
-      ->check(CLI::IsMember({"rollouts", "softmax"}))
-      ->capture_default_str();
-  addRegistered(cmd, "policy-rollouts", o->policyRollouts,
-                "as --method or --warm-start (bc, bcrl, cedf), seeded by --lns-seed");
-  addRegistered(cmd, "policy-temperature", o->policyTemperature);
-  addRegistered(cmd, "heuristic-temperature", o->heuristicTemperature);
-  cmd->add_option("--lns-guidance", o->lnsGuidance,
-                  "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
-                  "neighbourhood frees the tasks it doubts or the incumbent contradicts")
-      ->check(CLI::IsMember({"bc", "bcrl"}));
-  addRegistered(cmd, "progress-every", o->progressSeconds,
-                "time, incumbent, bound, gap, nodes; --quiet silences it and the new-incumbent "
-                "lines");
-  cmd->add_flag("--first-feasible", o->firstFeasible,
-                "stop at the first feasible schedule of any stage; stop reason \"first-feasible\"");
-  addRegistered(cmd, "solver-seed", o->milp.solverOptions.seed, "", "seed");
-  addRegistered(cmd, "threads", o->milp.solverOptions.threads);
-  cmd->add_flag("!--nondeterministic", o->milp.solverOptions.deterministic,
+  // The method options, from the registry (docs/options.md): their defaults are
+  // MethodContext's.
+  addOptionSet(cmd, methodOptions(), o->ctx,
+               {{"policy-rollouts",
+                 "as --method or --warm-start (bc, bcrl, cedf), seeded by "
+                 "--lns-seed"},
+                {"progress-every",
+                 "time, incumbent, bound, gap, nodes; --quiet silences it "
+                 "and the new-incumbent lines"}});
+  cmd->add_option_function<int>(
+         "--seed", [o](int seed) { o->ctx.milp.solverOptions.seed = seed; },
+         "the same as --solver-seed")
+      ->check(CLI::Range(0, 1 << 30));
+  cmd->add_flag("!--nondeterministic", o->ctx.milp.solverOptions.deterministic,
                 "with threads > 1, let CBC run non-deterministically (faster, not repeatable)");
-  cmd->add_option("--solver-log", o->milp.solverOptions.logLevel,
-                  "0 quiet, 1 the solver's log on stderr")
-      ->check(CLI::Range(0, 1))
-      ->capture_default_str();
   cmd->add_option("--out", o->out, "schedule file to write")->required();
   return [o, cmd] {
     installInterruptHandlers();
-    requireOutputNotInput(o->out, {o->instance, o->warmStart, o->model});
+    MethodContext ctx = o->ctx;
+    requireOutputNotInput(o->out, {o->instance, o->warmStart, ctx.model});
     const Instance instance = readPlannedInstance(o->instance);
-    if (!o->model.empty() && !isLearnedPolicy(o->method) && !isLearnedPolicy(o->warmStart))
+    if (!ctx.model.empty() && !isLearnedPolicy(o->method) && !isLearnedPolicy(o->warmStart))
       throw InputError("--model: only for --method or --warm-start bc|bcrl");
-    o->milp.formulation = *formulationFromString(o->formulation);
-    o->milp.objective = *objectiveFromString(o->objective);
     if (!o->headStart.empty() && o->method != "milp")
       throw InputError("--head-start: only for --method milp (repair and lns are methods)");
     if (!o->headStart.empty() && o->warmStart.empty())
@@ -245,50 +151,30 @@ Command addSolve(CLI::App& app) {
     // `--method milp --head-start X` is the pipeline X+milp.
     const std::string method = o->headStart.empty() ? o->method : o->headStart + "+milp";
     const MethodInfo info = *findMethod(method);
-    if (info.kind == MethodKind::Constructive && o->milp.objective != MilpObjective::Makespan)
-      throw InputError("--objective " + o->objective + ": --method " + method +
+    if (info.kind == MethodKind::Constructive && ctx.milp.objective != MilpObjective::Makespan)
+      throw InputError(std::string("--objective ") + toString(ctx.milp.objective) + ": --method " +
+                       method +
                        " dispatches by deadlines and optimises no objective; the objective is "
                        "the MILP's (--method milp or auto)");
-    MethodContext ctx;
-    ctx.timeLimitSeconds = o->milp.solverOptions.timeLimitSeconds;
-    ctx.seed = o->lnsSeed;
-    ctx.model = o->model;
-    ctx.milp = o->milp;
-    ctx.repairSeconds = o->repairSeconds;
-    ctx.headStartSeconds = o->headStartSeconds;
-    ctx.handOff = o->handOff;
-    ctx.proofPreprocess = o->proofPreprocess;
-    ctx.proofBounds = o->proofBounds;
-    ctx.proofBranching = o->proofBranching;
-    ctx.relativeGap = o->gap;
-    ctx.firstFeasible = o->firstFeasible;
-    ctx.lnsGuidance = o->lnsGuidance;
-    ctx.guidanceSamples = o->guidanceSamples;
-    ctx.prediction = o->prediction;
-    if (o->prediction == "softmax" && cmd->count("--prediction-samples") > 0)
+    if (ctx.prediction.mode == PredictionMode::Softmax && cmd->count("--prediction-samples") > 0)
       throw InputError("--prediction-samples: not with --prediction softmax (it samples nothing)");
-    ctx.policyRollouts = o->policyRollouts;
-    ctx.policyTemperature = o->policyTemperature;
-    ctx.heuristicTemperature = o->heuristicTemperature;
     if ((cmd->count("--policy-rollouts") > 0 || cmd->count("--policy-temperature") > 0 ||
          cmd->count("--heuristic-temperature") > 0) &&
         !rollsOut(o->method) && !rollsOut(o->warmStart))
       throw InputError(
           "--policy-rollouts, --policy-temperature, --heuristic-temperature: only for --method "
           "or --warm-start bc|bcrl|cedf");
-    ctx.trustRegion = o->trustRegion;
     for (const char* opt : {"--trust-region-share", "--trust-region-delta", "--trust-region-time"})
-      if (cmd->count(opt) > 0 && o->trustRegion.empty())
+      if (cmd->count(opt) > 0 && ctx.trustRegion.policy.empty())
         throw InputError(std::string(opt) + ": only with --trust-region");
-    ctx.trustRegionShare = o->trustRegionShare;
-    ctx.trustRegionDelta = o->trustRegionDelta;
-    ctx.trustRegionSeconds = o->trustRegionSeconds;
-    if (!o->trustRegion.empty() && findMethod(method)->kind != MethodKind::Pipeline)
+    for (const char* opt : {"--local-branching-share", "--local-branching-time"})
+      if (cmd->count(opt) > 0 && ctx.proof.handOff != HandOff::Local)
+        throw InputError(std::string(opt) + ": only with --hand-off local");
+    if (!ctx.trustRegion.policy.empty() && findMethod(method)->kind != MethodKind::Pipeline)
       throw InputError(
           "--trust-region: only for the pipelines (repair+milp, lns+milp, or milp "
           "with --head-start), not --method " +
           method);
-    ctx.startMode = *warmStartModeFromString(o->warmStartMode);
     if (!o->warmStart.empty()) {
       if (!info.takesStart)
         throw InputError("--warm-start: only " +
@@ -306,8 +192,7 @@ Command addSolve(CLI::App& app) {
                          ") nor a schedule file");
       }
     }
-    if (info.kind != MethodKind::Constructive && o->progressSeconds > 0) {
-      ctx.progressSeconds = o->progressSeconds;
+    if (info.kind != MethodKind::Constructive && ctx.progressSeconds > 0) {
       ctx.onProgress = [](const MethodProgress& p) { spdlog::info("{}", progressLine(p)); };
     }
     // Stage lines as the stages begin and end; an incumbent line names the stage it came from.
@@ -340,18 +225,18 @@ Command addSolve(CLI::App& app) {
     }
     // One budget for the whole command: what the program's start, reading the input and
     // choosing the plan took is already spent (docs/limits.md).
+    const nlohmann::json settings = optionsToJson(methodOptions(), ctx);
     const double spent = processAgeSeconds();
     ctx.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - spent);
     const MethodResult r = runMethod(method, instance, ctx);
     std::ostream& out = resultStream(o->out);
     // The stopping rules the run had, recorded beside the stop reason.
-    const nlohmann::json stopping = {
-        {"time_limit", o->milp.solverOptions.timeLimitSeconds},
-        {"grace", budgetGraceSeconds(o->milp.solverOptions.timeLimitSeconds)},
-        {"spent_before_method", spent},
-        {"gap", ctx.relativeGap},
-        {"node_limit", o->milp.solverOptions.nodeLimit},
-        {"first_feasible", ctx.firstFeasible}};
+    const nlohmann::json stopping = {{"time_limit", o->ctx.timeLimitSeconds},
+                                     {"grace", budgetGraceSeconds(o->ctx.timeLimitSeconds)},
+                                     {"spent_before_method", spent},
+                                     {"gap", ctx.relativeGap},
+                                     {"node_limit", ctx.milp.solverOptions.nodeLimit},
+                                     {"first_feasible", ctx.firstFeasible}};
     // What every non-constructive schedule file records beside its method's own fields: the
     // stage that found the schedule, auto's plan, and the time of each stage.
     const auto recorded = [&](nlohmann::json extra) {
@@ -362,6 +247,7 @@ Command addSolve(CLI::App& app) {
       if (r.milp) stages["proof"] = r.milp->solve.seconds - r.startSeconds - r.headStartSeconds;
       stages["total"] = r.seconds;
       extra["stage_seconds"] = stages;
+      extra["settings"] = settings;
       return extra;
     };
     if (info.kind == MethodKind::Constructive) {
@@ -384,12 +270,12 @@ Command addSolve(CLI::App& app) {
       writeSchedule(o->out, instance, *r.schedule, method,
                     recorded({{"method_seconds", r.seconds},
                               {"status", toString(r.status)},
-                              {"stop_reason", r.stopReason},
+                              {"stop_reason", toString(r.stopReason)},
                               {"stopping", stopping},
                               {"head_start", r.headStart}}));
       out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
                          r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
-                         r.stopReason, r.bestStage, o->out);
+                         toString(r.stopReason), r.bestStage, o->out);
       return r.status == SolveStatus::Interrupted ? 130 : 0;
     }
     // The exact MILP, alone or after its head start.
@@ -403,14 +289,14 @@ Command addSolve(CLI::App& app) {
       writeSchedule(o->out, instance, *r.schedule, method,
                     recorded({{"method_seconds", r.seconds},
                               {"status", toString(r.status)},
-                              {"stop_reason", r.stopReason},
+                              {"stop_reason", toString(r.stopReason)},
                               {"stopping", stopping},
                               {"head_start", r.headStart}}));
       if (method == "auto" && r.plan.value("method", "") == "lns")
         out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
                            r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
-                           r.stopReason, r.bestStage, o->out);
-      else if (r.stopReason == "bound")
+                           toString(r.stopReason), r.bestStage, o->out);
+      else if (r.stopReason == StopReason::Bound)
         out << fmt::format(
             "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
             "needed), wrote {}\n",
@@ -419,7 +305,7 @@ Command addSolve(CLI::App& app) {
         out << fmt::format(
             "{}: {} after {:.2f} s, stopped before the MILP ({}): makespan "
             "{:.2f} s, wrote {}\n",
-            method, toString(r.status), r.seconds, r.stopReason, r.makespan, o->out);
+            method, toString(r.status), r.seconds, toString(r.stopReason), r.makespan, o->out);
       return r.status == SolveStatus::Interrupted ? 130 : 0;
     }
     const MilpScheduleResult& m = *r.milp;
@@ -428,8 +314,8 @@ Command addSolve(CLI::App& app) {
     out << fmt::format(
         "milp ({}, {} formulation): {} ({}) after {:.2f} s, objective {}, bound {}, gap {}, {} "
         "nodes\n",
-        r.plan.is_object() ? r.plan.value("solver", o->milp.solver) : o->milp.solver,
-        o->formulation, toString(m.solve.status), r.stopReason, r.seconds,
+        r.plan.is_object() ? r.plan.value("solver", ctx.milp.solver) : ctx.milp.solver,
+        toString(ctx.milp.formulation), toString(m.solve.status), toString(r.stopReason), r.seconds,
         formatNumber(m.solve.objective), formatNumber(m.solve.bound),
         std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-",
         m.solve.nodes);
@@ -437,7 +323,7 @@ Command addSolve(CLI::App& app) {
     if (!r.schedule) {
       const std::string why = m.readBackProblem.empty() ? m.solve.message : m.readBackProblem;
       out << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
-      if (r.status == SolveStatus::Infeasible && o->milp.objective != MilpObjective::OnTime)
+      if (r.status == SolveStatus::Infeasible && ctx.milp.objective != MilpObjective::OnTime)
         out << "no schedule meets every deadline: --objective on-time schedules as many tasks "
                "on time as possible and names the late ones\n";
       // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
@@ -446,15 +332,15 @@ Command addSolve(CLI::App& app) {
       return r.status == SolveStatus::Error ? 3 : 1;
     }
     // An interrupted solve still keeps its best schedule, marked as such.
-    nlohmann::json extra = recorded({{"solve", solveStatsToJson(m, o->milp)},
+    nlohmann::json extra = recorded({{"solve", solveStatsToJson(m, ctx.milp)},
                                      {"status", toString(r.status)},
-                                     {"stop_reason", r.stopReason},
+                                     {"stop_reason", toString(r.stopReason)},
                                      {"stopping", stopping},
                                      {"method_seconds", r.seconds}});
     if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
     // milp with a learned start (the pipelines record it in head_start).
     if (!r.rollouts.is_null() && r.headStart.is_null()) extra["start_rollouts"] = r.rollouts;
-    if (r.stopReason == "proof-failed")
+    if (r.stopReason == StopReason::ProofFailed)
       out << "the proof failed (" << m.solve.message
           << "): the head start's schedule is the answer\n";
     else if (method != "milp" && !m.schedule)

@@ -1,5 +1,9 @@
 #include "headstart/core/option_registry.hpp"
 
+#include <charconv>
+#include <cstdlib>
+#include "headstart/core/option_set.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <algorithm>
@@ -118,7 +122,11 @@ std::string label(const OptionSpec& s, const std::string& where) {
 }
 
 std::string rangeText(const OptionSpec& s) {
-  if (s.type == OptionType::Choice) return fmt::format("{}", fmt::join(s.choices, ", "));
+  if (s.type == OptionType::Choice) {
+    std::vector<std::string> shown;
+    for (const std::string& c : s.choices) shown.push_back(c.empty() ? "\"\" (none)" : c);
+    return fmt::format("{}", fmt::join(shown, ", "));
+  }
   return fmt::format("{} .. {}", formatNumber(s.min), formatNumber(s.max));
 }
 
@@ -152,21 +160,130 @@ void requireChoice(const std::string& key, const std::string& value, const std::
 }
 
 std::string optionsMarkdown() {
-  std::string out =
-      "| option | JSON field | type | range or choices | what it is |\n|---|---|---|---|---|\n";
+  return optionsMarkdown(optionRegistry());
+}
+
+std::string optionsMarkdown(const std::vector<OptionSpec>& specs,
+                            const std::vector<std::string>& defaults) {
+  const bool withDefaults = !defaults.empty();
+  std::string out = withDefaults ? "| option | JSON field | type | default | range or choices | "
+                                   "what it is |\n|---|---|---|---|---|---|\n"
+                                 : "| option | JSON field | type | range or choices | what it "
+                                   "is |\n|---|---|---|---|---|\n";
   std::string group;
-  for (const OptionSpec& s : optionRegistry()) {
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const OptionSpec& s = specs[i];
     if (s.group != group) {
       group = s.group;
-      out += fmt::format("| **{}** | | | | |\n", group);
+      out += fmt::format("| **{}** | | | |{} |\n", group, withDefaults ? " |" : "");
     }
-    out += fmt::format("| `--{}` | `{}` | {} | {} | {} |\n", s.name, s.field,
-                       s.type == OptionType::Integer ? "integer"
+    const char* type = s.type == OptionType::Integer ? "integer"
                        : s.type == OptionType::Real  ? "number"
-                                                     : "choice",
-                       rangeText(s), s.help);
+                       : s.type == OptionType::Flag  ? "flag"
+                       : s.type == OptionType::Text  ? "text"
+                                                     : "choice";
+    const std::string range =
+        s.type == OptionType::Flag || s.type == OptionType::Text ? std::string() : rangeText(s);
+    if (withDefaults)
+      out += fmt::format("| `--{}` | `{}` | {} | `{}` | {} | {} |\n", s.name, s.field, type,
+                         defaults[i].empty() ? "\"\"" : defaults[i], range, s.help);
+    else
+      out +=
+          fmt::format("| `--{}` | `{}` | {} | {} | {} |\n", s.name, s.field, type, range, s.help);
   }
   return out;
+}
+
+std::string optionValueText(const OptionValue& v) {
+  if (const bool* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
+  if (const long long* i = std::get_if<long long>(&v)) return std::to_string(*i);
+  if (const double* d = std::get_if<double>(&v)) return formatNumber(*d);
+  return std::get<std::string>(v);
+}
+
+void checkOptionValue(const OptionSpec& s, const OptionValue& v, const std::string& label) {
+  const std::string who = label.empty() ? s.field : label;
+  auto wrongType = [&](const char* what) {
+    throw InputError(fmt::format("{} must be {}, not {}", who, what, optionValueText(v)));
+  };
+  switch (s.type) {
+    case OptionType::Flag:
+      if (!std::holds_alternative<bool>(v)) wrongType("true or false");
+      return;
+    case OptionType::Text:
+      if (!std::holds_alternative<std::string>(v)) wrongType("a string");
+      return;
+    case OptionType::Choice: {
+      const std::string* text = std::get_if<std::string>(&v);
+      if (!text)
+        throw InputError(
+            fmt::format("{} must be one of {}, not {}", who, rangeText(s), optionValueText(v)));
+      if (std::find(s.choices.begin(), s.choices.end(), *text) == s.choices.end())
+        throw InputError(fmt::format("{} must be one of {}, not \"{}\"{}", who, rangeText(s), *text,
+                                     didYouMean(*text, s.choices)));
+      return;
+    }
+    case OptionType::Integer:
+    case OptionType::Real: {
+      double x = 0;
+      if (const long long* i = std::get_if<long long>(&v))
+        x = static_cast<double>(*i);
+      else if (const double* d = std::get_if<double>(&v))
+        x = *d;
+      else
+        wrongType(s.type == OptionType::Integer ? "an integer" : "a number");
+      const bool integral = s.type != OptionType::Integer || std::holds_alternative<long long>(v);
+      if (!std::isfinite(x))
+        throw InputError(fmt::format("{}: {} is not a finite number (it must be in [{}, {}])", who,
+                                     optionValueText(v), formatNumber(s.min), formatNumber(s.max)));
+      if (x < s.min || x > s.max || !integral)
+        throw InputError(fmt::format("{} must be {}in [{}, {}], not {}", who,
+                                     s.type == OptionType::Integer ? "an integer " : "",
+                                     formatNumber(s.min), formatNumber(s.max), optionValueText(v)));
+      return;
+    }
+  }
+}
+
+OptionValue parseOptionText(const OptionSpec& s, const std::string& text,
+                            const std::string& label) {
+  const std::string who = label.empty() ? s.field : label;
+  OptionValue v;
+  switch (s.type) {
+    case OptionType::Flag:
+      if (text == "true" || text == "1" || text == "on")
+        v = true;
+      else if (text == "false" || text == "0" || text == "off")
+        v = false;
+      else
+        throw InputError(fmt::format("{} must be true or false, not \"{}\"", who, text));
+      break;
+    case OptionType::Integer: {
+      long long i = 0;
+      const char* b = text.data() + (!text.empty() && text[0] == '+' ? 1 : 0);
+      const char* e = text.data() + text.size();
+      const auto [end, ec] = std::from_chars(b, e, i);
+      if (ec == std::errc::result_out_of_range)
+        throw InputError(fmt::format("{} must be an integer in [{}, {}], not {}", who,
+                                     formatNumber(s.min), formatNumber(s.max), text));
+      if (ec != std::errc() || end != e || b == e)
+        throw InputError(fmt::format("{} must be an integer, not \"{}\"", who, text));
+      v = i;
+      break;
+    }
+    case OptionType::Real: {
+      char* end = nullptr;
+      const double d = std::strtod(text.c_str(), &end);
+      if (text.empty() || end != text.c_str() + text.size())
+        throw InputError(fmt::format("{} must be a number, not \"{}\"", who, text));
+      v = d;
+      break;
+    }
+    default:
+      v = text;
+  }
+  checkOptionValue(s, v, label);
+  return v;
 }
 
 }  // namespace headstart

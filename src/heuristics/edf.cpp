@@ -147,14 +147,4 @@ BestRollout bestOf(const Instance& instance, std::vector<Schedule> schedules) {
   return best;
 }
 
-std::unique_ptr<Policy> makeHeuristicPolicy(const std::string& name) {
-  if (name == "edf") return std::make_unique<EdfPolicy>();
-  if (name == "cedf") return std::make_unique<ConstraintAwareEdfPolicy>();
-  return nullptr;
-}
-
-std::vector<std::string> heuristicPolicyNames() {
-  return {"edf", "cedf"};
-}
-
 }  // namespace headstart

@@ -13,37 +13,22 @@
 namespace headstart {
 
 const char* toString(Formulation f) {
-  return f == Formulation::Paper ? "paper" : "strong";
+  return enumName(f);
 }
 std::optional<Formulation> formulationFromString(const std::string& name) {
-  if (name == "paper") return Formulation::Paper;
-  if (name == "strong") return Formulation::Strong;
-  return std::nullopt;
+  return enumFromName<Formulation>(name);
 }
 const char* toString(MilpObjective o) {
-  switch (o) {
-    case MilpObjective::Makespan:
-      return "makespan";
-    case MilpObjective::TotalCompletion:
-      return "total-completion";
-    case MilpObjective::OnTime:
-      return "on-time";
-  }
-  return "?";
+  return enumName(o);
 }
 std::optional<MilpObjective> objectiveFromString(const std::string& name) {
-  if (name == "makespan") return MilpObjective::Makespan;
-  if (name == "total-completion") return MilpObjective::TotalCompletion;
-  if (name == "on-time") return MilpObjective::OnTime;
-  return std::nullopt;
+  return enumFromName<MilpObjective>(name);
 }
 const char* toString(WarmStartMode m) {
-  return m == WarmStartMode::Full ? "full" : "assignment";
+  return enumName(m);
 }
 std::optional<WarmStartMode> warmStartModeFromString(const std::string& name) {
-  if (name == "full") return WarmStartMode::Full;
-  if (name == "assignment") return WarmStartMode::Assignment;
-  return std::nullopt;
+  return enumFromName<WarmStartMode>(name);
 }
 
 namespace {

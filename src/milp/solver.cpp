@@ -21,21 +21,7 @@
 namespace headstart {
 
 const char* toString(SolveStatus s) {
-  switch (s) {
-    case SolveStatus::Optimal:
-      return "optimal";
-    case SolveStatus::Feasible:
-      return "feasible";
-    case SolveStatus::Infeasible:
-      return "infeasible";
-    case SolveStatus::NoSolution:
-      return "no-solution";
-    case SolveStatus::Interrupted:
-      return "interrupted";
-    case SolveStatus::Error:
-      return "error";
-  }
-  return "error";
+  return enumName(s);
 }
 
 std::string solverVersions() {

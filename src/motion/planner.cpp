@@ -15,13 +15,11 @@ AllPairsPaths planRoadmap(const FreeSpace& space, const std::vector<Point>& quer
 }  // namespace detail
 
 const char* toString(PlannerKind kind) {
-  return kind == PlannerKind::Visibility ? "visibility" : "roadmap";
+  return enumName(kind);
 }
 
 std::optional<PlannerKind> plannerKindFromString(const std::string& name) {
-  if (name == "visibility") return PlannerKind::Visibility;
-  if (name == "roadmap") return PlannerKind::Roadmap;
-  return std::nullopt;
+  return enumFromName<PlannerKind>(name);
 }
 
 std::vector<Point> AllPairsPaths::path(const std::vector<Point>& queries, int from, int to) const {

@@ -28,6 +28,7 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/io/option_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/expert.hpp"
 #include "headstart/learn/features.hpp"
@@ -248,65 +249,87 @@ struct PyResult {
   double policySeconds = 0.0;  ///< a Python policy's own time (counted in seconds)
 };
 
+// A Python value as an option's value; the option's own check follows.
+OptionValue pythonOptionValue(const OptionSpec& spec, const py::handle& v,
+                              const std::string& label) {
+  auto wrong = [&](const char* what) {
+    return InputError(fmt::format("{} must be {}, not {}", label, what,
+                                  py::str(py::type::of(v).attr("__name__")).cast<std::string>()));
+  };
+  switch (spec.type) {
+    case OptionType::Flag:
+      if (!py::isinstance<py::bool_>(v)) throw wrong("True or False");
+      return v.cast<bool>();
+    case OptionType::Integer:
+      if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v)) throw wrong("an integer");
+      try {
+        return v.cast<long long>();
+      } catch (const py::cast_error&) {
+        throw InputError(fmt::format("{} must be an integer in [{}, {}]", label,
+                                     formatNumber(spec.min), formatNumber(spec.max)));
+      }
+    case OptionType::Real:
+      if (py::isinstance<py::bool_>(v) ||
+          !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+        throw wrong("a number");
+      return v.cast<double>();
+    default:
+      if (!py::isinstance<py::str>(v)) throw wrong("a string");
+      return v.cast<std::string>();
+  }
+}
+
+// Keyword arguments onto the fields of a bound option set: an unknown keyword is a TypeError
+// with the nearest known one, a bad value a ValueError naming the keyword.
+template <class T>
+void applyKeywords(const OptionSet<T>& set, T& target, const py::kwargs& kwargs,
+                   const std::string& where) {
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::str(key).cast<std::string>();
+    const BoundOption<T>* o = nullptr;
+    for (const BoundOption<T>& b : set.options())
+      if (b.spec.field == name) o = &b;
+    if (!o)
+      throw py::type_error(fmt::format("{}() got an unexpected keyword argument '{}'{}", where,
+                                       name, didYouMean(name, set.fields())));
+    const std::string label = where + ": " + name;
+    set.assign(target, *o, pythonOptionValue(o->spec, value, label), label);
+  }
+}
+
+// The registry's options as Python dicts (solve_options(), bench_options()).
+template <class T>
+py::list optionList(const OptionSet<T>& set) {
+  py::list out;
+  for (const BoundOption<T>& o : set.options()) {
+    py::dict d;
+    d["name"] = o.spec.field;
+    d["flag"] = "--" + o.spec.name;
+    d["type"] = o.spec.type == OptionType::Integer ? "int"
+                : o.spec.type == OptionType::Real  ? "float"
+                : o.spec.type == OptionType::Flag  ? "bool"
+                                                   : "str";
+    d["default"] = toPython(optionValueJson(o.defaultValue));
+    if (o.spec.type == OptionType::Integer || o.spec.type == OptionType::Real) {
+      d["min"] = o.spec.min;
+      d["max"] = o.spec.max;
+    }
+    if (o.spec.type == OptionType::Choice) d["choices"] = o.spec.choices;
+    d["group"] = o.spec.group;
+    d["help"] = o.spec.help;
+    out.append(d);
+  }
+  return out;
+}
+
 PyResult solve(const InstancePtr& instance, const std::string& method, const py::object& warmStart,
-               double timeLimit, std::uint64_t seed, int solverSeed, const std::string& solver,
-               const std::string& formulation, double headStartTime, const std::string& handOff,
-               const std::string& proofPreprocess, double repairTime, long long lnsIterations,
-               const std::string& model, int solverLog, const py::object& onIncumbent, double gap,
-               long long nodeLimit, bool firstFeasible, const std::string& objective,
-               const std::string& lnsGuidance, const py::object& onProgress, double progressEvery,
-               const std::string& trustRegion, const std::string& proofBounds,
-               const std::string& proofBranching, int predictionSamples, double trustRegionShare,
-               double trustRegionDelta, int policyRollouts, double policyTemperature,
-               double heuristicTemperature, const std::string& prediction) {
+               const py::object& onIncumbent, const py::object& onProgress,
+               const py::kwargs& options) {
   const Instance& inst = requireTravel(instance);
-  // The same ranges as the command line's (the option registry).
-  requireInRange("time_limit", timeLimit, "solve");
-  requireInRange("solver_seed", solverSeed, "solve");
-  requireInRange("solver_log", solverLog, "solve");
-  requireInRange("head_start_time", headStartTime, "solve");
-  requireInRange("repair_time", repairTime, "solve");
-  requireChoice("solver", solver, "solve");
-  if (lnsIterations < 0)
-    throw InputError("solve: lns_iterations must be 0 (no limit) or positive, not " +
-                     std::to_string(lnsIterations));
   MethodContext ctx;
-  ctx.timeLimitSeconds = timeLimit;
-  ctx.seed = seed;
-  ctx.milp.solver = solver;
-  const auto f = formulationFromString(formulation);
-  if (!f) throw InputError("formulation: must be paper or strong, not \"" + formulation + "\"");
-  ctx.milp.formulation = *f;
-  const auto obj = objectiveFromString(objective);
-  if (!obj)
-    throw InputError("objective: must be makespan, total-completion or on-time, not \"" +
-                     objective + "\"");
-  ctx.milp.objective = *obj;
-  ctx.milp.solverOptions.seed = solverSeed;
-  ctx.milp.solverOptions.logLevel = solverLog;
-  ctx.headStartSeconds = headStartTime;
-  ctx.handOff = handOff;
-  ctx.proofPreprocess = proofPreprocess;
-  ctx.repairSeconds = repairTime;
-  ctx.lnsIterations = lnsIterations;
-  ctx.model = model;
-  if (!(gap >= 0 && gap <= 1)) throw InputError("gap: must be in 0..1, not " + std::to_string(gap));
-  if (nodeLimit < 0)
-    throw InputError("node_limit: must be 0 (none) or positive, not " + std::to_string(nodeLimit));
-  ctx.relativeGap = gap;
-  ctx.milp.solverOptions.nodeLimit = nodeLimit;
-  ctx.firstFeasible = firstFeasible;
-  ctx.lnsGuidance = lnsGuidance;
-  ctx.trustRegion = trustRegion;
-  ctx.proofBounds = proofBounds;
-  ctx.proofBranching = proofBranching;
-  ctx.guidanceSamples = predictionSamples;
-  ctx.prediction = prediction;
-  ctx.trustRegionShare = trustRegionShare;
-  ctx.trustRegionDelta = trustRegionDelta;
-  ctx.policyRollouts = policyRollouts;
-  ctx.policyTemperature = policyTemperature;
-  ctx.heuristicTemperature = heuristicTemperature;
+  // Every keyword is a registered method option, checked as the command line checks it.
+  applyKeywords(methodOptions(), ctx, options, "solve");
+  const double timeLimit = ctx.timeLimitSeconds;
   PyResult out;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
@@ -356,9 +379,9 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   if (!onProgress.is_none()) {
     if (!PyCallable_Check(onProgress.ptr()))
       throw InputError("on_progress: must be callable (dict) -> None");
-    if (!(progressEvery > 0))
-      throw InputError("progress_every: must be positive, not " + std::to_string(progressEvery));
-    ctx.progressSeconds = progressEvery;
+    if (!(ctx.progressSeconds > 0))
+      throw InputError("progress_every: must be positive with on_progress, not " +
+                       formatNumber(ctx.progressSeconds));
     ctx.onProgress = [&onProgress, &raised](const MethodProgress& p) {
       py::gil_scoped_acquire gil;
       if (raised) return;
@@ -581,7 +604,8 @@ PYBIND11_MODULE(_headstart, m) {
       .def_property_readonly(
           "status", [](const PyResult& p) { return std::string(toString(p.r.status)); },
           "optimal, feasible, infeasible, no-solution, interrupted or error")
-      .def_property_readonly("stop_reason", [](const PyResult& p) { return p.r.stopReason; })
+      .def_property_readonly(
+          "stop_reason", [](const PyResult& p) { return std::string(toString(p.r.stopReason)); })
       .def_property_readonly(
           "best_stage", [](const PyResult& p) { return p.r.bestStage; },
           "The stage whose schedule this is: start, repair, lns, trust-region, local-branching, "
@@ -641,7 +665,7 @@ PYBIND11_MODULE(_headstart, m) {
       .def_property_readonly("message", [](const PyResult& p) { return p.r.message; })
       .def("__repr__", [](const PyResult& p) {
         return "<headstart.Result " + p.r.method + ": " + toString(p.r.status) + " (" +
-               p.r.stopReason + ")" +
+               toString(p.r.stopReason) + ")" +
                (p.r.schedule ? ", makespan " + std::to_string(p.r.makespan) + " s" : "") + ">";
       });
 
@@ -707,20 +731,8 @@ PYBIND11_MODULE(_headstart, m) {
       "Every registered method: name, kind, description, whether it takes a warm start.");
 
   m.def("solve", &solve, py::arg("instance"), py::arg("method") = kDefaultMethod,
-        py::arg("warm_start") = py::none(), py::arg("time_limit") = kDefaultTimeLimitSeconds,
-        py::arg("seed") = 1, py::arg("solver_seed") = 1, py::arg("solver") = "cbc",
-        py::arg("formulation") = "strong", py::arg("head_start_time") = 1.0,
-        py::arg("hand_off") = "start", py::arg("proof_preprocess") = "auto",
-        py::arg("repair_time") = 30.0, py::arg("lns_iterations") = 0, py::arg("model") = "",
-        py::arg("solver_log") = 0, py::arg("on_incumbent") = py::none(), py::arg("gap") = 0.0,
-        py::arg("node_limit") = 0, py::arg("first_feasible") = false,
-        py::arg("objective") = "makespan", py::arg("lns_guidance") = "",
-        py::arg("on_progress") = py::none(), py::arg("progress_every") = 5.0,
-        py::arg("trust_region") = "", py::arg("proof_bounds") = "on",
-        py::arg("proof_branching") = "off", py::arg("prediction_samples") = 16,
-        py::arg("trust_region_share") = 0.6, py::arg("trust_region_delta") = 0.1,
-        py::arg("policy_rollouts") = 1, py::arg("policy_temperature") = 0.5,
-        py::arg("heuristic_temperature") = 0.25, py::arg("prediction") = "rollouts",
+        py::arg("warm_start") = py::none(), py::kw_only(), py::arg("on_incumbent") = py::none(),
+        py::arg("on_progress") = py::none(),
         "Runs a registered method (see methods()). warm_start: None, a constructive method's "
         "name, a schedule file, a Schedule, task records, or a policy (a callable taking the "
         "instance, or an object with schedule(instance)) returning one of those. Ctrl-C stops "
@@ -745,7 +757,18 @@ PYBIND11_MODULE(_headstart, m) {
         "time_limit: gap (stop within this relative gap of a proven bound, stop_reason 'gap'), "
         "node_limit (the MILP's nodes, 'node-limit'), first_feasible ('first-feasible'). "
         "objective: makespan, total-completion, or on-time (milp: as many tasks on time as "
-        "possible, then the makespan; the late tasks are the validator's violations).");
+        "possible, then the makespan; the late tasks are the validator's violations). Every "
+        "other keyword is a method option of the registry, as `headstart solve` takes it "
+        "(solve_options() lists them with their defaults; docs/options.md); a misspelt one is a "
+        "TypeError that names the nearest.");
+  m.def(
+      "solve_options", [] { return optionList(methodOptions()); },
+      "The keyword options of solve(): name, flag (the command line's), type, default, "
+      "min/max or choices, group and help, in the registry's order.");
+  m.def(
+      "bench_options", [] { return optionList(benchOptionSet()); },
+      "The keyword options of bench() that set the folder's stages and time limits, with "
+      "bench's defaults.");
 
   m.def("set_torch_threads", &setTorchThreads, py::arg("threads"),
         "libtorch's intra-op threads for the learned policies (the CLI uses 1). The process "
@@ -915,11 +938,11 @@ PYBIND11_MODULE(_headstart, m) {
   m.def(
       "bench",
       [](const std::vector<std::string>& instances, const std::vector<std::string>& methods,
-         const std::string& out, int runs, double timeLimit, double oracleTimeLimit,
-         const std::vector<std::string>& formulations, const std::string& solver, int jobs,
-         double headStartTime, const std::string& handOff, const std::string& proofPreprocess,
-         const std::string& proofBounds) {
+         const std::string& out, int runs, const std::vector<std::string>& formulations,
+         const std::string& solver, int jobs, const py::kwargs& options) {
         BenchOptions b;
+        applyKeywords(benchOptionSet(), b, options, "bench");
+        requireChoice("solver", solver, "bench");
         if (instances.empty()) throw InputError("instances: give at least one instance file");
         b.instancePaths = instances;
         for (const auto& name : methods) {
@@ -936,16 +959,8 @@ PYBIND11_MODULE(_headstart, m) {
         }
         b.outDir = out;
         b.runs = runs;
-        b.timeLimitSeconds = timeLimit;
-        b.oracleTimeLimitSeconds = oracleTimeLimit;
         b.solver = solver;
         b.jobs = jobs;
-        b.headStartSeconds = headStartTime;
-        b.handOff = handOff;
-        b.proofPreprocess = proofPreprocess;
-        if (proofBounds != "on" && proofBounds != "off")
-          throw InputError("proof_bounds: must be on or off, not \"" + proofBounds + "\"");
-        b.proofBounds = proofBounds;
         int ran = 0;
         {
           ScopedInterrupt interrupt;
@@ -962,14 +977,14 @@ PYBIND11_MODULE(_headstart, m) {
                            : py::none();
         return d;
       },
-      py::arg("instances"), py::arg("methods"), py::arg("out"), py::arg("runs") = 1,
-      py::arg("time_limit") = 60.0, py::arg("oracle_time_limit") = 600.0,
+      py::arg("instances"), py::arg("methods"), py::arg("out"), py::kw_only(), py::arg("runs") = 1,
       py::arg("formulations") = std::vector<std::string>{"strong"}, py::arg("solver") = "cbc",
-      py::arg("jobs") = 1, py::arg("head_start_time") = 0.5, py::arg("hand_off") = "start",
-      py::arg("proof_preprocess") = "auto", py::arg("proof_bounds") = "on",
+      py::arg("jobs") = 1,
       "Runs `headstart bench` on instance files (methods as in its --methods: baseline, oracle, "
-      "edf, ..., cedf+lns, bcrl+lns); resumes what `out` holds. Returns the runs done now, the "
-      "report's path and the summary.");
+      "edf, ..., cedf+lns, bcrl+lns); resumes what `out` holds. Every other keyword is a "
+      "setting of the folder from bench_options() (time_limit, oracle_time_limit, "
+      "head_start_time, hand_off, proof_preprocess, proof_bounds, ...), with the command line's "
+      "defaults. Returns the runs done now, the report's path and the summary.");
 
   m.def(
       "evaluate",
@@ -986,9 +1001,9 @@ PYBIND11_MODULE(_headstart, m) {
         eo.bestDir = best;
         eo.repeats = repeats;
         eo.models = models;
-        eo.policyRollouts = policyRollouts;
-        eo.policyTemperature = policyTemperature;
-        eo.heuristicTemperature = heuristicTemperature;
+        eo.rollouts.count = policyRollouts;
+        eo.rollouts.policyTemperature = policyTemperature;
+        eo.rollouts.heuristicTemperature = heuristicTemperature;
         eo.seed = seed;
         eo.source = std::to_string(instances.size()) + " files";
         Evaluation ev;

@@ -214,7 +214,7 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
   Rng rng(options.seed);
   const int minFreed = std::clamp(options.minFreed, 1, T);
   const int maxFreed = std::clamp(options.maxFreed, minFreed, T);
-  result.stopReason = "time-limit";
+  result.stopReason = StopReason::TimeLimit;
   long long stall = 0;
   // How many tasks a neighbourhood frees now: its difficulty's share of [minFreed, maxFreed].
   const auto sizeOf = [&](const Neighbourhood& h) {
@@ -239,7 +239,7 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     ++stats.improvements;
     result.trajectory.push_back({since(t0), ms, -kInf});
     if (options.onIncumbent && !options.onIncumbent(since(t0), ms)) {
-      result.stopReason = "callback";
+      result.stopReason = StopReason::Callback;
       return true;
     }
     return false;
@@ -251,19 +251,19 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
       options.onProgress(lastProgress, result.iterations, result.makespan);
     }
     if (result.makespan <= options.targetMakespan) {
-      result.stopReason = "target";
+      result.stopReason = StopReason::Target;
       break;
     }
     if (options.maxStall > 0 && stall >= options.maxStall) {
-      result.stopReason = "stall";
+      result.stopReason = StopReason::Stall;
       break;
     }
     if (interruptRequested()) {
-      result.stopReason = "interrupted";
+      result.stopReason = StopReason::Interrupted;
       break;
     }
     if (options.maxIterations > 0 && result.iterations >= options.maxIterations) {
-      result.stopReason = "iterations";
+      result.stopReason = StopReason::Iterations;
       break;
     }
     const double left = options.timeLimitSeconds - since(t0);

@@ -13,22 +13,11 @@
 namespace headstart {
 
 const char* toString(ObstacleKind kind) {
-  switch (kind) {
-    case ObstacleKind::Building:
-      return "building";
-    case ObstacleKind::Stockpile:
-      return "stockpile";
-    case ObstacleKind::Other:
-      return "other";
-  }
-  return "other";
+  return enumName(kind);
 }
 
 std::optional<ObstacleKind> obstacleKindFromString(const std::string& name) {
-  if (name == "building") return ObstacleKind::Building;
-  if (name == "stockpile") return ObstacleKind::Stockpile;
-  if (name == "other") return ObstacleKind::Other;
-  return std::nullopt;
+  return enumFromName<ObstacleKind>(name);
 }
 
 std::vector<std::vector<int>> agentSequences(const Schedule& schedule, int numAgents) {

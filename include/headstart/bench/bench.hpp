@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "headstart/core/option_set.hpp"
+#include "headstart/methods/stages.hpp"
 #include "headstart/milp/formulation.hpp"
 
 namespace headstart {
@@ -77,41 +79,26 @@ struct BenchOptions {
   /// Worker processes on this machine (per MPI rank), each running its share of the runs
   /// with a one-thread solver. 1 keeps timings free of the runs' contention with each other.
   int jobs = 1;
-  /// The LNS budget of `+lns` methods, seconds (on top of the repair); counts in their time.
-  double headStartSeconds = 0.5;
-  /// ... stopping earlier after this many LNS iterations in a row without improvement.
-  long long headStartStall = 8;
-  /// How `+repair`/`+lns` methods hand their start to the proof: start, cutoff or both
-  /// (MethodContext::handOff).
-  std::string handOff = "start";
-  /// CBC's preprocessing in the proofs (MethodContext::proofPreprocess).
-  std::string proofPreprocess = "auto";
-  /// The pipelines' proof on the model tightened by the start's makespan
-  /// (MethodContext::proofBounds); a method's "+bounds" turns it on for that method, so
-  /// that a folder with "off" compares both side by side.
-  std::string proofBounds = "on";
-  /// `+lns` methods' LNS guided by a learned policy's prediction (MethodContext::lnsGuidance;
-  /// empty: none). A setting of the folder: the ablation runs it in a folder of its own.
-  std::string lnsGuidance;
-  /// START+repair and START+lns: predict-and-search before the proof with this learned
-  /// policy (MethodContext::trustRegion; empty: none). A setting of the folder, like
-  /// lnsGuidance.
-  std::string trustRegion;
-  /// How those learned predictions are made (MethodContext::prediction: "rollouts" or
-  /// "softmax"). A setting of the folder.
-  std::string prediction = "rollouts";
-  /// The starts of learned methods and cedf: the best of this many rollouts
-  /// (MethodContext::policyRollouts; 1: the greedy one, the paper's), sampled at
-  /// policyTemperature (learned) or heuristicTemperature (cedf), seeded by the run's seed. A
-  /// setting of the folder.
-  int policyRollouts = 1;
-  double policyTemperature = 0.5;
-  double heuristicTemperature = 0.25;
+  /// The folder's settings of the stages (a setting of the folder, kept in settings.json;
+  /// benchOptionSet() names them): the starts' rollouts (a method's @N overrides the count),
+  /// the `+lns` methods' LNS (0.5 s by default, counted in their time), the pipelines' proof
+  /// (a method's +local, +bounds, +prio and +lprio override the hand-off, bounds and
+  /// branching), the learned predictions, and predict-and-search (+pas: with the folder's
+  /// trust-region policy, bcrl when none is set).
+  RolloutOptions rollouts;
+  LnsStageOptions lns = {0.5, 8, 0, ""};
+  ProofOptions proof;
+  PredictionOptions prediction;
+  TrustRegionOptions trustRegion;
   /// More settings that decide what the runs measure (the generator's options when the
   /// instances are generated); with the limits above they are kept in OUT/settings.json, and
   /// a folder resumes only with the same ones.
   nlohmann::json settings = nlohmann::json::object();
 };
+
+/// The options of BenchOptions that the command line and settings.json name: the stages'
+/// (the same as `solve`'s, with the folder's defaults) and the time limits.
+const OptionSet<BenchOptions>& benchOptionSet();
 
 /// Runs what `outDir/runs.jsonl` does not hold yet, appending one line per run (an
 /// interrupted bench resumes where it stopped). Returns the number of runs done now. Throws

@@ -3,6 +3,8 @@
 // the time per instance, for any constructive method, a user's registered policy included.
 #pragma once
 
+#include "headstart/methods/stages.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -21,12 +23,9 @@ struct EvaluationOptions {
   std::vector<std::string> methods;           ///< constructive methods
   std::map<std::string, std::string> models;  ///< NAME -> model file of a learned method
   int repeats = 3;                            ///< timing repetitions per instance (median)
-  /// Learned methods and cedf: the best of this many rollouts (MethodContext::
-  /// policyRollouts; 1: the greedy one), sampled at policyTemperature (cedf:
-  /// heuristicTemperature) from `seed`.
-  int policyRollouts = 1;
-  double policyTemperature = 0.5;
-  double heuristicTemperature = 0.25;
+  /// Learned methods and cedf: the best of rollouts.count rollouts (1: the greedy one),
+  /// sampled at their temperatures from `seed` (as MethodContext::rollouts).
+  RolloutOptions rollouts;
   std::uint64_t seed = 1;
   std::string source;  ///< how the instances are named in the table
 };

@@ -11,7 +11,9 @@
 
 namespace headstart {
 
-enum class OptionType { Integer, Real, Choice };
+/// Integer and Real: numbers in [min, max]; Choice: one of `choices`; Flag: a switch given
+/// without a value; Text: any string.
+enum class OptionType { Integer, Real, Choice, Flag, Text };
 
 struct OptionSpec {
   std::string name;   ///< "time-limit": the command line's --time-limit
@@ -39,5 +41,9 @@ void requireChoice(const std::string& nameOrField, const std::string& value,
 
 /// The registry as a Markdown table (docs/options.md).
 std::string optionsMarkdown();
+/// Options as a Markdown table, by group in the order given; `defaults` (when not empty) holds
+/// each option's default as text, in the same order.
+std::string optionsMarkdown(const std::vector<OptionSpec>& specs,
+                            const std::vector<std::string>& defaults = {});
 
 }  // namespace headstart

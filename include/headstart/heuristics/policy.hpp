@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,6 +60,16 @@ struct BestRollout {
 /// least violationShare (then makespan); ties go to the earlier. Throws std::invalid_argument
 /// for no schedules.
 BestRollout bestOf(const Instance& instance, std::vector<Schedule> schedules);
+
+/// A built-in heuristic: its name (the method's), a line for help texts, and its maker. The
+/// registry (src/heuristics/registry.cpp, one line each) is where a new heuristic is added:
+/// from there it is a constructive method everywhere (solve, a start, bench, evaluate).
+struct HeuristicInfo {
+  std::string name;
+  std::string description;
+  std::function<std::unique_ptr<Policy>()> make;
+};
+const std::vector<HeuristicInfo>& heuristicRegistry();
 
 /// The built-in policy of that name ("edf", "cedf"), or nullptr.
 std::unique_ptr<Policy> makeHeuristicPolicy(const std::string& name);

@@ -14,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "headstart/core/option_set.hpp"
+#include "headstart/core/stop_reason.hpp"
+#include "headstart/methods/stages.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/schedule.hpp"
 
@@ -70,43 +73,15 @@ struct MethodContext {
   /// Solver, formulation, objective, threads, log level of every MILP solve; their time
   /// limits are set from the budget.
   MilpSolveOptions milp;
-  double repairSeconds = 30.0;  ///< repair's own cap (within the budget)
-  /// Pipelines: the LNS polish before the proof, and its stall limit (0: none).
-  double headStartSeconds = 1.0;
-  long long headStartStall = 8;
-  /// How a pipeline hands its polished start to the proof: "start" (a MIP start), "cutoff"
-  /// (only an objective cutoff just above the start's makespan: CBC prunes by it, and a
-  /// proof that nothing beats the cutoff proves the start optimal), "both", or "local"
-  /// (local branching first, below).
-  std::string handOff = "start";
-  /// The hand-off "local": local branching (Fischetti and Lodi 2003) around the polished
-  /// start before the proof. The MILP of the schedules that give at most
-  /// localBranchingShare of the tasks (at least 2) another agent than the start does is
-  /// solved with a cutoff below the start, recentred on each improvement, for up to
-  /// localBranchingSeconds in all; every neighbourhood proven to hold nothing better is cut
-  /// off from the proof (at least k + 1 tasks change agent), whose start is then only its
-  /// cutoff. The proof stays exact.
-  double localBranchingShare = 0.1;
-  double localBranchingSeconds = 5.0;
-  /// CBC's preprocessing in the full MILP: "on", "off", or "auto" (off in the pipelines'
-  /// proof, CBC's default in `milp`). With a good start it mostly costs time, and CBC 2.10.8
-  /// was seen to prove a wrong optimum with preprocessing and a start above the optimum
-  /// (docs/benchmarks.md, "CBC's wrong proofs with a start").
-  std::string proofPreprocess = "auto";
-  /// Pipelines' proof (strong formulation, makespan objective): "on" applies the bounds the
-  /// polished start implies (every latest finish at most its makespan, propagated: more
-  /// fixed assignments and sequences, smaller big-M constants; SchedulingMilp's
-  /// makespanBound; the default: measured faster on 32 and 30 of 40 instances, see
-  /// docs/benchmarks.md), "off" proves on the model as it is.
-  std::string proofBounds = "on";
-  /// Pipelines' proof: branching priorities and directions for CBC on the assignment
-  /// columns. "off": CBC's own; "start": the polished start's assignment first, up; "bc" or
-  /// "bcrl": that learned policy's predicted assignment (guidanceSamples rollouts; their
-  /// time counts), the most certain task first, up.
-  std::string proofBranching = "off";
-  /// LNS iterations at most (0: until its time is up); with node-capped sub-solves, a
-  /// bound here makes LNS deterministic for a seed.
-  long long lnsIterations = 0;
+  /// The stages' own options (headstart/methods/stages.hpp), each described once in its
+  /// OptionSet: methodOptions() nests them all.
+  RolloutOptions rollouts;
+  RepairStageOptions repair;
+  LnsStageOptions lns;
+  PredictionOptions prediction;
+  TrustRegionOptions trustRegion;
+  LocalBranchingOptions localBranching;
+  ProofOptions proof;
   /// Called on each new best schedule from any stage (a constructive method's feasible
   /// schedule, repair's, each LNS improvement, each MILP incumbent), with the seconds on the
   /// method's clock and the makespan (the MILP's objective in its stage); strictly improving.
@@ -128,36 +103,6 @@ struct MethodContext {
   /// any stage, stop reason "first-feasible".
   double relativeGap = 0.0;
   bool firstFeasible = false;
-  /// The learned constructive methods (bc, bcrl) and cedf, as methods and as the start of
-  /// the search methods, pipelines and milp: 1 is the greedy schedule (the paper's); K > 1 the
-  /// best of the greedy one and K - 1 sampled ones, seeded by `seed` (bestOf: feasible and
-  /// shortest first, else least violated); their time counts. A learned policy samples its
-  /// softmax at policyTemperature (GnnPolicy::bestRollout); cedf, the non-learned
-  /// counterpart, draws its tasks and agents at heuristicTemperature
-  /// (ConstraintAwareEdfPolicy::sample). edf and users' policies are not affected.
-  int policyRollouts = 1;
-  double policyTemperature = 0.5;
-  double heuristicTemperature = 0.25;
-  /// LNS guided by a learned policy ("bc", "bcrl"; empty: none): its predicted assignment
-  /// from `guidanceSamples` sampled rollouts (their time counts) drives an extra
-  /// neighbourhood that frees the tasks the prediction doubts or the incumbent contradicts
-  /// (predictedNeighbourhood), beside the random and structured ones.
-  std::string lnsGuidance;
-  int guidanceSamples = 16;
-  /// How the learned predictions (LNS guidance, trust region, branching) are made:
-  /// "rollouts", the shares of guidanceSamples sampled rollouts; "softmax", the network's
-  /// softmax over each task's agents in the greedy rollout (one rollout, no sampling).
-  std::string prediction = "rollouts";
-  /// Pipelines: predict-and-search before the proof (Han et al., ICLR 2023) with a learned
-  /// policy ("bc", "bcrl"; empty: none). From its predicted assignment (guidanceSamples
-  /// rollouts) the trustRegionShare of the tasks it is surest of keep their predicted agent,
-  /// all but trustRegionDelta of them (a share of those), in a MILP of the whole problem
-  /// solved for up to trustRegionSeconds with the polished start as its MIP start; a better
-  /// schedule it finds becomes the proof's start. The proof itself stays exact.
-  std::string trustRegion;
-  double trustRegionShare = 0.6;
-  double trustRegionDelta = 0.1;
-  double trustRegionSeconds = 5.0;
 };
 
 struct MethodResult {
@@ -168,12 +113,8 @@ struct MethodResult {
   /// schedule that misses deadlines comes with infeasible (proven: it is the most on time)
   /// or no-solution (not proven), the MILP's own status in `milp`.
   SolveStatus status = SolveStatus::Error;
-  /// What ended the method: "done" (a constructive method), "optimal", "infeasible",
-  /// "time-limit", "node-limit", "gap", "first-feasible", "no-solution", "stall",
-  /// "iterations", "bound", "callback" (the incumbent callback asked), "interrupted", "error",
-  /// "proof-failed" (a pipeline's proof failed, e.g. its solver process died or its model
-  /// was too large: the head start's schedule is the result).
-  std::string stopReason;
+  /// What ended the method (headstart/core/stop_reason.hpp).
+  StopReason stopReason = StopReason::None;
   std::optional<Schedule> schedule;
   bool feasible = false;  ///< the validator's verdict on `schedule`
   double makespan = 0.0;  ///< of `schedule`, as the validator measures it
@@ -187,7 +128,7 @@ struct MethodResult {
   std::optional<Schedule> rawStart, usedStart;
   std::string startSource;  ///< its name: a method, a file, "given"
   /// When the schedule or the start came from the best of several rollouts
-  /// (MethodContext::policyRollouts > 1): policy, model (a learned one's file), rollouts,
+  /// (MethodContext::rollouts.count > 1): policy, model (a learned one's file), rollouts,
   /// temperature, seed, chosen (0: the greedy one), feasible (how many were), violation (the
   /// chosen one's); else null.
   nlohmann::json rollouts;
@@ -214,6 +155,9 @@ struct MethodInfo {
   std::string description;
   bool takesStart;
   bool user = false;  ///< a user's registered policy (registerPolicy)
+  /// The recipe: the stages it runs, in order (a constructive method: none, its policy is
+  /// the schedule; auto: the stages of the plan it chooses, none here).
+  std::vector<StageKind> stages;
 };
 
 /// Every registered method: the built-in ones in a fixed order, then the users' policies in
@@ -243,13 +187,19 @@ bool unregisterPolicy(const std::string& name);
 std::unique_ptr<Policy> constructivePolicy(const std::string& name,
                                            const std::string& modelPath = "");
 
-/// Whether MethodContext::policyRollouts applies to a constructive method (bc, bcrl, cedf).
+/// Every option of a method run, each bound to its field of MethodContext: the context's own
+/// (budget, seeds, stopping rules, solver settings) and every stage's (nested). The command
+/// line (`solve`), Python's `solve` keywords, JSON records and docs/options.md are built
+/// from it; the defaults are MethodContext's own.
+const OptionSet<MethodContext>& methodOptions();
+
+/// Whether MethodContext::rollouts applies to a constructive method (bc, bcrl, cedf).
 bool rollsOut(const std::string& method);
 /// Throws InputError (naming `where`) for policy rollouts outside 1 to 10000 or a policy or
 /// heuristic temperature that is not a positive number.
 void requirePolicyRollouts(const MethodContext& context, const std::string& where);
 /// A constructive method's schedule as runMethod makes it: its policy's, or for a learned
-/// policy or cedf with context.policyRollouts > 1 the best of that many rollouts (`record`,
+/// policy or cedf with context.rollouts.count > 1 the best of that many rollouts (`record`,
 /// when given, gets MethodResult::rollouts' record; untouched for a greedy schedule).
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
                               const MethodContext& context, nlohmann::json* record = nullptr);

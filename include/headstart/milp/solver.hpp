@@ -2,6 +2,8 @@
 // statistics out. Outcomes a user must handle are statuses, never exceptions.
 #pragma once
 
+#include "headstart/core/names.hpp"
+
 #include <functional>
 #include <memory>
 #include <optional>
@@ -19,6 +21,15 @@ enum class SolveStatus {
   NoSolution,   ///< stopped (time limit) without an incumbent
   Interrupted,  ///< stopped by SIGINT or SIGTERM
   Error,        ///< the solver failed
+};
+template <>
+struct EnumNames<SolveStatus> {
+  static constexpr std::array table = {std::pair{SolveStatus::Optimal, "optimal"},
+                                       std::pair{SolveStatus::Feasible, "feasible"},
+                                       std::pair{SolveStatus::Infeasible, "infeasible"},
+                                       std::pair{SolveStatus::NoSolution, "no-solution"},
+                                       std::pair{SolveStatus::Interrupted, "interrupted"},
+                                       std::pair{SolveStatus::Error, "error"}};
 };
 const char* toString(SolveStatus s);
 

@@ -2,6 +2,8 @@
 // sampling-based roadmap (OMPL's PRM*), both answering all pairs at once.
 #pragma once
 
+#include "headstart/core/names.hpp"
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -17,6 +19,11 @@ class FreeSpace;
 enum class PlannerKind {
   Visibility,  ///< shortest paths on the visibility graph of the grown obstacles (exact)
   Roadmap,     ///< PRM* roadmap on OMPL, queried for all pairs, paths shortcut exactly
+};
+template <>
+struct EnumNames<PlannerKind> {
+  static constexpr std::array table = {std::pair{PlannerKind::Visibility, "visibility"},
+                                       std::pair{PlannerKind::Roadmap, "roadmap"}};
 };
 const char* toString(PlannerKind kind);
 std::optional<PlannerKind> plannerKindFromString(const std::string& name);

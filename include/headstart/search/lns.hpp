@@ -4,6 +4,8 @@
 // little from a start 9% above the optimum; a repaired and polished start is what pays.
 #pragma once
 
+#include "headstart/core/stop_reason.hpp"
+
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -104,8 +106,8 @@ struct LnsResult {
   long long insertionSteps = 0;            ///< insertion steps between them
   int improvements = 0;
   double seconds = 0.0;
-  /// "time-limit", "iterations", "stall", "target", "callback", "interrupted"
-  std::string stopReason;
+  /// TimeLimit, Iterations, Stall, Target, Callback or Interrupted.
+  StopReason stopReason = StopReason::None;
   std::vector<NeighbourhoodStats> neighbourhoods;
 };
 

@@ -3,6 +3,8 @@
 // construction; everything downstream trusts it.
 #pragma once
 
+#include "headstart/core/names.hpp"
+
 #include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -34,6 +36,12 @@ inline constexpr double kUnreachable = std::numeric_limits<double>::infinity();
 inline constexpr double kCannotDo = std::numeric_limits<double>::infinity();
 
 enum class ObstacleKind { Building, Stockpile, Other };
+template <>
+struct EnumNames<ObstacleKind> {
+  static constexpr std::array table = {std::pair{ObstacleKind::Building, "building"},
+                                       std::pair{ObstacleKind::Stockpile, "stockpile"},
+                                       std::pair{ObstacleKind::Other, "other"}};
+};
 const char* toString(ObstacleKind kind);
 std::optional<ObstacleKind> obstacleKindFromString(const std::string& name);
 

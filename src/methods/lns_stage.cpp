@@ -1,0 +1,138 @@
+// The LNS stage: large-neighbourhood search over sub-MILPs from the repaired start,
+// optionally guided by a learned policy's predicted assignment.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
+#include "headstart/world/instance.hpp"
+#include "method_run.hpp"
+
+namespace headstart::detail {
+
+void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
+              MethodResult& r, double seconds, long long stall, double bound) {
+  LnsOptions lo;
+  lo.seed = ctx.seed;
+  // The LNS's share, within what is left of the budget after the start and repair.
+  lo.timeLimitSeconds = std::max(0.0, std::min(seconds, ctx.timeLimitSeconds - clock()));
+  lo.maxStall = stall;
+  lo.maxIterations = ctx.lns.iterations;
+  // With a gap rule, LNS stops at a makespan within the gap of the lower bound.
+  lo.targetMakespan =
+      ctx.relativeGap > 0
+          ? std::max(boundTarget(bound), bound / (1.0 - std::min(ctx.relativeGap, 0.999)))
+          : boundTarget(bound);
+  if (!ctx.lns.guidance.empty()) {
+    const double before = clock();
+    if (!isLearnedPolicy(ctx.lns.guidance))
+      throw InputError(
+          fmt::format("lns guidance: \"{}\" is not a learned policy (bc, bcrl)", ctx.lns.guidance));
+    const std::string model = stageModel(ctx, ctx.lns.guidance);
+    const AssignmentPrediction pred = predictionOf(model, instance, ctx);
+    lo.learned = predictedNeighbourhood(pred.probability, pred.numAgents, pred.numTasks);
+    double meanConfidence = 0.0;
+    for (int k = 0; k < instance.numTasks(); ++k)
+      meanConfidence += pred.confidence(k) / instance.numTasks();
+    r.headStart["guidance"] = {{"policy", ctx.lns.guidance},
+                               {"model", std::filesystem::path(model).filename().string()},
+                               {"prediction", enumName(ctx.prediction.mode)},
+                               {"samples", pred.samples},
+                               {"mean_confidence", meanConfidence},
+                               {"seconds", clock() - before}};
+    lo.timeLimitSeconds = std::max(0.0, lo.timeLimitSeconds - (clock() - before));
+  }
+  const double at = clock();
+  if (clock.watching())
+    lo.onIncumbent = [&clock, at](double t, double ms) { return clock.notify(at + t, ms); };
+  if (ctx.onProgress) {
+    lo.progressSeconds = ctx.progressSeconds;
+    lo.onProgress = [&ctx, at, lb = makespanLowerBound(instance)](double t, long long it,
+                                                                  double ms) {
+      ctx.onProgress({at + t, "lns", ms, lb, static_cast<double>(it)});
+    };
+  }
+  clock.say("lns", fmt::format("started from makespan {:.2f} ({:.2f} s at most)",
+                               makespan(*r.usedStart), lo.timeLimitSeconds));
+  const LnsResult lr = improveByLns(instance, *r.usedStart, lo);
+  clock.say("lns", fmt::format("makespan {:.2f} -> {:.2f} in {} sub-MILPs and {} insertion "
+                               "steps, {} improvements ({:.2f} s, {})",
+                               lr.startMakespan, lr.makespan, lr.iterations, lr.insertionSteps,
+                               lr.improvements, lr.seconds, toString(lr.stopReason)));
+  for (const auto& e : lr.trajectory) r.trajectory.push_back({at + e.seconds, e.objective, -kInf});
+  if (lr.improvements > 0) r.bestStage = "lns";
+  r.usedStart = lr.schedule;
+  nlohmann::json traj = nlohmann::json::array();
+  for (const auto& e : lr.trajectory) traj.push_back({e.seconds, e.objective});
+  r.headStart["lns"] = {{"start_makespan", lr.startMakespan},
+                        {"makespan", lr.makespan},
+                        {"iterations", lr.iterations},
+                        {"insertion_steps", lr.insertionSteps},
+                        {"improvements", lr.improvements},
+                        {"seconds", lr.seconds},
+                        {"seed", ctx.seed},
+                        {"stop_reason", toString(lr.stopReason)},
+                        {"trajectory", traj}};
+  nlohmann::json hoods = nlohmann::json::array();
+  for (const auto& n : lr.neighbourhoods)
+    hoods.push_back({{"name", n.name},
+                     {"tries", n.tries},
+                     {"improvements", n.improvements},
+                     {"solved_optimal", n.solvedOptimal}});
+  r.headStart["lns"]["neighbourhoods"] = hoods;
+  r.stopReason = clock.stopped ? clock.why : lr.stopReason;
+  if (lr.stopReason == StopReason::Target) {
+    if (atBound(*r.usedStart, bound)) {
+      r.status = SolveStatus::Optimal;
+      r.stopReason = StopReason::Bound;
+    } else {
+      r.stopReason = StopReason::Gap;
+    }
+  }
+}
+
+}  // namespace headstart::detail
+
+namespace headstart {
+
+const OptionSet<LnsStageOptions>& lnsOptionSet() {
+  static const OptionSet<LnsStageOptions> set = [] {
+    OptionSet<LnsStageOptions> s("lns");
+    s.shared<double>("head-start-time", &LnsStageOptions::headStartSeconds)
+        .number("head-start-stall", &LnsStageOptions::headStartStall, 0, 1e9,
+                "lns+milp: end the LNS before the proof after this many sub-MILPs in a row "
+                "without improvement (0: none)")
+        .number("lns-iterations", &LnsStageOptions::iterations, 0, 1e12,
+                "LNS sub-MILPs at most (0: until its time is up); with node-capped sub-solves a "
+                "bound here makes LNS deterministic for a seed")
+        .choice("lns-guidance", &LnsStageOptions::guidance, {"", "bc", "bcrl"},
+                "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
+                "neighbourhood frees the tasks it doubts or the incumbent contradicts");
+    return s;
+  }();
+  return set;
+}
+
+const OptionSet<PredictionOptions>& predictionOptionSet() {
+  static const OptionSet<PredictionOptions> set = [] {
+    OptionSet<PredictionOptions> s("prediction");
+    s.choice<PredictionMode>(
+         "prediction", &PredictionOptions::mode,
+         "how a learned policy's predicted assignment (for --lns-guidance, --trust-region and "
+         "--proof-branching bc|bcrl) is made: rollouts (the shares of --prediction-samples "
+         "sampled rollouts) or softmax (the network's softmax over each task's agents in the "
+         "greedy rollout: one rollout, no sampling)")
+        .number("prediction-samples", &PredictionOptions::samples, 1, 10000,
+                "rollouts of the learned policy's predicted assignment (their time counts)");
+    return s;
+  }();
+  return set;
+}
+
+}  // namespace headstart

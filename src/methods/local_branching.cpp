@@ -1,0 +1,118 @@
+// The local-branching stage (Fischetti and Lodi 2003) before a pipeline's proof.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/milp/formulation.hpp"
+#include "headstart/milp/solver.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
+#include "headstart/world/instance.hpp"
+#include "method_run.hpp"
+
+namespace headstart::detail {
+
+// Local branching around the polished start (MethodContext::handOff "local"): returns the
+// cuts that remove the neighbourhoods proven to hold nothing better than r.usedStart, which
+// it may improve. Every region solve is a restriction of the full model, so what it finds
+// is feasible; an exhausted region holds nothing below the cutoff, so the cuts keep every
+// better schedule.
+std::vector<MilpSolveOptions::AssignmentRow> localBranchingStage(const Instance& instance,
+                                                                 const MethodContext& ctx,
+                                                                 const Stopwatch& clock,
+                                                                 MethodResult& r) {
+  std::vector<MilpSolveOptions::AssignmentRow> cuts;
+  if (!r.usedStart || ctx.milp.objective != MilpObjective::Makespan) return cuts;
+  const int T = instance.numTasks();
+  const int k =
+      std::min(T, std::max(2, static_cast<int>(std::lround(ctx.localBranching.share * T))));
+  const double begin = clock();
+  const double until = std::min(begin + ctx.localBranching.seconds, ctx.timeLimitSeconds);
+  nlohmann::json rounds = nlohmann::json::array();
+  const auto solver = makeSolver(ctx.milp.solver);
+  if (!solver) throw InputError("local branching: unknown solver \"" + ctx.milp.solver + "\"");
+  const double lowerBound = makespanLowerBound(instance);
+  while (clock() < until - 0.01 && !clock.stopped && !interruptRequested() &&
+         !atBound(*r.usedStart, lowerBound)) {
+    const double ms = makespan(*r.usedStart);
+    // The model of this round: bounded by the centre's makespan when the proof is, so that
+    // the region's MILP is as small as the proof's.
+    const SchedulingMilp milp(instance, ctx.milp.formulation, MilpObjective::Makespan,
+                              ctx.proof.bounds ? justAbove(ms) : kInf);
+    // The neighbourhood: at least T - k tasks keep the centre's agent; the earlier
+    // neighbourhoods, which hold nothing better either, stay cut off.
+    MilpSolveOptions::AssignmentRow cut;
+    cut.name = fmt::format("local_branching_{}", cuts.size());
+    for (int t = 0; t < T; ++t) cut.cells.emplace_back(r.usedStart->tasks[t].agent, t);
+    MilpSolveOptions::AssignmentRow region = cut;
+    region.name = "neighbourhood";
+    region.lower = static_cast<double>(T - k);
+    MilpModel model = milp.model();
+    addAssignmentRows(milp, cuts, model);
+    addAssignmentRows(milp, {region}, model);
+    SolverOptions so = ctx.milp.solverOptions;
+    so.timeLimitSeconds = std::max(0.01, until - clock());
+    so.onIncumbent = nullptr;
+    so.onProgress = nullptr;
+    so.killAfterSeconds = killAfterBudget(ctx);
+    so.cutoff = ms - 1e-6 * std::max(1.0, ms);
+    so.preprocess = ctx.proof.preprocess == Preprocess::On;
+    const SolveResult sr = solver->solve(model, so, nullptr);
+    nlohmann::json round = {{"status", toString(sr.status)},
+                            {"nodes", sr.nodes},
+                            {"seconds", sr.seconds},
+                            {"improved", false}};
+    bool improved = false;
+    if (!sr.solution.empty()) {
+      const SchedulingMilp::ReadBack back = milp.scheduleFrom(sr.solution);
+      if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
+          makespan(back.schedule) < ms - 1e-9) {
+        improved = true;
+        round["improved"] = true;
+        round["makespan"] = makespan(back.schedule);
+        r.usedStart = back.schedule;
+        r.bestStage = "local-branching";
+        r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
+        clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
+      }
+    }
+    // Proven: nothing in the region beats the cutoff (infeasible), or its best was found
+    // (optimal): either way the region holds nothing better than the new centre.
+    const bool exhausted =
+        sr.status == SolveStatus::Infeasible || sr.status == SolveStatus::Optimal;
+    if (exhausted) {
+      cut.upper = static_cast<double>(T - k - 1);
+      cuts.push_back(std::move(cut));
+    }
+    rounds.push_back(round);
+    if (!exhausted || !improved) break;  // out of time, or the centre is locally optimal
+  }
+  r.headStart["local_branching"] = {
+      {"k", k}, {"rounds", rounds}, {"cuts", cuts.size()}, {"seconds", clock() - begin}};
+  return cuts;
+}
+
+}  // namespace headstart::detail
+
+namespace headstart {
+
+const OptionSet<LocalBranchingOptions>& localBranchingOptionSet() {
+  static const OptionSet<LocalBranchingOptions> set = [] {
+    OptionSet<LocalBranchingOptions> s("local branching");
+    s.number("local-branching-share", &LocalBranchingOptions::share, 0, 1,
+             "--hand-off local: the neighbourhood around the polished start, the share of the "
+             "tasks (at least 2) that may change agent")
+        .number("local-branching-time", &LocalBranchingOptions::seconds, 0.01, 1e6,
+                "--hand-off local: seconds of local branching at most, before the proof")
+        .field("local_branching_time");
+    return s;
+  }();
+  return set;
+}
+
+}  // namespace headstart

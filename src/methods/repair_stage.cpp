@@ -1,0 +1,148 @@
+// The repair stage: sub-MILPs around the start's violations until it is feasible, and when
+// that fails other starts, each repaired in turn.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
+#include "headstart/world/instance.hpp"
+#include "method_run.hpp"
+
+namespace headstart::detail {
+
+namespace {
+
+// When repair fails from the start: other starts, each repaired in turn, until one is
+// feasible or the clock reaches `until`: cEDF's randomised rollouts (a new seed and a
+// warmer temperature each time round), the learned policy (where a model loads), and every
+// task inserted from empty. Recorded in r.headStart["restarts"]; r.startSource names the
+// start that worked.
+std::optional<Schedule> restartRepairs(const Instance& instance, const MethodContext& ctx,
+                                       const Stopwatch& clock, double until, MethodResult& r) {
+  nlohmann::json tries = nlohmann::json::array();
+  bool learnedOk = true, emptyTried = false;
+  std::optional<Schedule> found;
+  for (int round = 0; !found && clock() < until - 0.05 && !interruptRequested() && round < 1000;
+       ++round) {
+    const int kind = round % 3;
+    std::string name;
+    Schedule start;
+    const double begin = clock();
+    try {
+      if (kind == 0) {
+        MethodContext c = ctx;
+        c.rollouts.count = 64;
+        c.seed = ctx.seed + 7919ull * static_cast<std::uint64_t>(round + 1);
+        c.rollouts.heuristicTemperature = ctx.rollouts.heuristicTemperature * (1.0 + round / 3);
+        start = constructiveSchedule("cedf", instance, c, nullptr);
+        name = fmt::format("cedf@64 (seed {}, temperature {:.3g})", c.seed,
+                           c.rollouts.heuristicTemperature);
+      } else if (kind == 1) {
+        if (!learnedOk) continue;
+        MethodContext c = ctx;
+        c.rollouts.count = 16;
+        c.seed = ctx.seed + 104729ull * static_cast<std::uint64_t>(round + 1);
+        c.rollouts.policyTemperature = 1.0;
+        c.model = shippedModelFor("bcrl", instance);
+        start = constructiveSchedule("bcrl", instance, c, nullptr);
+        name = "bcrl@16 (" + std::filesystem::path(c.model).filename().string() + ")";
+      } else {
+        if (emptyTried) continue;
+        emptyTried = true;
+        start.tasks.assign(static_cast<std::size_t>(instance.numTasks()), ScheduledTask{});
+        name = "empty (every task inserted)";
+      }
+    } catch (const std::exception& e) {
+      // No learned model here (a build without libtorch, no model file): skip it.
+      if (kind == 1) learnedOk = false;
+      tries.push_back({{"start", kind == 1 ? "bcrl" : "cedf"}, {"error", e.what()}});
+      continue;
+    }
+    // Each restart gets repair's own cap, or a quarter of what is left when that is more: a
+    // cap too short for the first start must not doom the others.
+    RepairOptions ro;
+    const double left = until - clock();
+    ro.timeLimitSeconds = std::max(0.05, std::min(left, std::max(ctx.repair.seconds, 0.25 * left)));
+    clock.say("restart", "repair from " + name);
+    const RepairResult rep = repairSchedule(instance, start, ro);
+    clock.say("restart", fmt::format("from {}: {}", name, rep.message));
+    tries.push_back({{"start", name},
+                     {"feasible", rep.schedule.has_value()},
+                     {"seconds", clock() - begin},
+                     {"message", rep.message}});
+    if (rep.provenInfeasible) {
+      r.status = SolveStatus::Infeasible;
+      r.message = rep.message;
+      break;
+    }
+    if (rep.schedule) {
+      found = rep.schedule;
+      r.startSource = name;
+      r.message = rep.message;
+    }
+  }
+  r.headStart["restarts"] = tries;
+  return found;
+}
+
+}  // namespace
+
+bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
+                 MethodResult& r, bool keepHalfForProof) {
+  const double begin = clock();
+  RepairOptions ro;
+  ro.timeLimitSeconds = std::max(0.01, std::min(ctx.repair.seconds, ctx.timeLimitSeconds - begin));
+  clock.say("repair", "started");
+  const RepairResult rep = repairSchedule(instance, *r.rawStart, ro);
+  clock.say("repair", rep.message.empty() ? std::string("done") : rep.message);
+  r.headStart = {{"start", r.startSource},
+                 {"repair",
+                  {{"feasible", rep.schedule.has_value()},
+                   {"start_feasible", rep.startFeasible},
+                   {"proven_infeasible", rep.provenInfeasible},
+                   {"violated_tasks", rep.violatedTasks},
+                   {"freed_tasks", rep.freedTasks},
+                   {"reassigned_tasks", rep.reassignedTasks},
+                   {"retimed_tasks", rep.retimedTasks},
+                   {"rounds", rep.rounds},
+                   {"descent_steps", rep.descentIterations},
+                   {"seconds", rep.seconds},
+                   {"message", rep.message}}}};
+  if (!r.rollouts.is_null()) r.headStart["start_rollouts"] = r.rollouts;
+  r.message = rep.message;
+  if (rep.provenInfeasible) r.status = SolveStatus::Infeasible;
+  std::optional<Schedule> repaired = rep.schedule;
+  if (!repaired && !rep.provenInfeasible) {
+    // Never give up with time left: other starts, each repaired, until one is feasible.
+    // A pipeline keeps half of what is left for its proof.
+    const double until =
+        keepHalfForProof ? clock() + 0.5 * (ctx.timeLimitSeconds - clock()) : ctx.timeLimitSeconds;
+    repaired = restartRepairs(instance, ctx, clock, until, r);
+  }
+  if (!repaired) return true;
+  r.usedStart = repaired;
+  r.bestStage = rep.schedule && rep.startFeasible ? "start" : "repair";
+  r.trajectory.push_back({clock(), makespan(*r.usedStart), -kInf});
+  return clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
+}
+
+}  // namespace headstart::detail
+
+namespace headstart {
+
+const OptionSet<RepairStageOptions>& repairOptionSet() {
+  static const OptionSet<RepairStageOptions> set = [] {
+    OptionSet<RepairStageOptions> s("repair");
+    s.shared<double>("repair-time", &RepairStageOptions::seconds);
+    return s;
+  }();
+  return set;
+}
+
+}  // namespace headstart

@@ -1,0 +1,127 @@
+// The start stage: a given schedule or a constructive method's (the best of its rollouts),
+// and the constructive methods themselves.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "headstart/core/error.hpp"
+#include "headstart/core/interrupt.hpp"
+#include "headstart/heuristics/policy.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+#include "method_run.hpp"
+
+namespace headstart::detail {
+
+void startStage(const Instance& instance, const MethodContext& ctx, const std::string& fallback,
+                const Stopwatch& clock, MethodResult& r) {
+  if (ctx.start) {
+    r.rawStart = ctx.start;
+    r.startSource = ctx.startName.empty() ? "given" : ctx.startName;
+    return;
+  }
+  const std::string name = ctx.startMethod.empty() ? fallback : ctx.startMethod;
+  if (name.empty()) return;
+  const auto info = findMethod(name);
+  if (!info || info->kind != MethodKind::Constructive)
+    throw InputError(fmt::format("start: \"{}\" is not a constructive method ({})", name,
+                                 fmt::join(methodNames(MethodKind::Constructive), ", ")));
+  r.rawStart = constructiveSchedule(name, instance, ctx, &r.rollouts);
+  r.startSource = name;
+  r.startSeconds = clock();
+  if (!clock.onStage) return;  // the line below is all the validation is for
+  const ValidationReport v = validateSchedule(instance, *r.rawStart);
+  clock.say("start", fmt::format("{}{}: makespan {:.2f}, {}", name,
+                                 ctx.rollouts.count > 1 && rollsOut(name)
+                                     ? fmt::format(" best of {}", ctx.rollouts.count)
+                                     : std::string(),
+                                 v.makespan,
+                                 v.feasible ? std::string("feasible")
+                                            : fmt::format("{} of {} tasks feasible", v.numFeasible,
+                                                          instance.numTasks())));
+}
+
+MethodResult runConstructive(const std::string& name, const Instance& instance,
+                             const MethodContext& ctx) {
+  const Stopwatch clock = clockFor(ctx);
+  MethodResult r;
+  r.schedule = constructiveSchedule(name, instance, ctx, &r.rollouts);
+  r.seconds = clock();
+  r.bestStage = name;
+  judge(instance, r);
+  r.status = r.feasible ? SolveStatus::Feasible : SolveStatus::NoSolution;
+  r.stopReason = StopReason::Done;
+  if (r.feasible) {
+    r.trajectory.push_back({r.seconds, r.makespan, -kInf});
+    clock.notify(r.seconds, r.makespan);
+  }
+  return r;
+}
+
+}  // namespace headstart::detail
+
+namespace headstart {
+
+bool rollsOut(const std::string& method) {
+  return method == "cedf" || isLearnedPolicy(method);
+}
+
+void requirePolicyRollouts(const MethodContext& ctx, const std::string& where) {
+  if (ctx.rollouts.count < 1 || ctx.rollouts.count > 10000)
+    throw InputError(fmt::format("{}: policy rollouts {} (1 to 10000)", where, ctx.rollouts.count));
+  if (!(ctx.rollouts.policyTemperature > 0.0) || !std::isfinite(ctx.rollouts.policyTemperature))
+    throw InputError(fmt::format("{}: policy temperature {} is not a positive number", where,
+                                 ctx.rollouts.policyTemperature));
+  if (!(ctx.rollouts.heuristicTemperature > 0.0) ||
+      !std::isfinite(ctx.rollouts.heuristicTemperature))
+    throw InputError(fmt::format("{}: heuristic temperature {} is not a positive number", where,
+                                 ctx.rollouts.heuristicTemperature));
+}
+
+Schedule constructiveSchedule(const std::string& name, const Instance& instance,
+                              const MethodContext& ctx, nlohmann::json* record) {
+  requirePolicyRollouts(ctx, name);
+  if (ctx.rollouts.count == 1 || !rollsOut(name))
+    return constructivePolicy(name, ctx.model)->schedule(instance);
+  BestRollout best;
+  std::string model;
+  double temperature = ctx.rollouts.policyTemperature;
+  if (name == "cedf") {
+    const ConstraintAwareEdfPolicy cedf;
+    temperature = ctx.rollouts.heuristicTemperature;
+    std::vector<Schedule> all = {cedf.schedule(instance)};
+    for (int s = 0; s + 1 < ctx.rollouts.count; ++s)
+      all.push_back(cedf.sample(instance, ctx.seed + static_cast<std::uint64_t>(s), temperature));
+    best = bestOf(instance, std::move(all));
+  } else {
+    model = ctx.model.empty() ? findShippedModel(name) : ctx.model;
+    best = sharedModel(model)->bestRollout(instance, ctx.rollouts.count, ctx.seed, temperature);
+  }
+  if (record) {
+    *record = {{"policy", name},
+               {"rollouts", best.rollouts},
+               {"temperature", temperature},
+               {"seed", ctx.seed},
+               {"chosen", best.chosen},
+               {"feasible", best.feasible},
+               {"violation", best.violation}};
+    if (!model.empty()) (*record)["model"] = std::filesystem::path(model).filename().string();
+  }
+  return std::move(best.schedule);
+}
+
+const OptionSet<RolloutOptions>& rolloutOptionSet() {
+  static const OptionSet<RolloutOptions> set = [] {
+    OptionSet<RolloutOptions> s("start");
+    s.shared<int>("policy-rollouts", &RolloutOptions::count)
+        .shared<double>("policy-temperature", &RolloutOptions::policyTemperature)
+        .shared<double>("heuristic-temperature", &RolloutOptions::heuristicTemperature);
+    return s;
+  }();
+  return set;
+}
+
+}  // namespace headstart
