@@ -224,7 +224,7 @@ TEST(Cli, SolvePlansASiteWithoutTravelFirstAndRefusesBadWarmStarts) {
   const CliRun ws =
       run("solve " + kData + "/yard.json --warm-start nosuch --out " + scratch("x.json").string());
   EXPECT_EQ(ws.status, 2);
-  EXPECT_THAT(ws.output, HasSubstr("neither a method"));
+  EXPECT_THAT(ws.output, HasSubstr("--warm-start: \"nosuch\" is neither a constructive method"));
 }
 
 TEST(Cli, ExportMilpWritesMpsAndLp) {

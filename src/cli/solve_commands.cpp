@@ -100,15 +100,223 @@ void printLateTasks(std::ostream& out, const Instance& instance, const Schedule&
 
 }  // namespace
 
+namespace {
+
+struct SolveOpts {
+  std::string instance, out, method = kDefaultMethod, warmStart, headStart;
+  MethodContext ctx;  ///< every registered option (methodOptions()) writes here
+};
+
+// The method to run (--method, or the pipeline `--method milp --head-start X` names), after
+// the combinations of options `solve` refuses (each option alone is the registry's to check).
+MethodInfo methodToRun(const CLI::App* cmd, const SolveOpts& o, const MethodContext& ctx) {
+  if (!ctx.model.empty() && !isLearnedPolicy(o.method) && !isLearnedPolicy(o.warmStart))
+    throw InputError("--model: only for --method or --warm-start bc|bcrl");
+  if (!o.headStart.empty() && o.method != "milp")
+    throw InputError("--head-start: only for --method milp (repair and lns are methods)");
+  if (!o.headStart.empty() && o.warmStart.empty())
+    throw InputError("--head-start: needs --warm-start (the schedule to polish)");
+  // `--method milp --head-start X` is the pipeline X+milp.
+  const std::string method = o.headStart.empty() ? o.method : o.headStart + "+milp";
+  const MethodInfo info = *findMethod(method);
+  if (info.kind == MethodKind::Constructive && ctx.milp.objective != MilpObjective::Makespan)
+    throw InputError(std::string("--objective ") + toString(ctx.milp.objective) + ": --method " +
+                     method +
+                     " dispatches by deadlines and optimises no objective; the objective is "
+                     "the MILP's (--method milp or auto)");
+  if (ctx.prediction.mode == PredictionMode::Softmax && cmd->count("--prediction-samples") > 0)
+    throw InputError("--prediction-samples: not with --prediction softmax (it samples nothing)");
+  if ((cmd->count("--policy-rollouts") > 0 || cmd->count("--policy-temperature") > 0 ||
+       cmd->count("--heuristic-temperature") > 0) &&
+      !rollsOut(o.method) && !rollsOut(o.warmStart))
+    throw InputError(
+        "--policy-rollouts, --policy-temperature, --heuristic-temperature: only for --method "
+        "or --warm-start bc|bcrl|cedf");
+  for (const char* opt : {"--trust-region-share", "--trust-region-delta", "--trust-region-time"})
+    if (cmd->count(opt) > 0 && ctx.trustRegion.policy.empty())
+      throw InputError(std::string(opt) + ": only with --trust-region");
+  for (const char* opt : {"--local-branching-share", "--local-branching-time"})
+    if (cmd->count(opt) > 0 && ctx.proof.handOff != HandOff::Local)
+      throw InputError(std::string(opt) + ": only with --hand-off local");
+  if (!ctx.trustRegion.policy.empty() && findMethod(method)->kind != MethodKind::Pipeline)
+    throw InputError(
+        "--trust-region: only for the pipelines (repair+milp, lns+milp, or milp "
+        "with --head-start), not --method " +
+        method);
+  return info;
+}
+
+// Stage lines as the stages begin and end, progress lines, and incumbent lines that name the
+// stage they came from, on the log.
+void watchOnTerminal(MethodContext& ctx, const MethodInfo& info) {
+  if (info.kind != MethodKind::Constructive && ctx.progressSeconds > 0) {
+    ctx.onProgress = [](const MethodProgress& p) { spdlog::info("{}", progressLine(p)); };
+  }
+  // Stage lines as the stages begin and end; an incumbent line names the stage it came from.
+  auto stage = std::make_shared<std::string>(info.kind == MethodKind::Exact ? "milp" : "start");
+  if (info.kind != MethodKind::Constructive)
+    ctx.onStage = [stage](const MethodStageEvent& e) {
+      *stage = e.stage;
+      spdlog::info("{:8.2f} s  {}: {}", e.seconds, e.stage, e.text);
+    };
+  if (info.kind != MethodKind::Constructive)
+    ctx.onIncumbent = [stage](double seconds, double objective) {
+      spdlog::info("{:8.2f} s  {}: new incumbent {:.3f}", seconds, *stage, objective);
+      return true;
+    };
+}
+
+// auto's plan on the log, as the method will see its budget (it loads a learned start's
+// model).
+void logPlan(const Instance& instance, const MethodContext& ctx) {
+  MethodContext left = ctx;
+  left.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - processAgeSeconds());
+  const AutoPlan plan = autoPlan(instance, left);
+  spdlog::info("auto: {}{}{}: {}", plan.method,
+               plan.startMethod.empty()
+                   ? std::string()
+                   : " from " + plan.startMethod +
+                         (plan.policyRollouts > 1 ? fmt::format(" best of {}", plan.policyRollouts)
+                                                  : std::string()),
+               plan.model.empty()
+                   ? std::string()
+                   : " (" + std::filesystem::path(plan.model).filename().string() + ")",
+               plan.reason);
+}
+
+// The schedule file and the summary on stdout (or the file named by --out -); the exit status.
+int writeResult(const SolveOpts& o, const Instance& instance, const MethodContext& ctx,
+                const std::string& method, const MethodInfo& info, const MethodResult& r,
+                const nlohmann::json& settings, double spent) {
+  std::ostream& out = resultStream(o.out);
+  // The stopping rules the run had, recorded beside the stop reason.
+  const nlohmann::json stopping = {{"time_limit", o.ctx.timeLimitSeconds},
+                                   {"grace", budgetGraceSeconds(o.ctx.timeLimitSeconds)},
+                                   {"spent_before_method", spent},
+                                   {"gap", ctx.relativeGap},
+                                   {"node_limit", ctx.milp.solverOptions.nodeLimit},
+                                   {"first_feasible", ctx.firstFeasible}};
+  // What every non-constructive schedule file records beside its method's own fields: the
+  // stage that found the schedule, auto's plan, and the time of each stage.
+  const auto recorded = [&](nlohmann::json extra) {
+    extra["best_stage"] = r.bestStage;
+    if (!r.plan.is_null()) extra["plan"] = r.plan;
+    nlohmann::json stages = {{"start", r.startSeconds}, {"head_start", r.headStartSeconds}};
+    if (r.milp) stages["proof_build"] = r.milp->buildSeconds;
+    if (r.milp) stages["proof"] = r.milp->solve.seconds - r.startSeconds - r.headStartSeconds;
+    stages["total"] = r.seconds;
+    extra["stage_seconds"] = stages;
+    extra["settings"] = settings;
+    return extra;
+  };
+  if (info.kind == MethodKind::Constructive) {
+    nlohmann::json extra = {{"method_seconds", r.seconds}};
+    if (!r.rollouts.is_null()) extra["rollouts"] = r.rollouts;
+    writeSchedule(o.out, instance, *r.schedule, method, extra);
+    const ValidationReport v = validateSchedule(instance, *r.schedule);
+    out << fmt::format(
+        "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f})\nwrote {}\n",
+        method, v.makespan, v.numFeasible, instance.numTasks(),
+        qualityScore(instance, v).normalized, qualityScore(instance, v).raw, o.out);
+    printLateTasks(out, instance, *r.schedule);
+    return 0;
+  }
+  if (info.kind == MethodKind::Search) {
+    if (!r.schedule || !r.feasible) {
+      out << method << ": no feasible schedule: " << r.message << "\n";
+      return r.status == SolveStatus::Interrupted ? 130 : 1;
+    }
+    writeSchedule(o.out, instance, *r.schedule, method,
+                  recorded({{"method_seconds", r.seconds},
+                            {"status", toString(r.status)},
+                            {"stop_reason", toString(r.stopReason)},
+                            {"stopping", stopping},
+                            {"head_start", r.headStart}}));
+    out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
+                       r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
+                       toString(r.stopReason), r.bestStage, o.out);
+    return r.status == SolveStatus::Interrupted ? 130 : 0;
+  }
+  // The exact MILP, alone or after its head start.
+  if (!r.milp) {
+    // A pipeline needs no MILP when its repair proved the instance infeasible, or when its
+    // polished start reached the makespan lower bound (then it is optimal).
+    if (!r.schedule || !r.feasible) {
+      out << method << ": no feasible schedule: " << r.message << "\n";
+      return r.status == SolveStatus::Interrupted ? 130 : 1;
+    }
+    writeSchedule(o.out, instance, *r.schedule, method,
+                  recorded({{"method_seconds", r.seconds},
+                            {"status", toString(r.status)},
+                            {"stop_reason", toString(r.stopReason)},
+                            {"stopping", stopping},
+                            {"head_start", r.headStart}}));
+    if (method == "auto" && r.plan.value("method", "") == "lns")
+      out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
+                         r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
+                         toString(r.stopReason), r.bestStage, o.out);
+    else if (r.stopReason == StopReason::Bound)
+      out << fmt::format(
+          "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
+          "needed), wrote {}\n",
+          method, r.seconds, r.makespan, o.out);
+    else
+      out << fmt::format(
+          "{}: {} after {:.2f} s, stopped before the MILP ({}): makespan "
+          "{:.2f} s, wrote {}\n",
+          method, toString(r.status), r.seconds, toString(r.stopReason), r.makespan, o.out);
+    return r.status == SolveStatus::Interrupted ? 130 : 0;
+  }
+  const MilpScheduleResult& m = *r.milp;
+  if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);
+  if (m.solve.startGiven) spdlog::info("warm start: {}", m.solve.startNote);
+  out << fmt::format(
+      "milp ({}, {} formulation): {} ({}) after {:.2f} s, objective {}, bound {}, gap {}, {} "
+      "nodes\n",
+      r.plan.is_object() ? r.plan.value("solver", ctx.milp.solver) : ctx.milp.solver,
+      toString(ctx.milp.formulation), toString(m.solve.status), toString(r.stopReason), r.seconds,
+      formatNumber(m.solve.objective), formatNumber(m.solve.bound),
+      std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-", m.solve.nodes);
+  const bool interrupted = r.status == SolveStatus::Interrupted;
+  if (!r.schedule) {
+    const std::string why = m.readBackProblem.empty() ? m.solve.message : m.readBackProblem;
+    out << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
+    if (r.status == SolveStatus::Infeasible && ctx.milp.objective != MilpObjective::OnTime)
+      out << "no schedule meets every deadline: --objective on-time schedules as many tasks "
+             "on time as possible and names the late ones\n";
+    // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
+    // error is 3; an interrupted run 130, as shells report SIGINT.
+    if (interrupted) return 130;
+    return r.status == SolveStatus::Error ? 3 : 1;
+  }
+  // An interrupted solve still keeps its best schedule, marked as such.
+  nlohmann::json extra = recorded({{"solve", solveStatsToJson(m, ctx.milp)},
+                                   {"status", toString(r.status)},
+                                   {"stop_reason", toString(r.stopReason)},
+                                   {"stopping", stopping},
+                                   {"method_seconds", r.seconds}});
+  if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
+  // milp with a learned start (the pipelines record it in head_start).
+  if (!r.rollouts.is_null() && r.headStart.is_null()) extra["start_rollouts"] = r.rollouts;
+  if (r.stopReason == StopReason::ProofFailed)
+    out << "the proof failed (" << m.solve.message
+        << "): the head start's schedule is the answer\n";
+  else if (method != "milp" && !m.schedule)
+    out << "the proof found no incumbent of its own: the polished start is the answer\n";
+  writeSchedule(o.out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);
+  out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", r.makespan,
+                     r.feasible ? "feasible" : "INFEASIBLE (validator)", o.out);
+  printLateTasks(out, instance, *r.schedule);
+  return interrupted ? 130 : 0;
+}
+
+}  // namespace
+
 Command addSolve(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "solve",
       "schedule an instance: exact MILP (warm-startable), a heuristic or a learned policy");
-  struct Opts {
-    std::string instance, out, method = kDefaultMethod, warmStart, headStart;
-    MethodContext ctx;  ///< every registered option (methodOptions()) writes here
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<SolveOpts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
   cmd->add_option("--method", o->method, "how to schedule:" + methodHelp())
       ->check(CLI::IsMember(methodNames()))
@@ -142,214 +350,24 @@ Command addSolve(CLI::App& app) {
     MethodContext ctx = o->ctx;
     requireOutputNotInput(o->out, {o->instance, o->warmStart, ctx.model});
     const Instance instance = readPlannedInstance(o->instance);
-    if (!ctx.model.empty() && !isLearnedPolicy(o->method) && !isLearnedPolicy(o->warmStart))
-      throw InputError("--model: only for --method or --warm-start bc|bcrl");
-    if (!o->headStart.empty() && o->method != "milp")
-      throw InputError("--head-start: only for --method milp (repair and lns are methods)");
-    if (!o->headStart.empty() && o->warmStart.empty())
-      throw InputError("--head-start: needs --warm-start (the schedule to polish)");
-    // `--method milp --head-start X` is the pipeline X+milp.
-    const std::string method = o->headStart.empty() ? o->method : o->headStart + "+milp";
-    const MethodInfo info = *findMethod(method);
-    if (info.kind == MethodKind::Constructive && ctx.milp.objective != MilpObjective::Makespan)
-      throw InputError(std::string("--objective ") + toString(ctx.milp.objective) + ": --method " +
-                       method +
-                       " dispatches by deadlines and optimises no objective; the objective is "
-                       "the MILP's (--method milp or auto)");
-    if (ctx.prediction.mode == PredictionMode::Softmax && cmd->count("--prediction-samples") > 0)
-      throw InputError("--prediction-samples: not with --prediction softmax (it samples nothing)");
-    if ((cmd->count("--policy-rollouts") > 0 || cmd->count("--policy-temperature") > 0 ||
-         cmd->count("--heuristic-temperature") > 0) &&
-        !rollsOut(o->method) && !rollsOut(o->warmStart))
-      throw InputError(
-          "--policy-rollouts, --policy-temperature, --heuristic-temperature: only for --method "
-          "or --warm-start bc|bcrl|cedf");
-    for (const char* opt : {"--trust-region-share", "--trust-region-delta", "--trust-region-time"})
-      if (cmd->count(opt) > 0 && ctx.trustRegion.policy.empty())
-        throw InputError(std::string(opt) + ": only with --trust-region");
-    for (const char* opt : {"--local-branching-share", "--local-branching-time"})
-      if (cmd->count(opt) > 0 && ctx.proof.handOff != HandOff::Local)
-        throw InputError(std::string(opt) + ": only with --hand-off local");
-    if (!ctx.trustRegion.policy.empty() && findMethod(method)->kind != MethodKind::Pipeline)
-      throw InputError(
-          "--trust-region: only for the pipelines (repair+milp, lns+milp, or milp "
-          "with --head-start), not --method " +
-          method);
+    const MethodInfo info = methodToRun(cmd, *o, ctx);
+    const std::string& method = info.name;
     if (!o->warmStart.empty()) {
       if (!info.takesStart)
         throw InputError("--warm-start: only " +
                          fmt::format("{}", fmt::join(methodNames(MethodKind::Exact), ", ")) +
                          ", the search methods and the pipelines take a start");
-      const auto startMethod = findMethod(o->warmStart);
-      if (startMethod && startMethod->kind == MethodKind::Constructive) {
-        ctx.startMethod = o->warmStart;
-      } else if (std::filesystem::exists(o->warmStart)) {
-        ctx.start = readSchedule(o->warmStart, instance).schedule;
-        ctx.startName = o->warmStart;
-      } else {
-        throw InputError("--warm-start: \"" + o->warmStart + "\" is neither a method (" +
-                         fmt::format("{}", fmt::join(methodNames(MethodKind::Constructive), ", ")) +
-                         ") nor a schedule file");
-      }
+      setStart(ctx, o->warmStart, instance, "--warm-start");
     }
-    if (info.kind != MethodKind::Constructive && ctx.progressSeconds > 0) {
-      ctx.onProgress = [](const MethodProgress& p) { spdlog::info("{}", progressLine(p)); };
-    }
-    // Stage lines as the stages begin and end; an incumbent line names the stage it came from.
-    auto stage = std::make_shared<std::string>(info.kind == MethodKind::Exact ? "milp" : "start");
-    if (info.kind != MethodKind::Constructive)
-      ctx.onStage = [stage](const MethodStageEvent& e) {
-        *stage = e.stage;
-        spdlog::info("{:8.2f} s  {}: {}", e.seconds, e.stage, e.text);
-      };
-    if (info.kind != MethodKind::Constructive)
-      ctx.onIncumbent = [stage](double seconds, double objective) {
-        spdlog::info("{:8.2f} s  {}: new incumbent {:.3f}", seconds, *stage, objective);
-        return true;
-      };
-    // The plan first (it loads a learned start's model); then what is left of the budget.
-    if (method == "auto") {
-      MethodContext left = ctx;  // the plan as the method will see its budget
-      left.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - processAgeSeconds());
-      const AutoPlan plan = autoPlan(instance, left);
-      spdlog::info(
-          "auto: {}{}{}: {}", plan.method,
-          plan.startMethod.empty()
-              ? std::string()
-              : " from " + plan.startMethod +
-                    (plan.policyRollouts > 1 ? fmt::format(" best of {}", plan.policyRollouts)
-                                             : std::string()),
-          plan.model.empty() ? std::string()
-                             : " (" + std::filesystem::path(plan.model).filename().string() + ")",
-          plan.reason);
-    }
+    watchOnTerminal(ctx, info);
+    if (method == "auto") logPlan(instance, ctx);
     // One budget for the whole command: what the program's start, reading the input and
     // choosing the plan took is already spent (docs/limits.md).
     const nlohmann::json settings = optionsToJson(methodOptions(), ctx);
     const double spent = processAgeSeconds();
     ctx.timeLimitSeconds = std::max(0.05, ctx.timeLimitSeconds - spent);
     const MethodResult r = runMethod(method, instance, ctx);
-    std::ostream& out = resultStream(o->out);
-    // The stopping rules the run had, recorded beside the stop reason.
-    const nlohmann::json stopping = {{"time_limit", o->ctx.timeLimitSeconds},
-                                     {"grace", budgetGraceSeconds(o->ctx.timeLimitSeconds)},
-                                     {"spent_before_method", spent},
-                                     {"gap", ctx.relativeGap},
-                                     {"node_limit", ctx.milp.solverOptions.nodeLimit},
-                                     {"first_feasible", ctx.firstFeasible}};
-    // What every non-constructive schedule file records beside its method's own fields: the
-    // stage that found the schedule, auto's plan, and the time of each stage.
-    const auto recorded = [&](nlohmann::json extra) {
-      extra["best_stage"] = r.bestStage;
-      if (!r.plan.is_null()) extra["plan"] = r.plan;
-      nlohmann::json stages = {{"start", r.startSeconds}, {"head_start", r.headStartSeconds}};
-      if (r.milp) stages["proof_build"] = r.milp->buildSeconds;
-      if (r.milp) stages["proof"] = r.milp->solve.seconds - r.startSeconds - r.headStartSeconds;
-      stages["total"] = r.seconds;
-      extra["stage_seconds"] = stages;
-      extra["settings"] = settings;
-      return extra;
-    };
-    if (info.kind == MethodKind::Constructive) {
-      nlohmann::json extra = {{"method_seconds", r.seconds}};
-      if (!r.rollouts.is_null()) extra["rollouts"] = r.rollouts;
-      writeSchedule(o->out, instance, *r.schedule, method, extra);
-      const ValidationReport v = validateSchedule(instance, *r.schedule);
-      out << fmt::format(
-          "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f})\nwrote {}\n",
-          method, v.makespan, v.numFeasible, instance.numTasks(),
-          qualityScore(instance, v).normalized, qualityScore(instance, v).raw, o->out);
-      printLateTasks(out, instance, *r.schedule);
-      return 0;
-    }
-    if (info.kind == MethodKind::Search) {
-      if (!r.schedule || !r.feasible) {
-        out << method << ": no feasible schedule: " << r.message << "\n";
-        return r.status == SolveStatus::Interrupted ? 130 : 1;
-      }
-      writeSchedule(o->out, instance, *r.schedule, method,
-                    recorded({{"method_seconds", r.seconds},
-                              {"status", toString(r.status)},
-                              {"stop_reason", toString(r.stopReason)},
-                              {"stopping", stopping},
-                              {"head_start", r.headStart}}));
-      out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
-                         r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
-                         toString(r.stopReason), r.bestStage, o->out);
-      return r.status == SolveStatus::Interrupted ? 130 : 0;
-    }
-    // The exact MILP, alone or after its head start.
-    if (!r.milp) {
-      // A pipeline needs no MILP when its repair proved the instance infeasible, or when its
-      // polished start reached the makespan lower bound (then it is optimal).
-      if (!r.schedule || !r.feasible) {
-        out << method << ": no feasible schedule: " << r.message << "\n";
-        return r.status == SolveStatus::Interrupted ? 130 : 1;
-      }
-      writeSchedule(o->out, instance, *r.schedule, method,
-                    recorded({{"method_seconds", r.seconds},
-                              {"status", toString(r.status)},
-                              {"stop_reason", toString(r.stopReason)},
-                              {"stopping", stopping},
-                              {"head_start", r.headStart}}));
-      if (method == "auto" && r.plan.value("method", "") == "lns")
-        out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
-                           r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
-                           toString(r.stopReason), r.bestStage, o->out);
-      else if (r.stopReason == StopReason::Bound)
-        out << fmt::format(
-            "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
-            "needed), wrote {}\n",
-            method, r.seconds, r.makespan, o->out);
-      else
-        out << fmt::format(
-            "{}: {} after {:.2f} s, stopped before the MILP ({}): makespan "
-            "{:.2f} s, wrote {}\n",
-            method, toString(r.status), r.seconds, toString(r.stopReason), r.makespan, o->out);
-      return r.status == SolveStatus::Interrupted ? 130 : 0;
-    }
-    const MilpScheduleResult& m = *r.milp;
-    if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);
-    if (m.solve.startGiven) spdlog::info("warm start: {}", m.solve.startNote);
-    out << fmt::format(
-        "milp ({}, {} formulation): {} ({}) after {:.2f} s, objective {}, bound {}, gap {}, {} "
-        "nodes\n",
-        r.plan.is_object() ? r.plan.value("solver", ctx.milp.solver) : ctx.milp.solver,
-        toString(ctx.milp.formulation), toString(m.solve.status), toString(r.stopReason), r.seconds,
-        formatNumber(m.solve.objective), formatNumber(m.solve.bound),
-        std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-",
-        m.solve.nodes);
-    const bool interrupted = r.status == SolveStatus::Interrupted;
-    if (!r.schedule) {
-      const std::string why = m.readBackProblem.empty() ? m.solve.message : m.readBackProblem;
-      out << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
-      if (r.status == SolveStatus::Infeasible && ctx.milp.objective != MilpObjective::OnTime)
-        out << "no schedule meets every deadline: --objective on-time schedules as many tasks "
-               "on time as possible and names the late ones\n";
-      // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
-      // error is 3; an interrupted run 130, as shells report SIGINT.
-      if (interrupted) return 130;
-      return r.status == SolveStatus::Error ? 3 : 1;
-    }
-    // An interrupted solve still keeps its best schedule, marked as such.
-    nlohmann::json extra = recorded({{"solve", solveStatsToJson(m, ctx.milp)},
-                                     {"status", toString(r.status)},
-                                     {"stop_reason", toString(r.stopReason)},
-                                     {"stopping", stopping},
-                                     {"method_seconds", r.seconds}});
-    if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
-    // milp with a learned start (the pipelines record it in head_start).
-    if (!r.rollouts.is_null() && r.headStart.is_null()) extra["start_rollouts"] = r.rollouts;
-    if (r.stopReason == StopReason::ProofFailed)
-      out << "the proof failed (" << m.solve.message
-          << "): the head start's schedule is the answer\n";
-    else if (method != "milp" && !m.schedule)
-      out << "the proof found no incumbent of its own: the polished start is the answer\n";
-    writeSchedule(o->out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);
-    out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", r.makespan,
-                       r.feasible ? "feasible" : "INFEASIBLE (validator)", o->out);
-    printLateTasks(out, instance, *r.schedule);
-    return interrupted ? 130 : 0;
+    return writeResult(*o, instance, ctx, method, info, r, settings, spent);
   };
 }
 

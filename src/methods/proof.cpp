@@ -19,27 +19,23 @@
 
 namespace headstart::detail {
 
-// The full MILP with whatever start there is, on the method's clock.
-void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
-                MethodResult& r, bool pipeline) {
-  std::vector<MilpSolveOptions::AssignmentRow> localCuts;
-  if (pipeline && ctx.proof.handOff == HandOff::Local && r.usedStart) {
-    localCuts = localBranchingStage(instance, ctx, clock, r);
-    if (atBound(*r.usedStart, makespanLowerBound(instance))) {
-      // Local branching reached the makespan lower bound: optimal, no proof needed.
-      r.schedule = r.usedStart;
-      r.status = SolveStatus::Optimal;
-      r.stopReason = StopReason::Bound;
-      return;
-    }
-  }
-  std::optional<WarmStart> start;
+namespace {
+
+// The start handed to the full MILP: the polished one after a head start, else the raw one.
+std::optional<WarmStart> handedStart(const MethodContext& ctx, const MethodResult& r) {
   const std::optional<Schedule>& handed = r.usedStart ? r.usedStart : r.rawStart;
-  if (handed) start = WarmStart{*handed, ctx.startMode, r.startSource};
-  if (r.usedStart && start) start->source += r.headStart.contains("lns") ? "+lns" : "+repair";
-  const double offset = clock();
-  MilpSolveOptions o = ctx.milp;
-  o.solverOptions.timeLimitSeconds = std::max(0.01, ctx.timeLimitSeconds - offset);
+  if (!handed) return std::nullopt;
+  WarmStart start{*handed, ctx.startMode, r.startSource};
+  if (r.usedStart) start.source += r.headStart.contains("lns") ? "+lns" : "+repair";
+  return start;
+}
+
+// The budget, preprocessing, cutoff and bounds of the proof. Returns the cutoff (kInf: none);
+// a cutoff-only hand-off drops the MIP start.
+double setUpProof(const MethodContext& ctx, const Stopwatch& clock, MethodResult& r, bool pipeline,
+                  const std::vector<MilpSolveOptions::AssignmentRow>& localCuts,
+                  MilpSolveOptions& o, std::optional<WarmStart>& start) {
+  o.solverOptions.timeLimitSeconds = std::max(0.01, ctx.timeLimitSeconds - clock());
   // A solver process still running at the end of the budget is stopped, then killed a tenth
   // of the budget's grace later (its best streamed incumbent kept): the rest of the grace is
   // for reading back, writing the result and the program's exit (measured 0.64 to 0.9 s from
@@ -61,8 +57,7 @@ void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwa
   o.assignmentRows = localCuts;
   double cutoffValue = kInf;
   if (cutoff) {
-    const double ms = makespan(*r.usedStart);
-    cutoffValue = justAbove(ms);
+    cutoffValue = justAbove(makespan(*r.usedStart));
     o.solverOptions.cutoff = cutoffValue;
     if (ctx.proof.handOff == HandOff::Cutoff || !localCuts.empty()) start.reset();
   }
@@ -70,37 +65,43 @@ void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwa
   // makespan (the same margin as the cutoff, so the start itself stays in the model).
   if (pipeline && ctx.proof.bounds && r.usedStart && o.objective == MilpObjective::Makespan &&
       o.formulation == Formulation::Strong) {
-    const double ms = makespan(*r.usedStart);
-    o.makespanBound = justAbove(ms);
+    o.makespanBound = justAbove(makespan(*r.usedStart));
     r.headStart["proof_bound"] = o.makespanBound;
   }
-  // Branching hints: the start's assignment, or a learned policy's prediction.
-  if (pipeline && ctx.proof.branching != ProofBranching::Off) {
-    const double begin = clock();
-    const std::string policy = enumName(ctx.proof.branching);
-    nlohmann::json info = {{"source", policy}};
-    if (ctx.proof.branching != ProofBranching::Start)
-      info["prediction"] = enumName(ctx.prediction.mode);
-    if (ctx.proof.branching == ProofBranching::Start && r.usedStart) {
-      for (int k = 0; k < instance.numTasks(); ++k)
-        o.assignmentHints.push_back({r.usedStart->tasks[k].agent, k, 1, 1});
-    } else if (ctx.proof.branching != ProofBranching::Start) {
-      const AssignmentPrediction pred = predictionOf(stageModel(ctx, policy), instance, ctx);
-      std::vector<int> tasks(pred.numTasks);
-      std::iota(tasks.begin(), tasks.end(), 0);
-      std::stable_sort(tasks.begin(), tasks.end(),
-                       [&pred](int a, int b) { return pred.confidence(a) > pred.confidence(b); });
-      for (std::size_t rank = 0; rank < tasks.size(); ++rank)
-        o.assignmentHints.push_back(
-            {pred.likeliestAgent(tasks[rank]), tasks[rank], static_cast<int>(rank) + 1, 1});
-    }
-    info["seconds"] = clock() - begin;
-    r.headStart["branching"] = info;
-  }
-  // The MILP's incumbents go to the callback on the method's clock; with another objective
-  // than the makespan they are compared among themselves only.
-  if (o.objective != MilpObjective::Makespan) clock.best = kInf;
   if (ctx.relativeGap > 0) o.solverOptions.relativeGap = ctx.relativeGap;
+  return cutoffValue;
+}
+
+// Branching hints: the start's assignment, or a learned policy's prediction (its time counts).
+void addBranchingHints(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
+                       MethodResult& r, MilpSolveOptions& o) {
+  const double begin = clock();
+  const std::string policy = enumName(ctx.proof.branching);
+  nlohmann::json info = {{"source", policy}};
+  if (ctx.proof.branching != ProofBranching::Start)
+    info["prediction"] = enumName(ctx.prediction.mode);
+  if (ctx.proof.branching == ProofBranching::Start && r.usedStart) {
+    for (int k = 0; k < instance.numTasks(); ++k)
+      o.assignmentHints.push_back({r.usedStart->tasks[k].agent, k, 1, 1});
+  } else if (ctx.proof.branching != ProofBranching::Start) {
+    const AssignmentPrediction pred = predictionOf(stageModel(ctx, policy), instance, ctx);
+    std::vector<int> tasks(pred.numTasks);
+    std::iota(tasks.begin(), tasks.end(), 0);
+    std::stable_sort(tasks.begin(), tasks.end(),
+                     [&pred](int a, int b) { return pred.confidence(a) > pred.confidence(b); });
+    for (std::size_t rank = 0; rank < tasks.size(); ++rank)
+      o.assignmentHints.push_back(
+          {pred.likeliestAgent(tasks[rank]), tasks[rank], static_cast<int>(rank) + 1, 1});
+  }
+  info["seconds"] = clock() - begin;
+  r.headStart["branching"] = info;
+}
+
+// The MILP's incumbents to the callback and its progress to the context, on the method's
+// clock; with another objective than the makespan they are compared among themselves only.
+void watchProof(const MethodContext& ctx, const Stopwatch& clock, bool pipeline,
+                MilpSolveOptions& o) {
+  if (o.objective != MilpObjective::Makespan) clock.best = kInf;
   if (clock.watching())
     // On the method's clock as the events arrive (the solver's own starts after the build).
     o.solverOptions.onIncumbent = [&clock](const IncumbentEvent& e) {
@@ -112,17 +113,17 @@ void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwa
       ctx.onProgress({clock(), pipeline ? "proof" : "milp", e.objective, e.bound, e.nodes});
     };
   }
-  const std::string stageName = pipeline ? "proof" : "milp";
-  clock.say(stageName,
-            fmt::format("building the model ({} x {}{})", instance.numAgents(), instance.numTasks(),
-                        start ? ", start " + start->source : std::string()));
+}
+
+// Builds and solves the MILP. After a head start, a model the solver cannot take (too large,
+// out of memory) is a failed proof, not an error: the head start's schedule stands.
+MilpScheduleResult solveProof(const Instance& instance, const MilpSolveOptions& o,
+                              const std::optional<WarmStart>& start, const MethodResult& r) {
   MilpScheduleResult m;
   try {
     m = solveSchedulingMilp(instance, o, start ? &*start : nullptr);
   } catch (const InputError& e) {
     if (!r.usedStart) throw;
-    // A model the solver cannot take (too large) after a head start: the head start's
-    // schedule is the answer, the failed proof its stop reason.
     m = {};
     m.solve.status = SolveStatus::Error;
     m.solve.message = std::string("the proof could not start: ") + e.what();
@@ -131,8 +132,108 @@ void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwa
     m.solve.status = SolveStatus::Error;
     m.solve.message = "the proof ran out of memory building its model";
   }
+  return m;
+}
+
+// The solver's trajectory and times onto the method's clock (the solver's starts once the
+// model is built, `offset` + build seconds).
+void onMethodClock(MilpScheduleResult& m, double offset, MethodResult& r) {
+  const double solveAt = offset + m.buildSeconds;
+  for (const auto& e : m.solve.trajectory)
+    if (r.trajectory.empty() || e.objective < r.trajectory.back().objective - 1e-9)
+      r.trajectory.push_back({solveAt + e.seconds, e.objective, e.bound});
+  // A solver's last incumbent can be missing from its events (CBC finds some in places its
+  // event handler does not see): the trajectory ends with the solution returned.
+  if (std::isfinite(m.solve.objective) &&
+      (r.trajectory.empty() || m.solve.objective < r.trajectory.back().objective - 1e-9))
+    r.trajectory.push_back({std::max(r.trajectory.empty() ? 0.0 : r.trajectory.back().seconds,
+                                     solveAt + std::min(m.solve.secondsToBest, m.solve.seconds)),
+                            m.solve.objective, m.solve.bound});
+  m.solve.seconds += solveAt;
+  m.solve.secondsToBest += solveAt;
+  m.solve.secondsToProof += solveAt;
+  m.solve.secondsToFirst = r.trajectory.empty() ? kInf : r.trajectory.front().seconds;
+}
+
+// Best so far, always: the proof may end without an incumbent of its own (a time limit, a
+// killed or failed solver process, an interrupt) or with a worse one than the head start's (a
+// start the solver did not take): the polished start is then the answer.
+void keepTheBest(const Instance& instance, const MilpScheduleResult& m, bool pipeline,
+                 MethodResult& r) {
+  r.status = m.solve.status;
+  r.schedule = m.schedule;
+  const std::string stageBefore = r.bestStage;
+  if (r.schedule) r.bestStage = pipeline ? "proof" : "milp";
+  const bool proofBetter =
+      r.schedule &&
+      (!r.usedStart || (validateSchedule(instance, *r.schedule).feasible &&
+                        makespan(*r.schedule) <=
+                            makespan(*r.usedStart) + 1e-6 * std::max(1.0, makespan(*r.usedStart))));
+  if (r.usedStart && !proofBetter && r.status != SolveStatus::Infeasible) {
+    r.schedule = r.usedStart;
+    r.bestStage = stageBefore;
+    // Optimal without a schedule of its own: the cutoff proved the polished start optimal.
+    // Optimal with a worse schedule than the start's would be a wrong proof: not claimed.
+    if ((r.status == SolveStatus::Optimal && m.schedule) || r.status == SolveStatus::Error ||
+        r.status == SolveStatus::NoSolution)
+      r.status = SolveStatus::Feasible;
+  }
+}
+
+// Why the proof ended, from its status and the solve's own record.
+StopReason proofStopReason(const MethodResult& r, const Stopwatch& clock, bool proofFailed,
+                           long long nodeLimit) {
+  switch (r.status) {
+    case SolveStatus::Optimal:
+      return StopReason::Optimal;
+    case SolveStatus::Infeasible:
+      return StopReason::Infeasible;
+    case SolveStatus::Interrupted:
+      return StopReason::Interrupted;
+    case SolveStatus::Error:
+      return StopReason::Error;
+    default:
+      break;
+  }
+  // The head start's schedule stands; the proof's failure is why the method ended.
+  if (proofFailed) return StopReason::ProofFailed;
+  const SolveResult& s = r.milp->solve;
+  if (s.stoppedByCallback) return clock.why == StopReason::None ? StopReason::Callback : clock.why;
+  if (s.stoppedByGap) return StopReason::Gap;
+  return s.nodes > 0 && nodeLimit > 0 && s.nodes >= nodeLimit ? StopReason::NodeLimit
+                                                              : StopReason::TimeLimit;
+}
+
+}  // namespace
+
+// The full MILP with whatever start there is, on the method's clock.
+void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
+                MethodResult& r, bool pipeline) {
+  std::vector<MilpSolveOptions::AssignmentRow> localCuts;
+  if (pipeline && ctx.proof.handOff == HandOff::Local && r.usedStart) {
+    localCuts = localBranchingStage(instance, ctx, clock, r);
+    if (atBound(*r.usedStart, makespanLowerBound(instance))) {
+      // Local branching reached the makespan lower bound: optimal, no proof needed.
+      r.schedule = r.usedStart;
+      r.status = SolveStatus::Optimal;
+      r.stopReason = StopReason::Bound;
+      return;
+    }
+  }
+  std::optional<WarmStart> start = handedStart(ctx, r);
+  const double offset = clock();
+  MilpSolveOptions o = ctx.milp;
+  const double cutoffValue = setUpProof(ctx, clock, r, pipeline, localCuts, o, start);
+  if (pipeline && ctx.proof.branching != ProofBranching::Off)
+    addBranchingHints(instance, ctx, clock, r, o);
+  watchProof(ctx, clock, pipeline, o);
+  const std::string stageName = pipeline ? "proof" : "milp";
+  clock.say(stageName,
+            fmt::format("building the model ({} x {}{})", instance.numAgents(), instance.numTasks(),
+                        start ? ", start " + start->source : std::string()));
+  MilpScheduleResult m = solveProof(instance, o, start, r);
   if (r.headStart.contains("branching")) r.headStart["branching"]["hints"] = m.numBranchingHints;
-  if (cutoff) {
+  if (std::isfinite(cutoffValue)) {
     r.headStart["hand_off"] = enumName(ctx.proof.handOff);
     r.headStart["cutoff"] = cutoffValue;
     // Nothing below the cutoff: the polished start is optimal (within the cutoff's margin),
@@ -155,78 +256,12 @@ void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwa
                                            : std::string("none"),
           std::isfinite(m.solve.bound) ? fmt::format("{:.3f}", m.solve.bound) : std::string("none"),
           m.solve.nodes, m.solve.message.empty() ? "" : "; " + m.solve.message));
-  // The solver's clock starts once the model is built.
-  const double solveAt = offset + m.buildSeconds;
-  for (const auto& e : m.solve.trajectory)
-    if (r.trajectory.empty() || e.objective < r.trajectory.back().objective - 1e-9)
-      r.trajectory.push_back({solveAt + e.seconds, e.objective, e.bound});
-  // A solver's last incumbent can be missing from its events (CBC finds some in places its
-  // event handler does not see): the trajectory ends with the solution returned.
-  if (std::isfinite(m.solve.objective) &&
-      (r.trajectory.empty() || m.solve.objective < r.trajectory.back().objective - 1e-9))
-    r.trajectory.push_back({std::max(r.trajectory.empty() ? 0.0 : r.trajectory.back().seconds,
-                                     solveAt + std::min(m.solve.secondsToBest, m.solve.seconds)),
-                            m.solve.objective, m.solve.bound});
-  m.solve.seconds += solveAt;
-  m.solve.secondsToBest += solveAt;
-  m.solve.secondsToProof += solveAt;
-  m.solve.secondsToFirst = r.trajectory.empty() ? kInf : r.trajectory.front().seconds;
-  r.status = m.solve.status;
-  r.schedule = m.schedule;
-  const std::string stageBefore = r.bestStage;
-  if (r.schedule) r.bestStage = pipeline ? "proof" : "milp";
-  // Best so far, always: the proof may end without an incumbent of its own (a time limit,
-  // a killed or failed solver process, an interrupt) or with a worse one than the head
-  // start's (a start the solver did not take): the polished start is then the answer.
-  const bool proofBetter =
-      r.schedule &&
-      (!r.usedStart || (validateSchedule(instance, *r.schedule).feasible &&
-                        makespan(*r.schedule) <=
-                            makespan(*r.usedStart) + 1e-6 * std::max(1.0, makespan(*r.usedStart))));
-  const bool proofFailed = r.status == SolveStatus::Error;
-  if (r.usedStart && !proofBetter && r.status != SolveStatus::Infeasible) {
-    r.schedule = r.usedStart;
-    r.bestStage = stageBefore;
-    // Optimal without a schedule of its own: the cutoff proved the polished start optimal.
-    // Optimal with a worse schedule than the start's would be a wrong proof: not claimed.
-    if ((r.status == SolveStatus::Optimal && m.schedule) || r.status == SolveStatus::Error ||
-        r.status == SolveStatus::NoSolution)
-      r.status = SolveStatus::Feasible;
-  }
+  onMethodClock(m, offset, r);
+  keepTheBest(instance, m, pipeline, r);
+  const bool proofFailed = m.solve.status == SolveStatus::Error;
   r.message = m.solve.message.empty() ? m.readBackProblem : m.solve.message;
   r.milp = std::move(m);
-  switch (r.status) {
-    case SolveStatus::Optimal:
-      r.stopReason = StopReason::Optimal;
-      break;
-    case SolveStatus::Infeasible:
-      r.stopReason = StopReason::Infeasible;
-      break;
-    case SolveStatus::Interrupted:
-      r.stopReason = StopReason::Interrupted;
-      break;
-    case SolveStatus::Error:
-      r.stopReason = StopReason::Error;
-      break;
-    default:
-      if (proofFailed) {
-        // The head start's schedule stands; the proof's failure is why the method ended.
-        r.stopReason = StopReason::ProofFailed;
-        break;
-      }
-      if (r.milp->solve.stoppedByCallback) {
-        r.stopReason = clock.why == StopReason::None ? StopReason::Callback : clock.why;
-        break;
-      }
-      if (r.milp->solve.stoppedByGap) {
-        r.stopReason = StopReason::Gap;
-        break;
-      }
-      r.stopReason = r.milp->solve.nodes > 0 && o.solverOptions.nodeLimit > 0 &&
-                             r.milp->solve.nodes >= o.solverOptions.nodeLimit
-                         ? StopReason::NodeLimit
-                         : StopReason::TimeLimit;
-  }
+  r.stopReason = proofStopReason(r, clock, proofFailed, o.solverOptions.nodeLimit);
 }
 
 }  // namespace headstart::detail

@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <mutex>
 
 #include "headstart/core/error.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/io/schedule_json.hpp"
 #include "headstart/milp/solver.hpp"
 #include "headstart/world/instance.hpp"
 #include "method_run.hpp"
@@ -238,6 +240,22 @@ std::unique_ptr<Policy> constructivePolicy(const std::string& name, const std::s
   if (auto p = makePolicy(name, modelPath)) return p;
   throw InputError(fmt::format("\"{}\" is not a constructive method ({})", name,
                                fmt::join(methodNames(MethodKind::Constructive), ", ")));
+}
+
+void setStart(MethodContext& ctx, const std::string& nameOrFile, const Instance& instance,
+              const std::string& label) {
+  const auto start = findMethod(nameOrFile);
+  if (start && start->kind == MethodKind::Constructive) {
+    ctx.startMethod = nameOrFile;
+  } else if (std::filesystem::exists(nameOrFile)) {
+    ctx.start = readSchedule(nameOrFile, instance).schedule;
+    ctx.startName = nameOrFile;
+  } else {
+    throw InputError(fmt::format("{}: \"{}\" is neither a constructive method ({}) nor a schedule "
+                                 "file",
+                                 label, nameOrFile,
+                                 fmt::join(methodNames(MethodKind::Constructive), ", ")));
+  }
 }
 
 MethodResult runMethod(const std::string& name, const Instance& instance,

@@ -333,16 +333,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   PyResult out;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
-      const std::string s = warmStart.cast<std::string>();
-      if (findMethod(s)) {
-        ctx.startMethod = s;
-      } else if (std::filesystem::exists(s)) {
-        ctx.start = readSchedule(s, inst).schedule;
-        ctx.startName = s;
-      } else {
-        throw InputError("warm_start: \"" + s +
-                         "\" is neither a constructive method nor a schedule file");
-      }
+      setStart(ctx, warmStart.cast<std::string>(), inst, "warm_start");
     } else if (py::hasattr(warmStart, "schedule") || PyCallable_Check(warmStart.ptr())) {
       // A user's policy: an object with schedule(instance), or a callable(instance).
       const py::object call = policyCall(warmStart, "warm_start");

@@ -227,6 +227,12 @@ struct AutoPlan {
 };
 AutoPlan autoPlan(const Instance& instance, const MethodContext& context);
 
+/// The context's start from a name or a file, as the CLI's --warm-start and Python's
+/// warm_start take it: a constructive method's name (ctx.startMethod), else a schedule file
+/// of this instance (ctx.start, ctx.startName). InputError naming `label` otherwise.
+void setStart(MethodContext& ctx, const std::string& nameOrFile, const Instance& instance,
+              const std::string& label);
+
 /// Runs a registered method. Throws InputError for an unknown name, for a start given to a
 /// method that takes none, or for a start method that is not constructive.
 MethodResult runMethod(const std::string& name, const Instance& instance,
