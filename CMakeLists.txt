@@ -76,6 +76,7 @@ add_library(headstart
   src/milp/scheduling_solver.cpp
   src/heuristics/edf.cpp
   src/heuristics/registry.cpp
+  src/heuristics/least_slack.cpp
   src/search/subproblem.cpp
   src/search/repair.cpp
   src/search/trust_region.cpp

@@ -16,8 +16,13 @@ namespace headstart {
 
 namespace {
 
-// The able agent that would finish `task` first if it were appended now (ties: lower index);
-// -1 when no able agent can reach it from where it stands.
+bool earlierDeadline(const Instance& inst, int a, int b) {
+  const double da = inst.task(a).deadlineSeconds, db = inst.task(b).deadlineSeconds;
+  return da != db ? da < db : a < b;
+}
+
+}  // namespace
+
 int fastestFinisher(const TimingEngine& engine, const Instance& instance, int task) {
   int best = -1;
   double bestFinish = kUnreachable;
@@ -28,13 +33,6 @@ int fastestFinisher(const TimingEngine& engine, const Instance& instance, int ta
     }
   return best;
 }
-
-bool earlierDeadline(const Instance& inst, int a, int b) {
-  const double da = inst.task(a).deadlineSeconds, db = inst.task(b).deadlineSeconds;
-  return da != db ? da < db : a < b;
-}
-
-}  // namespace
 
 Schedule EdfPolicy::schedule(const Instance& instance) const {
   std::vector<int> order(instance.numTasks());

@@ -4,6 +4,8 @@
 
 namespace headstart {
 
+std::unique_ptr<Policy> makeLeastSlackPolicy();  // least_slack.cpp
+
 const std::vector<HeuristicInfo>& heuristicRegistry() {
   static const std::vector<HeuristicInfo> registry = {
       {"edf",
@@ -11,6 +13,10 @@ const std::vector<HeuristicInfo>& heuristicRegistry() {
        [] { return std::make_unique<EdfPolicy>(); }},
       {"cedf", "constraint-aware EDF: only tasks whose predecessors are scheduled are eligible",
        [] { return std::make_unique<ConstraintAwareEdfPolicy>(); }},
+      {"lst",
+       "least slack first: the ready task with the least slack (deadline minus its earliest finish "
+       "now), to that agent",
+       makeLeastSlackPolicy},
   };
   return registry;
 }

@@ -13,6 +13,12 @@
 namespace headstart {
 
 class Instance;
+class TimingEngine;
+
+/// The able agent that would finish `task` first if it were appended to the engine's schedule
+/// now (ties: the lower index); -1 when no able agent can reach it from where it stands. The
+/// dispatch step the heuristics share.
+int fastestFinisher(const TimingEngine& engine, const Instance& instance, int task);
 
 class Policy {
  public:
