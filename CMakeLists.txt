@@ -62,6 +62,7 @@ add_library(headstart
   src/core/progress.cpp
   src/core/option_registry.cpp
   src/core/names.cpp
+  src/core/stats.cpp
   src/core/provenance.cpp
   src/core/interrupt.cpp
   src/core/parallel.cpp

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "headstart/core/provenance.hpp"
+#include "headstart/core/stats.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/motion/planner.hpp"
 
@@ -62,11 +63,6 @@ BENCHMARK_CAPTURE(planAllPairs, visibility_20x100, PlannerKind::Visibility, 20, 
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(planAllPairs, roadmap_20x100, PlannerKind::Roadmap, 20, 100)
     ->Unit(benchmark::kMillisecond);
-
-double quantile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
 
 void lengthRatios(int agents, int tasks) {
   std::vector<double> ratios;

@@ -4,11 +4,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "headstart/bench/bench.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/names.hpp"
+#include "headstart/core/stats.hpp"
 #include "headstart/core/stop_reason.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/io/option_json.hpp"
@@ -191,6 +193,23 @@ TEST(Options, EveryRecipeStartsWithItsStartAndEndsAsItsKindSays) {
     // Stages run in the one order of StageKind.
     EXPECT_TRUE(std::is_sorted(m.stages.begin(), m.stages.end())) << m.name;
   }
+}
+
+}  // namespace
+}  // namespace headstart
+
+namespace headstart {
+namespace {
+
+TEST(Stats, OneMedianEverywhereAndNanWhenEmpty) {
+  EXPECT_TRUE(std::isnan(median({})));
+  EXPECT_TRUE(std::isnan(mean({})));
+  EXPECT_DOUBLE_EQ(median({3, 1, 2}), 2);
+  EXPECT_DOUBLE_EQ(median({4, 1, 3, 2}), 2.5);
+  EXPECT_DOUBLE_EQ(quantile({0, 10}, 0.25), 2.5);
+  EXPECT_DOUBLE_EQ(quantile({5, 1, 9}, 1.0), 9);
+  EXPECT_DOUBLE_EQ(stddev({1}), 0);
+  EXPECT_DOUBLE_EQ(stddev({1, 3}), std::sqrt(2.0));
 }
 
 }  // namespace

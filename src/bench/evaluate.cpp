@@ -1,5 +1,7 @@
 #include "headstart/bench/evaluate.hpp"
 
+#include "headstart/core/stats.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -35,13 +37,6 @@ struct MethodRow {
   double score = 0, rawScore = 0, gapAll = 0, gapFeasible = 0;
   std::vector<double> millis;
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 }  // namespace
 
