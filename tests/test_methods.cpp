@@ -867,4 +867,14 @@ TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
   EXPECT_TRUE(r.feasible) << r.headStart.dump();
   EXPECT_NE(r.startSource, "given");
   EXPECT_GE(r.headStart["restarts"].size(), 1u);
+  // Without restarts (--repair-restarts off) the same start ends without a feasible
+  // schedule, and says so, within the budget.
+  c.repair.restarts = false;
+  const MethodResult alone = runMethod("repair", inst, c);
+  checkContract(inst, alone, "repair without restarts");
+  EXPECT_FALSE(alone.headStart.contains("restarts"));
+  EXPECT_FALSE(alone.feasible);
+  EXPECT_EQ(alone.status, SolveStatus::NoSolution);
+  EXPECT_EQ(alone.stopReason, StopReason::NoSolution);
+  EXPECT_EQ(alone.startSource, "given");
 }

@@ -118,7 +118,7 @@ bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopw
   r.message = rep.message;
   if (rep.provenInfeasible) r.status = SolveStatus::Infeasible;
   std::optional<Schedule> repaired = rep.schedule;
-  if (!repaired && !rep.provenInfeasible) {
+  if (!repaired && !rep.provenInfeasible && ctx.repair.restarts) {
     // Never give up with time left: other starts, each repaired, until one is feasible.
     // A pipeline keeps half of what is left for its proof.
     const double until =
@@ -139,7 +139,11 @@ namespace headstart {
 const OptionSet<RepairStageOptions>& repairOptionSet() {
   static const OptionSet<RepairStageOptions> set = [] {
     OptionSet<RepairStageOptions> s("repair");
-    s.shared<double>("repair-time", &RepairStageOptions::seconds);
+    s.shared<double>("repair-time", &RepairStageOptions::seconds)
+        .onOff("repair-restarts", &RepairStageOptions::restarts,
+               "when repair cannot make the start feasible, repair other starts (cEDF's "
+               "randomised rollouts, the learned policy, every task from empty) until one is "
+               "feasible (on), or end without a schedule (off: what the start alone gives)");
     return s;
   }();
   return set;

@@ -69,6 +69,9 @@ const OptionSet<RolloutOptions>& rolloutOptionSet();
 /// Repair: sub-MILPs around the start's violations until it is feasible.
 struct RepairStageOptions {
   double seconds = 30.0;  ///< repair's own cap (within the budget)
+  /// When repair cannot make the start feasible: other starts, each repaired, until one is
+  /// (on), or the method ends without a schedule (off: what the start alone gives).
+  bool restarts = true;
 };
 const OptionSet<RepairStageOptions>& repairOptionSet();
 
