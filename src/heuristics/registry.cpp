@@ -14,8 +14,8 @@ const std::vector<HeuristicInfo>& heuristicRegistry() {
       {"cedf", "constraint-aware EDF: only tasks whose predecessors are scheduled are eligible",
        [] { return std::make_unique<ConstraintAwareEdfPolicy>(); }},
       {"lst",
-       "least slack first: the ready task with the least slack (deadline minus its earliest finish "
-       "now), to that agent",
+       "least slack first: the ready task with the least slack (deadline minus its earliest "
+       "finish now), to that agent (weaker than cedf: docs/benchmarks.md)",
        makeLeastSlackPolicy},
   };
   return registry;
