@@ -401,15 +401,10 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
 
 }  // namespace
 
-PYBIND11_MODULE(_headstart, m) {
-  m.doc() =
-      "headstart: schedules teams of heterogeneous robots and gives MILP solvers a head start";
-  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
-  py::module_::import("atexit").attr("register")(py::cpp_function([] {
-    for (const std::string& name : pythonPolicyNames()) unregisterPolicy(name);
-    pythonPolicyNames().clear();
-  }));
+namespace {
 
+// The Instance class: reading, building from data, its sizes and bounds.
+void bindInstance(py::module_& m) {
   py::class_<Instance, std::shared_ptr<Instance>>(m, "Instance",
                                                   "A validated scheduling instance (immutable).")
       .def_static(
@@ -505,7 +500,10 @@ PYBIND11_MODULE(_headstart, m) {
         return "<headstart.Instance " + i.name() + ": " + std::to_string(i.numAgents()) +
                " agents, " + std::to_string(i.numTasks()) + " tasks>";
       });
+}
 
+// The Schedule class: plain data both ways, numpy views, sequences.
+void bindSchedule(py::module_& m) {
   py::class_<Schedule>(m, "Schedule",
                        "Who does each task and when (indexed by task; agent -1 = unscheduled).")
       .def(py::init([](const InstancePtr& inst, const py::object& data) {
@@ -589,7 +587,10 @@ PYBIND11_MODULE(_headstart, m) {
         return "<headstart.Schedule " + std::to_string(s.tasks.size()) + " tasks, makespan " +
                std::to_string(makespan(s)) + " s>";
       });
+}
 
+// The Result of solve().
+void bindResult(py::module_& m) {
   py::class_<PyResult>(m, "Result", "What a method returned.")
       .def_property_readonly("method", [](const PyResult& p) { return p.r.method; })
       .def_property_readonly(
@@ -659,7 +660,10 @@ PYBIND11_MODULE(_headstart, m) {
                toString(p.r.stopReason) + ")" +
                (p.r.schedule ? ", makespan " + std::to_string(p.r.makespan) + " s" : "") + ">";
       });
+}
 
+// generate, import_instance, the method registry, solve and its options, versions, users' policies.
+void bindMethods(py::module_& m) {
   m.def(
       "generate",
       [](int agents, int tasks, std::uint64_t seed, int obstacles, double releaseSlack,
@@ -764,6 +768,10 @@ PYBIND11_MODULE(_headstart, m) {
   m.def("set_torch_threads", &setTorchThreads, py::arg("threads"),
         "libtorch's intra-op threads for the learned policies (the CLI uses 1). The process "
         "has one libtorch: with PyTorch imported this is torch.set_num_threads too.");
+}
+
+// The build's versions, and users' policies registered as methods.
+void bindPolicies(py::module_& m) {
   m.def(
       "versions",
       [] {
@@ -808,7 +816,10 @@ PYBIND11_MODULE(_headstart, m) {
         return unregisterPolicy(name);
       },
       py::arg("name"), "Removes a registered policy; False when none has that name.");
+}
 
+// Dispatch steps, features and the expert data of the learned policies.
+void bindLearning(py::module_& m) {
   py::class_<PyStep>(m, "DispatchStep",
                      "One dispatch step: the candidate (agent, task) pairs whose task is ready "
                      "and unscheduled, their features, and the schedule so far.")
@@ -911,7 +922,10 @@ PYBIND11_MODULE(_headstart, m) {
       "it, with every step's candidates stacked (features, agents, tasks; step: the step of "
       "each row; offsets: each step's first row) and chosen: the expert's candidate within "
       "each step.");
+}
 
+// bench, evaluate and their records.
+void bindExperiments(py::module_& m) {
   m.def(
       "read_expert",
       [](const std::string& dir) {
@@ -1017,7 +1031,10 @@ PYBIND11_MODULE(_headstart, m) {
       "(best: a folder of NAME.json schedules) and time; policy_rollouts: the learned methods' "
       "best of that many rollouts (sampled at policy_temperature from seed). Returns summary, "
       "instances, markdown.");
+}
 
+// validate, export_milp, render and render_png.
+void bindFiles(py::module_& m) {
   m.def(
       "read_runs",
       [](const std::string& path) {
@@ -1086,4 +1103,24 @@ PYBIND11_MODULE(_headstart, m) {
       },
       py::arg("instance"), py::arg("schedule") = py::none(), py::arg("width") = 800,
       "The picture as PNG bytes (for notebooks: IPython.display.Image(data=...)).");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_headstart, m) {
+  m.doc() =
+      "headstart: schedules teams of heterogeneous robots and gives MILP solvers a head start";
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  py::module_::import("atexit").attr("register")(py::cpp_function([] {
+    for (const std::string& name : pythonPolicyNames()) unregisterPolicy(name);
+    pythonPolicyNames().clear();
+  }));
+  bindInstance(m);
+  bindSchedule(m);
+  bindResult(m);
+  bindMethods(m);
+  bindPolicies(m);
+  bindLearning(m);
+  bindExperiments(m);
+  bindFiles(m);
 }
