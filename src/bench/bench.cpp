@@ -458,6 +458,289 @@ void lockFolder(const std::string& outDir) {
 
 }  // namespace
 
+namespace {
+
+// The runs the folder holds already (runs.jsonl and the workers' shards), by key; a torn last
+// line of a file this process appends to is dropped first, or the next run would be glued to
+// it.
+std::set<std::string> finishedRuns(const BenchOptions& options, const std::string& runsPath,
+                                   const std::function<bool(const std::string&)>& mine) {
+  std::vector<std::string> shards;
+  for (const auto& e : fs::directory_iterator(options.outDir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("runs.rank", 0) == 0 && e.path().extension() == ".jsonl")
+      shards.push_back(e.path().string());
+  }
+  // Drop a torn last line before appending, or the next run would be glued to it.
+  std::set<std::string> done;
+  for (const std::string& path : [&] {
+         std::vector<std::string> all = shards;
+         all.push_back(runsPath);
+         return all;
+       }()) {
+    if (!fs::exists(path)) continue;
+    const std::string text = readFile(path);
+    std::string kept;
+    for (const json& r : readRuns(path)) {
+      done.insert(runKey(r));
+      kept += r.dump() + "\n";
+    }
+    if (kept != text && mine(path)) writeFileAtomic(path, kept);
+  }
+  return done;
+}
+
+// The context of one run: the folder's stage settings, the method's tokens over them, the
+// run's seed and formulation.
+MethodContext runContext(const BenchOptions& options, const BenchMethod& method, Formulation f,
+                         int seed) {
+  MethodContext ctx;
+  ctx.timeLimitSeconds = options.timeLimitSeconds;
+  ctx.seed = static_cast<std::uint64_t>(seed);
+  ctx.milp.solver = method.solver.empty() ? options.solver : method.solver;
+  ctx.milp.formulation = f;
+  ctx.milp.solverOptions.seed = seed;
+  ctx.startMode = method.mode;
+  ctx.repair.seconds = std::min(10.0, options.timeLimitSeconds);
+  ctx.lns = options.lns;
+  ctx.proof = options.proof;
+  ctx.prediction = options.prediction;
+  ctx.trustRegion = options.trustRegion;
+  if (method.localBranching) ctx.proof.handOff = HandOff::Local;
+  if (method.proofBounds) ctx.proof.bounds = true;
+  // +prio: the polished start's assignment; +lprio: the learned policy's
+  // prediction (the folder's trust-region policy, bcrl when none is set).
+  const std::string learned =
+      options.trustRegion.policy.empty() ? std::string("bcrl") : options.trustRegion.policy;
+  if (method.branching == "prio")
+    ctx.proof.branching = ProofBranching::Start;
+  else if (method.branching == "lprio")
+    ctx.proof.branching = *enumFromName<ProofBranching>(learned);
+  if (method.trustRegion) ctx.trustRegion.policy = learned;
+  return ctx;
+}
+
+// The method's result as a solve on the run's clock (the start's own time first), and its
+// incumbents on that clock. Where no MILP ran, repair proved the instance infeasible or the
+// polished start reached the makespan lower bound (optimal: the bound is the proof).
+MilpScheduleResult onRunClock(const MethodResult& mr, double methodSeconds,
+                              std::vector<std::pair<double, double>>& incumbents) {
+  const double offset = methodSeconds;
+  for (const auto& e : mr.trajectory) incumbents.emplace_back(offset + e.seconds, e.objective);
+  MilpScheduleResult r;
+  if (mr.milp) {
+    r = *mr.milp;
+  } else {
+    r.solve.status = mr.status;
+    r.solve.seconds = mr.seconds;
+    r.schedule = mr.schedule;
+    if (mr.schedule && mr.status == SolveStatus::Optimal) {
+      r.solve.objective = r.solve.bound = mr.makespan;
+      r.solve.gap = 0.0;
+      r.solve.secondsToProof = mr.seconds;
+      r.solve.secondsToBest = mr.trajectory.empty() ? mr.seconds : mr.trajectory.back().seconds;
+    }
+  }
+  r.solve.seconds += offset;
+  r.solve.secondsToFirst = incumbents.empty() ? kInf : incumbents.front().first;
+  r.solve.secondsToBest += offset;
+  r.solve.secondsToProof += offset;
+  return r;
+}
+
+// What repair, LNS, the trust region and the guidance did, as a bench record holds it (null
+// for a method without a head start).
+json headStartRecord(const MethodResult& mr, const BenchMethod& method) {
+  const double headSeconds = mr.headStartSeconds;
+  json headStart;
+  if ((!method.stage.empty() || method.name == "auto") && !mr.headStart.is_null() &&
+      mr.headStart.contains("repair")) {
+    const json& rep = mr.headStart.at("repair");
+    headStart = {{"repair_feasible", rep.at("feasible")},
+                 {"repair_seconds", rep.at("seconds")},
+                 {"repair_reassigned", rep.at("reassigned_tasks")},
+                 {"repair_freed", rep.at("freed_tasks")},
+                 {"seconds", headSeconds}};
+    if (mr.headStart.contains("lns")) {
+      headStart["lns_iterations"] = mr.headStart["lns"]["iterations"];
+      headStart["lns_makespan"] = mr.headStart["lns"]["makespan"];
+    }
+    if (mr.headStart.contains("trust_region")) {
+      const json& tr = mr.headStart["trust_region"];
+      headStart["trust_region"] = {{"policy", tr["policy"]},
+                                   {"status", tr["status"]},
+                                   {"improved", tr["improved"]},
+                                   {"start_inside", tr["start_inside"]},
+                                   {"seconds", tr["seconds"]}};
+    }
+    if (mr.headStart.contains("guidance")) {
+      headStart["guidance"] = mr.headStart["guidance"]["policy"];
+      headStart["guidance_seconds"] = mr.headStart["guidance"]["seconds"];
+    }
+  }
+  return headStart;
+}
+
+// The record of one run (docs/formats.md, "bench"): the method's result on the run's clock
+// (the start's own time first), its start and head start, the primal gap at fixed times and
+// the incumbents, beside the reference and the provenance.
+json runRecord(const BenchOptions& options, const Instance& inst, const std::string& stem,
+               const BenchMethod& method, Formulation f, int seed, const MethodContext& ctx,
+               const MethodResult& mr, double methodSeconds, const json& rollouts,
+               const Reference& ref, const RunProvenance& prov) {
+  std::vector<std::pair<double, double>> incumbents;
+  const MilpScheduleResult r = onRunClock(mr, methodSeconds, incumbents);
+  const double headSeconds = mr.headStartSeconds;
+  const json headStart = headStartRecord(mr, method);
+  const std::optional<Schedule>& handed = mr.usedStart ? mr.usedStart : mr.rawStart;
+  json rec = {
+      {"instance", stem},
+      {"fingerprint", inst.fingerprint()},
+      {"agents", inst.numAgents()},
+      {"tasks", inst.numTasks()},
+      {"method", method.label()},
+      {"formulation", toString(f)},
+      {"solver", options.solver},
+      {"engine", !mr.milp                     ? std::string()
+                 : mr.plan.contains("solver") ? mr.plan["solver"].get<std::string>()
+                                              : ctx.milp.solver},
+      {"seed", seed},
+      {"time_limit", options.timeLimitSeconds},
+      {"method_seconds", methodSeconds},
+      {"head_start_seconds", headSeconds},
+      {"status", toString(r.solve.status)},
+      {"seconds", r.solve.seconds},
+      {"seconds_to_first", numberOrNull(r.solve.secondsToFirst)},
+      {"seconds_to_best", numberOrNull(r.solve.secondsToBest)},
+      {"seconds_to_proof", numberOrNull(r.solve.secondsToProof)},
+      {"objective", numberOrNull(r.solve.objective)},
+      {"bound", numberOrNull(r.solve.bound)},
+      {"gap", numberOrNull(r.solve.gap)},
+      {"nodes", r.solve.nodes},
+      {"best_known", ref.objective},
+      {"best_known_proven", ref.proven},
+      {"primal_integral", primalIntegral(incumbents, ref.objective, r.solve.seconds)},
+      {"start_accepted", r.solve.startAccepted ? json(*r.solve.startAccepted) : json(nullptr)},
+      {"commit", prov.commit},
+      {"host", prov.host},
+      {"cpu", prov.cpu}};
+  if (!headStart.is_null()) rec["head_start"] = headStart;
+  if (!mr.plan.is_null()) rec["plan"] = mr.plan.value("method", "");
+  if (!rollouts.is_null()) rec["start_rollouts"] = rollouts;
+  if (handed) {
+    const ValidationReport v = validateSchedule(inst, *handed);
+    rec["start_feasible"] = v.feasible;
+    rec["start_score"] = qualityScore(inst, v).raw;
+    rec["start_makespan"] = v.makespan;
+  }
+  if (r.schedule) rec["final_score"] = qualityScore(inst, validateSchedule(inst, *r.schedule)).raw;
+  // Primal gap to the best known solution at fixed times (for runs that cannot prove).
+  json gaps = json::object();
+  for (double at : {1.0, 5.0, 10.0, 30.0, 60.0, 120.0, 300.0, 600.0}) {
+    if (at > options.timeLimitSeconds + 1e-9) break;
+    double gap = 1.0;
+    for (const auto& [when, obj] : incumbents)
+      if (when <= at)
+        gap = std::min(1.0, std::abs(obj - ref.objective) /
+                                std::max({std::abs(obj), std::abs(ref.objective), 1e-9}));
+    gaps[fmt::format("{:g}", at)] = gap;
+  }
+  rec["primal_gap_at"] = gaps;
+  // The incumbent trajectory (seconds from the run's start, objective), for the
+  // report's primal gap over time.
+  json trajectory = json::array();
+  for (const auto& [when, obj] : incumbents)
+    if (std::isfinite(when) && std::isfinite(obj)) trajectory.push_back(json::array({when, obj}));
+  rec["incumbents"] = trajectory;
+  // A proof the best known solution contradicts: CBC 2.10.8 has been seen to call a
+  // start-fed strong-formulation solve optimal above the true optimum (preprocessing
+  // and cuts together; docs/benchmarks.md). Such a run is kept, marked, and counted
+  // as unproven; a run that beats a proven reference marks the reference instead.
+  const double tol = 1e-6 * std::max(1.0, std::abs(ref.objective));
+  if (r.solve.status == SolveStatus::Optimal && r.solve.objective > ref.objective + tol) {
+    rec["proof_contradicted"] = true;
+    spdlog::warn(
+        "bench: {} {} seed {}: the solver claims optimal at {:.6g}, but {:.6g} is known: "
+        "counted as unproven",
+        stem, method.label(), seed, r.solve.objective, ref.objective);
+  }
+  if (std::isfinite(r.solve.objective) && r.solve.objective < ref.objective - tol && ref.proven)
+    rec["beats_proven_reference"] = true;
+  return rec;
+}
+
+// Rank 0 writes runs.jsonl as one process would (canonical order) from every shard, then
+// drops the shards; runs of other settings are kept at the end.
+void mergeShards(const BenchOptions& options, const std::vector<Instance>& instances,
+                 const std::string& runsPath, int workers, int rank) {
+  if (rank == 0) {
+    std::map<std::string, json> byKey;
+    std::vector<std::string> all = {runsPath};
+    for (int r = 0; r < workers; ++r)
+      all.push_back((fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", r)).string());
+    for (const auto& e : fs::directory_iterator(options.outDir))
+      if (e.path().filename().string().rfind("runs.rank", 0) == 0) all.push_back(e.path().string());
+    for (const auto& path : all)
+      for (json& r : readRuns(path)) byKey.emplace(runKey(r), std::move(r));
+    std::string text;
+    for (const Instance& inst : instances)
+      for (const Formulation f : options.formulations)
+        for (const BenchMethod& method : options.methods)
+          for (int seed = 1; seed <= options.runs; ++seed) {
+            auto it = byKey.find(
+                runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed));
+            if (it == byKey.end()) continue;
+            text += it->second.dump() + "\n";
+            byKey.erase(it);
+          }
+    for (const auto& [key, r] : byKey) text += r.dump() + "\n";  // runs of other settings, kept
+    writeFileAtomic(runsPath, text);
+    for (const auto& path : all)
+      if (path != runsPath) fs::remove(path);
+  }
+}
+
+// One run: the start (the oracle's reference, or a policy's schedule, timed, the policy
+// loaded beforehand), then the registry's milp, its pipeline START+STAGE, or auto; its
+// record, or nothing when it was interrupted.
+std::optional<json> runOne(const BenchOptions& options, const Instance& inst,
+                           const std::string& stem, const BenchMethod& method, Formulation f,
+                           int seed, const Reference& ref,
+                           const std::map<std::string, std::unique_ptr<Policy>>& policies,
+                           const RunProvenance& prov) {
+  MethodContext ctx = runContext(options, method, f, seed);
+  double methodSeconds = 0.0;
+  json rollouts;  // the start's, when it is the best of several rollouts
+  const auto t0 = std::chrono::steady_clock::now();
+  if (method.name == "oracle") {
+    ctx.start = ref.schedule;
+    ctx.startName = "oracle";
+  } else if (method.name == "auto") {
+    // auto makes its own start (its time counts inside the method).
+  } else if (method.name != "baseline") {
+    ctx.rollouts = options.rollouts;
+    if (method.rollouts > 0) ctx.rollouts.count = method.rollouts;
+    ctx.model = options.models.count(method.name) ? options.models.at(method.name) : "";
+    ctx.start = ctx.rollouts.count > 1 && rollsOut(method.name)
+                    ? constructiveSchedule(method.name, inst, ctx, &rollouts)
+                    : policies.at(method.name)->schedule(inst);
+    ctx.startName = method.name;
+    ctx.model.clear();  // the start is made
+    methodSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  // Every method's time counts whole: policy, head start and proof.
+  ctx.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds - methodSeconds);
+  const MethodResult mr = runMethod(method.name == "auto"  ? std::string("auto")
+                                    : method.stage.empty() ? std::string("milp")
+                                                           : method.stage + "+milp",
+                                    inst, ctx);
+  if (mr.status == SolveStatus::Interrupted) return std::nullopt;  // not a result
+  return runRecord(options, inst, stem, method, f, seed, ctx, mr, methodSeconds, rollouts, ref,
+                   prov);
+}
+
+}  // namespace
+
 int runBench(const BenchOptions& options) {
   if (options.instancePaths.empty()) throw InputError("bench: no instances");
   if (options.methods.empty()) throw InputError("--methods: no methods");
@@ -482,28 +765,7 @@ int runBench(const BenchOptions& options) {
       if (path == shardPath(rank * jobs + j)) return true;
     return false;
   };
-  std::vector<std::string> shards;
-  for (const auto& e : fs::directory_iterator(options.outDir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("runs.rank", 0) == 0 && e.path().extension() == ".jsonl")
-      shards.push_back(e.path().string());
-  }
-  // Drop a torn last line before appending, or the next run would be glued to it.
-  std::set<std::string> done;
-  for (const std::string& path : [&] {
-         std::vector<std::string> all = shards;
-         all.push_back(runsPath);
-         return all;
-       }()) {
-    if (!fs::exists(path)) continue;
-    const std::string text = readFile(path);
-    std::string kept;
-    for (const json& r : readRuns(path)) {
-      done.insert(runKey(r));
-      kept += r.dump() + "\n";
-    }
-    if (kept != text && mine(path)) writeFileAtomic(path, kept);
-  }
+  const std::set<std::string> done = finishedRuns(options, runsPath, mine);
   const RunProvenance prov = runProvenance();
   // Policies once (learned ones load a model file); bad model files fail before any solve.
   std::map<std::string, std::unique_ptr<Policy>> policies;
@@ -572,190 +834,10 @@ int runBench(const BenchOptions& options) {
               if (progress) progress->update(finished += workers);
               continue;
             }
-            // The start: the oracle's reference, or a policy's schedule (timed, the policy
-            // loaded beforehand); then the registry's milp, or its pipeline START+STAGE.
-            MethodContext ctx;
-            ctx.timeLimitSeconds = options.timeLimitSeconds;
-            ctx.seed = static_cast<std::uint64_t>(seed);
-            ctx.milp.solver = method.solver.empty() ? options.solver : method.solver;
-            ctx.milp.formulation = f;
-            ctx.milp.solverOptions.seed = seed;
-            ctx.startMode = method.mode;
-            ctx.repair.seconds = std::min(10.0, options.timeLimitSeconds);
-            ctx.lns = options.lns;
-            ctx.proof = options.proof;
-            ctx.prediction = options.prediction;
-            ctx.trustRegion = options.trustRegion;
-            if (method.localBranching) ctx.proof.handOff = HandOff::Local;
-            if (method.proofBounds) ctx.proof.bounds = true;
-            // +prio: the polished start's assignment; +lprio: the learned policy's
-            // prediction (the folder's trust-region policy, bcrl when none is set).
-            const std::string learned = options.trustRegion.policy.empty()
-                                            ? std::string("bcrl")
-                                            : options.trustRegion.policy;
-            if (method.branching == "prio")
-              ctx.proof.branching = ProofBranching::Start;
-            else if (method.branching == "lprio")
-              ctx.proof.branching = *enumFromName<ProofBranching>(learned);
-            if (method.trustRegion) ctx.trustRegion.policy = learned;
-            double methodSeconds = 0.0;
-            json rollouts;  // the start's, when it is the best of several rollouts
-            const auto t0 = std::chrono::steady_clock::now();
-            if (method.name == "oracle") {
-              ctx.start = ref.schedule;
-              ctx.startName = "oracle";
-            } else if (method.name == "auto") {
-              // auto makes its own start (its time counts inside the method).
-            } else if (method.name != "baseline") {
-              ctx.rollouts = options.rollouts;
-              if (method.rollouts > 0) ctx.rollouts.count = method.rollouts;
-              ctx.model = options.models.count(method.name) ? options.models.at(method.name) : "";
-              ctx.start = ctx.rollouts.count > 1 && rollsOut(method.name)
-                              ? constructiveSchedule(method.name, inst, ctx, &rollouts)
-                              : policies.at(method.name)->schedule(inst);
-              ctx.startName = method.name;
-              ctx.model.clear();  // the start is made
-              methodSeconds =
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            }
-            // Every method's time counts whole: policy, head start and proof.
-            ctx.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds - methodSeconds);
-            const MethodResult mr = runMethod(method.name == "auto"  ? std::string("auto")
-                                              : method.stage.empty() ? std::string("milp")
-                                                                     : method.stage + "+milp",
-                                              inst, ctx);
-            if (mr.status == SolveStatus::Interrupted) return;  // not a result
-            const double offset = methodSeconds;
-            std::vector<std::pair<double, double>> incumbents;
-            for (const auto& e : mr.trajectory)
-              incumbents.emplace_back(offset + e.seconds, e.objective);
-            MilpScheduleResult r;
-            if (mr.milp) {
-              r = *mr.milp;
-            } else {
-              // No MILP ran: repair proved the instance infeasible, or the polished start
-              // reached the makespan lower bound (optimal: the bound is the proof).
-              r.solve.status = mr.status;
-              r.solve.seconds = mr.seconds;
-              r.schedule = mr.schedule;
-              if (mr.schedule && mr.status == SolveStatus::Optimal) {
-                r.solve.objective = r.solve.bound = mr.makespan;
-                r.solve.gap = 0.0;
-                r.solve.secondsToProof = mr.seconds;
-                r.solve.secondsToBest =
-                    mr.trajectory.empty() ? mr.seconds : mr.trajectory.back().seconds;
-              }
-            }
-            r.solve.seconds += offset;
-            r.solve.secondsToFirst = incumbents.empty() ? kInf : incumbents.front().first;
-            r.solve.secondsToBest += offset;
-            r.solve.secondsToProof += offset;
-            const double headSeconds = mr.headStartSeconds;
-            json headStart;
-            if ((!method.stage.empty() || method.name == "auto") && !mr.headStart.is_null() &&
-                mr.headStart.contains("repair")) {
-              const json& rep = mr.headStart.at("repair");
-              headStart = {{"repair_feasible", rep.at("feasible")},
-                           {"repair_seconds", rep.at("seconds")},
-                           {"repair_reassigned", rep.at("reassigned_tasks")},
-                           {"repair_freed", rep.at("freed_tasks")},
-                           {"seconds", headSeconds}};
-              if (mr.headStart.contains("lns")) {
-                headStart["lns_iterations"] = mr.headStart["lns"]["iterations"];
-                headStart["lns_makespan"] = mr.headStart["lns"]["makespan"];
-              }
-              if (mr.headStart.contains("trust_region")) {
-                const json& tr = mr.headStart["trust_region"];
-                headStart["trust_region"] = {{"policy", tr["policy"]},
-                                             {"status", tr["status"]},
-                                             {"improved", tr["improved"]},
-                                             {"start_inside", tr["start_inside"]},
-                                             {"seconds", tr["seconds"]}};
-              }
-              if (mr.headStart.contains("guidance")) {
-                headStart["guidance"] = mr.headStart["guidance"]["policy"];
-                headStart["guidance_seconds"] = mr.headStart["guidance"]["seconds"];
-              }
-            }
-            const std::optional<Schedule>& handed = mr.usedStart ? mr.usedStart : mr.rawStart;
-            json rec = {
-                {"instance", stem},
-                {"fingerprint", inst.fingerprint()},
-                {"agents", inst.numAgents()},
-                {"tasks", inst.numTasks()},
-                {"method", method.label()},
-                {"formulation", toString(f)},
-                {"solver", options.solver},
-                {"engine", !mr.milp                     ? std::string()
-                           : mr.plan.contains("solver") ? mr.plan["solver"].get<std::string>()
-                                                        : ctx.milp.solver},
-                {"seed", seed},
-                {"time_limit", options.timeLimitSeconds},
-                {"method_seconds", methodSeconds},
-                {"head_start_seconds", headSeconds},
-                {"status", toString(r.solve.status)},
-                {"seconds", r.solve.seconds},
-                {"seconds_to_first", numberOrNull(r.solve.secondsToFirst)},
-                {"seconds_to_best", numberOrNull(r.solve.secondsToBest)},
-                {"seconds_to_proof", numberOrNull(r.solve.secondsToProof)},
-                {"objective", numberOrNull(r.solve.objective)},
-                {"bound", numberOrNull(r.solve.bound)},
-                {"gap", numberOrNull(r.solve.gap)},
-                {"nodes", r.solve.nodes},
-                {"best_known", ref.objective},
-                {"best_known_proven", ref.proven},
-                {"primal_integral", primalIntegral(incumbents, ref.objective, r.solve.seconds)},
-                {"start_accepted",
-                 r.solve.startAccepted ? json(*r.solve.startAccepted) : json(nullptr)},
-                {"commit", prov.commit},
-                {"host", prov.host},
-                {"cpu", prov.cpu}};
-            if (!headStart.is_null()) rec["head_start"] = headStart;
-            if (!mr.plan.is_null()) rec["plan"] = mr.plan.value("method", "");
-            if (!rollouts.is_null()) rec["start_rollouts"] = rollouts;
-            if (handed) {
-              const ValidationReport v = validateSchedule(inst, *handed);
-              rec["start_feasible"] = v.feasible;
-              rec["start_score"] = qualityScore(inst, v).raw;
-              rec["start_makespan"] = v.makespan;
-            }
-            if (r.schedule)
-              rec["final_score"] = qualityScore(inst, validateSchedule(inst, *r.schedule)).raw;
-            // Primal gap to the best known solution at fixed times (for runs that cannot prove).
-            json gaps = json::object();
-            for (double at : {1.0, 5.0, 10.0, 30.0, 60.0, 120.0, 300.0, 600.0}) {
-              if (at > options.timeLimitSeconds + 1e-9) break;
-              double gap = 1.0;
-              for (const auto& [when, obj] : incumbents)
-                if (when <= at)
-                  gap = std::min(1.0, std::abs(obj - ref.objective) /
-                                          std::max({std::abs(obj), std::abs(ref.objective), 1e-9}));
-              gaps[fmt::format("{:g}", at)] = gap;
-            }
-            rec["primal_gap_at"] = gaps;
-            // The incumbent trajectory (seconds from the run's start, objective), for the
-            // report's primal gap over time.
-            json trajectory = json::array();
-            for (const auto& [when, obj] : incumbents)
-              if (std::isfinite(when) && std::isfinite(obj))
-                trajectory.push_back(json::array({when, obj}));
-            rec["incumbents"] = trajectory;
-            // A proof the best known solution contradicts: CBC 2.10.8 has been seen to call a
-            // start-fed strong-formulation solve optimal above the true optimum (preprocessing
-            // and cuts together; docs/benchmarks.md). Such a run is kept, marked, and counted
-            // as unproven; a run that beats a proven reference marks the reference instead.
-            const double tol = 1e-6 * std::max(1.0, std::abs(ref.objective));
-            if (r.solve.status == SolveStatus::Optimal && r.solve.objective > ref.objective + tol) {
-              rec["proof_contradicted"] = true;
-              spdlog::warn(
-                  "bench: {} {} seed {}: the solver claims optimal at {:.6g}, but {:.6g} is known: "
-                  "counted as unproven",
-                  stem, method.label(), seed, r.solve.objective, ref.objective);
-            }
-            if (std::isfinite(r.solve.objective) && r.solve.objective < ref.objective - tol &&
-                ref.proven)
-              rec["beats_proven_reference"] = true;
-            appendLine(myPath, rec.dump());
+            const std::optional<json> rec =
+                runOne(options, inst, stem, method, f, seed, ref, policies, prov);
+            if (!rec) return;
+            appendLine(myPath, rec->dump());
             ++ranNow;
             if (progress) progress->update(finished += workers);
           }
@@ -784,32 +866,7 @@ int runBench(const BenchOptions& options) {
     // Merge: rank 0 writes runs.jsonl as one process would (canonical order), then drops
     // the shards. Every rank's lines are flushed before the barrier.
     parallelBarrier();
-    if (rank == 0) {
-      std::map<std::string, json> byKey;
-      std::vector<std::string> all = {runsPath};
-      for (int r = 0; r < workers; ++r)
-        all.push_back((fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", r)).string());
-      for (const auto& e : fs::directory_iterator(options.outDir))
-        if (e.path().filename().string().rfind("runs.rank", 0) == 0)
-          all.push_back(e.path().string());
-      for (const auto& path : all)
-        for (json& r : readRuns(path)) byKey.emplace(runKey(r), std::move(r));
-      std::string text;
-      for (const Instance& inst : instances)
-        for (const Formulation f : options.formulations)
-          for (const BenchMethod& method : options.methods)
-            for (int seed = 1; seed <= options.runs; ++seed) {
-              auto it = byKey.find(
-                  runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed));
-              if (it == byKey.end()) continue;
-              text += it->second.dump() + "\n";
-              byKey.erase(it);
-            }
-      for (const auto& [key, r] : byKey) text += r.dump() + "\n";  // runs of other settings, kept
-      writeFileAtomic(runsPath, text);
-      for (const auto& path : all)
-        if (path != runsPath) fs::remove(path);
-    }
+    mergeShards(options, instances, runsPath, workers, rank);
     parallelBarrier();
   }
   if (jobs > 1) {
