@@ -221,7 +221,9 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
     printLateTasks(out, instance, *r.schedule);
     return 0;
   }
-  if (info.kind == MethodKind::Search) {
+  // A search, or a pipeline that needed no MILP: its repair proved the instance infeasible,
+  // or its polished start reached the makespan lower bound (then it is optimal).
+  if (info.kind == MethodKind::Search || !r.milp) {
     if (!r.schedule || !r.feasible) {
       out << method << ": no feasible schedule: " << r.message << "\n";
       return r.status == SolveStatus::Interrupted ? 130 : 1;
@@ -232,26 +234,8 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
                             {"stop_reason", toString(r.stopReason)},
                             {"stopping", stopping},
                             {"head_start", r.headStart}}));
-    out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
-                       r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
-                       toString(r.stopReason), r.bestStage, o.out);
-    return r.status == SolveStatus::Interrupted ? 130 : 0;
-  }
-  // The exact MILP, alone or after its head start.
-  if (!r.milp) {
-    // A pipeline needs no MILP when its repair proved the instance infeasible, or when its
-    // polished start reached the makespan lower bound (then it is optimal).
-    if (!r.schedule || !r.feasible) {
-      out << method << ": no feasible schedule: " << r.message << "\n";
-      return r.status == SolveStatus::Interrupted ? 130 : 1;
-    }
-    writeSchedule(o.out, instance, *r.schedule, method,
-                  recorded({{"method_seconds", r.seconds},
-                            {"status", toString(r.status)},
-                            {"stop_reason", toString(r.stopReason)},
-                            {"stopping", stopping},
-                            {"head_start", r.headStart}}));
-    if (method == "auto" && r.plan.value("method", "") == "lns")
+    if (info.kind == MethodKind::Search ||
+        (method == "auto" && r.plan.value("method", "") == "lns"))
       out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
                          r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
                          toString(r.stopReason), r.bestStage, o.out);
