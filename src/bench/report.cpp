@@ -133,16 +133,11 @@ std::string relativeLink(const fs::path& target, const fs::path& dir) {
 
 }  // namespace
 
-std::string writeBenchReport(const std::string& outDir,
-                             const std::vector<std::string>& instancePaths,
-                             const std::vector<BenchMethod>& methods,
-                             const std::map<std::string, std::string>& models) {
-  if (instancePaths.empty()) throw std::invalid_argument("writeBenchReport: no instances");
-  const fs::path dir(outDir);
-  const std::string exampleInstancePath = instancePaths.front();
-  const auto runs = readRuns((dir / "runs.jsonl").string());
-  json summary = summarizeRuns(runs);
-  // Instances a bench skipped for want of a reference solution (bench.cpp records them).
+namespace {
+
+// Instances a bench skipped for want of a reference solution (bench.cpp records them in
+// OUT/oracle/NAME.none.json), by name.
+json skippedInstances(const fs::path& dir) {
   json skipped = json::array();
   if (fs::is_directory(dir / "oracle"))
     for (const auto& e : fs::directory_iterator(dir / "oracle")) {
@@ -157,15 +152,15 @@ std::string writeBenchReport(const std::string& outDir,
   std::sort(skipped.begin(), skipped.end(), [](const json& a, const json& b) {
     return a.at("instance").get<std::string>() < b.at("instance").get<std::string>();
   });
-  if (!skipped.empty()) summary["skipped"] = skipped;
-  const std::string md = summaryMarkdown(summary);
-  writeFileAtomic((dir / "summary.json").string(), prettyJson(summary));
-  writeFileAtomic((dir / "summary.md").string(), md);
+  return skipped;
+}
 
-  std::set<std::string> formulations;
-  for (const json& r : summary.at("rows")) formulations.insert(r.at("formulation"));
-  const bool several = formulations.size() > 1;
-
+// The charts: time to proof, the starts' quality score, the primal gap over time (SVG and
+// PNG); which of the optional ones were drawn.
+struct Charts {
+  bool score = false, gap = false;
+};
+Charts writeCharts(const json& summary, bool several, const fs::path& dir) {
   const BarChart time = chartOf(summary, "Time to proof per method (censored at the limit)",
                                 "seconds", "median_seconds", "q25_seconds", "q75_seconds");
   const BarChart score =
@@ -196,13 +191,25 @@ std::string writeBenchReport(const std::string& outDir,
     if (!gap.series.empty()) renderLineChart(gap, (dir / (std::string("gap") + ext)).string());
   }
 
-  // One instance: its site, each method's schedule on it as a Gantt chart, and all of them in
-  // the interactive viewer.
+  return {!score.categories.empty(), !gap.series.empty()};
+}
+
+// One instance: its site, each method's schedule on it as a Gantt chart, and all of them in
+// the interactive viewer.
+struct ExampleStarts {
+  std::string instanceName;
+  std::vector<std::pair<std::string, std::string>> gantts;  // (method, picture)
+  bool viewer = false;
+};
+ExampleStarts drawExampleStarts(const fs::path& dir, const std::string& exampleInstancePath,
+                                const std::vector<BenchMethod>& methods,
+                                const std::map<std::string, std::string>& models) {
   const Instance inst = readInstance(exampleInstancePath);
   RenderOptions siteOptions;
   siteOptions.widthPixels = 900;
   renderInstance(inst, (dir / "site.png").string(), siteOptions);
-  std::vector<std::pair<std::string, std::string>> gantts;  // (method, picture)
+  ExampleStarts out;
+  out.instanceName = inst.name();
   std::vector<ViewedSchedule> viewed;
   std::set<std::string> drawn;
   for (const BenchMethod& m : methods) {
@@ -227,54 +234,30 @@ std::string writeBenchReport(const std::string& outDir,
     ro.widthPixels = 900;
     const std::string pic = "gantt-" + m.name + ".png";
     renderInstance(inst, (dir / pic).string(), ro);
-    gantts.emplace_back(m.name, pic);
+    out.gantts.emplace_back(m.name, pic);
     viewed.push_back({m.name, std::move(s)});
   }
-  if (!viewed.empty())
+  out.viewer = !viewed.empty();
+  if (out.viewer)
     writeFileAtomic((dir / "view.html").string(),
                     viewerPage(inst, viewed, inst.name() + ": the starts of the bench's methods"));
+  return out;
+}
 
+// A number in a table cell, or "-".
+std::string numberCell(const json& v, const char* f) {
+  return v.is_number() ? fmt::format(fmt::runtime(f), v.get<double>()) : std::string("-");
+}
+
+// The summary table, a row per formulation and method.
+std::string summaryTable(const json& summary) {
+  const auto num = numberCell;
   std::string html =
-      "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>headstart bench "
-      "report</title>\n<style>body{font-family:sans-serif;max-width:1300px;margin:2em "
-      "auto;color:#222}table{border-collapse:collapse;font-size:13px;margin:.5em 0}td,th{border:"
-      "1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f0f0f0}td.l,th.l{text-"
-      "align:left}td{white-space:nowrap}td.best{font-weight:bold;background:#eef7ee}img{max-width:"
-      "100%}"
-      ".headline{font-size:1.1em;background:#f6f6ff;border-left:4px solid #448;padding:.6em "
-      "1em}.pair{display:grid;grid-template-columns:minmax(0,1fr) minmax(0,1fr);gap:1em;"
-      "align-items:start}.gantts img{display:block;margin-bottom:.6em}nav a{margin-right:1.2em}"
-      "</style></head><body>\n";
-  html += "<h1>headstart bench report</h1>\n";
-  html += headline(summary);
-  if (summary.contains("provenance"))
-    html += fmt::format(
-        "<p>{} instances, {} runs, time limit {} s per run; commit {}, CPU {}, host {}. "
-        "Unproven runs count at the time limit. Each warm-start method hands its own schedule to "
-        "the solver; <em>oracle</em> hands it the best known solution (the most any warm start "
-        "can give); <em>baseline</em> is the cold solver.</p>\n",
-        summary.at("instances").get<int>(), summary.at("runs").get<int>(),
-        summary["provenance"].value("time_limit", 0.0),
-        escape(summary["provenance"].value("commit", "")),
-        escape(summary["provenance"].value("cpu", "")),
-        escape(summary["provenance"].value("host", "")));
-  html +=
-      "<nav>Files: <a href=\"runs.jsonl\">runs.jsonl</a> <a href=\"summary.json\">summary."
-      "json</a> <a href=\"summary.md\">summary.md</a>";
-  if (fs::is_directory(dir / "instances")) html += " <a href=\"instances/\">instances/</a>";
-  if (fs::is_directory(dir / "oracle"))
-    html += " <a href=\"oracle/\">oracle/ (reference schedules)</a>";
-  if (!viewed.empty()) html += " <a href=\"view.html\">interactive viewer</a>";
-  html += "</nav>\n";
-  html +=
       "<h2>Summary</h2>\n<table><tr><th class=\"l\">formulation</th><th class=\"l\">method</th>"
       "<th>runs</th><th>proven</th><th>median time to proof (s)</th><th>IQR (s)</th><th>median "
       "nodes</th><th>time / baseline (median)</th><th>IQR</th><th>time / oracle (median)</th>"
       "<th>primal integral (mean)</th><th>start accepted</th><th>start score (median)</th>"
       "<th>final score (mean)</th></tr>\n";
-  auto num = [](const json& v, const char* f) {
-    return v.is_number() ? fmt::format(fmt::runtime(f), v.get<double>()) : std::string("-");
-  };
   for (const json& r : summary.at("rows"))
     html += fmt::format(
         "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{:.0f}%</td><td>{}</td>"
@@ -293,17 +276,14 @@ std::string writeBenchReport(const std::string& outDir,
         num(r.value("median_start_score", json()), "{:.2f}"),
         num(r.at("mean_final_score"), "{:.2f}"));
   html += "</table>\n";
-  html +=
-      "<h2>Time to proof (the paper's Fig. 3)</h2>\n<p>Bars: median over instance and seed; "
-      "whiskers: the interquartile range (the table's figures).</p>\n<img src=\"time.svg\" "
-      "alt=\"time to proof\">\n";
-  if (!score.categories.empty())
-    html +=
-        "<h2>Quality score of the starts (the paper's Fig. 4)</h2>\n<img src=\"score.svg\" "
-        "alt=\"score\">\n";
+  return html;
+}
 
-  // Primal gap at fixed times and over time.
+// The primal gap at fixed times (a table) and over time (the chart, when drawn).
+std::string primalGapSection(const json& summary, bool gapChart) {
+  const auto num = numberCell;
   const auto& rows = summary.at("rows");
+  std::string html;
   if (!rows.empty() && !rows.front().value("mean_primal_gap_at", json::object()).empty()) {
     const std::vector<std::string> times = primalGapTimes(summary);
     html +=
@@ -321,12 +301,19 @@ std::string writeBenchReport(const std::string& outDir,
     }
     html += "</table>\n";
   }
-  if (!gap.series.empty())
+  if (gapChart)
     html +=
         "<p>Median primal gap over time per method (band: interquartile range over the runs "
         "that kept their incumbents).</p>\n<img src=\"gap.svg\" alt=\"primal gap over time\">\n";
 
-  // Per instance: each method's median time to proof; the fastest in bold.
+  return html;
+}
+
+// Per instance: each method's median time to proof, the fastest in bold; the skipped ones.
+std::string perInstanceTable(const json& summary, bool several,
+                             const std::vector<std::string>& instancePaths, const fs::path& dir) {
+  const auto num = numberCell;
+  const auto& rows = summary.at("rows");
   std::vector<std::string> methodNames;
   for (const json& r : rows)
     if (std::find(methodNames.begin(), methodNames.end(), r.at("method").get<std::string>()) ==
@@ -334,7 +321,7 @@ std::string writeBenchReport(const std::string& outDir,
       methodNames.push_back(r.at("method"));
   std::map<std::string, std::string> instanceFiles;
   for (const auto& p : instancePaths) instanceFiles[fs::path(p).stem().string()] = p;
-  html +=
+  std::string html =
       "<h2>Per instance</h2>\n<p>Median time to proof over the seeds (s; unproven at the "
       "limit); the fastest in bold.</p>\n<table><tr><th class=\"l\">instance</th>";
   if (several) html += "<th class=\"l\">formulation</th>";
@@ -374,28 +361,104 @@ std::string writeBenchReport(const std::string& outDir,
     html += "</p>\n";
   }
 
-  html += fmt::format(
+  return html;
+}
+
+// The example instance's site beside the Gantt charts of the starts.
+std::string exampleSection(const ExampleStarts& example) {
+  std::string html = fmt::format(
       "<h2>One instance: {} (the paper's Fig. 1)</h2>\n<p>The site with its obstacles, agents "
       "(footprint to scale), tasks with their windows and order constraints; beside it each "
       "method's start as a Gantt chart. {}</p>\n<div class=\"pair\"><div><img src=\"site.png\" "
       "alt=\"site\"></div><div class=\"gantts\">\n",
-      escape(inst.name()),
-      viewed.empty() ? ""
-                     : "The <a href=\"view.html\">interactive viewer</a> shows them on the map, "
-                       "with a time slider.");
-  for (const auto& [method, pic] : gantts)
+      escape(example.instanceName),
+      !example.viewer ? ""
+                      : "The <a href=\"view.html\">interactive viewer</a> shows them on the map, "
+                        "with a time slider.");
+  for (const auto& [method, pic] : example.gantts)
     html += fmt::format("<img src=\"{}\" alt=\"Gantt chart of {}\">\n", pic, escape(method));
   html += "</div></div>\n";
-  // Marks the page once every picture has loaded (or names those that did not), so that a
-  // browser test can check the report is whole.
+  return html;
+}
+
+// Marks the page once every picture has loaded (or names those that did not), so that a
+// browser test can check the report is whole.
+const char* const kReadyScript =
+    "<script>\n(function () {\n  function check() {\n    var imgs = document.images, broken = "
+    "[];\n    for (var i = 0; i < imgs.length; ++i)\n      if (!imgs[i].complete || "
+    "!imgs[i].naturalWidth) broken.push(imgs[i].getAttribute('src'));\n    "
+    "document.body.setAttribute('data-images', imgs.length);\n    "
+    "document.body.setAttribute('data-broken-images', broken.join(' '));\n    "
+    "document.body.setAttribute('data-ready', 'yes');\n  }\n  if (document.readyState === "
+    "'complete') check(); else window.addEventListener('load', check);\n})();\n</script>\n";
+
+}  // namespace
+
+std::string writeBenchReport(const std::string& outDir,
+                             const std::vector<std::string>& instancePaths,
+                             const std::vector<BenchMethod>& methods,
+                             const std::map<std::string, std::string>& models) {
+  if (instancePaths.empty()) throw std::invalid_argument("writeBenchReport: no instances");
+  const fs::path dir(outDir);
+  const auto runs = readRuns((dir / "runs.jsonl").string());
+  json summary = summarizeRuns(runs);
+  if (const json skipped = skippedInstances(dir); !skipped.empty()) summary["skipped"] = skipped;
+  const std::string md = summaryMarkdown(summary);
+  writeFileAtomic((dir / "summary.json").string(), prettyJson(summary));
+  writeFileAtomic((dir / "summary.md").string(), md);
+
+  std::set<std::string> formulations;
+  for (const json& r : summary.at("rows")) formulations.insert(r.at("formulation"));
+  const bool several = formulations.size() > 1;
+  const Charts charts = writeCharts(summary, several, dir);
+  const ExampleStarts example = drawExampleStarts(dir, instancePaths.front(), methods, models);
+
+  std::string html =
+      "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>headstart bench "
+      "report</title>\n<style>body{font-family:sans-serif;max-width:1300px;margin:2em "
+      "auto;color:#222}table{border-collapse:collapse;font-size:13px;margin:.5em 0}td,th{border:"
+      "1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f0f0f0}td.l,th.l{text-"
+      "align:left}td{white-space:nowrap}td.best{font-weight:bold;background:#eef7ee}img{max-width:"
+      "100%}"
+      ".headline{font-size:1.1em;background:#f6f6ff;border-left:4px solid #448;padding:.6em "
+      "1em}.pair{display:grid;grid-template-columns:minmax(0,1fr) minmax(0,1fr);gap:1em;"
+      "align-items:start}.gantts img{display:block;margin-bottom:.6em}nav a{margin-right:1.2em}"
+      "</style></head><body>\n";
+  html += "<h1>headstart bench report</h1>\n";
+  html += headline(summary);
+  if (summary.contains("provenance"))
+    html += fmt::format(
+        "<p>{} instances, {} runs, time limit {} s per run; commit {}, CPU {}, host {}. "
+        "Unproven runs count at the time limit. Each warm-start method hands its own schedule to "
+        "the solver; <em>oracle</em> hands it the best known solution (the most any warm start "
+        "can give); <em>baseline</em> is the cold solver.</p>\n",
+        summary.at("instances").get<int>(), summary.at("runs").get<int>(),
+        summary["provenance"].value("time_limit", 0.0),
+        escape(summary["provenance"].value("commit", "")),
+        escape(summary["provenance"].value("cpu", "")),
+        escape(summary["provenance"].value("host", "")));
   html +=
-      "<script>\n(function () {\n  function check() {\n    var imgs = document.images, broken = "
-      "[];\n    for (var i = 0; i < imgs.length; ++i)\n      if (!imgs[i].complete || "
-      "!imgs[i].naturalWidth) broken.push(imgs[i].getAttribute('src'));\n    "
-      "document.body.setAttribute('data-images', imgs.length);\n    "
-      "document.body.setAttribute('data-broken-images', broken.join(' '));\n    "
-      "document.body.setAttribute('data-ready', 'yes');\n  }\n  if (document.readyState === "
-      "'complete') check(); else window.addEventListener('load', check);\n})();\n</script>\n";
+      "<nav>Files: <a href=\"runs.jsonl\">runs.jsonl</a> <a href=\"summary.json\">summary."
+      "json</a> <a href=\"summary.md\">summary.md</a>";
+  if (fs::is_directory(dir / "instances")) html += " <a href=\"instances/\">instances/</a>";
+  if (fs::is_directory(dir / "oracle"))
+    html += " <a href=\"oracle/\">oracle/ (reference schedules)</a>";
+  if (example.viewer) html += " <a href=\"view.html\">interactive viewer</a>";
+  html += "</nav>\n";
+  html += summaryTable(summary);
+  html +=
+      "<h2>Time to proof (the paper's Fig. 3)</h2>\n<p>Bars: median over instance and seed; "
+      "whiskers: the interquartile range (the table's figures).</p>\n<img src=\"time.svg\" "
+      "alt=\"time to proof\">\n";
+  if (charts.score)
+    html +=
+        "<h2>Quality score of the starts (the paper's Fig. 4)</h2>\n<img src=\"score.svg\" "
+        "alt=\"score\">\n";
+
+  html += primalGapSection(summary, charts.gap);
+  html += perInstanceTable(summary, several, instancePaths, dir);
+  html += exampleSection(example);
+  html += kReadyScript;
   html += "</body></html>\n";
   const std::string report = (dir / "report.html").string();
   writeFileAtomic(report, html);
