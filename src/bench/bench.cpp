@@ -891,133 +891,129 @@ double censoredTime(const json& r) {
 
 }  // namespace
 
-json summarizeRuns(const std::vector<json>& runs) {
-  // Index the censored times by (instance, formulation, seed, method) for the ratios.
-  std::map<std::string, double> times;
-  std::vector<std::string> order;
-  std::map<std::string, std::vector<const json*>> groups;
-  for (const json& r : runs) {
-    const std::string group =
-        r.at("formulation").get<std::string>() + "|" + r.at("method").get<std::string>();
-    if (!groups.count(group)) order.push_back(group);
-    groups[group].push_back(&r);
-    times[fmt::format("{}|{}|{}|{}|{}", r.at("fingerprint").get<std::string>(),
-                      r.at("formulation").get<std::string>(), r.at("solver").get<std::string>(),
-                      r.at("seed").get<int>(), r.at("method").get<std::string>())] =
-        censoredTime(r);
-  }
-  json rows = json::array();
-  for (const auto& group : order) {
-    const auto& list = groups[group];
-    std::vector<double> t, nodes, toBaseline, toOracle, startScores, finalScores, pis, first;
-    int proven = 0, accepted = 0, startsKnown = 0, contradicted = 0;
-    for (const json* r : list) {
-      t.push_back(censoredTime(*r));
-      nodes.push_back(r->at("nodes").get<double>());
-      pis.push_back(r->at("primal_integral").get<double>());
-      if (r->at("seconds_to_first").is_number())
-        first.push_back(r->at("seconds_to_first").get<double>());
-      proven += r->at("status") == "optimal" && !r->value("proof_contradicted", false);
-      contradicted += r->value("proof_contradicted", false);
-      if (r->at("start_accepted").is_boolean()) {
-        ++startsKnown;
-        accepted += r->at("start_accepted").get<bool>();
-      }
-      if (r->contains("start_score")) startScores.push_back(r->at("start_score").get<double>());
-      if (r->contains("final_score")) finalScores.push_back(r->at("final_score").get<double>());
-      const std::string base =
-          fmt::format("{}|{}|{}|{}|", r->at("fingerprint").get<std::string>(),
-                      r->at("formulation").get<std::string>(), r->at("solver").get<std::string>(),
-                      r->at("seed").get<int>());
-      if (auto b = times.find(base + "baseline"); b != times.end() && b->second > 0)
-        toBaseline.push_back(censoredTime(*r) / b->second);
-      if (auto o = times.find(base + "oracle"); o != times.end() && o->second > 0)
-        toOracle.push_back(censoredTime(*r) / o->second);
-    }
-    const json* any = list.front();
-    // Primal gap over time (median and quartiles over the runs that kept their incumbents),
-    // on a grid of times from the earliest incumbent to the time limit, spaced by factors.
-    json curve = nullptr;
-    {
-      std::vector<const json*> kept;
-      for (const json* r : list)
-        if (r->contains("incumbents") && r->contains("best_known")) kept.push_back(r);
-      const double limit = any->at("time_limit").get<double>();
-      if (!kept.empty() && limit > 0) {
-        std::vector<double> grid;
-        for (double at = std::min(0.01, limit); at < limit * (1 - 1e-9); at *= 1.25)
-          grid.push_back(at);
-        grid.push_back(limit);
-        json med = json::array(), lo = json::array(), hi = json::array();
-        for (const double at : grid) {
-          std::vector<double> g;
-          for (const json* r : kept) {
-            const double best = r->at("best_known").get<double>();
-            double gap = 1.0;
-            for (const json& e : r->at("incumbents"))
-              if (e[0].get<double>() <= at) {
-                const double obj = e[1].get<double>();
-                gap = std::min(
-                    1.0, std::abs(obj - best) / std::max({std::abs(obj), std::abs(best), 1e-9}));
-              }
-            g.push_back(gap);
-          }
-          med.push_back(median(g));
-          lo.push_back(quantile(g, 0.25));
-          hi.push_back(quantile(g, 0.75));
+namespace {
+
+// The primal gap over time of a group of runs: median and quartiles over the runs that kept
+// their incumbents, on a grid of times from 0.01 s to the time limit, spaced by factors of
+// 1.25; null without such runs.
+json primalGapCurve(const std::vector<const json*>& list) {
+  const json* any = list.front();
+  json curve = nullptr;
+  {
+    std::vector<const json*> kept;
+    for (const json* r : list)
+      if (r->contains("incumbents") && r->contains("best_known")) kept.push_back(r);
+    const double limit = any->at("time_limit").get<double>();
+    if (!kept.empty() && limit > 0) {
+      std::vector<double> grid;
+      for (double at = std::min(0.01, limit); at < limit * (1 - 1e-9); at *= 1.25)
+        grid.push_back(at);
+      grid.push_back(limit);
+      json med = json::array(), lo = json::array(), hi = json::array();
+      for (const double at : grid) {
+        std::vector<double> g;
+        for (const json* r : kept) {
+          const double best = r->at("best_known").get<double>();
+          double gap = 1.0;
+          for (const json& e : r->at("incumbents"))
+            if (e[0].get<double>() <= at) {
+              const double obj = e[1].get<double>();
+              gap = std::min(
+                  1.0, std::abs(obj - best) / std::max({std::abs(obj), std::abs(best), 1e-9}));
+            }
+          g.push_back(gap);
         }
-        curve = {
-            {"seconds", grid}, {"median", med}, {"q25", lo}, {"q75", hi}, {"runs", kept.size()}};
+        med.push_back(median(g));
+        lo.push_back(quantile(g, 0.25));
+        hi.push_back(quantile(g, 0.75));
       }
+      curve = {{"seconds", grid}, {"median", med}, {"q25", lo}, {"q75", hi}, {"runs", kept.size()}};
     }
-    // Mean primal gap at each fixed time that every run of the group recorded.
-    json gapAt = json::object();
-    const json checkpoints = any->value("primal_gap_at", json::object());  // keep it alive
-    for (const auto& [at, v] : checkpoints.items()) {
-      (void)v;
-      std::vector<double> g;
-      for (const json* r : list)
-        if (r->contains("primal_gap_at") && r->at("primal_gap_at").contains(at))
-          g.push_back(r->at("primal_gap_at").at(at).get<double>());
-      if (g.size() == list.size()) gapAt[at] = mean(g);
-    }
-    rows.push_back(
-        {{"formulation", any->at("formulation")},
-         {"mean_primal_gap_at", gapAt},
-         {"method", any->at("method")},
-         {"runs", list.size()},
-         {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
-         {"contradicted_proofs", contradicted},
-         {"median_seconds", median(t)},
-         {"q25_seconds", quantile(t, 0.25)},
-         {"q75_seconds", quantile(t, 0.75)},
-         {"mean_seconds", mean(t)},
-         {"std_seconds", stddev(t)},
-         {"median_nodes", median(nodes)},
-         {"median_seconds_to_first", first.empty() ? json(nullptr) : json(median(first))},
-         {"mean_primal_integral", mean(pis)},
-         {"ratio_to_baseline_median",
-          toBaseline.empty() ? json(nullptr) : json(median(toBaseline))},
-         {"ratio_to_baseline_q25",
-          toBaseline.empty() ? json(nullptr) : json(quantile(toBaseline, 0.25))},
-         {"ratio_to_baseline_q75",
-          toBaseline.empty() ? json(nullptr) : json(quantile(toBaseline, 0.75))},
-         {"ratio_to_oracle_median", toOracle.empty() ? json(nullptr) : json(median(toOracle))},
-         {"start_accepted_share",
-          startsKnown ? json(static_cast<double>(accepted) / startsKnown) : json(nullptr)},
-         {"mean_start_score", startScores.empty() ? json(nullptr) : json(mean(startScores))},
-         {"std_start_score", startScores.empty() ? json(nullptr) : json(stddev(startScores))},
-         {"median_start_score", startScores.empty() ? json(nullptr) : json(median(startScores))},
-         {"q25_start_score",
-          startScores.empty() ? json(nullptr) : json(quantile(startScores, 0.25))},
-         {"q75_start_score",
-          startScores.empty() ? json(nullptr) : json(quantile(startScores, 0.75))},
-         {"primal_gap_curve", curve},
-         {"mean_final_score", finalScores.empty() ? json(nullptr) : json(mean(finalScores))}});
   }
-  std::set<std::string> instances;
-  for (const json& r : runs) instances.insert(r.at("fingerprint").get<std::string>());
-  // Per instance and formulation: each method's median time to proof over the seeds.
+  return curve;
+}
+
+// The mean primal gap at each fixed time that every run of the group recorded.
+json meanGapAt(const std::vector<const json*>& list) {
+  const json* any = list.front();
+  json gapAt = json::object();
+  const json checkpoints = any->value("primal_gap_at", json::object());  // keep it alive
+  for (const auto& [at, v] : checkpoints.items()) {
+    (void)v;
+    std::vector<double> g;
+    for (const json* r : list)
+      if (r->contains("primal_gap_at") && r->at("primal_gap_at").contains(at))
+        g.push_back(r->at("primal_gap_at").at(at).get<double>());
+    if (g.size() == list.size()) gapAt[at] = mean(g);
+  }
+  return gapAt;
+}
+
+// The summary row of one group of runs (a formulation and a method); `times` holds every
+// run's censored time by instance, formulation, solver, seed and method, for the ratios.
+json summaryRow(const std::vector<const json*>& list, const std::map<std::string, double>& times) {
+  std::vector<double> t, nodes, toBaseline, toOracle, startScores, finalScores, pis, first;
+  int proven = 0, accepted = 0, startsKnown = 0, contradicted = 0;
+  for (const json* r : list) {
+    t.push_back(censoredTime(*r));
+    nodes.push_back(r->at("nodes").get<double>());
+    pis.push_back(r->at("primal_integral").get<double>());
+    if (r->at("seconds_to_first").is_number())
+      first.push_back(r->at("seconds_to_first").get<double>());
+    proven += r->at("status") == "optimal" && !r->value("proof_contradicted", false);
+    contradicted += r->value("proof_contradicted", false);
+    if (r->at("start_accepted").is_boolean()) {
+      ++startsKnown;
+      accepted += r->at("start_accepted").get<bool>();
+    }
+    if (r->contains("start_score")) startScores.push_back(r->at("start_score").get<double>());
+    if (r->contains("final_score")) finalScores.push_back(r->at("final_score").get<double>());
+    const std::string base =
+        fmt::format("{}|{}|{}|{}|", r->at("fingerprint").get<std::string>(),
+                    r->at("formulation").get<std::string>(), r->at("solver").get<std::string>(),
+                    r->at("seed").get<int>());
+    if (auto b = times.find(base + "baseline"); b != times.end() && b->second > 0)
+      toBaseline.push_back(censoredTime(*r) / b->second);
+    if (auto o = times.find(base + "oracle"); o != times.end() && o->second > 0)
+      toOracle.push_back(censoredTime(*r) / o->second);
+  }
+  const json* any = list.front();
+  const json curve = primalGapCurve(list);
+  const json gapAt = meanGapAt(list);
+  return json(
+      {{"formulation", any->at("formulation")},
+       {"mean_primal_gap_at", gapAt},
+       {"method", any->at("method")},
+       {"runs", list.size()},
+       {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
+       {"contradicted_proofs", contradicted},
+       {"median_seconds", median(t)},
+       {"q25_seconds", quantile(t, 0.25)},
+       {"q75_seconds", quantile(t, 0.75)},
+       {"mean_seconds", mean(t)},
+       {"std_seconds", stddev(t)},
+       {"median_nodes", median(nodes)},
+       {"median_seconds_to_first", first.empty() ? json(nullptr) : json(median(first))},
+       {"mean_primal_integral", mean(pis)},
+       {"ratio_to_baseline_median", toBaseline.empty() ? json(nullptr) : json(median(toBaseline))},
+       {"ratio_to_baseline_q25",
+        toBaseline.empty() ? json(nullptr) : json(quantile(toBaseline, 0.25))},
+       {"ratio_to_baseline_q75",
+        toBaseline.empty() ? json(nullptr) : json(quantile(toBaseline, 0.75))},
+       {"ratio_to_oracle_median", toOracle.empty() ? json(nullptr) : json(median(toOracle))},
+       {"start_accepted_share",
+        startsKnown ? json(static_cast<double>(accepted) / startsKnown) : json(nullptr)},
+       {"mean_start_score", startScores.empty() ? json(nullptr) : json(mean(startScores))},
+       {"std_start_score", startScores.empty() ? json(nullptr) : json(stddev(startScores))},
+       {"median_start_score", startScores.empty() ? json(nullptr) : json(median(startScores))},
+       {"q25_start_score", startScores.empty() ? json(nullptr) : json(quantile(startScores, 0.25))},
+       {"q75_start_score", startScores.empty() ? json(nullptr) : json(quantile(startScores, 0.75))},
+       {"primal_gap_curve", curve},
+       {"mean_final_score", finalScores.empty() ? json(nullptr) : json(mean(finalScores))}});
+}
+
+// Per instance and formulation: each method's median time to proof over the seeds.
+json perInstanceRows(const std::vector<json>& runs) {
   std::map<std::string, std::map<std::string, std::vector<double>>> perInstance;
   std::map<std::string, json> instanceInfo;
   std::vector<std::string> instanceOrder;
@@ -1040,6 +1036,33 @@ json summarizeRuns(const std::vector<json>& runs) {
     row["median_seconds"] = secs;
     instanceRows.push_back(row);
   }
+  return instanceRows;
+}
+
+}  // namespace
+
+json summarizeRuns(const std::vector<json>& runs) {
+  // Index the censored times by (instance, formulation, seed, method) for the ratios.
+  std::map<std::string, double> times;
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const json*>> groups;
+  for (const json& r : runs) {
+    const std::string group =
+        r.at("formulation").get<std::string>() + "|" + r.at("method").get<std::string>();
+    if (!groups.count(group)) order.push_back(group);
+    groups[group].push_back(&r);
+    times[fmt::format("{}|{}|{}|{}|{}", r.at("fingerprint").get<std::string>(),
+                      r.at("formulation").get<std::string>(), r.at("solver").get<std::string>(),
+                      r.at("seed").get<int>(), r.at("method").get<std::string>())] =
+        censoredTime(r);
+  }
+  json rows = json::array();
+  for (const auto& group : order) {
+    rows.push_back(summaryRow(groups[group], times));
+  }
+  std::set<std::string> instances;
+  for (const json& r : runs) instances.insert(r.at("fingerprint").get<std::string>());
+  const json instanceRows = perInstanceRows(runs);
   json out = {{"rows", rows},
               {"instances", instances.size()},
               {"runs", runs.size()},

@@ -7,7 +7,10 @@
 namespace headstart {
 
 double median(std::vector<double> v) {
-  return quantile(std::move(v), 0.5);
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 double quantile(std::vector<double> v, double q) {
