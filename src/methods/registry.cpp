@@ -251,10 +251,10 @@ void setStart(MethodContext& ctx, const std::string& nameOrFile, const Instance&
     ctx.start = readSchedule(nameOrFile, instance).schedule;
     ctx.startName = nameOrFile;
   } else {
-    throw InputError(fmt::format("{}: \"{}\" is neither a constructive method ({}) nor a schedule "
-                                 "file",
-                                 label, nameOrFile,
-                                 fmt::join(methodNames(MethodKind::Constructive), ", ")));
+    throw InputError(
+        fmt::format("{}: \"{}\" is neither a constructive method ({}) nor a schedule "
+                    "file",
+                    label, nameOrFile, fmt::join(methodNames(MethodKind::Constructive), ", ")));
   }
 }
 
