@@ -541,4 +541,4 @@ def test_solve_options_describe_every_keyword_as_the_cli_does():
     small = hs.generate(agents=2, tasks=3, seed=1)
     r = hs.solve(small, method="cedf", **{n: o["default"] for n, o in opts.items()
                                            if n not in ("model",)})
-    assert r.feasible is not None
+    assert r.schedule == hs.solve(small, method="cedf").schedule

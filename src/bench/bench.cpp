@@ -411,11 +411,8 @@ namespace {
 // its summary would mix runs made with another time limit or other generated instances.
 void requireSameSettings(const BenchOptions& options) {
   json settings = options.settings.is_object() ? options.settings : json::object();
-  settings["time_limit"] = options.timeLimitSeconds;
-  settings["oracle_time_limit"] = options.oracleTimeLimitSeconds;
-  const json stages = optionsToJson(benchOptionSet(), options);
-  for (const auto& [key, value] : stages.items())
-    if (key != "time_limit" && key != "oracle_time_limit") settings[key] = value;
+  const json recorded = optionsToJson(benchOptionSet(), options);  // time limits included
+  for (const auto& [key, value] : recorded.items()) settings[key] = value;
   const std::string path = (fs::path(options.outDir) / "settings.json").string();
   if (fs::exists(path)) {
     const json old = parseJson(readFile(path), path);

@@ -325,7 +325,8 @@ Command addSolve(CLI::App& app) {
   cmd->add_option_function<int>(
          "--seed", [o](int seed) { o->ctx.milp.solverOptions.seed = seed; },
          "the same as --solver-seed")
-      ->check(CLI::Range(0, 1 << 30));
+      ->check(CLI::Range(static_cast<int>(registeredSpec("solver-seed").min),
+                         static_cast<int>(registeredSpec("solver-seed").max)));
   cmd->add_flag("!--nondeterministic", o->ctx.milp.solverOptions.deterministic,
                 "with threads > 1, let CBC run non-deterministically (faster, not repeatable)");
   cmd->add_option("--out", o->out, "schedule file to write")->required();

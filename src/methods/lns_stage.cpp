@@ -31,9 +31,6 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
           : boundTarget(bound);
   if (!ctx.lns.guidance.empty()) {
     const double before = clock();
-    if (!isLearnedPolicy(ctx.lns.guidance))
-      throw InputError(
-          fmt::format("lns guidance: \"{}\" is not a learned policy (bc, bcrl)", ctx.lns.guidance));
     const std::string model = stageModel(ctx, ctx.lns.guidance);
     const AssignmentPrediction pred = predictionOf(model, instance, ctx);
     lo.learned = predictedNeighbourhood(pred.probability, pred.numAgents, pred.numTasks);

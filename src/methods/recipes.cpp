@@ -117,9 +117,6 @@ MethodResult runExact(const Instance& instance, const MethodContext& ctx) {
 MethodResult runPipeline(const MethodInfo& info, const Instance& instance,
                          const MethodContext& ctx) {
   const bool lns = runs(info, StageKind::Lns);
-  if (!ctx.trustRegion.policy.empty() && !isLearnedPolicy(ctx.trustRegion.policy))
-    throw InputError(fmt::format("trust region: \"{}\" is not a learned policy (bc, bcrl)",
-                                 ctx.trustRegion.policy));
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
   if (provenInfeasibleFirst(instance, clock, r)) return r;

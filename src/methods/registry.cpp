@@ -287,7 +287,6 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
         "method {}: objective on-time is the full MILP's (--method milp): repair and LNS "
         "search for schedules that meet every deadline",
         name));
-  requirePolicyRollouts(context, "method " + name);
   MethodResult r = detail::runRecipe(*info, instance, context);
   r.method = name;
   return r;

@@ -70,15 +70,9 @@ bool rollsOut(const std::string& method) {
 }
 
 void requirePolicyRollouts(const MethodContext& ctx, const std::string& where) {
-  if (ctx.rollouts.count < 1 || ctx.rollouts.count > 10000)
-    throw InputError(fmt::format("{}: policy rollouts {} (1 to 10000)", where, ctx.rollouts.count));
-  if (!(ctx.rollouts.policyTemperature > 0.0) || !std::isfinite(ctx.rollouts.policyTemperature))
-    throw InputError(fmt::format("{}: policy temperature {} is not a positive number", where,
-                                 ctx.rollouts.policyTemperature));
-  if (!(ctx.rollouts.heuristicTemperature > 0.0) ||
-      !std::isfinite(ctx.rollouts.heuristicTemperature))
-    throw InputError(fmt::format("{}: heuristic temperature {} is not a positive number", where,
-                                 ctx.rollouts.heuristicTemperature));
+  // The registry's ranges, as everywhere else.
+  for (const BoundOption<RolloutOptions>& o : rolloutOptionSet().options())
+    checkOptionValue(o.spec, o.get(ctx.rollouts), where + ": " + o.spec.field);
 }
 
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,

@@ -86,7 +86,11 @@ struct BenchOptions {
   /// branching), the learned predictions, and predict-and-search (+pas: with the folder's
   /// trust-region policy, bcrl when none is set).
   RolloutOptions rollouts;
-  LnsStageOptions lns = {0.5, 8, 0, ""};
+  LnsStageOptions lns = [] {
+    LnsStageOptions o;
+    o.headStartSeconds = 0.5;  // bench's own default (solve's is 1 s)
+    return o;
+  }();
   ProofOptions proof;
   PredictionOptions prediction;
   TrustRegionOptions trustRegion;
