@@ -66,6 +66,10 @@ struct BenchPreset {
 std::optional<BenchPreset> benchPreset(const std::string& name);
 
 struct BenchOptions {
+  // bench's own LNS head start, 0.5 s (solve's is 1 s). Set in the body: a default member
+  // initialiser computed by a lambda makes GCC 12 warn, falsely, that the trust region's
+  // policy string may be destroyed uninitialised (-Wmaybe-uninitialized) in every copy.
+  BenchOptions() { lns.headStartSeconds = 0.5; }
   std::vector<std::string> instancePaths;
   std::vector<BenchMethod> methods;
   std::vector<Formulation> formulations = {Formulation::Strong};
@@ -86,11 +90,7 @@ struct BenchOptions {
   /// branching), the learned predictions, and predict-and-search (+pas: with the folder's
   /// trust-region policy, bcrl when none is set).
   RolloutOptions rollouts;
-  LnsStageOptions lns = [] {
-    LnsStageOptions o;
-    o.headStartSeconds = 0.5;  // bench's own default (solve's is 1 s)
-    return o;
-  }();
+  LnsStageOptions lns;
   ProofOptions proof;
   PredictionOptions prediction;
   TrustRegionOptions trustRegion;
