@@ -57,6 +57,7 @@ add_library(headstart
   src/io/instance_json.cpp
   src/io/schedule_json.cpp
   src/io/option_json.cpp
+  src/methods/report_json.cpp
   src/render/render.cpp
   src/render/viewer.cpp
   src/core/progress.cpp

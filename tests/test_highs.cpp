@@ -308,7 +308,8 @@ TEST(Highs, BranchingPrioritiesAreRefusedWithTheReason) {
   ctx.milp.solver = "highs";
   EXPECT_EQ(autoPlan(small, ctx).solver, "highs");
   const MethodResult r = runMethod("auto", small, ctx);
-  EXPECT_EQ(r.plan.value("solver", ""), "highs");
+  ASSERT_TRUE(r.plan);
+  EXPECT_EQ(r.plan->solver, "highs");
   ASSERT_TRUE(r.schedule);
   EXPECT_TRUE(validateSchedule(small, *r.schedule).feasible);
 }

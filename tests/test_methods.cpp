@@ -19,6 +19,7 @@
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/methods/report_json.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
 #include "headstart/schedule/timing.hpp"
@@ -137,8 +138,8 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
         EXPECT_LE(r.makespan, r.trajectory.front().objective + 1e-9) << what;
       }
       if (m.kind == MethodKind::Pipeline) {
-        EXPECT_TRUE(r.headStart.contains("repair")) << what;
-        EXPECT_EQ(r.headStart.contains("lns"), m.name == "lns+milp" || m.name == "auto") << what;
+        EXPECT_TRUE(r.headStart.repair) << what;
+        EXPECT_EQ(r.headStart.lns.has_value(), m.name == "lns+milp" || m.name == "auto") << what;
         EXPECT_LE(r.headStartSeconds, r.seconds) << what;
       }
     }
@@ -165,17 +166,19 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
         if (r.stopReason == StopReason::Bound && !r.milp)
           continue;  // the head start reached the bound
         if (way.handOff == "local") {
-          ASSERT_TRUE(r.headStart.contains("local_branching")) << what;
-          EXPECT_GE(r.headStart["local_branching"]["rounds"].size(), 1u) << what;
+          ASSERT_TRUE(r.headStart.localBranching) << what;
+          EXPECT_GE(r.headStart.localBranching->rounds.size(), 1u) << what;
         } else if (way.handOff != "start") {
-          EXPECT_EQ(r.headStart.value("hand_off", ""), way.handOff) << what;
+          ASSERT_TRUE(r.headStart.handOff) << what;
+          EXPECT_EQ(enumName(*r.headStart.handOff), way.handOff) << what;
         }
         ASSERT_TRUE(r.milp) << what;
         if (way.bounds == "on") {
-          EXPECT_TRUE(r.headStart.contains("proof_bound")) << what;
+          EXPECT_TRUE(r.headStart.proofBound) << what;
         }
         if (way.branching == "start") {
-          EXPECT_EQ(r.headStart["branching"]["hints"], inst.numTasks()) << what;
+          ASSERT_TRUE(r.headStart.branching && r.headStart.branching->hints) << what;
+          EXPECT_EQ(*r.headStart.branching->hints, inst.numTasks()) << what;
         }
       }
     ASSERT_FALSE(proven.empty());
@@ -219,30 +222,31 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
   c.seed = 4;
   // As the method: the library's best of rollouts, recorded; the heuristics are unaffected.
   const MethodResult r = runMethod("bcrl", inst, c);
-  ASSERT_FALSE(r.rollouts.is_null());
-  EXPECT_EQ(r.rollouts.at("rollouts").get<int>(), 8);
-  EXPECT_EQ(r.rollouts.at("seed").get<int>(), 4);
+  ASSERT_TRUE(r.rollouts);
+  EXPECT_EQ(r.rollouts->rollouts, 8);
+  EXPECT_EQ(r.rollouts->seed, 4u);
   const BestRollout best = sharedModel(findShippedModel("bcrl"))->bestRollout(inst, 8, 4, 0.5);
   ASSERT_TRUE(r.schedule);
   EXPECT_TRUE(*r.schedule == best.schedule);
-  EXPECT_EQ(r.rollouts.at("chosen").get<int>(), best.chosen);
+  EXPECT_EQ(r.rollouts->chosen, best.chosen);
   EXPECT_EQ(r.feasible, best.violation == 0.0);
   // Never worse than the greedy schedule by the same ranking.
   const MethodResult greedy = runMethod("bcrl", inst, context());
-  EXPECT_TRUE(greedy.rollouts.is_null());
+  EXPECT_FALSE(greedy.rollouts);
   const ValidationReport vb = validateSchedule(inst, *r.schedule),
                          vg = validateSchedule(inst, *greedy.schedule);
   EXPECT_LE(std::pair(violationShare(inst, vb), vb.makespan),
             std::pair(violationShare(inst, vg), vg.makespan));
   const MethodResult h = runMethod("edf", inst, c);
-  EXPECT_TRUE(h.rollouts.is_null());
+  EXPECT_FALSE(h.rollouts);
   EXPECT_TRUE(*h.schedule == *runMethod("edf", inst, context()).schedule);
   // cEDF, the non-learned counterpart: the best of its greedy schedule and randomised ones.
   c.rollouts.heuristicTemperature = 0.8;
   const MethodResult ce = runMethod("cedf", inst, c);
-  ASSERT_FALSE(ce.rollouts.is_null());
-  EXPECT_FALSE(ce.rollouts.contains("model"));
-  EXPECT_DOUBLE_EQ(ce.rollouts.at("temperature").get<double>(), 0.8);
+  ASSERT_TRUE(ce.rollouts);
+  EXPECT_TRUE(ce.rollouts->model.empty());
+  EXPECT_FALSE(toJson(*ce.rollouts).contains("model"));
+  EXPECT_DOUBLE_EQ(ce.rollouts->temperature, 0.8);
   const ConstraintAwareEdfPolicy cedf;
   std::vector<Schedule> all = {cedf.schedule(inst)};
   for (std::uint64_t s = 0; s < 7; ++s) all.push_back(cedf.sample(inst, 4 + s, 0.8));
@@ -253,7 +257,9 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
   const MethodResult s = runMethod("repair", inst, c);
   ASSERT_TRUE(s.rawStart);
   EXPECT_TRUE(*s.rawStart == best.schedule);
-  EXPECT_EQ(s.headStart.at("start_rollouts").at("chosen").get<int>(), best.chosen);
+  ASSERT_TRUE(s.headStart.startRollouts);
+  EXPECT_EQ(s.headStart.startRollouts->chosen, best.chosen);
+  EXPECT_EQ(toJson(s.headStart).at("start_rollouts").at("chosen").get<int>(), best.chosen);
   checkContract(inst, s, "repair from the best of bcrl's rollouts");
   for (const auto& [rollouts, temperature] :
        {std::pair{0, 0.5}, std::pair{10001, 0.5}, std::pair{4, 0.0}, std::pair{4, -1.0}}) {
@@ -377,9 +383,11 @@ TEST(Methods, PredictAndSearchBeforeTheProofKeepsItExact) {
       checkContract(inst, r, name);
       ASSERT_EQ(r.status, SolveStatus::Optimal) << name << " seed " << seed;
       EXPECT_NEAR(r.makespan, cold.makespan, 1e-6 * std::max(1.0, cold.makespan)) << name;
-      if (r.stopReason == StopReason::Bound && !r.headStart.contains("trust_region")) continue;
-      ASSERT_TRUE(r.headStart.contains("trust_region")) << name << " " << r.stopReason;
-      const auto& tr = r.headStart["trust_region"];
+      if (r.stopReason == StopReason::Bound && !r.headStart.trustRegion) continue;
+      ASSERT_TRUE(r.headStart.trustRegion) << name << " " << r.stopReason;
+      // Through the schedule file's JSON, as a user reads it.
+      nlohmann::json headStart = toJson(r.headStart);
+      const nlohmann::json& tr = headStart["trust_region"];
       EXPECT_EQ(tr["policy"], "bcrl");
       EXPECT_EQ(tr["tasks"], 6);
       EXPECT_EQ(tr["delta"], 1);
@@ -387,18 +395,19 @@ TEST(Methods, PredictAndSearchBeforeTheProofKeepsItExact) {
       // bound), with no more columns than the unbounded model of the same start has.
       ASSERT_TRUE(tr["makespan_bound"].is_number()) << name;
       if (tr["improved"].get<bool>()) {  // the proof is bounded by the better schedule
-        EXPECT_LT(r.headStart["proof_bound"].get<double>(), tr["makespan_bound"].get<double>());
+        EXPECT_LT(headStart["proof_bound"].get<double>(), tr["makespan_bound"].get<double>());
         EXPECT_LE(tr["objective"].get<double>(), tr["makespan_bound"].get<double>());
       } else {
         EXPECT_DOUBLE_EQ(tr["makespan_bound"].get<double>(),
-                         r.headStart["proof_bound"].get<double>());
+                         headStart["proof_bound"].get<double>());
       }
       c.proof.bounds = false;
       const MethodResult off = runMethod(name, inst, c);
       ASSERT_EQ(off.status, SolveStatus::Optimal) << name;
-      ASSERT_TRUE(off.headStart.contains("trust_region")) << name;
-      EXPECT_TRUE(off.headStart["trust_region"]["makespan_bound"].is_null());
-      EXPECT_LE(tr["columns"].get<int>(), off.headStart["trust_region"]["columns"].get<int>());
+      ASSERT_TRUE(off.headStart.trustRegion) << name;
+      EXPECT_FALSE(std::isfinite(off.headStart.trustRegion->makespanBound));
+      EXPECT_TRUE(toJson(off.headStart)["trust_region"]["makespan_bound"].is_null());
+      EXPECT_LE(tr["columns"].get<int>(), off.headStart.trustRegion->columns);
     }
   }
   MethodContext bad = context();
@@ -753,25 +762,26 @@ TEST(Methods, LnsGuidedByALearnedPolicysPrediction) {
   const MethodResult r = runMethod("lns", inst, c);
   checkContract(inst, r, "lns guided by bcrl");
   EXPECT_TRUE(r.feasible);
-  if (r.headStart.contains("lns")) {
-    ASSERT_TRUE(r.headStart.contains("guidance")) << r.headStart.dump();
-    EXPECT_EQ(r.headStart["guidance"]["samples"], 4);
-    EXPECT_EQ(r.headStart["guidance"]["prediction"], "rollouts");
-    EXPECT_EQ(r.headStart["lns"]["neighbourhoods"].back()["name"], "learned");
+  if (r.headStart.lns) {
+    ASSERT_TRUE(r.headStart.guidance) << toJson(r.headStart).dump();
+    EXPECT_EQ(r.headStart.guidance->samples, 4);
+    EXPECT_EQ(r.headStart.guidance->prediction, PredictionMode::Rollouts);
+    EXPECT_EQ(toJson(r.headStart)["guidance"]["prediction"], "rollouts");
+    EXPECT_EQ(r.headStart.lns->neighbourhoods.back().name, "learned");
   }
   // From the greedy rollout's softmax: recorded, and the guidance's confidence is the mean
   // of the library's prediction.
   c.prediction.mode = PredictionMode::Softmax;
   const MethodResult soft = runMethod("lns", inst, c);
   checkContract(inst, soft, "lns guided by bcrl's softmax");
-  if (soft.headStart.contains("lns")) {
-    ASSERT_TRUE(soft.headStart.contains("guidance")) << soft.headStart.dump();
-    EXPECT_EQ(soft.headStart["guidance"]["prediction"], "softmax");
-    EXPECT_EQ(soft.headStart["guidance"]["samples"], 0);
+  if (soft.headStart.lns) {
+    ASSERT_TRUE(soft.headStart.guidance) << toJson(soft.headStart).dump();
+    EXPECT_EQ(toJson(soft.headStart)["guidance"]["prediction"], "softmax");
+    EXPECT_EQ(soft.headStart.guidance->samples, 0);
     const AssignmentPrediction p = sharedModel(findShippedModel("bcrl"))->predictSoftmax(inst);
     double mean = 0.0;
     for (int k = 0; k < inst.numTasks(); ++k) mean += p.confidence(k) / inst.numTasks();
-    EXPECT_NEAR(soft.headStart["guidance"]["mean_confidence"].get<double>(), mean, 1e-12);
+    EXPECT_NEAR(soft.headStart.guidance->meanConfidence, mean, 1e-12);
   }
   EXPECT_THAT(
       [&] {
@@ -838,7 +848,10 @@ TEST(Methods, AutoChoosesItsPlanByTheSizeOfTheFullMilp) {
   const MethodResult r = runMethod("auto", small, c);
   checkContract(small, r, "auto 10 x 20");
   EXPECT_EQ(r.method, "auto");
-  EXPECT_EQ(r.plan.value("method", ""), "lns+milp");
+  ASSERT_TRUE(r.plan);
+  EXPECT_EQ(r.plan->method, "lns+milp");
+  EXPECT_EQ(r.plan->start, "cedf");
+  EXPECT_EQ(toJson(*r.plan).at("policy_rollouts").get<int>(), 1024);
   EXPECT_EQ(r.status, SolveStatus::Optimal) << r.message;
   EXPECT_FALSE(r.bestStage.empty());
 }
@@ -863,16 +876,16 @@ TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
   c.timeLimitSeconds = 20;
   const MethodResult r = runMethod("repair", inst, c);
   checkContract(inst, r, "repair with restarts");
-  ASSERT_TRUE(r.headStart.contains("restarts")) << r.message;
-  EXPECT_TRUE(r.feasible) << r.headStart.dump();
+  ASSERT_TRUE(r.headStart.restarts) << r.message;
+  EXPECT_TRUE(r.feasible) << toJson(r.headStart).dump();
   EXPECT_NE(r.startSource, "given");
-  EXPECT_GE(r.headStart["restarts"].size(), 1u);
+  EXPECT_GE(r.headStart.restarts->size(), 1u);
   // Without restarts (--repair-restarts off) the same start ends without a feasible
   // schedule, and says so, within the budget.
   c.repair.restarts = false;
   const MethodResult alone = runMethod("repair", inst, c);
   checkContract(inst, alone, "repair without restarts");
-  EXPECT_FALSE(alone.headStart.contains("restarts"));
+  EXPECT_FALSE(alone.headStart.restarts);
   EXPECT_FALSE(alone.feasible);
   EXPECT_EQ(alone.status, SolveStatus::NoSolution);
   EXPECT_EQ(alone.stopReason, StopReason::NoSolution);

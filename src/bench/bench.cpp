@@ -36,6 +36,7 @@
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/methods/report_json.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
@@ -548,31 +549,27 @@ MilpScheduleResult onRunClock(const MethodResult& mr, double methodSeconds,
 // What repair, LNS, the trust region and the guidance did, as a bench record holds it (null
 // for a method without a head start).
 json headStartRecord(const MethodResult& mr, const BenchMethod& method) {
-  const double headSeconds = mr.headStartSeconds;
+  const HeadStartReport& h = mr.headStart;
   json headStart;
-  if ((!method.stage.empty() || method.name == "auto") && !mr.headStart.is_null() &&
-      mr.headStart.contains("repair")) {
-    const json& rep = mr.headStart.at("repair");
-    headStart = {{"repair_feasible", rep.at("feasible")},
-                 {"repair_seconds", rep.at("seconds")},
-                 {"repair_reassigned", rep.at("reassigned_tasks")},
-                 {"repair_freed", rep.at("freed_tasks")},
-                 {"seconds", headSeconds}};
-    if (mr.headStart.contains("lns")) {
-      headStart["lns_iterations"] = mr.headStart["lns"]["iterations"];
-      headStart["lns_makespan"] = mr.headStart["lns"]["makespan"];
+  if ((!method.stage.empty() || method.name == "auto") && h.repair) {
+    headStart = {{"repair_feasible", h.repair->feasible},
+                 {"repair_seconds", h.repair->seconds},
+                 {"repair_reassigned", h.repair->reassignedTasks},
+                 {"repair_freed", h.repair->freedTasks},
+                 {"seconds", mr.headStartSeconds}};
+    if (h.lns) {
+      headStart["lns_iterations"] = h.lns->iterations;
+      headStart["lns_makespan"] = h.lns->makespan;
     }
-    if (mr.headStart.contains("trust_region")) {
-      const json& tr = mr.headStart["trust_region"];
-      headStart["trust_region"] = {{"policy", tr["policy"]},
-                                   {"status", tr["status"]},
-                                   {"improved", tr["improved"]},
-                                   {"start_inside", tr["start_inside"]},
-                                   {"seconds", tr["seconds"]}};
-    }
-    if (mr.headStart.contains("guidance")) {
-      headStart["guidance"] = mr.headStart["guidance"]["policy"];
-      headStart["guidance_seconds"] = mr.headStart["guidance"]["seconds"];
+    if (h.trustRegion)
+      headStart["trust_region"] = {{"policy", h.trustRegion->policy},
+                                   {"status", toString(h.trustRegion->status)},
+                                   {"improved", h.trustRegion->improved},
+                                   {"start_inside", h.trustRegion->startInside},
+                                   {"seconds", h.trustRegion->seconds}};
+    if (h.guidance) {
+      headStart["guidance"] = h.guidance->policy;
+      headStart["guidance_seconds"] = h.guidance->seconds;
     }
   }
   return headStart;
@@ -583,8 +580,9 @@ json headStartRecord(const MethodResult& mr, const BenchMethod& method) {
 // the incumbents, beside the reference and the provenance.
 json runRecord(const BenchOptions& options, const Instance& inst, const std::string& stem,
                const BenchMethod& method, Formulation f, int seed, const MethodContext& ctx,
-               const MethodResult& mr, double methodSeconds, const json& rollouts,
-               const Reference& ref, const RunProvenance& prov) {
+               const MethodResult& mr, double methodSeconds,
+               const std::optional<RolloutReport>& rollouts, const Reference& ref,
+               const RunProvenance& prov) {
   std::vector<std::pair<double, double>> incumbents;
   const MilpScheduleResult r = onRunClock(mr, methodSeconds, incumbents);
   const double headSeconds = mr.headStartSeconds;
@@ -598,9 +596,9 @@ json runRecord(const BenchOptions& options, const Instance& inst, const std::str
       {"method", method.label()},
       {"formulation", toString(f)},
       {"solver", options.solver},
-      {"engine", !mr.milp                     ? std::string()
-                 : mr.plan.contains("solver") ? mr.plan["solver"].get<std::string>()
-                                              : ctx.milp.solver},
+      {"engine", !mr.milp  ? std::string()
+                 : mr.plan ? mr.plan->solver
+                           : ctx.milp.solver},
       {"seed", seed},
       {"time_limit", options.timeLimitSeconds},
       {"method_seconds", methodSeconds},
@@ -622,8 +620,8 @@ json runRecord(const BenchOptions& options, const Instance& inst, const std::str
       {"host", prov.host},
       {"cpu", prov.cpu}};
   if (!headStart.is_null()) rec["head_start"] = headStart;
-  if (!mr.plan.is_null()) rec["plan"] = mr.plan.value("method", "");
-  if (!rollouts.is_null()) rec["start_rollouts"] = rollouts;
+  if (mr.plan) rec["plan"] = mr.plan->method;
+  if (rollouts) rec["start_rollouts"] = toJson(*rollouts);
   if (handed) {
     const ValidationReport v = validateSchedule(inst, *handed);
     rec["start_feasible"] = v.feasible;
@@ -707,7 +705,7 @@ std::optional<json> runOne(const BenchOptions& options, const Instance& inst,
                            const RunProvenance& prov) {
   MethodContext ctx = runContext(options, method, f, seed);
   double methodSeconds = 0.0;
-  json rollouts;  // the start's, when it is the best of several rollouts
+  std::optional<RolloutReport> rollouts;  // the start's, when it is the best of several
   const auto t0 = std::chrono::steady_clock::now();
   if (method.name == "oracle") {
     ctx.start = ref.schedule;

@@ -21,6 +21,7 @@
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/methods/report_json.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
@@ -200,7 +201,7 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   // stage that found the schedule, auto's plan, and the time of each stage.
   const auto recorded = [&](nlohmann::json extra) {
     extra["best_stage"] = r.bestStage;
-    if (!r.plan.is_null()) extra["plan"] = r.plan;
+    if (r.plan) extra["plan"] = toJson(*r.plan);
     nlohmann::json stages = {{"start", r.startSeconds}, {"head_start", r.headStartSeconds}};
     if (r.milp) stages["proof_build"] = r.milp->buildSeconds;
     if (r.milp) stages["proof"] = r.milp->solve.seconds - r.startSeconds - r.headStartSeconds;
@@ -211,7 +212,7 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   };
   if (info.kind == MethodKind::Constructive) {
     nlohmann::json extra = {{"method_seconds", r.seconds}};
-    if (!r.rollouts.is_null()) extra["rollouts"] = r.rollouts;
+    if (r.rollouts) extra["rollouts"] = toJson(*r.rollouts);
     writeSchedule(o.out, instance, *r.schedule, method, extra);
     const ValidationReport v = validateSchedule(instance, *r.schedule);
     out << fmt::format(
@@ -233,9 +234,8 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
                             {"status", toString(r.status)},
                             {"stop_reason", toString(r.stopReason)},
                             {"stopping", stopping},
-                            {"head_start", r.headStart}}));
-    if (info.kind == MethodKind::Search ||
-        (method == "auto" && r.plan.value("method", "") == "lns"))
+                            {"head_start", toJson(r.headStart)}}));
+    if (info.kind == MethodKind::Search || (method == "auto" && r.plan && r.plan->method == "lns"))
       out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
                          r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
                          toString(r.stopReason), r.bestStage, o.out);
@@ -257,9 +257,9 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   out << fmt::format(
       "milp ({}, {} formulation): {} ({}) after {:.2f} s, objective {}, bound {}, gap {}, {} "
       "nodes\n",
-      r.plan.is_object() ? r.plan.value("solver", ctx.milp.solver) : ctx.milp.solver,
-      toString(ctx.milp.formulation), toString(m.solve.status), toString(r.stopReason), r.seconds,
-      formatNumber(m.solve.objective), formatNumber(m.solve.bound),
+      r.plan ? r.plan->solver : ctx.milp.solver, toString(ctx.milp.formulation),
+      toString(m.solve.status), toString(r.stopReason), r.seconds, formatNumber(m.solve.objective),
+      formatNumber(m.solve.bound),
       std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-", m.solve.nodes);
   const bool interrupted = r.status == SolveStatus::Interrupted;
   if (!r.schedule) {
@@ -279,9 +279,9 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
                                    {"stop_reason", toString(r.stopReason)},
                                    {"stopping", stopping},
                                    {"method_seconds", r.seconds}});
-  if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
+  if (!r.headStart.empty()) extra["head_start"] = toJson(r.headStart);
   // milp with a learned start (the pipelines record it in head_start).
-  if (!r.rollouts.is_null() && r.headStart.is_null()) extra["start_rollouts"] = r.rollouts;
+  if (r.rollouts && r.headStart.empty()) extra["start_rollouts"] = toJson(*r.rollouts);
   if (r.stopReason == StopReason::ProofFailed)
     out << "the proof failed (" << m.solve.message
         << "): the head start's schedule is the answer\n";

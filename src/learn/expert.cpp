@@ -19,6 +19,7 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/methods/report_json.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -68,7 +69,7 @@ bool searchOne(const ExpertOptions& o, const Instance& inst, const std::string& 
   solve["lns_seed"] = o.seed;
   solve["stop_reason"] = r.stopReason;
   json extra = {{"solve", solve}, {"method_seconds", r.seconds}};
-  if (!r.headStart.is_null()) extra["head_start"] = r.headStart;
+  if (!r.headStart.empty()) extra["head_start"] = toJson(r.headStart);
   writeSchedule(solutionPath(o, name), inst, *r.schedule, o.method, extra);
   return true;
 }

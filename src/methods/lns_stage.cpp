@@ -37,12 +37,14 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
     double meanConfidence = 0.0;
     for (int k = 0; k < instance.numTasks(); ++k)
       meanConfidence += pred.confidence(k) / instance.numTasks();
-    r.headStart["guidance"] = {{"policy", ctx.lns.guidance},
-                               {"model", std::filesystem::path(model).filename().string()},
-                               {"prediction", enumName(ctx.prediction.mode)},
-                               {"samples", pred.samples},
-                               {"mean_confidence", meanConfidence},
-                               {"seconds", clock() - before}};
+    GuidanceReport g;
+    g.policy = ctx.lns.guidance;
+    g.model = std::filesystem::path(model).filename().string();
+    g.prediction = ctx.prediction.mode;
+    g.samples = pred.samples;
+    g.meanConfidence = meanConfidence;
+    g.seconds = clock() - before;
+    r.headStart.guidance = std::move(g);
     lo.timeLimitSeconds = std::max(0.0, lo.timeLimitSeconds - (clock() - before));
   }
   const double at = clock();
@@ -65,24 +67,18 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
   for (const auto& e : lr.trajectory) r.trajectory.push_back({at + e.seconds, e.objective, -kInf});
   if (lr.improvements > 0) r.bestStage = "lns";
   r.usedStart = lr.schedule;
-  nlohmann::json traj = nlohmann::json::array();
-  for (const auto& e : lr.trajectory) traj.push_back({e.seconds, e.objective});
-  r.headStart["lns"] = {{"start_makespan", lr.startMakespan},
-                        {"makespan", lr.makespan},
-                        {"iterations", lr.iterations},
-                        {"insertion_steps", lr.insertionSteps},
-                        {"improvements", lr.improvements},
-                        {"seconds", lr.seconds},
-                        {"seed", ctx.seed},
-                        {"stop_reason", toString(lr.stopReason)},
-                        {"trajectory", traj}};
-  nlohmann::json hoods = nlohmann::json::array();
-  for (const auto& n : lr.neighbourhoods)
-    hoods.push_back({{"name", n.name},
-                     {"tries", n.tries},
-                     {"improvements", n.improvements},
-                     {"solved_optimal", n.solvedOptimal}});
-  r.headStart["lns"]["neighbourhoods"] = hoods;
+  LnsReport l;
+  l.startMakespan = lr.startMakespan;
+  l.makespan = lr.makespan;
+  l.iterations = lr.iterations;
+  l.insertionSteps = lr.insertionSteps;
+  l.improvements = lr.improvements;
+  l.seconds = lr.seconds;
+  l.seed = ctx.seed;
+  l.stopReason = lr.stopReason;
+  l.trajectory = lr.trajectory;
+  l.neighbourhoods = lr.neighbourhoods;
+  r.headStart.lns = std::move(l);
   r.stopReason = clock.stopped ? clock.why : lr.stopReason;
   if (lr.stopReason == StopReason::Target) {
     if (atBound(*r.usedStart, bound)) {

@@ -33,7 +33,7 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranchingStage(const Instance&
       std::min(T, std::max(2, static_cast<int>(std::lround(ctx.localBranching.share * T))));
   const double begin = clock();
   const double until = std::min(begin + ctx.localBranching.seconds, ctx.timeLimitSeconds);
-  nlohmann::json rounds = nlohmann::json::array();
+  std::vector<LocalBranchingRound> rounds;
   const auto solver = makeSolver(ctx.milp.solver);
   if (!solver) throw InputError("local branching: unknown solver \"" + ctx.milp.solver + "\"");
   const double lowerBound = makespanLowerBound(instance);
@@ -63,18 +63,18 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranchingStage(const Instance&
     so.cutoff = ms - 1e-6 * std::max(1.0, ms);
     so.preprocess = ctx.proof.preprocess == Preprocess::On;
     const SolveResult sr = solver->solve(model, so, nullptr);
-    nlohmann::json round = {{"status", toString(sr.status)},
-                            {"nodes", sr.nodes},
-                            {"seconds", sr.seconds},
-                            {"improved", false}};
+    LocalBranchingRound round;
+    round.status = sr.status;
+    round.nodes = sr.nodes;
+    round.seconds = sr.seconds;
     bool improved = false;
     if (!sr.solution.empty()) {
       const SchedulingMilp::ReadBack back = milp.scheduleFrom(sr.solution);
       if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
           makespan(back.schedule) < ms - 1e-9) {
         improved = true;
-        round["improved"] = true;
-        round["makespan"] = makespan(back.schedule);
+        round.improved = true;
+        round.makespan = makespan(back.schedule);
         r.usedStart = back.schedule;
         r.bestStage = "local-branching";
         r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
@@ -92,8 +92,12 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranchingStage(const Instance&
     rounds.push_back(round);
     if (!exhausted || !improved) break;  // out of time, or the centre is locally optimal
   }
-  r.headStart["local_branching"] = {
-      {"k", k}, {"rounds", rounds}, {"cuts", cuts.size()}, {"seconds", clock() - begin}};
+  LocalBranchingReport report;
+  report.k = k;
+  report.rounds = std::move(rounds);
+  report.cuts = static_cast<int>(cuts.size());
+  report.seconds = clock() - begin;
+  r.headStart.localBranching = std::move(report);
   return cuts;
 }
 

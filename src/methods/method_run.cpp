@@ -85,3 +85,13 @@ std::string stageModel(const MethodContext& ctx, const std::string& policy) {
 }
 
 }  // namespace headstart::detail
+
+namespace headstart {
+
+bool HeadStartReport::empty() const {
+  return !repair && !startRollouts && !restarts && !lowerBound && !guidance && !lns &&
+         !trustRegion && !localBranching && !seconds && proofSkipped.empty() && !proofBound &&
+         !branching && !handOff && !cutoff;
+}
+
+}  // namespace headstart

@@ -26,7 +26,7 @@ std::optional<WarmStart> handedStart(const MethodContext& ctx, const MethodResul
   const std::optional<Schedule>& handed = r.usedStart ? r.usedStart : r.rawStart;
   if (!handed) return std::nullopt;
   WarmStart start{*handed, ctx.startMode, r.startSource};
-  if (r.usedStart) start.source += r.headStart.contains("lns") ? "+lns" : "+repair";
+  if (r.usedStart) start.source += r.headStart.lns ? "+lns" : "+repair";
   return start;
 }
 
@@ -66,7 +66,7 @@ double setUpProof(const MethodContext& ctx, const Stopwatch& clock, MethodResult
   if (pipeline && ctx.proof.bounds && r.usedStart && o.objective == MilpObjective::Makespan &&
       o.formulation == Formulation::Strong) {
     o.makespanBound = justAbove(makespan(*r.usedStart));
-    r.headStart["proof_bound"] = o.makespanBound;
+    r.headStart.proofBound = o.makespanBound;
   }
   if (ctx.relativeGap > 0) o.solverOptions.relativeGap = ctx.relativeGap;
   return cutoffValue;
@@ -77,9 +77,9 @@ void addBranchingHints(const Instance& instance, const MethodContext& ctx, const
                        MethodResult& r, MilpSolveOptions& o) {
   const double begin = clock();
   const std::string policy = enumName(ctx.proof.branching);
-  nlohmann::json info = {{"source", policy}};
-  if (ctx.proof.branching != ProofBranching::Start)
-    info["prediction"] = enumName(ctx.prediction.mode);
+  BranchingReport info;
+  info.source = ctx.proof.branching;
+  if (ctx.proof.branching != ProofBranching::Start) info.prediction = ctx.prediction.mode;
   if (ctx.proof.branching == ProofBranching::Start && r.usedStart) {
     for (int k = 0; k < instance.numTasks(); ++k)
       o.assignmentHints.push_back({r.usedStart->tasks[k].agent, k, 1, 1});
@@ -93,8 +93,8 @@ void addBranchingHints(const Instance& instance, const MethodContext& ctx, const
       o.assignmentHints.push_back(
           {pred.likeliestAgent(tasks[rank]), tasks[rank], static_cast<int>(rank) + 1, 1});
   }
-  info["seconds"] = clock() - begin;
-  r.headStart["branching"] = info;
+  info.seconds = clock() - begin;
+  r.headStart.branching = info;
 }
 
 // The MILP's incumbents to the callback and its progress to the context, on the method's
@@ -232,10 +232,10 @@ void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwa
             fmt::format("building the model ({} x {}{})", instance.numAgents(), instance.numTasks(),
                         start ? ", start " + start->source : std::string()));
   MilpScheduleResult m = solveProof(instance, o, start, r);
-  if (r.headStart.contains("branching")) r.headStart["branching"]["hints"] = m.numBranchingHints;
+  if (r.headStart.branching) r.headStart.branching->hints = m.numBranchingHints;
   if (std::isfinite(cutoffValue)) {
-    r.headStart["hand_off"] = enumName(ctx.proof.handOff);
-    r.headStart["cutoff"] = cutoffValue;
+    r.headStart.handOff = ctx.proof.handOff;
+    r.headStart.cutoff = cutoffValue;
     // Nothing below the cutoff: the polished start is optimal (within the cutoff's margin),
     // and that is what the search proved.
     if (m.solve.status == SolveStatus::Infeasible) {

@@ -33,7 +33,7 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   if (!r.usedStart) return;
   // A schedule at the makespan lower bound is optimal: nothing is left to search or prove.
   const double bound = makespanLowerBound(instance);
-  r.headStart["lower_bound"] = bound;
+  r.headStart.lowerBound = bound;
   if (atBound(*r.usedStart, bound)) {
     r.status = SolveStatus::Optimal;
     r.stopReason = StopReason::Bound;
@@ -70,7 +70,7 @@ MethodResult runSearch(const MethodInfo& info, const Instance& instance, const M
   const bool lns = runs(info, StageKind::Lns);
   polish(instance, ctx, lns, ctx.timeLimitSeconds - clock(), 0, clock, r);
   r.headStartSeconds = clock() - r.startSeconds;
-  r.headStart["seconds"] = r.headStartSeconds;
+  r.headStart.seconds = r.headStartSeconds;
   r.schedule = r.usedStart;
   r.seconds = clock();
   judge(instance, r);
@@ -134,8 +134,8 @@ MethodResult runPipeline(const MethodInfo& info, const Instance& instance,
     const std::string why = r.message;
     polish(instance, ctx, lns, ctx.timeLimitSeconds, 0, clock, r);
     r.headStartSeconds = clock() - r.startSeconds;
-    r.headStart["seconds"] = r.headStartSeconds;
-    r.headStart["proof_skipped"] = why;
+    r.headStart.seconds = r.headStartSeconds;
+    r.headStart.proofSkipped = why;
     r.schedule = r.usedStart;
     r.seconds = clock();
     judge(instance, r);
@@ -158,7 +158,7 @@ MethodResult runPipeline(const MethodInfo& info, const Instance& instance,
   }
   polish(instance, ctx, lns, ctx.lns.headStartSeconds, ctx.lns.headStartStall, clock, r, true);
   r.headStartSeconds = clock() - r.startSeconds;
-  r.headStart["seconds"] = r.headStartSeconds;
+  r.headStart.seconds = r.headStartSeconds;
   if (r.status == SolveStatus::Infeasible) {
     // Repair freed every task and the MILP of them all is infeasible: that is the proof.
     r.seconds = clock();
@@ -196,7 +196,7 @@ MethodResult runPipeline(const MethodInfo& info, const Instance& instance,
     }
   }
   r.headStartSeconds = clock() - r.startSeconds;
-  r.headStart["seconds"] = r.headStartSeconds;
+  r.headStart.seconds = r.headStartSeconds;
   proofStage(instance, ctx, clock, r, true);
   r.seconds = clock();
   judge(instance, r);
@@ -214,14 +214,9 @@ MethodResult runAuto(const Instance& instance, const MethodContext& ctx) {
   c.rollouts.count = plan.policyRollouts;
   c.milp.solver = plan.solver;
   MethodResult r = runRecipe(*findMethod(plan.method), instance, c);
-  r.plan = {{"method", plan.method},
-            {"start", c.start ? (c.startName.empty() ? "given" : c.startName) : c.startMethod},
-            {"policy_rollouts", c.rollouts.count},
-            {"sequencing_columns", plan.sequencingColumns},
-            {"threshold", kAutoProofColumns},
-            {"solver", plan.solver},
-            {"reason", plan.reason}};
-  if (!plan.model.empty()) r.plan["model"] = std::filesystem::path(plan.model).filename().string();
+  r.plan = plan;
+  r.plan->start = c.start ? (c.startName.empty() ? "given" : c.startName) : c.startMethod;
+  r.plan->policyRollouts = c.rollouts.count;
   return r;
 }
 

@@ -21,11 +21,11 @@ namespace {
 // When repair fails from the start: other starts, each repaired in turn, until one is
 // feasible or the clock reaches `until`: cEDF's randomised rollouts (a new seed and a
 // warmer temperature each time round), the learned policy (where a model loads), and every
-// task inserted from empty. Recorded in r.headStart["restarts"]; r.startSource names the
+// task inserted from empty. Recorded in r.headStart.restarts; r.startSource names the
 // start that worked.
 std::optional<Schedule> restartRepairs(const Instance& instance, const MethodContext& ctx,
                                        const Stopwatch& clock, double until, MethodResult& r) {
-  nlohmann::json tries = nlohmann::json::array();
+  std::vector<RestartReport> tries;
   bool learnedOk = true, emptyTried = false;
   std::optional<Schedule> found;
   for (int round = 0; !found && clock() < until - 0.05 && !interruptRequested() && round < 1000;
@@ -61,7 +61,10 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
     } catch (const std::exception& e) {
       // No learned model here (a build without libtorch, no model file): skip it.
       if (kind == 1) learnedOk = false;
-      tries.push_back({{"start", kind == 1 ? "bcrl" : "cedf"}, {"error", e.what()}});
+      RestartReport failed;
+      failed.start = kind == 1 ? "bcrl" : "cedf";
+      failed.error = e.what();
+      tries.push_back(std::move(failed));
       continue;
     }
     // Each restart gets repair's own cap, or a quarter of what is left when that is more: a
@@ -72,10 +75,12 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
     clock.say("restart", "repair from " + name);
     const RepairResult rep = repairSchedule(instance, start, ro);
     clock.say("restart", fmt::format("from {}: {}", name, rep.message));
-    tries.push_back({{"start", name},
-                     {"feasible", rep.schedule.has_value()},
-                     {"seconds", clock() - begin},
-                     {"message", rep.message}});
+    RestartReport tried;
+    tried.start = name;
+    tried.feasible = rep.schedule.has_value();
+    tried.seconds = clock() - begin;
+    tried.message = rep.message;
+    tries.push_back(std::move(tried));
     if (rep.provenInfeasible) {
       r.status = SolveStatus::Infeasible;
       r.message = rep.message;
@@ -87,7 +92,7 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
       r.message = rep.message;
     }
   }
-  r.headStart["restarts"] = tries;
+  r.headStart.restarts = std::move(tries);
   return found;
 }
 
@@ -101,20 +106,21 @@ bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopw
   clock.say("repair", "started");
   const RepairResult rep = repairSchedule(instance, *r.rawStart, ro);
   clock.say("repair", rep.message.empty() ? std::string("done") : rep.message);
-  r.headStart = {{"start", r.startSource},
-                 {"repair",
-                  {{"feasible", rep.schedule.has_value()},
-                   {"start_feasible", rep.startFeasible},
-                   {"proven_infeasible", rep.provenInfeasible},
-                   {"violated_tasks", rep.violatedTasks},
-                   {"freed_tasks", rep.freedTasks},
-                   {"reassigned_tasks", rep.reassignedTasks},
-                   {"retimed_tasks", rep.retimedTasks},
-                   {"rounds", rep.rounds},
-                   {"descent_steps", rep.descentIterations},
-                   {"seconds", rep.seconds},
-                   {"message", rep.message}}}};
-  if (!r.rollouts.is_null()) r.headStart["start_rollouts"] = r.rollouts;
+  r.headStart.start = r.startSource;
+  RepairReport report;
+  report.feasible = rep.schedule.has_value();
+  report.startFeasible = rep.startFeasible;
+  report.provenInfeasible = rep.provenInfeasible;
+  report.violatedTasks = rep.violatedTasks;
+  report.freedTasks = rep.freedTasks;
+  report.reassignedTasks = rep.reassignedTasks;
+  report.retimedTasks = rep.retimedTasks;
+  report.rounds = rep.rounds;
+  report.descentSteps = rep.descentIterations;
+  report.seconds = rep.seconds;
+  report.message = rep.message;
+  r.headStart.repair = std::move(report);
+  r.headStart.startRollouts = r.rollouts;
   r.message = rep.message;
   if (rep.provenInfeasible) r.status = SolveStatus::Infeasible;
   std::optional<Schedule> repaired = rep.schedule;

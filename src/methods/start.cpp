@@ -76,7 +76,7 @@ void requirePolicyRollouts(const MethodContext& ctx, const std::string& where) {
 }
 
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
-                              const MethodContext& ctx, nlohmann::json* record) {
+                              const MethodContext& ctx, std::optional<RolloutReport>* record) {
   requirePolicyRollouts(ctx, name);
   if (ctx.rollouts.count == 1 || !rollsOut(name))
     return constructivePolicy(name, ctx.model)->schedule(instance);
@@ -95,14 +95,16 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
     best = sharedModel(model)->bestRollout(instance, ctx.rollouts.count, ctx.seed, temperature);
   }
   if (record) {
-    *record = {{"policy", name},
-               {"rollouts", best.rollouts},
-               {"temperature", temperature},
-               {"seed", ctx.seed},
-               {"chosen", best.chosen},
-               {"feasible", best.feasible},
-               {"violation", best.violation}};
-    if (!model.empty()) (*record)["model"] = std::filesystem::path(model).filename().string();
+    RolloutReport rep;
+    rep.policy = name;
+    rep.model = model.empty() ? std::string() : std::filesystem::path(model).filename().string();
+    rep.rollouts = best.rollouts;
+    rep.temperature = temperature;
+    rep.seed = ctx.seed;
+    rep.chosen = best.chosen;
+    rep.feasible = best.feasible;
+    rep.violation = best.violation;
+    *record = std::move(rep);
   }
   return std::move(best.schedule);
 }

@@ -54,33 +54,31 @@ void trustRegionStage(const Instance& instance, const MethodContext& ctx, const 
   const auto solver = makeSolver(ctx.milp.solver);
   if (!solver) throw InputError("trust region: unknown solver \"" + ctx.milp.solver + "\"");
   const SolveResult s = solver->solve(model2, so, start ? &*start : nullptr);
-  nlohmann::json info = {
-      {"policy", ctx.trustRegion.policy},
-      {"model", std::filesystem::path(model).filename().string()},
-      {"prediction", enumName(ctx.prediction.mode)},
-      {"tasks", region.tasks.size()},
-      {"delta", region.delta},
-      {"start_inside", start.has_value()},
-      {"makespan_bound", std::isfinite(bound) ? nlohmann::json(bound) : nlohmann::json(nullptr)},
-      {"columns", model2.columns.size()},
-      {"status", toString(s.status)},
-      {"objective",
-       std::isfinite(s.objective) ? nlohmann::json(s.objective) : nlohmann::json(nullptr)},
-      {"nodes", s.nodes},
-      {"improved", false}};
+  TrustRegionReport info;
+  info.policy = ctx.trustRegion.policy;
+  info.model = std::filesystem::path(model).filename().string();
+  info.prediction = ctx.prediction.mode;
+  info.tasks = static_cast<int>(region.tasks.size());
+  info.delta = region.delta;
+  info.startInside = start.has_value();
+  info.makespanBound = bound;
+  info.columns = static_cast<int>(model2.columns.size());
+  info.status = s.status;
+  info.objective = s.objective;
+  info.nodes = s.nodes;
   if (!s.solution.empty()) {
     const SchedulingMilp::ReadBack back = milp.scheduleFrom(s.solution);
     if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
         (!r.usedStart || makespan(back.schedule) < makespan(*r.usedStart) - 1e-9)) {
       r.usedStart = back.schedule;
       r.bestStage = "trust-region";
-      info["improved"] = true;
+      info.improved = true;
       r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
       clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
     }
   }
-  info["seconds"] = clock() - begin;
-  r.headStart["trust_region"] = info;
+  info.seconds = clock() - begin;
+  r.headStart.trustRegion = std::move(info);
 }
 
 }  // namespace headstart::detail

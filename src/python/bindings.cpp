@@ -34,6 +34,7 @@
 #include "headstart/learn/features.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/methods/report_json.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
 #include "headstart/render/render.hpp"
@@ -605,7 +606,7 @@ void bindResult(py::module_& m) {
       .def_property_readonly(
           "plan",
           [](const PyResult& p) {
-            return p.r.plan.is_null() ? py::object(py::none()) : toPython(p.r.plan);
+            return p.r.plan ? toPython(toJson(*p.r.plan)) : py::object(py::none());
           },
           "auto's plan (method, start, policy_rollouts, reason, ...); None for other methods.")
       .def_property_readonly(
@@ -637,10 +638,13 @@ void bindResult(py::module_& m) {
       .def_property_readonly("used_start", [](const PyResult& p) { return p.r.usedStart; })
       .def_property_readonly("start_source", [](const PyResult& p) { return p.r.startSource; })
       .def_property_readonly(
-          "head_start", [](const PyResult& p) { return toPython(p.r.headStart); },
+          "head_start", [](const PyResult& p) { return toPython(toJson(p.r.headStart)); },
           "What repair and LNS did, as in schedule files.")
       .def_property_readonly(
-          "rollouts", [](const PyResult& p) { return toPython(p.r.rollouts); },
+          "rollouts",
+          [](const PyResult& p) {
+            return p.r.rollouts ? toPython(toJson(*p.r.rollouts)) : py::object(py::none());
+          },
           "the best-of-rollouts record of a learned schedule or start (policy_rollouts > 1): "
           "policy, model, rollouts, temperature, seed, chosen (0: the greedy one), feasible, "
           "violation; else None")

@@ -5,8 +5,6 @@
 // contract test read it.
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -16,6 +14,7 @@
 
 #include "headstart/core/option_set.hpp"
 #include "headstart/core/stop_reason.hpp"
+#include "headstart/methods/reports.hpp"
 #include "headstart/methods/stages.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/schedule.hpp"
@@ -105,6 +104,29 @@ struct MethodContext {
   bool firstFeasible = false;
 };
 
+/// `auto` proves (lns+milp from cEDF's best of 1024) at most this many sequencing columns
+/// (agents x tasks^2; 10 x 20 is 4,000, where the full MILP proves; 20 x 100 is 200,000,
+/// where it finds nothing in a minute), and searches (lns for the whole budget) above.
+inline constexpr double kAutoProofColumns = 20000.0;
+/// Above it, `auto` starts from the learned policy (bcrl, its model for the size) with at
+/// least this budget, from cEDF with less.
+inline constexpr double kAutoLearnedStartSeconds = 10.0;
+
+/// What `auto` runs on an instance (docs/search.md, "auto"): the method, its start and
+/// rollouts, the model of a learned start, and why.
+struct AutoPlan {
+  std::string method;       ///< "lns+milp" or "lns"
+  std::string startMethod;  ///< empty: the context's own start
+  /// The start it ran from (set by the method once run): a method, a file, "given".
+  std::string start;
+  std::string model;        ///< a learned start's model file
+  int policyRollouts = 1;
+  double sequencingColumns = 0.0;
+  /// The engine of its full MILP (the proof): the context's solver (docs/milp.md has the
+  /// measurements behind keeping CBC).
+  std::string solver;
+  std::string reason;
+};
 struct MethodResult {
   std::string method;
   /// optimal (proven), feasible (a feasible schedule, not proven optimal), infeasible
@@ -128,21 +150,20 @@ struct MethodResult {
   std::optional<Schedule> rawStart, usedStart;
   std::string startSource;  ///< its name: a method, a file, "given"
   /// When the schedule or the start came from the best of several rollouts
-  /// (MethodContext::rollouts.count > 1): policy, model (a learned one's file), rollouts,
-  /// temperature, seed, chosen (0: the greedy one), feasible (how many were), violation (the
-  /// chosen one's); else null.
-  nlohmann::json rollouts;
+  /// (MethodContext::rollouts.count > 1): which policy, how many, which won; else empty.
+  std::optional<RolloutReport> rollouts;
   /// The full MILP's result (Exact and Pipeline methods), on the method's clock.
   std::optional<MilpScheduleResult> milp;
-  /// What repair and LNS did (the `head_start` member of schedule files and bench runs).
-  nlohmann::json headStart;
+  /// What each stage before the full MILP did, and how the start was handed on (the
+  /// `head_start` member of schedule files, methods/report_json.hpp).
+  HeadStartReport headStart;
   std::string message;  ///< a note or why it failed
   /// The stage whose schedule `schedule` is: the constructive method's name, "start" (a
   /// start feasible as given), "repair", "lns", "trust-region", "local-branching", "proof"
   /// (a pipeline's MILP) or "milp"; empty without a schedule.
   std::string bestStage;
-  /// `auto`: the plan it chose and why ({"plan", "method", "start", "reason", ...}); else null.
-  nlohmann::json plan;
+  /// `auto`: the plan it chose and why; else empty.
+  std::optional<AutoPlan> plan;
 };
 
 /// The grace a budget allows past its time limit, seconds: 1 s + 2% of the limit. Every
@@ -200,31 +221,11 @@ bool rollsOut(const std::string& method);
 void requirePolicyRollouts(const MethodContext& context, const std::string& where);
 /// A constructive method's schedule as runMethod makes it: its policy's, or for a learned
 /// policy or cedf with context.rollouts.count > 1 the best of that many rollouts (`record`,
-/// when given, gets MethodResult::rollouts' record; untouched for a greedy schedule).
+/// when given, gets MethodResult::rollouts' report; untouched for a greedy schedule).
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
-                              const MethodContext& context, nlohmann::json* record = nullptr);
+                              const MethodContext& context,
+                              std::optional<RolloutReport>* record = nullptr);
 
-/// `auto` proves (lns+milp from cEDF's best of 1024) at most this many sequencing columns
-/// (agents x tasks^2; 10 x 20 is 4,000, where the full MILP proves; 20 x 100 is 200,000,
-/// where it finds nothing in a minute), and searches (lns for the whole budget) above.
-inline constexpr double kAutoProofColumns = 20000.0;
-/// Above it, `auto` starts from the learned policy (bcrl, its model for the size) with at
-/// least this budget, from cEDF with less.
-inline constexpr double kAutoLearnedStartSeconds = 10.0;
-
-/// What `auto` runs on an instance (docs/search.md, "auto"): the method, its start and
-/// rollouts, the model of a learned start, and why.
-struct AutoPlan {
-  std::string method;       ///< "lns+milp" or "lns"
-  std::string startMethod;  ///< empty: the context's own start
-  std::string model;        ///< a learned start's model file
-  int policyRollouts = 1;
-  double sequencingColumns = 0.0;
-  /// The engine of its full MILP (the proof): the context's solver (docs/milp.md has the
-  /// measurements behind keeping CBC).
-  std::string solver;
-  std::string reason;
-};
 AutoPlan autoPlan(const Instance& instance, const MethodContext& context);
 
 /// The context's start from a name or a file, as the CLI's --warm-start and Python's
