@@ -48,9 +48,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string BenchMethod::label() const {
-  const std::string start = rollouts > 0 ? name + "@" + std::to_string(rollouts) : name;
+  const std::string first = rollouts > 0 ? name + "@" + std::to_string(rollouts) : name;
   const std::string base =
-      (stage.empty() ? start : start + "+" + stage) + (trustRegion ? "+pas" : "") +
+      (stage.empty() ? first : first + "+" + stage) + (trustRegion ? "+pas" : "") +
       (proofBounds ? "+bounds" : "") + (localBranching ? "+local" : "") +
       (branching.empty() ? "" : "+" + branching) + (solver.empty() ? "" : "+" + solver);
   return mode == WarmStartMode::Full ? base : base + ":assignment";
@@ -99,7 +99,11 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   if ((m.proofBounds || m.trustRegion || m.localBranching || !m.branching.empty()) &&
       m.stage.empty())
     return std::nullopt;
-  if (!m.stage.empty() && m.name == "baseline") return std::nullopt;
+  m.start = m.name == "baseline" ? BenchStart::Cold
+            : m.name == "oracle" ? BenchStart::Oracle
+            : m.name == "auto"   ? BenchStart::Auto
+                                 : BenchStart::Policy;
+  if (!m.stage.empty() && m.start == BenchStart::Cold) return std::nullopt;
   if (const auto at = m.name.find('@'); at != std::string::npos) {
     // "@N": digits only, 1 to 10000, on a start that rolls out.
     const std::string digits = m.name.substr(at + 1);
@@ -110,15 +114,16 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     m.rollouts = std::stoi(digits);
     if (m.rollouts > 10000) return std::nullopt;
   }
-  if (m.name == "baseline") return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
+  if (m.start == BenchStart::Cold)
+    return m.mode == WarmStartMode::Full ? std::optional(m) : std::nullopt;
   // auto: the method as `solve` runs it by default, its own start and plan (no stage).
-  if (m.name == "auto")
+  if (m.start == BenchStart::Auto)
     return m.stage.empty() && m.mode == WarmStartMode::Full && m.rollouts == 0 && !m.proofBounds &&
                    !m.trustRegion && !m.localBranching && m.branching.empty()
                ? std::optional(m)
                : std::nullopt;
   const auto info = findMethod(m.name);
-  if (m.name == "oracle" || (info && info->kind == MethodKind::Constructive)) return m;
+  if (m.start == BenchStart::Oracle || (info && info->kind == MethodKind::Constructive)) return m;
   return std::nullopt;
 }
 
@@ -551,7 +556,7 @@ MilpScheduleResult onRunClock(const MethodResult& mr, double methodSeconds,
 json headStartRecord(const MethodResult& mr, const BenchMethod& method) {
   const HeadStartReport& h = mr.headStart;
   json headStart;
-  if ((!method.stage.empty() || method.name == "auto") && h.repair) {
+  if ((!method.stage.empty() || method.start == BenchStart::Auto) && h.repair) {
     headStart = {{"repair_feasible", h.repair->feasible},
                  {"repair_seconds", h.repair->seconds},
                  {"repair_reassigned", h.repair->reassignedTasks},
@@ -707,12 +712,10 @@ std::optional<json> runOne(const BenchOptions& options, const Instance& inst,
   double methodSeconds = 0.0;
   std::optional<RolloutReport> rollouts;  // the start's, when it is the best of several
   const auto t0 = std::chrono::steady_clock::now();
-  if (method.name == "oracle") {
+  if (method.start == BenchStart::Oracle) {
     ctx.start = ref.schedule;
     ctx.startName = "oracle";
-  } else if (method.name == "auto") {
-    // auto makes its own start (its time counts inside the method).
-  } else if (method.name != "baseline") {
+  } else if (method.start == BenchStart::Policy) {
     ctx.rollouts = options.rollouts;
     if (method.rollouts > 0) ctx.rollouts.count = method.rollouts;
     ctx.model = options.models.count(method.name) ? options.models.at(method.name) : "";
@@ -725,13 +728,143 @@ std::optional<json> runOne(const BenchOptions& options, const Instance& inst,
   }
   // Every method's time counts whole: policy, head start and proof.
   ctx.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds - methodSeconds);
-  const MethodResult mr = runMethod(method.name == "auto"  ? std::string("auto")
-                                    : method.stage.empty() ? std::string("milp")
-                                                           : method.stage + "+milp",
+  // auto makes its own start (its time counts inside the method).
+  const MethodResult mr = runMethod(method.start == BenchStart::Auto ? std::string("auto")
+                                    : method.stage.empty()           ? std::string("milp")
+                                                                     : method.stage + "+milp",
                                     inst, ctx);
   if (mr.status == SolveStatus::Interrupted) return std::nullopt;  // not a result
   return runRecord(options, inst, stem, method, f, seed, ctx, mr, methodSeconds, rollouts, ref,
                    prov);
+}
+
+}  // namespace
+
+namespace {
+
+// Where the runs go: `jobs` worker processes on each MPI rank; with more than one worker in
+// all, each appends to its own shard and rank 0 merges them at the end.
+struct Shards {
+  std::string outDir, runsPath;
+  int rank = 0, jobs = 1, workers = 1;
+  std::string path(int worker) const {
+    return workers > 1 ? (fs::path(outDir) / fmt::format("runs.rank{}.jsonl", worker)).string()
+                       : runsPath;
+  }
+  bool mine(const std::string& p) const {
+    for (int j = 0; j < jobs; ++j)
+      if (p == path(rank * jobs + j)) return true;
+    return false;
+  }
+};
+
+// What every worker of one bench shares: the options, the instances (read once), the runs
+// already done, the policies (loaded once; a bad model file fails before any solve) and
+// the provenance.
+struct BenchWork {
+  const BenchOptions& options;
+  std::vector<Instance> instances;
+  std::set<std::string> done;
+  std::map<std::string, std::unique_ptr<Policy>> policies;
+  RunProvenance prov;
+  Shards shards;
+  std::string oraclePath(std::size_t n) const {
+    return (fs::path(options.outDir) / "oracle" /
+            (fs::path(options.instancePaths[n]).stem().string() + ".json"))
+        .string();
+  }
+  long runsPerInstance() const {
+    return static_cast<long>(options.formulations.size() * options.methods.size() *
+                             static_cast<std::size_t>(options.runs));
+  }
+};
+
+void loadBenchInputs(BenchWork& w) {
+  const BenchOptions& options = w.options;
+  for (const BenchMethod& m : options.methods)
+    if (m.start == BenchStart::Policy && !w.policies.count(m.name)) {
+      const auto model = options.models.find(m.name);
+      w.policies[m.name] =
+          constructivePolicy(m.name, model == options.models.end() ? "" : model->second);
+    }
+  for (const auto& p : options.instancePaths) {
+    w.instances.push_back(readInstance(p));
+    if (!w.instances.back().hasTravel())
+      throw InputError(p + ": travel: missing (run `headstart plan` first)");
+  }
+}
+
+// The runs of one worker: position `index` in the canonical order goes to index % workers.
+// Counts what it ran in `ranNow` and every run it passes in `finished`.
+void runShard(const BenchWork& w, int worker, Progress* progress, long& finished, int& ranNow) {
+  const BenchOptions& options = w.options;
+  const int workers = w.shards.workers;
+  const std::string myPath = w.shards.path(worker);
+  long index = -1;
+  for (std::size_t n = 0; n < w.instances.size(); ++n) {
+    const Instance& inst = w.instances[n];
+    const std::string stem = fs::path(options.instancePaths[n]).stem().string();
+    const Reference ref = bestKnown(inst, w.oraclePath(n), options);
+    if (!ref.available) {
+      if (worker == 0)
+        spdlog::warn("bench: {}: no reference solution ({}): instance skipped", stem, ref.status);
+      if (progress) progress->update(finished += w.runsPerInstance());
+      index += w.runsPerInstance();
+      continue;
+    }
+    for (const Formulation f : options.formulations)
+      for (const BenchMethod& method : options.methods)
+        for (int seed = 1; seed <= options.runs; ++seed) {
+          if (interruptRequested()) return;
+          ++index;
+          if (index % workers != worker) continue;
+          const std::string key =
+              runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed);
+          if (w.done.count(key)) {
+            if (progress) progress->update(finished += workers);
+            continue;
+          }
+          const std::optional<json> rec =
+              runOne(options, inst, stem, method, f, seed, ref, w.policies, w.prov);
+          if (!rec) return;
+          appendLine(myPath, rec->dump());
+          ++ranNow;
+          if (progress) progress->update(finished += workers);
+        }
+  }
+}
+
+// Every worker's shard, in worker processes where there are several (the parent follows
+// their files for the progress bar). Returns the runs done now by this process.
+int runShards(const BenchWork& w) {
+  const int rank = w.shards.rank, jobs = w.shards.jobs;
+  const long total = static_cast<long>(w.instances.size()) * w.runsPerInstance();
+  long finished = 0;
+  int ranNow = 0;
+  std::optional<Progress> progress;
+  if (rank == 0) progress.emplace("bench", total);
+  if (jobs == 1) {
+    runShard(w, rank, progress ? &*progress : nullptr, finished, ranNow);
+  } else {
+    runWorkerProcesses(
+        jobs,
+        [&](int j) {
+          long f = 0;
+          int r = 0;
+          runShard(w, rank * jobs + j, nullptr, f, r);
+        },
+        [&] {
+          if (!progress) return;
+          long lines = 0;
+          for (const auto& e : fs::directory_iterator(w.options.outDir))
+            if (e.path().extension() == ".jsonl")
+              lines += static_cast<long>(readRuns(e.path().string()).size());
+          progress->update(std::min(total, lines));
+        },
+        "bench");
+  }
+  if (progress) progress->finish();
+  return ranNow;
 }
 
 }  // namespace
@@ -744,132 +877,42 @@ int runBench(const BenchOptions& options) {
     lockFolder(options.outDir);
     requireSameSettings(options);
   }
-  const std::string runsPath = (fs::path(options.outDir) / "runs.jsonl").string();
-  // Workers: `jobs` processes on each MPI rank. With more than one, each appends to its own
-  // shard and rank 0 merges them at the end.
-  const int rank = parallelRank(), size = parallelSize();
-  const int jobs = std::max(1, options.jobs);
-  const int workers = size * jobs;
-  auto shardPath = [&](int worker) {
-    return workers > 1
-               ? (fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", worker)).string()
-               : runsPath;
-  };
-  auto mine = [&](const std::string& path) {
-    for (int j = 0; j < jobs; ++j)
-      if (path == shardPath(rank * jobs + j)) return true;
-    return false;
-  };
-  const std::set<std::string> done = finishedRuns(options, runsPath, mine);
-  const RunProvenance prov = runProvenance();
-  // Policies once (learned ones load a model file); bad model files fail before any solve.
-  std::map<std::string, std::unique_ptr<Policy>> policies;
-  for (const BenchMethod& m : options.methods)
-    if (m.name != "oracle" && m.name != "baseline" && m.name != "auto" && !policies.count(m.name)) {
-      const auto model = options.models.find(m.name);
-      policies[m.name] =
-          constructivePolicy(m.name, model == options.models.end() ? "" : model->second);
-    }
-
-  std::vector<Instance> instances;
-  for (const auto& p : options.instancePaths) {
-    instances.push_back(readInstance(p));
-    if (!instances.back().hasTravel())
-      throw InputError(p + ": travel: missing (run `headstart plan` first)");
-  }
-  const long total =
-      static_cast<long>(instances.size() * options.formulations.size() * options.methods.size() *
-                        static_cast<std::size_t>(options.runs));
-  long finished = 0;
-  int ranNow = 0;
-  auto oraclePath = [&](std::size_t n) {
-    return (fs::path(options.outDir) / "oracle" /
-            (fs::path(options.instancePaths[n]).stem().string() + ".json"))
-        .string();
-  };
+  BenchWork w{options, {}, {}, {}, {}, {}};
+  w.shards.outDir = options.outDir;
+  w.shards.runsPath = (fs::path(options.outDir) / "runs.jsonl").string();
+  w.shards.rank = parallelRank();
+  w.shards.jobs = std::max(1, options.jobs);
+  w.shards.workers = parallelSize() * w.shards.jobs;
+  const Shards& shards = w.shards;
+  w.done = finishedRuns(options, shards.runsPath,
+                        [&shards](const std::string& p) { return shards.mine(p); });
+  w.prov = runProvenance();
+  loadBenchInputs(w);
   // References first, spread over the workers; then every worker reads them all.
   runWorkerProcesses(
-      jobs,
+      shards.jobs,
       [&](int j) {
-        const int worker = rank * jobs + j;
-        for (std::size_t n = static_cast<std::size_t>(worker); n < instances.size();
-             n += static_cast<std::size_t>(workers))
-          bestKnown(instances[n], oraclePath(n), options);
+        const int worker = shards.rank * shards.jobs + j;
+        for (std::size_t n = static_cast<std::size_t>(worker); n < w.instances.size();
+             n += static_cast<std::size_t>(shards.workers))
+          bestKnown(w.instances[n], w.oraclePath(n), options);
       },
       {}, "bench");
   parallelBarrier();
-  // The runs of one worker: position `index` in the canonical order goes to index % workers.
-  auto runShard = [&](int worker, Progress* progress) {
-    const std::string myPath = shardPath(worker);
-    long index = -1;
-    for (std::size_t n = 0; n < instances.size(); ++n) {
-      const Instance& inst = instances[n];
-      const std::string stem = fs::path(options.instancePaths[n]).stem().string();
-      const Reference ref = bestKnown(inst, oraclePath(n), options);
-      if (!ref.available) {
-        const long skipped =
-            static_cast<long>(options.formulations.size() * options.methods.size() *
-                              static_cast<std::size_t>(options.runs));
-        if (worker == 0)
-          spdlog::warn("bench: {}: no reference solution ({}): instance skipped", stem, ref.status);
-        if (progress) progress->update(finished += skipped);
-        index += static_cast<long>(options.formulations.size() * options.methods.size() *
-                                   static_cast<std::size_t>(options.runs));
-        continue;
-      }
-      for (const Formulation f : options.formulations)
-        for (const BenchMethod& method : options.methods)
-          for (int seed = 1; seed <= options.runs; ++seed) {
-            if (interruptRequested()) return;
-            ++index;
-            if (index % workers != worker) continue;
-            const std::string key =
-                runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed);
-            if (done.count(key)) {
-              if (progress) progress->update(finished += workers);
-              continue;
-            }
-            const std::optional<json> rec =
-                runOne(options, inst, stem, method, f, seed, ref, policies, prov);
-            if (!rec) return;
-            appendLine(myPath, rec->dump());
-            ++ranNow;
-            if (progress) progress->update(finished += workers);
-          }
-    }
-  };
-  std::optional<Progress> progress;
-  if (rank == 0) progress.emplace("bench", total);
-  if (jobs == 1) {
-    runShard(rank, progress ? &*progress : nullptr);
-  } else {
-    // Worker processes; the parent follows their shards for the progress bar.
-    runWorkerProcesses(
-        jobs, [&](int j) { runShard(rank * jobs + j, nullptr); },
-        [&] {
-          if (!progress) return;
-          long lines = 0;
-          for (const auto& e : fs::directory_iterator(options.outDir))
-            if (e.path().extension() == ".jsonl")
-              lines += static_cast<long>(readRuns(e.path().string()).size());
-          progress->update(std::min(total, lines));
-        },
-        "bench");
-  }
-  if (progress) progress->finish();
-  if (workers > 1) {
+  int ranNow = runShards(w);
+  if (shards.workers > 1) {
     // Merge: rank 0 writes runs.jsonl as one process would (canonical order), then drops
     // the shards. Every rank's lines are flushed before the barrier.
     parallelBarrier();
-    mergeShards(options, instances, runsPath, workers, rank);
+    mergeShards(options, w.instances, shards.runsPath, shards.workers, shards.rank);
     parallelBarrier();
   }
-  if (jobs > 1) {
+  if (shards.jobs > 1) {
     // The workers' runs were counted in their processes: count what the files gained.
     std::set<std::string> now;
-    for (const json& r : readRuns(runsPath)) now.insert(runKey(r));
+    for (const json& r : readRuns(shards.runsPath)) now.insert(runKey(r));
     ranNow = 0;
-    for (const auto& k : now) ranNow += !done.count(k);
+    for (const auto& k : now) ranNow += !w.done.count(k);
   }
   return ranNow;
 }

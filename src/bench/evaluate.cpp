@@ -38,102 +38,113 @@ struct MethodRow {
   std::vector<double> millis;
 };
 
-}  // namespace
-
-Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress) {
-  Evaluation out;
+// The methods to evaluate: each one's policy (loaded once), its rollouts' context and its
+// row of the table; InputError for a method that is not constructive.
+struct Evaluated {
   std::vector<std::unique_ptr<Policy>> policies;
   std::vector<MethodContext> contexts;  // of the learned methods' rollouts
   std::vector<bool> sampled;
   std::vector<MethodRow> rows;
+};
+
+Evaluated evaluatedMethods(const EvaluationOptions& options) {
+  Evaluated e;
   for (const auto& m : options.methods) {
     const auto info = findMethod(m);
     if (!info || info->kind != MethodKind::Constructive)
       throw InputError(fmt::format("methods: \"{}\" is not a constructive method ({})", m,
                                    fmt::join(methodNames(MethodKind::Constructive), ", ")));
     const std::string model = options.models.count(m) ? options.models.at(m) : "";
-    auto p = constructivePolicy(m, model);
-    policies.push_back(std::move(p));
+    e.policies.push_back(constructivePolicy(m, model));
     MethodContext ctx;
     ctx.model = model;
     ctx.rollouts = options.rollouts;
     ctx.seed = options.seed;
     requirePolicyRollouts(ctx, "evaluate");
-    contexts.push_back(ctx);
-    sampled.push_back(options.rollouts.count > 1 && rollsOut(m));
+    e.contexts.push_back(ctx);
+    e.sampled.push_back(options.rollouts.count > 1 && rollsOut(m));
     MethodRow row;
     row.name = m;
-    rows.push_back(std::move(row));
+    e.rows.push_back(std::move(row));
   }
-  json perInstance = json::array();
-  int withReference = 0;
-  for (std::size_t n = 0; n < options.instancePaths.size(); ++n) {
-    if (interruptRequested()) {
-      out.interrupted = true;
-      break;
+  return e;
+}
+
+// The best known makespan of an instance before the methods run: the reference folder's
+// schedule and the generator's witness, where feasible (kInf: none); `reference` says
+// whether there was one.
+double referenceMakespan(const EvaluationOptions& options, const Instance& inst,
+                         const std::string& name, bool& reference) {
+  double best = kInf;
+  reference = false;
+  if (!options.bestDir.empty()) {
+    const fs::path ref = fs::path(options.bestDir) / (name + ".json");
+    if (fs::exists(ref)) {
+      const Schedule s = readSchedule(ref.string(), inst).schedule;
+      const ValidationReport v = validateSchedule(inst, s);
+      if (v.feasible) best = v.makespan, reference = true;
     }
-    const Instance inst = readInstance(options.instancePaths[n]);
-    if (!inst.hasTravel()) throw InputError(options.instancePaths[n] + ": travel: missing");
-    const std::string name = fs::path(options.instancePaths[n]).stem().string();
-    double best = kInf;
-    bool reference = false;
-    if (!options.bestDir.empty()) {
-      const fs::path ref = fs::path(options.bestDir) / (name + ".json");
-      if (fs::exists(ref)) {
-        const Schedule s = readSchedule(ref.string(), inst).schedule;
-        const ValidationReport v = validateSchedule(inst, s);
-        if (v.feasible) best = v.makespan, reference = true;
-      }
-    }
-    // The generator's witness (feasible by construction) is a reference too.
-    if (const auto& w = inst.data().witness) {
-      const ValidationReport v = validateSchedule(inst, *w);
-      if (v.feasible) best = std::min(best, v.makespan), reference = true;
-    }
-    withReference += reference;
-    std::vector<ValidationReport> reports;
-    json entry = {{"instance", name}};
-    for (std::size_t m = 0; m < policies.size(); ++m) {
-      Schedule s;
-      std::vector<double> times;
-      for (int rep = 0; rep < options.repeats; ++rep) {
-        const auto t0 = std::chrono::steady_clock::now();
-        s = sampled[m] ? constructiveSchedule(options.methods[m], inst, contexts[m])
-                       : policies[m]->schedule(inst);
-        times.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count());
-      }
-      reports.push_back(validateSchedule(inst, s));
-      rows[m].millis.push_back(median(times));
-      if (reports.back().feasible) best = std::min(best, reports.back().makespan);
-    }
-    for (std::size_t m = 0; m < policies.size(); ++m) {
-      const ValidationReport& v = reports[m];
-      MethodRow& row = rows[m];
-      const QualityScore q = qualityScore(inst, v);
-      ++row.instances;
-      row.feasible += v.feasible;
-      row.score += q.normalized;
-      row.rawScore += q.raw;
-      const double gap = std::isfinite(best) ? (v.makespan - best) / best : 0.0;
-      row.gapAll += gap;
-      if (v.feasible) row.gapFeasible += gap, ++row.feasibleForGap;
-      entry[row.name] = {{"feasible", v.feasible},
-                         {"feasible_tasks", v.numFeasible},
-                         {"makespan", v.makespan},
-                         {"score", q.normalized},
-                         {"score_raw", q.raw},
-                         {"gap", gap},
-                         {"milliseconds", row.millis.back()}};
-    }
-    entry["best_known"] = std::isfinite(best) ? json(best) : json(nullptr);
-    entry["best_from_reference"] = reference;
-    perInstance.push_back(entry);
-    if (progress) progress->update(static_cast<long>(n + 1));
   }
-  const RunProvenance prov = runProvenance();
-  std::string md = fmt::format(
+  // The generator's witness (feasible by construction) is a reference too.
+  if (const auto& w = inst.data().witness) {
+    const ValidationReport v = validateSchedule(inst, *w);
+    if (v.feasible) best = std::min(best, v.makespan), reference = true;
+  }
+  return best;
+}
+
+// One instance: each method's schedule (the median time over the repeats), scored against
+// the best known makespan; adds to the rows and returns the instance's entry.
+json evaluateInstance(const EvaluationOptions& options, const Instance& inst,
+                      const std::string& name, Evaluated& e, int& withReference) {
+  bool reference = false;
+  double best = referenceMakespan(options, inst, name, reference);
+  withReference += reference;
+  std::vector<ValidationReport> reports;
+  json entry = {{"instance", name}};
+  for (std::size_t m = 0; m < e.policies.size(); ++m) {
+    Schedule s;
+    std::vector<double> times;
+    for (int rep = 0; rep < options.repeats; ++rep) {
+      const auto t0 = std::chrono::steady_clock::now();
+      s = e.sampled[m] ? constructiveSchedule(options.methods[m], inst, e.contexts[m])
+                       : e.policies[m]->schedule(inst);
+      times.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    reports.push_back(validateSchedule(inst, s));
+    e.rows[m].millis.push_back(median(times));
+    if (reports.back().feasible) best = std::min(best, reports.back().makespan);
+  }
+  for (std::size_t m = 0; m < e.policies.size(); ++m) {
+    const ValidationReport& v = reports[m];
+    MethodRow& row = e.rows[m];
+    const QualityScore q = qualityScore(inst, v);
+    ++row.instances;
+    row.feasible += v.feasible;
+    row.score += q.normalized;
+    row.rawScore += q.raw;
+    const double gap = std::isfinite(best) ? (v.makespan - best) / best : 0.0;
+    row.gapAll += gap;
+    if (v.feasible) row.gapFeasible += gap, ++row.feasibleForGap;
+    entry[row.name] = {{"feasible", v.feasible},
+                       {"feasible_tasks", v.numFeasible},
+                       {"makespan", v.makespan},
+                       {"score", q.normalized},
+                       {"score_raw", q.raw},
+                       {"gap", gap},
+                       {"milliseconds", row.millis.back()}};
+  }
+  entry["best_known"] = std::isfinite(best) ? json(best) : json(nullptr);
+  entry["best_from_reference"] = reference;
+  return entry;
+}
+
+// The table of the rows (evaluation.md) and their summary (evaluation.json's "summary").
+void writeEvaluationTable(const EvaluationOptions& options, const std::vector<MethodRow>& rows,
+                          int withReference, const RunProvenance& prov, std::string& md,
+                          json& summary) {
+  md = fmt::format(
       "{} instances from {}; best known makespan: the best feasible schedule among {}the "
       "generator's witness and the methods' ({} instances with a reference or witness). "
       "Commit {}, {}.{}\n\n"
@@ -150,7 +161,7 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
                         options.rollouts.policyTemperature, options.rollouts.heuristicTemperature,
                         options.seed)
           : std::string());
-  json summary = json::array();
+  summary = json::array();
   for (const MethodRow& r : rows) {
     const double n = std::max(1, r.instances);
     md += fmt::format("| {} | {:.0f}% | {:.4f} | {:.3f} | {:.2f}% | {} | {:.3f} |\n", r.name,
@@ -169,7 +180,29 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
                         r.feasibleForGap ? json(r.gapFeasible / r.feasibleForGap) : json(nullptr)},
                        {"median_milliseconds", median(r.millis)}});
   }
-  out.markdown = md;
+}
+
+}  // namespace
+
+Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress) {
+  Evaluation out;
+  Evaluated e = evaluatedMethods(options);
+  json perInstance = json::array();
+  int withReference = 0;
+  for (std::size_t n = 0; n < options.instancePaths.size(); ++n) {
+    if (interruptRequested()) {
+      out.interrupted = true;
+      break;
+    }
+    const Instance inst = readInstance(options.instancePaths[n]);
+    if (!inst.hasTravel()) throw InputError(options.instancePaths[n] + ": travel: missing");
+    const std::string name = fs::path(options.instancePaths[n]).stem().string();
+    perInstance.push_back(evaluateInstance(options, inst, name, e, withReference));
+    if (progress) progress->update(static_cast<long>(n + 1));
+  }
+  const RunProvenance prov = runProvenance();
+  json summary;
+  writeEvaluationTable(options, e.rows, withReference, prov, out.markdown, summary);
   out.document = json{{"summary", summary},
                       {"policy_rollouts", options.rollouts.count},
                       {"policy_temperature", options.rollouts.policyTemperature},

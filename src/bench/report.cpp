@@ -213,10 +213,10 @@ ExampleStarts drawExampleStarts(const fs::path& dir, const std::string& exampleI
   std::vector<ViewedSchedule> viewed;
   std::set<std::string> drawn;
   for (const BenchMethod& m : methods) {
-    if (drawn.count(m.name) || m.name == "baseline") continue;
+    if (drawn.count(m.name) || m.start == BenchStart::Cold) continue;
     drawn.insert(m.name);
     Schedule s;
-    if (m.name == "oracle") {
+    if (m.start == BenchStart::Oracle) {
       const fs::path ref =
           dir / "oracle" / (fs::path(exampleInstancePath).stem().string() + ".json");
       if (!fs::exists(ref)) continue;

@@ -96,144 +96,159 @@ Command addExpert(CLI::App& app) {
   };
 }
 
+namespace {
+
+// The options of `train bc`, each bound to its field of `o`.
+void addBcOptions(CLI::App& b, BcOptions& o) {
+  b.add_option("--expert", o.expertDir, "expert folder (from `headstart expert`)")->required();
+  b.add_option("--out", o.out, "model file to write (.pt); checkpoint beside it (.pt.ckpt)")
+      ->required();
+  b.add_option("--name", o.name, "the policy's name stored in the model")->capture_default_str();
+  addRegistered(&b, "hidden", o.hidden);
+  addRegistered(&b, "layers", o.layers);
+  addRegistered(&b, "epochs", o.epochs);
+  addRegistered(&b, "patience", o.patience);
+  addRegistered(&b, "batch", o.batch);
+  addRegistered(&b, "lr", o.learningRate);
+  addRegistered(&b, "weight-decay", o.weightDecay);
+  addRegistered(&b, "validation", o.validationFraction);
+  b.add_option("--max-instances", o.maxInstances, "use only the first N instances (0: all)")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
+  b.add_option("--seed", o.seed, "seed of initialisation, split and shuffling")
+      ->capture_default_str();
+  addRegistered(&b, "threads", o.threads, "torch's here");
+}
+
+// The options of `train rl`, each bound to its field of `o`.
+void addRlOptions(CLI::App& r, RlOptions& o) {
+  r.add_option("--init", o.init, "model to start from (the BC model)")->required();
+  r.add_option("--expert", o.expertDir, "expert folder: its instances are trained on")->required();
+  r.add_option("--out", o.out, "model file to write (.pt); checkpoint beside it")->required();
+  r.add_option("--name", o.name, "the policy's name stored in the model")->capture_default_str();
+  r.add_option("--iterations", o.iterations, "policy-gradient steps")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  addRegistered(&r, "batch", o.batch);
+  r.add_option("--samples", o.samples, "sampled schedules per instance (baseline: their mean)")
+      ->check(CLI::Range(2, 1024))
+      ->capture_default_str();
+  addRegistered(&r, "lr", o.learningRate);
+  r.add_option("--temperature", o.temperature, "sampling temperature")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+  r.add_option("--score-weight", o.scoreWeight, "weight of the quality score (eq. 1, normalised)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r.add_option("--solver-weight", o.solverWeight,
+               "weight of the solver effort: min(nodes, cap)/cap of CBC warm-started from the "
+               "schedule, 1 if not proven within the caps (0: no solver in the loop)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r.add_option("--time-weight", o.timeWeight,
+               "weight of the solver's wall-clock time / its time limit (the paper's R_time; "
+               "noisy)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r.add_option("--node-cap", o.nodeCap, "solver node cap of the effort measure")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  r.add_option("--solver-time-limit", o.solverTimeLimit, "solver time cap per reward, seconds")
+      ->check(CLI::Range(0.1, 1e5))
+      ->capture_default_str();
+  r.add_option("--feasible-weight", o.feasibleWeight,
+               "reward for a sampled schedule feasible as it stands (repair has nothing to do)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r.add_option("--violation-weight", o.violationWeight,
+               "weight of the sampled schedule's violations: their amounts (seconds late, "
+               "early, out of order) summed over the latest deadline, at most 1")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r.add_option("--pipeline-weight", o.pipelineWeight,
+               "weight of the pipeline's gap: the relative gap to the makespan lower bound that "
+               "repair and --pipeline-iterations node-capped LNS sub-MILPs reach from the "
+               "schedule (deterministic; 1 if repair fails)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  r.add_option("--pipeline-iterations", o.pipelineIterations,
+               "LNS sub-MILPs of the pipeline's gap (0: repair only)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  r.add_option("--eval-every", o.evalEvery, "greedy validation every N iterations (best kept)")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  r.add_option("--validation", o.validationFraction, "share of instances held out")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  r.add_option("--seed", o.seed, "seed of split and sampling")->capture_default_str();
+  addRegistered(&r, "threads", o.threads, "torch's here");
+}
+
+// `train bc`: the epochs as they end, then the best.
+int runBc(const BcOptions& o) {
+  std::cout << "epoch  train-loss  train-acc  val-loss  val-acc  val-score  val-feasible  time\n";
+  const BcResult res = trainBc(o, [](const BcEpoch& e, bool best) {
+    std::cout << fmt::format(
+        "{:5}  {:10.4f}  {:9.3f}  {:8.4f}  {:7.3f}  {:9.4f}  {:12.2f}  {:5.0f}s{}\n", e.epoch,
+        e.trainLoss, e.trainAccuracy, e.validationLoss, e.validationAccuracy, e.validationScore,
+        e.validationFeasible, e.seconds, best ? "  *" : "");
+    std::cout.flush();
+  });
+  if (interruptRequested()) {
+    std::cout << "interrupted: the checkpoint " << o.out << ".ckpt resumes the run\n";
+    return 130;
+  }
+  const auto best = std::find_if(res.history.begin(), res.history.end(),
+                                 [&](const BcEpoch& e) { return e.epoch == res.bestEpoch; });
+  std::cout << fmt::format(
+      "bc: {} training and {} validation instances, {:.0f} s; best epoch {}: validation "
+      "accuracy {:.3f}, score {:.4f} (expert {:.4f}), {:.0f}% feasible\nwrote {}\n",
+      res.trainInstances, res.validationInstances, res.seconds, res.bestEpoch,
+      best == res.history.end() ? 0.0 : best->validationAccuracy,
+      best == res.history.end() ? 0.0 : best->validationScore, res.expertValidationScore,
+      best == res.history.end() ? 0.0 : 100 * best->validationFeasible, o.out);
+  return 0;
+}
+
+// `train rl`: the iterations as they end, then the best.
+int runRl(const RlOptions& o) {
+  std::cout << "iteration  reward  sample-score  feasible  violation  effort  gap     val-score  "
+               "time\n";
+  const RlResult res = trainRl(o, [](const RlIteration& it) {
+    std::cout << fmt::format(
+        "{:9}  {:6.4f}  {:12.4f}  {:8.2f}  {:9.4f}  {:6.3f}  {:6.4f}  {:>9}  {:5.0f}s\n",
+        it.iteration, it.meanReward, it.meanScore, it.meanFeasible, it.meanViolation, it.meanEffort,
+        it.meanPipelineGap,
+        it.validationScore < 0 ? std::string("-") : fmt::format("{:.4f}", it.validationScore),
+        it.seconds);
+    std::cout.flush();
+  });
+  if (interruptRequested()) {
+    std::cout << "interrupted: the checkpoint " << o.out << ".ckpt resumes the run\n";
+    return 130;
+  }
+  std::cout << fmt::format(
+      "rl: {:.0f} s; validation score {:.4f} at the start, best {:.4f} (iteration {})\nwrote "
+      "{}\n",
+      res.seconds, res.initialValidationScore, res.bestValidationScore, res.bestIteration, o.out);
+  return 0;
+}
+
+}  // namespace
+
 Command addTrain(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "train the learned policies (bc, then rl)");
   cmd->require_subcommand(1);
   auto bc = std::make_shared<BcOptions>();
   auto* b = cmd->add_subcommand("bc", "behaviour cloning from expert schedules");
-  b->add_option("--expert", bc->expertDir, "expert folder (from `headstart expert`)")->required();
-  b->add_option("--out", bc->out, "model file to write (.pt); checkpoint beside it (.pt.ckpt)")
-      ->required();
-  b->add_option("--name", bc->name, "the policy's name stored in the model")->capture_default_str();
-  addRegistered(b, "hidden", bc->hidden);
-  addRegistered(b, "layers", bc->layers);
-  addRegistered(b, "epochs", bc->epochs);
-  addRegistered(b, "patience", bc->patience);
-  addRegistered(b, "batch", bc->batch);
-  addRegistered(b, "lr", bc->learningRate);
-  addRegistered(b, "weight-decay", bc->weightDecay);
-  addRegistered(b, "validation", bc->validationFraction);
-  b->add_option("--max-instances", bc->maxInstances, "use only the first N instances (0: all)")
-      ->check(CLI::Range(0, 10000000))
-      ->capture_default_str();
-  b->add_option("--seed", bc->seed, "seed of initialisation, split and shuffling")
-      ->capture_default_str();
-  addRegistered(b, "threads", bc->threads, "torch's here");
-
+  addBcOptions(*b, *bc);
   auto rl = std::make_shared<RlOptions>();
   auto* r = cmd->add_subcommand("rl", "fine-tune a model with policy gradients (REINFORCE)");
-  r->add_option("--init", rl->init, "model to start from (the BC model)")->required();
-  r->add_option("--expert", rl->expertDir, "expert folder: its instances are trained on")
-      ->required();
-  r->add_option("--out", rl->out, "model file to write (.pt); checkpoint beside it")->required();
-  r->add_option("--name", rl->name, "the policy's name stored in the model")->capture_default_str();
-  r->add_option("--iterations", rl->iterations, "policy-gradient steps")
-      ->check(CLI::Range(1, 1000000))
-      ->capture_default_str();
-  addRegistered(r, "batch", rl->batch);
-  r->add_option("--samples", rl->samples, "sampled schedules per instance (baseline: their mean)")
-      ->check(CLI::Range(2, 1024))
-      ->capture_default_str();
-  addRegistered(r, "lr", rl->learningRate);
-  r->add_option("--temperature", rl->temperature, "sampling temperature")
-      ->check(CLI::Range(0.01, 100.0))
-      ->capture_default_str();
-  r->add_option("--score-weight", rl->scoreWeight,
-                "weight of the quality score (eq. 1, normalised)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
-  r->add_option("--solver-weight", rl->solverWeight,
-                "weight of the solver effort: min(nodes, cap)/cap of CBC warm-started from the "
-                "schedule, 1 if not proven within the caps (0: no solver in the loop)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
-  r->add_option("--time-weight", rl->timeWeight,
-                "weight of the solver's wall-clock time / its time limit (the paper's R_time; "
-                "noisy)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
-  r->add_option("--node-cap", rl->nodeCap, "solver node cap of the effort measure")
-      ->check(CLI::Range(1, 100000000))
-      ->capture_default_str();
-  r->add_option("--solver-time-limit", rl->solverTimeLimit, "solver time cap per reward, seconds")
-      ->check(CLI::Range(0.1, 1e5))
-      ->capture_default_str();
-  r->add_option("--feasible-weight", rl->feasibleWeight,
-                "reward for a sampled schedule feasible as it stands (repair has nothing to do)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
-  r->add_option("--violation-weight", rl->violationWeight,
-                "weight of the sampled schedule's violations: their amounts (seconds late, "
-                "early, out of order) summed over the latest deadline, at most 1")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
-  r->add_option("--pipeline-weight", rl->pipelineWeight,
-                "weight of the pipeline's gap: the relative gap to the makespan lower bound that "
-                "repair and --pipeline-iterations node-capped LNS sub-MILPs reach from the "
-                "schedule (deterministic; 1 if repair fails)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->capture_default_str();
-  r->add_option("--pipeline-iterations", rl->pipelineIterations,
-                "LNS sub-MILPs of the pipeline's gap (0: repair only)")
-      ->check(CLI::Range(0, 100000))
-      ->capture_default_str();
-  r->add_option("--eval-every", rl->evalEvery, "greedy validation every N iterations (best kept)")
-      ->check(CLI::Range(1, 1000000))
-      ->capture_default_str();
-  r->add_option("--validation", rl->validationFraction, "share of instances held out")
-      ->check(CLI::Range(0.0, 0.9))
-      ->capture_default_str();
-  r->add_option("--seed", rl->seed, "seed of split and sampling")->capture_default_str();
-  addRegistered(r, "threads", rl->threads, "torch's here");
-
-  return [bc, rl, b, r] {
+  addRlOptions(*r, *rl);
+  return [bc, rl, b] {
     installInterruptHandlers();
-    if (b->parsed()) {
-      std::cout
-          << "epoch  train-loss  train-acc  val-loss  val-acc  val-score  val-feasible  time\n";
-      const BcResult res = trainBc(*bc, [](const BcEpoch& e, bool best) {
-        std::cout << fmt::format(
-            "{:5}  {:10.4f}  {:9.3f}  {:8.4f}  {:7.3f}  {:9.4f}  {:12.2f}  {:5.0f}s{}\n", e.epoch,
-            e.trainLoss, e.trainAccuracy, e.validationLoss, e.validationAccuracy, e.validationScore,
-            e.validationFeasible, e.seconds, best ? "  *" : "");
-        std::cout.flush();
-      });
-      if (interruptRequested()) {
-        std::cout << "interrupted: the checkpoint " << bc->out << ".ckpt resumes the run\n";
-        return 130;
-      }
-      const auto best = std::find_if(res.history.begin(), res.history.end(),
-                                     [&](const BcEpoch& e) { return e.epoch == res.bestEpoch; });
-      std::cout << fmt::format(
-          "bc: {} training and {} validation instances, {:.0f} s; best epoch {}: validation "
-          "accuracy {:.3f}, score {:.4f} (expert {:.4f}), {:.0f}% feasible\nwrote {}\n",
-          res.trainInstances, res.validationInstances, res.seconds, res.bestEpoch,
-          best == res.history.end() ? 0.0 : best->validationAccuracy,
-          best == res.history.end() ? 0.0 : best->validationScore, res.expertValidationScore,
-          best == res.history.end() ? 0.0 : 100 * best->validationFeasible, bc->out);
-      return 0;
-    }
-    std::cout << "iteration  reward  sample-score  feasible  violation  effort  gap     val-score  "
-                 "time\n";
-    const RlResult res = trainRl(*rl, [](const RlIteration& it) {
-      std::cout << fmt::format(
-          "{:9}  {:6.4f}  {:12.4f}  {:8.2f}  {:9.4f}  {:6.3f}  {:6.4f}  {:>9}  {:5.0f}s\n",
-          it.iteration, it.meanReward, it.meanScore, it.meanFeasible, it.meanViolation,
-          it.meanEffort, it.meanPipelineGap,
-          it.validationScore < 0 ? std::string("-") : fmt::format("{:.4f}", it.validationScore),
-          it.seconds);
-      std::cout.flush();
-    });
-    if (interruptRequested()) {
-      std::cout << "interrupted: the checkpoint " << rl->out << ".ckpt resumes the run\n";
-      return 130;
-    }
-    std::cout << fmt::format(
-        "rl: {:.0f} s; validation score {:.4f} at the start, best {:.4f} (iteration {})\nwrote "
-        "{}\n",
-        res.seconds, res.initialValidationScore, res.bestValidationScore, res.bestIteration,
-        rl->out);
-    return 0;
+    return b->parsed() ? runBc(*bc) : runRl(*rl);
   };
 }
 

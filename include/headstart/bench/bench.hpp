@@ -15,10 +15,19 @@
 
 namespace headstart {
 
-/// A way to start the solver. `baseline` is cold; `oracle` starts from the best known
-/// solution (the most any warm start can give); the others from their own schedule.
+/// Where a bench method's start comes from.
+enum class BenchStart {
+  Cold,    ///< `baseline`: no start, the MILP cold
+  Oracle,  ///< `oracle`: the best known solution (the most any warm start can give)
+  Policy,  ///< a constructive method's schedule (edf, cedf, bc, bcrl, a user's policy)
+  Auto,    ///< `auto`: the method as `solve` runs it by default, its own start and plan
+};
+
+/// A way to start the solver: cold, from the best known solution, from a policy's
+/// schedule, or `auto`.
 struct BenchMethod {
-  std::string name;  ///< baseline, oracle, edf, cedf, bc, bcrl
+  std::string name;  ///< baseline, oracle, auto, or the policy: edf, cedf, bc, bcrl, ...
+  BenchStart start = BenchStart::Policy;
   /// "@N" after the name of a start that rolls out (cedf, bc, bcrl): the best of N rollouts
   /// (MethodContext::policyRollouts), whatever the folder's policy_rollouts; 0: the folder's.
   /// So one folder compares, say, cedf@1024+lns with bcrl@16+lns.
