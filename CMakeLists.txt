@@ -49,6 +49,7 @@ add_library(headstart
   src/motion/visibility_planner.cpp
   src/motion/roadmap_planner.cpp
   src/motion/planner.cpp
+  src/schedule/schedule.cpp
   src/schedule/timing.cpp
   src/schedule/validator.cpp
   src/gen/generator.cpp
@@ -76,6 +77,7 @@ add_library(headstart
   src/milp/highs_solver.cpp
   src/milp/isolated_solver.cpp
   src/milp/scheduling_solver.cpp
+  src/milp/solve_json.cpp
   src/heuristics/edf.cpp
   src/heuristics/registry.cpp
   src/heuristics/least_slack.cpp

@@ -21,7 +21,7 @@ TEST(Generator, DifferentSeedsGiveDifferentInstances) {
 }
 
 TEST(Generator, SeedIsRecorded) {
-  EXPECT_EQ(generateInstance(GeneratorParams{}, 9).data().provenance["seed"], 9);
+  EXPECT_EQ(generateInstance(GeneratorParams{}, 9).data().provenance.seed, 9u);
 }
 
 TEST(Generator, ObstaclesDoNotOverlap) {

@@ -45,6 +45,28 @@ TEST_P(RoundTrip, WriteThenReadIsLossless) {
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, RoundTrip, ::testing::Values(1, 2, 3, 4, 5));
 
+TEST(InstanceJson, ProvenanceOfAnyShapeIsWrittenBackAsRead) {
+  // The known entries typed, the others (and known names of another type) kept as read.
+  nlohmann::json doc = smallDoc();
+  doc["provenance"] = nlohmann::json::parse(R"({
+      "seed": 12, "generator": {"agents": 3, "tasks": 5}, "obstacles_placed": 2,
+      "imported_from": "fleet.csv", "travel": "planned", "layout": "as given",
+      "operator": {"name": "site 4", "shifts": [1, 2]}, "note": "", "weight": -1.5})");
+  const Instance a = instanceFromJson(doc, "mem");
+  const Provenance& p = a.data().provenance;
+  EXPECT_EQ(p.seed, 12u);
+  EXPECT_EQ(p.obstaclesPlaced, 2);
+  EXPECT_EQ(p.importedFrom, "fleet.csv");
+  EXPECT_EQ(p.other.count("operator"), 1u);
+  EXPECT_EQ(instanceToJson(a)["provenance"], doc["provenance"]);
+  doc["provenance"] = nlohmann::json::parse(
+      R"({"seed": "abc", "obstacles_placed": 1e30, "travel": 4, "generator": [1]})");
+  const Instance b = instanceFromJson(doc, "mem");
+  EXPECT_FALSE(b.data().provenance.seed);
+  EXPECT_EQ(b.data().provenance.other.size(), 4u);
+  EXPECT_EQ(instanceToJson(b)["provenance"], doc["provenance"]);
+}
+
 TEST(InstanceJson, TruncatedFileNamesTheLine) {
   const std::string text = instanceToText(headstart::test::plannedSmall());
   const std::string cut = text.substr(0, text.size() / 2);

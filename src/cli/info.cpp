@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "headstart/io/instance_json.hpp"
 #include "headstart/schedule/validator.hpp"
 
 namespace headstart::cli {
@@ -15,8 +16,10 @@ std::string describeInstance(const Instance& inst) {
   std::string out;
   out += fmt::format("instance {} (fingerprint {})\n", d.name.empty() ? "(unnamed)" : d.name,
                      inst.fingerprint());
-  if (d.provenance.contains("seed"))
-    out += fmt::format("  seed         {}\n", d.provenance["seed"].dump());
+  if (d.provenance.seed)
+    out += fmt::format("  seed         {}\n", *d.provenance.seed);
+  else if (const auto s = d.provenance.other.find("seed"); s != d.provenance.other.end())
+    out += fmt::format("  seed         {}\n", s->second);
   out += fmt::format("  site         {} x {} m, {} obstacles\n", d.siteWidthMeters,
                      d.siteHeightMeters, d.obstacles.size());
   double smin = INFINITY, smax = 0;
@@ -81,7 +84,7 @@ nlohmann::json instanceSummary(const Instance& inst) {
       {"windows", {{"min", wmin}, {"max", wmax}, {"mean", wsum / inst.numTasks()}}},
       {"latest_deadline", inst.latestDeadline()},
       {"order_constraints", d.order.size()},
-      {"provenance", d.provenance}};
+      {"provenance", provenanceToJson(d.provenance)}};
   if (inst.hasTravel()) {
     const auto& tr = inst.travel();
     j["travel"] = {{"planner", tr.planner},

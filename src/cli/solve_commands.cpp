@@ -23,6 +23,7 @@
 #include "headstart/methods/method.hpp"
 #include "headstart/methods/report_json.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/milp/solve_json.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"

@@ -225,8 +225,8 @@ Instance generateInstance(const GeneratorParams& params, Rng& rng, const std::st
     out.tasks[k].deadlineSeconds = w.finish + rng.uniform() * params.deadlineSlack * cw;
   }
   out.witness = witness;
-  out.provenance = {{"generator", params.toJson()},
-                    {"obstacles_placed", static_cast<int>(d.obstacles.size())}};
+  out.provenance.generator = params.toJson().dump();
+  out.provenance.obstaclesPlaced = static_cast<int>(d.obstacles.size());
   return Instance(std::move(out));
 }
 
@@ -234,7 +234,7 @@ Instance generateInstance(const GeneratorParams& params, std::uint64_t seed) {
   Rng rng(seed);
   Instance instance = generateInstance(params, rng, fmt::format("site-{}", seed));
   InstanceData d = instance.data();
-  d.provenance["seed"] = seed;
+  d.provenance.seed = seed;
   return Instance(std::move(d));
 }
 

@@ -529,8 +529,8 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
       }
     }
 
-    d.provenance = {{"imported_from", fs::path(source).filename().string()},
-                    {"travel", matrix ? "given matrix (seconds)" : "planned"}};
+    d.provenance.importedFrom = fs::path(source).filename().string();
+    d.provenance.travel = matrix ? "given matrix (seconds)" : "planned";
     if (!matrix) {
       // Geometry: the site (its size and obstacles, in the instance format's notation), then
       // the motion planner.
@@ -576,7 +576,7 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
       inst["agents"] = agentsJ;
       inst["tasks"] = tasksJ;
       inst["order"] = orderJ;
-      inst["provenance"] = d.provenance;
+      inst["provenance"] = provenanceToJson(d.provenance);
       const Instance bare = instanceFromJson(inst, source);
       return planInstance(bare, options.planner);
     }
@@ -652,7 +652,7 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
         layoutFromMatrices(matrices, L, d.siteWidthMeters, d.siteHeightMeters);
     for (int i = 0; i < A; ++i) d.agents[i].start = pos[startLoc[i]];
     for (int k = 0; k < T; ++k) d.tasks[k].location = pos[taskLoc[k]];
-    d.provenance["layout"] = "multidimensional scaling of the travel times (for pictures)";
+    d.provenance.layout = "multidimensional scaling of the travel times (for pictures)";
 
     // One footprint per (matrix, radius): distances are the seconds, speeds are 1.
     TravelData tr;

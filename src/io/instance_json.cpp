@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <climits>
+#include <limits>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -119,13 +120,50 @@ Schedule scheduleTasksFromJson(const json& tasks, const Instance& instance,
   return schedule;
 }
 
+json provenanceToJson(const Provenance& p) {
+  json out = json::object();
+  for (const auto& [name, text] : p.other) out[name] = json::parse(text);
+  if (p.seed) out["seed"] = *p.seed;
+  if (!p.generator.empty()) out["generator"] = json::parse(p.generator);
+  if (p.obstaclesPlaced) out["obstacles_placed"] = *p.obstaclesPlaced;
+  if (!p.importedFrom.empty()) out["imported_from"] = p.importedFrom;
+  if (!p.travel.empty()) out["travel"] = p.travel;
+  if (!p.layout.empty()) out["layout"] = p.layout;
+  return out;
+}
+
+Provenance provenanceFromJson(const json& object) {
+  Provenance p;
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    const std::string& name = it.key();
+    const json& v = it.value();
+    if (name == "seed" && v.is_number_unsigned())
+      p.seed = v.get<std::uint64_t>();
+    else if (name == "generator" && v.is_object() && !v.empty())
+      p.generator = v.dump();
+    else if (name == "obstacles_placed" && v.is_number_integer() &&
+             v.get<long long>() >= std::numeric_limits<int>::min() &&
+             v.get<long long>() <= std::numeric_limits<int>::max())
+      p.obstaclesPlaced = v.get<int>();
+    else if (name == "imported_from" && v.is_string() && !v.get<std::string>().empty())
+      p.importedFrom = v.get<std::string>();
+    else if (name == "travel" && v.is_string() && !v.get<std::string>().empty())
+      p.travel = v.get<std::string>();
+    else if (name == "layout" && v.is_string() && !v.get<std::string>().empty())
+      p.layout = v.get<std::string>();
+    else
+      p.other[name] = v.dump();
+  }
+  return p;
+}
+
 json instanceToJson(const Instance& instance) {
   const InstanceData& d = instance.data();
   json out;
   out["format"] = kInstanceFormat;
   out["version"] = kInstanceFormatVersion;
   out["name"] = d.name;
-  out["provenance"] = d.provenance;
+  out["provenance"] = provenanceToJson(d.provenance);
   out["site"] = {{"width", d.siteWidthMeters}, {"height", d.siteHeightMeters}};
   json obstacles = json::array();
   for (const Obstacle& ob : d.obstacles) {
@@ -210,7 +248,7 @@ Instance instanceFromJson(const json& document, const std::string& source) {
     if (auto n = root.find("name")) d.name = n->string();
     if (auto p = root.find("provenance")) {
       p->requireObject();
-      d.provenance = p->value();
+      d.provenance = provenanceFromJson(p->value());
     }
     const JsonNode site = root.at("site");
     d.siteWidthMeters = site.at("width").number();

@@ -21,6 +21,7 @@
 #include "headstart/methods/method.hpp"
 #include "headstart/methods/report_json.hpp"
 #include "headstart/milp/formulation.hpp"
+#include "headstart/milp/solve_json.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {

@@ -12,6 +12,11 @@ namespace headstart {
 inline constexpr const char* kInstanceFormat = "headstart-instance";
 inline constexpr int kInstanceFormatVersion = 1;
 
+/// An instance's provenance as its file holds it ({"seed", "generator", ...} and every
+/// other entry as read), and back: a known entry of another type is kept among the others.
+nlohmann::json provenanceToJson(const Provenance& provenance);
+Provenance provenanceFromJson(const nlohmann::json& object);
+
 nlohmann::json instanceToJson(const Instance& instance);
 /// Reads and validates; errors name `source`, the field path and the value.
 Instance instanceFromJson(const nlohmann::json& document, const std::string& source);

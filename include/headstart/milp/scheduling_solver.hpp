@@ -2,7 +2,6 @@
 // backend, read the schedule back through the timing engine and check it with the validator.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -75,10 +74,5 @@ void requireMilpSize(const Instance& instance);
 /// Throws InputError for an unknown solver name or an instance too large for the MILP.
 MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
                                        const WarmStart* start = nullptr);
-
-/// The solver statistics of a result as written in schedule files (`solve` member): status,
-/// objective, bound, gap, nodes, times, incumbent trajectory, options, model size, and the
-/// warm start's fate.
-nlohmann::json solveStatsToJson(const MilpScheduleResult& result, const MilpSolveOptions& options);
 
 }  // namespace headstart

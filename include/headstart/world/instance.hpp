@@ -7,7 +7,7 @@
 
 #include <cstdint>
 #include <limits>
-#include <nlohmann/json.hpp>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -101,6 +101,20 @@ struct TravelData {
   std::vector<PlannedPath> paths;
 };
 
+/// Where an instance came from: its file's `provenance` member (io/instance_json.hpp reads
+/// and writes it; written back as read).
+struct Provenance {
+  std::optional<std::uint64_t> seed;   ///< "seed": the generator's
+  std::string generator;               ///< "generator": its settings, as JSON text
+  std::optional<int> obstaclesPlaced;  ///< "obstacles_placed": by the generator
+  std::string importedFrom;            ///< "imported_from": the imported file's name
+  std::string travel;                  ///< "travel": how an import's travel times came
+  std::string layout;                  ///< "layout": how an import's positions were made
+  /// Any other entry of a file's provenance (or one of the above of another type), by name,
+  /// its value as JSON text: kept as read.
+  std::map<std::string, std::string> other;
+};
+
 /// Everything an instance holds, as plain data; Instance validates it.
 struct InstanceData {
   std::string name;
@@ -113,8 +127,8 @@ struct InstanceData {
   std::optional<TravelData> travel;
   /// A schedule known to be feasible (the generator's witness), if any.
   std::optional<Schedule> witness;
-  /// How the instance was made (generator parameters, seed); written back unchanged.
-  nlohmann::json provenance = nlohmann::json::object();
+  /// How the instance was made (generator parameters, seed; the imported file).
+  Provenance provenance;
 };
 
 class Instance {
