@@ -119,6 +119,21 @@ add_custom_target(headstart_commit
   COMMENT "headstart: commit of this build")
 target_sources(headstart PRIVATE ${HEADSTART_COMMIT_SOURCE})
 add_dependencies(headstart headstart_commit)
+# The viewer's script and style, kept in files of their own and embedded at build time.
+foreach(asset IN ITEMS viewer.js:kViewerScript viewer.css:kViewerStyle)
+  string(REPLACE ":" ";" asset "${asset}")
+  list(GET asset 0 asset_file)
+  list(GET asset 1 asset_name)
+  set(asset_out ${CMAKE_CURRENT_BINARY_DIR}/generated/embed_${asset_name}.cpp)
+  add_custom_command(
+    OUTPUT ${asset_out}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/src/render/${asset_file}
+            -DOUT=${asset_out} -DNAME=${asset_name} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed.cmake
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/render/${asset_file}
+            ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed.cmake
+    COMMENT "headstart: embedding src/render/${asset_file}")
+  target_sources(headstart PRIVATE ${asset_out})
+endforeach()
 # Boost.Geometry's buffer trips a false -Wmaybe-uninitialized at -O2.
 set_source_files_properties(src/core/geometry.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 add_library(headstart::headstart ALIAS headstart)

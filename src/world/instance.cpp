@@ -95,8 +95,10 @@ Instance Instance::withTravel(TravelData travel) const {
   return Instance(std::move(d));
 }
 
-void Instance::validate() {
-  InstanceData& d = data_;
+namespace {
+
+// The site's size and the counts' limits (docs/limits.md).
+void checkLimits(const InstanceData& d) {
   if (d.agents.size() > static_cast<std::size_t>(kMaxAgents))
     failField("agents",
               fmt::format("{} agents exceed the limit of {}", d.agents.size(), kMaxAgents));
@@ -109,8 +111,10 @@ void Instance::validate() {
   requirePositive("site.height", d.siteHeightMeters);
   requireAtMost("site.width", d.siteWidthMeters, kMaxSiteMeters, "m");
   requireAtMost("site.height", d.siteHeightMeters, kMaxSiteMeters, "m");
+}
 
-  // Obstacles.
+// Obstacles: ids, simple polygons inside the site; each turned counter-clockwise.
+void checkObstacles(InstanceData& d) {
   std::set<std::string> ids;
   for (std::size_t o = 0; o < d.obstacles.size(); ++o) {
     Obstacle& ob = d.obstacles[o];
@@ -127,11 +131,14 @@ void Instance::validate() {
       failField(field + ".polygon", "is not a simple polygon (it crosses itself or has no area)");
     if (signedArea(ob.polygon) < 0) std::reverse(ob.polygon.begin(), ob.polygon.end());
   }
+}
 
-  // Agents.
+// Agents: ids, speeds and radii in range, starts in the site and clear of obstacles.
+void checkAgents(const InstanceData& d) {
+  const int A = static_cast<int>(d.agents.size());
   if (d.agents.empty()) failField("agents", "an instance needs at least one agent");
-  ids.clear();
-  for (int i = 0; i < numAgents(); ++i) {
+  std::set<std::string> ids;
+  for (int i = 0; i < A; ++i) {
     const Agent& a = d.agents[i];
     const std::string field = agentField(d, i);
     if (a.id.empty()) failField(fmt::format("agents[{}].id", i), "must not be empty");
@@ -153,12 +160,15 @@ void Instance::validate() {
                               num(a.start.y), num(a.radiusMeters), ob.id));
     }
   }
+}
 
-  // Tasks.
+// Tasks: ids, locations, windows and durations; returns the latest deadline.
+double checkTasks(const InstanceData& d) {
+  const int A = static_cast<int>(d.agents.size()), T = static_cast<int>(d.tasks.size());
   if (d.tasks.empty()) failField("tasks", "an instance needs at least one task");
-  ids.clear();
-  latestDeadline_ = 0.0;
-  for (int k = 0; k < numTasks(); ++k) {
+  std::set<std::string> ids;
+  double latest = 0.0;
+  for (int k = 0; k < T; ++k) {
     const Task& t = d.tasks[k];
     const std::string field = taskField(d, k);
     if (t.id.empty()) failField(fmt::format("tasks[{}].id", k), "must not be empty");
@@ -175,7 +185,7 @@ void Instance::validate() {
       failField(field + ".durations", fmt::format("has {} entries but there are {} agents",
                                                   t.durationSeconds.size(), d.agents.size()));
     double fastest = kCannotDo;
-    for (int i = 0; i < numAgents(); ++i) {
+    for (int i = 0; i < A; ++i) {
       const double dur = t.durationSeconds[i];
       if (dur == kCannotDo) continue;
       requirePositive(fmt::format("{}.durations[{}]", field, i), dur);
@@ -188,19 +198,26 @@ void Instance::validate() {
       failField(field + ".deadline",
                 fmt::format("{} is earlier than release {} plus the fastest duration {}",
                             num(t.deadlineSeconds), num(t.releaseSeconds), num(fastest)));
-    latestDeadline_ = std::max(latestDeadline_, t.deadlineSeconds);
+    latest = std::max(latest, t.deadlineSeconds);
   }
 
-  // Order constraints: valid indices, no duplicates, acyclic.
-  incoming_.assign(numTasks(), {});
-  outgoing_.assign(numTasks(), {});
+  return latest;
+}
+
+// Order constraints: valid indices, no duplicates, acyclic; fills each task's incoming and
+// outgoing constraints and a topological order.
+void checkOrder(const InstanceData& d, std::vector<std::vector<int>>& incoming,
+                std::vector<std::vector<int>>& outgoing, std::vector<int>& topo) {
+  const int T = static_cast<int>(d.tasks.size());
+  incoming.assign(T, {});
+  outgoing.assign(T, {});
   std::set<std::pair<int, int>> pairs;
   for (int c = 0; c < static_cast<int>(d.order.size()); ++c) {
     const OrderConstraint& oc = d.order[c];
     const std::string field = fmt::format("order[{}]", c);
-    if (oc.before < 0 || oc.before >= numTasks())
+    if (oc.before < 0 || oc.before >= T)
       failField(field + ".before", fmt::format("task index {} does not exist", oc.before));
-    if (oc.after < 0 || oc.after >= numTasks())
+    if (oc.after < 0 || oc.after >= T)
       failField(field + ".after", fmt::format("task index {} does not exist", oc.after));
     if (oc.before == oc.after)
       failField(field, "task \"" + d.tasks[oc.before].id + "\" cannot be ordered before itself");
@@ -209,33 +226,33 @@ void Instance::validate() {
     if (!pairs.insert({oc.before, oc.after}).second)
       failField(field, "duplicate constraint \"" + d.tasks[oc.before].id + "\" before \"" +
                            d.tasks[oc.after].id + "\"");
-    incoming_[oc.after].push_back(c);
-    outgoing_[oc.before].push_back(c);
+    incoming[oc.after].push_back(c);
+    outgoing[oc.before].push_back(c);
   }
   {
     // Kahn's algorithm; on failure, walk back along remaining edges to name a cycle.
-    std::vector<int> indeg(numTasks(), 0);
+    std::vector<int> indeg(T, 0);
     for (const auto& oc : d.order) ++indeg[oc.after];
-    topo_.clear();
+    topo.clear();
     std::vector<int> ready;
-    for (int k = numTasks() - 1; k >= 0; --k)
+    for (int k = T - 1; k >= 0; --k)
       if (indeg[k] == 0) ready.push_back(k);
     while (!ready.empty()) {
       const int k = ready.back();
       ready.pop_back();
-      topo_.push_back(k);
-      for (int c : outgoing_[k])
+      topo.push_back(k);
+      for (int c : outgoing[k])
         if (--indeg[d.order[c].after] == 0) ready.push_back(d.order[c].after);
     }
-    if (static_cast<int>(topo_.size()) != numTasks()) {
+    if (static_cast<int>(topo.size()) != T) {
       int k = 0;
       while (indeg[k] == 0) ++k;
       std::vector<int> path;
-      std::vector<int> seen(numTasks(), -1);
+      std::vector<int> seen(T, -1);
       while (seen[k] < 0) {
         seen[k] = static_cast<int>(path.size());
         path.push_back(k);
-        for (int c : incoming_[k])
+        for (int c : incoming[k])
           if (indeg[d.order[c].before] > 0) {
             k = d.order[c].before;
             break;
@@ -248,25 +265,27 @@ void Instance::validate() {
       failField("order", "the order constraints form a cycle: " + cycle);
     }
   }
+}
 
-  // Capability, then reachability from the travel data.
-  canDo_.assign(static_cast<std::size_t>(numAgents()) * numTasks(), 0);
-  for (int i = 0; i < numAgents(); ++i)
-    for (int k = 0; k < numTasks(); ++k)
-      canDo_[i * numTasks() + k] = d.tasks[k].durationSeconds[i] != kCannotDo;
+// Capability, then reachability from the travel data (its matrices' shapes and ranges).
+void checkTravel(InstanceData& d, std::vector<char>& canDo) {
+  const int A = static_cast<int>(d.agents.size()), T = static_cast<int>(d.tasks.size());
+  canDo.assign(static_cast<std::size_t>(A) * T, 0);
+  for (int i = 0; i < A; ++i)
+    for (int k = 0; k < T; ++k) canDo[i * T + k] = d.tasks[k].durationSeconds[i] != kCannotDo;
 
   if (d.travel) {
     TravelData& tr = *d.travel;
-    const std::size_t T = d.tasks.size(), A = d.agents.size();
+    const std::size_t TS = d.tasks.size(), AS = d.agents.size();
     if (tr.planner.empty()) failField("travel.planner", "must not be empty");
     if (tr.footprintRadiiMeters.empty()) failField("travel.footprints", "must not be empty");
     for (std::size_t f = 0; f < tr.footprintRadiiMeters.size(); ++f)
       requireNonNegative(fmt::format("travel.footprints[{}].radius", f),
                          tr.footprintRadiiMeters[f]);
-    if (tr.agentFootprint.size() != A)
-      failField("travel.agent_footprint",
-                fmt::format("has {} entries but there are {} agents", tr.agentFootprint.size(), A));
-    for (std::size_t i = 0; i < A; ++i) {
+    if (tr.agentFootprint.size() != AS)
+      failField("travel.agent_footprint", fmt::format("has {} entries but there are {} agents",
+                                                      tr.agentFootprint.size(), AS));
+    for (std::size_t i = 0; i < AS; ++i) {
       const int f = tr.agentFootprint[i];
       if (f < 0 || f >= static_cast<int>(tr.footprintRadiiMeters.size()))
         failField(fmt::format("travel.agent_footprint[{}]", i),
@@ -281,23 +300,23 @@ void Instance::validate() {
     for (std::size_t f = 0; f < tr.taskDistanceMeters.size(); ++f) {
       const auto& m = tr.taskDistanceMeters[f];
       const std::string field = fmt::format("travel.footprints[{}].task_distances", f);
-      if (m.size() != T * T)
-        failField(field, fmt::format("has {} entries, needs {} x {}", m.size(), T, T));
+      if (m.size() != TS * TS)
+        failField(field, fmt::format("has {} entries, needs {} x {}", m.size(), TS, TS));
       for (std::size_t e = 0; e < m.size(); ++e) {
-        const std::string ef = fmt::format("{}[{}][{}]", field, e / T, e % T);
+        const std::string ef = fmt::format("{}[{}][{}]", field, e / TS, e % TS);
         if (m[e] != kUnreachable) {
           requireNonNegative(ef, m[e]);
           requireAtMost(ef, m[e], kMaxDistanceMeters, "m");
         }
-        if (e / T == e % T && m[e] != 0.0) failField(ef, num(m[e]) + " must be 0 (same task)");
+        if (e / TS == e % TS && m[e] != 0.0) failField(ef, num(m[e]) + " must be 0 (same task)");
       }
     }
-    if (tr.startDistanceMeters.size() != A * T)
-      failField("travel.start_distances",
-                fmt::format("has {} entries, needs {} x {}", tr.startDistanceMeters.size(), A, T));
+    if (tr.startDistanceMeters.size() != AS * TS)
+      failField("travel.start_distances", fmt::format("has {} entries, needs {} x {}",
+                                                      tr.startDistanceMeters.size(), AS, TS));
     for (std::size_t e = 0; e < tr.startDistanceMeters.size(); ++e)
       if (tr.startDistanceMeters[e] != kUnreachable) {
-        const std::string ef = fmt::format("travel.start_distances[{}][{}]", e / T, e % T);
+        const std::string ef = fmt::format("travel.start_distances[{}][{}]", e / TS, e % TS);
         requireNonNegative(ef, tr.startDistanceMeters[e]);
         requireAtMost(ef, tr.startDistanceMeters[e], kMaxDistanceMeters, "m");
       }
@@ -306,40 +325,47 @@ void Instance::validate() {
       const std::string field = fmt::format("travel.paths[{}]", p);
       if (path.footprint < 0 || path.footprint >= static_cast<int>(tr.footprintRadiiMeters.size()))
         failField(field + ".footprint", fmt::format("{} does not exist", path.footprint));
-      if (path.fromAgent >= static_cast<int>(A) ||
-          (path.fromAgent < 0 && (path.fromTask < 0 || path.fromTask >= static_cast<int>(T))))
+      if (path.fromAgent >= static_cast<int>(AS) ||
+          (path.fromAgent < 0 && (path.fromTask < 0 || path.fromTask >= static_cast<int>(TS))))
         failField(field, "needs a valid \"from_agent\" or \"from_task\"");
-      if (path.toTask < 0 || path.toTask >= static_cast<int>(T))
+      if (path.toTask < 0 || path.toTask >= static_cast<int>(TS))
         failField(field + ".to_task", "does not exist");
       for (std::size_t v = 0; v < path.via.size(); ++v)
         requireInSite(d, fmt::format("{}.via[{}]", field, v), path.via[v]);
     }
-    for (int i = 0; i < numAgents(); ++i)
-      for (int k = 0; k < numTasks(); ++k)
-        if (tr.startDistanceMeters[i * T + k] == kUnreachable) canDo_[i * numTasks() + k] = 0;
-    for (int k = 0; k < numTasks(); ++k) {
+    for (int i = 0; i < A; ++i)
+      for (int k = 0; k < T; ++k)
+        if (tr.startDistanceMeters[i * TS + k] == kUnreachable) canDo[i * T + k] = 0;
+    for (int k = 0; k < T; ++k) {
       bool any = false;
-      for (int i = 0; i < numAgents(); ++i) any = any || canDo(i, k);
+      for (int i = 0; i < A; ++i) any = any || canDo[i * T + k];
       if (!any)
         failField(taskField(d, k),
                   "is unreachable: no agent able to do it has a collision-free path to it");
     }
   }
+}
 
+void checkWitness(const InstanceData& d) {
+  const int A = static_cast<int>(d.agents.size()), T = static_cast<int>(d.tasks.size());
   if (d.witness) {
-    if (static_cast<int>(d.witness->tasks.size()) != numTasks())
-      failField("witness.tasks", fmt::format("has {} entries but there are {} tasks",
-                                             d.witness->tasks.size(), numTasks()));
-    for (int k = 0; k < numTasks(); ++k) {
+    if (static_cast<int>(d.witness->tasks.size()) != T)
+      failField("witness.tasks",
+                fmt::format("has {} entries but there are {} tasks", d.witness->tasks.size(), T));
+    for (int k = 0; k < T; ++k) {
       const auto& w = d.witness->tasks[k];
-      if (w.agent < 0 || w.agent >= numAgents())
+      if (w.agent < 0 || w.agent >= A)
         failField(fmt::format("witness.tasks[{}].agent", k),
                   fmt::format("{} does not exist", w.agent));
       requireFinite(fmt::format("witness.tasks[{}].start", k), w.start);
       requireFinite(fmt::format("witness.tasks[{}].finish", k), w.finish);
     }
   }
+}
 
+// A hash of the problem: the site, agents, tasks, order and travel (not names of files,
+// provenance or the witness).
+std::string fingerprintOf(const InstanceData& d) {
   Fnv h;
   h.value(d.siteWidthMeters);
   h.value(d.siteHeightMeters);
@@ -368,7 +394,21 @@ void Instance::validate() {
     h.bytes(d.travel->startDistanceMeters.data(),
             d.travel->startDistanceMeters.size() * sizeof(double));
   }
-  fingerprint_ = fmt::format("{:016x}", h.h);
+  return fmt::format("{:016x}", h.h);
+}
+
+}  // namespace
+
+void Instance::validate() {
+  InstanceData& d = data_;
+  checkLimits(d);
+  checkObstacles(d);
+  checkAgents(d);
+  latestDeadline_ = checkTasks(d);
+  checkOrder(d, incoming_, outgoing_, topo_);
+  checkTravel(d, canDo_);
+  checkWitness(d);
+  fingerprint_ = fingerprintOf(d);
 }
 
 double Instance::travelFromStart(int agent, int task) const {

@@ -119,7 +119,7 @@ struct AutoPlan {
   std::string startMethod;  ///< empty: the context's own start
   /// The start it ran from (set by the method once run): a method, a file, "given".
   std::string start;
-  std::string model;        ///< a learned start's model file
+  std::string model;  ///< a learned start's model file
   int policyRollouts = 1;
   double sequencingColumns = 0.0;
   /// The engine of its full MILP (the proof): the context's solver (docs/milp.md has the
