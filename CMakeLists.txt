@@ -96,6 +96,7 @@ add_library(headstart
   src/methods/proof.cpp
   src/methods/recipes.cpp
   src/bench/bench.cpp
+  src/bench/run_store.cpp
   src/bench/evaluate.cpp
   src/bench/report.cpp
   src/render/chart.cpp

@@ -1,5 +1,7 @@
 #include "headstart/bench/bench.hpp"
 
+#include "run_store.hpp"
+
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -45,6 +47,7 @@
 namespace headstart {
 
 namespace fs = std::filesystem;
+using namespace detail;  // the run store (run_store.hpp)
 using nlohmann::json;
 
 std::string BenchMethod::label() const {
@@ -167,187 +170,8 @@ double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, 
 
 namespace {
 
-// What a run line must hold for the summary to read it: every field summarizeRuns and the
-// report use, with its JSON kind, so that a line of the wrong shape is an InputError naming
-// the file, the line and the field, never a library exception deep in the summary.
-enum class Kind { String, Integer, Number, NumberOrNull, Bool, BoolOrNull };
-struct RunField {
-  const char* key;
-  Kind kind;
-  bool required;
-};
-constexpr RunField kRunFields[] = {
-    {"instance", Kind::String, true},
-    {"fingerprint", Kind::String, true},
-    {"method", Kind::String, true},
-    {"formulation", Kind::String, true},
-    {"solver", Kind::String, true},
-    {"seed", Kind::Integer, true},
-    {"status", Kind::String, true},
-    {"time_limit", Kind::Number, true},
-    {"seconds", Kind::Number, true},
-    {"seconds_to_first", Kind::NumberOrNull, true},
-    {"seconds_to_proof", Kind::NumberOrNull, true},
-    {"nodes", Kind::Number, true},
-    {"primal_integral", Kind::Number, true},
-    {"start_accepted", Kind::BoolOrNull, true},
-    {"objective", Kind::NumberOrNull, false},
-    {"start_score", Kind::Number, false},
-    {"final_score", Kind::Number, false},
-    {"start_makespan", Kind::Number, false},
-    {"best_known", Kind::Number, false},
-    {"proof_contradicted", Kind::Bool, false},
-    {"beats_proven_reference", Kind::Bool, false},
-    // Provenance: the summary and the report print them.
-    {"commit", Kind::String, false},
-    {"cpu", Kind::String, false},
-    {"host", Kind::String, false},
-};
-
-const char* kindName(Kind k) {
-  switch (k) {
-    case Kind::String:
-      return "a string";
-    case Kind::Integer:
-      return "an integer";
-    case Kind::Number:
-      return "a number";
-    case Kind::NumberOrNull:
-      return "a number or null";
-    case Kind::Bool:
-      return "true or false";
-    case Kind::BoolOrNull:
-      return "true, false or null";
-  }
-  return "?";
-}
-
-bool hasKind(const json& v, Kind k) {
-  switch (k) {
-    case Kind::String:
-      return v.is_string();
-    case Kind::Integer:
-      return v.is_number_integer() && v.get<long long>() >= 0 &&
-             v.get<long long>() <= std::numeric_limits<int>::max();
-    case Kind::Number:
-      return v.is_number();
-    case Kind::NumberOrNull:
-      return v.is_number() || v.is_null();
-    case Kind::Bool:
-      return v.is_boolean();
-    case Kind::BoolOrNull:
-      return v.is_boolean() || v.is_null();
-  }
-  return false;
-}
-
-void checkRun(const json& run, const std::string& where) {
-  if (!run.is_object()) throw InputError(where + ": a run must be a JSON object");
-  for (const RunField& f : kRunFields) {
-    if (!run.contains(f.key)) {
-      if (f.required) throw InputError(fmt::format("{}: field \"{}\" is missing", where, f.key));
-      continue;
-    }
-    if (!hasKind(run.at(f.key), f.kind))
-      throw InputError(fmt::format("{}: field \"{}\" must be {}, not {}", where, f.key,
-                                   kindName(f.kind), describeJson(run.at(f.key))));
-  }
-  if (run.contains("incumbents")) {
-    const json& inc = run.at("incumbents");
-    bool ok = inc.is_array();
-    for (std::size_t n = 0; ok && n < inc.size(); ++n)
-      ok =
-          inc[n].is_array() && inc[n].size() == 2 && inc[n][0].is_number() && inc[n][1].is_number();
-    if (!ok)
-      throw InputError(where +
-                       ": field \"incumbents\" must be a list of [seconds, objective] pairs");
-  }
-  if (run.contains("primal_gap_at")) {
-    const json& gaps = run.at("primal_gap_at");
-    if (!gaps.is_object()) throw InputError(where + ": field \"primal_gap_at\" must be an object");
-    for (const auto& [at, gap] : gaps.items()) {
-      char* end = nullptr;
-      errno = 0;
-      const double t = std::strtod(at.c_str(), &end);
-      // Out of range (1e-400, 1e400) is refused too: the summary sorts the times by value.
-      if (at.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(t) || !gap.is_number())
-        throw InputError(fmt::format(
-            "{}: field \"primal_gap_at\": \"{}\": must map a time in seconds to a number", where,
-            at.substr(0, 40)));
-    }
-  }
-}
-
-}  // namespace
-
-std::vector<json> parseRuns(const std::string& text, const std::string& path) {
-  std::vector<json> runs;
-  std::size_t pos = 0;
-  int lineNumber = 0;
-  while (pos < text.size()) {
-    const std::size_t end = text.find('\n', pos);
-    const bool last = end == std::string::npos;
-    const std::string line = text.substr(pos, last ? std::string::npos : end - pos);
-    pos = last ? text.size() : end + 1;
-    ++lineNumber;
-    if (line.empty()) continue;
-    const std::string where = fmt::format("{}:{}", path, lineNumber);
-    json run;
-    try {
-      run = parseJson(line, where);
-    } catch (const InputError&) {
-      // Only a torn last line (no newline: an interrupted write) is dropped; its run is done
-      // again. Damage anywhere else is reported, never skipped silently.
-      if (last) break;
-      throw;
-    }
-    checkRun(run, where);
-    runs.push_back(std::move(run));
-  }
-  return runs;
-}
-
-std::string readNoReferenceStatus(const std::string& path) {
-  const json none = parseJson(readFile(path), path);
-  if (!none.is_object())
-    throw InputError(path + ": a record of an instance without a reference must be a JSON object");
-  if (!none.contains("status")) return "unknown";
-  if (!none.at("status").is_string())
-    throw InputError(fmt::format("{}: field \"status\" must be a string, not {}", path,
-                                 describeJson(none.at("status"))));
-  return none.at("status").get<std::string>();
-}
-
-std::vector<json> readRuns(const std::string& path) {
-  if (!fs::exists(path)) return {};
-  return parseRuns(readFile(path), path);
-}
-
-namespace {
-
-std::string runKey(const std::string& fingerprint, const std::string& method,
-                   const std::string& formulation, const std::string& solver, int seed) {
-  return fmt::format("{}|{}|{}|{}|{}", fingerprint, method, formulation, solver, seed);
-}
-
-std::string runKey(const json& r) {
-  return runKey(r.at("fingerprint"), r.at("method"), r.at("formulation"), r.at("solver"),
-                r.at("seed"));
-}
-
 json numberOrNull(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
-}
-
-// Appends a line and flushes it to the operating system at once, so a killed bench loses at
-// most the run in progress (a torn last line is skipped when reading).
-void appendLine(const std::string& path, const std::string& line) {
-  std::FILE* f = std::fopen(path.c_str(), "ab");
-  if (!f) throw std::runtime_error("cannot append to " + path);
-  const std::string text = line + "\n";
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
-  std::fclose(f);
-  if (!ok) throw std::runtime_error("cannot append to " + path);
 }
 
 struct Reference {
@@ -412,86 +236,6 @@ Reference bestKnown(const Instance& inst, const std::string& path, const BenchOp
 }  // namespace
 
 namespace {
-
-// The settings that decide what a run measures; a folder resumes only with the same ones, or
-// its summary would mix runs made with another time limit or other generated instances.
-void requireSameSettings(const BenchOptions& options) {
-  json settings = options.settings.is_object() ? options.settings : json::object();
-  const json recorded = optionsToJson(benchOptionSet(), options);  // time limits included
-  for (const auto& [key, value] : recorded.items()) settings[key] = value;
-  const std::string path = (fs::path(options.outDir) / "settings.json").string();
-  if (fs::exists(path)) {
-    const json old = parseJson(readFile(path), path);
-    for (const auto& [key, value] : settings.items()) {
-      // Folders made before the hand-off was a choice handed a start.
-      // Folders made before these were choices handed a start, with CBC's preprocessing on.
-      // A setting the folder does not record had its default then (folders made before
-      // the proof's preprocessing was a choice ran CBC's, on).
-      const BoundOption<BenchOptions>* known = benchOptionSet().find(key);
-      const json was = old.contains(key)           ? old.at(key)
-                       : key == "proof_preprocess" ? json("on")
-                       : known                     ? optionValueJson(known->defaultValue)
-                                                   : json();
-      if (!was.is_null() && was != value)
-        throw InputError(fmt::format(
-            "{}: this folder holds runs made with {} = {}, not {}: use another --out, or the "
-            "same settings to resume",
-            path, key, was.dump(), value.dump()));
-    }
-  }
-  writeFileAtomic(path, prettyJson(settings));
-}
-
-// One bench per folder at a time: an exclusive lock on OUT/.lock, held until the process
-// (and the workers it forks, which share the lock) ends.
-void lockFolder(const std::string& outDir) {
-  const std::string path = (fs::path(outDir) / ".lock").string();
-  // A process that runs several benches on one folder (a resume in the same process) holds
-  // the lock once.
-  static std::set<std::string> held;
-  const std::string key = fs::weakly_canonical(path).string();
-  if (held.count(key)) return;
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw InputError("cannot write " + path + ": " + std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
-    throw InputError(outDir + ": another bench is writing this folder (" + path + " is locked)");
-  // Deliberately kept open: the lock lasts as long as the process.
-  held.insert(key);
-}
-
-}  // namespace
-
-namespace {
-
-// The runs the folder holds already (runs.jsonl and the workers' shards), by key; a torn last
-// line of a file this process appends to is dropped first, or the next run would be glued to
-// it.
-std::set<std::string> finishedRuns(const BenchOptions& options, const std::string& runsPath,
-                                   const std::function<bool(const std::string&)>& mine) {
-  std::vector<std::string> shards;
-  for (const auto& e : fs::directory_iterator(options.outDir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("runs.rank", 0) == 0 && e.path().extension() == ".jsonl")
-      shards.push_back(e.path().string());
-  }
-  // Drop a torn last line before appending, or the next run would be glued to it.
-  std::set<std::string> done;
-  for (const std::string& path : [&] {
-         std::vector<std::string> all = shards;
-         all.push_back(runsPath);
-         return all;
-       }()) {
-    if (!fs::exists(path)) continue;
-    const std::string text = readFile(path);
-    std::string kept;
-    for (const json& r : readRuns(path)) {
-      done.insert(runKey(r));
-      kept += r.dump() + "\n";
-    }
-    if (kept != text && mine(path)) writeFileAtomic(path, kept);
-  }
-  return done;
-}
 
 // The context of one run: the folder's stage settings, the method's tokens over them, the
 // run's seed and formulation.
@@ -667,37 +411,6 @@ json runRecord(const BenchOptions& options, const Instance& inst, const std::str
   if (std::isfinite(r.solve.objective) && r.solve.objective < ref.objective - tol && ref.proven)
     rec["beats_proven_reference"] = true;
   return rec;
-}
-
-// Rank 0 writes runs.jsonl as one process would (canonical order) from every shard, then
-// drops the shards; runs of other settings are kept at the end.
-void mergeShards(const BenchOptions& options, const std::vector<Instance>& instances,
-                 const std::string& runsPath, int workers, int rank) {
-  if (rank == 0) {
-    std::map<std::string, json> byKey;
-    std::vector<std::string> all = {runsPath};
-    for (int r = 0; r < workers; ++r)
-      all.push_back((fs::path(options.outDir) / fmt::format("runs.rank{}.jsonl", r)).string());
-    for (const auto& e : fs::directory_iterator(options.outDir))
-      if (e.path().filename().string().rfind("runs.rank", 0) == 0) all.push_back(e.path().string());
-    for (const auto& path : all)
-      for (json& r : readRuns(path)) byKey.emplace(runKey(r), std::move(r));
-    std::string text;
-    for (const Instance& inst : instances)
-      for (const Formulation f : options.formulations)
-        for (const BenchMethod& method : options.methods)
-          for (int seed = 1; seed <= options.runs; ++seed) {
-            auto it = byKey.find(
-                runKey(inst.fingerprint(), method.label(), toString(f), options.solver, seed));
-            if (it == byKey.end()) continue;
-            text += it->second.dump() + "\n";
-            byKey.erase(it);
-          }
-    for (const auto& [key, r] : byKey) text += r.dump() + "\n";  // runs of other settings, kept
-    writeFileAtomic(runsPath, text);
-    for (const auto& path : all)
-      if (path != runsPath) fs::remove(path);
-  }
 }
 
 // One run: the start (the oracle's reference, or a policy's schedule, timed, the policy

@@ -422,6 +422,267 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir) {
   return doc;
 }
 
+namespace {
+
+// What the import document gives, read once: the instance's agents, tasks and order so far,
+// each agent's type and start, each task's place; `matrix` when travel times are given.
+struct ImportParts {
+  InstanceData d;
+  bool matrix = false;
+  std::vector<std::string> agentType;
+  std::vector<Place> agentStart;
+  std::set<std::string> types;
+  std::vector<Place> taskPlace;
+  std::map<std::string, int> taskIndex;
+};
+
+// Agents and their types.
+void readImportAgents(const JsonNode& root, ImportParts& p) {
+  const JsonNode agentsNode = root.at("agents");
+  for (std::size_t i = 0; i < agentsNode.arraySize(); ++i) {
+    const JsonNode a = agentsNode.at(i);
+    Agent agent;
+    agent.id = a.at("id").string();
+    p.agentType.push_back(a.has("type") ? a.at("type").string() : agent.id);
+    p.types.insert(p.agentType.back());
+    agent.speedMps = a.has("speed") ? a.at("speed").number() : 1.0;
+    agent.radiusMeters = a.has("radius") ? a.at("radius").number() : (p.matrix ? 0.0 : 0.5);
+    if (!a.has("start"))
+      a.fail(p.matrix ? "missing \"start\": the travel location the agent starts from"
+                      : "missing \"start\": [x, y] where the agent starts");
+    p.agentStart.push_back(readPlace(a.at("start")));
+    if (p.matrix && p.agentStart.back().isPoint)
+      a.at("start").fail("with a travel matrix, give the location id the agent starts from");
+    if (!p.matrix && !p.agentStart.back().isPoint)
+      a.at("start").fail("without a travel matrix, give [x, y] (a location id needs one)");
+    if (p.matrix) agent.speedMps = 1.0;  // travel is given in seconds; speeds are not used
+    p.d.agents.push_back(agent);
+  }
+}
+
+// Tasks: windows, durations by agent type, places.
+void readImportTasks(const JsonNode& root, ImportParts& p) {
+  const int A = static_cast<int>(p.d.agents.size());
+  const JsonNode tasksNode = root.at("tasks");
+  for (std::size_t k = 0; k < tasksNode.arraySize(); ++k) {
+    const JsonNode t = tasksNode.at(k);
+    Task task;
+    task.id = t.at("id").string();
+    p.taskIndex.emplace(task.id, static_cast<int>(k));
+    task.releaseSeconds = t.has("release") ? t.at("release").number() : 0.0;
+    task.deadlineSeconds = t.at("deadline").number();
+    task.durationSeconds.assign(A, kCannotDo);
+    const bool one = t.has("duration"), byType = t.has("durations");
+    if (one == byType)
+      t.fail(
+          "give \"duration\" (seconds, every agent) or \"durations\" (seconds by agent "
+          "type, null or missing: cannot)");
+    if (one) {
+      const double v = t.at("duration").number();
+      std::fill(task.durationSeconds.begin(), task.durationSeconds.end(), v);
+    } else {
+      const JsonNode m = t.at("durations");
+      m.requireObject();
+      for (const auto& [type, value] : m.value().items()) {
+        if (!p.types.count(type))
+          m.at(type).fail(
+              fmt::format("no agent has type \"{}\" (types: {})", type, fmt::join(p.types, ", ")));
+        const double v = m.at(type).numberOrNullAsInfinity();
+        for (int i = 0; i < A; ++i)
+          if (p.agentType[i] == type) task.durationSeconds[i] = v;
+      }
+    }
+    if (t.has("location")) {
+      p.taskPlace.push_back(readPlace(t.at("location")));
+    } else if (p.matrix) {
+      p.taskPlace.push_back({false, {}, task.id});  // the task's own id names its location
+    } else {
+      t.fail("missing \"location\": [x, y]");
+    }
+    if (p.matrix && p.taskPlace.back().isPoint)
+      t.at("location").fail("with a travel matrix, give a location id");
+    if (!p.matrix && !p.taskPlace.back().isPoint)
+      t.at("location").fail("without a travel matrix, give [x, y]");
+    p.d.tasks.push_back(task);
+  }
+}
+
+void readImportOrder(const JsonNode& root, ImportParts& p) {
+  if (auto orderNode = root.find("order")) {
+    for (std::size_t c = 0; c < orderNode->arraySize(); ++c) {
+      const JsonNode o = orderNode->at(c);
+      OrderConstraint oc;
+      auto task = [&](const char* key) {
+        const JsonNode n = o.at(key);
+        const auto it = p.taskIndex.find(n.string());
+        if (it == p.taskIndex.end()) n.fail(fmt::format("no task \"{}\"", n.string()));
+        return it->second;
+      };
+      oc.before = task("before");
+      oc.after = task("after");
+      oc.waitSeconds = o.has("wait") ? o.at("wait").number() : 0.0;
+      p.d.order.push_back(oc);
+    }
+  }
+}
+
+// Geometry: the site (its size and obstacles, in the instance format's notation), through
+// the instance reader (one place checks sites, obstacles, windows and order), then the
+// motion planner.
+Instance plannedImport(const JsonNode& root, ImportParts& p, const std::string& source,
+                       const ImportOptions& options) {
+  const int A = static_cast<int>(p.d.agents.size()), T = static_cast<int>(p.d.tasks.size());
+  double maxX = 1.0, maxY = 1.0;
+  for (const auto& place : p.agentStart)
+    maxX = std::max(maxX, place.point.x), maxY = std::max(maxY, place.point.y);
+  for (const auto& place : p.taskPlace)
+    maxX = std::max(maxX, place.point.x), maxY = std::max(maxY, place.point.y);
+  json site = {{"width", std::ceil(maxX * 1.05)}, {"height", std::ceil(maxY * 1.05)}};
+  json obstacles = json::array();
+  if (auto s = root.find("site")) {
+    s->requireObject();
+    if (s->has("width")) site["width"] = s->at("width").number();
+    if (s->has("height")) site["height"] = s->at("height").number();
+    if (s->has("obstacles")) obstacles = s->at("obstacles").value();
+  }
+  json inst = {{"format", "headstart-instance"},
+               {"version", 1},
+               {"name", p.d.name},
+               {"site", site},
+               {"obstacles", obstacles}};
+  json agentsJ = json::array(), tasksJ = json::array(), orderJ = json::array();
+  for (int i = 0; i < A; ++i)
+    agentsJ.push_back({{"id", p.d.agents[i].id},
+                       {"start", {p.agentStart[i].point.x, p.agentStart[i].point.y}},
+                       {"speed", p.d.agents[i].speedMps},
+                       {"radius", p.d.agents[i].radiusMeters}});
+  for (int k = 0; k < T; ++k) {
+    json durs = json::array();
+    for (double v : p.d.tasks[k].durationSeconds)
+      durs.push_back(std::isfinite(v) ? json(v) : json(nullptr));
+    tasksJ.push_back({{"id", p.d.tasks[k].id},
+                      {"location", {p.taskPlace[k].point.x, p.taskPlace[k].point.y}},
+                      {"release", p.d.tasks[k].releaseSeconds},
+                      {"deadline", p.d.tasks[k].deadlineSeconds},
+                      {"durations", durs}});
+  }
+  for (const auto& o : p.d.order)
+    orderJ.push_back({{"before", p.d.tasks[o.before].id},
+                      {"after", p.d.tasks[o.after].id},
+                      {"wait", o.waitSeconds}});
+  inst["agents"] = agentsJ;
+  inst["tasks"] = tasksJ;
+  inst["order"] = orderJ;
+  inst["provenance"] = provenanceToJson(p.d.provenance);
+  const Instance bare = instanceFromJson(inst, source);
+  return planInstance(bare, options.planner);
+}
+
+// A matrix of the user's: seconds between locations, one for every agent or one per type;
+// positions for pictures by multidimensional scaling.
+Instance matrixImport(const JsonNode& root, const JsonNode& travelNode, ImportParts& p) {
+  const int A = static_cast<int>(p.d.agents.size()), T = static_cast<int>(p.d.tasks.size());
+  const JsonNode agentsNode = root.at("agents"), tasksNode = root.at("tasks");
+  const JsonNode locNode = travelNode.at("locations");
+  std::vector<std::string> locations;
+  std::map<std::string, int> locIndex;
+  for (std::size_t l = 0; l < locNode.arraySize(); ++l) {
+    locations.push_back(locNode.at(l).string());
+    if (!locIndex.emplace(locations.back(), static_cast<int>(l)).second)
+      locNode.at(l).fail(fmt::format("location \"{}\" appears twice", locations.back()));
+  }
+  const int L = static_cast<int>(locations.size());
+  auto readSeconds = [&](const JsonNode& m) {
+    if (static_cast<int>(m.arraySize()) != L)
+      m.fail(fmt::format("{} rows, there are {} locations", m.arraySize(), L));
+    std::vector<double> out(static_cast<std::size_t>(L) * L);
+    for (int a = 0; a < L; ++a) {
+      const JsonNode row = m.at(static_cast<std::size_t>(a));
+      if (static_cast<int>(row.arraySize()) != L)
+        row.fail(fmt::format("{} entries, there are {} locations", row.arraySize(), L));
+      for (int b = 0; b < L; ++b) {
+        const JsonNode cell = row.at(static_cast<std::size_t>(b));
+        const double v = a == b ? 0.0 : cell.numberOrNullAsInfinity();
+        if (v < 0) cell.fail(fmt::format("travel time {} is negative", v));
+        out[a * L + b] = v;
+      }
+    }
+    return out;
+  };
+  std::vector<std::vector<double>> matrices;
+  std::vector<int> agentMatrix(A, 0);
+  const bool hasOne = travelNode.has("seconds"), hasByType = travelNode.has("seconds_by_type");
+  if (hasOne == hasByType)
+    travelNode.fail("give \"seconds\" (one matrix) or \"seconds_by_type\" (one per agent type)");
+  if (hasOne) {
+    matrices.push_back(readSeconds(travelNode.at("seconds")));
+  } else {
+    const JsonNode byType = travelNode.at("seconds_by_type");
+    byType.requireObject();
+    std::map<std::string, int> typeMatrix;
+    for (const auto& [type, value] : byType.value().items()) {
+      (void)value;
+      if (!p.types.count(type)) byType.at(type).fail(fmt::format("no agent has type \"{}\"", type));
+      typeMatrix[type] = static_cast<int>(matrices.size());
+      matrices.push_back(readSeconds(byType.at(type)));
+    }
+    for (int i = 0; i < A; ++i) {
+      const auto it = typeMatrix.find(p.agentType[i]);
+      if (it == typeMatrix.end())
+        byType.fail(fmt::format("no matrix for agent \"{}\" of type \"{}\"", p.d.agents[i].id,
+                                p.agentType[i]));
+      agentMatrix[i] = it->second;
+    }
+  }
+  auto locationOf = [&](const Place& place, const JsonNode& where) {
+    const auto it = locIndex.find(place.location);
+    if (it == locIndex.end())
+      where.fail(fmt::format("location \"{}\" is not one of the travel matrix's", place.location));
+    return it->second;
+  };
+  std::vector<int> startLoc(A), taskLoc(T);
+  for (int i = 0; i < A; ++i)
+    startLoc[i] =
+        locationOf(p.agentStart[i], agentsNode.at(static_cast<std::size_t>(i)).at("start"));
+  for (int k = 0; k < T; ++k)
+    taskLoc[k] = locationOf(p.taskPlace[k], tasksNode.at(static_cast<std::size_t>(k)));
+
+  // Pictures and the search's nearness need positions: scaled multidimensional scaling.
+  p.d.siteWidthMeters = p.d.siteHeightMeters = 100.0;
+  const std::vector<Point> pos =
+      layoutFromMatrices(matrices, L, p.d.siteWidthMeters, p.d.siteHeightMeters);
+  for (int i = 0; i < A; ++i) p.d.agents[i].start = pos[startLoc[i]];
+  for (int k = 0; k < T; ++k) p.d.tasks[k].location = pos[taskLoc[k]];
+  p.d.provenance.layout = "multidimensional scaling of the travel times (for pictures)";
+
+  // One footprint per (matrix, radius): distances are the seconds, speeds are 1.
+  TravelData tr;
+  tr.planner = "given";
+  tr.pathsStored = true;
+  std::map<std::pair<int, double>, int> footprintOf;
+  for (int i = 0; i < A; ++i) {
+    const auto key = std::make_pair(agentMatrix[i], p.d.agents[i].radiusMeters);
+    auto [it, added] = footprintOf.emplace(key, static_cast<int>(tr.footprintRadiiMeters.size()));
+    if (added) {
+      tr.footprintRadiiMeters.push_back(p.d.agents[i].radiusMeters);
+      std::vector<double> dist(static_cast<std::size_t>(T) * T);
+      const auto& m = matrices[agentMatrix[i]];
+      for (int j = 0; j < T; ++j)
+        for (int k = 0; k < T; ++k) dist[j * T + k] = j == k ? 0.0 : m[taskLoc[j] * L + taskLoc[k]];
+      tr.taskDistanceMeters.push_back(std::move(dist));
+    }
+    tr.agentFootprint.push_back(it->second);
+  }
+  tr.startDistanceMeters.resize(static_cast<std::size_t>(A) * T);
+  for (int i = 0; i < A; ++i)
+    for (int k = 0; k < T; ++k)
+      tr.startDistanceMeters[i * T + k] = matrices[agentMatrix[i]][startLoc[i] * L + taskLoc[k]];
+  p.d.travel = std::move(tr);
+  return Instance(std::move(p.d));
+}
+
+}  // namespace
+
 Instance importDocument(const nlohmann::json& document, const std::string& source,
                         const ImportOptions& options) {
   try {
@@ -433,252 +694,17 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
       v->fail(fmt::format("version {} is not supported (this build reads {})", v->integer(),
                           kImportFormatVersion));
     const auto travelNode = root.find("travel");
-    const bool matrix = travelNode.has_value();
-    InstanceData d;
-    d.name = !options.name.empty() ? options.name
-             : root.has("name")    ? root.at("name").string()
-                                   : fs::path(source).stem().string();
-
-    // Agents and their types.
-    const JsonNode agentsNode = root.at("agents");
-    std::vector<std::string> agentType;
-    std::vector<Place> agentStart;
-    std::set<std::string> types;
-    for (std::size_t i = 0; i < agentsNode.arraySize(); ++i) {
-      const JsonNode a = agentsNode.at(i);
-      Agent agent;
-      agent.id = a.at("id").string();
-      agentType.push_back(a.has("type") ? a.at("type").string() : agent.id);
-      types.insert(agentType.back());
-      agent.speedMps = a.has("speed") ? a.at("speed").number() : 1.0;
-      agent.radiusMeters = a.has("radius") ? a.at("radius").number() : (matrix ? 0.0 : 0.5);
-      if (!a.has("start"))
-        a.fail(matrix ? "missing \"start\": the travel location the agent starts from"
-                      : "missing \"start\": [x, y] where the agent starts");
-      agentStart.push_back(readPlace(a.at("start")));
-      if (matrix && agentStart.back().isPoint)
-        a.at("start").fail("with a travel matrix, give the location id the agent starts from");
-      if (!matrix && !agentStart.back().isPoint)
-        a.at("start").fail("without a travel matrix, give [x, y] (a location id needs one)");
-      if (matrix) agent.speedMps = 1.0;  // travel is given in seconds; speeds are not used
-      d.agents.push_back(agent);
-    }
-    const int A = static_cast<int>(d.agents.size());
-
-    // Tasks: windows, durations by agent type, places.
-    const JsonNode tasksNode = root.at("tasks");
-    std::vector<Place> taskPlace;
-    std::map<std::string, int> taskIndex;
-    for (std::size_t k = 0; k < tasksNode.arraySize(); ++k) {
-      const JsonNode t = tasksNode.at(k);
-      Task task;
-      task.id = t.at("id").string();
-      taskIndex.emplace(task.id, static_cast<int>(k));
-      task.releaseSeconds = t.has("release") ? t.at("release").number() : 0.0;
-      task.deadlineSeconds = t.at("deadline").number();
-      task.durationSeconds.assign(A, kCannotDo);
-      const bool one = t.has("duration"), byType = t.has("durations");
-      if (one == byType)
-        t.fail(
-            "give \"duration\" (seconds, every agent) or \"durations\" (seconds by agent "
-            "type, null or missing: cannot)");
-      if (one) {
-        const double v = t.at("duration").number();
-        std::fill(task.durationSeconds.begin(), task.durationSeconds.end(), v);
-      } else {
-        const JsonNode m = t.at("durations");
-        m.requireObject();
-        for (const auto& [type, value] : m.value().items()) {
-          if (!types.count(type))
-            m.at(type).fail(
-                fmt::format("no agent has type \"{}\" (types: {})", type, fmt::join(types, ", ")));
-          const double v = m.at(type).numberOrNullAsInfinity();
-          for (int i = 0; i < A; ++i)
-            if (agentType[i] == type) task.durationSeconds[i] = v;
-        }
-      }
-      if (t.has("location")) {
-        taskPlace.push_back(readPlace(t.at("location")));
-      } else if (matrix) {
-        taskPlace.push_back({false, {}, task.id});  // the task's own id names its location
-      } else {
-        t.fail("missing \"location\": [x, y]");
-      }
-      if (matrix && taskPlace.back().isPoint)
-        t.at("location").fail("with a travel matrix, give a location id");
-      if (!matrix && !taskPlace.back().isPoint)
-        t.at("location").fail("without a travel matrix, give [x, y]");
-      d.tasks.push_back(task);
-    }
-    const int T = static_cast<int>(d.tasks.size());
-
-    if (auto orderNode = root.find("order")) {
-      for (std::size_t c = 0; c < orderNode->arraySize(); ++c) {
-        const JsonNode o = orderNode->at(c);
-        OrderConstraint oc;
-        auto task = [&](const char* key) {
-          const JsonNode n = o.at(key);
-          const auto it = taskIndex.find(n.string());
-          if (it == taskIndex.end()) n.fail(fmt::format("no task \"{}\"", n.string()));
-          return it->second;
-        };
-        oc.before = task("before");
-        oc.after = task("after");
-        oc.waitSeconds = o.has("wait") ? o.at("wait").number() : 0.0;
-        d.order.push_back(oc);
-      }
-    }
-
-    d.provenance.importedFrom = fs::path(source).filename().string();
-    d.provenance.travel = matrix ? "given matrix (seconds)" : "planned";
-    if (!matrix) {
-      // Geometry: the site (its size and obstacles, in the instance format's notation), then
-      // the motion planner.
-      double maxX = 1.0, maxY = 1.0;
-      for (const auto& p : agentStart)
-        maxX = std::max(maxX, p.point.x), maxY = std::max(maxY, p.point.y);
-      for (const auto& p : taskPlace)
-        maxX = std::max(maxX, p.point.x), maxY = std::max(maxY, p.point.y);
-      json site = {{"width", std::ceil(maxX * 1.05)}, {"height", std::ceil(maxY * 1.05)}};
-      json obstacles = json::array();
-      if (auto s = root.find("site")) {
-        s->requireObject();
-        if (s->has("width")) site["width"] = s->at("width").number();
-        if (s->has("height")) site["height"] = s->at("height").number();
-        if (s->has("obstacles")) obstacles = s->at("obstacles").value();
-      }
-      // Through the instance reader: one place checks sites, obstacles, windows and order.
-      json inst = {{"format", "headstart-instance"},
-                   {"version", 1},
-                   {"name", d.name},
-                   {"site", site},
-                   {"obstacles", obstacles}};
-      json agentsJ = json::array(), tasksJ = json::array(), orderJ = json::array();
-      for (int i = 0; i < A; ++i)
-        agentsJ.push_back({{"id", d.agents[i].id},
-                           {"start", {agentStart[i].point.x, agentStart[i].point.y}},
-                           {"speed", d.agents[i].speedMps},
-                           {"radius", d.agents[i].radiusMeters}});
-      for (int k = 0; k < T; ++k) {
-        json durs = json::array();
-        for (double v : d.tasks[k].durationSeconds)
-          durs.push_back(std::isfinite(v) ? json(v) : json(nullptr));
-        tasksJ.push_back({{"id", d.tasks[k].id},
-                          {"location", {taskPlace[k].point.x, taskPlace[k].point.y}},
-                          {"release", d.tasks[k].releaseSeconds},
-                          {"deadline", d.tasks[k].deadlineSeconds},
-                          {"durations", durs}});
-      }
-      for (const auto& o : d.order)
-        orderJ.push_back({{"before", d.tasks[o.before].id},
-                          {"after", d.tasks[o.after].id},
-                          {"wait", o.waitSeconds}});
-      inst["agents"] = agentsJ;
-      inst["tasks"] = tasksJ;
-      inst["order"] = orderJ;
-      inst["provenance"] = provenanceToJson(d.provenance);
-      const Instance bare = instanceFromJson(inst, source);
-      return planInstance(bare, options.planner);
-    }
-
-    // A matrix of the user's: seconds between locations, one for every agent or one per type.
-    const JsonNode locNode = travelNode->at("locations");
-    std::vector<std::string> locations;
-    std::map<std::string, int> locIndex;
-    for (std::size_t l = 0; l < locNode.arraySize(); ++l) {
-      locations.push_back(locNode.at(l).string());
-      if (!locIndex.emplace(locations.back(), static_cast<int>(l)).second)
-        locNode.at(l).fail(fmt::format("location \"{}\" appears twice", locations.back()));
-    }
-    const int L = static_cast<int>(locations.size());
-    auto readSeconds = [&](const JsonNode& m) {
-      if (static_cast<int>(m.arraySize()) != L)
-        m.fail(fmt::format("{} rows, there are {} locations", m.arraySize(), L));
-      std::vector<double> out(static_cast<std::size_t>(L) * L);
-      for (int a = 0; a < L; ++a) {
-        const JsonNode row = m.at(static_cast<std::size_t>(a));
-        if (static_cast<int>(row.arraySize()) != L)
-          row.fail(fmt::format("{} entries, there are {} locations", row.arraySize(), L));
-        for (int b = 0; b < L; ++b) {
-          const JsonNode cell = row.at(static_cast<std::size_t>(b));
-          const double v = a == b ? 0.0 : cell.numberOrNullAsInfinity();
-          if (v < 0) cell.fail(fmt::format("travel time {} is negative", v));
-          out[a * L + b] = v;
-        }
-      }
-      return out;
-    };
-    std::vector<std::vector<double>> matrices;
-    std::vector<int> agentMatrix(A, 0);
-    const bool hasOne = travelNode->has("seconds"), hasByType = travelNode->has("seconds_by_type");
-    if (hasOne == hasByType)
-      travelNode->fail("give \"seconds\" (one matrix) or \"seconds_by_type\" (one per agent type)");
-    if (hasOne) {
-      matrices.push_back(readSeconds(travelNode->at("seconds")));
-    } else {
-      const JsonNode byType = travelNode->at("seconds_by_type");
-      byType.requireObject();
-      std::map<std::string, int> typeMatrix;
-      for (const auto& [type, value] : byType.value().items()) {
-        (void)value;
-        if (!types.count(type)) byType.at(type).fail(fmt::format("no agent has type \"{}\"", type));
-        typeMatrix[type] = static_cast<int>(matrices.size());
-        matrices.push_back(readSeconds(byType.at(type)));
-      }
-      for (int i = 0; i < A; ++i) {
-        const auto it = typeMatrix.find(agentType[i]);
-        if (it == typeMatrix.end())
-          byType.fail(fmt::format("no matrix for agent \"{}\" of type \"{}\"", d.agents[i].id,
-                                  agentType[i]));
-        agentMatrix[i] = it->second;
-      }
-    }
-    auto locationOf = [&](const Place& p, const JsonNode& where) {
-      const auto it = locIndex.find(p.location);
-      if (it == locIndex.end())
-        where.fail(fmt::format("location \"{}\" is not one of the travel matrix's", p.location));
-      return it->second;
-    };
-    std::vector<int> startLoc(A), taskLoc(T);
-    for (int i = 0; i < A; ++i)
-      startLoc[i] =
-          locationOf(agentStart[i], agentsNode.at(static_cast<std::size_t>(i)).at("start"));
-    for (int k = 0; k < T; ++k)
-      taskLoc[k] = locationOf(taskPlace[k], tasksNode.at(static_cast<std::size_t>(k)));
-
-    // Pictures and the search's nearness need positions: scaled multidimensional scaling.
-    d.siteWidthMeters = d.siteHeightMeters = 100.0;
-    const std::vector<Point> pos =
-        layoutFromMatrices(matrices, L, d.siteWidthMeters, d.siteHeightMeters);
-    for (int i = 0; i < A; ++i) d.agents[i].start = pos[startLoc[i]];
-    for (int k = 0; k < T; ++k) d.tasks[k].location = pos[taskLoc[k]];
-    d.provenance.layout = "multidimensional scaling of the travel times (for pictures)";
-
-    // One footprint per (matrix, radius): distances are the seconds, speeds are 1.
-    TravelData tr;
-    tr.planner = "given";
-    tr.pathsStored = true;
-    std::map<std::pair<int, double>, int> footprintOf;
-    for (int i = 0; i < A; ++i) {
-      const auto key = std::make_pair(agentMatrix[i], d.agents[i].radiusMeters);
-      auto [it, added] = footprintOf.emplace(key, static_cast<int>(tr.footprintRadiiMeters.size()));
-      if (added) {
-        tr.footprintRadiiMeters.push_back(d.agents[i].radiusMeters);
-        std::vector<double> dist(static_cast<std::size_t>(T) * T);
-        const auto& m = matrices[agentMatrix[i]];
-        for (int j = 0; j < T; ++j)
-          for (int k = 0; k < T; ++k)
-            dist[j * T + k] = j == k ? 0.0 : m[taskLoc[j] * L + taskLoc[k]];
-        tr.taskDistanceMeters.push_back(std::move(dist));
-      }
-      tr.agentFootprint.push_back(it->second);
-    }
-    tr.startDistanceMeters.resize(static_cast<std::size_t>(A) * T);
-    for (int i = 0; i < A; ++i)
-      for (int k = 0; k < T; ++k)
-        tr.startDistanceMeters[i * T + k] = matrices[agentMatrix[i]][startLoc[i] * L + taskLoc[k]];
-    d.travel = std::move(tr);
-    return Instance(std::move(d));
+    ImportParts p;
+    p.matrix = travelNode.has_value();
+    p.d.name = !options.name.empty() ? options.name
+               : root.has("name")    ? root.at("name").string()
+                                     : fs::path(source).stem().string();
+    readImportAgents(root, p);
+    readImportTasks(root, p);
+    readImportOrder(root, p);
+    p.d.provenance.importedFrom = fs::path(source).filename().string();
+    p.d.provenance.travel = p.matrix ? "given matrix (seconds)" : "planned";
+    return p.matrix ? matrixImport(root, *travelNode, p) : plannedImport(root, p, source, options);
   } catch (const InputError& e) {
     const std::string what = e.what();
     if (what.rfind(source, 0) == 0) throw;

@@ -183,6 +183,15 @@ std::unique_ptr<const Instance> relaxedDeadlines(const Instance& inst, double ho
 
 }  // namespace
 
+// What the constructor's steps share: the names of agents and tasks in the model, and the
+// time windows (earliest start, latest finish, fastest duration, order ancestry).
+struct SchedulingMilp::Build {
+  bool strong = false, bounded = false;
+  std::vector<std::string> an, tn;
+  std::vector<double> est, lft, minDur;
+  std::vector<std::vector<char>> ancestor;
+};
+
 SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
                                MilpObjective objective, double makespanBound)
     : relaxed_(objective == MilpObjective::OnTime ? relaxedDeadlines(given, relaxedHorizon(given))
@@ -194,31 +203,45 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
       numTasks_(given.numTasks()) {
   const Instance& inst = instance_;
   assert(inst.hasTravel());
-  const int A = inst.numAgents(), T = inst.numTasks();
-  const bool strong = formulation == Formulation::Strong;
+  Build b;
+  b.strong = formulation == Formulation::Strong;
   std::vector<std::string> agentIds, taskIds;
-  for (int i = 0; i < A; ++i) agentIds.push_back(inst.agent(i).id);
-  for (int k = 0; k < T; ++k) taskIds.push_back(inst.task(k).id);
-  const auto an = safeNames(agentIds, "agent"), tn = safeNames(taskIds, "task");
+  for (int i = 0; i < inst.numAgents(); ++i) agentIds.push_back(inst.agent(i).id);
+  for (int k = 0; k < inst.numTasks(); ++k) taskIds.push_back(inst.task(k).id);
+  b.an = safeNames(agentIds, "agent");
+  b.tn = safeNames(taskIds, "task");
+  propagateWindows(b, makespanBound);
+  addColumns(b, makespanBound);
+  addOneAgentRows(b);
+  addPairRows(b);
+  addTravelRows(b);
+  addTimeRows(b);
+  if (objective == MilpObjective::OnTime) addOnTimeRows(b);
+  addMakespanAndStrongRows(b);
+}
 
-  // Time bounds. Paper: the windows as given (C8, C10). Strong: propagated through travel
-  // from the start and the order constraints (earliest start forward, latest finish back).
-  std::vector<double> est(T), lft(T), minDur(T);
+// Time bounds. Paper: the windows as given (C8, C10). Strong: propagated through travel from
+// the start and the order constraints (earliest start forward, latest finish back); a
+// makespan bound caps every latest finish.
+void SchedulingMilp::propagateWindows(Build& b, double makespanBound) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
+  b.est.assign(T, 0.0);
+  b.lft.assign(T, 0.0);
+  b.minDur.assign(T, 0.0);
   for (int k = 0; k < T; ++k) {
-    minDur[k] = inst.fastestDuration(k);
-    est[k] = inst.task(k).releaseSeconds;
-    lft[k] = inst.task(k).deadlineSeconds;
+    b.minDur[k] = inst.fastestDuration(k);
+    b.est[k] = inst.task(k).releaseSeconds;
+    b.lft[k] = inst.task(k).deadlineSeconds;
   }
   // Order ancestry (transitive), used by the strong fixings.
-  std::vector<std::vector<char>> ancestor(T,
-                                          std::vector<char>(T, 0));  // ancestor[j][k]: j before k
+  b.ancestor.assign(T, std::vector<char>(T, 0));  // ancestor[j][k]: j before k
   // A makespan bound (an incumbent's) caps every latest finish; only with the makespan
   // objective, where no better schedule passes it.
-  const bool bounded =
-      strong && objective == MilpObjective::Makespan && std::isfinite(makespanBound);
-  if (bounded)
-    for (int k = 0; k < T; ++k) lft[k] = std::min(lft[k], makespanBound);
-  if (strong) {
+  b.bounded = b.strong && objective_ == MilpObjective::Makespan && std::isfinite(makespanBound);
+  if (b.bounded)
+    for (int k = 0; k < T; ++k) b.lft[k] = std::min(b.lft[k], makespanBound);
+  if (b.strong) {
     for (int k = 0; k < T; ++k) {
       double arrive = kInf, fastest = kInf;
       for (int i = 0; i < A; ++i)
@@ -226,33 +249,38 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
           arrive = std::min(arrive, travelIn(i, k));
           fastest = std::min(fastest, inst.duration(i, k));
         }
-      minDur[k] = fastest;
-      est[k] = std::max(est[k], arrive);
+      b.minDur[k] = fastest;
+      b.est[k] = std::max(b.est[k], arrive);
     }
     for (int k : inst.topologicalOrder())
       for (int c : inst.incomingOrder(k)) {
         const OrderConstraint& oc = inst.order()[c];
-        est[k] = std::max(est[k], est[oc.before] + minDur[oc.before] + oc.waitSeconds);
-        ancestor[oc.before][k] = 1;
+        b.est[k] = std::max(b.est[k], b.est[oc.before] + b.minDur[oc.before] + oc.waitSeconds);
+        b.ancestor[oc.before][k] = 1;
         for (int j = 0; j < T; ++j)
-          if (ancestor[j][oc.before]) ancestor[j][k] = 1;
+          if (b.ancestor[j][oc.before]) b.ancestor[j][k] = 1;
       }
     const auto& topo = inst.topologicalOrder();
     for (auto it = topo.rbegin(); it != topo.rend(); ++it)
       for (int c : inst.outgoingOrder(*it)) {
         const OrderConstraint& oc = inst.order()[c];
-        lft[oc.before] =
-            std::min(lft[oc.before], lft[oc.after] - minDur[oc.after] - oc.waitSeconds);
+        b.lft[oc.before] =
+            std::min(b.lft[oc.before], b.lft[oc.after] - b.minDur[oc.after] - oc.waitSeconds);
       }
     for (int k = 0; k < T; ++k)
-      if (est[k] + minDur[k] > lft[k] + 1e-9 && infeasibility_.empty())
+      if (b.est[k] + b.minDur[k] > b.lft[k] + 1e-9 && infeasibility_.empty())
         infeasibility_ = fmt::format(
             "task \"{}\" cannot start before {:.6g} s (release, travel, predecessors) yet must "
             "finish by {:.6g} s (its deadline and its successors')",
-            inst.task(k).id, est[k], lft[k]);
+            inst.task(k).id, b.est[k], b.lft[k]);
   }
+}
 
-  // Columns. A_ik exists only where agent i is able to do k (and, strong, in time).
+// Columns: A_ik only where agent i is able to do k (and, strong, in time), S^i_jk where both
+// are and the order fits, the times of each task, and the makespan.
+void SchedulingMilp::addColumns(const Build& b, double makespanBound) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
   a_.assign(static_cast<std::size_t>(A) * T, -1);
   s_.assign(static_cast<std::size_t>(A) * T * T, -1);
   tA_.assign(T, -1);
@@ -260,13 +288,13 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
   tF_.assign(T, -1);
   auto possible = [&](int i, int k) {
     if (!inst.canDo(i, k)) return false;
-    if (!strong) return true;
-    return std::max(est[k], travelIn(i, k)) + inst.duration(i, k) <= lft[k] + 1e-9;
+    if (!b.strong) return true;
+    return std::max(b.est[k], travelIn(i, k)) + inst.duration(i, k) <= b.lft[k] + 1e-9;
   };
   for (int i = 0; i < A; ++i)
     for (int k = 0; k < T; ++k) {
       if (possible(i, k))
-        a_[i * T + k] = model_.addColumn(fmt::format("A_{}_{}", an[i], tn[k]), 0, 1, 0, true);
+        a_[i * T + k] = model_.addColumn(fmt::format("A_{}_{}", b.an[i], b.tn[k]), 0, 1, 0, true);
       else if (inst.canDo(i, k))
         ++fixedA_;
     }
@@ -276,28 +304,29 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
       for (int k = 0; k < T; ++k) {
         if (j == k || a_[i * T + j] < 0 || a_[i * T + k] < 0) continue;
         bool ok = true;
-        if (strong) {
-          const double finishJ = std::max(est[j], travelIn(i, j)) + inst.duration(i, j);
-          const double startK = std::max(est[k], finishJ + travelVia(i, j, k));
-          ok = startK + inst.duration(i, k) <= lft[k] + 1e-9 && !ancestor[k][j];
+        if (b.strong) {
+          const double finishJ = std::max(b.est[j], travelIn(i, j)) + inst.duration(i, j);
+          const double startK = std::max(b.est[k], finishJ + travelVia(i, j, k));
+          ok = startK + inst.duration(i, k) <= b.lft[k] + 1e-9 && !b.ancestor[k][j];
         }
         if (ok)
           s_[(static_cast<std::size_t>(i) * T + j) * T + k] =
-              model_.addColumn(fmt::format("S_{}_{}_{}", an[i], tn[j], tn[k]), 0, 1, 0, true);
+              model_.addColumn(fmt::format("S_{}_{}_{}", b.an[i], b.tn[j], b.tn[k]), 0, 1, 0, true);
         else
           ++fixedS_;
       }
   for (int k = 0; k < T; ++k) {
     const Task& t = inst.task(k);
-    const double startUb = strong ? lft[k] - minDur[k] : kInf;
+    const double startUb = b.strong ? b.lft[k] - b.minDur[k] : kInf;
     // C8: t^S_k >= s_k and C10: t^F_k <= e_k, as bounds.
-    tA_[k] = model_.addColumn("tA_" + tn[k], 0.0, startUb, 0, false);
-    tS_[k] = model_.addColumn("tS_" + tn[k], strong ? est[k] : t.releaseSeconds, startUb, 0, false);
-    tF_[k] = model_.addColumn("tF_" + tn[k], strong ? est[k] + minDur[k] : 0.0,
-                              strong ? lft[k] : t.deadlineSeconds,
-                              objective == MilpObjective::TotalCompletion ? 1.0 : 0.0, false);
+    tA_[k] = model_.addColumn("tA_" + b.tn[k], 0.0, startUb, 0, false);
+    tS_[k] = model_.addColumn("tS_" + b.tn[k], b.strong ? b.est[k] : t.releaseSeconds, startUb, 0,
+                              false);
+    tF_[k] = model_.addColumn("tF_" + b.tn[k], b.strong ? b.est[k] + b.minDur[k] : 0.0,
+                              b.strong ? b.lft[k] : t.deadlineSeconds,
+                              objective_ == MilpObjective::TotalCompletion ? 1.0 : 0.0, false);
   }
-  if (strong) {
+  if (b.strong) {
     // Arrival lower bound without knowing the agent: the cheapest way in.
     for (int k = 0; k < T; ++k) {
       double arrive = kInf;
@@ -306,18 +335,19 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
       model_.columns[tA_[k]].lower = arrive == kInf ? 0.0 : arrive;
     }
   }
-  if (objective == MilpObjective::Makespan || objective == MilpObjective::OnTime) {
+  if (objective_ == MilpObjective::Makespan || objective_ == MilpObjective::OnTime) {
     double lb = 0.0;
-    if (strong)
-      for (int k = 0; k < T; ++k) lb = std::max(lb, est[k] + minDur[k]);
-    double ub = strong ? inst.latestDeadline() : kInf;
-    if (bounded) ub = std::min(ub, makespanBound);
+    if (b.strong)
+      for (int k = 0; k < T; ++k) lb = std::max(lb, b.est[k] + b.minDur[k]);
+    double ub = b.strong ? inst.latestDeadline() : kInf;
+    if (b.bounded) ub = std::min(ub, makespanBound);
     cmax_ = model_.addColumn("Cmax", lb, ub, 1.0, false);
   }
+}
 
-  auto lbOf = [&](int col) { return std::max(0.0, model_.columns[col].lower); };
-  auto ubOf = [&](int col) { return model_.columns[col].upper; };
-
+void SchedulingMilp::addOneAgentRows(const Build& b) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
   // C1: every task to exactly one agent.
   for (int k = 0; k < T; ++k) {
     std::vector<std::pair<int, double>> terms;
@@ -326,8 +356,13 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
     if (terms.empty() && infeasibility_.empty())
       infeasibility_ =
           fmt::format("no agent can do task \"{}\" within its window", inst.task(k).id);
-    addRow("C1", "C1_" + tn[k], terms, 1, 1);
+    addRow("C1", "C1_" + b.tn[k], terms, 1, 1);
   }
+}
+
+void SchedulingMilp::addPairRows(const Build& b) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
   // C2, C3 and the sequencing row the printed model omits, per agent and unordered pair.
   for (int i = 0; i < A; ++i)
     for (int j = 0; j < T; ++j)
@@ -338,7 +373,7 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
         std::vector<std::pair<int, double>> both;
         if (sjk >= 0) both.push_back({sjk, 1.0});
         if (skj >= 0) both.push_back({skj, 1.0});
-        const std::string suffix = fmt::format("{}_{}_{}", an[i], tn[j], tn[k]);
+        const std::string suffix = fmt::format("{}_{}_{}", b.an[i], b.tn[j], b.tn[k]);
         if (both.empty()) {
           // Neither order fits the windows: the two tasks cannot share agent i.
           addRow("PAIR", "PAIR_" + suffix, {{aj, 1.0}, {ak, 1.0}}, -kInf, 1);
@@ -353,6 +388,13 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
         seq.push_back({ak, -1.0});
         addRow("SEQ", "SEQ_" + suffix, seq, -1, kInf);
       }
+}
+
+void SchedulingMilp::addTravelRows(const Build& b) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
+  auto lbOf = [this](int col) { return std::max(0.0, model_.columns[col].lower); };
+  auto ubOf = [this](int col) { return model_.columns[col].upper; };
   // C4: t^A_k >= t^F_j + t^T_ijk - M (3 - A_ij - A_ik - S^i_jk), M per row.
   for (int i = 0; i < A; ++i)
     for (int j = 0; j < T; ++j)
@@ -361,7 +403,7 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
         if (s < 0) continue;
         const double travel = travelVia(i, j, k);
         const double m = std::max(0.0, ubOf(tF_[j]) + travel - lbOf(tA_[k]));
-        addRow("C4", fmt::format("C4_{}_{}_{}", an[i], tn[j], tn[k]),
+        addRow("C4", fmt::format("C4_{}_{}_{}", b.an[i], b.tn[j], b.tn[k]),
                {{tA_[k], 1.0}, {tF_[j], -1.0}, {a_[i * T + j], -m}, {a_[i * T + k], -m}, {s, -m}},
                travel - 3 * m, kInf);
       }
@@ -372,50 +414,65 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
       const double travel = travelIn(i, k);
       const double m = std::max(0.0, travel - lbOf(tA_[k]));
       if (m <= 0.0) continue;  // implied by the bound of t^A_k
-      addRow("C5", fmt::format("C5_{}_{}", an[i], tn[k]), {{tA_[k], 1.0}, {a_[i * T + k], -m}},
+      addRow("C5", fmt::format("C5_{}_{}", b.an[i], b.tn[k]), {{tA_[k], 1.0}, {a_[i * T + k], -m}},
              travel - m, kInf);
     }
+}
+
+void SchedulingMilp::addTimeRows(const Build& b) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
   // C6: t^S_k >= t^A_k.
-  for (int k = 0; k < T; ++k) addRow("C6", "C6_" + tn[k], {{tS_[k], 1.0}, {tA_[k], -1.0}}, 0, kInf);
+  for (int k = 0; k < T; ++k)
+    addRow("C6", "C6_" + b.tn[k], {{tS_[k], 1.0}, {tA_[k], -1.0}}, 0, kInf);
   // C7: t^S_k >= t^F_j + W_jk where O_jk = 1 (rows with O_jk = 0 are vacuous and left out).
   for (const OrderConstraint& oc : inst.order())
-    addRow("C7", fmt::format("C7_{}_{}", tn[oc.before], tn[oc.after]),
+    addRow("C7", fmt::format("C7_{}_{}", b.tn[oc.before], b.tn[oc.after]),
            {{tS_[oc.after], 1.0}, {tF_[oc.before], -1.0}}, oc.waitSeconds, kInf);
   // C9: t^F_k >= t^S_k + A_ik t^E_ik. Strong: aggregated over agents, as an equality.
   for (int k = 0; k < T; ++k) {
-    if (strong) {
+    if (b.strong) {
       std::vector<std::pair<int, double>> terms = {{tF_[k], 1.0}, {tS_[k], -1.0}};
       for (int i = 0; i < A; ++i)
         if (a_[i * T + k] >= 0) terms.push_back({a_[i * T + k], -inst.duration(i, k)});
-      addRow("C9", "C9_" + tn[k], terms, 0, 0);
+      addRow("C9", "C9_" + b.tn[k], terms, 0, 0);
     } else {
       for (int i = 0; i < A; ++i)
         if (a_[i * T + k] >= 0)
-          addRow("C9", fmt::format("C9_{}_{}", an[i], tn[k]),
+          addRow("C9", fmt::format("C9_{}_{}", b.an[i], b.tn[k]),
                  {{tF_[k], 1.0}, {tS_[k], -1.0}, {a_[i * T + k], -inst.duration(i, k)}}, 0, kInf);
     }
   }
+}
+
+void SchedulingMilp::addOnTimeRows(const Build& b) {
+  const Instance& inst = instance_;
+  const int T = inst.numTasks();
+  auto ubOf = [this](int col) { return model_.columns[col].upper; };
   // OnTime: soft deadlines, t^F_k <= e_k + M_k L_k, each late task weighing more than any
   // makespan the model allows (Cmax <= the horizon).
-  if (objective == MilpObjective::OnTime) {
-    horizon_ = inst.latestDeadline();
-    lateWeight_ = horizon_ + 1.0;
-    model_.columns[cmax_].upper = horizon_;
-    late_.assign(T, -1);
-    for (int k = 0; k < T; ++k) {
-      const double e = given.task(k).deadlineSeconds;
-      const double m = ubOf(tF_[k]) - e;
-      if (m <= 1e-9) continue;  // cannot be late
-      late_[k] = model_.addColumn("L_" + tn[k], 0, 1, lateWeight_, true);
-      addRow("LATE", "LATE_" + tn[k], {{tF_[k], 1.0}, {late_[k], -m}}, -kInf, e);
-    }
+  horizon_ = inst.latestDeadline();
+  lateWeight_ = horizon_ + 1.0;
+  model_.columns[cmax_].upper = horizon_;
+  late_.assign(T, -1);
+  for (int k = 0; k < T; ++k) {
+    const double e = given_.task(k).deadlineSeconds;
+    const double m = ubOf(tF_[k]) - e;
+    if (m <= 1e-9) continue;  // cannot be late
+    late_[k] = model_.addColumn("L_" + b.tn[k], 0, 1, lateWeight_, true);
+    addRow("LATE", "LATE_" + b.tn[k], {{tF_[k], 1.0}, {late_[k], -m}}, -kInf, e);
   }
+}
+
+void SchedulingMilp::addMakespanAndStrongRows(const Build& b) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
   // Objective link: Cmax >= t^F_k.
   if (cmax_ >= 0)
     for (int k = 0; k < T; ++k)
-      addRow("MS", "MS_" + tn[k], {{cmax_, 1.0}, {tF_[k], -1.0}}, 0, kInf);
+      addRow("MS", "MS_" + b.tn[k], {{cmax_, 1.0}, {tF_[k], -1.0}}, 0, kInf);
 
-  if (strong) {
+  if (b.strong) {
     // Aggregated arrival and start: exactly one A_ik is 1, so these are valid and tighter
     // than C5's big-M rows.
     for (int k = 0; k < T; ++k) {
@@ -423,10 +480,10 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
       for (int i = 0; i < A; ++i)
         if (a_[i * T + k] >= 0) {
           arrive.push_back({a_[i * T + k], -travelIn(i, k)});
-          start.push_back({a_[i * T + k], -std::max(est[k], travelIn(i, k))});
+          start.push_back({a_[i * T + k], -std::max(b.est[k], travelIn(i, k))});
         }
-      addRow("ARR", "ARR_" + tn[k], arrive, 0, kInf);
-      addRow("STA", "STA_" + tn[k], start, 0, kInf);
+      addRow("ARR", "ARR_" + b.tn[k], arrive, 0, kInf);
+      addRow("STA", "STA_" + b.tn[k], start, 0, kInf);
     }
     // Workload: an agent's tasks, each with its cheapest way in, fit before the makespan.
     if (cmax_ >= 0)
@@ -439,7 +496,7 @@ SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
             if (j != k && a_[i * T + j] >= 0) in = std::min(in, travelVia(i, j, k));
           terms.push_back({a_[i * T + k], -(inst.duration(i, k) + in)});
         }
-        addRow("WL", "WL_" + an[i], terms, 0, kInf);
+        addRow("WL", "WL_" + b.an[i], terms, 0, kInf);
       }
   }
 }

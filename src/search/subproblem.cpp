@@ -159,29 +159,10 @@ double cappedTravelVia(const Instance& inst, int i, int j, int k) {
   return std::min(inst.travelBetween(i, j, k), milpTravelCap(inst));
 }
 
-}  // namespace
-
-SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vector<int>>& base,
-                               const std::vector<char>& freed,
-                               const std::vector<int>& preferredAgent, double changePenaltySeconds,
-                               double totalFinishWeight, double lateWeight, double horizon)
-    : instance_(inst), base_(base), freed_(freed) {
-  const int A = inst.numAgents(), T = inst.numTasks();
-  // Soft deadlines (repair): a task may finish late at a price per second; times are then
-  // bounded by the horizon instead of the deadlines.
-  const bool soft = lateWeight > 0;
-  const double hs = std::max(horizon, inst.latestDeadline());
-  auto deadline = [&](int k) { return soft ? hs : inst.task(k).deadlineSeconds; };
-  agentOfFixed_.assign(T, -1);
-  for (int i = 0; i < A; ++i)
-    for (int k : base_[i]) agentOfFixed_[k] = i;
-  for (int k = 0; k < T; ++k)
-    if (!freed_[k] && agentOfFixed_[k] < 0)
-      throw std::invalid_argument(
-          fmt::format("SubproblemMilp: task {} is neither freed nor in the base", k));
-
-  // Order ancestry, for the sequencing fixings (j before k on one agent is impossible when
-  // k must precede j).
+// Order ancestry, for the sequencing fixings (j before k on one agent is impossible when k
+// must precede j).
+std::vector<std::vector<char>> orderAncestry(const Instance& inst) {
+  const int T = inst.numTasks();
   std::vector<std::vector<char>> ancestor(T, std::vector<char>(T, 0));
   for (int k : inst.topologicalOrder())
     for (int c : inst.incomingOrder(k)) {
@@ -190,63 +171,119 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
       for (int j = 0; j < T; ++j)
         if (ancestor[j][b]) ancestor[j][k] = 1;
     }
+  return ancestor;
+}
 
-  auto duration = [&](int i, int k) { return inst.duration(i, k); };
-  auto earliest = [&](int i, int k) {
+constexpr int kAllowed = -2;  // assign_'s mark of an allowed agent before its column
+
+}  // namespace
+
+// The windows a sub-problem is built in: each task's deadline (the horizon with soft
+// deadlines), the earliest start of a task on an agent, and which orders fit them.
+struct SubproblemMilp::Windows {
+  const Instance& inst;
+  bool soft;
+  double horizon;
+  std::vector<std::vector<char>> ancestor;  ///< ancestor[j][k]: the order puts j before k
+
+  double deadline(int k) const { return soft ? horizon : inst.task(k).deadlineSeconds; }
+  double duration(int i, int k) const { return inst.duration(i, k); }
+  double earliest(int i, int k) const {
     return std::max(inst.task(k).releaseSeconds, cappedTravelIn(inst, i, k));
-  };
+  }
   // j (on agent i) before k (on agent i) fits the windows.
-  auto canPrecede = [&](int i, int j, int k) {
+  bool canPrecede(int i, int j, int k) const {
     if (ancestor[k][j]) return false;
     if (!std::isfinite(inst.travelBetween(i, j, k))) return false;
     const double finishJ = earliest(i, j) + duration(i, j);
     const double startK = std::max(earliest(i, k), finishJ + cappedTravelVia(inst, i, j, k));
     return startK + duration(i, k) <= deadline(k) + 1e-9 && finishJ <= deadline(j) + 1e-9;
-  };
-  auto alone = [&](int i, int k) {
+  }
+  bool alone(int i, int k) const {
     return inst.canDo(i, k) && earliest(i, k) + duration(i, k) <= deadline(k) + 1e-9;
-  };
+  }
+};
 
-  // Which agents a freed task may take: able, alone in time, and with some order against
-  // each fixed task of that agent.
+SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vector<int>>& base,
+                               const std::vector<char>& freed,
+                               const std::vector<int>& preferredAgent, double changePenaltySeconds,
+                               double totalFinishWeight, double lateWeight, double horizon)
+    : instance_(inst), base_(base), freed_(freed) {
+  const int A = inst.numAgents(), T = inst.numTasks();
+  agentOfFixed_.assign(T, -1);
+  for (int i = 0; i < A; ++i)
+    for (int k : base_[i]) agentOfFixed_[k] = i;
+  for (int k = 0; k < T; ++k)
+    if (!freed_[k] && agentOfFixed_[k] < 0)
+      throw std::invalid_argument(
+          fmt::format("SubproblemMilp: task {} is neither freed nor in the base", k));
+  // Soft deadlines (repair): a task may finish late at a price per second; times are then
+  // bounded by the horizon instead of the deadlines.
+  const bool soft = lateWeight > 0;
+  const Windows w{inst, soft, std::max(horizon, inst.latestDeadline()), orderAncestry(inst)};
+  const std::vector<double> minDur = allowAgents(w);
+  addColumns(w, minDur, preferredAgent, changePenaltySeconds, totalFinishWeight);
+  addFreedTaskRows(w);
+  addChainRows(w);
+  for (int i = 0; i < A; ++i) addSequencingRows(w, i);
+  addOrderAndMakespanRows(w);
+  if (soft) addLatenessRows(w, lateWeight);
+  for (int k = 0; k < T; ++k)
+    if (model_.columns[start_[k]].upper < model_.columns[start_[k]].lower - 1e-9 &&
+        infeasibility_.empty())
+      infeasibility_ =
+          fmt::format("task \"{}\" cannot meet its window on its fixed agent", inst.task(k).id);
+}
+
+// Which agents a freed task may take: able, alone in time, and with some order against each
+// fixed task of that agent (assign_ marks them); returns each task's fastest duration there.
+std::vector<double> SubproblemMilp::allowAgents(const Windows& w) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
   assign_.assign(T, std::vector<int>(A, -1));
-  std::vector<std::vector<char>> allowed(T, std::vector<char>(A, 0));
   std::vector<double> minDur(T, kInf);
   for (int k = 0; k < T; ++k) {
     if (!freed_[k]) {
-      minDur[k] = duration(agentOfFixed_[k], k);
+      minDur[k] = w.duration(agentOfFixed_[k], k);
       continue;
     }
     for (int i = 0; i < A; ++i) {
-      if (!alone(i, k)) continue;
+      if (!w.alone(i, k)) continue;
       bool ok = true;
       for (int j : base_[i])
-        if (!canPrecede(i, j, k) && !canPrecede(i, k, j)) {
+        if (!w.canPrecede(i, j, k) && !w.canPrecede(i, k, j)) {
           ok = false;
           break;
         }
       if (!ok) continue;
-      allowed[k][i] = 1;
-      minDur[k] = std::min(minDur[k], duration(i, k));
+      assign_[k][i] = kAllowed;
+      minDur[k] = std::min(minDur[k], w.duration(i, k));
     }
     if (minDur[k] == kInf && infeasibility_.empty())
       infeasibility_ =
           fmt::format("no agent can take task \"{}\" beside the fixed tasks", inst.task(k).id);
   }
+  return minDur;
+}
 
-  // Columns: times first.
+// Columns: the times first, the makespan, then the freed tasks' assignments.
+void SubproblemMilp::addColumns(const Windows& w, const std::vector<double>& minDur,
+                                const std::vector<int>& preferredAgent, double changePenaltySeconds,
+                                double totalFinishWeight) {
+  const Instance& inst = instance_;
+  const int A = inst.numAgents(), T = inst.numTasks();
   start_.assign(T, -1);
   finish_.assign(T, -1);
   for (int k = 0; k < T; ++k) {
     const Task& t = inst.task(k);
-    const double ub = minDur[k] == kInf ? deadline(k) : deadline(k) - minDur[k];
+    const double ub = minDur[k] == kInf ? w.deadline(k) : w.deadline(k) - minDur[k];
     start_[k] = model_.addColumn(fmt::format("tS_{}", k), t.releaseSeconds,
                                  std::max(t.releaseSeconds, ub), 0, false);
     if (freed_[k])
       finish_[k] =
-          model_.addColumn(fmt::format("tF_{}", k), t.releaseSeconds, deadline(k), 0, false);
+          model_.addColumn(fmt::format("tF_{}", k), t.releaseSeconds, w.deadline(k), 0, false);
   }
-  cmax_ = model_.addColumn("Cmax", 0, hs, 1.0, false);
+  cmax_ = model_.addColumn("Cmax", 0, w.horizon, 1.0, false);
   // Total finish time / T: the finish column of a freed task, the start of a fixed one (its
   // duration is a constant).
   for (int k = 0; k < T; ++k)
@@ -254,24 +291,29 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
   for (int k = 0; k < T; ++k)
     if (freed_[k])
       for (int i = 0; i < A; ++i)
-        if (allowed[k][i]) {
+        if (assign_[k][i] == kAllowed) {
           const bool preferred =
               !preferredAgent.empty() && preferredAgent[static_cast<std::size_t>(k)] == i;
           assign_[k][i] = model_.addColumn(fmt::format("A_{}_{}", i, k), 0, 1,
                                            preferred ? -changePenaltySeconds : 0.0, true);
         }
+}
 
-  // The finish of task j as terms plus a constant, and its upper bound.
-  auto finishTerms = [&](int j, double sign, std::vector<std::pair<int, double>>& terms) {
-    if (freed_[j]) {
-      terms.push_back({finish_[j], sign});
-      return 0.0;
-    }
-    terms.push_back({start_[j], sign});
-    return sign * duration(agentOfFixed_[j], j);
-  };
+// The finish of task j as terms plus a constant (a fixed task's is its start plus its
+// duration).
+double SubproblemMilp::finishTerms(const Windows& w, int j, double sign,
+                                   std::vector<std::pair<int, double>>& terms) const {
+  if (freed_[j]) {
+    terms.push_back({finish_[j], sign});
+    return 0.0;
+  }
+  terms.push_back({start_[j], sign});
+  return sign * w.duration(agentOfFixed_[j], j);
+}
 
-  // Freed tasks: one agent, finish = start + duration, arrival from the start position.
+// Freed tasks: one agent, finish = start + duration, arrival from the start position.
+void SubproblemMilp::addFreedTaskRows(const Windows& w) {
+  const int A = instance_.numAgents(), T = instance_.numTasks();
   for (int k = 0; k < T; ++k) {
     if (!freed_[k]) continue;
     std::vector<std::pair<int, double>> one, dur = {{finish_[k], 1.0}, {start_[k], -1.0}},
@@ -279,142 +321,153 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
     for (int i = 0; i < A; ++i)
       if (assign_[k][i] >= 0) {
         one.push_back({assign_[k][i], 1.0});
-        dur.push_back({assign_[k][i], -duration(i, k)});
-        arrive.push_back({assign_[k][i], -earliest(i, k)});
+        dur.push_back({assign_[k][i], -w.duration(i, k)});
+        arrive.push_back({assign_[k][i], -w.earliest(i, k)});
       }
     model_.addRow(fmt::format("ONE_{}", k), one, 1, 1);
     model_.addRow(fmt::format("DUR_{}", k), dur, 0, 0);
     model_.addRow(fmt::format("ARR_{}", k), arrive, 0, kInf);
   }
-  // Fixed chains.
+}
+
+// Fixed chains: each fixed task after its predecessor on its agent.
+void SubproblemMilp::addChainRows(const Windows& w) {
+  const int A = instance_.numAgents();
   for (int i = 0; i < A; ++i) {
     const auto& chain = base_[i];
     for (std::size_t p = 0; p < chain.size(); ++p) {
       const int v = chain[p];
       if (p == 0) {
-        model_.columns[start_[v]].lower = std::max(model_.columns[start_[v]].lower, earliest(i, v));
+        model_.columns[start_[v]].lower =
+            std::max(model_.columns[start_[v]].lower, w.earliest(i, v));
         continue;
       }
       const int u = chain[p - 1];
       model_.addRow(fmt::format("CH_{}_{}", u, v), {{start_[v], 1.0}, {start_[u], -1.0}},
-                    duration(i, u) + cappedTravelVia(inst, i, u, v), kInf);
+                    w.duration(i, u) + cappedTravelVia(instance_, i, u, v), kInf);
     }
   }
-  // Sequencing on agent i: "before" precedes "after" when the column is 1.
-  auto bigM = [&](int before, int after, double travel) {
-    return std::max(0.0, deadline(before) + travel - model_.columns[start_[after]].lower);
-  };
-  auto addSequence = [&](int i, int before, int after) {
-    const int col = model_.addColumn(fmt::format("S_{}_{}_{}", i, before, after), 0, 1, 0, true);
-    sequence_.emplace_back(i, before, after, col);
-    const double travel = cappedTravelVia(inst, i, before, after);
-    const double m = bigM(before, after, travel);
-    std::vector<std::pair<int, double>> terms = {{start_[after], 1.0}};
-    const double offset = finishTerms(before, -1.0, terms);
-    terms.push_back({col, -m});
-    // tS_after - F_before - m S >= travel - m, with F_before = terms + |offset|.
-    model_.addRow(fmt::format("SQ_{}_{}_{}", i, before, after), terms, travel - m - offset, kInf);
-    return col;
-  };
+}
+
+// Sequencing on agent i: "before" precedes "after" when the column is 1.
+int SubproblemMilp::addSequence(const Windows& w, int i, int before, int after) {
+  const int col = model_.addColumn(fmt::format("S_{}_{}_{}", i, before, after), 0, 1, 0, true);
+  sequence_.emplace_back(i, before, after, col);
+  const double travel = cappedTravelVia(instance_, i, before, after);
+  const double m = std::max(0.0, w.deadline(before) + travel - model_.columns[start_[after]].lower);
+  std::vector<std::pair<int, double>> terms = {{start_[after], 1.0}};
+  const double offset = finishTerms(w, before, -1.0, terms);
+  terms.push_back({col, -m});
+  // tS_after - F_before - m S >= travel - m, with F_before = terms + |offset|.
+  model_.addRow(fmt::format("SQ_{}_{}_{}", i, before, after), terms, travel - m - offset, kInf);
+  return col;
+}
+
+// Agent i's orders: each freed task it may take against each of its fixed tasks (one order
+// when the task is on the agent, consistent along the chain), and each pair of freed tasks.
+void SubproblemMilp::addSequencingRows(const Windows& w, int i) {
+  const int T = instance_.numTasks();
   std::map<std::tuple<int, int, int>, int> seqCol;
-  for (int i = 0; i < A; ++i) {
-    const auto& chain = base_[i];
-    for (int k = 0; k < T; ++k) {
-      if (!freed_[k] || assign_[k][i] < 0) continue;
-      // Against each fixed task of the agent: exactly one order when k is on the agent.
-      for (int j : chain) {
-        std::vector<std::pair<int, double>> both;
-        if (canPrecede(i, j, k)) {
-          const int c = addSequence(i, j, k);
-          seqCol[{i, j, k}] = c;
-          both.push_back({c, 1.0});
-        }
-        if (canPrecede(i, k, j)) {
-          const int c = addSequence(i, k, j);
-          seqCol[{i, k, j}] = c;
-          both.push_back({c, 1.0});
-        }
-        both.push_back({assign_[k][i], -1.0});
-        model_.addRow(fmt::format("OR_{}_{}_{}", i, j, k), both, 0, 0);
+  const auto& chain = base_[i];
+  for (int k = 0; k < T; ++k) {
+    if (!freed_[k] || assign_[k][i] < 0) continue;
+    // Against each fixed task of the agent: exactly one order when k is on the agent.
+    for (int j : chain) {
+      std::vector<std::pair<int, double>> both;
+      if (w.canPrecede(i, j, k)) {
+        const int c = addSequence(w, i, j, k);
+        seqCol[{i, j, k}] = c;
+        both.push_back({c, 1.0});
       }
-      // Consistency along the chain: after v means after u; before u means before v.
-      for (std::size_t p = 1; p < chain.size(); ++p) {
-        const int u = chain[p - 1], v = chain[p];
-        auto uk = seqCol.find({i, u, k}), vk = seqCol.find({i, v, k});
-        if (vk != seqCol.end()) {
-          if (uk == seqCol.end())
-            model_.columns[vk->second].upper = 0;
-          else
-            model_.addRow(fmt::format("CU_{}_{}_{}", i, p, k),
-                          {{uk->second, 1.0}, {vk->second, -1.0}}, 0, kInf);
-        }
-        auto ku = seqCol.find({i, k, u}), kv = seqCol.find({i, k, v});
-        if (ku != seqCol.end()) {
-          if (kv == seqCol.end())
-            model_.columns[ku->second].upper = 0;
-          else
-            model_.addRow(fmt::format("CV_{}_{}_{}", i, p, k),
-                          {{kv->second, 1.0}, {ku->second, -1.0}}, 0, kInf);
-        }
+      if (w.canPrecede(i, k, j)) {
+        const int c = addSequence(w, i, k, j);
+        seqCol[{i, k, j}] = c;
+        both.push_back({c, 1.0});
       }
+      both.push_back({assign_[k][i], -1.0});
+      model_.addRow(fmt::format("OR_{}_{}_{}", i, j, k), both, 0, 0);
     }
-    // Freed pairs on the agent.
-    for (int j = 0; j < T; ++j) {
-      if (!freed_[j] || assign_[j][i] < 0) continue;
-      for (int k = j + 1; k < T; ++k) {
-        if (!freed_[k] || assign_[k][i] < 0) continue;
-        const int aj = assign_[j][i], ak = assign_[k][i];
-        std::vector<std::pair<int, double>> both;
-        for (auto [b, a] : {std::pair{j, k}, std::pair{k, j}})
-          if (canPrecede(i, b, a)) {
-            const int c = addSequence(i, b, a);
-            both.push_back({c, 1.0});
-            model_.addRow(fmt::format("SA_{}_{}_{}", i, b, a), {{c, 1.0}, {aj, -1.0}}, -kInf, 0);
-            model_.addRow(fmt::format("SB_{}_{}_{}", i, b, a), {{c, 1.0}, {ak, -1.0}}, -kInf, 0);
-          }
-        if (both.empty()) {
-          model_.addRow(fmt::format("PAIR_{}_{}_{}", i, j, k), {{aj, 1.0}, {ak, 1.0}}, -kInf, 1);
-          continue;
-        }
-        auto atLeast = both;
-        atLeast.push_back({aj, -1.0});
-        atLeast.push_back({ak, -1.0});
-        model_.addRow(fmt::format("SP_{}_{}_{}", i, j, k), atLeast, -1, kInf);
-        model_.addRow(fmt::format("SM_{}_{}_{}", i, j, k), both, -kInf, 1);
+    // Consistency along the chain: after v means after u; before u means before v.
+    for (std::size_t p = 1; p < chain.size(); ++p) {
+      const int u = chain[p - 1], v = chain[p];
+      auto uk = seqCol.find({i, u, k}), vk = seqCol.find({i, v, k});
+      if (vk != seqCol.end()) {
+        if (uk == seqCol.end())
+          model_.columns[vk->second].upper = 0;
+        else
+          model_.addRow(fmt::format("CU_{}_{}_{}", i, p, k),
+                        {{uk->second, 1.0}, {vk->second, -1.0}}, 0, kInf);
+      }
+      auto ku = seqCol.find({i, k, u}), kv = seqCol.find({i, k, v});
+      if (ku != seqCol.end()) {
+        if (kv == seqCol.end())
+          model_.columns[ku->second].upper = 0;
+        else
+          model_.addRow(fmt::format("CV_{}_{}_{}", i, p, k),
+                        {{kv->second, 1.0}, {ku->second, -1.0}}, 0, kInf);
       }
     }
   }
-  // Order constraints, windows through the bounds, and the makespan.
+  // Freed pairs on the agent.
+  for (int j = 0; j < T; ++j) {
+    if (!freed_[j] || assign_[j][i] < 0) continue;
+    for (int k = j + 1; k < T; ++k) {
+      if (!freed_[k] || assign_[k][i] < 0) continue;
+      const int aj = assign_[j][i], ak = assign_[k][i];
+      std::vector<std::pair<int, double>> both;
+      for (auto [b, a] : {std::pair{j, k}, std::pair{k, j}})
+        if (w.canPrecede(i, b, a)) {
+          const int c = addSequence(w, i, b, a);
+          both.push_back({c, 1.0});
+          model_.addRow(fmt::format("SA_{}_{}_{}", i, b, a), {{c, 1.0}, {aj, -1.0}}, -kInf, 0);
+          model_.addRow(fmt::format("SB_{}_{}_{}", i, b, a), {{c, 1.0}, {ak, -1.0}}, -kInf, 0);
+        }
+      if (both.empty()) {
+        model_.addRow(fmt::format("PAIR_{}_{}_{}", i, j, k), {{aj, 1.0}, {ak, 1.0}}, -kInf, 1);
+        continue;
+      }
+      auto atLeast = both;
+      atLeast.push_back({aj, -1.0});
+      atLeast.push_back({ak, -1.0});
+      model_.addRow(fmt::format("SP_{}_{}_{}", i, j, k), atLeast, -1, kInf);
+      model_.addRow(fmt::format("SM_{}_{}_{}", i, j, k), both, -kInf, 1);
+    }
+  }
+}
+
+// Order constraints, windows through the bounds, and the makespan.
+void SubproblemMilp::addOrderAndMakespanRows(const Windows& w) {
+  const Instance& inst = instance_;
+  const int T = inst.numTasks();
   for (const OrderConstraint& oc : inst.order()) {
     std::vector<std::pair<int, double>> terms = {{start_[oc.after], 1.0}};
-    const double offset = finishTerms(oc.before, -1.0, terms);
+    const double offset = finishTerms(w, oc.before, -1.0, terms);
     model_.addRow(fmt::format("ORD_{}_{}", oc.before, oc.after), terms, oc.waitSeconds - offset,
                   kInf);
   }
   for (int k = 0; k < T; ++k) {
     std::vector<std::pair<int, double>> terms = {{cmax_, 1.0}};
-    const double offset = finishTerms(k, -1.0, terms);
+    const double offset = finishTerms(w, k, -1.0, terms);
     model_.addRow(fmt::format("MS_{}", k), terms, -offset, kInf);
     if (!freed_[k])  // a fixed task's own deadline
-      model_.columns[start_[k]].upper =
-          std::min(model_.columns[start_[k]].upper, deadline(k) - duration(agentOfFixed_[k], k));
+      model_.columns[start_[k]].upper = std::min(model_.columns[start_[k]].upper,
+                                                 w.deadline(k) - w.duration(agentOfFixed_[k], k));
   }
-  if (soft) {
-    late_.assign(T, -1);
-    for (int k = 0; k < T; ++k) {
-      late_[k] = model_.addColumn(fmt::format("L_{}", k), 0, kInf, lateWeight, false);
-      std::vector<std::pair<int, double>> terms;
-      const double offset = finishTerms(k, 1.0, terms);
-      terms.push_back({late_[k], -1.0});
-      // F_k - L_k <= deadline.
-      model_.addRow(fmt::format("LATE_{}", k), terms, -kInf, inst.task(k).deadlineSeconds - offset);
-    }
+}
+
+// Soft deadlines: a lateness column per task, F_k - L_k <= deadline.
+void SubproblemMilp::addLatenessRows(const Windows& w, double lateWeight) {
+  const Instance& inst = instance_;
+  const int T = inst.numTasks();
+  late_.assign(T, -1);
+  for (int k = 0; k < T; ++k) {
+    late_[k] = model_.addColumn(fmt::format("L_{}", k), 0, kInf, lateWeight, false);
+    std::vector<std::pair<int, double>> terms;
+    const double offset = finishTerms(w, k, 1.0, terms);
+    terms.push_back({late_[k], -1.0});
+    // F_k - L_k <= deadline.
+    model_.addRow(fmt::format("LATE_{}", k), terms, -kInf, inst.task(k).deadlineSeconds - offset);
   }
-  for (int k = 0; k < T; ++k)
-    if (model_.columns[start_[k]].upper < model_.columns[start_[k]].lower - 1e-9 &&
-        infeasibility_.empty())
-      infeasibility_ =
-          fmt::format("task \"{}\" cannot meet its window on its fixed agent", inst.task(k).id);
 }
 
 std::vector<double> SubproblemMilp::valuesOf(const Schedule& s) const {

@@ -133,6 +133,16 @@ class SchedulingMilp {
   }
 
  private:
+  /// The constructor's steps, one per column or row family, sharing the names and windows.
+  struct Build;
+  void propagateWindows(Build& b, double makespanBound);
+  void addColumns(const Build& b, double makespanBound);
+  void addOneAgentRows(const Build& b);           ///< C1
+  void addPairRows(const Build& b);               ///< C2, C3, SEQ (the printed model omits), PAIR
+  void addTravelRows(const Build& b);             ///< C4, C5
+  void addTimeRows(const Build& b);               ///< C6, C7, C9
+  void addOnTimeRows(const Build& b);             ///< LATE (the on-time objective)
+  void addMakespanAndStrongRows(const Build& b);  ///< MS; strong: ARR, STA, WL
   /// Travel times as the model uses them: capped just past the horizon (finite always).
   double travelIn(int agent, int task) const;
   double travelVia(int agent, int from, int to) const;

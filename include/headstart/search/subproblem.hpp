@@ -127,6 +127,21 @@ class SubproblemMilp {
   std::vector<std::vector<int>> sequencesFrom(const std::vector<double>& x) const;
 
  private:
+  /// The constructor's steps, sharing the windows the model is built in.
+  struct Windows;
+  std::vector<double> allowAgents(const Windows& w);
+  void addColumns(const Windows& w, const std::vector<double>& minDur,
+                  const std::vector<int>& preferredAgent, double changePenaltySeconds,
+                  double totalFinishWeight);
+  double finishTerms(const Windows& w, int j, double sign,
+                     std::vector<std::pair<int, double>>& terms) const;
+  void addFreedTaskRows(const Windows& w);
+  void addChainRows(const Windows& w);
+  int addSequence(const Windows& w, int i, int before, int after);
+  void addSequencingRows(const Windows& w, int i);
+  void addOrderAndMakespanRows(const Windows& w);
+  void addLatenessRows(const Windows& w, double lateWeight);
+
   const Instance& instance_;
   std::vector<std::vector<int>> base_;
   std::vector<char> freed_;
