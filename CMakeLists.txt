@@ -49,6 +49,7 @@ add_library(headstart
   src/motion/visibility_planner.cpp
   src/motion/roadmap_planner.cpp
   src/motion/planner.cpp
+  src/schedule/itinerary.cpp
   src/schedule/schedule.cpp
   src/schedule/timing.cpp
   src/schedule/validator.cpp

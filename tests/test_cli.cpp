@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -845,4 +846,58 @@ TEST(Cli, OutputsNeverDestroyInputsHangOrLandInTheWrongFormat) {
                          scratch("o.json").string());
   EXPECT_EQ(obj.status, 2) << obj.output;
   EXPECT_THAT(obj.output, HasSubstr("optimises no objective"));
+}
+
+// A schedule a person can read: without --out, solve prints each agent's stops; --out FILE.csv
+// writes them as CSV (the same stops as the schedule file's routes); another extension is
+// refused before anything runs; `info` on a schedule file prints its summary and stops.
+TEST(Cli, SchedulesAreReadableAsItinerariesAndCsv) {
+  const std::string inst = kData + "/yard.json";
+  const headstart::Instance yard = headstart::readInstance(inst);
+  const CliRun shown = run("solve " + inst + " --method cedf");
+  ASSERT_EQ(shown.status, 0) << shown.output;
+  EXPECT_THAT(shown.output, HasSubstr("arrive"));
+  for (int k = 0; k < yard.numTasks(); ++k) EXPECT_THAT(shown.output, HasSubstr(yard.task(k).id));
+  EXPECT_THAT(shown.output, ::testing::Not(HasSubstr("wrote")));
+
+  const auto json = scratch("cedf.json"), csv = scratch("cedf.csv");
+  ASSERT_EQ(run("solve " + inst + " --method cedf --out " + json.string()).status, 0);
+  const CliRun c = run("solve " + inst + " --method cedf --out " + csv.string());
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_THAT(c.output, HasSubstr("wrote " + csv.string()));
+  const std::string text = headstart::readFile(csv.string());
+  EXPECT_EQ(text.rfind("agent,order,task,travel,arrival,wait,start,finish,", 0), 0u) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), yard.numTasks() + 1);
+  const auto doc = nlohmann::json::parse(headstart::readFile(json.string()));
+  // Each of the file's route stops is a line of the CSV: agent, order, task, travel.
+  for (const auto& route : doc.at("routes")) {
+    const auto& stops = route.at("stops");
+    for (std::size_t n = 0; n < stops.size(); ++n)
+      EXPECT_THAT(text, HasSubstr(fmt::format("{},{},{},{},", route.at("agent").get<std::string>(),
+                                              n + 1, stops[n].at("task").get<std::string>(),
+                                              stops[n].at("travel").get<double>())));
+  }
+
+  const CliRun bad = run("solve " + inst + " --method cedf --out " + scratch("s.txt").string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.output, HasSubstr("\".txt\" is neither .json (the schedule file) nor .csv"));
+  EXPECT_FALSE(fs::exists(scratch("s.txt")));
+
+  const CliRun info = run("info " + json.string());
+  ASSERT_EQ(info.status, 0) << info.output;
+  EXPECT_THAT(info.output, HasSubstr("method       cedf"));
+  EXPECT_THAT(info.output, HasSubstr(fmt::format("of {} tasks", yard.numTasks())));
+  for (int k = 0; k < yard.numTasks(); ++k) EXPECT_THAT(info.output, HasSubstr(yard.task(k).id));
+  const CliRun infoJson = run("info " + json.string() + " --json");
+  ASSERT_EQ(infoJson.status, 0) << infoJson.output;
+  EXPECT_EQ(nlohmann::json::parse(infoJson.output).at("itinerary").size(),
+            static_cast<std::size_t>(yard.numTasks()));
+  // A damaged schedule file names what it lacks.
+  auto damaged = doc;
+  damaged.erase("routes");
+  const auto broken = scratch("broken.json");
+  headstart::writeFileAtomic(broken.string(), damaged.dump());
+  const CliRun b = run("info " + broken.string());
+  EXPECT_EQ(b.status, 2);
+  EXPECT_THAT(b.output, HasSubstr("routes"));
 }

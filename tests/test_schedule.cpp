@@ -3,11 +3,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sstream>
+
+#include <set>
+
 #include "fixtures.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/random.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/io/schedule_json.hpp"
+#include "headstart/schedule/itinerary.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/schedule/validator.hpp"
 
@@ -262,4 +268,96 @@ TEST(Heuristics, SchedulesAreStructurallyValidOnGeneratedInstances) {
         for (const auto& why : t.reasons) EXPECT_THAT(why, ::testing::Not(HasSubstr("before \"")));
     }
   }
+}
+
+// The itinerary: each stop's arrival is the previous finish plus the travel the instance
+// gives, its wait what is left before the start, its verdict the validator's; the schedule
+// file's routes hold the same numbers; the CSV reads back to the same doubles.
+TEST(Itinerary, AgreesWithTheInstanceTheValidatorAndTheFileRoutes) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(4, 9), seed);
+    for (const std::string name : {"edf", "cedf"}) {
+      const Schedule s = name == "edf" ? EdfPolicy().schedule(inst)
+                                       : ConstraintAwareEdfPolicy().schedule(inst);
+      const std::vector<ItineraryStop> stops = itinerary(inst, s);
+      const ValidationReport v = validateSchedule(inst, s);
+      ASSERT_EQ(static_cast<int>(stops.size()), inst.numTasks()) << name << " seed " << seed;
+      std::set<std::string> seen;
+      std::string agent;
+      double freeAt = 0.0, lastStart = -1.0;
+      int prev = -1, order = 0;
+      for (const ItineraryStop& st : stops) {
+        const int k = *inst.taskIndex(st.task);
+        EXPECT_TRUE(seen.insert(st.task).second);
+        EXPECT_EQ(st.start, s.tasks[k].start);
+        EXPECT_EQ(st.finish, s.tasks[k].finish);
+        EXPECT_EQ(st.deadline, inst.task(k).deadlineSeconds);
+        EXPECT_EQ(st.late, std::max(0.0, st.finish - st.deadline));
+        EXPECT_EQ(st.feasible, v.tasks[k].feasible) << st.task;
+        if (st.agent.empty()) continue;  // unassigned: last, no travel
+        const int i = *inst.agentIndex(st.agent);
+        EXPECT_EQ(i, s.tasks[k].agent);
+        if (st.agent != agent) agent = st.agent, freeAt = 0.0, prev = -1, order = 0, lastStart = -1;
+        EXPECT_EQ(st.order, ++order);
+        EXPECT_GE(st.start, lastStart);
+        const double travel =
+            prev < 0 ? inst.travelFromStart(i, k) : inst.travelBetween(i, prev, k);
+        EXPECT_EQ(st.travel, travel);
+        EXPECT_EQ(st.arrival, freeAt + travel);
+        EXPECT_EQ(st.wait, std::max(0.0, st.start - st.arrival));
+        freeAt = std::max(freeAt, st.finish);
+        lastStart = st.start;
+        prev = k;
+      }
+      // The file's routes: the same stops, agent by agent.
+      const nlohmann::json routes = routesToJson(inst, s);
+      std::size_t n = 0;
+      for (const auto& route : routes)
+        for (const auto& stop : route.at("stops")) {
+          ASSERT_LT(n, stops.size());
+          EXPECT_EQ(route.at("agent").get<std::string>(), stops[n].agent);
+          EXPECT_EQ(stop.at("task").get<std::string>(), stops[n].task);
+          EXPECT_EQ(stop.at("arrival").get<double>(), stops[n].arrival);
+          EXPECT_EQ(stop.at("wait").get<double>(), stops[n].wait);
+          ++n;
+        }
+      EXPECT_EQ(n, stops.size());
+      // The CSV: a header and a line per stop whose numbers read back exactly.
+      const std::string csv = itineraryCsv(stops);
+      std::istringstream lines(csv);
+      std::string line;
+      std::getline(lines, line);
+      EXPECT_EQ(line,
+                "agent,order,task,travel,arrival,wait,start,finish,deadline,late,feasible,problem");
+      for (const ItineraryStop& st : stops) {
+        ASSERT_TRUE(std::getline(lines, line));
+        std::vector<std::string> f;
+        std::stringstream fields(line);
+        for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+        ASSERT_GE(f.size(), 11u) << line;
+        EXPECT_EQ(f[0], st.agent);
+        EXPECT_EQ(f[2], st.task);
+        EXPECT_EQ(std::stod(f[4]), st.arrival);
+        EXPECT_EQ(std::stod(f[6]), st.start);
+        EXPECT_EQ(std::stod(f[7]), st.finish);
+        EXPECT_EQ(f[10], st.feasible ? "yes" : "no");
+      }
+      EXPECT_FALSE(std::getline(lines, line));
+    }
+  }
+}
+
+TEST(Itinerary, AnUnassignedTaskComesLastAndOddIdsAreQuoted) {
+  InstanceData d = test::smallSite();
+  d.tasks[0].id = "pour, \"slab\" 1";
+  const Instance inst = test::plannedSmall(d);
+  Schedule s = EdfPolicy().schedule(inst);
+  s.tasks[1].agent = -1;
+  const std::vector<ItineraryStop> stops = itinerary(inst, s);
+  ASSERT_EQ(static_cast<int>(stops.size()), inst.numTasks());
+  EXPECT_EQ(stops.back().task, inst.task(1).id);
+  EXPECT_TRUE(stops.back().agent.empty());
+  EXPECT_FALSE(stops.back().feasible);
+  EXPECT_THAT(itineraryCsv(stops), HasSubstr("\"pour, \"\"slab\"\" 1\""));
+  EXPECT_THAT(itineraryTable(stops), HasSubstr("(none)"));
 }

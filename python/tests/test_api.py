@@ -542,3 +542,23 @@ def test_solve_options_describe_every_keyword_as_the_cli_does():
     r = hs.solve(small, method="cedf", **{n: o["default"] for n, o in opts.items()
                                            if n not in ("model",)})
     assert r.schedule == hs.solve(small, method="cedf").schedule
+
+
+def test_a_result_gives_its_itinerary_as_rows_and_csv(tmp_path, small):
+    r = hs.solve(small, "cedf")
+    rows = r.to_rows()
+    assert len(rows) == small.num_tasks
+    assert {row["task"] for row in rows} == {small.task_ids[k] for k in range(small.num_tasks)}
+    for row in rows:
+        assert row["wait"] >= 0
+        assert row["finish"] >= row["start"] >= row["arrival"] - 1e-9
+        assert row["late"] == max(0.0, row["finish"] - row["deadline"])
+    path = tmp_path / "it.csv"
+    r.write_csv(str(path))
+    lines = path.read_text().splitlines()
+    assert lines[0].startswith("agent,order,task,travel,arrival,wait,start,finish")
+    assert len(lines) == len(rows) + 1
+    for line, row in zip(lines[1:], rows):
+        fields = line.split(",")
+        assert fields[0] == row["agent"] and fields[2] == row["task"]
+        assert float(fields[6]) == row["start"] and float(fields[7]) == row["finish"]

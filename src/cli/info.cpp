@@ -1,12 +1,16 @@
 #include "info.hpp"
 
 #include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numeric>
 
 #include "headstart/io/instance_json.hpp"
+#include "headstart/io/json_reader.hpp"
+#include "headstart/schedule/itinerary.hpp"
 #include "headstart/schedule/validator.hpp"
 
 namespace headstart::cli {
@@ -160,6 +164,62 @@ std::string describeModel(const std::string& path, const std::string& name,
                        training["provenance"].value("commit", std::string("?")),
                        training["provenance"].value("cpu", std::string("?")));
   out += "  (info --json prints the whole record)\n";
+  return out;
+}
+
+// A schedule file for a person: its method, status, makespan and verdict, then each agent's
+// stops from its routes (the file alone: deadlines are the instance's, so they show as "-"),
+// then the tasks the validator found late or out of order.
+ScheduleSummary describeScheduleDocument(const nlohmann::json& document, const std::string& path) {
+  const JsonNode root(document, "");
+  ScheduleSummary out;
+  std::map<std::string, std::string> problems;
+  const JsonNode validation = root.at("validation");
+  const JsonNode violations = validation.at("violations");
+  for (std::size_t n = 0; n < violations.arraySize(); ++n) {
+    const JsonNode v = violations.at(n);
+    const JsonNode reasons = v.at("reasons");
+    problems[v.at("task").string()] = reasons.arraySize() > 0 ? reasons.at(0).string() : "";
+  }
+  const JsonNode routes = root.at("routes");
+  for (std::size_t a = 0; a < routes.arraySize(); ++a) {
+    const JsonNode route = routes.at(a);
+    const std::string agent = route.at("agent").string();
+    const JsonNode stops = route.at("stops");
+    for (std::size_t n = 0; n < stops.arraySize(); ++n) {
+      const JsonNode st = stops.at(n);
+      ItineraryStop s;
+      s.agent = agent;
+      s.order = static_cast<int>(n) + 1;
+      s.task = st.at("task").string();
+      s.travel = st.at("travel").numberOrNullAsInfinity();
+      s.arrival = st.at("arrival").numberOrNullAsInfinity();
+      s.wait = st.at("wait").numberOrNullAsInfinity();
+      s.start = st.at("start").number();
+      s.finish = st.at("finish").number();
+      s.deadline = NAN;  // the instance's
+      if (const auto p = problems.find(s.task); p != problems.end()) {
+        s.feasible = false;
+        s.problem = p->second;
+      }
+      out.stops.push_back(std::move(s));
+    }
+  }
+  const long long feasibleTasks = validation.at("feasible_tasks").integer();
+  const long long tasks = validation.at("tasks").integer();
+  out.text = fmt::format(
+      "schedule     {}\n  instance     {}\n  method       {}{}\n  makespan     {:.1f} s "
+      "(the last finish)\n  feasible     {} of {} tasks{}\n\n",
+      path, root.has("instance") ? root.at("instance").at("name").string() : std::string("?"),
+      root.at("method").string(),
+      root.has("status") ? " (" + root.at("status").string() + ")" : std::string(),
+      root.at("makespan").number(), feasibleTasks, tasks,
+      validation.at("feasible").boolean() ? " (the schedule is feasible)" : "");
+  out.text += itineraryTable(out.stops);
+  if (!problems.empty()) {
+    out.text += fmt::format("\n{} tasks not as the instance asks:\n", problems.size());
+    for (const auto& [task, why] : problems) out.text += fmt::format("  {}: {}\n", task, why);
+  }
   return out;
 }
 

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -12,6 +13,7 @@
 #include "headstart/core/progress.hpp"
 #include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/io/json_reader.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
@@ -242,13 +244,16 @@ Command addView(CLI::App& app) {
 
 Command addInfo(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "info", "print a summary of an instance, or how a model file (.pt) was trained");
+      "info",
+      "print a summary of an instance, a schedule (its itinerary: each agent's stops with "
+      "travel, arrival, wait, start and finish) or how a model file (.pt) was trained");
   struct Opts {
     std::string instance;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("FILE", o->instance, "instance file, or model file (.pt)")->required();
+  cmd->add_option("FILE", o->instance, "instance file, schedule file, or model file (.pt)")
+      ->required();
   cmd->add_flag("--json", o->json, "print the summary as JSON");
   return [o] {
     if (std::filesystem::path(o->instance).extension() == ".pt") {
@@ -265,7 +270,41 @@ Command addInfo(CLI::App& app) {
         std::cout << describeModel(o->instance, policy->name(), training);
       return 0;
     }
-    const Instance inst = readInstance(o->instance);
+    const nlohmann::json doc = parseJson(readFile(o->instance), o->instance);
+    if (doc.is_object() && doc.contains("format") && doc["format"] == kScheduleFormat) {
+      ScheduleSummary summary;
+      try {
+        summary = describeScheduleDocument(doc, o->instance);
+      } catch (const InputError& e) {
+        throw InputError(o->instance + ": " + e.what());
+      }
+      if (!o->json) {
+        std::cout << summary.text;
+        return 0;
+      }
+      nlohmann::json stops = nlohmann::json::array();
+      for (const ItineraryStop& st : summary.stops)
+        stops.push_back(
+            {{"agent", st.agent},
+             {"order", st.order},
+             {"task", st.task},
+             {"travel", std::isfinite(st.travel) ? nlohmann::json(st.travel) : nullptr},
+             {"arrival", std::isfinite(st.arrival) ? nlohmann::json(st.arrival) : nullptr},
+             {"wait", std::isfinite(st.wait) ? nlohmann::json(st.wait) : nullptr},
+             {"start", st.start},
+             {"finish", st.finish},
+             {"feasible", st.feasible},
+             {"problem", st.problem}});
+      std::cout << nlohmann::json{{"kind", "schedule"},
+                                  {"method", doc.value("method", "")},
+                                  {"makespan", doc.value("makespan", 0.0)},
+                                  {"validation", doc["validation"]},
+                                  {"itinerary", stops}}
+                       .dump(2)
+                << "\n";
+      return 0;
+    }
+    const Instance inst = instanceFromJson(doc, o->instance);
     if (o->json)
       std::cout << instanceSummary(inst).dump(2) << "\n";
     else

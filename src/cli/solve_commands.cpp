@@ -24,6 +24,7 @@
 #include "headstart/methods/report_json.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/milp/solve_json.hpp"
+#include "headstart/schedule/itinerary.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
@@ -83,6 +84,38 @@ double processAgeSeconds() {
 namespace {
 
 // The tasks a schedule does not do in time, with what is wrong, on the terminal.
+// --out: a schedule file (.json, no extension, or "-" for standard output), or the itinerary
+// as CSV (.csv); nothing without it (the itinerary is printed instead). Checked before the
+// method runs.
+void requireOutputKind(const std::string& out) {
+  if (out.empty() || out == "-") return;
+  // A name without an extension (a FIFO, a device) gets the schedule file, as always.
+  const std::string ext = std::filesystem::path(out).extension().string();
+  if (!ext.empty() && ext != ".json" && ext != ".csv")
+    throw InputError(fmt::format(
+        "--out {}: \"{}\" is neither .json (the schedule file) nor .csv (the itinerary)", out,
+        ext));
+}
+
+void writeOutput(const std::string& out, const Instance& instance, const Schedule& schedule,
+                 const std::string& method, const nlohmann::json& extra) {
+  if (out.empty()) return;
+  if (std::filesystem::path(out).extension() == ".csv")
+    writeFileAtomic(out, itineraryCsv(itinerary(instance, schedule)));
+  else
+    writeSchedule(out, instance, schedule, method, extra);
+}
+
+std::string wrote(const std::string& out) {
+  return out.empty() ? std::string() : ", wrote " + out;
+}
+
+// Without --out, each agent's stops follow the summary on standard output.
+void showItinerary(std::ostream& os, const std::string& out, const Instance& instance,
+                   const Schedule& schedule) {
+  if (out.empty()) os << "\n" << itineraryTable(itinerary(instance, schedule));
+}
+
 void printLateTasks(std::ostream& out, const Instance& instance, const Schedule& schedule) {
   const ValidationReport v = validateSchedule(instance, schedule);
   if (v.feasible) return;
@@ -214,13 +247,14 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   if (info.kind == MethodKind::Constructive) {
     nlohmann::json extra = {{"method_seconds", r.seconds}};
     if (r.rollouts) extra["rollouts"] = toJson(*r.rollouts);
-    writeSchedule(o.out, instance, *r.schedule, method, extra);
+    writeOutput(o.out, instance, *r.schedule, method, extra);
     const ValidationReport v = validateSchedule(instance, *r.schedule);
     out << fmt::format(
-        "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f})\nwrote {}\n",
-        method, v.makespan, v.numFeasible, instance.numTasks(),
-        qualityScore(instance, v).normalized, qualityScore(instance, v).raw, o.out);
+        "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f}){}\n", method,
+        v.makespan, v.numFeasible, instance.numTasks(), qualityScore(instance, v).normalized,
+        qualityScore(instance, v).raw, o.out.empty() ? std::string() : "\nwrote " + o.out);
     printLateTasks(out, instance, *r.schedule);
+    showItinerary(out, o.out, instance, *r.schedule);
     return 0;
   }
   // A search, or a pipeline that needed no MILP: its repair proved the instance infeasible,
@@ -230,26 +264,27 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
       out << method << ": no feasible schedule: " << r.message << "\n";
       return r.status == SolveStatus::Interrupted ? 130 : 1;
     }
-    writeSchedule(o.out, instance, *r.schedule, method,
-                  recorded({{"method_seconds", r.seconds},
-                            {"status", toString(r.status)},
-                            {"stop_reason", toString(r.stopReason)},
-                            {"stopping", stopping},
-                            {"head_start", toJson(r.headStart)}}));
+    writeOutput(o.out, instance, *r.schedule, method,
+                recorded({{"method_seconds", r.seconds},
+                          {"status", toString(r.status)},
+                          {"stop_reason", toString(r.stopReason)},
+                          {"stopping", stopping},
+                          {"head_start", toJson(r.headStart)}}));
     if (info.kind == MethodKind::Search || (method == "auto" && r.plan && r.plan->method == "lns"))
-      out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}), wrote {}\n", method,
-                         r.makespan, r.status == SolveStatus::Optimal ? "optimal" : "feasible",
-                         toString(r.stopReason), r.bestStage, o.out);
+      out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}){}\n", method, r.makespan,
+                         r.status == SolveStatus::Optimal ? "optimal" : "feasible",
+                         toString(r.stopReason), r.bestStage, wrote(o.out));
     else if (r.stopReason == StopReason::Bound)
       out << fmt::format(
           "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
-          "needed), wrote {}\n",
-          method, r.seconds, r.makespan, o.out);
+          "needed){}\n",
+          method, r.seconds, r.makespan, wrote(o.out));
     else
       out << fmt::format(
           "{}: {} after {:.2f} s, stopped before the MILP ({}): makespan "
-          "{:.2f} s, wrote {}\n",
-          method, toString(r.status), r.seconds, toString(r.stopReason), r.makespan, o.out);
+          "{:.2f} s{}\n",
+          method, toString(r.status), r.seconds, toString(r.stopReason), r.makespan, wrote(o.out));
+    showItinerary(out, o.out, instance, *r.schedule);
     return r.status == SolveStatus::Interrupted ? 130 : 0;
   }
   const MilpScheduleResult& m = *r.milp;
@@ -288,10 +323,11 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
         << "): the head start's schedule is the answer\n";
   else if (method != "milp" && !m.schedule)
     out << "the proof found no incumbent of its own: the polished start is the answer\n";
-  writeSchedule(o.out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);
-  out << fmt::format("makespan {:.2f} s, {}, wrote {}\n", r.makespan,
-                     r.feasible ? "feasible" : "INFEASIBLE (validator)", o.out);
+  writeOutput(o.out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);
+  out << fmt::format("makespan {:.2f} s, {}{}\n", r.makespan,
+                     r.feasible ? "feasible" : "INFEASIBLE (validator)", wrote(o.out));
   printLateTasks(out, instance, *r.schedule);
+  showItinerary(out, o.out, instance, *r.schedule);
   return interrupted ? 130 : 0;
 }
 
@@ -330,11 +366,15 @@ Command addSolve(CLI::App& app) {
                          static_cast<int>(registeredSpec("solver-seed").max)));
   cmd->add_flag("!--nondeterministic", o->ctx.milp.solverOptions.deterministic,
                 "with threads > 1, let CBC run non-deterministically (faster, not repeatable)");
-  cmd->add_option("--out", o->out, "schedule file to write")->required();
+  cmd->add_option("--out", o->out,
+                  "FILE.json: the schedule file; FILE.csv: the itinerary (each agent's stops); "
+                  "-: the schedule file on standard output; without --out the itinerary is "
+                  "printed");
   return [o, cmd] {
     installInterruptHandlers();
     MethodContext ctx = o->ctx;
     requireOutputNotInput(o->out, {o->instance, o->warmStart, ctx.model});
+    requireOutputKind(o->out);
     const Instance instance = readPlannedInstance(o->instance);
     const MethodInfo info = methodToRun(cmd, *o, ctx);
     const std::string& method = info.name;

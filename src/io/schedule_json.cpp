@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
+#include "headstart/schedule/itinerary.hpp"
 #include "headstart/schedule/validator.hpp"
 
 namespace headstart {
@@ -38,31 +41,21 @@ json validationToJson(const Instance& instance, const Schedule& schedule) {
 }
 
 json routesToJson(const Instance& instance, const Schedule& schedule) {
-  const int A = instance.numAgents(), T = instance.numTasks();
   json routes = json::array();
-  if (static_cast<int>(schedule.tasks.size()) != T) return routes;
-  const auto seqs = agentSequences(schedule, A);
-  for (int i = 0; i < A; ++i) {
-    json stops = json::array();
-    double freeAt = 0.0;
-    int prev = -1;
-    for (const int k : seqs[i]) {
-      const ScheduledTask& s = schedule.tasks[k];
-      const double travel =
-          prev < 0 ? instance.travelFromStart(i, k) : instance.travelBetween(i, prev, k);
-      const double arrival = freeAt + travel;
-      json stop = {
-          {"task", instance.task(k).id},
-          {"travel", std::isfinite(travel) ? json(travel) : json(nullptr)},
-          {"arrival", std::isfinite(arrival) ? json(arrival) : json(nullptr)},
-          {"wait", std::isfinite(arrival) ? json(std::max(0.0, s.start - arrival)) : json(nullptr)},
-          {"start", s.start},
-          {"finish", s.finish}};
-      stops.push_back(stop);
-      freeAt = std::max(freeAt, s.finish);
-      prev = k;
-    }
-    routes.push_back({{"agent", instance.agent(i).id}, {"stops", stops}});
+  if (static_cast<int>(schedule.tasks.size()) != instance.numTasks()) return routes;
+  const std::vector<ItineraryStop> stops = itinerary(instance, schedule);
+  auto numberOrNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  std::size_t n = 0;
+  for (int i = 0; i < instance.numAgents(); ++i) {
+    json agentStops = json::array();
+    for (; n < stops.size() && stops[n].agent == instance.agent(i).id; ++n)
+      agentStops.push_back({{"task", stops[n].task},
+                            {"travel", numberOrNull(stops[n].travel)},
+                            {"arrival", numberOrNull(stops[n].arrival)},
+                            {"wait", numberOrNull(stops[n].wait)},
+                            {"start", stops[n].start},
+                            {"finish", stops[n].finish}});
+    routes.push_back({{"agent", instance.agent(i).id}, {"stops", agentStops}});
   }
   return routes;
 }

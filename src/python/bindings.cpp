@@ -38,6 +38,7 @@
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
 #include "headstart/render/render.hpp"
+#include "headstart/schedule/itinerary.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
@@ -247,7 +248,8 @@ void renderTo(const InstancePtr& inst, const std::string& path,
 
 struct PyResult {
   MethodResult r;
-  double policySeconds = 0.0;  ///< a Python policy's own time (counted in seconds)
+  std::shared_ptr<Instance> instance;  ///< what it scheduled (the itinerary's travel times)
+  double policySeconds = 0.0;          ///< a Python policy's own time (counted in seconds)
 };
 
 // A Python value as an option's value; the option's own check follows.
@@ -332,6 +334,7 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   applyKeywords(methodOptions(), ctx, options, "solve");
   const double timeLimit = ctx.timeLimitSeconds;
   PyResult out;
+  out.instance = instance;
   if (!warmStart.is_none()) {
     if (py::isinstance<py::str>(warmStart)) {
       setStart(ctx, warmStart.cast<std::string>(), inst, "warm_start");
@@ -612,6 +615,46 @@ void bindResult(py::module_& m) {
       .def_property_readonly(
           "schedule", [](const PyResult& p) { return p.r.schedule; },
           "The schedule (None when the method found none).")
+      .def(
+          "to_rows",
+          [](const PyResult& p) {
+            py::list rows;
+            if (!p.r.schedule || !p.instance) return rows;
+            auto num = [](double v) -> py::object {
+              return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none());
+            };
+            for (const ItineraryStop& st : itinerary(*p.instance, *p.r.schedule)) {
+              py::dict d;
+              d["agent"] =
+                  st.agent.empty() ? py::object(py::none()) : py::object(py::str(st.agent));
+              d["order"] = st.order;
+              d["task"] = st.task;
+              d["travel"] = num(st.travel);
+              d["arrival"] = num(st.arrival);
+              d["wait"] = num(st.wait);
+              d["start"] = st.start;
+              d["finish"] = st.finish;
+              d["deadline"] = st.deadline;
+              d["late"] = st.late;
+              d["feasible"] = st.feasible;
+              d["problem"] = st.problem;
+              rows.append(d);
+            }
+            return rows;
+          },
+          "The itinerary: one dict per stop, agent by agent in order of start (agent, order, "
+          "task, travel, arrival, wait, start, finish, deadline, late, feasible, problem; "
+          "seconds, None where no path exists); empty without a schedule.")
+      .def(
+          "write_csv",
+          [](const PyResult& p, const std::string& path) {
+            if (!p.r.schedule || !p.instance)
+              throw InputError("write_csv: the result holds no schedule");
+            writeFileAtomic(path, itineraryCsv(itinerary(*p.instance, *p.r.schedule)));
+          },
+          py::arg("path"),
+          "Writes the itinerary as CSV (the columns of to_rows(); what `headstart solve --out "
+          "FILE.csv` writes).")
       .def_property_readonly("feasible", [](const PyResult& p) { return p.r.feasible; })
       .def_property_readonly("makespan",
                              [](const PyResult& p) -> py::object {

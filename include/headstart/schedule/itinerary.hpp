@@ -1,0 +1,41 @@
+// A schedule as a person reads it: each agent's stops in order, with the travel to each, the
+// arrival, the wait, the start, the finish, the deadline and how late it is. The schedule
+// file's `routes`, `headstart info SCHEDULE`, `solve --out FILE.csv` and Python's
+// `Result.to_rows()` all come from here (docs/formats.md, "itinerary").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "headstart/schedule/schedule.hpp"
+
+namespace headstart {
+
+class Instance;
+
+/// One stop of an agent (times in seconds from the start of the plan). An agent leaves a
+/// stop when it finishes there; `travel` is from the previous stop, or from its start.
+struct ItineraryStop {
+  std::string agent, task;
+  int order = 0;  ///< 1 for the agent's first stop
+  double travel = 0.0, arrival = 0.0, wait = 0.0, start = 0.0, finish = 0.0;
+  double deadline = 0.0;
+  double late = 0.0;     ///< finish - deadline when positive, else 0
+  bool feasible = true;  ///< the validator's verdict on the task
+  std::string problem;   ///< the validator's first reason when it is not feasible
+};
+
+/// Every assigned task's stop, agent by agent (the instance's order), each agent's in order
+/// of start; a task without an agent (-1) comes last, with an empty agent. Travel, arrival
+/// and wait are infinite where no path exists.
+std::vector<ItineraryStop> itinerary(const Instance& instance, const Schedule& schedule);
+
+/// The stops as CSV: a header, then one line per stop (agent, order, task, travel, arrival,
+/// wait, start, finish, deadline, late, feasible, problem); numbers as the shortest text
+/// that reads back as the same double; fields quoted where they hold a comma or a quote.
+std::string itineraryCsv(const std::vector<ItineraryStop>& stops);
+
+/// The stops as a table for a terminal, agent by agent, times rounded to 0.1 s.
+std::string itineraryTable(const std::vector<ItineraryStop>& stops);
+
+}  // namespace headstart

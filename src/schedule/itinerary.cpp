@@ -1,0 +1,112 @@
+#include "headstart/schedule/itinerary.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "headstart/schedule/validator.hpp"
+#include "headstart/world/instance.hpp"
+
+namespace headstart {
+
+namespace {
+constexpr double kNoPath = std::numeric_limits<double>::infinity();
+}  // namespace
+
+std::vector<ItineraryStop> itinerary(const Instance& instance, const Schedule& schedule) {
+  const int A = instance.numAgents(), T = instance.numTasks();
+  std::vector<ItineraryStop> out;
+  if (static_cast<int>(schedule.tasks.size()) != T) return out;
+  const ValidationReport report = validateSchedule(instance, schedule);
+  auto stop = [&](int agent, int k) {
+    const ScheduledTask& s = schedule.tasks[k];
+    ItineraryStop st;
+    st.agent = agent >= 0 ? instance.agent(agent).id : std::string();
+    st.task = instance.task(k).id;
+    st.start = s.start;
+    st.finish = s.finish;
+    st.deadline = instance.task(k).deadlineSeconds;
+    st.late = std::max(0.0, s.finish - st.deadline);
+    st.feasible = report.tasks[k].feasible;
+    if (!st.feasible && !report.tasks[k].reasons.empty()) st.problem = report.tasks[k].reasons[0];
+    return st;
+  };
+  const auto seqs = agentSequences(schedule, A);
+  for (int i = 0; i < A; ++i) {
+    double freeAt = 0.0;
+    int prev = -1, order = 0;
+    for (const int k : seqs[i]) {
+      ItineraryStop st = stop(i, k);
+      st.order = ++order;
+      st.travel = prev < 0 ? instance.travelFromStart(i, k) : instance.travelBetween(i, prev, k);
+      st.arrival = freeAt + st.travel;
+      st.wait = std::isfinite(st.arrival) ? std::max(0.0, st.start - st.arrival) : kNoPath;
+      out.push_back(std::move(st));
+      freeAt = std::max(freeAt, schedule.tasks[k].finish);
+      prev = k;
+    }
+  }
+  for (int k = 0; k < T; ++k)
+    if (schedule.tasks[k].agent < 0 || schedule.tasks[k].agent >= A) {
+      ItineraryStop st = stop(-1, k);
+      st.travel = st.arrival = st.wait = kNoPath;
+      out.push_back(std::move(st));
+    }
+  return out;
+}
+
+namespace {
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string csvNumber(double v) {
+  return std::isfinite(v) ? fmt::format("{}", v) : "";
+}
+
+std::string clock(double v) {
+  return std::isfinite(v) ? fmt::format("{:.1f}", v) : "-";
+}
+
+}  // namespace
+
+std::string itineraryCsv(const std::vector<ItineraryStop>& stops) {
+  std::string out =
+      "agent,order,task,travel,arrival,wait,start,finish,deadline,late,feasible,problem\n";
+  for (const ItineraryStop& s : stops)
+    out +=
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(s.agent), s.order,
+                    csvField(s.task), csvNumber(s.travel), csvNumber(s.arrival), csvNumber(s.wait),
+                    csvNumber(s.start), csvNumber(s.finish), csvNumber(s.deadline),
+                    csvNumber(s.late), s.feasible ? "yes" : "no", csvField(s.problem));
+  return out;
+}
+
+std::string itineraryTable(const std::vector<ItineraryStop>& stops) {
+  std::size_t wa = 5, wt = 4;
+  for (const ItineraryStop& s : stops) {
+    wa = std::max(wa, s.agent.size());
+    wt = std::max(wt, s.task.size());
+  }
+  std::string out = fmt::format(
+      "{:<{}}  {:>3}  {:<{}}  {:>8}  {:>8}  {:>7}  {:>8}  {:>8}  {:>8}  {}\n", "agent", wa, "#",
+      "task", wt, "travel", "arrive", "wait", "start", "finish", "deadline", "late");
+  for (const ItineraryStop& s : stops)
+    out += fmt::format(
+        "{:<{}}  {:>3}  {:<{}}  {:>8}  {:>8}  {:>7}  {:>8}  {:>8}  {:>8}  {}\n",
+        s.agent.empty() ? std::string("(none)") : s.agent, wa,
+        s.order > 0 ? std::to_string(s.order) : std::string("-"), s.task, wt, clock(s.travel),
+        clock(s.arrival), clock(s.wait), clock(s.start), clock(s.finish), clock(s.deadline),
+        s.feasible ? std::string()
+                   : (s.late > 0 ? fmt::format("{:.1f} s late", s.late) : std::string("no")) +
+                         (s.problem.empty() ? "" : ": " + s.problem));
+  return out;
+}
+
+}  // namespace headstart
