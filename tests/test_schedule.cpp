@@ -277,8 +277,8 @@ TEST(Itinerary, AgreesWithTheInstanceTheValidatorAndTheFileRoutes) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const Instance inst = generateInstance(test::paramsOfSize(4, 9), seed);
     for (const std::string name : {"edf", "cedf"}) {
-      const Schedule s = name == "edf" ? EdfPolicy().schedule(inst)
-                                       : ConstraintAwareEdfPolicy().schedule(inst);
+      const Schedule s =
+          name == "edf" ? EdfPolicy().schedule(inst) : ConstraintAwareEdfPolicy().schedule(inst);
       const std::vector<ItineraryStop> stops = itinerary(inst, s);
       const ValidationReport v = validateSchedule(inst, s);
       ASSERT_EQ(static_cast<int>(stops.size()), inst.numTasks()) << name << " seed " << seed;
