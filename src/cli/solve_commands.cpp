@@ -106,8 +106,51 @@ void writeOutput(const std::string& out, const Instance& instance, const Schedul
     writeSchedule(out, instance, schedule, method, extra);
 }
 
+// ", wrote FILE" after a summary; nothing without a file, or for "-" (the schedule is on
+// standard output, these words on standard error).
 std::string wrote(const std::string& out) {
-  return out.empty() ? std::string() : ", wrote " + out;
+  return out.empty() || out == "-" ? std::string() : ", wrote " + out;
+}
+
+// "optimal", or "feasible (time-limit)": the status, and what stopped the method where it
+// says more than the status does.
+std::string statusText(SolveStatus status, StopReason stop) {
+  const std::string st = toString(status), why = toString(stop);
+  return why == st || stop == StopReason::None || stop == StopReason::Done ? st
+                                                                           : st + " (" + why + ")";
+}
+
+// The MILP's objective and bound in words, rounded to what matters: the makespan or total
+// completion in seconds; the on-time objective as what it counts.
+std::string objectiveText(MilpObjective objective, double value, double bound) {
+  auto seconds = [](double v) { return std::isfinite(v) ? fmt::format("{:.2f} s", v) : "-"; };
+  switch (objective) {
+    case MilpObjective::Makespan:
+      return fmt::format("makespan {}, bound {}", seconds(value), seconds(bound));
+    case MilpObjective::TotalCompletion:
+      return fmt::format("total completion time {}, bound {}", seconds(value), seconds(bound));
+    case MilpObjective::OnTime:
+      break;
+  }
+  auto number = [](double v) { return std::isfinite(v) ? fmt::format("{:.2f}", v) : "-"; };
+  return fmt::format(
+      "objective {} (late tasks weighted above any makespan, plus the makespan), "
+      "bound {}",
+      number(value), number(bound));
+}
+
+// The validator's verdict on the schedule written: with the on-time objective, how many tasks
+// are on time ("k of n tasks on time, makespan m s"); else feasible or not.
+std::string verdictText(const Instance& instance, const Schedule& schedule,
+                        MilpObjective objective) {
+  const ValidationReport v = validateSchedule(instance, schedule);
+  if (objective == MilpObjective::OnTime)
+    return fmt::format("{} of {} tasks on time, makespan {:.2f} s", v.numFeasible,
+                       instance.numTasks(), v.makespan);
+  return fmt::format("makespan {:.2f} s, {}", v.makespan,
+                     v.feasible ? std::string("feasible")
+                                : fmt::format("not feasible ({} of {} tasks as the instance asks)",
+                                              v.numFeasible, instance.numTasks()));
 }
 
 // Without --out, each agent's stops follow the summary on standard output.
@@ -252,7 +295,8 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
     out << fmt::format(
         "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f}){}\n", method,
         v.makespan, v.numFeasible, instance.numTasks(), qualityScore(instance, v).normalized,
-        qualityScore(instance, v).raw, o.out.empty() ? std::string() : "\nwrote " + o.out);
+        qualityScore(instance, v).raw,
+        o.out.empty() || o.out == "-" ? std::string() : "\nwrote " + o.out);
     printLateTasks(out, instance, *r.schedule);
     showItinerary(out, o.out, instance, *r.schedule);
     return 0;
@@ -290,13 +334,12 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   const MilpScheduleResult& m = *r.milp;
   if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);
   if (m.solve.startGiven) spdlog::info("warm start: {}", m.solve.startNote);
-  out << fmt::format(
-      "milp ({}, {} formulation): {} ({}) after {:.2f} s, objective {}, bound {}, gap {}, {} "
-      "nodes\n",
-      r.plan ? r.plan->solver : ctx.milp.solver, toString(ctx.milp.formulation),
-      toString(m.solve.status), toString(r.stopReason), r.seconds, formatNumber(m.solve.objective),
-      formatNumber(m.solve.bound),
-      std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-", m.solve.nodes);
+  out << fmt::format("milp ({}, {} formulation): {} after {:.2f} s, {}, gap {}, {} nodes\n",
+                     r.plan ? r.plan->solver : ctx.milp.solver, toString(ctx.milp.formulation),
+                     statusText(m.solve.status, r.stopReason), r.seconds,
+                     objectiveText(ctx.milp.objective, m.solve.objective, m.solve.bound),
+                     std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-",
+                     m.solve.nodes);
   const bool interrupted = r.status == SolveStatus::Interrupted;
   if (!r.schedule) {
     const std::string why = m.readBackProblem.empty() ? m.solve.message : m.readBackProblem;
@@ -324,8 +367,7 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   else if (method != "milp" && !m.schedule)
     out << "the proof found no incumbent of its own: the polished start is the answer\n";
   writeOutput(o.out, instance, *r.schedule, method == "milp" ? "milp" : method, extra);
-  out << fmt::format("makespan {:.2f} s, {}{}\n", r.makespan,
-                     r.feasible ? "feasible" : "INFEASIBLE (validator)", wrote(o.out));
+  out << verdictText(instance, *r.schedule, ctx.milp.objective) << wrote(o.out) << "\n";
   printLateTasks(out, instance, *r.schedule);
   showItinerary(out, o.out, instance, *r.schedule);
   return interrupted ? 130 : 0;
