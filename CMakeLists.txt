@@ -236,6 +236,18 @@ if(HEADSTART_PYTHON)
     message(STATUS "headstart: Python module off (python3-dev or pybind11-dev missing)")
   endif()
 endif()
+# The README's first example as written (scripts/readme-examples.sh), its Python block too
+# where the module is built.
+if(HEADSTART_BUILD_TESTS)
+  if(HEADSTART_PYTHON_BUILT)
+    add_test(NAME readme COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scripts/readme-examples.sh
+             $<TARGET_FILE:headstart_cli> ${CMAKE_BINARY_DIR}/python)
+  else()
+    add_test(NAME readme COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scripts/readme-examples.sh
+             $<TARGET_FILE:headstart_cli>)
+  endif()
+  set_tests_properties(readme PROPERTIES TIMEOUT 300)
+endif()
 if(HEADSTART_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
