@@ -83,7 +83,6 @@ double processAgeSeconds() {
 
 namespace {
 
-// The tasks a schedule does not do in time, with what is wrong, on the terminal.
 // --out: a schedule file (.json, no extension, or "-" for standard output), or the itinerary
 // as CSV (.csv); nothing without it (the itinerary is printed instead). Checked before the
 // method runs.
@@ -159,6 +158,7 @@ void showItinerary(std::ostream& os, const std::string& out, const Instance& ins
   if (out.empty()) os << "\n" << itineraryTable(itinerary(instance, schedule));
 }
 
+// The tasks a schedule does not do in time, with what is wrong, on the terminal.
 void printLateTasks(std::ostream& out, const Instance& instance, const Schedule& schedule) {
   const ValidationReport v = validateSchedule(instance, schedule);
   if (v.feasible) return;
