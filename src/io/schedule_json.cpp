@@ -16,8 +16,9 @@ namespace headstart {
 
 using nlohmann::json;
 
-json validationToJson(const Instance& instance, const Schedule& schedule) {
-  const ValidationReport report = validateSchedule(instance, schedule);
+namespace {
+
+json validationJson(const Instance& instance, const ValidationReport& report) {
   const QualityScore score = qualityScore(instance, report);
   json violations = json::array();
   for (int k = 0; k < instance.numTasks(); ++k)
@@ -40,10 +41,8 @@ json validationToJson(const Instance& instance, const Schedule& schedule) {
           {"violations", violations}};
 }
 
-json routesToJson(const Instance& instance, const Schedule& schedule) {
+json routesJson(const Instance& instance, const std::vector<ItineraryStop>& stops) {
   json routes = json::array();
-  if (static_cast<int>(schedule.tasks.size()) != instance.numTasks()) return routes;
-  const std::vector<ItineraryStop> stops = itinerary(instance, schedule);
   auto numberOrNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   std::size_t n = 0;
   for (int i = 0; i < instance.numAgents(); ++i) {
@@ -60,6 +59,17 @@ json routesToJson(const Instance& instance, const Schedule& schedule) {
   return routes;
 }
 
+}  // namespace
+
+json validationToJson(const Instance& instance, const Schedule& schedule) {
+  return validationJson(instance, validateSchedule(instance, schedule));
+}
+
+json routesToJson(const Instance& instance, const Schedule& schedule) {
+  if (static_cast<int>(schedule.tasks.size()) != instance.numTasks()) return json::array();
+  return routesJson(instance, itinerary(instance, schedule));
+}
+
 json scheduleDocument(const Instance& instance, const Schedule& schedule, const std::string& method,
                       const json& extra) {
   json doc;
@@ -68,8 +78,12 @@ json scheduleDocument(const Instance& instance, const Schedule& schedule, const 
   doc["instance"] = {{"name", instance.name()}, {"fingerprint", instance.fingerprint()}};
   doc["method"] = method;
   doc["tasks"] = scheduleTasksToJson(instance, schedule);
-  doc["routes"] = routesToJson(instance, schedule);
-  const json verdict = validationToJson(instance, schedule);
+  // One validation for the routes' verdicts and the file's.
+  const ValidationReport report = validateSchedule(instance, schedule);
+  doc["routes"] = static_cast<int>(schedule.tasks.size()) == instance.numTasks()
+                      ? routesJson(instance, itinerary(instance, schedule, report))
+                      : json::array();
+  const json verdict = validationJson(instance, report);
   doc["validation"] = verdict;
   doc["makespan"] = verdict["makespan"];
   doc["score"] = verdict["score"];

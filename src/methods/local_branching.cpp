@@ -10,7 +10,6 @@
 #include "headstart/core/interrupt.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
-#include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
 #include "method_run.hpp"
@@ -68,18 +67,10 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranchingStage(const Instance&
     round.nodes = sr.nodes;
     round.seconds = sr.seconds;
     bool improved = false;
-    if (!sr.solution.empty()) {
-      const SchedulingMilp::ReadBack back = milp.scheduleFrom(sr.solution);
-      if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
-          makespan(back.schedule) < ms - 1e-9) {
-        improved = true;
-        round.improved = true;
-        round.makespan = makespan(back.schedule);
-        r.usedStart = back.schedule;
-        r.bestStage = "local-branching";
-        r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
-        clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
-      }
+    if (auto better = betterSchedule(instance, milp, sr.solution, ms)) {
+      improved = round.improved = true;
+      round.makespan = makespan(*better);
+      adoptStart(std::move(*better), "local-branching", clock, r);
     }
     // Proven: nothing in the region beats the cutoff (infeasible), or its best was found
     // (optimal): either way the region holds nothing better than the new centre.

@@ -49,6 +49,23 @@ void judge(const Instance& instance, MethodResult& r) {
   r.makespan = v.makespan;
 }
 
+std::optional<Schedule> betterSchedule(const Instance& instance, const SchedulingMilp& milp,
+                                       const std::vector<double>& solution, double than) {
+  if (solution.empty()) return std::nullopt;
+  SchedulingMilp::ReadBack back = milp.scheduleFrom(solution);
+  if (!back.problem.empty() || !validateSchedule(instance, back.schedule).feasible ||
+      !(makespan(back.schedule) < than - 1e-9))
+    return std::nullopt;
+  return std::move(back.schedule);
+}
+
+bool adoptStart(Schedule s, const char* stage, const Stopwatch& clock, MethodResult& r) {
+  r.trajectory.push_back({clock(), makespan(s), -kInf});
+  r.usedStart = std::move(s);
+  r.bestStage = stage;
+  return clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
+}
+
 // Just above a makespan: the margin of every cutoff and bound the pipelines derive from a
 // schedule, so that the schedule itself stays inside what they allow.
 double justAbove(double ms) {

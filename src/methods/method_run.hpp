@@ -74,6 +74,13 @@ double boundTarget(double bound);
 bool atBound(const Schedule& s, double bound);
 // The validator's verdict on the result's schedule.
 void judge(const Instance& instance, MethodResult& r);
+// A sub-MILP's solution (trust region, local branching) read back as a schedule, when it
+// reads back, is feasible and finishes before `than` (kInf: any); else nothing.
+std::optional<Schedule> betterSchedule(const Instance& instance, const SchedulingMilp& milp,
+                                       const std::vector<double>& solution, double than);
+// A stage's schedule becomes the polished start: the stage that found it, its point on the
+// trajectory, the incumbent callback; false when the method must stop.
+bool adoptStart(Schedule s, const char* stage, const Stopwatch& clock, MethodResult& r);
 
 // ---- The stages (each in its own file).
 

@@ -132,10 +132,8 @@ bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopw
     repaired = restartRepairs(instance, ctx, clock, until, r);
   }
   if (!repaired) return true;
-  r.usedStart = repaired;
-  r.bestStage = rep.schedule && rep.startFeasible ? "start" : "repair";
-  r.trajectory.push_back({clock(), makespan(*r.usedStart), -kInf});
-  return clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
+  return adoptStart(std::move(*repaired), rep.schedule && rep.startFeasible ? "start" : "repair",
+                    clock, r);
 }
 
 }  // namespace headstart::detail

@@ -10,7 +10,6 @@
 #include "headstart/core/interrupt.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
-#include "headstart/schedule/validator.hpp"
 #include "headstart/search/trust_region.hpp"
 #include "headstart/world/instance.hpp"
 #include "method_run.hpp"
@@ -66,16 +65,10 @@ void trustRegionStage(const Instance& instance, const MethodContext& ctx, const 
   info.status = s.status;
   info.objective = s.objective;
   info.nodes = s.nodes;
-  if (!s.solution.empty()) {
-    const SchedulingMilp::ReadBack back = milp.scheduleFrom(s.solution);
-    if (back.problem.empty() && validateSchedule(instance, back.schedule).feasible &&
-        (!r.usedStart || makespan(back.schedule) < makespan(*r.usedStart) - 1e-9)) {
-      r.usedStart = back.schedule;
-      r.bestStage = "trust-region";
-      info.improved = true;
-      r.trajectory.push_back({clock(), makespan(back.schedule), -kInf});
-      clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);
-    }
+  if (auto better =
+          betterSchedule(instance, milp, s.solution, r.usedStart ? makespan(*r.usedStart) : kInf)) {
+    info.improved = true;
+    adoptStart(std::move(*better), "trust-region", clock, r);
   }
   info.seconds = clock() - begin;
   r.headStart.trustRegion = std::move(info);

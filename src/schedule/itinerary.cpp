@@ -16,10 +16,15 @@ constexpr double kNoPath = std::numeric_limits<double>::infinity();
 }  // namespace
 
 std::vector<ItineraryStop> itinerary(const Instance& instance, const Schedule& schedule) {
+  if (static_cast<int>(schedule.tasks.size()) != instance.numTasks()) return {};
+  return itinerary(instance, schedule, validateSchedule(instance, schedule));
+}
+
+std::vector<ItineraryStop> itinerary(const Instance& instance, const Schedule& schedule,
+                                     const ValidationReport& report) {
   const int A = instance.numAgents(), T = instance.numTasks();
   std::vector<ItineraryStop> out;
   if (static_cast<int>(schedule.tasks.size()) != T) return out;
-  const ValidationReport report = validateSchedule(instance, schedule);
   auto stop = [&](int agent, int k) {
     const ScheduledTask& s = schedule.tasks[k];
     ItineraryStop st;

@@ -12,6 +12,7 @@
 namespace headstart {
 
 class Instance;
+struct ValidationReport;
 
 /// One stop of an agent (times in seconds from the start of the plan). An agent leaves a
 /// stop when it finishes there; `travel` is from the previous stop, or from its start.
@@ -29,6 +30,9 @@ struct ItineraryStop {
 /// of start; a task without an agent (-1) comes last, with an empty agent. Travel, arrival
 /// and wait are infinite where no path exists.
 std::vector<ItineraryStop> itinerary(const Instance& instance, const Schedule& schedule);
+/// The same with the validator's report on the schedule already made.
+std::vector<ItineraryStop> itinerary(const Instance& instance, const Schedule& schedule,
+                                     const ValidationReport& report);
 
 /// The stops as CSV: a header, then one line per stop (agent, order, task, travel, arrival,
 /// wait, start, finish, deadline, late, feasible, problem); numbers as the shortest text
