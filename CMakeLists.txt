@@ -39,6 +39,7 @@ if(HEADSTART_WITH_TORCH)
 endif()
 
 add_library(headstart
+  src/core/bytes.cpp
   src/core/error.cpp
   src/core/files.cpp
   src/core/geometry.cpp
@@ -86,6 +87,7 @@ add_library(headstart
   src/search/repair.cpp
   src/search/trust_region.cpp
   src/search/lns.cpp
+  src/search/parallel_lns.cpp
   src/methods/method_run.cpp
   src/methods/registry.cpp
   src/methods/options.cpp

@@ -11,3 +11,7 @@ target_link_libraries(headstart_bench_methods PRIVATE headstart benchmark::bench
 add_executable(headstart_bench_engines engines_bench.cpp)
 headstart_target_settings(headstart_bench_engines)
 target_link_libraries(headstart_bench_engines PRIVATE headstart benchmark::benchmark)
+
+add_executable(headstart_bench_lns_threads lns_threads_bench.cpp)
+headstart_target_settings(headstart_bench_lns_threads)
+target_link_libraries(headstart_bench_lns_threads PRIVATE headstart CLI11::CLI11 fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)

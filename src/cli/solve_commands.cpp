@@ -15,6 +15,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/parallel.hpp"
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/option_json.hpp"
@@ -414,7 +415,17 @@ Command addSolve(CLI::App& app) {
                   "printed");
   return [o, cmd] {
     installInterruptHandlers();
+    // Under mpirun the ranks but 0 do rank 0's LNS neighbourhoods (docs/search.md); rank 0
+    // lets them go however its solve ends.
+    if (parallelRank() > 0) {
+      serveLnsRanks();
+      return 0;
+    }
+    struct ReleaseRanks {
+      ~ReleaseRanks() { releaseLnsRanks(); }
+    } releaseRanks;
     MethodContext ctx = o->ctx;
+    ctx.lns.acrossRanks = parallelSize() > 1;
     requireOutputNotInput(o->out, {o->instance, o->warmStart, ctx.model});
     requireOutputKind(o->out);
     const Instance instance = readPlannedInstance(o->instance);

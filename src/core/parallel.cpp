@@ -1,6 +1,8 @@
 #include "headstart/core/parallel.hpp"
 
 #include <cstdlib>
+#include <limits>
+#include <stdexcept>
 
 #ifdef HEADSTART_WITH_MPI
 #include <mpi.h>
@@ -56,6 +58,60 @@ bool parallelAvailable() {
   return true;
 #else
   return false;
+#endif
+}
+
+bool parallelSend(int rank, int tag, const std::string& bytes) {
+#ifdef HEADSTART_WITH_MPI
+  if (!started || bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) return false;
+  return MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, rank, tag,
+                  MPI_COMM_WORLD) == MPI_SUCCESS;
+#else
+  (void)rank;
+  (void)tag;
+  (void)bytes;
+  return false;
+#endif
+}
+
+bool parallelProbe(int* source, int* tag) {
+#ifdef HEADSTART_WITH_MPI
+  if (!started) return false;
+  int flag = 0;
+  MPI_Status st;
+  if (MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st) != MPI_SUCCESS || !flag)
+    return false;
+  *source = st.MPI_SOURCE;
+  *tag = st.MPI_TAG;
+  return true;
+#else
+  (void)source;
+  (void)tag;
+  return false;
+#endif
+}
+
+std::string parallelReceive(int rank, int* source, int* tag) {
+#ifdef HEADSTART_WITH_MPI
+  if (!started) throw std::runtime_error("parallelReceive: MPI is not running");
+  MPI_Status st;
+  const int from = rank < 0 ? MPI_ANY_SOURCE : rank;
+  if (MPI_Probe(from, MPI_ANY_TAG, MPI_COMM_WORLD, &st) != MPI_SUCCESS)
+    throw std::runtime_error("parallelReceive: MPI_Probe failed");
+  int count = 0;
+  MPI_Get_count(&st, MPI_BYTE, &count);
+  std::string bytes(static_cast<std::size_t>(count), '\0');
+  if (MPI_Recv(bytes.data(), count, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE) != MPI_SUCCESS)
+    throw std::runtime_error("parallelReceive: MPI_Recv failed");
+  *source = st.MPI_SOURCE;
+  *tag = st.MPI_TAG;
+  return bytes;
+#else
+  (void)rank;
+  (void)source;
+  (void)tag;
+  throw std::runtime_error("parallelReceive: built without MPI");
 #endif
 }
 

@@ -24,6 +24,9 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
   lo.timeLimitSeconds = std::max(0.0, std::min(seconds, ctx.timeLimitSeconds - clock()));
   lo.maxStall = stall;
   lo.maxIterations = ctx.lns.iterations;
+  lo.workers = std::max(1, ctx.milp.solverOptions.threads);
+  lo.deterministic = ctx.lns.deterministic;
+  lo.acrossRanks = ctx.lns.acrossRanks;
   // With a gap rule, LNS stops at a makespan within the gap of the lower bound.
   lo.targetMakespan =
       ctx.relativeGap > 0
@@ -78,6 +81,9 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
   l.stopReason = lr.stopReason;
   l.trajectory = lr.trajectory;
   l.neighbourhoods = lr.neighbourhoods;
+  l.workers = lr.workers;
+  l.deterministic = lr.deterministic;
+  l.workerStats = lr.workerStats;
   r.headStart.lns = std::move(l);
   r.stopReason = clock.stopped ? clock.why : lr.stopReason;
   if (lr.stopReason == StopReason::Target) {
@@ -104,6 +110,10 @@ const OptionSet<LnsStageOptions>& lnsOptionSet() {
         .number("lns-iterations", &LnsStageOptions::iterations, 0, 1e12,
                 "LNS sub-MILPs at most (0: until its time is up); with node-capped sub-solves a "
                 "bound here makes LNS deterministic for a seed")
+        .flag("deterministic", &LnsStageOptions::deterministic,
+              "parallel LNS (--threads above 1) in synchronous rounds, their results merged in "
+              "worker order: the same schedule for a seed and --threads when --lns-iterations "
+              "bounds the search (default: asynchronous)")
         .choice("lns-guidance", &LnsStageOptions::guidance, {"", "bc", "bcrl"},
                 "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                 "neighbourhood frees the tasks it doubts or the incumbent contradicts");

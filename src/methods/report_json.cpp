@@ -51,16 +51,34 @@ json toJson(const LnsReport& l) {
                      {"tries", n.tries},
                      {"improvements", n.improvements},
                      {"solved_optimal", n.solvedOptimal}});
-  return {{"start_makespan", l.startMakespan},
-          {"makespan", l.makespan},
-          {"iterations", l.iterations},
-          {"insertion_steps", l.insertionSteps},
-          {"improvements", l.improvements},
-          {"seconds", l.seconds},
-          {"seed", l.seed},
-          {"stop_reason", toString(l.stopReason)},
-          {"trajectory", traj},
-          {"neighbourhoods", hoods}};
+  json out = {{"start_makespan", l.startMakespan},
+              {"makespan", l.makespan},
+              {"iterations", l.iterations},
+              {"insertion_steps", l.insertionSteps},
+              {"improvements", l.improvements},
+              {"seconds", l.seconds},
+              {"seed", l.seed},
+              {"stop_reason", toString(l.stopReason)},
+              {"trajectory", traj},
+              {"neighbourhoods", hoods}};
+  if (l.workers > 1 || l.deterministic) {
+    out["workers"] = l.workers;
+    out["deterministic"] = l.deterministic;
+    json ws = json::array();
+    for (const LnsWorkerStats& w : l.workerStats)
+      ws.push_back({{"worker", w.worker},
+                    {"rank", w.rank},
+                    {"jobs", w.jobs},
+                    {"improvements", w.improvements},
+                    {"stale", w.stale},
+                    {"lost", w.lost},
+                    {"cut", w.cut},
+                    {"restarts", w.restarts},
+                    {"busy_seconds", w.busySeconds},
+                    {"idle_seconds", w.idleSeconds}});
+    out["worker_stats"] = ws;
+  }
+  return out;
 }
 
 json toJson(const TrustRegionReport& t) {

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <string>
 
+#include "headstart/core/bytes.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "solvers.hpp"
@@ -26,46 +27,8 @@ namespace headstart::detail {
 namespace {
 
 // The result as bytes: fixed fields, then vectors and strings with their lengths.
-class Writer {
- public:
-  template <class T>
-  void put(const T& v) {
-    bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
-  }
-  void put(const std::string& s) {
-    put(s.size());
-    bytes += s;
-  }
-  std::string bytes;
-};
-
-class Reader {
- public:
-  explicit Reader(const std::string& b) : bytes_(b) {}
-  template <class T>
-  void get(T& v) {
-    need(sizeof v);
-    std::memcpy(&v, bytes_.data() + pos_, sizeof v);
-    pos_ += sizeof v;
-  }
-  void get(std::string& s) {
-    std::size_t n = 0;
-    get(n);
-    need(n);
-    s.assign(bytes_, pos_, n);
-    pos_ += n;
-  }
-
- private:
-  void need(std::size_t n) const {
-    if (pos_ + n > bytes_.size()) throw std::runtime_error("truncated solver result");
-  }
-  const std::string& bytes_;
-  std::size_t pos_ = 0;
-};
-
 std::string encode(const SolveResult& r) {
-  Writer w;
+  ByteWriter w;
   w.put(static_cast<int>(r.status));
   w.put(r.objective);
   w.put(r.bound);
@@ -92,7 +55,7 @@ std::string encode(const SolveResult& r) {
 }
 
 SolveResult decode(const std::string& bytes) {
-  Reader rd(bytes);
+  ByteReader rd(bytes);
   SolveResult r;
   int status = 0, accepted = -1;
   rd.get(status);

@@ -8,19 +8,15 @@
 #include <stdexcept>
 
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/parallel.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
+#include "lns_step.hpp"
 
 namespace headstart {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 double totalFinish(const Schedule& s) {
   double sum = 0.0;
@@ -127,12 +123,6 @@ std::vector<int> criticalTasks(const Instance& inst, const Schedule& s, int coun
   return out;
 }
 
-struct Neighbourhood {
-  std::string name;
-  NeighbourhoodChooser choose;
-  NeighbourhoodStats stats;
-};
-
 }  // namespace
 
 NeighbourhoodChooser predictedNeighbourhood(std::vector<double> probability, int numAgents,
@@ -194,147 +184,186 @@ NeighbourhoodChooser lnsNeighbourhood(const std::string& name) {
   throw std::invalid_argument("improveByLns: unknown neighbourhood \"" + name + "\"");
 }
 
-LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOptions& options) {
-  const auto t0 = Clock::now();
-  if (!validateSchedule(inst, start).feasible)
-    throw std::invalid_argument("improveByLns: the start is not feasible (repair it first)");
-  const int T = inst.numTasks();
-  std::vector<Neighbourhood> hoods;
+namespace detail {
+
+std::vector<LnsHood> lnsHoods(const LnsOptions& options) {
+  std::vector<LnsHood> hoods;
   const std::vector<std::string> names =
       options.neighbourhoods.empty() ? lnsNeighbourhoodNames() : options.neighbourhoods;
   for (const auto& n : names)
     hoods.push_back({n, lnsNeighbourhood(n), {n, 0, 0, 0, options.initialDifficulty}});
   if (options.learned)
     hoods.push_back({"learned", options.learned, {"learned", 0, 0, 0, options.initialDifficulty}});
+  return hoods;
+}
 
+LnsIncumbent::LnsIncumbent(const Schedule& s)
+    : schedule(s), makespan(headstart::makespan(s)), total(totalFinish(s)) {}
+
+LnsIncumbent::Verdict LnsIncumbent::offer(const Instance& instance, const Schedule& candidate) {
+  if (!validateSchedule(instance, candidate).feasible) return Verdict::Rejected;
+  const double ms = headstart::makespan(candidate), tf = totalFinish(candidate);
+  const bool better = ms < makespan - 1e-9;
+  if (!better && !(ms <= makespan + 1e-9 && tf < total - 1e-9)) return Verdict::Rejected;
+  schedule = candidate;
+  total = tf;
+  if (better) makespan = ms;
+  return better ? Verdict::Better : Verdict::Tie;
+}
+
+LnsSettings::LnsSettings(const Instance& inst, const LnsOptions& o) : instance(inst), options(o) {
+  const int T = inst.numTasks();
+  minFreed = std::clamp(o.minFreed, 1, T);
+  maxFreed = std::clamp(o.maxFreed, minFreed, T);
+  insertions = o.insertionsPerMilp >= 0 ? o.insertionsPerMilp : T > 40 ? 50 : 0;
+}
+
+int LnsSettings::sizeOf(const LnsHood& h) const {
+  return minFreed + static_cast<int>(std::lround(h.stats.difficulty * (maxFreed - minFreed)));
+}
+
+StopReason lnsShouldStop(const LnsOptions& options, double makespan, long long stall,
+                         long long iterations) {
+  if (makespan <= options.targetMakespan) return StopReason::Target;
+  if (options.maxStall > 0 && stall >= options.maxStall) return StopReason::Stall;
+  if (interruptRequested()) return StopReason::Interrupted;
+  if (options.maxIterations > 0 && iterations >= options.maxIterations)
+    return StopReason::Iterations;
+  return StopReason::None;
+}
+
+double nextDifficulty(double difficulty, bool solved) {
+  return solved ? std::min(1.0, difficulty + 0.1 * (1.0 - difficulty) + 0.01)
+                : std::max(0.0, 0.8 * difficulty);
+}
+
+LnsStepOutcome lnsStep(const LnsSettings& c, const std::vector<LnsHood>& hoods, int hood,
+                       const Schedule& incumbent, Rng& rng,
+                       const std::function<double()>& secondsLeft, const LnsOffer& offer,
+                       long long iteration) {
+  const Instance& inst = c.instance;
+  const int T = inst.numTasks();
+  const LnsHood& h = hoods[hood];
+  LnsStepOutcome out;
+  const int count = c.sizeOf(h);
+  std::vector<char> freed(T, 0);
+  for (int k : h.choose(inst, incumbent, count, rng))
+    if (k >= 0 && k < T) freed[k] = 1;
+  SearchState state(inst, incumbent);
+  std::vector<int> preferred(T, -1);
+  for (int k = 0; k < T; ++k) {
+    preferred[k] = incumbent.tasks[k].agent;
+    if (freed[k]) state.remove(k);
+  }
+  SubproblemOptions sub = c.options.sub;
+  sub.timeLimitSeconds = std::min(sub.timeLimitSeconds, std::max(0.01, secondsLeft()));
+  sub.seed = static_cast<int>(rng.below(1u << 30)) + 1;
+  const SubproblemResult r =
+      solveSubproblem(inst, state.sequences(), freed, sub, &incumbent, preferred);
+  out.solved = r.status == SolveStatus::Optimal;
+  spdlog::debug(
+      "lns {} {}: {} freed, {} columns ({} integer), {} after {:.3f} s, {} nodes, "
+      "makespan {:.3f}",
+      iteration, h.name, count, r.numColumns, r.numIntegers, toString(r.status), r.seconds,
+      r.nodes, r.schedule ? makespan(*r.schedule) : kInf);
+  if (r.schedule && offer(*r.schedule, hood)) {
+    out.stop = true;
+    return out;
+  }
+  // Cheap steps between two sub-MILPs: the same neighbourhoods, re-inserted by insertion.
+  for (int n = 0; n < c.insertions && !out.stop; ++n) {
+    if (interruptRequested() || secondsLeft() <= 0) break;
+    const int gi = static_cast<int>(rng.below(hoods.size()));
+    const LnsHood& g = hoods[gi];
+    std::vector<int> freedNow = g.choose(inst, incumbent, c.sizeOf(g), rng);
+    SearchState trial(inst, incumbent);
+    std::vector<std::pair<double, int>> order;
+    for (int k : freedNow)
+      if (k >= 0 && k < T && trial.agentOf(k) >= 0) {
+        trial.remove(k);
+        const Task& t = inst.task(k);
+        order.push_back(
+            {t.deadlineSeconds + rng.uniform(0.0, 0.5) * (t.deadlineSeconds - t.releaseSeconds),
+             k});
+      }
+    std::sort(order.begin(), order.end());
+    ++out.insertionSteps;
+    bool placed = true;
+    for (const auto& [key, k] : order)
+      if (!insertCheapest(trial, k, 0.0, rng)) {
+        placed = false;
+        break;
+      }
+    if (!placed) continue;
+    const TimingResult timed = trial.timed();
+    if (!timed.complete) continue;
+    if (insertionCost(inst, timed.schedule).late > 1e-9) continue;
+    out.stop = offer(timed.schedule, gi);
+  }
+  return out;
+}
+
+}  // namespace detail
+
+LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOptions& options) {
+  using namespace detail;
+  const auto t0 = LnsClock::now();
+  if (!validateSchedule(inst, start).feasible)
+    throw std::invalid_argument("improveByLns: the start is not feasible (repair it first)");
+  if (options.workers > 1 || options.deterministic ||
+      (options.acrossRanks && parallelSize() > 1 && parallelRank() == 0))
+    return improveByParallelLns(inst, start, options);
+  std::vector<LnsHood> hoods = lnsHoods(options);
+  const LnsSettings settings(inst, options);
   LnsResult result;
-  result.schedule = start;
-  result.makespan = result.startMakespan = makespan(start);
-  double total = totalFinish(start);
+  LnsIncumbent best(start);
+  result.startMakespan = best.makespan;
   Rng rng(options.seed);
-  const int minFreed = std::clamp(options.minFreed, 1, T);
-  const int maxFreed = std::clamp(options.maxFreed, minFreed, T);
   result.stopReason = StopReason::TimeLimit;
   long long stall = 0;
-  // How many tasks a neighbourhood frees now: its difficulty's share of [minFreed, maxFreed].
-  const auto sizeOf = [&](const Neighbourhood& h) {
-    return minFreed + static_cast<int>(std::lround(h.stats.difficulty * (maxFreed - minFreed)));
-  };
-  const int insertions = options.insertionsPerMilp >= 0 ? options.insertionsPerMilp
-                         : T > 40                       ? 50
-                                                        : 0;
-  // Takes a candidate that is feasible (the validator has the last word) and no worse in
-  // makespan, then in total finish time; true when the search must stop (the callback).
-  const auto offer = [&](const Schedule& candidate, NeighbourhoodStats& stats) {
-    if (!validateSchedule(inst, candidate).feasible) return false;
-    const double ms = makespan(candidate), tf = totalFinish(candidate);
-    const bool better = ms < result.makespan - 1e-9;
-    if (!better && !(ms <= result.makespan + 1e-9 && tf < total - 1e-9)) return false;
-    result.schedule = candidate;
-    total = tf;
-    if (!better) return false;
+  // Takes a candidate; true when the search must stop (the callback).
+  const LnsOffer offer = [&](const Schedule& candidate, int hood) {
+    if (best.offer(inst, candidate) != LnsIncumbent::Verdict::Better) return false;
     stall = 0;
-    result.makespan = ms;
     ++result.improvements;
-    ++stats.improvements;
-    result.trajectory.push_back({since(t0), ms, -kInf});
-    if (options.onIncumbent && !options.onIncumbent(since(t0), ms)) {
+    ++hoods[hood].stats.improvements;
+    result.trajectory.push_back({secondsSince(t0), best.makespan, -kInf});
+    if (options.onIncumbent && !options.onIncumbent(secondsSince(t0), best.makespan)) {
       result.stopReason = StopReason::Callback;
       return true;
     }
     return false;
   };
-  double lastProgress = since(t0);
+  const std::function<double()> secondsLeft = [&] {
+    return options.timeLimitSeconds - secondsSince(t0);
+  };
+  double lastProgress = secondsSince(t0);
   while (true) {
-    if (options.onProgress && since(t0) - lastProgress >= options.progressSeconds) {
-      lastProgress = since(t0);
-      options.onProgress(lastProgress, result.iterations, result.makespan);
+    if (options.onProgress && secondsSince(t0) - lastProgress >= options.progressSeconds) {
+      lastProgress = secondsSince(t0);
+      options.onProgress(lastProgress, result.iterations, best.makespan);
     }
-    if (result.makespan <= options.targetMakespan) {
-      result.stopReason = StopReason::Target;
+    const StopReason why = lnsShouldStop(options, best.makespan, stall, result.iterations);
+    if (why != StopReason::None) {
+      result.stopReason = why;
       break;
     }
-    if (options.maxStall > 0 && stall >= options.maxStall) {
-      result.stopReason = StopReason::Stall;
-      break;
-    }
-    if (interruptRequested()) {
-      result.stopReason = StopReason::Interrupted;
-      break;
-    }
-    if (options.maxIterations > 0 && result.iterations >= options.maxIterations) {
-      result.stopReason = StopReason::Iterations;
-      break;
-    }
-    const double left = options.timeLimitSeconds - since(t0);
-    if (left <= 0) break;
+    if (secondsLeft() <= 0) break;
     ++result.iterations;
     ++stall;
-    Neighbourhood& h = hoods[rng.below(hoods.size())];
-    ++h.stats.tries;
-    const int count = sizeOf(h);
-    std::vector<char> freed(T, 0);
-    for (int k : h.choose(inst, result.schedule, count, rng))
-      if (k >= 0 && k < T) freed[k] = 1;
-    SearchState state(inst, result.schedule);
-    std::vector<int> preferred(T, -1);
-    for (int k = 0; k < T; ++k) {
-      preferred[k] = result.schedule.tasks[k].agent;
-      if (freed[k]) state.remove(k);
-    }
-    SubproblemOptions sub = options.sub;
-    sub.timeLimitSeconds = std::min(sub.timeLimitSeconds, std::max(0.01, left));
-    sub.seed = static_cast<int>(rng.below(1u << 30)) + 1;
-    const SubproblemResult r =
-        solveSubproblem(inst, state.sequences(), freed, sub, &result.schedule, preferred);
-    const bool solved = r.status == SolveStatus::Optimal;
-    spdlog::debug(
-        "lns {} {}: {} freed, {} columns ({} integer), {} after {:.3f} s, {} nodes, "
-        "makespan {:.3f}",
-        result.iterations, h.name, count, r.numColumns, r.numIntegers, toString(r.status),
-        r.seconds, r.nodes, r.schedule ? makespan(*r.schedule) : kInf);
-    if (solved) {
-      ++h.stats.solvedOptimal;
-      h.stats.difficulty =
-          std::min(1.0, h.stats.difficulty + 0.1 * (1.0 - h.stats.difficulty) + 0.01);
-    } else {
-      h.stats.difficulty = std::max(0.0, 0.8 * h.stats.difficulty);
-    }
-    if (r.schedule && offer(*r.schedule, h.stats)) break;
-    // Cheap steps between two sub-MILPs: the same neighbourhoods, re-inserted by insertion.
-    bool stop = false;
-    for (int n = 0; n < insertions && !stop; ++n) {
-      if (interruptRequested() || since(t0) >= options.timeLimitSeconds) break;
-      Neighbourhood& g = hoods[rng.below(hoods.size())];
-      std::vector<int> out = g.choose(inst, result.schedule, sizeOf(g), rng);
-      SearchState trial(inst, result.schedule);
-      std::vector<std::pair<double, int>> order;
-      for (int k : out)
-        if (k >= 0 && k < T && trial.agentOf(k) >= 0) {
-          trial.remove(k);
-          const Task& t = inst.task(k);
-          order.push_back(
-              {t.deadlineSeconds + rng.uniform(0.0, 0.5) * (t.deadlineSeconds - t.releaseSeconds),
-               k});
-        }
-      std::sort(order.begin(), order.end());
-      ++result.insertionSteps;
-      bool placed = true;
-      for (const auto& [key, k] : order)
-        if (!insertCheapest(trial, k, 0.0, rng)) {
-          placed = false;
-          break;
-        }
-      if (!placed) continue;
-      const TimingResult timed = trial.timed();
-      if (!timed.complete) continue;
-      if (insertionCost(inst, timed.schedule).late > 1e-9) continue;
-      stop = offer(timed.schedule, g.stats);
-    }
-    if (stop) break;
+    const int hood = static_cast<int>(rng.below(hoods.size()));
+    ++hoods[hood].stats.tries;
+    const LnsStepOutcome step =
+        lnsStep(settings, hoods, hood, best.schedule, rng, secondsLeft, offer, result.iterations);
+    result.insertionSteps += step.insertionSteps;
+    if (step.solved) ++hoods[hood].stats.solvedOptimal;
+    hoods[hood].stats.difficulty = nextDifficulty(hoods[hood].stats.difficulty, step.solved);
+    if (step.stop) break;
   }
   for (const auto& h : hoods) result.neighbourhoods.push_back(h.stats);
-  result.seconds = since(t0);
+  result.schedule = best.schedule;
+  result.makespan = best.makespan;
+  result.seconds = secondsSince(t0);
   return result;
 }
 

@@ -3,6 +3,8 @@
 // is one rank.
 #pragma once
 
+#include <string>
+
 namespace headstart {
 
 /// Starts MPI when the process was launched by mpirun (idempotent); call once from main.
@@ -16,5 +18,14 @@ int parallelSize();  ///< number of ranks, 1 when alone
 void parallelBarrier();
 /// True when this build has MPI support.
 bool parallelAvailable();
+
+/// Sends bytes to a rank under a tag of the caller's (blocking until the buffer may be reused);
+/// false without MPI or on an MPI error.
+bool parallelSend(int rank, int tag, const std::string& bytes);
+/// Whether a message from any rank waits to be received (does not block): its source and tag.
+bool parallelProbe(int* source, int* tag);
+/// Receives the next message from `rank` (-1: any), whatever its tag, blocking until it comes;
+/// says its source and tag. Throws std::runtime_error without MPI.
+std::string parallelReceive(int rank, int* source, int* tag);
 
 }  // namespace headstart

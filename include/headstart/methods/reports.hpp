@@ -68,6 +68,9 @@ struct LnsReport {
   StopReason stopReason = StopReason::None;
   std::vector<IncumbentEvent> trajectory;  ///< on the LNS's own clock
   std::vector<NeighbourhoodStats> neighbourhoods;
+  int workers = 1;             ///< worker processes (--threads); 1: the sequential search
+  bool deterministic = false;  ///< synchronous rounds (--deterministic)
+  std::vector<LnsWorkerStats> workerStats;  ///< a parallel search's, per worker
 };
 
 /// Predict-and-search's trust-region MILP (TrustRegionOptions).

@@ -87,6 +87,10 @@ struct LnsStageOptions {
   /// an extra neighbourhood that frees the tasks the prediction doubts or the incumbent
   /// contradicts (predictedNeighbourhood), beside the random and structured ones.
   std::string guidance;
+  /// With --threads above 1: synchronous rounds merged in worker order (LnsOptions).
+  bool deterministic = false;
+  /// Under mpirun (solve): the other ranks join the LNS as workers (LnsOptions::acrossRanks).
+  bool acrossRanks = false;
 };
 const OptionSet<LnsStageOptions>& lnsOptionSet();
 

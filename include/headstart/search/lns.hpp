@@ -89,12 +89,41 @@ struct LnsOptions {
   /// sub-MILPs so far, the makespan.
   std::function<void(double seconds, long long iterations, double makespan)> onProgress;
   double progressSeconds = 5.0;
+  /// Worker processes that solve sub-MILPs at once (`--threads`): each takes a neighbourhood
+  /// of the shared incumbent and the adaptive sizes, solves its sub-MILP and insertion steps,
+  /// and offers what it found; this process keeps the one incumbent. 1: the sequential search.
+  /// Under mpirun, every rank's workers join rank 0's search.
+  int workers = 1;
+  /// Synchronous rounds (one job per worker on the same incumbent, results merged in worker
+  /// order): the same schedule for the same seed and workers when the sub-solves end on their
+  /// node caps and maxIterations bounds the search. Off: asynchronous (a worker gets its next
+  /// neighbourhood as soon as it answers).
+  bool deterministic = false;
+  /// Under mpirun, on rank 0: the other ranks (in serveLnsRanks) join the search as one worker
+  /// each. Only for a process whose ranks work on one instance (solve), not on many (bench).
+  bool acrossRanks = false;
+  /// Called when a worker process starts (worker index, its process id), e.g. to watch it.
+  std::function<void(int worker, long pid)> onWorkerStart;
 };
 
 struct NeighbourhoodStats {
   std::string name;
   int tries = 0, improvements = 0, solvedOptimal = 0;
   double difficulty = 0.0;
+};
+
+/// One worker of a parallel search, as the process that keeps the incumbent saw it.
+struct LnsWorkerStats {
+  int worker = 0;
+  int rank = 0;            ///< the MPI rank it ran on (0 without mpirun)
+  long long jobs = 0;      ///< neighbourhoods it answered
+  int improvements = 0;    ///< answers that improved the incumbent's makespan
+  long long stale = 0;     ///< answers built on an incumbent replaced meanwhile
+  long long lost = 0;      ///< neighbourhoods lost with the process (it died or was killed)
+  long long cut = 0;       ///< still running when the search ended, and not awaited
+  int restarts = 0;        ///< times it was started anew after dying
+  double busySeconds = 0;  ///< from handing it a neighbourhood to its answer
+  double idleSeconds = 0;  ///< the rest of the search's time
 };
 
 struct LnsResult {
@@ -109,6 +138,9 @@ struct LnsResult {
   /// TimeLimit, Iterations, Stall, Target, Callback or Interrupted.
   StopReason stopReason = StopReason::None;
   std::vector<NeighbourhoodStats> neighbourhoods;
+  int workers = 1;             ///< worker processes of a parallel search (1: sequential)
+  bool deterministic = false;  ///< synchronous rounds
+  std::vector<LnsWorkerStats> workerStats;  ///< empty for the sequential search
 };
 
 /// The names LnsOptions::neighbourhoods accepts.
@@ -129,5 +161,11 @@ NeighbourhoodChooser predictedNeighbourhood(std::vector<double> probability, int
 /// the sub-solves stop on their node caps (not on time) and maxIterations bounds the search.
 /// Throws std::invalid_argument when `start` is not feasible (repair it first).
 LnsResult improveByLns(const Instance& instance, const Schedule& start, const LnsOptions& options);
+
+/// Under mpirun, on every rank but 0: does the neighbourhoods of rank 0's searches (those with
+/// acrossRanks) until rank 0 calls releaseLnsRanks. Returns at once on rank 0 or alone.
+void serveLnsRanks();
+/// On rank 0: lets the ranks in serveLnsRanks go (call once, when no search will follow).
+void releaseLnsRanks();
 
 }  // namespace headstart

@@ -1,0 +1,81 @@
+// One step of the large-neighbourhood search, shared by the sequential search (lns.cpp) and
+// the parallel one's workers (parallel_lns.cpp): a neighbourhood's sub-MILP on the incumbent,
+// then insertion steps, each candidate offered to whoever keeps the incumbent.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "headstart/search/lns.hpp"
+
+namespace headstart::detail {
+
+using LnsClock = std::chrono::steady_clock;
+
+inline double secondsSince(LnsClock::time_point t0) {
+  return std::chrono::duration<double>(LnsClock::now() - t0).count();
+}
+
+struct LnsHood {
+  std::string name;
+  NeighbourhoodChooser choose;
+  NeighbourhoodStats stats;
+};
+
+/// The options' neighbourhoods (all built-in ones when it names none, then the learned one).
+std::vector<LnsHood> lnsHoods(const LnsOptions& options);
+
+/// The search's incumbent, or a worker's copy of it: accepts a feasible candidate no worse in
+/// makespan, then in total finish time (the validator has the last word).
+struct LnsIncumbent {
+  enum class Verdict { Rejected, Tie, Better };
+  explicit LnsIncumbent(const Schedule& s);
+  Verdict offer(const Instance& instance, const Schedule& candidate);
+  Schedule schedule;
+  double makespan = 0.0;
+  double total = 0.0;
+};
+
+/// What every step of one search shares.
+struct LnsSettings {
+  LnsSettings(const Instance& instance, const LnsOptions& options);
+  /// How many tasks a neighbourhood frees now: its difficulty's share of [minFreed, maxFreed].
+  int sizeOf(const LnsHood& h) const;
+  const Instance& instance;
+  const LnsOptions& options;
+  int minFreed = 1, maxFreed = 1, insertions = 0;
+};
+
+struct LnsStepOutcome {
+  bool solved = false;  ///< the sub-MILP was solved to optimality within its caps
+  bool stop = false;    ///< an offer asked the search to stop
+  long long insertionSteps = 0;
+};
+
+/// Takes a candidate for neighbourhood `hood`; true when the search must stop.
+using LnsOffer = std::function<bool(const Schedule& candidate, int hood)>;
+
+/// One step on `incumbent` (which `offer` may replace as the step goes on): neighbourhood
+/// `hood`'s sub-MILP, then the insertion steps, drawing from `rng`; `secondsLeft` is the
+/// search's time left. Neighbourhood statistics are the caller's to update.
+LnsStepOutcome lnsStep(const LnsSettings& settings, const std::vector<LnsHood>& hoods, int hood,
+                       const Schedule& incumbent, Rng& rng,
+                       const std::function<double()>& secondsLeft, const LnsOffer& offer,
+                       long long iteration);
+
+/// Why the search stops before its next sub-MILP (the target reached, a stall, a signal, the
+/// iteration cap), or None; the time limit is the caller's.
+StopReason lnsShouldStop(const LnsOptions& options, double makespan, long long stall,
+                         long long iterations);
+
+/// A neighbourhood's difficulty after a sub-MILP solved to optimality (up) or not (down).
+double nextDifficulty(double difficulty, bool solved);
+
+/// improveByLns with options.workers > 1 (or MPI ranks): parallel_lns.cpp.
+LnsResult improveByParallelLns(const Instance& instance, const Schedule& start,
+                               const LnsOptions& options);
+
+}  // namespace headstart::detail

@@ -1,0 +1,242 @@
+// The parallel LNS (worker processes, one incumbent): its deterministic mode repeats for a
+// seed and a number of workers, every mode keeps the search's contract (feasible, never worse
+// than its start, a strictly falling trajectory), and a worker killed mid-run costs only its
+// neighbourhood.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "fixtures.hpp"
+#include "headstart/core/parallel.hpp"
+#include "headstart/heuristics/policy.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/schedule/validator.hpp"
+#include "headstart/search/lns.hpp"
+
+using namespace headstart;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("headstart-plns-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs the program with `args` (output to `log`); its exit status.
+int cli(const std::string& prefix, const std::string& args, const fs::path& log) {
+  const int rc = std::system(
+      (prefix + HEADSTART_CLI + " " + args + " > " + log.string() + " 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+Schedule repairedStart(const Instance& inst) {
+  const RepairResult rep = repairSchedule(inst, makeHeuristicPolicy("cedf")->schedule(inst));
+  if (!rep.schedule) throw std::runtime_error("no repaired start: " + rep.message);
+  return *rep.schedule;
+}
+
+// The method contract of any LNS result from `start`.
+void expectContract(const Instance& inst, const Schedule& start, const LnsResult& r) {
+  EXPECT_TRUE(validateSchedule(inst, r.schedule).feasible);
+  EXPECT_LE(r.makespan, makespan(start) + 1e-9);
+  EXPECT_DOUBLE_EQ(r.makespan, makespan(r.schedule));
+  EXPECT_DOUBLE_EQ(r.startMakespan, makespan(start));
+  for (std::size_t n = 1; n < r.trajectory.size(); ++n) {
+    EXPECT_LT(r.trajectory[n].objective, r.trajectory[n - 1].objective);
+    EXPECT_GE(r.trajectory[n].seconds, r.trajectory[n - 1].seconds);
+  }
+  if (!r.trajectory.empty()) {
+    EXPECT_DOUBLE_EQ(r.trajectory.back().objective, r.makespan);
+  }
+  EXPECT_EQ(r.improvements, static_cast<int>(r.trajectory.size()));
+}
+
+}  // namespace
+
+TEST(ParallelLns, DeterministicRoundsRepeatForASeedAndWorkers) {
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(3, 1)); ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(6, 14), seed);
+    const Schedule start = repairedStart(inst);
+    LnsOptions o;
+    o.seed = seed;
+    o.workers = 2;
+    o.deterministic = true;
+    o.maxIterations = 12;
+    o.timeLimitSeconds = 1e6;  // the node caps and the iteration count decide
+    o.sub.timeLimitSeconds = 1e6;
+    o.sub.nodeLimit = 200;
+    const LnsResult a = improveByLns(inst, start, o);
+    const LnsResult b = improveByLns(inst, start, o);
+    EXPECT_EQ(a.schedule, b.schedule) << seed;
+    EXPECT_EQ(a.iterations, 12);
+    EXPECT_EQ(a.workers, 2);
+    EXPECT_TRUE(a.deterministic);
+    expectContract(inst, start, a);
+    ASSERT_EQ(a.workerStats.size(), 2u);
+    // Rounds of two: each worker answered half of the sub-MILPs.
+    EXPECT_EQ(a.workerStats[0].jobs, 6);
+    EXPECT_EQ(a.workerStats[1].jobs, 6);
+    EXPECT_EQ(a.trajectory.size(), b.trajectory.size());
+    int tries = 0;
+    for (const auto& h : a.neighbourhoods) tries += h.tries;
+    EXPECT_EQ(tries, 12);
+  }
+  // Above 40 tasks the workers run insertion steps too: still the same schedule.
+  const Instance inst = generateInstance(test::paramsOfSize(8, 45), 5);
+  const Schedule start = repairedStart(inst);
+  LnsOptions o;
+  o.workers = 2;
+  o.deterministic = true;
+  o.maxIterations = 4;
+  o.timeLimitSeconds = 1e6;
+  o.sub.timeLimitSeconds = 1e6;
+  o.sub.nodeLimit = 100;
+  const LnsResult a = improveByLns(inst, start, o);
+  const LnsResult b = improveByLns(inst, start, o);
+  EXPECT_EQ(a.schedule, b.schedule);
+  EXPECT_EQ(a.insertionSteps, 4 * 50);
+  expectContract(inst, start, a);
+}
+
+TEST(ParallelLns, AsynchronousWorkersKeepTheContract) {
+  const std::uint64_t instances[] = {5, 7, 9};
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(test::seeds(3, 1)); ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(8, 45), instances[seed - 1]);
+    const Schedule start = repairedStart(inst);
+    LnsOptions o;
+    o.seed = seed;
+    o.workers = 2;
+    o.timeLimitSeconds = 1.5;
+    std::set<long> pids;
+    o.onWorkerStart = [&](int, long pid) { pids.insert(pid); };
+    const LnsResult r = improveByLns(inst, start, o);
+    expectContract(inst, start, r);
+    EXPECT_EQ(r.stopReason, StopReason::TimeLimit);
+    EXPECT_EQ(pids.size(), 2u);  // two processes, neither started anew
+    ASSERT_EQ(r.workerStats.size(), 2u);
+    long long jobs = 0;
+    for (const auto& w : r.workerStats) {
+      EXPECT_GT(w.jobs, 0) << "worker " << w.worker << " got no neighbourhood";
+      EXPECT_EQ(w.lost, 0);
+      EXPECT_EQ(w.restarts, 0);
+      EXPECT_GT(w.busySeconds, 0.0);
+      jobs += w.jobs;
+    }
+    // Every neighbourhood handed out was answered, but those the time limit cut off.
+    EXPECT_EQ(jobs + r.workerStats[0].cut + r.workerStats[1].cut, r.iterations);
+    // The time limit holds: the last answers get a grace of 0.05 s at this limit.
+    EXPECT_LT(r.seconds, o.timeLimitSeconds + 0.5);
+    for (const long pid : pids)
+      EXPECT_NE(::kill(static_cast<pid_t>(pid), 0), 0) << "worker " << pid << " lives on";
+  }
+}
+
+TEST(ParallelLns, AKilledWorkerCostsOnlyItsNeighbourhood) {
+  const Instance inst = generateInstance(test::paramsOfSize(8, 45), 7);
+  const Schedule start = repairedStart(inst);
+  LnsOptions o;
+  o.workers = 2;
+  o.timeLimitSeconds = 2.0;
+  std::vector<long> started;
+  o.onWorkerStart = [&](int worker, long pid) {
+    if (worker == 0) started.push_back(pid);
+  };
+  bool killed = false;
+  o.progressSeconds = 0.1;
+  o.onProgress = [&](double seconds, long long, double) {
+    if (!killed && seconds > 0.5 && !started.empty()) {
+      ::kill(static_cast<pid_t>(started.front()), SIGKILL);
+      killed = true;
+    }
+  };
+  const LnsResult r = improveByLns(inst, start, o);
+  ASSERT_TRUE(killed);
+  expectContract(inst, start, r);
+  ASSERT_EQ(r.workerStats.size(), 2u);
+  EXPECT_EQ(started.size(), 2u);  // worker 0 was started anew
+  EXPECT_EQ(r.workerStats[0].restarts, 1);
+  EXPECT_LE(r.workerStats[0].lost, 1);
+  EXPECT_EQ(r.workerStats[1].lost, 0);
+  // The rest of the search went on: both workers answered, the survivor throughout.
+  EXPECT_GT(r.workerStats[0].jobs, 0);
+  EXPECT_GT(r.workerStats[1].jobs, r.workerStats[0].jobs / 2);
+  long long accounted = 0;
+  for (const auto& w : r.workerStats) accounted += w.jobs + w.lost + w.cut;
+  EXPECT_EQ(accounted, r.iterations);
+}
+
+// `solve --threads 2 --deterministic` twice: the same schedule, validated, with its workers'
+// records in the result file.
+TEST(ParallelLns, SolveWithThreadsRepeatsAndRecordsItsWorkers) {
+  const fs::path dir = scratch("solve");
+  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 5));
+  const std::string args = (dir / "i.json").string() +
+                           " --method lns --threads 2 --deterministic --lns-iterations 6 "
+                           "--time-limit 600 --out ";
+  ASSERT_EQ(cli("", "solve " + args + (dir / "a.json").string(), dir / "a.log"), 0)
+      << readText(dir / "a.log");
+  ASSERT_EQ(cli("", "solve " + args + (dir / "b.json").string(), dir / "b.log"), 0)
+      << readText(dir / "b.log");
+  const auto a = nlohmann::json::parse(readText(dir / "a.json"));
+  const auto b = nlohmann::json::parse(readText(dir / "b.json"));
+  EXPECT_EQ(a.at("tasks"), b.at("tasks"));
+  const auto& lns = a.at("head_start").at("lns");
+  EXPECT_EQ(lns.at("workers"), 2);
+  EXPECT_EQ(lns.at("deterministic"), true);
+  ASSERT_EQ(lns.at("worker_stats").size(), 2u);
+  EXPECT_EQ(lns.at("iterations"), 6);
+  EXPECT_EQ(cli("", "validate " + (dir / "i.json").string() + " " + (dir / "a.json").string(),
+                dir / "v.log"),
+            0)
+      << readText(dir / "v.log");
+}
+
+// `mpirun -n 2 headstart solve --method lns`: rank 1 joins rank 0's search as a worker; the
+// schedule is feasible and validated, and rank 1 did neighbourhoods of it.
+TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
+  if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "built without MPI or no mpirun";
+  const fs::path dir = scratch("mpi");
+  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 7));
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 ASAN_OPTIONS=detect_leaks=0 mpirun -n 2 ";
+  ASSERT_EQ(cli(mpirun,
+                "solve " + (dir / "i.json").string() + " --method lns --time-limit 3 --out " +
+                    (dir / "s.json").string(),
+                dir / "mpi.log"),
+            0)
+      << readText(dir / "mpi.log");
+  EXPECT_EQ(cli("", "validate " + (dir / "i.json").string() + " " + (dir / "s.json").string(),
+                dir / "v.log"),
+            0)
+      << readText(dir / "v.log");
+  const auto s = nlohmann::json::parse(readText(dir / "s.json"));
+  const auto& lns = s.at("head_start").at("lns");
+  ASSERT_EQ(lns.at("workers"), 2) << lns.dump();
+  const auto& remote = lns.at("worker_stats").at(1);
+  EXPECT_EQ(remote.at("rank"), 1);
+  EXPECT_GT(remote.at("jobs").get<long long>(), 0);
+  EXPECT_EQ(remote.at("lost"), 0);
+  // One process wrote the result: the log holds one result line.
+  const std::string log = readText(dir / "mpi.log");
+  EXPECT_EQ(log.find("wrote"), log.rfind("wrote")) << log;
+}
