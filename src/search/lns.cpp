@@ -237,13 +237,13 @@ double nextDifficulty(double difficulty, bool solved) {
                 : std::max(0.0, 0.8 * difficulty);
 }
 
-LnsStepOutcome lnsStep(const LnsSettings& c, const std::vector<LnsHood>& hoods, int hood,
+LnsStepOutcome lnsStep(const LnsSettings& c, std::vector<LnsHood>& hoods, int hood,
                        const Schedule& incumbent, Rng& rng,
                        const std::function<double()>& secondsLeft, const LnsOffer& offer,
                        long long iteration) {
   const Instance& inst = c.instance;
   const int T = inst.numTasks();
-  const LnsHood& h = hoods[hood];
+  LnsHood& h = hoods[hood];
   LnsStepOutcome out;
   const int count = c.sizeOf(h);
   std::vector<char> freed(T, 0);
@@ -261,6 +261,9 @@ LnsStepOutcome lnsStep(const LnsSettings& c, const std::vector<LnsHood>& hoods, 
   const SubproblemResult r =
       solveSubproblem(inst, state.sequences(), freed, sub, &incumbent, preferred);
   out.solved = r.status == SolveStatus::Optimal;
+  // The insertion steps below already draw their sizes from the new difficulty.
+  if (out.solved) ++h.stats.solvedOptimal;
+  h.stats.difficulty = nextDifficulty(h.stats.difficulty, out.solved);
   spdlog::debug(
       "lns {} {}: {} freed, {} columns ({} integer), {} after {:.3f} s, {} nodes, "
       "makespan {:.3f}",
@@ -356,8 +359,6 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     const LnsStepOutcome step =
         lnsStep(settings, hoods, hood, best.schedule, rng, secondsLeft, offer, result.iterations);
     result.insertionSteps += step.insertionSteps;
-    if (step.solved) ++hoods[hood].stats.solvedOptimal;
-    hoods[hood].stats.difficulty = nextDifficulty(hoods[hood].stats.difficulty, step.solved);
     if (step.stop) break;
   }
   for (const auto& h : hoods) result.neighbourhoods.push_back(h.stats);

@@ -60,8 +60,10 @@ using LnsOffer = std::function<bool(const Schedule& candidate, int hood)>;
 
 /// One step on `incumbent` (which `offer` may replace as the step goes on): neighbourhood
 /// `hood`'s sub-MILP, then the insertion steps, drawing from `rng`; `secondsLeft` is the
-/// search's time left. Neighbourhood statistics are the caller's to update.
-LnsStepOutcome lnsStep(const LnsSettings& settings, const std::vector<LnsHood>& hoods, int hood,
+/// search's time left. Updates `hoods[hood]`'s difficulty and solved count after the sub-MILP
+/// (before the insertion steps, which draw their sizes from it); its improvements and tries
+/// are the caller's to count.
+LnsStepOutcome lnsStep(const LnsSettings& settings, std::vector<LnsHood>& hoods, int hood,
                        const Schedule& incumbent, Rng& rng,
                        const std::function<double()>& secondsLeft, const LnsOffer& offer,
                        long long iteration);
