@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <regex>
+#include <sstream>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -33,6 +35,12 @@ fs::path scratchDir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
+}
+
+ImportOptions named(const std::string& name) {
+  ImportOptions o;
+  o.name = name;
+  return o;
 }
 
 void write(const fs::path& p, const std::string& text) {
@@ -184,7 +192,7 @@ double bruteForceMakespan() {
 }  // namespace
 
 TEST(Import, ACsvFolderAndTheEquivalentJsonAreTheSameInstance) {
-  const Instance fromCsv = importInstance(matrixFolder().string(), {"matrix", {}});
+  const Instance fromCsv = importInstance(matrixFolder().string(), named("matrix"));
   const Instance fromJson = importDocument(matrixDocument(), "doc.json");
   EXPECT_EQ(fromCsv.fingerprint(), fromJson.fingerprint());
   // Everything but the record of where it came from.
@@ -228,7 +236,7 @@ TEST(Import, AUsersTravelMatrixIsUsedAsGiven) {
 TEST(Import, TheGeometryImportIsTheInstanceFormatsSite) {
   // examples/import/site holds examples/site-small.json's data as CSV files and site.json.
   const std::string root = HEADSTART_TEST_DATA "/../../examples";
-  const Instance imported = importInstance(root + "/import/site", {"yard", {}});
+  const Instance imported = importInstance(root + "/import/site", named("yard"));
   const Instance planned = planInstance(readInstance(root + "/site-small.json"), PlannerOptions{});
   EXPECT_EQ(imported.fingerprint(), planned.fingerprint());
   EXPECT_EQ(imported.travel().startDistanceMeters, planned.travel().startDistanceMeters);
@@ -255,27 +263,29 @@ TEST(Import, BadTablesNameTheFileTheLineAndTheColumn) {
   expectError("tasks.csv", "id,location,deadlin,duration\nt1,p1,3,3\n",
               "unknown column \"deadlin\"");
   expectError("tasks.csv", "id,location,deadline,duration:crane\nt1,p1,30,3\n",
-              "no agent has type \"crane\"");
+              "tasks.csv:1: column \"duration:crane\": no agent in");
   expectError("tasks.csv", "id,location,deadline,duration\nt1,nowhere,30,3\n",
-              "location \"nowhere\" is not one of the travel matrix's");
+              "tasks.csv:2: column \"location\": \"nowhere\" is not a location of");
   expectError("tasks.csv", "id,location,deadline,duration\nt1,p1,30\n",
               "tasks.csv:2: 3 fields, the header has 4");
-  expectError("order.csv", "before,after\nt1,t9\n", "order[0].after: no task \"t9\"");
-  expectError("travel.csv", "from,s0,s1\ns0,0,1\ns1,1,0\n", "location \"s2\"");
-  expectError("agents.csv", "id,type\nA,lift\n", "missing \"start\"");
+  expectError("order.csv", "before,after\nt1,t9\n",
+              "order.csv:2: column \"after\": \"t9\" is not a task of");
+  expectError("travel.csv", "from,s0,s1\ns0,0,1\ns1,1,0\n",
+              "agents.csv:4: column \"start\": \"s2\" is not a location of");
+  expectError("agents.csv", "id,type\nA,lift\nB,haul\n", "missing \"start\"");
   expectError("tasks.csv", "id,location,deadline,duration\n\"t1,p1,30,3\n", "not closed");
 }
 
 TEST(Import, ExcelsByteOrderMarkInvalidUtf8AndOutOfRangeTravelCells) {
   // Files as Excel's "CSV UTF-8" writes them (a byte-order mark, CRLF): the same instance.
-  const Instance plain = importInstance(matrixFolder().string(), {"matrix", {}});
+  const Instance plain = importInstance(matrixFolder().string(), named("matrix"));
   const fs::path d = matrixFolder();
   for (const char* f : {"agents.csv", "tasks.csv", "order.csv", "travel.csv"}) {
     std::string text = headstart::readFile((d / f).string()), crlf;
     for (char c : text) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
     write(d / f, "\xEF\xBB\xBF" + crlf);
   }
-  EXPECT_EQ(importInstance(d.string(), {"matrix", {}}).fingerprint(), plain.fingerprint());
+  EXPECT_EQ(importInstance(d.string(), named("matrix")).fingerprint(), plain.fingerprint());
   // A file in Latin-1 ("é" as one byte): refused at its line, naming the byte.
   const fs::path l = matrixFolder();
   const std::string agents = headstart::readFile((l / "agents.csv").string());
@@ -294,4 +304,128 @@ TEST(Import, ExcelsByteOrderMarkInvalidUtf8AndOutOfRangeTravelCells) {
   EXPECT_THAT([&] { importInstance(l.string()); },
               ::testing::ThrowsMessage<InputError>(::testing::AllOf(
                   HasSubstr("travel.csv:2:"), HasSubstr("1e308 s"), HasSubstr("outside"))));
+}
+
+// Tables as spreadsheets save them, written here byte for byte: the same instance as the plain
+// CSV files.
+TEST(Import, SpreadsheetDialectsGiveTheSameInstance) {
+  const Instance plain = importInstance(matrixFolder().string(), named("matrix"));
+  // Rewrites every table of a fresh folder: each field separated by `sep`, lines ended by
+  // `eol`, a byte-order mark first when `bom`, a separator after the last field when
+  // `trailing`; `cell` may rewrite a field (the file, the line, the column).
+  const auto dialect = [](const std::string& sep, const std::string& eol, bool bom, bool trailing,
+                          const std::function<std::string(const std::string&, int, int,
+                                                          const std::string&)>& cell) {
+    const fs::path d = matrixFolder();
+    for (const char* f : {"agents.csv", "tasks.csv", "order.csv", "travel.csv"}) {
+      std::istringstream in(headstart::readFile((d / f).string()));
+      std::string line, out = bom ? "\xEF\xBB\xBF" : "";
+      for (int row = 0; std::getline(in, line); ++row) {
+        std::vector<std::string> fields;
+        for (std::size_t from = 0, comma = 0; comma != std::string::npos; from = comma + 1) {
+          comma = line.find(',', from);
+          fields.push_back(line.substr(from, comma == std::string::npos ? comma : comma - from));
+        }
+        for (std::size_t k = 0; k < fields.size(); ++k)
+          out += (k ? sep : "") + (cell ? cell(f, row, static_cast<int>(k), fields[k]) : fields[k]);
+        out += (trailing ? sep : "") + eol;
+      }
+      write(d / f, out);
+    }
+    return d;
+  };
+  const auto same = [&](const fs::path& d, const ImportOptions& o = named("matrix")) {
+    const Instance i = importInstance(d.string(), o);
+    EXPECT_EQ(i.fingerprint(), plain.fingerprint()) << d;
+    return i;
+  };
+  // LibreOffice in a German locale: semicolons, decimal commas ("10,0"), LF.
+  same(dialect(";", "\n", false, false,
+               [](const std::string& f, int row, int col, const std::string& v) {
+                 return std::string(f) == "tasks.csv" && row > 0 && col == 4 && !v.empty()
+                            ? v + ",0"
+                            : v;
+               }));
+  // Excel "CSV UTF-8" in a European locale: byte-order mark, semicolons, CRLF, and a
+  // separator after the last column on every line.
+  same(dialect(";", "\r\n", true, true, nullptr));
+  // Tab-separated text (a spreadsheet's "Text (tab delimited)").
+  same(dialect("\t", "\r\n", false, false, nullptr));
+  // Excel with commas and a trailing comma on every row.
+  same(dialect(",", "\r\n", true, true, nullptr));
+  // Clock times: releases and deadlines as HH:MM:SS from 08:00, the origin found.
+  const fs::path clock = dialect(",", "\n", false, false,
+                                 [](const std::string& f, int row, int col, const std::string& v) {
+                                   if (std::string(f) != "tasks.csv" || row == 0 ||
+                                       (col != 2 && col != 3))
+                                     return v;
+                                   const int t = std::stoi(v);
+                                   return fmt::format("08:{:02}:{:02}", t / 60, t % 60);
+                                 });
+  const Instance fromClock = same(clock);
+  EXPECT_EQ(fromClock.data().provenance.other.at("time_origin"), "08:00:00");
+  // An explicit origin before it shifts every window by the difference.
+  ImportOptions early = named("matrix");
+  early.timeOrigin = "07:59";
+  const Instance shifted = importInstance(clock.string(), early);
+  for (int k = 0; k < shifted.numTasks(); ++k) {
+    EXPECT_DOUBLE_EQ(shifted.task(k).releaseSeconds, plain.task(k).releaseSeconds + 60);
+    EXPECT_DOUBLE_EQ(shifted.task(k).deadlineSeconds, plain.task(k).deadlineSeconds + 60);
+  }
+  // An origin after a release is refused at its cell.
+  early.timeOrigin = "08:00:01";
+  EXPECT_THAT([&] { importInstance(clock.string(), early); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  HasSubstr("tasks.csv:2: column \"release\""), HasSubstr("before the time origin"))));
+  early.timeOrigin = "8h";
+  EXPECT_THAT([&] { importInstance(clock.string(), early); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("--time-origin: \"8h\"")));
+  // Minutes: plain numbers scale by 60, clock-time lengths read as such.
+  const fs::path d = matrixFolder();
+  write(d / "tasks.csv",
+        "id,location,release,deadline,duration\nt1,p1,0,30,2\nt2,p2,1.5,30,0:02:30\nt3,p3,0,30,1\n"
+        "t4,p4,0,30,1\n");
+  ImportOptions minutes = named("matrix");
+  minutes.timeUnit = TimeUnit::Minutes;
+  const Instance m = importInstance(d.string(), minutes);
+  EXPECT_DOUBLE_EQ(m.duration(0, 0), 120.0);
+  EXPECT_DOUBLE_EQ(m.duration(0, 1), 150.0);
+  EXPECT_DOUBLE_EQ(m.task(1).releaseSeconds, 90.0);
+  EXPECT_DOUBLE_EQ(m.task(0).deadlineSeconds, 1800.0);
+  EXPECT_DOUBLE_EQ(m.travelFromStart(0, 0), 60.0 * seconds(0, 3));  // the matrix too
+  EXPECT_EQ(m.data().provenance.other.at("time_unit"), "min");
+  write(d / "tasks.csv", "id,location,deadline,duration\nt1,p1,8:61,2\n");
+  EXPECT_THAT([&] { importInstance(d.string()); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("\"8:61\" is not a clock time")));
+}
+
+// Ids that differ in case or by a typo get a suggestion, at the file and line; a matrix under
+// another name is named.
+TEST(Import, MisspeltIdsAndFilesGetSuggestions) {
+  const fs::path d = matrixFolder();
+  write(d / "order.csv", "before,after\nT1,t4\n");
+  EXPECT_THAT([&] { importInstance(d.string()); },
+              ::testing::ThrowsMessage<InputError>(
+                  ::testing::AllOf(HasSubstr("order.csv:2: column \"before\": \"T1\""),
+                                   HasSubstr("did you mean t1? ids are case-sensitive"))));
+  write(d / "order.csv", "before,after\nt1,t4\n");
+  const std::string tasks = headstart::readFile((d / "tasks.csv").string());
+  write(d / "tasks.csv", std::regex_replace(tasks, std::regex("t2,p2,"), "t2,p22,"));
+  EXPECT_THAT([&] { importInstance(d.string()); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  HasSubstr("tasks.csv:3: column \"location\": \"p22\" is not a location of"),
+                  HasSubstr("did you mean p2?"))));
+  write(d / "tasks.csv", tasks);
+  write(d / "agents.csv", "id,type,start\nA,Lift,s0\nB,haul,s1\nC,Lift,s2\n");
+  EXPECT_THAT([&] { importInstance(d.string()); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("did you mean Lift?")));
+  write(d / "agents.csv", "id,type,start\nA,lift,s0\nB,haul,s1\nC,lift,s2\n");
+  fs::rename(d / "travel.csv", d / "matrix.csv");
+  EXPECT_THAT([&] { importInstance(d.string()); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  HasSubstr("matrix.csv: not read"), HasSubstr("rename it travel.csv"))));
+  fs::rename(d / "matrix.csv", d / "travel.csv");
+  fs::rename(d / "tasks.csv", d / "Tasks.csv");
+  EXPECT_THAT([&] { importInstance(d.string()); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("did you mean Tasks.csv?")));
 }

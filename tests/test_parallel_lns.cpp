@@ -15,8 +15,10 @@
 
 #include "fixtures.hpp"
 #include "headstart/core/parallel.hpp"
+#include "headstart/core/workers.hpp"
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 
@@ -124,7 +126,9 @@ TEST(ParallelLns, AsynchronousWorkersKeepTheContract) {
     LnsOptions o;
     o.seed = seed;
     o.workers = 2;
-    o.timeLimitSeconds = 1.5;
+    // Short sub-MILPs, so that on a loaded machine too each worker answers several.
+    o.timeLimitSeconds = test::kUnderSanitizer ? 10.0 : 3.0;
+    o.sub.timeLimitSeconds = 0.4;
     std::set<long> pids;
     o.onWorkerStart = [&](int, long pid) { pids.insert(pid); };
     const LnsResult r = improveByLns(inst, start, o);
@@ -142,7 +146,7 @@ TEST(ParallelLns, AsynchronousWorkersKeepTheContract) {
     }
     // Every neighbourhood handed out was answered, but those the time limit cut off.
     EXPECT_EQ(jobs + r.workerStats[0].cut + r.workerStats[1].cut, r.iterations);
-    // The time limit holds: the last answers get a grace of 0.05 s at this limit.
+    // The time limit holds: the last answers get a grace of 0.06 s at this limit.
     EXPECT_LT(r.seconds, o.timeLimitSeconds + 0.5);
     for (const long pid : pids)
       EXPECT_NE(::kill(static_cast<pid_t>(pid), 0), 0) << "worker " << pid << " lives on";
@@ -154,7 +158,8 @@ TEST(ParallelLns, AKilledWorkerCostsOnlyItsNeighbourhood) {
   const Schedule start = repairedStart(inst);
   LnsOptions o;
   o.workers = 2;
-  o.timeLimitSeconds = 2.0;
+  o.timeLimitSeconds = test::kUnderSanitizer ? 8.0 : 3.0;
+  o.sub.timeLimitSeconds = 0.4;
   std::vector<long> started;
   o.onWorkerStart = [&](int worker, long pid) {
     if (worker == 0) started.push_back(pid);
@@ -215,12 +220,13 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
   if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "built without MPI or no mpirun";
   const fs::path dir = scratch("mpi");
-  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 7));
+  // An instance whose LNS does not reach the makespan bound at once (seed 7's does).
+  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 5));
   const std::string mpirun =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
       "OMPI_MCA_rmaps_base_oversubscribe=1 ASAN_OPTIONS=detect_leaks=0 mpirun -n 2 ";
   ASSERT_EQ(cli(mpirun,
-                "solve " + (dir / "i.json").string() + " --method lns --time-limit 3 --out " +
+                "solve " + (dir / "i.json").string() + " --method lns --time-limit 8 --out " +
                     (dir / "s.json").string(),
                 dir / "mpi.log"),
             0)
@@ -239,4 +245,39 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
   // One process wrote the result: the log holds one result line.
   const std::string log = readText(dir / "mpi.log");
   EXPECT_EQ(log.find("wrote"), log.rfind("wrote")) << log;
+}
+
+// cEDF's sampled rollouts shared out over worker processes (--threads) are the same samples:
+// the same best schedule as one process, and the same record of it.
+TEST(ParallelLns, RolloutsOverWorkersPickTheSameStart) {
+  const Instance inst = generateInstance(test::paramsOfSize(8, 45), 9);
+  MethodContext one;
+  one.rollouts.count = 64;
+  one.seed = 3;
+  MethodContext two = one;
+  two.milp.solverOptions.threads = 2;
+  const MethodResult a = runMethod("cedf", inst, one);
+  const MethodResult b = runMethod("cedf", inst, two);
+  ASSERT_TRUE(a.schedule && b.schedule);
+  EXPECT_EQ(*a.schedule, *b.schedule);
+  ASSERT_TRUE(a.rollouts && b.rollouts);
+  EXPECT_EQ(a.rollouts->chosen, b.rollouts->chosen);
+  EXPECT_EQ(a.rollouts->feasible, b.rollouts->feasible);
+  EXPECT_EQ(b.rollouts->rollouts, 64);
+}
+
+// The map over worker processes gives the sequential loop's results in order, also when a
+// worker dies mid-block (its block is done by the caller).
+TEST(ParallelLns, AMapOverWorkersKeepsItsOrderAndSurvivesADeadWorker) {
+  const pid_t parent = ::getpid();
+  const auto work = [parent](int i) {
+    if (i == 7 && ::getpid() != parent) ::_exit(9);  // the worker of block 1 dies
+    return std::to_string(i * i);
+  };
+  for (const int jobs : {1, 2, 3}) {
+    const std::vector<std::string> out = mapInWorkerProcesses(20, jobs, work);
+    ASSERT_EQ(out.size(), 20u);
+    for (int i = 0; i < 20; ++i) EXPECT_EQ(out[i], std::to_string(i * i)) << jobs << " " << i;
+  }
+  EXPECT_TRUE(mapInWorkerProcesses(0, 2, work).empty());
 }

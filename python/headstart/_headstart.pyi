@@ -118,7 +118,8 @@ def generate(agents: int = 10, tasks: int = 20, seed: int = 1, obstacles: int = 
              skill_probability: float = 0.8, precedence_density: float = 0.2,
              site_width: float = 100.0, site_height: float = 100.0) -> Instance: ...
 def methods() -> list[dict]: ...
-def import_instance(source: Union[str, dict], name: str = "") -> Instance: ...
+def import_instance(source: Union[str, dict], name: str = "", time_unit: str = "s",
+                    time_origin: str = "") -> Instance: ...
 def solve(instance: Instance, method: str = "auto",
           warm_start: Union[None, str, ScheduleData, Policy] = None, *,
           on_incumbent: Optional[Callable[[float, float], Optional[bool]]] = None,
@@ -131,8 +132,8 @@ def solve(instance: Instance, method: str = "auto",
           warm_start_mode: str = "full", model: str = "", policy_rollouts: int = 1,
           policy_temperature: float = 0.5, heuristic_temperature: float = 0.25,
           repair_time: float = 30.0, repair_restarts: str = "on", head_start_time: float = 1.0,
-          head_start_stall: int = 8,
-          lns_iterations: int = 0, lns_guidance: str = "", prediction: str = "rollouts",
+          head_start_stall: int = 8, lns_iterations: int = 0, deterministic: bool = False,
+          lns_guidance: str = "", prediction: str = "rollouts",
           prediction_samples: int = 16, trust_region: str = "", trust_region_share: float = 0.6,
           trust_region_delta: float = 0.1, trust_region_time: float = 5.0,
           local_branching_share: float = 0.1, local_branching_time: float = 5.0,
@@ -156,7 +157,7 @@ def bench(instances: Sequence[str], methods: Sequence[str], out: str, *, runs: i
           time_limit: float = 120.0, oracle_time_limit: float = 600.0, policy_rollouts: int = 1,
           policy_temperature: float = 0.5, heuristic_temperature: float = 0.25,
           head_start_time: float = 0.5, head_start_stall: int = 8, lns_iterations: int = 0,
-          lns_guidance: str = "", hand_off: str = "start", proof_preprocess: str = "auto",
+          deterministic: bool = False, lns_guidance: str = "", hand_off: str = "start", proof_preprocess: str = "auto",
           proof_bounds: str = "on", proof_branching: str = "off", prediction: str = "rollouts",
           prediction_samples: int = 16, trust_region: str = "", trust_region_share: float = 0.6,
           trust_region_delta: float = 0.1, trust_region_time: float = 5.0) -> dict: ...

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 #include "commands.hpp"
 #include "headstart/core/error.hpp"
@@ -117,6 +118,17 @@ Command addImport(CLI::App& app) {
   cmd->add_option("--out", o->out, "instance file to write")->required();
   cmd->add_option("--name", o->name, "the instance's name (default: the folder's or file's)");
   addPlannerOptions(cmd, o->options.planner, o->planner);
+  cmd->add_option("--time-unit", o->options.timeUnit,
+                  "CSV folders: the unit of plain numbers in time cells (releases, deadlines, "
+                  "durations, waits, travel times); a clock time HH:MM[:SS] is read as such")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, TimeUnit>{{"s", TimeUnit::Seconds},
+                                          {"min", TimeUnit::Minutes},
+                                          {"h", TimeUnit::Hours}}))
+      ->default_str("s");
+  cmd->add_option("--time-origin", o->options.timeOrigin,
+                  "CSV folders: the clock time (HH:MM[:SS]) that is second 0 of the plan "
+                  "(default: the earliest clock time among the releases and deadlines)");
   return [o] {
     applyPlannerName(o->options.planner, o->planner);
     requireOutputNotInput(o->out, {o->source});
@@ -124,12 +136,18 @@ Command addImport(CLI::App& app) {
     const Instance inst = importInstance(o->source, o->options);
     writeInstance(o->out, inst);
     const TravelData& tr = inst.travel();
+    const auto& other = inst.data().provenance.other;
+    const std::string time =
+        other.count("time_origin")
+            ? fmt::format("; times in seconds from {} (numbers read in {})",
+                          other.at("time_origin"), other.at("time_unit"))
+            : "";
     std::cout << fmt::format(
-        "imported {}: {} agents, {} tasks, {} order constraints; travel {}\nwrote {}\n",
+        "imported {}: {} agents, {} tasks, {} order constraints; travel {}{}\nwrote {}\n",
         inst.name(), inst.numAgents(), inst.numTasks(), inst.order().size(),
         tr.planner == "given" ? std::string("as given (the matrix's seconds; speeds unused)")
                               : fmt::format("planned ({} planner)", tr.planner),
-        o->out);
+        time, o->out);
     return 0;
   };
 }

@@ -2,17 +2,21 @@
 
 #include <fmt/format.h>
 #include <sys/prctl.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 
 #include <unistd.h>
 #include <csignal>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
+#include "headstart/core/bytes.hpp"
 #include "headstart/core/interrupt.hpp"
 
 namespace headstart {
@@ -77,6 +81,78 @@ void runWorkerProcesses(int jobs, const std::function<void(int)>& work,
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   if (failed) throw std::runtime_error(fmt::format("{}: {} worker(s) failed", what, failed));
+}
+
+std::vector<std::string> mapInWorkerProcesses(int count, int jobs,
+                                              const std::function<std::string(int)>& work) {
+  std::vector<std::string> out(static_cast<std::size_t>(std::max(0, count)));
+  jobs = std::clamp(jobs, 1, std::max(1, count / 2));
+  struct Block {
+    int from = 0, to = 0;
+    pid_t pid = -1;
+    int fd = -1;
+    bool done = false;
+  };
+  std::vector<Block> blocks;
+  for (int j = 0; j < jobs; ++j)
+    blocks.push_back({count * j / jobs, count * (j + 1) / jobs});
+  if (jobs > 1) {
+    std::fflush(nullptr);
+    const pid_t parent = ::getpid();
+    for (Block& b : blocks) {
+      int sv[2];
+      if (::socketpair(AF_UNIX, SOCK_STREAM, 0, sv) != 0) continue;
+      const pid_t pid = ::fork();
+      if (pid < 0) {
+        ::close(sv[0]);
+        ::close(sv[1]);
+        continue;
+      }
+      if (pid == 0) {
+        ::close(sv[0]);
+        for (const Block& other : blocks)
+          if (other.fd >= 0) ::close(other.fd);
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() != parent) _exit(1);
+        installWorkerInterruptHandlers();
+        int rc = 0;
+        try {
+          ByteWriter w;
+          for (int i = b.from; i < b.to; ++i) w.put(work(i));
+          rc = sendMessage(sv[1], w.bytes) ? 0 : 3;
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "headstart: worker %d: %s\n", b.from, e.what());
+          rc = 2;
+        }
+        std::fflush(nullptr);
+        _exit(rc);
+      }
+      ::close(sv[1]);
+      b.pid = pid;
+      b.fd = sv[0];
+    }
+    for (Block& b : blocks) {
+      if (b.pid < 0) continue;
+      std::string bytes;
+      if (receiveMessage(b.fd, bytes)) {
+        try {
+          ByteReader r(bytes);
+          for (int i = b.from; i < b.to; ++i) r.get(out[static_cast<std::size_t>(i)]);
+          b.done = r.atEnd();
+        } catch (const std::exception&) {
+          b.done = false;
+        }
+      }
+      ::close(b.fd);
+      int status = 0;
+      while (::waitpid(b.pid, &status, 0) < 0 && errno == EINTR) {
+      }
+    }
+  }
+  for (const Block& b : blocks)
+    if (!b.done)
+      for (int i = b.from; i < b.to; ++i) out[static_cast<std::size_t>(i)] = work(i);
+  return out;
 }
 
 }  // namespace headstart

@@ -5,14 +5,17 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
+#include "headstart/core/names.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
 
@@ -23,10 +26,12 @@ using nlohmann::json;
 
 namespace {
 
-// ---- CSV (RFC 4180: commas, double quotes with "" inside, CRLF or LF) ----
+// ---- CSV (RFC 4180: commas, double quotes with "" inside, CRLF or LF; as spreadsheets write
+// it: a byte-order mark, semicolons or tabs, a separator after the last column) ----
 
 struct Csv {
   std::string file;
+  char separator = ',';  ///< as found in the header: ',', ';' (European spreadsheets) or tab
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
   std::vector<int> lines;  ///< the line each row starts on
@@ -40,6 +45,37 @@ std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t");
   if (b == std::string::npos) return "";
   return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+// The separator the header line uses: the most frequent of ',', ';' and tab outside quotes
+// (',' on a tie, and for a one-column file).
+char detectSeparator(const std::string& text) {
+  std::size_t i = 0;
+  // The header is the first line that is neither blank nor a comment.
+  for (;;) {
+    const std::size_t end = text.find('\n', i);
+    const std::string line = text.substr(i, end == std::string::npos ? end : end - i);
+    const auto first = line.find_first_not_of(" \t\r");
+    if ((first != std::string::npos && line[first] != '#') || end == std::string::npos) break;
+    i = end + 1;
+  }
+  int comma = 0, semicolon = 0, tab = 0;
+  bool quoted = false;
+  for (; i < text.size() && (quoted || text[i] != '\n'); ++i) {
+    const char c = text[i];
+    if (c == '"') quoted = !quoted;
+    if (quoted) continue;
+    comma += c == ',';
+    semicolon += c == ';';
+    tab += c == '\t';
+  }
+  if (semicolon > comma && semicolon >= tab) return ';';
+  if (tab > comma && tab > semicolon) return '\t';
+  return ',';
+}
+
+std::string separatorName(char c) {
+  return c == ';' ? "semicolons" : c == '\t' ? "tabs" : "commas";
 }
 
 Csv readCsv(const std::string& path) {
@@ -78,6 +114,7 @@ Csv readCsv(const std::string& path) {
       i += n;
     }
   }
+  csv.separator = detectSeparator(text);
   std::vector<std::string> record;
   std::string field;
   bool quoted = false, wasQuoted = false;
@@ -118,7 +155,7 @@ Csv readCsv(const std::string& path) {
     if (c == '"' && trim(field).empty()) {
       quoted = wasQuoted = true;
       field.clear();
-    } else if (c == ',') {
+    } else if (c == csv.separator) {
       endField();
     } else if (c == '\n') {
       if (!field.empty() && field.back() == '\r') field.pop_back();
@@ -134,14 +171,20 @@ Csv readCsv(const std::string& path) {
     endRecord();
   }
   if (csv.header.empty()) throw InputError(path + ": empty (a header row is needed)");
+  // A separator after the last column (spreadsheets write one when a row had a cell beyond
+  // it) leaves an empty last column: dropped, in the header and in rows where it is empty.
+  while (csv.header.size() > 1 && csv.header.back().empty()) csv.header.pop_back();
+  for (auto& row : csv.rows)
+    while (row.size() > csv.header.size() && row.back().empty()) row.pop_back();
   std::set<std::string> seen;
   for (const auto& h : csv.header)
     if (!seen.insert(h).second)
       throw InputError(fmt::format("{}:1: column \"{}\" appears twice", path, h));
   for (std::size_t r = 0; r < csv.rows.size(); ++r)
     if (csv.rows[r].size() != csv.header.size())
-      throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path, csv.lines[r],
-                                   csv.rows[r].size(), csv.header.size()));
+      throw InputError(fmt::format("{}:{}: {} fields, the header has {} (fields separated by {})",
+                                   path, csv.lines[r], csv.rows[r].size(), csv.header.size(),
+                                   separatorName(csv.separator)));
   return csv;
 }
 
@@ -151,12 +194,101 @@ Csv readCsv(const std::string& path) {
 }
 
 double cellNumber(const Csv& c, std::size_t row, int col) {
-  const std::string& s = c.rows[row][col];
+  std::string s = c.rows[row][col];
+  // Where the separator is not a comma, a comma is the locale's decimal mark ("1,5").
+  if (c.separator != ',' && std::count(s.begin(), s.end(), ',') == 1 &&
+      s.find('.') == std::string::npos)
+    s[s.find(',')] = '.';
   double v = 0.0;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v))
-    cellFail(c, row, col, fmt::format("\"{}\" is not a number", s));
+    cellFail(c, row, col, fmt::format("\"{}\" is not a number", c.rows[row][col]));
   return v;
+}
+
+// "H:MM", "HH:MM" or "HH:MM:SS" (seconds may have a fraction): seconds; nothing otherwise.
+std::optional<double> clockSeconds(const std::string& s) {
+  const auto colon = s.find(':');
+  if (colon == std::string::npos || colon == 0 || colon > 2) return std::nullopt;
+  auto digits = [&](std::size_t from, std::size_t n) -> std::optional<int> {
+    if (from + n > s.size()) return std::nullopt;
+    int v = 0;
+    for (std::size_t i = from; i < from + n; ++i) {
+      if (s[i] < '0' || s[i] > '9') return std::nullopt;
+      v = 10 * v + (s[i] - '0');
+    }
+    return v;
+  };
+  const auto h = digits(0, colon), m = digits(colon + 1, 2);
+  if (!h || !m || *m > 59) return std::nullopt;
+  double seconds = 3600.0 * *h + 60.0 * *m;
+  const std::size_t rest = colon + 3;
+  if (rest == s.size()) return seconds;
+  if (s[rest] != ':') return std::nullopt;
+  const auto sec = digits(rest + 1, 2);
+  if (!sec || *sec > 59) return std::nullopt;
+  seconds += *sec;
+  const std::size_t frac = rest + 3;  // an optional fraction of a second: ".5"
+  if (frac == s.size()) return seconds;
+  if (s[frac] != '.' || frac + 1 == s.size()) return std::nullopt;
+  double scale = 0.1;
+  for (std::size_t i = frac + 1; i < s.size(); ++i, scale /= 10) {
+    if (s[i] < '0' || s[i] > '9') return std::nullopt;
+    seconds += scale * (s[i] - '0');
+  }
+  return seconds;
+}
+
+std::string clockText(double seconds) {
+  const long long whole = std::llround(seconds);
+  return fmt::format("{:02}:{:02}:{:02}", whole / 3600, whole / 60 % 60, whole % 60);
+}
+
+// How the time cells of a CSV folder read: plain numbers in `unitSeconds`, clock times
+// (HH:MM[:SS]) as moments from `origin` (releases, deadlines) or as lengths (durations,
+// waits, travel times).
+struct TimeCells {
+  double unitSeconds = 1.0;
+  double origin = 0.0;
+  std::string unitName = "s";
+  bool clock = false;  ///< some cell was a clock time
+};
+
+double cellTime(const Csv& c, std::size_t row, int col, TimeCells& t, bool moment) {
+  const std::string& s = c.rows[row][col];
+  if (const auto clock = clockSeconds(s)) {
+    t.clock = true;
+    if (!moment) return *clock;
+    if (*clock < t.origin)
+      cellFail(c, row, col,
+               fmt::format("{} is before the time origin {} (--time-origin)", s,
+                           clockText(t.origin)));
+    return *clock - t.origin;
+  }
+  if (s.find(':') != std::string::npos)
+    cellFail(c, row, col, fmt::format("\"{}\" is not a clock time (HH:MM or HH:MM:SS)", s));
+  return cellNumber(c, row, col) * t.unitSeconds;
+}
+
+void putTime(json& obj, const char* key, const Csv& c, std::size_t row, int col, TimeCells& t,
+             bool moment) {
+  if (col >= 0 && !c.rows[row][col].empty()) obj[key] = cellTime(c, row, col, t, moment);
+}
+
+// " (did you mean X?)" for a misspelt id, and for one that differs only in case (ids are
+// compared exactly).
+std::string suggestion(const std::string& word, const std::vector<std::string>& known,
+                       const char* what = "ids") {
+  auto lower = [](std::string v) {
+    std::transform(v.begin(), v.end(), v.begin(), [](unsigned char ch) {
+      return static_cast<char>(std::tolower(ch));
+    });
+    return v;
+  };
+  for (const auto& k : known)
+    if (lower(k) == lower(word) && k != word)
+      return fmt::format(" (did you mean {}? {} are case-sensitive)", k, what);
+  return didYouMean(word, known);
 }
 
 // The columns a table may have; a column starting with '#' is a comment.
@@ -197,7 +329,7 @@ void putPlace(json& obj, const char* key, const Csv& c, std::size_t row, int xCo
   }
 }
 
-json travelMatrix(const Csv& c, std::vector<std::string>& locations) {
+json travelMatrix(const Csv& c, std::vector<std::string>& locations, TimeCells& time) {
   std::vector<std::string> ids(c.header.begin() + 1, c.header.end());
   if (ids.empty()) throw InputError(c.file + ":1: no locations in the header");
   if (!locations.empty() && ids != locations)
@@ -218,7 +350,7 @@ json travelMatrix(const Csv& c, std::vector<std::string>& locations) {
         row.push_back(nullptr);
         continue;
       }
-      const double v = cellNumber(c, r, static_cast<int>(k));
+      const double v = cellTime(c, r, static_cast<int>(k), time, false);
       // The cell itself is named, not what a time out of range would break later.
       if (v < 0 || v > kMaxTimeSeconds)
         cellFail(c, r, static_cast<int>(k),
@@ -331,13 +463,73 @@ std::vector<Point> layoutFromMatrices(const std::vector<std::vector<double>>& se
 
 }  // namespace
 
-nlohmann::json csvFolderToImportDocument(const std::string& dir) {
+namespace {
+
+// How plain numbers and clock times of the folder's time cells read (--time-unit,
+// --time-origin); the origin by default is the earliest clock time among the releases and
+// deadlines.
+TimeCells timeCells(const Csv& tasks, const ImportOptions& options) {
+  TimeCells t;
+  t.unitName = enumName(options.timeUnit);
+  t.unitSeconds = options.timeUnit == TimeUnit::Hours     ? 3600.0
+                  : options.timeUnit == TimeUnit::Minutes ? 60.0
+                                                          : 1.0;
+  if (!options.timeOrigin.empty()) {
+    const auto origin = clockSeconds(options.timeOrigin);
+    if (!origin)
+      throw InputError(fmt::format("--time-origin: \"{}\" is not a clock time (HH:MM or HH:MM:SS)",
+                                   options.timeOrigin));
+    t.origin = *origin;
+    return t;
+  }
+  std::optional<double> earliest;
+  for (const char* column : {"release", "deadline"}) {
+    const int col = tasks.column(column);
+    if (col < 0) continue;
+    for (const auto& row : tasks.rows)
+      if (const auto clock = clockSeconds(row[static_cast<std::size_t>(col)]))
+        earliest = std::min(earliest.value_or(*clock), *clock);
+  }
+  t.origin = earliest.value_or(0.0);
+  return t;
+}
+
+// The ids a column of a table names must be among `known` (from `what`): each cell that is
+// not is refused at its line, with a suggestion.
+void requireKnownIds(const Csv& c, const std::string& column, const std::vector<std::string>& known,
+                     const std::string& what) {
+  const int col = c.column(column);
+  if (col < 0) return;
+  const std::set<std::string> ids(known.begin(), known.end());
+  for (std::size_t r = 0; r < c.rows.size(); ++r) {
+    const std::string& id = c.rows[r][static_cast<std::size_t>(col)];
+    if (!id.empty() && !ids.count(id))
+      cellFail(c, r, col, fmt::format("\"{}\" is not {}{}", id, what, suggestion(id, known)));
+  }
+}
+
+std::vector<std::string> columnValues(const Csv& c, const std::string& column) {
+  std::vector<std::string> out;
+  const int col = c.column(column);
+  if (col >= 0)
+    for (const auto& row : c.rows) out.push_back(row[static_cast<std::size_t>(col)]);
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOptions& options) {
   const fs::path root(dir);
   if (!fs::is_directory(root)) throw InputError(dir + ": not a folder");
   json doc = {{"format", kImportFormat}, {"version", kImportFormatVersion}};
   const fs::path agentsPath = root / "agents.csv", tasksPath = root / "tasks.csv";
+  // The files import reads; another CSV file is most likely one of them misnamed.
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(root)) names.push_back(e.path().filename().string());
   for (const auto& p : {agentsPath, tasksPath})
-    if (!fs::exists(p)) throw InputError(p.string() + ": missing (an import folder needs it)");
+    if (!fs::exists(p))
+      throw InputError(p.string() + ": missing (an import folder needs it)" +
+                       suggestion(p.filename().string(), names, "file names"));
 
   const Csv agents = readCsv(agentsPath.string());
   requireKnownColumns(agents, {"id", "type", "speed", "radius", "x", "y", "start"});
@@ -354,22 +546,31 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir) {
     agentList.push_back(a);
   }
   doc["agents"] = agentList;
+  std::vector<std::string> types = columnValues(agents, "type");
+  if (agents.column("type") < 0) types = columnValues(agents, "id");  // each its own type
 
   const Csv tasks = readCsv(tasksPath.string());
   requireKnownColumns(tasks, {"id", "release", "deadline", "x", "y", "location", "duration"},
                       "duration:");
   requireColumn(tasks, "id");
   requireColumn(tasks, "deadline");
+  for (const auto& h : tasks.header)
+    if (h.rfind("duration:", 0) == 0 &&
+        std::find(types.begin(), types.end(), h.substr(9)) == types.end())
+      throw InputError(fmt::format("{}:1: column \"{}\": no agent in {} has type \"{}\"{}",
+                                   tasks.file, h, agents.file, h.substr(9),
+                                   suggestion(h.substr(9), types)));
+  TimeCells time = timeCells(tasks, options);
   json taskList = json::array();
   for (std::size_t r = 0; r < tasks.rows.size(); ++r) {
     json t;
     putString(t, "id", tasks, r, tasks.column("id"));
     if (!t.contains("id")) cellFail(tasks, r, tasks.column("id"), "empty");
-    putNumber(t, "release", tasks, r, tasks.column("release"));
-    putNumber(t, "deadline", tasks, r, tasks.column("deadline"));
+    putTime(t, "release", tasks, r, tasks.column("release"), time, true);
+    putTime(t, "deadline", tasks, r, tasks.column("deadline"), time, true);
     putPlace(t, "location", tasks, r, tasks.column("x"), tasks.column("y"),
              tasks.column("location"));
-    putNumber(t, "duration", tasks, r, tasks.column("duration"));
+    putTime(t, "duration", tasks, r, tasks.column("duration"), time, false);
     json byType = json::object();
     for (std::size_t c = 0; c < tasks.header.size(); ++c) {
       const std::string& h = tasks.header[c];
@@ -377,7 +578,7 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir) {
       const std::string& cell = tasks.rows[r][c];
       byType[h.substr(9)] = cell.empty() || cell == "-"
                                 ? json(nullptr)
-                                : json(cellNumber(tasks, r, static_cast<int>(c)));
+                                : json(cellTime(tasks, r, static_cast<int>(c), time, false));
     }
     if (!byType.empty()) t["durations"] = byType;
     taskList.push_back(t);
@@ -390,11 +591,14 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir) {
     requireKnownColumns(oc, {"before", "after", "wait"});
     requireColumn(oc, "before");
     requireColumn(oc, "after");
+    const std::vector<std::string> taskIds = columnValues(tasks, "id");
+    requireKnownIds(oc, "before", taskIds, "a task of " + tasks.file);
+    requireKnownIds(oc, "after", taskIds, "a task of " + tasks.file);
     for (std::size_t r = 0; r < oc.rows.size(); ++r) {
       json o;
       putString(o, "before", oc, r, oc.column("before"));
       putString(o, "after", oc, r, oc.column("after"));
-      putNumber(o, "wait", oc, r, oc.column("wait"));
+      putTime(o, "wait", oc, r, oc.column("wait"), time, false);
       order.push_back(o);
     }
   }
@@ -406,17 +610,39 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir) {
   std::vector<std::string> locations;
   json byType = json::object();
   json single;
+  std::string matrixFile;
+  std::vector<std::string> unread;
   for (const auto& e : fs::directory_iterator(root)) {
     const std::string name = e.path().filename().string();
     if (name == "travel.csv") {
-      single = travelMatrix(readCsv(e.path().string()), locations);
+      single = travelMatrix(readCsv(e.path().string()), locations, time);
+      matrixFile = e.path().string();
     } else if (name.rfind("travel.", 0) == 0 && e.path().extension() == ".csv") {
       const std::string type = name.substr(7, name.size() - 7 - 4);
-      byType[type] = travelMatrix(readCsv(e.path().string()), locations);
+      byType[type] = travelMatrix(readCsv(e.path().string()), locations, time);
+      matrixFile = e.path().string();
+    } else if (e.path().extension() == ".csv" && name != "agents.csv" && name != "tasks.csv" &&
+               name != "order.csv") {
+      unread.push_back(name);
     }
   }
-  if (!single.is_null() && !byType.empty())
-    throw InputError(dir + ": travel.csv and travel.TYPE.csv files: give one or the other");
+  std::sort(unread.begin(), unread.end());
+  const bool idsUsed = (tasks.column("location") >= 0 || agents.column("start") >= 0);
+  if (matrixFile.empty() && idsUsed && !unread.empty())
+    throw InputError(fmt::format(
+        "{}: not read: import reads agents.csv, tasks.csv, order.csv and a travel-time matrix "
+        "named travel.csv (or travel.TYPE.csv, one per agent type); locations are given by id, "
+        "so a matrix is needed: rename it travel.csv",
+        (root / unread.front()).string()));
+  if (!matrixFile.empty()) {
+    // Every location id the tables name is one of the matrix's, at its file and line.
+    const std::string what = "a location of " + matrixFile;
+    requireKnownIds(agents, "start", locations, what);
+    requireKnownIds(tasks, "location", locations, what);
+    if (tasks.column("location") < 0) requireKnownIds(tasks, "id", locations, what);
+  }
+  if (time.clock || options.timeUnit != TimeUnit::Seconds)
+    doc["time"] = {{"unit", time.unitName}, {"origin", clockText(time.origin)}};
   if (!single.is_null()) doc["travel"] = {{"locations", locations}, {"seconds", single}};
   if (!byType.empty()) doc["travel"] = {{"locations", locations}, {"seconds_by_type", byType}};
   return doc;
@@ -704,6 +930,13 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
     readImportOrder(root, p);
     p.d.provenance.importedFrom = fs::path(source).filename().string();
     p.d.provenance.travel = p.matrix ? "given matrix (seconds)" : "planned";
+    if (auto time = root.find("time")) {
+      // How a CSV folder's times were read: the unit of plain numbers, the clock time that is
+      // second 0.
+      time->requireObject();
+      p.d.provenance.other["time_unit"] = time->at("unit").string();
+      p.d.provenance.other["time_origin"] = time->at("origin").string();
+    }
     return p.matrix ? matrixImport(root, *travelNode, p) : plannedImport(root, p, source, options);
   } catch (const InputError& e) {
     const std::string what = e.what();
@@ -721,7 +954,7 @@ Instance importInstance(const std::string& path, const ImportOptions& options) {
     if (!dir.has_filename()) dir = dir.parent_path();
     o.name = dir.filename().string();
   }
-  return importDocument(csvFolderToImportDocument(path), path, o);
+  return importDocument(csvFolderToImportDocument(path, o), path, o);
 }
 
 }  // namespace headstart

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <filesystem>
 
+#include "headstart/core/bytes.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/workers.hpp"
 #include "headstart/heuristics/policy.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
@@ -87,8 +89,24 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
     const ConstraintAwareEdfPolicy cedf;
     temperature = ctx.rollouts.heuristicTemperature;
     std::vector<Schedule> all = {cedf.schedule(instance)};
-    for (int s = 0; s + 1 < ctx.rollouts.count; ++s)
-      all.push_back(cedf.sample(instance, ctx.seed + static_cast<std::uint64_t>(s), temperature));
+    const auto sample = [&](int s) {
+      return cedf.sample(instance, ctx.seed + static_cast<std::uint64_t>(s), temperature);
+    };
+    const int samples = ctx.rollouts.count - 1, jobs = ctx.milp.solverOptions.threads;
+    if (jobs > 1) {
+      // --threads: the samples shared out over worker processes, the same ones in order.
+      for (const std::string& bytes : mapInWorkerProcesses(samples, jobs, [&](int s) {
+             ByteWriter w;
+             w.put(sample(s).tasks);
+             return w.bytes;
+           })) {
+        ByteReader r(bytes);
+        all.emplace_back();
+        r.get(all.back().tasks);
+      }
+    } else {
+      for (int s = 0; s < samples; ++s) all.push_back(sample(s));
+    }
     best = bestOf(instance, std::move(all));
   } else {
     model = ctx.model.empty() ? findShippedModel(name) : ctx.model;

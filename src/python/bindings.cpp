@@ -738,9 +738,16 @@ void bindMethods(py::module_& m) {
 
   m.def(
       "import_instance",
-      [](const py::object& source, const std::string& name) {
+      [](const py::object& source, const std::string& name, const std::string& timeUnit,
+         const std::string& timeOrigin) {
         ImportOptions o;
         o.name = name;
+        const auto unit = enumFromName<TimeUnit>(timeUnit);
+        if (!unit)
+          throw InputError("time_unit: \"" + timeUnit + "\" is not one of s, min, h" +
+                           didYouMean(timeUnit, enumChoices<TimeUnit>()));
+        o.timeUnit = *unit;
+        o.timeOrigin = timeOrigin;
         if (py::isinstance<py::str>(source)) {
           const std::string path = source.cast<std::string>();
           py::gil_scoped_release release;
@@ -749,11 +756,13 @@ void bindMethods(py::module_& m) {
         return std::make_shared<Instance>(
             importDocument(fromPython(source, "import document"), "<dict>", o));
       },
-      py::arg("source"), py::arg("name") = "",
+      py::arg("source"), py::arg("name") = "", py::arg("time_unit") = "s",
+      py::arg("time_origin") = "",
       "An instance from your own data, as `headstart import`: a folder of CSV files "
       "(agents.csv, tasks.csv, order.csv, site.json, travel.csv), an import .json file, or the "
       "import document as a dict (docs/formats.md, \"Import\"). A travel-time matrix is used "
-      "as given; without one the site is planned.");
+      "as given; without one the site is planned. CSV folders: time_unit (s, min, h) for plain "
+      "numbers in time cells, time_origin (HH:MM[:SS]) for clock times.");
 
   m.def(
       "methods",

@@ -240,7 +240,7 @@ double nextDifficulty(double difficulty, bool solved) {
 LnsStepOutcome lnsStep(const LnsSettings& c, std::vector<LnsHood>& hoods, int hood,
                        const Schedule& incumbent, Rng& rng,
                        const std::function<double()>& secondsLeft, const LnsOffer& offer,
-                       long long iteration) {
+                       long long iteration, const std::function<void()>& between) {
   const Instance& inst = c.instance;
   const int T = inst.numTasks();
   LnsHood& h = hoods[hood];
@@ -276,6 +276,7 @@ LnsStepOutcome lnsStep(const LnsSettings& c, std::vector<LnsHood>& hoods, int ho
   // Cheap steps between two sub-MILPs: the same neighbourhoods, re-inserted by insertion.
   for (int n = 0; n < c.insertions && !out.stop; ++n) {
     if (interruptRequested() || secondsLeft() <= 0) break;
+    if (between) between();
     const int gi = static_cast<int>(rng.below(hoods.size()));
     const LnsHood& g = hoods[gi];
     std::vector<int> freedNow = g.choose(inst, incumbent, c.sizeOf(g), rng);

@@ -62,11 +62,12 @@ using LnsOffer = std::function<bool(const Schedule& candidate, int hood)>;
 /// `hood`'s sub-MILP, then the insertion steps, drawing from `rng`; `secondsLeft` is the
 /// search's time left. Updates `hoods[hood]`'s difficulty and solved count after the sub-MILP
 /// (before the insertion steps, which draw their sizes from it); its improvements and tries
-/// are the caller's to count.
+/// are the caller's to count. `between` (if set) runs after the sub-MILP and before each
+/// insertion step: where a parallel worker takes a newer incumbent.
 LnsStepOutcome lnsStep(const LnsSettings& settings, std::vector<LnsHood>& hoods, int hood,
                        const Schedule& incumbent, Rng& rng,
                        const std::function<double()>& secondsLeft, const LnsOffer& offer,
-                       long long iteration);
+                       long long iteration, const std::function<void()>& between = {});
 
 /// Why the search stops before its next sub-MILP (the target reached, a stall, a signal, the
 /// iteration cap), or None; the time limit is the caller's.

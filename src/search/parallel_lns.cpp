@@ -5,6 +5,8 @@
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
+#include <linux/sockios.h>
+#include <sys/ioctl.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -41,9 +43,14 @@ struct Job {
   int hood = 0;
   std::uint64_t seed = 0;
   double secondsLeft = 0.0;
+  bool stream = false;  // send improvements as they come, take newer incumbents mid-job
   std::vector<double> difficulty;
   std::vector<ScheduledTask> base;
 };
+
+// Message kinds: to a worker a job ('J') or a newer incumbent ('U'); from a worker, after
+// its job's session, an improvement found mid-job ('I') or its answer ('A').
+constexpr char kJobMessage = 'J', kUpdateMessage = 'U', kImprovement = 'I', kFinalAnswer = 'A';
 
 // A worker's answer: whether the sub-MILP was solved to optimality, its insertion steps, and
 // its best schedule when that differs from the base (with the neighbourhood that last
@@ -60,11 +67,13 @@ struct Answer {
 
 std::string encode(const Job& j) {
   ByteWriter w;
+  w.put(kJobMessage);
   w.put(j.session);
   w.put(j.iteration);
   w.put(j.hood);
   w.put(j.seed);
   w.put(j.secondsLeft);
+  w.put(j.stream);
   w.put(j.difficulty);
   w.put(j.base);
   return w.bytes;
@@ -73,11 +82,15 @@ std::string encode(const Job& j) {
 Job decodeJob(const std::string& bytes) {
   ByteReader r(bytes);
   Job j;
+  char kind = 0;
+  r.get(kind);
+  if (kind != kJobMessage) throw std::runtime_error("not an LNS job");
   r.get(j.session);
   r.get(j.iteration);
   r.get(j.hood);
   r.get(j.seed);
   r.get(j.secondsLeft);
+  r.get(j.stream);
   r.get(j.difficulty);
   r.get(j.base);
   return j;
@@ -86,6 +99,7 @@ Job decodeJob(const std::string& bytes) {
 std::string encode(const Answer& a) {
   ByteWriter w;
   w.put(a.session);
+  w.put(kFinalAnswer);
   w.put(a.hood);
   w.put(a.solved);
   w.put(a.insertionSteps);
@@ -98,7 +112,10 @@ std::string encode(const Answer& a) {
 Answer decodeAnswer(const std::string& bytes) {
   ByteReader r(bytes);
   Answer a;
+  char kind = 0;
   r.get(a.session);
+  r.get(kind);
+  if (kind != kFinalAnswer) throw std::runtime_error("not an LNS answer");
   r.get(a.hood);
   r.get(a.solved);
   r.get(a.insertionSteps);
@@ -106,6 +123,29 @@ Answer decodeAnswer(const std::string& bytes) {
   r.get(a.changed);
   r.get(a.schedule);
   return a;
+}
+
+// An improvement a worker found mid-job: its session, the neighbourhood, the schedule.
+std::string encodeImprovement(long long session, int hood, const Schedule& s) {
+  ByteWriter w;
+  w.put(session);
+  w.put(kImprovement);
+  w.put(hood);
+  w.put(s.tasks);
+  return w.bytes;
+}
+
+// The incumbent, for a worker still at work on an older one.
+std::string encodeUpdate(const Schedule& s) {
+  ByteWriter w;
+  w.put(kUpdateMessage);
+  w.put(s.tasks);
+  return w.bytes;
+}
+
+// The kind of a message from a worker (after its session), or 0.
+char answerKind(const std::string& bytes) {
+  return bytes.size() > sizeof(long long) ? bytes[sizeof(long long)] : '\0';
 }
 
 // Messages between rank 0 and the other ranks (MPI tags).
@@ -151,8 +191,11 @@ void decodeSession(const std::string& bytes, RankSession& s) {
   for (auto& name : s.options.neighbourhoods) r.get(name);
 }
 
-// One job, as a worker does it: lnsStep on its own copy of the incumbent.
-Answer answer(const LnsSettings& settings, std::vector<LnsHood>& hoods, const Job& job) {
+// One job, as a worker does it: lnsStep on its own copy of the incumbent. With job.stream
+// (and `fd`), each better schedule goes to the incumbent's keeper at once, and a newer
+// incumbent from it replaces the copy between steps when it is better.
+Answer answer(const LnsSettings& settings, std::vector<LnsHood>& hoods, const Job& job,
+              int fd = -1) {
   const Instance& inst = settings.instance;
   if (job.hood < 0 || job.hood >= static_cast<int>(hoods.size()) ||
       job.difficulty.size() != hoods.size() ||
@@ -166,15 +209,37 @@ Answer answer(const LnsSettings& settings, std::vector<LnsHood>& hoods, const Jo
   Answer a;
   a.session = job.session;
   a.hood = job.hood;
+  const bool stream = job.stream && fd >= 0;
   const LnsOffer offer = [&](const Schedule& candidate, int hood) {
-    if (local.offer(inst, candidate) == LnsIncumbent::Verdict::Better) a.credit = hood;
+    if (local.offer(inst, candidate) != LnsIncumbent::Verdict::Better) return false;
+    a.credit = hood;
+    if (stream) (void)sendMessage(fd, encodeImprovement(job.session, hood, local.schedule));
     return false;
   };
   const std::function<double()> secondsLeft = [&] {
     return job.secondsLeft - secondsSince(t0);
   };
-  const LnsStepOutcome step =
-      lnsStep(settings, hoods, job.hood, local.schedule, rng, secondsLeft, offer, job.iteration);
+  std::function<void()> between;
+  if (stream)
+    between = [&] {
+      pollfd p{fd, POLLIN, 0};
+      std::string message;
+      while (::poll(&p, 1, 0) > 0 && (p.revents & POLLIN) && receiveMessage(fd, message)) {
+        ByteReader r(message);
+        char kind = 0;
+        r.get(kind);
+        if (kind != kUpdateMessage) continue;
+        Schedule newer;
+        r.get(newer.tasks);
+        if (static_cast<int>(newer.tasks.size()) != inst.numTasks()) continue;
+        const LnsIncumbent n(newer);  // validated by the keeper
+        if (n.makespan < local.makespan - 1e-9 ||
+            (n.makespan <= local.makespan + 1e-9 && n.total < local.total - 1e-9))
+          local = n;
+      }
+    };
+  const LnsStepOutcome step = lnsStep(settings, hoods, job.hood, local.schedule, rng, secondsLeft,
+                                      offer, job.iteration, between);
   a.solved = step.solved;
   a.insertionSteps = step.insertionSteps;
   a.changed = !(local.schedule == base);
@@ -182,13 +247,16 @@ Answer answer(const LnsSettings& settings, std::vector<LnsHood>& hoods, const Jo
   return a;
 }
 
-// A worker process's life: answers the jobs that arrive on `fd` until the stream ends.
+// A worker process's life: answers the jobs that arrive on `fd` until the stream ends (an
+// incumbent that arrives between jobs is dropped: the next job carries the newest).
 [[noreturn]] void serve(int fd, const LnsSettings& settings, std::vector<LnsHood> hoods) {
   std::string message;
   int rc = 0;
   try {
-    while (receiveMessage(fd, message))
-      if (!sendMessage(fd, encode(answer(settings, hoods, decodeJob(message))))) break;
+    while (receiveMessage(fd, message)) {
+      if (message.empty() || message[0] != kJobMessage) continue;
+      if (!sendMessage(fd, encode(answer(settings, hoods, decodeJob(message), fd)))) break;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "headstart: LNS worker: %s\n", e.what());
     rc = 2;
@@ -370,6 +438,8 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     ++hoods[job.hood].stats.tries;
     job.seed = rng.next();
     job.secondsLeft = options.timeLimitSeconds - elapsed();
+    // Asynchronous workers on this machine share the incumbent as it improves.
+    job.stream = !options.deterministic && w.rank == 0;
     for (const auto& h : hoods) job.difficulty.push_back(h.stats.difficulty);
     job.base = best.schedule.tasks;
     w.busy = true;
@@ -379,6 +449,35 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     const bool sent = w.rank > 0 ? parallelSend(w.rank, kJob, encode(job))
                                  : sendMessage(w.fd, encode(job));
     if (!sent) lose(i);
+  };
+  // A new incumbent goes to the local workers still at work on an older one (not to one whose
+  // stream is backed up: it gets the incumbent with its next job).
+  const auto share = [&](const Worker* from) {
+    if (options.deterministic) return;
+    std::string update;
+    for (Worker& w : workers) {
+      if (&w == from || !w.busy || w.rank > 0 || w.fd < 0) continue;
+      if (update.empty()) update = encodeUpdate(best.schedule);
+      int queued = 0;
+      if (::ioctl(w.fd, SIOCOUTQ, &queued) == 0 &&
+          queued + static_cast<int>(update.size()) > (64 << 10))
+        continue;
+      (void)sendMessage(w.fd, update);
+    }
+  };
+  // The trajectory and the callback for a better incumbent; true when the search must stop.
+  const auto improved = [&](Worker& w, int hood) {
+    stall = 0;
+    ++result.improvements;
+    ++w.stats.improvements;
+    ++hoods[hood].stats.improvements;
+    result.trajectory.push_back({elapsed(), best.makespan, -kInf});
+    share(&w);
+    if (options.onIncumbent && !options.onIncumbent(elapsed(), best.makespan)) {
+      result.stopReason = StopReason::Callback;
+      return true;
+    }
+    return false;
   };
   // Merges one answer into the incumbent; true when the search must stop (the callback).
   const auto merge = [&](Worker& w, const Answer& a) {
@@ -391,17 +490,36 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     const auto verdict = best.offer(inst, Schedule{a.schedule});
     if (verdict == LnsIncumbent::Verdict::Rejected) return false;
     ++version;
-    if (verdict != LnsIncumbent::Verdict::Better) return false;
-    stall = 0;
-    ++result.improvements;
-    ++w.stats.improvements;
-    ++hoods[a.credit >= 0 ? a.credit : a.hood].stats.improvements;
-    result.trajectory.push_back({elapsed(), best.makespan, -kInf});
-    if (options.onIncumbent && !options.onIncumbent(elapsed(), best.makespan)) {
-      result.stopReason = StopReason::Callback;
-      return true;
+    if (verdict != LnsIncumbent::Verdict::Better) {
+      share(&w);
+      return false;
     }
-    return false;
+    return improved(w, a.credit >= 0 ? a.credit : a.hood);
+  };
+  // An improvement a worker sent mid-job: offered at once; the worker stays at work.
+  const auto midJob = [&](Worker& w, const std::string& message) {
+    ByteReader r(message);
+    long long of = 0;
+    char kind = 0;
+    int hood = 0;
+    Schedule s;
+    try {
+      r.get(of);
+      r.get(kind);
+      r.get(hood);
+      r.get(s.tasks);
+    } catch (const std::exception&) {
+      return false;
+    }
+    if (of != session || hood < 0 || hood >= static_cast<int>(hoods.size()) ||
+        static_cast<int>(s.tasks.size()) != inst.numTasks())
+      return false;
+    const auto verdict = best.offer(inst, s);
+    if (verdict == LnsIncumbent::Verdict::Rejected) return false;
+    ++version;
+    w.version = version;  // the worker is at work on this incumbent now
+    if (verdict != LnsIncumbent::Verdict::Better) return false;
+    return improved(w, hood);
   };
   // Worker i's answer as bytes (none: the worker is gone); in asynchronous mode merged at once.
   const auto accept = [&](int i, const std::string* message) {
@@ -432,7 +550,9 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
   };
   const auto receiveLocal = [&](int i) {
     std::string message;
-    return accept(i, receiveMessage(workers[i].fd, message) ? &message : nullptr);
+    const bool got = receiveMessage(workers[i].fd, message);
+    if (got && answerKind(message) == kImprovement) return midJob(workers[i], message);
+    return accept(i, got ? &message : nullptr);
   };
   // The answers other ranks have sent (of this search; an older one's are dropped).
   const auto receiveRanks = [&] {

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace headstart {
 
@@ -12,5 +14,12 @@ namespace headstart {
 /// failed.
 void runWorkerProcesses(int jobs, const std::function<void(int)>& work,
                         const std::function<void()>& poll, const char* what);
+
+/// work(0) .. work(count - 1), each a value as bytes, shared out in contiguous blocks over
+/// `jobs` forked processes (inline when jobs is 1 or count is small); the results in index
+/// order. A block whose process dies or fails is done here instead, so the results are
+/// always those of the sequential loop.
+std::vector<std::string> mapInWorkerProcesses(int count, int jobs,
+                                              const std::function<std::string(int)>& work);
 
 }  // namespace headstart

@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "headstart/core/names.hpp"
 #include "headstart/motion/planner.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -16,16 +17,33 @@ namespace headstart {
 inline constexpr const char* kImportFormat = "headstart-import";
 inline constexpr int kImportFormatVersion = 1;
 
+/// The unit of a CSV folder's plain time numbers (releases, deadlines, durations, waits,
+/// travel times).
+enum class TimeUnit { Seconds, Minutes, Hours };
+template <>
+struct EnumNames<TimeUnit> {
+  static constexpr std::array table = {std::pair{TimeUnit::Seconds, "s"},
+                                       std::pair{TimeUnit::Minutes, "min"},
+                                       std::pair{TimeUnit::Hours, "h"}};
+};
+
 struct ImportOptions {
   std::string name;        ///< the instance's name (default: the folder's or file's stem)
   PlannerOptions planner;  ///< for geometry (no travel matrix given)
+  /// CSV folders: plain numbers in time cells are in this unit; a clock time (HH:MM or
+  /// HH:MM:SS) is a moment in a release or deadline cell and a length elsewhere.
+  TimeUnit timeUnit = TimeUnit::Seconds;
+  /// CSV folders: the clock time that is second 0 (HH:MM[:SS]); empty: the earliest clock
+  /// time among the tasks' releases and deadlines (00:00 when none is a clock time).
+  std::string timeOrigin;
 };
 
 /// The import document (one JSON, kImportFormat) that the CSV files of a folder say:
 /// agents.csv, tasks.csv, order.csv (optional), site.json (optional), travel.csv or
 /// travel.TYPE.csv (optional: a matrix makes it a matrix import). Errors name the file, the
 /// line and the column.
-nlohmann::json csvFolderToImportDocument(const std::string& dir);
+nlohmann::json csvFolderToImportDocument(const std::string& dir,
+                                         const ImportOptions& options = {});
 
 /// The instance an import document describes, validated, with travel: planned around the
 /// site's obstacles, or the user's matrix in seconds. Errors name `source`, the field and
