@@ -232,6 +232,20 @@ StopReason lnsShouldStop(const LnsOptions& options, double makespan, long long s
   return StopReason::None;
 }
 
+LnsSearch::LnsSearch(const Instance& instance, const Schedule& start, const LnsOptions& options)
+    : hoods(lnsHoods(options)), settings(instance, options), best(start), rng(options.seed) {
+  result.startMakespan = best.makespan;
+  result.stopReason = StopReason::TimeLimit;
+}
+
+LnsResult LnsSearch::finish(double seconds) {
+  for (const auto& h : hoods) result.neighbourhoods.push_back(h.stats);
+  result.schedule = best.schedule;
+  result.makespan = best.makespan;
+  result.seconds = seconds;
+  return std::move(result);
+}
+
 double nextDifficulty(double difficulty, bool solved) {
   return solved ? std::min(1.0, difficulty + 0.1 * (1.0 - difficulty) + 0.01)
                 : std::max(0.0, 0.8 * difficulty);
@@ -317,13 +331,13 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
   if (options.workers > 1 || options.deterministic ||
       (options.acrossRanks && parallelSize() > 1 && parallelRank() == 0))
     return improveByParallelLns(inst, start, options);
-  std::vector<LnsHood> hoods = lnsHoods(options);
-  const LnsSettings settings(inst, options);
-  LnsResult result;
-  LnsIncumbent best(start);
-  result.startMakespan = best.makespan;
-  Rng rng(options.seed);
-  result.stopReason = StopReason::TimeLimit;
+  LnsSearch search(inst, start, options);
+  // (References, not a structured binding: clang 14 cannot capture those in lambdas.)
+  std::vector<LnsHood>& hoods = search.hoods;
+  const LnsSettings& settings = search.settings;
+  LnsIncumbent& best = search.best;
+  Rng& rng = search.rng;
+  LnsResult& result = search.result;
   long long stall = 0;
   // Takes a candidate; true when the search must stop (the callback).
   const LnsOffer offer = [&](const Schedule& candidate, int hood) {
@@ -362,11 +376,7 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     result.insertionSteps += step.insertionSteps;
     if (step.stop) break;
   }
-  for (const auto& h : hoods) result.neighbourhoods.push_back(h.stats);
-  result.schedule = best.schedule;
-  result.makespan = best.makespan;
-  result.seconds = secondsSince(t0);
-  return result;
+  return search.finish(secondsSince(t0));
 }
 
 }  // namespace headstart

@@ -49,6 +49,18 @@ struct LnsSettings {
   int minFreed = 1, maxFreed = 1, insertions = 0;
 };
 
+/// What both searches begin with (the neighbourhoods, the settings, the incumbent, the
+/// generator, the result so far) and how they end (the result filled in).
+struct LnsSearch {
+  LnsSearch(const Instance& instance, const Schedule& start, const LnsOptions& options);
+  LnsResult finish(double seconds);
+  std::vector<LnsHood> hoods;
+  LnsSettings settings;
+  LnsIncumbent best;
+  Rng rng;
+  LnsResult result;
+};
+
 struct LnsStepOutcome {
   bool solved = false;  ///< the sub-MILP was solved to optimality within its caps
   bool stop = false;    ///< an offer asked the search to stop

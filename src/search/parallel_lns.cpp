@@ -386,13 +386,13 @@ void warnIfBound(int workers) {
 LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
                                const LnsOptions& options) {
   const auto t0 = LnsClock::now();
-  std::vector<LnsHood> hoods = lnsHoods(options);
-  const LnsSettings settings(inst, options);
-  LnsResult result;
-  LnsIncumbent best(start);
-  result.startMakespan = best.makespan;
-  Rng rng(options.seed);
-  result.stopReason = StopReason::TimeLimit;
+  LnsSearch search(inst, start, options);
+  // (References, not a structured binding: clang 14 cannot capture those in lambdas.)
+  std::vector<LnsHood>& hoods = search.hoods;
+  const LnsSettings& settings = search.settings;
+  LnsIncumbent& best = search.best;
+  Rng& rng = search.rng;
+  LnsResult& result = search.result;
   long long stall = 0, version = 0;
   // Answers still running at the time limit get this long before they are cut off.
   const double grace = std::clamp(0.02 * options.timeLimitSeconds, 0.05, 0.5);
@@ -672,11 +672,7 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     w.stats.idleSeconds = std::max(0.0, seconds - w.stats.busySeconds);
     result.workerStats.push_back(w.stats);
   }
-  for (const auto& h : hoods) result.neighbourhoods.push_back(h.stats);
-  result.schedule = best.schedule;
-  result.makespan = best.makespan;
-  result.seconds = seconds;
-  return result;
+  return search.finish(seconds);
 }
 
 }  // namespace detail
