@@ -61,13 +61,14 @@ bool parallelAvailable() {
 #endif
 }
 
-bool parallelSend(int rank, int tag, const std::string& bytes) {
+bool parallelSend(int to, int tag, const std::string& bytes) {
 #ifdef HEADSTART_WITH_MPI
-  if (!started || bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) return false;
-  return MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, rank, tag,
+  if (!started || bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    return false;
+  return MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, to, tag,
                   MPI_COMM_WORLD) == MPI_SUCCESS;
 #else
-  (void)rank;
+  (void)to;
   (void)tag;
   (void)bytes;
   return false;
@@ -91,11 +92,11 @@ bool parallelProbe(int* source, int* tag) {
 #endif
 }
 
-std::string parallelReceive(int rank, int* source, int* tag) {
+std::string parallelReceive(int of, int* source, int* tag) {
 #ifdef HEADSTART_WITH_MPI
   if (!started) throw std::runtime_error("parallelReceive: MPI is not running");
   MPI_Status st;
-  const int from = rank < 0 ? MPI_ANY_SOURCE : rank;
+  const int from = of < 0 ? MPI_ANY_SOURCE : of;
   if (MPI_Probe(from, MPI_ANY_TAG, MPI_COMM_WORLD, &st) != MPI_SUCCESS)
     throw std::runtime_error("parallelReceive: MPI_Probe failed");
   int count = 0;
@@ -108,7 +109,7 @@ std::string parallelReceive(int rank, int* source, int* tag) {
   *tag = st.MPI_TAG;
   return bytes;
 #else
-  (void)rank;
+  (void)of;
   (void)source;
   (void)tag;
   throw std::runtime_error("parallelReceive: built without MPI");

@@ -21,11 +21,11 @@ bool parallelAvailable();
 
 /// Sends bytes to a rank under a tag of the caller's (blocking until the buffer may be reused);
 /// false without MPI or on an MPI error.
-bool parallelSend(int rank, int tag, const std::string& bytes);
+bool parallelSend(int to, int tag, const std::string& bytes);
 /// Whether a message from any rank waits to be received (does not block): its source and tag.
 bool parallelProbe(int* source, int* tag);
-/// Receives the next message from `rank` (-1: any), whatever its tag, blocking until it comes;
-/// says its source and tag. Throws std::runtime_error without MPI.
-std::string parallelReceive(int rank, int* source, int* tag);
+/// Receives the next message from rank `of` (-1: any), whatever its tag, blocking until it
+/// comes; says its source and tag. Throws std::runtime_error without MPI.
+std::string parallelReceive(int of, int* source, int* tag);
 
 }  // namespace headstart
