@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <regex>
 #include <sstream>
 #include <fstream>
 #include <functional>
@@ -410,7 +409,9 @@ TEST(Import, MisspeltIdsAndFilesGetSuggestions) {
                                    HasSubstr("did you mean t1? ids are case-sensitive"))));
   write(d / "order.csv", "before,after\nt1,t4\n");
   const std::string tasks = headstart::readFile((d / "tasks.csv").string());
-  write(d / "tasks.csv", std::regex_replace(tasks, std::regex("t2,p2,"), "t2,p22,"));
+  std::string misspelt = tasks;
+  misspelt.replace(misspelt.find("t2,p2,"), 6, "t2,p22,");
+  write(d / "tasks.csv", misspelt);
   EXPECT_THAT([&] { importInstance(d.string()); },
               ::testing::ThrowsMessage<InputError>(::testing::AllOf(
                   HasSubstr("tasks.csv:3: column \"location\": \"p22\" is not a location of"),
