@@ -6,10 +6,10 @@
 // ratios, with the commit, the CPU and the seeds). Not a Google Benchmark: its unit is a
 // whole search of a fixed wall-clock budget, not a repeated call.
 //   headstart_bench_lns_threads --agents 20 --tasks 100 --instances 10 --seconds 60
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <iostream>
@@ -46,7 +46,9 @@ Run search(const Instance& inst, const Schedule& start, int workers, double seco
 }
 
 json quartiles(const std::vector<double>& v) {
-  return {{"median", median(v)}, {"q1", quantile(v, 0.25)}, {"q3", quantile(v, 0.75)},
+  return {{"median", median(v)},
+          {"q1", quantile(v, 0.25)},
+          {"q3", quantile(v, 0.75)},
           {"min", v.empty() ? 0.0 : *std::min_element(v.begin(), v.end())},
           {"max", v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())}};
 }
@@ -65,8 +67,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed)->capture_default_str();
   app.add_option("--seconds", seconds, "each search's budget")->capture_default_str();
   app.add_option("--threads", threads, "workers of the parallel run")->capture_default_str();
-  app.add_option("--repeats", repeats, "LNS seeds per instance (1, 2, ...)")
-      ->capture_default_str();
+  app.add_option("--repeats", repeats, "LNS seeds per instance (1, 2, ...)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
   std::vector<double> throughput, integral, finalRatio;
@@ -99,15 +100,17 @@ int main(int argc, char** argv) {
       std::cout << json{{"instance_seed", seed + i},
                         {"lns_seed", r},
                         {"start_makespan", one.lns.startMakespan},
-                        {"one", {{"makespan", one.lns.makespan},
-                                 {"sub_milps", one.lns.iterations},
-                                 {"seconds", one.lns.seconds},
-                                 {"primal_integral", pi1}}},
-                        {"threads", {{"workers", threads},
-                                     {"makespan", many.lns.makespan},
-                                     {"sub_milps", many.lns.iterations},
-                                     {"seconds", many.lns.seconds},
-                                     {"primal_integral", piN}}}}
+                        {"one",
+                         {{"makespan", one.lns.makespan},
+                          {"sub_milps", one.lns.iterations},
+                          {"seconds", one.lns.seconds},
+                          {"primal_integral", pi1}}},
+                        {"threads",
+                         {{"workers", threads},
+                          {"makespan", many.lns.makespan},
+                          {"sub_milps", many.lns.iterations},
+                          {"seconds", many.lns.seconds},
+                          {"primal_integral", piN}}}}
                        .dump()
                 << std::endl;
     }

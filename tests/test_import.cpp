@@ -8,10 +8,10 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <sstream>
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -312,39 +312,39 @@ TEST(Import, SpreadsheetDialectsGiveTheSameInstance) {
   // Rewrites every table of a fresh folder: each field separated by `sep`, lines ended by
   // `eol`, a byte-order mark first when `bom`, a separator after the last field when
   // `trailing`; `cell` may rewrite a field (the file, the line, the column).
-  const auto dialect = [](const std::string& sep, const std::string& eol, bool bom, bool trailing,
-                          const std::function<std::string(const std::string&, int, int,
-                                                          const std::string&)>& cell) {
-    const fs::path d = matrixFolder();
-    for (const char* f : {"agents.csv", "tasks.csv", "order.csv", "travel.csv"}) {
-      std::istringstream in(headstart::readFile((d / f).string()));
-      std::string line, out = bom ? "\xEF\xBB\xBF" : "";
-      for (int row = 0; std::getline(in, line); ++row) {
-        std::vector<std::string> fields;
-        for (std::size_t from = 0, comma = 0; comma != std::string::npos; from = comma + 1) {
-          comma = line.find(',', from);
-          fields.push_back(line.substr(from, comma == std::string::npos ? comma : comma - from));
+  const auto dialect =
+      [](const std::string& sep, const std::string& eol, bool bom, bool trailing,
+         const std::function<std::string(const std::string&, int, int, const std::string&)>& cell) {
+        const fs::path d = matrixFolder();
+        for (const char* f : {"agents.csv", "tasks.csv", "order.csv", "travel.csv"}) {
+          std::istringstream in(headstart::readFile((d / f).string()));
+          std::string line, out = bom ? "\xEF\xBB\xBF" : "";
+          for (int row = 0; std::getline(in, line); ++row) {
+            std::vector<std::string> fields;
+            for (std::size_t from = 0, comma = 0; comma != std::string::npos; from = comma + 1) {
+              comma = line.find(',', from);
+              fields.push_back(
+                  line.substr(from, comma == std::string::npos ? comma : comma - from));
+            }
+            for (std::size_t k = 0; k < fields.size(); ++k)
+              out += (k ? sep : "") +
+                     (cell ? cell(f, row, static_cast<int>(k), fields[k]) : fields[k]);
+            out += (trailing ? sep : "") + eol;
+          }
+          write(d / f, out);
         }
-        for (std::size_t k = 0; k < fields.size(); ++k)
-          out += (k ? sep : "") + (cell ? cell(f, row, static_cast<int>(k), fields[k]) : fields[k]);
-        out += (trailing ? sep : "") + eol;
-      }
-      write(d / f, out);
-    }
-    return d;
-  };
+        return d;
+      };
   const auto same = [&](const fs::path& d, const ImportOptions& o = named("matrix")) {
     const Instance i = importInstance(d.string(), o);
     EXPECT_EQ(i.fingerprint(), plain.fingerprint()) << d;
     return i;
   };
   // LibreOffice in a German locale: semicolons, decimal commas ("10,0"), LF.
-  same(dialect(";", "\n", false, false,
-               [](const std::string& f, int row, int col, const std::string& v) {
-                 return std::string(f) == "tasks.csv" && row > 0 && col == 4 && !v.empty()
-                            ? v + ",0"
-                            : v;
-               }));
+  same(dialect(
+      ";", "\n", false, false, [](const std::string& f, int row, int col, const std::string& v) {
+        return std::string(f) == "tasks.csv" && row > 0 && col == 4 && !v.empty() ? v + ",0" : v;
+      }));
   // Excel "CSV UTF-8" in a European locale: byte-order mark, semicolons, CRLF, and a
   // separator after the last column on every line.
   same(dialect(";", "\r\n", true, true, nullptr));
@@ -353,14 +353,12 @@ TEST(Import, SpreadsheetDialectsGiveTheSameInstance) {
   // Excel with commas and a trailing comma on every row.
   same(dialect(",", "\r\n", true, true, nullptr));
   // Clock times: releases and deadlines as HH:MM:SS from 08:00, the origin found.
-  const fs::path clock = dialect(",", "\n", false, false,
-                                 [](const std::string& f, int row, int col, const std::string& v) {
-                                   if (std::string(f) != "tasks.csv" || row == 0 ||
-                                       (col != 2 && col != 3))
-                                     return v;
-                                   const int t = std::stoi(v);
-                                   return fmt::format("08:{:02}:{:02}", t / 60, t % 60);
-                                 });
+  const fs::path clock = dialect(
+      ",", "\n", false, false, [](const std::string& f, int row, int col, const std::string& v) {
+        if (std::string(f) != "tasks.csv" || row == 0 || (col != 2 && col != 3)) return v;
+        const int t = std::stoi(v);
+        return fmt::format("08:{:02}:{:02}", t / 60, t % 60);
+      });
   const Instance fromClock = same(clock);
   EXPECT_EQ(fromClock.data().provenance.other.at("time_origin"), "08:00:00");
   // An explicit origin before it shifts every window by the difference.
@@ -373,9 +371,10 @@ TEST(Import, SpreadsheetDialectsGiveTheSameInstance) {
   }
   // An origin after a release is refused at its cell.
   early.timeOrigin = "08:00:01";
-  EXPECT_THAT([&] { importInstance(clock.string(), early); },
-              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
-                  HasSubstr("tasks.csv:2: column \"release\""), HasSubstr("before the time origin"))));
+  EXPECT_THAT(
+      [&] { importInstance(clock.string(), early); },
+      ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+          HasSubstr("tasks.csv:2: column \"release\""), HasSubstr("before the time origin"))));
   early.timeOrigin = "8h";
   EXPECT_THAT([&] { importInstance(clock.string(), early); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("--time-origin: \"8h\"")));

@@ -28,8 +28,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("headstart-plns-" + std::to_string(::getpid()) + "-" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("headstart-plns-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -44,8 +44,8 @@ std::string readText(const fs::path& p) {
 
 // Runs the program with `args` (output to `log`); its exit status.
 int cli(const std::string& prefix, const std::string& args, const fs::path& log) {
-  const int rc = std::system(
-      (prefix + HEADSTART_CLI + " " + args + " > " + log.string() + " 2>&1").c_str());
+  const int rc =
+      std::system((prefix + HEADSTART_CLI + " " + args + " > " + log.string() + " 2>&1").c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 

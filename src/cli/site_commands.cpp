@@ -121,10 +121,8 @@ Command addImport(CLI::App& app) {
   cmd->add_option("--time-unit", o->options.timeUnit,
                   "CSV folders: the unit of plain numbers in time cells (releases, deadlines, "
                   "durations, waits, travel times); a clock time HH:MM[:SS] is read as such")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, TimeUnit>{{"s", TimeUnit::Seconds},
-                                          {"min", TimeUnit::Minutes},
-                                          {"h", TimeUnit::Hours}}))
+      ->transform(CLI::CheckedTransformer(std::map<std::string, TimeUnit>{
+          {"s", TimeUnit::Seconds}, {"min", TimeUnit::Minutes}, {"h", TimeUnit::Hours}}))
       ->default_str("s");
   cmd->add_option("--time-origin", o->options.timeOrigin,
                   "CSV folders: the clock time (HH:MM[:SS]) that is second 0 of the plan "
@@ -137,11 +135,10 @@ Command addImport(CLI::App& app) {
     writeInstance(o->out, inst);
     const TravelData& tr = inst.travel();
     const auto& other = inst.data().provenance.other;
-    const std::string time =
-        other.count("time_origin")
-            ? fmt::format("; times in seconds from {} (numbers read in {})",
-                          other.at("time_origin"), other.at("time_unit"))
-            : "";
+    const std::string time = other.count("time_origin")
+                                 ? fmt::format("; times in seconds from {} (numbers read in {})",
+                                               other.at("time_origin"), other.at("time_unit"))
+                                 : "";
     std::cout << fmt::format(
         "imported {}: {} agents, {} tasks, {} order constraints; travel {}{}\nwrote {}\n",
         inst.name(), inst.numAgents(), inst.numTasks(), inst.order().size(),

@@ -94,8 +94,7 @@ std::vector<std::string> mapInWorkerProcesses(int count, int jobs,
     bool done = false;
   };
   std::vector<Block> blocks;
-  for (int j = 0; j < jobs; ++j)
-    blocks.push_back({count * j / jobs, count * (j + 1) / jobs});
+  for (int j = 0; j < jobs; ++j) blocks.push_back({count * j / jobs, count * (j + 1) / jobs});
   if (jobs > 1) {
     std::fflush(nullptr);
     const pid_t parent = ::getpid();

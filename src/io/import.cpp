@@ -4,8 +4,8 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -260,9 +260,9 @@ double cellTime(const Csv& c, std::size_t row, int col, TimeCells& t, bool momen
     t.clock = true;
     if (!moment) return *clock;
     if (*clock < t.origin)
-      cellFail(c, row, col,
-               fmt::format("{} is before the time origin {} (--time-origin)", s,
-                           clockText(t.origin)));
+      cellFail(
+          c, row, col,
+          fmt::format("{} is before the time origin {} (--time-origin)", s, clockText(t.origin)));
     return *clock - t.origin;
   }
   if (s.find(':') != std::string::npos)
@@ -280,9 +280,8 @@ void putTime(json& obj, const char* key, const Csv& c, std::size_t row, int col,
 std::string suggestion(const std::string& word, const std::vector<std::string>& known,
                        const char* what = "ids") {
   auto lower = [](std::string v) {
-    std::transform(v.begin(), v.end(), v.begin(), [](unsigned char ch) {
-      return static_cast<char>(std::tolower(ch));
-    });
+    std::transform(v.begin(), v.end(), v.begin(),
+                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
     return v;
   };
   for (const auto& k : known)

@@ -281,8 +281,8 @@ LnsStepOutcome lnsStep(const LnsSettings& c, std::vector<LnsHood>& hoods, int ho
   spdlog::debug(
       "lns {} {}: {} freed, {} columns ({} integer), {} after {:.3f} s, {} nodes, "
       "makespan {:.3f}",
-      iteration, h.name, count, r.numColumns, r.numIntegers, toString(r.status), r.seconds,
-      r.nodes, r.schedule ? makespan(*r.schedule) : kInf);
+      iteration, h.name, count, r.numColumns, r.numIntegers, toString(r.status), r.seconds, r.nodes,
+      r.schedule ? makespan(*r.schedule) : kInf);
   if (r.schedule && offer(*r.schedule, hood)) {
     out.stop = true;
     return out;

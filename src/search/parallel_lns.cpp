@@ -2,10 +2,10 @@
 // take a neighbourhood of the one incumbent this process keeps, solve its sub-MILP and
 // insertion steps as the sequential search would (lnsStep), and send back what they found.
 // A worker that dies costs its neighbourhood and is started anew.
+#include <linux/sockios.h>
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
-#include <linux/sockios.h>
 #include <sys/ioctl.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
@@ -198,8 +198,7 @@ Answer answer(const LnsSettings& settings, std::vector<LnsHood>& hoods, const Jo
               int fd = -1) {
   const Instance& inst = settings.instance;
   if (job.hood < 0 || job.hood >= static_cast<int>(hoods.size()) ||
-      job.difficulty.size() != hoods.size() ||
-      static_cast<int>(job.base.size()) != inst.numTasks())
+      job.difficulty.size() != hoods.size() || static_cast<int>(job.base.size()) != inst.numTasks())
     throw std::runtime_error("a malformed LNS job");
   for (std::size_t i = 0; i < hoods.size(); ++i) hoods[i].stats.difficulty = job.difficulty[i];
   const auto t0 = LnsClock::now();
@@ -216,9 +215,7 @@ Answer answer(const LnsSettings& settings, std::vector<LnsHood>& hoods, const Jo
     if (stream) (void)sendMessage(fd, encodeImprovement(job.session, hood, local.schedule));
     return false;
   };
-  const std::function<double()> secondsLeft = [&] {
-    return job.secondsLeft - secondsSince(t0);
-  };
+  const std::function<double()> secondsLeft = [&] { return job.secondsLeft - secondsSince(t0); };
   std::function<void()> between;
   if (stream)
     between = [&] {
@@ -446,8 +443,8 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     w.sentAt = elapsed();
     w.version = version;
     w.hood = job.hood;
-    const bool sent = w.rank > 0 ? parallelSend(w.rank, kJob, encode(job))
-                                 : sendMessage(w.fd, encode(job));
+    const bool sent =
+        w.rank > 0 ? parallelSend(w.rank, kJob, encode(job)) : sendMessage(w.fd, encode(job));
     if (!sent) lose(i);
   };
   // A new incumbent goes to the local workers still at work on an older one (not to one whose

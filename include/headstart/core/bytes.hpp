@@ -15,16 +15,14 @@ namespace headstart {
 class ByteWriter {
  public:
   template <class T>
-    requires std::is_trivially_copyable_v<T>
-  void put(const T& v) {
-    bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
-  }
+  requires std::is_trivially_copyable_v<T>
+  void put(const T& v) { bytes.append(reinterpret_cast<const char*>(&v), sizeof v); }
   void put(const std::string& s) {
     put(s.size());
     bytes += s;
   }
   template <class T>
-    requires std::is_trivially_copyable_v<T>
+  requires std::is_trivially_copyable_v<T>
   void put(const std::vector<T>& v) {
     put(v.size());
     bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
@@ -36,7 +34,7 @@ class ByteReader {
  public:
   explicit ByteReader(const std::string& b) : bytes_(b) {}
   template <class T>
-    requires std::is_trivially_copyable_v<T>
+  requires std::is_trivially_copyable_v<T>
   void get(T& v) {
     need(sizeof v);
     std::memcpy(&v, bytes_.data() + pos_, sizeof v);
@@ -50,7 +48,7 @@ class ByteReader {
     pos_ += n;
   }
   template <class T>
-    requires std::is_trivially_copyable_v<T>
+  requires std::is_trivially_copyable_v<T>
   void get(std::vector<T>& v) {
     std::size_t n = 0;
     get(n);

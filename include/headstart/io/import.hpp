@@ -42,8 +42,7 @@ struct ImportOptions {
 /// agents.csv, tasks.csv, order.csv (optional), site.json (optional), travel.csv or
 /// travel.TYPE.csv (optional: a matrix makes it a matrix import). Errors name the file, the
 /// line and the column.
-nlohmann::json csvFolderToImportDocument(const std::string& dir,
-                                         const ImportOptions& options = {});
+nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOptions& options = {});
 
 /// The instance an import document describes, validated, with travel: planned around the
 /// site's obstacles, or the user's matrix in seconds. Errors name `source`, the field and
