@@ -221,12 +221,40 @@ if(HEADSTART_PYTHON)
       DEPENDS ${HEADSTART_PY_SOURCES}
       COMMENT "headstart: the Python package in build/python")
     add_custom_target(headstart_python_files ALL DEPENDS ${CMAKE_BINARY_DIR}/python/headstart.stamp)
+    # The interpreter the module is built for, which `import headstart` names when another one
+    # loads it (python/headstart/__init__.py).
+    file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/python/headstart/_build_info.py CONTENT
+"# Written by CMake: the interpreter headstart's compiled module was built for.
+PYTHON = \"${Python3_EXECUTABLE}\"
+PYTHON_VERSION = \"${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}\"
+")
     add_dependencies(headstart_python headstart_python_files)
-    set(HEADSTART_PYTHON_INSTALL_DIR
-      "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
-      CACHE STRING "Where the Python package is installed, relative to the prefix")
-    install(TARGETS headstart_python LIBRARY DESTINATION ${HEADSTART_PYTHON_INSTALL_DIR}/headstart)
-    install(FILES ${HEADSTART_PY_SOURCES} DESTINATION ${HEADSTART_PYTHON_INSTALL_DIR}/headstart)
+    # Where the package goes is decided at install time, for the prefix given then (cmake
+    # --install build --prefix P): the first folder of the interpreter's own search path under
+    # P (site.getsitepackages() and the user site: /usr/local/lib/python3.11/dist-packages for
+    # /usr/local, ~/.local/lib/python3.11/site-packages for ~/.local), else P/lib/pythonX.Y/
+    # site-packages with a note to put it on PYTHONPATH (scripts/python-install-dir.py).
+    # HEADSTART_PYTHON_PACKAGE_DIR, relative to the prefix or absolute, overrides the choice.
+    set(HEADSTART_PYTHON_PACKAGE_DIR "" CACHE STRING
+      "Where the Python package is installed (empty: the interpreter's site folder under the prefix)")
+    install(CODE "
+      set(_hs_dir \"${HEADSTART_PYTHON_PACKAGE_DIR}\")
+      if(_hs_dir STREQUAL \"\")
+        execute_process(COMMAND \"${Python3_EXECUTABLE}\"
+          \"${CMAKE_CURRENT_SOURCE_DIR}/scripts/python-install-dir.py\" \"\${CMAKE_INSTALL_PREFIX}\"
+          OUTPUT_VARIABLE _hs_dir OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _hs_rc)
+        if(NOT _hs_rc EQUAL 0)
+          message(FATAL_ERROR \"headstart: could not choose the Python package's folder\")
+        endif()
+      elseif(NOT IS_ABSOLUTE \"\${_hs_dir}\")
+        set(_hs_dir \"\${CMAKE_INSTALL_PREFIX}/\${_hs_dir}\")
+      endif()
+      file(INSTALL DESTINATION \"\${_hs_dir}/headstart\" TYPE MODULE
+           FILES \"$<TARGET_FILE:headstart_python>\")
+      file(INSTALL DESTINATION \"\${_hs_dir}/headstart\" TYPE FILE
+           FILES ${HEADSTART_PY_SOURCES} \"${CMAKE_BINARY_DIR}/python/headstart/_build_info.py\")
+      message(STATUS \"headstart: the Python package is in \${_hs_dir}/headstart\")
+    ")
     if(HEADSTART_BUILD_TESTS)
       add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
@@ -249,6 +277,13 @@ if(HEADSTART_BUILD_TESTS)
              $<TARGET_FILE:headstart_cli>)
   endif()
   set_tests_properties(readme PROPERTIES TIMEOUT 300)
+  if(HEADSTART_PYTHON_BUILT)
+    # pip install . into a scratch venv and user base, cmake --install into a scratch prefix,
+    # each used from there (scripts/python-install-test.sh).
+    add_test(NAME python-install COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scripts/python-install-test.sh
+             ${CMAKE_BINARY_DIR} $<TARGET_FILE:headstart_cli>)
+    set_tests_properties(python-install PROPERTIES TIMEOUT 300)
+  endif()
 endif()
 if(HEADSTART_BUILD_BENCH)
   add_subdirectory(bench)

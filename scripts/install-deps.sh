@@ -14,6 +14,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   libtorch-dev libopenblas0-openmp
   pybind11-dev python3-dev python3-numpy python3-pytest
+  python3-pip python3-setuptools python3-wheel python3-venv  # pip install . (pyproject.toml)
   chromium  # headless, to test the viewer and the bench report in a real browser
 )
 

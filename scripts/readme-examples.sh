@@ -3,11 +3,14 @@
 # Python block) in a scratch folder, with the built program for build/headstart; exit 1 on the
 # first command that fails. The quick-preset bench line is left out: it takes minutes, and
 # `make demo` and the Bench tests run that path.
-#   scripts/readme-examples.sh HEADSTART_BINARY [PYTHONPATH]
+#   scripts/readme-examples.sh HEADSTART_BINARY [PYTHONPATH [PYTHON]]
+# PYTHONPATH "-" runs the Python block with the package PYTHON has installed (default PYTHON:
+# /usr/bin/python3).
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=$1
 pythonpath=${2:-}
+interpreter=${3:-/usr/bin/python3}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
@@ -24,6 +27,10 @@ done
 python=$(printf '%s\n' "$section" | sed -n '/^```python$/,/^```$/p' | sed '1d;$d')
 [ -n "$python" ] || { echo "readme-examples: no Python block under '## A first example'" >&2; exit 1; }
 printf '%s\n' "$python" > example.py
-echo "readme-examples: python example.py"
-PYTHONPATH=$pythonpath /usr/bin/python3 example.py
+echo "readme-examples: $interpreter example.py"
+if [ "$pythonpath" = "-" ]; then
+  env -u PYTHONPATH "$interpreter" example.py
+else
+  PYTHONPATH=$pythonpath "$interpreter" example.py
+fi
 [ -s itinerary.csv ] || { echo "readme-examples: the Python example wrote no itinerary.csv" >&2; exit 1; }

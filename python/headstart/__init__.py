@@ -11,6 +11,64 @@ docs/python.md for a tour.
     True
 """
 
+import os as _os
+import sys as _sys
+
+
+def _prepare():
+    """Checks what the compiled module needs before it is loaded, naming what is missing, and
+    points the module at the models and HiGHS's worker installed beside the package."""
+    here = _os.path.dirname(_os.path.abspath(__file__))
+    try:
+        from ._build_info import PYTHON as built_for, PYTHON_VERSION as built_version
+    except ImportError:  # a package assembled by hand
+        built_for, built_version = None, None
+    running = "%d.%d" % _sys.version_info[:2]
+    if built_version and built_version != running:
+        raise ImportError(
+            "headstart was built for Python %s (%s), and this is Python %s (%s): run %s, or "
+            "rebuild headstart with this interpreter (pip install --no-build-isolation . or "
+            "cmake -DPython3_EXECUTABLE=%s)"
+            % (built_version, built_for, running, _sys.executable, built_for, _sys.executable))
+    try:
+        import numpy  # noqa: F401
+    except ImportError:
+        has = ""
+        if built_for and _os.path.realpath(built_for) != _os.path.realpath(_sys.executable):
+            has = "; headstart was built with %s, which has it with Debian's python3-numpy" % built_for
+        raise ImportError(
+            "headstart needs numpy, which this interpreter (%s) cannot import%s: run that "
+            "interpreter, make a venv from it with --system-site-packages, or install numpy here"
+            % (_sys.executable, has)) from None
+    # Data shipped inside the package (pip install) or in PREFIX/share/headstart (cmake
+    # --install); the environment's own settings win.
+    found = {}
+    for key, sub in (("HEADSTART_MODELS", "models"), ("HEADSTART_HIGHS_DIR", "highs")):
+        places = [_os.path.join(here, "data", sub)]
+        parent = here
+        for _ in range(5):
+            parent = _os.path.dirname(parent)
+            places.append(_os.path.join(parent, "share", "headstart", sub))
+        for place in places:
+            if _os.path.isdir(place):
+                found[key] = place
+                break
+    for key, place in found.items():
+        if not _os.environ.get(key):
+            _os.environ[key] = place
+
+
+_prepare()
+try:
+    from . import _headstart as _compiled  # noqa: F401
+except ImportError as error:
+    text = str(error)
+    if "libtorch" in text or "libc10" in text or "libCbc" in text or "libglpk" in text or "libompl" in text:
+        raise ImportError(
+            "headstart's compiled module cannot load a library it was built with (%s): install "
+            "them with the project's scripts/install-deps.sh (Debian 12 packages)" % text) from None
+    raise
+
 from ._headstart import (  # noqa: F401
     DispatchStep,
     InputError,

@@ -1,0 +1,122 @@
+"""Builds the Python package with the project's CMake build (pip install . runs it).
+
+The compiled module comes from CMake's target headstart_python, in the folder named by
+HEADSTART_BUILD_DIR (an existing build folder is reused: nothing is rebuilt that is up to date)
+else build/ where `make` built the module for this interpreter, else build/pip (configured
+here for this interpreter, without tests and benchmarks). The wheel
+holds the pure-Python files, the module, the shipped models and HiGHS's worker with its npm
+package where make deps installed it (python/headstart/__init__.py points the module at them).
+HEADSTART_JOBS sets the build's parallel jobs (default: the number of cores).
+"""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import sysconfig
+
+from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+from setuptools.command.build_py import build_py
+
+ROOT = os.path.dirname(os.path.abspath(__file__))
+SUFFIX = sysconfig.get_config_var("EXT_SUFFIX")
+
+
+def cmake_build_dir():
+    """HEADSTART_BUILD_DIR; else build/ where make has built the module for this Python (the
+    README's set-up commands), so that nothing is built twice; else build/pip."""
+    chosen = os.environ.get("HEADSTART_BUILD_DIR")
+    if chosen:
+        return os.path.abspath(chosen)
+    made = os.path.join(ROOT, "build")
+    if os.path.exists(os.path.join(made, "python", "headstart", "_headstart" + SUFFIX)):
+        return made
+    return os.path.join(ROOT, "build", "pip")
+
+
+CMAKE_BUILD = cmake_build_dir()
+
+
+def project_version():
+    with open(os.path.join(ROOT, "CMakeLists.txt"), encoding="utf-8") as f:
+        match = re.search(r"project\(headstart\s+VERSION\s+([0-9.]+)", f.read())
+    if not match:
+        sys.exit("setup.py: no 'project(headstart VERSION ...)' in CMakeLists.txt")
+    return match.group(1)
+
+
+def run(command):
+    print("setup.py: " + " ".join(command), flush=True)
+    subprocess.check_call(command)
+
+
+class CMakeExtension(Extension):
+    def __init__(self, name):
+        super().__init__(name, sources=[])
+
+
+class CMakeBuild(build_ext):
+    """Builds headstart_python with CMake and copies the module where setuptools wants it."""
+
+    def run(self):
+        if shutil.which("cmake") is None:
+            sys.exit("setup.py: cmake is not on PATH (Debian: apt-get install cmake, or make deps)")
+        if not os.path.exists(os.path.join(CMAKE_BUILD, "CMakeCache.txt")):
+            run(["cmake", "-S", ROOT, "-B", CMAKE_BUILD, "-DCMAKE_BUILD_TYPE=Release",
+                 "-DHEADSTART_BUILD_TESTS=OFF", "-DHEADSTART_BUILD_BENCH=OFF",
+                 "-DHEADSTART_PYTHON=ON", "-DPython3_EXECUTABLE=" + sys.executable])
+        jobs = os.environ.get("HEADSTART_JOBS") or str(os.cpu_count() or 2)
+        run(["cmake", "--build", CMAKE_BUILD, "--target", "headstart_python", "-j", jobs])
+        built = os.path.join(CMAKE_BUILD, "python", "headstart")
+        suffix = SUFFIX
+        module = os.path.join(built, "_headstart" + suffix)
+        if not os.path.exists(module):
+            found = [f for f in os.listdir(built) if f.startswith("_headstart.")] if os.path.isdir(built) else []
+            sys.exit("setup.py: %s holds no _headstart%s for this interpreter (%s)%s: set "
+                     "HEADSTART_BUILD_DIR to a folder configured with -DPython3_EXECUTABLE=%s, or "
+                     "leave it unset" % (built, suffix, sys.executable,
+                                         (" but " + ", ".join(found)) if found else "",
+                                         sys.executable))
+        for ext in self.extensions:
+            target = self.get_ext_fullpath(ext.name)
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            shutil.copyfile(module, target)
+            shutil.copyfile(os.path.join(built, "_build_info.py"),
+                            os.path.join(os.path.dirname(target), "_build_info.py"))
+
+
+class BuildPy(build_py):
+    """The pure-Python files, and the data the module looks up: models and HiGHS's worker."""
+
+    def run(self):
+        super().run()
+        data = os.path.join(self.build_lib, "headstart", "data")
+        models = os.path.join(data, "models")
+        os.makedirs(models, exist_ok=True)
+        for name in sorted(os.listdir(os.path.join(ROOT, "models"))):
+            if name.endswith((".pt", ".json")):
+                shutil.copyfile(os.path.join(ROOT, "models", name), os.path.join(models, name))
+        highs = os.path.join(ROOT, "tools", "highs")
+        if os.path.exists(os.path.join(highs, "node_modules", "highs", "package.json")):
+            target = os.path.join(data, "highs")
+            shutil.rmtree(target, ignore_errors=True)
+            shutil.copytree(highs, target, ignore=shutil.ignore_patterns("package-lock.json"))
+        else:
+            print("setup.py: tools/highs/node_modules/highs is missing (make deps installs it): "
+                  "the package's --solver highs will need HEADSTART_HIGHS_DIR", flush=True)
+
+
+setuptools_dir = os.path.join(CMAKE_BUILD, "setuptools")
+os.makedirs(setuptools_dir, exist_ok=True)
+setup(
+    version=project_version(),
+    packages=["headstart"],
+    package_dir={"": "python"},
+    package_data={"headstart": ["*.pyi", "py.typed"]},
+    ext_modules=[CMakeExtension("headstart._headstart")],
+    cmdclass={"build_ext": CMakeBuild, "build_py": BuildPy},
+    options={"build": {"build_base": setuptools_dir}, "egg_info": {"egg_base": setuptools_dir}},
+    zip_safe=False,
+)
