@@ -62,6 +62,7 @@ add_library(headstart
   src/io/option_json.cpp
   src/methods/report_json.cpp
   src/render/render.cpp
+  src/render/time_scale.cpp
   src/render/viewer.cpp
   src/core/progress.cpp
   src/core/option_registry.cpp

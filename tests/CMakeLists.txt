@@ -42,6 +42,7 @@ headstart_test(test_bench test_bench.cpp)
 add_dependencies(test_bench headstart_cli)
 headstart_test(test_pages test_pages.cpp)
 add_dependencies(test_pages headstart_cli)
+target_link_libraries(test_pages PRIVATE PkgConfig::CAIRO)  # reads the screenshots back
 headstart_test(test_cli test_cli.cpp)
 add_dependencies(test_cli headstart_cli)
 if(HEADSTART_WITH_TORCH)

@@ -20,6 +20,7 @@
 #include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/schedule/itinerary.hpp"
 #include "headstart/schedule/validator.hpp"
 
 using namespace headstart;
@@ -360,7 +361,35 @@ TEST(Import, SpreadsheetDialectsGiveTheSameInstance) {
         return fmt::format("08:{:02}:{:02}", t / 60, t % 60);
       });
   const Instance fromClock = same(clock);
-  EXPECT_EQ(fromClock.data().provenance.other.at("time_origin"), "08:00:00");
+  ASSERT_TRUE(importedTime(fromClock.data().provenance).has_value());
+  EXPECT_DOUBLE_EQ(importedTime(fromClock.data().provenance)->originSeconds, 8 * 3600.0);
+  // The instance with its clock is written and read back (the provenance as JSON).
+  const fs::path written = clock.parent_path() / "clock-instance.json";
+  writeInstance(written.string(), fromClock);
+  const Instance reread = readInstance(written.string());
+  EXPECT_EQ(reread.fingerprint(), fromClock.fingerprint());
+  ASSERT_TRUE(importedTime(reread.data().provenance).has_value());
+  EXPECT_DOUBLE_EQ(importedTime(reread.data().provenance)->originSeconds, 8 * 3600.0);
+  EXPECT_EQ(importedTime(reread.data().provenance)->unit, TimeUnit::Seconds);
+  // The itinerary tells its moments by the same clock: the CSV's clock columns are the
+  // origin plus the seconds columns, and the table shows them.
+  MethodContext ctx;
+  const MethodResult edf = runMethod("edf", fromClock, ctx);
+  ASSERT_TRUE(edf.schedule.has_value());
+  const auto stops = itinerary(fromClock, *edf.schedule);
+  const MomentText clockOf = importedClockText(fromClock.data().provenance);
+  ASSERT_TRUE(static_cast<bool>(clockOf));
+  const std::string csv = itineraryCsv(stops, clockOf);
+  EXPECT_THAT(csv, HasSubstr("deadline,late,feasible,problem,arrival_clock,start_clock,"
+                             "finish_clock,deadline_clock\n"));
+  for (const auto& st : stops) {
+    EXPECT_THAT(csv, HasSubstr(fmt::format(",{},{},{},{}\n", clockText(8 * 3600.0 + st.arrival),
+                                           clockText(8 * 3600.0 + st.start),
+                                           clockText(8 * 3600.0 + st.finish),
+                                           clockText(8 * 3600.0 + st.deadline))));
+    EXPECT_THAT(itineraryTable(stops, clockOf), HasSubstr(clockText(8 * 3600.0 + st.start)));
+  }
+  EXPECT_FALSE(static_cast<bool>(importedClockText(plain.data().provenance)));
   // An explicit origin before it shifts every window by the difference.
   ImportOptions early = named("matrix");
   early.timeOrigin = "07:59";
@@ -391,7 +420,8 @@ TEST(Import, SpreadsheetDialectsGiveTheSameInstance) {
   EXPECT_DOUBLE_EQ(m.task(1).releaseSeconds, 90.0);
   EXPECT_DOUBLE_EQ(m.task(0).deadlineSeconds, 1800.0);
   EXPECT_DOUBLE_EQ(m.travelFromStart(0, 0), 60.0 * seconds(0, 3));  // the matrix too
-  EXPECT_EQ(m.data().provenance.other.at("time_unit"), "min");
+  ASSERT_TRUE(importedTime(m.data().provenance).has_value());
+  EXPECT_EQ(importedTime(m.data().provenance)->unit, TimeUnit::Minutes);
   write(d / "tasks.csv", "id,location,deadline,duration\nt1,p1,8:61,2\n");
   EXPECT_THAT([&] { importInstance(d.string()); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("\"8:61\" is not a clock time")));

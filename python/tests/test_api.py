@@ -315,6 +315,12 @@ def test_pictures_and_the_milp_export(tmp_path, small):
     svg = tmp_path / "site.svg"
     hs.render(small, str(svg), schedule=s)
     assert svg.read_text().lstrip().startswith("<?xml")
+    # Times in minutes draw another axis; a misspelt axis is refused with a suggestion.
+    minutes = tmp_path / "minutes.svg"
+    hs.render(small, s, str(minutes), time_axis="min")
+    assert minutes.read_text() != svg.read_text()
+    with pytest.raises(hs.InputError, match="did you mean clock"):
+        hs.render(small, str(svg), schedule=s, time_axis="clok")
     lp = tmp_path / "m.lp"
     hs.export_milp(small, str(lp))
     assert "Cmax" in lp.read_text()

@@ -68,6 +68,8 @@ BarChart chartOf(const json& summary, const std::string& title, const std::strin
   return chart;
 }
 
+constexpr int kFewInstances = 5;
+
 // The result in one sentence per formulation: which start wins, by how much, against the cold
 // solve and the oracle.
 std::string headline(const json& summary) {
@@ -104,10 +106,31 @@ std::string headline(const json& summary) {
         cold->at("median_seconds").get<double>());
     if (best) {
       const double ratio = best->at("ratio_to_baseline_median").get<double>();
+      // Starts within 2% of the best's median ratio tie with it: named together, not one
+      // picked by the order of the rows.
+      std::vector<const json*> tied;
+      for (const json* r : rows) {
+        const std::string m = r->at("method");
+        if (r != best && m != "baseline" && m != "oracle" &&
+            r->at("ratio_to_baseline_median").is_number() &&
+            r->at("ratio_to_baseline_median").get<double>() <= ratio * 1.02 + 1e-12)
+          tied.push_back(r);
+      }
+      std::string tie;
+      for (const json* r : tied)
+        tie += fmt::format(", <strong>{}</strong> {:.2f}x", escape(r->at("method").get<std::string>()),
+                           r->at("ratio_to_baseline_median").get<double>());
+      if (!tied.empty())
+        sentence += fmt::format("{} starts tie within 2% of each other's median: ",
+                                ratio < 1 ? "The best" : "No start beats the cold solve; the best") +
+                    fmt::format("<strong>{}</strong> {:.2f}x{}. ",
+                                escape(best->at("method").get<std::string>()), ratio, tie);
       sentence += fmt::format(
           "{} <strong>{}</strong>: {:.2f}x the cold solve's time on the median (interquartile "
           "range {:.2f} to {:.2f} over instance and seed), proving {:.0f}% of its runs",
-          ratio < 1 ? "The best start is" : "No start beats the cold solve; the best is",
+          !tied.empty()  ? "The first of them is"
+          : ratio < 1    ? "The best start is"
+                         : "No start beats the cold solve; the best is",
           escape(best->at("method").get<std::string>()), ratio,
           numberOr(best->at("ratio_to_baseline_q25")), numberOr(best->at("ratio_to_baseline_q75")),
           100 * best->at("proven_share").get<double>());
@@ -120,6 +143,13 @@ std::string headline(const json& summary) {
       sentence += fmt::format(
           "The oracle start (the best known solution, what no start can beat) gives {:.2f}x.",
           oracle->at("ratio_to_baseline_median").get<double>());
+    // Below five instances a ranking says little: the headline says so.
+    const int instances = summary.value("instances", 0);
+    if (instances > 0 && instances < kFewInstances)
+      sentence += fmt::format(
+          " <strong class=\"few\">n = {} instance{}: too few to rank</strong> (a ranking wants "
+          "{} or more).",
+          instances, instances == 1 ? "" : "s", kFewInstances);
     out += "<p class=\"headline\">" + sentence + "</p>\n";  // names escaped above
   }
   return out;
@@ -182,6 +212,7 @@ Charts writeCharts(const json& summary, bool several, const fs::path& dir) {
     s.y = c.at("median").get<std::vector<double>>();
     s.low = c.at("q25").get<std::vector<double>>();
     s.high = c.at("q75").get<std::vector<double>>();
+    s.onTop = r.at("method") == "baseline";  // the cold solve, which every start is measured by
     gap.series.push_back(std::move(s));
   }
   for (const char* ext : {".svg", ".png"}) {

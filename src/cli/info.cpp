@@ -8,6 +8,7 @@
 #include <map>
 #include <numeric>
 
+#include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
 #include "headstart/schedule/itinerary.hpp"
@@ -24,13 +25,25 @@ std::string describeInstance(const Instance& inst) {
     out += fmt::format("  seed         {}\n", *d.provenance.seed);
   else if (const auto s = d.provenance.other.find("seed"); s != d.provenance.other.end())
     out += fmt::format("  seed         {}\n", s->second);
-  out += fmt::format("  site         {} x {} m, {} obstacles\n", d.siteWidthMeters,
-                     d.siteHeightMeters, d.obstacles.size());
+  // A user's travel-time matrix: the positions are a layout made from the times, and the
+  // speeds are not used.
+  const bool given = inst.hasTravel() && inst.travel().planner == "given";
+  if (d.provenance.layout.empty())
+    out += fmt::format("  site         {} x {} m, {} obstacles\n", d.siteWidthMeters,
+                       d.siteHeightMeters, d.obstacles.size());
+  else
+    out += "  site         a layout from your travel times (not to scale; for pictures)\n";
   double smin = INFINITY, smax = 0;
   for (const auto& a : d.agents)
     smin = std::min(smin, a.speedMps), smax = std::max(smax, a.speedMps);
-  out += fmt::format("  agents       {} (speeds {:.2f} to {:.2f} m/s)\n", inst.numAgents(), smin,
-                     smax);
+  if (given)
+    out += fmt::format("  agents       {} (travel times from your matrix)\n", inst.numAgents());
+  else
+    out += fmt::format("  agents       {} (speeds {:.2f} to {:.2f} m/s)\n", inst.numAgents(),
+                       smin, smax);
+  if (const auto clock = importedTime(d.provenance))
+    out += fmt::format("  times        seconds from {} (the import's numbers in {})\n",
+                       clockText(clock->originSeconds), enumName(clock->unit));
   int capable = 0;
   for (int i = 0; i < inst.numAgents(); ++i)
     for (int k = 0; k < inst.numTasks(); ++k) capable += inst.canDo(i, k);

@@ -134,11 +134,11 @@ Command addImport(CLI::App& app) {
     const Instance inst = importInstance(o->source, o->options);
     writeInstance(o->out, inst);
     const TravelData& tr = inst.travel();
-    const auto& other = inst.data().provenance.other;
-    const std::string time = other.count("time_origin")
-                                 ? fmt::format("; times in seconds from {} (numbers read in {})",
-                                               other.at("time_origin"), other.at("time_unit"))
-                                 : "";
+    const auto clock = importedTime(inst.data().provenance);
+    const std::string time = clock ? fmt::format("; times in seconds from {} (numbers read in {})",
+                                                 clockText(clock->originSeconds),
+                                                 enumName(clock->unit))
+                                   : "";
     std::cout << fmt::format(
         "imported {}: {} agents, {} tasks, {} order constraints; travel {}{}\nwrote {}\n",
         inst.name(), inst.numAgents(), inst.numTasks(), inst.order().size(),
@@ -149,6 +149,16 @@ Command addImport(CLI::App& app) {
   };
 }
 
+// --time-axis for render and view: how the Gantt chart and the labels show times.
+static void addTimeAxisOption(CLI::App* cmd, TimeAxis& axis) {
+  cmd->add_option_function<std::string>(
+         "--time-axis", [&axis](const std::string& v) { axis = *enumFromName<TimeAxis>(v); },
+         "times in s, min, h, or clock (HH:MM from an import's time origin); auto: the "
+         "import's clock or unit where it had one, else s")
+      ->check(CLI::IsMember(enumChoices<TimeAxis>()))
+      ->default_str("auto");
+}
+
 Command addRender(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "render",
@@ -157,6 +167,7 @@ Command addRender(CLI::App& app) {
     std::string instance, schedule, out, title;
     int width = 1100;
     bool noPaths = false, allPaths = false, ganttOnly = false;
+    TimeAxis timeAxis = TimeAxis::Auto;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("INSTANCE", o->instance, "instance file")->required();
@@ -168,6 +179,7 @@ Command addRender(CLI::App& app) {
   cmd->add_flag("--all-paths", o->allPaths,
                 "without --schedule: draw every planned task-to-task path, faintly");
   cmd->add_flag("--gantt-only", o->ganttOnly, "with --schedule: only the Gantt chart");
+  addTimeAxisOption(cmd, o->timeAxis);
   return [o] {
     const Instance instance = readInstance(o->instance);
     RenderOptions options;
@@ -183,6 +195,7 @@ Command addRender(CLI::App& app) {
     }
     if (o->ganttOnly && !schedule) throw InputError("render: --gantt-only needs --schedule FILE");
     options.ganttOnly = o->ganttOnly;
+    options.timeAxis = o->timeAxis;
     renderInstance(instance, o->out, options);
     std::cout << "wrote " << o->out << "\n";
     return 0;
@@ -198,8 +211,10 @@ Command addView(CLI::App& app) {
     std::string instance, out, title;
     std::vector<std::string> schedules;
     std::vector<std::string> models;
+    TimeAxis timeAxis = TimeAxis::Auto;
   };
   auto o = std::make_shared<Opts>();
+  addTimeAxisOption(cmd, o->timeAxis);
   cmd->add_option("INSTANCE", o->instance, "instance file (a site without travel is planned first)")
       ->required();
   cmd->add_option("SCHEDULE", o->schedules,
@@ -249,7 +264,7 @@ Command addView(CLI::App& app) {
       if (seen[v.label]++ > 0) v.label += fmt::format(" ({})", arg);
       schedules.push_back(std::move(v));
     }
-    writeFileAtomic(o->out, viewerPage(instance, schedules, o->title));
+    writeFileAtomic(o->out, viewerPage(instance, schedules, o->title, o->timeAxis));
     resultStream(o->out) << fmt::format("wrote {} ({} schedule{} of {})\n", o->out,
                                         schedules.size(), schedules.size() == 1 ? "" : "s",
                                         instance.name());

@@ -17,6 +17,7 @@
 #include "headstart/core/interrupt.hpp"
 #include "headstart/core/parallel.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/option_json.hpp"
 #include "headstart/io/schedule_json.hpp"
@@ -101,7 +102,8 @@ void writeOutput(const std::string& out, const Instance& instance, const Schedul
                  const std::string& method, const nlohmann::json& extra) {
   if (out.empty()) return;
   if (std::filesystem::path(out).extension() == ".csv")
-    writeFileAtomic(out, itineraryCsv(itinerary(instance, schedule)));
+    writeFileAtomic(out, itineraryCsv(itinerary(instance, schedule),
+                                      importedClockText(instance.data().provenance)));
   else
     writeSchedule(out, instance, schedule, method, extra);
 }
@@ -156,7 +158,10 @@ std::string verdictText(const Instance& instance, const Schedule& schedule,
 // Without --out, each agent's stops follow the summary on standard output.
 void showItinerary(std::ostream& os, const std::string& out, const Instance& instance,
                    const Schedule& schedule) {
-  if (out.empty()) os << "\n" << itineraryTable(itinerary(instance, schedule));
+  if (out.empty())
+    os << "\n"
+       << itineraryTable(itinerary(instance, schedule),
+                         importedClockText(instance.data().provenance));
 }
 
 // The tasks a schedule does not do in time, with what is wrong, on the terminal.

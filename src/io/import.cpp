@@ -239,10 +239,6 @@ std::optional<double> clockSeconds(const std::string& s) {
   return seconds;
 }
 
-std::string clockText(double seconds) {
-  const long long whole = std::llround(seconds);
-  return fmt::format("{:02}:{:02}:{:02}", whole / 3600, whole / 60 % 60, whole % 60);
-}
 
 // How the time cells of a CSV folder read: plain numbers in `unitSeconds`, clock times
 // (HH:MM[:SS]) as moments from `origin` (releases, deadlines) or as lengths (durations,
@@ -933,8 +929,9 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
       // How a CSV folder's times were read: the unit of plain numbers, the clock time that is
       // second 0.
       time->requireObject();
-      p.d.provenance.other["time_unit"] = time->at("unit").string();
-      p.d.provenance.other["time_origin"] = time->at("origin").string();
+      // Kept as JSON text, as every entry of `other` is (provenanceToJson parses it back).
+      p.d.provenance.other["time_unit"] = json(time->at("unit").string()).dump();
+      p.d.provenance.other["time_origin"] = json(time->at("origin").string()).dump();
     }
     return p.matrix ? matrixImport(root, *travelNode, p) : plannedImport(root, p, source, options);
   } catch (const InputError& e) {
@@ -954,6 +951,34 @@ Instance importInstance(const std::string& path, const ImportOptions& options) {
     o.name = dir.filename().string();
   }
   return importDocument(csvFolderToImportDocument(path, o), path, o);
+}
+
+std::string clockText(double seconds) {
+  const long long whole = std::llround(seconds);
+  return fmt::format("{:02}:{:02}:{:02}", whole / 3600, whole / 60 % 60, whole % 60);
+}
+
+MomentText importedClockText(const Provenance& provenance) {
+  const auto t = importedTime(provenance);
+  if (!t || t->originSeconds <= 0) return {};
+  const double origin = t->originSeconds;
+  return [origin](double seconds) { return clockText(origin + seconds); };
+}
+
+std::optional<ImportedTime> importedTime(const Provenance& provenance) {
+  const auto unit = provenance.other.find("time_unit");
+  const auto origin = provenance.other.find("time_origin");
+  if (unit == provenance.other.end() || origin == provenance.other.end()) return std::nullopt;
+  const json u = json::parse(unit->second, nullptr, false);
+  const json o = json::parse(origin->second, nullptr, false);
+  if (!u.is_string() || !o.is_string()) return std::nullopt;
+  ImportedTime t;
+  const auto parsed = enumFromName<TimeUnit>(u.get<std::string>());
+  const auto seconds = clockSeconds(o.get<std::string>());
+  if (!parsed || !seconds) return std::nullopt;
+  t.unit = *parsed;
+  t.originSeconds = *seconds;
+  return t;
 }
 
 }  // namespace headstart

@@ -234,8 +234,14 @@ py::dict edgesDict(const EdgeSet& e, int cols) {
 // A picture of the site, with a schedule's routes, Gantt chart and violations when given.
 void renderTo(const InstancePtr& inst, const std::string& path,
               const std::optional<Schedule>& schedule, int width, bool paths,
-              const std::string& title) {
+              const std::string& title, const std::string& timeAxis = "auto") {
   RenderOptions o;
+  const auto axis = enumFromName<TimeAxis>(timeAxis);
+  if (!axis)
+    throw InputError(fmt::format("time_axis: \"{}\" is not one of {}{}", timeAxis,
+                                 fmt::join(enumChoices<TimeAxis>(), ", "),
+                                 didYouMean(timeAxis, enumChoices<TimeAxis>())));
+  o.timeAxis = *axis;
   o.widthPixels = width;
   o.showPaths = paths;
   o.title = title;
@@ -650,7 +656,8 @@ void bindResult(py::module_& m) {
           [](const PyResult& p, const std::string& path) {
             if (!p.r.schedule || !p.instance)
               throw InputError("write_csv: the result holds no schedule");
-            writeFileAtomic(path, itineraryCsv(itinerary(*p.instance, *p.r.schedule)));
+            writeFileAtomic(path, itineraryCsv(itinerary(*p.instance, *p.r.schedule),
+                                               importedClockText(p.instance->data().provenance)));
           },
           py::arg("path"),
           "Writes the itinerary as CSV (the columns of to_rows(); what `headstart solve --out "
@@ -1130,14 +1137,17 @@ void bindFiles(py::module_& m) {
   // render(instance, schedule, path).
   m.def("render", renderTo, py::arg("instance"), py::arg("path"), py::arg("schedule") = py::none(),
         py::arg("width") = 1100, py::arg("paths") = true, py::arg("title") = "",
-        "Draws the site (and a schedule's routes and Gantt chart) to .svg, .png or .pdf.");
+        py::arg("time_axis") = "auto",
+        "Draws the site (and a schedule's routes and Gantt chart) to .svg, .png or .pdf. "
+        "time_axis: s, min, h, clock (an import's clock times) or auto.");
   m.def(
       "render",
       [](const InstancePtr& inst, const Schedule& schedule, const std::string& path, int width,
-         bool paths,
-         const std::string& title) { renderTo(inst, path, schedule, width, paths, title); },
+         bool paths, const std::string& title, const std::string& timeAxis) {
+        renderTo(inst, path, schedule, width, paths, title, timeAxis);
+      },
       py::arg("instance"), py::arg("schedule"), py::arg("path"), py::arg("width") = 1100,
-      py::arg("paths") = true, py::arg("title") = "",
+      py::arg("paths") = true, py::arg("title") = "", py::arg("time_axis") = "auto",
       "The same with the schedule before the path: render(instance, schedule, 'out.png').");
 
   m.def(

@@ -34,6 +34,30 @@ Rgb paletteColor(int i) {
 
 namespace {
 
+double luminance(Rgb c) {
+  auto linear = [](double v) {
+    return v <= 0.03928 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+  };
+  return 0.2126 * linear(c.r) + 0.7152 * linear(c.g) + 0.0722 * linear(c.b);
+}
+
+}  // namespace
+
+double contrastRatio(Rgb a, Rgb b) {
+  const double la = luminance(a), lb = luminance(b);
+  return (std::max(la, lb) + 0.05) / (std::min(la, lb) + 0.05);
+}
+
+Rgb textColor(Rgb c, Rgb background, double minRatio) {
+  for (double k = 1.0; k > 0.0; k -= 0.05) {
+    const Rgb d{c.r * k, c.g * k, c.b * k};
+    if (contrastRatio(d, background) >= minRatio) return d;
+  }
+  return {0, 0, 0};
+}
+
+namespace {
+
 void setColor(cairo_t* cr, Rgb c, double alpha = 1.0) {
   cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha);
 }
@@ -252,7 +276,12 @@ void renderLineChart(const LineChart& chart, const std::string& path, int widthP
   cairo_save(cr);
   cairo_rectangle(cr, left, top, plotW, plotH);
   cairo_clip(cr);
-  for (std::size_t s = 0; s < chart.series.size(); ++s) {
+  std::vector<std::size_t> order;  // the series on top last; the legend keeps their colours
+  for (std::size_t s = 0; s < chart.series.size(); ++s)
+    if (!chart.series[s].onTop) order.push_back(s);
+  for (std::size_t s = 0; s < chart.series.size(); ++s)
+    if (chart.series[s].onTop) order.push_back(s);
+  for (const std::size_t s : order) {
     const auto& series = chart.series[s];
     const Rgb col = paletteColor(static_cast<int>(s));
     if (series.low.size() == series.x.size() && series.high.size() == series.x.size() &&
@@ -266,8 +295,6 @@ void renderLineChart(const LineChart& chart, const std::string& path, int widthP
       cairo_close_path(cr);
       cairo_fill(cr);
     }
-    setColor(cr, col);
-    cairo_set_line_width(cr, 2.2);
     bool started = false;
     for (std::size_t i = 0; i < series.x.size(); ++i) {
       if (!finiteAt(series.y, i) || (chart.logX && series.x[i] <= 0)) continue;
@@ -275,6 +302,16 @@ void renderLineChart(const LineChart& chart, const std::string& path, int widthP
         cairo_move_to(cr, fx(series.x[i]), fy(series.y[i])), started = true;
       else
         cairo_line_to(cr, fx(series.x[i]), fy(series.y[i]));
+    }
+    if (series.onTop) {  // a white edge first, then the line itself, wider
+      cairo_set_source_rgb(cr, 1, 1, 1);
+      cairo_set_line_width(cr, 6.0);
+      cairo_stroke_preserve(cr);
+      setColor(cr, col);
+      cairo_set_line_width(cr, 3.2);
+    } else {
+      setColor(cr, col);
+      cairo_set_line_width(cr, 2.2);
     }
     cairo_stroke(cr);
   }

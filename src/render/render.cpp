@@ -146,8 +146,17 @@ struct Layout {
       ganttTop, ganttHeight, rowHeight, height;
 };
 
+// A user's travel-time matrix: the positions come from the times (multidimensional scaling),
+// so metres, a scale bar and speeds would say what the data does not.
+bool layoutToScale(const Instance& inst) {
+  return inst.data().provenance.layout.empty();
+}
+bool travelGiven(const Instance& inst) {
+  return inst.hasTravel() && inst.travel().planner == "given";
+}
+
 void drawSite(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout& L,
-              const RenderOptions& opt, const ValidationReport* report) {
+              const RenderOptions& opt, const ValidationReport* report, const TimeScale& time) {
   const auto& d = inst.data();
   cairo_set_source_rgb(cr, 0.97, 0.97, 0.95);
   cairo_rectangle(cr, cv.x(0), cv.y(d.siteHeightMeters), d.siteWidthMeters * cv.scale(),
@@ -250,19 +259,26 @@ void drawSite(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout&
     const bool bad = report && !report->tasks[k].feasible;
     labels.place(cv.x(t.location.x), cv.y(t.location.y), half,
                  {t.id + (bad ? " !" : ""),
-                  fmt::format("[{:.0f}, {:.0f}] s", t.releaseSeconds, t.deadlineSeconds)},
+                  fmt::format("[{}, {}]{}", time.moment(t.releaseSeconds),
+                              time.moment(t.deadlineSeconds), time.clock ? "" : " " + time.unitName)},
                  f, f * 0.8, bad ? kViolation : Rgb{0.1, 0.1, 0.1}, {0.35, 0.35, 0.35});
   }
   for (int i = 0; i < inst.numAgents(); ++i) {
     const Agent& a = inst.agent(i);
     labels.place(cv.x(a.start.x), cv.y(a.start.y), std::max(half, a.radiusMeters * cv.scale()),
-                 {fmt::format("{} {:.2f} m/s", a.id, a.speedMps)}, f * 0.9, f * 0.9,
-                 {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1});
+                 {travelGiven(inst) ? a.id : fmt::format("{} {:.2f} m/s", a.id, a.speedMps)},
+                 f * 0.9, f * 0.9, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1});
   }
 }
 
 // A scale bar of a round length near a fifth of the site's width, and the site's size.
 void drawScaleBar(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout& L) {
+  if (!layoutToScale(inst)) {  // no metres to show
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    text(cr, cv.x(0), L.legendTop + L.font * 0.95,
+         "layout from your travel times (not to scale): nearer is quicker to reach", L.font * 0.9);
+    return;
+  }
   const double target = inst.data().siteWidthMeters / 5;
   const double m = std::pow(10.0, std::floor(std::log10(target)));
   double len = m;
@@ -286,7 +302,8 @@ void drawScaleBar(cairo_t* cr, const Instance& inst, const Canvas& cv, const Lay
 }
 
 // The key: one entry per kind of mark, wrapping at the picture's width.
-void drawLegend(cairo_t* cr, const Layout& L, const RenderOptions& opt) {
+void drawLegend(cairo_t* cr, const Instance& inst, const Layout& L, const RenderOptions& opt,
+                const TimeScale& time) {
   const double f = L.font * 0.9, right = L.width - L.margin;
   double x = L.margin, y = L.legendTop + L.font * 2.2;
   auto entry = [&](const std::string& name, auto&& swatch) {
@@ -306,21 +323,25 @@ void drawLegend(cairo_t* cr, const Layout& L, const RenderOptions& opt) {
   };
   entry("building", square(kBuilding));
   entry("stockpile", square(kStockpile));
-  entry(opt.schedule ? "task, its agent's colour; [release, deadline] s"
-                     : "task; [release, deadline] s",
+  const std::string window =
+      time.clock ? "[release, deadline]" : "[release, deadline] " + time.unitName;
+  entry(opt.schedule ? "task, its agent's colour; " + window : "task; " + window,
         square(opt.schedule ? paletteColor(0) : Rgb{0.1, 0.1, 0.1}));
   entry("order constraint (before -> after)", [&](double sx, double sy) {
     setColor(cr, kOrderColor);
     cairo_set_line_width(cr, 1.6);
     arrow(cr, sx, sy, sx + 16, sy, f * 0.6);
   });
-  entry("agent at its start, footprint to scale", [&](double sx, double sy) {
+  entry(layoutToScale(inst) ? "agent at its start, footprint to scale" : "agent at its start",
+        [&](double sx, double sy) {
     setColor(cr, paletteColor(1));
     cairo_arc(cr, sx + 7, sy, f * 0.45, 0, 2 * std::numbers::pi);
     cairo_fill(cr);
   });
   if (opt.schedule) {
-    entry("route along the planned paths", [&](double sx, double sy) {
+    entry(travelGiven(inst) ? "route (your travel times; not the way taken)"
+                            : "route along the planned paths",
+          [&](double sx, double sy) {
       setColor(cr, paletteColor(2));
       cairo_set_line_width(cr, 2.2);
       cairo_move_to(cr, sx, sy);
@@ -344,133 +365,201 @@ void drawLegend(cairo_t* cr, const Layout& L, const RenderOptions& opt) {
   }
 }
 
-void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
-               const ValidationReport& report, const Layout& L) {
-  const Schedule& s = *opt.schedule;
+// Where the Gantt chart's pieces go: the plot's left edge and scale, the time shown.
+struct GanttFrame {
+  double x0, labelWidth, plotW, horizon, scale, top, axisY, font, rowH;
+  TimeScale time;
+  double gx(double t) const { return x0 + labelWidth + t * scale; }
+};
+
+GanttFrame ganttFrame(cairo_t* cr, const Instance& inst, const Schedule& s, const Layout& L,
+                      const TimeScale& time) {
+  // The axis ends just after the schedule (windows running past it are cut, an arrow says
+  // so); without a finite makespan, at the latest finish or deadline.
   const double ms = makespan(s);
-  double horizon = std::max(inst.latestDeadline(), std::isfinite(ms) ? ms : 0.0);
+  double horizon = 0;
+  if (std::isfinite(ms) && ms > 0) {
+    horizon = ms * 1.04;
+  } else {
+    for (const auto& t : s.tasks)
+      if (std::isfinite(t.finish)) horizon = std::max(horizon, t.finish);
+    horizon = std::max(horizon, inst.latestDeadline());
+  }
   if (horizon <= 0) horizon = 1;
-  const double f = L.font, x0 = L.margin, width = L.width - 2 * L.margin, rowH = L.rowHeight;
-  double labelWidth = 0;
+  GanttFrame g{};
+  g.font = L.font;
+  g.rowH = L.rowHeight;
+  g.x0 = L.margin;
   for (int i = 0; i < inst.numAgents(); ++i)
-    labelWidth = std::max(labelWidth, textWidth(cr, inst.agent(i).id, f));
-  labelWidth += 12;
-  const double plotW = width - labelWidth - 10, scale = plotW / horizon;
-  const double top = L.ganttTop + f * 2.4;
-  auto gx = [&](double t) { return x0 + labelWidth + t * scale; };
+    g.labelWidth = std::max(g.labelWidth, textWidth(cr, inst.agent(i).id, g.font));
+  g.labelWidth += 12;
+  g.plotW = L.width - 2 * L.margin - g.labelWidth - 10;
+  g.horizon = horizon;
+  g.scale = g.plotW / horizon;
+  g.top = L.ganttTop + g.font * 2.4;
+  g.axisY = g.top + inst.numAgents() * g.rowH;
+  g.time = time;
+  return g;
+}
 
-  const int late = inst.numTasks() - report.numFeasible;
-  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-  text(cr, x0, L.ganttTop + f * 1.1,
-       fmt::format("{}{}, makespan {:.1f} s", opt.method.empty() ? "" : opt.method + ": ",
-                   report.feasible
-                       ? "feasible"
-                       : fmt::format("infeasible ({} of {} tasks violated)", late, inst.numTasks()),
-                   ms),
-       f * 1.2);
-  for (int i = 0; i < inst.numAgents(); ++i) {
-    const double ry = top + i * rowH;
-    const double shade = i % 2 ? 0.96 : 0.92;
-    cairo_set_source_rgb(cr, shade, shade, shade);
-    cairo_rectangle(cr, gx(0), ry, plotW, rowH);
-    cairo_fill(cr);
-    setColor(cr, paletteColor(i));
-    text(cr, x0, ry + rowH * 0.62, inst.agent(i).id, f);
-  }
-  // Time axis: ticks at a round step, grid lines, "time (s)".
-  const double raw = horizon / 8, mag = std::pow(10.0, std::floor(std::log10(raw)));
-  double step = mag;
-  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
-    if (m * mag <= raw * 1.3) step = m * mag;
-  const double axisY = top + inst.numAgents() * rowH;
-  cairo_set_line_width(cr, 0.6);
-  for (double tick = 0; tick <= horizon + 1e-9; tick += step) {
-    cairo_set_source_rgb(cr, 0.78, 0.78, 0.78);
-    cairo_move_to(cr, gx(tick), top);
-    cairo_line_to(cr, gx(tick), axisY + 4);
-    cairo_stroke(cr);
-    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-    const std::string label = fmt::format("{:g}", tick);
-    text(cr, gx(tick) - textWidth(cr, label, f * 0.85) / 2, axisY + f * 1.2, label, f * 0.85);
-  }
-  text(cr, gx(horizon / 2) - textWidth(cr, "time (s)", f) / 2, axisY + f * 2.5, "time (s)", f);
+// Each box's label: inside the box where it fits, else just right of it where the row is free
+// until the next box, else in the list below the chart ("narrow boxes: ..."), wrapped at the
+// chart's width. The same pass sizes the picture (with a scratch surface) and draws it.
+struct GanttLabels {
+  struct Placed {
+    int task;
+    double x;
+  };
+  std::vector<Placed> placed;
+  std::vector<GanttLabelPlace> place;  ///< per task (Listed also for a task without an agent)
+  std::vector<std::string> listLines;
+};
 
+GanttLabels placeGanttLabels(cairo_t* cr, const Instance& inst, const Schedule& s,
+                             const ValidationReport& report, const GanttFrame& g) {
+  GanttLabels out;
+  out.place.assign(static_cast<std::size_t>(inst.numTasks()), GanttLabelPlace::Listed);
+  const double f = g.font * 0.8;
+  std::vector<std::string> narrow;
   const auto seqs = agentSequences(s, inst.numAgents());
-  for (int i = 0; i < inst.numAgents(); ++i) {
-    const double ry = top + i * rowH;
-    double freeAt = 0.0;
-    int prev = -1;
-    for (const int k : seqs[i]) {
+  for (int i = 0; i < inst.numAgents(); ++i)
+    for (std::size_t n = 0; n < seqs[i].size(); ++n) {
+      const int k = seqs[i][n];
       const ScheduledTask& t = s.tasks[k];
-      const Task& task = inst.task(k);
-      // The window, as a thin bar along the row's foot.
-      cairo_set_source_rgba(cr, 0.1, 0.1, 0.1, 0.55);
-      cairo_set_line_width(cr, 1.2);
-      cairo_move_to(cr, gx(task.releaseSeconds), ry + rowH - 2);
-      cairo_line_to(cr, gx(task.deadlineSeconds), ry + rowH - 2);
-      cairo_stroke(cr);
-      // Travel (solid, the agent's colour), then waiting (dashed grey).
-      if (inst.hasTravel()) {
-        const double travel =
-            prev < 0 ? inst.travelFromStart(i, k) : inst.travelBetween(i, prev, k);
-        const double arrive = std::isfinite(travel) ? std::min(freeAt + travel, t.start) : t.start;
-        setColor(cr, paletteColor(i));
-        cairo_set_line_width(cr, 2.0);
-        cairo_move_to(cr, gx(freeAt), ry + rowH / 2);
-        cairo_line_to(cr, gx(arrive), ry + rowH / 2);
-        cairo_stroke(cr);
-        if (t.start > arrive + 1e-9) {
-          const double dash[] = {3.0, 3.0};
-          cairo_set_dash(cr, dash, 2, 0);
-          cairo_set_source_rgb(cr, 0.4, 0.4, 0.4);
-          cairo_move_to(cr, gx(arrive), ry + rowH / 2);
-          cairo_line_to(cr, gx(t.start), ry + rowH / 2);
-          cairo_stroke(cr);
-          cairo_set_dash(cr, nullptr, 0, 0);
-        }
-      }
-      const bool bad = !report.tasks[k].feasible;
-      setColor(cr, paletteColor(i), 0.85);
-      cairo_rectangle(cr, gx(t.start), ry + 3, std::max(1.0, (t.finish - t.start) * scale),
-                      rowH - 8);
-      cairo_fill_preserve(cr);
-      if (bad) {
-        setColor(cr, kViolation);
-        cairo_set_line_width(cr, 2.5);
+      const std::string id = inst.task(k).id + (report.tasks[k].feasible ? "" : "!");
+      const double w = textWidth(cr, id, f);
+      const double left = g.gx(t.start), right = g.gx(t.finish);
+      const double next = n + 1 < seqs[i].size() ? g.gx(s.tasks[seqs[i][n + 1]].start)
+                                                 : g.gx(0) + g.plotW;
+      if (w + 3 < right - left) {
+        out.placed.push_back({k, left + 2});
+        out.place[k] = GanttLabelPlace::Inside;
+      } else if (right + 2 + w + 3 < next) {
+        out.placed.push_back({k, right + 2});
+        out.place[k] = GanttLabelPlace::Beside;
       } else {
-        cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-        cairo_set_line_width(cr, 0.8);
+        narrow.push_back(fmt::format("{} ({}, {})", id, inst.agent(i).id, g.time.moment(t.start)));
       }
-      cairo_stroke(cr);
-      if (bad) {  // shape as well as colour: a triangle over the box's end
-        setColor(cr, kViolation);
-        triangle(cr, gx(t.finish), ry - 1, f * 0.7);
-      }
-      const std::string id = task.id + (bad ? "!" : "");
-      if (textWidth(cr, id, f * 0.8) + 3 < (t.finish - t.start) * scale) {
-        setColor(cr, bad ? Rgb{0.7, 0.0, 0.0} : Rgb{0.05, 0.05, 0.05});
-        text(cr, gx(t.start) + 2, ry + rowH * 0.58, id, f * 0.8);
-      }
-      freeAt = std::max(freeAt, t.finish);
-      prev = k;
+    }
+  if (narrow.empty()) return out;
+  std::string line = "narrow boxes (task, agent, start):";
+  const double width = g.labelWidth + g.plotW;
+  for (const auto& item : narrow) {
+    const std::string longer = line + " " + item;
+    if (textWidth(cr, longer, g.font * 0.85) > width && !line.empty()) {
+      out.listLines.push_back(line);
+      line = item;
+    } else {
+      line = longer;
     }
   }
-  if (std::isfinite(ms)) {
-    const double dash[] = {6.0, 3.0};
-    cairo_set_dash(cr, dash, 2, 0);
-    setColor(cr, {0.8, 0.0, 0.0});
-    cairo_set_line_width(cr, 1.5);
-    cairo_move_to(cr, gx(ms), top - 4);
-    cairo_line_to(cr, gx(ms), axisY);
-    cairo_stroke(cr);
-    cairo_set_dash(cr, nullptr, 0, 0);
-    const std::string label = fmt::format("makespan {:.1f} s", ms);
-    const double w = textWidth(cr, label, f * 0.85);
-    text(cr, std::min(gx(ms) + 3, x0 + width - w), top - 5, label, f * 0.85);
+  out.listLines.push_back(line);
+  return out;
+}
+
+GanttLabels measureGanttLabels(const Instance& inst, const Schedule& s,
+                               const ValidationReport& report, const Layout& L,
+                               const TimeScale& time) {
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1);
+  cairo_t* cr = cairo_create(surface);
+  const GanttFrame g = ganttFrame(cr, inst, s, L, time);
+  GanttLabels labels = placeGanttLabels(cr, inst, s, report, g);
+  cairo_destroy(cr);
+  cairo_surface_destroy(surface);
+  return labels;
+}
+
+void drawGanttAxis(cairo_t* cr, const Instance& inst, const GanttFrame& g) {
+  const double f = g.font;
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    const double ry = g.top + i * g.rowH;
+    const double shade = i % 2 ? 0.96 : 0.92;
+    cairo_set_source_rgb(cr, shade, shade, shade);
+    cairo_rectangle(cr, g.gx(0), ry, g.plotW, g.rowH);
+    cairo_fill(cr);
+    setColor(cr, textColor(paletteColor(i)));
+    text(cr, g.x0, ry + g.rowH * 0.62, inst.agent(i).id, f);
   }
-  // The Gantt chart's key.
-  double kx = x0 + labelWidth;
-  const double ky = axisY + f * 4.0;
+  const double step = g.time.tickStep(g.horizon);
+  cairo_set_line_width(cr, 0.6);
+  for (double tick = g.time.firstTick(step); tick <= g.horizon + 1e-9; tick += step) {
+    cairo_set_source_rgb(cr, 0.78, 0.78, 0.78);
+    cairo_move_to(cr, g.gx(tick), g.top);
+    cairo_line_to(cr, g.gx(tick), g.axisY + 4);
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    const std::string label = g.time.moment(tick);
+    text(cr, g.gx(tick) - textWidth(cr, label, f * 0.85) / 2, g.axisY + f * 1.2, label, f * 0.85);
+  }
+  const std::string title = g.time.axisTitle();
+  text(cr, g.gx(g.horizon / 2) - textWidth(cr, title, f) / 2, g.axisY + f * 2.5, title, f);
+}
+
+// One agent's row: windows along its foot, travel (solid), waiting (dashed), work (boxes),
+// violations (a red edge and a triangle).
+void drawGanttRow(cairo_t* cr, const Instance& inst, const Schedule& s,
+                  const ValidationReport& report, const GanttFrame& g, int i,
+                  const std::vector<int>& seq) {
+  const double ry = g.top + i * g.rowH, rowH = g.rowH, f = g.font;
+  double freeAt = 0.0;
+  int prev = -1;
+  for (const int k : seq) {
+    const ScheduledTask& t = s.tasks[k];
+    const Task& task = inst.task(k);
+    cairo_set_source_rgba(cr, 0.1, 0.1, 0.1, 0.55);
+    cairo_set_line_width(cr, 1.2);
+    const double wy = ry + rowH - 2;
+    const double from = std::min(task.releaseSeconds, g.horizon);
+    const double to = std::min(task.deadlineSeconds, g.horizon);
+    cairo_move_to(cr, g.gx(from), wy);
+    cairo_line_to(cr, g.gx(to), wy);
+    cairo_stroke(cr);
+    if (task.deadlineSeconds > g.horizon)  // the window goes on past the axis's end
+      arrowHead(cr, g.gx(to) - 6, wy, g.gx(to), wy, 5);
+    if (inst.hasTravel()) {
+      const double travel = prev < 0 ? inst.travelFromStart(i, k) : inst.travelBetween(i, prev, k);
+      const double arrive = std::isfinite(travel) ? std::min(freeAt + travel, t.start) : t.start;
+      setColor(cr, paletteColor(i));
+      cairo_set_line_width(cr, 2.0);
+      cairo_move_to(cr, g.gx(freeAt), ry + rowH / 2);
+      cairo_line_to(cr, g.gx(arrive), ry + rowH / 2);
+      cairo_stroke(cr);
+      if (t.start > arrive + 1e-9) {
+        const double dash[] = {3.0, 3.0};
+        cairo_set_dash(cr, dash, 2, 0);
+        cairo_set_source_rgb(cr, 0.4, 0.4, 0.4);
+        cairo_move_to(cr, g.gx(arrive), ry + rowH / 2);
+        cairo_line_to(cr, g.gx(t.start), ry + rowH / 2);
+        cairo_stroke(cr);
+        cairo_set_dash(cr, nullptr, 0, 0);
+      }
+    }
+    const bool bad = !report.tasks[k].feasible;
+    setColor(cr, paletteColor(i), 0.85);
+    cairo_rectangle(cr, g.gx(t.start), ry + 3, std::max(1.0, (t.finish - t.start) * g.scale),
+                    rowH - 8);
+    cairo_fill_preserve(cr);
+    if (bad) {
+      setColor(cr, kViolation);
+      cairo_set_line_width(cr, 2.5);
+    } else {
+      cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+      cairo_set_line_width(cr, 0.8);
+    }
+    cairo_stroke(cr);
+    if (bad) {  // shape as well as colour: a triangle over the box's end
+      setColor(cr, kViolation);
+      triangle(cr, g.gx(t.finish), ry - 1, f * 0.7);
+    }
+    freeAt = std::max(freeAt, t.finish);
+    prev = k;
+  }
+}
+
+void drawGanttKey(cairo_t* cr, const GanttFrame& g, const GanttLabels& labels) {
+  const double f = g.font;
+  double kx = g.x0 + g.labelWidth;
+  const double ky = g.axisY + f * 4.0;
   auto key = [&](const std::string& name, auto&& swatch) {
     swatch(kx, ky - f * 0.35);
     cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
@@ -510,9 +599,97 @@ void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
     setColor(cr, kViolation);
     triangle(cr, sx + 8, sy - f * 0.4, f * 0.8);
   });
+  double ly = ky + f * 1.6;
+  cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+  for (const auto& line : labels.listLines) {
+    text(cr, g.x0 + g.labelWidth, ly, line, f * 0.85);
+    ly += f * 1.3;
+  }
+}
+
+void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
+               const ValidationReport& report, const Layout& L, const TimeScale& time) {
+  const Schedule& s = *opt.schedule;
+  const double ms = makespan(s);
+  const GanttFrame g = ganttFrame(cr, inst, s, L, time);
+  const double f = g.font;
+  const int late = inst.numTasks() - report.numFeasible;
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  text(cr, g.x0, L.ganttTop + f * 1.1,
+       fmt::format("{}{}, makespan {}", opt.method.empty() ? "" : opt.method + ": ",
+                   report.feasible
+                       ? "feasible"
+                       : fmt::format("infeasible ({} of {} tasks violated)", late, inst.numTasks()),
+                   std::isfinite(ms) ? time.length(ms) : std::string("-")),
+       f * 1.2);
+  drawGanttAxis(cr, inst, g);
+  const auto seqs = agentSequences(s, inst.numAgents());
+  for (int i = 0; i < inst.numAgents(); ++i) drawGanttRow(cr, inst, s, report, g, i, seqs[i]);
+  const GanttLabels labels = placeGanttLabels(cr, inst, s, report, g);
+  for (const auto& p : labels.placed) {
+    const bool bad = !report.tasks[p.task].feasible;
+    const int agent = s.tasks[p.task].agent;
+    setColor(cr, bad ? Rgb{0.7, 0.0, 0.0} : Rgb{0.05, 0.05, 0.05});
+    text(cr, p.x, g.top + agent * g.rowH + g.rowH * 0.58,
+         inst.task(p.task).id + (bad ? "!" : ""), f * 0.8);
+  }
+  if (std::isfinite(ms)) {
+    const double dash[] = {6.0, 3.0};
+    cairo_set_dash(cr, dash, 2, 0);
+    setColor(cr, {0.8, 0.0, 0.0});
+    cairo_set_line_width(cr, 1.5);
+    cairo_move_to(cr, g.gx(ms), g.top - 4);
+    cairo_line_to(cr, g.gx(ms), g.axisY);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+    const std::string label =
+        time.clock ? fmt::format("makespan {} (ends {})", time.length(ms), time.moment(ms))
+                   : "makespan " + time.length(ms);
+    const double w = textWidth(cr, label, f * 0.85);
+    text(cr, std::min(g.gx(ms) + 3, g.x0 + g.labelWidth + g.plotW + 10 - w), g.top - 5, label,
+         f * 0.85);
+  }
+  drawGanttKey(cr, g, labels);
+}
+
+// Where the title, the site, its legend and the Gantt chart go; the chart's height includes
+// the list of labels too narrow for their boxes.
+Layout pictureLayout(const Instance& inst, const RenderOptions& opt,
+                     const ValidationReport* report, const TimeScale& time) {
+  const auto& d = inst.data();
+  Layout L{};
+  L.width = opt.widthPixels;
+  L.font = std::clamp(L.width / 100.0, 8.0, 22.0);
+  L.margin = std::max(20.0, L.font * 2.5);
+  L.titleHeight = opt.ganttOnly ? 0 : L.font * 2.6;
+  L.mapTop = L.margin + L.titleHeight;
+  L.scale = (L.width - 2 * L.margin) / d.siteWidthMeters;
+  L.mapHeight = opt.ganttOnly ? 0 : d.siteHeightMeters * L.scale;
+  L.legendTop = L.mapTop + L.mapHeight + L.font;
+  L.legendHeight = opt.ganttOnly ? 0 : L.font * (opt.schedule ? 6.5 : 5.0);
+  L.rowHeight = std::max(18.0, L.font * 2.0);
+  L.ganttTop = opt.ganttOnly ? L.margin * 0.6 : L.legendTop + L.legendHeight;
+  L.ganttHeight = 0;
+  if (opt.schedule && report) {
+    const auto list = measureGanttLabels(inst, *opt.schedule, *report, L, time).listLines;
+    L.ganttHeight = L.font * 9 + inst.numAgents() * L.rowHeight +
+                    static_cast<double>(list.size()) * L.font * 1.3;
+  }
+  L.height = L.ganttTop + L.ganttHeight + L.margin * 0.5;
+  if (opt.ganttOnly) L.legendTop = L.ganttTop;
+  return L;
 }
 
 }  // namespace
+
+GanttLabelPlan ganttLabelPlan(const Instance& inst, const RenderOptions& opt) {
+  if (!opt.schedule) throw std::invalid_argument("ganttLabelPlan: no schedule");
+  const ValidationReport report = validateSchedule(inst, *opt.schedule);
+  const TimeScale time = TimeScale::of(inst, opt.timeAxis);
+  const Layout L = pictureLayout(inst, opt, &report, time);
+  GanttLabels labels = measureGanttLabels(inst, *opt.schedule, report, L, time);
+  return {std::move(labels.place), std::move(labels.listLines)};
+}
 
 void renderInstance(const Instance& given, const std::string& path, const RenderOptions& opt) {
   const std::string ext = std::filesystem::path(path).extension().string();
@@ -529,22 +706,8 @@ void renderInstance(const Instance& given, const std::string& path, const Render
   if (opt.schedule) report = validateSchedule(inst, *opt.schedule);
 
   const auto& d = inst.data();
-  Layout L{};
-  L.width = opt.widthPixels;
-  L.font = std::clamp(L.width / 100.0, 8.0, 22.0);
-  L.margin = std::max(20.0, L.font * 2.5);
-  L.titleHeight = opt.ganttOnly ? 0 : L.font * 2.6;
-  L.mapTop = L.margin + L.titleHeight;
-  L.scale = (L.width - 2 * L.margin) / d.siteWidthMeters;
-  L.mapHeight = opt.ganttOnly ? 0 : d.siteHeightMeters * L.scale;
-  L.legendTop = L.mapTop + L.mapHeight + L.font;
-  L.legendHeight = opt.ganttOnly ? 0 : L.font * (opt.schedule ? 6.5 : 5.0);
-  L.rowHeight = std::max(18.0, L.font * 2.0);
-  L.ganttTop = opt.ganttOnly ? L.margin * 0.6 : L.legendTop + L.legendHeight;
-  L.ganttHeight = opt.schedule ? L.font * 9 + inst.numAgents() * L.rowHeight : 0;
-  L.height = L.ganttTop + L.ganttHeight + L.margin * 0.5;
-  if (opt.ganttOnly) L.legendTop = L.ganttTop;
-
+  const TimeScale time = TimeScale::of(inst, opt.timeAxis);
+  const Layout L = pictureLayout(inst, opt, report ? &*report : nullptr, time);
   detail::PictureFile picture(path, L.width, L.height);
   cairo_t* cr = picture.context();
   if (!opt.ganttOnly) {
@@ -556,11 +719,11 @@ void renderInstance(const Instance& given, const std::string& path, const Render
             : opt.title;
     text(cr, L.margin, L.margin + L.font * 0.6, title, L.font * 1.35);
     const Canvas canvas(inst, L.margin, L.mapTop, L.scale);
-    drawSite(cr, inst, canvas, L, opt, report ? &*report : nullptr);
+    drawSite(cr, inst, canvas, L, opt, report ? &*report : nullptr, time);
     drawScaleBar(cr, inst, canvas, L);
-    drawLegend(cr, L, opt);
+    drawLegend(cr, inst, L, opt, time);
   }
-  if (opt.schedule) drawGantt(cr, inst, opt, *report, L);
+  if (opt.schedule) drawGantt(cr, inst, opt, *report, L, time);
   picture.save();
 }
 

@@ -61,7 +61,7 @@ json legsOf(const Instance& inst, const Schedule& s, int agent, const std::vecto
 }  // namespace
 
 json viewerData(const Instance& given, const std::vector<ViewedSchedule>& schedules,
-                const std::string& title) {
+                const std::string& title, TimeAxis axis) {
   const Instance inst =
       given.hasTravel() && !given.travel().pathsStored ? withStoredPaths(given) : given;
   const auto& d = inst.data();
@@ -73,7 +73,14 @@ json viewerData(const Instance& given, const std::vector<ViewedSchedule>& schedu
                      {"fingerprint", inst.fingerprint()},
                      {"width", d.siteWidthMeters},
                      {"height", d.siteHeightMeters},
-                     {"travel", inst.hasTravel() ? json(inst.travel().planner) : json(nullptr)}};
+                     {"travel", inst.hasTravel() ? json(inst.travel().planner) : json(nullptr)},
+                     // false: positions laid out from a user's travel times (no metres)
+                     {"to_scale", d.provenance.layout.empty()}};
+  const TimeScale time = TimeScale::of(inst, axis);
+  doc["time"] = {{"unit", time.unitName},
+                 {"unit_seconds", time.unitSeconds},
+                 {"clock", time.clock},
+                 {"origin", time.originSeconds}};
   json obstacles = json::array();
   for (const Obstacle& ob : d.obstacles) {
     json poly = json::array();
@@ -155,8 +162,8 @@ std::string escapeHtml(const std::string& s) {
 }
 
 std::string viewerPage(const Instance& instance, const std::vector<ViewedSchedule>& schedules,
-                       const std::string& title) {
-  std::string data = viewerData(instance, schedules, title).dump();
+                       const std::string& title, TimeAxis axis) {
+  std::string data = viewerData(instance, schedules, title, axis).dump();
   // Inside <script>, "</script", "<!--" and "<script" change how the HTML parser reads the
   // element ("<!--<script>" makes it swallow the rest of the page): no '<' (nor '>', '&')
   // is left in the data at all. JSON reads \u003c as the same character, and '<' occurs
@@ -193,7 +200,7 @@ std::string viewerPage(const Instance& instance, const std::vector<ViewedSchedul
       "<noscript>The viewer draws with JavaScript; the data is in the page's "
       "headstart-data element.</noscript>\n"
       "<table><thead><tr><th>schedule</th><th>feasible</th><th>tasks on time</th>"
-      "<th>makespan (s)</th><th>score</th><th>violating tasks</th></tr></thead>"
+      "<th>makespan</th><th>score</th><th>violating tasks</th></tr></thead>"
       "<tbody id=\"schedules\"></tbody></table>\n"
       "<div id=\"controls\"><label>schedule <select id=\"pick\"></select></label>"
       "<button id=\"play\">play</button><input id=\"slider\" type=\"range\" min=\"0\" value=\"0\">"
@@ -207,8 +214,8 @@ std::string viewerPage(const Instance& instance, const std::vector<ViewedSchedul
       "dashes = waiting, bar below = window, &#9650; = violation</span></div>\n"
       "<div id=\"main\"><svg id=\"map\" xmlns=\"http://www.w3.org/2000/svg\" "
       "width=\"640\"></svg>\n"
-      "<div id=\"side\"><ul id=\"states\"></ul><svg id=\"gantt\" "
-      "xmlns=\"http://www.w3.org/2000/svg\"></svg></div></div>\n"
+      "<div id=\"side\"><ul id=\"states\"></ul></div></div>\n"
+      "<svg id=\"gantt\" xmlns=\"http://www.w3.org/2000/svg\"></svg>\n"
       "<div id=\"tip\"></div>\n";
   page += "<script type=\"application/json\" id=\"headstart-data\">" + data + "</script>\n";
   page += std::string("<script>") + embedded::kViewerScript + "</script>\n</body></html>\n";

@@ -28,6 +28,45 @@ function color(i) {
   return 'hsl(' + h.toFixed(1) + ',90%,' + l + '%)';
 }
 function fmt(x, d) { return x === null || x === undefined ? '-' : Number(x).toFixed(d === undefined ? 1 : d); }
+// An agent's colour as text on white: darkened (hue kept) until its contrast is 4.5:1 (WCAG),
+// the rule of render's textColor: pale yellows and beiges are unreadable as they are.
+function rgbOf(i) {
+  var c = color(i), m;
+  if ((m = /^#([0-9a-f]{2})([0-9a-f]{2})([0-9a-f]{2})$/i.exec(c)))
+    return [parseInt(m[1], 16) / 255, parseInt(m[2], 16) / 255, parseInt(m[3], 16) / 255];
+  m = /hsl\(([\d.]+),(\d+)%,(\d+)%\)/.exec(c);
+  var h = parseFloat(m[1]) / 360, sat = m[2] / 100, l = m[3] / 100;
+  var q = l < 0.5 ? l * (1 + sat) : l + sat - l * sat, p = 2 * l - q;
+  function ch(t) {
+    t -= Math.floor(t);
+    return t < 1 / 6 ? p + (q - p) * 6 * t : t < 0.5 ? q : t < 2 / 3 ? p + (q - p) * (2 / 3 - t) * 6 : p;
+  }
+  return [ch(h + 1 / 3), ch(h), ch(h - 1 / 3)];
+}
+function luminance(c) {
+  var v = c.map(function (x) { return x <= 0.03928 ? x / 12.92 : Math.pow((x + 0.055) / 1.055, 2.4); });
+  return 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2];
+}
+function textColor(i) {
+  var c = rgbOf(i);
+  for (var k = 1; k > 0; k -= 0.05) {
+    var d = c.map(function (x) { return x * k; });
+    if (1.05 / (luminance(d) + 0.05) >= 4.5)
+      return 'rgb(' + d.map(function (x) { return Math.round(x * 255); }).join(',') + ')';
+  }
+  return '#000';
+}
+// Times as the instance's import wrote them: a unit (s, min, h), or clock times from an origin.
+var TS = D.time || { unit: 's', unit_seconds: 1, clock: false, origin: 0 };
+function two(n) { return (n < 10 ? '0' : '') + n; }
+function moment(t) {
+  if (t === null || t === undefined) return '-';
+  if (!TS.clock) return String(+(t / TS.unit_seconds).toFixed(2));
+  var w = Math.round(TS.origin + t), hms = two(Math.floor(w / 3600)) + ':' + two(Math.floor(w / 60) % 60);
+  return w % 60 ? hms + ':' + two(w % 60) : hms;
+}
+function length(t) { return t === null || t === undefined ? '-' : (t / TS.unit_seconds).toFixed(1) + ' ' + TS.unit; }
+function when(t) { return TS.clock ? moment(t) : length(t); }
 function sy(y) { return H - y; }  // site metres, y up -> SVG y down
 
 // ---- state (also in the address: #schedule=N&t=SECONDS) ----
@@ -45,19 +84,24 @@ var state = { s: 0, t: 0 };
     if (kv[0] === 't' && kv.length > 1 && isFinite(parseFloat(kv[1]))) state.t = parseFloat(kv[1]);
   }
 })();
+// The time axis ends just after the latest schedule's last finish (windows running on past it
+// are cut, with an arrow); the latest deadline only where no schedule finishes anything.
 var horizon = 0;
-D.tasks.forEach(function (t) { horizon = Math.max(horizon, t.deadline); });
 D.schedules.forEach(function (s) {
   s.tasks.forEach(function (t) { if (t.finish !== null) horizon = Math.max(horizon, t.finish); });
 });
+if (horizon > 0) horizon *= 1.04;
+else D.tasks.forEach(function (t) { horizon = Math.max(horizon, t.deadline); });
 if (!(horizon > 0)) horizon = 1;
 state.t = Math.min(Math.max(0, state.t), horizon);
 
 // ---- header ----
 document.getElementById('title').textContent = D.title;
 document.getElementById('summary').textContent = A + ' agents, ' + T + ' tasks, ' +
-  D.obstacles.length + ' obstacles, ' + D.order.length + ' order constraints; site ' +
-  fmt(W, 0) + ' m x ' + fmt(H, 0) + ' m; ' + D.schedules.length + ' schedule' +
+  D.obstacles.length + ' obstacles, ' + D.order.length + ' order constraints; ' +
+  (D.instance.to_scale === false ? 'a layout from your travel times (not to scale)'
+                                 : 'site ' + fmt(W, 0) + ' m x ' + fmt(H, 0) + ' m') + '; ' +
+  (TS.clock ? 'clock times; ' : '') + D.schedules.length + ' schedule' +
   (D.schedules.length === 1 ? '' : 's') + '.';
 
 // ---- the comparison table and the switch ----
@@ -69,7 +113,7 @@ D.schedules.forEach(function (s, n) {
   tr.setAttribute('data-schedule', n);
   var late = [];
   s.tasks.forEach(function (t, k) { if (t.violations.length) late.push(D.tasks[k].id); });
-  [s.label, s.feasible ? 'yes' : 'no', s.feasible_tasks + ' / ' + T, fmt(s.makespan),
+  [s.label, s.feasible ? 'yes' : 'no', s.feasible_tasks + ' / ' + T, length(s.makespan),
    fmt(s.score, 2), late.length ? late.slice(0, 8).join(' ') + (late.length > 8 ? ' ...' : '') : '-']
     .forEach(function (v) { var td = document.createElement('td'); td.textContent = v; tr.appendChild(td); });
   tr.addEventListener('click', function () { select(n); });
@@ -109,11 +153,17 @@ D.order.forEach(function (c) {
                stroke: '#d9541a', 'stroke-width': fs / 9, 'marker-end': 'url(#arrow)' }, orderLayer);
 });
 var taskLayer = el('g', { 'class': 'tasks' }, map);
+// Tasks at one place (within a label's height) share a marker's spot: their labels stack
+// downwards instead of printing over each other.
+var stacked = {};
 var taskMarks = D.tasks.map(function (t, k) {
   var g = el('g', { 'class': 'task', 'data-task': k }, taskLayer);
   var r = el('rect', { x: t.location[0] - fs / 2.6, y: sy(t.location[1]) - fs / 2.6,
                        width: fs / 1.3, height: fs / 1.3, stroke: '#111', 'stroke-width': fs / 14 }, g);
-  el('text', { x: t.location[0] + fs / 2, y: sy(t.location[1]) - fs / 3, 'font-size': fs * 0.8 }, g, t.id);
+  var key = Math.round(t.location[0] / fs) + ',' + Math.round(t.location[1] / fs);
+  var n = stacked[key] = (stacked[key] || 0) + 1;
+  el('text', { x: t.location[0] + fs / 2, y: sy(t.location[1]) - fs / 3 + (n - 1) * fs * 0.85,
+               'font-size': fs * 0.8, 'class': 'task-label' }, g, t.id);
   return r;
 });
 D.agents.forEach(function (a, i) {  // where each agent starts
@@ -125,11 +175,18 @@ var agentMarks = D.agents.map(function (a, i) {
   var g = el('g', { 'class': 'agent', 'data-agent': i }, agentLayer);
   el('circle', { r: Math.max(a.radius, fs / 2.2), fill: color(i), stroke: '#000',
                  'stroke-width': fs / 12 }, g);
-  el('text', { 'font-size': fs * 0.8, dx: fs * 0.7, dy: fs * 0.3, 'font-weight': 'bold' }, g, a.id);
+  el('text', { 'font-size': fs * 0.8, dx: fs * 0.7, dy: fs * 0.3, 'font-weight': 'bold',
+               fill: textColor(i) }, g, a.id);
   return g;
 });
-// Scale bar: a round length near a fifth of the site's width.
+// Scale bar: a round length near a fifth of the site's width (none for a layout made from a
+// user's travel times: it has no metres).
 (function () {
+  if (D.instance.to_scale === false) {
+    el('text', { x: 0, y: H + pad * 0.6 + fs / 3, 'font-size': fs * 0.8, 'class': 'scale' }, map,
+       'layout from your travel times (not to scale)');
+    return;
+  }
   var target = W / 5, m = Math.pow(10, Math.floor(Math.log10(target))), len = m;
   [1, 2, 5, 10].forEach(function (f) { if (f * m <= target) len = f * m; });
   var g = el('g', { 'class': 'scale' }, map);
@@ -140,25 +197,42 @@ var agentMarks = D.agents.map(function (a, i) {
 
 // ---- the Gantt chart ----
 var gantt = document.getElementById('gantt');
-var GW = 1000, label = 70, rowH = 32, top = 28, GH = top + A * rowH + 44;
+// The chart's drawing units are the page's pixels (its width as laid out), so its 12 px text is
+// 12 px on screen however wide the window.
+var GW = Math.max(640, Math.round(gantt.getBoundingClientRect().width) || 1000);
+var label = 12, rowH = 30, top = 30, GH;
+D.agents.forEach(function (a) { label = Math.max(label, 8 + 7.5 * a.id.length); });
+label = Math.min(label, 160);
+GH = top + A * rowH + 46;
 var gx = function (t) { return label + (t / horizon) * (GW - label - 12); };
 gantt.setAttribute('viewBox', '0 0 ' + GW + ' ' + GH);
 var ganttTitle = el('text', { x: 4, y: 16, 'font-size': 14, 'font-weight': 'bold' }, gantt, '');
 for (var i = 0; i < A; ++i) {
   el('rect', { x: label, y: top + i * rowH, width: GW - label - 12, height: rowH,
                fill: i % 2 ? '#f5f5f5' : '#ebebeb' }, gantt);
-  el('text', { x: 4, y: top + i * rowH + rowH * 0.65, 'font-size': 12, fill: color(i) }, gantt, D.agents[i].id);
+  el('text', { x: 4, y: top + i * rowH + rowH * 0.65, 'font-size': 12, fill: textColor(i),
+               'class': 'agent-label' }, gantt, D.agents[i].id);
 }
-(function () {
-  var raw = horizon / 8, m = Math.pow(10, Math.floor(Math.log10(raw))), step = m;
-  [1, 2, 2.5, 5, 10].forEach(function (f) { if (f * m <= raw * 1.3) step = f * m; });
+(function () {  // ticks at round steps (render's TimeScale::tickStep), clock times from a round one
+  var raw = horizon / 8, step, first = 0;
+  if (TS.clock) {
+    step = 1440 * 60;
+    [1, 2, 5, 10, 15, 30, 60, 120, 180, 360, 720].reverse().forEach(function (m) { if (m * 60 >= raw * 0.77) step = m * 60; });
+    first = Math.ceil(TS.origin / step - 1e-9) * step - TS.origin;
+  } else {
+    var u = raw / TS.unit_seconds, m = Math.pow(10, Math.floor(Math.log10(u)));
+    step = m;
+    [1, 2, 2.5, 5, 10].forEach(function (f) { if (f * m <= u * 1.3) step = f * m; });
+    step *= TS.unit_seconds;
+  }
   var y = top + A * rowH;
   el('line', { x1: label, y1: y, x2: GW - 12, y2: y, stroke: '#333' }, gantt);
-  for (var t = 0; t <= horizon + 1e-9; t += step) {
+  for (var t = first; t <= horizon + 1e-9; t += step) {
     el('line', { x1: gx(t), y1: top, x2: gx(t), y2: y + 4, stroke: '#ccc', 'stroke-width': 0.6 }, gantt);
-    el('text', { x: gx(t), y: y + 16, 'font-size': 11, 'text-anchor': 'middle' }, gantt, String(+t.toFixed(2)));
+    el('text', { x: gx(t), y: y + 16, 'font-size': 12, 'text-anchor': 'middle' }, gantt, moment(t));
   }
-  el('text', { x: (label + GW) / 2, y: y + 34, 'font-size': 12, 'text-anchor': 'middle' }, gantt, 'time (s)');
+  el('text', { x: (label + GW) / 2, y: y + 36, 'font-size': 13, 'text-anchor': 'middle' }, gantt,
+     TS.clock ? 'clock time' : 'time (' + TS.unit + ')');
 })();
 var ganttLayer = el('g', { 'class': 'bars' }, gantt);
 var cursor = el('line', { y1: top - 4, y2: top + A * rowH, stroke: '#000', 'stroke-width': 1.5 }, gantt);
@@ -167,14 +241,14 @@ var cursor = el('line', { y1: top - 4, y2: top + A * rowH, stroke: '#000', 'stro
 var tip = document.getElementById('tip');
 function taskDetails(k) {
   var t = D.tasks[k], s = D.schedules[state.s].tasks[k];
-  var lines = [t.id + ': window [' + fmt(t.release) + ', ' + fmt(t.deadline) + '] s'];
+  var lines = [t.id + ': window [' + moment(t.release) + ', ' + moment(t.deadline) + ']' + (TS.clock ? '' : ' ' + TS.unit)];
   if (s.agent >= 0) {
-    lines.push('agent ' + D.agents[s.agent].id + ', start ' + fmt(s.start) + ' s, finish ' + fmt(s.finish) + ' s');
+    lines.push('agent ' + D.agents[s.agent].id + ', start ' + when(s.start) + ', finish ' + when(s.finish));
   } else {
     lines.push('not assigned');
   }
   var able = [];
-  t.durations.forEach(function (d, i) { if (d !== null) able.push(D.agents[i].id + ' ' + fmt(d) + ' s'); });
+  t.durations.forEach(function (d, i) { if (d !== null) able.push(D.agents[i].id + ' ' + length(d)); });
   lines.push('durations: ' + able.join(', '));
   s.violations.forEach(function (v) { lines.push('violation: ' + v); });
   return lines.join('\n');
@@ -213,14 +287,19 @@ function drawSchedule() {
   });
   ganttTitle.textContent = S.label + ': ' + (S.feasible ? 'feasible' : 'infeasible (' +
     (T - S.feasible_tasks) + ' of ' + T + ' tasks violate their constraints)') +
-    ', makespan ' + fmt(S.makespan) + ' s, score ' + fmt(S.score, 2);
+    ', makespan ' + length(S.makespan) + ', score ' + fmt(S.score, 2);
   // Windows, travel (solid thin), waiting (dashed), work (boxes), violations (triangles).
+  // Each box's label inside it where it fits, else just right of it where the row is free until
+  // the next box, else none (hover names it): data-label says which.
   S.routes.forEach(function (legs, i) {
     var y = top + i * rowH;
-    legs.forEach(function (l) {
+    legs.forEach(function (l, n) {
       var t = S.tasks[l.task], w = D.tasks[l.task];
-      el('line', { x1: gx(w.release), x2: gx(w.deadline), y1: y + rowH - 3, y2: y + rowH - 3,
+      var end = Math.min(w.deadline, horizon);
+      el('line', { x1: gx(Math.min(w.release, horizon)), x2: gx(end), y1: y + rowH - 3, y2: y + rowH - 3,
                    stroke: '#555', 'stroke-width': 1.4, 'class': 'window', 'data-task': l.task }, ganttLayer);
+      if (w.deadline > horizon)
+        el('path', { d: 'M' + gx(end) + ',' + (y + rowH - 3) + ' l-6,-3 l0,6 z', fill: '#555' }, ganttLayer);
       if (l.arrive > l.depart)
         el('line', { x1: gx(l.depart), x2: gx(l.arrive), y1: y + rowH / 2, y2: y + rowH / 2,
                      stroke: color(i), 'stroke-width': 2, 'class': 'travel' }, ganttLayer);
@@ -232,8 +311,16 @@ function drawSchedule() {
                    height: rowH - 10, fill: color(i), 'fill-opacity': 0.85,
                    stroke: t.violations.length ? '#e00' : '#333',
                    'stroke-width': t.violations.length ? 2.5 : 0.8 }, g);
-      if (gx(t.finish) - gx(t.start) > 18)
-        el('text', { x: gx(t.start) + 2, y: y + rowH * 0.6, 'font-size': 10 }, g, w.id);
+      var wide = w.id.length * 6.6 + 4, next = n + 1 < legs.length ? gx(S.tasks[legs[n + 1].task].start) : GW - 12;
+      if (gx(t.finish) - gx(t.start) > wide) {
+        g.setAttribute('data-label', 'inside');
+        el('text', { x: gx(t.start) + 2, y: y + rowH * 0.62, 'font-size': 11 }, g, w.id);
+      } else if (gx(t.finish) + 2 + wide < next) {
+        g.setAttribute('data-label', 'beside');
+        el('text', { x: gx(t.finish) + 2, y: y + rowH * 0.62, 'font-size': 11 }, g, w.id);
+      } else {
+        g.setAttribute('data-label', 'hover');
+      }
       if (t.violations.length) {
         var cx = gx(t.finish);
         el('path', { d: 'M' + cx + ',' + (y + 1) + ' l5,9 l-10,0 z', fill: '#e00', 'class': 'violation' }, g);
@@ -243,8 +330,9 @@ function drawSchedule() {
   if (S.makespan !== null) {
     el('line', { x1: gx(S.makespan), x2: gx(S.makespan), y1: top - 6, y2: top + A * rowH,
                  stroke: '#c00', 'stroke-dasharray': '6,3', 'stroke-width': 1.5, 'class': 'makespan' }, ganttLayer);
-    el('text', { x: gx(S.makespan) + 3, y: top - 8, 'font-size': 11, fill: '#c00' }, ganttLayer,
-       'makespan ' + fmt(S.makespan) + ' s');
+    var ms = 'makespan ' + length(S.makespan) + (TS.clock ? ' (ends ' + moment(S.makespan) + ')' : '');
+    el('text', { x: Math.min(gx(S.makespan) + 3, GW - 8 - 6.6 * ms.length), y: top - 8, 'font-size': 12,
+                 fill: '#c00' }, ganttLayer, ms);
   }
   Array.prototype.forEach.call(table.children, function (tr) {
     tr.classList.toggle('current', parseInt(tr.getAttribute('data-schedule'), 10) === state.s);
@@ -278,8 +366,8 @@ function where(i, t) {
     var l = legs[n], st = S.tasks[l.task], id = D.tasks[l.task].id;
     if (t < l.depart) return { p: at, what: 'idle' };
     if (t < l.arrive) return { p: along(l.path, (t - l.depart) / (l.arrive - l.depart)), what: 'travelling to ' + id };
-    if (t < st.start) return { p: D.tasks[l.task].location, what: 'waiting at ' + id + ' until ' + fmt(st.start) + ' s' };
-    if (t < st.finish) return { p: D.tasks[l.task].location, what: 'working on ' + id + ' until ' + fmt(st.finish) + ' s' };
+    if (t < st.start) return { p: D.tasks[l.task].location, what: 'waiting at ' + id + ' until ' + when(st.start) };
+    if (t < st.finish) return { p: D.tasks[l.task].location, what: 'working on ' + id + ' until ' + when(st.finish) };
     at = D.tasks[l.task].location;
   }
   return { p: at, what: legs.length ? 'done' : 'unused' };
@@ -292,13 +380,13 @@ function moveAgents() {
     agentMarks[i].setAttribute('transform', 'translate(' + w.p[0] + ',' + sy(w.p[1]) + ')');
     var li = document.createElement('li');
     li.textContent = D.agents[i].id + ': ' + w.what;
-    li.style.color = color(i);
+    li.style.color = textColor(i);
     li.setAttribute('data-agent', i);
     states.appendChild(li);
   }
   cursor.setAttribute('x1', gx(state.t));
   cursor.setAttribute('x2', gx(state.t));
-  document.getElementById('now').textContent = 't = ' + fmt(state.t) + ' s';
+  document.getElementById('now').textContent = TS.clock ? moment(state.t) : 't = ' + length(state.t);
   document.getElementById('slider').value = state.t;
 }
 function remember() {
@@ -328,6 +416,18 @@ document.getElementById('play').addEventListener('click', function () {
 drawSchedule();
 moveAgents();
 document.title = 'headstart view: ' + D.instance.name;
+// What the browser laid out, for the tests (tests/test_pages.cpp): the Gantt chart's width and
+// the size its text has on screen.
+(function () {
+  var r = gantt.getBoundingClientRect();
+  document.body.setAttribute('data-gantt-width', Math.round(r.width));
+  document.body.setAttribute('data-window-width', window.innerWidth);
+  document.body.setAttribute('data-gantt-text-px', (12 * r.width / GW).toFixed(1));
+  Array.prototype.forEach.call(states.children, function (li) {
+    var b = li.getBoundingClientRect();
+    li.setAttribute('data-rect', [b.left, b.top, b.width, b.height].map(Math.round).join(','));
+  });
+})();
 document.body.setAttribute('data-ready', 'yes');
 document.body.setAttribute('data-schedules', D.schedules.length);
 })();

@@ -81,24 +81,33 @@ std::string clock(double v) {
 
 }  // namespace
 
-std::string itineraryCsv(const std::vector<ItineraryStop>& stops) {
-  std::string out =
-      "agent,order,task,travel,arrival,wait,start,finish,deadline,late,feasible,problem\n";
-  for (const ItineraryStop& s : stops)
+std::string itineraryCsv(const std::vector<ItineraryStop>& stops, const MomentText& clock) {
+  std::string out = "agent,order,task,travel,arrival,wait,start,finish,deadline,late,feasible,problem";
+  out += clock ? ",arrival_clock,start_clock,finish_clock,deadline_clock\n" : "\n";
+  auto moment = [&](double v) { return std::isfinite(v) ? clock(v) : std::string(); };
+  for (const ItineraryStop& s : stops) {
     out +=
-        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(s.agent), s.order,
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", csvField(s.agent), s.order,
                     csvField(s.task), csvNumber(s.travel), csvNumber(s.arrival), csvNumber(s.wait),
                     csvNumber(s.start), csvNumber(s.finish), csvNumber(s.deadline),
                     csvNumber(s.late), s.feasible ? "yes" : "no", csvField(s.problem));
+    if (clock)
+      out += fmt::format(",{},{},{},{}", moment(s.arrival), moment(s.start), moment(s.finish),
+                         moment(s.deadline));
+    out += "\n";
+  }
   return out;
 }
 
-std::string itineraryTable(const std::vector<ItineraryStop>& stops) {
+std::string itineraryTable(const std::vector<ItineraryStop>& stops, const MomentText& clockText) {
   std::size_t wa = 5, wt = 4;
   for (const ItineraryStop& s : stops) {
     wa = std::max(wa, s.agent.size());
     wt = std::max(wt, s.task.size());
   }
+  auto moment = [&](double v) {
+    return clockText && std::isfinite(v) ? clockText(v) : clock(v);
+  };
   std::string out = fmt::format(
       "{:<{}}  {:>3}  {:<{}}  {:>8}  {:>8}  {:>7}  {:>8}  {:>8}  {:>8}  {}\n", "agent", wa, "#",
       "task", wt, "travel", "arrive", "wait", "start", "finish", "deadline", "late");
@@ -107,10 +116,11 @@ std::string itineraryTable(const std::vector<ItineraryStop>& stops) {
         "{:<{}}  {:>3}  {:<{}}  {:>8}  {:>8}  {:>7}  {:>8}  {:>8}  {:>8}  {}\n",
         s.agent.empty() ? std::string("(none)") : s.agent, wa,
         s.order > 0 ? std::to_string(s.order) : std::string("-"), s.task, wt, clock(s.travel),
-        clock(s.arrival), clock(s.wait), clock(s.start), clock(s.finish), clock(s.deadline),
+        moment(s.arrival), clock(s.wait), moment(s.start), moment(s.finish), moment(s.deadline),
         s.feasible ? std::string()
                    : (s.late > 0 ? fmt::format("{:.1f} s late", s.late) : std::string("no")) +
                          (s.problem.empty() ? "" : ": " + s.problem));
+  if (clockText) out += "(travel and wait in seconds; the other times by the clock)\n";
   return out;
 }
 

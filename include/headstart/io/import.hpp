@@ -6,10 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <string>
 
 #include "headstart/core/names.hpp"
 #include "headstart/motion/planner.hpp"
+#include "headstart/schedule/itinerary.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {
@@ -49,6 +51,22 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
 /// the value.
 Instance importDocument(const nlohmann::json& document, const std::string& source,
                         const ImportOptions& options = {});
+
+/// How an imported CSV folder's times were read (provenance `time_unit` and `time_origin`),
+/// so that pictures and tables can show times as the user wrote them.
+struct ImportedTime {
+  TimeUnit unit = TimeUnit::Seconds;  ///< the unit of the folder's plain numbers
+  double originSeconds = 0.0;         ///< the clock time (seconds after midnight) of second 0
+};
+/// Nothing for an instance not imported from CSV (or whose provenance says other things).
+std::optional<ImportedTime> importedTime(const Provenance& provenance);
+
+/// Moments as the import's clock shows them (HH:MM:SS from its origin), for the itinerary;
+/// empty where the instance has no clock (not imported, or its origin is 00:00: numbers).
+MomentText importedClockText(const Provenance& provenance);
+
+/// A clock time of day as HH:MM:SS (hours past 23 go on counting: 25:10:00).
+std::string clockText(double secondsAfterMidnight);
 
 /// A folder of CSV files or a .json import document.
 Instance importInstance(const std::string& path, const ImportOptions& options = {});

@@ -30,6 +30,9 @@ struct LineSeries {
   std::string name;
   std::vector<double> x, y;       ///< same length
   std::vector<double> low, high;  ///< a shaded band (empty: none)
+  /// Drawn after the others, wider and with a white edge, so that lines lying on it (or under
+  /// it) cannot hide it: the reference a chart compares with (bench's cold solve).
+  bool onTop = false;
 };
 
 struct LineChart {
@@ -50,5 +53,12 @@ struct Rgb {
   double r, g, b;
 };
 Rgb paletteColor(int i);
+
+/// WCAG 2's contrast ratio of two colours (1 to 21; text wants 4.5, large text 3).
+double contrastRatio(Rgb a, Rgb b);
+/// `c` darkened (towards black, keeping its hue) until it reads on `background` with at least
+/// `minRatio`: agents' names and states written in their colour (yellow and beige on white
+/// are unreadable as they are). The viewer's script has the same rule.
+Rgb textColor(Rgb c, Rgb background = {1, 1, 1}, double minRatio = 4.5);
 
 }  // namespace headstart

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "headstart/render/render.hpp"
 #include "headstart/schedule/schedule.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -25,7 +26,7 @@ struct ViewedSchedule {
 /// with the validator's violations and each agent's legs (departure, arrival, path). Throws
 /// std::invalid_argument for a schedule of the wrong size.
 nlohmann::json viewerData(const Instance& instance, const std::vector<ViewedSchedule>& schedules,
-                          const std::string& title = "");
+                          const std::string& title = "", TimeAxis axis = TimeAxis::Auto);
 
 /// Text for HTML: <, >, & and " as entities (the viewer and the bench report).
 std::string escapeHtml(const std::string& text);
@@ -33,6 +34,6 @@ std::string escapeHtml(const std::string& text);
 /// The whole page. The script marks the body `data-ready="yes"` (and sets the title to
 /// "headstart view: NAME") once everything is drawn, or `data-error` with the message.
 std::string viewerPage(const Instance& instance, const std::vector<ViewedSchedule>& schedules,
-                       const std::string& title = "");
+                       const std::string& title = "", TimeAxis axis = TimeAxis::Auto);
 
 }  // namespace headstart

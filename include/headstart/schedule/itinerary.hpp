@@ -4,6 +4,7 @@
 // `Result.to_rows()` all come from here (docs/formats.md, "itinerary").
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,9 +38,16 @@ std::vector<ItineraryStop> itinerary(const Instance& instance, const Schedule& s
 /// The stops as CSV: a header, then one line per stop (agent, order, task, travel, arrival,
 /// wait, start, finish, deadline, late, feasible, problem); numbers as the shortest text
 /// that reads back as the same double; fields quoted where they hold a comma or a quote.
-std::string itineraryCsv(const std::vector<ItineraryStop>& stops);
+/// A moment as the user's clock shows it ("08:15:30"): for instances imported with clock times
+/// (io/import.hpp, importedClockText). Empty: no clock.
+using MomentText = std::function<std::string(double seconds)>;
 
-/// The stops as a table for a terminal, agent by agent, times rounded to 0.1 s.
-std::string itineraryTable(const std::vector<ItineraryStop>& stops);
+/// With `clock`, four more columns at the end: arrival_clock, start_clock, finish_clock and
+/// deadline_clock.
+std::string itineraryCsv(const std::vector<ItineraryStop>& stops, const MomentText& clock = {});
+
+/// The stops as a table for a terminal, agent by agent, times rounded to 0.1 s; with `clock`,
+/// arrivals, starts, finishes and deadlines as clock times.
+std::string itineraryTable(const std::vector<ItineraryStop>& stops, const MomentText& clock = {});
 
 }  // namespace headstart
