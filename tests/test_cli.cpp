@@ -25,8 +25,10 @@
 #include "headstart/core/option_registry.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/solver.hpp"
+#include "headstart/schedule/validator.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -900,4 +902,61 @@ TEST(Cli, SchedulesAreReadableAsItinerariesAndCsv) {
   const CliRun b = run("info " + broken.string());
   EXPECT_EQ(b.status, 2);
   EXPECT_THAT(b.output, HasSubstr("routes"));
+}
+
+// Best effort from the door: tasks whose window is shorter than their fastest duration (a
+// deadline typed wrong) are refused by a solve that must meet every deadline, with a word on
+// --objective on-time; with it the instance is read, the tasks named, and the rest scheduled:
+// those tasks late, every other as the MILP's on-time optimum has it (checked against the
+// validator and against the same instance with the two tasks' windows widened).
+TEST(Cli, TheOnTimeObjectiveSchedulesAroundTasksThatCanNeverBeOnTime) {
+  const auto site = scratch("site.json"), shortened = scratch("short.json"),
+             out = scratch("short-sched.json");
+  ASSERT_EQ(run("generate --agents 4 --tasks 9 --seed 3 --out " + site.string()).status, 0);
+  nlohmann::json doc = nlohmann::json::parse(headstart::readFile(site.string()));
+  doc.erase("witness");
+  std::vector<std::string> impossible;
+  for (const int k : {2, 5}) {
+    auto& t = doc["tasks"][k];
+    t["deadline"] = t["release"].get<double>() + 1.0;
+    impossible.push_back(t["id"].get<std::string>());
+  }
+  headstart::writeFileAtomic(shortened.string(), doc.dump());
+
+  const CliRun refused = run("solve " + shortened.string() + " --method milp --time-limit 20");
+  EXPECT_EQ(refused.status, 2) << refused.output;
+  EXPECT_THAT(refused.output, HasSubstr("can never be on time"));
+  EXPECT_THAT(refused.output, HasSubstr("solve --objective on-time"));
+
+  const CliRun r = run("solve " + shortened.string() +
+                       " --method milp --objective on-time --time-limit 60 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("2 of 9 tasks can never be on time"));
+  for (const auto& id : impossible) EXPECT_THAT(r.output, HasSubstr(id + " (window 1.0 s"));
+  const headstart::Instance inst = headstart::readInstance(shortened.string(), true);
+  ASSERT_EQ(inst.neverOnTime(), (std::vector<int>{2, 5}));
+  const auto file = headstart::readSchedule(out.string(), inst);
+  const auto report = headstart::validateSchedule(inst, file.schedule);
+  EXPECT_FALSE(report.tasks[2].feasible);
+  EXPECT_FALSE(report.tasks[5].feasible);
+  // Every task is scheduled, and the on-time count is what the output line says.
+  for (const auto& t : file.schedule.tasks) EXPECT_GE(t.agent, 0);
+  EXPECT_THAT(r.output, HasSubstr(fmt::format("{} of 9 tasks on time", report.numFeasible)));
+  // The best effort loses no more than the two tasks: on the original instance the on-time
+  // optimum has at most two more tasks on time.
+  const CliRun full = run("solve " + site.string() + " --method milp --objective on-time --time-limit 60");
+  ASSERT_EQ(full.status, 0) << full.output;
+  const auto at = full.output.find(" of 9 tasks on time");
+  ASSERT_NE(at, std::string::npos) << full.output;
+  const int fullOnTime = std::stoi(full.output.substr(full.output.rfind('\n', at) + 1));
+  EXPECT_GE(report.numFeasible, fullOnTime - 2);
+  EXPECT_LE(report.numFeasible, fullOnTime);
+
+  // The reading commands take such an instance as it is: info names the tasks, validate
+  // reports them late.
+  const CliRun info = run("info " + shortened.string());
+  EXPECT_EQ(info.status, 0) << info.output;
+  EXPECT_THAT(info.output, HasSubstr("never on time " + impossible[0] + ", " + impossible[1]));
+  const CliRun check = run("validate " + shortened.string() + " " + out.string());
+  EXPECT_THAT(check.output, HasSubstr(impossible[0]));
 }

@@ -61,6 +61,23 @@ TEST(Instance, DeadlineBeforeReleasePlusFastestDurationIsRejected) {
                                     "plus the fastest duration 5"));
 }
 
+TEST(Instance, BestEffortAcceptsTasksThatCanNeverBeOnTime) {
+  // For the on-time objective: the same data is accepted, the task named, nothing else changes.
+  auto d = smallSite();
+  d.tasks[0].releaseSeconds = 50;
+  d.tasks[0].deadlineSeconds = 54;
+  d.tasks[2].deadlineSeconds = d.tasks[2].releaseSeconds + 0.5;
+  d.bestEffort = true;
+  const Instance inst(d);
+  EXPECT_EQ(inst.neverOnTime(), (std::vector<int>{0, 2}));
+  auto plain = smallSite();
+  plain.bestEffort = true;
+  EXPECT_TRUE(Instance(plain).neverOnTime().empty());
+  // Every other check still holds under best effort.
+  d.agents[1].speedMps = 0;
+  EXPECT_THAT(errorOf(d), HasSubstr("agents[1] (\"a1\").speed: 0 must be greater than 0"));
+}
+
 TEST(Instance, CyclicOrderConstraintsAreRejectedWithTheCycle) {
   auto d = smallSite();
   d.order = {{0, 1, 0}, {1, 2, 1}, {2, 0, 0}};

@@ -568,3 +568,24 @@ def test_a_result_gives_its_itinerary_as_rows_and_csv(tmp_path, small):
         fields = line.split(",")
         assert fields[0] == row["agent"] and fields[2] == row["task"]
         assert float(fields[6]) == row["start"] and float(fields[7]) == row["finish"]
+
+
+def test_best_effort_reads_tasks_that_can_never_be_on_time(tmp_path):
+    inst = hs.generate(agents=4, tasks=9, seed=3)
+    doc = inst.to_dict()
+    doc.pop("witness", None)
+    for k in (2, 5):
+        doc["tasks"][k]["deadline"] = doc["tasks"][k]["release"] + 1.0
+    path = tmp_path / "short.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(hs.InputError, match="can never be on time"):
+        hs.Instance.load(str(path))
+    short = hs.Instance.load(str(path), best_effort=True)
+    assert short.never_on_time == [doc["tasks"][2]["id"], doc["tasks"][5]["id"]]
+    # Only the on-time objective schedules it; its schedule has those two late.
+    with pytest.raises(hs.InputError, match="only the on-time objective"):
+        hs.solve(short, method="milp", time_limit=10)
+    r = hs.solve(short, method="milp", objective="on-time", time_limit=30)
+    report = hs.validate(short, r.schedule)
+    late = [v["task"] for v in report["violations"]]
+    assert set(short.never_on_time) <= set(late)

@@ -72,8 +72,8 @@ void applyPlannerName(PlannerOptions& options, const std::string& plannerName) {
   options.kind = *plannerKindFromString(plannerName);
 }
 
-Instance readPlannedInstance(const std::string& path) {
-  Instance inst = readInstance(path);
+Instance readPlannedInstance(const std::string& path, bool bestEffort) {
+  Instance inst = readInstance(path, bestEffort);
   if (inst.hasTravel()) return inst;
   spdlog::info(
       "{}: a site without travel data: planning it first (visibility planner; "

@@ -112,7 +112,7 @@ void refuseBadNumbers(const CLI::App& app);
 /// Reads an instance file; a site without travel data is planned first (the visibility
 /// planner, deterministic, so the same site always gives the same instance and fingerprint),
 /// saying so on the log.
-Instance readPlannedInstance(const std::string& path);
+Instance readPlannedInstance(const std::string& path, bool bestEffort = false);
 /// Splits "a,b,c" (empty items dropped).
 std::vector<std::string> splitList(const std::string& text);
 /// The names joined by `separator` (for help texts and default lists).

@@ -131,8 +131,17 @@ Command addImport(CLI::App& app) {
     applyPlannerName(o->options.planner, o->planner);
     requireOutputNotInput(o->out, {o->source});
     o->options.name = o->name;
+    o->options.bestEffort = true;  // said below; solve refuses them but with --objective on-time
     const Instance inst = importInstance(o->source, o->options);
     writeInstance(o->out, inst);
+    if (!inst.neverOnTime().empty()) {
+      std::vector<std::string> ids;
+      for (const int k : inst.neverOnTime()) ids.push_back(inst.task(k).id);
+      spdlog::warn(
+          "{} of {} tasks can never be on time (a window shorter than the fastest duration): "
+          "{}; solve schedules this instance only with --objective on-time, those tasks late",
+          ids.size(), inst.numTasks(), fmt::join(ids, ", "));
+    }
     const TravelData& tr = inst.travel();
     const auto clock = importedTime(inst.data().provenance);
     const std::string time = clock ? fmt::format("; times in seconds from {} (numbers read in {})",
@@ -181,7 +190,7 @@ Command addRender(CLI::App& app) {
   cmd->add_flag("--gantt-only", o->ganttOnly, "with --schedule: only the Gantt chart");
   addTimeAxisOption(cmd, o->timeAxis);
   return [o] {
-    const Instance instance = readInstance(o->instance);
+    const Instance instance = readInstance(o->instance, true);  // late tasks are drawn late
     RenderOptions options;
     options.widthPixels = o->width;
     options.showPaths = !o->noPaths;
@@ -239,7 +248,7 @@ Command addView(CLI::App& app) {
       in.push_back(o->instance);
       return in;
     }());
-    const Instance instance = readPlannedInstance(o->instance);
+    const Instance instance = readPlannedInstance(o->instance, true);
     const auto models = parseModelOptions(o->models);
     std::vector<ViewedSchedule> schedules;
     std::map<std::string, int> seen;
@@ -334,7 +343,7 @@ Command addInfo(CLI::App& app) {
                 << "\n";
       return 0;
     }
-    const Instance inst = instanceFromJson(doc, o->instance);
+    const Instance inst = instanceFromJson(doc, o->instance, true);  // says which are late
     if (o->json)
       std::cout << instanceSummary(inst).dump(2) << "\n";
     else

@@ -433,7 +433,20 @@ Command addSolve(CLI::App& app) {
     ctx.lns.acrossRanks = parallelSize() > 1;
     requireOutputNotInput(o->out, {o->instance, o->warmStart, ctx.model});
     requireOutputKind(o->out);
-    const Instance instance = readPlannedInstance(o->instance);
+    // The on-time objective schedules as many tasks on time as it can: a task that never can
+    // be (its window shorter than its fastest duration) is accepted, said, and scheduled late.
+    const bool onTime = ctx.milp.objective == MilpObjective::OnTime;
+    const Instance instance = readPlannedInstance(o->instance, onTime);
+    if (!instance.neverOnTime().empty()) {
+      std::vector<std::string> ids;
+      for (const int k : instance.neverOnTime())
+        ids.push_back(fmt::format("{} (window {:.1f} s, fastest {:.1f} s)", instance.task(k).id,
+                                  instance.task(k).deadlineSeconds - instance.task(k).releaseSeconds,
+                                  instance.fastestDuration(k)));
+      spdlog::warn("{} of {} tasks can never be on time, their window being shorter than their "
+                   "fastest duration; they are scheduled late: {}",
+                   ids.size(), instance.numTasks(), fmt::join(ids, ", "));
+    }
     const MethodInfo info = methodToRun(cmd, *o, ctx);
     const std::string& method = info.name;
     if (!o->warmStart.empty()) {
@@ -470,7 +483,9 @@ Command addValidate(CLI::App& app) {
                 "check a schedule whose instance fingerprint differs (a file written by an "
                 "older headstart) against this instance anyway, with a warning");
   return [o] {
-    const Instance instance = readPlannedInstance(o->instance);
+    // A task that can never be on time is the validator's to report, not the reader's to
+    // refuse (InstanceData::bestEffort).
+    const Instance instance = readPlannedInstance(o->instance, true);
     const ScheduleFile file = readSchedule(o->schedule, instance, o->ignoreFingerprint);
     const nlohmann::json report = validationToJson(instance, file.schedule);
     if (o->json) {

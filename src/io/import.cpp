@@ -917,6 +917,7 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
     const auto travelNode = root.find("travel");
     ImportParts p;
     p.matrix = travelNode.has_value();
+    p.d.bestEffort = options.bestEffort;
     p.d.name = !options.name.empty() ? options.name
                : root.has("name")    ? root.at("name").string()
                                      : fs::path(source).stem().string();

@@ -231,7 +231,7 @@ json instanceToJson(const Instance& instance) {
   return out;
 }
 
-Instance instanceFromJson(const json& document, const std::string& source) {
+Instance instanceFromJson(const json& document, const std::string& source, bool bestEffort) {
   try {
     const JsonNode root(document, "");
     root.requireObject();
@@ -245,6 +245,7 @@ Instance instanceFromJson(const json& document, const std::string& source) {
           fmt::format("version {} is not supported (this headstart reads version {})", version,
                       kInstanceFormatVersion));
     InstanceData d;
+    d.bestEffort = bestEffort;
     if (auto n = root.find("name")) d.name = n->string();
     if (auto p = root.find("provenance")) {
       p->requireObject();
@@ -360,8 +361,8 @@ Instance instanceFromJson(const json& document, const std::string& source) {
   }
 }
 
-Instance readInstance(const std::string& path) {
-  return instanceFromJson(parseJson(readFile(path), path), path);
+Instance readInstance(const std::string& path, bool bestEffort) {
+  return instanceFromJson(parseJson(readFile(path), path), path, bestEffort);
 }
 
 std::string instanceToText(const Instance& instance) {

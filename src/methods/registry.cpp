@@ -266,6 +266,13 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
         fmt::format("method \"{}\" is not registered ({})", name, fmt::join(methodNames(), ", ")));
   if (!info->takesStart && (context.start || !context.startMethod.empty()))
     throw InputError(fmt::format("method {}: takes no start", name));
+  // Tasks that can never be on time (an instance read for best effort) fit only the on-time
+  // objective, whose deadlines are soft; every other one would ask the impossible.
+  if (!instance.neverOnTime().empty() && context.milp.objective != MilpObjective::OnTime)
+    throw InputError(fmt::format(
+        "method {}: task {} can never be on time (its window is shorter than its fastest "
+        "duration): only the on-time objective schedules such an instance",
+        name, instance.task(instance.neverOnTime().front()).id));
   // Every option's value against its registered range or choices (what the command line and
   // Python check on the way in, checked again for callers of the library).
   for (const BoundOption<MethodContext>& o : methodOptions().options())

@@ -419,8 +419,14 @@ void bindInstance(py::module_& m) {
                                                   "A validated scheduling instance (immutable).")
       .def_static(
           "load",
-          [](const std::string& path) { return std::make_shared<Instance>(readInstance(path)); },
-          py::arg("path"), "Reads an instance (or site) file; errors name the file and the field.")
+          [](const std::string& path, bool bestEffort) {
+            return std::make_shared<Instance>(readInstance(path, bestEffort));
+          },
+          py::arg("path"), py::kw_only(), py::arg("best_effort") = false,
+          "Reads an instance (or site) file; errors name the file and the field. best_effort: "
+          "accept tasks whose window is shorter than their fastest duration (they can never be "
+          "on time; instance.never_on_time names them): only objective='on-time' solves such an "
+          "instance, scheduling them late.")
       .def_static(
           "from_dict",
           [](const py::object& d) {
@@ -439,6 +445,14 @@ void bindInstance(py::module_& m) {
       .def_property_readonly("num_tasks", &Instance::numTasks)
       .def_property_readonly("fingerprint", &Instance::fingerprint)
       .def_property_readonly("has_travel", &Instance::hasTravel)
+      .def_property_readonly(
+          "never_on_time",
+          [](const Instance& inst) {
+            std::vector<std::string> ids;
+            for (const int k : inst.neverOnTime()) ids.push_back(inst.task(k).id);
+            return ids;
+          },
+          "The tasks that can never be on time (loaded with best_effort=True), in order.")
       .def_property_readonly("agent_ids",
                              [](const Instance& i) {
                                std::vector<std::string> v;
@@ -746,9 +760,10 @@ void bindMethods(py::module_& m) {
   m.def(
       "import_instance",
       [](const py::object& source, const std::string& name, const std::string& timeUnit,
-         const std::string& timeOrigin) {
+         const std::string& timeOrigin, bool bestEffort) {
         ImportOptions o;
         o.name = name;
+        o.bestEffort = bestEffort;
         const auto unit = enumFromName<TimeUnit>(timeUnit);
         if (!unit)
           throw InputError("time_unit: \"" + timeUnit + "\" is not one of s, min, h" +
@@ -764,12 +779,13 @@ void bindMethods(py::module_& m) {
             importDocument(fromPython(source, "import document"), "<dict>", o));
       },
       py::arg("source"), py::arg("name") = "", py::arg("time_unit") = "s",
-      py::arg("time_origin") = "",
+      py::arg("time_origin") = "", py::kw_only(), py::arg("best_effort") = false,
       "An instance from your own data, as `headstart import`: a folder of CSV files "
       "(agents.csv, tasks.csv, order.csv, site.json, travel.csv), an import .json file, or the "
       "import document as a dict (docs/formats.md, \"Import\"). A travel-time matrix is used "
       "as given; without one the site is planned. CSV folders: time_unit (s, min, h) for plain "
-      "numbers in time cells, time_origin (HH:MM[:SS]) for clock times.");
+      "numbers in time cells, time_origin (HH:MM[:SS]) for clock times. best_effort: accept "
+      "tasks that can never be on time (as Instance.load).");
 
   m.def(
       "methods",

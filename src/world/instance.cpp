@@ -163,7 +163,7 @@ void checkAgents(const InstanceData& d) {
 }
 
 // Tasks: ids, locations, windows and durations; returns the latest deadline.
-double checkTasks(const InstanceData& d) {
+double checkTasks(const InstanceData& d, std::vector<int>& neverOnTime) {
   const int A = static_cast<int>(d.agents.size()), T = static_cast<int>(d.tasks.size());
   if (d.tasks.empty()) failField("tasks", "an instance needs at least one task");
   std::set<std::string> ids;
@@ -194,10 +194,16 @@ double checkTasks(const InstanceData& d) {
     }
     if (fastest == kCannotDo)
       failField(field + ".durations", "no agent can do this task (every duration is null)");
-    if (t.deadlineSeconds < t.releaseSeconds + fastest)
-      failField(field + ".deadline",
-                fmt::format("{} is earlier than release {} plus the fastest duration {}",
-                            num(t.deadlineSeconds), num(t.releaseSeconds), num(fastest)));
+    if (t.deadlineSeconds < t.releaseSeconds + fastest) {
+      if (d.bestEffort)
+        neverOnTime.push_back(k);
+      else
+        failField(field + ".deadline",
+                  fmt::format("{} is earlier than release {} plus the fastest duration {}: the "
+                              "task can never be on time (the on-time objective accepts it and "
+                              "schedules it late: solve --objective on-time)",
+                              num(t.deadlineSeconds), num(t.releaseSeconds), num(fastest)));
+    }
     latest = std::max(latest, t.deadlineSeconds);
   }
 
@@ -404,7 +410,8 @@ void Instance::validate() {
   checkLimits(d);
   checkObstacles(d);
   checkAgents(d);
-  latestDeadline_ = checkTasks(d);
+  neverOnTime_.clear();
+  latestDeadline_ = checkTasks(d, neverOnTime_);
   checkOrder(d, incoming_, outgoing_, topo_);
   checkTravel(d, canDo_);
   checkWitness(d);

@@ -38,6 +38,9 @@ struct ImportOptions {
   /// CSV folders: the clock time that is second 0 (HH:MM[:SS]); empty: the earliest clock
   /// time among the tasks' releases and deadlines (00:00 when none is a clock time).
   std::string timeOrigin;
+  /// Accept tasks that can never be on time (InstanceData::bestEffort), for the on-time
+  /// objective; `headstart import` does, and says which.
+  bool bestEffort = false;
 };
 
 /// The import document (one JSON, kImportFormat) that the CSV files of a folder say:

@@ -18,10 +18,12 @@ nlohmann::json provenanceToJson(const Provenance& provenance);
 Provenance provenanceFromJson(const nlohmann::json& object);
 
 nlohmann::json instanceToJson(const Instance& instance);
-/// Reads and validates; errors name `source`, the field path and the value.
-Instance instanceFromJson(const nlohmann::json& document, const std::string& source);
+/// Reads and validates; errors name `source`, the field path and the value. `bestEffort`
+/// accepts tasks that can never be on time (InstanceData::bestEffort: the on-time objective).
+Instance instanceFromJson(const nlohmann::json& document, const std::string& source,
+                          bool bestEffort = false);
 
-Instance readInstance(const std::string& path);
+Instance readInstance(const std::string& path, bool bestEffort = false);
 /// Atomic write (temporary file, then rename).
 void writeInstance(const std::string& path, const Instance& instance);
 std::string instanceToText(const Instance& instance);

@@ -129,6 +129,11 @@ struct InstanceData {
   std::optional<Schedule> witness;
   /// How the instance was made (generator parameters, seed; the imported file).
   Provenance provenance;
+  /// Accept tasks that can never be on time (a window shorter than the task's fastest
+  /// duration: a deadline typed wrong, a job promised too early) instead of refusing the
+  /// instance: for the on-time objective, which schedules them late (Instance::neverOnTime).
+  /// A reading option, not part of the file or the fingerprint.
+  bool bestEffort = false;
 };
 
 class Instance {
@@ -165,6 +170,9 @@ class Instance {
   const std::vector<int>& topologicalOrder() const { return topo_; }
   /// The latest deadline over all tasks (t_ddl of the quality score).
   double latestDeadline() const { return latestDeadline_; }
+  /// The tasks whose window is shorter than their fastest duration, in index order: empty
+  /// unless the data asked for bestEffort.
+  const std::vector<int>& neverOnTime() const { return neverOnTime_; }
   /// The smallest duration over agents able to do the task.
   double fastestDuration(int task) const;
 
@@ -184,6 +192,7 @@ class Instance {
   std::vector<std::vector<int>> incoming_, outgoing_;
   std::vector<int> topo_;
   double latestDeadline_ = 0.0;
+  std::vector<int> neverOnTime_;
   std::string fingerprint_;
 };
 
