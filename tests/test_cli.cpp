@@ -952,11 +952,7 @@ TEST(Cli, TheOnTimeObjectiveSchedulesAroundTasksThatCanNeverBeOnTime) {
   EXPECT_GE(report.numFeasible, fullOnTime - 2);
   EXPECT_LE(report.numFeasible, fullOnTime);
 
-  // The reading commands take such an instance as it is: info names the tasks, validate
-  // reports them late.
-  const CliRun info = run("info " + shortened.string());
-  EXPECT_EQ(info.status, 0) << info.output;
-  EXPECT_THAT(info.output, HasSubstr("never on time " + impossible[0] + ", " + impossible[1]));
+  // validate reads such an instance as it is and reports the tasks late.
   const CliRun check = run("validate " + shortened.string() + " " + out.string());
   EXPECT_THAT(check.output, HasSubstr(impossible[0]));
 }

@@ -57,14 +57,7 @@ std::string describeInstance(const Instance& inst) {
   out += fmt::format(
       "  windows      {:.1f} to {:.1f} s wide (mean {:.1f}), latest deadline {:.1f} s\n", wmin,
       wmax, wsum / inst.numTasks(), inst.latestDeadline());
-  if (!inst.neverOnTime().empty()) {
-    std::vector<std::string> ids;
-    for (const int k : inst.neverOnTime()) ids.push_back(inst.task(k).id);
-    out += fmt::format(
-        "  never on time {} (window shorter than the fastest duration: only --objective on-time "
-        "solves this instance, and schedules them late)\n",
-        fmt::join(ids, ", "));
-  }
+
   out += fmt::format("  order        {} constraints\n", d.order.size());
   if (inst.hasTravel()) {
     const auto& tr = inst.travel();
@@ -108,12 +101,6 @@ nlohmann::json instanceSummary(const Instance& inst) {
       {"possible_pairs_share", static_cast<double>(capable) / (inst.numAgents() * inst.numTasks())},
       {"windows", {{"min", wmin}, {"max", wmax}, {"mean", wsum / inst.numTasks()}}},
       {"latest_deadline", inst.latestDeadline()},
-      {"never_on_time",
-       [&] {
-         nlohmann::json ids = nlohmann::json::array();
-         for (const int k : inst.neverOnTime()) ids.push_back(inst.task(k).id);
-         return ids;
-       }()},
       {"order_constraints", d.order.size()},
       {"provenance", provenanceToJson(d.provenance)}};
   if (inst.hasTravel()) {

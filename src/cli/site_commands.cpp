@@ -343,7 +343,7 @@ Command addInfo(CLI::App& app) {
                 << "\n";
       return 0;
     }
-    const Instance inst = instanceFromJson(doc, o->instance, true);  // says which are late
+    const Instance inst = instanceFromJson(doc, o->instance);
     if (o->json)
       std::cout << instanceSummary(inst).dump(2) << "\n";
     else
