@@ -147,11 +147,20 @@ const OptionSet<BenchOptions>& benchOptionSet() {
   return set;
 }
 
+// The paper's methods (Baseline, EDF, Constraint-Aware EDF, BC Only, BC RL), and the oracle
+// start that bounds what any start can give.
+constexpr const char* kPaperMethods = "baseline,edf,cedf,bc,bcrl,oracle";
+
 std::optional<BenchPreset> benchPreset(const std::string& name) {
-  if (name == "quick") return BenchPreset{4, 10, 20, 2, 30.0, 60.0};
-  if (name == "paper") return BenchPreset{100, 10, 20, 10, 120.0, 600.0};
-  if (name == "scale") return BenchPreset{10, 20, 100, 1, 120.0, 600.0};
+  if (name == "quick") return BenchPreset{4, 10, 20, 2, 30.0, 60.0, ""};
+  if (name == "paper") return BenchPreset{100, 10, 20, 10, 120.0, 600.0, kPaperMethods};
+  if (name == "paper-small") return BenchPreset{10, 10, 20, 2, 120.0, 120.0, kPaperMethods};
+  if (name == "scale") return BenchPreset{10, 20, 100, 1, 120.0, 600.0, ""};
   return std::nullopt;
+}
+
+std::vector<std::string> benchPresetNames() {
+  return {"quick", "paper", "paper-small", "scale"};
 }
 
 double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, double best,

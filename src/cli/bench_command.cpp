@@ -35,10 +35,12 @@ Command addBench(CLI::App& app) {
   addInstanceSourceOptions(cmd, o->source);
   cmd->add_option("--preset", o->preset,
                   "quick: 4 instances of 10x20, 2 seeds, 30 s (a few minutes on 2 cores); "
-                  "paper: 100 instances of 10x20, 10 seeds, 120 s (the paper's experiment); "
+                  "paper: 100 instances of 10x20, 10 seeds, 120 s, the paper's methods (its "
+                  "experiment); paper-small: the same on 10 instances and 2 seeds (about 45 "
+                  "minutes with --jobs 2; docs/paper.md); "
                   "scale: 10 instances of 20x100, 1 seed, 120 s, primal gaps at fixed times. "
                   "Options given explicitly override the preset")
-      ->check(CLI::IsMember({"quick", "paper", "scale"}));
+      ->check(CLI::IsMember(benchPresetNames()));
   cmd->add_option("--methods", o->methods,
                   "comma-separated: baseline (cold), oracle (best known solution), " +
                       joinNames(methodNames(MethodKind::Constructive)) +
@@ -85,6 +87,7 @@ Command addBench(CLI::App& app) {
       if (unset("--runs")) b.runs = p.runs;
       if (unset("--time-limit")) b.timeLimitSeconds = p.timeLimitSeconds;
       if (unset("--oracle-time-limit")) b.oracleTimeLimitSeconds = p.oracleTimeLimitSeconds;
+      if (unset("--methods") && !p.methods.empty()) o->methods = p.methods;
     }
     if (o->source.generate == 0 && o->source.dir.empty())
       throw InputError("bench: give --instances DIR, --generate N or --preset NAME");
