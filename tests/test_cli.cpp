@@ -626,6 +626,23 @@ TEST(Cli, ImportOfAUsersTablesGoesStraightToSolve) {
   const CliRun solved = run("solve " + inst.string() + " --method milp --out " + out.string());
   ASSERT_EQ(solved.status, 0) << solved.output;
   EXPECT_EQ(run("validate " + inst.string() + " " + out.string()).status, 0);
+  // examples/import/clock is the same fleet with clock times from 07:00: the same windows,
+  // durations and matrix, and the itinerary by that clock.
+  const auto clock = scratch("clock.json");
+  const CliRun timed = run("import " + examples + "/clock --out " + clock.string());
+  ASSERT_EQ(timed.status, 0) << timed.output;
+  EXPECT_THAT(timed.output, HasSubstr("times in seconds from 07:00:00"));
+  const headstart::Instance a = headstart::readInstance(inst.string()),
+                            b = headstart::readInstance(clock.string());
+  ASSERT_EQ(a.numTasks(), b.numTasks());
+  for (int k = 0; k < a.numTasks(); ++k) {
+    EXPECT_DOUBLE_EQ(a.task(k).releaseSeconds, b.task(k).releaseSeconds);
+    EXPECT_DOUBLE_EQ(a.task(k).deadlineSeconds, b.task(k).deadlineSeconds);
+    EXPECT_EQ(a.task(k).durationSeconds, b.task(k).durationSeconds);
+  }
+  const CliRun table = run("solve " + clock.string() + " --method milp");
+  EXPECT_THAT(table.output, HasSubstr("07:0"));
+  EXPECT_THAT(table.output, HasSubstr("the other times by the clock"));
   const CliRun bad = run("import " + examples + "/no-such-folder --out " + inst.string());
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_THAT(bad.output, HasSubstr("no-such-folder"));

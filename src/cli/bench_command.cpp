@@ -36,7 +36,7 @@ Command addBench(CLI::App& app) {
   cmd->add_option("--preset", o->preset,
                   "quick: 4 instances of 10x20, 2 seeds, 30 s (a few minutes on 2 cores); "
                   "paper: 100 instances of 10x20, 10 seeds, 120 s, the paper's methods (its "
-                  "experiment); paper-small: the same on 10 instances and 2 seeds (about 45 "
+                  "experiment); paper-small: the same on 10 instances and 2 seeds (about 20 "
                   "minutes with --jobs 2; docs/paper.md); "
                   "scale: 10 instances of 20x100, 1 seed, 120 s, primal gaps at fixed times. "
                   "Options given explicitly override the preset")

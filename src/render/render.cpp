@@ -254,13 +254,19 @@ void drawSite(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout&
     cairo_fill(cr);
     labels.block({px - r, py - r, px + r, py + r});
   }
+  // Windows as whole seconds (a tenth of a minute or hour), or by the clock.
+  auto label = [&](double t) {
+    if (time.clock) return time.moment(t);
+    const double v = t / time.unitSeconds;
+    return time.unitSeconds == 1.0 ? fmt::format("{:.0f}", v) : fmt::format("{:.1f}", v);
+  };
   for (int k = 0; k < inst.numTasks(); ++k) {
     const Task& t = inst.task(k);
     const bool bad = report && !report->tasks[k].feasible;
     labels.place(cv.x(t.location.x), cv.y(t.location.y), half,
                  {t.id + (bad ? " !" : ""),
-                  fmt::format("[{}, {}]{}", time.moment(t.releaseSeconds),
-                              time.moment(t.deadlineSeconds), time.clock ? "" : " " + time.unitName)},
+                  fmt::format("[{}, {}]{}", label(t.releaseSeconds), label(t.deadlineSeconds),
+                              time.clock ? "" : " " + time.unitName)},
                  f, f * 0.8, bad ? kViolation : Rgb{0.1, 0.1, 0.1}, {0.35, 0.35, 0.35});
   }
   for (int i = 0; i < inst.numAgents(); ++i) {

@@ -68,7 +68,7 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 /// Named experiment sizes: quick (4 instances of 10x20, 2 seeds, 30 s: minutes on 2 cores),
 /// paper (100 instances of 10x20, 10 seeds, 120 s, the paper's five methods and the oracle, as
 /// in the paper), paper-small (the same protocol on 10 instances and 2 seeds, the reference
-/// solve 120 s: about 45 minutes with --jobs 2; docs/paper.md), scale (10 instances of 20x100,
+/// solve 120 s: 18 minutes with --jobs 2 here; docs/paper.md), scale (10 instances of 20x100,
 /// 1 seed, 120 s: proofs out of reach, primal gaps at fixed times instead).
 struct BenchPreset {
   int instances, agents, tasks, runs;
