@@ -961,7 +961,8 @@ TEST(Cli, TheOnTimeObjectiveSchedulesAroundTasksThatCanNeverBeOnTime) {
   EXPECT_THAT(r.output, HasSubstr(fmt::format("{} of 9 tasks on time", report.numFeasible)));
   // The best effort loses no more than the two tasks: on the original instance the on-time
   // optimum has at most two more tasks on time.
-  const CliRun full = run("solve " + site.string() + " --method milp --objective on-time --time-limit 60");
+  const CliRun full =
+      run("solve " + site.string() + " --method milp --objective on-time --time-limit 60");
   ASSERT_EQ(full.status, 0) << full.output;
   const auto at = full.output.find(" of 9 tasks on time");
   ASSERT_NE(at, std::string::npos) << full.output;

@@ -82,8 +82,8 @@ Page load(const fs::path& page, const std::string& fragment = "") {
                  profile = scratch("profile-" + std::to_string(n++));
   const std::string url = "file://" + fs::absolute(page).string() + fragment;
   shell("timeout 120 chromium --headless --no-sandbox --disable-gpu --user-data-dir=" +
-        profile.string() + " --enable-logging=stderr --v=0 --virtual-time-budget=5000 " +
-        kWindow + " --dump-dom '" + url + "' > " + dom.string() + " 2> " + log.string());
+        profile.string() + " --enable-logging=stderr --v=0 --virtual-time-budget=5000 " + kWindow +
+        " --dump-dom '" + url + "' > " + dom.string() + " 2> " + log.string());
   return {fs::exists(dom) ? headstart::readFile(dom.string()) : "",
           fs::exists(log) ? headstart::readFile(log.string()) : ""};
 }
@@ -114,8 +114,8 @@ Shot screenshot(const fs::path& page, const fs::path& png) {
     const unsigned char* data = cairo_image_surface_get_data(image);
     for (int y = 0; y < shot.height; ++y)
       for (int x = 0; x < shot.width; ++x)
-        shot.pixels.push_back(
-            *reinterpret_cast<const std::uint32_t*>(data + static_cast<std::size_t>(y) * stride + 4 * x));
+        shot.pixels.push_back(*reinterpret_cast<const std::uint32_t*>(
+            data + static_cast<std::size_t>(y) * stride + 4 * x));
   }
   cairo_surface_destroy(image);
   return shot;
@@ -306,14 +306,17 @@ TEST(Pages, TheBenchReportLoadsWholeInABrowser) {
       text += r.dump() + "\n";
     }
     headstart::writeFileAtomic((out / "runs.jsonl").string(), text);
-    const Ran again = cli("bench --generate 2 --agents 3 --tasks 6 --methods baseline,oracle,edf,cedf "
-                          "--time-limit 5 --quiet --out " + out.string());
+    const Ran again =
+        cli("bench --generate 2 --agents 3 --tasks 6 --methods baseline,oracle,edf,cedf "
+            "--time-limit 5 --quiet --out " +
+            out.string());
     EXPECT_EQ(again.status, 0) << again.output;
     return load(out / "report.html").dom;
   };
   const std::string tied = rewrite(true);
   EXPECT_THAT(tied, HasSubstr("tie within 2% of each other's median"));
-  EXPECT_THAT(tied, ::testing::ContainsRegex("<strong>(cedf|edf)</strong> [0-9.]+x, <strong>(cedf|edf)</strong>"));
+  EXPECT_THAT(tied, ::testing::ContainsRegex(
+                        "<strong>(cedf|edf)</strong> [0-9.]+x, <strong>(cedf|edf)</strong>"));
   const std::string apart = rewrite(false);
   EXPECT_THAT(apart, Not(HasSubstr("tie within 2%")));
 }
@@ -390,7 +393,8 @@ fs::path fleetFolder() {
   std::string travel = "from,L0,L1,L2,L3,L4,L5\n";
   for (int i = 0; i < 6; ++i) {
     travel += fmt::format("L{}", i);
-    for (int j = 0; j < 6; ++j) travel += fmt::format(",{}", i == j ? 0 : 30 + 60 * std::abs(i - j));
+    for (int j = 0; j < 6; ++j)
+      travel += fmt::format(",{}", i == j ? 0 : 30 + 60 * std::abs(i - j));
     travel += "\n";
   }
   headstart::writeFileAtomic((dir / "agents.csv").string(), agents);
@@ -513,8 +517,10 @@ TEST(Pages, TheGanttChartOfAPictureLabelsEveryBoxOrListsIt) {
         EXPECT_THAT(listed, HasSubstr(instance.task(k).id + " (")) << width;
       }
     EXPECT_EQ(plan.listLines.empty(), n == 0);
-    if (width == 1100) listedWide = n;
-    else EXPECT_GT(n, listedWide) << "a narrower picture lists more";
+    if (width == 1100)
+      listedWide = n;
+    else
+      EXPECT_GT(n, listedWide) << "a narrower picture lists more";
   }
   // The picture draws with its list (a taller chart than without one).
   options.widthPixels = 300;

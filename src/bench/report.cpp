@@ -118,19 +118,21 @@ std::string headline(const json& summary) {
       }
       std::string tie;
       for (const json* r : tied)
-        tie += fmt::format(", <strong>{}</strong> {:.2f}x", escape(r->at("method").get<std::string>()),
-                           r->at("ratio_to_baseline_median").get<double>());
+        tie +=
+            fmt::format(", <strong>{}</strong> {:.2f}x", escape(r->at("method").get<std::string>()),
+                        r->at("ratio_to_baseline_median").get<double>());
       if (!tied.empty())
-        sentence += fmt::format("{} starts tie within 2% of each other's median: ",
-                                ratio < 1 ? "The best" : "No start beats the cold solve; the best") +
-                    fmt::format("<strong>{}</strong> {:.2f}x{}. ",
-                                escape(best->at("method").get<std::string>()), ratio, tie);
+        sentence +=
+            fmt::format("{} starts tie within 2% of each other's median: ",
+                        ratio < 1 ? "The best" : "No start beats the cold solve; the best") +
+            fmt::format("<strong>{}</strong> {:.2f}x{}. ",
+                        escape(best->at("method").get<std::string>()), ratio, tie);
       sentence += fmt::format(
           "{} <strong>{}</strong>: {:.2f}x the cold solve's time on the median (interquartile "
           "range {:.2f} to {:.2f} over instance and seed), proving {:.0f}% of its runs",
-          !tied.empty()  ? "The first of them is"
-          : ratio < 1    ? "The best start is"
-                         : "No start beats the cold solve; the best is",
+          !tied.empty() ? "The first of them is"
+          : ratio < 1   ? "The best start is"
+                        : "No start beats the cold solve; the best is",
           escape(best->at("method").get<std::string>()), ratio,
           numberOr(best->at("ratio_to_baseline_q25")), numberOr(best->at("ratio_to_baseline_q75")),
           100 * best->at("proven_share").get<double>());

@@ -39,8 +39,8 @@ std::string describeInstance(const Instance& inst) {
   if (given)
     out += fmt::format("  agents       {} (travel times from your matrix)\n", inst.numAgents());
   else
-    out += fmt::format("  agents       {} (speeds {:.2f} to {:.2f} m/s)\n", inst.numAgents(),
-                       smin, smax);
+    out += fmt::format("  agents       {} (speeds {:.2f} to {:.2f} m/s)\n", inst.numAgents(), smin,
+                       smax);
   if (const auto clock = importedTime(d.provenance))
     out += fmt::format("  times        seconds from {} (the import's numbers in {})\n",
                        clockText(clock->originSeconds), enumName(clock->unit));

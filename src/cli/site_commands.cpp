@@ -144,10 +144,10 @@ Command addImport(CLI::App& app) {
     }
     const TravelData& tr = inst.travel();
     const auto clock = importedTime(inst.data().provenance);
-    const std::string time = clock ? fmt::format("; times in seconds from {} (numbers read in {})",
-                                                 clockText(clock->originSeconds),
-                                                 enumName(clock->unit))
-                                   : "";
+    const std::string time =
+        clock ? fmt::format("; times in seconds from {} (numbers read in {})",
+                            clockText(clock->originSeconds), enumName(clock->unit))
+              : "";
     std::cout << fmt::format(
         "imported {}: {} agents, {} tasks, {} order constraints; travel {}{}\nwrote {}\n",
         inst.name(), inst.numAgents(), inst.numTasks(), inst.order().size(),

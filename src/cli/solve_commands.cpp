@@ -440,12 +440,14 @@ Command addSolve(CLI::App& app) {
     if (!instance.neverOnTime().empty()) {
       std::vector<std::string> ids;
       for (const int k : instance.neverOnTime())
-        ids.push_back(fmt::format("{} (window {:.1f} s, fastest {:.1f} s)", instance.task(k).id,
-                                  instance.task(k).deadlineSeconds - instance.task(k).releaseSeconds,
-                                  instance.fastestDuration(k)));
-      spdlog::warn("{} of {} tasks can never be on time, their window being shorter than their "
-                   "fastest duration; they are scheduled late: {}",
-                   ids.size(), instance.numTasks(), fmt::join(ids, ", "));
+        ids.push_back(
+            fmt::format("{} (window {:.1f} s, fastest {:.1f} s)", instance.task(k).id,
+                        instance.task(k).deadlineSeconds - instance.task(k).releaseSeconds,
+                        instance.fastestDuration(k)));
+      spdlog::warn(
+          "{} of {} tasks can never be on time, their window being shorter than their "
+          "fastest duration; they are scheduled late: {}",
+          ids.size(), instance.numTasks(), fmt::join(ids, ", "));
     }
     const MethodInfo info = methodToRun(cmd, *o, ctx);
     const std::string& method = info.name;

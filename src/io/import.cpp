@@ -239,7 +239,6 @@ std::optional<double> clockSeconds(const std::string& s) {
   return seconds;
 }
 
-
 // How the time cells of a CSV folder read: plain numbers in `unitSeconds`, clock times
 // (HH:MM[:SS]) as moments from `origin` (releases, deadlines) or as lengths (durations,
 // waits, travel times).

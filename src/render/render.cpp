@@ -340,20 +340,20 @@ void drawLegend(cairo_t* cr, const Instance& inst, const Layout& L, const Render
   });
   entry(layoutToScale(inst) ? "agent at its start, footprint to scale" : "agent at its start",
         [&](double sx, double sy) {
-    setColor(cr, paletteColor(1));
-    cairo_arc(cr, sx + 7, sy, f * 0.45, 0, 2 * std::numbers::pi);
-    cairo_fill(cr);
-  });
+          setColor(cr, paletteColor(1));
+          cairo_arc(cr, sx + 7, sy, f * 0.45, 0, 2 * std::numbers::pi);
+          cairo_fill(cr);
+        });
   if (opt.schedule) {
     entry(travelGiven(inst) ? "route (your travel times; not the way taken)"
                             : "route along the planned paths",
           [&](double sx, double sy) {
-      setColor(cr, paletteColor(2));
-      cairo_set_line_width(cr, 2.2);
-      cairo_move_to(cr, sx, sy);
-      cairo_line_to(cr, sx + 16, sy);
-      cairo_stroke(cr);
-    });
+            setColor(cr, paletteColor(2));
+            cairo_set_line_width(cr, 2.2);
+            cairo_move_to(cr, sx, sy);
+            cairo_line_to(cr, sx + 16, sy);
+            cairo_stroke(cr);
+          });
     entry("violated (red edge, !)", [&](double sx, double sy) {
       setColor(cr, kViolation);
       cairo_set_line_width(cr, 2.0);
@@ -435,8 +435,8 @@ GanttLabels placeGanttLabels(cairo_t* cr, const Instance& inst, const Schedule& 
       const std::string id = inst.task(k).id + (report.tasks[k].feasible ? "" : "!");
       const double w = textWidth(cr, id, f);
       const double left = g.gx(t.start), right = g.gx(t.finish);
-      const double next = n + 1 < seqs[i].size() ? g.gx(s.tasks[seqs[i][n + 1]].start)
-                                                 : g.gx(0) + g.plotW;
+      const double next =
+          n + 1 < seqs[i].size() ? g.gx(s.tasks[seqs[i][n + 1]].start) : g.gx(0) + g.plotW;
       if (w + 3 < right - left) {
         out.placed.push_back({k, left + 2});
         out.place[k] = GanttLabelPlace::Inside;
@@ -636,8 +636,8 @@ void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
     const bool bad = !report.tasks[p.task].feasible;
     const int agent = s.tasks[p.task].agent;
     setColor(cr, bad ? Rgb{0.7, 0.0, 0.0} : Rgb{0.05, 0.05, 0.05});
-    text(cr, p.x, g.top + agent * g.rowH + g.rowH * 0.58,
-         inst.task(p.task).id + (bad ? "!" : ""), f * 0.8);
+    text(cr, p.x, g.top + agent * g.rowH + g.rowH * 0.58, inst.task(p.task).id + (bad ? "!" : ""),
+         f * 0.8);
   }
   if (std::isfinite(ms)) {
     const double dash[] = {6.0, 3.0};
@@ -660,8 +660,8 @@ void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
 
 // Where the title, the site, its legend and the Gantt chart go; the chart's height includes
 // the list of labels too narrow for their boxes.
-Layout pictureLayout(const Instance& inst, const RenderOptions& opt,
-                     const ValidationReport* report, const TimeScale& time) {
+Layout pictureLayout(const Instance& inst, const RenderOptions& opt, const ValidationReport* report,
+                     const TimeScale& time) {
   const auto& d = inst.data();
   Layout L{};
   L.width = opt.widthPixels;

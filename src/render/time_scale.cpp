@@ -29,16 +29,20 @@ std::string shortNumber(double v) {
 TimeScale TimeScale::of(const Instance& instance, TimeAxis axis) {
   const auto imported = importedTime(instance.data().provenance);
   switch (axis) {
-    case TimeAxis::Seconds: return inUnit(TimeUnit::Seconds);
-    case TimeAxis::Minutes: return inUnit(TimeUnit::Minutes);
-    case TimeAxis::Hours: return inUnit(TimeUnit::Hours);
+    case TimeAxis::Seconds:
+      return inUnit(TimeUnit::Seconds);
+    case TimeAxis::Minutes:
+      return inUnit(TimeUnit::Minutes);
+    case TimeAxis::Hours:
+      return inUnit(TimeUnit::Hours);
     case TimeAxis::Clock: {
       TimeScale s = inUnit(imported ? imported->unit : TimeUnit::Seconds);
       s.clock = true;
       s.originSeconds = imported ? imported->originSeconds : 0.0;
       return s;
     }
-    case TimeAxis::Auto: break;
+    case TimeAxis::Auto:
+      break;
   }
   if (!imported) return inUnit(TimeUnit::Seconds);
   TimeScale s = inUnit(imported->unit);

@@ -82,7 +82,8 @@ std::string clock(double v) {
 }  // namespace
 
 std::string itineraryCsv(const std::vector<ItineraryStop>& stops, const MomentText& clock) {
-  std::string out = "agent,order,task,travel,arrival,wait,start,finish,deadline,late,feasible,problem";
+  std::string out =
+      "agent,order,task,travel,arrival,wait,start,finish,deadline,late,feasible,problem";
   out += clock ? ",arrival_clock,start_clock,finish_clock,deadline_clock\n" : "\n";
   auto moment = [&](double v) { return std::isfinite(v) ? clock(v) : std::string(); };
   for (const ItineraryStop& s : stops) {
@@ -105,9 +106,7 @@ std::string itineraryTable(const std::vector<ItineraryStop>& stops, const Moment
     wa = std::max(wa, s.agent.size());
     wt = std::max(wt, s.task.size());
   }
-  auto moment = [&](double v) {
-    return clockText && std::isfinite(v) ? clockText(v) : clock(v);
-  };
+  auto moment = [&](double v) { return clockText && std::isfinite(v) ? clockText(v) : clock(v); };
   std::string out = fmt::format(
       "{:<{}}  {:>3}  {:<{}}  {:>8}  {:>8}  {:>7}  {:>8}  {:>8}  {:>8}  {}\n", "agent", wa, "#",
       "task", wt, "travel", "arrive", "wait", "start", "finish", "deadline", "late");
