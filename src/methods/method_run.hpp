@@ -12,6 +12,7 @@
 
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
 
 namespace headstart::detail {
 

@@ -16,7 +16,7 @@
 #include "headstart/core/stop_reason.hpp"
 #include "headstart/methods/reports.hpp"
 #include "headstart/methods/stages.hpp"
-#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/milp/solve_types.hpp"
 #include "headstart/schedule/schedule.hpp"
 
 namespace headstart {

@@ -12,51 +12,12 @@
 #include <vector>
 
 #include "headstart/milp/model.hpp"
+#include "headstart/milp/solve_types.hpp"
 #include "headstart/schedule/schedule.hpp"
 
 namespace headstart {
 
 class Instance;
-
-enum class Formulation {
-  Paper,   ///< C1-C10 as printed (+ the missing sequencing row), per-row big-M
-  Strong,  ///< + fixings from windows, capabilities and order; tight bounds; valid inequalities
-};
-template <>
-struct EnumNames<Formulation> {
-  static constexpr std::array table = {std::pair{Formulation::Paper, "paper"},
-                                       std::pair{Formulation::Strong, "strong"}};
-};
-const char* toString(Formulation f);
-std::optional<Formulation> formulationFromString(const std::string& name);
-
-/// Makespan: min Cmax. TotalCompletion: min the sum of finish times. OnTime (best effort for
-/// over-constrained sites, the paper's quality score): as many tasks on time as possible,
-/// then the makespan. Deadlines become soft (a binary L_k per task with
-/// t^F_k <= e_k + M_k L_k) and the objective is W * sum L_k + Cmax, W above any makespan the
-/// model allows; releases, capabilities and order constraints stay hard.
-enum class MilpObjective { Makespan, TotalCompletion, OnTime };
-template <>
-struct EnumNames<MilpObjective> {
-  static constexpr std::array table = {
-      std::pair{MilpObjective::Makespan, "makespan"},
-      std::pair{MilpObjective::TotalCompletion, "total-completion"},
-      std::pair{MilpObjective::OnTime, "on-time"}};
-};
-const char* toString(MilpObjective o);
-std::optional<MilpObjective> objectiveFromString(const std::string& name);
-
-enum class WarmStartMode {
-  Full,        ///< every A, S and time value of the schedule
-  Assignment,  ///< only the A values: the solver completes (and repairs) the rest
-};
-template <>
-struct EnumNames<WarmStartMode> {
-  static constexpr std::array table = {std::pair{WarmStartMode::Full, "full"},
-                                       std::pair{WarmStartMode::Assignment, "assignment"}};
-};
-const char* toString(WarmStartMode m);
-std::optional<WarmStartMode> warmStartModeFromString(const std::string& name);
 
 /// Travel times in the MILPs (the full model and the search's sub-problems) are capped at
 /// this: 2 x the latest deadline + 1 s.
