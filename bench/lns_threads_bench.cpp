@@ -57,7 +57,7 @@ json quartiles(const std::vector<double>& v) {
 
 int main(int argc, char** argv) {
   CLI::App app("parallel LNS (--threads workers) against one worker, paired, per instance");
-  int agents = 20, tasks = 100, instances = 10, threads = 2, repeats = 1;
+  int agents = 20, tasks = 100, instances = 10, threads = 2, repeats = 1, firstLnsSeed = 1;
   double seconds = 60.0;
   std::uint64_t seed = 930000;
   app.add_option("--agents", agents)->capture_default_str();
@@ -67,7 +67,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed)->capture_default_str();
   app.add_option("--seconds", seconds, "each search's budget")->capture_default_str();
   app.add_option("--threads", threads, "workers of the parallel run")->capture_default_str();
-  app.add_option("--repeats", repeats, "LNS seeds per instance (1, 2, ...)")->capture_default_str();
+  app.add_option("--repeats", repeats, "LNS seeds per instance (--first-lns-seed, the next, ...)")
+      ->capture_default_str();
+  app.add_option("--first-lns-seed", firstLnsSeed, "the first LNS seed")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
   std::vector<double> throughput, integral, finalRatio;
@@ -83,7 +85,7 @@ int main(int argc, char** argv) {
       std::cout << json{{"instance_seed", seed + i}, {"skipped", rep.message}}.dump() << "\n";
       continue;
     }
-    for (int r = 1; r <= repeats; ++r) {
+    for (int r = firstLnsSeed; r < firstLnsSeed + repeats; ++r) {
       const bool oneFirst = (i + r) % 2 == 0;
       Run one, many;
       if (oneFirst) one = search(inst, *rep.schedule, 1, seconds, r);
@@ -121,6 +123,7 @@ int main(int argc, char** argv) {
                       {"instances", instances},
                       {"first_seed", seed},
                       {"repeats", repeats},
+                      {"first_lns_seed", firstLnsSeed},
                       {"seconds", seconds},
                       {"threads", threads},
                       {"pairs", throughput.size()},
