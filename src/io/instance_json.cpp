@@ -231,6 +231,122 @@ json instanceToJson(const Instance& instance) {
   return out;
 }
 
+namespace {
+
+using Ids = std::map<std::string, int>;
+
+void readObstacles(const JsonNode& root, InstanceData& d) {
+  const auto obs = root.find("obstacles");
+  if (!obs) return;
+  for (std::size_t o = 0; o < obs->arraySize(); ++o) {
+    const JsonNode node = obs->at(o);
+    Obstacle ob;
+    ob.id = node.at("id").string();
+    if (auto kind = node.find("kind")) {
+      const auto k = obstacleKindFromString(kind->string());
+      if (!k) kind->fail("unknown kind \"" + kind->string() + "\" (building, stockpile, other)");
+      ob.kind = *k;
+    }
+    ob.polygon = readPoints(node.at("polygon"));
+    d.obstacles.push_back(std::move(ob));
+  }
+}
+
+// Absurd sizes are refused before anything is built from them.
+void requireSizes(const JsonNode& root) {
+  auto limit = [](const JsonNode& node, int max, const char* what) {
+    if (node.arraySize() > static_cast<std::size_t>(max))
+      node.fail(fmt::format("{} {} exceed the limit of {}", node.arraySize(), what, max));
+  };
+  limit(root.at("agents"), kMaxAgents, "agents");
+  limit(root.at("tasks"), kMaxTasks, "tasks");
+  if (auto obs = root.find("obstacles")) limit(*obs, kMaxObstacles, "obstacles");
+}
+
+void readAgents(const JsonNode& root, InstanceData& d, Ids& agentIds) {
+  const JsonNode agents = root.at("agents");
+  for (std::size_t i = 0; i < agents.arraySize(); ++i) {
+    const JsonNode node = agents.at(i);
+    Agent a;
+    a.id = node.at("id").string();
+    a.start = readPoint(node.at("start"));
+    a.speedMps = node.at("speed").number();
+    a.radiusMeters = node.at("radius").number();
+    if (!agentIds.emplace(a.id, static_cast<int>(i)).second)
+      node.at("id").fail("duplicate agent id \"" + a.id + "\"");
+    d.agents.push_back(std::move(a));
+  }
+}
+
+void readTasks(const JsonNode& root, InstanceData& d, Ids& taskIds) {
+  const JsonNode tasks = root.at("tasks");
+  for (std::size_t k = 0; k < tasks.arraySize(); ++k) {
+    const JsonNode node = tasks.at(k);
+    Task t;
+    t.id = node.at("id").string();
+    t.location = readPoint(node.at("location"));
+    t.releaseSeconds = node.at("release").number();
+    t.deadlineSeconds = node.at("deadline").number();
+    const JsonNode durations = node.at("durations");
+    for (std::size_t i = 0; i < durations.arraySize(); ++i)
+      t.durationSeconds.push_back(durations.at(i).numberOrNullAsInfinity());
+    if (!taskIds.emplace(t.id, static_cast<int>(k)).second)
+      node.at("id").fail("duplicate task id \"" + t.id + "\"");
+    d.tasks.push_back(std::move(t));
+  }
+}
+
+void readOrder(const JsonNode& root, InstanceData& d, const Ids& taskIds) {
+  const auto order = root.find("order");
+  if (!order) return;
+  for (std::size_t c = 0; c < order->arraySize(); ++c) {
+    const JsonNode node = order->at(c);
+    OrderConstraint oc;
+    oc.before = lookupTask(node.at("before"), taskIds);
+    oc.after = lookupTask(node.at("after"), taskIds);
+    oc.waitSeconds = node.has("wait") ? node.at("wait").number() : 0.0;
+    d.order.push_back(oc);
+  }
+}
+
+TravelData readTravel(const JsonNode& travelNode, const InstanceData& d, const Ids& agentIds,
+                      const Ids& taskIds) {
+  TravelData tr;
+  tr.planner = travelNode.at("planner").string();
+  if (auto s = travelNode.find("planner_seed")) tr.plannerSeed = s->unsignedInteger();
+  if (auto m = travelNode.find("planner_milestones"))
+    tr.plannerMilestones = static_cast<int>(m->integer(0, 100000000));
+  if (auto s = travelNode.find("paths_stored")) tr.pathsStored = s->boolean();
+  const std::size_t T = d.tasks.size(), A = d.agents.size();
+  const JsonNode footprints = travelNode.at("footprints");
+  for (std::size_t f = 0; f < footprints.arraySize(); ++f) {
+    const JsonNode node = footprints.at(f);
+    tr.footprintRadiiMeters.push_back(node.at("radius").number());
+    tr.taskDistanceMeters.push_back(readMatrix(node.at("task_distances"), T, T));
+  }
+  const JsonNode af = travelNode.at("agent_footprint");
+  for (std::size_t i = 0; i < af.arraySize(); ++i)
+    tr.agentFootprint.push_back(static_cast<int>(af.at(i).integer(0, INT_MAX)));
+  tr.startDistanceMeters = readMatrix(travelNode.at("start_distances"), A, T);
+  if (auto paths = travelNode.find("paths")) {
+    for (std::size_t p = 0; p < paths->arraySize(); ++p) {
+      const JsonNode node = paths->at(p);
+      PlannedPath path;
+      path.footprint = static_cast<int>(node.at("footprint").integer(0, INT_MAX));
+      if (node.has("from_agent"))
+        path.fromAgent = lookupAgent(node.at("from_agent"), agentIds);
+      else
+        path.fromTask = lookupTask(node.at("from_task"), taskIds);
+      path.toTask = lookupTask(node.at("to_task"), taskIds);
+      path.via = readPoints(node.at("via"));
+      tr.paths.push_back(std::move(path));
+    }
+  }
+  return tr;
+}
+
+}  // namespace
+
 Instance instanceFromJson(const json& document, const std::string& source, bool bestEffort) {
   try {
     const JsonNode root(document, "");
@@ -254,102 +370,14 @@ Instance instanceFromJson(const json& document, const std::string& source, bool 
     const JsonNode site = root.at("site");
     d.siteWidthMeters = site.at("width").number();
     d.siteHeightMeters = site.at("height").number();
-
-    if (auto obs = root.find("obstacles")) {
-      for (std::size_t o = 0; o < obs->arraySize(); ++o) {
-        const JsonNode node = obs->at(o);
-        Obstacle ob;
-        ob.id = node.at("id").string();
-        if (auto kind = node.find("kind")) {
-          const auto k = obstacleKindFromString(kind->string());
-          if (!k)
-            kind->fail("unknown kind \"" + kind->string() + "\" (building, stockpile, other)");
-          ob.kind = *k;
-        }
-        ob.polygon = readPoints(node.at("polygon"));
-        d.obstacles.push_back(std::move(ob));
-      }
-    }
-    std::map<std::string, int> agentIds, taskIds;
-    // Refuse absurd sizes before building anything from them.
-    auto limit = [](const JsonNode& node, int max, const char* what) {
-      if (node.arraySize() > static_cast<std::size_t>(max))
-        node.fail(fmt::format("{} {} exceed the limit of {}", node.arraySize(), what, max));
-    };
-    limit(root.at("agents"), kMaxAgents, "agents");
-    limit(root.at("tasks"), kMaxTasks, "tasks");
-    if (auto obs = root.find("obstacles")) limit(*obs, kMaxObstacles, "obstacles");
-    const JsonNode agents = root.at("agents");
-    for (std::size_t i = 0; i < agents.arraySize(); ++i) {
-      const JsonNode node = agents.at(i);
-      Agent a;
-      a.id = node.at("id").string();
-      a.start = readPoint(node.at("start"));
-      a.speedMps = node.at("speed").number();
-      a.radiusMeters = node.at("radius").number();
-      if (!agentIds.emplace(a.id, static_cast<int>(i)).second)
-        node.at("id").fail("duplicate agent id \"" + a.id + "\"");
-      d.agents.push_back(std::move(a));
-    }
-    const JsonNode tasks = root.at("tasks");
-    for (std::size_t k = 0; k < tasks.arraySize(); ++k) {
-      const JsonNode node = tasks.at(k);
-      Task t;
-      t.id = node.at("id").string();
-      t.location = readPoint(node.at("location"));
-      t.releaseSeconds = node.at("release").number();
-      t.deadlineSeconds = node.at("deadline").number();
-      const JsonNode durations = node.at("durations");
-      for (std::size_t i = 0; i < durations.arraySize(); ++i)
-        t.durationSeconds.push_back(durations.at(i).numberOrNullAsInfinity());
-      if (!taskIds.emplace(t.id, static_cast<int>(k)).second)
-        node.at("id").fail("duplicate task id \"" + t.id + "\"");
-      d.tasks.push_back(std::move(t));
-    }
-    if (auto order = root.find("order")) {
-      for (std::size_t c = 0; c < order->arraySize(); ++c) {
-        const JsonNode node = order->at(c);
-        OrderConstraint oc;
-        oc.before = lookupTask(node.at("before"), taskIds);
-        oc.after = lookupTask(node.at("after"), taskIds);
-        oc.waitSeconds = node.has("wait") ? node.at("wait").number() : 0.0;
-        d.order.push_back(oc);
-      }
-    }
-    if (auto travelNode = root.find("travel")) {
-      TravelData tr;
-      tr.planner = travelNode->at("planner").string();
-      if (auto s = travelNode->find("planner_seed")) tr.plannerSeed = s->unsignedInteger();
-      if (auto m = travelNode->find("planner_milestones"))
-        tr.plannerMilestones = static_cast<int>(m->integer(0, 100000000));
-      if (auto s = travelNode->find("paths_stored")) tr.pathsStored = s->boolean();
-      const std::size_t T = d.tasks.size(), A = d.agents.size();
-      const JsonNode footprints = travelNode->at("footprints");
-      for (std::size_t f = 0; f < footprints.arraySize(); ++f) {
-        const JsonNode node = footprints.at(f);
-        tr.footprintRadiiMeters.push_back(node.at("radius").number());
-        tr.taskDistanceMeters.push_back(readMatrix(node.at("task_distances"), T, T));
-      }
-      const JsonNode af = travelNode->at("agent_footprint");
-      for (std::size_t i = 0; i < af.arraySize(); ++i)
-        tr.agentFootprint.push_back(static_cast<int>(af.at(i).integer(0, INT_MAX)));
-      tr.startDistanceMeters = readMatrix(travelNode->at("start_distances"), A, T);
-      if (auto paths = travelNode->find("paths")) {
-        for (std::size_t p = 0; p < paths->arraySize(); ++p) {
-          const JsonNode node = paths->at(p);
-          PlannedPath path;
-          path.footprint = static_cast<int>(node.at("footprint").integer(0, INT_MAX));
-          if (node.has("from_agent"))
-            path.fromAgent = lookupAgent(node.at("from_agent"), agentIds);
-          else
-            path.fromTask = lookupTask(node.at("from_task"), taskIds);
-          path.toTask = lookupTask(node.at("to_task"), taskIds);
-          path.via = readPoints(node.at("via"));
-          tr.paths.push_back(std::move(path));
-        }
-      }
-      d.travel = std::move(tr);
-    }
+    readObstacles(root, d);
+    requireSizes(root);
+    Ids agentIds, taskIds;
+    readAgents(root, d, agentIds);
+    readTasks(root, d, taskIds);
+    readOrder(root, d, taskIds);
+    if (auto travelNode = root.find("travel"))
+      d.travel = readTravel(*travelNode, d, agentIds, taskIds);
     Instance withoutWitness(d);
     if (auto w = root.find("witness")) {
       d.witness = scheduleTasksFromJson(w->value(), withoutWitness, "witness");

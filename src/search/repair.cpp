@@ -337,35 +337,12 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
   return std::nullopt;
 }
 
-}  // namespace
-
-RepairResult repairSchedule(const Instance& inst, const Schedule& start,
-                            const RepairOptions& options) {
-  const auto t0 = Clock::now();
+// Step 1: frees what the start leaves out or cannot time, then whatever breaks a constraint
+// in the re-timed rest, until the rest (the fixed part) is feasible on its own.
+void freeUntilTheRestIsFeasible(const Instance& inst, SearchState& state,
+                                std::vector<char>& freed) {
   const int T = inst.numTasks();
-  RepairResult result;
-  if (static_cast<int>(start.tasks.size()) != T)
-    throw std::invalid_argument("repairSchedule: the start has the wrong number of tasks");
-  const ValidationReport startReport = validateSchedule(inst, start);
-  for (const auto& v : startReport.tasks) result.violatedTasks += v.feasible ? 0 : 1;
-  if (startReport.feasible) {
-    result.schedule = start;
-    result.startFeasible = true;
-    result.seconds = since(t0);
-    result.message = "the start is feasible";
-    return result;
-  }
-
-  // 1. Free what the start leaves out or cannot time, then whatever breaks a constraint in
-  // the re-timed rest, until the rest (the fixed part) is feasible on its own.
-  SearchState state(inst, start);
-  std::vector<char> freed(T, 0);
   for (int k : state.unscheduled()) freed[k] = 1;
-  std::vector<int> preferred(T, -1);
-  for (int k = 0; k < T; ++k)
-    if (start.tasks[k].agent >= 0 && start.tasks[k].agent < inst.numAgents())
-      preferred[k] = start.tasks[k].agent;
-  Schedule fixedTimes;
   for (int pass = 0; pass <= T; ++pass) {
     const TimingResult timed = state.timed();
     std::vector<int> bad;
@@ -379,65 +356,48 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
       for (int k = 0; k < T; ++k)
         if (!freed[k] && !r.tasks[k].feasible) bad.push_back(k);
     }
-    if (bad.empty()) {
-      fixedTimes = timed.schedule;
-      break;
-    }
+    if (bad.empty()) return;
     for (int k : bad) {
       freed[k] = 1;
       state.remove(k);
     }
   }
-  // 1b. Cheapest feasible insertion, earliest deadline first: most freed tasks fit somewhere
-  // without moving anything else, and what does not goes to the sub-MILPs below.
-  {
-    std::vector<int> order;
-    for (int k = 0; k < T; ++k)
-      if (freed[k]) order.push_back(k);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-      return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
-    });
-    for (int k : order) {
-      // The smallest makespan among positions that keep every placed task feasible.
-      const auto makespanIfFeasible = [&](const Schedule& timed) {
-        if (timed.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6) return kInf;
-        const ValidationReport r = validateSchedule(inst, timed);
-        for (int j = 0; j < T; ++j)
-          if (!(freed[j] && j != k) && !r.tasks[j].feasible) return kInf;
-        return r.makespan;
-      };
-      if (insertBest(state, k, makespanIfFeasible)) freed[k] = 0;
-    }
-    fixedTimes = state.timed().schedule;
-  }
-  const std::vector<int> violators = [&] {
-    std::vector<int> v;
-    for (int k = 0; k < T; ++k)
-      if (freed[k]) v.push_back(k);
-    return v;
-  }();
+}
 
-  if (violators.empty()) {
-    result.schedule = fixedTimes;
-    result.rounds = 0;
-  } else if (T > kSoftRepairAboveTasks) {
-    // Large instances: soft deadlines first (the hard widening below needs neighbourhoods
-    // too large to solve there). Small ones: the hard widening reaches the whole problem
-    // quickly, and soft rounds first only cost time (measured at 10 x 20: 90% of starts
-    // repaired within 10 s instead of 100%).
-    // Ruin and recreate on lateness first (fast, no MILP); what it leaves late goes to the
-    // soft sub-MILPs, started from its least late schedule.
-    const SearchState descended =
-        options.descentStall > 0
-            ? latenessDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result)
-            : state;
-    const Schedule timed = descended.timed().schedule;
-    if (insertionCost(inst, timed).late <= 1e-6 && validateSchedule(inst, timed).feasible)
-      result.schedule = timed;
-    else if (auto soft = softRepair(inst, descended, {}, preferred, options, t0, result))
-      result.schedule = soft;
+// Step 1b: cheapest feasible insertion, earliest deadline first: most freed tasks fit
+// somewhere without moving anything else, and what does not goes to the sub-MILPs. Returns
+// the placed part's times.
+Schedule insertFreedTasks(const Instance& inst, SearchState& state, std::vector<char>& freed) {
+  const int T = inst.numTasks();
+  std::vector<int> order;
+  for (int k = 0; k < T; ++k)
+    if (freed[k]) order.push_back(k);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
+  });
+  for (int k : order) {
+    // The smallest makespan among positions that keep every placed task feasible.
+    const auto makespanIfFeasible = [&](const Schedule& timed) {
+      if (timed.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6) return kInf;
+      const ValidationReport r = validateSchedule(inst, timed);
+      for (int j = 0; j < T; ++j)
+        if (!(freed[j] && j != k) && !r.tasks[j].feasible) return kInf;
+      return r.makespan;
+    };
+    if (insertBest(state, k, makespanIfFeasible)) freed[k] = 0;
   }
-  // 2. Re-insert by sub-MILPs; widen by the placed tasks nearest in time to the freed ones.
+  return state.timed().schedule;
+}
+
+// Step 2: re-insert the violators by sub-MILPs, each round freeing more of the placed tasks
+// nearest in time to them, until one is feasible, the whole problem is proven infeasible, or
+// the size or time runs out (result's message says which).
+void widenedSubMilpRepair(const Instance& inst, const SearchState& state,
+                          const std::vector<char>& freed, const std::vector<int>& violators,
+                          const Schedule& fixedTimes, const std::vector<int>& preferred,
+                          const RepairOptions& options, Clock::time_point t0,
+                          RepairResult& result) {
+  const int T = inst.numTasks();
   std::vector<int> byDistance;
   for (int k = 0; k < T; ++k)
     if (!freed[k]) byDistance.push_back(k);
@@ -489,22 +449,81 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
     const int room = maxFreed - static_cast<int>(violators.size());
     extra = std::min(room, std::max(2 * extra, std::max(2, static_cast<int>(violators.size()))));
   }
-  if (result.schedule) {
-    for (int k = 0; k < T; ++k) {
-      const ScheduledTask& a = start.tasks[k];
-      const ScheduledTask& b = result.schedule->tasks[k];
-      if (a.agent != b.agent) ++result.reassignedTasks;
-      if (a.agent < 0 || std::abs(a.start - b.start) > 1e-6) ++result.retimedTasks;
-    }
-    result.message = fmt::format(
-        "{} of {} tasks violated a constraint; {} reassigned, {} retimed; {}{} sub-MILP "
-        "rounds ({} tasks freed in the last)",
-        result.violatedTasks, T, result.reassignedTasks, result.retimedTasks,
-        result.descentIterations > 0
-            ? fmt::format("{} ruin-and-recreate steps on lateness, ", result.descentIterations)
-            : std::string(),
-        result.rounds, result.freedTasks);
+}
+
+// What a repaired schedule changed against its start, counted and said.
+void describeRepair(const Instance& inst, const Schedule& start, RepairResult& result) {
+  const int T = inst.numTasks();
+  for (int k = 0; k < T; ++k) {
+    const ScheduledTask& a = start.tasks[k];
+    const ScheduledTask& b = result.schedule->tasks[k];
+    if (a.agent != b.agent) ++result.reassignedTasks;
+    if (a.agent < 0 || std::abs(a.start - b.start) > 1e-6) ++result.retimedTasks;
   }
+  result.message = fmt::format(
+      "{} of {} tasks violated a constraint; {} reassigned, {} retimed; {}{} sub-MILP "
+      "rounds ({} tasks freed in the last)",
+      result.violatedTasks, T, result.reassignedTasks, result.retimedTasks,
+      result.descentIterations > 0
+          ? fmt::format("{} ruin-and-recreate steps on lateness, ", result.descentIterations)
+          : std::string(),
+      result.rounds, result.freedTasks);
+}
+
+}  // namespace
+
+RepairResult repairSchedule(const Instance& inst, const Schedule& start,
+                            const RepairOptions& options) {
+  const auto t0 = Clock::now();
+  const int T = inst.numTasks();
+  RepairResult result;
+  if (static_cast<int>(start.tasks.size()) != T)
+    throw std::invalid_argument("repairSchedule: the start has the wrong number of tasks");
+  const ValidationReport startReport = validateSchedule(inst, start);
+  for (const auto& v : startReport.tasks) result.violatedTasks += v.feasible ? 0 : 1;
+  if (startReport.feasible) {
+    result.schedule = start;
+    result.startFeasible = true;
+    result.seconds = since(t0);
+    result.message = "the start is feasible";
+    return result;
+  }
+
+  SearchState state(inst, start);
+  std::vector<char> freed(T, 0);
+  std::vector<int> preferred(T, -1);
+  for (int k = 0; k < T; ++k)
+    if (start.tasks[k].agent >= 0 && start.tasks[k].agent < inst.numAgents())
+      preferred[k] = start.tasks[k].agent;
+  freeUntilTheRestIsFeasible(inst, state, freed);
+  const Schedule fixedTimes = insertFreedTasks(inst, state, freed);
+  std::vector<int> violators;
+  for (int k = 0; k < T; ++k)
+    if (freed[k]) violators.push_back(k);
+
+  if (violators.empty()) {
+    result.schedule = fixedTimes;
+    result.rounds = 0;
+  } else if (T > kSoftRepairAboveTasks) {
+    // Large instances: soft deadlines first (the hard widening below needs neighbourhoods
+    // too large to solve there). Small ones: the hard widening reaches the whole problem
+    // quickly, and soft rounds first only cost time (measured at 10 x 20: 90% of starts
+    // repaired within 10 s instead of 100%).
+    // Ruin and recreate on lateness first (fast, no MILP); what it leaves late goes to the
+    // soft sub-MILPs, started from its least late schedule.
+    const SearchState descended =
+        options.descentStall > 0
+            ? latenessDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result)
+            : state;
+    const Schedule timed = descended.timed().schedule;
+    if (insertionCost(inst, timed).late <= 1e-6 && validateSchedule(inst, timed).feasible)
+      result.schedule = timed;
+    else if (auto soft = softRepair(inst, descended, {}, preferred, options, t0, result))
+      result.schedule = soft;
+  }
+  if (!result.schedule)
+    widenedSubMilpRepair(inst, state, freed, violators, fixedTimes, preferred, options, t0, result);
+  if (result.schedule) describeRepair(inst, start, result);
   result.seconds = since(t0);
   return result;
 }
