@@ -70,13 +70,12 @@ class CMakeBuild(build_ext):
         jobs = os.environ.get("HEADSTART_JOBS") or str(os.cpu_count() or 2)
         run(["cmake", "--build", CMAKE_BUILD, "--target", "headstart_python", "-j", jobs])
         built = os.path.join(CMAKE_BUILD, "python", "headstart")
-        suffix = SUFFIX
-        module = os.path.join(built, "_headstart" + suffix)
+        module = os.path.join(built, "_headstart" + SUFFIX)
         if not os.path.exists(module):
             found = [f for f in os.listdir(built) if f.startswith("_headstart.")] if os.path.isdir(built) else []
             sys.exit("setup.py: %s holds no _headstart%s for this interpreter (%s)%s: set "
                      "HEADSTART_BUILD_DIR to a folder configured with -DPython3_EXECUTABLE=%s, or "
-                     "leave it unset" % (built, suffix, sys.executable,
+                     "leave it unset" % (built, SUFFIX, sys.executable,
                                          (" but " + ", ".join(found)) if found else "",
                                          sys.executable))
         for ext in self.extensions:

@@ -481,12 +481,10 @@ TEST(Pages, TheViewerIsReadableInABrowser) {
     char comma = 0;
     std::istringstream(rect) >> x >> comma >> y >> comma >> w >> comma >> h;
     ASSERT_GT(w, 0);
-    double darkest = 22;  // the most contrast any pixel of the line has against white
-    double best = 1;
+    double darkest = 1;  // the most contrast any pixel of the line has against white
     for (int yy = std::max(0, y); yy < std::min(shot.height, y + h); ++yy)
       for (int xx = std::max(0, x); xx < std::min(shot.width, x + w); ++xx)
-        best = std::max(best, headstart::contrastRatio(shot.at(xx, yy), white));
-    darkest = best;
+        darkest = std::max(darkest, headstart::contrastRatio(shot.at(xx, yy), white));
     EXPECT_GT(darkest, 3.0) << "the state line at " << rect;
   }
 }

@@ -35,7 +35,9 @@ def _prepare():
     except ImportError:
         has = ""
         if built_for and _os.path.realpath(built_for) != _os.path.realpath(_sys.executable):
-            has = "; headstart was built with %s, which has it with Debian's python3-numpy" % built_for
+            has = "; headstart was built with %s" % built_for
+            if _os.path.isdir("/usr/lib/python3/dist-packages/numpy") and built_for == "/usr/bin/python3":
+                has += ", which has it (Debian's python3-numpy)"
         raise ImportError(
             "headstart needs numpy, which this interpreter (%s) cannot import%s: run that "
             "interpreter, make a venv from it with --system-site-packages, or install numpy here"

@@ -27,8 +27,8 @@ std::string describeInstance(const Instance& inst) {
     out += fmt::format("  seed         {}\n", s->second);
   // A user's travel-time matrix: the positions are a layout made from the times, and the
   // speeds are not used.
-  const bool given = inst.hasTravel() && inst.travel().planner == "given";
-  if (d.provenance.layout.empty())
+  const bool given = inst.travelGiven();
+  if (inst.positionsToScale())
     out += fmt::format("  site         {} x {} m, {} obstacles\n", d.siteWidthMeters,
                        d.siteHeightMeters, d.obstacles.size());
   else

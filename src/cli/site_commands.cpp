@@ -151,8 +151,8 @@ Command addImport(CLI::App& app) {
     std::cout << fmt::format(
         "imported {}: {} agents, {} tasks, {} order constraints; travel {}{}\nwrote {}\n",
         inst.name(), inst.numAgents(), inst.numTasks(), inst.order().size(),
-        tr.planner == "given" ? std::string("as given (the matrix's seconds; speeds unused)")
-                              : fmt::format("planned ({} planner)", tr.planner),
+        inst.travelGiven() ? std::string("as given (the matrix's seconds; speeds unused)")
+                           : fmt::format("planned ({} planner)", tr.planner),
         time, o->out);
     return 0;
   };

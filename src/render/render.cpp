@@ -146,15 +146,6 @@ struct Layout {
       ganttTop, ganttHeight, rowHeight, height;
 };
 
-// A user's travel-time matrix: the positions come from the times (multidimensional scaling),
-// so metres, a scale bar and speeds would say what the data does not.
-bool layoutToScale(const Instance& inst) {
-  return inst.data().provenance.layout.empty();
-}
-bool travelGiven(const Instance& inst) {
-  return inst.hasTravel() && inst.travel().planner == "given";
-}
-
 void drawSite(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout& L,
               const RenderOptions& opt, const ValidationReport* report, const TimeScale& time) {
   const auto& d = inst.data();
@@ -272,14 +263,14 @@ void drawSite(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout&
   for (int i = 0; i < inst.numAgents(); ++i) {
     const Agent& a = inst.agent(i);
     labels.place(cv.x(a.start.x), cv.y(a.start.y), std::max(half, a.radiusMeters * cv.scale()),
-                 {travelGiven(inst) ? a.id : fmt::format("{} {:.2f} m/s", a.id, a.speedMps)},
+                 {inst.travelGiven() ? a.id : fmt::format("{} {:.2f} m/s", a.id, a.speedMps)},
                  f * 0.9, f * 0.9, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1});
   }
 }
 
 // A scale bar of a round length near a fifth of the site's width, and the site's size.
 void drawScaleBar(cairo_t* cr, const Instance& inst, const Canvas& cv, const Layout& L) {
-  if (!layoutToScale(inst)) {  // no metres to show
+  if (!inst.positionsToScale()) {  // no metres to show
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
     text(cr, cv.x(0), L.legendTop + L.font * 0.95,
          "layout from your travel times (not to scale): nearer is quicker to reach", L.font * 0.9);
@@ -338,15 +329,15 @@ void drawLegend(cairo_t* cr, const Instance& inst, const Layout& L, const Render
     cairo_set_line_width(cr, 1.6);
     arrow(cr, sx, sy, sx + 16, sy, f * 0.6);
   });
-  entry(layoutToScale(inst) ? "agent at its start, footprint to scale" : "agent at its start",
+  entry(inst.positionsToScale() ? "agent at its start, footprint to scale" : "agent at its start",
         [&](double sx, double sy) {
           setColor(cr, paletteColor(1));
           cairo_arc(cr, sx + 7, sy, f * 0.45, 0, 2 * std::numbers::pi);
           cairo_fill(cr);
         });
   if (opt.schedule) {
-    entry(travelGiven(inst) ? "route (your travel times; not the way taken)"
-                            : "route along the planned paths",
+    entry(inst.travelGiven() ? "route (your travel times; not the way taken)"
+                             : "route along the planned paths",
           [&](double sx, double sy) {
             setColor(cr, paletteColor(2));
             cairo_set_line_width(cr, 2.2);
@@ -463,16 +454,23 @@ GanttLabels placeGanttLabels(cairo_t* cr, const Instance& inst, const Schedule& 
   return out;
 }
 
-GanttLabels measureGanttLabels(const Instance& inst, const Schedule& s,
-                               const ValidationReport& report, const Layout& L,
-                               const TimeScale& time) {
+// The chart's frame and its labels' places, measured once on a scratch surface: the picture's
+// height follows from the list of narrow boxes, and the drawing uses the same places.
+struct GanttPlan {
+  GanttFrame frame;
+  GanttLabels labels;
+};
+
+GanttPlan planGantt(const Instance& inst, const Schedule& s, const ValidationReport& report,
+                    const Layout& L, const TimeScale& time) {
   cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1);
   cairo_t* cr = cairo_create(surface);
-  const GanttFrame g = ganttFrame(cr, inst, s, L, time);
-  GanttLabels labels = placeGanttLabels(cr, inst, s, report, g);
+  GanttPlan plan{};
+  plan.frame = ganttFrame(cr, inst, s, L, time);
+  plan.labels = placeGanttLabels(cr, inst, s, report, plan.frame);
   cairo_destroy(cr);
   cairo_surface_destroy(surface);
-  return labels;
+  return plan;
 }
 
 void drawGanttAxis(cairo_t* cr, const Instance& inst, const GanttFrame& g) {
@@ -614,10 +612,11 @@ void drawGanttKey(cairo_t* cr, const GanttFrame& g, const GanttLabels& labels) {
 }
 
 void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
-               const ValidationReport& report, const Layout& L, const TimeScale& time) {
+               const ValidationReport& report, const Layout& L, const GanttPlan& plan) {
   const Schedule& s = *opt.schedule;
   const double ms = makespan(s);
-  const GanttFrame g = ganttFrame(cr, inst, s, L, time);
+  const GanttFrame& g = plan.frame;
+  const TimeScale& time = g.time;
   const double f = g.font;
   const int late = inst.numTasks() - report.numFeasible;
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
@@ -631,7 +630,7 @@ void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
   drawGanttAxis(cr, inst, g);
   const auto seqs = agentSequences(s, inst.numAgents());
   for (int i = 0; i < inst.numAgents(); ++i) drawGanttRow(cr, inst, s, report, g, i, seqs[i]);
-  const GanttLabels labels = placeGanttLabels(cr, inst, s, report, g);
+  const GanttLabels& labels = plan.labels;
   for (const auto& p : labels.placed) {
     const bool bad = !report.tasks[p.task].feasible;
     const int agent = s.tasks[p.task].agent;
@@ -660,8 +659,9 @@ void drawGantt(cairo_t* cr, const Instance& inst, const RenderOptions& opt,
 
 // Where the title, the site, its legend and the Gantt chart go; the chart's height includes
 // the list of labels too narrow for their boxes.
+// With a schedule (and its report), `gantt` gets the chart's plan.
 Layout pictureLayout(const Instance& inst, const RenderOptions& opt, const ValidationReport* report,
-                     const TimeScale& time) {
+                     const TimeScale& time, std::optional<GanttPlan>& gantt) {
   const auto& d = inst.data();
   Layout L{};
   L.width = opt.widthPixels;
@@ -677,9 +677,9 @@ Layout pictureLayout(const Instance& inst, const RenderOptions& opt, const Valid
   L.ganttTop = opt.ganttOnly ? L.margin * 0.6 : L.legendTop + L.legendHeight;
   L.ganttHeight = 0;
   if (opt.schedule && report) {
-    const auto list = measureGanttLabels(inst, *opt.schedule, *report, L, time).listLines;
+    gantt = planGantt(inst, *opt.schedule, *report, L, time);
     L.ganttHeight = L.font * 9 + inst.numAgents() * L.rowHeight +
-                    static_cast<double>(list.size()) * L.font * 1.3;
+                    static_cast<double>(gantt->labels.listLines.size()) * L.font * 1.3;
   }
   L.height = L.ganttTop + L.ganttHeight + L.margin * 0.5;
   if (opt.ganttOnly) L.legendTop = L.ganttTop;
@@ -692,9 +692,9 @@ GanttLabelPlan ganttLabelPlan(const Instance& inst, const RenderOptions& opt) {
   if (!opt.schedule) throw std::invalid_argument("ganttLabelPlan: no schedule");
   const ValidationReport report = validateSchedule(inst, *opt.schedule);
   const TimeScale time = TimeScale::of(inst, opt.timeAxis);
-  const Layout L = pictureLayout(inst, opt, &report, time);
-  GanttLabels labels = measureGanttLabels(inst, *opt.schedule, report, L, time);
-  return {std::move(labels.place), std::move(labels.listLines)};
+  std::optional<GanttPlan> gantt;
+  pictureLayout(inst, opt, &report, time, gantt);
+  return {std::move(gantt->labels.place), std::move(gantt->labels.listLines)};
 }
 
 void renderInstance(const Instance& given, const std::string& path, const RenderOptions& opt) {
@@ -713,7 +713,8 @@ void renderInstance(const Instance& given, const std::string& path, const Render
 
   const auto& d = inst.data();
   const TimeScale time = TimeScale::of(inst, opt.timeAxis);
-  const Layout L = pictureLayout(inst, opt, report ? &*report : nullptr, time);
+  std::optional<GanttPlan> gantt;
+  const Layout L = pictureLayout(inst, opt, report ? &*report : nullptr, time, gantt);
   detail::PictureFile picture(path, L.width, L.height);
   cairo_t* cr = picture.context();
   if (!opt.ganttOnly) {
@@ -729,7 +730,7 @@ void renderInstance(const Instance& given, const std::string& path, const Render
     drawScaleBar(cr, inst, canvas, L);
     drawLegend(cr, inst, L, opt, time);
   }
-  if (opt.schedule) drawGantt(cr, inst, opt, *report, L, time);
+  if (gantt) drawGantt(cr, inst, opt, *report, L, *gantt);
   picture.save();
 }
 

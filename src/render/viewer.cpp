@@ -75,7 +75,7 @@ json viewerData(const Instance& given, const std::vector<ViewedSchedule>& schedu
                      {"height", d.siteHeightMeters},
                      {"travel", inst.hasTravel() ? json(inst.travel().planner) : json(nullptr)},
                      // false: positions laid out from a user's travel times (no metres)
-                     {"to_scale", d.provenance.layout.empty()}};
+                     {"to_scale", inst.positionsToScale()}};
   const TimeScale time = TimeScale::of(inst, axis);
   doc["time"] = {{"unit", time.unitName},
                  {"unit_seconds", time.unitSeconds},

@@ -216,8 +216,9 @@ for (var i = 0; i < A; ++i) {
 (function () {  // ticks at round steps (render's TimeScale::tickStep), clock times from a round one
   var raw = horizon / 8, step, first = 0;
   if (TS.clock) {
-    step = 1440 * 60;
-    [1, 2, 5, 10, 15, 30, 60, 120, 180, 360, 720].reverse().forEach(function (m) { if (m * 60 >= raw * 0.77) step = m * 60; });
+    var minutes = [1, 2, 5, 10, 15, 30, 60, 120, 180, 360, 720, 1440], n = 0;
+    while (n + 1 < minutes.length && minutes[n] * 60 < raw * 0.77) ++n;
+    step = minutes[n] * 60;
     first = Math.ceil(TS.origin / step - 1e-9) * step - TS.origin;
   } else {
     var u = raw / TS.unit_seconds, m = Math.pow(10, Math.floor(Math.log10(u)));

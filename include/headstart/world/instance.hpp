@@ -151,6 +151,12 @@ class Instance {
   const std::vector<Obstacle>& obstacles() const { return data_.obstacles; }
 
   bool hasTravel() const { return data_.travel.has_value(); }
+  /// Travel times from a user's matrix, used as given (an import's planner "given"): the
+  /// agents' speeds play no part.
+  bool travelGiven() const { return hasTravel() && data_.travel->planner == "given"; }
+  /// False where the positions are a layout made from travel times (an import's
+  /// provenance.layout): no metres, scale bar or speeds mean anything then.
+  bool positionsToScale() const { return data_.provenance.layout.empty(); }
   const TravelData& travel() const { return *data_.travel; }
 
   /// t^E_ik, or kCannotDo.
