@@ -98,9 +98,11 @@ add_library(headstart
   src/methods/trust_region_stage.cpp
   src/methods/local_branching.cpp
   src/methods/proof.cpp
+  src/methods/escalation_stage.cpp
   src/methods/recipes.cpp
   src/bench/bench.cpp
   src/bench/run_store.cpp
+  src/bench/run_record.cpp
   src/bench/evaluate.cpp
   src/bench/report.cpp
   src/render/chart.cpp

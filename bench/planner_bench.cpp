@@ -25,7 +25,6 @@ Instance bareSite(int agents, int tasks, std::uint64_t seed) {
   p.numTasks = tasks;
   InstanceData d = generateInstance(p, seed).data();
   d.travel.reset();
-  d.witness.reset();
   return Instance(d);
 }
 

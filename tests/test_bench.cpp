@@ -18,6 +18,7 @@
 
 #include "fixtures.hpp"
 #include "headstart/bench/bench.hpp"
+#include "headstart/bench/run_record.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/parallel.hpp"
 #include "headstart/io/instance_json.hpp"
@@ -153,8 +154,9 @@ TEST(Bench, ParsesMethods) {
 }
 
 TEST(Bench, EverySuffixOrderParsesToTheSameMethod) {
-  // The stage and the proof's switches in all 720 orders name one method, one label.
-  std::vector<std::string> tokens = {"lns", "pas", "bounds", "local", "lprio", "highs"};
+  // The stage, the proof's switches and the escalation in all 5,040 orders name one method,
+  // one label.
+  std::vector<std::string> tokens = {"lns", "pas", "bounds", "local", "lprio", "highs", "to-cbc"};
   std::sort(tokens.begin(), tokens.end());
   int orders = 0;
   do {
@@ -162,12 +164,13 @@ TEST(Bench, EverySuffixOrderParsesToTheSameMethod) {
     for (const std::string& t : tokens) text += "+" + t;
     const auto m = parseBenchMethod(text + ":assignment");
     ASSERT_TRUE(m) << text;
-    EXPECT_EQ(m->label(), "bcrl@16+lns+pas+bounds+local+lprio+highs:assignment") << text;
+    EXPECT_EQ(m->label(), "bcrl@16+lns+pas+bounds+local+lprio+highs+to-cbc:assignment") << text;
     EXPECT_EQ(m->stage, "lns");
     EXPECT_EQ(m->solver, "highs");
+    EXPECT_EQ(m->escalateTo, "cbc");
     ++orders;
   } while (std::next_permutation(tokens.begin(), tokens.end()));
-  EXPECT_EQ(orders, 720);
+  EXPECT_EQ(orders, 5040);
   for (const char* bad : {"cedf+lns+repair", "cedf+lns+nope", "cedf+", "+lns", "cedf+lns+cbc+glpk",
                           "cedf+pas", "baseline+lns"})
     EXPECT_FALSE(parseBenchMethod(bad)) << bad;
@@ -293,6 +296,46 @@ TEST(Bench, SummaryComparesWithBaselineAndOracle) {
         << row["method"];
   }
   EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| strong | oracle |"));
+}
+
+// A run's line is its typed record written by the one field table: read back and written
+// again it is the same JSON (members the table does not know kept too), every member the
+// writer wrote is one the table names, and docs/formats.md names every one of them.
+TEST(Bench, ARunLineIsItsRecordAndTheFormatPageNamesEveryField) {
+  const fs::path dir = scratch("record");
+  BenchOptions o = options(tinyInstances(dir, 1), dir / "out");
+  o.methods = {*parseBenchMethod("baseline"), *parseBenchMethod("cedf@4+lns"),
+               *parseBenchMethod("auto")};
+  o.formulations = {Formulation::Strong};
+  o.runs = 1;
+  o.timeLimitSeconds = 20;
+  runBench(o);
+  const auto runs = readRuns((dir / "out" / "runs.jsonl").string());
+  ASSERT_EQ(runs.size(), 3u);
+  std::map<std::string, bool> names;
+  for (const auto& [name, required] : runRecordFields()) names[name] = required;
+  const std::string formats = readFile(std::string(HEADSTART_TEST_DATA) + "/../../docs/formats.md");
+  for (const auto& [name, required] : names)
+    EXPECT_NE(formats.find("`" + name + "`"), std::string::npos) << name << " is not documented";
+  for (nlohmann::json line : runs) {
+    EXPECT_EQ(toJson(runRecordFromJson(line, "line")), line);
+    for (const auto& [key, value] : line.items()) EXPECT_TRUE(names.count(key)) << key;
+    for (const auto& [name, required] : names) {
+      if (required) {
+        EXPECT_TRUE(line.contains(name)) << name;
+      }
+    }
+    line["a_later_versions_member"] = {{"x", 1}};
+    EXPECT_EQ(toJson(runRecordFromJson(line, "line")), line);
+  }
+  // The typed record holds what the line says.
+  const RunRecord lns = runRecordFromJson(runs[1], "line");
+  EXPECT_EQ(lns.method, "cedf@4+lns");
+  ASSERT_TRUE(lns.headStart.has_value());
+  EXPECT_TRUE(lns.headStart->contains("repair_feasible"));
+  ASSERT_TRUE(lns.incumbents.has_value());
+  EXPECT_EQ(lns.incumbents->size(), runs[1]["incumbents"].size());
+  EXPECT_EQ(runRecordFromJson(runs[2], "line").plan.value_or(""), runs[2]["plan"]);
 }
 
 // `mpirun -n 2 headstart bench` shards the runs over the ranks and merges them into the same

@@ -38,16 +38,18 @@ TEST(Generator, ObstaclesDoNotOverlap) {
 class GeneratorSeeds : public ::testing::TestWithParam<int> {};
 
 TEST_P(GeneratorSeeds, WitnessIsFeasibleUnderTheValidator) {
-  const Instance inst = generateInstance(GeneratorParams{}, GetParam());
-  ASSERT_TRUE(inst.data().witness);
-  const ValidationReport report = validateSchedule(inst, *inst.data().witness);
+  const GeneratedInstance g = generateWithWitness(GeneratorParams{}, GetParam());
+  const Instance& inst = g.instance;
+  const ValidationReport report = validateSchedule(inst, g.witness);
   EXPECT_TRUE(report.feasible);
   // And the timing engine, given the witness's sequences, reproduces it no later.
-  const TimingResult timed = timeSequences(
-      inst, agentSequences(*inst.data().witness, inst.numAgents()), OrderHandling::Respect);
+  const TimingResult timed =
+      timeSequences(inst, agentSequences(g.witness, inst.numAgents()), OrderHandling::Respect);
   ASSERT_TRUE(timed.complete) << timed.problem;
   EXPECT_TRUE(validateSchedule(inst, timed.schedule).feasible);
-  EXPECT_LE(makespan(timed.schedule), makespan(*inst.data().witness) + 1e-9);
+  EXPECT_LE(makespan(timed.schedule), makespan(g.witness) + 1e-9);
+  // The witness is not the instance's: the instance generated without it is the same one.
+  EXPECT_EQ(generateInstance(GeneratorParams{}, GetParam()).fingerprint(), inst.fingerprint());
 }
 
 TEST_P(GeneratorSeeds, WindowsBind) {
@@ -70,10 +72,11 @@ TEST_P(GeneratorSeeds, WindowsBind) {
 INSTANTIATE_TEST_SUITE_P(Seeds, GeneratorSeeds, ::testing::Range(0, 12));
 
 TEST(Generator, ScalesTo20x100) {
-  const Instance inst = generateInstance(headstart::test::paramsOfSize(20, 100), 3);
+  const GeneratedInstance g = generateWithWitness(headstart::test::paramsOfSize(20, 100), 3);
+  const Instance& inst = g.instance;
   EXPECT_EQ(inst.numTasks(), 100);
   EXPECT_FALSE(inst.travel().pathsStored);  // large instances leave the paths out of the file
-  EXPECT_TRUE(validateSchedule(inst, *inst.data().witness).feasible);
+  EXPECT_TRUE(validateSchedule(inst, g.witness).feasible);
   EXPECT_LT(instanceToText(inst).size(), 2'000'000u);
 }
 

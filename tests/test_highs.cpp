@@ -3,6 +3,7 @@
 // limit, a node limit and a callback's stop, survives its worker's death, and says what to
 // install where Node or the package is missing. Skipped, with the reason, where HiGHS is not
 // installed (make deps installs it; CI runs these).
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -329,4 +330,113 @@ TEST(Highs, BenchMethodsTakeTheEngineSuffixInAnyOrder) {
   EXPECT_FALSE(parseBenchMethod("baseline+highs+cbc"));
   EXPECT_FALSE(parseBenchMethod("baseline+highs+highs"));
   EXPECT_FALSE(parseBenchMethod("baseline+gurobi"));
+}
+
+// Escalation (EscalationOptions): a full MILP CBC has not closed within a tenth of a second
+// goes on in HiGHS from the best schedule so far, and the method stays exact: the same
+// optimum as cold CBC given the whole budget, a validated schedule, a monotone trajectory,
+// the second engine's start no worse than what the first had; for a pipeline, the polished
+// start stays the head start's record.
+TEST(Highs, AnUnfinishedProofEscalatesToHighsAndStaysExact) {
+  REQUIRE_HIGHS();
+  int escalated = 0;
+  for (int seed = 0; seed < headstart::test::seeds(4, 2); ++seed) {
+    const Instance inst = generateInstance(headstart::test::paramsOfSize(10, 20), 24000 + seed);
+    MethodContext cold;
+    cold.timeLimitSeconds = 60;
+    const MethodResult reference = runMethod("milp", inst, cold);
+    ASSERT_EQ(reference.status, SolveStatus::Optimal) << "seed " << seed;
+    for (const char* method : {"milp", "lns+milp"}) {
+      SCOPED_TRACE(fmt::format("seed {} {}", seed, method));
+      MethodContext ctx;
+      ctx.timeLimitSeconds = 60;
+      ctx.escalation.engine = "highs";
+      ctx.escalation.after = 0.1;
+      ctx.lns.headStartSeconds = 0.2;
+      const MethodResult r = runMethod(method, inst, ctx);
+      ASSERT_TRUE(r.schedule);
+      EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+      EXPECT_EQ(r.status, SolveStatus::Optimal) << r.message;
+      EXPECT_NEAR(r.makespan, reference.makespan, 1e-4 * reference.makespan);
+      for (std::size_t i = 1; i < r.trajectory.size(); ++i) {
+        EXPECT_LT(r.trajectory[i].objective, r.trajectory[i - 1].objective);
+        EXPECT_GE(r.trajectory[i].seconds, r.trajectory[i - 1].seconds);
+      }
+      if (!r.escalation) {
+        // CBC closed it in its tenth of a second (or the head start reached the bound).
+        EXPECT_TRUE(r.stopReason == StopReason::Optimal || r.stopReason == StopReason::Bound)
+            << toString(r.stopReason);
+        continue;
+      }
+      ++escalated;
+      const EscalationReport& e = *r.escalation;
+      EXPECT_EQ(e.from, "cbc");
+      EXPECT_EQ(e.to, "highs");
+      EXPECT_NE(e.firstStatus, SolveStatus::Optimal);
+      EXPECT_EQ(e.status, SolveStatus::Optimal);
+      EXPECT_GT(e.at, 0.0);
+      EXPECT_LE(e.at + e.seconds, r.seconds + 1e-6);
+      if (std::isfinite(e.firstObjective)) {
+        EXPECT_LE(e.startMakespan, e.firstObjective + 1e-6 * e.firstObjective);
+        EXPECT_NEAR(e.cutoff, e.startMakespan, 1e-3 * e.startMakespan);
+      }
+      EXPECT_EQ(r.milp->solve.status, SolveStatus::Optimal);
+      EXPECT_NEAR(r.milp->solve.objective, reference.makespan, 1e-4 * reference.makespan);
+      if (std::string(method) == "lns+milp") {
+        ASSERT_TRUE(r.usedStart);
+        ASSERT_TRUE(r.headStart.lns);
+        EXPECT_NEAR(makespan(*r.usedStart), r.headStart.lns->makespan, 1e-6);
+        EXPECT_LE(e.startMakespan, makespan(*r.usedStart) + 1e-6);
+      }
+    }
+  }
+  // A tenth of a second is too little for CBC on most 10 x 20 instances: the stage ran.
+  EXPECT_GE(escalated, 1);
+}
+
+// The second engine has only what is left: a budget of 3 s with escalation after 1 s ends
+// within the budget's grace; and the options that cannot mean anything are refused by name.
+TEST(Highs, EscalationKeepsTheBudgetAndRefusesWhatCannotMeanAnything) {
+  REQUIRE_HIGHS();
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(20, 60), 7);
+  MethodContext ctx;
+  ctx.timeLimitSeconds = 3;
+  ctx.escalation.engine = "highs";
+  ctx.escalation.after = 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  const MethodResult r = runMethod("milp", inst, ctx);
+  EXPECT_LE(secondsSince(t0), 3 + budgetGraceSeconds(3));
+  if (r.escalation) {
+    EXPECT_GE(r.escalation->at, 0.5);
+  }
+  MethodContext same = ctx;
+  same.escalation.engine = "cbc";
+  try {
+    (void)runMethod("milp", inst, same);
+    ADD_FAILURE() << "escalation to the MILP's own engine was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--escalate-to cbc is the full MILP's own engine"));
+  }
+  MethodContext onTime = ctx;
+  onTime.milp.objective = MilpObjective::OnTime;
+  try {
+    (void)runMethod("milp", inst, onTime);
+    ADD_FAILURE() << "escalation with the on-time objective was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("objective on-time"));
+  }
+}
+
+TEST(Highs, BenchMethodsTakeTheEscalationSuffixInAnyOrder) {
+  const auto a = parseBenchMethod("cedf@64+to-highs+lns");
+  const auto b = parseBenchMethod("cedf@64+lns+to-highs");
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->label(), b->label());
+  EXPECT_EQ(a->label(), "cedf@64+lns+to-highs");
+  EXPECT_EQ(a->escalateTo, "highs");
+  EXPECT_EQ(parseBenchMethod("baseline+to-highs")->label(), "baseline+to-highs");
+  EXPECT_EQ(parseBenchMethod("baseline+highs+to-cbc")->escalateTo, "cbc");
+  EXPECT_FALSE(parseBenchMethod("baseline+to-highs+to-cbc"));
+  EXPECT_FALSE(parseBenchMethod("baseline+to-gurobi"));
+  EXPECT_FALSE(parseBenchMethod("baseline+to-"));
 }

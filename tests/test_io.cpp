@@ -29,10 +29,12 @@ nlohmann::json smallDoc() {
 class RoundTrip : public ::testing::TestWithParam<int> {};
 
 TEST_P(RoundTrip, WriteThenReadIsLossless) {
-  const Instance original = generateInstance(headstart::test::paramsOfSize(5, 10), GetParam());
-  const std::string text = instanceToText(original);
-  const Instance back = instanceFromJson(parseJson(text, "mem"), "mem");
-  EXPECT_EQ(instanceToText(back), text);
+  const GeneratedInstance g = generateWithWitness(headstart::test::paramsOfSize(5, 10), GetParam());
+  const Instance& original = g.instance;
+  const std::string text = instanceToText(original, &g.witness);
+  const InstanceFile file = instanceFileFromJson(parseJson(text, "mem"), "mem");
+  const Instance& back = file.instance;
+  EXPECT_EQ(instanceToText(back, file.witness ? &*file.witness : nullptr), text);
   EXPECT_EQ(back.fingerprint(), original.fingerprint());
   for (int i = 0; i < original.numAgents(); ++i)
     for (int j = 0; j < original.numTasks(); ++j) {
@@ -40,8 +42,12 @@ TEST_P(RoundTrip, WriteThenReadIsLossless) {
       for (int k = 0; k < original.numTasks(); ++k)
         EXPECT_EQ(back.travelBetween(i, j, k), original.travelBetween(i, j, k));
     }
-  ASSERT_TRUE(back.data().witness.has_value());
-  EXPECT_EQ(*back.data().witness, *original.data().witness);
+  ASSERT_TRUE(file.witness.has_value());
+  EXPECT_EQ(*file.witness, g.witness);
+  // Without the member the file reads as the same instance, without a witness.
+  const InstanceFile bare = instanceFileFromJson(parseJson(instanceToText(original), "m"), "m");
+  EXPECT_FALSE(bare.witness);
+  EXPECT_EQ(bare.instance.fingerprint(), original.fingerprint());
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, RoundTrip, ::testing::Values(1, 2, 3, 4, 5));
 
@@ -126,9 +132,10 @@ TEST(InstanceJson, NullDurationMeansCannotDo) {
 
 TEST(ScheduleJson, RoutesAndMachineReadableViolationsAgreeWithTheSchedule) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    const Instance inst = generateInstance(test::paramsOfSize(4, 9), 300 + seed);
+    const GeneratedInstance g = generateWithWitness(test::paramsOfSize(4, 9), 300 + seed);
+    const Instance& inst = g.instance;
     // The generator's witness: feasible, so every stop arrives before it starts.
-    const Schedule& s = *inst.data().witness;
+    const Schedule& s = g.witness;
     const nlohmann::json doc = scheduleDocument(inst, s, "witness", nlohmann::json::object());
     ASSERT_EQ(doc["routes"].size(), static_cast<std::size_t>(inst.numAgents()));
     std::size_t stops = 0;

@@ -716,7 +716,6 @@ TEST(Methods, TheOnTimeObjectiveSchedulesTheMostTasksPossible) {
       t.deadlineSeconds = std::max(t.releaseSeconds + fastest + 0.5,
                                    t.releaseSeconds + 0.3 * (t.deadlineSeconds - t.releaseSeconds));
     }
-    d.witness.reset();
     const Instance inst(d);
     const auto [most, makespan] = bruteForceOnTime(inst);
     ASSERT_GE(most, 0);

@@ -346,11 +346,15 @@ TEST(Milp, MakespanLowerBoundIsTheStrongBoundAndBelowTheOptimum) {
 TEST(Milp, IncumbentBoundsKeepTheOptimumAndCutBelowIt) {
   int smaller = 0;
   for (int seed = 0; seed < headstart::test::seeds(8, 4); ++seed) {
-    const Instance inst = seed % 2 == 0 ? tiny(seed)
-                                        : generateInstance(headstart::test::paramsOfSize(4, 8),
-                                                           static_cast<std::uint64_t>(700 + seed));
-    ASSERT_TRUE(inst.data().witness);
-    const Schedule& incumbent = *inst.data().witness;
+    GeneratorParams p = headstart::test::paramsOfSize(3, 5);
+    p.numObstacles = 3;
+    p.precedenceDensity = 0.3;
+    const GeneratedInstance g = seed % 2 == 0
+                                    ? generateWithWitness(p, seed)  // tiny(seed), with its witness
+                                    : generateWithWitness(headstart::test::paramsOfSize(4, 8),
+                                                          static_cast<std::uint64_t>(700 + seed));
+    const Instance& inst = g.instance;
+    const Schedule& incumbent = g.witness;
     ASSERT_TRUE(validateSchedule(inst, incumbent).feasible);
     const double ms = makespan(incumbent);
     const double bound = ms + std::max(1e-6, 1e-6 * ms);

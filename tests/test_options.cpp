@@ -187,9 +187,13 @@ TEST(Options, EveryRecipeStartsWithItsStartAndEndsAsItsKindSays) {
     }
     ASSERT_FALSE(m.stages.empty()) << m.name;
     EXPECT_EQ(m.stages.front(), StageKind::Start) << m.name;
-    EXPECT_EQ(m.stages.back() == StageKind::Proof,
-              m.kind == MethodKind::Exact || m.kind == MethodKind::Pipeline)
-        << m.name;
+    // A full MILP ends it, escalated to a second engine when the options ask.
+    const bool proves =
+        std::find(m.stages.begin(), m.stages.end(), StageKind::Proof) != m.stages.end();
+    EXPECT_EQ(proves, m.kind == MethodKind::Exact || m.kind == MethodKind::Pipeline) << m.name;
+    if (proves) {
+      EXPECT_EQ(m.stages.back(), StageKind::Escalation) << m.name;
+    }
     // Stages run in the one order of StageKind.
     EXPECT_TRUE(std::is_sorted(m.stages.begin(), m.stages.end())) << m.name;
   }

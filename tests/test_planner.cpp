@@ -15,7 +15,6 @@ namespace {
 Instance bareSite(std::uint64_t seed, int agents = 6, int tasks = 12) {
   InstanceData d = generateInstance(headstart::test::paramsOfSize(agents, tasks), seed).data();
   d.travel.reset();
-  d.witness.reset();
   return Instance(d);
 }
 

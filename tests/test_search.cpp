@@ -45,8 +45,9 @@ Schedule randomSchedule(const Instance& inst, Rng& rng) {
 }  // namespace
 
 TEST(Search, StateRemovesInsertsAndTimesThroughTheEngine) {
-  const Instance inst = generateInstance(test::paramsOfSize(3, 8), 5);
-  SearchState state(inst, *inst.data().witness);
+  const GeneratedInstance g = generateWithWitness(test::paramsOfSize(3, 8), 5);
+  const Instance& inst = g.instance;
+  SearchState state(inst, g.witness);
   EXPECT_TRUE(state.unscheduled().empty());
   const TimingResult whole = state.timed();
   ASSERT_TRUE(whole.complete) << whole.problem;
@@ -87,8 +88,9 @@ TEST(Search, EveryTaskFreedGivesTheFullMilpsOptimum) {
 
 TEST(Search, NothingFreedReturnsTheFixedSchedule) {
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    const Instance inst = generateInstance(test::paramsOfSize(4, 10), seed);
-    const auto base = sequencesOf(inst, *inst.data().witness);
+    const GeneratedInstance g = generateWithWitness(test::paramsOfSize(4, 10), seed);
+    const Instance& inst = g.instance;
+    const auto base = sequencesOf(inst, g.witness);
     const Schedule fixed = timeSequences(inst, base, OrderHandling::Respect).schedule;
     const SubproblemResult sub =
         solveSubproblem(inst, base, std::vector<char>(inst.numTasks(), 0), SubproblemOptions{});
@@ -100,8 +102,9 @@ TEST(Search, NothingFreedReturnsTheFixedSchedule) {
 }
 
 TEST(Search, SubproblemStartFitsAndTheResultIsNoWorse) {
-  const Instance inst = generateInstance(test::paramsOfSize(5, 12), 3);
-  const Schedule start = *inst.data().witness;
+  const GeneratedInstance g = generateWithWitness(test::paramsOfSize(5, 12), 3);
+  const Instance& inst = g.instance;
+  const Schedule start = g.witness;
   const auto seqs = sequencesOf(inst, start);
   std::vector<char> freed(inst.numTasks(), 0);
   for (int k : {1, 4, 7, 9}) freed[k] = 1;

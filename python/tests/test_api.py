@@ -32,6 +32,16 @@ def test_generate_is_seeded_and_round_trips(tmp_path, small):
     assert hs.Instance.from_dict(small.to_dict()).fingerprint == small.fingerprint
     assert (small.num_agents, small.num_tasks) == (4, 8)
     assert len(small.task_ids) == 8 and len(small.agent_ids) == 4
+    # The generator's witness is the file's, not the instance's: kept by save and load, and
+    # feasible; an instance made from data without it has none.
+    witness = json.loads(path.read_text())["witness"]
+    assert loaded.to_dict()["witness"] == witness == small.to_dict()["witness"]
+    report = hs.validate(small, hs.Schedule(small, witness))
+    assert report.feasible
+    bare = small.to_dict()
+    del bare["witness"]
+    assert "witness" not in hs.Instance.from_dict(bare).to_dict()
+    assert hs.Instance.from_dict(bare).fingerprint == small.fingerprint
 
 
 def test_the_cli_generates_the_same_instance(tmp_path, small):
@@ -494,6 +504,13 @@ def test_auto_names_the_engine_of_its_proof(small):
         named = hs.solve(small, time_limit=10, solver="highs")
         assert named.plan["solver"] == "highs"
         assert named.makespan == pytest.approx(r.makespan, rel=1e-6)
+        # Escalation from CBC to HiGHS keeps the optimum; its record says what happened.
+        esc = hs.solve(small, "milp", time_limit=20, escalate_to="highs", escalate_after=0.1)
+        assert esc.status == "optimal" and esc.makespan == pytest.approx(r.makespan, rel=1e-6)
+        assert esc.escalation is None or (esc.escalation["from"], esc.escalation["to"]) == (
+            "cbc", "highs")
+    with pytest.raises(hs.InputError, match="own engine"):
+        hs.solve(small, "milp", time_limit=5, escalate_to="cbc")
 
 
 def _stub_keywords(function):

@@ -1,4 +1,5 @@
 #include "headstart/bench/bench.hpp"
+#include "headstart/bench/run_record.hpp"
 
 #include "run_store.hpp"
 
@@ -55,13 +56,15 @@ std::string BenchMethod::label() const {
   const std::string base =
       (stage.empty() ? first : first + "+" + stage) + (trustRegion ? "+pas" : "") +
       (proofBounds ? "+bounds" : "") + (localBranching ? "+local" : "") +
-      (branching.empty() ? "" : "+" + branching) + (solver.empty() ? "" : "+" + solver);
+      (branching.empty() ? "" : "+" + branching) + (solver.empty() ? "" : "+" + solver) +
+      (escalateTo.empty() ? "" : "+to-" + escalateTo);
   return mode == WarmStartMode::Full ? base : base + ":assignment";
 }
 
 std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
   // START[@N][+TOKEN...][:MODE]: the tokens (the stage, repair or lns; pas, bounds, local,
-  // prio or lprio, an engine) in any order, each once; the label writes them in one order.
+  // prio or lprio, an engine, to-ENGINE) in any order, each once; the label writes them in one
+  // order.
   BenchMethod m;
   const auto colon = text.find(':');
   if (colon != std::string::npos) {
@@ -90,6 +93,10 @@ std::optional<BenchMethod> parseBenchMethod(const std::string& text) {
     } else if (std::find(solverNames().begin(), solverNames().end(), t) != solverNames().end()) {
       if (!m.solver.empty()) return std::nullopt;
       m.solver = t;
+    } else if (t.rfind("to-", 0) == 0 && std::find(solverNames().begin(), solverNames().end(),
+                                                   t.substr(3)) != solverNames().end()) {
+      if (!m.escalateTo.empty()) return std::nullopt;
+      m.escalateTo = t.substr(3);
     } else if (const auto pipeline = findMethod(t + "+milp");
                pipeline && pipeline->kind == MethodKind::Pipeline && t != "auto") {
       if (!m.stage.empty()) return std::nullopt;
@@ -141,7 +148,8 @@ const OptionSet<BenchOptions>& benchOptionSet() {
         .nest(&B::lns, lnsOptionSet())
         .nest(&B::proof, proofOptionSet())
         .nest(&B::prediction, predictionOptionSet())
-        .nest(&B::trustRegion, trustRegionOptionSet());
+        .nest(&B::trustRegion, trustRegionOptionSet())
+        .nest(&B::escalation, escalationOptionSet());
     return s;
   }();
   return set;
@@ -179,10 +187,6 @@ double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, 
 
 namespace {
 
-json numberOrNull(double v) {
-  return std::isfinite(v) ? json(v) : json(nullptr);
-}
-
 struct Reference {
   Schedule schedule;
   double objective = kInf;
@@ -198,7 +202,8 @@ std::string noReferencePath(const std::string& oraclePath) {
 }
 
 // The best known solution of an instance: a long strong-formulation solve, cached on disk.
-Reference bestKnown(const Instance& inst, const std::string& path, const BenchOptions& options) {
+Reference bestKnown(const Instance& inst, const std::optional<Schedule>& witness,
+                    const std::string& path, const BenchOptions& options) {
   Reference ref;
   const std::string nonePath = noReferencePath(path);
   if (fs::exists(nonePath)) {
@@ -220,7 +225,7 @@ Reference bestKnown(const Instance& inst, const std::string& path, const BenchOp
   const MilpScheduleResult r = solveSchedulingMilp(inst, o);
   if (!r.schedule) {
     // No solution at all: fall back to the generator's witness when there is one.
-    if (!inst.data().witness) {
+    if (!witness) {
       // Recorded and skipped: one infeasible (or, in the time given, unsolvable) instance
       // does not abort the bench; the summary names it.
       ref.available = false;
@@ -231,7 +236,7 @@ Reference bestKnown(const Instance& inst, const std::string& path, const BenchOp
                                             {"reference_seconds", r.solve.seconds}}));
       return ref;
     }
-    ref.schedule = *inst.data().witness;
+    ref.schedule = *witness;
   } else {
     ref.schedule = *r.schedule;
   }
@@ -273,6 +278,10 @@ MethodContext runContext(const BenchOptions& options, const BenchMethod& method,
   else if (method.branching == "lprio")
     ctx.proof.branching = *enumFromName<ProofBranching>(learned);
   if (method.trustRegion) ctx.trustRegion.policy = learned;
+  ctx.escalation = options.escalation;
+  if (!method.escalateTo.empty()) ctx.escalation.engine = method.escalateTo;
+  // The folder's escalation does not apply to a method whose engine it names.
+  if (ctx.escalation.engine == ctx.milp.solver) ctx.escalation.engine.clear();
   return ctx;
 }
 
@@ -304,121 +313,126 @@ MilpScheduleResult onRunClock(const MethodResult& mr, double methodSeconds,
   return r;
 }
 
-// What repair, LNS, the trust region and the guidance did, as a bench record holds it (null
-// for a method without a head start).
-json headStartRecord(const MethodResult& mr, const BenchMethod& method) {
+// What repair, LNS, the trust region and the guidance did, as a bench record holds it
+// (nothing for a method without a head start).
+std::optional<json> headStartRecord(const MethodResult& mr, const BenchMethod& method) {
   const HeadStartReport& h = mr.headStart;
-  json headStart;
-  if ((!method.stage.empty() || method.start == BenchStart::Auto) && h.repair) {
-    headStart = {{"repair_feasible", h.repair->feasible},
-                 {"repair_seconds", h.repair->seconds},
-                 {"repair_reassigned", h.repair->reassignedTasks},
-                 {"repair_freed", h.repair->freedTasks},
-                 {"seconds", mr.headStartSeconds}};
-    if (h.lns) {
-      headStart["lns_iterations"] = h.lns->iterations;
-      headStart["lns_makespan"] = h.lns->makespan;
-    }
-    if (h.trustRegion)
-      headStart["trust_region"] = {{"policy", h.trustRegion->policy},
-                                   {"status", toString(h.trustRegion->status)},
-                                   {"improved", h.trustRegion->improved},
-                                   {"start_inside", h.trustRegion->startInside},
-                                   {"seconds", h.trustRegion->seconds}};
-    if (h.guidance) {
-      headStart["guidance"] = h.guidance->policy;
-      headStart["guidance_seconds"] = h.guidance->seconds;
-    }
+  if (!((!method.stage.empty() || method.start == BenchStart::Auto) && h.repair))
+    return std::nullopt;
+  json headStart = {{"repair_feasible", h.repair->feasible},
+                    {"repair_seconds", h.repair->seconds},
+                    {"repair_reassigned", h.repair->reassignedTasks},
+                    {"repair_freed", h.repair->freedTasks},
+                    {"seconds", mr.headStartSeconds}};
+  if (h.lns) {
+    headStart["lns_iterations"] = h.lns->iterations;
+    headStart["lns_makespan"] = h.lns->makespan;
+  }
+  if (h.trustRegion)
+    headStart["trust_region"] = {{"policy", h.trustRegion->policy},
+                                 {"status", toString(h.trustRegion->status)},
+                                 {"improved", h.trustRegion->improved},
+                                 {"start_inside", h.trustRegion->startInside},
+                                 {"seconds", h.trustRegion->seconds}};
+  if (h.guidance) {
+    headStart["guidance"] = h.guidance->policy;
+    headStart["guidance_seconds"] = h.guidance->seconds;
   }
   return headStart;
 }
 
-// The record of one run (docs/formats.md, "bench"): the method's result on the run's clock
-// (the start's own time first), its start and head start, the primal gap at fixed times and
-// the incumbents, beside the reference and the provenance.
-json runRecord(const BenchOptions& options, const Instance& inst, const std::string& stem,
-               const BenchMethod& method, Formulation f, int seed, const MethodContext& ctx,
-               const MethodResult& mr, double methodSeconds,
-               const std::optional<RolloutReport>& rollouts, const Reference& ref,
-               const RunProvenance& prov) {
-  std::vector<std::pair<double, double>> incumbents;
-  const MilpScheduleResult r = onRunClock(mr, methodSeconds, incumbents);
-  const double headSeconds = mr.headStartSeconds;
-  const json headStart = headStartRecord(mr, method);
-  const std::optional<Schedule>& handed = mr.usedStart ? mr.usedStart : mr.rawStart;
-  json rec = {
-      {"instance", stem},
-      {"fingerprint", inst.fingerprint()},
-      {"agents", inst.numAgents()},
-      {"tasks", inst.numTasks()},
-      {"method", method.label()},
-      {"formulation", toString(f)},
-      {"solver", options.solver},
-      {"engine", !mr.milp  ? std::string()
-                 : mr.plan ? mr.plan->solver
-                           : ctx.milp.solver},
-      {"seed", seed},
-      {"time_limit", options.timeLimitSeconds},
-      {"method_seconds", methodSeconds},
-      {"head_start_seconds", headSeconds},
-      {"status", toString(r.solve.status)},
-      {"seconds", r.solve.seconds},
-      {"seconds_to_first", numberOrNull(r.solve.secondsToFirst)},
-      {"seconds_to_best", numberOrNull(r.solve.secondsToBest)},
-      {"seconds_to_proof", numberOrNull(r.solve.secondsToProof)},
-      {"objective", numberOrNull(r.solve.objective)},
-      {"bound", numberOrNull(r.solve.bound)},
-      {"gap", numberOrNull(r.solve.gap)},
-      {"nodes", r.solve.nodes},
-      {"best_known", ref.objective},
-      {"best_known_proven", ref.proven},
-      {"primal_integral", primalIntegral(incumbents, ref.objective, r.solve.seconds)},
-      {"start_accepted", r.solve.startAccepted ? json(*r.solve.startAccepted) : json(nullptr)},
-      {"commit", prov.commit},
-      {"host", prov.host},
-      {"cpu", prov.cpu}};
-  if (!headStart.is_null()) rec["head_start"] = headStart;
-  if (mr.plan) rec["plan"] = mr.plan->method;
-  if (rollouts) rec["start_rollouts"] = toJson(*rollouts);
-  if (handed) {
-    const ValidationReport v = validateSchedule(inst, *handed);
-    rec["start_feasible"] = v.feasible;
-    rec["start_score"] = qualityScore(inst, v).raw;
-    rec["start_makespan"] = v.makespan;
-  }
-  if (r.schedule) rec["final_score"] = qualityScore(inst, validateSchedule(inst, *r.schedule)).raw;
-  // Primal gap to the best known solution at fixed times (for runs that cannot prove).
-  json gaps = json::object();
+std::optional<double> finite(double v) {
+  return std::isfinite(v) ? std::optional(v) : std::nullopt;
+}
+
+// The primal gap to the best known solution at fixed times (for runs that cannot prove).
+std::map<std::string, double> primalGapAt(const std::vector<std::pair<double, double>>& incumbents,
+                                          double best, double timeLimit) {
+  std::map<std::string, double> gaps;
   for (double at : {1.0, 5.0, 10.0, 30.0, 60.0, 120.0, 300.0, 600.0}) {
-    if (at > options.timeLimitSeconds + 1e-9) break;
+    if (at > timeLimit + 1e-9) break;
     double gap = 1.0;
     for (const auto& [when, obj] : incumbents)
       if (when <= at)
-        gap = std::min(1.0, std::abs(obj - ref.objective) /
-                                std::max({std::abs(obj), std::abs(ref.objective), 1e-9}));
+        gap = std::min(1.0, std::abs(obj - best) / std::max({std::abs(obj), std::abs(best), 1e-9}));
     gaps[fmt::format("{:g}", at)] = gap;
   }
-  rec["primal_gap_at"] = gaps;
-  // The incumbent trajectory (seconds from the run's start, objective), for the
-  // report's primal gap over time.
-  json trajectory = json::array();
-  for (const auto& [when, obj] : incumbents)
-    if (std::isfinite(when) && std::isfinite(obj)) trajectory.push_back(json::array({when, obj}));
-  rec["incumbents"] = trajectory;
-  // A proof the best known solution contradicts: CBC 2.10.8 has been seen to call a
-  // start-fed strong-formulation solve optimal above the true optimum (preprocessing
-  // and cuts together; docs/benchmarks.md). Such a run is kept, marked, and counted
-  // as unproven; a run that beats a proven reference marks the reference instead.
+  return gaps;
+}
+
+// A proof the best known solution contradicts: CBC 2.10.8 has been seen to call a start-fed
+// strong-formulation solve optimal above the true optimum (preprocessing and cuts together;
+// docs/benchmarks.md). Such a run is kept, marked, and counted as unproven; a run that beats
+// a proven reference marks the reference instead.
+void checkAgainstReference(const MilpScheduleResult& r, const Reference& ref, RunRecord& rec) {
   const double tol = 1e-6 * std::max(1.0, std::abs(ref.objective));
   if (r.solve.status == SolveStatus::Optimal && r.solve.objective > ref.objective + tol) {
-    rec["proof_contradicted"] = true;
+    rec.proofContradicted = true;
     spdlog::warn(
         "bench: {} {} seed {}: the solver claims optimal at {:.6g}, but {:.6g} is known: "
         "counted as unproven",
-        stem, method.label(), seed, r.solve.objective, ref.objective);
+        rec.instance, rec.method, rec.seed, r.solve.objective, ref.objective);
   }
   if (std::isfinite(r.solve.objective) && r.solve.objective < ref.objective - tol && ref.proven)
-    rec["beats_proven_reference"] = true;
+    rec.beatsProvenReference = true;
+}
+
+// The record of one run (docs/formats.md, "bench"; bench/run_record.hpp): the method's
+// result on the run's clock (the start's own time first), its start and head start, the
+// primal gap at fixed times and the incumbents, beside the reference and the provenance.
+RunRecord runRecord(const BenchOptions& options, const Instance& inst, const std::string& stem,
+                    const BenchMethod& method, Formulation f, int seed, const MethodContext& ctx,
+                    const MethodResult& mr, double methodSeconds,
+                    const std::optional<RolloutReport>& rollouts, const Reference& ref,
+                    const RunProvenance& prov) {
+  std::vector<std::pair<double, double>> incumbents;
+  const MilpScheduleResult r = onRunClock(mr, methodSeconds, incumbents);
+  RunRecord rec;
+  rec.instance = stem;
+  rec.fingerprint = inst.fingerprint();
+  rec.agents = inst.numAgents();
+  rec.tasks = inst.numTasks();
+  rec.method = method.label();
+  rec.formulation = toString(f);
+  rec.solver = options.solver;
+  rec.engine = !mr.milp ? std::string() : mr.plan ? mr.plan->solver : ctx.milp.solver;
+  rec.seed = seed;
+  rec.timeLimit = options.timeLimitSeconds;
+  rec.methodSeconds = methodSeconds;
+  rec.headStartSeconds = mr.headStartSeconds;
+  rec.status = toString(r.solve.status);
+  rec.seconds = r.solve.seconds;
+  rec.secondsToFirst = finite(r.solve.secondsToFirst);
+  rec.secondsToBest = finite(r.solve.secondsToBest);
+  rec.secondsToProof = finite(r.solve.secondsToProof);
+  rec.objective = finite(r.solve.objective);
+  rec.bound = finite(r.solve.bound);
+  rec.gap = finite(r.solve.gap);
+  rec.nodes = r.solve.nodes;
+  rec.bestKnown = ref.objective;
+  rec.bestKnownProven = ref.proven;
+  rec.primalIntegral = primalIntegral(incumbents, ref.objective, r.solve.seconds);
+  rec.startAccepted = r.solve.startAccepted;
+  rec.commit = prov.commit;
+  rec.host = prov.host;
+  rec.cpu = prov.cpu;
+  rec.headStart = headStartRecord(mr, method);
+  if (mr.plan) rec.plan = mr.plan->method;
+  if (mr.escalation) rec.escalation = toJson(*mr.escalation);
+  if (rollouts) rec.startRollouts = toJson(*rollouts);
+  if (const std::optional<Schedule>& handed = mr.usedStart ? mr.usedStart : mr.rawStart) {
+    const ValidationReport v = validateSchedule(inst, *handed);
+    rec.startFeasible = v.feasible;
+    rec.startScore = qualityScore(inst, v).raw;
+    rec.startMakespan = v.makespan;
+  }
+  if (r.schedule) rec.finalScore = qualityScore(inst, validateSchedule(inst, *r.schedule)).raw;
+  rec.primalGapAt = primalGapAt(incumbents, ref.objective, options.timeLimitSeconds);
+  // The incumbent trajectory, for the report's primal gap over time.
+  rec.incumbents.emplace();
+  for (const auto& [when, obj] : incumbents)
+    if (std::isfinite(when) && std::isfinite(obj)) rec.incumbents->emplace_back(when, obj);
+  checkAgainstReference(r, ref, rec);
   return rec;
 }
 
@@ -456,8 +470,8 @@ std::optional<json> runOne(const BenchOptions& options, const Instance& inst,
                                                                      : method.stage + "+milp",
                                     inst, ctx);
   if (mr.status == SolveStatus::Interrupted) return std::nullopt;  // not a result
-  return runRecord(options, inst, stem, method, f, seed, ctx, mr, methodSeconds, rollouts, ref,
-                   prov);
+  return toJson(
+      runRecord(options, inst, stem, method, f, seed, ctx, mr, methodSeconds, rollouts, ref, prov));
 }
 
 }  // namespace
@@ -486,6 +500,7 @@ struct Shards {
 struct BenchWork {
   const BenchOptions& options;
   std::vector<Instance> instances;
+  std::vector<std::optional<Schedule>> witnesses;  ///< the files' (the reference of last resort)
   std::set<std::string> done;
   std::map<std::string, std::unique_ptr<Policy>> policies;
   RunProvenance prov;
@@ -510,7 +525,9 @@ void loadBenchInputs(BenchWork& w) {
           constructivePolicy(m.name, model == options.models.end() ? "" : model->second);
     }
   for (const auto& p : options.instancePaths) {
-    w.instances.push_back(readInstance(p));
+    InstanceFile file = readInstanceFile(p);
+    w.instances.push_back(std::move(file.instance));
+    w.witnesses.push_back(std::move(file.witness));
     if (!w.instances.back().hasTravel())
       throw InputError(p + ": travel: missing (run `headstart plan` first)");
   }
@@ -526,7 +543,7 @@ void runShard(const BenchWork& w, int worker, Progress* progress, long& finished
   for (std::size_t n = 0; n < w.instances.size(); ++n) {
     const Instance& inst = w.instances[n];
     const std::string stem = fs::path(options.instancePaths[n]).stem().string();
-    const Reference ref = bestKnown(inst, w.oraclePath(n), options);
+    const Reference ref = bestKnown(inst, w.witnesses[n], w.oraclePath(n), options);
     if (!ref.available) {
       if (worker == 0)
         spdlog::warn("bench: {}: no reference solution ({}): instance skipped", stem, ref.status);
@@ -599,7 +616,7 @@ int runBench(const BenchOptions& options) {
     lockFolder(options.outDir);
     requireSameSettings(options);
   }
-  BenchWork w{options, {}, {}, {}, {}, {}};
+  BenchWork w{options, {}, {}, {}, {}, {}, {}};
   w.shards.outDir = options.outDir;
   w.shards.runsPath = (fs::path(options.outDir) / "runs.jsonl").string();
   w.shards.rank = parallelRank();
@@ -617,7 +634,7 @@ int runBench(const BenchOptions& options) {
         const int worker = shards.rank * shards.jobs + j;
         for (std::size_t n = static_cast<std::size_t>(worker); n < w.instances.size();
              n += static_cast<std::size_t>(shards.workers))
-          bestKnown(w.instances[n], w.oraclePath(n), options);
+          bestKnown(w.instances[n], w.witnesses[n], w.oraclePath(n), options);
       },
       {}, "bench");
   parallelBarrier();
@@ -642,151 +659,136 @@ int runBench(const BenchOptions& options) {
 namespace {
 
 // Time to proof, with unproven runs counted at the time limit (censored).
-double censoredTime(const json& r) {
-  const bool contradicted = r.value("proof_contradicted", false);
-  return r.at("seconds_to_proof").is_number() && !contradicted
-             ? r.at("seconds_to_proof").get<double>()
-             : r.at("time_limit").get<double>();
+double censoredTime(const RunRecord& r) {
+  return r.secondsToProof && !r.proofContradicted ? *r.secondsToProof : r.timeLimit;
 }
 
-}  // namespace
-
-namespace {
+template <class Stat>
+json orNull(const std::vector<double>& v, Stat stat) {
+  return v.empty() ? json(nullptr) : json(stat(v));
+}
 
 // The primal gap over time of a group of runs: median and quartiles over the runs that kept
 // their incumbents, on a grid of times from 0.01 s to the time limit, spaced by factors of
 // 1.25; null without such runs.
-json primalGapCurve(const std::vector<const json*>& list) {
-  const json* any = list.front();
-  json curve = nullptr;
-  {
-    std::vector<const json*> kept;
-    for (const json* r : list)
-      if (r->contains("incumbents") && r->contains("best_known")) kept.push_back(r);
-    const double limit = any->at("time_limit").get<double>();
-    if (!kept.empty() && limit > 0) {
-      std::vector<double> grid;
-      for (double at = std::min(0.01, limit); at < limit * (1 - 1e-9); at *= 1.25)
-        grid.push_back(at);
-      grid.push_back(limit);
-      json med = json::array(), lo = json::array(), hi = json::array();
-      for (const double at : grid) {
-        std::vector<double> g;
-        for (const json* r : kept) {
-          const double best = r->at("best_known").get<double>();
-          double gap = 1.0;
-          for (const json& e : r->at("incumbents"))
-            if (e[0].get<double>() <= at) {
-              const double obj = e[1].get<double>();
-              gap = std::min(
-                  1.0, std::abs(obj - best) / std::max({std::abs(obj), std::abs(best), 1e-9}));
-            }
-          g.push_back(gap);
-        }
-        med.push_back(median(g));
-        lo.push_back(quantile(g, 0.25));
-        hi.push_back(quantile(g, 0.75));
-      }
-      curve = {{"seconds", grid}, {"median", med}, {"q25", lo}, {"q75", hi}, {"runs", kept.size()}};
+json primalGapCurve(const std::vector<const RunRecord*>& list) {
+  std::vector<const RunRecord*> kept;
+  for (const RunRecord* r : list)
+    if (r->incumbents && r->bestKnown) kept.push_back(r);
+  const double limit = list.front()->timeLimit;
+  if (kept.empty() || !(limit > 0)) return nullptr;
+  std::vector<double> grid;
+  for (double at = std::min(0.01, limit); at < limit * (1 - 1e-9); at *= 1.25) grid.push_back(at);
+  grid.push_back(limit);
+  json med = json::array(), lo = json::array(), hi = json::array();
+  for (const double at : grid) {
+    std::vector<double> g;
+    for (const RunRecord* r : kept) {
+      const double best = *r->bestKnown;
+      double gap = 1.0;
+      for (const auto& [when, obj] : *r->incumbents)
+        if (when <= at)
+          gap =
+              std::min(1.0, std::abs(obj - best) / std::max({std::abs(obj), std::abs(best), 1e-9}));
+      g.push_back(gap);
     }
+    med.push_back(median(g));
+    lo.push_back(quantile(g, 0.25));
+    hi.push_back(quantile(g, 0.75));
   }
-  return curve;
+  return {{"seconds", grid}, {"median", med}, {"q25", lo}, {"q75", hi}, {"runs", kept.size()}};
 }
 
 // The mean primal gap at each fixed time that every run of the group recorded.
-json meanGapAt(const std::vector<const json*>& list) {
-  const json* any = list.front();
+json meanGapAt(const std::vector<const RunRecord*>& list) {
   json gapAt = json::object();
-  const json checkpoints = any->value("primal_gap_at", json::object());  // keep it alive
-  for (const auto& [at, v] : checkpoints.items()) {
-    (void)v;
+  for (const auto& [at, first] : list.front()->primalGapAt) {
+    (void)first;
     std::vector<double> g;
-    for (const json* r : list)
-      if (r->contains("primal_gap_at") && r->at("primal_gap_at").contains(at))
-        g.push_back(r->at("primal_gap_at").at(at).get<double>());
+    for (const RunRecord* r : list)
+      if (const auto it = r->primalGapAt.find(at); it != r->primalGapAt.end())
+        g.push_back(it->second);
     if (g.size() == list.size()) gapAt[at] = mean(g);
   }
   return gapAt;
 }
 
+// The key of a run's cold and oracle partners: instance, formulation, solver, seed.
+std::string pairKey(const RunRecord& r) {
+  return fmt::format("{}|{}|{}|{}|", r.fingerprint, r.formulation, r.solver, r.seed);
+}
+
 // The summary row of one group of runs (a formulation and a method); `times` holds every
 // run's censored time by instance, formulation, solver, seed and method, for the ratios.
-json summaryRow(const std::vector<const json*>& list, const std::map<std::string, double>& times) {
+json summaryRow(const std::vector<const RunRecord*>& list,
+                const std::map<std::string, double>& times) {
   std::vector<double> t, nodes, toBaseline, toOracle, startScores, finalScores, pis, first;
   int proven = 0, accepted = 0, startsKnown = 0, contradicted = 0;
-  for (const json* r : list) {
+  for (const RunRecord* r : list) {
     t.push_back(censoredTime(*r));
-    nodes.push_back(r->at("nodes").get<double>());
-    pis.push_back(r->at("primal_integral").get<double>());
-    if (r->at("seconds_to_first").is_number())
-      first.push_back(r->at("seconds_to_first").get<double>());
-    proven += r->at("status") == "optimal" && !r->value("proof_contradicted", false);
-    contradicted += r->value("proof_contradicted", false);
-    if (r->at("start_accepted").is_boolean()) {
+    nodes.push_back(static_cast<double>(r->nodes));
+    pis.push_back(r->primalIntegral);
+    if (r->secondsToFirst) first.push_back(*r->secondsToFirst);
+    proven += r->status == "optimal" && !r->proofContradicted;
+    contradicted += r->proofContradicted;
+    if (r->startAccepted) {
       ++startsKnown;
-      accepted += r->at("start_accepted").get<bool>();
+      accepted += *r->startAccepted;
     }
-    if (r->contains("start_score")) startScores.push_back(r->at("start_score").get<double>());
-    if (r->contains("final_score")) finalScores.push_back(r->at("final_score").get<double>());
-    const std::string base =
-        fmt::format("{}|{}|{}|{}|", r->at("fingerprint").get<std::string>(),
-                    r->at("formulation").get<std::string>(), r->at("solver").get<std::string>(),
-                    r->at("seed").get<int>());
+    if (r->startScore) startScores.push_back(*r->startScore);
+    if (r->finalScore) finalScores.push_back(*r->finalScore);
+    const std::string base = pairKey(*r);
     if (auto b = times.find(base + "baseline"); b != times.end() && b->second > 0)
       toBaseline.push_back(censoredTime(*r) / b->second);
     if (auto o = times.find(base + "oracle"); o != times.end() && o->second > 0)
       toOracle.push_back(censoredTime(*r) / o->second);
   }
-  const json* any = list.front();
-  const json curve = primalGapCurve(list);
-  const json gapAt = meanGapAt(list);
-  return json(
-      {{"formulation", any->at("formulation")},
-       {"mean_primal_gap_at", gapAt},
-       {"method", any->at("method")},
-       {"runs", list.size()},
-       {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
-       {"contradicted_proofs", contradicted},
-       {"median_seconds", median(t)},
-       {"q25_seconds", quantile(t, 0.25)},
-       {"q75_seconds", quantile(t, 0.75)},
-       {"mean_seconds", mean(t)},
-       {"std_seconds", stddev(t)},
-       {"median_nodes", median(nodes)},
-       {"median_seconds_to_first", first.empty() ? json(nullptr) : json(median(first))},
-       {"mean_primal_integral", mean(pis)},
-       {"ratio_to_baseline_median", toBaseline.empty() ? json(nullptr) : json(median(toBaseline))},
-       {"ratio_to_baseline_q25",
-        toBaseline.empty() ? json(nullptr) : json(quantile(toBaseline, 0.25))},
-       {"ratio_to_baseline_q75",
-        toBaseline.empty() ? json(nullptr) : json(quantile(toBaseline, 0.75))},
-       {"ratio_to_oracle_median", toOracle.empty() ? json(nullptr) : json(median(toOracle))},
-       {"start_accepted_share",
-        startsKnown ? json(static_cast<double>(accepted) / startsKnown) : json(nullptr)},
-       {"mean_start_score", startScores.empty() ? json(nullptr) : json(mean(startScores))},
-       {"std_start_score", startScores.empty() ? json(nullptr) : json(stddev(startScores))},
-       {"median_start_score", startScores.empty() ? json(nullptr) : json(median(startScores))},
-       {"q25_start_score", startScores.empty() ? json(nullptr) : json(quantile(startScores, 0.25))},
-       {"q75_start_score", startScores.empty() ? json(nullptr) : json(quantile(startScores, 0.75))},
-       {"primal_gap_curve", curve},
-       {"mean_final_score", finalScores.empty() ? json(nullptr) : json(mean(finalScores))}});
+  const RunRecord& any = *list.front();
+  const auto q25 = [](const std::vector<double>& v) { return quantile(v, 0.25); };
+  const auto q75 = [](const std::vector<double>& v) { return quantile(v, 0.75); };
+  return json({{"formulation", any.formulation},
+               {"mean_primal_gap_at", meanGapAt(list)},
+               {"method", any.method},
+               {"runs", list.size()},
+               {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
+               {"contradicted_proofs", contradicted},
+               {"median_seconds", median(t)},
+               {"q25_seconds", quantile(t, 0.25)},
+               {"q75_seconds", quantile(t, 0.75)},
+               {"mean_seconds", mean(t)},
+               {"std_seconds", stddev(t)},
+               {"median_nodes", median(nodes)},
+               {"median_seconds_to_first", orNull(first, median)},
+               {"mean_primal_integral", mean(pis)},
+               {"ratio_to_baseline_median", orNull(toBaseline, median)},
+               {"ratio_to_baseline_q25", orNull(toBaseline, q25)},
+               {"ratio_to_baseline_q75", orNull(toBaseline, q75)},
+               {"ratio_to_oracle_median", orNull(toOracle, median)},
+               {"start_accepted_share",
+                startsKnown ? json(static_cast<double>(accepted) / startsKnown) : json(nullptr)},
+               {"mean_start_score", orNull(startScores, mean)},
+               {"std_start_score", orNull(startScores, stddev)},
+               {"median_start_score", orNull(startScores, median)},
+               {"q25_start_score", orNull(startScores, q25)},
+               {"q75_start_score", orNull(startScores, q75)},
+               {"primal_gap_curve", primalGapCurve(list)},
+               {"mean_final_score", orNull(finalScores, mean)}});
 }
 
 // Per instance and formulation: each method's median time to proof over the seeds.
-json perInstanceRows(const std::vector<json>& runs) {
+json perInstanceRows(const std::vector<RunRecord>& runs) {
   std::map<std::string, std::map<std::string, std::vector<double>>> perInstance;
   std::map<std::string, json> instanceInfo;
   std::vector<std::string> instanceOrder;
-  for (const json& r : runs) {
-    const std::string key =
-        r.at("instance").get<std::string>() + "|" + r.at("formulation").get<std::string>();
+  for (const RunRecord& r : runs) {
+    const std::string key = r.instance + "|" + r.formulation;
     if (!instanceInfo.count(key)) {
       instanceOrder.push_back(key);
-      instanceInfo[key] = {{"instance", r.at("instance")},
-                           {"formulation", r.at("formulation")},
-                           {"best_known", r.value("best_known", json(nullptr))}};
+      instanceInfo[key] = {{"instance", r.instance},
+                           {"formulation", r.formulation},
+                           {"best_known", r.bestKnown ? json(*r.bestKnown) : json(nullptr)}};
     }
-    perInstance[key][r.at("method").get<std::string>()].push_back(censoredTime(r));
+    perInstance[key][r.method].push_back(censoredTime(r));
   }
   json instanceRows = json::array();
   for (const auto& key : instanceOrder) {
@@ -801,37 +803,34 @@ json perInstanceRows(const std::vector<json>& runs) {
 
 }  // namespace
 
-json summarizeRuns(const std::vector<json>& runs) {
-  // Index the censored times by (instance, formulation, seed, method) for the ratios.
+json summarizeRuns(const std::vector<json>& lines) {
+  std::vector<RunRecord> runs;
+  runs.reserve(lines.size());
+  for (std::size_t n = 0; n < lines.size(); ++n)
+    runs.push_back(runRecordFromJson(lines[n], fmt::format("run {}", n + 1)));
+  // Index the censored times by (instance, formulation, solver, seed, method) for the ratios.
   std::map<std::string, double> times;
   std::vector<std::string> order;
-  std::map<std::string, std::vector<const json*>> groups;
-  for (const json& r : runs) {
-    const std::string group =
-        r.at("formulation").get<std::string>() + "|" + r.at("method").get<std::string>();
+  std::map<std::string, std::vector<const RunRecord*>> groups;
+  for (const RunRecord& r : runs) {
+    const std::string group = r.formulation + "|" + r.method;
     if (!groups.count(group)) order.push_back(group);
     groups[group].push_back(&r);
-    times[fmt::format("{}|{}|{}|{}|{}", r.at("fingerprint").get<std::string>(),
-                      r.at("formulation").get<std::string>(), r.at("solver").get<std::string>(),
-                      r.at("seed").get<int>(), r.at("method").get<std::string>())] =
-        censoredTime(r);
+    times[pairKey(r) + r.method] = censoredTime(r);
   }
   json rows = json::array();
-  for (const auto& group : order) {
-    rows.push_back(summaryRow(groups[group], times));
-  }
+  for (const auto& group : order) rows.push_back(summaryRow(groups[group], times));
   std::set<std::string> instances;
-  for (const json& r : runs) instances.insert(r.at("fingerprint").get<std::string>());
-  const json instanceRows = perInstanceRows(runs);
+  for (const RunRecord& r : runs) instances.insert(r.fingerprint);
   json out = {{"rows", rows},
               {"instances", instances.size()},
               {"runs", runs.size()},
-              {"per_instance", instanceRows}};
+              {"per_instance", perInstanceRows(runs)}};
   if (!runs.empty())
-    out["provenance"] = {{"commit", runs.front().value("commit", "")},
-                         {"cpu", runs.front().value("cpu", "")},
-                         {"host", runs.front().value("host", "")},
-                         {"time_limit", runs.front().value("time_limit", 0.0)}};
+    out["provenance"] = {{"commit", runs.front().commit},
+                         {"cpu", runs.front().cpu},
+                         {"host", runs.front().host},
+                         {"time_limit", runs.front().timeLimit}};
   return out;
 }
 

@@ -74,7 +74,8 @@ Evaluated evaluatedMethods(const EvaluationOptions& options) {
 // schedule and the generator's witness, where feasible (kInf: none); `reference` says
 // whether there was one.
 double referenceMakespan(const EvaluationOptions& options, const Instance& inst,
-                         const std::string& name, bool& reference) {
+                         const std::optional<Schedule>& witness, const std::string& name,
+                         bool& reference) {
   double best = kInf;
   reference = false;
   if (!options.bestDir.empty()) {
@@ -86,8 +87,8 @@ double referenceMakespan(const EvaluationOptions& options, const Instance& inst,
     }
   }
   // The generator's witness (feasible by construction) is a reference too.
-  if (const auto& w = inst.data().witness) {
-    const ValidationReport v = validateSchedule(inst, *w);
+  if (witness) {
+    const ValidationReport v = validateSchedule(inst, *witness);
     if (v.feasible) best = std::min(best, v.makespan), reference = true;
   }
   return best;
@@ -95,10 +96,11 @@ double referenceMakespan(const EvaluationOptions& options, const Instance& inst,
 
 // One instance: each method's schedule (the median time over the repeats), scored against
 // the best known makespan; adds to the rows and returns the instance's entry.
-json evaluateInstance(const EvaluationOptions& options, const Instance& inst,
+json evaluateInstance(const EvaluationOptions& options, const InstanceFile& file,
                       const std::string& name, Evaluated& e, int& withReference) {
+  const Instance& inst = file.instance;
   bool reference = false;
-  double best = referenceMakespan(options, inst, name, reference);
+  double best = referenceMakespan(options, inst, file.witness, name, reference);
   withReference += reference;
   std::vector<ValidationReport> reports;
   json entry = {{"instance", name}};
@@ -194,10 +196,11 @@ Evaluation evaluatePolicies(const EvaluationOptions& options, Progress* progress
       out.interrupted = true;
       break;
     }
-    const Instance inst = readInstance(options.instancePaths[n]);
-    if (!inst.hasTravel()) throw InputError(options.instancePaths[n] + ": travel: missing");
+    const InstanceFile file = readInstanceFile(options.instancePaths[n]);
+    if (!file.instance.hasTravel())
+      throw InputError(options.instancePaths[n] + ": travel: missing");
     const std::string name = fs::path(options.instancePaths[n]).stem().string();
-    perInstance.push_back(evaluateInstance(options, inst, name, e, withReference));
+    perInstance.push_back(evaluateInstance(options, file, name, e, withReference));
     if (progress) progress->update(static_cast<long>(n + 1));
   }
   const RunProvenance prov = runProvenance();

@@ -1,4 +1,5 @@
-// The run store of a bench folder: the lines of runs.jsonl (their schema checked as read),
+// The run store of a bench folder: the lines of runs.jsonl (checked as read against
+// RunRecord's fields, bench/run_record.hpp),
 // the folder's lock and settings, the workers' shards and their merge.
 #include "run_store.hpp"
 
@@ -14,6 +15,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "headstart/bench/run_record.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/io/json_reader.hpp"
@@ -23,121 +25,6 @@ namespace headstart {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-namespace {
-
-// What a run line must hold for the summary to read it: every field summarizeRuns and the
-// report use, with its JSON kind, so that a line of the wrong shape is an InputError naming
-// the file, the line and the field, never a library exception deep in the summary.
-enum class Kind { String, Integer, Number, NumberOrNull, Bool, BoolOrNull };
-struct RunField {
-  const char* key;
-  Kind kind;
-  bool required;
-};
-constexpr RunField kRunFields[] = {
-    {"instance", Kind::String, true},
-    {"fingerprint", Kind::String, true},
-    {"method", Kind::String, true},
-    {"formulation", Kind::String, true},
-    {"solver", Kind::String, true},
-    {"seed", Kind::Integer, true},
-    {"status", Kind::String, true},
-    {"time_limit", Kind::Number, true},
-    {"seconds", Kind::Number, true},
-    {"seconds_to_first", Kind::NumberOrNull, true},
-    {"seconds_to_proof", Kind::NumberOrNull, true},
-    {"nodes", Kind::Number, true},
-    {"primal_integral", Kind::Number, true},
-    {"start_accepted", Kind::BoolOrNull, true},
-    {"objective", Kind::NumberOrNull, false},
-    {"start_score", Kind::Number, false},
-    {"final_score", Kind::Number, false},
-    {"start_makespan", Kind::Number, false},
-    {"best_known", Kind::Number, false},
-    {"proof_contradicted", Kind::Bool, false},
-    {"beats_proven_reference", Kind::Bool, false},
-    // Provenance: the summary and the report print them.
-    {"commit", Kind::String, false},
-    {"cpu", Kind::String, false},
-    {"host", Kind::String, false},
-};
-
-const char* kindName(Kind k) {
-  switch (k) {
-    case Kind::String:
-      return "a string";
-    case Kind::Integer:
-      return "an integer";
-    case Kind::Number:
-      return "a number";
-    case Kind::NumberOrNull:
-      return "a number or null";
-    case Kind::Bool:
-      return "true or false";
-    case Kind::BoolOrNull:
-      return "true, false or null";
-  }
-  return "?";
-}
-
-bool hasKind(const json& v, Kind k) {
-  switch (k) {
-    case Kind::String:
-      return v.is_string();
-    case Kind::Integer:
-      return v.is_number_integer() && v.get<long long>() >= 0 &&
-             v.get<long long>() <= std::numeric_limits<int>::max();
-    case Kind::Number:
-      return v.is_number();
-    case Kind::NumberOrNull:
-      return v.is_number() || v.is_null();
-    case Kind::Bool:
-      return v.is_boolean();
-    case Kind::BoolOrNull:
-      return v.is_boolean() || v.is_null();
-  }
-  return false;
-}
-
-void checkRun(const json& run, const std::string& where) {
-  if (!run.is_object()) throw InputError(where + ": a run must be a JSON object");
-  for (const RunField& f : kRunFields) {
-    if (!run.contains(f.key)) {
-      if (f.required) throw InputError(fmt::format("{}: field \"{}\" is missing", where, f.key));
-      continue;
-    }
-    if (!hasKind(run.at(f.key), f.kind))
-      throw InputError(fmt::format("{}: field \"{}\" must be {}, not {}", where, f.key,
-                                   kindName(f.kind), describeJson(run.at(f.key))));
-  }
-  if (run.contains("incumbents")) {
-    const json& inc = run.at("incumbents");
-    bool ok = inc.is_array();
-    for (std::size_t n = 0; ok && n < inc.size(); ++n)
-      ok =
-          inc[n].is_array() && inc[n].size() == 2 && inc[n][0].is_number() && inc[n][1].is_number();
-    if (!ok)
-      throw InputError(where +
-                       ": field \"incumbents\" must be a list of [seconds, objective] pairs");
-  }
-  if (run.contains("primal_gap_at")) {
-    const json& gaps = run.at("primal_gap_at");
-    if (!gaps.is_object()) throw InputError(where + ": field \"primal_gap_at\" must be an object");
-    for (const auto& [at, gap] : gaps.items()) {
-      char* end = nullptr;
-      errno = 0;
-      const double t = std::strtod(at.c_str(), &end);
-      // Out of range (1e-400, 1e400) is refused too: the summary sorts the times by value.
-      if (at.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(t) || !gap.is_number())
-        throw InputError(fmt::format(
-            "{}: field \"primal_gap_at\": \"{}\": must map a time in seconds to a number", where,
-            at.substr(0, 40)));
-    }
-  }
-}
-
-}  // namespace
 
 std::vector<json> parseRuns(const std::string& text, const std::string& path) {
   std::vector<json> runs;
@@ -160,7 +47,7 @@ std::vector<json> parseRuns(const std::string& text, const std::string& path) {
       if (last) break;
       throw;
     }
-    checkRun(run, where);
+    (void)runRecordFromJson(run, where);  // the schema, checked once
     runs.push_back(std::move(run));
   }
   return runs;

@@ -114,8 +114,10 @@ void demoBench(const DemoOptions& o, const fs::path& dir) {
   for (int n = 0; n < preset.instances; ++n) {
     const std::string path =
         (dir / "bench" / "instances" / fmt::format("site-{}.json", 1 + n)).string();
-    if (!fs::exists(path))
-      writeInstance(path, generateInstance(quick, 1 + static_cast<std::uint64_t>(n)));
+    if (!fs::exists(path)) {
+      const GeneratedInstance g = generateWithWitness(quick, 1 + static_cast<std::uint64_t>(n));
+      writeInstance(path, g.instance, &g.witness);
+    }
     bench.instancePaths.push_back(path);
   }
   std::cout << fmt::format(
@@ -147,10 +149,11 @@ Command addDemo(CLI::App& app) {
     installInterruptHandlers();
     const fs::path dir(o->out);
     GeneratorParams params;  // the paper's size: 10 agents x 20 tasks
-    const Instance instance = generateInstance(params, o->seed);
+    const GeneratedInstance generated = generateWithWitness(params, o->seed);
+    const Instance& instance = generated.instance;
     const std::string instancePath = (dir / "instance.json").string();
-    writeInstance(instancePath, instance);
-    std::cout << describeInstance(instance) << "\n";
+    writeInstance(instancePath, instance, &generated.witness);
+    std::cout << describeInstance(instance, &generated.witness) << "\n";
     renderInstance(instance, (dir / "site.png").string(), {});
     renderInstance(instance, (dir / "site.svg").string(), {});
     demoMethods(*o, instance, dir);

@@ -16,7 +16,7 @@
 
 namespace headstart::cli {
 
-std::string describeInstance(const Instance& inst) {
+std::string describeInstance(const Instance& inst, const Schedule* witness) {
   const auto& d = inst.data();
   std::string out;
   out += fmt::format("instance {} (fingerprint {})\n", d.name.empty() ? "(unnamed)" : d.name,
@@ -66,15 +66,15 @@ std::string describeInstance(const Instance& inst) {
   } else {
     out += "  travel       none (a site file: run `headstart plan` to add it)\n";
   }
-  if (d.witness && inst.hasTravel()) {
-    const ValidationReport r = validateSchedule(inst, *d.witness);
+  if (witness && inst.hasTravel()) {
+    const ValidationReport r = validateSchedule(inst, *witness);
     out += fmt::format("  witness      makespan {:.1f} s, {}\n", r.makespan,
                        r.feasible ? "feasible" : "INFEASIBLE");
   }
   return out;
 }
 
-nlohmann::json instanceSummary(const Instance& inst) {
+nlohmann::json instanceSummary(const Instance& inst, const Schedule* witness) {
   const auto& d = inst.data();
   int capable = 0;
   for (int i = 0; i < inst.numAgents(); ++i)
@@ -111,8 +111,8 @@ nlohmann::json instanceSummary(const Instance& inst) {
   } else {
     j["travel"] = nullptr;
   }
-  if (d.witness && inst.hasTravel()) {
-    const ValidationReport r = validateSchedule(inst, *d.witness);
+  if (witness && inst.hasTravel()) {
+    const ValidationReport r = validateSchedule(inst, *witness);
     j["witness"] = {{"makespan", r.makespan}, {"feasible", r.feasible}};
   }
   return j;

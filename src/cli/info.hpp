@@ -10,9 +10,10 @@
 
 namespace headstart::cli {
 
-std::string describeInstance(const Instance& instance);
+/// An instance's summary for a person (`info`); with the file's witness, its makespan.
+std::string describeInstance(const Instance& instance, const Schedule* witness = nullptr);
 /// The summary as JSON (`info --json`).
-nlohmann::json instanceSummary(const Instance& instance);
+nlohmann::json instanceSummary(const Instance& instance, const Schedule* witness = nullptr);
 /// A model file's training record, stage by stage (latest first), readable.
 std::string describeModel(const std::string& path, const std::string& name,
                           const nlohmann::json& training);

@@ -56,7 +56,7 @@ std::string optionsPage() {
          "`settings`.\n\n" +
          optionsMarkdown(specs, defaults) +
          "\n## bench\n\n`headstart bench` takes the stages' options (start, lns, proof, "
-         "prediction, trust region) and the time limit as folder settings, kept in "
+         "prediction, trust region, escalation) and the time limit as folder settings, kept in "
          "OUT/settings.json. Its defaults differ here:\n\n" +
          benchDefaults + "\n## Other shared options\n\n" + optionsMarkdown(others);
 }
@@ -166,7 +166,10 @@ std::vector<std::string> resolveInstances(InstanceSource& src, const std::string
     for (int n = 0; n < src.generate; ++n) {
       const std::uint64_t seed = src.seed + static_cast<std::uint64_t>(n);
       const std::string path = (dir / fmt::format("site-{}.json", seed)).string();
-      if (!fs::exists(path)) writeInstance(path, generateInstance(src.params, seed));
+      if (!fs::exists(path)) {
+        const GeneratedInstance g = generateWithWitness(src.params, seed);
+        writeInstance(path, g.instance, &g.witness);
+      }
       paths.push_back(path);
     }
     return paths;

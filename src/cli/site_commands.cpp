@@ -59,7 +59,8 @@ Command addGenerate(CLI::App& app) {
       const std::string path =
           single ? o->out
                  : (std::filesystem::path(o->out) / fmt::format("site-{}.json", seed)).string();
-      writeInstance(path, generateInstance(o->params, seed));
+      const GeneratedInstance g = generateWithWitness(o->params, seed);
+      writeInstance(path, g.instance, &g.witness);
       if (progress) progress->update(n + 1);
       if (single) spdlog::info("wrote {}", path);
     }
@@ -343,11 +344,12 @@ Command addInfo(CLI::App& app) {
                 << "\n";
       return 0;
     }
-    const Instance inst = instanceFromJson(doc, o->instance);
+    const InstanceFile file = instanceFileFromJson(doc, o->instance);
+    const Schedule* witness = file.witness ? &*file.witness : nullptr;
     if (o->json)
-      std::cout << instanceSummary(inst).dump(2) << "\n";
+      std::cout << instanceSummary(file.instance, witness).dump(2) << "\n";
     else
-      std::cout << describeInstance(inst);
+      std::cout << describeInstance(file.instance, witness);
     return 0;
   };
 }

@@ -340,10 +340,13 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   const MilpScheduleResult& m = *r.milp;
   if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);
   if (m.solve.startGiven) spdlog::info("warm start: {}", m.solve.startNote);
+  const std::string engine = r.plan ? r.plan->solver : ctx.milp.solver;
   out << fmt::format("milp ({}, {} formulation): {} after {:.2f} s, {}, gap {}, {} nodes\n",
-                     r.plan ? r.plan->solver : ctx.milp.solver, toString(ctx.milp.formulation),
-                     statusText(m.solve.status, r.stopReason), r.seconds,
-                     objectiveText(ctx.milp.objective, m.solve.objective, m.solve.bound),
+                     r.escalation ? fmt::format("{} until {:.2f} s, then {}", r.escalation->from,
+                                                r.escalation->at, r.escalation->to)
+                                  : engine,
+                     toString(ctx.milp.formulation), statusText(m.solve.status, r.stopReason),
+                     r.seconds, objectiveText(ctx.milp.objective, m.solve.objective, m.solve.bound),
                      std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-",
                      m.solve.nodes);
   const bool interrupted = r.status == SolveStatus::Interrupted;
@@ -359,12 +362,19 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
     return r.status == SolveStatus::Error ? 3 : 1;
   }
   // An interrupted solve still keeps its best schedule, marked as such.
-  nlohmann::json extra = recorded({{"solve", solveStatsToJson(m, ctx.milp)},
+  // The MILP's record is the last engine's: the second one's after an escalation.
+  MilpSolveOptions recordedMilp = ctx.milp;
+  if (r.escalation) recordedMilp.solver = r.escalation->to;
+  nlohmann::json extra = recorded({{"solve", solveStatsToJson(m, recordedMilp)},
                                    {"status", toString(r.status)},
                                    {"stop_reason", toString(r.stopReason)},
                                    {"stopping", stopping},
                                    {"method_seconds", r.seconds}});
   if (!r.headStart.empty()) extra["head_start"] = toJson(r.headStart);
+  if (r.escalation) {
+    extra["escalation"] = toJson(*r.escalation);
+    extra["solve"]["escalated_from"] = r.escalation->from;
+  }
   // milp with a learned start (the pipelines record it in head_start).
   if (r.rollouts && r.headStart.empty()) extra["start_rollouts"] = toJson(*r.rollouts);
   if (r.stopReason == StopReason::ProofFailed)

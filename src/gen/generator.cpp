@@ -120,7 +120,8 @@ Point freePoint(Rng& rng, const GeneratorParams& params, const std::vector<Obsta
 
 }  // namespace
 
-Instance generateInstance(const GeneratorParams& params, Rng& rng, const std::string& name) {
+GeneratedInstance generateWithWitness(const GeneratorParams& params, Rng& rng,
+                                      const std::string& name) {
   params.validate();
   const double maxRadius = *std::max_element(params.radiiMeters.begin(), params.radiiMeters.end());
   // Gaps between obstacles (and to the boundary) let the widest agent pass, so the free space
@@ -224,18 +225,25 @@ Instance generateInstance(const GeneratorParams& params, Rng& rng, const std::st
     out.tasks[k].releaseSeconds = std::max(0.0, w.start - rng.uniform() * params.releaseSlack * cw);
     out.tasks[k].deadlineSeconds = w.finish + rng.uniform() * params.deadlineSlack * cw;
   }
-  out.witness = witness;
   out.provenance.generator = params.toJson().dump();
   out.provenance.obstaclesPlaced = static_cast<int>(d.obstacles.size());
-  return Instance(std::move(out));
+  return {Instance(std::move(out)), witness};
+}
+
+GeneratedInstance generateWithWitness(const GeneratorParams& params, std::uint64_t seed) {
+  Rng rng(seed);
+  GeneratedInstance g = generateWithWitness(params, rng, fmt::format("site-{}", seed));
+  InstanceData d = g.instance.data();
+  d.provenance.seed = seed;
+  return {Instance(std::move(d)), std::move(g.witness)};
+}
+
+Instance generateInstance(const GeneratorParams& params, Rng& rng, const std::string& name) {
+  return generateWithWitness(params, rng, name).instance;
 }
 
 Instance generateInstance(const GeneratorParams& params, std::uint64_t seed) {
-  Rng rng(seed);
-  Instance instance = generateInstance(params, rng, fmt::format("site-{}", seed));
-  InstanceData d = instance.data();
-  d.provenance.seed = seed;
-  return Instance(std::move(d));
+  return generateWithWitness(params, seed).instance;
 }
 
 }  // namespace headstart

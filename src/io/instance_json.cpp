@@ -157,7 +157,7 @@ Provenance provenanceFromJson(const json& object) {
   return p;
 }
 
-json instanceToJson(const Instance& instance) {
+json instanceToJson(const Instance& instance, const Schedule* witness) {
   const InstanceData& d = instance.data();
   json out;
   out["format"] = kInstanceFormat;
@@ -227,7 +227,7 @@ json instanceToJson(const Instance& instance) {
     travel["paths"] = paths;
     out["travel"] = travel;
   }
-  if (d.witness) out["witness"] = scheduleTasksToJson(instance, *d.witness);
+  if (witness) out["witness"] = scheduleTasksToJson(instance, *witness);
   return out;
 }
 
@@ -347,7 +347,8 @@ TravelData readTravel(const JsonNode& travelNode, const InstanceData& d, const I
 
 }  // namespace
 
-Instance instanceFromJson(const json& document, const std::string& source, bool bestEffort) {
+InstanceFile instanceFileFromJson(const json& document, const std::string& source,
+                                  bool bestEffort) {
   try {
     const JsonNode root(document, "");
     root.requireObject();
@@ -378,27 +379,33 @@ Instance instanceFromJson(const json& document, const std::string& source, bool 
     readOrder(root, d, taskIds);
     if (auto travelNode = root.find("travel"))
       d.travel = readTravel(*travelNode, d, agentIds, taskIds);
-    Instance withoutWitness(d);
-    if (auto w = root.find("witness")) {
-      d.witness = scheduleTasksFromJson(w->value(), withoutWitness, "witness");
-      return Instance(std::move(d));
-    }
-    return withoutWitness;
+    InstanceFile file{Instance(std::move(d)), std::nullopt};
+    if (auto w = root.find("witness"))
+      file.witness = scheduleTasksFromJson(w->value(), file.instance, "witness");
+    return file;
   } catch (const InputError& e) {
     throw InputError(source + ": " + e.what());
   }
 }
 
+Instance instanceFromJson(const json& document, const std::string& source, bool bestEffort) {
+  return instanceFileFromJson(document, source, bestEffort).instance;
+}
+
+InstanceFile readInstanceFile(const std::string& path, bool bestEffort) {
+  return instanceFileFromJson(parseJson(readFile(path), path), path, bestEffort);
+}
+
 Instance readInstance(const std::string& path, bool bestEffort) {
-  return instanceFromJson(parseJson(readFile(path), path), path, bestEffort);
+  return readInstanceFile(path, bestEffort).instance;
 }
 
-std::string instanceToText(const Instance& instance) {
-  return prettyJson(instanceToJson(instance));
+std::string instanceToText(const Instance& instance, const Schedule* witness) {
+  return prettyJson(instanceToJson(instance, witness));
 }
 
-void writeInstance(const std::string& path, const Instance& instance) {
-  writeFileAtomic(path, instanceToText(instance));
+void writeInstance(const std::string& path, const Instance& instance, const Schedule* witness) {
+  writeFileAtomic(path, instanceToText(instance, witness));
 }
 
 }  // namespace headstart

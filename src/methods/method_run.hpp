@@ -1,7 +1,7 @@
 // Inside the methods: the clock of one method run, the helpers every stage shares, and the
 // stages themselves, one source file each (start.cpp, repair_stage.cpp, lns_stage.cpp,
-// trust_region_stage.cpp, local_branching.cpp, proof.cpp); recipes.cpp chains them into the
-// registered methods. Not installed.
+// trust_region_stage.cpp, local_branching.cpp, proof.cpp, escalation_stage.cpp); recipes.cpp chains
+// them into the registered methods. Not installed.
 #pragma once
 
 #include <chrono>
@@ -117,9 +117,17 @@ std::vector<MilpSolveOptions::AssignmentRow> localBranchingStage(const Instance&
                                                                  MethodResult& r);
 
 // proof.cpp: the full MILP with whatever start there is (pipeline: a pipeline's proof, after
-// a head start; else `milp`'s).
+// a head start; else `milp`'s); `name` the stage's name in events and bestStage (nullptr:
+// "proof" or "milp"). With escalation its engine has EscalationOptions::after seconds.
 void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
-                MethodResult& r, bool pipeline);
+                MethodResult& r, bool pipeline, const char* name = nullptr);
+
+// escalation_stage.cpp: whether the context hands an unfinished full MILP to a second engine,
+// and that hand-off (after proofStage; nothing when the proof ended otherwise than by its
+// time limit or a failure, or too little of the budget is left).
+bool escalates(const MethodContext& ctx);
+void escalationStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
+                     MethodResult& r, bool pipeline);
 
 // recipes.cpp: the registered methods' recipes run.
 MethodResult runRecipe(const MethodInfo& info, const Instance& instance, const MethodContext& ctx);

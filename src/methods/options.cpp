@@ -44,7 +44,8 @@ const OptionSet<MethodContext>& methodOptions() {
         .nest(&C::prediction, predictionOptionSet())
         .nest(&C::trustRegion, trustRegionOptionSet())
         .nest(&C::localBranching, localBranchingOptionSet())
-        .nest(&C::proof, proofOptionSet());
+        .nest(&C::proof, proofOptionSet())
+        .nest(&C::escalation, escalationOptionSet());
     return s;
   }();
   return set;

@@ -36,6 +36,10 @@ double setUpProof(const MethodContext& ctx, const Stopwatch& clock, MethodResult
                   const std::vector<MilpSolveOptions::AssignmentRow>& localCuts,
                   MilpSolveOptions& o, std::optional<WarmStart>& start) {
   o.solverOptions.timeLimitSeconds = std::max(0.01, ctx.timeLimitSeconds - clock());
+  // With escalation, this engine has `after` seconds; the second one the rest.
+  if (escalates(ctx))
+    o.solverOptions.timeLimitSeconds =
+        std::min(o.solverOptions.timeLimitSeconds, std::max(0.01, ctx.escalation.after));
   // A solver process still running at the end of the budget is stopped, then killed a tenth
   // of the budget's grace later (its best streamed incumbent kept): the rest of the grace is
   // for reading back, writing the result and the program's exit (measured 0.64 to 0.9 s from
@@ -158,12 +162,12 @@ void onMethodClock(MilpScheduleResult& m, double offset, MethodResult& r) {
 // Best so far, always: the proof may end without an incumbent of its own (a time limit, a
 // killed or failed solver process, an interrupt) or with a worse one than the head start's (a
 // start the solver did not take): the polished start is then the answer.
-void keepTheBest(const Instance& instance, const MilpScheduleResult& m, bool pipeline,
+void keepTheBest(const Instance& instance, const MilpScheduleResult& m, const std::string& stage,
                  MethodResult& r) {
   r.status = m.solve.status;
   r.schedule = m.schedule;
   const std::string stageBefore = r.bestStage;
-  if (r.schedule) r.bestStage = pipeline ? "proof" : "milp";
+  if (r.schedule) r.bestStage = stage;
   const bool proofBetter =
       r.schedule &&
       (!r.usedStart || (validateSchedule(instance, *r.schedule).feasible &&
@@ -208,7 +212,7 @@ StopReason proofStopReason(const MethodResult& r, const Stopwatch& clock, bool p
 
 // The full MILP with whatever start there is, on the method's clock.
 void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
-                MethodResult& r, bool pipeline) {
+                MethodResult& r, bool pipeline, const char* name) {
   std::vector<MilpSolveOptions::AssignmentRow> localCuts;
   if (pipeline && ctx.proof.handOff == HandOff::Local && r.usedStart) {
     localCuts = localBranchingStage(instance, ctx, clock, r);
@@ -227,7 +231,7 @@ void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwa
   if (pipeline && ctx.proof.branching != ProofBranching::Off)
     addBranchingHints(instance, ctx, clock, r, o);
   watchProof(ctx, clock, pipeline, o);
-  const std::string stageName = pipeline ? "proof" : "milp";
+  const std::string stageName = name ? name : pipeline ? "proof" : "milp";
   clock.say(stageName,
             fmt::format("building the model ({} x {}{})", instance.numAgents(), instance.numTasks(),
                         start ? ", start " + start->source : std::string()));
@@ -257,7 +261,7 @@ void proofStage(const Instance& instance, const MethodContext& ctx, const Stopwa
           std::isfinite(m.solve.bound) ? fmt::format("{:.3f}", m.solve.bound) : std::string("none"),
           m.solve.nodes, m.solve.message.empty() ? "" : "; " + m.solve.message));
   onMethodClock(m, offset, r);
-  keepTheBest(instance, m, pipeline, r);
+  keepTheBest(instance, m, stageName, r);
   const bool proofFailed = m.solve.status == SolveStatus::Error;
   r.message = m.solve.message.empty() ? m.readBackProblem : m.solve.message;
   r.milp = std::move(m);

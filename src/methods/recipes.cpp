@@ -1,6 +1,6 @@
 // The recipes: the registered methods as chains of stages (start, repair, LNS, trust region,
-// local branching, proof), with the rules between them (a schedule at the lower bound ends
-// the method, the gap and first-feasible rules, the incumbent callback), and `auto`'s plan.
+// local branching, proof, escalation), with the rules between them (a schedule at the lower bound
+// ends the method, the gap and first-feasible rules, the incumbent callback), and `auto`'s plan.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -97,6 +97,7 @@ MethodResult runExact(const Instance& instance, const MethodContext& ctx) {
   MethodResult r;
   startStage(instance, ctx, "", clock, r);
   proofStage(instance, ctx, clock, r, false);
+  escalationStage(instance, ctx, clock, r, false);
   r.seconds = clock();
   judge(instance, r);
   if (ctx.milp.objective == MilpObjective::OnTime && r.schedule && !r.feasible) {
@@ -198,6 +199,7 @@ MethodResult runPipeline(const MethodInfo& info, const Instance& instance,
   r.headStartSeconds = clock() - r.startSeconds;
   r.headStart.seconds = r.headStartSeconds;
   proofStage(instance, ctx, clock, r, true);
+  escalationStage(instance, ctx, clock, r, true);
   r.seconds = clock();
   judge(instance, r);
   return r;

@@ -45,7 +45,7 @@ const std::vector<MethodInfo>& builtinMethods() {
          "the exact MILP (CBC, GLPK or HiGHS), warm-started when given a start",
          true,
          false,
-         {StageKind::Start, StageKind::Proof}},
+         {StageKind::Start, StageKind::Proof, StageKind::Escalation}},
         {"repair",
          MethodKind::Search,
          "makes the start feasible by sub-MILPs around its violations (start: cedf by default)",
@@ -64,14 +64,14 @@ const std::vector<MethodInfo>& builtinMethods() {
          true,
          false,
          {StageKind::Start, StageKind::Repair, StageKind::TrustRegion, StageKind::LocalBranching,
-          StageKind::Proof}},
+          StageKind::Proof, StageKind::Escalation}},
         {"lns+milp",
          MethodKind::Pipeline,
          "the start repaired and polished by a short LNS (head-start time), then the exact MILP",
          true,
          false,
          {StageKind::Start, StageKind::Repair, StageKind::Lns, StageKind::TrustRegion,
-          StageKind::LocalBranching, StageKind::Proof}},
+          StageKind::LocalBranching, StageKind::Proof, StageKind::Escalation}},
         {"auto",
          MethodKind::Pipeline,
          "the fastest measured plan for the instance's size (docs/search.md): where the full MILP "
@@ -287,6 +287,20 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
           name, enumName(context.proof.branching)));
     if (const std::string why = highsUnavailable(); !why.empty())
       throw InputError(fmt::format("method {}: {}", name, why));
+  }
+  if (!context.escalation.engine.empty() && usesMilp) {
+    if (context.escalation.engine == context.milp.solver)
+      throw InputError(fmt::format(
+          "method {}: --escalate-to {} is the full MILP's own engine (--solver): name another",
+          name, context.escalation.engine));
+    if (context.milp.objective != MilpObjective::Makespan)
+      throw InputError(fmt::format(
+          "method {}: --escalate-to hands the best makespan on; objective {} has one engine "
+          "(--solver)",
+          name, toString(context.milp.objective)));
+    if (context.escalation.engine == "highs")
+      if (const std::string why = highsUnavailable(); !why.empty())
+        throw InputError(fmt::format("method {}: --escalate-to highs: {}", name, why));
   }
   if (context.milp.objective == MilpObjective::OnTime && info->kind != MethodKind::Exact &&
       info->kind != MethodKind::Constructive && name != "auto")

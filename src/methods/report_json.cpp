@@ -154,6 +154,25 @@ json toJson(const HeadStartReport& h) {
   return out;
 }
 
+json toJson(const EscalationReport& e) {
+  return {{"from", e.from},
+          {"to", e.to},
+          {"at", e.at},
+          {"first",
+           {{"status", toString(e.firstStatus)},
+            {"objective", finiteOrNull(e.firstObjective)},
+            {"bound", finiteOrNull(e.firstBound)},
+            {"nodes", e.firstNodes}}},
+          {"status", toString(e.status)},
+          {"objective", finiteOrNull(e.objective)},
+          {"bound", finiteOrNull(e.bound)},
+          {"nodes", e.nodes},
+          {"start_makespan", finiteOrNull(e.startMakespan)},
+          {"cutoff", finiteOrNull(e.cutoff)},
+          {"improved", e.improved},
+          {"seconds", e.seconds}};
+}
+
 json toJson(const AutoPlan& p) {
   json out = {{"method", p.method},
               {"start", p.start},

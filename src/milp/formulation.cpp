@@ -177,7 +177,6 @@ double relaxedHorizon(const Instance& inst) {
 std::unique_ptr<const Instance> relaxedDeadlines(const Instance& inst, double horizon) {
   InstanceData d = inst.data();
   for (Task& t : d.tasks) t.deadlineSeconds = horizon;
-  d.witness.reset();
   return std::make_unique<const Instance>(std::move(d));
 }
 

@@ -121,7 +121,6 @@ Instance withStoredPaths(const Instance& instance) {
   // Plan the bare site again, then keep this instance's own distances (and windows).
   InstanceData site = instance.data();
   site.travel.reset();
-  site.witness.reset();
   TravelData replanned = planInstance(Instance(site), options).travel();
   TravelData merged = tr;
   merged.paths = std::move(replanned.paths);

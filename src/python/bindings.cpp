@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <sstream>
 
@@ -413,6 +414,40 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
 
 namespace {
 
+// The witnesses of the Python instances that came from a file or the generator, by instance:
+// an instance file's witness is not part of the instance (io/instance_json.hpp), but a Python
+// user who generates, saves and benches expects the file to keep it. Each entry lives as long
+// as its instance (the holder's deleter drops it).
+std::mutex& witnessMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+std::map<const Instance*, Schedule>& witnesses() {
+  static std::map<const Instance*, Schedule> table;
+  return table;
+}
+
+std::shared_ptr<Instance> heldInstance(InstanceFile file) {
+  auto* instance = new Instance(std::move(file.instance));
+  if (file.witness) {
+    const std::lock_guard lock(witnessMutex());
+    witnesses()[instance] = std::move(*file.witness);
+  }
+  return std::shared_ptr<Instance>(instance, [](Instance* p) {
+    {
+      const std::lock_guard lock(witnessMutex());
+      witnesses().erase(p);
+    }
+    delete p;
+  });
+}
+
+std::optional<Schedule> witnessOf(const Instance& instance) {
+  const std::lock_guard lock(witnessMutex());
+  const auto it = witnesses().find(&instance);
+  return it == witnesses().end() ? std::nullopt : std::optional(it->second);
+}
+
 // The Instance class: reading, building from data, its sizes and bounds.
 void bindInstance(py::module_& m) {
   py::class_<Instance, std::shared_ptr<Instance>>(m, "Instance",
@@ -420,7 +455,7 @@ void bindInstance(py::module_& m) {
       .def_static(
           "load",
           [](const std::string& path, bool bestEffort) {
-            return std::make_shared<Instance>(readInstance(path, bestEffort));
+            return heldInstance(readInstanceFile(path, bestEffort));
           },
           py::arg("path"), py::kw_only(), py::arg("best_effort") = false,
           "Reads an instance (or site) file; errors name the file and the field. best_effort: "
@@ -430,15 +465,22 @@ void bindInstance(py::module_& m) {
       .def_static(
           "from_dict",
           [](const py::object& d) {
-            return std::make_shared<Instance>(
-                instanceFromJson(fromPython(d, "instance"), "<dict>"));
+            return heldInstance(instanceFileFromJson(fromPython(d, "instance"), "<dict>"));
           },
           py::arg("data"), "An instance from the file format as plain Python data.")
       .def(
-          "to_dict", [](const Instance& i) { return toPython(instanceToJson(i)); },
+          "to_dict",
+          [](const Instance& i) {
+            const std::optional<Schedule> w = witnessOf(i);
+            return toPython(instanceToJson(i, w ? &*w : nullptr));
+          },
           "The instance in the file format, as plain Python data.")
       .def(
-          "save", [](const Instance& i, const std::string& path) { writeInstance(path, i); },
+          "save",
+          [](const Instance& i, const std::string& path) {
+            const std::optional<Schedule> w = witnessOf(i);
+            writeInstance(path, i, w ? &*w : nullptr);
+          },
           py::arg("path"), "Writes the instance file atomically.")
       .def_property_readonly("name", &Instance::name)
       .def_property_readonly("num_agents", &Instance::numAgents)
@@ -705,6 +747,14 @@ void bindResult(py::module_& m) {
           "head_start", [](const PyResult& p) { return toPython(toJson(p.r.headStart)); },
           "What repair and LNS did, as in schedule files.")
       .def_property_readonly(
+          "escalation",
+          [](const PyResult& p) {
+            return p.r.escalation ? toPython(toJson(*p.r.escalation)) : py::object(py::none());
+          },
+          "the full MILP handed to a second engine (escalate_to): from, to, at, first (status, "
+          "objective, bound, nodes), status, objective, bound, nodes, start_makespan, cutoff, "
+          "improved, seconds; else None")
+      .def_property_readonly(
           "rollouts",
           [](const PyResult& p) {
             return p.r.rollouts ? toPython(toJson(*p.r.rollouts)) : py::object(py::none());
@@ -749,7 +799,8 @@ void bindMethods(py::module_& m) {
         p.siteHeightMeters = siteHeight;
         p.validate();
         py::gil_scoped_release release;
-        return std::make_shared<Instance>(generateInstance(p, seed));
+        GeneratedInstance g = generateWithWitness(p, seed);
+        return heldInstance({std::move(g.instance), std::move(g.witness)});
       },
       py::arg("agents") = 10, py::arg("tasks") = 20, py::arg("seed") = 1, py::arg("obstacles") = 8,
       py::arg("release_slack") = 0.3, py::arg("deadline_slack") = 0.3,

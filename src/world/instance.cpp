@@ -352,25 +352,8 @@ void checkTravel(InstanceData& d, std::vector<char>& canDo) {
   }
 }
 
-void checkWitness(const InstanceData& d) {
-  const int A = static_cast<int>(d.agents.size()), T = static_cast<int>(d.tasks.size());
-  if (d.witness) {
-    if (static_cast<int>(d.witness->tasks.size()) != T)
-      failField("witness.tasks",
-                fmt::format("has {} entries but there are {} tasks", d.witness->tasks.size(), T));
-    for (int k = 0; k < T; ++k) {
-      const auto& w = d.witness->tasks[k];
-      if (w.agent < 0 || w.agent >= A)
-        failField(fmt::format("witness.tasks[{}].agent", k),
-                  fmt::format("{} does not exist", w.agent));
-      requireFinite(fmt::format("witness.tasks[{}].start", k), w.start);
-      requireFinite(fmt::format("witness.tasks[{}].finish", k), w.finish);
-    }
-  }
-}
-
-// A hash of the problem: the site, agents, tasks, order and travel (not names of files,
-// provenance or the witness).
+// A hash of the problem: the site, agents, tasks, order and travel (not names of files or
+// provenance).
 std::string fingerprintOf(const InstanceData& d) {
   Fnv h;
   h.value(d.siteWidthMeters);
@@ -414,7 +397,6 @@ void Instance::validate() {
   latestDeadline_ = checkTasks(d, neverOnTime_);
   checkOrder(d, incoming_, outgoing_, topo_);
   checkTravel(d, canDo_);
-  checkWitness(d);
   fingerprint_ = fingerprintOf(d);
 }
 

@@ -56,13 +56,18 @@ struct BenchMethod {
   /// folder's --solver; empty: the folder's. The runs' `solver` stays the folder's, so that
   /// `baseline+highs` is paired with the folder's cold `baseline`; `engine` names the one used.
   std::string solver;
+  /// "+to-cbc", "+to-glpk" or "+to-highs": the method's full MILP escalates to that engine
+  /// after the folder's --escalate-after seconds (MethodContext::escalation), whatever the
+  /// folder's --escalate-to; empty: the folder's.
+  std::string escalateTo;
   /// "edf", "bcrl+lns", "cedf+lns+pas", "cedf+lns+bounds", or "edf:assignment" for
   /// assignment-only starts.
   std::string label() const;
 };
 /// Parses "edf", "cedf:assignment", "bcrl+lns", "bcrl@16+lns", "cedf+repair", "cedf+lns+pas",
 /// "bcrl+lns+pas+bounds", "bcrl+lns+bounds+local", "bcrl+lns+lprio", "oracle",
-/// "baseline", "baseline+highs", "cedf@1024+lns+highs"; nullopt for unknown names.
+/// "baseline", "baseline+highs", "cedf@1024+lns+highs", "cedf@1024+lns+to-highs"; nullopt for
+/// unknown names.
 std::optional<BenchMethod> parseBenchMethod(const std::string& text);
 
 /// Named experiment sizes: quick (4 instances of 10x20, 2 seeds, 30 s: minutes on 2 cores),
@@ -101,13 +106,15 @@ struct BenchOptions {
   /// benchOptionSet() names them): the starts' rollouts (a method's @N overrides the count),
   /// the `+lns` methods' LNS (0.5 s by default, counted in their time), the pipelines' proof
   /// (a method's +local, +bounds, +prio and +lprio override the hand-off, bounds and
-  /// branching), the learned predictions, and predict-and-search (+pas: with the folder's
-  /// trust-region policy, bcrl when none is set).
+  /// branching), the learned predictions, predict-and-search (+pas: with the folder's
+  /// trust-region policy, bcrl when none is set) and the escalation of every full MILP (a
+  /// method's +to-ENGINE overrides its engine).
   RolloutOptions rollouts;
   LnsStageOptions lns;
   ProofOptions proof;
   PredictionOptions prediction;
   TrustRegionOptions trustRegion;
+  EscalationOptions escalation;
   /// More settings that decide what the runs measure (the generator's options when the
   /// instances are generated); with the limits above they are kept in OUT/settings.json, and
   /// a folder resumes only with the same ones.

@@ -42,11 +42,22 @@ struct GeneratorParams {
   nlohmann::json toJson() const;
 };
 
-/// One instance; every random choice comes from `rng`.
-Instance generateInstance(const GeneratorParams& params, Rng& rng, const std::string& name = "");
+/// A generated instance and its witness: the randomised list schedule its time windows were
+/// drawn around, feasible by construction (instance files keep it: io/instance_json.hpp).
+struct GeneratedInstance {
+  Instance instance;
+  Schedule witness;
+};
 
+/// One instance; every random choice comes from `rng`.
+GeneratedInstance generateWithWitness(const GeneratorParams& params, Rng& rng,
+                                      const std::string& name = "");
 /// Instance number `index` of a batch started at `seed` (seed + index, so any one instance
 /// can be regenerated alone). The seed is recorded in the instance's provenance.
+GeneratedInstance generateWithWitness(const GeneratorParams& params, std::uint64_t seed);
+
+/// The same instances without their witness.
+Instance generateInstance(const GeneratorParams& params, Rng& rng, const std::string& name = "");
 Instance generateInstance(const GeneratorParams& params, std::uint64_t seed);
 
 }  // namespace headstart

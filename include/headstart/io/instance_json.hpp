@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include <optional>
+
 #include "headstart/world/instance.hpp"
 
 namespace headstart {
@@ -17,16 +19,30 @@ inline constexpr int kInstanceFormatVersion = 1;
 nlohmann::json provenanceToJson(const Provenance& provenance);
 Provenance provenanceFromJson(const nlohmann::json& object);
 
-nlohmann::json instanceToJson(const Instance& instance);
+/// An instance file: the instance and, where the file holds one, its `witness`, a schedule
+/// known to be feasible (the generator's), read against the instance. Not part of the
+/// instance or its fingerprint: the bench's and evaluate's reference of last resort.
+struct InstanceFile {
+  Instance instance;
+  std::optional<Schedule> witness;
+};
+
+/// The file's JSON; with `witness`, its member of that name.
+nlohmann::json instanceToJson(const Instance& instance, const Schedule* witness = nullptr);
 /// Reads and validates; errors name `source`, the field path and the value. `bestEffort`
 /// accepts tasks that can never be on time (InstanceData::bestEffort: the on-time objective).
+InstanceFile instanceFileFromJson(const nlohmann::json& document, const std::string& source,
+                                  bool bestEffort = false);
+/// The same without the witness.
 Instance instanceFromJson(const nlohmann::json& document, const std::string& source,
                           bool bestEffort = false);
 
+InstanceFile readInstanceFile(const std::string& path, bool bestEffort = false);
 Instance readInstance(const std::string& path, bool bestEffort = false);
-/// Atomic write (temporary file, then rename).
-void writeInstance(const std::string& path, const Instance& instance);
-std::string instanceToText(const Instance& instance);
+/// Atomic write (temporary file, then rename), with the witness where one is given.
+void writeInstance(const std::string& path, const Instance& instance,
+                   const Schedule* witness = nullptr);
+std::string instanceToText(const Instance& instance, const Schedule* witness = nullptr);
 
 nlohmann::json scheduleTasksToJson(const Instance& instance, const Schedule& schedule);
 /// Reads [{"task": id, "agent": id, "start": s, "finish": f}, ...] against `instance`.

@@ -42,8 +42,8 @@ struct MethodProgress {
 };
 
 /// A stage of a running method began or ended (MethodContext::onStage): its name ("start",
-/// "repair", "restart", "lns", "trust-region", "local-branching", "proof", "milp") and a line
-/// for a person.
+/// "repair", "restart", "lns", "trust-region", "local-branching", "proof", "milp", "escalation")
+/// and a line for a person.
 struct MethodStageEvent {
   double seconds = 0.0;  ///< on the method's clock
   std::string stage;
@@ -81,6 +81,7 @@ struct MethodContext {
   TrustRegionOptions trustRegion;
   LocalBranchingOptions localBranching;
   ProofOptions proof;
+  EscalationOptions escalation;
   /// Called on each new best schedule from any stage (a constructive method's feasible
   /// schedule, repair's, each LNS improvement, each MILP incumbent), with the seconds on the
   /// method's clock and the makespan (the MILP's objective in its stage); strictly improving.
@@ -157,10 +158,12 @@ struct MethodResult {
   /// What each stage before the full MILP did, and how the start was handed on (the
   /// `head_start` member of schedule files, methods/report_json.hpp).
   HeadStartReport headStart;
+  /// The full MILP handed to a second engine (MethodContext::escalation); else empty.
+  std::optional<EscalationReport> escalation;
   std::string message;  ///< a note or why it failed
   /// The stage whose schedule `schedule` is: the constructive method's name, "start" (a
   /// start feasible as given), "repair", "lns", "trust-region", "local-branching", "proof"
-  /// (a pipeline's MILP) or "milp"; empty without a schedule.
+  /// (a pipeline's MILP), "milp" or "escalation" (the second engine's); empty without one.
   std::string bestStage;
   /// `auto`: the plan it chose and why; else empty.
   std::optional<AutoPlan> plan;

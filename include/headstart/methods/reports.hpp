@@ -112,6 +112,23 @@ struct BranchingReport {
   std::optional<int> hints;  ///< how many reached the solver, once the model is built
 };
 
+/// The full MILP handed from one engine to another (EscalationOptions): the first engine's
+/// proof as it ended, and the second's.
+struct EscalationReport {
+  std::string from, to;  ///< the engines
+  double at = 0.0;       ///< when the second began, on the method's clock
+  SolveStatus firstStatus = SolveStatus::Error;
+  double firstObjective = kInf, firstBound = -kInf;
+  long long firstNodes = 0;
+  SolveStatus status = SolveStatus::Error;  ///< the second's
+  double objective = kInf, bound = -kInf;   ///< the second's
+  long long nodes = 0;
+  double startMakespan = kInf;  ///< of the schedule handed on (kInf: none)
+  double cutoff = kInf;         ///< kInf: none
+  bool improved = false;        ///< the second found a better schedule
+  double seconds = 0.0;         ///< the second's, on the method's clock
+};
+
 /// Everything before the full MILP and how it was handed on: the `head_start` member of
 /// schedule files. A field not set is a stage that did not run.
 struct HeadStartReport {

@@ -139,8 +139,19 @@ struct ProofOptions {
 };
 const OptionSet<ProofOptions>& proofOptionSet();
 
+/// Escalation: a full MILP (milp's, or a pipeline's proof) that its engine has not closed
+/// within `after` seconds of its own goes on in `engine` (cbc, glpk, highs; "": never) for the
+/// rest of the budget, from the best schedule so far (a MIP start and, for the makespan, a
+/// cutoff just above it). Where each engine is the faster differs by instance (docs/milp.md):
+/// CBC closes the small trees a polished start leaves, HiGHS the hard tail.
+struct EscalationOptions {
+  std::string engine;
+  double after = 10.0;
+};
+const OptionSet<EscalationOptions>& escalationOptionSet();
+
 /// The stages of the methods, in the order a recipe runs them.
-enum class StageKind { Start, Repair, Lns, TrustRegion, LocalBranching, Proof };
+enum class StageKind { Start, Repair, Lns, TrustRegion, LocalBranching, Proof, Escalation };
 template <>
 struct EnumNames<StageKind> {
   static constexpr std::array table = {std::pair{StageKind::Start, "start"},
@@ -148,7 +159,8 @@ struct EnumNames<StageKind> {
                                        std::pair{StageKind::Lns, "lns"},
                                        std::pair{StageKind::TrustRegion, "trust-region"},
                                        std::pair{StageKind::LocalBranching, "local-branching"},
-                                       std::pair{StageKind::Proof, "proof"}};
+                                       std::pair{StageKind::Proof, "proof"},
+                                       std::pair{StageKind::Escalation, "escalation"}};
 };
 
 }  // namespace headstart

@@ -125,8 +125,6 @@ struct InstanceData {
   std::vector<Task> tasks;
   std::vector<OrderConstraint> order;
   std::optional<TravelData> travel;
-  /// A schedule known to be feasible (the generator's witness), if any.
-  std::optional<Schedule> witness;
   /// How the instance was made (generator parameters, seed; the imported file).
   Provenance provenance;
   /// Accept tasks that can never be on time (a window shorter than the task's fastest
