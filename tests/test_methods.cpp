@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <numeric>
@@ -270,6 +271,65 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
     EXPECT_THAT([&] { runMethod("bcrl", inst, bad); },
                 ::testing::ThrowsMessage<InputError>(HasSubstr("policy")))
         << rollouts << " " << temperature;
+  }
+}
+
+// Rollouts end with the budget: the most the context asks for (10,000) within a budget of
+// one second ends within its grace, the report saying how many were made (bcrl's: fewer;
+// 10,000 of cEDF's fit in it at 20 x 100), and the stop rule
+// gets each rollout's time; a stop that says yes at once leaves the greedy schedule alone.
+TEST(Methods, RolloutsEndWhenTheBudgetDoes) {
+  const Instance inst = generateInstance(test::paramsOfSize(20, 100), 33);
+  for (const char* method : {"bcrl", "cedf"}) {
+    SCOPED_TRACE(method);
+    MethodContext c = context();
+    c.rollouts.count = 10000;
+    c.timeLimitSeconds = 1.0;
+    const auto t0 = std::chrono::steady_clock::now();
+    const MethodResult r = runMethod(method, inst, c);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LE(wall, 1.0 + budgetGraceSeconds(1.0));
+    ASSERT_TRUE(r.rollouts);
+    EXPECT_GE(r.rollouts->rollouts, 1);
+    // bcrl's rollouts take milliseconds here, too many for a second; cEDF's fit (then the
+    // wall time above is what is checked).
+    const bool learned = std::string(method) == "bcrl";
+    if (learned) {
+      EXPECT_LT(r.rollouts->rollouts, 10000);
+    }
+    // As a start inside a search: its rollouts end by half the budget.
+    c.timeLimitSeconds = 2.0;
+    c.startMethod = method;
+    const auto t1 = std::chrono::steady_clock::now();
+    const MethodResult s = runMethod("lns", inst, c);
+    EXPECT_LE(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(),
+              2.0 + budgetGraceSeconds(2.0));
+    ASSERT_TRUE(s.headStart.startRollouts);
+    if (learned) {
+      EXPECT_LT(s.headStart.startRollouts->rollouts, 10000);
+    }
+    EXPECT_LE(s.startSeconds, 1.0 + budgetGraceSeconds(2.0));
+    MethodContext at = context();
+    at.rollouts.count = 50;
+    std::vector<double> seen;
+    const auto stopAtOnce = [&seen](double last) {
+      seen.push_back(last);
+      return true;
+    };
+    std::optional<RolloutReport> report;
+    const Schedule one = constructiveSchedule(method, inst, at, &report, stopAtOnce);
+    ASSERT_TRUE(report);
+    EXPECT_EQ(report->rollouts, 1);
+    EXPECT_TRUE(one == *runMethod(method, inst, context()).schedule);
+    ASSERT_EQ(seen.size(), 1u);
+    EXPECT_GT(seen.front(), 0.0);
+    int calls = 0;
+    const Schedule three =
+        constructiveSchedule(method, inst, at, &report, [&calls](double) { return ++calls > 2; });
+    EXPECT_EQ(report->rollouts, 3);
+    EXPECT_EQ(calls, 3);
+    EXPECT_EQ(static_cast<int>(three.tasks.size()), inst.numTasks());
   }
 }
 

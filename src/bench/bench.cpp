@@ -455,8 +455,14 @@ std::optional<json> runOne(const BenchOptions& options, const Instance& inst,
     ctx.rollouts = options.rollouts;
     if (method.rollouts > 0) ctx.rollouts.count = method.rollouts;
     ctx.model = options.models.count(method.name) ? options.models.at(method.name) : "";
+    // Its rollouts end by half the run's time limit (the method's time counts whole).
+    const auto halfway = [&t0, &options](double next) {
+      return interruptRequested() ||
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() + next >
+                 0.5 * options.timeLimitSeconds;
+    };
     ctx.start = ctx.rollouts.count > 1 && rollsOut(method.name)
-                    ? constructiveSchedule(method.name, inst, ctx, &rollouts)
+                    ? constructiveSchedule(method.name, inst, ctx, &rollouts, halfway)
                     : policies.at(method.name)->schedule(inst);
     ctx.startName = method.name;
     ctx.model.clear();  // the start is made

@@ -7,6 +7,8 @@
 #include <torch/version.h>
 #include <unistd.h>
 
+#include <chrono>
+
 #include <boost/crc.hpp>
 
 #include <algorithm>
@@ -246,15 +248,22 @@ std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instanc
 
 std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Instance& instance,
                                                        int samples, std::uint64_t seed,
-                                                       double temperature, bool greedyFirst) {
+                                                       double temperature, bool greedyFirst,
+                                                       const std::function<bool(double)>& stop) {
+  using Clock = std::chrono::steady_clock;
   torch::NoGradGuard noGrad;
+  auto t0 = Clock::now();
   const GraphTensors g = toTensors(instanceGraph(instance));
   const CandidateScorer scorer(net, net->encode(g));  // once for every sample
   std::vector<std::vector<std::pair<int, int>>> out;
   if (greedyFirst) out.push_back(rolloutScored(scorer, instance, nullptr, temperature));
+  double last = std::chrono::duration<double>(Clock::now() - t0).count();
   for (int s = 0; s < samples; ++s) {
+    if (stop && stop(last)) break;
+    t0 = Clock::now();
     Rng rng(seed + static_cast<std::uint64_t>(s));
     out.push_back(rolloutScored(scorer, instance, &rng, temperature));
+    last = std::chrono::duration<double>(Clock::now() - t0).count();
   }
   return out;
 }
@@ -757,13 +766,14 @@ AssignmentPrediction GnnPolicy::predictSoftmax(const Instance& instance) const {
 }
 
 BestRollout GnnPolicy::bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
-                                   double temperature) const {
+                                   double temperature,
+                                   const std::function<bool(double)>& stop) const {
   if (rollouts < 1) throw InputError("policy rollouts must be at least 1");
   if (!(temperature > 0.0) || !std::isfinite(temperature))
     throw InputError(fmt::format("policy temperature {} is not a positive number", temperature));
   std::vector<Schedule> schedules;
   for (const auto& decisions :
-       learn::rollouts(impl_->net, instance, rollouts - 1, seed, temperature, true))
+       learn::rollouts(impl_->net, instance, rollouts - 1, seed, temperature, true, stop))
     schedules.push_back(learn::replaySchedule(instance, decisions));
   return bestOf(instance, std::move(schedules));
 }

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -122,11 +123,11 @@ EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep);
 /// Rolls the policy out through the timing engine: greedy (argmax) when `rng` is null, else
 /// sampled from the softmax at `temperature`. Returns the decisions.
 /// `samples` sampled rollouts (sample s seeded seed + s) with the graph encoded once;
-/// `greedyFirst`: the greedy rollout before them.
-std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Instance& instance,
-                                                       int samples, std::uint64_t seed,
-                                                       double temperature,
-                                                       bool greedyFirst = false);
+/// `greedyFirst`: the greedy rollout before them. `stop` (if set) is asked before each sample,
+/// with the seconds the last rollout took; true ends the list there.
+std::vector<std::vector<std::pair<int, int>>> rollouts(
+    PolicyNet& net, const Instance& instance, int samples, std::uint64_t seed, double temperature,
+    bool greedyFirst = false, const std::function<bool(double)>& stop = {});
 std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
                                          double temperature = 1.0);
 

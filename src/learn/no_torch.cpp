@@ -38,7 +38,8 @@ AssignmentPrediction GnnPolicy::predictAssignments(const Instance&, int, std::ui
 AssignmentPrediction GnnPolicy::predictSoftmax(const Instance&) const {
   noTorch();
 }
-BestRollout GnnPolicy::bestRollout(const Instance&, int, std::uint64_t, double) const {
+BestRollout GnnPolicy::bestRollout(const Instance&, int, std::uint64_t, double,
+                                   const std::function<bool(double)>&) const {
   noTorch();
 }
 std::string GnnPolicy::trainingJson() const {

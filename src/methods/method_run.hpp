@@ -83,6 +83,11 @@ std::optional<Schedule> betterSchedule(const Instance& instance, const Schedulin
 // trajectory, the incumbent callback; false when the method must stop.
 bool adoptStart(Schedule s, const char* stage, const Stopwatch& clock, MethodResult& r);
 
+// The rollouts of a start end before one would run past `until` on the method's clock (the
+// next one expected to take as long as the last), or at an interrupt: the budget holds even
+// where one rollout takes seconds (a learned policy at 100 x 1000).
+std::function<bool(double)> rolloutsUntil(const Stopwatch& clock, double until);
+
 // ---- The stages (each in its own file).
 
 // start.cpp: the start, given, made by a constructive method (timed), or the method's

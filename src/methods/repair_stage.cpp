@@ -27,6 +27,9 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
                                        const Stopwatch& clock, double until, MethodResult& r) {
   std::vector<RestartReport> tries;
   bool learnedOk = true, emptyTried = false;
+  // What one learned rollout has taken here (the start's, when it was one): a learned restart
+  // that would not fit in what is left is not begun (its first, greedy rollout always runs).
+  double learnedSeconds = r.startSource.rfind("bc", 0) == 0 ? r.startSeconds : 0.0;
   std::optional<Schedule> found;
   for (int round = 0; !found && clock() < until - 0.05 && !interruptRequested() && round < 1000;
        ++round) {
@@ -34,24 +37,29 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
     std::string name;
     Schedule start;
     const double begin = clock();
+    // Its rollouts end halfway to `until`: the other half is its repair's.
+    const double made = begin + 0.5 * (until - begin);
     try {
       if (kind == 0) {
         MethodContext c = ctx;
         c.rollouts.count = 64;
         c.seed = ctx.seed + 7919ull * static_cast<std::uint64_t>(round + 1);
         c.rollouts.heuristicTemperature = ctx.rollouts.heuristicTemperature * (1.0 + round / 3);
-        start = constructiveSchedule("cedf", instance, c, nullptr);
+        start = constructiveSchedule("cedf", instance, c, nullptr, rolloutsUntil(clock, made));
         name = fmt::format("cedf@64 (seed {}, temperature {:.3g})", c.seed,
                            c.rollouts.heuristicTemperature);
       } else if (kind == 1) {
-        if (!learnedOk) continue;
+        if (!learnedOk || begin + learnedSeconds > made) continue;
         MethodContext c = ctx;
         c.rollouts.count = 16;
         c.seed = ctx.seed + 104729ull * static_cast<std::uint64_t>(round + 1);
         c.rollouts.policyTemperature = 1.0;
         c.model = shippedModelFor("bcrl", instance);
-        start = constructiveSchedule("bcrl", instance, c, nullptr);
-        name = "bcrl@16 (" + std::filesystem::path(c.model).filename().string() + ")";
+        std::optional<RolloutReport> made16;
+        start = constructiveSchedule("bcrl", instance, c, &made16, rolloutsUntil(clock, made));
+        learnedSeconds = (clock() - begin) / std::max(1, made16 ? made16->rollouts : 1);
+        name = fmt::format("bcrl@{} ({})", made16 ? made16->rollouts : 1,
+                           std::filesystem::path(c.model).filename().string());
       } else {
         if (emptyTried) continue;
         emptyTried = true;

@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -18,6 +19,20 @@
 
 namespace headstart::detail {
 
+std::function<bool(double)> rolloutsUntil(const Stopwatch& clock, double until) {
+  return [&clock, until](double next) { return interruptRequested() || clock() + next > until; };
+}
+
+namespace {
+
+// " best of N" (" best of N of the M asked: the budget" when the budget ended the rollouts).
+std::string rolloutsText(const RolloutReport& made, int asked) {
+  if (made.rollouts >= asked) return fmt::format(" best of {}", made.rollouts);
+  return fmt::format(" best of {} of the {} asked (the budget)", made.rollouts, asked);
+}
+
+}  // namespace
+
 void startStage(const Instance& instance, const MethodContext& ctx, const std::string& fallback,
                 const Stopwatch& clock, MethodResult& r) {
   if (ctx.start) {
@@ -31,26 +46,27 @@ void startStage(const Instance& instance, const MethodContext& ctx, const std::s
   if (!info || info->kind != MethodKind::Constructive)
     throw InputError(fmt::format("start: \"{}\" is not a constructive method ({})", name,
                                  fmt::join(methodNames(MethodKind::Constructive), ", ")));
-  r.rawStart = constructiveSchedule(name, instance, ctx, &r.rollouts);
+  r.rawStart = constructiveSchedule(name, instance, ctx, &r.rollouts,
+                                    rolloutsUntil(clock, 0.5 * ctx.timeLimitSeconds));
   r.startSource = name;
   r.startSeconds = clock();
   if (!clock.onStage) return;  // the line below is all the validation is for
   const ValidationReport v = validateSchedule(instance, *r.rawStart);
-  clock.say("start", fmt::format("{}{}: makespan {:.2f}, {}", name,
-                                 ctx.rollouts.count > 1 && rollsOut(name)
-                                     ? fmt::format(" best of {}", ctx.rollouts.count)
-                                     : std::string(),
-                                 v.makespan,
-                                 v.feasible ? std::string("feasible")
-                                            : fmt::format("{} of {} tasks feasible", v.numFeasible,
-                                                          instance.numTasks())));
+  clock.say(
+      "start",
+      fmt::format(
+          "{}{}: makespan {:.2f}, {}", name,
+          r.rollouts ? rolloutsText(*r.rollouts, ctx.rollouts.count) : std::string(), v.makespan,
+          v.feasible ? std::string("feasible")
+                     : fmt::format("{} of {} tasks feasible", v.numFeasible, instance.numTasks())));
 }
 
 MethodResult runConstructive(const std::string& name, const Instance& instance,
                              const MethodContext& ctx) {
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
-  r.schedule = constructiveSchedule(name, instance, ctx, &r.rollouts);
+  r.schedule = constructiveSchedule(name, instance, ctx, &r.rollouts,
+                                    rolloutsUntil(clock, ctx.timeLimitSeconds));
   r.seconds = clock();
   r.bestStage = name;
   judge(instance, r);
@@ -78,7 +94,8 @@ void requirePolicyRollouts(const MethodContext& ctx, const std::string& where) {
 }
 
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
-                              const MethodContext& ctx, std::optional<RolloutReport>* record) {
+                              const MethodContext& ctx, std::optional<RolloutReport>* record,
+                              const std::function<bool(double)>& stop) {
   requirePolicyRollouts(ctx, name);
   if (ctx.rollouts.count == 1 || !rollsOut(name))
     return constructivePolicy(name, ctx.model)->schedule(instance);
@@ -88,7 +105,15 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
   if (name == "cedf") {
     const ConstraintAwareEdfPolicy cedf;
     temperature = ctx.rollouts.heuristicTemperature;
+    auto t0 = std::chrono::steady_clock::now();
+    const auto lap = [&t0] {
+      const auto now = std::chrono::steady_clock::now();
+      const double s = std::chrono::duration<double>(now - t0).count();
+      t0 = now;
+      return s;
+    };
     std::vector<Schedule> all = {cedf.schedule(instance)};
+    double last = lap();
     const auto sample = [&](int s) {
       return cedf.sample(instance, ctx.seed + static_cast<std::uint64_t>(s), temperature);
     };
@@ -105,12 +130,16 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
         r.get(all.back().tasks);
       }
     } else {
-      for (int s = 0; s < samples; ++s) all.push_back(sample(s));
+      for (int s = 0; s < samples && !(stop && stop(last)); ++s) {
+        all.push_back(sample(s));
+        last = lap();
+      }
     }
     best = bestOf(instance, std::move(all));
   } else {
     model = ctx.model.empty() ? findShippedModel(name) : ctx.model;
-    best = sharedModel(model)->bestRollout(instance, ctx.rollouts.count, ctx.seed, temperature);
+    best =
+        sharedModel(model)->bestRollout(instance, ctx.rollouts.count, ctx.seed, temperature, stop);
   }
   if (record) {
     RolloutReport rep;

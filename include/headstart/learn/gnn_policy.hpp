@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,8 +62,11 @@ class GnnPolicy : public Policy {
   /// seed + s - 1), the graph encoded once; the best by the validator: a feasible one with the
   /// smallest makespan, else the one of least violationShare (then makespan); ties go to the
   /// earlier, so one rollout is the greedy schedule. The same seed gives the same schedule.
+  /// `stop` (if set) is asked before each sampled rollout with the seconds the last one took:
+  /// true ends the sampling there (a budget), the best of those made kept.
   BestRollout bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
-                          double temperature = 0.5) const;
+                          double temperature = 0.5,
+                          const std::function<bool(double)>& stop = {}) const;
   /// How the model was trained (JSON text stored in the file).
   std::string trainingJson() const;
   const std::string& path() const { return path_; }

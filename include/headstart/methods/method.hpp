@@ -225,9 +225,12 @@ void requirePolicyRollouts(const MethodContext& context, const std::string& wher
 /// A constructive method's schedule as runMethod makes it: its policy's, or for a learned
 /// policy or cedf with context.rollouts.count > 1 the best of that many rollouts (`record`,
 /// when given, gets MethodResult::rollouts' report; untouched for a greedy schedule).
+/// `stop` (if set) is asked before each sampled rollout with the seconds the last one took:
+/// true ends the sampling there (the budget), the report saying how many were made.
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
                               const MethodContext& context,
-                              std::optional<RolloutReport>* record = nullptr);
+                              std::optional<RolloutReport>* record = nullptr,
+                              const std::function<bool(double)>& stop = {});
 
 AutoPlan autoPlan(const Instance& instance, const MethodContext& context);
 
