@@ -10,14 +10,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <numeric>
 #include <set>
+
+#include <unistd.h>
 
 #include "fixtures.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/gen/generator.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/io/instance_json.hpp"
+#include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/methods/report_json.hpp"
@@ -429,6 +434,59 @@ TEST(Methods, TheIncumbentCallbackSeesEveryImprovementAndCanStop) {
 }
 
 #ifdef HEADSTART_TEST_LEARNED
+// 50 x 500 end to end, as a user runs it where no full MILP can be built: generate (with the
+// planner), the instance file written and read back, BC+RL's greedy schedule, repair of it,
+// 5 s of LNS from the repaired schedule, each validated, and the schedule file read back.
+TEST(Methods, FiftyByFiveHundredEndToEnd) {
+  if (test::kUnderSanitizer) GTEST_SKIP() << "a scale test: minutes under the sanitizers";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("headstart-methods-" + std::to_string(::getpid()) + "-500");
+  std::filesystem::create_directories(dir);
+  const GeneratedInstance g = generateWithWitness(test::paramsOfSize(50, 500), 950000);
+  const std::string instancePath = (dir / "site.json").string();
+  writeInstance(instancePath, g.instance, &g.witness);
+  const InstanceFile file = readInstanceFile(instancePath);
+  const Instance& inst = file.instance;
+  EXPECT_EQ(inst.fingerprint(), g.instance.fingerprint());
+  ASSERT_TRUE(file.witness);
+  EXPECT_TRUE(validateSchedule(inst, *file.witness).feasible);
+  // The full MILP is refused at this size, with its reason.
+  EXPECT_THAT([&] { runMethod("milp", inst, context()); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("sequencing columns")));
+  MethodContext c;
+  c.timeLimitSeconds = 60;
+  const MethodResult learned = runMethod("bcrl", inst, c);
+  ASSERT_TRUE(learned.schedule);
+  // Every task given to an agent; the validator's count agrees with its verdicts.
+  const ValidationReport lv = validateSchedule(inst, *learned.schedule);
+  for (const ScheduledTask& t : learned.schedule->tasks) EXPECT_GE(t.agent, 0);
+  EXPECT_EQ(lv.numFeasible,
+            static_cast<int>(std::count_if(lv.tasks.begin(), lv.tasks.end(),
+                                           [](const TaskVerdict& v) { return v.feasible; })));
+  c.start = learned.schedule;
+  c.startName = "bcrl";
+  const MethodResult repaired = runMethod("repair", inst, c);
+  ASSERT_TRUE(repaired.schedule) << repaired.message;
+  ASSERT_TRUE(repaired.feasible) << repaired.message;
+  EXPECT_TRUE(validateSchedule(inst, *repaired.schedule).feasible);
+  MethodContext l;
+  l.timeLimitSeconds = 5;
+  l.start = repaired.schedule;
+  l.startName = "repaired";
+  const auto t0 = std::chrono::steady_clock::now();
+  const MethodResult searched = runMethod("lns", inst, l);
+  EXPECT_LE(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+            5 + budgetGraceSeconds(5));
+  checkContract(inst, searched, "lns at 50 x 500");
+  ASSERT_TRUE(searched.feasible);
+  EXPECT_LE(searched.makespan, repaired.makespan + 1e-6);
+  EXPECT_GE(searched.makespan, makespanLowerBound(inst) - 1e-6);
+  const std::string schedulePath = (dir / "lns.json").string();
+  writeSchedule(schedulePath, inst, *searched.schedule, "lns");
+  EXPECT_TRUE(readSchedule(schedulePath, inst).schedule == *searched.schedule);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Methods, PredictAndSearchBeforeTheProofKeepsItExact) {
   // The trust region (BC+RL's predictions) runs between the head start and the proof; the
   // pipeline still proves the MILP's own optimum, and says what the trust region did.

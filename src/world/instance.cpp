@@ -397,6 +397,9 @@ void Instance::validate() {
   latestDeadline_ = checkTasks(d, neverOnTime_);
   checkOrder(d, incoming_, outgoing_, topo_);
   checkTravel(d, canDo_);
+  fastest_.assign(d.tasks.size(), kCannotDo);
+  for (std::size_t k = 0; k < d.tasks.size(); ++k)
+    for (double dur : d.tasks[k].durationSeconds) fastest_[k] = std::min(fastest_[k], dur);
   fingerprint_ = fingerprintOf(d);
 }
 
@@ -417,9 +420,7 @@ double Instance::travelBetween(int agent, int from, int to) const {
 }
 
 double Instance::fastestDuration(int task) const {
-  double best = kCannotDo;
-  for (double dur : data_.tasks[task].durationSeconds) best = std::min(best, dur);
-  return best;
+  return fastest_[static_cast<std::size_t>(task)];
 }
 
 std::optional<int> Instance::agentIndex(const std::string& id) const {

@@ -195,6 +195,7 @@ class Instance {
   std::vector<char> canDo_;
   std::vector<std::vector<int>> incoming_, outgoing_;
   std::vector<int> topo_;
+  std::vector<double> fastest_;  ///< fastestDuration, per task (the rollouts ask it per candidate)
   double latestDeadline_ = 0.0;
   std::vector<int> neverOnTime_;
   std::string fingerprint_;
