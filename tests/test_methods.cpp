@@ -236,6 +236,14 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
   EXPECT_TRUE(*r.schedule == best.schedule);
   EXPECT_EQ(r.rollouts->chosen, best.chosen);
   EXPECT_EQ(r.feasible, best.violation == 0.0);
+  // --threads 2: the sampled rollouts over two worker processes, the same schedules.
+  MethodContext two = c;
+  two.milp.solverOptions.threads = 2;
+  const MethodResult r2 = runMethod("bcrl", inst, two);
+  ASSERT_TRUE(r2.schedule && r2.rollouts);
+  EXPECT_TRUE(*r2.schedule == *r.schedule);
+  EXPECT_EQ(r2.rollouts->rollouts, 8);
+  EXPECT_EQ(r2.rollouts->chosen, r.rollouts->chosen);
   // Never worse than the greedy schedule by the same ranking.
   const MethodResult greedy = runMethod("bcrl", inst, context());
   EXPECT_FALSE(greedy.rollouts);

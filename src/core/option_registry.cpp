@@ -53,7 +53,9 @@ std::vector<OptionSpec> build() {
            "lns+milp: seconds of LNS before the proof (within the time limit)", "solver"),
       real("repair-time", "repair_time", 0.01, 1e6, "repair's own time limit, seconds", "solver"),
       integer("threads", "threads", 1, 256,
-              "threads: CBC's, the LNS's worker processes; torch's for training", "solver"),
+              "threads: CBC's; worker processes of the LNS and of the sampled rollouts "
+              "(--policy-rollouts); torch's for training",
+              "solver"),
       real("gap", "gap", 0, 1,
            "stop when the best schedule is within this relative gap of a proven bound, "
            "(makespan - bound) / makespan (0: prove optimality)",

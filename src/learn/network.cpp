@@ -24,9 +24,11 @@
 #include <type_traits>
 #include <vector>
 
+#include "headstart/core/bytes.hpp"
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/option_registry.hpp"
+#include "headstart/core/workers.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -249,7 +251,8 @@ std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instanc
 std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Instance& instance,
                                                        int samples, std::uint64_t seed,
                                                        double temperature, bool greedyFirst,
-                                                       const std::function<bool(double)>& stop) {
+                                                       const std::function<bool(double)>& stop,
+                                                       int jobs) {
   using Clock = std::chrono::steady_clock;
   torch::NoGradGuard noGrad;
   auto t0 = Clock::now();
@@ -258,6 +261,35 @@ std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Ins
   std::vector<std::vector<std::pair<int, int>>> out;
   if (greedyFirst) out.push_back(rolloutScored(scorer, instance, nullptr, temperature));
   double last = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (jobs > 1 && samples > 1) {
+    // The samples shared out over worker processes, the same ones in order. The graph is
+    // encoded here, before the fork: the workers only score (plain arithmetic, no torch).
+    // `last` is each worker's own after the fork.
+    const std::vector<std::string> made =
+        mapInWorkerProcesses(samples, jobs, [&](int s) -> std::string {
+          if (stop && stop(last)) return {};
+          const auto begin = Clock::now();
+          Rng rng(seed + static_cast<std::uint64_t>(s));
+          std::vector<int> flat;
+          for (const auto& [agent, task] : rolloutScored(scorer, instance, &rng, temperature))
+            flat.insert(flat.end(), {agent, task});
+          last = std::chrono::duration<double>(Clock::now() - begin).count();
+          ByteWriter w;
+          w.put(flat);
+          return w.bytes;
+        });
+    for (const std::string& bytes : made) {
+      if (bytes.empty()) continue;  // the budget ended it
+      std::vector<int> flat;
+      ByteReader r(bytes);
+      r.get(flat);
+      std::vector<std::pair<int, int>> decisions;
+      for (std::size_t n = 0; n + 1 < flat.size(); n += 2)
+        decisions.emplace_back(flat[n], flat[n + 1]);
+      out.push_back(std::move(decisions));
+    }
+    return out;
+  }
   for (int s = 0; s < samples; ++s) {
     if (stop && stop(last)) break;
     t0 = Clock::now();
@@ -766,14 +798,14 @@ AssignmentPrediction GnnPolicy::predictSoftmax(const Instance& instance) const {
 }
 
 BestRollout GnnPolicy::bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
-                                   double temperature,
-                                   const std::function<bool(double)>& stop) const {
+                                   double temperature, const std::function<bool(double)>& stop,
+                                   int jobs) const {
   if (rollouts < 1) throw InputError("policy rollouts must be at least 1");
   if (!(temperature > 0.0) || !std::isfinite(temperature))
     throw InputError(fmt::format("policy temperature {} is not a positive number", temperature));
   std::vector<Schedule> schedules;
   for (const auto& decisions :
-       learn::rollouts(impl_->net, instance, rollouts - 1, seed, temperature, true, stop))
+       learn::rollouts(impl_->net, instance, rollouts - 1, seed, temperature, true, stop, jobs))
     schedules.push_back(learn::replaySchedule(instance, decisions));
   return bestOf(instance, std::move(schedules));
 }

@@ -39,7 +39,7 @@ AssignmentPrediction GnnPolicy::predictSoftmax(const Instance&) const {
   noTorch();
 }
 BestRollout GnnPolicy::bestRollout(const Instance&, int, std::uint64_t, double,
-                                   const std::function<bool(double)>&) const {
+                                   const std::function<bool(double)>&, int) const {
   noTorch();
 }
 std::string GnnPolicy::trainingJson() const {

@@ -138,8 +138,9 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
     best = bestOf(instance, std::move(all));
   } else {
     model = ctx.model.empty() ? findShippedModel(name) : ctx.model;
-    best =
-        sharedModel(model)->bestRollout(instance, ctx.rollouts.count, ctx.seed, temperature, stop);
+    // --threads: the sampled rollouts over worker processes, as cEDF's.
+    best = sharedModel(model)->bestRollout(instance, ctx.rollouts.count, ctx.seed, temperature,
+                                           stop, ctx.milp.solverOptions.threads);
   }
   if (record) {
     RolloutReport rep;

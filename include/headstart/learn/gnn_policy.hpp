@@ -63,10 +63,11 @@ class GnnPolicy : public Policy {
   /// smallest makespan, else the one of least violationShare (then makespan); ties go to the
   /// earlier, so one rollout is the greedy schedule. The same seed gives the same schedule.
   /// `stop` (if set) is asked before each sampled rollout with the seconds the last one took:
-  /// true ends the sampling there (a budget), the best of those made kept.
+  /// true ends the sampling there (a budget), the best of those made kept. `jobs` > 1: the
+  /// sampled rollouts shared out over that many worker processes (the same schedules).
   BestRollout bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
-                          double temperature = 0.5,
-                          const std::function<bool(double)>& stop = {}) const;
+                          double temperature = 0.5, const std::function<bool(double)>& stop = {},
+                          int jobs = 1) const;
   /// How the model was trained (JSON text stored in the file).
   std::string trainingJson() const;
   const std::string& path() const { return path_; }
