@@ -311,6 +311,15 @@ TEST(Cli, LearnedPoliciesScheduleWithTheValidatorsVerdict) {
                          " --time-limit 30 --out " + warm.string());
     ASSERT_EQ(w.status, 0) << w.output;
     EXPECT_THAT(w.output, HasSubstr("optimal"));
+    // The MILP's record gives the limit it ran with: what the budget left it, not a default.
+    const auto milp = scratch(method + "-milp.json");
+    const CliRun m = run("solve " + kData + "/yard.json --method milp --warm-start " + method +
+                         " --time-limit 7 --out " + milp.string());
+    ASSERT_EQ(m.status, 0) << m.output;
+    const auto solved = nlohmann::json::parse(headstart::readFile(milp.string()));
+    ASSERT_TRUE(solved.contains("solve")) << solved.dump();
+    EXPECT_GT(solved.at("solve").at("time_limit").get<double>(), 0.0);
+    EXPECT_LE(solved.at("solve").at("time_limit").get<double>(), 7.0);
   }
 }
 

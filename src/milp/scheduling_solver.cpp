@@ -82,6 +82,7 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
     if (c >= 0) so.branching.push_back({c, h.priority, h.direction});
   }
   // Building the model counts against the time limit: the solver gets what is left.
+  out.timeLimitSeconds = options.solverOptions.timeLimitSeconds;
   out.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   so.timeLimitSeconds = std::max(0.01, so.timeLimitSeconds - out.buildSeconds);
   out.numBranchingHints = static_cast<int>(so.branching.size()) -

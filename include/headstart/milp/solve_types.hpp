@@ -223,6 +223,9 @@ struct MilpScheduleResult {
   /// Building the model and the start's values: counted against the time limit (the
   /// solver's own limit is what is left of it).
   double buildSeconds = 0.0;
+  /// The time limit this solve had, building included (a method's MILP gets what is left of
+  /// its budget); 0 where none was run.
+  double timeLimitSeconds = 0.0;
 };
 
 }  // namespace headstart
