@@ -343,6 +343,14 @@ TEST(Methods, RolloutsEndWhenTheBudgetDoes) {
     EXPECT_EQ(report->rollouts, 3);
     EXPECT_EQ(calls, 3);
     EXPECT_EQ(static_cast<int>(three.tasks.size()), inst.numTasks());
+    // Over worker processes (--threads 2) each worker asks the stop rule too.
+    MethodContext workers = at;
+    workers.rollouts.count = 200;
+    workers.milp.solverOptions.threads = 2;
+    const Schedule greedy =
+        constructiveSchedule(method, inst, workers, &report, [](double) { return true; });
+    EXPECT_EQ(report->rollouts, 1);
+    EXPECT_TRUE(greedy == one);
   }
 }
 

@@ -34,15 +34,12 @@ std::string objectiveText(double v) {
 }
 
 // The method's MILP record after the second engine: the second's solve, with the first's
-// nodes added, the better of the two bounds, and the best schedule's objective and time where
-// the second found nothing better.
+// nodes added, the better of the two bounds, and the best schedule's objective (never worse
+// than the first engine's) and time where the second found nothing better.
 void mergeRecords(const SolveResult& first, bool improved, const MethodResult& r,
                   SolveResult& second) {
   second.nodes += first.nodes;
   second.bound = std::max(second.bound, first.bound);
-  if (!improved && r.schedule && std::isfinite(first.objective) &&
-      first.objective < second.objective)
-    second.objective = first.objective;
   if (r.schedule && r.feasible && makespan(*r.schedule) < second.objective)
     second.objective = makespan(*r.schedule);
   if (!improved && !r.trajectory.empty()) second.secondsToBest = r.trajectory.back().seconds;

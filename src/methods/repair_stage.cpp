@@ -29,7 +29,9 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
   bool learnedOk = true, emptyTried = false;
   // What one learned rollout has taken here (the start's, when it was one): a learned restart
   // that would not fit in what is left is not begun (its first, greedy rollout always runs).
-  double learnedSeconds = r.startSource.rfind("bc", 0) == 0 ? r.startSeconds : 0.0;
+  double learnedSeconds = r.startSource == "bc" || r.startSource == "bcrl"
+                              ? r.startSeconds / std::max(1, r.rollouts ? r.rollouts->rollouts : 1)
+                              : 0.0;
   std::optional<Schedule> found;
   for (int round = 0; !found && clock() < until - 0.05 && !interruptRequested() && round < 1000;
        ++round) {
@@ -55,11 +57,12 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
         c.seed = ctx.seed + 104729ull * static_cast<std::uint64_t>(round + 1);
         c.rollouts.policyTemperature = 1.0;
         c.model = shippedModelFor("bcrl", instance);
-        std::optional<RolloutReport> made16;
-        start = constructiveSchedule("bcrl", instance, c, &made16, rolloutsUntil(clock, made));
-        learnedSeconds = (clock() - begin) / std::max(1, made16 ? made16->rollouts : 1);
-        name = fmt::format("bcrl@{} ({})", made16 ? made16->rollouts : 1,
-                           std::filesystem::path(c.model).filename().string());
+        std::optional<RolloutReport> rolled;
+        start = constructiveSchedule("bcrl", instance, c, &rolled, rolloutsUntil(clock, made));
+        const int count = rolled ? std::max(1, rolled->rollouts) : 1;
+        learnedSeconds = (clock() - begin) / count;
+        name =
+            fmt::format("bcrl@{} ({})", count, std::filesystem::path(c.model).filename().string());
       } else {
         if (emptyTried) continue;
         emptyTried = true;

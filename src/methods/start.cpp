@@ -119,12 +119,17 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
     };
     const int samples = ctx.rollouts.count - 1, jobs = ctx.milp.solverOptions.threads;
     if (jobs > 1) {
-      // --threads: the samples shared out over worker processes, the same ones in order.
-      for (const std::string& bytes : mapInWorkerProcesses(samples, jobs, [&](int s) {
+      // --threads: the samples shared out over worker processes, the same ones in order; each
+      // worker asks `stop` with its own last time (an empty answer: the budget ended it).
+      for (const std::string& bytes :
+           mapInWorkerProcesses(samples, jobs, [&](int s) -> std::string {
+             if (stop && stop(last)) return {};
              ByteWriter w;
              w.put(sample(s).tasks);
+             last = lap();
              return w.bytes;
            })) {
+        if (bytes.empty()) continue;
         ByteReader r(bytes);
         all.emplace_back();
         r.get(all.back().tasks);
