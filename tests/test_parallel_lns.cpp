@@ -116,6 +116,17 @@ TEST(ParallelLns, DeterministicRoundsRepeatForASeedAndWorkers) {
   EXPECT_EQ(a.schedule, b.schedule);
   EXPECT_EQ(a.insertionSteps, 4 * 50);
   expectContract(inst, start, a);
+  // A sub-solve's own wall-clock cap does not apply in rounds (a slower or loaded machine
+  // must give the same schedule): with 1 ms, far below what any of these sub-MILPs takes,
+  // they still end on their node caps, solved, and the schedule is the one above.
+  o.sub.timeLimitSeconds = 1e-3;
+  const LnsResult c = improveByLns(inst, start, o);
+  EXPECT_EQ(c.schedule, a.schedule);
+  int solved = 0, solvedBefore = 0;
+  for (const auto& h : c.neighbourhoods) solved += h.solvedOptimal;
+  for (const auto& h : a.neighbourhoods) solvedBefore += h.solvedOptimal;
+  EXPECT_EQ(solved, solvedBefore);
+  EXPECT_GT(solved, 0);
 }
 
 TEST(ParallelLns, AsynchronousWorkersKeepTheContract) {

@@ -112,8 +112,9 @@ const OptionSet<LnsStageOptions>& lnsOptionSet() {
                 "bound here makes LNS deterministic for a seed")
         .flag("deterministic", &LnsStageOptions::deterministic,
               "parallel LNS (--threads above 1) in synchronous rounds, their results merged in "
-              "worker order: the same schedule for a seed and --threads when --lns-iterations "
-              "bounds the search (default: asynchronous)")
+              "worker order, each sub-MILP capped by nodes, not seconds: the same schedule for "
+              "a seed and --threads on any machine when --lns-iterations bounds the search "
+              "(default: asynchronous)")
         .choice("lns-guidance", &LnsStageOptions::guidance, {"", "bc", "bcrl"},
                 "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                 "neighbourhood frees the tasks it doubts or the incumbent contradicts");

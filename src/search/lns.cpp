@@ -270,7 +270,10 @@ LnsStepOutcome lnsStep(const LnsSettings& c, std::vector<LnsHood>& hoods, int ho
     if (freed[k]) state.remove(k);
   }
   SubproblemOptions sub = c.options.sub;
-  sub.timeLimitSeconds = std::min(sub.timeLimitSeconds, std::max(0.01, secondsLeft()));
+  // Deterministic rounds: a sub-solve ends on its node cap, never on its own wall-clock cap,
+  // so that a loaded or slower machine gives the same schedule (only the search's time is).
+  sub.timeLimitSeconds = std::min(c.options.deterministic ? kInf : sub.timeLimitSeconds,
+                                  std::max(0.01, secondsLeft()));
   sub.seed = static_cast<int>(rng.below(1u << 30)) + 1;
   const SubproblemResult r =
       solveSubproblem(inst, state.sequences(), freed, sub, &incumbent, preferred);

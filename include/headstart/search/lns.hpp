@@ -95,9 +95,10 @@ struct LnsOptions {
   /// Under mpirun, every rank's workers join rank 0's search.
   int workers = 1;
   /// Synchronous rounds (one job per worker on the same incumbent, results merged in worker
-  /// order): the same schedule for the same seed and workers when the sub-solves end on their
-  /// node caps and maxIterations bounds the search. Off: asynchronous (a worker gets its next
-  /// neighbourhood as soon as it answers).
+  /// order), each sub-solve capped by its nodes only (sub.timeLimitSeconds is not applied,
+  /// the search's time limit is): the same schedule for the same seed and workers, on any
+  /// machine and under any load, when maxIterations bounds the search. Off: asynchronous (a
+  /// worker gets its next neighbourhood as soon as it answers).
   bool deterministic = false;
   /// Under mpirun, on rank 0: the other ranks (in serveLnsRanks) join the search as one worker
   /// each. Only for a process whose ranks work on one instance (solve), not on many (bench).
