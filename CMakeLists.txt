@@ -108,11 +108,12 @@ add_library(headstart
   src/render/chart.cpp
   src/render/picture.cpp
   src/learn/features.cpp
+  src/learn/hood_samples.cpp
   src/learn/expert.cpp
   src/learn/registry.cpp
 )
 if(HEADSTART_WITH_TORCH)
-  target_sources(headstart PRIVATE src/learn/network.cpp src/learn/train.cpp)
+  target_sources(headstart PRIVATE src/learn/network.cpp src/learn/train.cpp src/learn/hood_selector.cpp)
 else()
   target_sources(headstart PRIVATE src/learn/no_torch.cpp)
 endif()

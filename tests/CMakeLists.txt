@@ -51,6 +51,7 @@ endif()
 if(HEADSTART_WITH_TORCH)
   headstart_test(test_learn test_learn.cpp)
   target_link_libraries(test_learn PRIVATE ${TORCH_LIBRARIES})
+  headstart_test(test_hoods test_hoods.cpp)
 endif()
 
 # The installed package from a user's own CMake project (examples/cpp). Not under the

@@ -30,6 +30,7 @@ Command addExportMilp(CLI::App& app);
 Command addBench(CLI::App& app);
 Command addExpert(CLI::App& app);
 Command addTrain(CLI::App& app);
+Command addHoodSamples(CLI::App& app);
 Command addEvaluate(CLI::App& app);
 
 }  // namespace headstart::cli

@@ -21,6 +21,7 @@
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/expert.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/learn/hood_selector.hpp"
 #include "headstart/learn/train.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -235,7 +236,107 @@ int runRl(const RlOptions& o) {
   return 0;
 }
 
+// `train hoods`: the neighbourhood selector's options.
+void addHoodTrainOptions(CLI::App& h, HoodTrainOptions& o) {
+  h.add_option("--samples", o.samples, "folder of `headstart hood-samples`")->required();
+  h.add_option("--instances", o.instances, "the instances the samples came from")->required();
+  h.add_option("--out", o.out, "model file (.pt; its record beside it as .json)")->required();
+  h.add_option("--name", o.name, "name recorded in the model")->capture_default_str();
+  h.add_option("--hidden", o.hidden, "hidden width")
+      ->check(CLI::Range(4, 512))
+      ->capture_default_str();
+  h.add_option("--layers", o.layers, "graph attention layers")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  h.add_option("--epochs", o.epochs, "epochs at most")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  h.add_option("--patience", o.patience,
+               "stop after this many epochs without a better validation loss (0: never)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  h.add_option("--batch", o.batch, "rounds per gradient step")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  h.add_option("--lr", o.learningRate, "Adam's learning rate")
+      ->check(CLI::Range(1e-6, 1.0))
+      ->capture_default_str();
+  h.add_option("--validation", o.validationFraction, "share of instances held out")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  h.add_option("--seed", o.seed, "seed of split, order and weights")->capture_default_str();
+  addRegistered(&h, "threads", o.threads, "torch's here");
+}
+
+int runHoods(const HoodTrainOptions& o) {
+  std::cout << "epoch  train-loss  val-loss  val-top1  time\n";
+  const HoodTrainResult res = trainHoodSelector(o, [](const HoodEpoch& e, bool best) {
+    std::cout << fmt::format("{:5}  {:10.4f}  {:8.4f}  {:8.3f}  {:4.0f}s{}\n", e.epoch, e.trainLoss,
+                             e.validationLoss, e.validationTop1, e.seconds, best ? "  *" : "");
+    std::cout.flush();
+  });
+  if (interruptRequested()) {
+    std::cout << "interrupted: " << o.out << " holds the best epoch so far\n";
+    return 130;
+  }
+  const auto best = std::find_if(res.history.begin(), res.history.end(),
+                                 [&](const HoodEpoch& e) { return e.epoch == res.bestEpoch; });
+  std::cout << fmt::format(
+      "hoods: {} training and {} validation rounds, {:.0f} s; best epoch {}: validation top-1 "
+      "{:.3f} (uniform choice {:.3f})\nwrote {}\n",
+      res.trainRounds, res.validationRounds, res.seconds, res.bestEpoch,
+      best == res.history.end() ? 0.0 : best->validationTop1, res.chanceTop1, o.out);
+  return 0;
+}
+
 }  // namespace
+
+Command addHoodSamples(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "hood-samples",
+      "the neighbourhood selector's data: rounds of LNS neighbourhoods on one incumbent per "
+      "instance, each solved by its sub-MILP, with what each freed and gained (resumable)");
+  auto o = std::make_shared<HoodSampleOptions>();
+  cmd->add_option("--instances", o->instanceDir, "folder of training instance files")->required();
+  cmd->add_option("--out", o->out, "folder: INSTANCE.jsonl per instance (existing ones are kept)")
+      ->required();
+  cmd->add_option("--rounds", o->rounds,
+                  "incumbents per instance (fewer after 3 rounds without gain)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--candidates", o->candidates, "neighbourhoods solved per round")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  cmd->add_option("--advance", o->advance,
+                  "plain LNS sub-MILPs between rounds (the incumbent moves on as a search's would)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--min-freed", o->minFreed, "tasks freed at least")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--max-freed", o->maxFreed, "tasks freed at most")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--node-limit", o->nodeLimit, "nodes of each sub-MILP")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  cmd->add_option("--sub-time-limit", o->subSeconds, "seconds of each sub-MILP")
+      ->check(CLI::Range(0.01, 1e5))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of the neighbourhoods and sizes")->capture_default_str();
+  return [o] {
+    installInterruptHandlers();
+    const HoodSampleResult r = collectHoodSamples(*o, [](const std::string& file, int rounds) {
+      std::cout << fmt::format("{}: {} rounds\n", file, rounds);
+      std::cout.flush();
+    });
+    std::cout << fmt::format(
+        "hood-samples: {} instances ({} rounds, {} sub-MILPs) in {:.0f} s; {} already there, {} "
+        "without a feasible start\nwrote {}\n",
+        r.instances, r.rounds, r.subMilps, r.seconds, r.skipped, r.failed, o->out);
+    return interruptRequested() ? 130 : 0;
+  };
+}
 
 Command addTrain(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "train the learned policies (bc, then rl)");
@@ -246,8 +347,13 @@ Command addTrain(CLI::App& app) {
   auto rl = std::make_shared<RlOptions>();
   auto* r = cmd->add_subcommand("rl", "fine-tune a model with policy gradients (REINFORCE)");
   addRlOptions(*r, *rl);
-  return [bc, rl, b] {
+  auto hoods = std::make_shared<HoodTrainOptions>();
+  auto* h = cmd->add_subcommand(
+      "hoods", "the LNS neighbourhood selector, listwise on the rounds of hood-samples");
+  addHoodTrainOptions(*h, *hoods);
+  return [bc, rl, hoods, b, h] {
     installInterruptHandlers();
+    if (h->parsed()) return runHoods(*hoods);
     return b->parsed() ? runBc(*bc) : runRl(*rl);
   };
 }

@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
   add(headstart::cli::addExportMilp);
   add(headstart::cli::addBench);
   add(headstart::cli::addExpert);
+  add(headstart::cli::addHoodSamples);
   add(headstart::cli::addTrain);
   add(headstart::cli::addEvaluate);
   add(headstart::cli::addDemo);

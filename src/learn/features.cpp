@@ -181,6 +181,67 @@ void decisionStep(const Instance& inst, const TimingEngine& engine, DecisionStep
   }
 }
 
+std::vector<float> incumbentFeatures(const Instance& inst, const Schedule& schedule) {
+  const int A = inst.numAgents(), T = inst.numTasks();
+  if (static_cast<int>(schedule.tasks.size()) != T)
+    throw std::invalid_argument("incumbentFeatures: the schedule has another task count");
+  const double tau = timeScale(inst);
+  const double ms = std::max(makespan(schedule), 1e-9);
+  std::vector<float> out(static_cast<std::size_t>(T) * kIncumbentFeatures, 0.0f);
+  const auto sequences = agentSequences(schedule, A);
+  std::vector<double> agentEnd(A, 0.0);
+  for (int i = 0; i < A; ++i)
+    for (int k : sequences[i]) agentEnd[i] = std::max(agentEnd[i], schedule.tasks[k].finish);
+  for (int i = 0; i < A; ++i) {
+    const auto& seq = sequences[i];
+    const double n = static_cast<double>(std::max<std::size_t>(1, seq.size() - 1));
+    double previous = 0.0;
+    for (std::size_t p = 0; p < seq.size(); ++p) {
+      const int k = seq[p];
+      const ScheduledTask& s = schedule.tasks[k];
+      double successorSlack = 1.0;
+      for (int c : inst.outgoingOrder(k)) {
+        const OrderConstraint& oc = inst.order()[c];
+        const ScheduledTask& a = schedule.tasks[oc.after];
+        if (a.agent < 0) continue;
+        successorSlack =
+            std::min(successorSlack, std::max(0.0, (a.start - s.finish - oc.waitSeconds) / tau));
+      }
+      float* row = &out[static_cast<std::size_t>(k) * kIncumbentFeatures];
+      row[0] = f(s.start / tau);
+      row[1] = f(s.finish / tau);
+      row[2] = f((ms - s.finish) / tau);
+      row[3] = f((inst.task(k).deadlineSeconds - s.finish) / tau);
+      row[4] = f(std::max(0.0, s.start - previous) / tau);
+      row[5] = f(agentEnd[i] / ms);
+      row[6] = f(static_cast<double>(p) / n);
+      row[7] = f(successorSlack);
+      row[8] = agentEnd[i] >= ms - 1e-6 ? 1.0f : 0.0f;
+      previous = s.finish;
+    }
+  }
+  return out;
+}
+
+std::vector<int> topScoredTasks(const std::vector<float>& scores, int k) {
+  std::vector<int> idx(scores.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  const std::size_t keep =
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(0, k)), idx.size());
+  std::partial_sort(
+      idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(keep), idx.end(),
+      [&](int a, int b) { return scores[a] != scores[b] ? scores[a] > scores[b] : a < b; });
+  idx.resize(keep);
+  return idx;
+}
+
+const std::vector<std::string>& incumbentFeatureNames() {
+  static const std::vector<std::string> names = {
+      "start",           "finish",   "to_makespan",     "slack_to_deadline", "idle_before",
+      "agent_end_share", "position", "successor_slack", "on_makespan_agent"};
+  return names;
+}
+
 const std::vector<std::string>& agentFeatureNames() {
   static const std::vector<std::string> names = {"relative_speed", "radius",     "start_x",
                                                  "start_y",        "able_share", "mean_duration"};

@@ -507,17 +507,24 @@ Schedule replaySchedule(const Instance& instance,
 }
 
 void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta) {
+  ModelMeta m = meta;
+  m.predicts = kModelPredicts;
+  saveModelArchive(path, *net, net->config, m);
+}
+
+void saveModelArchive(const std::string& path, torch::nn::Module& net, const NetConfig& config,
+                      const ModelMeta& meta) {
   torch::serialize::OutputArchive archive;
   archive.write("headstart_format", c10::IValue(std::string(kModelFormat)));
   archive.write("format_version", c10::IValue(static_cast<std::int64_t>(kModelFormatVersion)));
   archive.write("feature_layout", c10::IValue(static_cast<std::int64_t>(kFeatureLayoutVersion)));
-  archive.write("predicts", c10::IValue(std::string(kModelPredicts)));
-  archive.write("hidden", c10::IValue(static_cast<std::int64_t>(net->config.hidden)));
-  archive.write("layers", c10::IValue(static_cast<std::int64_t>(net->config.layers)));
+  archive.write("predicts", c10::IValue(meta.predicts));
+  archive.write("hidden", c10::IValue(static_cast<std::int64_t>(config.hidden)));
+  archive.write("layers", c10::IValue(static_cast<std::int64_t>(config.layers)));
   archive.write("name", c10::IValue(meta.name));
   archive.write("training", c10::IValue(meta.trainingJson));
   torch::serialize::OutputArchive weights;
-  net->save(weights);
+  net.save(weights);
   archive.write("net", weights);
   std::ostringstream out;
   archive.save_to(out);
@@ -526,6 +533,8 @@ void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta) {
 
 namespace {
 
+void loadChecked(const std::string& path, const std::string& predicts, ModelMeta* meta,
+                 const std::function<torch::nn::Module&(const NetConfig&)>& make);
 PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta);
 
 // A damaged archive makes torch's readers throw whatever their layer throws (c10::Error,
@@ -645,11 +654,21 @@ void verifyArchiveChecksums(const std::string& path) {
 }  // namespace
 
 PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
+  PolicyNet net{nullptr};
+  loadModelArchive(path, kModelPredicts, meta, [&](const NetConfig& config) -> torch::nn::Module& {
+    net = PolicyNet(config);
+    return *net;
+  });
+  return net;
+}
+
+void loadModelArchive(const std::string& path, const std::string& predicts, ModelMeta* meta,
+                      const std::function<torch::nn::Module&(const NetConfig&)>& make) {
   try {
     if (!std::filesystem::exists(path)) throw InputError(path + ": model file not found");
     verifyArchiveChecksums(path);
     probeInChild(path);
-    return loadModelChecked(path, meta);
+    loadChecked(path, predicts, meta, make);
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
@@ -660,6 +679,16 @@ PolicyNet loadModel(const std::string& path, ModelMeta* meta) {
 namespace {
 
 PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
+  PolicyNet net{nullptr};
+  loadChecked(path, kModelPredicts, meta, [&](const NetConfig& config) -> torch::nn::Module& {
+    net = PolicyNet(config);
+    return *net;
+  });
+  return net;
+}
+
+void loadChecked(const std::string& path, const std::string& expected, ModelMeta* meta,
+                 const std::function<torch::nn::Module&(const NetConfig&)>& make) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": model file not found");
   torch::serialize::InputArchive archive;
   try {
@@ -692,10 +721,11 @@ PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
   // What the model predicts: recorded from version 2 on; a network of another kind, even
   // with weights of the right shapes, would be read as something it is not.
   const std::string predicts = version >= 2 ? readString("predicts") : kModelPredicts;
-  if (predicts != kModelPredicts)
-    throw InputError(
-        fmt::format("{}: predicts: \"{}\" (this build's policies use models that predict \"{}\")",
-                    path, predicts, kModelPredicts));
+  if (predicts != expected)
+    throw InputError(fmt::format(
+        "{}: predicts: \"{}\" ({} use models that predict \"{}\")", path, predicts,
+        expected == kModelPredicts ? "this build's policies" : "neighbourhood selectors",
+        expected));
   NetConfig config;
   config.hidden = static_cast<int>(readInt("hidden"));
   config.layers = static_cast<int>(readInt("layers"));
@@ -703,16 +733,16 @@ PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
   // that a damaged header cannot make the loader allocate gigabytes.
   requireInRange("hidden", config.hidden, path);
   requireInRange("layers", config.layers, path);
-  PolicyNet net(config);
+  torch::nn::Module& net = make(config);
   // torch's Module::load replaces each tensor with the stored one whatever its shape: record
   // the shapes the architecture needs and compare after loading.
   std::map<std::string, std::vector<std::int64_t>> shapes;
-  for (const auto& p : net->named_parameters()) shapes[p.key()] = p.value().sizes().vec();
-  for (const auto& b : net->named_buffers()) shapes[b.key()] = b.value().sizes().vec();
+  for (const auto& p : net.named_parameters()) shapes[p.key()] = p.value().sizes().vec();
+  for (const auto& b : net.named_buffers()) shapes[b.key()] = b.value().sizes().vec();
   try {
     torch::serialize::InputArchive weights;
     archive.read("net", weights);
-    net->load(weights);
+    net.load(weights);
   } catch (const c10::Error& e) {
     throw InputError(path + ": net: weights do not fit the network (" +
                      std::string(e.what_without_backtrace()).substr(0, 200) + ")");
@@ -729,16 +759,15 @@ PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
       throw InputError(fmt::format(
           "{}: net.{}: holds NaN or infinite weights (a damaged model file)", path, name));
   };
-  for (const auto& p : net->named_parameters()) checkTensor(p.key(), p.value());
-  for (const auto& b : net->named_buffers()) checkTensor(b.key(), b.value());
-  net->eval();
+  for (const auto& p : net.named_parameters()) checkTensor(p.key(), p.value());
+  for (const auto& b : net.named_buffers()) checkTensor(b.key(), b.value());
+  net.eval();
   if (meta) {
     meta->name = readString("name");
     meta->trainingJson = readString("training");
     meta->predicts = predicts;
     meta->formatVersion = static_cast<int>(version);
   }
-  return net;
 }
 
 }  // namespace

@@ -160,5 +160,13 @@ struct ModelMeta {
 void saveModel(const std::string& path, PolicyNet& net, const ModelMeta& meta);
 /// Throws InputError naming the file when it is not a headstart model or does not fit.
 PolicyNet loadModel(const std::string& path, ModelMeta* meta = nullptr);
+/// The same archive for any network of this layout (the neighbourhood selector's too):
+/// meta.predicts is what it records. The loader checks the file as loadModel does, refuses
+/// one that predicts anything but `predicts`, builds the network by `make(config)` and
+/// checks its weights' shapes and values.
+void saveModelArchive(const std::string& path, torch::nn::Module& net, const NetConfig& config,
+                      const ModelMeta& meta);
+void loadModelArchive(const std::string& path, const std::string& predicts, ModelMeta* meta,
+                      const std::function<torch::nn::Module&(const NetConfig&)>& make);
 
 }  // namespace headstart::learn

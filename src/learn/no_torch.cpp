@@ -2,6 +2,7 @@
 // clang fuzzing build, where torch 1.13's headers do not compile): every entry point says so.
 #include "headstart/core/error.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/learn/hood_selector.hpp"
 #include "headstart/learn/train.hpp"
 
 namespace headstart {
@@ -53,6 +54,28 @@ BcResult trainBc(const BcOptions&, const EpochCallback&) {
   noTorch();
 }
 RlResult trainRl(const RlOptions&, const IterationCallback&) {
+  noTorch();
+}
+struct HoodSelector::Impl {};
+HoodSelector::HoodSelector(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+HoodSelector::~HoodSelector() = default;
+std::shared_ptr<const HoodSelector> HoodSelector::load(const std::string&) {
+  noTorch();
+}
+std::string HoodSelector::name() const {
+  noTorch();
+}
+std::string HoodSelector::trainingJson() const {
+  noTorch();
+}
+std::vector<float> HoodSelector::scores(const Instance&, const Schedule&) const {
+  noTorch();
+}
+NeighbourhoodChooser HoodSelector::chooser(const Instance&, double) const {
+  noTorch();
+}
+HoodTrainResult trainHoodSelector(const HoodTrainOptions&,
+                                  const std::function<void(const HoodEpoch&, bool)>&) {
   noTorch();
 }
 

@@ -9,6 +9,8 @@
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/learn/gnn_policy.hpp"
+#include "headstart/learn/hood_selector.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
@@ -50,6 +52,16 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
     r.headStart.guidance = std::move(g);
     lo.timeLimitSeconds = std::max(0.0, lo.timeLimitSeconds - (clock() - before));
   }
+  std::string selectorFile;
+  double selectorSeconds = 0.0;
+  if (!ctx.lns.selector.empty()) {
+    const double before = clock();
+    selectorFile = std::filesystem::exists(ctx.lns.selector) ? ctx.lns.selector
+                                                             : findShippedModel(ctx.lns.selector);
+    lo.selector = HoodSelector::load(selectorFile)->chooser(instance);
+    selectorSeconds = clock() - before;
+    lo.timeLimitSeconds = std::max(0.0, lo.timeLimitSeconds - selectorSeconds);
+  }
   const double at = clock();
   if (clock.watching())
     lo.onIncumbent = [&clock, at](double t, double ms) { return clock.notify(at + t, ms); };
@@ -84,6 +96,8 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
   l.workers = lr.workers;
   l.deterministic = lr.deterministic;
   l.workerStats = lr.workerStats;
+  l.selector = selectorFile.empty() ? "" : std::filesystem::path(selectorFile).filename().string();
+  l.selectorSeconds = selectorSeconds;
   r.headStart.lns = std::move(l);
   r.stopReason = clock.stopped ? clock.why : lr.stopReason;
   if (lr.stopReason == StopReason::Target) {
@@ -115,6 +129,10 @@ const OptionSet<LnsStageOptions>& lnsOptionSet() {
               "worker order, each sub-MILP capped by nodes, not seconds: the same schedule for "
               "a seed and --threads on any machine when --lns-iterations bounds the search "
               "(default: asynchronous)")
+        .text("lns-selector", &LnsStageOptions::selector,
+              "a trained neighbourhood selector (model file, or a shipped model's name): one "
+              "more LNS neighbourhood that frees the tasks it scores highest for the incumbent "
+              "(train it with hood-samples and train hoods)")
         .choice("lns-guidance", &LnsStageOptions::guidance, {"", "bc", "bcrl"},
                 "guide LNS by a learned policy's predicted assignment (bc or bcrl): an extra "
                 "neighbourhood frees the tasks it doubts or the incumbent contradicts");

@@ -61,6 +61,10 @@ json toJson(const LnsReport& l) {
               {"stop_reason", toString(l.stopReason)},
               {"trajectory", traj},
               {"neighbourhoods", hoods}};
+  if (!l.selector.empty()) {
+    out["selector"] = l.selector;
+    out["selector_seconds"] = l.selectorSeconds;
+  }
   if (l.workers > 1 || l.deterministic) {
     out["workers"] = l.workers;
     out["deterministic"] = l.deterministic;

@@ -194,6 +194,9 @@ std::vector<LnsHood> lnsHoods(const LnsOptions& options) {
     hoods.push_back({n, lnsNeighbourhood(n), {n, 0, 0, 0, options.initialDifficulty}});
   if (options.learned)
     hoods.push_back({"learned", options.learned, {"learned", 0, 0, 0, options.initialDifficulty}});
+  if (options.selector)
+    hoods.push_back(
+        {"selector", options.selector, {"selector", 0, 0, 0, options.initialDifficulty}});
   return hoods;
 }
 

@@ -413,9 +413,10 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
   }
   result.workers = static_cast<int>(workers.size());
   result.deterministic = options.deterministic;
-  // The learned neighbourhood (the last) is a function on this rank: other ranks draw from
-  // the built-in ones.
-  const std::size_t sharedHoods = hoods.size() - (options.learned ? 1 : 0);
+  // The learned neighbourhoods (the last ones) are functions on this rank: other ranks draw
+  // from the built-in ones.
+  const std::size_t sharedHoods =
+      hoods.size() - (options.learned ? 1 : 0) - (options.selector ? 1 : 0);
   const auto alive = [](const Worker& w) { return w.rank > 0 ? !w.gone : w.fd >= 0; };
   const auto lose = [&](int i) {
     Worker& w = workers[i];

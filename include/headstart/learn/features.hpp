@@ -23,6 +23,9 @@ inline constexpr int kTaskFeatures = 11;
 inline constexpr int kAgentTaskEdgeFeatures = 3;
 inline constexpr int kTaskTaskEdgeFeatures = 1;
 inline constexpr int kCandidateFeatures = 19;
+/// Per task features of an incumbent schedule (the neighbourhood selector's input beside the
+/// graph encoding).
+inline constexpr int kIncumbentFeatures = 9;
 /// Each task's near-travel edges come from this many nearest other tasks.
 inline constexpr int kNearNeighbours = 5;
 
@@ -62,11 +65,25 @@ struct DecisionStep {
 /// constraints respected). Empty only when every task is scheduled.
 void decisionStep(const Instance& instance, const TimingEngine& engine, DecisionStep& step);
 
+/// Where each task stands in a complete schedule (numTasks x kIncumbentFeatures, row-major;
+/// times over the latest deadline): its start and finish, its distance to the makespan, its
+/// slack to the deadline, the idle time before it on its agent, its agent's share of the
+/// makespan, its position in its agent's sequence, the slack to its nearest successor in
+/// the order constraints, and whether its agent ends at the makespan. A task the schedule
+/// leaves unassigned has a row of zeros.
+std::vector<float> incumbentFeatures(const Instance& instance, const Schedule& schedule);
+
+/// The k indices of the highest scores, highest first (ties to the lower index); all of them
+/// when k is at least the count.
+std::vector<int> topScoredTasks(const std::vector<float>& scores, int k);
+
 /// What each feature column means, in order (kAgentFeatures, kTaskFeatures,
-/// kCandidateFeatures names): short snake_case names, documented in docs/learning.md.
+/// kCandidateFeatures, kIncumbentFeatures names): short snake_case names, documented in
+/// docs/learning.md.
 const std::vector<std::string>& agentFeatureNames();
 const std::vector<std::string>& taskFeatureNames();
 const std::vector<std::string>& candidateFeatureNames();
+const std::vector<std::string>& incumbentFeatureNames();
 
 /// A dispatch rollout with a chooser of one's own: at each step `choose(step, partial)` gets
 /// the candidates and the schedule so far and returns the index of the candidate to append.

@@ -71,6 +71,8 @@ struct LnsReport {
   int workers = 1;             ///< worker processes (--threads); 1: the sequential search
   bool deterministic = false;  ///< synchronous rounds (--deterministic)
   std::vector<LnsWorkerStats> workerStats;  ///< a parallel search's, per worker
+  std::string selector;                     ///< the neighbourhood selector's model file ("": none)
+  double selectorSeconds = 0.0;             ///< loading it and encoding the instance
 };
 
 /// Predict-and-search's trust-region MILP (TrustRegionOptions).

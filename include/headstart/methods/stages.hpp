@@ -87,6 +87,9 @@ struct LnsStageOptions {
   /// an extra neighbourhood that frees the tasks the prediction doubts or the incumbent
   /// contradicts (predictedNeighbourhood), beside the random and structured ones.
   std::string guidance;
+  /// A trained neighbourhood selector (a model file, or the name of a shipped one; "": none):
+  /// one more neighbourhood that frees the tasks it scores highest (HoodSelector).
+  std::string selector;
   /// With --threads above 1: synchronous rounds merged in worker order (LnsOptions).
   bool deterministic = false;
   /// Under mpirun (solve): the other ranks join the LNS as workers (LnsOptions::acrossRanks).

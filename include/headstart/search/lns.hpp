@@ -79,6 +79,8 @@ struct LnsOptions {
   std::vector<std::string> neighbourhoods;
   /// An extra neighbourhood ("learned"), e.g. from a policy's predictions.
   NeighbourhoodChooser learned;
+  /// Another ("selector"): a trained neighbourhood selector's (HoodSelector::chooser).
+  NeighbourhoodChooser selector;
   /// Insertion steps after each sub-MILP: the same neighbourhoods, freed and put back by
   /// insertCheapest (no MILP; about a hundred times cheaper than a sub-MILP at 50 x 500).
   /// -1: 50 above 40 tasks, none below (where the sub-MILPs are fast).
