@@ -3,6 +3,9 @@
 // and LNS (never worse than its start, repeatable for a seed under node caps).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cerrno>
 
 #include <set>
 
@@ -325,6 +328,30 @@ TEST(Search, RuinAndRecreateRepairsLargeInstancesFromEveryStart) {
     }
   }
   EXPECT_GE(descended, 6);
+}
+
+// The descent raced over two processes (--threads 2): a feasible schedule the validator
+// accepts, from the same starts as above, and no racer process left behind.
+TEST(Search, RacedDescentRepairsAndLeavesNoProcessBehind) {
+  for (const auto& [agents, tasks, seed] : {std::tuple{8, 45, 1}, std::tuple{20, 100, 4}}) {
+    const Instance inst = generateInstance(test::paramsOfSize(agents, tasks), seed);
+    Rng rng(seed);
+    for (const Schedule& start :
+         {makeHeuristicPolicy("cedf")->schedule(inst), randomSchedule(inst, rng)}) {
+      if (validateSchedule(inst, start).feasible) continue;
+      RepairOptions ro;
+      ro.workers = 2;
+      ro.sub.timeLimitSeconds = 300;
+      ro.timeLimitSeconds = 3000;
+      const RepairResult r = repairSchedule(inst, start, ro);
+      ASSERT_TRUE(r.schedule) << agents << "x" << tasks << ": " << r.message;
+      EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+      EXPECT_GT(r.descentIterations, 0);
+      // Every racer was waited for: this process has no child left.
+      EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+      EXPECT_EQ(errno, ECHILD);
+    }
+  }
 }
 
 TEST(Search, APredictedNeighbourhoodFreesDoubtedTasksAndKeepsLnsRepeatable) {

@@ -156,6 +156,14 @@ std::string describeModel(const std::string& path, const std::string& name,
           number, base(stage, "init"), stage.value("iterations", 0),
           stage.value("best_iteration", 0), stage.value("samples", 0),
           num(stage, "validation_score"), num(stage, "solver_weight"), pipeline);
+    } else if (kind == "neighbourhood selector") {
+      out += fmt::format(
+          "  stage {}      neighbourhood selector (predicts neighbourhood-scores): best epoch {}, "
+          "{} training and {} held-out rounds, held-out top-1 {:.3f} (uniform choice {:.3f}); "
+          "hidden {}, layers {}\n",
+          number, stage.value("best_epoch", 0), stage.value("train_rounds", 0),
+          stage.value("validation_rounds", 0), num(stage, "validation_top1"),
+          num(stage, "chance_top1"), stage.value("hidden", 0), stage.value("layers", 0));
     } else if (kind == "bc")
       out += fmt::format(
           "  stage {}      behaviour cloning: {} epochs (best {}), validation accuracy {:.3f}, "
@@ -166,13 +174,14 @@ std::string describeModel(const std::string& path, const std::string& name,
     else
       out += fmt::format("  stage {}      {}\n", number, stage.dump());
   }
-  out +=
-      fmt::format("  data         {} instances from \"{}\"{}, validation share {}\n",
-                  training.value("instances", 0), base(training, "expert"),
-                  training.contains("expert_fingerprint")
-                      ? " (fingerprint " + training["expert_fingerprint"].get<std::string>() + ")"
-                      : std::string(),
-                  num(training, "validation_fraction"));
+  out += fmt::format(
+      "  data         {} instances from \"{}\"{}, validation share {}\n",
+      training.value("instances", 0),
+      training.contains("samples") ? base(training, "samples") : base(training, "expert"),
+      training.contains("expert_fingerprint")
+          ? " (fingerprint " + training["expert_fingerprint"].get<std::string>() + ")"
+          : std::string(),
+      num(training, "validation_fraction"));
   if (training.contains("provenance"))
     out += fmt::format("  trained      commit {}, {}\n",
                        training["provenance"].value("commit", std::string("?")),

@@ -300,12 +300,20 @@ Command addHoodSamples(CLI::App& app) {
   cmd->add_option("--instances", o->instanceDir, "folder of training instance files")->required();
   cmd->add_option("--out", o->out, "folder: INSTANCE.jsonl per instance (existing ones are kept)")
       ->required();
-  cmd->add_option("--rounds", o->rounds,
-                  "incumbents per instance (fewer after 3 rounds without gain)")
+  cmd->add_option("--rounds", o->rounds, "incumbents per instance at most")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--stall", o->stall,
+                  "an instance ends after this many rounds in a row without a better incumbent")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   cmd->add_option("--candidates", o->candidates, "neighbourhoods solved per round")
       ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  cmd->add_option("--evaluate", o->evaluate,
+                  "a candidate's gain: milp (its sub-MILP) or insertion (the LNS's insertion step: "
+                  "the freed tasks put back cheapest first, about a hundred times cheaper)")
+      ->check(CLI::IsMember({"milp", "insertion"}))
       ->capture_default_str();
   cmd->add_option("--advance", o->advance,
                   "plain LNS sub-MILPs between rounds (the incumbent moves on as a search's would)")

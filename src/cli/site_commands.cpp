@@ -17,6 +17,7 @@
 #include "headstart/io/json_reader.hpp"
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
+#include "headstart/learn/hood_selector.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/render/render.hpp"
 #include "headstart/render/viewer.hpp"
@@ -297,17 +298,28 @@ Command addInfo(CLI::App& app) {
   cmd->add_flag("--json", o->json, "print the summary as JSON");
   return [o] {
     if (std::filesystem::path(o->instance).extension() == ".pt") {
-      const auto policy = GnnPolicy::load(o->instance);
-      const auto training = nlohmann::json::parse(policy->trainingJson(), nullptr, false);
+      // A policy's model, else a neighbourhood selector's (each loader names the other kind).
+      std::string name, text;
+      try {
+        const auto policy = GnnPolicy::load(o->instance);
+        name = policy->name();
+        text = policy->trainingJson();
+      } catch (const InputError& e) {
+        if (std::string(e.what()).find(kHoodModelPredicts) == std::string::npos) throw;
+        const auto selector = HoodSelector::load(o->instance);
+        name = selector->name();
+        text = selector->trainingJson();
+      }
+      const auto training = nlohmann::json::parse(text, nullptr, false);
       if (o->json || training.is_discarded() || !training.is_object())
-        std::cout << (training.is_discarded() ? nlohmann::json(policy->trainingJson())
+        std::cout << (training.is_discarded() ? nlohmann::json(text)
                                               : nlohmann::json{{"kind", "model"},
-                                                               {"name", policy->name()},
+                                                               {"name", name},
                                                                {"training", training}})
                          .dump(2)
                   << "\n";
       else
-        std::cout << describeModel(o->instance, policy->name(), training);
+        std::cout << describeModel(o->instance, name, training);
       return 0;
     }
     const nlohmann::json doc = parseJson(readFile(o->instance), o->instance);

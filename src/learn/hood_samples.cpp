@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -43,6 +44,25 @@ double gainOf(const Instance& inst, const Schedule& incumbent, const Schedule& c
   return g > 1e-9 ? g : 0.0;
 }
 
+// The LNS's insertion step on one freed set: the tasks put back cheapest first by deadline
+// (jittered), as lnsStep does between sub-MILPs; none when one cannot be placed or a task
+// ends late.
+std::optional<Schedule> reinserted(const Instance& inst, SearchState state,
+                                   const std::vector<int>& freed, Rng& rng) {
+  std::vector<std::pair<double, int>> order;
+  for (int k : freed) {
+    const Task& t = inst.task(k);
+    order.push_back(
+        {t.deadlineSeconds + rng.uniform(0.0, 0.5) * (t.deadlineSeconds - t.releaseSeconds), k});
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [key, k] : order)
+    if (!insertCheapest(state, k, 0.0, rng)) return std::nullopt;
+  const TimingResult timed = state.timed();
+  if (!timed.complete || insertionCost(inst, timed.schedule).late > 1e-9) return std::nullopt;
+  return timed.schedule;
+}
+
 // One instance's rounds as JSON lines; the number of rounds in `rounds`.
 std::string sampleInstance(const Instance& inst, const std::string& file,
                            const HoodSampleOptions& o, std::uint64_t seed, int& rounds,
@@ -58,7 +78,7 @@ std::string sampleInstance(const Instance& inst, const std::string& file,
   const int lo = std::clamp(o.minFreed, 1, T), hi = std::clamp(o.maxFreed, lo, T);
   std::string lines;
   int stalled = 0;
-  for (int round = 0; round < o.rounds && stalled < 3 && !interruptRequested(); ++round) {
+  for (int round = 0; round < o.rounds && stalled < o.stall && !interruptRequested(); ++round) {
     nlohmann::json sets = nlohmann::json::array(), gains = nlohmann::json::array(),
                    hoods = nlohmann::json::array();
     double bestGain = 0.0;
@@ -79,20 +99,25 @@ std::string sampleInstance(const Instance& inst, const std::string& file,
           set.push_back(k);
         }
       if (set.empty()) continue;
-      SubproblemOptions sub;
-      sub.nodeLimit = o.nodeLimit;
-      sub.timeLimitSeconds = o.subSeconds;
-      sub.seed = static_cast<int>(rng.below(1u << 30)) + 1;
-      const SubproblemResult r =
-          solveSubproblem(inst, state.sequences(), freed, sub, &incumbent, preferred);
-      ++subMilps;
-      const double g = r.schedule ? gainOf(inst, incumbent, *r.schedule) : 0.0;
+      std::optional<Schedule> candidate;
+      if (o.evaluate == "insertion") {
+        candidate = reinserted(inst, state, set, rng);
+      } else {
+        SubproblemOptions sub;
+        sub.nodeLimit = o.nodeLimit;
+        sub.timeLimitSeconds = o.subSeconds;
+        sub.seed = static_cast<int>(rng.below(1u << 30)) + 1;
+        candidate =
+            solveSubproblem(inst, state.sequences(), freed, sub, &incumbent, preferred).schedule;
+        ++subMilps;
+      }
+      const double g = candidate ? gainOf(inst, incumbent, *candidate) : 0.0;
       sets.push_back(set);
       gains.push_back(g);
       hoods.push_back(name);
       if (g > bestGain) {
         bestGain = g;
-        best = *r.schedule;
+        best = *candidate;
       }
     }
     if (sets.empty()) break;
@@ -144,6 +169,8 @@ HoodSampleResult collectHoodSamples(const HoodSampleOptions& o,
   const auto t0 = std::chrono::steady_clock::now();
   if (!fs::is_directory(o.instanceDir))
     throw InputError(o.instanceDir + ": --instances: not a folder");
+  if (o.evaluate != "milp" && o.evaluate != "insertion")
+    throw InputError("hood-samples: --evaluate: \"" + o.evaluate + "\" (milp or insertion)");
   if (o.rounds < 1 || o.candidates < 2)
     throw InputError(fmt::format("hood-samples: --rounds {} / --candidates {}: need at least 1 / 2",
                                  o.rounds, o.candidates));

@@ -18,6 +18,7 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/core/provenance.hpp"
 #include "headstart/core/random.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/learn/features.hpp"
@@ -284,7 +285,8 @@ HoodTrainResult trainHoodSelector(const HoodTrainOptions& o,
   const int held =
       graphs.size() < 2
           ? 0
-          : std::max(1, static_cast<int>(std::lround(o.validationFraction * static_cast<double>(graphs.size()))));
+          : std::max(1, static_cast<int>(std::lround(o.validationFraction *
+                                                     static_cast<double>(graphs.size()))));
   std::vector<char> isValidation(graphs.size(), 0);
   for (int i = 0; i < held; ++i) isValidation[order[i]] = 1;
   std::vector<int> train, validation;
@@ -362,6 +364,10 @@ HoodTrainResult trainHoodSelector(const HoodTrainOptions& o,
       rec["validation_loss"] = e.validationLoss;
       rec["validation_top1"] = e.validationTop1;
       rec["chance_top1"] = res.chanceTop1;
+      rec["instances_dir"] = o.instances;
+      rec["validation_fraction"] = o.validationFraction;
+      const RunProvenance prov = runProvenance();
+      rec["provenance"] = {{"commit", prov.commit}, {"host", prov.host}, {"cpu", prov.cpu}};
       learn::ModelMeta meta;
       meta.name = o.name;
       meta.trainingJson = rec.dump();

@@ -18,6 +18,12 @@ namespace headstart::detail {
 
 namespace {
 
+// --threads: the descent raced over that many processes, as the LNS's workers (none in
+// deterministic mode, where a race's winner would depend on timing).
+int repairWorkers(const MethodContext& ctx) {
+  return ctx.lns.deterministic ? 1 : std::max(1, ctx.milp.solverOptions.threads);
+}
+
 // When repair fails from the start: other starts, each repaired in turn, until one is
 // feasible or the clock reaches `until`: cEDF's randomised rollouts (a new seed and a
 // warmer temperature each time round), the learned policy (where a model loads), and every
@@ -81,6 +87,7 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
     // Each restart gets repair's own cap, or a quarter of what is left when that is more: a
     // cap too short for the first start must not doom the others.
     RepairOptions ro;
+    ro.workers = repairWorkers(ctx);
     const double left = until - clock();
     ro.timeLimitSeconds = std::max(0.05, std::min(left, std::max(ctx.repair.seconds, 0.25 * left)));
     clock.say("restart", "repair from " + name);
@@ -113,6 +120,7 @@ bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopw
                  MethodResult& r, bool keepHalfForProof) {
   const double begin = clock();
   RepairOptions ro;
+  ro.workers = repairWorkers(ctx);
   ro.timeLimitSeconds = std::max(0.01, std::min(ctx.repair.seconds, ctx.timeLimitSeconds - begin));
   clock.say("repair", "started");
   const RepairResult rep = repairSchedule(instance, *r.rawStart, ro);

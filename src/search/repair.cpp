@@ -7,6 +7,19 @@
 #include <functional>
 #include <numeric>
 
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <new>
+
+#include "headstart/core/bytes.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "headstart/core/random.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -118,7 +131,8 @@ std::vector<int> aroundLateTask(const Instance& inst, const Schedule& s, int lat
 // a few hundred iterations a second at 20 x 100. Returns the least late state found; its
 // lateness is 0 when it is feasible.
 SearchState latenessDescent(const Instance& inst, SearchState state, const RepairOptions& options,
-                            Clock::time_point t0, double budgetSeconds, RepairResult& result) {
+                            Clock::time_point t0, double budgetSeconds, RepairResult& result,
+                            const std::atomic<int>* raceOver = nullptr) {
   const int T = inst.numTasks();
   Rng rng(options.sub.seed + 7919);
   // Place what is out first.
@@ -138,7 +152,10 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
   const NeighbourhoodChooser timeSlice = lnsNeighbourhood("time-slice");
   const int maxCount = std::max(4, std::min(20, T / 4));
   long long iteration = 0, sinceBest = 0;
-  const auto stop = [&] { return since(t0) >= budgetSeconds || interruptRequested(); };
+  const auto stop = [&] {
+    return since(t0) >= budgetSeconds || interruptRequested() ||
+           (raceOver && raceOver->load(std::memory_order_relaxed) != 0);
+  };
   while (bestCost.late > 1e-6 && sinceBest < options.descentStall && !stop()) {
     ++iteration;
     ++sinceBest;
@@ -217,6 +234,101 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
                       inst.task(k).releaseSeconds, inst.task(k).deadlineSeconds);
   }
   result.descentIterations += iteration;
+  return best;
+}
+
+// The descent raced over options.workers processes (this one and workers - 1 forked ones),
+// each on its own random path (the descent's luck differs a lot between paths): the first
+// to reach no lateness ends every other through a flag in shared memory; otherwise each
+// runs to its budget or stall. The least late result wins (this process's on a tie).
+SearchState racedDescent(const Instance& inst, const SearchState& state,
+                         const RepairOptions& options, Clock::time_point t0, double budgetSeconds,
+                         RepairResult& result) {
+  void* shared = ::mmap(nullptr, sizeof(std::atomic<int>), PROT_READ | PROT_WRITE,
+                        MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (shared == MAP_FAILED) return latenessDescent(inst, state, options, t0, budgetSeconds, result);
+  auto* over = new (shared) std::atomic<int>(0);
+  struct Racer {
+    pid_t pid = -1;
+    int fd = -1;
+  };
+  std::vector<Racer> racers;
+  std::fflush(nullptr);
+  const pid_t parent = ::getpid();
+  for (int w = 1; w < options.workers; ++w) {
+    int sv[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM, 0, sv) != 0) break;
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(sv[0]);
+      ::close(sv[1]);
+      break;
+    }
+    if (pid == 0) {
+      ::close(sv[0]);
+      for (const Racer& r : racers) ::close(r.fd);
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(1);
+      installWorkerInterruptHandlers();
+      int rc = 0;
+      try {
+        RepairOptions mine = options;
+        mine.sub.seed += 104729 * w;  // its own path
+        RepairResult local;
+        const SearchState best = latenessDescent(inst, state, mine, t0, budgetSeconds, local, over);
+        const Schedule timed = best.timed().schedule;
+        if (insertionCost(inst, timed).late <= 1e-6) over->store(1);
+        ByteWriter out;
+        out.put(local.descentIterations);
+        out.put(timed.tasks);
+        rc = sendMessage(sv[1], out.bytes) ? 0 : 3;
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "headstart: repair racer %d: %s\n", w, e.what());
+        rc = 2;
+      }
+      std::fflush(nullptr);
+      ::_exit(rc);
+    }
+    ::close(sv[1]);
+    racers.push_back({pid, sv[0]});
+  }
+  SearchState best = latenessDescent(inst, state, options, t0, budgetSeconds, result, over);
+  InsertionCost bestCost = insertionCost(inst, best.timed().schedule);
+  over->store(1);  // the others stop at their next step
+  int won = 0;
+  for (std::size_t i = 0; i < racers.size(); ++i) {
+    std::string bytes;
+    if (receiveMessage(racers[i].fd, bytes)) {
+      try {
+        ByteReader in(bytes);
+        long long iterations = 0;
+        Schedule s;
+        in.get(iterations);
+        in.get(s.tasks);
+        result.descentIterations += iterations;
+        if (static_cast<int>(s.tasks.size()) == inst.numTasks()) {
+          SearchState theirs(inst, s);
+          const InsertionCost c = insertionCost(inst, theirs.timed().schedule);
+          if (c < bestCost) {
+            best = std::move(theirs);
+            bestCost = c;
+            won = static_cast<int>(i) + 1;
+          }
+        }
+      } catch (const std::exception&) {
+        // A damaged answer is a racer lost: the others' results stand.
+      }
+    }
+    ::close(racers[i].fd);
+    int status = 0;
+    while (::waitpid(racers[i].pid, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  over->~atomic();
+  ::munmap(shared, sizeof(std::atomic<int>));
+  spdlog::debug(
+      "lateness descent raced over {} processes: {}'s path won, lateness {:.3f}", racers.size() + 1,
+      won == 0 ? std::string("this process") : fmt::format("racer {}", won), bestCost.late);
   return best;
 }
 
@@ -512,9 +624,10 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
     // Ruin and recreate on lateness first (fast, no MILP); what it leaves late goes to the
     // soft sub-MILPs, started from its least late schedule.
     const SearchState descended =
-        options.descentStall > 0
-            ? latenessDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result)
-            : state;
+        options.descentStall <= 0 ? state
+        : options.workers > 1
+            ? racedDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result)
+            : latenessDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result);
     const Schedule timed = descended.timed().schedule;
     if (insertionCost(inst, timed).late <= 1e-6 && validateSchedule(inst, timed).feasible)
       result.schedule = timed;

@@ -7,10 +7,10 @@
 // Data: `headstart hood-samples` runs, from the repaired cEDF start of each training
 // instance, rounds of several built-in neighbourhoods on one incumbent, each solved by its
 // sub-MILP, and records which tasks each freed and how much it gained; the incumbent moves to
-// the best of the round, then on by a few plain LNS sub-MILPs. Training (`headstart train hoods`): a listwise loss over each round,
-// a set's score being the mean of its tasks' scores, the target the rounds' gains. Model
-// files record `predicts: "neighbourhood-scores"`; the policies refuse them, and this
-// selector refuses the policies' files. See docs/learning.md.
+// the best of the round, then on by a few plain LNS sub-MILPs. Training (`headstart train hoods`):
+// a listwise loss over each round, a set's score being the mean of its tasks' scores, the target
+// the rounds' gains. Model files record `predicts: "neighbourhood-scores"`; the policies refuse
+// them, and this selector refuses the policies' files. See docs/learning.md.
 #pragma once
 
 #include <cstdint>
@@ -31,7 +31,8 @@ inline constexpr const char* kHoodModelPredicts = "neighbourhood-scores";
 struct HoodSampleOptions {
   std::string instanceDir;  ///< instance files (*.json)
   std::string out;          ///< folder: one INSTANCE.jsonl per instance, written when done
-  int rounds = 12;          ///< incumbents per instance (fewer when the search stalls)
+  int rounds = 12;          ///< incumbents per instance at most
+  int stall = 3;            ///< an instance ends after this many rounds without a better one
   int candidates = 6;       ///< neighbourhoods solved per round
   /// Plain LNS sub-MILPs (with their insertion steps) between rounds, after the incumbent
   /// took the round's best: the rounds then see the incumbents of a search under way.
@@ -39,6 +40,11 @@ struct HoodSampleOptions {
   int minFreed = 5, maxFreed = 25;
   long long nodeLimit = 500;  ///< of each sub-MILP (the LNS's cap)
   double subSeconds = 2.0;    ///< of each sub-MILP
+  /// How a candidate's gain is measured: "milp" (its sub-MILP, as the LNS's iterations) or
+  /// "insertion" (the LNS's insertion step: the freed tasks put back cheapest first; about a
+  /// hundred times cheaper, and what most of the search's improvements come from above 40
+  /// tasks).
+  std::string evaluate = "milp";
   std::uint64_t seed = 1;
 };
 

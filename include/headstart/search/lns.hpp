@@ -31,6 +31,9 @@ struct RepairOptions {
   /// soft-deadline sub-MILPs, for at most 60% of the time limit and until this many steps
   /// in a row bring no less late schedule. 0 turns it off.
   long long descentStall = 3000;
+  /// Processes that race the ruin-and-recreate descent, each on its own random path; the
+  /// first to reach a feasible schedule stops the others (not deterministic above 1).
+  int workers = 1;
 };
 
 struct RepairResult {
