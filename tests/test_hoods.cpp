@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -218,6 +219,12 @@ TEST(Hoods, ModelsOfTheOtherKindAreRefusedByName) {
               ::testing::ThrowsMessage<InputError>(
                   HasSubstr("predicts: \"assignment-scores\" (neighbourhood selectors use models "
                             "that predict \"neighbourhood-scores\")")));
+  // The shipped selector loads and scores every task of an instance of another size.
+  const auto shipped = HoodSelector::load(findShippedModel("hoods100"));
+  const Instance inst = generateInstance(test::paramsOfSize(6, 30), 2);
+  const std::vector<float> scores = shipped->scores(inst, repairedStart(inst));
+  EXPECT_EQ(scores.size(), 30u);
+  for (float v : scores) EXPECT_TRUE(std::isfinite(v));
   EXPECT_THAT([&] { HoodSelector::load(scratch("missing.pt").string()); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("model file not found")));
 }
