@@ -39,8 +39,12 @@ fs::path scratch(const std::string& name) {
   return dir / name;
 }
 
+// The repaired cEDF schedule, node caps deciding (the same under a sanitizer's slowdown).
 Schedule repairedStart(const Instance& inst) {
-  const RepairResult r = repairSchedule(inst, makeHeuristicPolicy("cedf")->schedule(inst));
+  RepairOptions ro;
+  ro.sub.timeLimitSeconds = 300;
+  ro.timeLimitSeconds = 3000;
+  const RepairResult r = repairSchedule(inst, makeHeuristicPolicy("cedf")->schedule(inst), ro);
   if (!r.schedule) throw std::runtime_error("no feasible start");
   return *r.schedule;
 }
@@ -95,6 +99,19 @@ fs::path syntheticSamples(const fs::path& samples) {
   return instances;
 }
 
+// Training options over the synthetic samples of this test's scratch folder.
+HoodTrainOptions tinyTraining(int hidden, int epochs) {
+  const fs::path samples = scratch("samples");
+  const fs::path instances = syntheticSamples(samples);
+  HoodTrainOptions o;
+  o.samples = samples.string();
+  o.instances = instances.string();
+  o.out = scratch("hoods.pt").string();
+  o.hidden = hidden;
+  o.epochs = epochs;
+  return o;
+}
+
 }  // namespace
 
 TEST(Hoods, IncumbentFeaturesDescribeTheSchedule) {
@@ -145,14 +162,7 @@ TEST(Hoods, TopScoredTasksIsTheBruteForceRanking) {
 }
 
 TEST(Hoods, TrainingLossFallsOnATinyDataSetAndTheModelRanksItsOwnScores) {
-  const fs::path samples = scratch("samples");
-  const fs::path instances = syntheticSamples(samples);
-  HoodTrainOptions o;
-  o.samples = samples.string();
-  o.instances = instances.string();
-  o.out = scratch("hoods.pt").string();
-  o.hidden = 16;
-  o.epochs = 30;
+  HoodTrainOptions o = tinyTraining(16, 30);
   o.patience = 0;
   o.batch = 4;
   o.learningRate = 5e-3;
@@ -201,14 +211,7 @@ TEST(Hoods, TrainingLossFallsOnATinyDataSetAndTheModelRanksItsOwnScores) {
 }
 
 TEST(Hoods, ModelsOfTheOtherKindAreRefusedByName) {
-  const fs::path samples = scratch("samples");
-  const fs::path instances = syntheticSamples(samples);
-  HoodTrainOptions o;
-  o.samples = samples.string();
-  o.instances = instances.string();
-  o.out = scratch("hoods.pt").string();
-  o.hidden = 8;
-  o.epochs = 1;
+  const HoodTrainOptions o = tinyTraining(8, 1);
   trainHoodSelector(o);
   EXPECT_THAT([&] { GnnPolicy::load(o.out); },
               ::testing::ThrowsMessage<InputError>(HasSubstr(
@@ -230,14 +233,8 @@ TEST(Hoods, ModelsOfTheOtherKindAreRefusedByName) {
 }
 
 TEST(Hoods, BadSampleFilesAreClearErrors) {
-  const fs::path samples = scratch("samples");
-  const fs::path instances = syntheticSamples(samples);
-  HoodTrainOptions o;
-  o.samples = samples.string();
-  o.instances = instances.string();
-  o.out = scratch("hoods.pt").string();
-  o.epochs = 1;
-  const std::string file = (samples / "site-1.jsonl").string();
+  const HoodTrainOptions o = tinyTraining(32, 1);
+  const std::string file = (fs::path(o.samples) / "site-1.jsonl").string();
   std::string text = readFile(file);
   const auto firstLine = text.substr(0, text.find('\n') + 1);
   auto j = nlohmann::json::parse(firstLine);
@@ -311,14 +308,7 @@ TEST(Hoods, SamplesAreRoundsOnFeasibleIncumbentsAndResume) {
 // The selector as one more LNS neighbourhood: the search keeps its contract, and the
 // selector's neighbourhood is tried and recorded under its name.
 TEST(Hoods, TheLnsWithASelectorKeepsItsContract) {
-  const fs::path samples = scratch("samples");
-  const fs::path instances = syntheticSamples(samples);
-  HoodTrainOptions t;
-  t.samples = samples.string();
-  t.instances = instances.string();
-  t.out = scratch("hoods.pt").string();
-  t.hidden = 8;
-  t.epochs = 2;
+  const HoodTrainOptions t = tinyTraining(8, 2);
   trainHoodSelector(t);
   const auto selector = HoodSelector::load(t.out);
   const Instance inst = generateInstance(test::paramsOfSize(6, 30), 11);
@@ -326,7 +316,7 @@ TEST(Hoods, TheLnsWithASelectorKeepsItsContract) {
   for (int workers : {1, 2}) {
     LnsOptions o;
     o.workers = workers;
-    o.maxIterations = 12;
+    o.maxIterations = test::kUnderSanitizer ? 6 : 12;
     o.timeLimitSeconds = 1e6;
     o.sub.timeLimitSeconds = 1e6;
     o.sub.nodeLimit = 50;
@@ -342,7 +332,7 @@ TEST(Hoods, TheLnsWithASelectorKeepsItsContract) {
   // The method's option (solve --lns-selector FILE): recorded in the LNS's report.
   MethodContext c;
   c.timeLimitSeconds = 60;
-  c.lns.iterations = 8;
+  c.lns.iterations = test::kUnderSanitizer ? 4 : 8;
   c.lns.selector = t.out;
   const MethodResult m = runMethod("lns", inst, c);
   ASSERT_TRUE(m.schedule);

@@ -535,7 +535,6 @@ namespace {
 
 void loadChecked(const std::string& path, const std::string& predicts, ModelMeta* meta,
                  const std::function<torch::nn::Module&(const NetConfig&)>& make);
-PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta);
 
 // A damaged archive makes torch's readers throw whatever their layer throws (c10::Error,
 // TorchScript's parser errors, std::out_of_range from its tables): all of them are bad
@@ -553,7 +552,7 @@ std::string firstLine(const char* what) {
 // without crashing is read here. A child that threw is not a crash: the read here throws the
 // same InputError. The child computes nothing (one torch thread, no BLAS), so forking a
 // process that already runs torch is safe.
-void probeInChild(const std::string& path) {
+void probeInChild(const std::string& path, const std::function<void()>& read) {
   int fds[2];
   if (::pipe(fds) != 0) return;  // cannot probe: read directly, as before
   std::fflush(nullptr);
@@ -570,7 +569,7 @@ void probeInChild(const std::string& path) {
     if (::getppid() != parent) _exit(1);
     try {
       torch::set_num_threads(1);
-      loadModelChecked(path, nullptr);
+      read();
     } catch (...) {
     }
     writeAll(fds[1], "ok");
@@ -667,7 +666,9 @@ void loadModelArchive(const std::string& path, const std::string& predicts, Mode
   try {
     if (!std::filesystem::exists(path)) throw InputError(path + ": model file not found");
     verifyArchiveChecksums(path);
-    probeInChild(path);
+    // The child reads the file as the kind asked for, weights included (a file of another
+    // kind is refused at its header, here as there).
+    probeInChild(path, [&] { loadChecked(path, predicts, nullptr, make); });
     loadChecked(path, predicts, meta, make);
   } catch (const InputError&) {
     throw;
@@ -677,15 +678,6 @@ void loadModelArchive(const std::string& path, const std::string& predicts, Mode
 }
 
 namespace {
-
-PolicyNet loadModelChecked(const std::string& path, ModelMeta* meta) {
-  PolicyNet net{nullptr};
-  loadChecked(path, kModelPredicts, meta, [&](const NetConfig& config) -> torch::nn::Module& {
-    net = PolicyNet(config);
-    return *net;
-  });
-  return net;
-}
 
 void loadChecked(const std::string& path, const std::string& expected, ModelMeta* meta,
                  const std::function<torch::nn::Module&(const NetConfig&)>& make) {
