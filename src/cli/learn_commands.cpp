@@ -295,7 +295,8 @@ Command addHoodSamples(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "hood-samples",
       "the neighbourhood selector's data: rounds of LNS neighbourhoods on one incumbent per "
-      "instance, each solved by its sub-MILP, with what each freed and gained (resumable)");
+      "instance, each evaluated by its sub-MILP or insertion step (--evaluate), with what each "
+      "freed and gained (resumable)");
   auto o = std::make_shared<HoodSampleOptions>();
   cmd->add_option("--instances", o->instanceDir, "folder of training instance files")->required();
   cmd->add_option("--out", o->out, "folder: INSTANCE.jsonl per instance (existing ones are kept)")

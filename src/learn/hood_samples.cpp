@@ -1,5 +1,6 @@
 // The neighbourhood selector's data (plain C++, no torch): rounds of built-in neighbourhoods
-// on one incumbent, each solved by its sub-MILP, with what each freed and gained.
+// on one incumbent, each evaluated by its sub-MILP or by the LNS's insertion step, with what
+// each freed and gained.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <vector>
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
@@ -27,12 +29,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double totalFinish(const Schedule& s) {
-  double t = 0.0;
-  for (const auto& x : s.tasks) t += x.finish;
-  return t;
-}
-
 // What a candidate gained over the incumbent: the relative makespan decrease, then a
 // hundredth of the relative total-finish decrease (the LNS's acceptance order); 0 when it
 // is no better or not feasible.
@@ -42,25 +38,6 @@ double gainOf(const Instance& inst, const Schedule& incumbent, const Schedule& c
   const double t0 = totalFinish(incumbent), t1 = totalFinish(candidate);
   const double g = (m0 - m1) / std::max(m0, 1e-9) + 0.01 * (t0 - t1) / std::max(t0, 1e-9);
   return g > 1e-9 ? g : 0.0;
-}
-
-// The LNS's insertion step on one freed set: the tasks put back cheapest first by deadline
-// (jittered), as lnsStep does between sub-MILPs; none when one cannot be placed or a task
-// ends late.
-std::optional<Schedule> reinserted(const Instance& inst, SearchState state,
-                                   const std::vector<int>& freed, Rng& rng) {
-  std::vector<std::pair<double, int>> order;
-  for (int k : freed) {
-    const Task& t = inst.task(k);
-    order.push_back(
-        {t.deadlineSeconds + rng.uniform(0.0, 0.5) * (t.deadlineSeconds - t.releaseSeconds), k});
-  }
-  std::sort(order.begin(), order.end());
-  for (const auto& [key, k] : order)
-    if (!insertCheapest(state, k, 0.0, rng)) return std::nullopt;
-  const TimingResult timed = state.timed();
-  if (!timed.complete || insertionCost(inst, timed.schedule).late > 1e-9) return std::nullopt;
-  return timed.schedule;
 }
 
 // One instance's rounds as JSON lines; the number of rounds in `rounds`.
@@ -91,18 +68,16 @@ std::string sampleInstance(const Instance& inst, const std::string& file,
       std::vector<char> freed(T, 0);
       for (int k : lnsNeighbourhood(name)(inst, incumbent, count, rng))
         if (k >= 0 && k < T) freed[k] = 1;
-      SearchState state(inst, incumbent);
       std::vector<int> set;
       for (int k = 0; k < T; ++k)
-        if (freed[k]) {
-          state.remove(k);
-          set.push_back(k);
-        }
+        if (freed[k]) set.push_back(k);
       if (set.empty()) continue;
       std::optional<Schedule> candidate;
       if (o.evaluate == "insertion") {
-        candidate = reinserted(inst, state, set, rng);
+        candidate = reinsertFreed(inst, incumbent, set, rng);
       } else {
+        SearchState state(inst, incumbent);
+        for (int k : set) state.remove(k);
         SubproblemOptions sub;
         sub.nodeLimit = o.nodeLimit;
         sub.timeLimitSeconds = o.subSeconds;
@@ -140,7 +115,8 @@ std::string sampleInstance(const Instance& inst, const std::string& file,
     line["hoods"] = std::move(hoods);
     lines += line.dump() + "\n";
     ++rounds;
-    const double before = makespan(incumbent) + 1e-9 * totalFinish(incumbent);
+    // The incumbent only ever changes for a better one (in the LNS's order).
+    const Schedule before = incumbent;
     if (bestGain > 0) incumbent = best;
     // A few plain LNS sub-MILPs (and their insertion steps) between rounds, so that the
     // rounds see the incumbents a search spends its time on, not only the start's.
@@ -154,10 +130,7 @@ std::string sampleInstance(const Instance& inst, const std::string& file,
       incumbent = improveByLns(inst, incumbent, search).schedule;
       subMilps += o.advance;
     }
-    if (makespan(incumbent) + 1e-9 * totalFinish(incumbent) < before - 1e-12)
-      stalled = 0;
-    else
-      ++stalled;
+    stalled = incumbent == before ? stalled + 1 : 0;
   }
   return lines;
 }

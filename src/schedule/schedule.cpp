@@ -23,4 +23,10 @@ double makespan(const Schedule& schedule) {
   return m;
 }
 
+double totalFinish(const Schedule& schedule) {
+  double sum = 0.0;
+  for (const auto& t : schedule.tasks) sum += t.finish;
+  return sum;
+}
+
 }  // namespace headstart

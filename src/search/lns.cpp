@@ -18,12 +18,6 @@ namespace headstart {
 
 namespace {
 
-double totalFinish(const Schedule& s) {
-  double sum = 0.0;
-  for (const auto& t : s.tasks) sum += t.finish;
-  return sum;
-}
-
 // `count` distinct tasks of `pool` in a seeded random order.
 std::vector<int> sample(std::vector<int> pool, int count, Rng& rng) {
   for (std::size_t n = pool.size(); n > 1; --n) std::swap(pool[n - 1], pool[rng.below(n)]);
@@ -254,6 +248,30 @@ double nextDifficulty(double difficulty, bool solved) {
                 : std::max(0.0, 0.8 * difficulty);
 }
 
+}  // namespace detail
+
+std::optional<Schedule> reinsertFreed(const Instance& inst, const Schedule& incumbent,
+                                      const std::vector<int>& freed, Rng& rng) {
+  const int T = inst.numTasks();
+  SearchState trial(inst, incumbent);
+  std::vector<std::pair<double, int>> order;
+  for (int k : freed)
+    if (k >= 0 && k < T && trial.agentOf(k) >= 0) {
+      trial.remove(k);
+      const Task& t = inst.task(k);
+      order.push_back(
+          {t.deadlineSeconds + rng.uniform(0.0, 0.5) * (t.deadlineSeconds - t.releaseSeconds), k});
+    }
+  std::sort(order.begin(), order.end());
+  for (const auto& [key, k] : order)
+    if (!insertCheapest(trial, k, 0.0, rng)) return std::nullopt;
+  const TimingResult timed = trial.timed();
+  if (!timed.complete || insertionCost(inst, timed.schedule).late > 1e-9) return std::nullopt;
+  return timed.schedule;
+}
+
+namespace detail {
+
 LnsStepOutcome lnsStep(const LnsSettings& c, std::vector<LnsHood>& hoods, int hood,
                        const Schedule& incumbent, Rng& rng,
                        const std::function<double()>& secondsLeft, const LnsOffer& offer,
@@ -299,30 +317,9 @@ LnsStepOutcome lnsStep(const LnsSettings& c, std::vector<LnsHood>& hoods, int ho
     if (between) between();
     const int gi = static_cast<int>(rng.below(hoods.size()));
     const LnsHood& g = hoods[gi];
-    std::vector<int> freedNow = g.choose(inst, incumbent, c.sizeOf(g), rng);
-    SearchState trial(inst, incumbent);
-    std::vector<std::pair<double, int>> order;
-    for (int k : freedNow)
-      if (k >= 0 && k < T && trial.agentOf(k) >= 0) {
-        trial.remove(k);
-        const Task& t = inst.task(k);
-        order.push_back(
-            {t.deadlineSeconds + rng.uniform(0.0, 0.5) * (t.deadlineSeconds - t.releaseSeconds),
-             k});
-      }
-    std::sort(order.begin(), order.end());
+    const std::vector<int> freedNow = g.choose(inst, incumbent, c.sizeOf(g), rng);
     ++out.insertionSteps;
-    bool placed = true;
-    for (const auto& [key, k] : order)
-      if (!insertCheapest(trial, k, 0.0, rng)) {
-        placed = false;
-        break;
-      }
-    if (!placed) continue;
-    const TimingResult timed = trial.timed();
-    if (!timed.complete) continue;
-    if (insertionCost(inst, timed.schedule).late > 1e-9) continue;
-    out.stop = offer(timed.schedule, gi);
+    if (const auto put = reinsertFreed(inst, incumbent, freedNow, rng)) out.stop = offer(*put, gi);
   }
   return out;
 }

@@ -5,12 +5,13 @@
 // the adaptive size it already has, beside its built-in neighbourhoods.
 //
 // Data: `headstart hood-samples` runs, from the repaired cEDF start of each training
-// instance, rounds of several built-in neighbourhoods on one incumbent, each solved by its
-// sub-MILP, and records which tasks each freed and how much it gained; the incumbent moves to
-// the best of the round, then on by a few plain LNS sub-MILPs. Training (`headstart train hoods`):
-// a listwise loss over each round, a set's score being the mean of its tasks' scores, the target
-// the rounds' gains. Model files record `predicts: "neighbourhood-scores"`; the policies refuse
-// them, and this selector refuses the policies' files. See docs/learning.md.
+// instance, rounds of several built-in neighbourhoods on one incumbent, each evaluated by its
+// sub-MILP or by the LNS's insertion step, and records which tasks each freed and how much it
+// gained; the incumbent moves to the best of the round, then on by a few plain LNS sub-MILPs.
+// Training (`headstart train hoods`): a listwise loss over each round, a set's score being the mean
+// of its tasks' scores, the target the rounds' gains. Model files record `predicts:
+// "neighbourhood-scores"`; the policies refuse them, and this selector refuses the policies' files.
+// See docs/learning.md.
 #pragma once
 
 #include <cstdint>

@@ -26,4 +26,7 @@ std::vector<std::vector<int>> agentSequences(const Schedule& schedule, int numAg
 /// The latest finish time (0 for an empty schedule).
 double makespan(const Schedule& schedule);
 
+/// The sum of the tasks' finish times (the LNS's tie-break after the makespan).
+double totalFinish(const Schedule& schedule);
+
 }  // namespace headstart

@@ -149,6 +149,12 @@ struct LnsResult {
   std::vector<LnsWorkerStats> workerStats;  ///< empty for the sequential search
 };
 
+/// The LNS's insertion step (between its sub-MILPs): the freed tasks taken out of the
+/// incumbent and put back one by one, by deadline with noise, each where it costs least
+/// (insertCheapest); the re-timed schedule, none when a task cannot be placed or ends late.
+std::optional<Schedule> reinsertFreed(const Instance& instance, const Schedule& incumbent,
+                                      const std::vector<int>& freed, Rng& rng);
+
 /// The names LnsOptions::neighbourhoods accepts.
 std::vector<std::string> lnsNeighbourhoodNames();
 /// The neighbourhood of that name (std::invalid_argument for another); repair's descent uses
