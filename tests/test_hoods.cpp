@@ -316,7 +316,7 @@ TEST(Hoods, TheLnsWithASelectorKeepsItsContract) {
   for (int workers : {1, 2}) {
     LnsOptions o;
     o.workers = workers;
-    o.maxIterations = test::kUnderSanitizer ? 6 : 12;
+    o.maxIterations = test::kUnderSanitizer ? 6 : 12;  // the selector is one of six
     o.timeLimitSeconds = 1e6;
     o.sub.timeLimitSeconds = 1e6;
     o.sub.nodeLimit = 50;

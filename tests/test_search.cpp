@@ -354,6 +354,28 @@ TEST(Search, RacedDescentRepairsAndLeavesNoProcessBehind) {
   }
 }
 
+// Each neighbourhood is tried once before any is tried twice (sequential search and the
+// parallel one's dispatch): as many sub-MILPs as neighbourhoods try each exactly once.
+TEST(Search, EachNeighbourhoodIsTriedBeforeAnyIsTriedTwice) {
+  const Instance inst = generateInstance(test::paramsOfSize(6, 14), 3);
+  const RepairResult rep = repairSchedule(inst, makeHeuristicPolicy("cedf")->schedule(inst));
+  ASSERT_TRUE(rep.schedule);
+  for (int workers : {1, 2})
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      LnsOptions o;
+      o.seed = seed;
+      o.workers = workers;
+      o.maxIterations = static_cast<long long>(lnsNeighbourhoodNames().size());
+      o.timeLimitSeconds = 1e6;
+      o.sub.timeLimitSeconds = 1e6;
+      o.sub.nodeLimit = 20;
+      const LnsResult r = improveByLns(inst, *rep.schedule, o);
+      ASSERT_EQ(r.neighbourhoods.size(), lnsNeighbourhoodNames().size());
+      for (const auto& h : r.neighbourhoods)
+        EXPECT_EQ(h.tries, 1) << h.name << " workers " << workers << " seed " << seed;
+    }
+}
+
 TEST(Search, APredictedNeighbourhoodFreesDoubtedTasksAndKeepsLnsRepeatable) {
   const Instance inst = generateInstance(test::paramsOfSize(5, 12), 77);
   const int A = inst.numAgents(), T = inst.numTasks();

@@ -194,6 +194,15 @@ std::vector<LnsHood> lnsHoods(const LnsOptions& options) {
   return hoods;
 }
 
+int drawHood(const std::vector<LnsHood>& hoods, std::size_t among, Rng& rng) {
+  among = std::min(among, hoods.size());
+  std::vector<int> untried;
+  for (std::size_t i = 0; i < among; ++i)
+    if (hoods[i].stats.tries == 0) untried.push_back(static_cast<int>(i));
+  if (!untried.empty()) return untried[rng.below(untried.size())];
+  return static_cast<int>(rng.below(among));
+}
+
 LnsIncumbent::LnsIncumbent(const Schedule& s)
     : schedule(s), makespan(headstart::makespan(s)), total(totalFinish(s)) {}
 
@@ -372,7 +381,7 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     if (secondsLeft() <= 0) break;
     ++result.iterations;
     ++stall;
-    const int hood = static_cast<int>(rng.below(hoods.size()));
+    const int hood = drawHood(hoods, hoods.size(), rng);
     ++hoods[hood].stats.tries;
     const LnsStepOutcome step =
         lnsStep(settings, hoods, hood, best.schedule, rng, secondsLeft, offer, result.iterations);

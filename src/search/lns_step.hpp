@@ -28,6 +28,10 @@ struct LnsHood {
 /// The options' neighbourhoods (all built-in ones when it names none, then the learned one).
 std::vector<LnsHood> lnsHoods(const LnsOptions& options);
 
+/// The neighbourhood of the next sub-MILP among the first `among`: one not tried yet when
+/// there is one (each is tried once before any is tried twice), else uniformly.
+int drawHood(const std::vector<LnsHood>& hoods, std::size_t among, Rng& rng);
+
 /// The search's incumbent, or a worker's copy of it: accepts a feasible candidate no worse in
 /// makespan, then in total finish time (the validator has the last word).
 struct LnsIncumbent {

@@ -432,7 +432,7 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     job.session = session;
     job.iteration = ++result.iterations;
     ++stall;
-    job.hood = static_cast<int>(rng.below(w.rank > 0 ? sharedHoods : hoods.size()));
+    job.hood = drawHood(hoods, w.rank > 0 ? sharedHoods : hoods.size(), rng);
     ++hoods[job.hood].stats.tries;
     job.seed = rng.next();
     job.secondsLeft = options.timeLimitSeconds - elapsed();

@@ -79,6 +79,8 @@ struct LnsOptions {
   /// when not (as CP-SAT's neighbourhood generators do).
   double initialDifficulty = 0.3;
   /// Neighbourhoods by name: random, agents, time-slice, related, critical (all by default).
+  /// Each sub-MILP draws one uniformly (with the learned and selector ones), except that each
+  /// is tried once before any is tried twice.
   std::vector<std::string> neighbourhoods;
   /// An extra neighbourhood ("learned"), e.g. from a policy's predictions.
   NeighbourhoodChooser learned;
