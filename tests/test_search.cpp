@@ -67,6 +67,73 @@ TEST(Search, StateRemovesInsertsAndTimesThroughTheEngine) {
   EXPECT_THROW(state.insert(agent, 0, k), std::invalid_argument);
 }
 
+namespace {
+
+// insertCheapest without its lower-bound pruning: every candidate position (the same ones it
+// considers) re-timed whole, the first least cost kept.
+bool insertByRetimingEveryPosition(SearchState& state, int k) {
+  const Instance& inst = state.instance();
+  const Schedule current = state.timed().schedule;
+  InsertionCost best;
+  int bestAgent = -1;
+  std::size_t bestPos = 0;
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    if (!inst.canDo(i, k)) continue;
+    const std::vector<int> seq = state.sequences()[i];
+    for (std::size_t pos = 0; pos <= seq.size(); ++pos) {
+      if (pos + 1 < seq.size() && current.tasks[seq[pos]].agent >= 0 &&
+          current.tasks[seq[pos]].finish < inst.task(k).releaseSeconds)
+        continue;
+      const bool lastUseful = pos > 0 && current.tasks[seq[pos - 1]].agent >= 0 &&
+                              current.tasks[seq[pos - 1]].finish > inst.task(k).deadlineSeconds;
+      state.insert(i, pos, k);
+      const TimingResult timed = state.timed();
+      state.remove(k);
+      if (timed.schedule.tasks[k].agent >= 0) {
+        const InsertionCost c = insertionCost(inst, timed.schedule);
+        if (bestAgent < 0 || c < best) best = c, bestAgent = i, bestPos = pos;
+      }
+      if (lastUseful) break;
+    }
+  }
+  if (bestAgent < 0) return false;
+  state.insert(bestAgent, bestPos, k);
+  return true;
+}
+
+}  // namespace
+
+// The pruned insertion (a position is timed only when a cheap lower bound of its cost can
+// still beat the best) chooses what timing every position chooses, over many states.
+TEST(Search, CheapestInsertionChoosesWhatRetimingEveryPositionChooses) {
+  int insertions = 0;
+  for (int seed = 1; seed <= test::seeds(24, 6); ++seed) {
+    const Instance inst = generateInstance(
+        seed % 2 ? test::paramsOfSize(6, 30) : test::paramsOfSize(8, 45), 4100 + seed);
+    Rng rng(static_cast<std::uint64_t>(seed));
+    SearchState a(inst, makeHeuristicPolicy(seed % 3 ? "cedf" : "edf")->schedule(inst));
+    std::vector<int> freed;
+    for (int n = 0; n < 6; ++n) {
+      const int k = static_cast<int>(rng.below(static_cast<std::uint64_t>(inst.numTasks())));
+      if (a.agentOf(k) >= 0) {
+        a.remove(k);
+        freed.push_back(k);
+      }
+    }
+    for (int k : a.unscheduled())
+      if (std::find(freed.begin(), freed.end(), k) == freed.end()) freed.push_back(k);
+    SearchState b = a;
+    for (int k : freed) {
+      const bool placedA = insertCheapest(a, k, 0.0, rng);
+      const bool placedB = insertByRetimingEveryPosition(b, k);
+      ASSERT_EQ(placedA, placedB) << "seed " << seed << " task " << k;
+      ASSERT_EQ(a.sequences(), b.sequences()) << "seed " << seed << " task " << k;
+      ++insertions;
+    }
+  }
+  EXPECT_GT(insertions, 30);
+}
+
 TEST(Search, EveryTaskFreedGivesTheFullMilpsOptimum) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const Instance inst = generateInstance(test::paramsOfSize(3, 6), seed);
@@ -293,6 +360,51 @@ TEST(Search, SoftDeadlineRepairOnLargerInstances) {
     EXPECT_GE(r.rounds, 1);
     EXPECT_GT(r.violatedTasks, 0);
   }
+}
+
+// Soft deadlines with the lateness capped (repair above 200 tasks): no task finishes later
+// than its deadline or than it does in the start, the start fits the smaller model, and
+// lateness does not grow.
+TEST(Search, CappedSoftSubproblemsKeepEveryTaskNoLaterThanItWas) {
+  int solved = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Instance inst = generateInstance(test::paramsOfSize(6, 45), seed);
+    const Schedule start = makeHeuristicPolicy("cedf")->schedule(inst);
+    std::vector<int> late;
+    bool complete = true;
+    for (int k = 0; k < inst.numTasks(); ++k) {
+      complete = complete && start.tasks[k].agent >= 0;
+      if (start.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6) late.push_back(k);
+    }
+    if (!complete || late.empty()) continue;
+    std::vector<char> freed(inst.numTasks(), 0);
+    Rng rng(seed);
+    for (std::size_t n = 0; n < std::min<std::size_t>(late.size(), 2); ++n) freed[late[n]] = 1;
+    for (int n = 0; n < 4; ++n) freed[rng.below(static_cast<std::uint64_t>(inst.numTasks()))] = 1;
+    SearchState base(inst, start);
+    for (int k = 0; k < inst.numTasks(); ++k)
+      if (freed[k]) base.remove(k);
+    SubproblemOptions o;
+    o.lateWeight = 100.0;
+    o.nodeLimit = 200;
+    o.timeLimitSeconds = 300;  // the node cap decides
+    const SubproblemResult open = solveSubproblem(inst, base.sequences(), freed, o, &start);
+    o.capLateness = true;
+    const SubproblemResult capped = solveSubproblem(inst, base.sequences(), freed, o, &start);
+    EXPECT_LT(capped.numIntegers, open.numIntegers) << seed;
+    ASSERT_TRUE(capped.schedule) << seed << ": " << capped.message;
+    double before = 0.0, after = 0.0;
+    for (int k = 0; k < inst.numTasks(); ++k) {
+      const double d = inst.task(k).deadlineSeconds;
+      EXPECT_LE(capped.schedule->tasks[k].finish, std::max(d, start.tasks[k].finish) + 1e-5)
+          << seed << " task " << k;
+      before += std::max(0.0, start.tasks[k].finish - d);
+      after += std::max(0.0, capped.schedule->tasks[k].finish - d);
+    }
+    EXPECT_LE(after, before + 1e-5) << seed;
+    ++solved;
+  }
+  EXPECT_GE(solved, 2);
 }
 
 TEST(Search, RuinAndRecreateRepairsLargeInstancesFromEveryStart) {

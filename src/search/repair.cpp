@@ -334,6 +334,7 @@ SearchState racedDescent(const Instance& inst, const SearchState& state,
 
 // Above this many tasks repair tries soft deadlines before the widening hard sub-MILPs.
 constexpr int kSoftRepairAboveTasks = 40;
+constexpr int kCapLatenessAboveTasks = 200;
 
 double lateness(const Instance& inst, const Schedule& s) {
   double total = 0.0;
@@ -371,6 +372,10 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
   const int maxSize = std::min(T, std::max(options.maxFreed / 2, 8));
   SubproblemOptions sub = options.sub;
   sub.lateWeight = 100.0;
+  // Above kCapLatenessAboveTasks tasks no task may get later than it is: at 100 x 1000 the
+  // uncapped sub-MILP of 6 freed tasks had 14,326 columns and ended on its time cap at the
+  // start it was given, every round.
+  sub.capLateness = T > kCapLatenessAboveTasks;
   while (late > 1e-6 && stall < 12 && since(t0) < options.timeLimitSeconds) {
     ++result.rounds;
     // The late tasks, what runs just before them on their agents, then tasks at random.
@@ -430,10 +435,10 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
         solveSubproblem(inst, roundState.sequences(), freed, sub, &current, preferred);
     const double newLate = r.schedule ? lateness(inst, *r.schedule) : kInf;
     spdlog::debug(
-        "soft repair {}: lateness {:.3f}, {} freed ({} late), sub-MILP {} in {:.2f} s "
-        "(objective {:.3f}), lateness after {:.3f}",
-        result.rounds, late, chosen.size(), numLate, toString(r.status), r.seconds, r.objective,
-        newLate);
+        "soft repair {}: lateness {:.3f}, {} freed ({} late), sub-MILP of {} columns ({} "
+        "integer) {} in {:.2f} s after {} nodes (objective {:.3f}), lateness after {:.3f}",
+        result.rounds, late, chosen.size(), numLate, r.numColumns, r.numIntegers,
+        toString(r.status), r.seconds, r.nodes, r.objective, newLate);
     if (newLate < late - 1e-6) {
       current = *r.schedule;
       late = newLate;

@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
+#include <optional>
+#include <tuple>
 
 #include "headstart/milp/formulation.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -107,43 +110,217 @@ InsertionCost insertionCost(const Instance& inst, const Schedule& timed) {
   return c;
 }
 
+namespace {
+
+// What every task but k contributes to the cost of inserting k, at least: no insertion lowers
+// a timed task's times in `current` (the state's timing without k), so these are lower bounds
+// of the sums and the maximum after it. A task in no sequence stays out, and so does one
+// blocked behind such a task (by order or on its agent: an insertion only adds what a task
+// waits for); each counts kUnplacedSeconds. Any other blocked task (k may unblock it) counts
+// as placed no earlier than its release plus its shortest duration (had it stayed out, its
+// kUnplacedSeconds would be more).
+struct PlacedCost {
+  double late = 0.0, span = 0.0, total = 0.0;
+  std::vector<double> mayRunFinish;  ///< per task: that earliest finish, or -1 when none
+  std::vector<char> staysOut;        ///< per task: it stays out whatever k's position
+};
+
+PlacedCost placedCost(const SearchState& state, const Schedule& current, int k) {
+  const Instance& inst = state.instance();
+  const int T = inst.numTasks();
+  // Blocked tasks that wait, directly or not, for a task in no sequence other than k.
+  std::vector<int> previous(T, -1);
+  for (const auto& seq : state.sequences())
+    for (std::size_t n = 1; n < seq.size(); ++n) previous[seq[n]] = seq[n - 1];
+  enum : char { kUnknown, kVisiting, kStaysOut, kMayRun };
+  std::vector<char> mark(T, kUnknown);
+  const std::function<bool(int)> staysOut = [&](int j) -> bool {
+    if (j == k) return false;
+    if (state.agentOf(j) < 0) return true;
+    if (current.tasks[j].agent >= 0) return false;
+    if (mark[j] != kUnknown) return mark[j] == kStaysOut;  // a cycle counts as may run
+    mark[j] = kVisiting;
+    bool out = previous[j] >= 0 && staysOut(previous[j]);
+    for (int c : inst.incomingOrder(j))
+      if (!out) out = staysOut(inst.order()[c].before);
+    mark[j] = out ? kStaysOut : kMayRun;
+    return out;
+  };
+  PlacedCost c;
+  c.mayRunFinish.assign(T, -1.0);
+  c.staysOut.assign(T, 0);
+  for (int j = 0; j < T; ++j) {
+    const ScheduledTask& t = current.tasks[j];
+    if (j == k) continue;
+    if (t.agent < 0) {
+      if (staysOut(j)) {
+        c.staysOut[j] = 1;
+        c.late += kUnplacedSeconds;
+      } else {
+        double shortest = kInf;
+        for (int i = 0; i < inst.numAgents(); ++i)
+          if (inst.canDo(i, j)) shortest = std::min(shortest, inst.duration(i, j));
+        if (!std::isfinite(shortest)) shortest = 0.0;
+        c.mayRunFinish[j] = inst.task(j).releaseSeconds + shortest;
+        c.span = std::max(c.span, c.mayRunFinish[j]);
+        c.total += c.mayRunFinish[j];
+      }
+      continue;
+    }
+    c.late += std::max(0.0, t.finish - inst.task(j).deadlineSeconds);
+    c.span = std::max(c.span, t.finish);
+    c.total += t.finish;
+  }
+  return c;
+}
+
+// A lower bound of the cost of k inserted at `pos` on agent i, from k's earliest time there,
+// what it delays down agent i's own sequence and the earliest finish of k's blocked order
+// successors after it (what it delays further, through order constraints, only adds; travel
+// times obey the triangle inequality, as shortest paths do). Nothing when the bound cannot be
+// had cheaply (k's predecessor on the agent blocked); an infinite lateness when k cannot be
+// timed there (what it waits for stays out).
+std::optional<InsertionCost> insertionLowerBound(const Instance& inst, const Schedule& current,
+                                                 const PlacedCost& placed,
+                                                 const std::vector<int>& seq, int i,
+                                                 std::size_t pos, int k) {
+  const Task& task = inst.task(k);
+  double arrival = 0.0;
+  if (pos == 0) {
+    arrival = inst.travelFromStart(i, k);
+  } else {
+    const ScheduledTask& p = current.tasks[seq[pos - 1]];
+    if (placed.staysOut[seq[pos - 1]]) return InsertionCost{kInf, kInf, kInf};
+    if (p.agent < 0) return std::nullopt;
+    arrival = p.finish + inst.travelBetween(i, seq[pos - 1], k);
+  }
+  double start = std::max(arrival, task.releaseSeconds);
+  for (int c : inst.incomingOrder(k)) {
+    const OrderConstraint& oc = inst.order()[c];
+    if (placed.staysOut[oc.before]) return InsertionCost{kInf, kInf, kInf};
+    const double before = current.tasks[oc.before].agent >= 0 ? current.tasks[oc.before].finish
+                                                              : placed.mayRunFinish[oc.before];
+    start = std::max(start, before + oc.waitSeconds);
+  }
+  const double finishK = start + inst.duration(i, k);
+  if (!std::isfinite(finishK)) return std::nullopt;
+  InsertionCost c{placed.late + std::max(0.0, finishK - task.deadlineSeconds),
+                  std::max(placed.span, finishK), placed.total + finishK};
+  std::vector<std::pair<int, double>> successors;  // (task, earliest finish after k)
+  for (int o : inst.outgoingOrder(k)) {
+    const OrderConstraint& oc = inst.order()[o];
+    const double earliest = placed.mayRunFinish[oc.after];
+    if (earliest < 0) continue;
+    const Task& after = inst.task(oc.after);
+    successors.push_back({oc.after, std::max(after.releaseSeconds, finishK + oc.waitSeconds) +
+                                        (earliest - after.releaseSeconds)});
+  }
+  std::sort(successors.begin(), successors.end(), [](const auto& x, const auto& y) {
+    return x.first < y.first || (x.first == y.first && x.second > y.second);
+  });
+  for (std::size_t n = 0; n < successors.size(); ++n) {
+    const auto [j, f] = successors[n];
+    if (n > 0 && successors[n - 1].first == j) continue;  // one constraint per task counts
+    const double earliest = placed.mayRunFinish[j];
+    if (f <= earliest) continue;
+    c.late += std::max(0.0, f - inst.task(j).deadlineSeconds);
+    c.span = std::max(c.span, f);
+    c.total += f - earliest;
+  }
+  double finish = finishK;
+  int before = k;
+  for (std::size_t n = pos; n < seq.size(); ++n) {
+    const int j = seq[n];
+    const ScheduledTask& t = current.tasks[j];
+    if (t.agent < 0) break;
+    const double pushed = finish + inst.travelBetween(i, before, j);
+    if (!std::isfinite(pushed)) return std::nullopt;
+    if (pushed <= t.start) break;  // agent i's later tasks keep their times (at least)
+    const double deadline = inst.task(j).deadlineSeconds;
+    finish = t.finish + (pushed - t.start);
+    c.late += std::max(0.0, finish - deadline) - std::max(0.0, t.finish - deadline);
+    c.span = std::max(c.span, finish);
+    c.total += finish - t.finish;
+    before = j;
+  }
+  return c;
+}
+
+// True when no cost at or above `bound` (scaled by a factor >= 1) is below `best`, or ties
+// with it where ties go to the best (`tieToBest`).
+bool cannotBeat(const InsertionCost& bound, const InsertionCost& best, bool tieToBest) {
+  if (bound.late > best.late + 1e-9) return true;
+  if (bound.late < best.late - 1e-9) return false;
+  if (bound.span > best.span + 1e-9) return true;
+  if (bound.span < best.span - 1e-9) return false;
+  return tieToBest ? bound.total >= best.total - 1e-9 : bound.total > best.total + 1e-9;
+}
+
+}  // namespace
+
 bool insertCheapest(SearchState& state, int k, double noise, Rng& rng) {
   const Instance& inst = state.instance();
   const Task& task = inst.task(k);
   const Schedule current = state.timed().schedule;
-  InsertionCost best;
-  double bestNoise = 1.0;
-  int bestAgent = -1;
-  std::size_t bestPos = 0;
+  const PlacedCost placed = placedCost(state, current, k);
+  // The positions considered, in order, each with a lower bound of its cost when one is cheap.
+  struct Candidate {
+    int agent;
+    std::size_t pos;
+    std::optional<InsertionCost> bound;
+  };
+  std::vector<Candidate> candidates;
   for (int i = 0; i < inst.numAgents(); ++i) {
     if (!inst.canDo(i, k)) continue;
-    const std::vector<int> seq = state.sequences()[i];
+    const std::vector<int>& seq = state.sequences()[i];
     for (std::size_t pos = 0; pos <= seq.size(); ++pos) {
       // Not before a task that ends before k's release (unless it is the agent's last).
       if (pos + 1 < seq.size()) {
         const ScheduledTask& next = current.tasks[seq[pos]];
         if (next.agent >= 0 && next.finish < task.releaseSeconds) continue;
       }
-      const bool lastUseful = pos > 0 && current.tasks[seq[pos - 1]].agent >= 0 &&
-                              current.tasks[seq[pos - 1]].finish > task.deadlineSeconds;
-      state.insert(i, pos, k);
-      const TimingResult timed = state.timed();
-      state.remove(k);
-      if (timed.schedule.tasks[k].agent >= 0) {
-        const InsertionCost c = insertionCost(inst, timed.schedule);
-        const double factor = noise > 0 ? 1.0 + noise * rng.uniform() : 1.0;
-        // With noise, the lateness and the makespan are compared scaled by a random factor.
-        const InsertionCost scaled{c.late * factor, c.span * factor, c.total * factor};
-        const InsertionCost bestScaled{best.late * bestNoise, best.span * bestNoise,
-                                       best.total * bestNoise};
-        if (bestAgent < 0 || scaled < bestScaled)
-          best = c, bestNoise = factor, bestAgent = i, bestPos = pos;
-      }
-      if (lastUseful) break;
+      candidates.push_back({i, pos, insertionLowerBound(inst, current, placed, seq, i, pos, k)});
+      // Past a task that ends after k's deadline, later positions are no better.
+      if (pos > 0 && current.tasks[seq[pos - 1]].agent >= 0 &&
+          current.tasks[seq[pos - 1]].finish > task.deadlineSeconds)
+        break;
     }
   }
-  if (bestAgent < 0) return false;
-  state.insert(bestAgent, bestPos, k);
+  // Timed whole (most of the cost at 100 x 1000) in the order of their bounds, those without
+  // one first; a position whose bound cannot beat the best is not timed. Of equal costs the
+  // first position in the order above wins, as if every one were timed in that order.
+  std::vector<std::size_t> order(candidates.size());
+  for (std::size_t n = 0; n < order.size(); ++n) order[n] = n;
+  const auto key = [&](std::size_t n) {
+    const auto& b = candidates[n].bound;
+    return b ? std::make_tuple(1, b->late, b->span, b->total) : std::make_tuple(0, 0.0, 0.0, 0.0);
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return key(x) < key(y); });
+  InsertionCost bestScaled;
+  std::size_t bestIndex = candidates.size();
+  for (std::size_t n : order) {
+    const Candidate& cand = candidates[n];
+    if (cand.bound && !std::isfinite(cand.bound->late)) continue;  // k cannot be timed there
+    if (bestIndex < candidates.size() && cand.bound &&
+        cannotBeat(*cand.bound, bestScaled, n > bestIndex))
+      continue;
+    state.insert(cand.agent, cand.pos, k);
+    const TimingResult timed = state.timed();
+    state.remove(k);
+    if (timed.schedule.tasks[k].agent < 0) continue;
+    const InsertionCost c = insertionCost(inst, timed.schedule);
+    const double factor = noise > 0 ? 1.0 + noise * rng.uniform() : 1.0;
+    // With noise, the lateness and the makespan are compared scaled by a random factor.
+    const InsertionCost scaled{c.late * factor, c.span * factor, c.total * factor};
+    if (bestIndex == candidates.size() || scaled < bestScaled ||
+        (n < bestIndex && !(bestScaled < scaled))) {
+      bestScaled = scaled;
+      bestIndex = n;
+    }
+  }
+  if (bestIndex == candidates.size()) return false;
+  state.insert(candidates[bestIndex].agent, candidates[bestIndex].pos, k);
   return true;
 }
 
@@ -186,7 +363,11 @@ struct SubproblemMilp::Windows {
   double horizon;
   std::vector<std::vector<char>> ancestor;  ///< ancestor[j][k]: the order puts j before k
 
-  double deadline(int k) const { return soft ? horizon : inst.task(k).deadlineSeconds; }
+  std::vector<double> latest;  ///< with soft deadlines, each task's latest finish (or empty)
+
+  double deadline(int k) const {
+    return !soft ? inst.task(k).deadlineSeconds : latest.empty() ? horizon : latest[k];
+  }
   double duration(int i, int k) const { return inst.duration(i, k); }
   double earliest(int i, int k) const {
     return std::max(inst.task(k).releaseSeconds, cappedTravelIn(inst, i, k));
@@ -207,7 +388,8 @@ struct SubproblemMilp::Windows {
 SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vector<int>>& base,
                                const std::vector<char>& freed,
                                const std::vector<int>& preferredAgent, double changePenaltySeconds,
-                               double totalFinishWeight, double lateWeight, double horizon)
+                               double totalFinishWeight, double lateWeight, double horizon,
+                               std::vector<double> latestFinish)
     : instance_(inst), base_(base), freed_(freed) {
   const int A = inst.numAgents(), T = inst.numTasks();
   agentOfFixed_.assign(T, -1);
@@ -220,7 +402,10 @@ SubproblemMilp::SubproblemMilp(const Instance& inst, const std::vector<std::vect
   // Soft deadlines (repair): a task may finish late at a price per second; times are then
   // bounded by the horizon instead of the deadlines.
   const bool soft = lateWeight > 0;
-  const Windows w{inst, soft, std::max(horizon, inst.latestDeadline()), orderAncestry(inst)};
+  if (!latestFinish.empty() && static_cast<int>(latestFinish.size()) != T)
+    throw std::invalid_argument("SubproblemMilp: latestFinish needs one value per task");
+  const Windows w{inst, soft, std::max(horizon, inst.latestDeadline()), orderAncestry(inst),
+                  soft ? std::move(latestFinish) : std::vector<double>{}};
   const std::vector<double> minDur = allowAgents(w);
   addColumns(w, minDur, preferredAgent, changePenaltySeconds, totalFinishWeight);
   addFreedTaskRows(w);
@@ -533,8 +718,16 @@ SubproblemResult solveSubproblem(const Instance& instance,
   SubproblemResult result;
   double horizon = 0.0;
   if (start) horizon = 2.0 * makespan(*start) + 1.0;
+  // Soft deadlines with the lateness capped: no task may finish later than its deadline or
+  // than it does in the start, whichever is later (the windows then prune the model).
+  std::vector<double> latestFinish;
+  if (options.lateWeight > 0 && options.capLateness && start)
+    for (int k = 0; k < instance.numTasks(); ++k)
+      latestFinish.push_back(
+          std::max(instance.task(k).deadlineSeconds, start->tasks[k].finish + 1e-6));
   const SubproblemMilp milp(instance, base, freed, preferredAgent, options.changePenaltySeconds,
-                            options.totalFinishWeight, options.lateWeight, horizon);
+                            options.totalFinishWeight, options.lateWeight, horizon,
+                            std::move(latestFinish));
   result.numColumns = static_cast<int>(milp.model().columns.size());
   result.numRows = static_cast<int>(milp.model().rows.size());
   result.numIntegers = milp.model().numIntegers();

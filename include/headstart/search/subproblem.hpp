@@ -86,6 +86,10 @@ struct SubproblemOptions {
   /// > 0: deadlines become soft, each second late costs this much (repair from an infeasible
   /// start); 0: deadlines are hard.
   double lateWeight = 0.0;
+  /// With soft deadlines and a start: no task may finish later than its deadline or than it
+  /// does in the start, whichever is later (a smaller model: the windows prune it; lateness
+  /// then only moves down, task by task).
+  bool capLateness = false;
   /// Run the solver in a child process (crash-safe, a few milliseconds more per solve).
   bool isolate = false;
 };
@@ -106,13 +110,16 @@ struct SubproblemResult {
 /// The MILP of a sub-problem: the tasks in `freed` get an agent and a place; all others stay
 /// on their agent in `base`'s order. `base` must hold every task that is not freed, and only
 /// those. `preferredAgent` (per task, -1 for none; may be empty) is the agent a freed task
-/// had: moving it elsewhere costs `changePenaltySeconds` in the objective.
+/// had: moving it elsewhere costs `changePenaltySeconds` in the objective. With soft deadlines
+/// (`lateWeight` > 0) every task must finish by `horizon`, or by its `latestFinish` entry when
+/// one is given (one per task).
 class SubproblemMilp {
  public:
   SubproblemMilp(const Instance& instance, const std::vector<std::vector<int>>& base,
                  const std::vector<char>& freed, const std::vector<int>& preferredAgent = {},
                  double changePenaltySeconds = 1e-4, double totalFinishWeight = 0.0,
-                 double lateWeight = 0.0, double horizon = 0.0);
+                 double lateWeight = 0.0, double horizon = 0.0,
+                 std::vector<double> latestFinish = {});
 
   const MilpModel& model() const { return model_; }
   int makespanColumn() const { return cmax_; }
