@@ -335,6 +335,12 @@ SearchState racedDescent(const Instance& inst, const SearchState& state,
 // Above this many tasks repair tries soft deadlines before the widening hard sub-MILPs.
 constexpr int kSoftRepairAboveTasks = 40;
 constexpr int kCapLatenessAboveTasks = 200;
+// The "elsewhere" rounds of soft repair (capped lateness only): agents per task, the most
+// tasks freed, and the sub-solve's time cap against the others' (at 100 x 1000, seed 990001:
+// 13 tasks freed on 3 agents each; lateness 0 within 5 s, not within 2 s).
+constexpr std::size_t kElsewhereAgents = 3;
+constexpr int kElsewhereMaxFreed = 40;
+constexpr double kElsewhereCapFactor = 2.5;
 
 double lateness(const Instance& inst, const Schedule& s) {
   double total = 0.0;
@@ -381,8 +387,12 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
     // The late tasks, what runs just before them on their agents, then tasks at random.
     std::vector<char> freed(T, 0);
     std::vector<int> chosen;
+    // With capped lateness, every other round after one without progress frees the late
+    // task's place elsewhere (below), in a larger neighbourhood with a longer cap.
+    const bool elsewhere = sub.capLateness && stall % 2 == 1;
+    const int limit = elsewhere ? kElsewhereMaxFreed : size;
     auto take = [&](int k) {
-      if (k >= 0 && !freed[k] && static_cast<int>(chosen.size()) < size) {
+      if (k >= 0 && !freed[k] && static_cast<int>(chosen.size()) < limit) {
         freed[k] = 1;
         chosen.push_back(k);
       }
@@ -398,9 +408,37 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
     lateTasks.resize(1);
     const auto seqs = agentSequences(current, inst.numAgents());
     for (int k : lateTasks) take(k);
+    if (elsewhere) {
+      // The late task and its direct predecessors, each with the tasks that start before the
+      // late task's deadline on the kElsewhereAgents agents where it alone would finish
+      // earliest (from the agent's start): room on another agent, early. At 100 x 1000 (seed
+      // 990001) the last late task's predecessor had to move onto a faster agent, early,
+      // which no round around the task's own agent and window freed.
+      const int lateTask = lateTasks.front();
+      std::vector<int> targets = {lateTask};
+      for (int c : inst.incomingOrder(lateTask)) targets.push_back(inst.order()[c].before);
+      std::vector<char> agentTaken(inst.numAgents(), 0);
+      for (int k : targets) {
+        take(k);
+        std::vector<std::pair<double, int>> alone;
+        for (int i = 0; i < inst.numAgents(); ++i)
+          if (inst.canDo(i, k))
+            alone.push_back({std::max(inst.task(k).releaseSeconds, inst.travelFromStart(i, k)) +
+                                 inst.duration(i, k),
+                             i});
+        std::sort(alone.begin(), alone.end());
+        for (std::size_t n = 0; n < alone.size() && n < kElsewhereAgents; ++n)
+          agentTaken[alone[n].second] = 1;
+      }
+      for (int i = 0; i < inst.numAgents(); ++i)
+        if (agentTaken[i])
+          for (int j : seqs[i])
+            if (current.tasks[j].start < inst.task(lateTask).deadlineSeconds) take(j);
+    }
     // A late task is often late because a predecessor (by order constraint) is: its
     // ancestors, nearest first, and what runs just before each on its agent.
-    for (std::size_t n = 0; n < chosen.size() && static_cast<int>(chosen.size()) < size; ++n) {
+    for (std::size_t n = 0;
+         !elsewhere && n < chosen.size() && static_cast<int>(chosen.size()) < size; ++n) {
       const int k = chosen[n];
       for (int c : inst.incomingOrder(k)) take(inst.order()[c].before);
       const auto& seq = seqs[current.tasks[k].agent];
@@ -410,6 +448,7 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
     // The tasks in the way: on agents able to do a late task, those running inside its
     // window, nearest to its release first, on a few agents chosen at random each round.
     for (int k : lateTasks) {
+      if (elsewhere) break;
       std::vector<int> agents;
       for (int i = 0; i < inst.numAgents(); ++i)
         if (inst.canDo(i, k)) agents.push_back(i);
@@ -428,8 +467,9 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
     }
     SearchState roundState(inst, current);
     for (int k : chosen) roundState.remove(k);
-    sub.timeLimitSeconds = std::min(options.sub.timeLimitSeconds,
-                                    std::max(0.05, options.timeLimitSeconds - since(t0)));
+    sub.timeLimitSeconds =
+        std::min((elsewhere ? kElsewhereCapFactor : 1.0) * options.sub.timeLimitSeconds,
+                 std::max(0.05, options.timeLimitSeconds - since(t0)));
     sub.seed = static_cast<int>(result.rounds);
     const SubproblemResult r =
         solveSubproblem(inst, roundState.sequences(), freed, sub, &current, preferred);
