@@ -157,11 +157,9 @@ PlacedCost placedCost(const SearchState& state, const Schedule& current, int k) 
         c.staysOut[j] = 1;
         c.late += kUnplacedSeconds;
       } else {
-        double shortest = kInf;
-        for (int i = 0; i < inst.numAgents(); ++i)
-          if (inst.canDo(i, j)) shortest = std::min(shortest, inst.duration(i, j));
-        if (!std::isfinite(shortest)) shortest = 0.0;
-        c.mayRunFinish[j] = inst.task(j).releaseSeconds + shortest;
+        const double shortest = inst.fastestDuration(j);
+        c.mayRunFinish[j] =
+            inst.task(j).releaseSeconds + (std::isfinite(shortest) ? shortest : 0.0);
         c.span = std::max(c.span, c.mayRunFinish[j]);
         c.total += c.mayRunFinish[j];
       }
