@@ -17,7 +17,9 @@
 #   roll16  --warm-start bcrl --lns-guidance bcrl    (16 sampled rollouts' prediction)
 #   auto    --method auto                            (solve's default, in place of lns)
 # Which model "bcrl" is: $HEADSTART_MODELS (a folder with bcrl.pt), else the shipped one.
-# Each run writes OUT_DIR/VARIANT/SEED-INSTANCE.json and .log (the log has the incumbents).
+# Each run writes OUT_DIR/VARIANT/SEED-INSTANCE.json and .log (the log has the incumbents); a
+# run that ends without a schedule (non-zero exit) writes SEED-INSTANCE.failed (its exit code)
+# in place of the .json, and counts as finished.
 set -euo pipefail
 
 bin=headstart
@@ -80,14 +82,16 @@ worker() {
         local k=$(((r + j) % n))
         local dir="$out/${names[$k]}"
         mkdir -p "$dir"
-        [ -f "$dir/$s-$base.json" ] && continue
+        [ -f "$dir/$s-$base.json" ] || [ -f "$dir/$s-$base.failed" ] && continue
         # shellcheck disable=SC2086
         local method="--method lns"
         [[ " ${extras[$k]} " == *" --method "* ]] && method=""
         # shellcheck disable=SC2086
         "$bin" solve "$f" $method ${extras[$k]} --time-limit "$limit" --lns-seed "$s" \
-          --out "$dir/$s-$base.json" > "$dir/$s-$base.log" 2>&1 ||
+          --out "$dir/$s-$base.json" > "$dir/$s-$base.log" 2>&1 || {
+          echo $? > "$dir/$s-$base.failed"
           echo "lns-ablation: ${names[$k]} on $base seed $s failed (see $dir/$s-$base.log)" >&2
+        }
       done
     done
   done

@@ -5,7 +5,8 @@
 
 For each run: the incumbents from its log (seconds on the method's clock, makespan), the gap
 to the best makespan known for the instance (the best over every run in OUT_DIR and the
---reference folders), the primal integral over the horizon (gap 1 until the first schedule),
+--reference folders), the primal integral over the horizon (gap 1 until the first schedule;
+a run that ended without one, marked .failed by lns-ablation.sh, has gap 1 throughout),
 and the gaps at 10 s and at the horizon. Then, for every pair of variants, the ratio of their
 integrals run by run: median, quartiles, range, how often the first is lower, and the ratio of
 the sums.
@@ -65,9 +66,10 @@ def main():
     a = p.parse_args()
     runs = {}  # variant -> {"SEED-INSTANCE": events}
     for v in a.variants:
-        # Finished runs only: a run still going has its log but not yet its schedule file.
+        # Finished runs only: a run still going has its log but not yet its schedule file (or
+        # the .failed mark of a run that ended without one: gap 1 over the whole horizon).
         logs = [f for f in glob.glob(os.path.join(a.out, v, "*.log"))
-                if os.path.exists(f[:-4] + ".json")]
+                if os.path.exists(f[:-4] + ".json") or os.path.exists(f[:-4] + ".failed")]
         if not logs:
             sys.exit(f"lns-integral: {a.out}/{v}: no runs")
         runs[v] = {os.path.basename(f)[:-4]: incumbents(f) for f in logs}
@@ -83,9 +85,9 @@ def main():
         sys.exit("lns-integral: the variants share no (seed, instance) run")
     print(f"{len(keys)} runs per variant (seed-instance pairs every variant has), "
           f"horizon {a.horizon:g} s")
-    print("| variant | first schedule, median s (max) | mean gap at 10 s | mean gap at "
-          f"{a.horizon:g} s | at the best known | mean integral |")
-    print("|---|---|---|---|---|---|")
+    print("| variant | with a schedule | first schedule, median s (max) | mean gap at 10 s | "
+          f"mean gap at {a.horizon:g} s | at the best known | mean integral |")
+    print("|---|---|---|---|---|---|---|")
     value = {}
     for v in a.variants:
         ev = runs[v]
@@ -93,7 +95,8 @@ def main():
         first = [ev[k][0][0] if ev[k] else a.horizon for k in keys]
         g10 = [gap_at(ev[k], best[inst(k)], 10.0) for k in keys]
         gend = [gap_at(ev[k], best[inst(k)], a.horizon) for k in keys]
-        print(f"| {v} | {statistics.median(first):.2f} ({max(first):.2f}) | "
+        found = sum(1 for k in keys if ev[k] and ev[k][0][0] <= a.horizon)
+        print(f"| {v} | {found}/{len(keys)} | {statistics.median(first):.2f} ({max(first):.2f}) | "
               f"{100 * statistics.mean(g10):.2f}% | {100 * statistics.mean(gend):.3f}% | "
               f"{sum(g < 1e-9 for g in gend)}/{len(keys)} | "
               f"{statistics.mean(value[v].values()):.3f} |")

@@ -4,8 +4,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
+#include <stdexcept>
 
 #include <set>
 
@@ -464,6 +467,55 @@ TEST(Search, RacedDescentRepairsAndLeavesNoProcessBehind) {
       EXPECT_EQ(errno, ECHILD);
     }
   }
+}
+
+// RepairOptions::racerStart: racer 1 descends from the schedule it gives, made in its own
+// process (seen here through a file it writes, since a racer's memory is its own); this
+// process keeps the start. A racer whose start cannot be made (an exception, a schedule of
+// the wrong size) descends from the start, and the repair still ends feasible.
+TEST(Search, ARacerDescendsFromItsOwnStartWhereOneIsGiven) {
+  const Instance inst = generateInstance(test::paramsOfSize(8, 45), 1);
+  Rng rng(1);
+  const Schedule start = randomSchedule(inst, rng);
+  ASSERT_FALSE(validateSchedule(inst, start).feasible);
+  const std::string mark = ::testing::TempDir() + "racer-start-" + std::to_string(::getpid());
+  for (int variant = 0; variant < 3; ++variant) {
+    std::remove(mark.c_str());
+    RepairOptions ro;
+    ro.workers = 2;
+    ro.sub.timeLimitSeconds = 300;
+    ro.timeLimitSeconds = 3000;
+    ro.racerStart = [&](int racer) {
+      if (FILE* f = std::fopen(mark.c_str(), "w")) {
+        std::fprintf(f, "%d %d\n", racer, static_cast<int>(::getpid()));
+        std::fclose(f);
+      }
+      if (variant == 1) throw std::runtime_error("no start here");
+      if (variant == 2) return Schedule{};
+      return makeHeuristicPolicy("cedf")->schedule(inst);
+    };
+    const RepairResult r = repairSchedule(inst, start, ro);
+    ASSERT_TRUE(r.schedule) << "variant " << variant << ": " << r.message;
+    EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible) << variant;
+    FILE* f = std::fopen(mark.c_str(), "r");
+    ASSERT_NE(f, nullptr) << "racer 1 never asked for its start (variant " << variant << ")";
+    int racer = -1, pid = -1;
+    EXPECT_EQ(std::fscanf(f, "%d %d", &racer, &pid), 2);
+    std::fclose(f);
+    EXPECT_EQ(racer, 1);
+    EXPECT_NE(pid, static_cast<int>(::getpid())) << "made in this process, not the racer's";
+    EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+    EXPECT_EQ(errno, ECHILD);
+  }
+  // One process: no racer, no second start.
+  std::remove(mark.c_str());
+  RepairOptions one;
+  one.racerStart = [&](int) -> Schedule {
+    ADD_FAILURE() << "a racer start asked for with one worker";
+    return {};
+  };
+  EXPECT_TRUE(repairSchedule(inst, start, one).schedule);
+  std::remove(mark.c_str());
 }
 
 // Each neighbourhood is tried once before any is tried twice (sequential search and the

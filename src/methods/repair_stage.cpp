@@ -9,6 +9,7 @@
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
@@ -24,24 +25,49 @@ int repairWorkers(const MethodContext& ctx) {
   return ctx.lns.deterministic ? 1 : std::max(1, ctx.milp.solverOptions.threads);
 }
 
+// Repair's options for this run: --threads racers, the odd-numbered ones descending from a
+// randomised cEDF rollout of their own (seeded by --lns-seed and the racer's number, at
+// --heuristic-temperature), made in the racer's process.
+RepairOptions repairOptions(const Instance& instance, const MethodContext& ctx, double seconds) {
+  RepairOptions ro;
+  ro.workers = repairWorkers(ctx);
+  ro.timeLimitSeconds = seconds;
+  if (ro.workers > 1) {
+    const std::uint64_t seed = ctx.seed;
+    const double temperature = ctx.rollouts.heuristicTemperature;
+    ro.racerStart = [&instance, seed, temperature](int racer) {
+      return ConstraintAwareEdfPolicy().sample(
+          instance, seed + 15485863ull * static_cast<std::uint64_t>(racer), temperature);
+    };
+  }
+  return ro;
+}
+
 // When repair fails from the start: other starts, each repaired in turn, until one is
-// feasible or the clock reaches `until`: cEDF's randomised rollouts (a new seed and a
-// warmer temperature each time round), the learned policy (where a model loads), and every
-// task inserted from empty. Recorded in r.headStart.restarts; r.startSource names the
-// start that worked.
+// feasible or the clock reaches `until`: the learned policy (where a model loads), cEDF's
+// randomised rollouts (a new seed and a warmer temperature each time round), and every task
+// inserted from empty. After a start that was not learned the learned policy goes first, its
+// greedy rollout (then 16 sampled ones each time round): at 50 x 500 and 100 x 1000 its
+// schedules were repaired where cEDF's were not (docs/benchmarks.md, "The pipelines at
+// 50 x 500 and 100 x 1000"), and 16 rollouts there take 74 s. After a learned start cEDF's
+// rollouts go first. Recorded in r.headStart.restarts; r.startSource names the start that
+// worked.
 std::optional<Schedule> restartRepairs(const Instance& instance, const MethodContext& ctx,
                                        const Stopwatch& clock, double until, MethodResult& r) {
   std::vector<RestartReport> tries;
   bool learnedOk = true, emptyTried = false;
   // What one learned rollout has taken here (the start's, when it was one): a learned restart
   // that would not fit in what is left is not begun (its first, greedy rollout always runs).
-  double learnedSeconds = r.startSource == "bc" || r.startSource == "bcrl"
-                              ? r.startSeconds / std::max(1, r.rollouts ? r.rollouts->rollouts : 1)
-                              : 0.0;
+  const bool learnedStart = r.startSource == "bc" || r.startSource == "bcrl";
+  double learnedSeconds =
+      learnedStart ? r.startSeconds / std::max(1, r.rollouts ? r.rollouts->rollouts : 1) : 0.0;
+  // kind 0: cEDF's rollouts, 1: the learned policy, 2: from empty.
+  const int kinds[2][3] = {{1, 0, 2}, {0, 1, 2}};
+  bool learnedGreedy = !learnedStart;  // the next learned restart is the greedy rollout
   std::optional<Schedule> found;
   for (int round = 0; !found && clock() < until - 0.05 && !interruptRequested() && round < 1000;
        ++round) {
-    const int kind = round % 3;
+    const int kind = kinds[learnedStart ? 1 : 0][round % 3];
     std::string name;
     Schedule start;
     const double begin = clock();
@@ -59,9 +85,10 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
       } else if (kind == 1) {
         if (!learnedOk || begin + learnedSeconds > made) continue;
         MethodContext c = ctx;
-        c.rollouts.count = 16;
+        c.rollouts.count = learnedGreedy ? 1 : 16;
         c.seed = ctx.seed + 104729ull * static_cast<std::uint64_t>(round + 1);
-        c.rollouts.policyTemperature = 1.0;
+        if (!learnedGreedy) c.rollouts.policyTemperature = 1.0;
+        learnedGreedy = false;
         c.model = shippedModelFor("bcrl", instance);
         std::optional<RolloutReport> rolled;
         start = constructiveSchedule("bcrl", instance, c, &rolled, rolloutsUntil(clock, made));
@@ -86,10 +113,9 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
     }
     // Each restart gets repair's own cap, or a quarter of what is left when that is more: a
     // cap too short for the first start must not doom the others.
-    RepairOptions ro;
-    ro.workers = repairWorkers(ctx);
     const double left = until - clock();
-    ro.timeLimitSeconds = std::max(0.05, std::min(left, std::max(ctx.repair.seconds, 0.25 * left)));
+    const RepairOptions ro = repairOptions(
+        instance, ctx, std::max(0.05, std::min(left, std::max(ctx.repair.seconds, 0.25 * left))));
     clock.say("restart", "repair from " + name);
     const RepairResult rep = repairSchedule(instance, start, ro);
     clock.say("restart", fmt::format("from {}: {}", name, rep.message));
@@ -119,9 +145,8 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
 bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
                  MethodResult& r, bool keepHalfForProof) {
   const double begin = clock();
-  RepairOptions ro;
-  ro.workers = repairWorkers(ctx);
-  ro.timeLimitSeconds = std::max(0.01, std::min(ctx.repair.seconds, ctx.timeLimitSeconds - begin));
+  const RepairOptions ro = repairOptions(
+      instance, ctx, std::max(0.01, std::min(ctx.repair.seconds, ctx.timeLimitSeconds - begin)));
   clock.say("repair", "started");
   const RepairResult rep = repairSchedule(instance, *r.rawStart, ro);
   clock.say("repair", rep.message.empty() ? std::string("done") : rep.message);

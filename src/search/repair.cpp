@@ -67,6 +67,22 @@ bool insertBest(SearchState& state, int k, const std::function<double(const Sche
   return true;
 }
 
+// The agents able to do task k, those fast enough to do it inside its window (release
+// plus duration by the deadline) first, each group in random order.
+std::vector<int> agentsInWindowFirst(const Instance& inst, int k, Rng& rng) {
+  std::vector<int> fast, slow;
+  const Task& t = inst.task(k);
+  for (int i = 0; i < inst.numAgents(); ++i)
+    if (inst.canDo(i, k))
+      (t.releaseSeconds + inst.duration(i, k) <= t.deadlineSeconds + 1e-9 ? fast : slow)
+          .push_back(i);
+  for (auto* group : {&fast, &slow})
+    for (std::size_t n = group->size(); n > 1; --n)
+      std::swap((*group)[n - 1], (*group)[rng.below(n)]);
+  fast.insert(fast.end(), slow.begin(), slow.end());
+  return fast;
+}
+
 // The tasks a destroy step frees to make room for the late task L: L, what its order
 // ancestors are (nearest first), what runs just before it on its agent, and the tasks in
 // its window on a few of the agents able to do it.
@@ -108,10 +124,11 @@ std::vector<int> aroundLateTask(const Instance& inst, const Schedule& s, int lat
     for (std::size_t n = near.size(); n > 1; --n) std::swap(near[n - 1], near[rng.below(n)]);
     for (std::size_t n = 0; n < near.size() && n < 3; ++n) take(near[n].second);
   }
-  std::vector<int> agents;
-  for (int i = 0; i < inst.numAgents(); ++i)
-    if (inst.canDo(i, late)) agents.push_back(i);
-  for (std::size_t n = agents.size(); n > 1; --n) std::swap(agents[n - 1], agents[rng.below(n)]);
+  // The agents that could do L inside its window at all (release plus their duration by the
+  // deadline) come first, in random order, then the other able ones: L can be on time only on
+  // the first (at 50 x 500, seed 33006, the last late task sat on an agent too slow for its
+  // window; 7 of the 50 agents were fast enough).
+  const std::vector<int> agents = agentsInWindowFirst(inst, late, rng);
   for (int i : agents) {
     if (static_cast<int>(out.size()) >= count) break;
     std::vector<int> inWay;
@@ -237,10 +254,34 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
   return best;
 }
 
+void freeUntilTheRestIsFeasible(const Instance& inst, SearchState& state, std::vector<char>& freed);
+Schedule insertFreedTasks(const Instance& inst, SearchState& state, std::vector<char>& freed);
+
+// Racer w's own start (RepairOptions::racerStart, odd w), prepared as repair prepares the
+// start: what breaks a constraint freed, then put back by cheapest feasible insertion.
+// Nothing when there is none or it cannot be made.
+std::optional<SearchState> racerOwnStart(const Instance& inst, const RepairOptions& options,
+                                         int w) {
+  if (!options.racerStart || w % 2 == 0) return std::nullopt;
+  try {
+    const Schedule s = options.racerStart(w);
+    if (static_cast<int>(s.tasks.size()) != inst.numTasks()) return std::nullopt;
+    SearchState state(inst, s);
+    std::vector<char> freed(static_cast<std::size_t>(inst.numTasks()), 0);
+    freeUntilTheRestIsFeasible(inst, state, freed);
+    insertFreedTasks(inst, state, freed);
+    return state;
+  } catch (const std::exception& e) {
+    spdlog::debug("repair racer {}: no start of its own: {}", w, e.what());
+    return std::nullopt;
+  }
+}
+
 // The descent raced over options.workers processes (this one and workers - 1 forked ones),
-// each on its own random path (the descent's luck differs a lot between paths): the first
-// to reach no lateness ends every other through a flag in shared memory; otherwise each
-// runs to its budget or stall. The least late result wins (this process's on a tie).
+// each on its own random path (the descent's luck differs a lot between paths), the
+// odd-numbered ones from a start of their own where RepairOptions::racerStart gives one: the
+// first to reach no lateness ends every other through a flag in shared memory; otherwise
+// each runs to its budget or stall. The least late result wins (this process's on a tie).
 SearchState racedDescent(const Instance& inst, const SearchState& state,
                          const RepairOptions& options, Clock::time_point t0, double budgetSeconds,
                          RepairResult& result) {
@@ -275,7 +316,9 @@ SearchState racedDescent(const Instance& inst, const SearchState& state,
         RepairOptions mine = options;
         mine.sub.seed += 104729 * w;  // its own path
         RepairResult local;
-        const SearchState best = latenessDescent(inst, state, mine, t0, budgetSeconds, local, over);
+        const std::optional<SearchState> own = racerOwnStart(inst, options, w);
+        const SearchState best =
+            latenessDescent(inst, own ? *own : state, mine, t0, budgetSeconds, local, over);
         const Schedule timed = best.timed().schedule;
         if (insertionCost(inst, timed).late <= 1e-6) over->store(1);
         ByteWriter out;
@@ -414,10 +457,15 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
       // earliest (from the agent's start): room on another agent, early. At 100 x 1000 (seed
       // 990001) the last late task's predecessor had to move onto a faster agent, early,
       // which no round around the task's own agent and window freed.
+      // On those agents only the tasks that overlap the time from the target's release to the
+      // late task's deadline are freed: smaller sub-MILPs (50 x 500, seed 33006: 18 tasks,
+      // 9,221 columns, against 35 and 16,406 for every task before the deadline; 990001 is
+      // repaired as before, with 10 tasks freed instead of 13).
       const int lateTask = lateTasks.front();
+      const double lateDeadline = inst.task(lateTask).deadlineSeconds;
       std::vector<int> targets = {lateTask};
       for (int c : inst.incomingOrder(lateTask)) targets.push_back(inst.order()[c].before);
-      std::vector<char> agentTaken(inst.numAgents(), 0);
+      std::vector<double> from(inst.numAgents(), kInf);  // kInf: the agent is not freed
       for (int k : targets) {
         take(k);
         std::vector<std::pair<double, int>> alone;
@@ -428,12 +476,12 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
                              i});
         std::sort(alone.begin(), alone.end());
         for (std::size_t n = 0; n < alone.size() && n < kElsewhereAgents; ++n)
-          agentTaken[alone[n].second] = 1;
+          from[alone[n].second] = std::min(from[alone[n].second], inst.task(k).releaseSeconds);
       }
       for (int i = 0; i < inst.numAgents(); ++i)
-        if (agentTaken[i])
+        if (from[i] < kInf)
           for (int j : seqs[i])
-            if (current.tasks[j].start < inst.task(lateTask).deadlineSeconds) take(j);
+            if (current.tasks[j].finish > from[i] && current.tasks[j].start < lateDeadline) take(j);
     }
     // A late task is often late because a predecessor (by order constraint) is: its
     // ancestors, nearest first, and what runs just before each on its agent.

@@ -34,6 +34,12 @@ struct RepairOptions {
   /// Processes that race the ruin-and-recreate descent, each on its own random path; the
   /// first to reach a feasible schedule stops the others (not deterministic above 1).
   int workers = 1;
+  /// When set, the odd-numbered racers (1, 3, ...) descend from the schedule this returns for
+  /// their number, in their own process, instead of from the start (its broken tasks freed
+  /// and re-inserted first, as the start's are): a second start for the second core, since
+  /// which start a descent begins from matters more than its random path. An answer without
+  /// one entry per task, or an exception, leaves that racer on the start.
+  std::function<Schedule(int racer)> racerStart;
 };
 
 struct RepairResult {
