@@ -989,32 +989,19 @@ TEST(Methods, AutoChoosesItsPlanByTheSizeOfTheFullMilp) {
   EXPECT_FALSE(r.bestStage.empty());
 }
 
-namespace {
-
-// An 8 x 30 site with tight deadlines, and a start with every task on its first able agent,
-// all at once: repair cannot fix it in 10 ms.
-std::pair<Instance, Schedule> tightSiteAndBadStart() {
+TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
+  // A start with every task on the first agent, all at once, and repair given 10 ms: the
+  // sub-MILPs it needs cannot run in that time; the search goes on from other starts (each
+  // with a quarter of what is left) and ends with a feasible schedule.
   GeneratorParams p = test::paramsOfSize(8, 30);
   p.deadlineSlack = 0.1;
-  Instance inst = generateInstance(p, 77);
+  const Instance inst = generateInstance(p, 77);
   Schedule bad;
   for (int k = 0; k < inst.numTasks(); ++k) {
     int agent = 0;
     while (!inst.canDo(agent, k)) ++agent;
     bad.tasks.push_back({agent, 0.0, inst.duration(agent, k)});
   }
-  return {std::move(inst), std::move(bad)};
-}
-
-}  // namespace
-
-TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
-  // A start with every task on the first agent, all at once, and repair given 10 ms: the
-  // sub-MILPs it needs cannot run in that time; the search goes on from other starts (each
-  // with a quarter of what is left) and ends with a feasible schedule.
-  const auto site = tightSiteAndBadStart();
-  const Instance& inst = site.first;
-  const Schedule& bad = site.second;
   ASSERT_FALSE(validateSchedule(inst, bad).feasible);
   MethodContext c = context();
   c.start = bad;
@@ -1026,6 +1013,18 @@ TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
   EXPECT_TRUE(r.feasible) << toJson(r.headStart).dump();
   EXPECT_NE(r.startSource, "given");
   EXPECT_GE(r.headStart.restarts->size(), 1u);
+  // Their order (docs/search.md, "Never giving up"): after a start that was not learned, the
+  // learned policy's greedy rollout first, then cEDF's rollouts; where no model loads (a
+  // build without libtorch) that try records its error and cEDF's rollouts come next.
+  const auto& tries = *r.headStart.restarts;
+  ASSERT_FALSE(tries.empty());
+  if (tries.front().error.empty()) {
+    EXPECT_EQ(tries.front().start.rfind("bcrl@1 (", 0), 0u) << tries.front().start;
+  } else {
+    EXPECT_EQ(tries.front().start, "bcrl");
+    ASSERT_GE(tries.size(), 2u);
+    EXPECT_EQ(tries[1].start.rfind("cedf@64 ", 0), 0u) << tries[1].start;
+  }
   // Without restarts (--repair-restarts off) the same start ends without a feasible
   // schedule, and says so, within the budget.
   c.repair.restarts = false;
@@ -1036,31 +1035,4 @@ TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
   EXPECT_EQ(alone.status, SolveStatus::NoSolution);
   EXPECT_EQ(alone.stopReason, StopReason::NoSolution);
   EXPECT_EQ(alone.startSource, "given");
-}
-
-TEST(Methods, TheFirstRestartAfterAStartThatWasNotLearnedIsTheLearnedGreedyRollout) {
-  // The order of the restarts (docs/search.md, "Never giving up"): after a given start (not
-  // learned) repair cannot fix, the learned policy's greedy rollout is tried first, then
-  // cEDF's rollouts; where no model loads (a build without libtorch) that try records its
-  // error and cEDF's rollouts come next.
-  const auto site = tightSiteAndBadStart();
-  const Instance& inst = site.first;
-  const Schedule& bad = site.second;
-  MethodContext c = context();
-  c.start = bad;
-  c.repair.seconds = 0.01;
-  c.timeLimitSeconds = 20;
-  const MethodResult r = runMethod("repair", inst, c);
-  checkContract(inst, r, "repair with restarts");
-  ASSERT_TRUE(r.headStart.restarts) << r.message;
-  const auto& tries = *r.headStart.restarts;
-  ASSERT_FALSE(tries.empty());
-  if (tries.front().error.empty()) {
-    EXPECT_EQ(tries.front().start.rfind("bcrl@1 (", 0), 0u) << tries.front().start;
-  } else {
-    EXPECT_EQ(tries.front().start, "bcrl");
-    ASSERT_GE(tries.size(), 2u);
-    EXPECT_EQ(tries[1].start.rfind("cedf@64 ", 0), 0u) << tries[1].start;
-  }
-  EXPECT_TRUE(r.feasible) << toJson(r.headStart).dump();
 }
