@@ -469,10 +469,10 @@ TEST(Search, RacedDescentRepairsAndLeavesNoProcessBehind) {
   }
 }
 
-// RepairOptions::racerStart: racer 1 descends from the schedule it gives, made in its own
-// process (seen here through a file it writes, since a racer's memory is its own); this
-// process keeps the start. A racer whose start cannot be made (an exception, a schedule of
-// the wrong size) descends from the start, and the repair still ends feasible.
+// RepairOptions::racerStart: racer 1 asks for its own start, in its own process (seen here
+// through a file it writes, since a racer's memory is its own), and this process does not.
+// A racer whose start cannot be made (an exception, a schedule of the wrong size) descends
+// from the start, and the repair still ends feasible.
 TEST(Search, ARacerDescendsFromItsOwnStartWhereOneIsGiven) {
   const Instance inst = generateInstance(test::paramsOfSize(8, 45), 1);
   Rng rng(1);
