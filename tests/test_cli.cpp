@@ -679,6 +679,13 @@ TEST(Cli, InfoSummarisesInstancesAsJsonAndModelsReadably) {
   EXPECT_THAT(big.output, HasSubstr("model bcrl100"));
   EXPECT_THAT(big.output, HasSubstr("REINFORCE fine-tuning of bcrl.pt"));
   EXPECT_THAT(big.output, HasSubstr("feasible weight 1"));
+  // The 50 x 500 model: bcrl100 fine-tuned there, with the violation term beside.
+  const CliRun bigger =
+      run("info " + std::string(HEADSTART_TEST_DATA) + "/../../models/bcrl500.pt");
+  ASSERT_EQ(bigger.status, 0) << bigger.output;
+  EXPECT_THAT(bigger.output, HasSubstr("model bcrl500"));
+  EXPECT_THAT(bigger.output, HasSubstr("REINFORCE fine-tuning of bcrl100.pt"));
+  EXPECT_THAT(bigger.output, HasSubstr("violation weight 5"));
 #endif
 }
 

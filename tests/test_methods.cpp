@@ -14,6 +14,7 @@
 #include <functional>
 #include <numeric>
 #include <set>
+#include <tuple>
 
 #include <unistd.h>
 
@@ -968,6 +969,19 @@ TEST(Methods, AutoChoosesItsPlanByTheSizeOfTheFullMilp) {
   EXPECT_EQ(q.method, "lns");
   EXPECT_TRUE(q.startMethod == "bcrl" || q.startMethod == "cedf") << q.startMethod;
   EXPECT_THAT(q.reason, HasSubstr("whole budget"));
+#ifdef HEADSTART_TEST_LEARNED
+  // The learned start's model is the one trained at the largest size the instance reaches:
+  // BC+RL's own (10 x 20) below 50 tasks, bcrl100 from 50, bcrl500 from 250.
+  EXPECT_EQ(std::filesystem::path(q.model).filename(), "bcrl.pt");
+  for (const auto& [agents, tasks, model] :
+       {std::tuple{10, 60, "bcrl100.pt"}, std::tuple{4, 260, "bcrl500.pt"}}) {
+    GeneratorParams sized = test::paramsOfSize(agents, tasks);
+    sized.numObstacles = 0;
+    const AutoPlan s = autoPlan(generateInstance(sized, 13), context());
+    EXPECT_EQ(s.startMethod, "bcrl") << tasks;
+    EXPECT_EQ(std::filesystem::path(s.model).filename(), model) << tasks;
+  }
+#endif
   // A start of the user's own is kept; another objective is the full MILP's.
   MethodContext own = context();
   own.startMethod = "edf";

@@ -303,14 +303,13 @@ BcResult trainBc(const BcOptions& o, const EpochCallback& onEpoch) {
     for (std::size_t b = 0; b < order.size(); b += static_cast<std::size_t>(o.batch)) {
       opt.zero_grad();
       const std::size_t end = std::min(order.size(), b + static_cast<std::size_t>(o.batch));
-      torch::Tensor total = torch::zeros({});
+      // Each episode's gradient added in turn (as in RL below: one graph in memory at a time).
       for (std::size_t i = b; i < end; ++i) {
         auto [loss, acc] = episodeLoss(net, data[order[i]].episode);
-        total = total + loss;
         lossSum += loss.item<double>();
         accSum += acc;
+        (loss / static_cast<double>(end - b)).backward();
       }
-      (total / static_cast<double>(end - b)).backward();
       torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
       opt.step();
     }
@@ -546,13 +545,16 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     net->train();
     opt.zero_grad();
     if (sd > 1e-9) {
-      torch::Tensor loss = torch::zeros({});
+      // One episode's graph at a time, its gradient added to the others' (the gradient of
+      // the sum): at 50 x 500 one episode's graph is about 1.5 GB, and holding the batch's
+      // together (8 of them) ran two trainings out of 24 GiB.
       for (std::size_t e = 0; e < episodes.size(); ++e) {
         const learn::EpisodeLogProbs lp = learn::episodeLogProbs(net, episodes[e]);
         const double steps = std::max(1.0, episodes[e].choices.sum().item<double>());
-        loss = loss - (advantages[e] / sd) * (lp.logProb * episodes[e].choices).sum() / steps;
+        const torch::Tensor loss =
+            -(advantages[e] / sd) * (lp.logProb * episodes[e].choices).sum() / (steps * n);
+        loss.backward();
       }
-      (loss / n).backward();
       torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
       opt.step();
     }

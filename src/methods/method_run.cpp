@@ -72,13 +72,20 @@ double justAbove(double ms) {
   return ms + std::max(1e-6, 1e-6 * ms);
 }
 
-// The shipped model of a learned policy that fits the instance: bcrl100 (trained at
-// 20 x 100) from 50 tasks up where it is shipped, else the policy's own (10 x 20).
+// The shipped model of a learned policy that fits the instance: for BC+RL the one trained
+// at the largest size the instance reaches (bcrl500 from 250 tasks, bcrl100 from 50; those
+// shipped), else the policy's own (10 x 20). docs/benchmarks.md, "A model per scale".
 std::string shippedModelFor(const std::string& policy, const Instance& instance) {
-  if (policy == "bcrl" && instance.numTasks() >= 50) try {
-      return findShippedModel("bcrl100");
-    } catch (const InputError&) {
+  if (policy == "bcrl") {
+    static constexpr std::pair<int, const char*> kBySize[] = {{250, "bcrl500"}, {50, "bcrl100"}};
+    for (const auto& [fromTasks, name] : kBySize) {
+      if (instance.numTasks() < fromTasks) continue;
+      try {
+        return findShippedModel(name);
+      } catch (const InputError&) {
+      }
     }
+  }
   return findShippedModel(policy);
 }
 

@@ -55,8 +55,9 @@ Stopwatch clockFor(const MethodContext& ctx);
 // Just above a makespan: the margin of every cutoff and bound the pipelines derive from a
 // schedule, so that the schedule itself stays inside what they allow.
 double justAbove(double ms);
-// The shipped model of a learned policy that fits the instance: bcrl100 (trained at
-// 20 x 100) from 50 tasks up where it is shipped, else the policy's own (10 x 20).
+// The shipped model of a learned policy that fits the instance: BC+RL's trained at the
+// largest size the instance reaches (bcrl500 from 250 tasks, bcrl100 from 50) where it is
+// shipped, else the policy's own (10 x 20).
 std::string shippedModelFor(const std::string& policy, const Instance& instance);
 // How long past its limit a MILP child of the method may run before it is killed: a tenth of
 // the budget's grace, the rest left for reading back, writing and the program's exit.
