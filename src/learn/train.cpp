@@ -546,8 +546,8 @@ RlResult trainRl(const RlOptions& o, const IterationCallback& onIteration) {
     opt.zero_grad();
     if (sd > 1e-9) {
       // One episode's graph at a time, its gradient added to the others' (the gradient of
-      // the sum): at 50 x 500 a training holding the batch's 8 graphs together peaked at
-      // 12.5 GB (two side by side ran out of 24 GiB), one at a time at 7.1 GB.
+      // the sum): at 50 x 500 a training holding the batch's 8 graphs together had reached
+      // 12.5 GB when two side by side ran out of 24 GiB; one at a time it peaks at 7.1 GB.
       for (std::size_t e = 0; e < episodes.size(); ++e) {
         const learn::EpisodeLogProbs lp = learn::episodeLogProbs(net, episodes[e]);
         const double steps = std::max(1.0, episodes[e].choices.sum().item<double>());
