@@ -1039,9 +1039,23 @@ TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {
     ASSERT_GE(tries.size(), 2u);
     EXPECT_EQ(tries[1].start.rfind("cedf@64 ", 0), 0u) << tries[1].start;
   }
+  // With only the restarts no network makes (--repair-restarts heuristic): feasible too, and
+  // no try is the learned policy's (a pipeline from cEDF is then non-learned throughout).
+  c.repair.restarts = RestartMode::Heuristic;
+  const MethodResult plain = runMethod("repair", inst, c);
+  checkContract(inst, plain, "repair with heuristic restarts");
+  ASSERT_TRUE(plain.headStart.restarts) << plain.message;
+  EXPECT_TRUE(plain.feasible) << toJson(plain.headStart).dump();
+  ASSERT_FALSE(plain.headStart.restarts->empty());
+  for (const RestartReport& t : *plain.headStart.restarts) {
+    EXPECT_EQ(t.start.find("bcrl"), std::string::npos) << t.start;
+    EXPECT_TRUE(t.error.empty()) << t.error;
+  }
+  EXPECT_EQ(plain.headStart.restarts->front().start.rfind("cedf@64 ", 0), 0u)
+      << plain.headStart.restarts->front().start;
   // Without restarts (--repair-restarts off) the same start ends without a feasible
   // schedule, and says so, within the budget.
-  c.repair.restarts = false;
+  c.repair.restarts = RestartMode::Off;
   const MethodResult alone = runMethod("repair", inst, c);
   checkContract(inst, alone, "repair without restarts");
   EXPECT_FALSE(alone.headStart.restarts);

@@ -55,7 +55,8 @@ RepairOptions repairOptions(const Instance& instance, const MethodContext& ctx, 
 std::optional<Schedule> restartRepairs(const Instance& instance, const MethodContext& ctx,
                                        const Stopwatch& clock, double until, MethodResult& r) {
   std::vector<RestartReport> tries;
-  bool learnedOk = true, emptyTried = false;
+  // --repair-restarts heuristic: the learned policy is never tried.
+  bool learnedOk = ctx.repair.restarts == RestartMode::On, emptyTried = false;
   // What one learned rollout has taken here (the start's, when it was one): a learned restart
   // that would not fit in what is left is not begun (its first, greedy rollout always runs).
   const bool learnedStart = r.startSource == "bc" || r.startSource == "bcrl";
@@ -168,7 +169,7 @@ bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopw
   r.message = rep.message;
   if (rep.provenInfeasible) r.status = SolveStatus::Infeasible;
   std::optional<Schedule> repaired = rep.schedule;
-  if (!repaired && !rep.provenInfeasible && ctx.repair.restarts) {
+  if (!repaired && !rep.provenInfeasible && ctx.repair.restarts != RestartMode::Off) {
     // Never give up with time left: other starts, each repaired, until one is feasible.
     // A pipeline keeps half of what is left for its proof.
     const double until =
@@ -188,10 +189,13 @@ const OptionSet<RepairStageOptions>& repairOptionSet() {
   static const OptionSet<RepairStageOptions> set = [] {
     OptionSet<RepairStageOptions> s("repair");
     s.shared<double>("repair-time", &RepairStageOptions::seconds)
-        .onOff("repair-restarts", &RepairStageOptions::restarts,
-               "when repair cannot make the start feasible, repair other starts (cEDF's "
-               "randomised rollouts, the learned policy, every task from empty) until one is "
-               "feasible (on), or end without a schedule (off: what the start alone gives)");
+        .choice<RestartMode>(
+            "repair-restarts", &RepairStageOptions::restarts,
+            "when repair cannot make the start feasible, repair other starts (cEDF's "
+            "randomised rollouts, the learned policy, every task from empty) until one is "
+            "feasible (on), the same without the learned policy (heuristic: no network "
+            "anywhere in a pipeline from a heuristic start), or end without a schedule (off: "
+            "what the start alone gives)");
     return s;
   }();
   return set;

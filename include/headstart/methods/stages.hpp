@@ -28,6 +28,10 @@ enum class ProofBranching { Off, Start, Bc, Bcrl };
 /// How a learned policy's predicted assignment is made: the shares of sampled rollouts, or
 /// the network's softmax in the greedy rollout.
 enum class PredictionMode { Rollouts, Softmax };
+/// When repair cannot make the start feasible: every other start (on: the learned policy's,
+/// where a model loads, cEDF's randomised rollouts, every task from empty), those that call
+/// no network (heuristic: a pipeline that is non-learned throughout), or none (off).
+enum class RestartMode { On, Heuristic, Off };
 
 template <>
 struct EnumNames<HandOff> {
@@ -46,6 +50,12 @@ struct EnumNames<ProofBranching> {
   static constexpr std::array table = {
       std::pair{ProofBranching::Off, "off"}, std::pair{ProofBranching::Start, "start"},
       std::pair{ProofBranching::Bc, "bc"}, std::pair{ProofBranching::Bcrl, "bcrl"}};
+};
+template <>
+struct EnumNames<RestartMode> {
+  static constexpr std::array table = {std::pair{RestartMode::On, "on"},
+                                       std::pair{RestartMode::Heuristic, "heuristic"},
+                                       std::pair{RestartMode::Off, "off"}};
 };
 template <>
 struct EnumNames<PredictionMode> {
@@ -70,8 +80,9 @@ const OptionSet<RolloutOptions>& rolloutOptionSet();
 struct RepairStageOptions {
   double seconds = 30.0;  ///< repair's own cap (within the budget)
   /// When repair cannot make the start feasible: other starts, each repaired, until one is
-  /// (on), or the method ends without a schedule (off: what the start alone gives).
-  bool restarts = true;
+  /// (on; heuristic: only those no network makes), or the method ends without a schedule
+  /// (off: what the start alone gives).
+  RestartMode restarts = RestartMode::On;
 };
 const OptionSet<RepairStageOptions>& repairOptionSet();
 
