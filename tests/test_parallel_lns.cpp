@@ -258,6 +258,62 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
   EXPECT_EQ(log.find("wrote"), log.rfind("wrote")) << log;
 }
 
+// A rank that dies mid-search under `mpirun --enable-recovery` costs its neighbourhood, not
+// the run: rank 0 goes on with its own worker, takes the silent rank for dead after the
+// search, writes a validated schedule and ends (without MPI_Finalize, which would wait for
+// the dead rank for ever). Rank 1's process is found by a tag of this test in its environment
+// and killed 3 s into a 10 s run.
+TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
+  if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "built without MPI or no mpirun";
+  const fs::path dir = scratch("mpi-dead");
+  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 5));
+  const std::string tag = "HEADSTART_TEST_TAG=dead-rank-" + std::to_string(::getpid());
+  const fs::path killer = dir / "kill-rank-1.sh";
+  // Only /proc and bash (no procps): the process named headstart with the tag and rank 1
+  // whose parent is not a headstart process (mpirun; its workers' parent is the rank).
+  std::ofstream(killer)
+      << "sleep 3\n"
+         "for d in /proc/[0-9]*; do\n"
+         "  [ \"$(cat $d/comm 2>/dev/null)\" = headstart ] || continue\n"
+         "  env=$(tr '\\0' '\\n' < $d/environ 2>/dev/null) || continue\n"
+         "  grep -qx '"
+      << tag
+      << "' <<< \"$env\" || continue\n"
+         "  grep -qx 'OMPI_COMM_WORLD_RANK=1' <<< \"$env\" || continue\n"
+         "  read -r -a st < $d/stat\n"
+         "  [ \"$(cat /proc/${st[3]}/comm 2>/dev/null)\" = headstart ] && continue\n"
+         "  echo killed ${d#/proc/}; kill -9 ${d#/proc/}\n"
+         "done\n";
+  ASSERT_EQ(
+      std::system(
+          ("bash " + killer.string() + " > " + (dir / "killer.log").string() + " 2>&1 &").c_str()),
+      0);
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 ASAN_OPTIONS=detect_leaks=0 " +
+      tag + " timeout 90 mpirun --enable-recovery -x HEADSTART_TEST_TAG -n 2 ";
+  ASSERT_EQ(cli(mpirun,
+                "solve " + (dir / "i.json").string() + " --method lns --time-limit 10 --out " +
+                    (dir / "s.json").string(),
+                dir / "mpi.log"),
+            0)
+      << readText(dir / "mpi.log");
+  EXPECT_NE(readText(dir / "killer.log").find("killed"), std::string::npos)
+      << readText(dir / "killer.log");
+  EXPECT_NE(readText(dir / "mpi.log").find("taken for dead"), std::string::npos)
+      << readText(dir / "mpi.log");
+  EXPECT_EQ(cli("", "validate " + (dir / "i.json").string() + " " + (dir / "s.json").string(),
+                dir / "v.log"),
+            0)
+      << readText(dir / "v.log");
+  const auto s = nlohmann::json::parse(readText(dir / "s.json"));
+  const auto& lns = s.at("head_start").at("lns");
+  ASSERT_EQ(lns.at("workers"), 2) << lns.dump();
+  EXPECT_EQ(lns.at("worker_stats").at(1).at("lost"), 1) << lns.dump();
+  EXPECT_GT(lns.at("worker_stats").at(0).at("jobs").get<long long>(), 0);
+}
+
 // cEDF's sampled rollouts shared out over worker processes (--threads) are the same samples:
 // the same best schedule as one process, and the same record of it.
 TEST(ParallelLns, RolloutsOverWorkersPickTheSameStart) {

@@ -1,8 +1,12 @@
 #include "headstart/core/parallel.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #ifdef HEADSTART_WITH_MPI
 #include <mpi.h>
@@ -12,6 +16,7 @@ namespace headstart {
 
 namespace {
 bool started = false;
+bool rankLost = false;
 int rank = 0, size = 1;
 }  // namespace
 
@@ -25,6 +30,9 @@ void initParallel(int* argc, char*** argv) {
   if (!launched || already || started) return;
   MPI_Init(argc, argv);
   started = true;
+  // Errors are the caller's to handle (a send to a rank that died, under
+  // `mpirun --enable-recovery`), not a reason to end every rank.
+  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
 #else
@@ -35,9 +43,16 @@ void initParallel(int* argc, char*** argv) {
 
 void finalizeParallel() {
 #ifdef HEADSTART_WITH_MPI
-  if (started) MPI_Finalize();
+  if (started && !rankLost) MPI_Finalize();
   started = false;
 #endif
+}
+
+void markParallelRankLost() {
+  rankLost = true;
+}
+bool parallelRankLost() {
+  return rankLost;
 }
 
 int parallelRank() {
@@ -61,16 +76,41 @@ bool parallelAvailable() {
 #endif
 }
 
-bool parallelSend(int to, int tag, const std::string& bytes) {
+bool parallelSend(int to, int tag, const std::string& bytes, double timeoutSeconds) {
 #ifdef HEADSTART_WITH_MPI
   if (!started || bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     return false;
-  return MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, to, tag,
-                  MPI_COMM_WORLD) == MPI_SUCCESS;
+  const int count = static_cast<int>(bytes.size());
+  if (timeoutSeconds < 0)
+    return MPI_Send(bytes.data(), count, MPI_BYTE, to, tag, MPI_COMM_WORLD) == MPI_SUCCESS;
+  // A send that may be given up: its own copy of the bytes, which MPI may still read after
+  // the request is let go (kept, then, until the process ends).
+  static std::vector<std::unique_ptr<std::string>> abandoned;
+  auto copy = std::make_unique<std::string>(bytes);
+  MPI_Request request = MPI_REQUEST_NULL;
+  if (MPI_Isend(copy->data(), count, MPI_BYTE, to, tag, MPI_COMM_WORLD, &request) != MPI_SUCCESS)
+    return false;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    int done = 0;
+    if (MPI_Test(&request, &done, MPI_STATUS_IGNORE) != MPI_SUCCESS) {
+      abandoned.push_back(std::move(copy));
+      return false;
+    }
+    if (done) return true;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
+        timeoutSeconds) {
+      MPI_Request_free(&request);
+      abandoned.push_back(std::move(copy));
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
 #else
   (void)to;
   (void)tag;
   (void)bytes;
+  (void)timeoutSeconds;
   return false;
 #endif
 }

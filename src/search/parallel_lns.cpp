@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <optional>
 #include <stdexcept>
@@ -149,7 +150,23 @@ char answerKind(const std::string& bytes) {
 }
 
 // Messages between rank 0 and the other ranks (MPI tags).
-enum Tag : int { kSession = 7101, kJob = 7102, kAnswer = 7103, kQuit = 7104, kLost = 7105 };
+enum Tag : int {
+  kSession = 7101,
+  kJob = 7102,
+  kAnswer = 7103,
+  kQuit = 7104,
+  kLost = 7105,
+  kStop = 7106
+};
+// A rank that takes no message within this long, or does not answer this long after it was
+// told to stop (kStop, when the search ends), is taken for dead (under `mpirun
+// --enable-recovery` a rank's death does not end the job, and MPI says nothing of it): it
+// costs its neighbourhood, not the run. A living rank takes a message at once (it waits for
+// one whenever it has no job) and answers a stop within milliseconds (it looks for one every
+// 5 ms while its worker works).
+constexpr double kRankSilenceSeconds = 3.0;
+// kQuit's words when a rank was taken for dead: the others then end without MPI_Finalize.
+constexpr const char* kQuitRankLost = "rank-lost";
 
 // What a rank needs to do rank 0's jobs: the instance and the search's settings (the learned
 // neighbourhood stays on rank 0: it is a function, not data).
@@ -338,8 +355,19 @@ class Pool {
     if (restart && w.stats.restarts < 3 && start(i)) ++w.stats.restarts;
   }
 
+  /// Ends worker i's job (it is killed) and starts it anew, quietly: the search that gave
+  /// the job has ended (a rank's worker, told to stop).
+  void cut(int i) {
+    Worker& w = workers_[i];
+    stop(w);
+    (void)start(i);
+  }
+
+  /// Ends this process's workers (another rank's, a job of which may still be awaited, are
+  /// left as they are).
   void shutdown() {
-    for (Worker& w : workers_) stop(w);
+    for (Worker& w : workers_)
+      if (w.rank == 0) stop(w);
   }
 
  private:
@@ -403,7 +431,7 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
   if (options.acrossRanks && parallelRank() == 0 && parallelSize() > 1) {
     const std::string hello = encodeSession(session, inst, options);
     for (int rank = 1; rank < parallelSize(); ++rank)
-      if (parallelSend(rank, kSession, hello)) {
+      if (parallelSend(rank, kSession, hello, kRankSilenceSeconds)) {
         Worker w;
         w.rank = rank;
         w.stats.worker = static_cast<int>(workers.size());
@@ -424,6 +452,7 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     if (w.busy) ++w.stats.lost;
     w.busy = false;
     w.gone = true;  // a rank that cannot be reached gets no more neighbourhoods
+    markParallelRankLost();
   };
 
   const auto dispatch = [&](int i) {
@@ -444,8 +473,8 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     w.sentAt = elapsed();
     w.version = version;
     w.hood = job.hood;
-    const bool sent =
-        w.rank > 0 ? parallelSend(w.rank, kJob, encode(job)) : sendMessage(w.fd, encode(job));
+    const bool sent = w.rank > 0 ? parallelSend(w.rank, kJob, encode(job), kRankSilenceSeconds)
+                                 : sendMessage(w.fd, encode(job));
     if (!sent) lose(i);
   };
   // A new incumbent goes to the local workers still at work on an older one (not to one whose
@@ -654,17 +683,48 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
   for (Worker& w : workers)
     if (w.busy) ++w.stats.cut;
   pool.shutdown();
-  // Another rank still at work answers when its job's time is up: that answer is awaited
-  // (and dropped), so that no message of this search is left for the next one.
+  // Another rank still at work is told to stop; its answer is awaited (and dropped), so that
+  // no message of this search is left for the next one (nor a send of it unmatched at the
+  // end); a rank silent kRankSilenceSeconds after that is taken for dead, its job lost.
+  ByteWriter stopWord;
+  stopWord.put(session);
   for (Worker& w : workers)
-    while (w.rank > 0 && w.busy && !w.gone) {
-      int source = 0, tag = 0;
-      const std::string message = parallelReceive(w.rank, &source, &tag);
-      ByteReader peek(message);
-      long long of = 0;
-      peek.get(of);
-      if ((tag == kAnswer || tag == kLost) && of == session) w.busy = false;
+    if (w.rank > 0 && w.busy && !w.gone &&
+        !parallelSend(w.rank, kStop, stopWord.bytes, kRankSilenceSeconds)) {
+      --w.stats.cut;
+      lose(static_cast<int>(&w - workers.data()));
     }
+  const double giveUp = elapsed() + kRankSilenceSeconds;
+  const auto awaited = [&] {
+    return std::any_of(workers.begin(), workers.end(),
+                       [](const Worker& w) { return w.rank > 0 && w.busy && !w.gone; });
+  };
+  while (awaited()) {
+    int source = 0, tag = 0;
+    if (!parallelProbe(&source, &tag)) {
+      if (elapsed() <= giveUp) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        continue;
+      }
+      for (Worker& w : workers)
+        if (w.rank > 0 && w.busy && !w.gone) {
+          spdlog::warn(
+              "LNS: rank {} did not answer by {:.1f} s; taken for dead, its "
+              "neighbourhood lost",
+              w.rank, elapsed());
+          --w.stats.cut;
+          lose(static_cast<int>(&w - workers.data()));
+        }
+      break;
+    }
+    const std::string message = parallelReceive(source, &source, &tag);
+    ByteReader peek(message);
+    long long of = 0;
+    peek.get(of);
+    if ((tag != kAnswer && tag != kLost) || of != session) continue;
+    for (Worker& w : workers)
+      if (w.rank == source) w.busy = false;
+  }
   const double seconds = elapsed();
   for (Worker& w : workers) {
     w.stats.idleSeconds = std::max(0.0, seconds - w.stats.busySeconds);
@@ -687,7 +747,10 @@ void serveLnsRanks() {
   for (;;) {
     int source = 0, tag = 0;
     const std::string message = parallelReceive(0, &source, &tag);
-    if (tag == kQuit) return;
+    if (tag == kQuit) {
+      if (message == kQuitRankLost) markParallelRankLost();
+      return;
+    }
     if (tag == kSession) {
       pool.reset();
       settings.reset();
@@ -701,23 +764,58 @@ void serveLnsRanks() {
     Worker& w = pool->workers()[0];
     std::string reply;
     w.busy = true;
-    const bool answered = w.fd >= 0 && sendMessage(w.fd, message) && receiveMessage(w.fd, reply);
+    bool answered = false, stopped = false;
+    if (w.fd >= 0 && sendMessage(w.fd, message)) {
+      // The worker's answer, or rank 0's word that its search has ended (kStop, of this
+      // job's search): then the job is cut, its worker ended and started anew.
+      const long long session = decodeJob(message).session;
+      for (;;) {
+        pollfd p{w.fd, POLLIN, 0};
+        const int ready = ::poll(&p, 1, 5);
+        if (ready > 0) {
+          answered = receiveMessage(w.fd, reply);
+          break;
+        }
+        if (ready < 0 && errno != EINTR) break;
+        int from = 0, tag2 = 0;
+        if (parallelProbe(&from, &tag2) && from == 0 && tag2 == kStop) {
+          const std::string said = parallelReceive(0, &from, &tag2);
+          ByteReader word(said);
+          long long of = 0;
+          word.get(of);
+          if (of == session) {
+            stopped = true;
+            break;
+          }
+        }
+      }
+    }
+    if (stopped) {
+      pool->cut(0);
+      ByteWriter cut;
+      cut.put(decodeJob(message).session);
+      if (!parallelSend(0, kLost, cut.bytes, kRankSilenceSeconds)) return;
+      continue;
+    }
     if (answered) {
       w.busy = false;
-      if (!parallelSend(0, kAnswer, reply)) return;
+      if (!parallelSend(0, kAnswer, reply, kRankSilenceSeconds)) return;
       continue;
     }
     pool->lost(0, true);
     ByteWriter lost;
     lost.put(decodeJob(message).session);
-    if (!parallelSend(0, kLost, lost.bytes)) return;
+    if (!parallelSend(0, kLost, lost.bytes, kRankSilenceSeconds)) return;
   }
 }
 
 void releaseLnsRanks() {
   if (parallelRank() != 0) return;
+  // After a rank was taken for dead the others end without MPI_Finalize too (which would wait
+  // for the dead one).
+  const std::string word = parallelRankLost() ? detail::kQuitRankLost : "";
   for (int rank = 1; rank < parallelSize(); ++rank)
-    (void)parallelSend(rank, detail::kQuit, std::string());
+    (void)parallelSend(rank, detail::kQuit, word, detail::kRankSilenceSeconds);
 }
 
 }  // namespace headstart
