@@ -15,3 +15,7 @@ target_link_libraries(headstart_bench_engines PRIVATE headstart benchmark::bench
 add_executable(headstart_bench_lns_threads lns_threads_bench.cpp)
 headstart_target_settings(headstart_bench_lns_threads)
 target_link_libraries(headstart_bench_lns_threads PRIVATE headstart CLI11::CLI11 fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)
+
+add_executable(headstart_bench_keeper keeper_bench.cpp)
+headstart_target_settings(headstart_bench_keeper)
+target_link_libraries(headstart_bench_keeper PRIVATE headstart benchmark::benchmark)

@@ -156,7 +156,9 @@ enum Tag : int {
   kAnswer = 7103,
   kQuit = 7104,
   kLost = 7105,
-  kStop = 7106
+  kStop = 7106,
+  kImprove = 7107,  // an improvement a rank's worker found mid-job
+  kUpdate = 7108    // a newer incumbent, for a rank still at work on an older one
 };
 // A rank that takes no message within this long, or does not answer this long after it was
 // told to stop (kStop, when the search ends), is taken for dead (under `mpirun
@@ -165,6 +167,9 @@ enum Tag : int {
 // one whenever it has no job) and answers a stop within milliseconds (it looks for one every
 // 5 ms while its worker works).
 constexpr double kRankSilenceSeconds = 3.0;
+// A rank at work takes a newer incumbent within milliseconds (it looks for messages every
+// 5 ms); one that has not within this long is sent no more in its job.
+constexpr double kRankUpdateSeconds = 0.25;
 // kQuit's words when a rank was taken for dead: the others then end without MPI_Finalize.
 constexpr const char* kQuitRankLost = "rank-lost";
 
@@ -280,8 +285,9 @@ Answer answer(const LnsSettings& settings, std::vector<LnsHood>& hoods, const Jo
 }
 
 struct Worker {
-  int rank = 0;       // > 0: another MPI rank does its jobs
-  bool gone = false;  // that rank cannot be reached
+  int rank = 0;         // > 0: another MPI rank does its jobs
+  bool gone = false;    // that rank cannot be reached
+  bool updates = true;  // that rank takes newer incumbents (until one is not taken at once)
   pid_t pid = -1;
   int fd = -1;
   bool busy = false;
@@ -466,7 +472,8 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     job.seed = rng.next();
     job.secondsLeft = options.timeLimitSeconds - elapsed();
     // Asynchronous workers on this machine share the incumbent as it improves.
-    job.stream = !options.deterministic && w.rank == 0;
+    job.stream = !options.deterministic;
+    w.updates = true;
     for (const auto& h : hoods) job.difficulty.push_back(h.stats.difficulty);
     job.base = best.schedule.tasks;
     w.busy = true;
@@ -477,13 +484,21 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
                                  : sendMessage(w.fd, encode(job));
     if (!sent) lose(i);
   };
-  // A new incumbent goes to the local workers still at work on an older one (not to one whose
-  // stream is backed up: it gets the incumbent with its next job).
+  // A new incumbent goes to the workers still at work on an older one (not to one whose
+  // stream is backed up: it gets the incumbent with its next job), other ranks' too (a rank
+  // that does not take it within kRankUpdateSeconds gets no more in this job).
   const auto share = [&](const Worker* from) {
     if (options.deterministic) return;
     std::string update;
     for (Worker& w : workers) {
-      if (&w == from || !w.busy || w.rank > 0 || w.fd < 0) continue;
+      if (&w == from || !w.busy) continue;
+      if (w.rank > 0) {
+        if (w.gone || !w.updates) continue;
+        if (update.empty()) update = encodeUpdate(best.schedule);
+        if (!parallelSend(w.rank, kUpdate, update, kRankUpdateSeconds)) w.updates = false;
+        continue;
+      }
+      if (w.fd < 0) continue;
       if (update.empty()) update = encodeUpdate(best.schedule);
       int queued = 0;
       if (::ioctl(w.fd, SIOCOUTQ, &queued) == 0 &&
@@ -587,7 +602,7 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     bool stop = false;
     while (parallelProbe(&source, &tag)) {
       const std::string message = parallelReceive(source, &source, &tag);
-      if (tag != kAnswer && tag != kLost) continue;
+      if (tag != kAnswer && tag != kLost && tag != kImprove) continue;
       ByteReader peek(message);
       long long of = 0;
       peek.get(of);
@@ -595,7 +610,9 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
       for (int i = 0; i < static_cast<int>(workers.size()); ++i) {
         Worker& w = workers[i];
         if (w.rank != source || !w.busy) continue;
-        if (tag == kLost) {
+        if (tag == kImprove) {
+          if (midJob(w, message)) stop = true;
+        } else if (tag == kLost) {
           // Its worker process died: the neighbourhood is lost, the rank goes on.
           ++w.stats.lost;
           w.busy = false;
@@ -769,25 +786,38 @@ void serveLnsRanks() {
       // The worker's answer, or rank 0's word that its search has ended (kStop, of this
       // job's search): then the job is cut, its worker ended and started anew.
       const long long session = decodeJob(message).session;
+      // In between, its improvements go to rank 0 as they come (kImprove), and rank 0's
+      // newer incumbents to the worker (kUpdate; not while its stream is backed up).
       for (;;) {
         pollfd p{w.fd, POLLIN, 0};
         const int ready = ::poll(&p, 1, 5);
         if (ready > 0) {
           answered = receiveMessage(w.fd, reply);
+          if (answered && answerKind(reply) == kImprovement) {
+            if (!parallelSend(0, kImprove, reply, kRankSilenceSeconds)) return;
+            answered = false;
+            continue;
+          }
           break;
         }
         if (ready < 0 && errno != EINTR) break;
         int from = 0, tag2 = 0;
-        if (parallelProbe(&from, &tag2) && from == 0 && tag2 == kStop) {
+        while (!stopped && parallelProbe(&from, &tag2) && from == 0 &&
+               (tag2 == kStop || tag2 == kUpdate)) {
           const std::string said = parallelReceive(0, &from, &tag2);
+          if (tag2 == kUpdate) {
+            int queued = 0;
+            if (::ioctl(w.fd, SIOCOUTQ, &queued) == 0 &&
+                queued + static_cast<int>(said.size()) <= (64 << 10))
+              (void)sendMessage(w.fd, said);
+            continue;
+          }
           ByteReader word(said);
           long long of = 0;
           word.get(of);
-          if (of == session) {
-            stopped = true;
-            break;
-          }
+          stopped = of == session;
         }
+        if (stopped) break;
       }
     }
     if (stopped) {
