@@ -225,6 +225,17 @@ TEST(ParallelLns, SolveWithThreadsRepeatsAndRecordsItsWorkers) {
       << readText(dir / "v.log");
 }
 
+namespace {
+// The validator accepts DIR/s.json for DIR/i.json; the result's LNS record.
+nlohmann::json validatedLnsRecord(const fs::path& dir) {
+  EXPECT_EQ(cli("", "validate " + (dir / "i.json").string() + " " + (dir / "s.json").string(),
+                dir / "v.log"),
+            0)
+      << readText(dir / "v.log");
+  return nlohmann::json::parse(readText(dir / "s.json")).at("head_start").at("lns");
+}
+}  // namespace
+
 // `mpirun -n 2 headstart solve --method lns`: rank 1 joins rank 0's search as a worker; the
 // schedule is feasible and validated, and rank 1 did neighbourhoods of it.
 TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
@@ -242,12 +253,7 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
                 dir / "mpi.log"),
             0)
       << readText(dir / "mpi.log");
-  EXPECT_EQ(cli("", "validate " + (dir / "i.json").string() + " " + (dir / "s.json").string(),
-                dir / "v.log"),
-            0)
-      << readText(dir / "v.log");
-  const auto s = nlohmann::json::parse(readText(dir / "s.json"));
-  const auto& lns = s.at("head_start").at("lns");
+  const nlohmann::json lns = validatedLnsRecord(dir);
   ASSERT_EQ(lns.at("workers"), 2) << lns.dump();
   const auto& remote = lns.at("worker_stats").at(1);
   EXPECT_EQ(remote.at("rank"), 1);
@@ -303,12 +309,7 @@ TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
       << readText(dir / "killer.log");
   EXPECT_NE(readText(dir / "mpi.log").find("taken for dead"), std::string::npos)
       << readText(dir / "mpi.log");
-  EXPECT_EQ(cli("", "validate " + (dir / "i.json").string() + " " + (dir / "s.json").string(),
-                dir / "v.log"),
-            0)
-      << readText(dir / "v.log");
-  const auto s = nlohmann::json::parse(readText(dir / "s.json"));
-  const auto& lns = s.at("head_start").at("lns");
+  const nlohmann::json lns = validatedLnsRecord(dir);
   ASSERT_EQ(lns.at("workers"), 2) << lns.dump();
   EXPECT_EQ(lns.at("worker_stats").at(1).at("lost"), 1) << lns.dump();
   EXPECT_GT(lns.at("worker_stats").at(0).at("jobs").get<long long>(), 0);
