@@ -268,7 +268,7 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
 // the run: rank 0 goes on with its own worker, takes the silent rank for dead after the
 // search, writes a validated schedule and ends (without MPI_Finalize, which would wait for
 // the dead rank for ever). Rank 1's process is found by a tag of this test in its environment
-// and killed 3 s into a 10 s run.
+// and killed 1 s after it joined the search (10 s).
 TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
   if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "built without MPI or no mpirun";
@@ -279,17 +279,26 @@ TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
   // Only /proc and bash (no procps): the process named headstart with the tag and rank 1
   // whose parent is not a headstart process (mpirun; its workers' parent is the rank).
   std::ofstream(killer)
-      << "sleep 3\n"
-         "for d in /proc/[0-9]*; do\n"
-         "  [ \"$(cat $d/comm 2>/dev/null)\" = headstart ] || continue\n"
-         "  env=$(tr '\\0' '\\n' < $d/environ 2>/dev/null) || continue\n"
-         "  grep -qx '"
+      << "# the rank-1 process: named headstart, with the tag and rank 1, its parent not "
+         "headstart\n"
+         "rank1() {\n"
+         "  for d in /proc/[0-9]*; do\n"
+         "    [ \"$(cat $d/comm 2>/dev/null)\" = headstart ] || continue\n"
+         "    env=$(tr '\\0' '\\n' < $d/environ 2>/dev/null) || continue\n"
+         "    grep -qx '"
       << tag
       << "' <<< \"$env\" || continue\n"
-         "  grep -qx 'OMPI_COMM_WORLD_RANK=1' <<< \"$env\" || continue\n"
-         "  read -r -a st < $d/stat\n"
-         "  [ \"$(cat /proc/${st[3]}/comm 2>/dev/null)\" = headstart ] && continue\n"
-         "  echo killed ${d#/proc/}; kill -9 ${d#/proc/}\n"
+         "    grep -qx 'OMPI_COMM_WORLD_RANK=1' <<< \"$env\" || continue\n"
+         "    read -r -a st < $d/stat\n"
+         "    [ \"$(cat /proc/${st[3]}/comm 2>/dev/null)\" = headstart ] && continue\n"
+         "    echo ${d#/proc/}; return\n"
+         "  done\n"
+         "}\n"
+         "# killed 1 s after it has joined the search (its LNS worker process exists)\n"
+         "for t in $(seq 600); do\n"
+         "  sleep 0.1; p=$(rank1); [ -n \"$p\" ] || continue\n"
+         "  grep -qs \"^PPid:[[:space:]]*$p\\$\" /proc/[0-9]*/status || continue\n"
+         "  sleep 1; echo killed $p; kill -9 $p; exit 0\n"
          "done\n";
   ASSERT_EQ(
       std::system(

@@ -437,7 +437,10 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
   if (options.acrossRanks && parallelRank() == 0 && parallelSize() > 1) {
     const std::string hello = encodeSession(session, inst, options);
     for (int rank = 1; rank < parallelSize(); ++rank)
-      if (parallelSend(rank, kSession, hello, kRankSilenceSeconds)) {
+      if (!parallelSend(rank, kSession, hello, kRankSilenceSeconds)) {
+        spdlog::warn("LNS: rank {} takes no message; taken for dead", rank);
+        markParallelRankLost();
+      } else {
         Worker w;
         w.rank = rank;
         w.stats.worker = static_cast<int>(workers.size());
