@@ -149,6 +149,15 @@ char answerKind(const std::string& bytes) {
   return bytes.size() > sizeof(long long) ? bytes[sizeof(long long)] : '\0';
 }
 
+// A newer incumbent to a worker at work, unless its stream is backed up (it then gets the
+// incumbent with its next job).
+void sendUpdateUnlessBackedUp(int fd, const std::string& update) {
+  int queued = 0;
+  if (::ioctl(fd, SIOCOUTQ, &queued) == 0 && queued + static_cast<int>(update.size()) > (64 << 10))
+    return;
+  (void)sendMessage(fd, update);
+}
+
 // Messages between rank 0 and the other ranks (MPI tags).
 enum Tag : int {
   kSession = 7101,
@@ -503,11 +512,7 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
       }
       if (w.fd < 0) continue;
       if (update.empty()) update = encodeUpdate(best.schedule);
-      int queued = 0;
-      if (::ioctl(w.fd, SIOCOUTQ, &queued) == 0 &&
-          queued + static_cast<int>(update.size()) > (64 << 10))
-        continue;
-      (void)sendMessage(w.fd, update);
+      sendUpdateUnlessBackedUp(w.fd, update);
     }
   };
   // The trajectory and the callback for a better incumbent; true when the search must stop.
@@ -706,14 +711,16 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
   // Another rank still at work is told to stop; its answer is awaited (and dropped), so that
   // no message of this search is left for the next one (nor a send of it unmatched at the
   // end); a rank silent kRankSilenceSeconds after that is taken for dead, its job lost.
+  const auto takeForDead = [&](Worker& w) {
+    --w.stats.cut;  // counted cut above; lost instead
+    lose(static_cast<int>(&w - workers.data()));
+  };
   ByteWriter stopWord;
   stopWord.put(session);
   for (Worker& w : workers)
     if (w.rank > 0 && w.busy && !w.gone &&
-        !parallelSend(w.rank, kStop, stopWord.bytes, kRankSilenceSeconds)) {
-      --w.stats.cut;
-      lose(static_cast<int>(&w - workers.data()));
-    }
+        !parallelSend(w.rank, kStop, stopWord.bytes, kRankSilenceSeconds))
+      takeForDead(w);
   const double giveUp = elapsed() + kRankSilenceSeconds;
   const auto awaited = [&] {
     return std::any_of(workers.begin(), workers.end(),
@@ -732,8 +739,7 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
               "LNS: rank {} did not answer by {:.1f} s; taken for dead, its "
               "neighbourhood lost",
               w.rank, elapsed());
-          --w.stats.cut;
-          lose(static_cast<int>(&w - workers.data()));
+          takeForDead(w);
         }
       break;
     }
@@ -785,10 +791,10 @@ void serveLnsRanks() {
     std::string reply;
     w.busy = true;
     bool answered = false, stopped = false;
+    const long long session = decodeJob(message).session;
     if (w.fd >= 0 && sendMessage(w.fd, message)) {
       // The worker's answer, or rank 0's word that its search has ended (kStop, of this
       // job's search): then the job is cut, its worker ended and started anew.
-      const long long session = decodeJob(message).session;
       // In between, its improvements go to rank 0 as they come (kImprove), and rank 0's
       // newer incumbents to the worker (kUpdate; not while its stream is backed up).
       for (;;) {
@@ -809,10 +815,7 @@ void serveLnsRanks() {
                (tag2 == kStop || tag2 == kUpdate)) {
           const std::string said = parallelReceive(0, &from, &tag2);
           if (tag2 == kUpdate) {
-            int queued = 0;
-            if (::ioctl(w.fd, SIOCOUTQ, &queued) == 0 &&
-                queued + static_cast<int>(said.size()) <= (64 << 10))
-              (void)sendMessage(w.fd, said);
+            sendUpdateUnlessBackedUp(w.fd, said);
             continue;
           }
           ByteReader word(said);
@@ -826,7 +829,7 @@ void serveLnsRanks() {
     if (stopped) {
       pool->cut(0);
       ByteWriter cut;
-      cut.put(decodeJob(message).session);
+      cut.put(session);
       if (!parallelSend(0, kLost, cut.bytes, kRankSilenceSeconds)) return;
       continue;
     }
@@ -837,7 +840,7 @@ void serveLnsRanks() {
     }
     pool->lost(0, true);
     ByteWriter lost;
-    lost.put(decodeJob(message).session);
+    lost.put(session);
     if (!parallelSend(0, kLost, lost.bytes, kRankSilenceSeconds)) return;
   }
 }
