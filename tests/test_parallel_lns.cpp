@@ -237,18 +237,24 @@ nlohmann::json validatedLnsRecord(const fs::path& dir) {
 }  // namespace
 
 // `mpirun -n 2 headstart solve --method lns`: rank 1 joins rank 0's search as a worker; the
-// schedule is feasible and validated, and rank 1 did neighbourhoods of it.
+// schedule is feasible and validated, and rank 1 did neighbourhoods of it. The instance (seed
+// 16, also the dead-rank test's) has a feasible cEDF start, so the search begins at once
+// however slow the machine (seed 5's start needs a repair whose wall-clock cap a sanitized
+// build on a loaded machine ran out of, and no search began), and its LNS with two workers
+// does not reach the makespan bound at once (seeds 7 and 9 do). The search ends after 10
+// sub-MILPs, each worker's answered, with a time limit far beyond them: under the sanitizer on
+// a loaded machine the processes' start alone took 7 of an 8 s limit and left no search.
 TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
   if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "built without MPI or no mpirun";
   const fs::path dir = scratch("mpi");
-  // An instance whose LNS does not reach the makespan bound at once (seed 7's does).
-  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 5));
+  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 16));
   const std::string mpirun =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
       "OMPI_MCA_rmaps_base_oversubscribe=1 ASAN_OPTIONS=detect_leaks=0 mpirun -n 2 ";
   ASSERT_EQ(cli(mpirun,
-                "solve " + (dir / "i.json").string() + " --method lns --time-limit 8 --out " +
+                "solve " + (dir / "i.json").string() +
+                    " --method lns --lns-iterations 10 --time-limit 120 --out " +
                     (dir / "s.json").string(),
                 dir / "mpi.log"),
             0)
@@ -268,12 +274,13 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
 // the run: rank 0 goes on with its own worker, takes the silent rank for dead after the
 // search, writes a validated schedule and ends (without MPI_Finalize, which would wait for
 // the dead rank for ever). Rank 1's process is found by a tag of this test in its environment
-// and killed 1 s after it joined the search (10 s).
+// and killed 1 s after it joined the search (20 s: a limit that holds the processes' start
+// under the sanitizer on a loaded machine, 7 s, and sub-MILPs there, seconds each).
 TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
   if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "built without MPI or no mpirun";
   const fs::path dir = scratch("mpi-dead");
-  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 5));
+  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 16));
   const std::string tag = "HEADSTART_TEST_TAG=dead-rank-" + std::to_string(::getpid());
   const fs::path killer = dir / "kill-rank-1.sh";
   // Only /proc and bash (no procps): the process named headstart with the tag and rank 1
@@ -309,7 +316,7 @@ TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
       "OMPI_MCA_rmaps_base_oversubscribe=1 ASAN_OPTIONS=detect_leaks=0 " +
       tag + " timeout 90 mpirun --enable-recovery -x HEADSTART_TEST_TAG -n 2 ";
   ASSERT_EQ(cli(mpirun,
-                "solve " + (dir / "i.json").string() + " --method lns --time-limit 10 --out " +
+                "solve " + (dir / "i.json").string() + " --method lns --time-limit 20 --out " +
                     (dir / "s.json").string(),
                 dir / "mpi.log"),
             0)
