@@ -292,8 +292,14 @@ TEST(Methods, TheBestOfALearnedPolicysRolloutsAsMethodAndAsStart) {
 // one second ends within its grace, the report saying how many were made (bcrl's: fewer;
 // 10,000 of cEDF's fit in it at 20 x 100), and the stop rule
 // gets each rollout's time; a stop that says yes at once leaves the greedy schedule alone.
+// The Release suite holds the product's grace; under the sanitizers, where the last rollout or
+// sub-MILP that a budget cuts takes several times as long (3.30 s for 3.04 on a loaded run),
+// twice that grace.
 TEST(Methods, RolloutsEndWhenTheBudgetDoes) {
   const Instance inst = generateInstance(test::paramsOfSize(20, 100), 33);
+  const auto grace = [](double limit) {
+    return (test::kUnderSanitizer ? 2.0 : 1.0) * headstart::budgetGraceSeconds(limit);
+  };
   for (const char* method : {"bcrl", "cedf"}) {
     SCOPED_TRACE(method);
     MethodContext c = context();
@@ -303,7 +309,7 @@ TEST(Methods, RolloutsEndWhenTheBudgetDoes) {
     const MethodResult r = runMethod(method, inst, c);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    EXPECT_LE(wall, 1.0 + budgetGraceSeconds(1.0));
+    EXPECT_LE(wall, 1.0 + grace(1.0));
     ASSERT_TRUE(r.rollouts);
     EXPECT_GE(r.rollouts->rollouts, 1);
     // bcrl's rollouts take milliseconds here, too many for a second; cEDF's fit (then the
@@ -318,12 +324,12 @@ TEST(Methods, RolloutsEndWhenTheBudgetDoes) {
     const auto t1 = std::chrono::steady_clock::now();
     const MethodResult s = runMethod("lns", inst, c);
     EXPECT_LE(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(),
-              2.0 + budgetGraceSeconds(2.0));
+              2.0 + grace(2.0));
     ASSERT_TRUE(s.headStart.startRollouts);
     if (learned) {
       EXPECT_LT(s.headStart.startRollouts->rollouts, 10000);
     }
-    EXPECT_LE(s.startSeconds, 1.0 + budgetGraceSeconds(2.0));
+    EXPECT_LE(s.startSeconds, 1.0 + grace(2.0));
     MethodContext at = context();
     at.rollouts.count = 50;
     std::vector<double> seen;
