@@ -176,6 +176,10 @@ enum Tag : int {
 // one whenever it has no job) and answers a stop within milliseconds (it looks for one every
 // 5 ms while its worker works).
 constexpr double kRankSilenceSeconds = 3.0;
+// After a search that ran to its time limit, a stopped rank is waited for only as long as the
+// limit's grace has left (at least this long), so that a dead rank does not take the run past
+// its budget; a living one answers within milliseconds.
+constexpr double kRankStopSeconds = 0.5;
 // A rank at work takes a newer incumbent within milliseconds (it looks for messages every
 // 5 ms); one that has not within this long is sent no more in its job.
 constexpr double kRankUpdateSeconds = 0.25;
@@ -710,7 +714,8 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
   pool.shutdown();
   // Another rank still at work is told to stop; its answer is awaited (and dropped), so that
   // no message of this search is left for the next one (nor a send of it unmatched at the
-  // end); a rank silent kRankSilenceSeconds after that is taken for dead, its job lost.
+  // end); a rank silent after that (kRankStopSeconds to kRankSilenceSeconds, by what the
+  // budget has left) is taken for dead, its job lost.
   const auto takeForDead = [&](Worker& w) {
     --w.stats.cut;  // counted cut above; lost instead
     lose(static_cast<int>(&w - workers.data()));
@@ -721,7 +726,9 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     if (w.rank > 0 && w.busy && !w.gone &&
         !parallelSend(w.rank, kStop, stopWord.bytes, kRankSilenceSeconds))
       takeForDead(w);
-  const double giveUp = elapsed() + kRankSilenceSeconds;
+  const double giveUp =
+      elapsed() + std::clamp(options.timeLimitSeconds + grace - elapsed(), kRankStopSeconds,
+                             kRankSilenceSeconds);
   const auto awaited = [&] {
     return std::any_of(workers.begin(), workers.end(),
                        [](const Worker& w) { return w.rank > 0 && w.busy && !w.gone; });
