@@ -518,6 +518,43 @@ TEST(Search, ARacerDescendsFromItsOwnStartWhereOneIsGiven) {
   std::remove(mark.c_str());
 }
 
+// Deterministic repair (`--deterministic`): its sub-solves end on their node caps, not on their
+// own wall-clock caps, so a 1 ms cap (far below any CBC solve) gives the schedule that a 300 s
+// cap gives, in as many rounds; and two racers are not raced (the racer start is not asked
+// for). On starts that need the hard widening (10 x 20) and the descent with soft sub-MILPs
+// (8 x 45).
+TEST(Search, DeterministicRepairEndsItsSubSolvesOnNodeCaps) {
+  int repairedByMilp = 0;
+  for (const auto& [agents, tasks, seed] :
+       {std::tuple{10, 20, 101}, std::tuple{10, 20, 103}, std::tuple{8, 45, 5}}) {
+    const Instance inst = generateInstance(test::paramsOfSize(agents, tasks), seed);
+    const Schedule start = makeHeuristicPolicy("cedf")->schedule(inst);
+    RepairOptions slow;
+    slow.deterministic = true;
+    slow.timeLimitSeconds = 3000;
+    slow.sub.timeLimitSeconds = 300;
+    RepairOptions fast = slow;
+    fast.sub.timeLimitSeconds = 1e-3;
+    fast.workers = 2;
+    fast.racerStart = [](int) -> Schedule {
+      ADD_FAILURE() << "a racer start asked for in deterministic mode";
+      return {};
+    };
+    const RepairResult a = repairSchedule(inst, start, slow);
+    const RepairResult b = repairSchedule(inst, start, fast);
+    SCOPED_TRACE(::testing::Message() << agents << " x " << tasks << " seed " << seed);
+    ASSERT_FALSE(a.startFeasible);
+    ASSERT_TRUE(a.schedule) << a.message;
+    ASSERT_TRUE(b.schedule) << b.message;
+    EXPECT_EQ(*a.schedule, *b.schedule);
+    EXPECT_EQ(a.rounds, b.rounds);
+    EXPECT_EQ(a.descentIterations, b.descentIterations);
+    EXPECT_TRUE(validateSchedule(inst, *b.schedule).feasible);
+    repairedByMilp += a.rounds > 0;
+  }
+  EXPECT_GT(repairedByMilp, 0) << "no start needed a sub-MILP: the test shows nothing";
+}
+
 // Each neighbourhood is tried once before any is tried twice (sequential search and the
 // parallel one's dispatch): as many sub-MILPs as neighbourhoods try each exactly once.
 TEST(Search, EachNeighbourhoodIsTriedBeforeAnyIsTriedTwice) {

@@ -126,9 +126,9 @@ const OptionSet<LnsStageOptions>& lnsOptionSet() {
                 "bound here makes LNS deterministic for a seed")
         .flag("deterministic", &LnsStageOptions::deterministic,
               "parallel LNS (--threads above 1) in synchronous rounds, their results merged in "
-              "worker order, each sub-MILP capped by nodes, not seconds: the same schedule for "
-              "a seed and --threads on any machine when --lns-iterations bounds the search "
-              "(default: asynchronous)")
+              "worker order, each sub-MILP (the LNS's and repair's) capped by nodes, not "
+              "seconds, and repair not raced: the same schedule for a seed and --threads on "
+              "any machine when --lns-iterations bounds the search (default: asynchronous)")
         .text("lns-selector", &LnsStageOptions::selector,
               "a trained neighbourhood selector (model file, or a shipped model's name): one "
               "more LNS neighbourhood that frees the tasks it scores highest for the incumbent "

@@ -32,6 +32,7 @@ RepairOptions repairOptions(const Instance& instance, const MethodContext& ctx, 
   RepairOptions ro;
   ro.workers = repairWorkers(ctx);
   ro.timeLimitSeconds = seconds;
+  ro.deterministic = ctx.lns.deterministic;
   if (ro.workers > 1) {
     const std::uint64_t seed = ctx.seed;
     const double temperature = ctx.rollouts.heuristicTemperature;

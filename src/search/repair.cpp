@@ -385,6 +385,13 @@ constexpr std::size_t kElsewhereAgents = 3;
 constexpr int kElsewhereMaxFreed = 40;
 constexpr double kElsewhereCapFactor = 2.5;
 
+// A sub-solve's wall-clock cap: its own cap (none in deterministic mode, where node caps
+// decide) within what is left of the repair's limit.
+double subSolveCap(const RepairOptions& options, double cap, double spent) {
+  const double left = std::max(0.05, options.timeLimitSeconds - spent);
+  return options.deterministic ? left : std::min(cap, left);
+}
+
 double lateness(const Instance& inst, const Schedule& s) {
   double total = 0.0;
   for (int k = 0; k < inst.numTasks(); ++k)
@@ -515,9 +522,8 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
     }
     SearchState roundState(inst, current);
     for (int k : chosen) roundState.remove(k);
-    sub.timeLimitSeconds =
-        std::min((elsewhere ? kElsewhereCapFactor : 1.0) * options.sub.timeLimitSeconds,
-                 std::max(0.05, options.timeLimitSeconds - since(t0)));
+    sub.timeLimitSeconds = subSolveCap(
+        options, (elsewhere ? kElsewhereCapFactor : 1.0) * options.sub.timeLimitSeconds, since(t0));
     sub.seed = static_cast<int>(result.rounds);
     const SubproblemResult r =
         solveSubproblem(inst, roundState.sequences(), freed, sub, &current, preferred);
@@ -627,8 +633,7 @@ void widenedSubMilpRepair(const Instance& inst, const SearchState& state,
     const int count = static_cast<int>(std::count(roundFreed.begin(), roundFreed.end(), 1));
     result.freedTasks = count;
     SubproblemOptions sub = options.sub;
-    sub.timeLimitSeconds =
-        std::min(sub.timeLimitSeconds, std::max(0.05, options.timeLimitSeconds - since(t0)));
+    sub.timeLimitSeconds = subSolveCap(options, sub.timeLimitSeconds, since(t0));
     const SubproblemResult r =
         solveSubproblem(inst, roundState.sequences(), roundFreed, sub, nullptr, preferred);
     if (r.schedule && validateSchedule(inst, *r.schedule).feasible) {
@@ -718,7 +723,7 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
     // soft sub-MILPs, started from its least late schedule.
     const SearchState descended =
         options.descentStall <= 0 ? state
-        : options.workers > 1
+        : options.workers > 1 && !options.deterministic
             ? racedDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result)
             : latenessDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result);
     const Schedule timed = descended.timed().schedule;

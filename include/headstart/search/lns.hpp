@@ -40,6 +40,11 @@ struct RepairOptions {
   /// which start a descent begins from matters more than its random path. An answer without
   /// one entry per task, or an exception, leaves that racer on the start.
   std::function<Schedule(int racer)> racerStart;
+  /// Sub-solves end on their node caps, never on their own wall-clock caps (only what is left
+  /// of timeLimitSeconds bounds them), and the descent is not raced: the same schedule on
+  /// any machine and under any load while the whole limit (and the descent's share of it)
+  /// does not bite. Set by `--deterministic`.
+  bool deterministic = false;
 };
 
 struct RepairResult {
