@@ -520,9 +520,9 @@ TEST(Search, ARacerDescendsFromItsOwnStartWhereOneIsGiven) {
 
 // Deterministic repair (`--deterministic`): its sub-solves end on their node caps, not on their
 // own wall-clock caps, so a 1 ms cap (far below any CBC solve) gives the schedule that a 300 s
-// cap gives, in as many rounds; and two racers are not raced (the racer start is not asked
-// for). On starts that need the hard widening (10 x 20) and the descent with soft sub-MILPs
-// (8 x 45).
+// cap gives, in as many rounds and descent steps (the descent cools by its steps, not the
+// clock); and two racers are not raced (the racer start is not asked for). On starts that need the
+// hard widening (10 x 20) and the descent with soft sub-MILPs (8 x 45).
 TEST(Search, DeterministicRepairEndsItsSubSolvesOnNodeCaps) {
   int repairedByMilp = 0;
   for (const auto& [agents, tasks, seed] :

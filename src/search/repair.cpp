@@ -217,8 +217,14 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
     const Schedule timed = trial.timed().schedule;
     const InsertionCost c = insertionCost(inst, timed);
     // No worse: accept (plateau moves included); worse: accept now and then, less often the
-    // worse it is and the longer the search has run (simulated annealing on lateness).
-    const double temperature = 0.5 * std::max(0.05, 1.0 - since(t0) / budgetSeconds);
+    // worse it is and the longer the search has run (simulated annealing on lateness). It
+    // cools with the clock; in deterministic mode with the steps (over ten stalls' worth), so
+    // that a machine's speed does not change which steps are taken.
+    const double progress =
+        options.deterministic
+            ? static_cast<double>(iteration) / (10.0 * static_cast<double>(options.descentStall))
+            : since(t0) / budgetSeconds;
+    const double temperature = 0.5 * std::max(0.05, 1.0 - progress);
     const bool accept =
         !(cost < c) || (c.late < kUnplacedSeconds &&
                         rng.uniform() < std::exp(-(c.late - cost.late) / temperature));

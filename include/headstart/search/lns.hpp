@@ -41,9 +41,9 @@ struct RepairOptions {
   /// one entry per task, or an exception, leaves that racer on the start.
   std::function<Schedule(int racer)> racerStart;
   /// Sub-solves end on their node caps, never on their own wall-clock caps (only what is left
-  /// of timeLimitSeconds bounds them), and the descent is not raced: the same schedule on
-  /// any machine and under any load while the whole limit (and the descent's share of it)
-  /// does not bite. Set by `--deterministic`.
+  /// of timeLimitSeconds bounds them), and the descent is not raced and cools by its steps,
+  /// not the clock: the same schedule on any machine and under any load while the whole
+  /// limit (and the descent's share of it) does not bite. Set by `--deterministic`.
   bool deterministic = false;
 };
 
