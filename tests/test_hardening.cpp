@@ -166,6 +166,26 @@ TEST(Hardening, DeepJsonIsRefusedNotAStackOverflow) {
   EXPECT_EQ(describeJson(nlohmann::json::array({1, 2, 3})), "array of 3 elements");
 }
 
+// A long string is shortened for a message before a UTF-8 sequence, never inside one: for
+// every place of a two-, three- and four-byte character around the cut, the message is valid
+// UTF-8 and a file whose document is such a string is a clear InputError (fuzz_instance found
+// a cut one thrown out of the JSON library instead).
+TEST(Hardening, LongStringsInMessagesAreCutBetweenCharacters) {
+  for (const std::string wide : {"\xdd\x80", "\xe2\x82\xac", "\xf0\x9f\x9a\x9c"})
+    for (int before = 30; before <= 40; ++before) {
+      const std::string text =
+          std::string(static_cast<std::size_t>(before), 'S') + wide + "tail, over 40 bytes";
+      const std::string message = describeJson(nlohmann::json(text));
+      std::string dumped;  // the JSON library's dump throws on a string that is not UTF-8
+      EXPECT_NO_THROW(dumped = nlohmann::json(message).dump()) << message;
+      EXPECT_EQ(message.rfind("string \"SSS", 0), 0u) << message;
+      EXPECT_NE(message.find("...\""), std::string::npos) << message;
+      EXPECT_THAT(
+          [&] { instanceFromJson(parseJson(nlohmann::json(text).dump(), "s.json"), "s.json"); },
+          ::testing::ThrowsMessage<InputError>(HasSubstr("expected an object, got string")));
+    }
+}
+
 TEST(Hardening, OverlapInsideALongerTaskIsCounted) {
   // a0 does t0 (long), then t2 starts inside t0 and ends before it, then t1 starts after t2
   // but still inside t0: both t2 and t1 overlap t0 and are infeasible.

@@ -118,8 +118,15 @@ std::string describeJson(const nlohmann::json& value) {
   if (value.is_array()) return fmt::format("array of {} elements", value.size());
   if (value.is_object()) return fmt::format("object of {} members", value.size());
   std::string s = value.is_string() ? value.get<std::string>() : value.dump();
-  if (s.size() > 40) s = s.substr(0, 37) + "...";
-  if (value.is_string()) s = nlohmann::json(s).dump();
+  if (s.size() > 40) {
+    // Cut before a UTF-8 sequence, never inside one (a cut one is not UTF-8, and the dump
+    // below would throw; found by fuzz_instance).
+    std::size_t n = 37;
+    while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+    s = s.substr(0, n) + "...";
+  }
+  if (value.is_string())
+    s = nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return fmt::format("{} {}", value.type_name(), s);
 }
 
