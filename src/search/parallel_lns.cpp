@@ -726,9 +726,8 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     if (w.rank > 0 && w.busy && !w.gone &&
         !parallelSend(w.rank, kStop, stopWord.bytes, kRankSilenceSeconds))
       takeForDead(w);
-  const double giveUp =
-      elapsed() + std::clamp(options.timeLimitSeconds + grace - elapsed(), kRankStopSeconds,
-                             kRankSilenceSeconds);
+  const double giveUp = elapsed() + std::clamp(options.timeLimitSeconds + grace - elapsed(),
+                                               kRankStopSeconds, kRankSilenceSeconds);
   const auto awaited = [&] {
     return std::any_of(workers.begin(), workers.end(),
                        [](const Worker& w) { return w.rank > 0 && w.busy && !w.gone; });
