@@ -41,9 +41,9 @@ bench: build
 # suite runs: the help of every command and the demo (under ASan their time is the program's
 # start-up, and other sanitized tests run the same code), the tests in a browser (Chromium is
 # not instrumented), and the bench tests whose subject is processes (MPI ranks, worker
-# processes, killed and restarted parents, the parallel LNS over MPI ranks, one of them killed: signals and fork,
-# run by the Release suite; the sanitized bench tests keep the bench's own code). Numerical property tests run over fewer
-# seeds there (tests/fixtures.hpp). Debug information is line tables only (-g1: reports keep
+# processes, killed and restarted parents, the parallel LNS over MPI ranks, one of them
+# killed: signals and fork, run by the Release suite; the sanitized bench tests keep the
+# bench's own code). Numerical property tests run over fewer seeds there (tests/fixtures.hpp). Debug information is line tables only (-g1: reports keep
 # file and line; the build is about a quarter faster, measured on src/bench/bench.cpp), and
 # ASan records 4 frames of each allocation and does not fill new blocks (measured about 20%
 # off the sanitized tests' time; a bad access's own stack stays whole).

@@ -274,8 +274,8 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
 // the run: rank 0 goes on with its own worker, takes the silent rank for dead after the
 // search, writes a validated schedule and ends (without MPI_Finalize, which would wait for
 // the dead rank for ever). Rank 1's process is found by a tag of this test in its environment
-// and killed 1 s after it joined the search (20 s: a limit that holds the processes' start
-// under the sanitizer on a loaded machine, 7 s, and sub-MILPs there, seconds each).
+// and killed 1 s after it joined the search (20 s: room for a slow start and slow sub-MILPs;
+// the processes' start alone took 7 s under the sanitizer on a loaded machine).
 TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
   if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "built without MPI or no mpirun";

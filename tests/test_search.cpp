@@ -521,8 +521,8 @@ TEST(Search, ARacerDescendsFromItsOwnStartWhereOneIsGiven) {
 // Deterministic repair (`--deterministic`): its sub-solves end on their node caps, not on their
 // own wall-clock caps, so a 1 ms cap (far below any CBC solve) gives the schedule that a 300 s
 // cap gives, in as many rounds and descent steps (the descent cools by its steps, not the
-// clock); and two racers are not raced (the racer start is not asked for). On starts that need the
-// hard widening (10 x 20) and the descent with soft sub-MILPs (8 x 45).
+// clock); and two racers are not raced (no racer asks for its start). On starts repaired by
+// the hard widening's sub-MILPs (10 x 20: 5 and 2 rounds) and by the descent alone (8 x 45).
 TEST(Search, DeterministicRepairEndsItsSubSolvesOnNodeCaps) {
   int repairedByMilp = 0;
   for (const auto& [agents, tasks, seed] :
@@ -536,8 +536,12 @@ TEST(Search, DeterministicRepairEndsItsSubSolvesOnNodeCaps) {
     RepairOptions fast = slow;
     fast.sub.timeLimitSeconds = 1e-3;
     fast.workers = 2;
-    fast.racerStart = [](int) -> Schedule {
-      ADD_FAILURE() << "a racer start asked for in deterministic mode";
+    // A racer would ask for its start in its own process: seen through a file it writes.
+    const std::string mark =
+        ::testing::TempDir() + "deterministic-racer-" + std::to_string(::getpid());
+    std::remove(mark.c_str());
+    fast.racerStart = [&](int) -> Schedule {
+      if (FILE* f = std::fopen(mark.c_str(), "w")) std::fclose(f);
       return {};
     };
     const RepairResult a = repairSchedule(inst, start, slow);
@@ -550,6 +554,8 @@ TEST(Search, DeterministicRepairEndsItsSubSolvesOnNodeCaps) {
     EXPECT_EQ(a.rounds, b.rounds);
     EXPECT_EQ(a.descentIterations, b.descentIterations);
     EXPECT_TRUE(validateSchedule(inst, *b.schedule).feasible);
+    EXPECT_FALSE(std::filesystem::exists(mark)) << "a racer start asked for in deterministic mode";
+    std::remove(mark.c_str());
     repairedByMilp += a.rounds > 0;
   }
   EXPECT_GT(repairedByMilp, 0) << "no start needed a sub-MILP: the test shows nothing";
