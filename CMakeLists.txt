@@ -37,6 +37,8 @@ find_library(GLPK_LIBRARY glpk REQUIRED)
 if(HEADSTART_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()
+find_package(Threads REQUIRED)
+include(engines)
 
 add_library(headstart
   src/core/bytes.cpp
@@ -78,6 +80,8 @@ add_library(headstart
   src/milp/cbc_solver.cpp
   src/milp/glpk_solver.cpp
   src/milp/highs_solver.cpp
+  src/milp/cpsat_solver.cpp
+  src/milp/worker_process.cpp
   src/milp/isolated_solver.cpp
   src/milp/scheduling_solver.cpp
   src/milp/solve_json.cpp
@@ -167,10 +171,15 @@ target_link_libraries(headstart
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt spdlog::spdlog Boost::graph ${OMPL_LIBRARIES} PkgConfig::CAIRO PkgConfig::CBC
           ${GLPK_LIBRARY} TBB::tbb ${TORCH_LIBRARIES})
-# HiGHS's worker (tools/highs: worker.mjs and the npm package highs): found in the source tree
-# when run from the build, else where installed.
-set_source_files_properties(src/milp/highs_solver.cpp PROPERTIES COMPILE_DEFINITIONS
-  "HEADSTART_SOURCE_HIGHS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/tools/highs\";HEADSTART_INSTALL_HIGHS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/headstart/highs\"")
+# The engines' workers (cmake/engines.cmake): the build's own when run from the build, else
+# where installed; "" where the engine is left out.
+set_source_files_properties(src/milp/highs_solver.cpp src/milp/cpsat_solver.cpp PROPERTIES COMPILE_DEFINITIONS
+  "HEADSTART_HIGHS_WORKER_BUILD=\"${HEADSTART_HIGHS_WORKER}\";HEADSTART_CPSAT_WORKER_BUILD=\"${HEADSTART_CPSAT_WORKER}\";HEADSTART_WORKER_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBEXECDIR}/headstart\"")
+foreach(_hs_worker IN ITEMS headstart_highs_worker headstart_cpsat_worker)
+  if(TARGET ${_hs_worker})
+    add_dependencies(headstart ${_hs_worker})
+  endif()
+endforeach()
 # Shipped models: found in the source tree when run from the build, else where installed.
 set_source_files_properties(src/learn/registry.cpp PROPERTIES COMPILE_DEFINITIONS
   "HEADSTART_SOURCE_MODELS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/models\";HEADSTART_INSTALL_MODELS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/headstart/models\"")
@@ -304,9 +313,6 @@ install(TARGETS headstart headstart_cli EXPORT headstartTargets
 install(DIRECTORY include/headstart DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/models
         FILES_MATCHING PATTERN "*.pt" PATTERN "*.json")
-# HiGHS's worker with its npm package, where make deps installed it.
-install(DIRECTORY tools/highs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/headstart/highs
-        PATTERN "package-lock.json" EXCLUDE)
 install(EXPORT headstartTargets NAMESPACE headstart:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/headstart)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/headstartConfig.cmake.in

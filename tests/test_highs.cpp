@@ -1,8 +1,8 @@
-// The HiGHS backend (HiGHS's WebAssembly build under Node, in a worker process): it agrees
-// with CBC on the optimum, takes a start as its first incumbent, honours a cutoff, a time
-// limit, a node limit and a callback's stop, survives its worker's death, and says what to
-// install where Node or the package is missing. Skipped, with the reason, where HiGHS is not
-// installed (make deps installs it; CI runs these).
+// The HiGHS backend (native HiGHS from the pinned highsbox wheel, in headstart's worker
+// process headstart-highs): it agrees with CBC on the optimum, takes a start as its first
+// incumbent, honours a cutoff, a time limit, a node limit and a callback's stop, survives its
+// worker's death, and says what to install where the worker is missing. Skipped, with the
+// reason, where HiGHS is not installed (make deps installs it; CI runs these).
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -209,18 +209,19 @@ TEST(Highs, StopsAtANodeLimitAtTheCallbacksWordAndOnAnInterrupt) {
   EXPECT_EQ(interrupted.status, SolveStatus::Interrupted) << interrupted.message;
 }
 
-// The worker killed mid-solve (here by a Node wrapper that kills itself after a while): an
-// error status that says so, with the incumbent it had streamed, never a crash.
+// The worker killed mid-solve (here by a wrapper that kills it after a while): an error
+// status that says so, with the incumbent it had streamed, never a crash.
 TEST(Highs, AWorkerKilledMidSolveIsAClearStopNotACrash) {
   REQUIRE_HIGHS();
   const std::filesystem::path dir = scratchDir("killed");
-  const std::filesystem::path wrapper = dir / "node";
+  const std::filesystem::path wrapper = dir / "headstart-highs";
   {
     std::ofstream f(wrapper);
-    f << "#!/bin/sh\n(sleep 1.5; kill -9 $$) &\nexec node \"$@\"\n";
+    // exec keeps the shell's process id: the subshell kills the worker itself.
+    f << "#!/bin/sh\n(sleep 1.5; kill -9 $$) &\nexec '" << highsWorkerPath() << "' \"$@\"\n";
   }
   std::filesystem::permissions(wrapper, std::filesystem::perms::owner_all);
-  const ScopedEnv env("HEADSTART_NODE", wrapper.string());
+  const ScopedEnv env("HEADSTART_HIGHS_WORKER", wrapper.string());
   const Instance inst = generateInstance(headstart::test::paramsOfSize(20, 100), 930001);
   const SchedulingMilp milp(inst, Formulation::Strong, MilpObjective::Makespan);
   SolverOptions so;
@@ -235,56 +236,24 @@ TEST(Highs, AWorkerKilledMidSolveIsAClearStopNotACrash) {
   EXPECT_FALSE(r.killed) << "not killed by the budget";
 }
 
-// Without Node, or without the npm package, the error names what to install, at once.
-TEST(Highs, WithoutNodeTheErrorNamesWhatToInstall) {
-  {
-    const ScopedEnv path("PATH", "/nonexistent");
-    ::unsetenv("HEADSTART_NODE");
-    const std::string why = highsUnavailable();
-    EXPECT_THAT(why, HasSubstr("Node.js"));
-    EXPECT_THAT(why, HasSubstr("apt-get install nodejs"));
-    const Instance inst = generateInstance(headstart::test::paramsOfSize(3, 5), 1);
-    const auto r = solveSchedulingMilp(inst, milpOptions("highs", Formulation::Strong));
-    EXPECT_EQ(r.solve.status, SolveStatus::Error);
-    EXPECT_THAT(r.solve.message, HasSubstr("Node.js"));
-    // The methods refuse it as bad input (exit 2 from the CLI), before any work.
-    MethodContext ctx;
-    ctx.milp.solver = "highs";
-    ctx.timeLimitSeconds = 5;
-    EXPECT_THROW(runMethod("milp", inst, ctx), InputError);
-    // auto with it is refused the same way.
-    EXPECT_THROW(
-        runMethod("auto", generateInstance(headstart::test::paramsOfSize(10, 20), 24000), ctx),
-        InputError);
-  }
-  {
-    // A folder without the package in HEADSTART_HIGHS_DIR falls back to the build's own copy
-    // (the source tree's tools/highs), where there is one.
-    const bool installed = highsUnavailable().empty();
-    const ScopedEnv dir("HEADSTART_HIGHS_DIR", "/nonexistent/highs");
-    EXPECT_EQ(highsUnavailable().empty(), installed) << highsUnavailable();
-  }
-}
-
-// A model HiGHS's 4 GiB of WebAssembly memory would not hold is refused with its size, before
-// any worker starts.
-TEST(Highs, AModelTooLargeForWebAssemblyIsRefusedWithItsSize) {
-  REQUIRE_HIGHS();
-  MilpModel big;
-  big.columns.resize(900000, MilpColumn{"", 0.0, 1.0, 1.0, true});
-  for (int r = 0; r < 2; ++r) {
-    MilpRow row;
-    row.columns.resize(big.columns.size());
-    std::iota(row.columns.begin(), row.columns.end(), 0);
-    row.coefficients.assign(big.columns.size(), 1.0);
-    row.lower = 1.0;
-    big.rows.push_back(std::move(row));
-  }
+// Without its worker the error names what to set or install, at once, and the methods refuse
+// it as bad input (exit 2 from the CLI) before any work.
+TEST(Highs, WithoutItsWorkerTheErrorNamesWhatToInstall) {
+  const ScopedEnv env("HEADSTART_HIGHS_WORKER", "/nonexistent/headstart-highs");
+  const std::string why = highsUnavailable();
+  EXPECT_THAT(why, HasSubstr("HEADSTART_HIGHS_WORKER=/nonexistent/headstart-highs"));
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(3, 5), 1);
   const auto t0 = std::chrono::steady_clock::now();
-  const SolveResult r = makeSolver("highs")->solve(big, SolverOptions{}, nullptr);
-  EXPECT_EQ(r.status, SolveStatus::Error);
-  EXPECT_THAT(r.message, HasSubstr("1800000 nonzeros"));
-  EXPECT_THAT(r.message, HasSubstr("4 GiB"));
+  const auto r = solveSchedulingMilp(inst, milpOptions("highs", Formulation::Strong));
+  EXPECT_EQ(r.solve.status, SolveStatus::Error);
+  EXPECT_THAT(r.solve.message, HasSubstr("not an executable"));
+  MethodContext ctx;
+  ctx.milp.solver = "highs";
+  ctx.timeLimitSeconds = 5;
+  EXPECT_THROW(runMethod("milp", inst, ctx), InputError);
+  EXPECT_THROW(
+      runMethod("auto", generateInstance(headstart::test::paramsOfSize(10, 20), 24000), ctx),
+      InputError);
   EXPECT_LT(secondsSince(t0), 5.0);
 }
 

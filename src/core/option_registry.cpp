@@ -37,7 +37,8 @@ OptionSpec choice(std::string name, std::string field, std::vector<std::string> 
 std::vector<OptionSpec> build() {
   std::vector<OptionSpec> r = {
       // The MILP and its solver.
-      choice("solver", "solver", {"cbc", "glpk", "highs"}, "MILP solver", "solver"),
+      choice("solver", "solver", {"cbc", "glpk", "highs", "cpsat"},
+             "engine: a MILP solver, or CP-SAT's scheduling model (--method milp)", "solver"),
       choice("formulation", "formulation", {"paper", "strong"},
              "the MILP: paper (C1-C10 as printed) or strong (tightened big-M constants and "
              "bounds, the same optimum)",

@@ -288,6 +288,18 @@ MethodResult runMethod(const std::string& name, const Instance& instance,
     if (const std::string why = highsUnavailable(); !why.empty())
       throw InputError(fmt::format("method {}: {}", name, why));
   }
+  if (context.milp.solver == "cpsat" && info->kind != MethodKind::Constructive) {
+    // CP-SAT solves its own scheduling model whole: the full-model method, not the MILP's
+    // sub-problems (repair, LNS, the proof's local branching take cbc, glpk or highs).
+    if (name != "milp")
+      throw InputError(fmt::format(
+          "method {}: --solver cpsat runs CP-SAT's own scheduling model, which --method milp "
+          "solves whole (with --warm-start or --head-start as its hint); {}'s sub-problems are "
+          "MILPs: use --solver cbc, glpk or highs",
+          name, name));
+    if (const std::string why = cpsatUnavailable(); !why.empty())
+      throw InputError(fmt::format("method {}: {}", name, why));
+  }
   if (!context.escalation.engine.empty() && usesMilp) {
     if (context.escalation.engine == context.milp.solver)
       throw InputError(fmt::format(

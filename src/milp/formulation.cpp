@@ -146,11 +146,9 @@ void SchedulingMilp::addRow(const std::string& family, std::string name,
   model_.addRow(std::move(name), std::move(terms), lower, upper);
 }
 
-namespace {
-
 // A horizon no schedule worth having passes: every task after the latest release, one after
 // another, each with its slowest able duration, its longest way in and its waits.
-double relaxedHorizon(const Instance& inst) {
+double onTimeHorizon(const Instance& inst) {
   const int A = inst.numAgents(), T = inst.numTasks();
   double h = 0.0;
   for (int k = 0; k < T; ++k) {
@@ -174,6 +172,8 @@ double relaxedHorizon(const Instance& inst) {
   return std::min(std::ceil(h + 1.0), kMaxTimeSeconds);
 }
 
+namespace {
+
 std::unique_ptr<const Instance> relaxedDeadlines(const Instance& inst, double horizon) {
   InstanceData d = inst.data();
   for (Task& t : d.tasks) t.deadlineSeconds = horizon;
@@ -193,7 +193,7 @@ struct SchedulingMilp::Build {
 
 SchedulingMilp::SchedulingMilp(const Instance& given, Formulation formulation,
                                MilpObjective objective, double makespanBound)
-    : relaxed_(objective == MilpObjective::OnTime ? relaxedDeadlines(given, relaxedHorizon(given))
+    : relaxed_(objective == MilpObjective::OnTime ? relaxedDeadlines(given, onTimeHorizon(given))
                                                   : nullptr),
       instance_(relaxed_ ? *relaxed_ : given),
       given_(given),

@@ -1,11 +1,12 @@
-// HiGHS backend. HiGHS is not a Debian 12 package; its WebAssembly build from the npm registry
-// (package `highs`, installed into tools/highs by scripts/install-deps.sh) is run by Node in a
-// worker process of its own (tools/highs/worker.mjs), one process per solve. The model goes
-// to the worker as binary arrays on its standard input; incumbents, progress and the result
-// come back as frames on a pipe (the worker's file descriptor 4); a byte on a control socket
-// (its descriptor 3) asks it to stop. The worker is a child of this process, so the time
-// limit, the kill past it and the interrupts are handled here, as the isolated solver handles
-// them for CBC and GLPK: a worker killed past its limit leaves its last incumbent.
+// HiGHS backend: native HiGHS (highsbox's libhighs.so from PyPI, pinned in deps/engines.txt)
+// run by headstart's worker program (src/workers/highs_worker.cpp, `headstart-highs`) in a
+// process of its own, one process per solve, so that a crash inside HiGHS is an error naming
+// it. The model goes to the worker as binary arrays on its standard input; incumbents,
+// progress and the result come back as frames on a pipe (the worker's file descriptor 4); a
+// byte on a control socket (its descriptor 3) asks it to stop. The worker is a child of this
+// process, so the time limit, the kill past it and the interrupts are handled here, as the
+// isolated solver handles them for CBC and GLPK: a worker killed past its limit leaves its
+// last incumbent.
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <poll.h>
@@ -27,12 +28,13 @@
 
 #include "headstart/core/interrupt.hpp"
 #include "solvers.hpp"
+#include "worker_process.hpp"
 
-#ifndef HEADSTART_SOURCE_HIGHS_DIR
-#define HEADSTART_SOURCE_HIGHS_DIR ""
+#ifndef HEADSTART_HIGHS_WORKER_BUILD
+#define HEADSTART_HIGHS_WORKER_BUILD ""
 #endif
-#ifndef HEADSTART_INSTALL_HIGHS_DIR
-#define HEADSTART_INSTALL_HIGHS_DIR ""
+#ifndef HEADSTART_WORKER_INSTALL_DIR
+#define HEADSTART_WORKER_INSTALL_DIR ""
 #endif
 
 namespace headstart {
@@ -43,84 +45,54 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using detail::finishTimes;
+using detail::FrameReader;
+using detail::readDoubles;
 using detail::reportWhileSilent;
+using detail::sendAll;
+using detail::spawn;
+using detail::Worker;
 
-// Where the worker and its node_modules are, or why they are not there.
+// Where the worker program is, or why it is not there.
 struct HighsSetup {
-  std::string node;     ///< the Node executable ("" when not found)
-  std::string worker;   ///< tools/highs/worker.mjs or its installed copy ("" when not found)
+  std::string worker;   ///< the headstart-highs program ("" when not found)
   std::string problem;  ///< why HiGHS cannot run ("" when it can)
 };
 
-std::string findOnPath(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::string all = path ? path : "/usr/local/bin:/usr/bin:/bin";
-  std::size_t from = 0;
-  while (from <= all.size()) {
-    const std::size_t to = std::min(all.find(':', from), all.size());
-    const fs::path p = fs::path(all.substr(from, to - from)) / name;
-    if (to > from && ::access(p.c_str(), X_OK) == 0) return p.string();
-    from = to + 1;
-  }
-  return "";
-}
-
 HighsSetup locate() {
   HighsSetup s;
-  if (const char* env = std::getenv("HEADSTART_NODE"); env && *env) {
-    if (::access(env, X_OK) == 0)
-      s.node = env;
-    else
-      s.problem = fmt::format("HEADSTART_NODE={} is not an executable", env);
-  } else {
-    s.node = findOnPath("node");
-    if (s.node.empty()) s.node = findOnPath("nodejs");
-    if (s.node.empty())
-      s.problem =
-          "--solver highs needs Node.js (18 or newer), which is not on PATH: install it "
-          "(Debian: apt-get install nodejs npm, or make deps) or set HEADSTART_NODE";
-  }
-  std::vector<std::string> dirs, tried;
-  if (const char* env = std::getenv("HEADSTART_HIGHS_DIR"); env && *env) dirs.push_back(env);
-  for (const char* d : {HEADSTART_SOURCE_HIGHS_DIR, HEADSTART_INSTALL_HIGHS_DIR})
-    if (*d) dirs.push_back(d);
-  for (const auto& d : dirs) {
-    const fs::path worker = fs::path(d) / "worker.mjs";
-    const fs::path module = fs::path(d) / "node_modules" / "highs" / "package.json";
-    std::error_code ec;
-    if (fs::exists(worker, ec) && fs::exists(module, ec)) {
-      s.worker = worker.string();
-      break;
+  std::vector<std::string> tried;
+  if (const char* env = std::getenv("HEADSTART_HIGHS_WORKER"); env && *env) {
+    if (::access(env, X_OK) == 0) {
+      s.worker = env;
+    } else {
+      s.problem = fmt::format("HEADSTART_HIGHS_WORKER={} is not an executable", env);
     }
-    tried.push_back(d);
+    return s;
   }
-  if (s.worker.empty() && s.problem.empty()) {
-    std::string where;
-    for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
-    s.problem = fmt::format(
-        "--solver highs needs the npm package highs next to headstart's worker (looked in {}): "
-        "run make deps (it runs npm ci in tools/highs), or set HEADSTART_HIGHS_DIR to a folder "
-        "with worker.mjs and node_modules/highs",
-        where.empty() ? "no folder" : where);
+  // The installed copy first where this program is installed, else the build's own.
+  for (const std::string& p : {std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-highs",
+                               std::string(HEADSTART_HIGHS_WORKER_BUILD)}) {
+    if (p.empty() || p == "/headstart-highs") continue;
+    if (::access(p.c_str(), X_OK) == 0) {
+      s.worker = p;
+      return s;
+    }
+    tried.push_back(p);
   }
+  std::string where;
+  for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
+  s.problem = fmt::format(
+      "--solver highs needs native HiGHS, which this build left out (looked for its worker "
+      "in {}): run make deps (it fetches the highsbox wheel pinned in deps/engines.txt into "
+      "deps/engines/highs) and build again, or set HEADSTART_HIGHS_WORKER to a headstart-highs "
+      "program",
+      where.empty() ? "no folder" : where);
   return s;
 }
 
-// Looked up at each solve (a few file checks): HEADSTART_NODE and PATH may change.
+// Looked up at each solve (a few file checks): HEADSTART_HIGHS_WORKER may change.
 HighsSetup setup() {
   return locate();
-}
-
-bool sendAll(int fd, const void* data, std::size_t size) {
-  const char* p = static_cast<const char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::send(fd, p, size, MSG_NOSIGNAL);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
 }
 
 template <class T>
@@ -179,6 +151,7 @@ std::string encodeRequest(const MilpModel& m, const SolverOptions& o, const Milp
       {"presolve", o.preprocess},
       {"log", o.logLevel},
       {"progressInterval", o.onProgress ? o.progressIntervalSeconds : 0.0},
+      {"threads", std::max(1, o.threads)},
       {"start", kind},
       {"startCount", sparseIndex.size()},
   };
@@ -199,118 +172,6 @@ std::string encodeRequest(const MilpModel& m, const SolverOptions& o, const Milp
   }
   return out;
 }
-
-// The worker process and the three channels to it.
-struct Worker {
-  pid_t pid = -1;
-  int input = -1;    ///< its standard input (a socket: no SIGPIPE if it is gone)
-  int control = -1;  ///< its descriptor 3: a byte asks it to stop
-  int frames = -1;   ///< its descriptor 4, read here
-  int errors = -1;   ///< its standard output and error, read here ("" with the log on)
-
-  ~Worker() {
-    for (int fd : {input, control, frames, errors})
-      if (fd >= 0) ::close(fd);
-    if (pid > 0) {
-      ::kill(pid, SIGKILL);
-      int status = 0;
-      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-      }
-    }
-  }
-};
-
-// Starts the worker; "" on success, else why not.
-std::string spawn(Worker& w, const std::vector<std::string>& args, bool logToStderr) {
-  int in[2], ctl[2], fr[2], er[2] = {-1, -1};
-  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, in) != 0)
-    return std::string("socketpair: ") + std::strerror(errno);
-  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ctl) != 0) {
-    ::close(in[0]), ::close(in[1]);
-    return std::string("socketpair: ") + std::strerror(errno);
-  }
-  if (::pipe2(fr, O_CLOEXEC) != 0 || (!logToStderr && ::pipe2(er, O_CLOEXEC) != 0)) {
-    for (int fd : {in[0], in[1], ctl[0], ctl[1]}) ::close(fd);
-    return std::string("pipe: ") + std::strerror(errno);
-  }
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  std::fflush(nullptr);
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    for (int fd : {in[0], in[1], ctl[0], ctl[1], fr[0], fr[1], er[0], er[1]})
-      if (fd >= 0) ::close(fd);
-    return std::string("fork: ") + std::strerror(errno);
-  }
-  if (pid == 0) {
-    // Only async-signal-safe calls until exec.
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);
-    // The control socket is read without blocking: the flag belongs to the open file, so the
-    // worker's reads see it.
-    ::fcntl(ctl[1], F_SETFL, ::fcntl(ctl[1], F_GETFL) | O_NONBLOCK);
-    // Copies above every target first, so that no dup2 overwrites a source still needed;
-    // dup2 clears FD_CLOEXEC on its copies, and the originals close at exec.
-    const int a = ::fcntl(in[1], F_DUPFD_CLOEXEC, 10), b = ::fcntl(ctl[1], F_DUPFD_CLOEXEC, 10);
-    const int c = ::fcntl(fr[1], F_DUPFD_CLOEXEC, 10);
-    const int out = ::fcntl(er[1] >= 0 ? er[1] : 2, F_DUPFD_CLOEXEC, 10);
-    if (a < 0 || b < 0 || c < 0 || out < 0) ::_exit(126);
-    ::dup2(a, 0);
-    ::dup2(b, 3);
-    ::dup2(c, 4);
-    ::dup2(out, 1);
-    ::dup2(out, 2);
-    ::signal(SIGINT, SIG_IGN);  // the parent stops it through the control socket
-    ::signal(SIGPIPE, SIG_DFL);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  ::close(in[1]);
-  ::close(ctl[1]);
-  ::close(fr[1]);
-  if (er[1] >= 0) ::close(er[1]);
-  w.pid = pid;
-  w.input = in[0];
-  w.control = ctl[0];
-  w.frames = fr[0];
-  w.errors = er[0];
-  return "";
-}
-
-// Frames read off the worker's pipe: (kind, payload).
-class FrameReader {
- public:
-  void append(const char* data, std::size_t n) { buffer_.append(data, n); }
-  bool next(uint32_t& kind, std::string& payload) {
-    if (buffer_.size() < 8) return false;
-    uint32_t length = 0;
-    std::memcpy(&kind, buffer_.data(), 4);
-    std::memcpy(&length, buffer_.data() + 4, 4);
-    if (buffer_.size() < 8 + static_cast<std::size_t>(length)) return false;
-    payload.assign(buffer_, 8, length);
-    buffer_.erase(0, 8 + static_cast<std::size_t>(length));
-    return true;
-  }
-
- private:
-  std::string buffer_;
-};
-
-std::vector<double> readDoubles(const std::string& bytes, std::size_t offset) {
-  std::vector<double> v((bytes.size() - std::min(offset, bytes.size())) / sizeof(double));
-  if (!v.empty()) std::memcpy(v.data(), bytes.data() + offset, v.size() * sizeof(double));
-  return v;
-}
-
-// What HiGHS's WebAssembly build can hold: 4 GiB of linear memory, of which the model, its
-// presolved copy, the LP's factorisation, the cut pool and the search's nodes take a share.
-// Measured (docs/milp.md): 126 MiB for a 15 x 50 model of 53,823 nonzeros after 20 s at its
-// root, about 2.5 kB per nonzero; a model over 4 GiB at that rate (1.7 million nonzeros) is
-// refused before the worker starts.
-constexpr double kBytesPerNonzero = 2500.0;
-constexpr double kWasmMemory = 4.0 * 1024 * 1024 * 1024;
 
 class HighsSolverBackend : public MilpSolver {
  public:
@@ -335,18 +196,9 @@ class HighsSolverBackend : public MilpSolver {
           "--solver cbc)";
       return result;
     }
-    const double estimate = kBytesPerNonzero * static_cast<double>(m.numNonzeros());
-    if (estimate > kWasmMemory) {
-      result.status = SolveStatus::Error;
-      result.message = fmt::format(
-          "the model ({} columns, {} rows, {} nonzeros) would need about {:.1f} GiB in HiGHS, "
-          "more than the 4 GiB its WebAssembly build can address: use --solver cbc",
-          m.columns.size(), m.rows.size(), m.numNonzeros(), estimate / (1024.0 * 1024 * 1024));
-      return result;
-    }
     std::string request = encodeRequest(m, options, start);
     Worker w;
-    if (const std::string why = spawn(w, {s.node, s.worker}, options.logLevel > 0); !why.empty()) {
+    if (const std::string why = spawn(w, {s.worker}, options.logLevel > 0); !why.empty()) {
       result.status = SolveStatus::Error;
       result.message = "cannot start the HiGHS worker: " + why;
       return result;
@@ -576,8 +428,6 @@ class HighsSolverBackend : public MilpSolver {
         result.message = fmt::format("HiGHS ended with model status {}", modelStatus);
         break;
     }
-    if (options.threads > 1 && result.message.empty())
-      result.message = "HiGHS ran one thread (its WebAssembly build has no threads)";
     if (have && std::isfinite(result.bound))
       result.gap = std::max(
           0.0, (result.objective - result.bound) / std::max(1e-9, std::abs(result.objective)));
@@ -629,6 +479,10 @@ class HighsSolverBackend : public MilpSolver {
 
 }  // namespace
 
+std::string highsWorkerPath() {
+  return setup().worker;
+}
+
 std::string highsUnavailable() {
   return setup().problem;
 }
@@ -640,7 +494,7 @@ std::string highsVersion() {
     const HighsSetup s = setup();
     if (!s.problem.empty()) return;
     Worker w;
-    if (!spawn(w, {s.node, s.worker, "--version"}, false).empty()) return;
+    if (!spawn(w, {s.worker, "--version"}, false).empty()) return;
     ::close(w.input);
     w.input = -1;
     std::string out;

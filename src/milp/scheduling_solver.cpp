@@ -43,6 +43,7 @@ void addAssignmentRows(const SchedulingMilp& milp,
 
 MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
                                        const WarmStart* start) {
+  if (options.solver == "cpsat") return solveSchedulingCpSat(instance, options, start);
   const auto t0 = std::chrono::steady_clock::now();
   auto solver = makeSolver(options.solver);
   if (!solver)

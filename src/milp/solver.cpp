@@ -26,8 +26,11 @@ const char* toString(SolveStatus s) {
 
 std::string solverVersions() {
   const std::string highs = highsVersion();
-  return fmt::format("CBC {}, GLPK {}, HiGHS {}", CBC_VERSION, glp_version(),
-                     highs.empty() ? "not installed (" + highsUnavailable() + ")" : highs);
+  const std::string cpsat = cpsatVersion();
+  return fmt::format(
+      "CBC {}, GLPK {}, HiGHS {}, CP-SAT {}", CBC_VERSION, glp_version(),
+      highs.empty() ? "not installed (" + highsUnavailable() + ")" : highs,
+      cpsat.empty() ? "not installed (" + cpsatUnavailable() + ")" : "(OR-Tools " + cpsat + ")");
 }
 
 std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate) {

@@ -36,6 +36,11 @@ double makespanLowerBound(const Instance& instance);
 /// check it first.
 std::string boundPropagationInfeasibility(const Instance& instance);
 
+/// The on-time objective's horizon: every task after the latest release, one after another,
+/// each with its slowest able duration, its longest way in and its waits (rounded up). The
+/// MILP's late weight is this plus 1, above any makespan it allows; CP-SAT's model uses it too.
+double onTimeHorizon(const Instance& instance);
+
 class SchedulingMilp {
  public:
   /// Needs travel data. `instance` must outlive this object. `makespanBound` (strong

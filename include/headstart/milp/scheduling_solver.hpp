@@ -23,7 +23,17 @@ void addAssignmentRows(const SchedulingMilp& milp,
 void requireMilpSize(const Instance& instance);
 
 /// Throws InputError for an unknown solver name or an instance too large for the MILP.
+/// options.solver "cpsat" goes to solveSchedulingCpSat.
 MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolveOptions& options,
                                        const WarmStart* start = nullptr);
+
+/// CP-SAT on a scheduling model of its own (src/milp/cpsat_solver.cpp: optional presences per
+/// (task, agent), a circuit per agent over the arcs the windows allow, windows, order, the
+/// three objectives), in headstart's CP-SAT worker process. The start, if any, is a hint (its
+/// assignment only with WarmStartMode::Assignment). The schedule is the solution's assignment
+/// and order timed by the engine, and validated; numColumns and numRows count CP-SAT's
+/// variables and constraints. An Error status where CP-SAT is not installed.
+MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolveOptions& options,
+                                        const WarmStart* start = nullptr);
 
 }  // namespace headstart

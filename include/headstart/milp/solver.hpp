@@ -24,26 +24,38 @@ class MilpSolver {
                             const MilpStart* start) = 0;
 };
 
-/// "cbc", "glpk" or "highs"; nullptr for other names. Isolated (the default), each CBC or GLPK
-/// solve runs in a child process, so that a crash inside the solver library is reported as an
-/// Error status (CBC 2.10.8 has been seen to segfault in its post-processing at 20 x 100).
-/// HiGHS always runs in a process of its own: its WebAssembly build under Node (docs/milp.md).
+/// "cbc", "glpk" or "highs"; nullptr for other names ("cpsat" is no MILP engine: it solves a
+/// scheduling model of its own, solveSchedulingMilp hands it over). Isolated (the default), each
+/// CBC or GLPK solve runs in a child process, so that a crash inside the solver library is reported
+/// as an Error status (CBC 2.10.8 has been seen to segfault in its post-processing at 20 x 100).
+/// HiGHS always runs in a process of its own: native HiGHS in headstart's worker program
+/// (headstart-highs, docs/milp.md).
 std::unique_ptr<MilpSolver> makeSolver(const std::string& name, bool isolate = true);
 
 /// The solver names makeSolver knows, in the order the documentation lists them.
 inline const std::vector<std::string>& solverNames() {
-  static const std::vector<std::string> names = {"cbc", "glpk", "highs"};
+  static const std::vector<std::string> names = {"cbc", "glpk", "highs", "cpsat"};
   return names;
 }
 
-/// Why `--solver highs` cannot run here (Node or the npm package highs missing, with what to
+/// Why `--solver highs` cannot run here (the build left native HiGHS out, with what to
 /// install), or "" when it can.
 std::string highsUnavailable();
 /// The HiGHS version of the installed worker ("1.15.1"), "" when it is not installed. The
-/// first call starts the worker once (about 0.3 s).
+/// first call starts the worker once (a few milliseconds).
 std::string highsVersion();
+/// The worker programs the engines would run now ("" when not found): headstart-highs and
+/// headstart-cpsat, from HEADSTART_HIGHS_WORKER / HEADSTART_CPSAT_WORKER, the install or the build.
+std::string highsWorkerPath();
+std::string cpsatWorkerPath();
+/// Why `--solver cpsat` cannot run here (the build left OR-Tools out, with what to install),
+/// or "" when it can.
+std::string cpsatUnavailable();
+/// The OR-Tools version of CP-SAT's worker ("9.15.6755"), "" when it is not installed.
+std::string cpsatVersion();
 
-/// "CBC 2.10.8, GLPK 5.0, HiGHS 1.15.1": the solver libraries this build uses.
+/// "CBC 2.10.8, GLPK 5.0, HiGHS 1.15.1, CP-SAT (OR-Tools 9.15.6755)": the engines this build
+/// uses.
 std::string solverVersions();
 
 /// Writes the model as MPS (.mps) or LP (.lp) with its column and row names.
