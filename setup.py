@@ -87,7 +87,7 @@ class CMakeBuild(build_ext):
 
 
 class BuildPy(build_py):
-    """The pure-Python files, and the data the module looks up: models and HiGHS's worker."""
+    """The pure-Python files, and the data the module looks up: models and the engines' workers."""
 
     def run(self):
         super().run()
@@ -97,14 +97,28 @@ class BuildPy(build_py):
         for name in sorted(os.listdir(os.path.join(ROOT, "models"))):
             if name.endswith((".pt", ".json")):
                 shutil.copyfile(os.path.join(ROOT, "models", name), os.path.join(models, name))
-        highs = os.path.join(ROOT, "tools", "highs")
-        if os.path.exists(os.path.join(highs, "node_modules", "highs", "package.json")):
-            target = os.path.join(data, "highs")
-            shutil.rmtree(target, ignore_errors=True)
-            shutil.copytree(highs, target, ignore=shutil.ignore_patterns("package-lock.json"))
-        else:
-            print("setup.py: tools/highs/node_modules/highs is missing (make deps installs it): "
-                  "the package's --solver highs will need HEADSTART_HIGHS_DIR", flush=True)
+        # The engines' workers (built with the module) and the libraries they load, from
+        # deps/engines (scripts/install-deps.sh); an engine the build left out is named.
+        engines = os.path.join(data, "engines")
+        shutil.rmtree(engines, ignore_errors=True)
+        os.makedirs(engines, exist_ok=True)
+        deps = os.path.join(ROOT, "deps", "engines")
+        for worker, needs in (
+                ("headstart-highs", [(os.path.join(deps, "highs", "lib", "libhighs.so"), "libhighs.so")]),
+                ("headstart-cpsat", [(os.path.join(deps, "ortools", "ortools"), "ortools/ortools"),
+                                     (os.path.join(deps, "ortools", "ortools.libs"), "ortools/ortools.libs")])):
+            built = os.path.join(CMAKE_BUILD, "engines", worker)
+            if not os.path.exists(built) or not all(os.path.exists(n) for n, _ in needs):
+                print("setup.py: %s is not built (make deps fetches its engine, deps/engines.txt): "
+                      "the package will lack it" % worker, flush=True)
+                continue
+            shutil.copy2(built, os.path.join(engines, worker))
+            for source, target in needs:
+                target = os.path.join(engines, target)
+                if os.path.isdir(source):
+                    shutil.copytree(source, target)
+                else:
+                    shutil.copy2(source, target)
 
 
 setuptools_dir = os.path.join(CMAKE_BUILD, "setuptools")

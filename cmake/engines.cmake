@@ -29,7 +29,7 @@ if(EXISTS "${_hs_highs}/include/highs/interfaces/highs_c_api.h" AND EXISTS "${_h
     INTERFACE_INCLUDE_DIRECTORIES "${_hs_highs}/include/highs;${_hs_highs}/include")
   add_executable(headstart_highs_worker src/workers/highs_worker.cpp)
   set_target_properties(headstart_highs_worker PROPERTIES OUTPUT_NAME headstart-highs
-    BUILD_RPATH "${_hs_highs}/lib" INSTALL_RPATH "$ORIGIN/${_hs_exec_to_lib}")
+    BUILD_RPATH "${_hs_highs}/lib;$ORIGIN" INSTALL_RPATH "$ORIGIN/${_hs_exec_to_lib}")
   headstart_worker_settings(headstart_highs_worker)
   target_link_libraries(headstart_highs_worker PRIVATE headstart_highs_native nlohmann_json::nlohmann_json)
   set(HEADSTART_HIGHS_WORKER "$<TARGET_FILE:headstart_highs_worker>")

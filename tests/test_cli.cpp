@@ -599,30 +599,43 @@ TEST(Cli, HelpWithoutArgumentsAndVersionWithTheLibraries) {
 
 // --solver highs where Node is missing: bad input (exit 2) that names what to install, before
 // any work; and the engine named in the result line where it is there.
-TEST(Cli, SolverHighsSaysWhatToInstallOrNamesItself) {
+TEST(Cli, EachEngineSaysWhatToInstallOrNamesItself) {
   const auto inst = scratch("a.json");
   ASSERT_EQ(run("generate --agents 3 --tasks 5 --seed 4 --out " + inst.string()).status, 0);
-  // run() with the program's PATH emptied of Node (env is found by the shell first).
-  const std::string noNode =
-      std::string("/usr/bin/env PATH=/nonexistent HEADSTART_NODE= ") + HEADSTART_CLI + " solve " +
-      inst.string() + " --method milp --solver highs --out " + scratch("n.json").string() + " 2>&1";
-  FILE* pipe = popen(noNode.c_str(), "r");
-  CliRun missing;
-  std::array<char, 4096> buf{};
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe))
-    missing.output.append(buf.data(), n);
-  const int raw = pclose(pipe);
-  missing.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  EXPECT_EQ(missing.status, 2) << missing.output;
-  EXPECT_THAT(missing.output, HasSubstr("needs Node.js"));
-  EXPECT_FALSE(fs::exists(scratch("n.json")));
-  if (!headstart::highsUnavailable().empty()) {
-    GTEST_SKIP() << headstart::highsUnavailable();
+  for (const std::string engine : {"highs", "cpsat"}) {
+    // The worker named by its variable is not there: bad input (exit 2), before any work.
+    const std::string variable =
+        engine == "highs" ? "HEADSTART_HIGHS_WORKER" : "HEADSTART_CPSAT_WORKER";
+    const std::string gone = "/usr/bin/env " + variable + "=/nonexistent/worker " + HEADSTART_CLI +
+                             " solve " + inst.string() + " --method milp --solver " + engine +
+                             " --out " + scratch("n.json").string() + " 2>&1";
+    FILE* pipe = popen(gone.c_str(), "r");
+    CliRun missing;
+    std::array<char, 4096> buf{};
+    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe))
+      missing.output.append(buf.data(), n);
+    const int raw = pclose(pipe);
+    missing.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    EXPECT_EQ(missing.status, 2) << missing.output;
+    EXPECT_THAT(missing.output, HasSubstr(variable + "=/nonexistent/worker is not an executable"));
+    EXPECT_FALSE(fs::exists(scratch("n.json")));
+    const std::string why =
+        engine == "highs" ? headstart::highsUnavailable() : headstart::cpsatUnavailable();
+    if (!why.empty()) {
+      GTEST_SKIP() << why;
+    }
+    const auto solved = run("solve " + inst.string() + " --method milp --solver " + engine +
+                            " --out " + scratch(engine + ".json").string());
+    EXPECT_EQ(solved.status, 0) << solved.output;
+    EXPECT_THAT(solved.output, HasSubstr("milp (" + engine + ", strong formulation): "));
+    EXPECT_EQ(run("validate " + inst.string() + " " + scratch(engine + ".json").string()).status,
+              0);
   }
-  const auto solved = run("solve " + inst.string() + " --method milp --solver highs --out " +
-                          scratch("h.json").string());
-  EXPECT_EQ(solved.status, 0) << solved.output;
-  EXPECT_THAT(solved.output, HasSubstr("milp (highs, strong formulation): optimal"));
+  // CP-SAT solves its own model whole: a method whose sub-problems are MILPs refuses it.
+  const auto lns = run("solve " + inst.string() + " --method lns --solver cpsat --out " +
+                       scratch("l.json").string());
+  EXPECT_EQ(lns.status, 2) << lns.output;
+  EXPECT_THAT(lns.output, HasSubstr("--method milp"));
 }
 
 TEST(Cli, ImportOfAUsersTablesGoesStraightToSolve) {
@@ -779,11 +792,15 @@ fs::path largeSite() {
 TEST(Cli, AKilledProofStillWritesTheHeadStartsSchedule) {
   // The proof's solver process is killed from outside while it runs (as the kernel's OOM
   // killer or a crash would end it): the pipeline still writes the schedule its head start
-  // found, and says why the proof ended.
+  // found, and says why the proof ended. The head start is one sub-MILP (--lns-iterations
+  // 1), which leaves this site above its makespan lower bound (179.08 s against 177.77 s), so
+  // that a proof runs on any machine: an LNS bounded by time alone reached the bound on a
+  // fast one and no proof ran to be killed.
   const fs::path site = largeSite(), out = scratch("proof.json"), log = scratch("log.txt");
   const std::string script =
       std::string(HEADSTART_CLI) + " solve " + site.string() +
-      " --method lns+milp --warm-start cedf --head-start-time 0.5 --time-limit 40 --out " +
+      " --method lns+milp --warm-start cedf --lns-iterations 1 --head-start-time 0.5 "
+      "--time-limit 40 --out " +
       out.string() + " > " + log.string() +
       " 2>&1 & p=$!; c=; for i in $(seq 1 600); do c=$(pgrep -P $p | head -n 1); "
       "[ -n \"$c\" ] && break; sleep 0.05; done; sleep 0.5; [ -n \"$c\" ] && kill -9 $c; "

@@ -361,3 +361,23 @@ TEST(Itinerary, AnUnassignedTaskComesLastAndOddIdsAreQuoted) {
   EXPECT_THAT(itineraryCsv(stops), HasSubstr("\"pour, \"\"slab\"\" 1\""));
   EXPECT_THAT(itineraryTable(stops), HasSubstr("(none)"));
 }
+
+// Ids a spreadsheet would run as formulas are written as text (a leading apostrophe); the
+// others as they are.
+TEST(Itinerary, CsvCellsThatLookLikeFormulasAreWrittenAsText) {
+  InstanceData d = test::smallSite();
+  const std::vector<std::string> ids = {"=HYPERLINK(\"x\")", "+1", "-2"};
+  ASSERT_GE(d.tasks.size(), ids.size());
+  ASSERT_GE(d.agents.size(), 2u);
+  for (std::size_t k = 0; k < ids.size(); ++k) d.tasks[k].id = ids[k];
+  d.agents[0].id = "@SUM(A1)";
+  d.agents[1].id = "a-1";
+  const Instance inst = test::plannedSmall(d);
+  const std::string csv = itineraryCsv(itinerary(inst, EdfPolicy().schedule(inst)));
+  EXPECT_THAT(csv, HasSubstr(",\"'=HYPERLINK(\"\"x\"\")\","));
+  EXPECT_THAT(csv, HasSubstr(",'+1,"));
+  EXPECT_THAT(csv, HasSubstr(",'-2,"));
+  EXPECT_THAT(csv, HasSubstr("\n'@SUM(A1),"));
+  EXPECT_THAT(csv, HasSubstr("\na-1,"));
+  EXPECT_THAT(csv, ::testing::Not(HasSubstr(",=HYPERLINK")));
+}

@@ -45,14 +45,17 @@ def _prepare():
     # Data shipped inside the package (pip install) or in PREFIX/share/headstart (cmake
     # --install); the environment's own settings win.
     found = {}
-    for key, sub in (("HEADSTART_MODELS", "models"), ("HEADSTART_HIGHS_DIR", "highs")):
+    for key, sub in (("HEADSTART_MODELS", "models"),
+                     ("HEADSTART_HIGHS_WORKER", "engines/headstart-highs"),
+                     ("HEADSTART_CPSAT_WORKER", "engines/headstart-cpsat"),
+                     ("HEADSTART_ORTOOLS_LIB", "engines/ortools/ortools/.libs/libortools.so.9")):
         places = [_os.path.join(here, "data", sub)]
         parent = here
         for _ in range(5):
             parent = _os.path.dirname(parent)
             places.append(_os.path.join(parent, "share", "headstart", sub))
         for place in places:
-            if _os.path.isdir(place):
+            if _os.path.exists(place):
                 found[key] = place
                 break
     for key, place in found.items():

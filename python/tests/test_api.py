@@ -513,6 +513,20 @@ def test_auto_names_the_engine_of_its_proof(small):
         hs.solve(small, "milp", time_limit=5, escalate_to="cbc")
 
 
+def test_cpsat_solves_its_own_model_from_python(small):
+    # CP-SAT's model, whole, from --method milp; the same optimum as CBC's within its rounding
+    # (1e-4 s per rounded number); refused with the reason by a method of MILP sub-problems.
+    if "CP-SAT not installed" in hs.versions()["solvers"]:
+        pytest.skip(hs.versions()["solvers"])
+    cbc = hs.solve(small, "milp", time_limit=20)
+    cp = hs.solve(small, "milp", time_limit=20, solver="cpsat")
+    assert cp.feasible
+    assert cp.makespan == pytest.approx(cbc.makespan, abs=1e-2)
+    assert cp.makespan >= cbc.makespan - 1e-6
+    with pytest.raises(hs.InputError, match="--method milp"):
+        hs.solve(small, "lns", time_limit=5, solver="cpsat")
+
+
 def _stub_keywords(function):
     """The keyword-only parameters of a function in _headstart.pyi, with their defaults."""
     import ast

@@ -69,9 +69,8 @@ HighsSetup locate() {
     }
     return s;
   }
-  // The installed copy first where this program is installed, else the build's own.
-  for (const std::string& p : {std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-highs",
-                               std::string(HEADSTART_HIGHS_WORKER_BUILD)}) {
+  // The build's own while it is there, else the installed copy.
+  for (const std::string& p : {std::string(HEADSTART_HIGHS_WORKER_BUILD), std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-highs"}) {
     if (p.empty() || p == "/headstart-highs") continue;
     if (::access(p.c_str(), X_OK) == 0) {
       s.worker = p;

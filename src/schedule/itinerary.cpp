@@ -64,7 +64,13 @@ std::vector<ItineraryStop> itinerary(const Instance& instance, const Schedule& s
 
 namespace {
 
-std::string csvField(const std::string& s) {
+// A text cell; quoted where it holds a comma, a quote or a line end. A cell a spreadsheet
+// would take for a formula (its first character =, +, -, @, a tab or a carriage return: an
+// id such as "=HYPERLINK(...)") gets a leading apostrophe, which spreadsheets show as text.
+std::string csvField(const std::string& raw) {
+  const bool formula =
+      !raw.empty() && std::string_view("=+-@\t\r").find(raw[0]) != std::string_view::npos;
+  const std::string s = formula ? "'" + raw : raw;
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);

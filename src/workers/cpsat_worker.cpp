@@ -126,7 +126,7 @@ Library load() {
   if (const char* env = std::getenv("HEADSTART_ORTOOLS_LIB"); env && *env) {
     paths.push_back(env);
   } else {
-    for (const char* p : {HEADSTART_ORTOOLS_INSTALL, HEADSTART_ORTOOLS_BUILD})
+    for (const char* p : {HEADSTART_ORTOOLS_BUILD, HEADSTART_ORTOOLS_INSTALL})
       if (*p && ::access(p, R_OK) == 0) paths.push_back(p);
   }
   if (paths.empty())
