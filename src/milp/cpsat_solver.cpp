@@ -473,14 +473,12 @@ int addHint(const Instance& inst, Built& b, const Schedule& s, WarmStartMode mod
         values.push_back(used ? 1 : 0);
       }
       int64_t cmax = 0;
-      int lateCount = 0;
       for (int k = 0; k < T; ++k) {
         vars.push_back(b.start[k]), values.push_back(st[k]);
         vars.push_back(b.end[k]), values.push_back(en[k]);
         cmax = std::max(cmax, en[k]);
         if (!b.late.empty()) {
           const bool late = en[k] > u.down(inst.task(k).deadlineSeconds);
-          lateCount += late;
           vars.push_back(b.late[k]), values.push_back(late ? 1 : 0);
         }
       }
