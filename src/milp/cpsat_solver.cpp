@@ -514,7 +514,8 @@ CpSatSetup locate() {
     return s;
   }
   std::vector<std::string> tried;
-  for (const std::string& p : {std::string(HEADSTART_CPSAT_WORKER_BUILD), std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-cpsat"}) {
+  for (const std::string& p : {std::string(HEADSTART_CPSAT_WORKER_BUILD),
+                               std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-cpsat"}) {
     if (p.empty() || p == "/headstart-cpsat") continue;
     if (::access(p.c_str(), X_OK) == 0) {
       s.worker = p;

@@ -70,7 +70,8 @@ HighsSetup locate() {
     return s;
   }
   // The build's own while it is there, else the installed copy.
-  for (const std::string& p : {std::string(HEADSTART_HIGHS_WORKER_BUILD), std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-highs"}) {
+  for (const std::string& p : {std::string(HEADSTART_HIGHS_WORKER_BUILD),
+                               std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-highs"}) {
     if (p.empty() || p == "/headstart-highs") continue;
     if (::access(p.c_str(), X_OK) == 0) {
       s.worker = p;
