@@ -3,7 +3,7 @@
 # module and of modules earlier in this list, never later ones. Exit 1 naming each breach.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-order="core schedule world motion gen heuristics io render milp search learn methods bench cli python"
+order="core schedule world motion gen heuristics io render milp workers search learn methods bench cli python"
 rank() {
   i=0
   for m in $order; do

@@ -1,6 +1,11 @@
 // Small hand-made instances shared by the tests.
 #pragma once
 
+#include <stdlib.h>
+
+#include <optional>
+#include <string>
+
 #include "headstart/gen/generator.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/motion/planner.hpp"
@@ -13,6 +18,24 @@ inline constexpr bool kUnderSanitizer = true;
 #else
 inline constexpr bool kUnderSanitizer = false;
 #endif
+
+/// Sets an environment variable for one scope, and puts back what was there.
+struct ScopedEnv {
+  std::string name;
+  std::optional<std::string> old;
+  ScopedEnv(const std::string& n, const std::string& value) : name(n) {
+    if (const char* v = std::getenv(n.c_str())) old = v;
+    ::setenv(n.c_str(), value.c_str(), 1);
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+  ~ScopedEnv() {
+    if (old)
+      ::setenv(name.c_str(), old->c_str(), 1);
+    else
+      ::unsetenv(name.c_str());
+  }
+};
 
 /// The full MILP with `solver` on formulation `f`, within `limit` seconds.
 inline MilpSolveOptions milpOptions(const std::string& solver, Formulation f, double limit = 60) {

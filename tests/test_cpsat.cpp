@@ -3,8 +3,8 @@
 // never passes CBC's optimum, a feasible start is its first incumbent, an instance CBC proves
 // infeasible gets no schedule, a one-second limit ends within the grace, a killed worker is an
 // error naming the signal, a missing worker says what to install before any work, and a tight
-// 20 x 100 site on which the MILP engines found nothing in 30 s is scheduled. Skipped, with the
-// reason, where OR-Tools is not installed (make deps installs it; CI runs these).
+// 20 x 100 site of the kind the MILP engines found nothing on in 30 s is scheduled. Skipped, with
+// the reason, where OR-Tools is not installed (make deps installs it; CI runs these).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -38,20 +38,7 @@ namespace {
 
 using headstart::test::milpOptions;
 
-struct ScopedEnv {
-  std::string name;
-  std::optional<std::string> old;
-  ScopedEnv(const std::string& n, const std::string& value) : name(n) {
-    if (const char* v = std::getenv(n.c_str())) old = v;
-    ::setenv(n.c_str(), value.c_str(), 1);
-  }
-  ~ScopedEnv() {
-    if (old)
-      ::setenv(name.c_str(), old->c_str(), 1);
-    else
-      ::unsetenv(name.c_str());
-  }
-};
+using headstart::test::ScopedEnv;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -227,8 +214,10 @@ TEST(CpSat, WithoutItsWorkerTheErrorNamesWhatToInstall) {
 }
 
 // A tight 20 x 100 site (windows at 5% slack, 40% order density, half the skills; the
-// generator's witness proves a schedule exists) on which CBC, HiGHS and auto found none in
-// 30 s: CP-SAT schedules it (the test stops at its first schedule; the limit is far).
+// generator's witness proves a schedule exists), of the kind on which issue 42 found no
+// schedule by CBC, HiGHS or auto in 30 s (this instance was not run on them): CP-SAT
+// schedules it (the test stops at its first schedule; the limit is far, so the verdict does
+// not depend on the machine's speed).
 TEST(CpSat, SchedulesATightSiteTheMilpEnginesDidNot) {
   REQUIRE_CPSAT();
   GeneratorParams p = headstart::test::paramsOfSize(20, 100);
@@ -238,7 +227,9 @@ TEST(CpSat, SchedulesATightSiteTheMilpEnginesDidNot) {
   p.skillProbability = 0.5;
   const Instance inst = generateInstance(p, 22);
   MilpSolveOptions o = milpOptions("cpsat", Formulation::Strong, 300.0);
-  o.solverOptions.threads = 2;
+  // One worker and a fixed seed: CP-SAT's search is then the same on any machine, and the
+  // limit (12 times the 25 s it took here) decides nothing.
+  o.solverOptions.threads = 1;
   o.solverOptions.onIncumbent = [](const IncumbentEvent&) { return false; };
   const auto r = solveSchedulingMilp(inst, o);
   ASSERT_TRUE(r.schedule) << toString(r.solve.status) << ": " << r.solve.message;

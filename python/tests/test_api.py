@@ -500,7 +500,7 @@ def test_auto_names_the_engine_of_its_proof(small):
     # CBC by default (measured the faster proof after the head start); a named one is kept.
     r = hs.solve(small, time_limit=10)
     assert r.plan["solver"] == "cbc"
-    if "not installed" not in hs.versions()["solvers"]:
+    if "HiGHS not installed" not in hs.versions()["solvers"]:
         named = hs.solve(small, time_limit=10, solver="highs")
         assert named.plan["solver"] == "highs"
         assert named.makespan == pytest.approx(r.makespan, rel=1e-6)

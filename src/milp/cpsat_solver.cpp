@@ -28,18 +28,11 @@
 // headstart's worker program (src/workers/cpsat_worker.cpp, `headstart-cpsat`), which loads
 // libortools in a process of its own.
 #include <fmt/format.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <mutex>
@@ -294,10 +287,6 @@ struct Built {
   int numPresence = 0;
 };
 
-int64_t travelUnits(Units& u, double seconds) {
-  return u.up(seconds);
-}
-
 Built buildModel(const Instance& inst, MilpObjective objective) {
   Built b;
   const int A = inst.numAgents(), T = inst.numTasks();
@@ -332,7 +321,7 @@ Built buildModel(const Instance& inst, MilpObjective objective) {
       if (!std::isfinite(in)) continue;
       const std::size_t c = static_cast<std::size_t>(i) * T + k;
       dur[c] = u.up(inst.duration(i, k));
-      fromStart[c] = travelUnits(u, in);
+      fromStart[c] = u.up(in);
       if (std::max(release[k], fromStart[c]) + dur[c] > deadline[k]) continue;
       b.presence[c] = b.model.boolean();
       ++b.numPresence;
@@ -388,7 +377,7 @@ Built buildModel(const Instance& inst, MilpObjective objective) {
         const double t = inst.travelBetween(i, j, k);
         if (!std::isfinite(t)) continue;
         const std::size_t ck = static_cast<std::size_t>(i) * T + k;
-        const int64_t travel = travelUnits(u, t);
+        const int64_t travel = u.up(t);
         if (std::max(earliestFinishJ + travel, release[k]) + dur[ck] > deadline[k]) continue;
         const int64_t l = b.model.boolean();
         tails.push_back(node(static_cast<int>(a))), heads.push_back(node(static_cast<int>(z)));
@@ -500,38 +489,15 @@ std::string parameters(const SolverOptions& o, double seconds) {
   return p.bytes();
 }
 
-struct CpSatSetup {
-  std::string worker, problem;
-};
-
-CpSatSetup locate() {
-  CpSatSetup s;
-  if (const char* env = std::getenv("HEADSTART_CPSAT_WORKER"); env && *env) {
-    if (::access(env, X_OK) == 0)
-      s.worker = env;
-    else
-      s.problem = fmt::format("HEADSTART_CPSAT_WORKER={} is not an executable", env);
-    return s;
-  }
-  std::vector<std::string> tried;
-  for (const std::string& p : {std::string(HEADSTART_CPSAT_WORKER_BUILD),
-                               std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-cpsat"}) {
-    if (p.empty() || p == "/headstart-cpsat") continue;
-    if (::access(p.c_str(), X_OK) == 0) {
-      s.worker = p;
-      return s;
-    }
-    tried.push_back(p);
-  }
-  std::string where;
-  for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
-  s.problem = fmt::format(
-      "--solver cpsat needs OR-Tools' CP-SAT, which this build left out (looked for its worker "
-      "in {}): run make deps (it fetches the ortools wheel pinned in deps/engines.txt into "
+// Looked up at each solve (a few file checks): HEADSTART_CPSAT_WORKER may change.
+detail::WorkerLocation locate() {
+  return detail::locateWorker(
+      "HEADSTART_CPSAT_WORKER", "headstart-cpsat", HEADSTART_CPSAT_WORKER_BUILD,
+      HEADSTART_WORKER_INSTALL_DIR,
+      "--solver cpsat needs OR-Tools' CP-SAT, which this build left out",
+      "run make deps (it fetches the ortools wheel pinned in deps/engines.txt into "
       "deps/engines/ortools) and build again, or set HEADSTART_CPSAT_WORKER to a "
-      "headstart-cpsat program",
-      where.empty() ? "no folder" : where);
-  return s;
+      "headstart-cpsat program");
 }
 
 // The objective in seconds from CP-SAT's integer one.
@@ -549,61 +515,48 @@ double boundSeconds(const Built& b, double value, int numTasks) {
   if (!std::isfinite(value)) return -kInf;
   if (b.units.exact) return objectiveSeconds(b, value);
   if (b.lateWeight > 0) return -kInf;  // the count of late tasks is not bounded by a restriction
-  const double slack = 2.0 * numTasks + 1.0;
-  const double per = b.end.size() > 0 && b.makespan < 0 ? numTasks * slack : slack;
-  return std::max(0.0, (value - per) / b.units.scale);
+  // Along one chain of the makespan; every task's for the total completion.
+  const double chain = 2.0 * numTasks + 1.0;
+  const double rounding = b.makespan < 0 ? numTasks * chain : chain;
+  return std::max(0.0, (value - rounding) / b.units.scale);
 }
 
 struct WorkerRun {
-  std::vector<IncumbentEvent> trajectory;  ///< from the log, in seconds of this solve
+  std::vector<IncumbentEvent> trajectory;  ///< from the log, on the worker's clock
   std::string response;
   std::string errorText;
-  bool killed = false, interrupted = false, callbackAsked = false, limitAsked = false;
+  bool killed = false, interrupted = false, callbackAsked = false;
   int waitStatus = 0;
-  double seconds = 0.0;
+  double seconds = 0.0;  ///< from the worker's start to its end
   std::string spawnProblem;
 };
 
+// Starts the worker, sends it the model and the parameters, and watches it to its end; the
+// run's clock (its trajectory, its time limit) starts with the worker, as a MILP solver's does.
 WorkerRun runWorker(const std::string& worker, const Built& b, const std::string& params,
-                    const SolverOptions& o, Clock::time_point t0, int numTasks) {
+                    const SolverOptions& o, int numTasks) {
   WorkerRun run;
-  const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   detail::Worker w;
   std::vector<std::string> args{worker};
   if (o.logLevel > 0) args.push_back("--log");
+  const auto t0 = Clock::now();
   if (const std::string why = detail::spawn(w, args, o.logLevel > 0); !why.empty()) {
     run.spawnProblem = why;
     return run;
   }
   std::string request;
-  const auto block = [&request](const std::string& bytes) {
-    const auto n = static_cast<uint32_t>(bytes.size());
+  for (const std::string* bytes : {&b.model.bytes(), &params}) {
+    const auto n = static_cast<uint32_t>(bytes->size());
     request.append(reinterpret_cast<const char*>(&n), 4);
-    request += bytes;
-  };
-  block(b.model.bytes());
-  block(params);
+    request += *bytes;
+  }
   (void)detail::sendAll(w.input, request.data(), request.size());
   ::close(w.input);
   w.input = -1;
   request = std::string();
-  const bool budgeted = o.killAfterSeconds >= 0.0;
-  const double askAfter = o.timeLimitSeconds + 0.05;
-  const double killAfter =
-      budgeted ? o.timeLimitSeconds + o.killAfterSeconds : o.timeLimitSeconds * 1.5 + 10.0;
-  bool stopSent = false;
-  const auto askStop = [&] {
-    if (stopSent) return;
-    stopSent = true;
-    const char byte = 's';
-    (void)::send(w.control, &byte, 1, MSG_NOSIGNAL);
-  };
-  detail::FrameReader reader;
-  ProgressEvent last;
-  double lastReport = 0.0;
-  std::string payload;
-  char buf[1 << 16];
-  const auto handle = [&](uint32_t kind, const std::string& p) {
+  detail::WorkerWatch watch(w, o, t0);
+  ProgressEvent& last = watch.last;
+  watch.run([&](uint32_t kind, const std::string& p) {
     if ((kind == 1 || kind == 2) && p.size() >= 24) {
       const std::vector<double> v = detail::readDoubles(p, 0);
       const double bound = boundSeconds(b, v[2], numTasks);
@@ -611,62 +564,21 @@ WorkerRun runWorker(const std::string& worker, const Built& b, const std::string
       if (kind == 2) return;
       const double objective = objectiveSeconds(b, v[1]);
       if (!run.trajectory.empty() && objective >= run.trajectory.back().objective - 1e-9) return;
-      run.trajectory.push_back({elapsed(), objective, last.bound});
+      run.trajectory.push_back({watch.elapsed(), objective, last.bound});
       last.objective = objective;
       if (o.onIncumbent && !run.callbackAsked && !o.onIncumbent(run.trajectory.back())) {
         run.callbackAsked = true;
-        askStop();
+        watch.askStop();
       }
     } else if (kind == 3) {
       run.response = p;
     }
-  };
-  while (w.frames >= 0) {
-    if (interruptRequested() && !run.interrupted) {
-      run.interrupted = true;
-      askStop();
-    }
-    if (!stopSent && elapsed() > askAfter) {
-      run.limitAsked = true;
-      askStop();
-    }
-    if (!run.killed && elapsed() > killAfter) {
-      ::kill(w.pid, SIGKILL);
-      run.killed = true;
-    }
-    pollfd p[2] = {{w.frames, POLLIN, 0}, {w.errors, POLLIN, 0}};
-    const int ready = ::poll(p, w.errors >= 0 ? 2 : 1, 100);
-    if (ready < 0 && errno == EINTR) continue;
-    last.seconds = elapsed();
-    detail::reportWhileSilent(o, last, last.seconds, lastReport);
-    if (ready <= 0) continue;
-    if (w.errors >= 0 && (p[1].revents & (POLLIN | POLLHUP))) {
-      const ssize_t n = ::read(w.errors, buf, sizeof buf);
-      if (n > 0) {
-        run.errorText.append(buf, static_cast<std::size_t>(n));
-        if (run.errorText.size() > 8192) run.errorText.erase(0, run.errorText.size() - 8192);
-      } else if (n == 0 || errno != EINTR) {
-        ::close(w.errors);
-        w.errors = -1;
-      }
-    }
-    if (p[0].revents & (POLLIN | POLLHUP)) {
-      const ssize_t n = ::read(w.frames, buf, sizeof buf);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        ::close(w.frames);
-        w.frames = -1;
-        break;
-      }
-      reader.append(buf, static_cast<std::size_t>(n));
-      uint32_t kind = 0;
-      while (reader.next(kind, payload)) handle(kind, payload);
-    }
-  }
-  while (::waitpid(w.pid, &run.waitStatus, 0) < 0 && errno == EINTR) {
-  }
-  w.pid = -1;
-  run.seconds = elapsed();
+  });
+  run.killed = watch.killed;
+  run.interrupted = watch.interrupted;
+  run.errorText = std::move(watch.errorText);
+  run.waitStatus = watch.waitStatus;
+  run.seconds = watch.elapsed();
   return run;
 }
 
@@ -714,7 +626,7 @@ double scheduleObjective(const Instance& inst, const Built& b, const Schedule& s
 }  // namespace
 
 std::string cpsatWorkerPath() {
-  return locate().worker;
+  return locate().path;
 }
 
 std::string cpsatUnavailable() {
@@ -724,20 +636,7 @@ std::string cpsatUnavailable() {
 std::string cpsatVersion() {
   static std::once_flag once;
   static std::string version;
-  std::call_once(once, [] {
-    const CpSatSetup s = locate();
-    if (!s.problem.empty()) return;
-    detail::Worker w;
-    if (!detail::spawn(w, {s.worker, "--version"}, false).empty()) return;
-    ::close(w.input);
-    w.input = -1;
-    std::string out;
-    char buf[256];
-    for (ssize_t n; (n = ::read(w.errors, buf, sizeof buf)) > 0 || (n < 0 && errno == EINTR);)
-      if (n > 0) out.append(buf, static_cast<std::size_t>(n));
-    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
-    if (!out.empty() && out.size() < 40 && out.find('\n') == std::string::npos) version = out;
-  });
+  std::call_once(once, [] { version = detail::workerVersion(locate().path); });
   return version;
 }
 
@@ -749,7 +648,7 @@ MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolv
   SolveResult& r = out.solve;
   const SolverOptions& o = options.solverOptions;
   out.timeLimitSeconds = o.timeLimitSeconds;
-  const CpSatSetup setup = locate();
+  const detail::WorkerLocation setup = locate();
   if (!setup.problem.empty()) {
     r.status = SolveStatus::Error;
     r.message = setup.problem;
@@ -793,8 +692,8 @@ MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolv
   const double left = std::max(0.01, o.timeLimitSeconds - out.buildSeconds);
   SolverOptions so = o;
   so.timeLimitSeconds = left;
-  WorkerRun run = runWorker(setup.worker, b, parameters(o, left), so, t0, instance.numTasks());
-  r.seconds = elapsed();
+  WorkerRun run = runWorker(setup.path, b, parameters(o, left), so, instance.numTasks());
+  r.seconds = run.seconds;
   r.trajectory = run.trajectory;
   if (!run.spawnProblem.empty()) {
     r.status = SolveStatus::Error;
@@ -804,24 +703,22 @@ MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolv
   const std::optional<Response> resp =
       run.response.empty() ? std::nullopt : parseResponse(run.response);
   if (!resp) {
-    std::string how =
-        WIFSIGNALED(run.waitStatus)
-            ? std::string(::strsignal(WTERMSIG(run.waitStatus)))
-            : fmt::format("exit status {}",
-                          WIFEXITED(run.waitStatus) ? WEXITSTATUS(run.waitStatus) : -1);
-    std::string detail = run.errorText;
-    while (!detail.empty() && (detail.back() == '\n' || detail.back() == '\r')) detail.pop_back();
-    if (const auto nl = detail.rfind('\n'); nl != std::string::npos) detail = detail.substr(nl + 1);
+    // Its last line of output says why, where it said anything.
+    std::string lastLine = run.errorText;
+    if (const auto nl = lastLine.rfind('\n'); nl != std::string::npos)
+      lastLine = lastLine.substr(nl + 1);
+    // Killed by the budget past its limit: a time limit without a schedule, as for HiGHS.
     r.killed = run.killed;
-    r.status = run.killed && !run.trajectory.empty() ? SolveStatus::NoSolution : SolveStatus::Error;
-    if (run.killed && o.killAfterSeconds >= 0.0) r.status = SolveStatus::NoSolution;
+    r.status =
+        run.killed && o.killAfterSeconds >= 0.0 ? SolveStatus::NoSolution : SolveStatus::Error;
     r.message = run.killed ? fmt::format(
                                  "the CP-SAT worker did not stop at its time limit of "
                                  "{:.2f} s and was killed after {:.2f} s (its last "
                                  "solution is lost)",
                                  left, r.seconds)
-                           : fmt::format("the CP-SAT worker ended without a result ({}){}", how,
-                                         detail.empty() ? "" : ": " + detail);
+                           : fmt::format("the CP-SAT worker ended without a result ({}){}",
+                                         detail::endedHow(run.waitStatus),
+                                         lastLine.empty() ? "" : ": " + lastLine);
     return out;
   }
   r.startupSeconds = std::max(0.0, r.seconds - resp->wallTime);
@@ -857,7 +754,13 @@ MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolv
   }
   detail::finishTimes(r);
   const bool gotSchedule = out.schedule.has_value();
-  if (start && r.startGiven && !r.trajectory.empty() && out.startFeasible) r.startAccepted = true;
+  // The hint was taken where CP-SAT's first incumbent is no worse than the start (within
+  // what rounding adds): CP-SAT says no more of its hints through its C entry points.
+  if (start && out.startFeasible && !r.trajectory.empty()) {
+    const double given = scheduleObjective(instance, b, start->schedule, options.objective);
+    const double rounding = (2.0 * instance.numTasks() + 1.0) / b.units.scale + 1e-9;
+    r.startAccepted = r.trajectory.front().objective <= given + rounding;
+  }
   if (resp->status == 4 && gotSchedule) {
     if (b.units.exact && o.relativeGap <= 0) {
       r.status = SolveStatus::Optimal;

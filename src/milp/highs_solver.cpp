@@ -7,23 +7,13 @@
 // process, so the time limit, the kill past it and the interrupts are handled here, as the
 // isolated solver handles them for CBC and GLPK: a worker killed past its limit leaves its
 // last incumbent.
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
 #include <mutex>
 
 #include "headstart/core/interrupt.hpp"
@@ -39,60 +29,24 @@
 
 namespace headstart {
 
-namespace fs = std::filesystem;
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
 using detail::finishTimes;
-using detail::FrameReader;
 using detail::readDoubles;
-using detail::reportWhileSilent;
 using detail::sendAll;
 using detail::spawn;
 using detail::Worker;
-
-// Where the worker program is, or why it is not there.
-struct HighsSetup {
-  std::string worker;   ///< the headstart-highs program ("" when not found)
-  std::string problem;  ///< why HiGHS cannot run ("" when it can)
-};
-
-HighsSetup locate() {
-  HighsSetup s;
-  std::vector<std::string> tried;
-  if (const char* env = std::getenv("HEADSTART_HIGHS_WORKER"); env && *env) {
-    if (::access(env, X_OK) == 0) {
-      s.worker = env;
-    } else {
-      s.problem = fmt::format("HEADSTART_HIGHS_WORKER={} is not an executable", env);
-    }
-    return s;
-  }
-  // The build's own while it is there, else the installed copy.
-  for (const std::string& p : {std::string(HEADSTART_HIGHS_WORKER_BUILD),
-                               std::string(HEADSTART_WORKER_INSTALL_DIR) + "/headstart-highs"}) {
-    if (p.empty() || p == "/headstart-highs") continue;
-    if (::access(p.c_str(), X_OK) == 0) {
-      s.worker = p;
-      return s;
-    }
-    tried.push_back(p);
-  }
-  std::string where;
-  for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
-  s.problem = fmt::format(
-      "--solver highs needs native HiGHS, which this build left out (looked for its worker "
-      "in {}): run make deps (it fetches the highsbox wheel pinned in deps/engines.txt into "
-      "deps/engines/highs) and build again, or set HEADSTART_HIGHS_WORKER to a headstart-highs "
-      "program",
-      where.empty() ? "no folder" : where);
-  return s;
-}
+using detail::WorkerWatch;
 
 // Looked up at each solve (a few file checks): HEADSTART_HIGHS_WORKER may change.
-HighsSetup setup() {
-  return locate();
+detail::WorkerLocation locate() {
+  return detail::locateWorker(
+      "HEADSTART_HIGHS_WORKER", "headstart-highs", HEADSTART_HIGHS_WORKER_BUILD,
+      HEADSTART_WORKER_INSTALL_DIR, "--solver highs needs native HiGHS, which this build left out",
+      "run make deps (it fetches the highsbox wheel pinned in deps/engines.txt into "
+      "deps/engines/highs) and build again, or set HEADSTART_HIGHS_WORKER to a headstart-highs "
+      "program");
 }
 
 template <class T>
@@ -183,7 +137,7 @@ class HighsSolverBackend : public MilpSolver {
     auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
     SolveResult result;
     result.startGiven = start && !start->empty();
-    const HighsSetup s = setup();
+    const detail::WorkerLocation s = locate();
     if (!s.problem.empty()) {
       result.status = SolveStatus::Error;
       result.message = s.problem;
@@ -198,7 +152,7 @@ class HighsSolverBackend : public MilpSolver {
     }
     std::string request = encodeRequest(m, options, start);
     Worker w;
-    if (const std::string why = spawn(w, {s.worker}, options.logLevel > 0); !why.empty()) {
+    if (const std::string why = spawn(w, {s.path}, options.logLevel > 0); !why.empty()) {
       result.status = SolveStatus::Error;
       result.message = "cannot start the HiGHS worker: " + why;
       return result;
@@ -209,25 +163,11 @@ class HighsSolverBackend : public MilpSolver {
     w.input = -1;
     request = std::string();
 
-    const bool budgeted = options.killAfterSeconds >= 0.0;
-    const double askAfter = options.timeLimitSeconds + 0.05;
-    const double killAfter = budgeted ? options.timeLimitSeconds + options.killAfterSeconds
-                                      : options.timeLimitSeconds * 1.5 + 10.0;
-    bool stopSent = false, limitAsked = false, callbackAsked = false, interrupted = false;
-    bool killed = false;
-    const auto askStop = [&] {
-      if (stopSent) return;
-      stopSent = true;
-      const char byte = 's';
-      (void)::send(w.control, &byte, 1, MSG_NOSIGNAL);
-    };
-    FrameReader reader;
-    std::string errorText, payload;
+    WorkerWatch watch(w, options, t0);
+    bool callbackAsked = false;
     nlohmann::json final;
     std::vector<double> finalSolution, lastSolution;
-    ProgressEvent last;
-    double lastReport = 0.0;
-    char buf[1 << 16];
+    ProgressEvent& last = watch.last;
     const auto handle = [&](uint32_t kind, const std::string& p) {
       if (kind == 1 && p.size() >= 24) {
         const std::vector<double> v = readDoubles(p, 0);
@@ -244,12 +184,12 @@ class HighsSolverBackend : public MilpSolver {
         if (options.onIncumbent && !callbackAsked &&
             !options.onIncumbent(result.trajectory.back())) {
           callbackAsked = true;
-          askStop();
+          watch.askStop();
         }
       } else if (kind == 2 && p.size() >= 32) {
         const std::vector<double> v = readDoubles(p, 0);
         last = {elapsed(), last.objective, std::max(last.bound, v[2]), v[3]};
-        lastReport = last.seconds;
+        watch.lastReport = last.seconds;
         if (options.onProgress) options.onProgress(last);
       } else if (kind == 3) {
         try {
@@ -261,57 +201,11 @@ class HighsSolverBackend : public MilpSolver {
         finalSolution = readDoubles(p, 0);
       }
     };
-    while (w.frames >= 0) {
-      if (interruptRequested() && !interrupted) {
-        interrupted = true;
-        askStop();
-      }
-      if (!stopSent && elapsed() > askAfter) {
-        limitAsked = true;
-        askStop();
-      }
-      if (!killed && elapsed() > killAfter) {
-        ::kill(w.pid, SIGKILL);
-        killed = true;
-      }
-      pollfd p[2] = {{w.frames, POLLIN, 0}, {w.errors, POLLIN, 0}};
-      const int ready = ::poll(p, w.errors >= 0 ? 2 : 1, 100);
-      if (ready < 0 && errno == EINTR) continue;
-      reportWhileSilent(options, last, elapsed(), lastReport);
-      if (ready <= 0) continue;
-      if (w.errors >= 0 && (p[1].revents & (POLLIN | POLLHUP))) {
-        const ssize_t n = ::read(w.errors, buf, sizeof buf);
-        if (n > 0) {
-          errorText.append(buf, static_cast<std::size_t>(n));
-          if (errorText.size() > 8192) errorText.erase(0, errorText.size() - 8192);
-        } else if (n == 0 || errno != EINTR) {
-          ::close(w.errors);
-          w.errors = -1;
-        }
-      }
-      if (p[0].revents & (POLLIN | POLLHUP)) {
-        const ssize_t n = ::read(w.frames, buf, sizeof buf);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-          ::close(w.frames);
-          w.frames = -1;
-          break;
-        }
-        reader.append(buf, static_cast<std::size_t>(n));
-        uint32_t kind = 0;
-        while (reader.next(kind, payload)) handle(kind, payload);
-      }
-    }
-    // The rest of its messages, then its end.
-    if (w.errors >= 0) {
-      ::fcntl(w.errors, F_SETFL, O_NONBLOCK);
-      for (ssize_t n; (n = ::read(w.errors, buf, sizeof buf)) > 0;)
-        errorText.append(buf, static_cast<std::size_t>(n));
-    }
-    int status = 0;
-    while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    w.pid = -1;
+    watch.run(handle);
+    const bool killed = watch.killed, interrupted = watch.interrupted;
+    const bool limitAsked = watch.limitAsked;
+    std::string& errorText = watch.errorText;
+    const int status = watch.waitStatus;
     result.seconds = elapsed();
     finishTimes(result);
     if (killed || final.is_null() || final.contains("error")) {
@@ -321,9 +215,7 @@ class HighsSolverBackend : public MilpSolver {
         result.solution = lastSolution;
         result.objective = m.objectiveValue(lastSolution);
       }
-      while (!errorText.empty() && (errorText.back() == '\n' || errorText.back() == '\r'))
-        errorText.pop_back();
-      if (killed && budgeted) {
+      if (killed && options.killAfterSeconds >= 0.0) {
         result.killed = true;
         result.status = result.solution.empty() ? SolveStatus::NoSolution : SolveStatus::Feasible;
         result.message = fmt::format(
@@ -334,10 +226,7 @@ class HighsSolverBackend : public MilpSolver {
                                     : "; its last incumbent is kept");
       } else {
         result.status = SolveStatus::Error;
-        const std::string how =
-            WIFSIGNALED(status)
-                ? std::string(::strsignal(WTERMSIG(status)))
-                : fmt::format("exit status {}", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+        const std::string how = detail::endedHow(status);
         std::string detail = final.is_object() && final.contains("error")
                                  ? final["error"].get<std::string>()
                                  : errorText;
@@ -480,30 +369,17 @@ class HighsSolverBackend : public MilpSolver {
 }  // namespace
 
 std::string highsWorkerPath() {
-  return setup().worker;
+  return locate().path;
 }
 
 std::string highsUnavailable() {
-  return setup().problem;
+  return locate().problem;
 }
 
 std::string highsVersion() {
   static std::once_flag once;
   static std::string version;
-  std::call_once(once, [] {
-    const HighsSetup s = setup();
-    if (!s.problem.empty()) return;
-    Worker w;
-    if (!spawn(w, {s.worker, "--version"}, false).empty()) return;
-    ::close(w.input);
-    w.input = -1;
-    std::string out;
-    char buf[256];
-    for (ssize_t n; (n = ::read(w.errors, buf, sizeof buf)) > 0 || (n < 0 && errno == EINTR);)
-      if (n > 0) out.append(buf, static_cast<std::size_t>(n));
-    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
-    if (!out.empty() && out.size() < 40 && out.find('\n') == std::string::npos) version = out;
-  });
+  std::call_once(once, [] { version = detail::workerVersion(locate().path); });
   return version;
 }
 

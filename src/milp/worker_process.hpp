@@ -4,10 +4,14 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <vector>
+
+#include "headstart/milp/solve_types.hpp"
 
 namespace headstart::detail {
 
@@ -55,5 +59,55 @@ class FrameReader {
 
 /// The doubles of `bytes` from `offset` on.
 std::vector<double> readDoubles(const std::string& bytes, std::size_t offset);
+
+/// Where an engine's worker program is, or why it is not there.
+struct WorkerLocation {
+  std::string path;     ///< "" when not found
+  std::string problem;  ///< why not ("" when found)
+};
+
+/// The program named by the environment variable `variable` when it is set (an error when it
+/// is not executable), else the build's own copy `built` while it is there, else
+/// `installDir`/`program`. Not found: "`missing` (looked for its worker in FOLDERS):
+/// `whatToDo`".
+WorkerLocation locateWorker(const char* variable, const std::string& program,
+                            const std::string& built, const std::string& installDir,
+                            const std::string& missing, const std::string& whatToDo);
+
+/// The one line the worker at `path` prints for `--version` ("" when it does not run).
+std::string workerVersion(const std::string& path);
+
+/// A worker's solve watched from this process: its frames handed on as they arrive, a stop
+/// asked on an interrupt, at the time limit (0.05 s past it, on the clock started at `t0`) or
+/// by the frame handler, the process killed past the budget's kill margin
+/// (SolverOptions::killAfterSeconds; half the limit plus 10 s without one), progress reported
+/// with the last figures while it is silent, its output kept, and the process reaped.
+class WorkerWatch {
+ public:
+  using Clock = std::chrono::steady_clock;
+  WorkerWatch(Worker& worker, const SolverOptions& options, Clock::time_point t0)
+      : w_(worker), o_(options), t0_(t0) {}
+  /// Seconds on the watch's clock.
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  /// Sends the stop byte once.
+  void askStop();
+  /// Until the worker closes its frames, each (kind, payload) to onFrame; then its exit.
+  void run(const std::function<void(uint32_t, const std::string&)>& onFrame);
+
+  ProgressEvent last;       ///< the latest figures, kept up to date by the frame handler
+  double lastReport = 0.0;  ///< when progress was last reported
+  bool limitAsked = false, interrupted = false, killed = false;
+  std::string errorText;  ///< the last 8 KiB of its standard output and error
+  int waitStatus = 0;     ///< waitpid's status
+
+ private:
+  Worker& w_;
+  const SolverOptions& o_;
+  Clock::time_point t0_;
+  bool stopSent_ = false;
+};
+
+/// "Killed" or "exit status 3": how a reaped worker ended.
+std::string endedHow(int waitStatus);
 
 }  // namespace headstart::detail

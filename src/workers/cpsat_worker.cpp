@@ -34,11 +34,12 @@
 #include <cstring>
 #include <iostream>
 #include <limits>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "frames.hpp"
 
 #ifndef HEADSTART_ORTOOLS_BUILD
 #define HEADSTART_ORTOOLS_BUILD ""
@@ -52,40 +53,9 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-const auto kStarted = Clock::now();
-
-double seconds() {
-  return std::chrono::duration<double>(Clock::now() - kStarted).count();
-}
-
-std::mutex frameMutex;
-
-void writeAll(int fd, const char* p, std::size_t n) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, p, n);
-    if (w < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-    if (w <= 0)
-      throw std::runtime_error(std::string("write to the parent: ") + std::strerror(errno));
-    p += w;
-    n -= static_cast<std::size_t>(w);
-  }
-}
-
-void writeFrame(uint32_t kind, const void* data, std::size_t size) {
-  std::lock_guard lock(frameMutex);
-  char head[8];
-  const auto length = static_cast<uint32_t>(size);
-  std::memcpy(head, &kind, 4);
-  std::memcpy(head + 4, &length, 4);
-  writeAll(4, head, 8);
-  writeAll(4, static_cast<const char*>(data), size);
-}
-
-void writeDoubles(uint32_t kind, std::initializer_list<double> v) {
-  const std::vector<double> values(v);
-  writeFrame(kind, values.data(), values.size() * sizeof(double));
-}
+using headstart::worker::seconds;
+using headstart::worker::writeAll;
+using headstart::worker::writeFrame;
 
 bool readExactly(int fd, char* p, std::size_t n) {
   while (n > 0) {
@@ -171,7 +141,7 @@ void parseLogLine(const std::string& line) {
     const double v = std::strtod(line.c_str() + next + 6, &e2);
     if (e2 != line.c_str() + next + 6) lower = v;
   }
-  writeDoubles(solution ? 1 : 2, {seconds(), objective, lower});
+  writeFrame(solution ? 1 : 2, std::vector<double>{seconds(), objective, lower});
 }
 
 int solve(bool echo) {
@@ -237,6 +207,7 @@ int solve(bool echo) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  (void)headstart::worker::seconds();  // the clock starts with the program
   if (argc > 1 && std::strcmp(argv[1], "--version") == 0) {
     std::printf("%s\n", HEADSTART_ORTOOLS_VERSION);
     return 0;

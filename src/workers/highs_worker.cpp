@@ -34,40 +34,13 @@
 #include <string>
 #include <vector>
 
+#include "frames.hpp"
 #include "interfaces/highs_c_api.h"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-const auto kStarted = Clock::now();
-
-double seconds() {
-  return std::chrono::duration<double>(Clock::now() - kStarted).count();
-}
-
-void writeAll(int fd, const char* p, std::size_t n) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, p, n);
-    if (w < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-    if (w <= 0)
-      throw std::runtime_error(std::string("write to the parent: ") + std::strerror(errno));
-    p += w;
-    n -= static_cast<std::size_t>(w);
-  }
-}
-
-void writeFrame(uint32_t kind, const std::string& payload) {
-  std::string frame(8, '\0');
-  const auto length = static_cast<uint32_t>(payload.size());
-  std::memcpy(frame.data(), &kind, 4);
-  std::memcpy(frame.data() + 4, &length, 4);
-  frame += payload;
-  writeAll(4, frame.data(), frame.size());
-}
-
-std::string doubles(const std::vector<double>& v) {
-  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
-}
+using headstart::worker::seconds;
+using headstart::worker::writeFrame;
 
 std::string readAll(int fd) {
   std::string out;
@@ -133,7 +106,7 @@ void progress(State& s, const HighsCallbackDataOut* d) {
   const double t = seconds();
   if (s.progressInterval > 0 && t - s.lastProgress >= s.progressInterval) {
     s.lastProgress = t;
-    writeFrame(2, doubles({t, s.bestObjective, s.bestBound, s.nodes}));
+    writeFrame(2, std::vector<double>{t, s.bestObjective, s.bestBound, s.nodes});
   }
 }
 
@@ -164,7 +137,7 @@ void callback(int type, const char* message, const HighsCallbackDataOut* out,
     s.bestObjective = out->objective_function_value;
     std::vector<double> v{seconds(), s.bestObjective, s.bestBound};
     v.insert(v.end(), out->mip_solution, out->mip_solution + out->mip_solution_size);
-    writeFrame(1, doubles(v));
+    writeFrame(1, v);
   }
 }
 
@@ -269,7 +242,7 @@ int solve() {
   if (haveSolution) {
     std::vector<double> col(n), colDual(n), row(m), rowDual(m);
     Highs_getSolution(h, col.data(), colDual.data(), row.data(), rowDual.data());
-    writeFrame(4, doubles(col));
+    writeFrame(4, col);
   }
   Highs_destroy(h);
   return 0;
@@ -278,6 +251,7 @@ int solve() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  (void)headstart::worker::seconds();  // the clock starts with the program
   if (argc > 1 && std::strcmp(argv[1], "--version") == 0) {
     std::printf("%s\n", Highs_version());
     return 0;
