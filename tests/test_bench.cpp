@@ -23,6 +23,7 @@
 #include "headstart/core/parallel.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
+#include "headstart/milp/solver.hpp"
 
 using namespace headstart;
 namespace fs = std::filesystem;
@@ -651,7 +652,8 @@ TEST(Bench, AutoRunsBesideTheBaselineInOneFolder) {
     (m == "auto" ? autoRun : baseline)[r.at("instance").get<std::string>()] =
         r.at("objective").get<double>();
     if (m == "auto") {
-      EXPECT_EQ(r.value("plan", ""), "lns+milp") << r.dump();
+      // From CP-SAT's start where CP-SAT is installed (docs/search.md, "auto").
+      EXPECT_EQ(r.value("plan", ""), cpsatUnavailable().empty() ? "milp" : "lns+milp") << r.dump();
     }
   }
   ASSERT_EQ(autoRun.size(), 2u);

@@ -270,9 +270,12 @@ TEST(Cli, InterruptedSolveStopsCleanly) {
   const auto out = scratch("s.json");
   const pid_t child = fork();
   if (child == 0) {
+    // Cold CBC on the paper's formulation: 25 s to its proof here with a loaded machine
+    // (auto, from CP-SAT's start, ends this instance within the 4 s below).
     const std::string cmd = std::string("exec ") + HEADSTART_CLI + " solve " + inst.string() +
-                            " --formulation paper --time-limit 300 --out " + out.string() +
-                            " > /dev/null 2>&1";
+                            " --method milp --solver cbc --formulation paper --time-limit 300 "
+                            "--out " +
+                            out.string() + " > /dev/null 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -898,6 +901,39 @@ TEST(Cli, OutputsNeverDestroyInputsHangOrLandInTheWrongFormat) {
                          scratch("o.json").string());
   EXPECT_EQ(obj.status, 2) << obj.output;
   EXPECT_THAT(obj.output, HasSubstr("optimises no objective"));
+}
+
+// Outputs are checked before any work (issue 40): solve's --out naming a folder, or a path
+// under a regular file, is exit 2 at once, with no search run (a 60 s auto budget would
+// otherwise run first); bench's --out naming an existing file the same; a file named ".csv"
+// gets the itinerary, as any name ending in .csv.
+TEST(Cli, UnwritableOutputsAreRefusedBeforeAnyWork) {
+  const std::string inst = kData + "/yard.json";
+  const fs::path folder = scratch("a-folder");
+  fs::create_directories(folder);
+  const fs::path file = scratch("plain-file");
+  headstart::writeFileAtomic(file.string(), "x");
+  for (const std::string& out : {folder.string(), (file / "s.json").string()}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const CliRun r = run("solve " + inst + " --method auto --time-limit 60 --out " + out);
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--out " + out)) << r.output;
+    EXPECT_THAT(r.output, ::testing::Not(HasSubstr(" s  start: ")))
+        << "work ran first: " << r.output;
+    EXPECT_LT(took, 30.0) << r.output;
+  }
+  const CliRun bench = run("bench --generate 1 --agents 2 --tasks 3 --out " + file.string());
+  EXPECT_EQ(bench.status, 2) << bench.output;
+  EXPECT_THAT(bench.output, HasSubstr("is a file"));
+  EXPECT_EQ(headstart::readFile(file.string()), "x");
+  const fs::path dotCsv = scratch("csvdir") / ".csv";
+  const CliRun csv = run("solve " + inst + " --method cedf --out " + dotCsv.string());
+  ASSERT_EQ(csv.status, 0) << csv.output;
+  const std::string text = headstart::readFile(dotCsv.string());
+  EXPECT_NE(text.rfind("agent", 0), std::string::npos) << text.substr(0, 200);
+  EXPECT_EQ(text.find('{'), std::string::npos) << "JSON, not the itinerary";
 }
 
 // A schedule a person can read: without --out, solve prints each agent's stops; --out FILE.csv

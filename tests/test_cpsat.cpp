@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include "brute_force.hpp"
 #include "fixtures.hpp"
 #include "headstart/core/error.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
@@ -234,4 +236,83 @@ TEST(CpSat, SchedulesATightSiteTheMilpEnginesDidNot) {
   const auto r = solveSchedulingMilp(inst, o);
   ASSERT_TRUE(r.schedule) << toString(r.solve.status) << ": " << r.solve.message;
   EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+}
+
+namespace {
+
+double totalLateness(const Instance& inst, const Schedule& s) {
+  double late = 0.0;
+  for (int k = 0; k < inst.numTasks(); ++k)
+    late += std::max(0.0, s.tasks[k].finish - inst.task(k).deadlineSeconds);
+  return late;
+}
+
+Instance tightSite(int agents, int tasks, std::uint64_t seed) {
+  GeneratorParams p = headstart::test::paramsOfSize(agents, tasks);
+  p.deadlineSlack = 0.05;
+  p.releaseSlack = 0.05;
+  p.precedenceDensity = 0.4;
+  p.skillProbability = 0.5;
+  return generateInstance(p, seed);
+}
+
+}  // namespace
+
+// A sub-problem with soft deadlines from an infeasible start (cEDF's, late on a tight site),
+// every task free, the start as the hint: CP-SAT's schedule is never later in total than
+// the start, and no task finishes past its cap (the later of its deadline and its finish
+// in the start).
+TEST(CpSat, ASoftSubproblemIsNeverLaterThanItsHint) {
+  REQUIRE_CPSAT();
+  const Instance inst = tightSite(20, 100, 22);
+  const Schedule start = ConstraintAwareEdfPolicy().schedule(inst);
+  const double before = totalLateness(inst, start);
+  ASSERT_GT(before, 0.0) << "the start should be late for this test to mean anything";
+  CpSatSubproblem sub;
+  sub.base.assign(static_cast<std::size_t>(inst.numAgents()), {});
+  sub.lateWeight = 100.0;
+  for (int k = 0; k < inst.numTasks(); ++k)
+    sub.latestFinish.push_back(std::max(inst.task(k).deadlineSeconds, start.tasks[k].finish));
+  SolverOptions so;
+  so.timeLimitSeconds = 60.0;
+  so.threads = 1;
+  so.onIncumbent = [](const IncumbentEvent&) { return false; };
+  const auto r = solveCpSatSubproblem(inst, sub, so, &start);
+  ASSERT_TRUE(r.schedule) << toString(r.solve.status) << ": " << r.solve.message;
+  EXPECT_LE(totalLateness(inst, *r.schedule), before + 1e-6);
+  const double slack = (2.0 * inst.numTasks() + 1.0) * 1e-4 + 1e-6;
+  for (int k = 0; k < inst.numTasks(); ++k)
+    EXPECT_LE(r.schedule->tasks[k].finish, sub.latestFinish[k] + slack) << inst.task(k).id;
+}
+
+// A sub-problem with hard deadlines: six tasks of a feasible schedule (CBC's optimum) freed,
+// the others fixed, the schedule its hint: CP-SAT returns a feasible schedule no longer than
+// the hint (within what rounding adds), with every fixed task on its agent, in its order.
+TEST(CpSat, ASubproblemKeepsItsFixedTasksOnTheirAgentsInOrder) {
+  REQUIRE_CPSAT();
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(6, 14), 9);
+  const auto cbc = solveSchedulingMilp(inst, milpOptions("cbc", Formulation::Strong));
+  ASSERT_TRUE(cbc.schedule);
+  CpSatSubproblem sub;
+  sub.base = agentSequences(*cbc.schedule, inst.numAgents());
+  std::vector<char> freed(static_cast<std::size_t>(inst.numTasks()), 0);
+  for (int k = 0; k < inst.numTasks(); k += 2) freed[static_cast<std::size_t>(k)] = k < 12;
+  for (auto& seq : sub.base)
+    seq.erase(std::remove_if(seq.begin(), seq.end(),
+                             [&](int k) { return freed[static_cast<std::size_t>(k)] != 0; }),
+              seq.end());
+  SolverOptions so;
+  so.timeLimitSeconds = 60.0;
+  so.threads = 1;
+  const auto r = solveCpSatSubproblem(inst, sub, so, &*cbc.schedule);
+  ASSERT_TRUE(r.schedule) << toString(r.solve.status) << ": " << r.solve.message;
+  EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible);
+  EXPECT_LE(makespan(*r.schedule), makespan(*cbc.schedule) + (2.0 * inst.numTasks() + 1) * 1e-4);
+  const auto after = agentSequences(*r.schedule, inst.numAgents());
+  for (int i = 0; i < inst.numAgents(); ++i) {
+    std::vector<int> kept;
+    for (int k : after[static_cast<std::size_t>(i)])
+      if (!freed[static_cast<std::size_t>(k)]) kept.push_back(k);
+    EXPECT_EQ(kept, sub.base[static_cast<std::size_t>(i)]) << "agent " << i;
+  }
 }

@@ -90,3 +90,37 @@ TEST(Generator, BadParametersAreNamed) {
     EXPECT_NE(std::string(e.what()).find("deadline_slack"), std::string::npos);
   }
 }
+
+// Each family of sites sets its knobs, records its name, and every instance of it keeps a
+// witness the validator accepts (so a benchmark on the family knows a schedule exists); the
+// tight family's windows are narrower than the default's. An unknown family names the others.
+TEST(Generator, EachFamilyKeepsItsWitnessAndItsKnobs) {
+  double defaultWindow = 0.0, tightWindow = 0.0;
+  for (const SiteFamily& f : siteFamilies()) {
+    GeneratorParams p = headstart::test::paramsOfSize(6, 15);
+    applySiteFamily(p, f.name);
+    EXPECT_EQ(p.family, f.name);
+    EXPECT_DOUBLE_EQ(p.deadlineSlack, f.deadlineSlack);
+    EXPECT_DOUBLE_EQ(p.skillProbability, f.skillProbability);
+    EXPECT_FALSE(f.models.empty());
+    for (int seed = 0; seed < 3; ++seed) {
+      const GeneratedInstance g = generateWithWitness(p, static_cast<std::uint64_t>(seed));
+      EXPECT_TRUE(validateSchedule(g.instance, g.witness).feasible) << f.name << " " << seed;
+      EXPECT_NE(g.instance.data().provenance.generator.find("\"family\":\"" + f.name + "\""),
+                std::string::npos);
+      double window = 0.0;
+      for (int k = 0; k < g.instance.numTasks(); ++k)
+        window += g.instance.task(k).deadlineSeconds - g.instance.task(k).releaseSeconds;
+      if (f.name == "default") defaultWindow += window;
+      if (f.name == "tight") tightWindow += window;
+    }
+  }
+  EXPECT_LT(tightWindow, defaultWindow);
+  GeneratorParams p;
+  try {
+    applySiteFamily(p, "generous");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tight"), std::string::npos) << e.what();
+  }
+}

@@ -256,11 +256,12 @@ TEST(Highs, BranchingPrioritiesAreRefusedWithTheReason) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("HiGHS takes none"));
   }
-  // auto keeps the context's engine for its proof (CBC unless told), and names it.
+  // auto proves with HiGHS where the context leaves the default (CBC), and names it.
   ctx.proof.branching = ProofBranching::Off;
   ctx.milp.solver = "cbc";
   const Instance small = generateInstance(headstart::test::paramsOfSize(10, 20), 24000);
-  EXPECT_EQ(autoPlan(small, ctx).solver, "cbc");
+  EXPECT_EQ(autoPlan(small, ctx).solver, "highs");
+  EXPECT_THAT(autoPlan(small, ctx).reason, HasSubstr("HiGHS's proof"));
   ctx.milp.solver = "highs";
   EXPECT_EQ(autoPlan(small, ctx).solver, "highs");
   const MethodResult r = runMethod("auto", small, ctx);

@@ -145,8 +145,12 @@ TEST(Methods, EveryRegisteredMethodKeepsTheContract) {
         EXPECT_LE(r.makespan, r.trajectory.front().objective + 1e-9) << what;
       }
       if (m.kind == MethodKind::Pipeline) {
-        EXPECT_TRUE(r.headStart.repair) << what;
-        EXPECT_EQ(r.headStart.lns.has_value(), m.name == "lns+milp" || m.name == "auto") << what;
+        // auto runs the method of its plan (the full MILP from CP-SAT's start where CP-SAT is
+        // installed: no repair, no LNS).
+        ASSERT_TRUE(m.name != "auto" || r.plan) << what;
+        const std::string planned = m.name == "auto" ? r.plan->method : m.name;
+        EXPECT_EQ(r.headStart.repair.has_value(), planned != "milp") << what;
+        EXPECT_EQ(r.headStart.lns.has_value(), planned == "lns+milp" || planned == "lns") << what;
         EXPECT_LE(r.headStartSeconds, r.seconds) << what;
       }
     }
@@ -960,6 +964,9 @@ TEST(Methods, SearchEndsAtOnceOnAnInstanceBoundPropagationProvesInfeasible) {
 }
 
 TEST(Methods, AutoChoosesItsPlanByTheSizeOfTheFullMilp) {
+  // The plans where CP-SAT is not installed (AutoStartsFromCpSatWhereItsPrunedModelIsSmall
+  // has the others).
+  const test::ScopedEnv noCpSat("HEADSTART_CPSAT_WORKER", "/nonexistent/headstart-cpsat");
   const Instance small = generateInstance(test::paramsOfSize(10, 20), 11);
   const AutoPlan p = autoPlan(small, context());
   EXPECT_EQ(p.method, "lns+milp");
@@ -1007,6 +1014,57 @@ TEST(Methods, AutoChoosesItsPlanByTheSizeOfTheFullMilp) {
   EXPECT_EQ(toJson(*r.plan).at("policy_rollouts").get<int>(), 1024);
   EXPECT_EQ(r.status, SolveStatus::Optimal) << r.message;
   EXPECT_FALSE(r.bestStage.empty());
+}
+
+// Where CP-SAT is installed, auto decides on the size of CP-SAT's model after the windows
+// prune it: a 10 x 20 site starts from CP-SAT's schedule and is proven (HiGHS where
+// installed) to CBC's optimum; a tight 20 x 100 site starts from CP-SAT, repairs on CP-SAT,
+// then LNS; a default 20 x 100 site (about 40,000 variables) keeps the LNS from the best
+// start; another objective keeps the full MILP.
+TEST(Methods, AutoStartsFromCpSatWhereItsPrunedModelIsSmall) {
+  if (const std::string why = cpsatUnavailable(); !why.empty())
+    GTEST_SKIP() << "CP-SAT is not installed here (" << why << ")";
+  const Instance small = generateInstance(test::paramsOfSize(10, 20), 11);
+  const AutoPlan p = autoPlan(small, context());
+  EXPECT_EQ(p.method, "milp");
+  EXPECT_EQ(p.startMethod, "cpsat");
+  EXPECT_GT(p.cpsatVariables, 0.0);
+  EXPECT_LE(p.cpsatVariables, kAutoCpSatVariables);
+  EXPECT_THAT(p.reason, HasSubstr("CP-SAT's model has"));
+  if (highsUnavailable().empty()) {
+    EXPECT_EQ(p.solver, "highs");
+  }
+  MethodContext c = context();
+  c.timeLimitSeconds = 60;
+  const MethodResult r = runMethod("auto", small, c);
+  checkContract(small, r, "auto 10 x 20 from CP-SAT");
+  ASSERT_TRUE(r.plan);
+  EXPECT_EQ(r.plan->start, "cpsat");
+  EXPECT_EQ(r.startSource, "cpsat");
+  ASSERT_EQ(r.status, SolveStatus::Optimal) << r.message;
+  // Differential: CBC alone proves the same optimum.
+  MethodContext cold = context();
+  cold.timeLimitSeconds = 120;
+  const MethodResult cbc = runMethod("milp", small, cold);
+  ASSERT_EQ(cbc.status, SolveStatus::Optimal);
+  EXPECT_NEAR(r.makespan, cbc.makespan, 1e-6 * cbc.makespan);
+
+  GeneratorParams tight = test::paramsOfSize(20, 100);
+  tight.deadlineSlack = 0.05;
+  tight.releaseSlack = 0.05;
+  tight.precedenceDensity = 0.4;
+  tight.skillProbability = 0.5;
+  const AutoPlan q = autoPlan(generateInstance(tight, 22), context());
+  EXPECT_EQ(q.method, "lns");
+  EXPECT_EQ(q.startMethod, "cpsat");
+  EXPECT_EQ(q.repairEngine, "cpsat");
+  const AutoPlan d = autoPlan(generateInstance(test::paramsOfSize(20, 100), 22), context());
+  EXPECT_EQ(d.method, "lns");
+  EXPECT_NE(d.startMethod, "cpsat");
+  EXPECT_GT(d.cpsatVariables, kAutoCpSatVariables);
+  MethodContext onTime = context();
+  onTime.milp.objective = MilpObjective::OnTime;
+  EXPECT_EQ(autoPlan(small, onTime).startMethod, "cedf");
 }
 
 TEST(Methods, ASearchWhoseStartRepairCannotFixTriesOthers) {

@@ -491,16 +491,25 @@ def test_the_default_is_auto_and_records_its_plan(small):
     r = hs.solve(small, time_limit=5)
     assert r.method == "auto"
     assert r.feasible
-    assert r.plan["method"] == "lns+milp" and r.plan["start"] == "cedf"
+    # The full MILP from CP-SAT's start where CP-SAT is installed, else lns+milp from cEDF.
+    if "CP-SAT not installed" in hs.versions()["solvers"]:
+        assert r.plan["method"] == "lns+milp" and r.plan["start"] == "cedf"
+    else:
+        assert r.plan["method"] == "milp" and r.plan["start"] == "cpsat"
     assert r.best_stage
     assert hs.solve(small, method="cedf").plan is None
 
 
 def test_auto_names_the_engine_of_its_proof(small):
-    # CBC by default (measured the faster proof after the head start); a named one is kept.
+    # HiGHS where installed and the solver is left at its default (measured the faster proof
+    # at 10 x 20), else CBC; a named one is kept.
     r = hs.solve(small, time_limit=10)
-    assert r.plan["solver"] == "cbc"
-    if "HiGHS not installed" not in hs.versions()["solvers"]:
+    highs = "HiGHS not installed" not in hs.versions()["solvers"]
+    assert r.plan["solver"] == ("highs" if highs else "cbc")
+    glpk = hs.solve(small, time_limit=10, solver="glpk")
+    assert glpk.plan["solver"] == "glpk"
+    assert glpk.makespan == pytest.approx(r.makespan, rel=1e-6)
+    if highs:
         named = hs.solve(small, time_limit=10, solver="highs")
         assert named.plan["solver"] == "highs"
         assert named.makespan == pytest.approx(r.makespan, rel=1e-6)

@@ -95,6 +95,7 @@ Command addBench(CLI::App& app) {
       throw InputError(
           "--out: - is standard output, but bench writes a folder (runs.jsonl, "
           "summary.md, the report): name a folder");
+    requireWritableOutput(o->out, "--out", true);
     b.outDir = o->out;
     for (const auto& m : splitList(o->methods)) {
       const auto method = parseBenchMethod(m);

@@ -87,6 +87,34 @@ Instance readPlannedInstance(const std::string& path, bool bestEffort) {
 }
 
 void addGeneratorOptions(CLI::App* cmd, GeneratorParams& p) {
+  // --family sets four knobs; any of them given on the command line wins over it.
+  auto family = std::make_shared<std::string>();
+  std::string names;
+  std::vector<std::string> known;
+  for (const SiteFamily& f : siteFamilies()) {
+    names += (names.empty() ? "" : "|") + f.name;
+    known.push_back(f.name);
+  }
+  cmd->add_option("--family", *family,
+                  "a named family of sites (" + names +
+                      "; docs/guide.md, \"Families of sites\"): its release and deadline slack, "
+                      "precedence density "
+                      "and skill probability, each overridden where given")
+      ->check(CLI::IsMember(known));
+  cmd->parse_complete_callback([cmd, family, &p] {
+    if (family->empty()) return;
+    const GeneratorParams given = p;
+    // An unknown name is left to --family's own check (a parse error, exit 2).
+    const auto& all = siteFamilies();
+    if (std::none_of(all.begin(), all.end(),
+                     [&](const SiteFamily& f) { return f.name == *family; }))
+      return;
+    applySiteFamily(p, *family);
+    if (cmd->count("--release-slack")) p.releaseSlack = given.releaseSlack;
+    if (cmd->count("--deadline-slack")) p.deadlineSlack = given.deadlineSlack;
+    if (cmd->count("--precedence-density")) p.precedenceDensity = given.precedenceDensity;
+    if (cmd->count("--skill-probability")) p.skillProbability = given.skillProbability;
+  });
   addRegistered(cmd, "agents", p.numAgents);
   addRegistered(cmd, "tasks", p.numTasks);
   addRegistered(cmd, "obstacles", p.numObstacles);

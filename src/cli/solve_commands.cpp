@@ -88,8 +88,17 @@ namespace {
 // --out: a schedule file (.json, no extension, or "-" for standard output), or the itinerary
 // as CSV (.csv); nothing without it (the itinerary is printed instead). Checked before the
 // method runs.
+// The itinerary goes to a name ending in .csv (a file named ".csv" too, which the path's
+// extension would call a name without one).
+bool csvOutput(const std::string& out) {
+  const std::filesystem::path p(out);
+  return p.extension() == ".csv" || p.filename() == ".csv";
+}
+
 void requireOutputKind(const std::string& out) {
   if (out.empty() || out == "-") return;
+  requireWritableOutput(out, "--out", false);
+  if (csvOutput(out)) return;
   // A name without an extension (a FIFO, a device) gets the schedule file, as always.
   const std::string ext = std::filesystem::path(out).extension().string();
   if (!ext.empty() && ext != ".json" && ext != ".csv")
@@ -101,7 +110,7 @@ void requireOutputKind(const std::string& out) {
 void writeOutput(const std::string& out, const Instance& instance, const Schedule& schedule,
                  const std::string& method, const nlohmann::json& extra) {
   if (out.empty()) return;
-  if (std::filesystem::path(out).extension() == ".csv")
+  if (csvOutput(out))
     writeFileAtomic(out, itineraryCsv(itinerary(instance, schedule),
                                       importedClockText(instance.data().provenance)));
   else

@@ -146,6 +146,30 @@ void requireOutputNotInput(const std::string& output, const std::vector<std::str
   }
 }
 
+void requireWritableOutput(const std::string& path, const std::string& option, bool folder) {
+  namespace fs = std::filesystem;
+  if (path.empty() || path == "-") return;
+  const auto fail = [&](const std::string& why) {
+    throw InputError(option + " " + path + ": " + why);
+  };
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (fs::exists(st)) {
+    if (!folder && fs::is_directory(st)) fail("is a folder (give a file name)");
+    if (folder && !fs::is_directory(st)) fail("is a file (give a folder; it is created)");
+    if (::access(path.c_str(), W_OK) != 0)
+      fail(std::string("cannot be written (") + std::strerror(errno) + ")");
+    return;
+  }
+  // The nearest existing folder on the way: it must be a folder, and writable.
+  fs::path up = fs::path(path).parent_path();
+  while (!up.empty() && !fs::exists(up, ec)) up = up.parent_path();
+  const fs::path at = up.empty() ? fs::path(".") : up;
+  if (!fs::is_directory(at, ec)) fail(at.string() + " is a file, not a folder");
+  if (::access(at.c_str(), W_OK | X_OK) != 0)
+    fail("cannot write in " + at.string() + " (" + std::strerror(errno) + ")");
+}
+
 std::string readFile(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;

@@ -47,8 +47,43 @@ void GeneratorParams::validate() const {
   registered("roadmap_milestones", planner.roadmapMilestones);
 }
 
+const std::vector<SiteFamily>& siteFamilies() {
+  static const std::vector<SiteFamily> families = {
+      {"default", 0.3, 0.3, 0.2, 0.8,
+       "the paper's sites: windows at 30% of the witness's makespan, a fifth of the tasks "
+       "ordered, most agents able to do most tasks"},
+      {"tight", 0.05, 0.05, 0.4, 0.5,
+       "narrow delivery slots (5% slack each side), a dense build order (40%), each robot "
+       "able to do half the kinds of work"},
+      {"ordered", 0.15, 0.15, 0.8, 0.8,
+       "a long build order: most tasks wait on another (80%), windows at 15%"},
+      {"specialists", 0.15, 0.15, 0.2, 0.3,
+       "robots of few skills: each can do a task with probability 0.3, windows at 15%"},
+      {"rush", 0.3, 0.05, 0.2, 0.8,
+       "work released early (30% slack) and due at once (5%): deadlines bind, releases do "
+       "not"},
+  };
+  return families;
+}
+
+void applySiteFamily(GeneratorParams& params, const std::string& family) {
+  for (const SiteFamily& f : siteFamilies())
+    if (f.name == family) {
+      params.releaseSlack = f.releaseSlack;
+      params.deadlineSlack = f.deadlineSlack;
+      params.precedenceDensity = f.precedenceDensity;
+      params.skillProbability = f.skillProbability;
+      params.family = f.name;
+      return;
+    }
+  std::string names;
+  for (const SiteFamily& f : siteFamilies()) names += (names.empty() ? "" : ", ") + f.name;
+  throw InputError(fmt::format("family: unknown family \"{}\" (one of {})", family, names));
+}
+
 nlohmann::json GeneratorParams::toJson() const {
-  return {{"agents", numAgents},
+  return {{"family", family},
+          {"agents", numAgents},
           {"tasks", numTasks},
           {"obstacles", numObstacles},
           {"building_share", buildingShare},

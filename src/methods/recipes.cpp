@@ -11,6 +11,8 @@
 #include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "headstart/milp/formulation.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/milp/solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
@@ -215,6 +217,7 @@ MethodResult runAuto(const Instance& instance, const MethodContext& ctx) {
   if (!plan.model.empty()) c.model = plan.model;
   c.rollouts.count = plan.policyRollouts;
   c.milp.solver = plan.solver;
+  if (!plan.repairEngine.empty() && c.repair.engine.empty()) c.repair.engine = plan.repairEngine;
   MethodResult r = runRecipe(*findMethod(plan.method), instance, c);
   r.plan = plan;
   r.plan->start = c.start ? (c.startName.empty() ? "given" : c.startName) : c.startMethod;
@@ -241,14 +244,53 @@ MethodResult runRecipe(const MethodInfo& info, const Instance& instance, const M
 
 namespace headstart {
 
-// The engine of a plan's full MILP: the context's (CBC by default). Measured at 10 x 20 (50
-// instances, docs/milp.md): after the head start CBC's proof is the faster on the median
-// (0.53 of cold CBC against 0.62 with HiGHS's), HiGHS's on the hard tail (sums 154 s against
-// 185 s); the plan keeps CBC and says so.
+// The engine of a plan's full MILP: native HiGHS where it is installed and the context asks
+// for the default (CBC), else the context's. Measured at 10 x 20 (10 unseen, docs/milp.md,
+// "auto's engines"): from the same head start HiGHS's proof took 0.30 s on the median
+// against CBC's 1.02 s, and HiGHS cold 0.42 s.
 static void chooseEngine(AutoPlan& p, const MethodContext& ctx) {
   p.solver = ctx.milp.solver;
-  if (p.method != "lns" && p.solver == "cbc")
-    p.reason += "; CBC's proof (after the head start it proves faster than HiGHS on the median)";
+  if (p.method == "lns") return;
+  if (p.solver == "cbc" && highsUnavailable().empty()) {
+    p.solver = "highs";
+    p.reason += "; HiGHS's proof (at 10 x 20 about a third of CBC's time from the same start)";
+  } else if (p.solver == "cbc") {
+    p.reason += "; CBC's proof (HiGHS is not installed)";
+  }
+}
+
+// CP-SAT's whole model where it is small after the windows prune it: a 10 x 20 site (its
+// optimum at CP-SAT's resolution in about 0.13 s, then the exact proof from it: 0.65 of cold
+// HiGHS's time on the median) or a tight larger one (20 x 100 at 5% slack: CP-SAT scheduled
+// every one tried, CBC, HiGHS and the LNS none). False where CP-SAT is not installed, the
+// objective is not the makespan, or the model is larger.
+static bool cpsatPlan(AutoPlan& p, const Instance& instance, const MethodContext& ctx,
+                      bool userStart) {
+  if (ctx.milp.objective != MilpObjective::Makespan || !cpsatUnavailable().empty() ||
+      !instance.hasTravel())
+    return false;
+  p.cpsatVariables = static_cast<double>(
+      cpsatModelVariables(instance, static_cast<long long>(kAutoCpSatVariables)));
+  if (p.cpsatVariables > kAutoCpSatVariables) return false;
+  const std::string size = fmt::format(
+      "{} x {}: CP-SAT's model has {:.0f} variables after the windows prune it (at most {:.0f})",
+      instance.numAgents(), instance.numTasks(), p.cpsatVariables, kAutoCpSatVariables);
+  p.policyRollouts = ctx.rollouts.count;
+  if (p.sequencingColumns <= kAutoProofColumns) {
+    p.method = "milp";
+    p.startMethod = userStart ? std::string() : "cpsat";
+    p.reason = size + (userStart ? ": the given start, then the exact proof"
+                                 : ": CP-SAT's schedule first, then the exact proof from it");
+    return true;
+  }
+  p.method = "lns";
+  p.startMethod = userStart ? std::string() : "cpsat";
+  p.repairEngine = "cpsat";
+  p.reason =
+      size + (userStart ? ": the given start, repaired on CP-SAT, then LNS"
+                        : ": CP-SAT's schedule (half the budget at most; cEDF's where it finds "
+                          "none, repaired on CP-SAT), then LNS for the rest");
+  return true;
 }
 
 // The method, start and rollouts of the plan.
@@ -267,6 +309,7 @@ static AutoPlan autoPlanMethod(const Instance& instance, const MethodContext& ct
                            toString(ctx.milp.objective));
     return p;
   }
+  if (cpsatPlan(p, instance, ctx, userStart)) return p;
   if (columns <= kAutoProofColumns) {
     p.method = "lns+milp";
     p.startMethod = userStart ? std::string() : "cedf";

@@ -33,6 +33,7 @@ RepairOptions repairOptions(const Instance& instance, const MethodContext& ctx, 
   ro.workers = repairWorkers(ctx);
   ro.timeLimitSeconds = seconds;
   ro.deterministic = ctx.lns.deterministic;
+  if (ctx.repair.engine == "cpsat") ro.sub.engine = SubproblemEngine::CpSat;
   if (ro.workers > 1) {
     const std::uint64_t seed = ctx.seed;
     const double temperature = ctx.rollouts.heuristicTemperature;
@@ -196,7 +197,11 @@ const OptionSet<RepairStageOptions>& repairOptionSet() {
             "randomised rollouts, the learned policy, every task from empty) until one is "
             "feasible (on), the same without the learned policy (heuristic: no network "
             "anywhere in a pipeline from a heuristic start), or end without a schedule (off: "
-            "what the start alone gives)");
+            "what the start alone gives)")
+        .choice("repair-engine", &RepairStageOptions::engine, {"", "cbc", "cpsat"},
+                "the engine of repair's sub-problems: cbc (sub-MILPs of a few tasks) or cpsat "
+                "(CP-SAT's scheduling model over dozens of tasks around the late ones, with "
+                "lateness priced); \"\" (default): CBC");
     return s;
   }();
   return set;

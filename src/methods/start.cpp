@@ -13,6 +13,7 @@
 #include "headstart/core/interrupt.hpp"
 #include "headstart/core/workers.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 #include "method_run.hpp"
@@ -33,6 +34,45 @@ std::string rolloutsText(const RolloutReport& made, int asked) {
 
 }  // namespace
 
+namespace {
+
+// The start "cpsat": CP-SAT's whole scheduling model (hard deadlines, the makespan), cold, for
+// at most half the budget, with the context's threads and seed; where it finds no schedule,
+// cEDF's (the stages after the start then repair it).
+void cpsatStart(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
+                MethodResult& r) {
+  MilpSolveOptions o;
+  o.solver = "cpsat";
+  o.objective = MilpObjective::Makespan;
+  o.solverOptions.threads = ctx.milp.solverOptions.threads;
+  o.solverOptions.seed = ctx.milp.solverOptions.seed;
+  o.solverOptions.timeLimitSeconds = std::max(0.05, 0.5 * ctx.timeLimitSeconds - clock());
+  o.solverOptions.killAfterSeconds = killAfterBudget(ctx);
+  // Its incumbents are the method's (the trajectory, the callback and first-feasible rules).
+  const double begin = clock();
+  o.solverOptions.onIncumbent = [&](const IncumbentEvent& e) {
+    r.trajectory.push_back({begin + e.seconds, e.objective, -kInf});
+    return clock.notify(begin + e.seconds, e.objective);
+  };
+  const MilpScheduleResult cp = solveSchedulingMilp(instance, o);
+  if (cp.schedule) {
+    r.rawStart = *cp.schedule;
+    r.startSource = "cpsat";
+    clock.say("start",
+              fmt::format("cpsat: makespan {:.2f}, feasible ({}, {:.2f} s)", makespan(*cp.schedule),
+                          toString(cp.solve.status), cp.solve.seconds));
+  } else {
+    r.rawStart = ConstraintAwareEdfPolicy().schedule(instance);
+    r.startSource = "cedf";
+    clock.say("start", fmt::format("cpsat: no schedule ({}{}); cEDF's start instead",
+                                   toString(cp.solve.status),
+                                   cp.solve.message.empty() ? "" : ": " + cp.solve.message));
+  }
+  r.startSeconds = clock();
+}
+
+}  // namespace
+
 void startStage(const Instance& instance, const MethodContext& ctx, const std::string& fallback,
                 const Stopwatch& clock, MethodResult& r) {
   if (ctx.start) {
@@ -42,6 +82,10 @@ void startStage(const Instance& instance, const MethodContext& ctx, const std::s
   }
   const std::string name = ctx.startMethod.empty() ? fallback : ctx.startMethod;
   if (name.empty()) return;
+  if (name == "cpsat") {
+    cpsatStart(instance, ctx, clock, r);
+    return;
+  }
   const auto info = findMethod(name);
   if (!info || info->kind != MethodKind::Constructive)
     throw InputError(fmt::format("start: \"{}\" is not a constructive method ({})", name,

@@ -114,7 +114,7 @@ constexpr int kCircuitTails = 3, kCircuitHeads = 4, kCircuitLiterals = 5;
 constexpr int kObjVars = 1, kObjCoeffs = 4, kObjDomain = 5;
 constexpr int kHintVars = 1, kHintValues = 2;
 constexpr int kParamMaxTime = 36, kParamSeed = 31, kParamLog = 41, kParamLogToStdout = 186;
-constexpr int kParamWorkers = 206, kParamRelativeGap = 160;
+constexpr int kParamWorkers = 206, kParamRelativeGap = 160, kParamProbingLevel = 110;
 constexpr int kRespStatus = 1, kRespSolution = 2, kRespObjective = 3, kRespBound = 4;
 constexpr int kRespInfo = 20, kRespWallTime = 15;
 }  // namespace pb
@@ -283,14 +283,39 @@ struct Built {
   /// presence[i * T + k]: x_ik, or -1 where agent i cannot take task k.
   std::vector<int64_t> presence;
   std::vector<Arc> arcs;
+  /// Per agent the depot's self-loop (the agent idle), and the arcs back to the depot
+  /// (to = -1): with them a full start hints every variable.
+  std::vector<int64_t> idle;
+  std::vector<Arc> returns;
   std::string infeasible;  ///< a task no agent can take in its window
   int numPresence = 0;
+  /// Sub-problems with soft deadlines: per task its lateness in units, and its weight.
+  std::vector<int64_t> lateness;
+  int64_t latenessWeight = 0;
+  bool overCap = false;  ///< built for counting only, and stopped at its cap
 };
 
-Built buildModel(const Instance& inst, MilpObjective objective) {
+// `variableCap` > 0: the building stops once the model has more variables than that (for
+// counting; the model is then incomplete and b.overCap says so).
+Built buildModel(const Instance& inst, MilpObjective objective,
+                 const CpSatSubproblem* sub = nullptr, int64_t variableCap = 0) {
   Built b;
   const int A = inst.numAgents(), T = inst.numTasks();
   const bool softDeadlines = objective == MilpObjective::OnTime;
+  // A sub-problem: the fixed tasks stay on their agent, in their order; with soft deadlines
+  // no task finishes past its latest finish, and lateness is priced.
+  std::vector<int> fixedAgent(T, -1), nextFixed(T, -2), firstFixed(A, -1), lastFixed(A, -1);
+  if (sub) {
+    for (int i = 0; i < A && i < static_cast<int>(sub->base.size()); ++i) {
+      const auto& seq = sub->base[i];
+      for (std::size_t p = 0; p < seq.size(); ++p) {
+        fixedAgent[seq[p]] = i;
+        nextFixed[seq[p]] = p + 1 < seq.size() ? seq[p + 1] : -1;
+      }
+      if (!seq.empty()) firstFixed[i] = seq.front(), lastFixed[i] = seq.back();
+    }
+  }
+  const bool softLateness = sub && sub->lateWeight > 0;
   const double horizonSeconds = std::max(onTimeHorizon(inst), inst.latestDeadline());
   b.units.scale = 1.0;
   for (double s = 1e4; s >= 1.0; s /= 10.0)
@@ -307,6 +332,12 @@ Built buildModel(const Instance& inst, MilpObjective objective) {
     release[k] = u.up(inst.task(k).releaseSeconds);
     deadline[k] =
         softDeadlines ? b.horizon : std::min(b.horizon, u.down(inst.task(k).deadlineSeconds));
+    // A soft latest finish is rounded up, with room for what rounding adds along a chain, so
+    // that the start it came from still fits (the validator judges the timed schedule).
+    if (softLateness)
+      deadline[k] = sub->latestFinish.empty()
+                        ? b.horizon
+                        : std::min(b.horizon, u.up(sub->latestFinish[k]) + 2 * T + 1);
   }
   b.presence.assign(static_cast<std::size_t>(A) * T, -1);
   for (int k = 0; k < T; ++k) {
@@ -317,12 +348,13 @@ Built buildModel(const Instance& inst, MilpObjective objective) {
   for (int i = 0; i < A; ++i)
     for (int k = 0; k < T; ++k) {
       if (!inst.canDo(i, k)) continue;
+      if (fixedAgent[k] >= 0 && fixedAgent[k] != i) continue;
       const double in = inst.travelFromStart(i, k);
       if (!std::isfinite(in)) continue;
       const std::size_t c = static_cast<std::size_t>(i) * T + k;
       dur[c] = u.up(inst.duration(i, k));
       fromStart[c] = u.up(in);
-      if (std::max(release[k], fromStart[c]) + dur[c] > deadline[k]) continue;
+      if (fixedAgent[k] < 0 && std::max(release[k], fromStart[c]) + dur[c] > deadline[k]) continue;
       b.presence[c] = b.model.boolean();
       ++b.numPresence;
     }
@@ -345,14 +377,23 @@ Built buildModel(const Instance& inst, MilpObjective objective) {
   }
   for (const OrderConstraint& oc : inst.order())
     b.model.linear({b.start[oc.after], b.end[oc.before]}, {1, -1}, u.up(oc.waitSeconds), kInt64Max);
+  // The fixed tasks in their order (tasks may come between them).
+  for (int k = 0; k < T; ++k)
+    if (nextFixed[k] >= 0) b.model.linear({b.start[nextFixed[k]], b.end[k]}, {1, -1}, 0, kInt64Max);
+  const auto over = [&] { return variableCap > 0 && b.model.numVariables() > variableCap; };
   for (int i = 0; i < A; ++i) {
+    if (over()) {
+      b.overCap = true;
+      return b;
+    }
     std::vector<int> tasks;
     for (int k = 0; k < T; ++k)
       if (b.presence[static_cast<std::size_t>(i) * T + k] >= 0) tasks.push_back(k);
     std::vector<int64_t> tails, heads, lits;
     const auto node = [&](int idx) { return static_cast<int64_t>(idx + 1); };
     // The depot's self-loop: the agent stays idle.
-    tails.push_back(0), heads.push_back(0), lits.push_back(b.model.boolean());
+    b.idle.push_back(b.model.boolean());
+    tails.push_back(0), heads.push_back(0), lits.push_back(b.idle.back());
     for (std::size_t a = 0; a < tasks.size(); ++a) {
       const int k = tasks[a];
       const std::size_t c = static_cast<std::size_t>(i) * T + k;
@@ -360,13 +401,20 @@ Built buildModel(const Instance& inst, MilpObjective objective) {
       b.model.linear({b.end[k], b.start[k]}, {1, -1}, dur[c], dur[c], {x});
       tails.push_back(node(static_cast<int>(a))), heads.push_back(node(static_cast<int>(a)));
       lits.push_back(negated(x));
-      const int64_t out = b.model.boolean(), in = b.model.boolean();
-      tails.push_back(0), heads.push_back(node(static_cast<int>(a))), lits.push_back(in);
-      b.model.linear({b.start[k]}, {1}, fromStart[c], kInt64Max, {in});
-      b.arcs.push_back({i, -1, k, in});
-      tails.push_back(node(static_cast<int>(a))), heads.push_back(0), lits.push_back(out);
+      // A fixed task leaves the depot only as its agent's first, returns only as its last.
+      if (fixedAgent[k] < 0 || firstFixed[i] == k) {
+        const int64_t in = b.model.boolean();
+        tails.push_back(0), heads.push_back(node(static_cast<int>(a))), lits.push_back(in);
+        b.model.linear({b.start[k]}, {1}, fromStart[c], kInt64Max, {in});
+        b.arcs.push_back({i, -1, k, in});
+      }
+      if (fixedAgent[k] < 0 || lastFixed[i] == k) {
+        const int64_t out = b.model.boolean();
+        tails.push_back(node(static_cast<int>(a))), heads.push_back(0), lits.push_back(out);
+        b.returns.push_back({i, k, -1, out});
+      }
     }
-    for (std::size_t a = 0; a < tasks.size(); ++a) {
+    for (std::size_t a = 0; a < tasks.size() && !over(); ++a) {
       const int j = tasks[a];
       const std::size_t cj = static_cast<std::size_t>(i) * T + j;
       const int64_t earliestFinishJ = std::max(release[j], fromStart[cj]) + dur[cj];
@@ -374,6 +422,8 @@ Built buildModel(const Instance& inst, MilpObjective objective) {
         if (z == a) continue;
         const int k = tasks[z];
         if (!before.empty() && before[k][j]) continue;
+        // Between two fixed tasks only the step from one to the next in the base order.
+        if (fixedAgent[j] >= 0 && fixedAgent[k] >= 0 && nextFixed[j] != k) continue;
         const double t = inst.travelBetween(i, j, k);
         if (!std::isfinite(t)) continue;
         const std::size_t ck = static_cast<std::size_t>(i) * T + k;
@@ -388,12 +438,32 @@ Built buildModel(const Instance& inst, MilpObjective objective) {
     }
     b.model.circuit(tails, heads, lits);
   }
+  if (over()) {
+    b.overCap = true;
+    return b;
+  }
   if (objective == MilpObjective::TotalCompletion) {
     b.model.objective(b.end, std::vector<int64_t>(T, 1));
     return b;
   }
   b.makespan = b.model.variable(0, b.horizon);
   for (int k = 0; k < T; ++k) b.model.linear({b.makespan, b.end[k]}, {1, -1}, 0, kInt64Max);
+  if (softLateness) {
+    // lateWeight x the total lateness (in units, against the deadlines rounded down: never
+    // less than the real lateness) plus the makespan.
+    b.latenessWeight = std::max<int64_t>(1, std::llround(sub->lateWeight));
+    std::vector<int64_t> vars{b.makespan}, coeffs{1};
+    for (int k = 0; k < T; ++k) {
+      const int64_t due = u.down(inst.task(k).deadlineSeconds);
+      const int64_t l = b.model.variable(0, std::max<int64_t>(0, deadline[k] - due));
+      b.lateness.push_back(l);
+      b.model.linear({l, b.end[k]}, {1, -1}, -due, kInt64Max);
+      vars.push_back(l);
+      coeffs.push_back(b.latenessWeight);
+    }
+    b.model.objective(vars, coeffs);
+    return b;
+  }
   if (objective == MilpObjective::Makespan) {
     b.model.objective({b.makespan}, {1});
     return b;
@@ -461,6 +531,15 @@ int addHint(const Instance& inst, Built& b, const Schedule& s, WarmStartMode mod
         vars.push_back(arc.literal);
         values.push_back(used ? 1 : 0);
       }
+      for (const Arc& arc : b.returns) {
+        const auto& seq = seqs[static_cast<std::size_t>(arc.agent)];
+        vars.push_back(arc.literal);
+        values.push_back(!seq.empty() && seq.back() == arc.from ? 1 : 0);
+      }
+      for (std::size_t i = 0; i < b.idle.size(); ++i) {
+        vars.push_back(b.idle[i]);
+        values.push_back(seqs[i].empty() ? 1 : 0);
+      }
       int64_t cmax = 0;
       for (int k = 0; k < T; ++k) {
         vars.push_back(b.start[k]), values.push_back(st[k]);
@@ -470,6 +549,9 @@ int addHint(const Instance& inst, Built& b, const Schedule& s, WarmStartMode mod
           const bool late = en[k] > u.down(inst.task(k).deadlineSeconds);
           vars.push_back(b.late[k]), values.push_back(late ? 1 : 0);
         }
+        if (!b.lateness.empty())
+          vars.push_back(b.lateness[k]),
+              values.push_back(std::max<int64_t>(0, en[k] - u.down(inst.task(k).deadlineSeconds)));
       }
       if (b.makespan >= 0) vars.push_back(b.makespan), values.push_back(cmax);
     }
@@ -478,8 +560,11 @@ int addHint(const Instance& inst, Built& b, const Schedule& s, WarmStartMode mod
   return static_cast<int>(vars.size());
 }
 
-std::string parameters(const SolverOptions& o, double seconds) {
+// `probing` false: no probing in presolve (sub-problems: on a 20 x 100 one with every task
+// free CP-SAT's probing took 5.5 s of the 7.7 s before it took its complete hint).
+std::string parameters(const SolverOptions& o, double seconds, bool probing = true) {
   Proto p;
+  if (!probing) p.int64(pb::kParamProbingLevel, 0);
   p.real(pb::kParamMaxTime, std::max(0.01, seconds));
   p.int64(pb::kParamWorkers, std::max(1, o.threads));
   p.int64(pb::kParamSeed, o.seed);
@@ -624,6 +709,12 @@ double scheduleObjective(const Instance& inst, const Built& b, const Schedule& s
 }
 
 }  // namespace
+
+long long cpsatModelVariables(const Instance& instance, long long cap) {
+  if (!instance.hasTravel()) return cap + 1;
+  const Built b = buildModel(instance, MilpObjective::Makespan, nullptr, cap);
+  return b.overCap ? cap + 1 : static_cast<long long>(b.model.numVariables());
+}
 
 std::string cpsatWorkerPath() {
   return locate().path;
@@ -798,6 +889,89 @@ MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolv
   if (o.nodeLimit > 0 && r.message.empty())
     r.message =
         "CP-SAT has no node limit (--node-limit is the MILP engines'): the time limit holds";
+  return out;
+}
+
+MilpScheduleResult solveCpSatSubproblem(const Instance& instance, const CpSatSubproblem& sub,
+                                        const SolverOptions& options, const Schedule* hint) {
+  const auto t0 = Clock::now();
+  MilpScheduleResult out;
+  SolveResult& r = out.solve;
+  out.timeLimitSeconds = options.timeLimitSeconds;
+  const detail::WorkerLocation setup = locate();
+  if (!setup.problem.empty()) {
+    r.status = SolveStatus::Error;
+    r.message = setup.problem;
+    return out;
+  }
+  if (!instance.hasTravel())
+    throw InputError("travel: missing: CP-SAT needs travel data (run `headstart plan` first)");
+  if (!sub.latestFinish.empty() && static_cast<int>(sub.latestFinish.size()) != instance.numTasks())
+    throw std::invalid_argument("solveCpSatSubproblem: one latest finish per task");
+  const bool soft = sub.lateWeight > 0;
+  Built b = buildModel(instance, MilpObjective::Makespan, &sub);
+  out.numColumns = static_cast<int>(b.model.numVariables());
+  out.numRows = b.model.numConstraints();
+  out.numIntegers = out.numColumns;
+  if (!b.infeasible.empty()) {
+    r.status = SolveStatus::Infeasible;
+    r.message = "CP-SAT's sub-problem: " + b.infeasible;
+    return out;
+  }
+  if (hint) {
+    r.startGiven = true;
+    r.startNote =
+        fmt::format("hinted with {} values", addHint(instance, b, *hint, WarmStartMode::Full));
+  }
+  out.buildSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  SolverOptions so = options;
+  so.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds - out.buildSeconds);
+  WorkerRun run = runWorker(setup.path, b, parameters(options, so.timeLimitSeconds, sub.probing),
+                            so, instance.numTasks());
+  r.seconds = run.seconds;
+  if (!run.spawnProblem.empty()) {
+    r.status = SolveStatus::Error;
+    r.message = "cannot start the CP-SAT worker: " + run.spawnProblem;
+    return out;
+  }
+  const std::optional<Response> resp =
+      run.response.empty() ? std::nullopt : parseResponse(run.response);
+  if (!resp) {
+    r.killed = run.killed;
+    r.status = run.killed ? SolveStatus::NoSolution : SolveStatus::Error;
+    r.message = fmt::format("the CP-SAT worker ended without a result ({})",
+                            detail::endedHow(run.waitStatus));
+    return out;
+  }
+  if (resp->status == 1) {
+    r.status = SolveStatus::Error;
+    r.message = "CP-SAT called headstart's sub-problem invalid: " + resp->info;
+    return out;
+  }
+  if ((resp->status == 2 || resp->status == 4) &&
+      resp->solution.size() == static_cast<std::size_t>(b.model.numVariables())) {
+    std::string problem;
+    if (auto s = scheduleFrom(instance, b, resp->solution, problem)) {
+      if (soft || validateSchedule(instance, *s).feasible) {
+        out.schedule = std::move(*s);
+        r.objective = soft ? resp->objective / b.units.scale : makespan(*out.schedule);
+      } else {
+        out.readBackProblem = "CP-SAT's schedule, timed by the engine, is not feasible";
+      }
+    } else {
+      out.readBackProblem = problem;
+    }
+  }
+  const bool got = out.schedule.has_value();
+  if (resp->status == 3)
+    r.status = b.units.exact ? SolveStatus::Infeasible : SolveStatus::NoSolution;
+  else if (resp->status == 4 && got)
+    r.status = b.units.exact ? SolveStatus::Optimal : SolveStatus::Feasible;
+  else if (run.interrupted || interruptRequested())
+    r.status = SolveStatus::Interrupted;
+  else
+    r.status = got ? SolveStatus::Feasible : SolveStatus::NoSolution;
+  if (!got && !out.readBackProblem.empty()) r.message = out.readBackProblem;
   return out;
 }
 

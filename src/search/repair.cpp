@@ -384,6 +384,9 @@ SearchState racedDescent(const Instance& inst, const SearchState& state,
 // Above this many tasks repair tries soft deadlines before the widening hard sub-MILPs.
 constexpr int kSoftRepairAboveTasks = 40;
 constexpr int kCapLatenessAboveTasks = 200;
+// CP-SAT's repair: the tasks freed in its first round (then half as many again after each
+// round that finds nothing less late).
+constexpr int kCpSatFirstFreed = 40;
 // The "elsewhere" rounds of soft repair (capped lateness only): agents per task, the most
 // tasks freed, and the sub-solve's time cap against the others' (at 100 x 1000, seed 990001:
 // 13 tasks freed on 3 agents each; lateness 0 within 5 s, not within 2 s).
@@ -403,6 +406,132 @@ double lateness(const Instance& inst, const Schedule& s) {
   for (int k = 0; k < inst.numTasks(); ++k)
     total += std::max(0.0, s.tasks[k].finish - inst.task(k).deadlineSeconds);
   return total;
+}
+
+// Soft repair on CP-SAT: rounds of CP-SAT's scheduling model over a neighbourhood of the late
+// tasks (each late task, its order ancestors, and the tasks that run inside its window on
+// the agents able to do it), with lateness at a price, every finish capped at the later of
+// its deadline and its finish now, the current schedule as the hint. A round that lowers the
+// total lateness is taken; one that does not widens the next (up to every task). CP-SAT
+// searches a neighbourhood of dozens of tasks where CBC's sub-MILPs solve a few.
+std::optional<Schedule> cpsatSoftRepair(const Instance& inst, Schedule current,
+                                        const RepairOptions& options, Clock::time_point t0,
+                                        RepairResult& result) {
+  const int T = inst.numTasks();
+  double late = lateness(inst, current);
+  Rng rng(static_cast<std::uint64_t>(options.sub.seed) + 1);
+  int size = std::min(T, kCpSatFirstFreed);
+  int stall = 0;
+  while (late > 1e-6 && since(t0) < options.timeLimitSeconds - 0.05 && !interruptRequested()) {
+    ++result.rounds;
+    std::vector<char> freed(T, 0);
+    int count = 0;
+    const auto take = [&](int k) {
+      if (k >= 0 && !freed[k] && count < size) freed[k] = 1, ++count;
+    };
+    std::vector<int> lateTasks;
+    for (int k = 0; k < T; ++k)
+      if (current.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6) lateTasks.push_back(k);
+    for (std::size_t n = lateTasks.size(); n > 1; --n)
+      std::swap(lateTasks[n - 1], lateTasks[rng.below(n)]);
+    const auto seqs = agentSequences(current, inst.numAgents());
+    if (size >= T) {
+      std::fill(freed.begin(), freed.end(), 1);
+      count = T;
+    }
+    // A few late tasks a round, each with what surrounds it: the neighbourhood of one late
+    // task is its share of the round's size.
+    const int share = std::max(10, size / 4);
+    for (int k : lateTasks) {
+      if (count >= size) break;
+      const int until = std::min(size, count + share);
+      const auto takeNear = [&](int j) {
+        if (count < until) take(j);
+      };
+      take(k);
+      // Its ancestors by order, nearest first.
+      std::vector<int> chain{k};
+      for (std::size_t n = 0; n < chain.size() && n < 4 && count < until; ++n)
+        for (int c : inst.incomingOrder(chain[n])) {
+          const int b = inst.order()[c].before;
+          if (!freed[b]) chain.push_back(b);
+          takeNear(b);
+        }
+      // What runs inside its window on the agents able to do it, widened by half the window,
+      // the agents in random order.
+      const Task& t = inst.task(k);
+      const double pad = 0.5 * (t.deadlineSeconds - t.releaseSeconds);
+      std::vector<int> agents;
+      for (int i = 0; i < inst.numAgents(); ++i)
+        if (inst.canDo(i, k)) agents.push_back(i);
+      for (std::size_t n = agents.size(); n > 1; --n)
+        std::swap(agents[n - 1], agents[rng.below(n)]);
+      for (int i : agents) {
+        if (count >= until) break;
+        for (int j : seqs[i])
+          if (current.tasks[j].finish > t.releaseSeconds - pad &&
+              current.tasks[j].start < t.deadlineSeconds + pad)
+            takeNear(j);
+      }
+    }
+    SearchState roundState(inst, current);
+    for (int k = 0; k < T; ++k)
+      if (freed[k]) roundState.remove(k);
+    SubproblemOptions sub = options.sub;
+    sub.engine = SubproblemEngine::CpSat;
+    sub.seed = static_cast<int>(result.rounds);
+    const double left = options.timeLimitSeconds - since(t0);
+    const bool whole = count == T;
+    if (whole) {
+      // Every task free: the whole problem with hard deadlines, for all the time left, the
+      // least-late schedule its hint. On tight 20 x 100 sites CP-SAT's hard model found
+      // schedules where its lateness-priced one lowered lateness round after round and did
+      // not reach zero.
+      sub.lateWeight = 0.0;
+      sub.capLateness = false;
+      sub.probing = true;
+      sub.timeLimitSeconds = left;
+    } else {
+      sub.lateWeight = 100.0;
+      sub.capLateness = true;
+      sub.timeLimitSeconds =
+          options.deterministic ? left : std::clamp(0.3 * left, std::min(left, 1.0), 10.0);
+    }
+    const SubproblemResult r = solveSubproblem(inst, roundState.sequences(), freed, sub, &current);
+    const double newLate = r.schedule ? lateness(inst, *r.schedule) : kInf;
+    spdlog::debug(
+        "cp-sat repair {}: lateness {:.3f} ({} late), {} freed, {} CP-SAT variables, {} in "
+        "{:.2f} s, lateness after {:.3f}",
+        result.rounds, late, lateTasks.size(), count, r.numColumns, toString(r.status), r.seconds,
+        newLate);
+    result.freedTasks = count;
+    if (r.status == SolveStatus::Error) {
+      result.message = "CP-SAT's repair: " + r.message;
+      break;
+    }
+    if (whole) {
+      if (r.schedule && validateSchedule(inst, *r.schedule).feasible) return r.schedule;
+      if (r.status == SolveStatus::Infeasible) {
+        result.provenInfeasible = true;
+        result.message =
+            "the instance is infeasible: CP-SAT's whole model (exact at its resolution) has "
+            "no schedule";
+        return std::nullopt;
+      }
+      continue;
+    }
+    if (newLate < late - 1e-6) {
+      current = *r.schedule;
+      late = newLate;
+      stall = 0;
+    } else {
+      ++stall;
+      size = std::min(T, size + std::max(10, size / 2));
+    }
+    (void)stall;
+  }
+  if (late <= 1e-6 && validateSchedule(inst, current).feasible) return current;
+  return std::nullopt;
 }
 
 // Soft-deadline repair (penalised slack, as SCIP's repair heuristic): the freed tasks go
@@ -428,6 +557,8 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
   TimingResult timed = state.timed();
   if (!timed.complete) return std::nullopt;
   Schedule current = timed.schedule;
+  if (options.sub.engine == SubproblemEngine::CpSat)
+    return cpsatSoftRepair(inst, current, options, t0, result);
   double late = lateness(inst, current);
   Rng rng(1);
   int size = 6, stall = 0;

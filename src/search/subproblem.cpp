@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "headstart/milp/formulation.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
 
@@ -723,6 +724,33 @@ SubproblemResult solveSubproblem(const Instance& instance,
     for (int k = 0; k < instance.numTasks(); ++k)
       latestFinish.push_back(
           std::max(instance.task(k).deadlineSeconds, start->tasks[k].finish + 1e-6));
+  if (options.engine == SubproblemEngine::CpSat) {
+    CpSatSubproblem cp;
+    cp.base = base;
+    cp.latestFinish = std::move(latestFinish);
+    cp.lateWeight = options.lateWeight;
+    cp.probing = options.probing;
+    if (cp.lateWeight > 0 && cp.latestFinish.empty())
+      cp.latestFinish.assign(static_cast<std::size_t>(instance.numTasks()),
+                             horizon > 0 ? horizon : onTimeHorizon(instance));
+    SolverOptions so;
+    so.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds);
+    so.seed = options.seed;
+    so.threads = 1;
+    const MilpScheduleResult r = solveCpSatSubproblem(instance, cp, so, start);
+    result.status = r.solve.status;
+    result.message = r.solve.message;
+    result.numColumns = r.numColumns;
+    result.numRows = r.numRows;
+    result.numIntegers = r.numIntegers;
+    if (r.schedule) {
+      result.schedule = r.schedule;
+      result.sequences = agentSequences(*r.schedule, instance.numAgents());
+      result.objective = makespan(*r.schedule);
+    }
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+  }
   const SubproblemMilp milp(instance, base, freed, preferredAgent, options.changePenaltySeconds,
                             options.totalFinishWeight, options.lateWeight, horizon,
                             std::move(latestFinish));

@@ -21,6 +21,13 @@ bool writeAll(int fd, const std::string& content);
 /// `inputs` (so that `solve X --out X` cannot overwrite its instance).
 void requireOutputNotInput(const std::string& output, const std::vector<std::string>& inputs);
 
+/// Checks, before any work, that `path` can be written as a file (`folder` false) or used as
+/// an output folder (`folder` true): a file output must not be an existing folder, a folder
+/// output not an existing file; an existing file must be writable, and the nearest existing
+/// folder on the way to a new one writable (missing folders are created later) and not a
+/// file. Throws InputError "OPTION PATH: why" (exit 2). "-" and "" pass.
+void requireWritableOutput(const std::string& path, const std::string& option, bool folder);
+
 /// Reads a whole file ("-": standard input). Throws InputError naming the path when it
 /// cannot be read.
 std::string readFile(const std::string& path);

@@ -36,11 +36,25 @@ struct GeneratorParams {
   /// Deadlines: witness finish + U * deadlineSlack * witness makespan.
   double deadlineSlack = 0.3;
   PlannerOptions planner;
+  /// The family the knobs came from (siteFamilies; recorded, never read by a method).
+  std::string family = "default";
 
   /// Throws InputError naming the parameter when a value is out of range.
   void validate() const;
   nlohmann::json toJson() const;
 };
+
+/// A named family of sites: a set of the generator's knobs, and what it models.
+struct SiteFamily {
+  std::string name;
+  double releaseSlack, deadlineSlack, precedenceDensity, skillProbability;
+  std::string models;
+};
+/// default, tight, ordered, specialists, rush (docs/guide.md, "Families of sites").
+const std::vector<SiteFamily>& siteFamilies();
+/// Sets the family's knobs in `params` (and its name); InputError naming the families for an
+/// unknown name.
+void applySiteFamily(GeneratorParams& params, const std::string& family);
 
 /// A generated instance and its witness: the randomised list schedule its time windows were
 /// drawn around, feasible by construction (instance files keep it: io/instance_json.hpp).

@@ -112,6 +112,11 @@ inline constexpr double kAutoProofColumns = 20000.0;
 /// Above it, `auto` starts from the learned policy (bcrl, its model for the size) with at
 /// least this budget, from cEDF with less.
 inline constexpr double kAutoLearnedStartSeconds = 10.0;
+/// `auto` starts from CP-SAT's whole model where, after the windows prune it, it has at most
+/// this many variables (docs/search.md, "auto"): every 10 x 20 site (300-500), tight 20 x 100
+/// sites (about 10,000, solved in 5-27 s), not default 20 x 100 ones (about 40,000: no
+/// schedule in 30 s) nor tight 50 x 500 ones (740,000: still in presolve at 60 s).
+inline constexpr double kAutoCpSatVariables = 20000.0;
 
 /// What `auto` runs on an instance (docs/search.md, "auto"): the method, its start and
 /// rollouts, the model of a learned start, and why.
@@ -126,6 +131,11 @@ struct AutoPlan {
   /// The engine of its full MILP (the proof): the context's solver (docs/milp.md has the
   /// measurements behind keeping CBC).
   std::string solver;
+  /// The engine of repair's sub-problems ("" : the context's).
+  std::string repairEngine;
+  /// CP-SAT's pruned model of the instance, variables (cap + 1 past kAutoCpSatVariables);
+  /// 0 where CP-SAT is not installed.
+  double cpsatVariables = 0.0;
   std::string reason;
 };
 struct MethodResult {

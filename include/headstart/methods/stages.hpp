@@ -83,6 +83,10 @@ struct RepairStageOptions {
   /// (on; heuristic: only those no network makes), or the method ends without a schedule
   /// (off: what the start alone gives).
   RestartMode restarts = RestartMode::On;
+  /// The engine of repair's sub-problems: "cbc" (sub-MILPs) or "cpsat" (CP-SAT's scheduling
+  /// model over larger neighbourhoods of the late tasks); "" lets the method choose (auto:
+  /// CP-SAT where installed; the others CBC).
+  std::string engine;
 };
 const OptionSet<RepairStageOptions>& repairOptionSet();
 

@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solve_types.hpp"
@@ -35,5 +36,34 @@ MilpScheduleResult solveSchedulingMilp(const Instance& instance, const MilpSolve
 /// variables and constraints. An Error status where CP-SAT is not installed.
 MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolveOptions& options,
                                         const WarmStart* start = nullptr);
+
+/// The variables of CP-SAT's model of the instance (makespan objective), after the windows
+/// prune its presences and arcs; cap + 1 once it passes `cap` (the count stops there, so it
+/// is cheap at any size). A tight site's model is small where the MILP's is not.
+long long cpsatModelVariables(const Instance& instance, long long cap);
+
+/// A sub-problem for CP-SAT (repair and LNS on CP-SAT): the tasks in `base` stay on their
+/// agent in that order (other tasks may come between them), every other task is free to go
+/// to any agent able to do it. lateWeight 0: deadlines hard, the makespan minimised.
+/// lateWeight > 0: deadlines soft, the objective lateWeight x the total lateness (seconds)
+/// plus the makespan, no task finishing past its `latestFinish` entry (one per task; empty:
+/// the horizon).
+struct CpSatSubproblem {
+  std::vector<std::vector<int>> base;
+  std::vector<double> latestFinish;
+  double lateWeight = 0.0;
+  /// CP-SAT's probing in presolve: off by default (on a 20 x 100 sub-problem with every task
+  /// free it took 5.5 s of the 7.7 s before CP-SAT took its complete hint), on for a
+  /// whole model with hard deadlines, where it pays.
+  bool probing = false;
+};
+
+/// Solves a CP-SAT sub-problem in the worker, `hint` (a schedule whose sequences keep the
+/// fixed tasks in their order) its hint. The schedule is the solution's assignment and order
+/// timed by the engine; with hard deadlines only a feasible one is returned, with soft ones
+/// whatever it found (the caller judges its lateness). numColumns counts CP-SAT's variables.
+MilpScheduleResult solveCpSatSubproblem(const Instance& instance, const CpSatSubproblem& sub,
+                                        const SolverOptions& options,
+                                        const Schedule* hint = nullptr);
 
 }  // namespace headstart

@@ -72,6 +72,8 @@ InsertionCost insertionCost(const Instance& instance, const Schedule& timed);
 /// times at all.
 bool insertCheapest(SearchState& state, int task, double noise, Rng& rng);
 
+enum class SubproblemEngine { Cbc, CpSat };
+
 /// Caps and settings of one sub-solve.
 struct SubproblemOptions {
   long long nodeLimit = 1000;
@@ -92,6 +94,12 @@ struct SubproblemOptions {
   bool capLateness = false;
   /// Run the solver in a child process (crash-safe, a few milliseconds more per solve).
   bool isolate = false;
+  /// The engine: CBC (the sub-MILP, in this process unless isolated) or CP-SAT (its
+  /// scheduling model restricted to the sub-problem, in its worker process; the change
+  /// penalty and the total-finish pull are the MILP's and do not apply).
+  SubproblemEngine engine = SubproblemEngine::Cbc;
+  /// CP-SAT: probing in its presolve (CpSatSubproblem::probing).
+  bool probing = false;
 };
 
 struct SubproblemResult {
@@ -164,8 +172,8 @@ class SubproblemMilp {
   std::string infeasibility_;
 };
 
-/// Builds and solves a sub-problem with CBC; `start` (a feasible schedule consistent with
-/// `base`) becomes the MIP start, so the result is never worse than it.
+/// Builds and solves a sub-problem with `options.engine` (CBC by default); `start` (a feasible
+/// schedule consistent with `base`) becomes the MIP start, so the result is never worse than it.
 SubproblemResult solveSubproblem(const Instance& instance,
                                  const std::vector<std::vector<int>>& base,
                                  const std::vector<char>& freed, const SubproblemOptions& options,
