@@ -1043,3 +1043,27 @@ TEST(Cli, TheOnTimeObjectiveSchedulesAroundTasksThatCanNeverBeOnTime) {
   const CliRun check = run("validate " + shortened.string() + " " + out.string());
   EXPECT_THAT(check.output, HasSubstr(impossible[0]));
 }
+
+// A tight 20 x 100 site (--family tight) of the kind on which repair, LNS and the MILP engines
+// found no schedule in 30 s (issue 42): auto plans CP-SAT's start from its pruned model's size,
+// schedules it, and ends at CP-SAT's rounded optimum (stop reason gap, its bound recorded as
+// head_start.start_bound, never above the makespan). CP-SAT reached it in 0.5 s here; the
+// budget's half is 30 s, so the verdict does not hang on the machine's speed.
+TEST(Cli, AutoSchedulesATightSiteFromCpSatsStart) {
+  if (const std::string why = headstart::cpsatUnavailable(); !why.empty())
+    GTEST_SKIP() << "CP-SAT is not installed here (" << why << ")";
+  const auto inst = scratch("tight.json"), out = scratch("tight-s.json");
+  ASSERT_EQ(run("generate --family tight --agents 20 --tasks 100 --seed 34 --out " + inst.string())
+                .status,
+            0);
+  const CliRun r = run("solve " + inst.string() + " --time-limit 60 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("CP-SAT's model has"));
+  const auto doc = nlohmann::json::parse(headstart::readFile(out.string()));
+  EXPECT_TRUE(doc.at("validation").at("feasible").get<bool>());
+  EXPECT_EQ(doc.at("head_start").at("start").get<std::string>(), "cpsat");
+  EXPECT_EQ(doc.at("stop_reason").get<std::string>(), "gap") << r.output;
+  EXPECT_LE(doc.at("head_start").at("start_bound").get<double>(),
+            doc.at("makespan").get<double>() + 1e-9);
+  EXPECT_EQ(run("validate " + inst.string() + " " + out.string()).status, 0);
+}

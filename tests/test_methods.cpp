@@ -1048,6 +1048,20 @@ TEST(Methods, AutoStartsFromCpSatWhereItsPrunedModelIsSmall) {
   const MethodResult cbc = runMethod("milp", small, cold);
   ASSERT_EQ(cbc.status, SolveStatus::Optimal);
   EXPECT_NEAR(r.makespan, cbc.makespan, 1e-6 * cbc.makespan);
+  // The search from CP-SAT's start at its rounded optimum ends there (stop reason gap), its
+  // bound never above the optimum, its schedule within what rounding adds of it.
+  MethodContext viaLns = context();
+  viaLns.startMethod = "cpsat";
+  viaLns.timeLimitSeconds = 60;
+  const MethodResult l = runMethod("lns", small, viaLns);
+  checkContract(small, l, "lns from CP-SAT");
+  EXPECT_EQ(l.startSource, "cpsat");
+  ASSERT_TRUE(l.headStart.startBound);
+  // (Or at the makespan lower bound, which proves it optimal outright.)
+  EXPECT_TRUE(l.stopReason == StopReason::Gap || l.stopReason == StopReason::Bound) << l.stopReason;
+  EXPECT_LE(*l.headStart.startBound, cbc.makespan + 1e-9);
+  EXPECT_LE(l.makespan, cbc.makespan + (2.0 * small.numTasks() + 1.0) * 1e-4 + 1e-9);
+  EXPECT_GE(l.makespan, cbc.makespan - 1e-6);
 
   GeneratorParams tight = test::paramsOfSize(20, 100);
   tight.deadlineSlack = 0.05;

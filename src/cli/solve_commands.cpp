@@ -412,7 +412,8 @@ Command addSolve(CLI::App& app) {
   cmd->add_option("--warm-start", o->warmStart,
                   "the start of the methods that take one: a constructive method (" +
                       fmt::format("{}", fmt::join(methodNames(MethodKind::Constructive), ", ")) +
-                      ") or a schedule file (search and pipelines default to cedf)");
+                      "), cpsat (CP-SAT's whole model for at most half the budget) or a "
+                      "schedule file (search and pipelines default to cedf)");
   cmd->add_option("--head-start", o->headStart,
                   "milp: polish the warm start before the proof, the same as --method "
                   "repair+milp or lns+milp; the time counts against --time-limit")

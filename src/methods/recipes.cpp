@@ -36,6 +36,7 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   // A schedule at the makespan lower bound is optimal: nothing is left to search or prove.
   const double bound = makespanLowerBound(instance);
   r.headStart.lowerBound = bound;
+  if (std::isfinite(r.startBound)) r.headStart.startBound = r.startBound;
   if (atBound(*r.usedStart, bound)) {
     r.status = SolveStatus::Optimal;
     r.stopReason = StopReason::Bound;
@@ -43,6 +44,19 @@ void polish(const Instance& instance, const MethodContext& ctx, bool lns, double
   }
   if (!goOn) {
     r.stopReason = clock.why;
+    return;
+  }
+  // CP-SAT's start at the optimum of its rounded model: no search can get nearer the
+  // instance's optimum than what that rounding leaves (0.004% at 20 x 100), and none proves
+  // more; the search ends there (on tight 20 x 100 sites the LNS after it ran its 58 s for
+  // nothing).
+  if (std::isfinite(r.startBound) && r.usedStart && r.startSource == "cpsat" &&
+      r.usedStart->tasks == r.rawStart->tasks) {
+    r.stopReason = StopReason::Gap;
+    r.message = fmt::format(
+        "CP-SAT's schedule is optimal for its model at its time resolution; the instance's "
+        "optimum is at least {:.4f}",
+        r.startBound);
     return;
   }
   if (withinGap(ctx, makespan(*r.usedStart), bound)) {

@@ -245,15 +245,17 @@ std::unique_ptr<Policy> constructivePolicy(const std::string& name, const std::s
 void setStart(MethodContext& ctx, const std::string& nameOrFile, const Instance& instance,
               const std::string& label) {
   const auto start = findMethod(nameOrFile);
-  if (start && start->kind == MethodKind::Constructive) {
+  if ((start && start->kind == MethodKind::Constructive) ||
+      (nameOrFile == "cpsat" && !std::filesystem::exists(nameOrFile))) {
+    // "cpsat": CP-SAT's whole model, for at most half the budget (docs/search.md).
     ctx.startMethod = nameOrFile;
   } else if (std::filesystem::exists(nameOrFile)) {
     ctx.start = readSchedule(nameOrFile, instance).schedule;
     ctx.startName = nameOrFile;
   } else {
     throw InputError(
-        fmt::format("{}: \"{}\" is neither a constructive method ({}) nor a schedule "
-                    "file",
+        fmt::format("{}: \"{}\" is neither a constructive method ({}), cpsat, nor a "
+                    "schedule file",
                     label, nameOrFile, fmt::join(methodNames(MethodKind::Constructive), ", ")));
   }
 }

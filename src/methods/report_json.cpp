@@ -145,6 +145,7 @@ json toJson(const HeadStartReport& h) {
     out["restarts"] = tries;
   }
   if (h.lowerBound) out["lower_bound"] = *h.lowerBound;
+  if (h.startBound) out["start_bound"] = *h.startBound;
   if (h.guidance) out["guidance"] = toJson(*h.guidance);
   if (h.lns) out["lns"] = toJson(*h.lns);
   if (h.trustRegion) out["trust_region"] = toJson(*h.trustRegion);

@@ -58,6 +58,8 @@ void cpsatStart(const Instance& instance, const MethodContext& ctx, const Stopwa
   if (cp.schedule) {
     r.rawStart = *cp.schedule;
     r.startSource = "cpsat";
+    // At the optimum of its rounded model: within what rounding adds of the instance's.
+    if (cp.solve.stoppedByGap && std::isfinite(cp.solve.bound)) r.startBound = cp.solve.bound;
     clock.say("start",
               fmt::format("cpsat: makespan {:.2f}, feasible ({}, {:.2f} s)", makespan(*cp.schedule),
                           toString(cp.solve.status), cp.solve.seconds));

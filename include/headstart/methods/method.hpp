@@ -160,6 +160,9 @@ struct MethodResult {
   /// The start as given or made, and as handed on (after repair and LNS); empty without one.
   std::optional<Schedule> rawStart, usedStart;
   std::string startSource;  ///< its name: a method, a file, "given"
+  /// A lower bound on the makespan proven with the start (the start "cpsat" at the optimum of
+  /// CP-SAT's rounded model: its bound lowered by what rounding adds); -inf: none.
+  double startBound = -kInf;
   /// When the schedule or the start came from the best of several rollouts
   /// (MethodContext::rollouts.count > 1): which policy, how many, which won; else empty.
   std::optional<RolloutReport> rollouts;

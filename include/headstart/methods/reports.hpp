@@ -139,6 +139,8 @@ struct HeadStartReport {
   std::optional<RolloutReport> startRollouts;
   std::optional<std::vector<RestartReport>> restarts;
   std::optional<double> lowerBound;  ///< the makespan lower bound
+  /// A bound proven with the start: CP-SAT's (the start "cpsat" at its rounded optimum).
+  std::optional<double> startBound;
   std::optional<GuidanceReport> guidance;
   std::optional<LnsReport> lns;
   std::optional<TrustRegionReport> trustRegion;
