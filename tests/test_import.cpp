@@ -17,9 +17,11 @@
 
 #include "headstart/core/error.hpp"
 #include "headstart/core/files.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/milp/formulation.hpp"
 #include "headstart/schedule/itinerary.hpp"
 #include "headstart/schedule/validator.hpp"
 
@@ -47,10 +49,11 @@ void write(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
 }
 
-// 3 agents (types lift, haul) and 4 tasks; an asymmetric matrix over 3 starts and 4 places.
+// 3 agents (types lift, haul) and 4 tasks; an asymmetric matrix over 3 starts and 4 places,
+// metric (every leg 20 to 28 s, so no detour of two legs is shorter): used as given.
 const std::vector<std::string> kLocations = {"s0", "s1", "s2", "p1", "p2", "p3", "p4"};
 double seconds(int from, int to) {
-  return from == to ? 0.0 : 3.0 + static_cast<double>((from * 7 + to * 13) % 17);
+  return from == to ? 0.0 : 20.0 + static_cast<double>((from * 7 + to * 13) % 9);
 }
 
 std::string matrixCsv() {
@@ -458,4 +461,43 @@ TEST(Import, MisspeltIdsAndFilesGetSuggestions) {
   fs::rename(d / "tasks.csv", d / "Tasks.csv");
   EXPECT_THAT([&] { importInstance(d.string()); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("did you mean Tasks.csv?")));
+}
+
+// A matrix that breaks the triangle inequality (here the way in to the last task is 100 s
+// direct and 2 + 2 s through the middle place): import closes it under shortest paths and
+// says so in the instance's provenance; then no method calls the instance infeasible where a
+// schedule exists. Differential: every method's verdict against cEDF's schedule and the
+// validator (before the closure, auto, lns and milp said "infeasible (bound propagation)"
+// while cEDF's schedule validated).
+TEST(Import, ANonMetricMatrixIsClosedAndNeverMadeInfeasible) {
+  nlohmann::json doc = {{"format", "headstart-import"}, {"version", 1}, {"name", "detour"}};
+  doc["agents"] = {{{"id", "A"}, {"start", "home"}}};
+  doc["tasks"] = {
+      {{"id", "t1"}, {"location", "mid"}, {"release", 0}, {"deadline", 100}, {"duration", 1}},
+      {{"id", "t2"}, {"location", "far"}, {"release", 0}, {"deadline", 20}, {"duration", 1}}};
+  doc["travel"] = {{"locations", {"home", "mid", "far"}},
+                   {"seconds", {{0, 2, 100}, {2, 0, 2}, {100, 2, 0}}}};
+  const Instance inst = importDocument(doc, "detour.json");
+  EXPECT_NE(inst.data().provenance.travel.find("not metric as given"), std::string::npos)
+      << inst.data().provenance.travel;
+  EXPECT_NE(inst.data().provenance.travel.find("home -> far: 100 s"), std::string::npos)
+      << inst.data().provenance.travel;
+  EXPECT_DOUBLE_EQ(inst.travelFromStart(0, 1), 4.0);
+  EXPECT_EQ(boundPropagationInfeasibility(inst), "");
+  const bool cedfFeasible =
+      validateSchedule(inst, ConstraintAwareEdfPolicy().schedule(inst)).feasible;
+  EXPECT_TRUE(cedfFeasible);
+  for (const std::string method : {"auto", "lns", "milp"}) {
+    MethodContext ctx;
+    ctx.timeLimitSeconds = 3;  // LNS runs all of it (its bound is not reached here)
+    const MethodResult r = runMethod(method, inst, ctx);
+    if (r.status == SolveStatus::Infeasible) {
+      EXPECT_FALSE(cedfFeasible) << method << " called it infeasible: " << r.message;
+    }
+    ASSERT_TRUE(r.schedule) << method << ": " << r.message;
+    EXPECT_TRUE(validateSchedule(inst, *r.schedule).feasible) << method;
+  }
+  // A metric matrix is kept as given, and its provenance says nothing more.
+  const Instance metric = importDocument(matrixDocument(), "doc.json");
+  EXPECT_EQ(metric.data().provenance.travel, "given matrix (seconds)");
 }

@@ -144,6 +144,10 @@ Command addImport(CLI::App& app) {
           "{}; solve schedules this instance only with --objective on-time, those tasks late",
           ids.size(), inst.numTasks(), fmt::join(ids, ", "));
     }
+    if (const std::string& how = inst.data().provenance.travel;
+        how.find("not metric as given") != std::string::npos)
+      spdlog::warn("{}: the travel matrix breaks the triangle inequality; {}", o->source,
+                   how.substr(how.find("not metric as given: ") + 21));
     const TravelData& tr = inst.travel();
     const auto clock = importedTime(inst.data().provenance);
     const std::string time =

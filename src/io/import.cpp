@@ -798,8 +798,48 @@ Instance plannedImport(const JsonNode& root, ImportParts& p, const std::string& 
   return planInstance(bare, options.planner);
 }
 
-// A matrix of the user's: seconds between locations, one for every agent or one per type;
-// positions for pictures by multidimensional scaling.
+// Closes a matrix of travel times under shortest paths (Floyd-Warshall over its locations):
+// where going through another location is quicker than the direct leg (a matrix rounded or
+// measured breaks the triangle inequality so), the robot can take that way, and every part of
+// headstart that bounds arrivals by the direct leg (bound propagation, the MILP's constants
+// and pruning, CP-SAT's model) needs the matrix metric. Returns what it shortened, in words
+// (the first few legs and the count), empty when nothing.
+std::string closeUnderShortestPaths(std::vector<double>& m, const std::vector<std::string>& names,
+                                    const std::string& label) {
+  const std::size_t L = names.size();
+  const std::vector<double> given = m;
+  for (std::size_t c = 0; c < L; ++c) {
+    const double* viaRow = m.data() + c * L;
+    for (std::size_t a = 0; a < L; ++a) {
+      const double toVia = m[a * L + c];
+      if (!std::isfinite(toVia)) continue;
+      double* row = m.data() + a * L;
+      for (std::size_t b = 0; b < L; ++b) row[b] = std::min(row[b], toVia + viaRow[b]);
+    }
+  }
+  std::size_t shortened = 0;
+  std::vector<std::string> shown;
+  for (std::size_t a = 0; a < L; ++a)
+    for (std::size_t b = 0; b < L; ++b) {
+      const double was = given[a * L + b], now = m[a * L + b];
+      // Below a microsecond (and a part in 10^12) is rounding, not a detour.
+      if (!(now < was - std::max(1e-6, 1e-12 * now))) {
+        m[a * L + b] = was;
+        continue;
+      }
+      ++shortened;
+      if (shown.size() < 5)
+        shown.push_back(fmt::format("{} -> {}: {} s by the matrix, {} s through other locations",
+                                    names[a], names[b], formatNumber(was), formatNumber(now)));
+    }
+  if (shortened == 0) return {};
+  return fmt::format("{}{} legs shortened to the shortest path through other locations ({}{})",
+                     label, shortened, fmt::join(shown, "; "),
+                     shortened > shown.size() ? "; ..." : "");
+}
+
+// A matrix of the user's: seconds between locations, one for every agent or one per type,
+// closed under shortest paths; positions for pictures by multidimensional scaling.
 Instance matrixImport(const JsonNode& root, const JsonNode& travelNode, ImportParts& p) {
   const int A = static_cast<int>(p.d.agents.size()), T = static_cast<int>(p.d.tasks.size());
   const JsonNode agentsNode = root.at("agents"), tasksNode = root.at("tasks");
@@ -834,8 +874,11 @@ Instance matrixImport(const JsonNode& root, const JsonNode& travelNode, ImportPa
   const bool hasOne = travelNode.has("seconds"), hasByType = travelNode.has("seconds_by_type");
   if (hasOne == hasByType)
     travelNode.fail("give \"seconds\" (one matrix) or \"seconds_by_type\" (one per agent type)");
+  std::vector<std::string> closed;
   if (hasOne) {
     matrices.push_back(readSeconds(travelNode.at("seconds")));
+    if (auto c = closeUnderShortestPaths(matrices.back(), locations, ""); !c.empty())
+      closed.push_back(std::move(c));
   } else {
     const JsonNode byType = travelNode.at("seconds_by_type");
     byType.requireObject();
@@ -845,6 +888,10 @@ Instance matrixImport(const JsonNode& root, const JsonNode& travelNode, ImportPa
       if (!p.types.count(type)) byType.at(type).fail(fmt::format("no agent has type \"{}\"", type));
       typeMatrix[type] = static_cast<int>(matrices.size());
       matrices.push_back(readSeconds(byType.at(type)));
+      if (auto c = closeUnderShortestPaths(matrices.back(), locations,
+                                           fmt::format("type \"{}\": ", type));
+          !c.empty())
+        closed.push_back(std::move(c));
     }
     for (int i = 0; i < A; ++i) {
       const auto it = typeMatrix.find(p.agentType[i]);
@@ -898,6 +945,8 @@ Instance matrixImport(const JsonNode& root, const JsonNode& travelNode, ImportPa
     for (int k = 0; k < T; ++k)
       tr.startDistanceMeters[i * T + k] = matrices[agentMatrix[i]][startLoc[i] * L + taskLoc[k]];
   p.d.travel = std::move(tr);
+  if (!closed.empty())
+    p.d.provenance.travel += fmt::format(", not metric as given: {}", fmt::join(closed, "; "));
   return Instance(std::move(p.d));
 }
 

@@ -68,15 +68,47 @@ namespace {
 struct TimeWindows {
   std::vector<double> est, lft, minDur;
 };
+// The earliest an agent can begin each task, over every sequence of tasks it could do first:
+// the shortest path from its start (Dijkstra on the dense graph: a leg's travel, and each task
+// passed through its duration). With metric travel it is the direct leg; with a user's matrix
+// that breaks the triangle inequality (a detour shorter than the direct leg, as rounded or
+// measured matrices do) it is shorter, and bounds built on the direct leg would call a
+// feasible instance infeasible.
+std::vector<double> earliestArrivals(const Instance& inst, int i) {
+  const int T = inst.numTasks();
+  std::vector<double> d(T, kInf);
+  std::vector<char> done(T, 0);
+  for (int k = 0; k < T; ++k)
+    if (inst.canDo(i, k)) d[k] = inst.travelFromStart(i, k);
+  for (int step = 0; step < T; ++step) {
+    int j = -1;
+    for (int k = 0; k < T; ++k)
+      if (!done[k] && std::isfinite(d[k]) && (j < 0 || d[k] < d[j])) j = k;
+    if (j < 0) break;
+    done[j] = 1;
+    const double leave = d[j] + inst.duration(i, j);
+    for (int k = 0; k < T; ++k)
+      if (!done[k] && inst.canDo(i, k)) d[k] = std::min(d[k], leave + inst.travelBetween(i, j, k));
+  }
+  return d;
+}
+
 TimeWindows propagateWindows(const Instance& inst) {
   const int A = inst.numAgents(), T = inst.numTasks();
   const double cap = milpTravelCap(inst);
   TimeWindows w{std::vector<double>(T), std::vector<double>(T), std::vector<double>(T)};
+  // A user's matrix may not be metric: the way in is then the shortest path (planned travel
+  // is shortest paths already).
+  std::vector<std::vector<double>> via;
+  if (inst.travelGiven())
+    for (int i = 0; i < A; ++i) via.push_back(earliestArrivals(inst, i));
   for (int k = 0; k < T; ++k) {
     double arrive = kInf, fastest = kInf;
     for (int i = 0; i < A; ++i)
       if (inst.canDo(i, k)) {
-        arrive = std::min(arrive, std::min(inst.travelFromStart(i, k), cap));
+        const double in = via.empty() ? inst.travelFromStart(i, k)
+                                      : std::min(inst.travelFromStart(i, k), via[i][k]);
+        arrive = std::min(arrive, std::min(in, cap));
         fastest = std::min(fastest, inst.duration(i, k));
       }
     w.minDur[k] = fastest;
