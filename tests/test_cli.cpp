@@ -1067,3 +1067,37 @@ TEST(Cli, AutoSchedulesATightSiteFromCpSatsStart) {
             doc.at("makespan").get<double>() + 1e-9);
   EXPECT_EQ(run("validate " + inst.string() + " " + out.string()).status, 0);
 }
+
+// A run that finds no feasible schedule writes the least-late one it reached (issue 42): one
+// robot, 70 tasks at one place each taking 1 s, all due by 30 s (infeasible, though bound
+// propagation sees each task fit alone, and repair never frees all 70 at once, so nothing is
+// proven): `solve --method repair` exits 1, saying so, and the file holds every task placed,
+// status and stop reason "no-solution", least_late true, the validator's verdict infeasible.
+TEST(Cli, NoFeasibleScheduleWritesTheLeastLateOne) {
+  nlohmann::json doc = {{"format", "headstart-import"}, {"version", 1}, {"name", "crowded"}};
+  doc["agents"] = {{{"id", "A"}, {"start", "home"}}};
+  for (int k = 0; k < 70; ++k)
+    doc["tasks"].push_back({{"id", fmt::format("t{}", k)},
+                            {"location", "yard"},
+                            {"release", 0},
+                            {"deadline", 30},
+                            {"duration", 1}});
+  doc["travel"] = {{"locations", {"home", "yard"}}, {"seconds", {{0, 1}, {1, 0}}}};
+  const auto src = scratch("crowded-import.json"), inst = scratch("crowded.json"),
+             out = scratch("crowded-s.json");
+  headstart::writeFileAtomic(src.string(), doc.dump());
+  ASSERT_EQ(run("import " + src.string() + " --out " + inst.string()).status, 0);
+  const CliRun r =
+      run("solve " + inst.string() +
+          " --method repair --repair-restarts off --time-limit 10 --out " + out.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("the least-late schedule found"));
+  ASSERT_TRUE(fs::exists(out)) << r.output;
+  const auto s = nlohmann::json::parse(headstart::readFile(out.string()));
+  EXPECT_EQ(s.at("status").get<std::string>(), "no-solution");
+  EXPECT_EQ(s.at("stop_reason").get<std::string>(), "no-solution");
+  EXPECT_TRUE(s.at("least_late").get<bool>());
+  EXPECT_FALSE(s.at("validation").at("feasible").get<bool>());
+  // Every task placed; validate says infeasible (exit 1), not unreadable (2).
+  EXPECT_EQ(run("validate " + inst.string() + " " + out.string()).status, 1);
+}

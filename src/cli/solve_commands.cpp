@@ -321,6 +321,27 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   if (info.kind == MethodKind::Search || !r.milp) {
     if (!r.schedule || !r.feasible) {
       out << method << ": no feasible schedule: " << r.message << "\n";
+      // The least-late schedule repair reached is written, with status and stop reason
+      // no-solution, never nothing (exit 1 all the same: docs/errors.md).
+      if (r.leastLate && r.status != SolveStatus::Infeasible) {
+        writeOutput(o.out, instance, *r.leastLate, method,
+                    recorded({{"method_seconds", r.seconds},
+                              {"status", toString(SolveStatus::NoSolution)},
+                              {"stop_reason", toString(StopReason::NoSolution)},
+                              {"least_late", true},
+                              {"stopping", stopping},
+                              {"head_start", toJson(r.headStart)}}));
+        const ValidationReport v = validateSchedule(instance, *r.leastLate);
+        double late = 0.0;
+        for (int k = 0; k < instance.numTasks(); ++k)
+          late += std::max(0.0, r.leastLate->tasks[k].finish - instance.task(k).deadlineSeconds);
+        out << fmt::format(
+            "the least-late schedule found: {} of {} tasks on time, {:.2f} s late in total, "
+            "makespan {:.2f} s{}\n",
+            v.numFeasible, instance.numTasks(), late, v.makespan,
+            o.out.empty() || o.out == "-" ? std::string() : " (written to " + o.out + ")");
+        printLateTasks(out, instance, *r.leastLate);
+      }
       return r.status == SolveStatus::Interrupted ? 130 : 1;
     }
     writeOutput(o.out, instance, *r.schedule, method,

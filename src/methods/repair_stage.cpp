@@ -19,6 +19,20 @@ namespace headstart::detail {
 
 namespace {
 
+double totalLateness(const Instance& inst, const Schedule& s) {
+  double late = 0.0;
+  for (int k = 0; k < inst.numTasks(); ++k)
+    late += s.tasks[k].agent < 0 ? kInf
+                                 : std::max(0.0, s.tasks[k].finish - inst.task(k).deadlineSeconds);
+  return late;
+}
+
+// Keeps the least late of the complete schedules failed repairs reached.
+void keepLeastLate(const Instance& inst, const std::optional<Schedule>& s, MethodResult& r) {
+  if (!s || static_cast<int>(s->tasks.size()) != inst.numTasks()) return;
+  if (!r.leastLate || totalLateness(inst, *s) < totalLateness(inst, *r.leastLate)) r.leastLate = s;
+}
+
 // --threads: the descent raced over that many processes, as the LNS's workers (none in
 // deterministic mode, where a race's winner would depend on timing).
 int repairWorkers(const MethodContext& ctx) {
@@ -122,6 +136,7 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
     clock.say("restart", "repair from " + name);
     const RepairResult rep = repairSchedule(instance, start, ro);
     clock.say("restart", fmt::format("from {}: {}", name, rep.message));
+    if (!rep.schedule) keepLeastLate(instance, rep.leastLate, r);
     RestartReport tried;
     tried.start = name;
     tried.feasible = rep.schedule.has_value();
@@ -153,6 +168,7 @@ bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopw
   clock.say("repair", "started");
   const RepairResult rep = repairSchedule(instance, *r.rawStart, ro);
   clock.say("repair", rep.message.empty() ? std::string("done") : rep.message);
+  if (!rep.schedule) keepLeastLate(instance, rep.leastLate, r);
   r.headStart.start = r.startSource;
   RepairReport report;
   report.feasible = rep.schedule.has_value();

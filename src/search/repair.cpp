@@ -516,6 +516,7 @@ std::optional<Schedule> cpsatSoftRepair(const Instance& inst, Schedule current,
         result.message =
             "the instance is infeasible: CP-SAT's whole model (exact at its resolution) has "
             "no schedule";
+        result.leastLate = current;
         return std::nullopt;
       }
       continue;
@@ -531,6 +532,7 @@ std::optional<Schedule> cpsatSoftRepair(const Instance& inst, Schedule current,
     (void)stall;
   }
   if (late <= 1e-6 && validateSchedule(inst, current).feasible) return current;
+  result.leastLate = current;
   return std::nullopt;
 }
 
@@ -682,6 +684,7 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
     result.freedTasks = static_cast<int>(chosen.size());
   }
   if (late <= 1e-6 && validateSchedule(inst, current).feasible) return current;
+  result.leastLate = current;
   return std::nullopt;
 }
 

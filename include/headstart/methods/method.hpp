@@ -163,6 +163,9 @@ struct MethodResult {
   /// A lower bound on the makespan proven with the start (the start "cpsat" at the optimum of
   /// CP-SAT's rounded model: its bound lowered by what rounding adds); -inf: none.
   double startBound = -kInf;
+  /// Where no feasible schedule was found: the least-late complete one repair reached (of
+  /// its start and its restarts), written with status no-solution (docs/errors.md).
+  std::optional<Schedule> leastLate;
   /// When the schedule or the start came from the best of several rollouts
   /// (MethodContext::rollouts.count > 1): which policy, how many, which won; else empty.
   std::optional<RolloutReport> rollouts;

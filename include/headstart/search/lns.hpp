@@ -49,14 +49,17 @@ struct RepairOptions {
 
 struct RepairResult {
   std::optional<Schedule> schedule;  ///< feasible (the validator agrees); empty on failure
-  bool startFeasible = false;        ///< the start needed no repair
-  bool provenInfeasible = false;     ///< every task was freed and the sub-MILP is infeasible
-  int violatedTasks = 0;             ///< tasks of the start that broke a constraint
-  int freedTasks = 0;                ///< tasks re-inserted in the last round
-  int reassignedTasks = 0;           ///< tasks on another agent than in the start
-  int retimedTasks = 0;              ///< tasks whose start time changed
-  int rounds = 0;                    ///< sub-solves tried (the neighbourhood widens each time)
-  long long descentIterations = 0;   ///< ruin-and-recreate steps on lateness (large instances)
+  /// On failure, from the soft rounds (instances above 40 tasks): the least-late complete
+  /// schedule they reached (every task placed, some late).
+  std::optional<Schedule> leastLate;
+  bool startFeasible = false;       ///< the start needed no repair
+  bool provenInfeasible = false;    ///< every task was freed and the sub-MILP is infeasible
+  int violatedTasks = 0;            ///< tasks of the start that broke a constraint
+  int freedTasks = 0;               ///< tasks re-inserted in the last round
+  int reassignedTasks = 0;          ///< tasks on another agent than in the start
+  int retimedTasks = 0;             ///< tasks whose start time changed
+  int rounds = 0;                   ///< sub-solves tried (the neighbourhood widens each time)
+  long long descentIterations = 0;  ///< ruin-and-recreate steps on lateness (large instances)
   double seconds = 0.0;
   std::string message;  ///< why it failed, or what it did
 };
