@@ -585,6 +585,19 @@ detail::WorkerLocation locate() {
       "headstart-cpsat program");
 }
 
+// False, with the error in `r`, where the worker is missing; InputError where the instance
+// has no travel data.
+bool workerReady(const detail::WorkerLocation& setup, const Instance& instance, SolveResult& r) {
+  if (!setup.problem.empty()) {
+    r.status = SolveStatus::Error;
+    r.message = setup.problem;
+    return false;
+  }
+  if (!instance.hasTravel())
+    throw InputError("travel: missing: CP-SAT needs travel data (run `headstart plan` first)");
+  return true;
+}
+
 // The objective in seconds from CP-SAT's integer one.
 double objectiveSeconds(const Built& b, double value) {
   if (b.lateWeight > 0) {
@@ -667,6 +680,18 @@ WorkerRun runWorker(const std::string& worker, const Built& b, const std::string
   return run;
 }
 
+// False, with the error in `r`, where the worker could not be started.
+bool spawned(const WorkerRun& run, SolveResult& r) {
+  if (run.spawnProblem.empty()) return true;
+  r.status = SolveStatus::Error;
+  r.message = "cannot start the CP-SAT worker: " + run.spawnProblem;
+  return false;
+}
+
+std::optional<Response> responseOf(const WorkerRun& run) {
+  return run.response.empty() ? std::nullopt : parseResponse(run.response);
+}
+
 // The solution's assignment and per-agent order, timed by the engine.
 std::optional<Schedule> scheduleFrom(const Instance& inst, const Built& b,
                                      const std::vector<int64_t>& x, std::string& problem) {
@@ -740,13 +765,7 @@ MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolv
   const SolverOptions& o = options.solverOptions;
   out.timeLimitSeconds = o.timeLimitSeconds;
   const detail::WorkerLocation setup = locate();
-  if (!setup.problem.empty()) {
-    r.status = SolveStatus::Error;
-    r.message = setup.problem;
-    return out;
-  }
-  if (!instance.hasTravel())
-    throw InputError("travel: missing: CP-SAT needs travel data (run `headstart plan` first)");
+  if (!workerReady(setup, instance, r)) return out;
   if (!options.assignmentRows.empty() || !options.assignmentHints.empty() || !o.branching.empty()) {
     r.status = SolveStatus::Error;
     r.message = "CP-SAT takes no branching hints or assignment rows (they are the MILP's)";
@@ -786,13 +805,8 @@ MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolv
   WorkerRun run = runWorker(setup.path, b, parameters(o, left), so, instance.numTasks());
   r.seconds = run.seconds;
   r.trajectory = run.trajectory;
-  if (!run.spawnProblem.empty()) {
-    r.status = SolveStatus::Error;
-    r.message = "cannot start the CP-SAT worker: " + run.spawnProblem;
-    return out;
-  }
-  const std::optional<Response> resp =
-      run.response.empty() ? std::nullopt : parseResponse(run.response);
+  if (!spawned(run, r)) return out;
+  const std::optional<Response> resp = responseOf(run);
   if (!resp) {
     // Its last line of output says why, where it said anything.
     std::string lastLine = run.errorText;
@@ -899,13 +913,7 @@ MilpScheduleResult solveCpSatSubproblem(const Instance& instance, const CpSatSub
   SolveResult& r = out.solve;
   out.timeLimitSeconds = options.timeLimitSeconds;
   const detail::WorkerLocation setup = locate();
-  if (!setup.problem.empty()) {
-    r.status = SolveStatus::Error;
-    r.message = setup.problem;
-    return out;
-  }
-  if (!instance.hasTravel())
-    throw InputError("travel: missing: CP-SAT needs travel data (run `headstart plan` first)");
+  if (!workerReady(setup, instance, r)) return out;
   if (!sub.latestFinish.empty() && static_cast<int>(sub.latestFinish.size()) != instance.numTasks())
     throw std::invalid_argument("solveCpSatSubproblem: one latest finish per task");
   const bool soft = sub.lateWeight > 0;
@@ -929,13 +937,8 @@ MilpScheduleResult solveCpSatSubproblem(const Instance& instance, const CpSatSub
   WorkerRun run = runWorker(setup.path, b, parameters(options, so.timeLimitSeconds, sub.probing),
                             so, instance.numTasks());
   r.seconds = run.seconds;
-  if (!run.spawnProblem.empty()) {
-    r.status = SolveStatus::Error;
-    r.message = "cannot start the CP-SAT worker: " + run.spawnProblem;
-    return out;
-  }
-  const std::optional<Response> resp =
-      run.response.empty() ? std::nullopt : parseResponse(run.response);
+  if (!spawned(run, r)) return out;
+  const std::optional<Response> resp = responseOf(run);
   if (!resp) {
     r.killed = run.killed;
     r.status = run.killed ? SolveStatus::NoSolution : SolveStatus::Error;
