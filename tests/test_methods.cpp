@@ -1072,6 +1072,16 @@ TEST(Methods, AutoStartsFromCpSatWhereItsPrunedModelIsSmall) {
   EXPECT_EQ(q.method, "lns");
   EXPECT_EQ(q.startMethod, "cpsat");
   EXPECT_EQ(q.repairEngine, "cpsat");
+  // A tight 10 x 20 site: a MILP of a few hundred columns, proven cold.
+  GeneratorParams tinyTight = test::paramsOfSize(10, 20);
+  applySiteFamily(tinyTight, "tight");
+  const Instance tiny = generateInstance(tinyTight, 24110);
+  const AutoPlan t = autoPlan(tiny, context());
+  EXPECT_EQ(t.method, "milp");
+  EXPECT_EQ(t.startMethod, "") << t.reason;
+  EXPECT_THAT(t.reason, HasSubstr("cold"));
+  const MethodResult tinyRun = runMethod("auto", tiny, c);
+  EXPECT_EQ(tinyRun.status, SolveStatus::Optimal) << tinyRun.message;
   const AutoPlan d = autoPlan(generateInstance(test::paramsOfSize(20, 100), 22), context());
   EXPECT_EQ(d.method, "lns");
   EXPECT_NE(d.startMethod, "cpsat");

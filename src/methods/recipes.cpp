@@ -267,7 +267,9 @@ static void chooseEngine(AutoPlan& p, const MethodContext& ctx) {
   if (p.method == "lns") return;
   if (p.solver == "cbc" && highsUnavailable().empty()) {
     p.solver = "highs";
-    p.reason += "; HiGHS's proof (at 10 x 20 about a third of CBC's time from the same start)";
+    p.reason +=
+        "; HiGHS's proof (at 10 x 20, from the same head start, 0.30 s on the median against CBC's "
+        "1.02 s)";
   } else if (p.solver == "cbc") {
     p.reason += "; CBC's proof (HiGHS is not installed)";
   }
@@ -292,6 +294,22 @@ static bool cpsatPlan(AutoPlan& p, const Instance& instance, const MethodContext
   p.policyRollouts = ctx.rollouts.count;
   if (p.sequencingColumns <= kAutoProofColumns) {
     p.method = "milp";
+    // A MILP the windows prune to a few hundred columns is proven cold in hundredths of a
+    // second (tight 10 x 20, 10 unseen: 153-224 columns, HiGHS 0.016-0.039 s, where CP-SAT's
+    // start first made it 4.1 times as long); default 10 x 20 sites had 242-450 columns and
+    // took HiGHS 0.10-3.9 s cold, 0.70 of that from CP-SAT's start (docs/milp.md).
+    const double milpColumns =
+        static_cast<double>(SchedulingMilp(instance, Formulation::Strong, MilpObjective::Makespan)
+                                .model()
+                                .columns.size());
+    if (!userStart && milpColumns <= kAutoColdMilpColumns) {
+      p.startMethod.clear();
+      p.reason = size + fmt::format(
+                            "; the MILP has {:.0f} columns after pruning (at most {:.0f}): the "
+                            "exact proof at once, cold",
+                            milpColumns, kAutoColdMilpColumns);
+      return true;
+    }
     p.startMethod = userStart ? std::string() : "cpsat";
     p.reason = size + (userStart ? ": the given start, then the exact proof"
                                  : ": CP-SAT's schedule first, then the exact proof from it");

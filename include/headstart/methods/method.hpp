@@ -117,6 +117,9 @@ inline constexpr double kAutoLearnedStartSeconds = 10.0;
 /// sites (about 10,000, solved in 5-27 s), not default 20 x 100 ones (about 40,000: no
 /// schedule in 30 s) nor tight 50 x 500 ones (740,000: still in presolve at 60 s).
 inline constexpr double kAutoCpSatVariables = 20000.0;
+/// ... and proves cold, with no start, a MILP the windows prune to at most this many columns
+/// (tight 10 x 20 sites: 153-224 columns, cold HiGHS in 0.016-0.039 s).
+inline constexpr double kAutoColdMilpColumns = 235.0;
 
 /// What `auto` runs on an instance (docs/search.md, "auto"): the method, its start and
 /// rollouts, the model of a learned start, and why.
