@@ -495,7 +495,8 @@ def test_the_default_is_auto_and_records_its_plan(small):
     if "CP-SAT not installed" in hs.versions()["solvers"]:
         assert r.plan["method"] == "lns+milp" and r.plan["start"] == "cedf"
     else:
-        assert r.plan["method"] == "milp" and r.plan["start"] == "cpsat"
+        # (cold, with no start, where the pruned MILP is a few hundred columns at most)
+        assert r.plan["method"] == "milp" and r.plan["start"] in ("cpsat", "")
     assert r.best_stage
     assert hs.solve(small, method="cedf").plan is None
 
