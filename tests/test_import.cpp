@@ -501,3 +501,20 @@ TEST(Import, ANonMetricMatrixIsClosedAndNeverMadeInfeasible) {
   const Instance metric = importDocument(matrixDocument(), "doc.json");
   EXPECT_EQ(metric.data().provenance.travel, "given matrix (seconds)");
 }
+
+// A window over midnight (issue 40): a deadline clock time earlier than its release's is the
+// next day's. 23:00 to 01:30 is 2.5 h long, from the origin (the earliest clock time, 22:50);
+// a window within one day is read as before.
+TEST(Import, ANightWindowRunsOverMidnight) {
+  const fs::path d = matrixFolder();
+  write(d / "tasks.csv",
+        "id,location,release,deadline,duration\nt1,p1,23:00,01:30,0:01:00\n"
+        "t2,p2,22:50,23:59,0:01:00\nt3,p3,22:50,02:00,0:01:00\nt4,p4,22:55,23:40,0:01:00\n");
+  const Instance inst = importInstance(d.string(), named("night"));
+  EXPECT_DOUBLE_EQ(inst.task(0).releaseSeconds, 600.0);
+  EXPECT_DOUBLE_EQ(inst.task(0).deadlineSeconds, 600.0 + 2.5 * 3600.0);
+  EXPECT_DOUBLE_EQ(inst.task(1).releaseSeconds, 0.0);
+  EXPECT_DOUBLE_EQ(inst.task(1).deadlineSeconds, 69.0 * 60.0);
+  EXPECT_DOUBLE_EQ(inst.task(2).deadlineSeconds, (3.0 * 60.0 + 10.0) * 60.0);
+  EXPECT_DOUBLE_EQ(inst.task(3).deadlineSeconds, 50.0 * 60.0);
+}

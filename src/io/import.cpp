@@ -459,9 +459,19 @@ std::vector<Point> layoutFromMatrices(const std::vector<std::vector<double>>& se
 
 namespace {
 
+// A row's deadline clock time earlier than its release's is the next day's: the window runs
+// over midnight (23:00 to 01:30). Seconds to add to the deadline's clock time.
+double overMidnight(const Csv& tasks, const std::vector<std::string>& row) {
+  const int rc = tasks.column("release"), dc = tasks.column("deadline");
+  if (rc < 0 || dc < 0) return 0.0;
+  const auto rel = clockSeconds(row[static_cast<std::size_t>(rc)]),
+             due = clockSeconds(row[static_cast<std::size_t>(dc)]);
+  return rel && due && *due < *rel ? 86400.0 : 0.0;
+}
+
 // How plain numbers and clock times of the folder's time cells read (--time-unit,
 // --time-origin); the origin by default is the earliest clock time among the releases and
-// deadlines.
+// deadlines (a deadline over midnight counted on the next day).
 TimeCells timeCells(const Csv& tasks, const ImportOptions& options) {
   TimeCells t;
   t.unitName = enumName(options.timeUnit);
@@ -480,9 +490,12 @@ TimeCells timeCells(const Csv& tasks, const ImportOptions& options) {
   for (const char* column : {"release", "deadline"}) {
     const int col = tasks.column(column);
     if (col < 0) continue;
+    const bool deadline = std::string(column) == "deadline";
     for (const auto& row : tasks.rows)
-      if (const auto clock = clockSeconds(row[static_cast<std::size_t>(col)]))
-        earliest = std::min(earliest.value_or(*clock), *clock);
+      if (const auto clock = clockSeconds(row[static_cast<std::size_t>(col)])) {
+        const double at = *clock + (deadline ? overMidnight(tasks, row) : 0.0);
+        earliest = std::min(earliest.value_or(at), at);
+      }
   }
   t.origin = earliest.value_or(0.0);
   return t;
@@ -561,7 +574,12 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
     putString(t, "id", tasks, r, tasks.column("id"));
     if (!t.contains("id")) cellFail(tasks, r, tasks.column("id"), "empty");
     putTime(t, "release", tasks, r, tasks.column("release"), time, true);
-    putTime(t, "deadline", tasks, r, tasks.column("deadline"), time, true);
+    if (const double next = overMidnight(tasks, tasks.rows[r]); next > 0) {
+      const std::string& due = tasks.rows[r][static_cast<std::size_t>(tasks.column("deadline"))];
+      t["deadline"] = *clockSeconds(due) + next - time.origin;
+    } else {
+      putTime(t, "deadline", tasks, r, tasks.column("deadline"), time, true);
+    }
     putPlace(t, "location", tasks, r, tasks.column("x"), tasks.column("y"),
              tasks.column("location"));
     putTime(t, "duration", tasks, r, tasks.column("duration"), time, false);
