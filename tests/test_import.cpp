@@ -356,6 +356,19 @@ TEST(Import, SpreadsheetDialectsGiveTheSameInstance) {
   same(dialect("\t", "\r\n", false, false, nullptr));
   // Excel with commas and a trailing comma on every row.
   same(dialect(",", "\r\n", true, true, nullptr));
+  // Old Mac line ends (CR alone).
+  same(dialect(";", "\r", false, false, nullptr));
+  // Excel's "sep=;" first line (issue 40: it was read as a header of one column), and a row
+  // of separators only (a spreadsheet's empty row) among the rows.
+  {
+    const fs::path d = dialect(";", "\n", false, false, nullptr);
+    for (const char* f : {"agents.csv", "tasks.csv", "order.csv", "travel.csv"}) {
+      std::string text = headstart::readFile((d / f).string());
+      text.insert(text.find('\n') + 1, ";;;;\n");
+      write(d / f, "sep=;\n" + text);
+    }
+    same(d);
+  }
   // Clock times: releases and deadlines as HH:MM:SS from 08:00, the origin found.
   const fs::path clock = dialect(
       ",", "\n", false, false, [](const std::string& f, int row, int col, const std::string& v) {

@@ -114,7 +114,19 @@ Csv readCsv(const std::string& path) {
       i += n;
     }
   }
+  // Old Mac files end their lines with CR alone.
+  if (text.find('\n') == std::string::npos && text.find('\r') != std::string::npos)
+    std::replace(text.begin(), text.end(), '\r', '\n');
   csv.separator = detectSeparator(text);
+  // Excel's "sep=;" first line names the separator: it is taken, and the line left blank (so
+  // that every line keeps its number).
+  if (text.rfind("sep=", 0) == 0 && text.size() > 4 && text[4] != '\n' && text[4] != '\r') {
+    const std::size_t end = text.find_first_of("\r\n");
+    if (end == 5 || end == std::string::npos) {
+      csv.separator = text[4];
+      text.erase(0, end == std::string::npos ? text.size() : end);
+    }
+  }
   std::vector<std::string> record;
   std::string field;
   bool quoted = false, wasQuoted = false;
@@ -126,7 +138,9 @@ Csv readCsv(const std::string& path) {
   };
   auto endRecord = [&] {
     endField();
-    const bool blank = record.size() == 1 && record[0].empty();
+    // A line of separators only (a spreadsheet's empty row) is blank too.
+    const bool blank =
+        std::all_of(record.begin(), record.end(), [](const std::string& f) { return f.empty(); });
     const bool comment = !record.empty() && !record[0].empty() && record[0][0] == '#';
     if (!blank && !comment) {
       if (csv.header.empty()) {
