@@ -263,7 +263,11 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
   ASSERT_EQ(lns.at("workers"), 2) << lns.dump();
   const auto& remote = lns.at("worker_stats").at(1);
   EXPECT_EQ(remote.at("rank"), 1);
-  EXPECT_GT(remote.at("jobs").get<long long>(), 0);
+  // A neighbourhood rank 1 answered, or one it was at when rank 0 reached the makespan bound
+  // (this instance's LNS can reach it within a few sub-MILPs: under load rank 0 got there
+  // while rank 1 was still on its first, cut then).
+  EXPECT_GT(remote.at("jobs").get<long long>() + remote.at("cut").get<long long>(), 0)
+      << remote.dump();
   EXPECT_EQ(remote.at("lost"), 0);
   // One process wrote the result: the log holds one result line.
   const std::string log = readText(dir / "mpi.log");
