@@ -63,6 +63,7 @@ add_library(headstart
   src/io/schedule_json.cpp
   src/io/option_json.cpp
   src/methods/report_json.cpp
+  src/methods/outcome.cpp
   src/render/render.cpp
   src/render/time_scale.cpp
   src/render/viewer.cpp

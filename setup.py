@@ -47,9 +47,33 @@ def project_version():
     return match.group(1)
 
 
+def terminal():
+    """The user's terminal, where pip shows nothing of a build it runs (it captures the
+    output and shows it only with -v); None without one (CI, a pipe)."""
+    try:
+        return open("/dev/tty", "w", encoding="utf-8")
+    except OSError:
+        return None
+
+
 def run(command):
+    """Runs a build step; its progress lines ("[ 42%] Building ...") also go to the terminal,
+    so that `pip install .` shows the C++ build as it goes (minutes on 2 cores)."""
     print("setup.py: " + " ".join(command), flush=True)
-    subprocess.check_call(command)
+    tty = terminal()
+    if tty:
+        print("headstart: " + " ".join(command[:3]) + " ...", file=tty, flush=True)
+    with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                          text=True, errors="replace") as proc:
+        for line in proc.stdout:
+            sys.stdout.write(line)
+            if tty and (line.startswith("[") or "error" in line.lower()):
+                print("headstart: " + line.rstrip(), file=tty, flush=True)
+        code = proc.wait()
+    if tty:
+        tty.close()
+    if code != 0:
+        raise subprocess.CalledProcessError(code, command)
 
 
 class CMakeExtension(Extension):

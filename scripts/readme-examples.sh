@@ -14,6 +14,16 @@ interpreter=${3:-/usr/bin/python3}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
+# The quick start above the prose (its first sh block), `make` lines left out: they are the
+# suite's own set-up.
+quick=$(sed -n '1,/^## /p' "$root/README.md" | sed -n '/^```sh$/,/^```$/p' | sed '1d;$d')
+[ -n "$quick" ] || { echo "readme-examples: no quick start (an sh block before the first section)" >&2; exit 1; }
+printf '%s\n' "$quick" | while IFS= read -r line; do
+  case "$line" in make*) continue ;; esac
+  cmd=$(printf '%s' "$line" | sed "s#^build/headstart#$bin#; s/ *\# .*$//")
+  echo "readme-examples: $cmd"
+  sh -c "$cmd" > /dev/null || { echo "readme-examples: failed: $line" >&2; exit 1; }
+done
 section=$(sed -n '/^## A first example/,/^## /p' "$root/README.md")
 shell=$(printf '%s\n' "$section" | sed -n '/^```sh$/,/^```$/p' | sed '1d;$d')
 [ -n "$shell" ] || { echo "readme-examples: no shell block under '## A first example'" >&2; exit 1; }

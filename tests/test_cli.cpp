@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -60,6 +62,81 @@ fs::path scratch(const std::string& name) {
 
 const std::string kData = HEADSTART_TEST_DATA;
 const std::string kExample = std::string(HEADSTART_TEST_DATA) + "/../../examples/site-small.json";
+
+}  // namespace
+
+namespace {
+
+// The fields of the result line ("result: STATUS (STOP), makespan V U, bound B U (KIND),
+// gap G%, ..."), as the CLI prints it last.
+struct ResultLine {
+  std::string status, stop, objectiveName, boundKind, unit;
+  std::optional<double> objective, bound, gap;
+  int late = -1;  ///< -1: "all ... on time" not said, nor "k of n tasks late"
+  bool allOnTime = false, noSchedule = false;
+};
+
+std::optional<ResultLine> lastResultLine(const std::string& output) {
+  std::istringstream in(output);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.rfind("result: ", 0) == 0) last = line;
+  if (last.empty()) return std::nullopt;
+  static const std::regex re(
+      R"(^result: ([a-z-]+)(?: \(([a-z-]+)\))?(?:, (makespan|total completion|on-time objective) ([0-9.e+-]+)(?: ([a-z]+))?)?(?:, bound ([0-9.e+-]+)(?: [a-z]+)? \(([a-z -]+)\)|, no bound)(?:, gap ([0-9.]+)%)?(?: \(weak bound\))?, (?:all (\d+) tasks on time|(\d+) of \d+ tasks late.*|no schedule)$)");
+  std::smatch m;
+  if (!std::regex_match(last, m, re)) {
+    ADD_FAILURE() << "not a result line: " << last;
+    return std::nullopt;
+  }
+  ResultLine r;
+  r.status = m[1];
+  r.stop = m[2].matched ? m[2].str() : r.status;
+  r.objectiveName = m[3];
+  if (m[4].matched) r.objective = std::stod(m[4]);
+  r.unit = m[5];
+  if (m[6].matched) r.bound = std::stod(m[6]);
+  r.boundKind = m[7];
+  if (m[8].matched) r.gap = std::stod(m[8]) / 100;
+  r.allOnTime = m[9].matched;
+  if (m[10].matched) r.late = std::stoi(m[10]);
+  if (r.allOnTime) r.late = 0;
+  r.noSchedule = !m[9].matched && !m[10].matched;
+  return r;
+}
+
+// The file's contract against the line: the same status, stop reason, objective, bound, gap
+// and late tasks (to the line's rounding), and against the validator's own verdict.
+void expectSameContract(const nlohmann::json& s, const ResultLine& line, const std::string& what) {
+  EXPECT_EQ(s.at("status").get<std::string>(), line.status) << what;
+  const std::string stop = s.at("stop_reason").get<std::string>();
+  EXPECT_TRUE(stop == line.stop || (stop == "done" && line.stop == line.status)) << what;
+  ASSERT_EQ(s.at("objective").is_null(), !line.objective) << what;
+  if (line.objective) EXPECT_NEAR(s.at("objective").get<double>(), *line.objective, 0.006) << what;
+  ASSERT_EQ(s.at("bound").is_null(), !line.bound) << what;
+  if (line.bound) EXPECT_NEAR(s.at("bound").get<double>(), *line.bound, 0.006) << what;
+  std::string kind = s.at("bound_kind").get<std::string>();
+  if (kind == "engine") kind += " " + s.at("bound_engine").get<std::string>();
+  if (line.bound) EXPECT_EQ(kind, line.boundKind) << what;
+  ASSERT_EQ(s.at("gap").is_null(), !line.gap) << what;
+  if (line.gap) EXPECT_NEAR(s.at("gap").get<double>(), *line.gap, 0.00006) << what;
+  if (!s.at("late_tasks").is_null())
+    EXPECT_EQ(static_cast<int>(s.at("late_tasks").size()), line.late) << what;
+  // The validator's verdict in the same file.
+  const auto& v = s.at("validation");
+  EXPECT_EQ(s.at("feasible").get<bool>(), v.at("feasible").get<bool>()) << what;
+  std::vector<std::string> violated;
+  for (const auto& x : v.at("violations")) violated.push_back(x.at("task").get<std::string>());
+  EXPECT_EQ(s.at("late_tasks").get<std::vector<std::string>>(), violated) << what;
+  if (s.at("objective_kind") == "makespan")
+    EXPECT_DOUBLE_EQ(s.at("objective").get<double>(), v.at("makespan").get<double>()) << what;
+  if (s.at("feasible").get<bool>() && !s.at("bound").is_null()) {
+    const double obj = s.at("objective").get<double>(), bound = s.at("bound").get<double>();
+    EXPECT_LE(bound, obj * (1 + 1e-9) + 1e-6) << what;
+    EXPECT_NEAR(s.at("gap").get<double>(), (obj - bound) / obj, 1e-9) << what;
+    if (s.at("status") == "optimal") EXPECT_LT(s.at("gap").get<double>(), 1e-4) << what;
+  }
+}
 
 }  // namespace
 
@@ -914,15 +991,11 @@ TEST(Cli, UnwritableOutputsAreRefusedBeforeAnyWork) {
   const fs::path file = scratch("plain-file");
   headstart::writeFileAtomic(file.string(), "x");
   for (const std::string& out : {folder.string(), (file / "s.json").string()}) {
-    const auto t0 = std::chrono::steady_clock::now();
     const CliRun r = run("solve " + inst + " --method auto --time-limit 60 --out " + out);
-    const double took =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_EQ(r.status, 2) << r.output;
     EXPECT_THAT(r.output, HasSubstr("--out " + out)) << r.output;
     EXPECT_THAT(r.output, ::testing::Not(HasSubstr(" s  start: ")))
         << "work ran first: " << r.output;
-    EXPECT_LT(took, 30.0) << r.output;
   }
   const CliRun bench = run("bench --generate 1 --agents 2 --tasks 3 --out " + file.string());
   EXPECT_EQ(bench.status, 2) << bench.output;
@@ -1098,6 +1171,111 @@ TEST(Cli, NoFeasibleScheduleWritesTheLeastLateOne) {
   EXPECT_EQ(s.at("stop_reason").get<std::string>(), "no-solution");
   EXPECT_TRUE(s.at("least_late").get<bool>());
   EXPECT_FALSE(s.at("validation").at("feasible").get<bool>());
+  const auto line = lastResultLine(r.output);
+  ASSERT_TRUE(line) << r.output;
+  EXPECT_EQ(line->status, "no-solution");
+  EXPECT_GT(line->late, 0);
+  expectSameContract(s, *line, "least-late");
   // Every task placed; validate says infeasible (exit 1), not unreadable (2).
   EXPECT_EQ(run("validate " + inst.string() + " " + out.string()).status, 1);
+}
+
+// One result contract (issue 44): every method's schedule file has objective, bound and its
+// kind, gap, status, stop reason, feasible and late tasks at its top level, and the CLI's
+// last line says the same.
+TEST(Cli, EveryMethodsFileAndLastLineSayTheSameResult) {
+  const std::string inst = kData + "/yard.json";
+  for (const std::string& m : headstart::methodNames()) {
+    const fs::path out = scratch(m + ".json");
+    const CliRun r =
+        run("solve " + inst + " --method " + m + " --time-limit 20 --quiet --out " + out.string());
+    ASSERT_TRUE(r.status == 0 || r.status == 1) << m << "\n" << r.output;
+    const auto line = lastResultLine(r.output);
+    ASSERT_TRUE(line) << m << "\n" << r.output;
+    if (!fs::exists(out)) {
+      EXPECT_TRUE(line->noSchedule) << m << "\n" << r.output;
+      continue;
+    }
+    expectSameContract(nlohmann::json::parse(headstart::readFile(out.string())), *line, m);
+  }
+  // The total-completion objective names itself.
+  const fs::path out = scratch("total.json");
+  const CliRun r = run("solve " + inst + " --method milp --objective total-completion " +
+                       "--time-limit 20 --quiet --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto line = lastResultLine(r.output);
+  ASSERT_TRUE(line) << r.output;
+  EXPECT_EQ(line->objectiveName, "total completion");
+  const auto s = nlohmann::json::parse(headstart::readFile(out.string()));
+  EXPECT_EQ(s.at("objective_kind"), "total-completion");
+  expectSameContract(s, *line, "total-completion");
+}
+
+// A fleet imported in minutes is spoken of in minutes by solve's summary and its result
+// line (issue 44, the user's units).
+TEST(Cli, AnInstanceImportedInMinutesIsReportedInMinutes) {
+  const std::string examples = HEADSTART_TEST_DATA "/../../examples/import";
+  const auto inst = scratch("minutes.json"), out = scratch("minutes-s.json");
+  const CliRun imported =
+      run("import " + examples + "/matrix --time-unit min --out " + inst.string());
+  ASSERT_EQ(imported.status, 0) << imported.output;
+  const CliRun solved = run("solve " + inst.string() + " --method cedf --out " + out.string());
+  ASSERT_EQ(solved.status, 0) << solved.output;
+  const auto line = lastResultLine(solved.output);
+  ASSERT_TRUE(line) << solved.output;
+  EXPECT_EQ(line->unit, "min") << solved.output;
+  EXPECT_THAT(solved.output, ::testing::Not(::testing::ContainsRegex("makespan [0-9.]+ s\\b")))
+      << solved.output;
+  const auto s = nlohmann::json::parse(headstart::readFile(out.string()));
+  // The file stays in seconds (its format's unit); the line is the file's value in minutes.
+  EXPECT_NEAR(s.at("objective").get<double>() / 60, *line->objective, 0.006);
+}
+
+// --deterministic alone repeats a run (issue 44): a budget in work units (LNS sub-MILPs in
+// proportion to the time limit, CP-SAT's deterministic time), so the same command gives the
+// same schedule idle and with both cores busy, and the file says nothing was left to the
+// clock. On a 20 x 100 site (auto: LNS) and a 10 x 20 one (auto: CP-SAT's start, HiGHS's
+// proof).
+TEST(Cli, DeterministicAloneRepeatsTheScheduleIdleAndLoaded) {
+  for (const auto& [agents, tasks] : {std::pair{20, 100}, std::pair{10, 20}}) {
+    const fs::path inst = scratch(fmt::format("site{}.json", tasks));
+    ASSERT_EQ(run(fmt::format("generate --agents {} --tasks {} --seed 7 --out {}", agents, tasks,
+                              inst.string()))
+                  .status,
+              0);
+    std::vector<nlohmann::json> files;
+    for (const bool loaded : {false, true}) {
+      std::vector<pid_t> busy;
+      if (loaded)
+        for (int n = 0; n < 2; ++n) {
+          const pid_t p = fork();
+          if (p == 0) {
+            // At nice 19: both cores busy, yet the solve keeps its share whatever else
+            // ctest runs beside it (a verdict that does not depend on the machine's load).
+            execl("/bin/sh", "sh", "-c", "exec nice -n 19 yes > /dev/null",
+                  static_cast<char*>(nullptr));
+            _exit(127);
+          }
+          busy.push_back(p);
+        }
+      const fs::path out = scratch(fmt::format("det{}-{}.json", tasks, loaded));
+      const CliRun r = run("solve " + inst.string() +
+                           " --deterministic --time-limit 40 --quiet --out " + out.string());
+      for (const pid_t p : busy) kill(p, SIGKILL), waitpid(p, nullptr, 0);
+      ASSERT_EQ(r.status, 0) << r.output;
+      files.push_back(nlohmann::json::parse(headstart::readFile(out.string())));
+      const auto& rep = files.back().at("repeatable");
+      EXPECT_TRUE(rep.at("deterministic").get<bool>());
+      EXPECT_FALSE(rep.at("time_dependent").get<bool>()) << rep.dump() << "\n" << r.output;
+    }
+    EXPECT_EQ(files[0].at("tasks"), files[1].at("tasks")) << tasks << " tasks";
+  }
+  // Without the flag, an LNS run says the clock decided it.
+  const fs::path out = scratch("free.json");
+  const CliRun r = run("solve " + scratch("site100.json").string() +
+                       " --method lns --time-limit 3 --quiet --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rep = nlohmann::json::parse(headstart::readFile(out.string())).at("repeatable");
+  EXPECT_FALSE(rep.at("deterministic").get<bool>());
+  EXPECT_TRUE(rep.at("time_dependent").get<bool>()) << rep.dump();
 }

@@ -531,3 +531,109 @@ TEST(Import, ANightWindowRunsOverMidnight) {
   EXPECT_DOUBLE_EQ(inst.task(2).deadlineSeconds, (3.0 * 60.0 + 10.0) * 60.0);
   EXPECT_DOUBLE_EQ(inst.task(3).deadlineSeconds, 50.0 * 60.0);
 }
+
+// Nothing in a folder is dropped in silence (issue 44): a file import does not read is named
+// (a table under another name with the one its columns say), kept in the provenance; a
+// missing agents.csv lists what the folder has; an error found after the tables were read
+// names the file and the line of the row.
+TEST(Import, EveryFileInAFolderIsReadOrNamed) {
+  const fs::path d = matrixFolder();
+  fs::rename(d / "order.csv", d / "precedence.csv");
+  write(d / "notes.txt", "the crane is slow on Mondays\n");
+  const Instance inst = importInstance(d.string());
+  EXPECT_TRUE(inst.order().empty());
+  const auto& other = inst.data().provenance.other;
+  ASSERT_TRUE(other.count("not_read"));
+  EXPECT_THAT(other.at("not_read"), HasSubstr("precedence.csv (its columns are order.csv's"));
+  EXPECT_THAT(other.at("not_read"), HasSubstr("notes.txt"));
+  fs::rename(d / "precedence.csv", d / "order.csv");
+  EXPECT_EQ(importInstance(d.string()).order().size(), 1u);
+  fs::rename(d / "agents.csv", d / "robots.csv");
+  EXPECT_THAT(
+      [&] { importInstance(d.string()); },
+      ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+          HasSubstr("agents.csv: missing"), HasSubstr("the folder has"), HasSubstr("robots.csv"))));
+  fs::rename(d / "robots.csv", d / "agents.csv");
+  std::string tasks = headstart::readFile((d / "tasks.csv").string());
+  write(d / "tasks.csv", tasks + "t2,p2,0,80,15,-\n");  // line 6: t2 again
+  EXPECT_THAT([&] { importInstance(d.string()); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  HasSubstr("tasks.csv:6"), HasSubstr("duplicate task id \"t2\""))));
+}
+
+// A JSON import document's misspelt field is refused with the nearest known one, never
+// dropped (a "deadine" would otherwise leave the task without its deadline).
+TEST(Import, AMisspeltFieldOfAJsonDocumentIsRefused) {
+  nlohmann::json doc = matrixDocument();
+  doc["tasks"][1]["deadine"] = 50;
+  EXPECT_THAT([&] { importDocument(doc, "doc.json"); },
+              ::testing::ThrowsMessage<InputError>(
+                  ::testing::AllOf(HasSubstr("tasks[1]"), HasSubstr("unknown field \"deadine\""),
+                                   HasSubstr("did you mean deadline?"))));
+  doc = matrixDocument();
+  doc["agent"] = doc["agents"];
+  EXPECT_THAT([&] { importDocument(doc, "doc.json"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("unknown field \"agent\"")));
+}
+
+// A `skills` column on agents and tasks gives the same instance as the duration:TYPE columns
+// that say the same (an agent without a task's skill cannot do it), and a task needing two
+// skills goes only to the agent with both.
+TEST(Import, ASkillsColumnIsTheSameAsDurationsByType) {
+  const fs::path byType = scratchDir("by-type"), bySkill = scratchDir("by-skill");
+  write(byType / "agents.csv", "id,type,start\nA,lift,s0\nB,haul,s1\nC,lift,s2\n");
+  write(byType / "tasks.csv",
+        "id,location,release,deadline,duration:lift,duration:haul\n"
+        "t1,p1,0,60,12,12\nt2,p2,5,80,15,\nt3,p3,0,70,,9\nt4,p4,0,90,8,8\n");
+  write(bySkill / "agents.csv",
+        "id,type,start,skills\nA,lift,s0,lift\nB,haul,s1,haul\n"
+        "C,lift,s2,lift; weld\n");
+  write(bySkill / "tasks.csv",
+        "id,location,release,deadline,duration,skills\n"
+        "t1,p1,0,60,12,\nt2,p2,5,80,15,lift\nt3,p3,0,70,9,haul\nt4,p4,0,90,8,\n");
+  for (const auto& d : {byType, bySkill}) write(d / "travel.csv", matrixCsv());
+  const Instance a = importInstance(byType.string(), named("same"));
+  const Instance b = importInstance(bySkill.string(), named("same"));
+  EXPECT_EQ(a.fingerprint(), b.fingerprint());
+  for (int i = 0; i < a.numAgents(); ++i)
+    for (int k = 0; k < a.numTasks(); ++k) EXPECT_EQ(a.canDo(i, k), b.canDo(i, k)) << i << k;
+  write(bySkill / "tasks.csv",
+        "id,location,release,deadline,duration,skills\nt1,p1,0,60,12,lift|weld\n");
+  const Instance weld = importInstance(bySkill.string());
+  EXPECT_FALSE(weld.canDo(0, 0));
+  EXPECT_FALSE(weld.canDo(1, 0));
+  EXPECT_TRUE(weld.canDo(2, 0));
+  write(bySkill / "tasks.csv",
+        "id,location,release,deadline,duration,skills\nt1,p1,0,60,12,wled\n");
+  EXPECT_THAT([&] { importInstance(bySkill.string()); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  HasSubstr("tasks.csv:2"), HasSubstr("no agent has skill \"wled\""),
+                  HasSubstr("did you mean weld?"))));
+}
+
+// A folder read in minutes is spoken of in minutes (issue 44): the validator's reasons and
+// the bound propagation's infeasibility explanation.
+TEST(Import, MessagesSpeakTheUnitTheFolderWasReadIn) {
+  const fs::path d = matrixFolder();
+  ImportOptions minutes;
+  minutes.timeUnit = TimeUnit::Minutes;
+  const Instance inst = importInstance(d.string(), minutes);
+  EXPECT_EQ(userLength(inst.data().provenance, 90.0), "1.50 min");
+  // A schedule with t1 an hour late.
+  Schedule late = *runMethod("cedf", inst, {}).schedule;
+  late.tasks[0].start += 3600 + inst.task(0).deadlineSeconds - late.tasks[0].finish;
+  late.tasks[0].finish = late.tasks[0].start + inst.duration(late.tasks[0].agent, 0);
+  const ValidationReport v = validateSchedule(inst, late);
+  ASSERT_FALSE(v.tasks[0].feasible);
+  EXPECT_THAT(v.tasks[0].reasons.front(), HasSubstr(" min after its deadline "))
+      << v.tasks[0].reasons.front();
+  // t2 due before it can be done: the explanation in minutes.
+  std::string tasks = headstart::readFile((d / "tasks.csv").string());
+  tasks.replace(tasks.find("t2,p2,5,80,"), 11, "t2,p2,5,6,");
+  write(d / "tasks.csv", tasks);
+  ImportOptions loose = minutes;
+  loose.bestEffort = true;
+  const Instance tight = importInstance(d.string(), loose);
+  EXPECT_THAT(boundPropagationInfeasibility(tight), HasSubstr(" min (release"))
+      << boundPropagationInfeasibility(tight);
+}

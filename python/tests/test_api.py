@@ -630,3 +630,49 @@ def test_best_effort_reads_tasks_that_can_never_be_on_time(tmp_path):
     report = hs.validate(short, r.schedule)
     late = [v["task"] for v in report["violations"]]
     assert set(short.never_on_time) <= set(late)
+
+
+def test_the_result_contract_is_the_same_in_python_the_file_and_the_cli(tmp_path, small):
+    """Issue 44: objective, bound and its kind, gap, status, stop reason, feasible and the late
+    tasks, with the same names and words in Result, the schedule file and the CLI's last line."""
+    inst = tmp_path / "small.json"
+    subprocess.run([CLI, "generate", "--agents", "4", "--tasks", "8", "--seed", "11",
+                    "--out", str(inst)], check=True, capture_output=True)
+    keys = {"objective", "bound", "bound_kind", "gap", "status", "stop_reason", "feasible",
+            "late_tasks"}
+    for method in ("edf", "cedf", "milp"):  # deterministic: the same run in both
+        r = hs.solve(small, method, time_limit=30)
+        c = r.contract()
+        assert keys <= set(c), method
+        assert (c["objective"], c["bound"], c["gap"]) == (r.objective, r.bound, r.gap)
+        assert (c["status"], c["stop_reason"], c["feasible"]) == (r.status, r.stop_reason,
+                                                                  r.feasible)
+        assert c["late_tasks"] == r.late_tasks and c["bound_kind"] == r.bound_kind
+        out = tmp_path / f"{method}.json"
+        run = subprocess.run([CLI, "solve", str(inst), "--method", method, "--time-limit", "30",
+                              "--quiet", "--out", str(out)], capture_output=True, text=True)
+        assert run.returncode == 0, run.stdout + run.stderr
+        doc = json.loads(out.read_text())
+        for k in keys - {"objective", "bound", "gap"}:
+            assert doc[k] == c[k], (method, k, doc[k], c[k])
+        for k in ("objective", "bound", "gap"):
+            assert (doc[k] is None) == (c[k] is None), (method, k)
+            if c[k] is not None:
+                assert doc[k] == pytest.approx(c[k], rel=1e-9, abs=1e-9), (method, k)
+        last = run.stdout.strip().splitlines()[-1]
+        assert last.startswith(f"result: {r.status}"), last
+        if r.feasible:
+            assert r.objective == pytest.approx(r.makespan)
+            assert r.bound <= r.objective + 1e-6
+            assert r.gap == pytest.approx((r.objective - r.bound) / r.objective)
+            assert r.late_tasks == []
+        else:
+            assert r.late_tasks, method
+    # Every method: the fields agree with each other and with the validator.
+    for m in hs.method_names():
+        r = hs.solve(small, m, time_limit=5, lns_iterations=5)
+        assert r.contract()["status"] == r.status
+        if r.schedule is not None and r.least_late is None:
+            report = hs.validate(small, r.schedule)
+            assert r.feasible == report["feasible"], m
+            assert sorted(r.late_tasks) == sorted(v["task"] for v in report["violations"]), m

@@ -54,9 +54,11 @@ std::string describeInstance(const Instance& inst, const Schedule* witness) {
     const double w = t.deadlineSeconds - t.releaseSeconds;
     wmin = std::min(wmin, w), wmax = std::max(wmax, w), wsum += w;
   }
-  out += fmt::format(
-      "  windows      {:.1f} to {:.1f} s wide (mean {:.1f}), latest deadline {:.1f} s\n", wmin,
-      wmax, wsum / inst.numTasks(), inst.latestDeadline());
+  const Provenance& units = d.provenance;
+  out += fmt::format("  windows      {} to {} wide (mean {}), latest deadline {}\n",
+                     userLength(units, wmin), userLength(units, wmax),
+                     userLength(units, wsum / inst.numTasks()),
+                     userMoment(units, inst.latestDeadline()));
 
   out += fmt::format("  order        {} constraints\n", d.order.size());
   if (inst.hasTravel()) {
@@ -68,7 +70,7 @@ std::string describeInstance(const Instance& inst, const Schedule* witness) {
   }
   if (witness && inst.hasTravel()) {
     const ValidationReport r = validateSchedule(inst, *witness);
-    out += fmt::format("  witness      makespan {:.1f} s, {}\n", r.makespan,
+    out += fmt::format("  witness      makespan {}, {}\n", userLength(d.provenance, r.makespan),
                        r.feasible ? "feasible" : "INFEASIBLE");
   }
   return out;
@@ -230,15 +232,39 @@ ScheduleSummary describeScheduleDocument(const nlohmann::json& document, const s
   }
   const long long feasibleTasks = validation.at("feasible_tasks").integer();
   const long long tasks = validation.at("tasks").integer();
+  // The unit the instance was imported in, as solve recorded it (seconds otherwise).
+  TableUnit unit;
+  if (root.has("time_unit")) {
+    const std::string u = root.at("time_unit").string();
+    if (u == "min") unit = {60.0, "min"};
+    if (u == "h") unit = {3600.0, "h"};
+  }
+  const auto length = [&unit](double seconds) {
+    return fmt::format("{:.2f} {}", seconds / unit.seconds, unit.name);
+  };
   out.text = fmt::format(
-      "schedule     {}\n  instance     {}\n  method       {}{}\n  makespan     {:.1f} s "
-      "(the last finish)\n  feasible     {} of {} tasks{}\n\n",
+      "schedule     {}\n  instance     {}\n  method       {}{}\n  makespan     {} "
+      "(the last finish)\n  feasible     {} of {} tasks{}\n",
       path, root.has("instance") ? root.at("instance").at("name").string() : std::string("?"),
       root.at("method").string(),
       root.has("status") ? " (" + root.at("status").string() + ")" : std::string(),
-      root.at("makespan").number(), feasibleTasks, tasks,
+      length(root.at("makespan").number()), feasibleTasks, tasks,
       validation.at("feasible").boolean() ? " (the schedule is feasible)" : "");
-  out.text += itineraryTable(out.stops);
+  // The result contract (files written since issue 44): the bound, its kind and the gap.
+  if (root.has("bound_kind")) {
+    const double bound = root.at("bound").numberOrNullAsInfinity();
+    const double gap = root.has("gap") ? root.at("gap").numberOrNullAsInfinity() : INFINITY;
+    std::string kind = root.at("bound_kind").string();
+    if (root.has("bound_engine")) kind += " " + root.at("bound_engine").string();
+    out.text +=
+        fmt::format("  bound        {}{}\n",
+                    std::isfinite(bound) ? length(bound) + " (" + kind + ")" : std::string("none"),
+                    std::isfinite(gap) ? fmt::format(", gap {:.2f}%", 100 * gap) : std::string());
+    if (root.has("bound_note"))
+      out.text += "  note         " + root.at("bound_note").string() + "\n";
+  }
+  out.text += "\n";
+  out.text += itineraryTable(out.stops, {}, unit);
   if (!problems.empty()) {
     out.text += fmt::format("\n{} tasks not as the instance asks:\n", problems.size());
     for (const auto& [task, why] : problems) out.text += fmt::format("  {}: {}\n", task, why);

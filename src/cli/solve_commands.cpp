@@ -23,6 +23,7 @@
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/methods/outcome.hpp"
 #include "headstart/methods/report_json.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/milp/solve_json.hpp"
@@ -133,8 +134,9 @@ std::string statusText(SolveStatus status, StopReason stop) {
 
 // The MILP's objective and bound in words, rounded to what matters: the makespan or total
 // completion in seconds; the on-time objective as what it counts.
-std::string objectiveText(MilpObjective objective, double value, double bound) {
-  auto seconds = [](double v) { return std::isfinite(v) ? fmt::format("{:.2f} s", v) : "-"; };
+std::string objectiveText(MilpObjective objective, double value, double bound,
+                          const Provenance& units) {
+  auto seconds = [&units](double v) { return std::isfinite(v) ? userLength(units, v) : "-"; };
   switch (objective) {
     case MilpObjective::Makespan:
       return fmt::format("makespan {}, bound {}", seconds(value), seconds(bound));
@@ -156,9 +158,9 @@ std::string verdictText(const Instance& instance, const Schedule& schedule,
                         MilpObjective objective) {
   const ValidationReport v = validateSchedule(instance, schedule);
   if (objective == MilpObjective::OnTime)
-    return fmt::format("{} of {} tasks on time, makespan {:.2f} s", v.numFeasible,
-                       instance.numTasks(), v.makespan);
-  return fmt::format("makespan {:.2f} s, {}", v.makespan,
+    return fmt::format("{} of {} tasks on time, makespan {}", v.numFeasible, instance.numTasks(),
+                       userLength(instance.data().provenance, v.makespan));
+  return fmt::format("makespan {}, {}", userLength(instance.data().provenance, v.makespan),
                      v.feasible ? std::string("feasible")
                                 : fmt::format("not feasible ({} of {} tasks as the instance asks)",
                                               v.numFeasible, instance.numTasks()));
@@ -170,7 +172,8 @@ void showItinerary(std::ostream& os, const std::string& out, const Instance& ins
   if (out.empty())
     os << "\n"
        << itineraryTable(itinerary(instance, schedule),
-                         importedClockText(instance.data().provenance));
+                         importedClockText(instance.data().provenance),
+                         importedTableUnit(instance.data().provenance));
 }
 
 // The tasks a schedule does not do in time, with what is wrong, on the terminal.
@@ -278,10 +281,12 @@ void logPlan(const Instance& instance, const MethodContext& ctx) {
 }
 
 // The schedule file and the summary on stdout (or the file named by --out -); the exit status.
-int writeResult(const SolveOpts& o, const Instance& instance, const MethodContext& ctx,
-                const std::string& method, const MethodInfo& info, const MethodResult& r,
-                const nlohmann::json& settings, double spent) {
+// Every schedule file has the result contract (`contract`) at its top level.
+int writeResultFiles(const SolveOpts& o, const Instance& instance, const MethodContext& ctx,
+                     const std::string& method, const MethodInfo& info, const MethodResult& r,
+                     const nlohmann::json& settings, double spent, const nlohmann::json& contract) {
   std::ostream& out = resultStream(o.out);
+  const Provenance& units = instance.data().provenance;
   // The stopping rules the run had, recorded beside the stop reason.
   const nlohmann::json stopping = {{"time_limit", o.ctx.timeLimitSeconds},
                                    {"grace", budgetGraceSeconds(o.ctx.timeLimitSeconds)},
@@ -300,18 +305,19 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
     stages["total"] = r.seconds;
     extra["stage_seconds"] = stages;
     extra["settings"] = settings;
+    extra.update(contract);
     return extra;
   };
   if (info.kind == MethodKind::Constructive) {
     nlohmann::json extra = {{"method_seconds", r.seconds}};
     if (r.rollouts) extra["rollouts"] = toJson(*r.rollouts);
+    extra.update(contract);
     writeOutput(o.out, instance, *r.schedule, method, extra);
     const ValidationReport v = validateSchedule(instance, *r.schedule);
-    out << fmt::format(
-        "{}: makespan {:.2f} s, {} of {} tasks feasible, score {:.3f} (raw {:.3f}){}\n", method,
-        v.makespan, v.numFeasible, instance.numTasks(), qualityScore(instance, v).normalized,
-        qualityScore(instance, v).raw,
-        o.out.empty() || o.out == "-" ? std::string() : "\nwrote " + o.out);
+    out << fmt::format("{}: makespan {}, {} of {} tasks feasible, score {:.3f} (raw {:.3f}){}\n",
+                       method, userLength(units, v.makespan), v.numFeasible, instance.numTasks(),
+                       qualityScore(instance, v).normalized, qualityScore(instance, v).raw,
+                       o.out.empty() || o.out == "-" ? std::string() : "\nwrote " + o.out);
     printLateTasks(out, instance, *r.schedule);
     showItinerary(out, o.out, instance, *r.schedule);
     return 0;
@@ -336,9 +342,10 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
         for (int k = 0; k < instance.numTasks(); ++k)
           late += std::max(0.0, r.leastLate->tasks[k].finish - instance.task(k).deadlineSeconds);
         out << fmt::format(
-            "the least-late schedule found: {} of {} tasks on time, {:.2f} s late in total, "
-            "makespan {:.2f} s{}\n",
-            v.numFeasible, instance.numTasks(), late, v.makespan,
+            "the least-late schedule found: {} of {} tasks on time, {} late in total, "
+            "makespan {}{}\n",
+            v.numFeasible, instance.numTasks(), userLength(units, late),
+            userLength(units, v.makespan),
             o.out.empty() || o.out == "-" ? std::string() : " (written to " + o.out + ")");
         printLateTasks(out, instance, *r.leastLate);
       }
@@ -351,19 +358,21 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
                           {"stopping", stopping},
                           {"head_start", toJson(r.headStart)}}));
     if (info.kind == MethodKind::Search || (method == "auto" && r.plan && r.plan->method == "lns"))
-      out << fmt::format("{}: makespan {:.2f} s, {} ({}, found by {}){}\n", method, r.makespan,
+      out << fmt::format("{}: makespan {}, {} ({}, found by {}){}\n", method,
+                         userLength(units, r.makespan),
                          r.status == SolveStatus::Optimal ? "optimal" : "feasible",
                          toString(r.stopReason), r.bestStage, wrote(o.out));
     else if (r.stopReason == StopReason::Bound)
       out << fmt::format(
-          "{}: optimal after {:.2f} s: makespan {:.2f} s reaches the lower bound (no MILP "
+          "{}: optimal after {:.2f} s: makespan {} reaches the lower bound (no MILP "
           "needed){}\n",
-          method, r.seconds, r.makespan, wrote(o.out));
+          method, r.seconds, userLength(units, r.makespan), wrote(o.out));
     else
       out << fmt::format(
           "{}: {} after {:.2f} s, stopped before the MILP ({}): makespan "
-          "{:.2f} s{}\n",
-          method, toString(r.status), r.seconds, toString(r.stopReason), r.makespan, wrote(o.out));
+          "{}{}\n",
+          method, toString(r.status), r.seconds, toString(r.stopReason),
+          userLength(units, r.makespan), wrote(o.out));
     showItinerary(out, o.out, instance, *r.schedule);
     return r.status == SolveStatus::Interrupted ? 130 : 0;
   }
@@ -371,14 +380,14 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);
   if (m.solve.startGiven) spdlog::info("warm start: {}", m.solve.startNote);
   const std::string engine = r.plan ? r.plan->solver : ctx.milp.solver;
-  out << fmt::format("milp ({}, {} formulation): {} after {:.2f} s, {}, gap {}, {} nodes\n",
-                     r.escalation ? fmt::format("{} until {:.2f} s, then {}", r.escalation->from,
-                                                r.escalation->at, r.escalation->to)
-                                  : engine,
-                     toString(ctx.milp.formulation), statusText(m.solve.status, r.stopReason),
-                     r.seconds, objectiveText(ctx.milp.objective, m.solve.objective, m.solve.bound),
-                     std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-",
-                     m.solve.nodes);
+  out << fmt::format(
+      "milp ({}, {} formulation): {} after {:.2f} s, {}, gap {}, {} nodes\n",
+      r.escalation ? fmt::format("{} until {:.2f} s, then {}", r.escalation->from, r.escalation->at,
+                                 r.escalation->to)
+                   : engine,
+      toString(ctx.milp.formulation), statusText(m.solve.status, r.stopReason), r.seconds,
+      objectiveText(ctx.milp.objective, m.solve.objective, m.solve.bound, units),
+      std::isfinite(m.solve.gap) ? fmt::format("{:.2f}%", 100 * m.solve.gap) : "-", m.solve.nodes);
   const bool interrupted = r.status == SolveStatus::Interrupted;
   if (!r.schedule) {
     const std::string why = m.readBackProblem.empty() ? m.solve.message : m.readBackProblem;
@@ -417,6 +426,25 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
   printLateTasks(out, instance, *r.schedule);
   showItinerary(out, o.out, instance, *r.schedule);
   return interrupted ? 130 : 0;
+}
+
+// The schedule file and the summary, then the result contract's line last (with a weak
+// bound's reason before it): the same fields as the file's top level and Python's Result.
+int writeResult(const SolveOpts& o, const Instance& instance, const MethodContext& ctx,
+                const std::string& method, const MethodInfo& info, const MethodResult& r,
+                const nlohmann::json& settings, double spent) {
+  const ResultSummary summary =
+      summarizeResult(instance, r, ctx.milp.objective, ctx.milp.solver, ctx.lns.deterministic);
+  nlohmann::json contract = toJson(summary);
+  // The unit the instance was imported in, so that `info` of the file speaks it too.
+  if (const auto t = importedTime(instance.data().provenance))
+    contract["time_unit"] = enumName(t->unit);
+  const int code = writeResultFiles(o, instance, ctx, method, info, r, settings, spent, contract);
+  std::ostream& out = resultStream(o.out);
+  if (!summary.boundNote.empty()) out << "note: " << summary.boundNote << "\n";
+  const Provenance& units = instance.data().provenance;
+  out << resultLine(summary, [&units](double v) { return userLength(units, v); }) << "\n";
+  return code;
 }
 
 }  // namespace

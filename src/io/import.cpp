@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <optional>
@@ -220,39 +222,6 @@ double cellNumber(const Csv& c, std::size_t row, int col) {
   return v;
 }
 
-// "H:MM", "HH:MM" or "HH:MM:SS" (seconds may have a fraction): seconds; nothing otherwise.
-std::optional<double> clockSeconds(const std::string& s) {
-  const auto colon = s.find(':');
-  if (colon == std::string::npos || colon == 0 || colon > 2) return std::nullopt;
-  auto digits = [&](std::size_t from, std::size_t n) -> std::optional<int> {
-    if (from + n > s.size()) return std::nullopt;
-    int v = 0;
-    for (std::size_t i = from; i < from + n; ++i) {
-      if (s[i] < '0' || s[i] > '9') return std::nullopt;
-      v = 10 * v + (s[i] - '0');
-    }
-    return v;
-  };
-  const auto h = digits(0, colon), m = digits(colon + 1, 2);
-  if (!h || !m || *m > 59) return std::nullopt;
-  double seconds = 3600.0 * *h + 60.0 * *m;
-  const std::size_t rest = colon + 3;
-  if (rest == s.size()) return seconds;
-  if (s[rest] != ':') return std::nullopt;
-  const auto sec = digits(rest + 1, 2);
-  if (!sec || *sec > 59) return std::nullopt;
-  seconds += *sec;
-  const std::size_t frac = rest + 3;  // an optional fraction of a second: ".5"
-  if (frac == s.size()) return seconds;
-  if (s[frac] != '.' || frac + 1 == s.size()) return std::nullopt;
-  double scale = 0.1;
-  for (std::size_t i = frac + 1; i < s.size(); ++i, scale /= 10) {
-    if (s[i] < '0' || s[i] > '9') return std::nullopt;
-    seconds += scale * (s[i] - '0');
-  }
-  return seconds;
-}
-
 // How the time cells of a CSV folder read: plain numbers in `unitSeconds`, clock times
 // (HH:MM[:SS]) as moments from `origin` (releases, deadlines) or as lengths (durations,
 // waits, travel times).
@@ -323,6 +292,21 @@ void putNumber(json& obj, const char* key, const Csv& c, std::size_t row, int co
 }
 void putString(json& obj, const char* key, const Csv& c, std::size_t row, int col) {
   if (col >= 0 && !c.rows[row][col].empty()) obj[key] = c.rows[row][col];
+}
+// A skills cell ("lift; weld", "lift|weld" or "lift weld") as a list of names.
+void putSkills(json& obj, const Csv& c, std::size_t row, int col) {
+  if (col < 0 || c.rows[row][col].empty()) return;
+  json list = json::array();
+  std::string word;
+  for (const char ch : c.rows[row][col] + " ") {
+    if (ch == ' ' || ch == ';' || ch == '|' || ch == '+') {
+      if (!word.empty()) list.push_back(word);
+      word.clear();
+    } else {
+      word += ch;
+    }
+  }
+  obj["skills"] = list;
 }
 // x and y columns as a [x, y] point, or a location id column.
 void putPlace(json& obj, const char* key, const Csv& c, std::size_t row, int xCol, int yCol,
@@ -547,13 +531,17 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
   // The files import reads; another CSV file is most likely one of them misnamed.
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(root)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
   for (const auto& p : {agentsPath, tasksPath})
     if (!fs::exists(p))
       throw InputError(p.string() + ": missing (an import folder needs it)" +
-                       suggestion(p.filename().string(), names, "file names"));
+                       suggestion(p.filename().string(), names, "file names") +
+                       (names.empty()
+                            ? std::string("; the folder is empty")
+                            : fmt::format("; the folder has {}", fmt::join(names, ", "))));
 
   const Csv agents = readCsv(agentsPath.string());
-  requireKnownColumns(agents, {"id", "type", "speed", "radius", "x", "y", "start"});
+  requireKnownColumns(agents, {"id", "type", "speed", "radius", "x", "y", "start", "skills"});
   requireColumn(agents, "id");
   json agentList = json::array();
   for (std::size_t r = 0; r < agents.rows.size(); ++r) {
@@ -564,6 +552,7 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
     putNumber(a, "speed", agents, r, agents.column("speed"));
     putNumber(a, "radius", agents, r, agents.column("radius"));
     putPlace(a, "start", agents, r, agents.column("x"), agents.column("y"), agents.column("start"));
+    putSkills(a, agents, r, agents.column("skills"));
     agentList.push_back(a);
   }
   doc["agents"] = agentList;
@@ -571,7 +560,8 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
   if (agents.column("type") < 0) types = columnValues(agents, "id");  // each its own type
 
   const Csv tasks = readCsv(tasksPath.string());
-  requireKnownColumns(tasks, {"id", "release", "deadline", "x", "y", "location", "duration"},
+  requireKnownColumns(tasks,
+                      {"id", "release", "deadline", "x", "y", "location", "duration", "skills"},
                       "duration:");
   requireColumn(tasks, "id");
   requireColumn(tasks, "deadline");
@@ -607,13 +597,16 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
                                 : json(cellTime(tasks, r, static_cast<int>(c), time, false));
     }
     if (!byType.empty()) t["durations"] = byType;
+    putSkills(t, tasks, r, tasks.column("skills"));
     taskList.push_back(t);
   }
   doc["tasks"] = taskList;
 
   json order = json::array();
+  std::optional<Csv> orderTable;
   if (fs::exists(root / "order.csv")) {
-    const Csv oc = readCsv((root / "order.csv").string());
+    orderTable = readCsv((root / "order.csv").string());
+    const Csv& oc = *orderTable;
     requireKnownColumns(oc, {"before", "after", "wait"});
     requireColumn(oc, "before");
     requireColumn(oc, "after");
@@ -647,12 +640,39 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
       const std::string type = name.substr(7, name.size() - 7 - 4);
       byType[type] = travelMatrix(readCsv(e.path().string()), locations, time);
       matrixFile = e.path().string();
-    } else if (e.path().extension() == ".csv" && name != "agents.csv" && name != "tasks.csv" &&
-               name != "order.csv") {
+    } else if (name != "agents.csv" && name != "tasks.csv" && name != "order.csv" &&
+               name != "site.json") {
       unread.push_back(name);
     }
   }
   std::sort(unread.begin(), unread.end());
+  // Nothing in the folder is passed over in silence: each file import does not read is
+  // named, with the nearest name it reads.
+  if (!unread.empty()) {
+    const std::vector<std::string> reads = {"agents.csv", "tasks.csv", "order.csv", "site.json",
+                                            "travel.csv"};
+    std::vector<std::string> named;
+    for (const auto& n : unread) {
+      std::string hint = suggestion(n, reads, "file names");
+      // A table under another name: its header says which it is.
+      if (hint.empty() && fs::path(n).extension() == ".csv") {
+        std::ifstream in(root / n);
+        std::string header;
+        std::getline(in, header);
+        const auto has = [&header](const char* word) {
+          return header.find(word) != std::string::npos;
+        };
+        if (has("before") && has("after"))
+          hint = " (its columns are order.csv's: rename it order.csv)";
+        else if (has("deadline"))
+          hint = " (its columns are tasks.csv's)";
+        else if (has("id") && (has("speed") || has("type") || has("start")))
+          hint = " (its columns are agents.csv's)";
+      }
+      named.push_back(n + hint);
+    }
+    doc["not_read"] = named;
+  }
   const bool idsUsed = (tasks.column("location") >= 0 || agents.column("start") >= 0);
   if (matrixFile.empty() && idsUsed && !unread.empty())
     throw InputError(fmt::format(
@@ -671,10 +691,29 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
     doc["time"] = {{"unit", time.unitName}, {"origin", clockText(time.origin)}};
   if (!single.is_null()) doc["travel"] = {{"locations", locations}, {"seconds", single}};
   if (!byType.empty()) doc["travel"] = {{"locations", locations}, {"seconds_by_type", byType}};
+  // Where each entry came from, so that errors found in the document name the file and line.
+  const auto lines = [](const Csv& c) {
+    json out = json::array();
+    for (std::size_t r = 0; r < c.rows.size(); ++r)
+      out.push_back(fmt::format("{}:{}", c.file, c.lines[r]));
+    return out;
+  };
+  doc["source_lines"] = {{"agents", lines(agents)}, {"tasks", lines(tasks)}};
+  if (orderTable) doc["source_lines"]["order"] = lines(*orderTable);
   return doc;
 }
 
 namespace {
+
+// The keys each object of an import document may have: another is most likely a misspelt
+// one, and is refused rather than dropped.
+void requireKnownKeys(const JsonNode& node, const std::vector<std::string>& known) {
+  if (!node.value().is_object()) return;
+  for (const auto& [key, value] : node.value().items())
+    if (std::find(known.begin(), known.end(), key) == known.end())
+      node.fail(fmt::format("unknown field \"{}\" (known: {}){}", key, fmt::join(known, ", "),
+                            didYouMean(key, known)));
+}
 
 // What the import document gives, read once: the instance's agents, tasks and order so far,
 // each agent's type and start, each task's place; `matrix` when travel times are given.
@@ -686,6 +725,7 @@ struct ImportParts {
   std::set<std::string> types;
   std::vector<Place> taskPlace;
   std::map<std::string, int> taskIndex;
+  std::vector<std::set<std::string>> agentSkills;  ///< each agent's skills (may be none)
 };
 
 // Agents and their types.
@@ -693,8 +733,13 @@ void readImportAgents(const JsonNode& root, ImportParts& p) {
   const JsonNode agentsNode = root.at("agents");
   for (std::size_t i = 0; i < agentsNode.arraySize(); ++i) {
     const JsonNode a = agentsNode.at(i);
+    requireKnownKeys(a, {"id", "type", "speed", "radius", "start", "skills"});
     Agent agent;
     agent.id = a.at("id").string();
+    std::set<std::string> skills;
+    if (auto sk = a.find("skills"))
+      for (std::size_t n = 0; n < sk->arraySize(); ++n) skills.insert(sk->at(n).string());
+    p.agentSkills.push_back(std::move(skills));
     p.agentType.push_back(a.has("type") ? a.at("type").string() : agent.id);
     p.types.insert(p.agentType.back());
     agent.speedMps = a.has("speed") ? a.at("speed").number() : 1.0;
@@ -718,6 +763,8 @@ void readImportTasks(const JsonNode& root, ImportParts& p) {
   const JsonNode tasksNode = root.at("tasks");
   for (std::size_t k = 0; k < tasksNode.arraySize(); ++k) {
     const JsonNode t = tasksNode.at(k);
+    requireKnownKeys(t,
+                     {"id", "release", "deadline", "duration", "durations", "location", "skills"});
     Task task;
     task.id = t.at("id").string();
     p.taskIndex.emplace(task.id, static_cast<int>(k));
@@ -744,6 +791,23 @@ void readImportTasks(const JsonNode& root, ImportParts& p) {
           if (p.agentType[i] == type) task.durationSeconds[i] = v;
       }
     }
+    // The skills it needs: an agent without every one of them cannot do it, whatever its
+    // type's duration says.
+    if (auto sk = t.find("skills")) {
+      std::set<std::string> known;
+      for (const auto& a : p.agentSkills) known.insert(a.begin(), a.end());
+      for (std::size_t n = 0; n < sk->arraySize(); ++n) {
+        const std::string skill = sk->at(n).string();
+        if (!known.count(skill))
+          sk->at(n).fail(
+              fmt::format("no agent has skill \"{}\" (skills: {}){}", skill,
+                          known.empty() ? std::string("none; give agents a \"skills\" list")
+                                        : fmt::format("{}", fmt::join(known, ", ")),
+                          didYouMean(skill, std::vector<std::string>(known.begin(), known.end()))));
+        for (int i = 0; i < A; ++i)
+          if (!p.agentSkills[i].count(skill)) task.durationSeconds[i] = kCannotDo;
+      }
+    }
     if (t.has("location")) {
       p.taskPlace.push_back(readPlace(t.at("location")));
     } else if (p.matrix) {
@@ -763,6 +827,7 @@ void readImportOrder(const JsonNode& root, ImportParts& p) {
   if (auto orderNode = root.find("order")) {
     for (std::size_t c = 0; c < orderNode->arraySize(); ++c) {
       const JsonNode o = orderNode->at(c);
+      requireKnownKeys(o, {"before", "after", "wait"});
       OrderConstraint oc;
       auto task = [&](const char* key) {
         const JsonNode n = o.at(key);
@@ -873,6 +938,7 @@ std::string closeUnderShortestPaths(std::vector<double>& m, const std::vector<st
 // A matrix of the user's: seconds between locations, one for every agent or one per type,
 // closed under shortest paths; positions for pictures by multidimensional scaling.
 Instance matrixImport(const JsonNode& root, const JsonNode& travelNode, ImportParts& p) {
+  requireKnownKeys(travelNode, {"locations", "seconds", "seconds_by_type"});
   const int A = static_cast<int>(p.d.agents.size()), T = static_cast<int>(p.d.tasks.size());
   const JsonNode agentsNode = root.at("agents"), tasksNode = root.at("tasks");
   const JsonNode locNode = travelNode.at("locations");
@@ -984,6 +1050,30 @@ Instance matrixImport(const JsonNode& root, const JsonNode& travelNode, ImportPa
 
 }  // namespace
 
+namespace {
+
+// Where an error found in a CSV folder's document came from: the file and line of the
+// agent, task or order row its path starts with ("tasks[5] ..." -> "tasks.csv:7"); the
+// source itself otherwise (a JSON document's errors name its paths).
+std::string sourceLineOf(const nlohmann::json& document, const std::string& what,
+                         const std::string& source) {
+  const auto lines = document.find("source_lines");
+  if (lines == document.end() || !lines->is_object()) return source;
+  for (const char* table : {"agents", "tasks", "order"}) {
+    const std::string prefix = std::string(table) + "[";
+    if (what.rfind(prefix, 0) != 0) continue;
+    std::size_t n = 0, at = prefix.size();
+    while (at < what.size() && std::isdigit(static_cast<unsigned char>(what[at])))
+      n = 10 * n + static_cast<std::size_t>(what[at++] - '0');
+    const auto rows = lines->find(table);
+    if (rows != lines->end() && rows->is_array() && n < rows->size() && (*rows)[n].is_string())
+      return (*rows)[n].get<std::string>();
+  }
+  return source;
+}
+
+}  // namespace
+
 Instance importDocument(const nlohmann::json& document, const std::string& source,
                         const ImportOptions& options) {
   try {
@@ -994,6 +1084,8 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
     if (auto v = root.find("version"); v && v->integer() != kImportFormatVersion)
       v->fail(fmt::format("version {} is not supported (this build reads {})", v->integer(),
                           kImportFormatVersion));
+    requireKnownKeys(root, {"format", "version", "name", "agents", "tasks", "order", "site",
+                            "travel", "time", "source_lines", "not_read"});
     const auto travelNode = root.find("travel");
     ImportParts p;
     p.matrix = travelNode.has_value();
@@ -1006,6 +1098,19 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
     readImportOrder(root, p);
     p.d.provenance.importedFrom = fs::path(source).filename().string();
     p.d.provenance.travel = p.matrix ? "given matrix (seconds)" : "planned";
+    // The files of a CSV folder that import did not read: said now, and kept in the
+    // instance's provenance (`not_read`).
+    if (auto unread = root.find("not_read")) {
+      std::vector<std::string> names;
+      for (std::size_t n = 0; n < unread->arraySize(); ++n) names.push_back(unread->at(n).string());
+      if (!names.empty()) {
+        spdlog::warn(
+            "{}: not read: {} (import reads agents.csv, tasks.csv, order.csv, site.json and "
+            "travel.csv or travel.TYPE.csv)",
+            source, fmt::join(names, ", "));
+        p.d.provenance.other["not_read"] = json(names).dump();
+      }
+    }
     if (auto time = root.find("time")) {
       // How a CSV folder's times were read: the unit of plain numbers, the clock time that is
       // second 0.
@@ -1018,9 +1123,36 @@ Instance importDocument(const nlohmann::json& document, const std::string& sourc
   } catch (const InputError& e) {
     const std::string what = e.what();
     if (what.rfind(source, 0) == 0) throw;
-    throw InputError(source + ": " + what);
+    throw InputError(sourceLineOf(document, what, source) + ": " + what);
   }
 }
+
+namespace {
+
+// Plain numbers read as seconds where every duration is under a minute and the windows are
+// hours wide: minutes written without --time-unit min, most likely; said, not refused.
+void warnIfUnitLooksWrong(const Instance& inst, const std::string& path,
+                          const ImportOptions& options) {
+  if (options.timeUnit != TimeUnit::Seconds || inst.numTasks() == 0) return;
+  double longest = 0.0;
+  std::vector<double> windows;
+  for (int k = 0; k < inst.numTasks(); ++k) {
+    const Task& t = inst.task(k);
+    for (double d : t.durationSeconds)
+      if (d != kCannotDo) longest = std::max(longest, d);
+    windows.push_back(t.deadlineSeconds - t.releaseSeconds);
+  }
+  std::nth_element(windows.begin(), windows.begin() + windows.size() / 2, windows.end());
+  const double median = windows[windows.size() / 2];
+  if (longest < 60.0 && median >= 3600.0)
+    spdlog::warn(
+        "{}: every duration is under a minute (the longest {:.6g} s) while the windows are "
+        "hours wide (median {:.1f} h): if the numbers are minutes, import with --time-unit min "
+        "(Python: time_unit=\"min\")",
+        path, longest, median / 3600);
+}
+
+}  // namespace
 
 Instance importInstance(const std::string& path, const ImportOptions& options) {
   if (!fs::is_directory(path))  // a JSON document: its own name, else the file's stem
@@ -1031,12 +1163,9 @@ Instance importInstance(const std::string& path, const ImportOptions& options) {
     if (!dir.has_filename()) dir = dir.parent_path();
     o.name = dir.filename().string();
   }
-  return importDocument(csvFolderToImportDocument(path, o), path, o);
-}
-
-std::string clockText(double seconds) {
-  const long long whole = std::llround(seconds);
-  return fmt::format("{:02}:{:02}:{:02}", whole / 3600, whole / 60 % 60, whole % 60);
+  Instance instance = importDocument(csvFolderToImportDocument(path, o), path, o);
+  warnIfUnitLooksWrong(instance, path, o);
+  return instance;
 }
 
 MomentText importedClockText(const Provenance& provenance) {
@@ -1046,20 +1175,17 @@ MomentText importedClockText(const Provenance& provenance) {
   return [origin](double seconds) { return clockText(origin + seconds); };
 }
 
-std::optional<ImportedTime> importedTime(const Provenance& provenance) {
-  const auto unit = provenance.other.find("time_unit");
-  const auto origin = provenance.other.find("time_origin");
-  if (unit == provenance.other.end() || origin == provenance.other.end()) return std::nullopt;
-  const json u = json::parse(unit->second, nullptr, false);
-  const json o = json::parse(origin->second, nullptr, false);
-  if (!u.is_string() || !o.is_string()) return std::nullopt;
-  ImportedTime t;
-  const auto parsed = enumFromName<TimeUnit>(u.get<std::string>());
-  const auto seconds = clockSeconds(o.get<std::string>());
-  if (!parsed || !seconds) return std::nullopt;
-  t.unit = *parsed;
-  t.originSeconds = *seconds;
-  return t;
+TableUnit importedTableUnit(const Provenance& provenance) {
+  const auto t = importedTime(provenance);
+  switch (t ? t->unit : TimeUnit::Seconds) {
+    case TimeUnit::Minutes:
+      return {60.0, "min"};
+    case TimeUnit::Hours:
+      return {3600.0, "h"};
+    case TimeUnit::Seconds:
+      break;
+  }
+  return {};
 }
 
 }  // namespace headstart

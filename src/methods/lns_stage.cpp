@@ -18,6 +18,15 @@
 
 namespace headstart::detail {
 
+long long deterministicLnsIterations(const Instance& instance, double budgetSeconds) {
+  // Measured here (2-core machine, one worker, node-capped sub-MILPs, 20 x 100 default
+  // site): about kDeterministicSubMilpsPerSecond at 100 tasks (15 in 15.9 s), fewer with more
+  // tasks; half that rate, so that a loaded or slower machine still ends by the count.
+  const double perSecond =
+      0.5 * kDeterministicSubMilpsPerSecond * 100.0 / std::max(100, instance.numTasks());
+  return std::max(1LL, std::llround(perSecond * budgetSeconds));
+}
+
 void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
               MethodResult& r, double seconds, long long stall, double bound) {
   LnsOptions lo;
@@ -26,6 +35,10 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
   lo.timeLimitSeconds = std::max(0.0, std::min(seconds, ctx.timeLimitSeconds - clock()));
   lo.maxStall = stall;
   lo.maxIterations = ctx.lns.iterations;
+  // --deterministic without an iteration count: a budget in work units, sub-MILPs in
+  // proportion to the whole budget (never to what the clock has left).
+  if (ctx.lns.deterministic && lo.maxIterations == 0)
+    lo.maxIterations = deterministicLnsIterations(instance, ctx.timeLimitSeconds);
   lo.workers = std::max(1, ctx.milp.solverOptions.threads);
   lo.deterministic = ctx.lns.deterministic;
   lo.acrossRanks = ctx.lns.acrossRanks;
@@ -99,6 +112,14 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
   l.selector = selectorFile.empty() ? "" : std::filesystem::path(selectorFile).filename().string();
   l.selectorSeconds = selectorSeconds;
   r.headStart.lns = std::move(l);
+  if (lr.stopReason == StopReason::TimeLimit)
+    r.clockDecided.push_back(
+        fmt::format("lns: stopped by the clock after {} sub-MILPs{}", lr.iterations,
+                    lo.maxIterations > 0 ? fmt::format(" of {}", lo.maxIterations) : ""));
+  else if (!ctx.lns.deterministic && lr.iterations > 0)
+    r.clockDecided.push_back(
+        "lns: sub-MILPs capped by seconds (--deterministic caps them by "
+        "nodes)");
   r.stopReason = clock.stopped ? clock.why : lr.stopReason;
   if (lr.stopReason == StopReason::Target) {
     if (atBound(*r.usedStart, bound)) {
@@ -125,10 +146,12 @@ const OptionSet<LnsStageOptions>& lnsOptionSet() {
                 "LNS sub-MILPs at most (0: until its time is up); with node-capped sub-solves a "
                 "bound here makes LNS deterministic for a seed")
         .flag("deterministic", &LnsStageOptions::deterministic,
-              "parallel LNS (--threads above 1) in synchronous rounds, their results merged in "
-              "worker order, each sub-MILP (the LNS's and repair's) capped by nodes, not "
-              "seconds, and repair not raced: the same schedule for a seed and --threads on "
-              "any machine when --lns-iterations bounds the search (default: asynchronous)")
+              "a run that repeats for a seed and --threads on any machine: a budget in work "
+              "units (without --lns-iterations, LNS sub-MILPs in proportion to --time-limit; "
+              "CP-SAT's deterministic time on one worker), parallel LNS in synchronous "
+              "rounds merged in worker order, every sub-MILP capped by nodes, repair not "
+              "raced; the schedule file's `repeatable` says what the clock still decided "
+              "(default: asynchronous, by the clock)")
         .text("lns-selector", &LnsStageOptions::selector,
               "a trained neighbourhood selector (model file, or a shipped model's name): one "
               "more LNS neighbourhood that frees the tasks it scores highest for the incumbent "

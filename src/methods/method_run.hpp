@@ -105,6 +105,11 @@ MethodResult runConstructive(const std::string& name, const Instance& instance,
 bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,
                  MethodResult& r, bool keepHalfForProof);
 
+// --deterministic with no --lns-iterations: the LNS's sub-MILPs at most, from the whole
+// budget (the sub-MILP rate measured at 100 tasks, halved, times 100 / tasks).
+inline constexpr double kDeterministicSubMilpsPerSecond = 1.0;
+long long deterministicLnsIterations(const Instance& instance, double budgetSeconds);
+
 // lns_stage.cpp: LNS from r.usedStart for `seconds` (within the budget), `stall` iterations
 // without improvement at most (0: no limit); `bound` is the makespan lower bound.
 void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatch& clock,

@@ -47,6 +47,7 @@ RepairOptions repairOptions(const Instance& instance, const MethodContext& ctx, 
   ro.workers = repairWorkers(ctx);
   ro.timeLimitSeconds = seconds;
   ro.deterministic = ctx.lns.deterministic;
+  ro.workBudgetSeconds = std::min(ctx.repair.seconds, ctx.timeLimitSeconds);
   if (ctx.repair.engine == "cpsat") ro.sub.engine = SubproblemEngine::CpSat;
   if (ro.workers > 1) {
     const std::uint64_t seed = ctx.seed;
@@ -182,6 +183,13 @@ bool repairStage(const Instance& instance, const MethodContext& ctx, const Stopw
   report.descentSteps = rep.descentIterations;
   report.seconds = rep.seconds;
   report.message = rep.message;
+  if (!rep.startFeasible && ro.workers > 1)
+    r.clockDecided.push_back(fmt::format(
+        "repair: raced over {} processes, the first to finish won (--deterministic: one)",
+        ro.workers));
+  if (!rep.startFeasible && !rep.schedule && !rep.provenInfeasible &&
+      rep.seconds >= 0.9 * ro.timeLimitSeconds)
+    r.clockDecided.push_back("repair: stopped by the clock");
   r.headStart.repair = std::move(report);
   r.headStart.startRollouts = r.rollouts;
   r.message = rep.message;

@@ -36,6 +36,9 @@ std::string rolloutsText(const RolloutReport& made, int asked) {
 
 namespace {
 
+// Deterministic runs: CP-SAT's start ends by this share of the budget in its work units.
+constexpr double kDeterministicStartWorkShare = 0.25;
+
 // The start "cpsat": CP-SAT's whole scheduling model (hard deadlines, the makespan), cold, for
 // at most half the budget, with the context's threads and seed; where it finds no schedule,
 // cEDF's (the stages after the start then repair it).
@@ -48,6 +51,10 @@ void cpsatStart(const Instance& instance, const MethodContext& ctx, const Stopwa
   o.solverOptions.seed = ctx.milp.solverOptions.seed;
   o.solverOptions.timeLimitSeconds = std::max(0.05, 0.5 * ctx.timeLimitSeconds - clock());
   o.solverOptions.killAfterSeconds = killAfterBudget(ctx);
+  // Deterministic: CP-SAT's work limit, a quarter of the budget in its work units, ends it
+  // (on this 2-core machine about half that many seconds); the clock stays the safety.
+  if (ctx.lns.deterministic)
+    o.solverOptions.workLimit = std::max(0.05, kDeterministicStartWorkShare * ctx.timeLimitSeconds);
   // Its incumbents are the method's (the trajectory, the callback and first-feasible rules).
   const double begin = clock();
   o.solverOptions.onIncumbent = [&](const IncumbentEvent& e) {
@@ -55,6 +62,11 @@ void cpsatStart(const Instance& instance, const MethodContext& ctx, const Stopwa
     return clock.notify(begin + e.seconds, e.objective);
   };
   const MilpScheduleResult cp = solveSchedulingMilp(instance, o);
+  const bool settled = cp.solve.status == SolveStatus::Optimal ||
+                       cp.solve.status == SolveStatus::Infeasible || cp.solve.stoppedByGap;
+  if (!settled &&
+      (!ctx.lns.deterministic || cp.solve.seconds >= 0.9 * o.solverOptions.timeLimitSeconds))
+    r.clockDecided.push_back("start: CP-SAT stopped by the clock");
   if (cp.schedule) {
     r.rawStart = *cp.schedule;
     r.startSource = "cpsat";

@@ -115,6 +115,7 @@ constexpr int kObjVars = 1, kObjCoeffs = 4, kObjDomain = 5;
 constexpr int kHintVars = 1, kHintValues = 2;
 constexpr int kParamMaxTime = 36, kParamSeed = 31, kParamLog = 41, kParamLogToStdout = 186;
 constexpr int kParamWorkers = 206, kParamRelativeGap = 160, kParamProbingLevel = 110;
+constexpr int kParamDeterministicTime = 67;  // max_deterministic_time
 constexpr int kRespStatus = 1, kRespSolution = 2, kRespObjective = 3, kRespBound = 4;
 constexpr int kRespInfo = 20, kRespWallTime = 15;
 }  // namespace pb
@@ -566,7 +567,10 @@ std::string parameters(const SolverOptions& o, double seconds, bool probing = tr
   Proto p;
   if (!probing) p.int64(pb::kParamProbingLevel, 0);
   p.real(pb::kParamMaxTime, std::max(0.01, seconds));
-  p.int64(pb::kParamWorkers, std::max(1, o.threads));
+  // A work limit: CP-SAT's deterministic time, on one worker (several race, and which wins
+  // depends on timing).
+  if (o.workLimit > 0) p.real(pb::kParamDeterministicTime, o.workLimit);
+  p.int64(pb::kParamWorkers, o.workLimit > 0 ? 1 : std::max(1, o.threads));
   p.int64(pb::kParamSeed, o.seed);
   p.boolean(pb::kParamLog, true);  // the incumbents come off the log
   p.boolean(pb::kParamLogToStdout, true);

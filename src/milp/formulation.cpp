@@ -61,6 +61,19 @@ double milpTravelCap(const Instance& inst) {
 
 namespace {
 
+// A task whose earliest start and latest finish leave no room for it, in the user's units
+// (an import's minutes or clock times; seconds otherwise).
+std::string windowConflict(const Instance& inst, int k, double est, double lft) {
+  const Provenance& units = inst.data().provenance;
+  const auto at = [&](double v) {
+    return importedTime(units) ? userMoment(units, v) : fmt::format("{:.6g} s", v);
+  };
+  return fmt::format(
+      "task \"{}\" cannot start before {} (release, travel, predecessors) yet must finish by "
+      "{} (its deadline and its successors')",
+      inst.task(k).id, at(est), at(lft));
+}
+
 // Every task's earliest start and fastest duration (release, the quickest able agent's way
 // in, predecessors' earliest finish plus waits, in order) and its latest finish (deadline,
 // successors' latest start less the wait, back in order): the strong formulation's time
@@ -134,8 +147,15 @@ TimeWindows propagateWindows(const Instance& inst) {
 
 double makespanLowerBound(const Instance& inst) {
   const TimeWindows w = propagateWindows(inst);
-  double lb = 0.0;
-  for (int k = 0; k < inst.numTasks(); ++k) lb = std::max(lb, w.est[k] + w.minDur[k]);
+  double lb = 0.0, work = 0.0;
+  for (int k = 0; k < inst.numTasks(); ++k) {
+    lb = std::max(lb, w.est[k] + w.minDur[k]);
+    work += w.minDur[k];
+  }
+  // The agents share the work: each works its tasks one after another from second 0, so the
+  // makespan is at least the fastest durations' sum shared evenly (on wide windows this is
+  // the higher of the two).
+  if (inst.numAgents() > 0) lb = std::max(lb, work / inst.numAgents());
   return lb;
 }
 
@@ -145,10 +165,7 @@ std::string boundPropagationInfeasibility(const Instance& inst) {
   const double cap = milpTravelCap(inst);
   for (int k = 0; k < T; ++k)
     if (w.est[k] + w.minDur[k] > w.lft[k] + 1e-9)
-      return fmt::format(
-          "task \"{}\" cannot start before {:.6g} s (release, travel, predecessors) yet must "
-          "finish by {:.6g} s (its deadline and its successors')",
-          inst.task(k).id, w.est[k], w.lft[k]);
+      return windowConflict(inst, k, w.est[k], w.lft[k]);
   for (int k = 0; k < T; ++k) {
     bool some = false;
     for (int i = 0; i < A && !some; ++i)
@@ -300,10 +317,7 @@ void SchedulingMilp::propagateWindows(Build& b, double makespanBound) {
       }
     for (int k = 0; k < T; ++k)
       if (b.est[k] + b.minDur[k] > b.lft[k] + 1e-9 && infeasibility_.empty())
-        infeasibility_ = fmt::format(
-            "task \"{}\" cannot start before {:.6g} s (release, travel, predecessors) yet must "
-            "finish by {:.6g} s (its deadline and its successors')",
-            inst.task(k).id, b.est[k], b.lft[k]);
+        infeasibility_ = windowConflict(inst, k, b.est[k], b.lft[k]);
   }
 }
 

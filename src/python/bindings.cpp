@@ -35,6 +35,7 @@
 #include "headstart/learn/features.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/methods/outcome.hpp"
 #include "headstart/methods/report_json.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
@@ -257,6 +258,7 @@ struct PyResult {
   MethodResult r;
   std::shared_ptr<Instance> instance;  ///< what it scheduled (the itinerary's travel times)
   double policySeconds = 0.0;          ///< a Python policy's own time (counted in seconds)
+  ResultSummary summary;               ///< the result contract (methods/outcome.hpp)
 };
 
 // A Python value as an option's value; the option's own check follows.
@@ -407,6 +409,8 @@ PyResult solve(const InstancePtr& instance, const std::string& method, const py:
   }
   if (raised) throw std::move(*raised);
   out.r.seconds += out.policySeconds;
+  out.summary =
+      summarizeResult(inst, out.r, ctx.milp.objective, ctx.milp.solver, ctx.lns.deterministic);
   return out;
 }
 
@@ -660,10 +664,67 @@ void bindResult(py::module_& m) {
   py::class_<PyResult>(m, "Result", "What a method returned.")
       .def_property_readonly("method", [](const PyResult& p) { return p.r.method; })
       .def_property_readonly(
-          "status", [](const PyResult& p) { return std::string(toString(p.r.status)); },
-          "optimal, feasible, infeasible, no-solution, interrupted or error")
+          "status", [](const PyResult& p) { return p.summary.status; },
+          "optimal, feasible, infeasible, no-solution, interrupted or error (the schedule "
+          "file's `status`)")
       .def_property_readonly(
-          "stop_reason", [](const PyResult& p) { return std::string(toString(p.r.stopReason)); })
+          "stop_reason", [](const PyResult& p) { return p.summary.stopReason; },
+          "what ended the method (the schedule file's `stop_reason`)")
+      .def_property_readonly(
+          "objective",
+          [](const PyResult& p) -> py::object {
+            if (!p.summary.objectiveValue) return py::none();
+            return py::float_(*p.summary.objectiveValue);
+          },
+          "The objective's value for the schedule (the makespan, the total completion time or "
+          "the on-time objective); None without a schedule.")
+      .def_property_readonly(
+          "bound_kind",
+          [](const PyResult& p) { return std::string(enumName(p.summary.boundKind)); },
+          "Where `bound` comes from: engine (proven by a MILP engine or CP-SAT), "
+          "makespan-lower-bound (the windows' bound) or none.")
+      .def_property_readonly(
+          "bound_engine",
+          [](const PyResult& p) -> py::object {
+            if (p.summary.boundKind != BoundKind::Engine) return py::none();
+            return py::str(p.summary.boundEngine);
+          },
+          "The engine that proved `bound` (cbc, glpk, highs, cpsat); None for other kinds.")
+      .def_property_readonly(
+          "gap",
+          [](const PyResult& p) -> py::object {
+            if (!p.summary.gap) return py::none();
+            return py::float_(*p.summary.gap);
+          },
+          "(objective - bound) / objective of a feasible schedule; None without one or a bound.")
+      .def_property_readonly(
+          "bound_note",
+          [](const PyResult& p) -> py::object {
+            if (p.summary.boundNote.empty()) return py::none();
+            return py::str(p.summary.boundNote);
+          },
+          "Why the bound is weak where the gap is over 10%; else None.")
+      .def_property_readonly(
+          "late_tasks",
+          [](const PyResult& p) -> py::object {
+            if (!p.summary.hasSchedule) return py::none();
+            return py::cast(p.summary.lateTasks);
+          },
+          "The ids of the tasks the schedule does not do as the instance asks (late, or "
+          "breaking an order or skill); [] when feasible; None without a schedule.")
+      .def_property_readonly(
+          "least_late",
+          [](const PyResult& p) -> py::object {
+            if (!p.summary.leastLate || !p.r.leastLate) return py::none();
+            return py::cast(*p.r.leastLate);
+          },
+          "Where no feasible schedule was found: the least-late complete one repair reached "
+          "(what the CLI writes, with status no-solution); else None.")
+      .def(
+          "contract", [](const PyResult& p) { return toPython(toJson(p.summary)); },
+          "The result contract as a dict: the fields the schedule file has at its top level "
+          "(objective, objective_kind, bound, bound_kind, gap, status, stop_reason, feasible, "
+          "late_tasks, and bound_engine, bound_note, least_late where they apply).")
       .def_property_readonly(
           "best_stage", [](const PyResult& p) { return p.r.bestStage; },
           "The stage whose schedule this is: start, repair, lns, trust-region, local-branching, "
@@ -685,6 +746,10 @@ void bindResult(py::module_& m) {
             auto num = [](double v) -> py::object {
               return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none());
             };
+            const MomentText clock = importedClockText(p.instance->data().provenance);
+            auto moment = [&clock](double v) -> py::object {
+              return std::isfinite(v) ? py::object(py::str(clock(v))) : py::object(py::none());
+            };
             for (const ItineraryStop& st : itinerary(*p.instance, *p.r.schedule)) {
               py::dict d;
               d["agent"] =
@@ -700,13 +765,21 @@ void bindResult(py::module_& m) {
               d["late"] = st.late;
               d["feasible"] = st.feasible;
               d["problem"] = st.problem;
+              if (clock) {
+                d["arrival_clock"] = moment(st.arrival);
+                d["start_clock"] = moment(st.start);
+                d["finish_clock"] = moment(st.finish);
+                d["deadline_clock"] = moment(st.deadline);
+              }
               rows.append(d);
             }
             return rows;
           },
           "The itinerary: one dict per stop, agent by agent in order of start (agent, order, "
           "task, travel, arrival, wait, start, finish, deadline, late, feasible, problem; "
-          "seconds, None where no path exists); empty without a schedule.")
+          "seconds, None where no path exists; and arrival_clock, start_clock, finish_clock, "
+          "deadline_clock for an instance imported with clock times: the columns of "
+          "write_csv()); empty without a schedule.")
       .def(
           "write_csv",
           [](const PyResult& p, const std::string& path) {
@@ -718,7 +791,9 @@ void bindResult(py::module_& m) {
           py::arg("path"),
           "Writes the itinerary as CSV (the columns of to_rows(); what `headstart solve --out "
           "FILE.csv` writes).")
-      .def_property_readonly("feasible", [](const PyResult& p) { return p.r.feasible; })
+      .def_property_readonly(
+          "feasible", [](const PyResult& p) { return p.summary.feasible; },
+          "The validator's verdict on the schedule (on `least_late` where that is the one).")
       .def_property_readonly("makespan",
                              [](const PyResult& p) -> py::object {
                                if (!p.r.schedule) return py::none();
@@ -762,11 +837,14 @@ void bindResult(py::module_& m) {
           "the best-of-rollouts record of a learned schedule or start (policy_rollouts > 1): "
           "policy, model, rollouts, temperature, seed, chosen (0: the greedy one), feasible, "
           "violation; else None")
-      .def_property_readonly("bound",
-                             [](const PyResult& p) -> py::object {
-                               if (!p.r.milp) return py::none();
-                               return py::float_(p.r.milp->solve.bound);
-                             })
+      .def_property_readonly(
+          "bound",
+          [](const PyResult& p) -> py::object {
+            if (!p.summary.bound) return py::none();
+            return py::float_(*p.summary.bound);
+          },
+          "The best lower bound on the objective known (its source in `bound_kind`); None "
+          "where none is (the on-time objective without a MILP).")
       .def_property_readonly("nodes",
                              [](const PyResult& p) -> py::object {
                                if (!p.r.milp) return py::none();

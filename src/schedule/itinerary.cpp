@@ -106,7 +106,9 @@ std::string itineraryCsv(const std::vector<ItineraryStop>& stops, const MomentTe
   return out;
 }
 
-std::string itineraryTable(const std::vector<ItineraryStop>& stops, const MomentText& clockText) {
+std::string itineraryTable(const std::vector<ItineraryStop>& stops, const MomentText& clockText,
+                           const TableUnit& unit) {
+  const auto clock = [&unit](double v) { return headstart::clock(v / unit.seconds); };
   std::size_t wa = 5, wt = 4;
   for (const ItineraryStop& s : stops) {
     wa = std::max(wa, s.agent.size());
@@ -123,9 +125,17 @@ std::string itineraryTable(const std::vector<ItineraryStop>& stops, const Moment
         s.order > 0 ? std::to_string(s.order) : std::string("-"), s.task, wt, clock(s.travel),
         moment(s.arrival), clock(s.wait), moment(s.start), moment(s.finish), moment(s.deadline),
         s.feasible ? std::string()
-                   : (s.late > 0 ? fmt::format("{:.1f} s late", s.late) : std::string("no")) +
+                   : (s.late > 0 ? fmt::format("{:.1f} {} late", s.late / unit.seconds, unit.name)
+                                 : std::string("no")) +
                          (s.problem.empty() ? "" : ": " + s.problem));
-  if (clockText) out += "(travel and wait in seconds; the other times by the clock)\n";
+  const std::string unitWords = unit.name == "s"     ? "seconds"
+                                : unit.name == "min" ? "minutes"
+                                : unit.name == "h"   ? "hours"
+                                                     : unit.name;
+  if (clockText)
+    out += "(travel and wait in " + unitWords + "; the other times by the clock)\n";
+  else if (unit.name != "s")
+    out += "(times in " + unitWords + ")\n";
   return out;
 }
 

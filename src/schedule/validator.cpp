@@ -32,7 +32,12 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
     report.feasible = false;
     return report;
   }
-  auto f1 = [](double v) { return fmt::format("{:.6g}", v); };
+  // Moments and lengths as the user wrote them: an instance imported in minutes, hours or
+  // clock times is spoken of in them; plain numbers (seconds) otherwise.
+  const Provenance& units = instance.data().provenance;
+  const bool plain = !importedTime(units);
+  auto f1 = [&](double v) { return plain ? fmt::format("{:.6g}", v) : userMoment(units, v); };
+  auto len = [&](double v) { return plain ? fmt::format("{:.6g}", v) : userLength(units, v); };
 
   std::vector<std::vector<int>> byAgent(A);
   for (int k = 0; k < T; ++k) {
@@ -60,7 +65,7 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
     byAgent[s.agent].push_back(k);
     if (std::abs(s.finish - (s.start + dur)) > tol)
       flag(k,
-           fmt::format("finish {} != start {} + duration {}", f1(s.finish), f1(s.start), f1(dur)),
+           fmt::format("finish {} != start {} + duration {}", f1(s.finish), f1(s.start), len(dur)),
            "duration", s.finish - (s.start + dur));
     if (s.start < task.releaseSeconds - tol)
       flag(k,
@@ -79,7 +84,7 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
     if (a.start < b.finish + oc.waitSeconds - tol)
       flag(oc.after,
            fmt::format("starts at {}, before \"{}\" finishes ({}) plus its wait {}", f1(a.start),
-                       instance.task(oc.before).id, f1(b.finish), f1(oc.waitSeconds)),
+                       instance.task(oc.before).id, f1(b.finish), len(oc.waitSeconds)),
            "order", b.finish + oc.waitSeconds - a.start, instance.task(oc.before).id);
   }
   for (int i = 0; i < A; ++i) {

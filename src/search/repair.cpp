@@ -421,8 +421,14 @@ std::optional<Schedule> cpsatSoftRepair(const Instance& inst, Schedule current,
   double late = lateness(inst, current);
   Rng rng(static_cast<std::uint64_t>(options.sub.seed) + 1);
   int size = std::min(T, kCpSatFirstFreed);
-  int stall = 0;
-  while (late > 1e-6 && since(t0) < options.timeLimitSeconds - 0.05 && !interruptRequested()) {
+  // Deterministic: each round's CP-SAT ends by its work limit (a share of the repair's
+  // budget, not of what the clock has left), and a whole model that finds nothing ends the
+  // repair, so that the rounds are the same on any machine while the clock allows them.
+  bool wholeTried = false;
+  const double workBudget =
+      options.workBudgetSeconds > 0 ? options.workBudgetSeconds : options.timeLimitSeconds;
+  while (late > 1e-6 && since(t0) < options.timeLimitSeconds - 0.05 && !interruptRequested() &&
+         !(options.deterministic && wholeTried)) {
     ++result.rounds;
     std::vector<char> freed(T, 0);
     int count = 0;
@@ -491,11 +497,16 @@ std::optional<Schedule> cpsatSoftRepair(const Instance& inst, Schedule current,
       sub.capLateness = false;
       sub.probing = true;
       sub.timeLimitSeconds = left;
+      if (options.deterministic) sub.workLimit = std::max(0.1, 0.5 * workBudget);
+      wholeTried = true;
     } else {
       sub.lateWeight = 100.0;
       sub.capLateness = true;
-      sub.timeLimitSeconds =
-          options.deterministic ? left : std::clamp(0.3 * left, std::min(left, 1.0), 10.0);
+      sub.timeLimitSeconds = std::clamp(0.3 * left, std::min(left, 1.0), 10.0);
+      if (options.deterministic) {
+        sub.timeLimitSeconds = left;
+        sub.workLimit = std::clamp(0.1 * workBudget, 0.5, 5.0);
+      }
     }
     const SubproblemResult r = solveSubproblem(inst, roundState.sequences(), freed, sub, &current);
     const double newLate = r.schedule ? lateness(inst, *r.schedule) : kInf;
@@ -524,12 +535,9 @@ std::optional<Schedule> cpsatSoftRepair(const Instance& inst, Schedule current,
     if (newLate < late - 1e-6) {
       current = *r.schedule;
       late = newLate;
-      stall = 0;
     } else {
-      ++stall;
       size = std::min(T, size + std::max(10, size / 2));
     }
-    (void)stall;
   }
   if (late <= 1e-6 && validateSchedule(inst, current).feasible) return current;
   result.leastLate = current;

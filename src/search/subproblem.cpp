@@ -737,6 +737,7 @@ SubproblemResult solveSubproblem(const Instance& instance,
     so.timeLimitSeconds = std::max(0.01, options.timeLimitSeconds);
     so.seed = options.seed;
     so.threads = 1;
+    so.workLimit = options.workLimit;
     const MilpScheduleResult r = solveCpSatSubproblem(instance, cp, so, start);
     result.status = r.solve.status;
     result.message = r.solve.message;

@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <unordered_map>
 
@@ -433,6 +434,78 @@ std::optional<int> Instance::taskIndex(const std::string& id) const {
   for (int k = 0; k < numTasks(); ++k)
     if (data_.tasks[k].id == id) return k;
   return std::nullopt;
+}
+
+std::optional<double> clockSeconds(const std::string& s) {
+  const auto colon = s.find(':');
+  if (colon == std::string::npos || colon == 0 || colon > 2) return std::nullopt;
+  auto digits = [&](std::size_t from, std::size_t n) -> std::optional<int> {
+    if (from + n > s.size()) return std::nullopt;
+    int v = 0;
+    for (std::size_t i = from; i < from + n; ++i) {
+      if (s[i] < '0' || s[i] > '9') return std::nullopt;
+      v = 10 * v + (s[i] - '0');
+    }
+    return v;
+  };
+  const auto h = digits(0, colon), m = digits(colon + 1, 2);
+  if (!h || !m || *m > 59) return std::nullopt;
+  double seconds = 3600.0 * *h + 60.0 * *m;
+  const std::size_t rest = colon + 3;
+  if (rest == s.size()) return seconds;
+  if (s[rest] != ':') return std::nullopt;
+  const auto sec = digits(rest + 1, 2);
+  if (!sec || *sec > 59) return std::nullopt;
+  seconds += *sec;
+  const std::size_t frac = rest + 3;  // an optional fraction of a second: ".5"
+  if (frac == s.size()) return seconds;
+  if (s[frac] != '.' || frac + 1 == s.size()) return std::nullopt;
+  double scale = 0.1;
+  for (std::size_t i = frac + 1; i < s.size(); ++i, scale /= 10) {
+    if (s[i] < '0' || s[i] > '9') return std::nullopt;
+    seconds += scale * (s[i] - '0');
+  }
+  return seconds;
+}
+
+std::string clockText(double seconds) {
+  const long long whole = std::llround(seconds);
+  return fmt::format("{:02}:{:02}:{:02}", whole / 3600, whole / 60 % 60, whole % 60);
+}
+
+std::optional<ImportedTime> importedTime(const Provenance& provenance) {
+  const auto unit = provenance.other.find("time_unit");
+  const auto origin = provenance.other.find("time_origin");
+  if (unit == provenance.other.end() || origin == provenance.other.end()) return std::nullopt;
+  const nlohmann::json u = nlohmann::json::parse(unit->second, nullptr, false);
+  const nlohmann::json o = nlohmann::json::parse(origin->second, nullptr, false);
+  if (!u.is_string() || !o.is_string()) return std::nullopt;
+  ImportedTime t;
+  const auto parsed = enumFromName<TimeUnit>(u.get<std::string>());
+  const auto seconds = clockSeconds(o.get<std::string>());
+  if (!parsed || !seconds) return std::nullopt;
+  t.unit = *parsed;
+  t.originSeconds = *seconds;
+  return t;
+}
+
+std::string userLength(const Provenance& provenance, double seconds) {
+  const auto t = importedTime(provenance);
+  switch (t ? t->unit : TimeUnit::Seconds) {
+    case TimeUnit::Minutes:
+      return fmt::format("{:.2f} min", seconds / 60);
+    case TimeUnit::Hours:
+      return fmt::format("{:.3f} h", seconds / 3600);
+    case TimeUnit::Seconds:
+      break;
+  }
+  return fmt::format("{:.2f} s", seconds);
+}
+
+std::string userMoment(const Provenance& provenance, double seconds) {
+  const auto t = importedTime(provenance);
+  if (t && t->originSeconds > 0) return clockText(t->originSeconds + seconds);
+  return userLength(provenance, seconds);
 }
 
 }  // namespace headstart

@@ -19,16 +19,6 @@ namespace headstart {
 inline constexpr const char* kImportFormat = "headstart-import";
 inline constexpr int kImportFormatVersion = 1;
 
-/// The unit of a CSV folder's plain time numbers (releases, deadlines, durations, waits,
-/// travel times).
-enum class TimeUnit { Seconds, Minutes, Hours };
-template <>
-struct EnumNames<TimeUnit> {
-  static constexpr std::array table = {std::pair{TimeUnit::Seconds, "s"},
-                                       std::pair{TimeUnit::Minutes, "min"},
-                                       std::pair{TimeUnit::Hours, "h"}};
-};
-
 struct ImportOptions {
   std::string name;        ///< the instance's name (default: the folder's or file's stem)
   PlannerOptions planner;  ///< for geometry (no travel matrix given)
@@ -55,21 +45,12 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
 Instance importDocument(const nlohmann::json& document, const std::string& source,
                         const ImportOptions& options = {});
 
-/// How an imported CSV folder's times were read (provenance `time_unit` and `time_origin`),
-/// so that pictures and tables can show times as the user wrote them.
-struct ImportedTime {
-  TimeUnit unit = TimeUnit::Seconds;  ///< the unit of the folder's plain numbers
-  double originSeconds = 0.0;         ///< the clock time (seconds after midnight) of second 0
-};
-/// Nothing for an instance not imported from CSV (or whose provenance says other things).
-std::optional<ImportedTime> importedTime(const Provenance& provenance);
-
 /// Moments as the import's clock shows them (HH:MM:SS from its origin), for the itinerary;
 /// empty where the instance has no clock (not imported, or its origin is 00:00: numbers).
 MomentText importedClockText(const Provenance& provenance);
 
-/// A clock time of day as HH:MM:SS (hours past 23 go on counting: 25:10:00).
-std::string clockText(double secondsAfterMidnight);
+/// The unit of an imported folder's plain numbers, for itinerary tables (seconds otherwise).
+TableUnit importedTableUnit(const Provenance& provenance);
 
 /// A folder of CSV files or a .json import document.
 Instance importInstance(const std::string& path, const ImportOptions& options = {});

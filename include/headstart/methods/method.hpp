@@ -186,6 +186,10 @@ struct MethodResult {
   std::string bestStage;
   /// `auto`: the plan it chose and why; else empty.
   std::optional<AutoPlan> plan;
+  /// What in this run the clock decided, so that it may not repeat on another machine or
+  /// under load ("lns: stopped by the clock after 412 sub-MILPs"); empty: nothing did (the
+  /// schedule file's `repeatable`, methods/outcome.hpp).
+  std::vector<std::string> clockDecided;
 };
 
 /// The grace a budget allows past its time limit, seconds: 1 s + 2% of the limit. Every

@@ -84,8 +84,9 @@ struct RepairStageOptions {
   /// (off: what the start alone gives).
   RestartMode restarts = RestartMode::On;
   /// The engine of repair's sub-problems: "cbc" (sub-MILPs) or "cpsat" (CP-SAT's scheduling
-  /// model over larger neighbourhoods of the late tasks); "" lets the method choose (auto:
-  /// CP-SAT where installed; the others CBC).
+  /// model over larger neighbourhoods of the late tasks); "" is CBC, except where auto's
+  /// plan for a tight site (CP-SAT's start, more sequencing columns than a proof takes) asks
+  /// for CP-SAT.
   std::string engine;
 };
 const OptionSet<RepairStageOptions>& repairOptionSet();

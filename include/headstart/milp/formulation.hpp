@@ -25,8 +25,9 @@ double milpTravelCap(const Instance& instance);
 
 /// A lower bound on the makespan of every feasible schedule: the latest over tasks of its
 /// earliest start (release, the quickest able agent's travel from its start, predecessors'
-/// earliest finish plus waits, propagated in order) plus its fastest duration. It is the
-/// strong formulation's lower bound on Cmax; a schedule that reaches it is optimal.
+/// earliest finish plus waits, propagated in order) plus its fastest duration, or the sum of
+/// the fastest durations over the number of agents (the work shared evenly), whichever is
+/// higher. A schedule that reaches it is optimal.
 double makespanLowerBound(const Instance& instance);
 
 /// Bound propagation alone, without building the model (O(agents x tasks + order)): why the

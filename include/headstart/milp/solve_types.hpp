@@ -146,6 +146,11 @@ struct SolverOptions {
   /// NoSolution without one, SolveResult::killed). Negative: half the time limit plus 10 s.
   /// A command's budget sets it from its grace (docs/limits.md).
   double killAfterSeconds = -1.0;
+  /// CP-SAT: end by its deterministic time (max_deterministic_time: work units of about a
+  /// second each on a fast core) instead of the clock, on one worker, so that a run repeats on
+  /// any machine (0: the clock; the time limit stays as a safety, and a run it ends is not
+  /// repeatable). MethodContext's --deterministic sets it; the other engines ignore it.
+  double workLimit = 0.0;
 };
 
 struct SolveResult {

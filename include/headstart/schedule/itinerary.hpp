@@ -46,8 +46,15 @@ using MomentText = std::function<std::string(double seconds)>;
 /// deadline_clock.
 std::string itineraryCsv(const std::vector<ItineraryStop>& stops, const MomentText& clock = {});
 
-/// The stops as a table for a terminal, agent by agent, times rounded to 0.1 s; with `clock`,
-/// arrivals, starts, finishes and deadlines as clock times.
-std::string itineraryTable(const std::vector<ItineraryStop>& stops, const MomentText& clock = {});
+/// The unit a table shows lengths (and moments without a clock) in: the import's (io/import.hpp).
+struct TableUnit {
+  double seconds = 1.0;    ///< one unit in seconds (60: minutes)
+  std::string name = "s";  ///< "s", "min", "h"
+};
+
+/// The stops as a table for a terminal, agent by agent, times in `unit` rounded to 0.1; with
+/// `clock`, arrivals, starts, finishes and deadlines as clock times.
+std::string itineraryTable(const std::vector<ItineraryStop>& stops, const MomentText& clock = {},
+                           const TableUnit& unit = {});
 
 }  // namespace headstart

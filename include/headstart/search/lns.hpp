@@ -45,6 +45,9 @@ struct RepairOptions {
   /// not the clock: the same schedule on any machine and under any load while the whole
   /// limit (and the descent's share of it) does not bite. Set by `--deterministic`.
   bool deterministic = false;
+  /// Deterministic: the fixed budget (seconds, not what the clock has left) that CP-SAT's
+  /// work limits are shares of (0: timeLimitSeconds).
+  double workBudgetSeconds = 0.0;
 };
 
 struct RepairResult {

@@ -100,6 +100,8 @@ struct SubproblemOptions {
   SubproblemEngine engine = SubproblemEngine::Cbc;
   /// CP-SAT: probing in its presolve (CpSatSubproblem::probing).
   bool probing = false;
+  /// CP-SAT: its deterministic time instead of the clock (SolverOptions::workLimit; 0: none).
+  double workLimit = 0.0;
 };
 
 struct SubproblemResult {

@@ -201,4 +201,39 @@ class Instance {
   std::string fingerprint_;
 };
 
+// Times as the user wrote them (an import's unit and clock), recorded in the provenance
+// (`time_unit`, `time_origin`) so that every message can speak them (io/import.hpp reads them).
+
+/// The unit of a CSV folder's plain time numbers (releases, deadlines, durations, waits,
+/// travel times).
+enum class TimeUnit { Seconds, Minutes, Hours };
+template <>
+struct EnumNames<TimeUnit> {
+  static constexpr std::array table = {std::pair{TimeUnit::Seconds, "s"},
+                                       std::pair{TimeUnit::Minutes, "min"},
+                                       std::pair{TimeUnit::Hours, "h"}};
+};
+
+/// How an imported CSV folder's times were read (provenance `time_unit` and `time_origin`),
+/// so that pictures and tables can show times as the user wrote them.
+struct ImportedTime {
+  TimeUnit unit = TimeUnit::Seconds;  ///< the unit of the folder's plain numbers
+  double originSeconds = 0.0;         ///< the clock time (seconds after midnight) of second 0
+};
+/// Nothing for an instance not imported from CSV (or whose provenance says other things).
+std::optional<ImportedTime> importedTime(const Provenance& provenance);
+
+/// A clock time of day as HH:MM:SS (hours past 23 go on counting: 25:10:00).
+std::string clockText(double secondsAfterMidnight);
+/// "H:MM", "HH:MM" or "HH:MM:SS" (seconds may have a fraction): seconds; nothing otherwise.
+std::optional<double> clockSeconds(const std::string& text);
+
+/// A length of time as the user's import wrote times: "12.50 min" for a folder read in
+/// minutes, "1.250 h" in hours, "750.00 s" otherwise (any instance not imported in a unit).
+std::string userLength(const Provenance& provenance, double seconds);
+/// A moment as the user's import shows it: its clock time (HH:MM:SS) where the folder had
+/// clock times from an origin after 00:00, else a length from second 0 in its unit
+/// (userLength).
+std::string userMoment(const Provenance& provenance, double seconds);
+
 }  // namespace headstart
