@@ -64,6 +64,7 @@ add_library(headstart
   src/io/option_json.cpp
   src/methods/report_json.cpp
   src/methods/outcome.cpp
+  src/milp/conflict.cpp
   src/render/render.cpp
   src/render/time_scale.cpp
   src/render/viewer.cpp

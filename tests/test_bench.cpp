@@ -659,3 +659,26 @@ TEST(Bench, AutoRunsBesideTheBaselineInOneFolder) {
   ASSERT_EQ(autoRun.size(), 2u);
   for (const auto& [inst, obj] : autoRun) EXPECT_NEAR(obj, baseline.at(inst), 1e-5 * obj) << inst;
 }
+
+// Every preset's methods parse, and the quick one runs the learned starts beside the
+// heuristics, cold and the oracle, as `make demo`'s does (issue 44: it ran none).
+TEST(Bench, EveryPresetsMethodsParseAndQuickRunsTheLearnedStarts) {
+  for (const std::string& name : benchPresetNames()) {
+    const auto preset = benchPreset(name);
+    ASSERT_TRUE(preset) << name;
+    std::set<std::string> labels;
+    std::string list = preset->methods;
+    for (std::size_t at = 0; !list.empty();) {
+      const std::size_t comma = list.find(',', at);
+      const std::string token = list.substr(at, comma == std::string::npos ? comma : comma - at);
+      const auto method = parseBenchMethod(token);
+      ASSERT_TRUE(method) << name << ": " << token;
+      labels.insert(method->label());
+      if (comma == std::string::npos) break;
+      at = comma + 1;
+    }
+    if (name == "quick")
+      for (const char* m : {"baseline", "edf", "cedf", "bc", "bcrl", "oracle"})
+        EXPECT_TRUE(labels.count(m)) << "quick lacks " << m;
+  }
+}

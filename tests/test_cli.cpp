@@ -130,6 +130,20 @@ void expectSameContract(const nlohmann::json& s, const ResultLine& line, const s
   EXPECT_EQ(s.at("late_tasks").get<std::vector<std::string>>(), violated) << what;
   if (s.at("objective_kind") == "makespan")
     EXPECT_DOUBLE_EQ(s.at("objective").get<double>(), v.at("makespan").get<double>()) << what;
+  // The incumbents: the first feasible schedule's time, then each improving one, on the
+  // method's clock, the last one the schedule written (to the engines' rounding).
+  const auto& trajectory = s.at("trajectory");
+  if (s.at("feasible").get<bool>() && s.at("objective_kind") == "makespan") {
+    ASSERT_FALSE(trajectory.empty()) << what;
+    EXPECT_DOUBLE_EQ(s.at("seconds_to_first").get<double>(), trajectory[0][0].get<double>())
+        << what;
+    for (std::size_t n = 1; n < trajectory.size(); ++n)
+      EXPECT_GE(trajectory[n][0].get<double>(), trajectory[n - 1][0].get<double>()) << what;
+    EXPECT_NEAR(trajectory.back()[1].get<double>(), s.at("objective").get<double>(),
+                1e-3 * s.at("objective").get<double>())
+        << what;
+  }
+  if (!s.at("feasible").get<bool>()) EXPECT_TRUE(s.at("seconds_to_first").is_null()) << what;
   if (s.at("feasible").get<bool>() && !s.at("bound").is_null()) {
     const double obj = s.at("objective").get<double>(), bound = s.at("bound").get<double>();
     EXPECT_LE(bound, obj * (1 + 1e-9) + 1e-6) << what;
@@ -1278,4 +1292,43 @@ TEST(Cli, DeterministicAloneRepeatsTheScheduleIdleAndLoaded) {
   const auto rep = nlohmann::json::parse(headstart::readFile(out.string())).at("repeatable");
   EXPECT_FALSE(rep.at("deterministic").get<bool>());
   EXPECT_TRUE(rep.at("time_dependent").get<bool>()) << rep.dump();
+}
+
+// `explain` names the tasks in conflict (issue 42): three tasks only agent A can do, ten
+// seconds each, all due by 25 s, beside four that fit anywhere: exactly those three, each
+// needed; a feasible instance has nothing to explain (exit 1).
+TEST(Cli, ExplainNamesTheTasksInConflict) {
+  nlohmann::json doc = {{"format", "headstart-import"}, {"version", 1}, {"name", "clash"}};
+  doc["agents"] = {{{"id", "A"}, {"type", "lift"}, {"start", "home"}},
+                   {{"id", "B"}, {"type", "haul"}, {"start", "home"}}};
+  for (int k = 1; k <= 7; ++k)
+    doc["tasks"].push_back(
+        {{"id", fmt::format("t{}", k)},
+         {"location", "yard"},
+         {"release", 0},
+         {"deadline", k <= 3 ? 25 : 200},
+         {"durations",
+          {{"lift", 10}, {"haul", k <= 3 ? nlohmann::json(nullptr) : nlohmann::json(10)}}}});
+  doc["order"] = {{{"before", "t4"}, {"after", "t5"}, {"wait", 3}}};
+  doc["travel"] = {{"locations", {"home", "yard"}}, {"seconds", {{0, 1}, {1, 0}}}};
+  const auto src = scratch("clash-doc.json"), inst = scratch("clash.json");
+  headstart::writeFileAtomic(src.string(), doc.dump());
+  ASSERT_EQ(run("import " + src.string() + " --out " + inst.string()).status, 0);
+  const CliRun r = run("explain " + inst.string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(j.at("outcome"), "conflict");
+  EXPECT_TRUE(j.at("minimal").get<bool>());
+  std::vector<std::string> ids;
+  for (const auto& t : j.at("tasks")) ids.push_back(t.at("id").get<std::string>());
+  EXPECT_EQ(ids, (std::vector<std::string>{"t1", "t2", "t3"}));
+  const CliRun text = run("explain " + inst.string());
+  EXPECT_THAT(text.output, HasSubstr("these 3 tasks cannot all be done"));
+  EXPECT_THAT(text.output, HasSubstr("by A"));
+  const CliRun solved = run("solve " + inst.string() + " --method milp --time-limit 20");
+  EXPECT_EQ(solved.status, 1) << solved.output;
+  EXPECT_THAT(solved.output, HasSubstr("headstart explain"));
+  const CliRun fine = run("explain " + kData + "/yard.json");
+  EXPECT_EQ(fine.status, 1) << fine.output;
+  EXPECT_THAT(fine.output, HasSubstr("nothing to explain"));
 }

@@ -13,6 +13,7 @@
 #include "brute_force.hpp"
 #include "fixtures.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/milp/conflict.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/timing.hpp"
@@ -386,4 +387,72 @@ TEST(Milp, IncumbentBoundsKeepTheOptimumAndCutBelowIt) {
     EXPECT_FALSE(below.schedule) << seed;
   }
   EXPECT_GT(smaller, 0) << "no bound fixed anything";
+}
+
+// A conflict (headstart explain) against brute force: on tiny sites whose deadlines were
+// pulled in until no schedule exists (brute force over every assignment and order says so),
+// findConflict's tasks are infeasible together and every one of them is needed (each
+// dropped leaves a rest brute force schedules); the proofs it ran are the MILP engine's.
+TEST(Milp, AConflictIsInfeasibleAndEachOfItsTasksIsNeeded) {
+  int tested = 0;
+  for (std::uint64_t seed = 1; seed <= 60 && tested < headstart::test::seeds(4, 2); ++seed) {
+    const Instance base = generateInstance(headstart::test::paramsOfSize(3, 6), seed);
+    InstanceData d = base.data();
+    for (int k = 0; k < base.numTasks(); ++k) {
+      Task& t = d.tasks[k];
+      double fits = kInf;  // the earliest an able agent can finish it, alone
+      for (int i = 0; i < base.numAgents(); ++i)
+        if (base.canDo(i, k))
+          fits = std::min(
+              fits, std::max(t.releaseSeconds, base.travelFromStart(i, k)) + base.duration(i, k));
+      // Each window alone still fits the task; together they are too tight.
+      t.deadlineSeconds = std::max(fits + 0.5, 0.6 * t.deadlineSeconds);
+    }
+    const Instance inst(d);
+    // Sites bound propagation already refuses need no MILP: only those it passes count.
+    if (!boundPropagationInfeasibility(inst).empty() ||
+        std::isfinite(headstart::test::bruteForceMakespan(inst)))
+      continue;
+    ++tested;
+    const ConflictResult c = findConflict(inst, {});
+    ASSERT_EQ(c.outcome, ConflictResult::Outcome::Conflict) << "seed " << seed;
+    EXPECT_TRUE(c.minimal);
+    ASSERT_FALSE(c.tasks.empty());
+    EXPECT_FALSE(std::isfinite(headstart::test::bruteForceMakespan(taskSubset(inst, c.tasks))))
+        << "seed " << seed << ": the conflict has a schedule";
+    for (std::size_t n = 0; n < c.tasks.size(); ++n) {
+      std::vector<int> rest = c.tasks;
+      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(n));
+      if (rest.empty()) continue;
+      EXPECT_TRUE(std::isfinite(headstart::test::bruteForceMakespan(taskSubset(inst, rest))))
+          << "seed " << seed << ": task " << inst.task(c.tasks[n]).id << " is not needed";
+    }
+  }
+  EXPECT_GE(tested, headstart::test::seeds(4, 2)) << "too few infeasible sites among the seeds";
+}
+
+// The sub-instance keeps its tasks' data, the order between them and their travel.
+TEST(Milp, ATaskSubsetKeepsItsTasksOrderAndTravel) {
+  const Instance inst = generateInstance(headstart::test::paramsOfSize(3, 8), 5);
+  ASSERT_FALSE(inst.order().empty());
+  const OrderConstraint& oc = inst.order().front();
+  const std::vector<int> keep = {oc.after, oc.before, 7 == oc.before || 7 == oc.after ? 0 : 7};
+  const Instance sub = taskSubset(inst, keep);
+  std::vector<int> sorted = keep;
+  std::sort(sorted.begin(), sorted.end());
+  ASSERT_EQ(sub.numTasks(), 3);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(sub.task(a).id, inst.task(sorted[a]).id);
+    for (int i = 0; i < inst.numAgents(); ++i) {
+      EXPECT_DOUBLE_EQ(sub.travelFromStart(i, a), inst.travelFromStart(i, sorted[a]));
+      for (int b = 0; b < 3; ++b)
+        EXPECT_DOUBLE_EQ(sub.travelBetween(i, a, b), inst.travelBetween(i, sorted[a], sorted[b]));
+    }
+  }
+  bool kept = false;
+  for (const OrderConstraint& o : sub.order())
+    kept = kept || (sub.task(o.before).id == inst.task(oc.before).id &&
+                    sub.task(o.after).id == inst.task(oc.after).id);
+  EXPECT_TRUE(kept);
+  EXPECT_THROW(taskSubset(inst, {1, 1}), std::invalid_argument);
 }

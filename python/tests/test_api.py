@@ -676,3 +676,22 @@ def test_the_result_contract_is_the_same_in_python_the_file_and_the_cli(tmp_path
             report = hs.validate(small, r.schedule)
             assert r.feasible == report["feasible"], m
             assert sorted(r.late_tasks) == sorted(v["task"] for v in report["violations"]), m
+
+
+def test_explain_names_the_tasks_in_conflict():
+    """Three tasks only one agent can do, ten seconds each, all due by 25 s: the conflict."""
+    doc = {"name": "clash",
+           "agents": [{"id": "A", "type": "lift", "start": "home"},
+                      {"id": "B", "type": "haul", "start": "home"}],
+           "tasks": [{"id": f"t{k}", "location": "yard", "release": 0,
+                      "deadline": 25 if k <= 3 else 200,
+                      "durations": {"lift": 10, "haul": None if k <= 3 else 10}}
+                     for k in range(1, 7)],
+           "travel": {"locations": ["home", "yard"], "seconds": [[0, 1], [1, 0]]}}
+    inst = hs.import_instance(doc)
+    c = hs.explain(inst, time_limit=30)
+    assert c["outcome"] == "conflict" and c["minimal"], c
+    assert c["tasks"] == ["t1", "t2", "t3"]
+    assert hs.explain(hs.generate(agents=4, tasks=8, seed=11))["outcome"] == "feasible"
+    with pytest.raises(hs.InputError, match="time_limit"):
+        hs.explain(inst, time_limit=0)

@@ -160,7 +160,8 @@ const OptionSet<BenchOptions>& benchOptionSet() {
 constexpr const char* kPaperMethods = "baseline,edf,cedf,bc,bcrl,oracle";
 
 std::optional<BenchPreset> benchPreset(const std::string& name) {
-  if (name == "quick") return BenchPreset{4, 10, 20, 2, 30.0, 60.0, ""};
+  // quick runs the learned starts too (issue 44: it ran none, while the demo's did).
+  if (name == "quick") return BenchPreset{4, 10, 20, 2, 30.0, 60.0, kPaperMethods};
   if (name == "paper") return BenchPreset{100, 10, 20, 10, 120.0, 600.0, kPaperMethods};
   if (name == "paper-small") return BenchPreset{10, 10, 20, 2, 120.0, 120.0, kPaperMethods};
   if (name == "scale") return BenchPreset{10, 20, 100, 1, 120.0, 600.0, ""};

@@ -34,7 +34,8 @@ Command addBench(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   addInstanceSourceOptions(cmd, o->source);
   cmd->add_option("--preset", o->preset,
-                  "quick: 4 instances of 10x20, 2 seeds, 30 s (a few minutes on 2 cores); "
+                  "quick: 4 instances of 10x20, 2 seeds, 30 s, the paper's methods with the "
+                  "learned starts (a few minutes on 2 cores); "
                   "paper: 100 instances of 10x20, 10 seeds, 120 s, the paper's methods (its "
                   "experiment); paper-small: the same on 10 instances and 2 seeds (about 20 "
                   "minutes with --jobs 2; docs/paper.md); "

@@ -26,6 +26,7 @@ Command addInfo(CLI::App& app);
 Command addDemo(CLI::App& app);
 Command addSolve(CLI::App& app);
 Command addValidate(CLI::App& app);
+Command addExplain(CLI::App& app);
 Command addExportMilp(CLI::App& app);
 Command addBench(CLI::App& app);
 Command addExpert(CLI::App& app);

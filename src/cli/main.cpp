@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
   add(headstart::cli::addInfo);
   add(headstart::cli::addSolve);
   add(headstart::cli::addValidate);
+  add(headstart::cli::addExplain);
   add(headstart::cli::addExportMilp);
   add(headstart::cli::addBench);
   add(headstart::cli::addExpert);

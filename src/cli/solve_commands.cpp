@@ -25,6 +25,7 @@
 #include "headstart/methods/method.hpp"
 #include "headstart/methods/outcome.hpp"
 #include "headstart/methods/report_json.hpp"
+#include "headstart/milp/conflict.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/milp/solve_json.hpp"
 #include "headstart/schedule/itinerary.hpp"
@@ -394,7 +395,8 @@ int writeResultFiles(const SolveOpts& o, const Instance& instance, const MethodC
     out << "no schedule" << (why.empty() ? "" : ": " + why) << "\n";
     if (r.status == SolveStatus::Infeasible && ctx.milp.objective != MilpObjective::OnTime)
       out << "no schedule meets every deadline: --objective on-time schedules as many tasks "
-             "on time as possible and names the late ones\n";
+             "on time as possible and names the late ones; `headstart explain "
+          << o.instance << "` names the tasks in conflict\n";
     // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
     // error is 3; an interrupted run 130, as shells report SIGINT.
     if (interrupted) return 130;
@@ -574,6 +576,100 @@ Command addValidate(CLI::App& app) {
                                    reason.get<std::string>());
     }
     return report["feasible"].get<bool>() ? 0 : 1;
+  };
+}
+
+Command addExplain(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "explain",
+      "why an instance has no feasible schedule: a smallest set of tasks that cannot all be "
+      "done as it asks (exit 0 a conflict found, 1 the instance is feasible or undecided, 2 "
+      "bad input)");
+  struct Opts {
+    std::string instance;
+    ConflictOptions conflict;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("INSTANCE", o->instance, "instance file")->required();
+  cmd->add_option("--time-limit", o->conflict.timeLimitSeconds,
+                  "seconds for the whole search, every proof in it")
+      ->check(CLI::Range(0.01, 1e7))
+      ->capture_default_str();
+  cmd->add_option("--solver", o->conflict.solver,
+                  "the proofs' MILP engine (default: highs where installed, else cbc)")
+      ->check(CLI::IsMember({"cbc", "glpk", "highs"}));
+  cmd->add_option("--threads", o->conflict.threads, "the engine's threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_flag("--json", o->json, "print the result as JSON");
+  return [o] {
+    installInterruptHandlers();
+    const Instance instance = readPlannedInstance(o->instance, true);
+    const ConflictResult c = findConflict(instance, o->conflict);
+    const Provenance& units = instance.data().provenance;
+    nlohmann::json tasks = nlohmann::json::array();
+    for (int k : c.tasks) {
+      const Task& t = instance.task(k);
+      std::vector<std::string> able;
+      for (int i = 0; i < instance.numAgents(); ++i)
+        if (instance.canDo(i, k)) able.push_back(instance.agent(i).id);
+      tasks.push_back({{"id", t.id},
+                       {"release", t.releaseSeconds},
+                       {"deadline", t.deadlineSeconds},
+                       {"fastest", instance.fastestDuration(k)},
+                       {"agents", able}});
+    }
+    nlohmann::json order = nlohmann::json::array();
+    std::vector<char> in(static_cast<std::size_t>(instance.numTasks()), 0);
+    for (int k : c.tasks) in[k] = 1;
+    for (const OrderConstraint& oc : instance.order())
+      if (in[oc.before] && in[oc.after])
+        order.push_back({{"before", instance.task(oc.before).id},
+                         {"after", instance.task(oc.after).id},
+                         {"wait", oc.waitSeconds}});
+    const char* outcome = c.outcome == ConflictResult::Outcome::Conflict   ? "conflict"
+                          : c.outcome == ConflictResult::Outcome::Feasible ? "feasible"
+                                                                           : "unknown";
+    if (o->json) {
+      std::cout << nlohmann::json({{"outcome", outcome},
+                                   {"tasks", tasks},
+                                   {"order", order},
+                                   {"minimal", c.minimal},
+                                   {"proofs", c.proofs},
+                                   {"seconds", c.seconds},
+                                   {"engine", c.engine},
+                                   {"explanation", c.explanation}})
+                       .dump(2)
+                << "\n";
+    } else if (c.outcome == ConflictResult::Outcome::Conflict) {
+      std::cout << fmt::format(
+          "{}: these {} tasks cannot all be done as the instance asks{} ({} proofs by bound "
+          "propagation and {}, {:.2f} s):\n",
+          instance.name(), c.tasks.size(),
+          c.minimal ? "; dropping any one of them leaves a feasible rest"
+                    : " (the time ran out before every task was tried: perhaps not the smallest)",
+          c.proofs, c.engine, c.seconds);
+      for (const auto& t : tasks)
+        std::cout << fmt::format("  {}: window {} to {}, at least {} of work, by {}\n",
+                                 t["id"].get<std::string>(),
+                                 userMoment(units, t["release"].get<double>()),
+                                 userMoment(units, t["deadline"].get<double>()),
+                                 userLength(units, t["fastest"].get<double>()),
+                                 fmt::join(t["agents"].get<std::vector<std::string>>(), ", "));
+      for (const auto& oc : order)
+        std::cout << fmt::format("  order: {} before {} (wait {})\n",
+                                 oc["before"].get<std::string>(), oc["after"].get<std::string>(),
+                                 userLength(units, oc["wait"].get<double>()));
+      if (!c.explanation.empty()) std::cout << "  bound propagation: " << c.explanation << "\n";
+    } else if (c.outcome == ConflictResult::Outcome::Feasible) {
+      std::cout << instance.name() << ": the instance has a schedule; nothing to explain\n";
+    } else {
+      std::cout << fmt::format(
+          "{}: neither a schedule nor a proof that none exists within {:.0f} s (--time-limit)\n",
+          instance.name(), o->conflict.timeLimitSeconds);
+    }
+    return c.outcome == ConflictResult::Outcome::Conflict ? 0 : 1;
   };
 }
 

@@ -108,6 +108,11 @@ ResultSummary summarizeResult(const Instance& instance, const MethodResult& r,
       s.boundEngine.clear();
     }
   }
+  // The incumbents, where the run ended with a feasible schedule (a least-late one has none).
+  if (s.feasible && !s.leastLate) {
+    for (const IncumbentEvent& e : r.trajectory) s.trajectory.emplace_back(e.seconds, e.objective);
+    s.secondsToFirst = s.trajectory.empty() ? r.seconds : s.trajectory.front().first;
+  }
   // A proven infeasible instance has no schedule to bound.
   if (r.status == SolveStatus::Infeasible && !written) {
     s.bound.reset();
@@ -136,6 +141,10 @@ nlohmann::json toJson(const ResultSummary& s) {
   if (s.boundKind == BoundKind::Engine) out["bound_engine"] = s.boundEngine;
   if (!s.boundNote.empty()) out["bound_note"] = s.boundNote;
   if (s.leastLate) out["least_late"] = true;
+  out["seconds_to_first"] = numberOrNull(s.secondsToFirst);
+  nlohmann::json trajectory = nlohmann::json::array();
+  for (const auto& [seconds, value] : s.trajectory) trajectory.push_back({seconds, value});
+  out["trajectory"] = trajectory;
   out["repeatable"] = {{"deterministic", s.deterministic},
                        {"time_dependent", !s.timeDependent.empty()},
                        {"why", s.timeDependent}};

@@ -37,6 +37,7 @@
 #include "headstart/methods/method.hpp"
 #include "headstart/methods/outcome.hpp"
 #include "headstart/methods/report_json.hpp"
+#include "headstart/milp/conflict.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solver.hpp"
 #include "headstart/render/render.hpp"
@@ -713,6 +714,14 @@ void bindResult(py::module_& m) {
           "The ids of the tasks the schedule does not do as the instance asks (late, or "
           "breaking an order or skill); [] when feasible; None without a schedule.")
       .def_property_readonly(
+          "seconds_to_first",
+          [](const PyResult& p) -> py::object {
+            if (!p.summary.secondsToFirst) return py::none();
+            return py::float_(*p.summary.secondsToFirst);
+          },
+          "When the run had its first feasible schedule (seconds on the method's clock); None "
+          "where it found none.")
+      .def_property_readonly(
           "least_late",
           [](const PyResult& p) -> py::object {
             if (!p.summary.leastLate || !p.r.leastLate) return py::none();
@@ -1259,6 +1268,42 @@ void bindFiles(py::module_& m) {
       },
       py::arg("instance"), py::arg("schedule"),
       "The independent validator's report: feasible, violations per task, makespan, score.");
+
+  m.def(
+      "explain",
+      [](const InstancePtr& inst, double timeLimit, const std::string& solver) {
+        const Instance& instance = requireTravel(inst);
+        ConflictOptions o;
+        o.timeLimitSeconds = timeLimit;
+        o.solver = solver;
+        if (!(timeLimit > 0)) throw InputError("explain: time_limit must be positive");
+        if (!solver.empty() && solver != "cbc" && solver != "glpk" && solver != "highs")
+          throw InputError("explain: solver must be cbc, glpk or highs, not \"" + solver + "\"");
+        ConflictResult c;
+        {
+          ScopedInterrupt interrupt;
+          py::gil_scoped_release release;
+          c = findConflict(instance, o);
+        }
+        py::dict d;
+        d["outcome"] = c.outcome == ConflictResult::Outcome::Conflict   ? "conflict"
+                       : c.outcome == ConflictResult::Outcome::Feasible ? "feasible"
+                                                                        : "unknown";
+        std::vector<std::string> ids;
+        for (int k : c.tasks) ids.push_back(instance.task(k).id);
+        d["tasks"] = ids;
+        d["minimal"] = c.minimal;
+        d["proofs"] = c.proofs;
+        d["seconds"] = c.seconds;
+        d["engine"] = c.engine;
+        d["explanation"] = c.explanation;
+        return d;
+      },
+      py::arg("instance"), py::kw_only(), py::arg("time_limit") = 60.0, py::arg("solver") = "",
+      "Why an instance has no feasible schedule: {'outcome': 'conflict' | 'feasible' | "
+      "'unknown', 'tasks': the ids of a smallest set that cannot all be done (dropping any one "
+      "leaves a feasible rest, when 'minimal'), 'proofs', 'seconds', 'engine', "
+      "'explanation'} (`headstart explain`).");
 
   m.def(
       "export_milp",

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "headstart/core/error.hpp"
@@ -506,6 +507,49 @@ std::string userMoment(const Provenance& provenance, double seconds) {
   const auto t = importedTime(provenance);
   if (t && t->originSeconds > 0) return clockText(t->originSeconds + seconds);
   return userLength(provenance, seconds);
+}
+
+Instance taskSubset(const Instance& instance, const std::vector<int>& keep) {
+  const int T = instance.numTasks(), A = instance.numAgents();
+  std::vector<int> kept = keep;
+  std::sort(kept.begin(), kept.end());
+  std::vector<int> index(T, -1);
+  for (std::size_t n = 0; n < kept.size(); ++n) {
+    if (kept[n] < 0 || kept[n] >= T || (n > 0 && kept[n] == kept[n - 1]))
+      throw std::invalid_argument("taskSubset: task indices must be distinct and in range");
+    index[kept[n]] = static_cast<int>(n);
+  }
+  const int K = static_cast<int>(kept.size());
+  InstanceData d = instance.data();
+  d.tasks.clear();
+  for (int k : kept) d.tasks.push_back(instance.task(k));
+  d.order.clear();
+  for (const OrderConstraint& oc : instance.order())
+    if (index[oc.before] >= 0 && index[oc.after] >= 0)
+      d.order.push_back({index[oc.before], index[oc.after], oc.waitSeconds});
+  if (d.travel) {
+    const TravelData& from = *instance.data().travel;
+    TravelData& to = *d.travel;
+    for (std::size_t f = 0; f < from.taskDistanceMeters.size(); ++f) {
+      std::vector<double> m(static_cast<std::size_t>(K) * K);
+      for (int a = 0; a < K; ++a)
+        for (int b = 0; b < K; ++b)
+          m[a * K + b] = from.taskDistanceMeters[f][kept[a] * T + kept[b]];
+      to.taskDistanceMeters[f] = std::move(m);
+    }
+    to.startDistanceMeters.assign(static_cast<std::size_t>(A) * K, 0.0);
+    for (int i = 0; i < A; ++i)
+      for (int a = 0; a < K; ++a)
+        to.startDistanceMeters[i * K + a] = from.startDistanceMeters[i * T + kept[a]];
+    to.paths.clear();
+    for (PlannedPath p : from.paths) {
+      if (index[p.toTask] < 0 || (p.fromAgent < 0 && index[p.fromTask] < 0)) continue;
+      p.toTask = index[p.toTask];
+      if (p.fromAgent < 0) p.fromTask = index[p.fromTask];
+      to.paths.push_back(std::move(p));
+    }
+  }
+  return Instance(std::move(d));
 }
 
 }  // namespace headstart

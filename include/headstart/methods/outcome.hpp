@@ -61,6 +61,11 @@ struct ResultSummary {
   /// ended the run); empty: nothing did, so the same command gives the same schedule.
   bool deterministic = false;
   std::vector<std::string> timeDependent;
+  /// When the run had its first schedule (seconds on the method's clock: the time to a
+  /// feasible schedule, what tight sites ask), and every improving one after it as
+  /// (seconds, objective); nothing and empty where the run found none.
+  std::optional<double> secondsToFirst;
+  std::vector<std::pair<double, double>> trajectory;
 };
 
 /// The contract of a method's result. `engine` names the proof's engine where the result
@@ -71,8 +76,9 @@ ResultSummary summarizeResult(const Instance& instance, const MethodResult& resu
 
 /// The contract's fields as the schedule file's top level has them: objective, bound,
 /// bound_kind, bound_engine (kind engine only), gap, bound_note (weak bounds only), status,
-/// stop_reason, feasible, late_tasks (null values where unknown), and `repeatable`
-/// ({"deterministic", "time_dependent", "why": [...]}).
+/// stop_reason, feasible, late_tasks (null values where unknown), `repeatable`
+/// ({"deterministic", "time_dependent", "why": [...]}), `seconds_to_first` and `trajectory`
+/// ([[seconds, objective], ...]).
 nlohmann::json toJson(const ResultSummary& summary);
 
 /// The CLI's last line: "result: feasible (time-limit), makespan 150.5 s, bound 148.2 s

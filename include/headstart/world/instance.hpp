@@ -201,6 +201,12 @@ class Instance {
   std::string fingerprint_;
 };
 
+/// The instance restricted to some of its tasks (`keep`: task indices, any order, no
+/// repeats): those tasks in the instance's order, the order constraints between two of
+/// them, every agent, and their travel (the same distances and paths). A subset of a
+/// feasible instance is feasible: dropping a task drops only constraints.
+Instance taskSubset(const Instance& instance, const std::vector<int>& keep);
+
 // Times as the user wrote them (an import's unit and clock), recorded in the provenance
 // (`time_unit`, `time_origin`) so that every message can speak them (io/import.hpp reads them).
 
