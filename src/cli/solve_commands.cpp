@@ -628,9 +628,7 @@ Command addExplain(CLI::App& app) {
         order.push_back({{"before", instance.task(oc.before).id},
                          {"after", instance.task(oc.after).id},
                          {"wait", oc.waitSeconds}});
-    const char* outcome = c.outcome == ConflictResult::Outcome::Conflict   ? "conflict"
-                          : c.outcome == ConflictResult::Outcome::Feasible ? "feasible"
-                                                                           : "unknown";
+    const char* outcome = toString(c.outcome);
     if (o->json) {
       std::cout << nlohmann::json({{"outcome", outcome},
                                    {"tasks", tasks},

@@ -16,6 +16,18 @@ enum class Verdict { Infeasible, Feasible, Unknown };
 
 }  // namespace
 
+const char* toString(ConflictResult::Outcome outcome) {
+  switch (outcome) {
+    case ConflictResult::Outcome::Conflict:
+      return "conflict";
+    case ConflictResult::Outcome::Feasible:
+      return "feasible";
+    case ConflictResult::Outcome::Unknown:
+      break;
+  }
+  return "unknown";
+}
+
 ConflictResult findConflict(const Instance& instance, const ConflictOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [&t0] {

@@ -1286,9 +1286,7 @@ void bindFiles(py::module_& m) {
           c = findConflict(instance, o);
         }
         py::dict d;
-        d["outcome"] = c.outcome == ConflictResult::Outcome::Conflict   ? "conflict"
-                       : c.outcome == ConflictResult::Outcome::Feasible ? "feasible"
-                                                                        : "unknown";
+        d["outcome"] = toString(c.outcome);
         std::vector<std::string> ids;
         for (int k : c.tasks) ids.push_back(instance.task(k).id);
         d["tasks"] = ids;

@@ -37,6 +37,9 @@ struct ConflictResult {
   std::string explanation;  ///< bound propagation's words for the conflict, where it sees one
 };
 
+/// "conflict", "feasible" or "unknown" (the CLI's --json and Python's `outcome`).
+const char* toString(ConflictResult::Outcome outcome);
+
 /// The conflict of an infeasible instance (needs travel). Monotone: dropping tasks only drops
 /// constraints, so every task the filter keeps is needed in the end.
 ConflictResult findConflict(const Instance& instance, const ConflictOptions& options = {});
