@@ -53,7 +53,7 @@ add_library(headstart
   src/motion/roadmap_planner.cpp
   src/motion/planner.cpp
   src/schedule/itinerary.cpp
-  src/schedule/schedule.cpp
+  src/world/schedule.cpp
   src/schedule/timing.cpp
   src/schedule/validator.cpp
   src/gen/generator.cpp

@@ -18,7 +18,7 @@
 #include "headstart/gen/generator.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/solver.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 #include "headstart/search/subproblem.hpp"
 
 using namespace headstart;

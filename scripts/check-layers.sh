@@ -1,9 +1,11 @@
 #!/bin/sh
-# The floors of docs/architecture.md: a header of a module may include headers of its own
-# module and of modules earlier in this list, never later ones. Exit 1 naming each breach.
+# The floors of docs/architecture.md: a header or source file of a module may include headers
+# of its own module and of modules earlier in this list, never later ones. Exit 1 naming each
+# breach. One known breach is allowed, named below with its reason, so that a new one fails
+# `make test`.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-order="core schedule world motion gen heuristics io render milp workers search learn methods bench cli python"
+order="core world schedule motion gen heuristics io render milp workers search learn methods bench cli python"
 rank() {
   i=0
   for m in $order; do
@@ -14,15 +16,19 @@ rank() {
   exit 2
 }
 status=0
-for header in "$root"/include/headstart/*/*.hpp "$root"/src/*/*.hpp; do
-  module=$(basename "$(dirname "$header")")
+# learn/expert.cpp makes the expert's samples by running methods (training data, above the
+# methods it trains for): it moves to a training floor above methods with train.cpp (issue 43).
+allowed="src/learn/expert.cpp:methods"
+for file in "$root"/include/headstart/*/*.hpp "$root"/src/*/*.hpp "$root"/src/*/*.cpp; do
+  module=$(basename "$(dirname "$file")")
   mine=$(rank "$module")
-  for used in $(sed -n 's@^#include "headstart/\([a-z_]*\)/.*@\1@p' "$header" | sort -u); do
+  for used in $(sed -n 's@^#include "headstart/\([a-z_]*\)/.*@\1@p' "$file" | sort -u); do
     if [ "$(rank "$used")" -gt "$mine" ]; then
-      echo "check-layers: ${header#"$root"/} ($module) includes headstart/$used/ (a higher floor)"
+      case " $allowed " in *" ${file#"$root"/}:$used "*) continue ;; esac
+      echo "check-layers: ${file#"$root"/} ($module) includes headstart/$used/ (a higher floor)"
       status=1
     fi
   done
 done
-[ $status -eq 0 ] && echo "check-layers: every header includes only its floor and those below"
+[ $status -eq 0 ] && echo "check-layers: every header and source includes only its floor and those below (one named exception)"
 exit $status

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "headstart/core/error.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/world/instance.hpp"
 

@@ -23,7 +23,7 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/learn/features.hpp"
 #include "headstart/learn/gnn_policy.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 #include "headstart/world/instance.hpp"
 #include "network.hpp"
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {

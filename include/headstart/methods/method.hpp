@@ -17,7 +17,7 @@
 #include "headstart/methods/reports.hpp"
 #include "headstart/methods/stages.hpp"
 #include "headstart/milp/solve_types.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

@@ -13,7 +13,7 @@
 
 #include "headstart/milp/model.hpp"
 #include "headstart/milp/solve_types.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

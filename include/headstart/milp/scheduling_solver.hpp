@@ -9,7 +9,7 @@
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/solve_types.hpp"
 #include "headstart/milp/solver.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

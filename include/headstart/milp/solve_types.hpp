@@ -13,7 +13,7 @@
 
 #include "headstart/core/names.hpp"
 #include "headstart/milp/model.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

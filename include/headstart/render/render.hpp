@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "headstart/core/names.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {

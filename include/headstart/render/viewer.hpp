@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "headstart/render/render.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 #include "headstart/world/instance.hpp"
 
 namespace headstart {

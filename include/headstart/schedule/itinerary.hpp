@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

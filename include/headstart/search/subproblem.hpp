@@ -14,7 +14,7 @@
 #include "headstart/core/random.hpp"
 #include "headstart/milp/model.hpp"
 #include "headstart/milp/solver.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 #include "headstart/schedule/timing.hpp"
 
 namespace headstart {

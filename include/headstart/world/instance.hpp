@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "headstart/core/geometry.hpp"
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

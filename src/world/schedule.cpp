@@ -1,4 +1,4 @@
-#include "headstart/schedule/schedule.hpp"
+#include "headstart/world/schedule.hpp"
 
 #include <algorithm>
 
