@@ -337,6 +337,20 @@ TEST(Bench, ARunLineIsItsRecordAndTheFormatPageNamesEveryField) {
   ASSERT_TRUE(lns.incumbents.has_value());
   EXPECT_EQ(lns.incumbents->size(), runs[1]["incumbents"].size());
   EXPECT_EQ(runRecordFromJson(runs[2], "line").plan.value_or(""), runs[2]["plan"]);
+  // Each run carries the schedule file's result contract (issue 44), consistent in itself.
+  for (const auto& line : runs) {
+    ASSERT_TRUE(line.contains("result")) << line.dump();
+    const auto& c = line.at("result");
+    EXPECT_TRUE(c.at("feasible").get<bool>()) << c.dump();
+    EXPECT_TRUE(c.at("late_tasks").empty()) << c.dump();
+    const double obj = c.at("objective").get<double>(), bound = c.at("bound").get<double>();
+    EXPECT_LE(bound, obj * (1 + 1e-9) + 1e-6) << c.dump();
+    EXPECT_NEAR(c.at("gap").get<double>(), (obj - bound) / obj, 1e-9) << c.dump();
+    EXPECT_TRUE(c.at("bound_kind") == "engine" || c.at("bound_kind") == "makespan-lower-bound")
+        << c.dump();
+    if (line.at("status") == "optimal" && !line.at("objective").is_null())
+      EXPECT_NEAR(obj, line.at("objective").get<double>(), 1e-6 * obj) << c.dump();
+  }
 }
 
 // `mpirun -n 2 headstart bench` shards the runs over the ranks and merges them into the same

@@ -39,6 +39,7 @@
 #include "headstart/io/schedule_json.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/methods/method.hpp"
+#include "headstart/methods/outcome.hpp"
 #include "headstart/methods/report_json.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
@@ -419,6 +420,12 @@ RunRecord runRecord(const BenchOptions& options, const Instance& inst, const std
   rec.cpu = prov.cpu;
   rec.headStart = headStartRecord(mr, method);
   if (mr.plan) rec.plan = mr.plan->method;
+  // The schedule file's contract, the same words solve and Python give.
+  nlohmann::json contract =
+      toJson(summarizeResult(inst, mr, ctx.milp.objective, ctx.milp.solver, ctx.lns.deterministic));
+  contract.erase("trajectory");
+  contract.erase("seconds_to_first");
+  rec.result = std::move(contract);
   if (mr.escalation) rec.escalation = toJson(*mr.escalation);
   if (rollouts) rec.startRollouts = toJson(*rollouts);
   if (const std::optional<Schedule>& handed = mr.usedStart ? mr.usedStart : mr.rawStart) {

@@ -206,6 +206,7 @@ const std::vector<Field>& fields() {
       bind("cpu", &R::cpu, false),
       bind("head_start", &R::headStart, false, Presence::WhenSet),
       bind("plan", &R::plan, false, Presence::WhenSet),
+      bind("result", &R::result, false, Presence::WhenSet),
       bind("escalation", &R::escalation, false, Presence::WhenSet),
       bind("start_rollouts", &R::startRollouts, false, Presence::WhenSet),
       bind("start_feasible", &R::startFeasible, false, Presence::WhenSet),

@@ -40,6 +40,10 @@ struct RunRecord {
   // The stages' own records, as schedule files hold them (methods/report_json.hpp).
   std::optional<nlohmann::json> headStart, startRollouts, escalation;
   std::optional<std::string> plan;  ///< auto's method
+  /// The result contract as the schedule file has it (methods/outcome.hpp: objective, bound
+  /// and its kind, gap, status, stop reason, feasible, late tasks, repeatable), on the
+  /// method's clock, without the trajectory (`incumbents` holds it on the run's clock).
+  std::optional<nlohmann::json> result;
   // The start as handed on, and the result, as the validator scores them.
   std::optional<bool> startFeasible;
   std::optional<double> startScore, startMakespan, finalScore;
