@@ -641,11 +641,15 @@ Command addExplain(CLI::App& app) {
                        .dump(2)
                 << "\n";
     } else if (c.outcome == ConflictResult::Outcome::Conflict) {
+      const std::string what =
+          c.tasks.size() == 1
+              ? std::string("this task cannot be done as the instance asks, even alone")
+              : fmt::format("these {} tasks cannot all be done as the instance asks{}",
+                            c.tasks.size(),
+                            c.minimal ? "; dropping any one of them leaves a feasible rest" : "");
       std::cout << fmt::format(
-          "{}: these {} tasks cannot all be done as the instance asks{} ({} proofs by bound "
-          "propagation and {}, {:.2f} s):\n",
-          instance.name(), c.tasks.size(),
-          c.minimal ? "; dropping any one of them leaves a feasible rest"
+          "{}: {}{} ({} proofs by bound propagation and {}, {:.2f} s):\n", instance.name(), what,
+          c.minimal ? ""
                     : " (the time ran out before every task was tried: perhaps not the smallest)",
           c.proofs, c.engine, c.seconds);
       for (const auto& t : tasks)

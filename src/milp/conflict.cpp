@@ -4,15 +4,20 @@
 #include <numeric>
 
 #include "headstart/core/interrupt.hpp"
+#include "headstart/heuristics/policy.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/milp/solver.hpp"
+#include "headstart/schedule/validator.hpp"
 
 namespace headstart {
 
 namespace {
 
 enum class Verdict { Infeasible, Feasible, Unknown };
+
+// CP-SAT's look for a witness schedule before the exact proof, seconds at most.
+constexpr double kWitnessSeconds = 1.0;
 
 }  // namespace
 
@@ -37,14 +42,30 @@ ConflictResult findConflict(const Instance& instance, const ConflictOptions& opt
   result.engine = !options.solver.empty()      ? options.solver
                   : highsUnavailable().empty() ? std::string("highs")
                                                : std::string("cbc");
-  // One sub-instance decided: bound propagation's proof first (instant), then the MILP's
-  // with hard deadlines, within what is left.
+  const bool cpsat = cpsatUnavailable().empty();
+  // One sub-instance decided: bound propagation's proof first (instant); then a schedule, if
+  // one is found quickly, the validator's word that it is feasible (cEDF's, then CP-SAT's
+  // hard model for a moment: a witness, never a proof of infeasibility, its model being
+  // rounded); then the MILP's exact proof with hard deadlines, within what is left.
   const auto decide = [&](const std::vector<int>& tasks) {
     ++result.proofs;
     const Instance sub = taskSubset(instance, tasks);
     if (!boundPropagationInfeasibility(sub).empty()) return Verdict::Infeasible;
-    const double left = options.timeLimitSeconds - elapsed();
+    if (validateSchedule(sub, ConstraintAwareEdfPolicy().schedule(sub)).feasible)
+      return Verdict::Feasible;
+    double left = options.timeLimitSeconds - elapsed();
     if (left <= 0.05 || interruptRequested()) return Verdict::Unknown;
+    if (cpsat) {
+      MilpSolveOptions w;
+      w.solver = "cpsat";
+      w.objective = MilpObjective::Makespan;
+      w.solverOptions.timeLimitSeconds = std::min(left, kWitnessSeconds);
+      w.solverOptions.onIncumbent = [](const IncumbentEvent&) { return false; };
+      const MilpScheduleResult r = solveSchedulingMilp(sub, w);
+      if (r.schedule && validateSchedule(sub, *r.schedule).feasible) return Verdict::Feasible;
+      left = options.timeLimitSeconds - elapsed();
+      if (left <= 0.05 || interruptRequested()) return Verdict::Unknown;
+    }
     MilpSolveOptions o;
     o.solver = result.engine;
     o.objective = MilpObjective::Makespan;
