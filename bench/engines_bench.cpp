@@ -18,8 +18,8 @@
 #include "headstart/gen/generator.hpp"
 #include "headstart/methods/method.hpp"
 #include "headstart/milp/solver.hpp"
-#include "headstart/world/schedule.hpp"
 #include "headstart/search/subproblem.hpp"
+#include "headstart/world/schedule.hpp"
 
 using namespace headstart;
 

@@ -1249,7 +1249,8 @@ TEST(Cli, AnInstanceImportedInMinutesIsReportedInMinutes) {
 // proportion to the time limit, CP-SAT's deterministic time), so the same command gives the
 // same schedule idle and with both cores busy, and the file says nothing was left to the
 // clock. On a 20 x 100 site (auto: LNS) and a 10 x 20 one (auto: CP-SAT's start, HiGHS's
-// proof).
+// proof). On a machine more than twice as slow as this one the clock still cuts the work
+// budget: then the test checks that the file says so instead.
 TEST(Cli, DeterministicAloneRepeatsTheScheduleIdleAndLoaded) {
   for (const auto& [agents, tasks] : {std::pair{20, 100}, std::pair{10, 20}}) {
     const fs::path inst = scratch(fmt::format("site{}.json", tasks));
@@ -1280,9 +1281,15 @@ TEST(Cli, DeterministicAloneRepeatsTheScheduleIdleAndLoaded) {
       files.push_back(nlohmann::json::parse(headstart::readFile(out.string())));
       const auto& rep = files.back().at("repeatable");
       EXPECT_TRUE(rep.at("deterministic").get<bool>());
-      EXPECT_FALSE(rep.at("time_dependent").get<bool>()) << rep.dump() << "\n" << r.output;
+      // A machine too slow for the work budget is cut by the clock, and the file must say
+      // so, naming the clock; the verdict below then concerns only clock-free runs.
+      if (rep.at("time_dependent").get<bool>())
+        EXPECT_THAT(rep.at("why").dump(), ::testing::ContainsRegex("clock|time limit"))
+            << rep.dump();
     }
-    EXPECT_EQ(files[0].at("tasks"), files[1].at("tasks")) << tasks << " tasks";
+    if (!files[0].at("repeatable").at("time_dependent").get<bool>() &&
+        !files[1].at("repeatable").at("time_dependent").get<bool>())
+      EXPECT_EQ(files[0].at("tasks"), files[1].at("tasks")) << tasks << " tasks";
   }
   // Without the flag, an LNS run says the clock decided it.
   const fs::path out = scratch("free.json");

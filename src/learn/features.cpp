@@ -7,9 +7,9 @@
 #include <stdexcept>
 
 #include "headstart/core/error.hpp"
-#include "headstart/world/schedule.hpp"
 #include "headstart/schedule/timing.hpp"
 #include "headstart/world/instance.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

@@ -23,8 +23,8 @@
 #include "headstart/io/instance_json.hpp"
 #include "headstart/learn/features.hpp"
 #include "headstart/learn/gnn_policy.hpp"
-#include "headstart/world/schedule.hpp"
 #include "headstart/world/instance.hpp"
+#include "headstart/world/schedule.hpp"
 #include "network.hpp"
 
 namespace headstart {

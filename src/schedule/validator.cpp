@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "headstart/core/error.hpp"
 #include "headstart/world/instance.hpp"
@@ -34,10 +35,16 @@ ValidationReport validateSchedule(const Instance& instance, const Schedule& sche
   }
   // Moments and lengths as the user wrote them: an instance imported in minutes, hours or
   // clock times is spoken of in them; plain numbers (seconds) otherwise.
+  // Looked up at the first reason written, never on the search's hot path of feasible
+  // schedules.
   const Provenance& units = instance.data().provenance;
-  const bool plain = !importedTime(units);
-  auto f1 = [&](double v) { return plain ? fmt::format("{:.6g}", v) : userMoment(units, v); };
-  auto len = [&](double v) { return plain ? fmt::format("{:.6g}", v) : userLength(units, v); };
+  std::optional<bool> plainCache;
+  auto plain = [&] {
+    if (!plainCache) plainCache = !importedTime(units);
+    return *plainCache;
+  };
+  auto f1 = [&](double v) { return plain() ? fmt::format("{:.6g}", v) : userMoment(units, v); };
+  auto len = [&](double v) { return plain() ? fmt::format("{:.6g}", v) : userLength(units, v); };
 
   std::vector<std::vector<int>> byAgent(A);
   for (int k = 0; k < T; ++k) {

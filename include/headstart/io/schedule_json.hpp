@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "headstart/world/schedule.hpp"
 #include "headstart/world/instance.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "headstart/core/names.hpp"
-#include "headstart/world/schedule.hpp"
 #include "headstart/world/instance.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

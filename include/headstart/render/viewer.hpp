@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "headstart/render/render.hpp"
-#include "headstart/world/schedule.hpp"
 #include "headstart/world/instance.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 

@@ -14,8 +14,8 @@
 #include "headstart/core/random.hpp"
 #include "headstart/milp/model.hpp"
 #include "headstart/milp/solver.hpp"
-#include "headstart/world/schedule.hpp"
 #include "headstart/schedule/timing.hpp"
+#include "headstart/world/schedule.hpp"
 
 namespace headstart {
 
