@@ -348,8 +348,9 @@ TEST(Bench, ARunLineIsItsRecordAndTheFormatPageNamesEveryField) {
     EXPECT_NEAR(c.at("gap").get<double>(), (obj - bound) / obj, 1e-9) << c.dump();
     EXPECT_TRUE(c.at("bound_kind") == "engine" || c.at("bound_kind") == "makespan-lower-bound")
         << c.dump();
-    if (line.at("status") == "optimal" && !line.at("objective").is_null())
+    if (line.at("status") == "optimal" && !line.at("objective").is_null()) {
       EXPECT_NEAR(obj, line.at("objective").get<double>(), 1e-6 * obj) << c.dump();
+    }
   }
 }
 
@@ -691,8 +692,10 @@ TEST(Bench, EveryPresetsMethodsParseAndQuickRunsTheLearnedStarts) {
       if (comma == std::string::npos) break;
       at = comma + 1;
     }
-    if (name == "quick")
-      for (const char* m : {"baseline", "edf", "cedf", "bc", "bcrl", "oracle"})
+    if (name == "quick") {
+      for (const char* m : {"baseline", "edf", "cedf", "bc", "bcrl", "oracle"}) {
         EXPECT_TRUE(labels.count(m)) << "quick lacks " << m;
+      }
+    }
   }
 }

@@ -112,24 +112,34 @@ void expectSameContract(const nlohmann::json& s, const ResultLine& line, const s
   const std::string stop = s.at("stop_reason").get<std::string>();
   EXPECT_TRUE(stop == line.stop || (stop == "done" && line.stop == line.status)) << what;
   ASSERT_EQ(s.at("objective").is_null(), !line.objective) << what;
-  if (line.objective) EXPECT_NEAR(s.at("objective").get<double>(), *line.objective, 0.006) << what;
+  if (line.objective) {
+    EXPECT_NEAR(s.at("objective").get<double>(), *line.objective, 0.006) << what;
+  }
   ASSERT_EQ(s.at("bound").is_null(), !line.bound) << what;
-  if (line.bound) EXPECT_NEAR(s.at("bound").get<double>(), *line.bound, 0.006) << what;
+  if (line.bound) {
+    EXPECT_NEAR(s.at("bound").get<double>(), *line.bound, 0.006) << what;
+  }
   std::string kind = s.at("bound_kind").get<std::string>();
   if (kind == "engine") kind += " " + s.at("bound_engine").get<std::string>();
-  if (line.bound) EXPECT_EQ(kind, line.boundKind) << what;
+  if (line.bound) {
+    EXPECT_EQ(kind, line.boundKind) << what;
+  }
   ASSERT_EQ(s.at("gap").is_null(), !line.gap) << what;
-  if (line.gap) EXPECT_NEAR(s.at("gap").get<double>(), *line.gap, 0.00006) << what;
-  if (!s.at("late_tasks").is_null())
+  if (line.gap) {
+    EXPECT_NEAR(s.at("gap").get<double>(), *line.gap, 0.00006) << what;
+  }
+  if (!s.at("late_tasks").is_null()) {
     EXPECT_EQ(static_cast<int>(s.at("late_tasks").size()), line.late) << what;
+  }
   // The validator's verdict in the same file.
   const auto& v = s.at("validation");
   EXPECT_EQ(s.at("feasible").get<bool>(), v.at("feasible").get<bool>()) << what;
   std::vector<std::string> violated;
   for (const auto& x : v.at("violations")) violated.push_back(x.at("task").get<std::string>());
   EXPECT_EQ(s.at("late_tasks").get<std::vector<std::string>>(), violated) << what;
-  if (s.at("objective_kind") == "makespan")
+  if (s.at("objective_kind") == "makespan") {
     EXPECT_DOUBLE_EQ(s.at("objective").get<double>(), v.at("makespan").get<double>()) << what;
+  }
   // The incumbents: the first feasible schedule's time, then each improving one, on the
   // method's clock, the last one the schedule written (to the engines' rounding).
   const auto& trajectory = s.at("trajectory");
@@ -143,12 +153,16 @@ void expectSameContract(const nlohmann::json& s, const ResultLine& line, const s
                 1e-3 * s.at("objective").get<double>())
         << what;
   }
-  if (!s.at("feasible").get<bool>()) EXPECT_TRUE(s.at("seconds_to_first").is_null()) << what;
+  if (!s.at("feasible").get<bool>()) {
+    EXPECT_TRUE(s.at("seconds_to_first").is_null()) << what;
+  }
   if (s.at("feasible").get<bool>() && !s.at("bound").is_null()) {
     const double obj = s.at("objective").get<double>(), bound = s.at("bound").get<double>();
     EXPECT_LE(bound, obj * (1 + 1e-9) + 1e-6) << what;
     EXPECT_NEAR(s.at("gap").get<double>(), (obj - bound) / obj, 1e-9) << what;
-    if (s.at("status") == "optimal") EXPECT_LT(s.at("gap").get<double>(), 1e-4) << what;
+    if (s.at("status") == "optimal") {
+      EXPECT_LT(s.at("gap").get<double>(), 1e-4) << what;
+    }
   }
 }
 
@@ -1283,13 +1297,15 @@ TEST(Cli, DeterministicAloneRepeatsTheScheduleIdleAndLoaded) {
       EXPECT_TRUE(rep.at("deterministic").get<bool>());
       // A machine too slow for the work budget is cut by the clock, and the file must say
       // so, naming the clock; the verdict below then concerns only clock-free runs.
-      if (rep.at("time_dependent").get<bool>())
+      if (rep.at("time_dependent").get<bool>()) {
         EXPECT_THAT(rep.at("why").dump(), ::testing::ContainsRegex("clock|time limit"))
             << rep.dump();
+      }
     }
     if (!files[0].at("repeatable").at("time_dependent").get<bool>() &&
-        !files[1].at("repeatable").at("time_dependent").get<bool>())
+        !files[1].at("repeatable").at("time_dependent").get<bool>()) {
       EXPECT_EQ(files[0].at("tasks"), files[1].at("tasks")) << tasks << " tasks";
+    }
   }
   // Without the flag, an LNS run says the clock decided it.
   const fs::path out = scratch("free.json");

@@ -247,7 +247,7 @@ ScheduleSummary describeScheduleDocument(const nlohmann::json& document, const s
       "(the last finish)\n  feasible     {} of {} tasks{}\n",
       path, root.has("instance") ? root.at("instance").at("name").string() : std::string("?"),
       root.at("method").string(),
-      root.has("status") ? " (" + root.at("status").string() + ")" : std::string(),
+      root.has("status") ? fmt::format(" ({})", root.at("status").string()) : std::string(),
       length(root.at("makespan").number()), feasibleTasks, tasks,
       validation.at("feasible").boolean() ? " (the schedule is feasible)" : "");
   // The result contract (files written since issue 44): the bound, its kind and the gap.
@@ -255,11 +255,12 @@ ScheduleSummary describeScheduleDocument(const nlohmann::json& document, const s
     const double bound = root.at("bound").numberOrNullAsInfinity();
     const double gap = root.has("gap") ? root.at("gap").numberOrNullAsInfinity() : INFINITY;
     std::string kind = root.at("bound_kind").string();
-    if (root.has("bound_engine")) kind += " " + root.at("bound_engine").string();
-    out.text +=
-        fmt::format("  bound        {}{}\n",
-                    std::isfinite(bound) ? length(bound) + " (" + kind + ")" : std::string("none"),
-                    std::isfinite(gap) ? fmt::format(", gap {:.2f}%", 100 * gap) : std::string());
+    if (root.has("bound_engine"))
+      kind = fmt::format("{} {}", kind, root.at("bound_engine").string());
+    out.text += fmt::format(
+        "  bound        {}{}\n",
+        std::isfinite(bound) ? fmt::format("{} ({})", length(bound), kind) : std::string("none"),
+        std::isfinite(gap) ? fmt::format(", gap {:.2f}%", 100 * gap) : std::string());
     if (root.has("bound_note"))
       out.text += "  note         " + root.at("bound_note").string() + "\n";
   }
