@@ -614,7 +614,8 @@ bool running(pid_t pid) {
 
 }  // namespace
 
-// SIGTERM reaches the workers: the bench stops soon, exits 130, and leaves no process behind.
+// SIGTERM reaches the workers: the bench stops soon, exits 143 (128 + SIGTERM), and leaves no
+// process behind.
 TEST(Bench, TerminatedParentStopsItsWorkers) {
   const fs::path dir = scratch("term");
   const pid_t pid = startBenchWithWorkers(dir);
@@ -627,7 +628,7 @@ TEST(Bench, TerminatedParentStopsItsWorkers) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(WIFEXITED(status)) << readFile((dir / "log").string());
-  EXPECT_EQ(WEXITSTATUS(status), 130) << readFile((dir / "log").string());
+  EXPECT_EQ(WEXITSTATUS(status), 143) << readFile((dir / "log").string());
   // The whole bench takes minutes; stopping it must not wait for the runs left.
   EXPECT_LT(seconds, 20.0);
   for (const pid_t w : workers) EXPECT_FALSE(running(w)) << "worker " << w << " outlived";

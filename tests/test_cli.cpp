@@ -887,6 +887,16 @@ TEST(Cli, OneOptionRegistryForTheCliTheLibraryAndTheDocs) {
 
 namespace {
 // A 20 x 100 site (where the full MILP finds nothing within seconds), planned.
+// What a shell script prints (standard output and error).
+std::string shellOutput(const std::string& script) {
+  FILE* pipe = popen((script + " 2>&1").c_str(), "r");
+  std::string said;
+  std::array<char, 256> buf{};
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe)) said.append(buf.data(), n);
+  pclose(pipe);
+  return said;
+}
+
 fs::path largeSite() {
   const fs::path site = scratch("site-20x100.json");
   if (!fs::exists(site)) {
@@ -925,6 +935,75 @@ TEST(Cli, AKilledProofStillWritesTheHeadStartsSchedule) {
   EXPECT_EQ(doc.value("stop_reason", ""), "proof-failed") << output;
   EXPECT_THAT(doc.value("best_stage", ""), ::testing::AnyOf("start", "repair", "lns"));
   EXPECT_THAT(output, HasSubstr("the proof failed"));
+  EXPECT_EQ(run("validate " + site.string() + " " + out.string()).status, 0);
+}
+
+// A signal while the proof's CBC process is busy (at 20 x 100, 0.5 s into a solve from the
+// head start: its root LP and cuts, where CBC looks at no flag): the run ends within the
+// grace that the engine gets after a signal (kInterruptGraceSeconds), writes the head start's
+// schedule marked interrupted, and exits 128 + the signal. Two SIGINTs in a row (the natural
+// reaction to a first that seems ignored) end it at once, and still write the schedule.
+TEST(Cli, ASignalDuringTheProofEndsTheRunWithItsSchedule) {
+  const fs::path site = largeSite();
+  struct Case {
+    std::string signals;
+    int exit;
+  };
+  for (const Case& c : {Case{"TERM", 143}, Case{"INT INT", 130}, Case{"HUP", 129}}) {
+    const std::string tag = c.signals.substr(0, c.signals.find(' ')) +
+                            (c.signals.find(' ') != std::string::npos ? "2" : "");
+    const fs::path out = scratch("signal-" + tag + ".json"),
+                   log = scratch("signal-" + tag + ".log");
+    const std::string script =
+        std::string(HEADSTART_CLI) + " solve " + site.string() +
+        " --method lns+milp --warm-start cedf --lns-iterations 1 --head-start-time 0.5 "
+        "--time-limit 120 --out " +
+        out.string() + " > " + log.string() +
+        " 2>&1 & p=$!; c=; for i in $(seq 1 600); do c=$(pgrep -P $p | head -n 1); "
+        "[ -n \"$c\" ] && break; sleep 0.05; done; sleep 0.5; t0=$(date +%s.%N); for s in " +
+        c.signals +
+        "; do kill -$s $p; sleep 0.05; done; wait $p; rc=$?; t1=$(date +%s.%N); "
+        "echo \"rc=$rc took=$(awk \"BEGIN{print $t1 - $t0}\")\"";
+    const std::string said = shellOutput(script);
+    const std::string output = fs::exists(log) ? headstart::readFile(log.string()) : "";
+    std::smatch m;
+    const std::regex line("rc=(\\d+) took=([0-9.]+)");
+    ASSERT_TRUE(std::regex_search(said, m, line)) << said << output;
+    EXPECT_EQ(std::stoi(m[1]), c.exit) << c.signals << "\n" << output;
+    // 1 s for the engine to stop, then the schedule's writing; generous for a loaded machine
+    // (before: CBC's root LP ran on for 20 s or more, and a second SIGINT killed the process
+    // with no file).
+    EXPECT_LT(std::stod(m[2]), 10.0) << c.signals << "\n" << output;
+    ASSERT_TRUE(fs::exists(out)) << c.signals << "\n" << output;
+    const nlohmann::json doc = nlohmann::json::parse(headstart::readFile(out.string()));
+    EXPECT_EQ(doc.value("status", ""), "interrupted") << c.signals;
+    EXPECT_EQ(doc.value("stop_reason", ""), "interrupted") << c.signals;
+    EXPECT_EQ(run("validate " + site.string() + " " + out.string()).status, 0) << c.signals;
+  }
+}
+
+// A search killed outright (SIGKILL: the OOM killer, a dead MPI job) leaves the best schedule
+// it had found: the schedule file is written as the search improves it (a checkpoint, marked
+// so), whole, feasible and no worse than the first one written.
+TEST(Cli, ASearchKilledOutrightLeavesItsBestSchedule) {
+  // 50 x 500: far from its lower bound for longer than the seconds below on any machine.
+  const fs::path site = scratch("50x500.json"), out = scratch("killed.json"),
+                 first = scratch("first.json");
+  ASSERT_EQ(run("generate --agents 50 --tasks 500 --seed 5 --out " + site.string()).status, 0);
+  const std::string said =
+      shellOutput(std::string(HEADSTART_CLI) + " solve " + site.string() +
+                  " --method lns --time-limit 120 --out " + out.string() +
+                  " > /dev/null 2>&1 & p=$!; for i in $(seq 1 1200); do [ -f " + out.string() +
+                  " ] && break; sleep 0.05; done; cp " + out.string() + " " + first.string() +
+                  "; sleep 2; kill -9 $p; wait $p; echo rc=$?");
+  ASSERT_THAT(said, HasSubstr("rc=137")) << said;
+  ASSERT_TRUE(fs::exists(first)) << said;
+  const nlohmann::json a = nlohmann::json::parse(headstart::readFile(first.string()));
+  const nlohmann::json b = nlohmann::json::parse(headstart::readFile(out.string()));
+  EXPECT_EQ(b.at("stop_reason"), "checkpoint") << b.dump();
+  EXPECT_EQ(b.at("status"), "feasible");
+  EXPECT_TRUE(b.at("validation").at("feasible").get<bool>());
+  EXPECT_LE(b.at("makespan").get<double>(), a.at("makespan").get<double>());
   EXPECT_EQ(run("validate " + site.string() + " " + out.string()).status, 0);
 }
 

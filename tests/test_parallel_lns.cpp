@@ -2,6 +2,7 @@
 // seed and a number of workers, every mode keeps the search's contract (feasible, never worse
 // than its start, a strictly falling trajectory), and a worker killed mid-run costs only its
 // neighbourhood.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -274,18 +275,11 @@ TEST(ParallelLns, TwoMpiRanksSearchOneInstance) {
   EXPECT_EQ(log.find("wrote"), log.rfind("wrote")) << log;
 }
 
-// A rank that dies mid-search under `mpirun --enable-recovery` costs its neighbourhood, not
-// the run: rank 0 goes on with its own worker, takes the silent rank for dead after the
-// search, writes a validated schedule and ends (without MPI_Finalize, which would wait for
-// the dead rank for ever). Rank 1's process is found by a tag of this test in its environment
-// and killed 1 s after it joined the search (20 s: room for a slow start and slow sub-MILPs;
-// the processes' start alone took 7 s under the sanitizer on a loaded machine).
-TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
-  if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "built without MPI or no mpirun";
-  const fs::path dir = scratch("mpi-dead");
-  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 16));
-  const std::string tag = "HEADSTART_TEST_TAG=dead-rank-" + std::to_string(::getpid());
+// Starts, in the background, a script that kills rank 1 of the MPI job whose processes carry
+// `tag` in their environment, 1 s after it joined the search; it writes "killed PID" to
+// DIR/killer.log.
+namespace {
+void killRankOneWhenItSearches(const fs::path& dir, const std::string& tag) {
   const fs::path killer = dir / "kill-rank-1.sh";
   // Only /proc and bash (no procps): the process named headstart with the tag and rank 1
   // whose parent is not a headstart process (mpirun; its workers' parent is the rank).
@@ -315,6 +309,22 @@ TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
       std::system(
           ("bash " + killer.string() + " > " + (dir / "killer.log").string() + " 2>&1 &").c_str()),
       0);
+}
+}  // namespace
+
+// A rank that dies mid-search under `mpirun --enable-recovery` costs its neighbourhood, not
+// the run: rank 0 goes on with its own worker, takes the silent rank for dead after the
+// search, writes a validated schedule and ends (without MPI_Finalize, which would wait for
+// the dead rank for ever). Rank 1's process is found by a tag of this test in its environment
+// and killed 1 s after it joined the search (20 s: room for a slow start and slow sub-MILPs;
+// the processes' start alone took 7 s under the sanitizer on a loaded machine).
+TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
+  if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "built without MPI or no mpirun";
+  const fs::path dir = scratch("mpi-dead");
+  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 16));
+  const std::string tag = "HEADSTART_TEST_TAG=dead-rank-" + std::to_string(::getpid());
+  killRankOneWhenItSearches(dir, tag);
   const std::string mpirun =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
       "OMPI_MCA_rmaps_base_oversubscribe=1 ASAN_OPTIONS=detect_leaks=0 " +
@@ -333,6 +343,41 @@ TEST(ParallelLns, AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun) {
   ASSERT_EQ(lns.at("workers"), 2) << lns.dump();
   EXPECT_EQ(lns.at("worker_stats").at(1).at("lost"), 1) << lns.dump();
   EXPECT_GT(lns.at("worker_stats").at(0).at("jobs").get<long long>(), 0);
+}
+
+// Without --enable-recovery a rank that dies ends the whole MPI job, rank 0 included: the
+// schedule file then holds the best schedule rank 0 had written as the search improved it
+// (a checkpoint), whole and feasible.
+TEST(ParallelLns, AnMpiJobEndedByADeadRankLeavesItsBestSchedule) {
+  if (!parallelAvailable() || std::system("command -v mpirun > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "built without MPI or no mpirun";
+  const fs::path dir = scratch("mpi-dead-job");
+  writeInstance((dir / "i.json").string(), generateInstance(test::paramsOfSize(8, 45), 16));
+  const std::string tag = "HEADSTART_TEST_TAG=dead-job-" + std::to_string(::getpid());
+  killRankOneWhenItSearches(dir, tag);
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 ASAN_OPTIONS=detect_leaks=0 " +
+      tag + " timeout 90 mpirun -x HEADSTART_TEST_TAG -n 2 ";
+  const int rc = cli(mpirun,
+                     "solve " + (dir / "i.json").string() + " --method lns --time-limit 20 --out " +
+                         (dir / "s.json").string(),
+                     dir / "mpi.log");
+  EXPECT_NE(readText(dir / "killer.log").find("killed"), std::string::npos)
+      << readText(dir / "killer.log");
+  ASSERT_TRUE(fs::exists(dir / "s.json")) << "rc " << rc << "\n" << readText(dir / "mpi.log");
+  const nlohmann::json doc = nlohmann::json::parse(readText(dir / "s.json"));
+  // The job's end: rank 0 killed by mpirun (its last checkpoint), or stopped by mpirun's
+  // SIGTERM first (its interrupted result); where rank 0 outlived it, the run's result.
+  if (rc != 0) {
+    EXPECT_THAT(doc.at("stop_reason").get<std::string>(),
+                ::testing::AnyOf("checkpoint", "interrupted"))
+        << doc.dump();
+  }
+  EXPECT_EQ(cli("", "validate " + (dir / "i.json").string() + " " + (dir / "s.json").string(),
+                dir / "validate.log"),
+            0)
+      << readText(dir / "validate.log");
 }
 
 // cEDF's sampled rollouts shared out over worker processes (--threads) are the same samples:

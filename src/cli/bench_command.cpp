@@ -120,11 +120,12 @@ Command addBench(CLI::App& app) {
       b.settings["generator_seed"] = o->source.seed;
     }
     const int ran = runBench(b);
-    if (parallelRank() != 0) return interruptRequested() ? 130 : 0;  // rank 0 reports
+    if (parallelRank() != 0)
+      return interruptRequested() ? interruptExitCode() : 0;  // rank 0 reports
     const std::string report = writeBenchReport(o->out, b.instancePaths, b.methods, b.models);
     std::cout << readFile((fs::path(o->out) / "summary.md").string())
               << fmt::format("\n{} runs done now; report: {}\n", ran, report);
-    return interruptRequested() ? 130 : 0;
+    return interruptRequested() ? interruptExitCode() : 0;
   };
 }
 

@@ -162,7 +162,7 @@ Command addDemo(CLI::App& app) {
         (dir / "site.png").string(), (dir / "schedule.png").string());
     if (o->noBench) return 0;
     demoBench(*o, dir);
-    return interruptRequested() ? 130 : 0;
+    return interruptRequested() ? interruptExitCode() : 0;
   };
 }
 

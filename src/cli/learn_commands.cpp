@@ -93,7 +93,7 @@ Command addExpert(CLI::App& app) {
           "without a schedule\nwrote {}\n",
           s.instances, s.solvedNow, s.skipped, s.proven, s.failed,
           (fs::path(o->out) / "expert.json").string());
-    return interruptRequested() ? 130 : 0;
+    return interruptRequested() ? interruptExitCode() : 0;
   };
 }
 
@@ -198,7 +198,7 @@ int runBc(const BcOptions& o) {
   });
   if (interruptRequested()) {
     std::cout << "interrupted: the checkpoint " << o.out << ".ckpt resumes the run\n";
-    return 130;
+    return interruptExitCode();
   }
   const auto best = std::find_if(res.history.begin(), res.history.end(),
                                  [&](const BcEpoch& e) { return e.epoch == res.bestEpoch; });
@@ -227,7 +227,7 @@ int runRl(const RlOptions& o) {
   });
   if (interruptRequested()) {
     std::cout << "interrupted: the checkpoint " << o.out << ".ckpt resumes the run\n";
-    return 130;
+    return interruptExitCode();
   }
   std::cout << fmt::format(
       "rl: {:.0f} s; validation score {:.4f} at the start, best {:.4f} (iteration {})\nwrote "
@@ -277,7 +277,7 @@ int runHoods(const HoodTrainOptions& o) {
   });
   if (interruptRequested()) {
     std::cout << "interrupted: " << o.out << " holds the best epoch so far\n";
-    return 130;
+    return interruptExitCode();
   }
   const auto best = std::find_if(res.history.begin(), res.history.end(),
                                  [&](const HoodEpoch& e) { return e.epoch == res.bestEpoch; });
@@ -343,7 +343,7 @@ Command addHoodSamples(CLI::App& app) {
         "hood-samples: {} instances ({} rounds, {} sub-MILPs) in {:.0f} s; {} already there, {} "
         "without a feasible start\nwrote {}\n",
         r.instances, r.rounds, r.subMilps, r.seconds, r.skipped, r.failed, o->out);
-    return interruptRequested() ? 130 : 0;
+    return interruptRequested() ? interruptExitCode() : 0;
   };
 }
 
@@ -417,7 +417,7 @@ Command addEvaluate(CLI::App& app) {
     eo.source = o->instances;
     Progress progress("evaluate", static_cast<long>(paths.size()));
     const Evaluation ev = evaluatePolicies(eo, &progress);
-    if (ev.interrupted) return 130;
+    if (ev.interrupted) return interruptExitCode();
     progress.finish();
     const std::string& md = ev.markdown;
     writeFileAtomic((fs::path(o->out) / "evaluation.md").string(), md);

@@ -5,11 +5,14 @@
 #include <fmt/ranges.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "headstart/core/error.hpp"
@@ -118,6 +121,58 @@ void writeOutput(const std::string& out, const Instance& instance, const Schedul
   else
     writeSchedule(out, instance, schedule, method, extra);
 }
+
+// Each better feasible schedule written to --out while the run goes on (a schedule file with
+// status "feasible" and stop reason "checkpoint"), so that a process killed outright (SIGKILL,
+// an MPI job ended by a dead rank, the machine's OOM killer) leaves its best; the run's end
+// replaces it. At most one write per max(0.5 s, ten times the last write's time), so the
+// writing costs the search at most a tenth of its time; a better one that comes sooner waits
+// for the next, and the last such is lost only where the process is killed before it.
+class Checkpoints {
+ public:
+  Checkpoints(std::string out, const Instance& instance, std::string method)
+      : out_(std::move(out)), instance_(instance), method_(std::move(method)) {}
+  void offer(const Schedule& s) {
+    const double ms = makespan(s);
+    if (!(ms < best_ - 1e-9) || !validateSchedule(instance_, s).feasible) return;
+    best_ = ms;
+    pending_ = s;
+    if (seconds() - lastWrite_ < interval_) return;
+    const double before = seconds();
+    nlohmann::json extra = {
+        {"status", "feasible"},
+        {"stop_reason", "checkpoint"},
+        {"objective", ms},
+        {"objective_kind", "makespan"},
+        {"feasible", true},
+        {"checkpoint",
+         {{"seconds", before},
+          {"note",
+           "written while the run went on: the best schedule found by then; a run "
+           "that ends replaces this file with its result"}}}};
+    if (const auto t = importedTime(instance_.data().provenance))
+      extra["time_unit"] = enumName(t->unit);
+    try {
+      writeSchedule(out_, instance_, *pending_, method_, extra);
+    } catch (const std::exception& e) {
+      spdlog::warn("--out {}: a checkpoint could not be written: {}", out_, e.what());
+    }
+    pending_.reset();
+    lastWrite_ = seconds();
+    interval_ = std::max(0.5, 10.0 * (lastWrite_ - before));
+  }
+
+ private:
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  std::string out_;
+  const Instance& instance_;
+  std::string method_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double best_ = kInf, lastWrite_ = -kInf, interval_ = 0.5;
+  std::optional<Schedule> pending_;
+};
 
 // ", wrote FILE" after a summary; nothing without a file, or for "-" (the schedule is on
 // standard output, these words on standard error).
@@ -350,7 +405,7 @@ int writeResultFiles(const SolveOpts& o, const Instance& instance, const MethodC
             o.out.empty() || o.out == "-" ? std::string() : " (written to " + o.out + ")");
         printLateTasks(out, instance, *r.leastLate);
       }
-      return r.status == SolveStatus::Interrupted ? 130 : 1;
+      return r.status == SolveStatus::Interrupted ? interruptExitCode() : 1;
     }
     writeOutput(o.out, instance, *r.schedule, method,
                 recorded({{"method_seconds", r.seconds},
@@ -375,7 +430,7 @@ int writeResultFiles(const SolveOpts& o, const Instance& instance, const MethodC
           method, toString(r.status), r.seconds, toString(r.stopReason),
           userLength(units, r.makespan), wrote(o.out));
     showItinerary(out, o.out, instance, *r.schedule);
-    return r.status == SolveStatus::Interrupted ? 130 : 0;
+    return r.status == SolveStatus::Interrupted ? interruptExitCode() : 0;
   }
   const MilpScheduleResult& m = *r.milp;
   if (m.startGiven && !m.startNote.empty()) spdlog::warn("{}", m.startNote);
@@ -398,8 +453,9 @@ int writeResultFiles(const SolveOpts& o, const Instance& instance, const MethodC
              "on time as possible and names the late ones; `headstart explain "
           << o.instance << "` names the tasks in conflict\n";
     // Infeasible instances are an answer (1); a time limit without incumbent too; a solver
-    // error is 3; an interrupted run 130, as shells report SIGINT.
-    if (interrupted) return 130;
+    // error is 3; an interrupted run 128 + the signal (130 for SIGINT, 143 for SIGTERM), as shells
+    // say.
+    if (interrupted) return interruptExitCode();
     return r.status == SolveStatus::Error ? 3 : 1;
   }
   // An interrupted solve still keeps its best schedule, marked as such.
@@ -427,7 +483,7 @@ int writeResultFiles(const SolveOpts& o, const Instance& instance, const MethodC
   out << verdictText(instance, *r.schedule, ctx.milp.objective) << wrote(o.out) << "\n";
   printLateTasks(out, instance, *r.schedule);
   showItinerary(out, o.out, instance, *r.schedule);
-  return interrupted ? 130 : 0;
+  return interrupted ? interruptExitCode() : 0;
 }
 
 // The schedule file and the summary, then the result contract's line last (with a weak
@@ -530,6 +586,14 @@ Command addSolve(CLI::App& app) {
       setStart(ctx, o->warmStart, instance, "--warm-start");
     }
     watchOnTerminal(ctx, info);
+    // A schedule file (not the itinerary, which has no status to say it is unfinished; not
+    // standard output or a FIFO, written once) gets the best schedule as the run improves it.
+    std::shared_ptr<Checkpoints> checkpoints;
+    if (!o->out.empty() && o->out != "-" && !csvOutput(o->out) &&
+        !std::filesystem::is_fifo(o->out) && info.kind != MethodKind::Constructive) {
+      checkpoints = std::make_shared<Checkpoints>(o->out, instance, method);
+      ctx.onBetterSchedule = [checkpoints](const Schedule& s) { checkpoints->offer(s); };
+    }
     if (method == "auto") logPlan(instance, ctx);
     // One budget for the whole command: what the program's start, reading the input and
     // choosing the plan took is already spent (docs/limits.md).

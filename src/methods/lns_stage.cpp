@@ -78,6 +78,7 @@ void lnsStage(const Instance& instance, const MethodContext& ctx, const Stopwatc
   const double at = clock();
   if (clock.watching())
     lo.onIncumbent = [&clock, at](double t, double ms) { return clock.notify(at + t, ms); };
+  lo.onBetterSchedule = clock.onSchedule;
   if (ctx.onProgress) {
     lo.progressSeconds = ctx.progressSeconds;
     lo.onProgress = [&ctx, at, lb = makespanLowerBound(instance)](double t, long long it,

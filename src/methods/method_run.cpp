@@ -19,6 +19,7 @@ Stopwatch clockFor(const MethodContext& ctx) {
   w.callback = ctx.onIncumbent;
   w.firstFeasible = ctx.firstFeasible;
   w.onStage = ctx.onStage;
+  w.onSchedule = ctx.onBetterSchedule;
   return w;
 }
 
@@ -61,6 +62,7 @@ std::optional<Schedule> betterSchedule(const Instance& instance, const Schedulin
 
 bool adoptStart(Schedule s, const char* stage, const Stopwatch& clock, MethodResult& r) {
   r.trajectory.push_back({clock(), makespan(s), -kInf});
+  if (clock.onSchedule) clock.onSchedule(s);
   r.usedStart = std::move(s);
   r.bestStage = stage;
   return clock.notify(r.trajectory.back().seconds, r.trajectory.back().objective);

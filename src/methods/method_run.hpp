@@ -29,6 +29,8 @@ struct Stopwatch {
   mutable bool stopped = false;  ///< the callback (or the first-feasible rule) asked to stop
   mutable StopReason why = StopReason::None;  ///< Callback or FirstFeasible
   std::function<void(const MethodStageEvent&)> onStage;
+  /// The context's onBetterSchedule.
+  std::function<void(const Schedule&)> onSchedule;
   double operator()() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
   /// A stage began or ended: a line for the context's onStage.
   void say(const std::string& stage, const std::string& text) const {

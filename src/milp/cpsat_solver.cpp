@@ -627,7 +627,7 @@ struct WorkerRun {
   std::vector<IncumbentEvent> trajectory;  ///< from the log, on the worker's clock
   std::string response;
   std::string errorText;
-  bool killed = false, interrupted = false, callbackAsked = false;
+  bool killed = false, interrupted = false, callbackAsked = false, killedForSignal = false;
   int waitStatus = 0;
   double seconds = 0.0;  ///< from the worker's start to its end
   std::string spawnProblem;
@@ -677,6 +677,7 @@ WorkerRun runWorker(const std::string& worker, const Built& b, const std::string
     }
   });
   run.killed = watch.killed;
+  run.killedForSignal = watch.killedForSignal;
   run.interrupted = watch.interrupted;
   run.errorText = std::move(watch.errorText);
   run.waitStatus = watch.waitStatus;
@@ -820,6 +821,14 @@ MilpScheduleResult solveSchedulingCpSat(const Instance& instance, const MilpSolv
     r.killed = run.killed;
     r.status =
         run.killed && o.killAfterSeconds >= 0.0 ? SolveStatus::NoSolution : SolveStatus::Error;
+    if (run.killedForSignal) {
+      r.status = SolveStatus::Interrupted;
+      r.message = fmt::format(
+          "interrupted: the CP-SAT worker did not stop within {:.0f} s of the signal and was "
+          "killed (its last solution is lost)",
+          kInterruptGraceSeconds);
+      return out;
+    }
     r.message = run.killed ? fmt::format(
                                  "the CP-SAT worker did not stop at its time limit of "
                                  "{:.2f} s and was killed after {:.2f} s (its last "
@@ -945,7 +954,9 @@ MilpScheduleResult solveCpSatSubproblem(const Instance& instance, const CpSatSub
   const std::optional<Response> resp = responseOf(run);
   if (!resp) {
     r.killed = run.killed;
-    r.status = run.killed ? SolveStatus::NoSolution : SolveStatus::Error;
+    r.status = run.killedForSignal ? SolveStatus::Interrupted
+               : run.killed        ? SolveStatus::NoSolution
+                                   : SolveStatus::Error;
     r.message = fmt::format("the CP-SAT worker ended without a result ({})",
                             detail::endedHow(run.waitStatus));
     return out;

@@ -215,7 +215,16 @@ class HighsSolverBackend : public MilpSolver {
         result.solution = lastSolution;
         result.objective = m.objectiveValue(lastSolution);
       }
-      if (killed && options.killAfterSeconds >= 0.0) {
+      if (watch.killedForSignal) {
+        result.killed = true;
+        result.status = SolveStatus::Interrupted;
+        result.message = fmt::format(
+            "interrupted: the HiGHS worker did not stop within {:.0f} s of the signal and was "
+            "killed{}",
+            kInterruptGraceSeconds,
+            result.solution.empty() ? " (no incumbent of its own)"
+                                    : "; its last incumbent is kept");
+      } else if (killed && options.killAfterSeconds >= 0.0) {
         result.killed = true;
         result.status = result.solution.empty() ? SolveStatus::NoSolution : SolveStatus::Feasible;
         result.message = fmt::format(

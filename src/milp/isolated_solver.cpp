@@ -163,6 +163,11 @@ class IsolatedSolver : public MilpSolver {
     double lastReport = 0.0;
     char buf[1 << 16];
     bool forwarded = false, killed = false, stopAsked = false, limitAsked = false;
+    // A user's signal is passed on as SIGINT; a child still running kInterruptGraceSeconds
+    // later (CBC in its root LP or cuts looks at no flag), or at a second signal, is killed,
+    // and its last streamed incumbent is the result.
+    bool killedForSignal = false;
+    double forwardedAt = kInf;
     // The incumbents heard and the last solution streamed: what a killed child leaves.
     std::vector<IncumbentEvent> heard;
     std::vector<double> lastSolution;
@@ -221,6 +226,12 @@ class IsolatedSolver : public MilpSolver {
       if (interruptRequested() && !forwarded) {
         ::kill(pid, SIGINT);
         forwarded = true;
+        forwardedAt = elapsed();
+      }
+      if (forwarded && !killed &&
+          (interruptUrgent() || elapsed() > forwardedAt + kInterruptGraceSeconds)) {
+        ::kill(pid, SIGKILL);
+        killed = killedForSignal = true;
       }
       if (!limitAsked && !forwarded && elapsed() > askAfter) {
         ::kill(pid, SIGINT);
@@ -278,6 +289,26 @@ class IsolatedSolver : public MilpSolver {
     r.startGiven = start && !start->empty();
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (r.startGiven) r.startNote = "unknown (the solver process ended without a result)";
+    if (killedForSignal) {
+      // Stopped for the user's signal: interrupted, with the last incumbent it streamed.
+      r.killed = true;
+      r.status = SolveStatus::Interrupted;
+      r.trajectory = heard;
+      r.bound = last.bound;
+      if (lastSolution.size() == model.columns.size()) {
+        r.solution = lastSolution;
+        r.objective = model.objectiveValue(r.solution);
+        if (std::isfinite(r.bound))
+          r.gap = std::max(0.0, (r.objective - r.bound) / std::max(1e-9, std::abs(r.objective)));
+      }
+      r.message = fmt::format(
+          "interrupted: the {} solver process did not stop within {:.0f} s of the signal and "
+          "was killed{}",
+          inner_->name(), kInterruptGraceSeconds,
+          r.solution.empty() ? " (no incumbent of its own)" : "; its last incumbent is kept");
+      finishTimes(r);
+      return r;
+    }
     if (killed && budgeted) {
       // Killed at the budget's end: a time limit, and its best streamed solution the result.
       r.killed = true;

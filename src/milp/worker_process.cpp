@@ -162,10 +162,17 @@ void WorkerWatch::run(const std::function<void(uint32_t, const std::string&)>& o
   FrameReader reader;
   std::string payload;
   char buf[1 << 16];
+  double interruptedAt = 0.0;
   while (w_.frames >= 0) {
     if (interruptRequested() && !interrupted) {
       interrupted = true;
+      interruptedAt = elapsed();
       askStop();
+    }
+    if (interrupted && !killed &&
+        (interruptUrgent() || elapsed() > interruptedAt + kInterruptGraceSeconds)) {
+      ::kill(w_.pid, SIGKILL);
+      killed = killedForSignal = true;
     }
     if (!stopSent_ && elapsed() > askAfter) {
       limitAsked = true;

@@ -78,8 +78,9 @@ WorkerLocation locateWorker(const char* variable, const std::string& program,
 std::string workerVersion(const std::string& path);
 
 /// A worker's solve watched from this process: its frames handed on as they arrive, a stop
-/// asked on an interrupt, at the time limit (0.05 s past it, on the clock started at `t0`) or
-/// by the frame handler, the process killed past the budget's kill margin
+/// asked on an interrupt (the process killed kInterruptGraceSeconds later, or at once on a
+/// second signal, where it has not ended), at the time limit (0.05 s past it, on the clock started
+/// at `t0`) or by the frame handler, the process killed past the budget's kill margin
 /// (SolverOptions::killAfterSeconds; half the limit plus 10 s without one), progress reported
 /// with the last figures while it is silent, its output kept, and the process reaped.
 class WorkerWatch {
@@ -97,6 +98,9 @@ class WorkerWatch {
   ProgressEvent last;       ///< the latest figures, kept up to date by the frame handler
   double lastReport = 0.0;  ///< when progress was last reported
   bool limitAsked = false, interrupted = false, killed = false;
+  /// Killed because it had not stopped kInterruptGraceSeconds after a signal's stop (or at a
+  /// second signal): the solve was interrupted, its last streamed incumbent its result.
+  bool killedForSignal = false;
   std::string errorText;  ///< the last 8 KiB of its standard output and error
   int waitStatus = 0;     ///< waitpid's status
 

@@ -358,6 +358,7 @@ LnsResult improveByLns(const Instance& inst, const Schedule& start, const LnsOpt
     ++result.improvements;
     ++hoods[hood].stats.improvements;
     result.trajectory.push_back({secondsSince(t0), best.makespan, -kInf});
+    if (options.onBetterSchedule) options.onBetterSchedule(best.schedule);
     if (options.onIncumbent && !options.onIncumbent(secondsSince(t0), best.makespan)) {
       result.stopReason = StopReason::Callback;
       return true;

@@ -527,6 +527,7 @@ LnsResult improveByParallelLns(const Instance& inst, const Schedule& start,
     ++hoods[hood].stats.improvements;
     result.trajectory.push_back({elapsed(), best.makespan, -kInf});
     share(&w);
+    if (options.onBetterSchedule) options.onBetterSchedule(best.schedule);
     if (options.onIncumbent && !options.onIncumbent(elapsed(), best.makespan)) {
       result.stopReason = StopReason::Callback;
       return true;

@@ -89,6 +89,12 @@ struct MethodContext {
   /// schedule so far, with stop reason "callback". Called in the calling thread, also when
   /// the MILP runs in an isolated process (its events come back through a pipe).
   std::function<bool(double seconds, double objective)> onIncumbent;
+  /// Called with each better schedule a stage hands on (the start or repair's schedule, each
+  /// LNS improvement, local branching's and the trust region's), in the calling thread; not
+  /// with the MILP's incumbents (read back at its end). It may be infeasible (a start before
+  /// repair): the receiver judges. The CLI writes the feasible ones to --out as they come, so
+  /// that a process killed outright (SIGKILL, a dead MPI job) leaves its best schedule.
+  std::function<void(const Schedule&)> onBetterSchedule;
   /// Called about every progressSeconds while a MILP or LNS stage runs (in the calling
   /// thread, also for an isolated MILP), for a line a user can watch.
   std::function<void(const MethodProgress&)> onProgress;

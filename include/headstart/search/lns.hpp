@@ -109,6 +109,9 @@ struct LnsOptions {
   int insertionsPerMilp = -1;
   /// Called on each new incumbent (seconds since the start, makespan); return false to stop.
   std::function<bool(double, double)> onIncumbent;
+  /// Called with each new incumbent's schedule, after onIncumbent, in the calling thread (the
+  /// CLI writes it to --out as the search improves it).
+  std::function<void(const Schedule&)> onBetterSchedule;
   /// Called about every progressSeconds, between iterations: seconds since the start,
   /// sub-MILPs so far, the makespan.
   std::function<void(double seconds, long long iterations, double makespan)> onProgress;
