@@ -20,6 +20,7 @@
 #include "headstart/learn/features.hpp"
 #include "headstart/learn/gnn_policy.hpp"
 #include "headstart/learn/train.hpp"
+#include "headstart/methods/method.hpp"
 #include "headstart/milp/formulation.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/timing.hpp"
@@ -846,6 +847,40 @@ TEST(Network, TheScorerOfRolloutsAgreesWithTheNetworksScore) {
   EXPECT_GT(scored, 100);
   EXPECT_LT(worst, 1e-4);
   RecordProperty("worst_relative_difference", std::to_string(worst));
+}
+
+// The budget reaches inside a rollout (at 500 x 2000 one greedy rollout takes over a minute):
+// every 16 decisions the rest of it is asked of `stop`. A budget that always says no gives the
+// greedy schedule itself; one that always says stop gives the greedy rollout up
+// (RolloutAbandoned), and then the start stage takes cEDF's schedule and says why, while the
+// policy as a method has no schedule within its limit. At 10 x 200 the rest after 16 decisions
+// (184 more, each scoring hundreds of candidates) is far over the 0.01 s limit on any machine.
+TEST(Network, ABudgetGivesUpALearnedRolloutThatWouldOutlastIt) {
+  const auto policy = GnnPolicy::load(findShippedModel("bcrl"));
+  const Instance inst = generateInstance(test::paramsOfSize(10, 200), 91);
+  EXPECT_EQ(policy->bestRollout(inst, 1, 1, 0.5, [](double) { return false; }).schedule,
+            policy->schedule(inst));
+  std::vector<double> asked;
+  EXPECT_THROW(policy->bestRollout(inst, 1, 1, 0.5,
+                                   [&asked](double rest) {
+                                     asked.push_back(rest);
+                                     return true;
+                                   }),
+               RolloutAbandoned);
+  ASSERT_EQ(asked.size(), 1u);  // at the 16th decision, with the rest at that pace
+  EXPECT_GE(asked[0], 0.0);
+  MethodContext ctx;
+  ctx.timeLimitSeconds = 0.01;
+  ctx.model = findShippedModel("bcrl");
+  const MethodResult alone = runMethod("bcrl", inst, ctx);
+  EXPECT_FALSE(alone.schedule);
+  EXPECT_EQ(alone.status, SolveStatus::NoSolution);
+  EXPECT_THAT(alone.message, ::testing::HasSubstr("would end past its share of the budget"));
+  ctx.startMethod = "bcrl";
+  const MethodResult started = runMethod("lns", inst, ctx);
+  EXPECT_EQ(started.startSource, "cedf");
+  EXPECT_THAT(started.clockDecided,
+              ::testing::Contains(::testing::HasSubstr("bcrl's rollout given up by the clock")));
 }
 
 TEST(Network, TheBestOfRolloutsIsTheBestOfItsRolloutsMadeOneByOne) {

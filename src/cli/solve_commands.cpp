@@ -365,6 +365,11 @@ int writeResultFiles(const SolveOpts& o, const Instance& instance, const MethodC
     return extra;
   };
   if (info.kind == MethodKind::Constructive) {
+    // A learned policy's rollout given up at the time limit: no schedule, nothing written.
+    if (!r.schedule) {
+      out << method << ": no schedule: " << r.message << "\n";
+      return 1;
+    }
     nlohmann::json extra = {{"method_seconds", r.seconds}};
     if (r.rollouts) extra["rollouts"] = toJson(*r.rollouts);
     extra.update(contract);

@@ -227,7 +227,8 @@ namespace {
 std::vector<std::pair<int, int>> rolloutScored(const CandidateScorer& scorer,
                                                const Instance& instance, Rng* rng,
                                                double temperature,
-                                               std::vector<double>* shares = nullptr);
+                                               std::vector<double>* shares = nullptr,
+                                               const std::function<bool(double)>* stop = nullptr);
 }  // namespace
 
 std::vector<double> softmaxAssignments(PolicyNet& net, const Instance& instance) {
@@ -259,7 +260,9 @@ std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Ins
   const GraphTensors g = toTensors(instanceGraph(instance));
   const CandidateScorer scorer(net, net->encode(g));  // once for every sample
   std::vector<std::vector<std::pair<int, int>>> out;
-  if (greedyFirst) out.push_back(rolloutScored(scorer, instance, nullptr, temperature));
+  // The greedy rollout, given up (RolloutAbandoned) where it would end past the budget.
+  if (greedyFirst)
+    out.push_back(rolloutScored(scorer, instance, nullptr, temperature, nullptr, &stop));
   double last = std::chrono::duration<double>(Clock::now() - t0).count();
   if (jobs > 1 && samples > 1) {
     // The samples shared out over worker processes, the same ones in order. The graph is
@@ -294,7 +297,12 @@ std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Ins
     if (stop && stop(last)) break;
     t0 = Clock::now();
     Rng rng(seed + static_cast<std::uint64_t>(s));
-    out.push_back(rolloutScored(scorer, instance, &rng, temperature));
+    try {
+      out.push_back(rolloutScored(scorer, instance, &rng, temperature, nullptr, &stop));
+    } catch (const RolloutAbandoned&) {
+      if (out.empty()) throw;
+      break;  // a sampled one past the budget: the best of those made
+    }
     last = std::chrono::duration<double>(Clock::now() - t0).count();
   }
   return out;
@@ -433,7 +441,10 @@ namespace {
 // over its candidates at that step: the network's probability of each agent for it.
 std::vector<std::pair<int, int>> rolloutScored(const CandidateScorer& scorer,
                                                const Instance& instance, Rng* rng,
-                                               double temperature, std::vector<double>* shares) {
+                                               double temperature, std::vector<double>* shares,
+                                               const std::function<bool(double)>* stop) {
+  using Clock = std::chrono::steady_clock;
+  const auto began = Clock::now();
   TimingEngine engine(instance, OrderHandling::Respect);
   DecisionStep step;
   std::vector<std::pair<int, int>> decisions;
@@ -441,6 +452,18 @@ std::vector<std::pair<int, int>> rolloutScored(const CandidateScorer& scorer,
   std::vector<float> s;
   std::vector<double> weight;
   while (engine.numScheduled() < instance.numTasks()) {
+    // Every 16 decisions: the rest of this rollout at the pace so far (an overestimate: a step
+    // costs its candidates, fewer as tasks are dispatched) asked of the budget.
+    const int done = engine.numScheduled();
+    if (stop && *stop && done > 0 && done % 16 == 0) {
+      const double spent = std::chrono::duration<double>(Clock::now() - began).count();
+      const double rest = spent / done * (instance.numTasks() - done);
+      if ((*stop)(rest))
+        throw RolloutAbandoned(fmt::format(
+            "the learned rollout would end past its share of the budget: {:.1f} s for {} of "
+            "{} decisions, about {:.0f} s more at that pace",
+            spent, done, instance.numTasks(), rest));
+    }
     decisionStep(instance, engine, step);
     // No reachable candidate: the rest stays unscheduled (the validator names the tasks).
     if (step.size() == 0) break;

@@ -13,6 +13,7 @@
 #include "headstart/core/interrupt.hpp"
 #include "headstart/core/workers.hpp"
 #include "headstart/heuristics/policy.hpp"
+#include "headstart/learn/gnn_policy.hpp"
 #include "headstart/milp/scheduling_solver.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/world/instance.hpp"
@@ -104,16 +105,26 @@ void startStage(const Instance& instance, const MethodContext& ctx, const std::s
   if (!info || info->kind != MethodKind::Constructive)
     throw InputError(fmt::format("start: \"{}\" is not a constructive method ({})", name,
                                  fmt::join(methodNames(MethodKind::Constructive), ", ")));
-  r.rawStart = constructiveSchedule(name, instance, ctx, &r.rollouts,
-                                    rolloutsUntil(clock, 0.5 * ctx.timeLimitSeconds));
-  r.startSource = name;
+  try {
+    r.rawStart = constructiveSchedule(name, instance, ctx, &r.rollouts,
+                                      rolloutsUntil(clock, 0.5 * ctx.timeLimitSeconds));
+    r.startSource = name;
+  } catch (const RolloutAbandoned& e) {
+    // A learned rollout that would take more than half the budget (at 500 x 2000 one greedy
+    // rollout takes over a minute): cEDF's start, at once, and the later stages the rest.
+    clock.say("start", fmt::format("{}: {}: cEDF's start instead", name, e.what()));
+    r.clockDecided.push_back(fmt::format("start: {}'s rollout given up by the clock", name));
+    r.rawStart = ConstraintAwareEdfPolicy().schedule(instance);
+    r.startSource = "cedf";
+    r.rollouts.reset();
+  }
   r.startSeconds = clock();
   if (!clock.onStage) return;  // the line below is all the validation is for
   const ValidationReport v = validateSchedule(instance, *r.rawStart);
   clock.say(
       "start",
       fmt::format(
-          "{}{}: makespan {:.2f}, {}", name,
+          "{}{}: makespan {:.2f}, {}", r.startSource,
           r.rollouts ? rolloutsText(*r.rollouts, ctx.rollouts.count) : std::string(), v.makespan,
           v.feasible ? std::string("feasible")
                      : fmt::format("{} of {} tasks feasible", v.numFeasible, instance.numTasks())));
@@ -123,8 +134,19 @@ MethodResult runConstructive(const std::string& name, const Instance& instance,
                              const MethodContext& ctx) {
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
-  r.schedule = constructiveSchedule(name, instance, ctx, &r.rollouts,
-                                    rolloutsUntil(clock, ctx.timeLimitSeconds));
+  try {
+    r.schedule = constructiveSchedule(name, instance, ctx, &r.rollouts,
+                                      rolloutsUntil(clock, ctx.timeLimitSeconds));
+  } catch (const RolloutAbandoned& e) {
+    // The method asked for is this policy's schedule: none within the budget, said so.
+    r.seconds = clock();
+    r.feasible = false;
+    r.status = SolveStatus::NoSolution;
+    r.stopReason = StopReason::TimeLimit;
+    r.message = fmt::format("{}: no schedule within the time limit ({})", name, e.what());
+    r.clockDecided.push_back(fmt::format("{}: its rollout given up by the clock", name));
+    return r;
+  }
   r.seconds = clock();
   r.bestStage = name;
   judge(instance, r);
@@ -155,7 +177,9 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
                               const MethodContext& ctx, std::optional<RolloutReport>* record,
                               const std::function<bool(double)>& stop) {
   requirePolicyRollouts(ctx, name);
-  if (ctx.rollouts.count == 1 || !rollsOut(name))
+  // A learned policy's one greedy rollout goes through bestRollout too where a budget is
+  // given, so that the budget can give it up (RolloutAbandoned).
+  if (!rollsOut(name) || (ctx.rollouts.count == 1 && !(stop && isLearnedPolicy(name))))
     return constructivePolicy(name, ctx.model)->schedule(instance);
   BestRollout best;
   std::string model;

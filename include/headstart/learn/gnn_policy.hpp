@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,12 @@ struct AssignmentPrediction {
   }
 };
 
+/// A learned rollout given up because it would end past its share of the budget (what() says
+/// how far it got and at what pace).
+struct RolloutAbandoned : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class GnnPolicy : public Policy {
  public:
   /// Loads a model file; throws InputError naming the file when it is not a headstart model,
@@ -63,7 +70,10 @@ class GnnPolicy : public Policy {
   /// smallest makespan, else the one of least violationShare (then makespan); ties go to the
   /// earlier, so one rollout is the greedy schedule. The same seed gives the same schedule.
   /// `stop` (if set) is asked before each sampled rollout with the seconds the last one took:
-  /// true ends the sampling there (a budget), the best of those made kept. `jobs` > 1: the
+  /// true ends the sampling there (a budget), the best of those made kept. It is also asked
+  /// every 16 decisions of a rollout with the seconds that rollout would still take at its
+  /// pace so far: true gives it up, and a greedy one given up throws RolloutAbandoned (at
+  /// 500 x 2000 one greedy rollout takes over a minute). `jobs` > 1: the
   /// sampled rollouts shared out over that many worker processes (the same schedules).
   BestRollout bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
                           double temperature = 0.5, const std::function<bool(double)>& stop = {},
