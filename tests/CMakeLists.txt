@@ -46,6 +46,12 @@ add_dependencies(test_pages headstart_cli)
 target_link_libraries(test_pages PRIVATE PkgConfig::CAIRO)  # reads the screenshots back
 headstart_test(test_cli test_cli.cpp)
 add_dependencies(test_cli headstart_cli)
+# GCC 12 flags std::regex's own internals (std::function moved in its automaton) as maybe
+# uninitialized at -O2 with the sanitizers, a false positive that -Werror would make fatal;
+# test_cli parses the result line with std::regex.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(test_cli PRIVATE -Wno-maybe-uninitialized)
+endif()
 if(HEADSTART_WITH_TORCH)
   target_compile_definitions(test_cli PRIVATE HEADSTART_TEST_LEARNED=1)
 endif()
