@@ -295,8 +295,22 @@ TEST(Bench, SummaryComparesWithBaselineAndOracle) {
     std::sort(ratios.begin(), ratios.end());
     EXPECT_NEAR(row["ratio_to_baseline_median"].get<double>(), 0.5 * (ratios[1] + ratios[2]), 1e-12)
         << row["method"];
+    // The result columns, recounted here from each run's result contract.
+    int feasible = 0, bounds = 0;
+    for (const auto& r : runs) {
+      if (r["method"] != row["method"] || r["formulation"] != row["formulation"]) continue;
+      ASSERT_TRUE(r.contains("result")) << r.dump();
+      feasible += r["result"]["feasible"].get<bool>();
+    }
+    EXPECT_DOUBLE_EQ(row["feasible_share"].get<double>(), feasible / 4.0) << row["method"];
+    for (const auto& [kind, count] : row["bound_kinds"].items()) bounds += count.get<int>();
+    EXPECT_EQ(bounds, 4) << row.dump();
+    if (row["proven_share"].get<double>() == 1.0) {
+      EXPECT_LT(row["median_gap_to_own_bound"].get<double>(), 1e-4) << row.dump();
+    }
   }
   EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| strong | oracle |"));
+  EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| 100% |"));
 }
 
 // A run's line is its typed record written by the one field table: read back and written

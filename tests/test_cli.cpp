@@ -1338,6 +1338,36 @@ TEST(Cli, AnInstanceImportedInMinutesIsReportedInMinutes) {
   EXPECT_NEAR(s.at("objective").get<double>() / 60, *line->objective, 0.006);
 }
 
+// Numbers that look like minutes read as seconds (issue 44): every duration under a minute
+// while the windows are hours wide is said, naming --time-unit min; not where the durations
+// reach a minute, nor where the folder is read in minutes.
+TEST(Cli, AFolderThatLooksLikeMinutesReadAsSecondsIsSaid) {
+  const fs::path examples = HEADSTART_TEST_DATA "/../../examples/import/matrix";
+  const fs::path dir = scratch("looks-like-minutes");
+  fs::create_directories(dir);
+  for (const auto& e : fs::directory_iterator(examples))
+    if (e.path().filename() != "tasks.csv") fs::copy_file(e.path(), dir / e.path().filename());
+  headstart::writeFileAtomic((dir / "tasks.csv").string(),
+                             "id,location,release,deadline,duration:crane,duration:truck\n"
+                             "lift-beams,bay-a,0,4000,50,\n"
+                             "deliver-beams,bay-a,0,3000,,45\n"
+                             "deliver-blocks,bay-b,30,5000,,40\n"
+                             "lift-blocks,bay-b,0,7000,50,\n"
+                             "clear-yard,yard,0,6000,35,30\n");
+  const std::string warning = "if the numbers are minutes, import with --time-unit min";
+  const CliRun seconds = run("import " + dir.string() + " --out " + scratch("s.json").string());
+  ASSERT_EQ(seconds.status, 0) << seconds.output;
+  EXPECT_THAT(seconds.output, HasSubstr(warning));
+  EXPECT_THAT(seconds.output, HasSubstr("the longest 50 s"));
+  const CliRun minutes =
+      run("import " + dir.string() + " --time-unit min --out " + scratch("m.json").string());
+  ASSERT_EQ(minutes.status, 0) << minutes.output;
+  EXPECT_THAT(minutes.output, ::testing::Not(HasSubstr(warning)));
+  const CliRun plain = run("import " + examples.string() + " --out " + scratch("p.json").string());
+  ASSERT_EQ(plain.status, 0) << plain.output;
+  EXPECT_THAT(plain.output, ::testing::Not(HasSubstr(warning)));
+}
+
 // --deterministic alone repeats a run (issue 44): a budget in work units (LNS sub-MILPs in
 // proportion to the time limit, CP-SAT's deterministic time), so the same command gives the
 // same schedule idle and with both cores busy, and the file says nothing was left to the

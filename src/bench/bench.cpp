@@ -738,7 +738,22 @@ json summaryRow(const std::vector<const RunRecord*>& list,
                 const std::map<std::string, double>& times) {
   std::vector<double> t, nodes, toBaseline, toOracle, startScores, finalScores, pis, first;
   int proven = 0, accepted = 0, startsKnown = 0, contradicted = 0;
+  // The result contract of each run that carries one: feasible or not, the gap to its own
+  // best bound, and what that bound is (docs/formats.md, "The result contract").
+  int withResult = 0, feasible = 0;
+  std::vector<double> gaps;
+  json boundKinds = json::object();
   for (const RunRecord* r : list) {
+    if (r->result) {
+      const json& c = *r->result;
+      ++withResult;
+      feasible += c.value("feasible", false);
+      if (c.contains("gap") && c.at("gap").is_number()) gaps.push_back(c.at("gap").get<double>());
+      std::string kind = c.value("bound_kind", std::string("none"));
+      if (c.contains("bound_engine") && c.at("bound_engine").is_string())
+        kind += " " + c.at("bound_engine").get<std::string>();
+      boundKinds[kind] = boundKinds.value(kind, 0) + 1;
+    }
     t.push_back(censoredTime(*r));
     nodes.push_back(static_cast<double>(r->nodes));
     pis.push_back(r->primalIntegral);
@@ -786,7 +801,11 @@ json summaryRow(const std::vector<const RunRecord*>& list,
                {"q25_start_score", orNull(startScores, q25)},
                {"q75_start_score", orNull(startScores, q75)},
                {"primal_gap_curve", primalGapCurve(list)},
-               {"mean_final_score", orNull(finalScores, mean)}});
+               {"mean_final_score", orNull(finalScores, mean)},
+               {"feasible_share",
+                withResult ? json(static_cast<double>(feasible) / withResult) : json(nullptr)},
+               {"median_gap_to_own_bound", orNull(gaps, median)},
+               {"bound_kinds", boundKinds}});
 }
 
 // Per instance and formulation: each method's median time to proof over the seeds.
@@ -861,6 +880,18 @@ std::vector<std::string> primalGapTimes(const json& summary) {
   return times;
 }
 
+std::array<std::string, 3> resultColumns(const json& row) {
+  const json share = row.value("feasible_share", json()),
+             gap = row.value("median_gap_to_own_bound", json());
+  const json counts = row.value("bound_kinds", json::object());  // kept alive for items()
+  std::string kinds;
+  for (const auto& [kind, count] : counts.items())
+    kinds += fmt::format("{}{} {}", kinds.empty() ? "" : ", ", kind, count.get<int>());
+  return {share.is_number() ? fmt::format("{:.0f}%", 100 * share.get<double>()) : "-",
+          gap.is_number() ? fmt::format("{:.2f}%", 100 * gap.get<double>()) : "-",
+          kinds.empty() ? "-" : kinds};
+}
+
 std::string summaryMarkdown(const json& summary) {
   auto cell = [](const json& v, const char* fmtSpec) -> std::string {
     if (!v.is_number()) return "-";
@@ -870,11 +901,13 @@ std::string summaryMarkdown(const json& summary) {
       "| formulation | method | runs | proven | median time to proof (s) | mean ± sd (s) | median "
       "nodes | "
       "time / baseline (median [IQR]) | time / oracle | start accepted | start score | final score "
-      "|\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| feasible | gap to its bound (median) | bounds (runs) |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const json& r : summary.at("rows")) {
     out += fmt::format(
-        "| {} | {} | {} | {:.0f}% | {} | {} ± {} | {} | {} [{}, {}] | {} | {} | {} | {} |\n",
+        "| {} | {} | {} | {:.0f}% | {} | {} ± {} | {} | {} [{}, {}] | {} | {} | {} | {} | {} | {} "
+        "| "
+        "{} |\n",
         r.at("formulation").get<std::string>(), r.at("method").get<std::string>(),
         r.at("runs").get<int>(), 100 * r.at("proven_share").get<double>(),
         cell(r.at("median_seconds"), "{:.2f}"), cell(r.at("mean_seconds"), "{:.2f}"),
@@ -886,7 +919,8 @@ std::string summaryMarkdown(const json& summary) {
         r.at("start_accepted_share").is_number()
             ? fmt::format("{:.0f}%", 100 * r.at("start_accepted_share").get<double>())
             : "-",
-        cell(r.at("mean_start_score"), "{:.2f}"), cell(r.at("mean_final_score"), "{:.2f}"));
+        cell(r.at("mean_start_score"), "{:.2f}"), cell(r.at("mean_final_score"), "{:.2f}"),
+        resultColumns(r)[0], resultColumns(r)[1], resultColumns(r)[2]);
   }
   // Primal gaps at fixed times, when the runs recorded them.
   const auto& rows = summary.at("rows");

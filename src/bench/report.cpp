@@ -290,12 +290,14 @@ std::string summaryTable(const json& summary) {
       "<th>runs</th><th>proven</th><th>median time to proof (s)</th><th>IQR (s)</th><th>median "
       "nodes</th><th>time / baseline (median)</th><th>IQR</th><th>time / oracle (median)</th>"
       "<th>primal integral (mean)</th><th>start accepted</th><th>start score (median)</th>"
-      "<th>final score (mean)</th></tr>\n";
-  for (const json& r : summary.at("rows"))
+      "<th>final score (mean)</th><th>feasible</th><th>gap to its bound (median)</th><th "
+      "class=\"l\">bounds (runs)</th></tr>\n";
+  for (const json& r : summary.at("rows")) {
+    const auto result = resultColumns(r);
     html += fmt::format(
         "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{:.0f}%</td><td>{}</td>"
         "<td>{} - {}</td><td>{}</td><td>{}</td><td>{} - {}</td><td>{}</td><td>{}</td><td>{}</td>"
-        "<td>{}</td><td>{}</td></tr>\n",
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n",
         escape(r.at("formulation")), escape(r.at("method")), r.at("runs").get<int>(),
         100 * r.at("proven_share").get<double>(), num(r.at("median_seconds"), "{:.2f}"),
         num(r.value("q25_seconds", json()), "{:.2f}"),
@@ -307,7 +309,8 @@ std::string summaryTable(const json& summary) {
             ? fmt::format("{:.0f}%", 100 * r.at("start_accepted_share").get<double>())
             : "-",
         num(r.value("median_start_score", json()), "{:.2f}"),
-        num(r.at("mean_final_score"), "{:.2f}"));
+        num(r.at("mean_final_score"), "{:.2f}"), result[0], result[1], escape(result[2]));
+  }
   html += "</table>\n";
   return html;
 }

@@ -3,6 +3,7 @@
 // and a summary that compares every method with the cold solver and with the oracle.
 #pragma once
 
+#include <array>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -146,6 +147,10 @@ std::string readNoReferenceStatus(const std::string& path);
 /// per instance-and-seed ratios), start acceptance and quality scores.
 nlohmann::json summarizeRuns(const std::vector<nlohmann::json>& runs);
 std::string summaryMarkdown(const nlohmann::json& summary);
+/// A summary row's result columns: the share of runs with a feasible schedule ("75%"), the
+/// median gap to each run's own best bound ("0.12%") and the kinds of those bounds with their
+/// counts ("engine cbc 3, makespan-lower-bound 1"); "-" where the runs carry no result.
+std::array<std::string, 3> resultColumns(const nlohmann::json& row);
 /// The times (seconds, as the summary's keys) of the rows' mean_primal_gap_at, in order.
 std::vector<std::string> primalGapTimes(const nlohmann::json& summary);
 
