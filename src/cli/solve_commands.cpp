@@ -125,9 +125,10 @@ void writeOutput(const std::string& out, const Instance& instance, const Schedul
 // Each better feasible schedule written to --out while the run goes on (a schedule file with
 // status "feasible" and stop reason "checkpoint"), so that a process killed outright (SIGKILL,
 // an MPI job ended by a dead rank, the machine's OOM killer) leaves its best; the run's end
-// replaces it. At most one write per max(0.5 s, ten times the last write's time), so the
-// writing costs the search at most a tenth of its time; a better one that comes sooner waits
-// for the next, and the last such is lost only where the process is killed before it.
+// replaces it. At most one write per max(0.5 s, twenty times the last write's time), so the
+// writing costs the search at most a twentieth of its time; a better one that comes sooner
+// waits for the next better one, the next progress report or the next stage's event
+// (flush), whichever is first past the interval.
 class Checkpoints {
  public:
   Checkpoints(std::string out, const Instance& instance, std::string method)
@@ -137,12 +138,16 @@ class Checkpoints {
     if (!(ms < best_ - 1e-9) || !validateSchedule(instance_, s).feasible) return;
     best_ = ms;
     pending_ = s;
-    if (seconds() - lastWrite_ < interval_) return;
+    flush();
+  }
+  /// Writes the waiting schedule where the interval since the last write has passed.
+  void flush() {
+    if (!pending_ || seconds() - lastWrite_ < interval_) return;
     const double before = seconds();
     nlohmann::json extra = {
         {"status", "feasible"},
         {"stop_reason", "checkpoint"},
-        {"objective", ms},
+        {"objective", makespan(*pending_)},
         {"objective_kind", "makespan"},
         {"feasible", true},
         {"checkpoint",
@@ -159,7 +164,7 @@ class Checkpoints {
     }
     pending_.reset();
     lastWrite_ = seconds();
-    interval_ = std::max(0.5, 10.0 * (lastWrite_ - before));
+    interval_ = std::max(0.5, 20.0 * (lastWrite_ - before));
   }
 
  private:
@@ -598,6 +603,17 @@ Command addSolve(CLI::App& app) {
         !std::filesystem::is_fifo(o->out) && info.kind != MethodKind::Constructive) {
       checkpoints = std::make_shared<Checkpoints>(o->out, instance, method);
       ctx.onBetterSchedule = [checkpoints](const Schedule& s) { checkpoints->offer(s); };
+      // Progress reports (LNS and the MILP, every --progress-every seconds) and stage events write
+      // a waiting one.
+      if (ctx.progressSeconds > 0)
+        ctx.onProgress = [checkpoints, then = ctx.onProgress](const MethodProgress& p) {
+          checkpoints->flush();
+          if (then) then(p);
+        };
+      ctx.onStage = [checkpoints, then = ctx.onStage](const MethodStageEvent& e) {
+        checkpoints->flush();
+        if (then) then(e);
+      };
     }
     if (method == "auto") logPlan(instance, ctx);
     // One budget for the whole command: what the program's start, reading the input and
