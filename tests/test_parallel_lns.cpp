@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "fixtures.hpp"
+#include "headstart/core/error.hpp"
 #include "headstart/core/parallel.hpp"
 #include "headstart/core/workers.hpp"
 #include "headstart/heuristics/policy.hpp"
@@ -378,6 +379,32 @@ TEST(ParallelLns, AnMpiJobEndedByADeadRankLeavesItsBestSchedule) {
                 dir / "validate.log"),
             0)
       << readText(dir / "validate.log");
+}
+
+// A worker process that fails says why in the parent's error (issue 40: Python's bench(jobs=2)
+// once showed only "1 worker(s) failed", its policy's message lost on a standard error that
+// Python does not read); a worker's bad input stays bad input (InputError, exit 2).
+TEST(ParallelLns, AFailedWorkerProcessSaysWhyInTheParentsError) {
+  const auto failing = [](const std::function<void()>& raise) {
+    try {
+      runWorkerProcesses(
+          2,
+          [&raise](int j) {
+            if (j == 1) raise();
+          },
+          {}, "bench");
+    } catch (const InputError& e) {
+      return "input: " + std::string(e.what());
+    } catch (const std::exception& e) {
+      return "other: " + std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(failing([] { throw InputError("policy \"mine\": no schedule for task t3"); }),
+            "input: bench: 1 worker(s) failed: worker 1: policy \"mine\": no schedule for task t3");
+  EXPECT_EQ(failing([] { throw std::runtime_error("out of luck"); }),
+            "other: bench: 1 worker(s) failed: worker 1: out of luck");
+  EXPECT_EQ(failing([] {}), "no error");
 }
 
 // cEDF's sampled rollouts shared out over worker processes (--threads) are the same samples:

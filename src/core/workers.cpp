@@ -1,5 +1,6 @@
 #include "headstart/core/workers.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "headstart/core/bytes.hpp"
+#include "headstart/core/error.hpp"
 #include "headstart/core/interrupt.hpp"
 
 namespace headstart {
@@ -28,6 +30,11 @@ void runWorkerProcesses(int jobs, const std::function<void(int)>& work,
     return;
   }
   std::fflush(nullptr);  // nothing buffered is written twice
+  // A failed worker's message travels back on this pipe (one write each, under PIPE_BUF, so
+  // the lines of several do not mix), so that the parent's error says why: a caller whose
+  // standard error is elsewhere (Python) sees it too.
+  int why[2] = {-1, -1};
+  if (::pipe2(why, O_CLOEXEC) != 0) why[0] = why[1] = -1;
   std::vector<pid_t> children;
   const pid_t parent = ::getpid();
   for (int j = 0; j < jobs; ++j) {
@@ -43,19 +50,26 @@ void runWorkerProcesses(int jobs, const std::function<void(int)>& work,
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) _exit(1);
       installWorkerInterruptHandlers();
+      if (why[0] >= 0) ::close(why[0]);
       int rc = 0;
       try {
         work(j);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "headstart: %s worker %d: %s\n", what, j, e.what());
-        rc = 2;
+        rc = dynamic_cast<const InputError*>(&e) ? 4 : 2;
+        std::string line = fmt::format("worker {}: {}", j, e.what());
+        if (line.size() > 1000) line = line.substr(0, 1000) + "...";
+        line += '\n';
+        if (why[1] < 0 || ::write(why[1], line.data(), line.size()) < 0)
+          std::fprintf(stderr, "headstart: %s %s", what, line.c_str());
       }
       std::fflush(nullptr);
       _exit(rc);
     }
     children.push_back(pid);
   }
+  if (why[1] >= 0) ::close(why[1]);
   int running = static_cast<int>(children.size()), failed = 0;
+  bool badInput = false;
   bool forwarded = false;
   while (running > 0) {
     int status = 0;
@@ -69,6 +83,7 @@ void runWorkerProcesses(int jobs, const std::function<void(int)>& work,
       --running;
       std::erase(children, pid);
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
+      badInput = badInput || (WIFEXITED(status) && WEXITSTATUS(status) == 4);
       continue;
     }
     if (interruptRequested() && !forwarded) {
@@ -80,7 +95,23 @@ void runWorkerProcesses(int jobs, const std::function<void(int)>& work,
     if (poll) poll();
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
-  if (failed) throw std::runtime_error(fmt::format("{}: {} worker(s) failed", what, failed));
+  // Every worker has ended: what they said is all in the pipe (read without blocking, in
+  // case a process they started still holds its end).
+  std::string said;
+  if (why[0] >= 0) {
+    ::fcntl(why[0], F_SETFL, O_NONBLOCK);
+    char buf[4096];
+    for (ssize_t n; (n = ::read(why[0], buf, sizeof buf)) > 0 || (n < 0 && errno == EINTR);)
+      if (n > 0) said.append(buf, static_cast<std::size_t>(n));
+    ::close(why[0]);
+  }
+  while (!said.empty() && said.back() == '\n') said.pop_back();
+  if (!failed) return;
+  std::string text = fmt::format("{}: {} worker(s) failed", what, failed);
+  if (!said.empty()) text += ": " + said;
+  // A worker's bad input is the caller's bad input (exit 2), with the worker's own words.
+  if (badInput) throw InputError(text);
+  throw std::runtime_error(text);
 }
 
 std::vector<std::string> mapInWorkerProcesses(int count, int jobs,
