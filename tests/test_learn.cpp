@@ -858,15 +858,18 @@ TEST(Network, TheScorerOfRolloutsAgreesWithTheNetworksScore) {
 TEST(Network, ABudgetGivesUpALearnedRolloutThatWouldOutlastIt) {
   const auto policy = GnnPolicy::load(findShippedModel("bcrl"));
   const Instance inst = generateInstance(test::paramsOfSize(10, 200), 91);
-  EXPECT_EQ(policy->bestRollout(inst, 1, 1, 0.5, [](double) { return false; }).schedule,
+  EXPECT_EQ(policy->bestRollout(inst, 1, 1, 0.5, {}, 1, [](double) { return false; }).schedule,
             policy->schedule(inst));
   std::vector<double> asked;
-  EXPECT_THROW(policy->bestRollout(inst, 1, 1, 0.5,
+  EXPECT_THROW(policy->bestRollout(inst, 1, 1, 0.5, {}, 1,
                                    [&asked](double rest) {
                                      asked.push_back(rest);
                                      return true;
                                    }),
                RolloutAbandoned);
+  // The stop rule alone (asked before sampled rollouts) leaves the greedy rollout whole.
+  EXPECT_EQ(policy->bestRollout(inst, 3, 1, 0.5, [](double) { return true; }).schedule,
+            policy->schedule(inst));
   ASSERT_EQ(asked.size(), 1u);  // at the 16th decision, with the rest at that pace
   EXPECT_GE(asked[0], 0.0);
   MethodContext ctx;

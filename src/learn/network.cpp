@@ -253,7 +253,8 @@ std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Ins
                                                        int samples, std::uint64_t seed,
                                                        double temperature, bool greedyFirst,
                                                        const std::function<bool(double)>& stop,
-                                                       int jobs) {
+                                                       int jobs,
+                                                       const std::function<bool(double)>& giveUp) {
   using Clock = std::chrono::steady_clock;
   torch::NoGradGuard noGrad;
   auto t0 = Clock::now();
@@ -262,7 +263,7 @@ std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Ins
   std::vector<std::vector<std::pair<int, int>>> out;
   // The greedy rollout, given up (RolloutAbandoned) where it would end past the budget.
   if (greedyFirst)
-    out.push_back(rolloutScored(scorer, instance, nullptr, temperature, nullptr, &stop));
+    out.push_back(rolloutScored(scorer, instance, nullptr, temperature, nullptr, &giveUp));
   double last = std::chrono::duration<double>(Clock::now() - t0).count();
   if (jobs > 1 && samples > 1) {
     // The samples shared out over worker processes, the same ones in order. The graph is
@@ -298,7 +299,7 @@ std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Ins
     t0 = Clock::now();
     Rng rng(seed + static_cast<std::uint64_t>(s));
     try {
-      out.push_back(rolloutScored(scorer, instance, &rng, temperature, nullptr, &stop));
+      out.push_back(rolloutScored(scorer, instance, &rng, temperature, nullptr, &giveUp));
     } catch (const RolloutAbandoned&) {
       if (out.empty()) throw;
       break;  // a sampled one past the budget: the best of those made
@@ -843,13 +844,13 @@ AssignmentPrediction GnnPolicy::predictSoftmax(const Instance& instance) const {
 
 BestRollout GnnPolicy::bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
                                    double temperature, const std::function<bool(double)>& stop,
-                                   int jobs) const {
+                                   int jobs, const std::function<bool(double)>& giveUp) const {
   if (rollouts < 1) throw InputError("policy rollouts must be at least 1");
   if (!(temperature > 0.0) || !std::isfinite(temperature))
     throw InputError(fmt::format("policy temperature {} is not a positive number", temperature));
   std::vector<Schedule> schedules;
-  for (const auto& decisions :
-       learn::rollouts(impl_->net, instance, rollouts - 1, seed, temperature, true, stop, jobs))
+  for (const auto& decisions : learn::rollouts(impl_->net, instance, rollouts - 1, seed,
+                                               temperature, true, stop, jobs, giveUp))
     schedules.push_back(learn::replaySchedule(instance, decisions));
   return bestOf(instance, std::move(schedules));
 }

@@ -125,12 +125,12 @@ EpisodeLogProbs episodeLogProbs(PolicyNet& net, const Episode& ep);
 /// `samples` sampled rollouts (sample s seeded seed + s) with the graph encoded once;
 /// `greedyFirst`: the greedy rollout before them. `stop` (if set) is asked before each sample,
 /// with the seconds the last rollout took; true ends the list there. `jobs` > 1: the samples
-/// shared out over that many worker processes, the same ones in the same order.
-std::vector<std::vector<std::pair<int, int>>> rollouts(PolicyNet& net, const Instance& instance,
-                                                       int samples, std::uint64_t seed,
-                                                       double temperature, bool greedyFirst = false,
-                                                       const std::function<bool(double)>& stop = {},
-                                                       int jobs = 1);
+/// shared out over that many worker processes, the same ones in the same order. `giveUp`
+/// (GnnPolicy::bestRollout's) is asked inside the rollouts made in this process.
+std::vector<std::vector<std::pair<int, int>>> rollouts(
+    PolicyNet& net, const Instance& instance, int samples, std::uint64_t seed, double temperature,
+    bool greedyFirst = false, const std::function<bool(double)>& stop = {}, int jobs = 1,
+    const std::function<bool(double)>& giveUp = {});
 std::vector<std::pair<int, int>> rollout(PolicyNet& net, const Instance& instance, Rng* rng,
                                          double temperature = 1.0);
 

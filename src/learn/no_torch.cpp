@@ -40,7 +40,8 @@ AssignmentPrediction GnnPolicy::predictSoftmax(const Instance&) const {
   noTorch();
 }
 BestRollout GnnPolicy::bestRollout(const Instance&, int, std::uint64_t, double,
-                                   const std::function<bool(double)>&, int) const {
+                                   const std::function<bool(double)>&, int,
+                                   const std::function<bool(double)>&) const {
   noTorch();
 }
 std::string GnnPolicy::trainingJson() const {

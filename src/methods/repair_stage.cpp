@@ -109,7 +109,8 @@ std::optional<Schedule> restartRepairs(const Instance& instance, const MethodCon
         learnedGreedy = false;
         c.model = shippedModelFor("bcrl", instance);
         std::optional<RolloutReport> rolled;
-        start = constructiveSchedule("bcrl", instance, c, &rolled, rolloutsUntil(clock, made));
+        const auto byHalfway = rolloutsUntil(clock, made);
+        start = constructiveSchedule("bcrl", instance, c, &rolled, byHalfway, byHalfway);
         const int count = rolled ? std::max(1, rolled->rollouts) : 1;
         learnedSeconds = (clock() - begin) / count;
         name =

@@ -106,8 +106,8 @@ void startStage(const Instance& instance, const MethodContext& ctx, const std::s
     throw InputError(fmt::format("start: \"{}\" is not a constructive method ({})", name,
                                  fmt::join(methodNames(MethodKind::Constructive), ", ")));
   try {
-    r.rawStart = constructiveSchedule(name, instance, ctx, &r.rollouts,
-                                      rolloutsUntil(clock, 0.5 * ctx.timeLimitSeconds));
+    const auto until = rolloutsUntil(clock, 0.5 * ctx.timeLimitSeconds);
+    r.rawStart = constructiveSchedule(name, instance, ctx, &r.rollouts, until, until);
     r.startSource = name;
   } catch (const RolloutAbandoned& e) {
     // A learned rollout that would take more than half the budget (at 500 x 2000 one greedy
@@ -135,8 +135,8 @@ MethodResult runConstructive(const std::string& name, const Instance& instance,
   const Stopwatch clock = clockFor(ctx);
   MethodResult r;
   try {
-    r.schedule = constructiveSchedule(name, instance, ctx, &r.rollouts,
-                                      rolloutsUntil(clock, ctx.timeLimitSeconds));
+    const auto until = rolloutsUntil(clock, ctx.timeLimitSeconds);
+    r.schedule = constructiveSchedule(name, instance, ctx, &r.rollouts, until, until);
   } catch (const RolloutAbandoned& e) {
     // The method asked for is this policy's schedule: none within the budget, said so.
     r.seconds = clock();
@@ -175,11 +175,12 @@ void requirePolicyRollouts(const MethodContext& ctx, const std::string& where) {
 
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
                               const MethodContext& ctx, std::optional<RolloutReport>* record,
-                              const std::function<bool(double)>& stop) {
+                              const std::function<bool(double)>& stop,
+                              const std::function<bool(double)>& giveUp) {
   requirePolicyRollouts(ctx, name);
   // A learned policy's one greedy rollout goes through bestRollout too where a budget is
   // given, so that the budget can give it up (RolloutAbandoned).
-  if (!rollsOut(name) || (ctx.rollouts.count == 1 && !(stop && isLearnedPolicy(name))))
+  if (!rollsOut(name) || (ctx.rollouts.count == 1 && !(giveUp && isLearnedPolicy(name))))
     return constructivePolicy(name, ctx.model)->schedule(instance);
   BestRollout best;
   std::string model;
@@ -227,9 +228,9 @@ Schedule constructiveSchedule(const std::string& name, const Instance& instance,
     model = ctx.model.empty() ? findShippedModel(name) : ctx.model;
     // --threads: the sampled rollouts over worker processes, as cEDF's.
     best = sharedModel(model)->bestRollout(instance, ctx.rollouts.count, ctx.seed, temperature,
-                                           stop, ctx.milp.solverOptions.threads);
+                                           stop, ctx.milp.solverOptions.threads, giveUp);
   }
-  if (record) {
+  if (record && ctx.rollouts.count > 1) {  // a greedy schedule has no report
     RolloutReport rep;
     rep.policy = name;
     rep.model = model.empty() ? std::string() : std::filesystem::path(model).filename().string();

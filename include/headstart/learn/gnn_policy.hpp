@@ -70,14 +70,15 @@ class GnnPolicy : public Policy {
   /// smallest makespan, else the one of least violationShare (then makespan); ties go to the
   /// earlier, so one rollout is the greedy schedule. The same seed gives the same schedule.
   /// `stop` (if set) is asked before each sampled rollout with the seconds the last one took:
-  /// true ends the sampling there (a budget), the best of those made kept. It is also asked
-  /// every 16 decisions of a rollout with the seconds that rollout would still take at its
-  /// pace so far: true gives it up, and a greedy one given up throws RolloutAbandoned (at
-  /// 500 x 2000 one greedy rollout takes over a minute). `jobs` > 1: the
+  /// true ends the sampling there (a budget), the best of those made kept. `jobs` > 1: the
   /// sampled rollouts shared out over that many worker processes (the same schedules).
+  /// `giveUp` (if set) is asked every 16 decisions of a rollout made here with the seconds
+  /// that rollout would still take at its pace so far: true gives it up; the greedy one given
+  /// up throws RolloutAbandoned (at 500 x 2000 one greedy rollout takes over a minute), a
+  /// sampled one ends the sampling.
   BestRollout bestRollout(const Instance& instance, int rollouts, std::uint64_t seed,
                           double temperature = 0.5, const std::function<bool(double)>& stop = {},
-                          int jobs = 1) const;
+                          int jobs = 1, const std::function<bool(double)>& giveUp = {}) const;
   /// How the model was trained (JSON text stored in the file).
   std::string trainingJson() const;
   const std::string& path() const { return path_; }

@@ -256,10 +256,14 @@ void requirePolicyRollouts(const MethodContext& context, const std::string& wher
 /// when given, gets MethodResult::rollouts' report; untouched for a greedy schedule).
 /// `stop` (if set) is asked before each sampled rollout with the seconds the last one took:
 /// true ends the sampling there (the budget), the report saying how many were made.
+/// `giveUp` (if set) is asked inside a learned policy's rollouts with the seconds the one
+/// under way would still take: true gives it up (GnnPolicy::bestRollout; RolloutAbandoned
+/// where the greedy one is).
 Schedule constructiveSchedule(const std::string& name, const Instance& instance,
                               const MethodContext& context,
                               std::optional<RolloutReport>* record = nullptr,
-                              const std::function<bool(double)>& stop = {});
+                              const std::function<bool(double)>& stop = {},
+                              const std::function<bool(double)>& giveUp = {});
 
 AutoPlan autoPlan(const Instance& instance, const MethodContext& context);
 
