@@ -311,6 +311,17 @@ TEST(Bench, SummaryComparesWithBaselineAndOracle) {
   }
   EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| strong | oracle |"));
   EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| 100% |"));
+  // A result of another shape (runs.jsonl is anybody's text): not an object, bad input naming
+  // the run; an object with fields of other types, summarised, never thrown on.
+  auto odd = runs;
+  odd.front()["result"] = 5;
+  EXPECT_THROW(summarizeRuns(odd), InputError);
+  for (const nlohmann::json& bad :
+       {nlohmann::json({{"feasible", "yes"}, {"gap", "0.1"}}),
+        nlohmann::json({{"bound_kind", 3}, {"bound_engine", nullptr}})}) {
+    odd.front()["result"] = bad;
+    EXPECT_NO_THROW(summaryMarkdown(summarizeRuns(odd))) << bad.dump();
+  }
 }
 
 // A run's line is its typed record written by the one field table: read back and written

@@ -744,14 +744,19 @@ json summaryRow(const std::vector<const RunRecord*>& list,
   std::vector<double> gaps;
   json boundKinds = json::object();
   for (const RunRecord* r : list) {
-    if (r->result) {
+    // (Read field by field, each of its type: a runs.jsonl line is anybody's text.)
+    if (r->result && r->result->is_object()) {
       const json& c = *r->result;
+      const auto field = [&c](const char* name) {
+        const auto it = c.find(name);
+        return it == c.end() ? json() : *it;
+      };
       ++withResult;
-      feasible += c.value("feasible", false);
-      if (c.contains("gap") && c.at("gap").is_number()) gaps.push_back(c.at("gap").get<double>());
-      std::string kind = c.value("bound_kind", std::string("none"));
-      if (c.contains("bound_engine") && c.at("bound_engine").is_string())
-        kind += " " + c.at("bound_engine").get<std::string>();
+      feasible += field("feasible").is_boolean() && field("feasible").get<bool>();
+      if (field("gap").is_number()) gaps.push_back(field("gap").get<double>());
+      std::string kind =
+          field("bound_kind").is_string() ? field("bound_kind").get<std::string>() : "none";
+      if (field("bound_engine").is_string()) kind += " " + field("bound_engine").get<std::string>();
       boundKinds[kind] = boundKinds.value(kind, 0) + 1;
     }
     t.push_back(censoredTime(*r));
