@@ -47,7 +47,7 @@ bench: build
 # file and line; the build is about a quarter faster, measured on src/bench/bench.cpp), and
 # ASan records 4 frames of each allocation and does not fill new blocks (measured about 20%
 # off the sanitized tests' time; a bad access's own stack stays whole).
-SANITIZE_SKIP = Cli\.EveryCommandHasHelp|Cli\.DemoSaysWhereItsPictureIs|Pages\..*InABrowser|Bench\.TwoMpiRanksGiveTheSameRunsAsOneProcess|Bench\.WorkerProcessesGiveTheSameRunsAsOneProcess|Bench\.KilledParentTakesItsWorkersAlong|Bench\.TerminatedParentStopsItsWorkers|Bench\.KilledCommandRestartedEndsWithTheSameRuns|Cli\.AKilledProofStillWritesTheHeadStartsSchedule|Cli\.ATimeLimitEndsEveryMethodWithinItsGrace|ParallelLns\.TwoMpiRanksSearchOneInstance|ParallelLns\.AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun|ParallelLns\.AnMpiJobEndedByADeadRankLeavesItsBestSchedule
+SANITIZE_SKIP = Cli\.EveryCommandHasHelp|Cli\.DemoSaysWhereItsPictureIs|Pages\..*InABrowser|Bench\.TwoMpiRanksGiveTheSameRunsAsOneProcess|Bench\.WorkerProcessesGiveTheSameRunsAsOneProcess|Bench\.KilledParentTakesItsWorkersAlong|Bench\.TerminatedParentStopsItsWorkers|Bench\.KilledCommandRestartedEndsWithTheSameRuns|Cli\.AKilledProofStillWritesTheHeadStartsSchedule|Cli\.ATimeLimitEndsEveryMethodWithinItsGrace|ParallelLns\.TwoMpiRanksSearchOneInstance|ParallelLns\.AnMpiRankThatDiesCostsItsNeighbourhoodNotTheRun|ParallelLns\.AnMpiJobEndedByADeadRankLeavesItsBestSchedule|Cli\.TheLargestSiteTheGeneratorMakesIsServedWithinItsBudget
 
 sanitize: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DHEADSTART_SANITIZE=ON -DHEADSTART_WERROR=$(WERROR) -DHEADSTART_PYTHON=OFF -DHEADSTART_BUILD_BENCH=OFF

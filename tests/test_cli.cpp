@@ -52,6 +52,23 @@ CliRun run(const std::string& args) {
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw), out};
 }
 
+std::vector<std::string> splitOn(const std::string& text, char sep) {
+  std::vector<std::string> out(1);
+  for (char c : text) {
+    if (c == sep)
+      out.emplace_back();
+    else
+      out.back() += c;
+  }
+  return out;
+}
+std::vector<std::string> lineSplit(const std::string& text) {
+  return splitOn(text, '\n');
+}
+std::vector<std::string> cellSplit(const std::string& line) {
+  return splitOn(line, ',');
+}
+
 fs::path scratch(const std::string& name) {
   const fs::path dir =
       fs::temp_directory_path() / ("headstart-cli-" + std::to_string(::getpid()) + "-" +
@@ -773,6 +790,28 @@ TEST(Cli, ImportOfAUsersTablesGoesStraightToSolve) {
   const CliRun table = run("solve " + clock.string() + " --method milp");
   EXPECT_THAT(table.output, HasSubstr("07:0"));
   EXPECT_THAT(table.output, HasSubstr("the other times by the clock"));
+  // `info` of the schedule file alone speaks the same clock: every start the CSV gives by the
+  // clock (its start_clock column, from the instance) is in info's table.
+  const auto clockJson = scratch("clock-schedule.json"), clockCsv = scratch("clock-schedule.csv");
+  ASSERT_EQ(run("solve " + clock.string() + " --method cedf --out " + clockJson.string()).status,
+            0);
+  ASSERT_EQ(run("solve " + clock.string() + " --method cedf --out " + clockCsv.string()).status, 0);
+  EXPECT_EQ(nlohmann::json::parse(headstart::readFile(clockJson.string())).at("time_origin"),
+            "07:00:00");
+  const CliRun described = run("info " + clockJson.string());
+  ASSERT_EQ(described.status, 0) << described.output;
+  const std::vector<std::string> lines = lineSplit(headstart::readFile(clockCsv.string()));
+  ASSERT_GT(lines.size(), 1u);
+  const std::vector<std::string> header = cellSplit(lines[0]);
+  const auto column = std::find(header.begin(), header.end(), "start_clock") - header.begin();
+  ASSERT_LT(static_cast<std::size_t>(column), header.size()) << lines[0];
+  for (std::size_t n = 1; n < lines.size(); ++n) {
+    if (lines[n].empty()) continue;
+    const std::string at = cellSplit(lines[n]).at(static_cast<std::size_t>(column));
+    ASSERT_THAT(at, ::testing::MatchesRegex("[0-9][0-9]:[0-9][0-9]:[0-9][0-9].*"));
+    EXPECT_THAT(described.output, HasSubstr(at.substr(0, 8))) << described.output;
+  }
+  EXPECT_THAT(described.output, HasSubstr("(the last finish, at 07:"));
   const CliRun bad = run("import " + examples + "/no-such-folder --out " + inst.string());
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_THAT(bad.output, HasSubstr("no-such-folder"));
@@ -1024,6 +1063,30 @@ TEST(Cli, ATimeLimitEndsEveryMethodWithinItsGrace) {
     // whether one is found at this size is the benchmark's question (docs/benchmarks.md).
     EXPECT_TRUE(r.status == 0 || r.status == 1) << m << "\n" << r.output;
   }
+}
+
+TEST(Cli, TheLargestSiteTheGeneratorMakesIsServedWithinItsBudget) {
+  // 500 x 2000, the generator's defaults otherwise (issue 40: the default solve ran 97.7 s on
+  // --time-limit 30 and wrote nothing; planning the site took 7 minutes). Every stage keeps
+  // the budget: the learned rollout is given up, repair's insertions and descent stop on the
+  // clock, and a schedule is written: feasible, or the least-late one found. The bound on the
+  // wall time is the limit, its grace and the margin the test above allows a loaded machine.
+  const fs::path site = scratch("500x2000.json"), out = scratch("500x2000-solved.json");
+  ASSERT_EQ(run("generate --agents 500 --tasks 2000 --seed 1 --out " + site.string()).status, 0);
+  const double limit = 20.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliRun r = run("solve " + site.string() + " --time-limit 20 --out " + out.string());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LE(wall, limit + headstart::budgetGraceSeconds(limit) + 4.0) << r.output;
+  ASSERT_TRUE(r.status == 0 || r.status == 1) << r.output;
+  ASSERT_TRUE(fs::exists(out)) << r.output;
+  const nlohmann::json s = nlohmann::json::parse(headstart::readFile(out.string()));
+  const bool leastLate = s.value("least_late", false);
+  EXPECT_TRUE(s.at("validation").at("feasible").get<bool>() || leastLate) << r.output;
+  EXPECT_EQ(r.status == 0, !leastLate) << r.output;
+  // Complete either way: every task on an agent.
+  ASSERT_EQ(s.at("tasks").size(), 2000u);
+  for (const auto& t : s.at("tasks")) ASSERT_TRUE(t.at("agent").is_string()) << t.dump();
 }
 
 TEST(Cli, OutputsNeverDestroyInputsHangOrLandInTheWrongFormat) {

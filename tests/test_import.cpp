@@ -4,6 +4,8 @@
 // clear errors naming the file, the line and the column.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -636,4 +638,102 @@ TEST(Import, MessagesSpeakTheUnitTheFolderWasReadIn) {
   const Instance tight = importInstance(d.string(), loose);
   EXPECT_THAT(boundPropagationInfeasibility(tight), HasSubstr(" min (release"))
       << boundPropagationInfeasibility(tight);
+}
+
+// Tables far beyond the size limits are refused with their size before they fill memory
+// (issue 40: 20,000 tasks with a matrix ran out of memory under a 4 GB address space, and a
+// 50 MB header cell was echoed whole). Each import runs in a child process with a 4 GB
+// address-space limit (not under AddressSanitizer, whose shadow memory needs far more), and
+// must end with bad input, its message cut to a readable length.
+namespace {
+int importInChild(const fs::path& folder, std::string* message) {
+  int pipeFds[2];
+  if (::pipe(pipeFds) != 0) return -1;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(pipeFds[0]);
+#if !defined(__SANITIZE_ADDRESS__)
+    const rlimit limit{4ull << 30, 4ull << 30};
+    ::setrlimit(RLIMIT_AS, &limit);
+#endif
+    int code = 0;
+    std::string what;
+    try {
+      importInstance(folder.string());
+    } catch (const InputError& e) {
+      code = 2, what = e.what();
+    } catch (const std::exception& e) {
+      code = 1, what = e.what();
+    }
+    if (!what.empty() && ::write(pipeFds[1], what.data(), what.size()) < 0) code = 3;
+    ::_exit(code);
+  }
+  ::close(pipeFds[1]);
+  char buf[4096];
+  for (ssize_t n; (n = ::read(pipeFds[0], buf, sizeof buf)) > 0;)
+    message->append(buf, static_cast<std::size_t>(n));
+  ::close(pipeFds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+}  // namespace
+
+TEST(Import, TablesBeyondTheSizeLimitsAreRefusedBeforeTheyFillMemory) {
+  // 20,000 tasks, each at a place of its own, with a 20,000-row matrix beside them.
+  const fs::path many = matrixFolder();
+  {
+    std::ofstream t(many / "tasks.csv");
+    t << "id,location,release,deadline,duration:lift,duration:haul\n";
+    std::ofstream m(many / "travel.csv");
+    m << "from,s0,s1,s2\n";
+    for (int k = 0; k < 20000; ++k) {
+      t << "t" << k << ",q" << k << ",0,1000,10,10\n";
+      m << "q" << k << ",5,5,5\n";
+    }
+  }
+  std::string said;
+  EXPECT_EQ(importInChild(many, &said), 2) << said;
+  EXPECT_THAT(said, HasSubstr("tasks.csv"));
+  EXPECT_THAT(said, HasSubstr(fmt::format("over the limit of {} tasks", kMaxTasks)));
+
+  // A matrix of 20,000 rows beside a small fleet: refused at its row past the limit.
+  const fs::path rows = matrixFolder();
+  {
+    std::ofstream m(rows / "travel.csv", std::ios::app);
+    for (int k = 0; k < 20000; ++k) m << "extra" << k << ",5,5,5,5,5,5,5\n";
+  }
+  said.clear();
+  EXPECT_EQ(importInChild(rows, &said), 2) << said;
+  EXPECT_THAT(said, HasSubstr("travel.csv:"));
+  EXPECT_THAT(said, HasSubstr("locations"));
+
+  // A matrix 20,000 columns wide: refused at its header.
+  const fs::path wide = matrixFolder();
+  {
+    std::ofstream m(wide / "travel.csv");
+    m << "from";
+    for (int k = 0; k < 20000; ++k) m << ",w" << k;
+    m << "\n";
+  }
+  said.clear();
+  EXPECT_EQ(importInChild(wide, &said), 2) << said;
+  EXPECT_THAT(said, HasSubstr("travel.csv:1: 20001 columns"));
+
+  // A header cell of 50 MB (an unknown column, every row with a cell for it): named, not
+  // echoed whole.
+  const fs::path huge = matrixFolder();
+  {
+    const std::string tasks = headstart::readFile((huge / "tasks.csv").string());
+    std::ofstream t(huge / "tasks.csv");
+    t << "id,location,release,deadline,duration:lift,duration:haul," << std::string(50u << 20, 'x')
+      << "\n";
+    std::istringstream rowsIn(tasks.substr(tasks.find('\n') + 1));
+    for (std::string line; std::getline(rowsIn, line);) t << line << ",\n";
+  }
+  said.clear();
+  EXPECT_EQ(importInChild(huge, &said), 2) << said.substr(0, 300);
+  EXPECT_THAT(said, HasSubstr("tasks.csv"));
+  EXPECT_LT(said.size(), kMaxMessageChars + 100);
+  EXPECT_THAT(said, HasSubstr("left out"));
 }

@@ -7,6 +7,7 @@
 #include "fixtures.hpp"
 #include "headstart/motion/free_space.hpp"
 #include "headstart/motion/planner.hpp"
+#include "motion/graph_search.hpp"
 
 using namespace headstart;
 
@@ -100,6 +101,64 @@ TEST(Planner, RoadmapIsNeverShorterThanExactAndCloseOnMedian) {
   }
   std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
   EXPECT_LT(ratios[ratios.size() / 2], 1.02);
+}
+
+// The reference: Dijkstra from every query point over the whole visibility graph (queries and
+// corners, every pair that sees each other), the planner's method before it searched the
+// corners alone.
+AllPairsPaths wholeVisibilityGraph(const FreeSpace& space, const std::vector<Point>& queries) {
+  detail::GeometricGraph graph;
+  graph.points = queries;
+  graph.numQueries = static_cast<int>(queries.size());
+  const std::vector<Point> corners = space.bendCandidates();
+  graph.points.insert(graph.points.end(), corners.begin(), corners.end());
+  const int n = static_cast<int>(graph.points.size());
+  for (int u = 0; u < n; ++u)
+    for (int v = u + 1; v < n; ++v)
+      if (space.segmentFree(graph.points[u], graph.points[v])) graph.edges.emplace_back(u, v);
+  return detail::queryShortestPaths(graph);
+}
+
+TEST(Planner, TheCornerSearchAgreesWithTheWholeVisibilityGraph) {
+  // Sites with many obstacles (long detours, pairs with no path for the wide footprint, query
+  // points in no free space), every footprint, every pair of query points.
+  int detours = 0, unreachable = 0;
+  for (int seed = 1; seed <= 6; ++seed) {
+    GeneratorParams params = headstart::test::paramsOfSize(5, 30);
+    params.numObstacles = 6 + 2 * seed;
+    InstanceData d = generateInstance(params, seed).data();
+    d.travel.reset();
+    const Instance site(d);
+    for (double radius : {0.3, 0.8, 2.5}) {
+      const FreeSpace space(site, radius, 16);
+      std::vector<Point> queries;
+      for (int k = 0; k < site.numTasks(); ++k) queries.push_back(site.task(k).location);
+      for (int i = 0; i < site.numAgents(); ++i) queries.push_back(site.agent(i).start);
+      PlannerOptions keep;
+      keep.storePaths = PlannerOptions::StorePaths::Always;
+      const AllPairsPaths got = planAllPairs(space, queries, keep);
+      const AllPairsPaths want = wholeVisibilityGraph(space, queries);
+      ASSERT_EQ(got.size, want.size);
+      for (int s = 0; s < want.size; ++s)
+        for (int t = 0; t < want.size; ++t) {
+          const double w = want.length(s, t), g = got.length(s, t);
+          if (w == kUnreachable) {
+            ++unreachable;
+            ASSERT_EQ(g, kUnreachable)
+                << "seed " << seed << " radius " << radius << " " << s << " -> " << t;
+            continue;
+          }
+          ASSERT_NEAR(g, w, 1e-9 * (1.0 + w))
+              << "seed " << seed << " radius " << radius << " " << s << " -> " << t;
+          const auto path = got.path(queries, s, t);
+          EXPECT_NEAR(pathLength(path), g, 1e-9 * (1.0 + w));
+          if (path.size() > 2) ++detours;
+        }
+    }
+  }
+  // The sites exercise what they are for.
+  EXPECT_GT(detours, 100);
+  EXPECT_GT(unreachable, 0);
 }
 
 TEST(Planner, RoadmapIsAPureFunctionOfItsSeed) {

@@ -909,6 +909,7 @@ std::string summaryMarkdown(const json& summary) {
       "| feasible | gap to its bound (median) | bounds (runs) |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const json& r : summary.at("rows")) {
+    const auto result = resultColumns(r);
     out += fmt::format(
         "| {} | {} | {} | {:.0f}% | {} | {} ± {} | {} | {} [{}, {}] | {} | {} | {} | {} | {} | {} "
         "| "
@@ -925,7 +926,7 @@ std::string summaryMarkdown(const json& summary) {
             ? fmt::format("{:.0f}%", 100 * r.at("start_accepted_share").get<double>())
             : "-",
         cell(r.at("mean_start_score"), "{:.2f}"), cell(r.at("mean_final_score"), "{:.2f}"),
-        resultColumns(r)[0], resultColumns(r)[1], resultColumns(r)[2]);
+        result[0], result[1], result[2]);
   }
   // Primal gaps at fixed times, when the runs recorded them.
   const auto& rows = summary.at("rows");

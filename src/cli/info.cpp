@@ -8,6 +8,7 @@
 #include <map>
 #include <numeric>
 
+#include "headstart/core/error.hpp"
 #include "headstart/io/import.hpp"
 #include "headstart/io/instance_json.hpp"
 #include "headstart/io/json_reader.hpp"
@@ -242,13 +243,25 @@ ScheduleSummary describeScheduleDocument(const nlohmann::json& document, const s
   const auto length = [&unit](double seconds) {
     return fmt::format("{:.2f} {}", seconds / unit.seconds, unit.name);
   };
+  // The clock time of second 0 where the instance had clock times: moments as clock times.
+  MomentText clock;
+  std::string finishedAt;
+  if (root.has("time_origin")) {
+    const std::string text = root.at("time_origin").string();
+    const auto origin = clockSeconds(text);
+    if (!origin)
+      throw InputError(
+          fmt::format("{}: time_origin: \"{}\" is not a clock time (HH:MM:SS)", path, text));
+    clock = [o = *origin](double seconds) { return clockText(o + seconds); };
+    finishedAt = ", at " + clock(root.at("makespan").number());
+  }
   out.text = fmt::format(
       "schedule     {}\n  instance     {}\n  method       {}{}\n  makespan     {} "
-      "(the last finish)\n  feasible     {} of {} tasks{}\n",
+      "(the last finish{})\n  feasible     {} of {} tasks{}\n",
       path, root.has("instance") ? root.at("instance").at("name").string() : std::string("?"),
       root.at("method").string(),
       root.has("status") ? fmt::format(" ({})", root.at("status").string()) : std::string(),
-      length(root.at("makespan").number()), feasibleTasks, tasks,
+      length(root.at("makespan").number()), finishedAt, feasibleTasks, tasks,
       validation.at("feasible").boolean() ? " (the schedule is feasible)" : "");
   // The result contract (files written since issue 44): the bound, its kind and the gap.
   if (root.has("bound_kind")) {
@@ -265,7 +278,7 @@ ScheduleSummary describeScheduleDocument(const nlohmann::json& document, const s
       out.text += "  note         " + root.at("bound_note").string() + "\n";
   }
   out.text += "\n";
-  out.text += itineraryTable(out.stops, {}, unit);
+  out.text += itineraryTable(out.stops, clock, unit);
   if (!problems.empty()) {
     out.text += fmt::format("\n{} tasks not as the instance asks:\n", problems.size());
     for (const auto& [task, why] : problems) out.text += fmt::format("  {}: {}\n", task, why);

@@ -112,14 +112,26 @@ void requireOutputKind(const std::string& out) {
         ext));
 }
 
+// The unit an instance was imported in, and the clock time of its second 0 where it had
+// clock times, so that `info` of the schedule file speaks them too.
+void addImportedTime(const Instance& instance, nlohmann::json& extra) {
+  const auto t = importedTime(instance.data().provenance);
+  if (!t) return;
+  extra["time_unit"] = enumName(t->unit);
+  if (t->originSeconds > 0) extra["time_origin"] = clockText(t->originSeconds);
+}
+
 void writeOutput(const std::string& out, const Instance& instance, const Schedule& schedule,
                  const std::string& method, const nlohmann::json& extra) {
   if (out.empty()) return;
-  if (csvOutput(out))
+  if (csvOutput(out)) {
     writeFileAtomic(out, itineraryCsv(itinerary(instance, schedule),
                                       importedClockText(instance.data().provenance)));
-  else
-    writeSchedule(out, instance, schedule, method, extra);
+  } else {
+    nlohmann::json fields = extra;
+    addImportedTime(instance, fields);
+    writeSchedule(out, instance, schedule, method, fields);
+  }
 }
 
 // Each better feasible schedule written to --out while the run goes on (a schedule file with
@@ -155,8 +167,7 @@ class Checkpoints {
           {"note",
            "written while the run went on: the best schedule found by then; a run "
            "that ends replaces this file with its result"}}}};
-    if (const auto t = importedTime(instance_.data().provenance))
-      extra["time_unit"] = enumName(t->unit);
+    addImportedTime(instance_, extra);
     try {
       writeSchedule(out_, instance_, *pending_, method_, extra);
     } catch (const std::exception& e) {
@@ -505,8 +516,6 @@ int writeResult(const SolveOpts& o, const Instance& instance, const MethodContex
       summarizeResult(instance, r, ctx.milp.objective, ctx.milp.solver, ctx.lns.deterministic);
   nlohmann::json contract = toJson(summary);
   // The unit the instance was imported in, so that `info` of the file speaks it too.
-  if (const auto t = importedTime(instance.data().provenance))
-    contract["time_unit"] = enumName(t->unit);
   const int code = writeResultFiles(o, instance, ctx, method, info, r, settings, spent, contract);
   std::ostream& out = resultStream(o.out);
   if (!summary.boundNote.empty()) out << "note: " << summary.boundNote << "\n";

@@ -80,9 +80,32 @@ std::string separatorName(char c) {
   return c == ';' ? "semicolons" : c == '\t' ? "tabs" : "commas";
 }
 
-Csv readCsv(const std::string& path) {
+// The most rows (after the header) and columns a file may have: checked as it is read, so
+// that a table far beyond what headstart can hold is refused with its size before it fills
+// memory (a 20,000-row travel matrix is 400 million cells). Files above kMaxCsvBytes are
+// refused unread.
+struct CsvLimits {
+  std::size_t rows = std::numeric_limits<std::size_t>::max();
+  std::size_t columns = std::numeric_limits<std::size_t>::max();
+  std::string what;  ///< what the limit is, for the message ("tasks", "locations")
+};
+// A full travel matrix at the size limits (kMaxTasks + kMaxAgents locations, 12 characters
+// a cell) is about 430 MB.
+constexpr std::uintmax_t kMaxCsvBytes = 1ull << 30;
+// Columns of the agents' and tasks' tables: their fields and a duration per agent type.
+constexpr std::size_t kMaxCsvColumns = 16 + static_cast<std::size_t>(kMaxAgents);
+
+Csv readCsv(const std::string& path, const CsvLimits& limits = {}) {
   Csv csv;
   csv.file = path;
+  {
+    std::error_code ec;
+    const std::uintmax_t bytes = fs::file_size(path, ec);
+    if (!ec && bytes > kMaxCsvBytes)
+      throw InputError(fmt::format(
+          "{}: {} MB, more than the {} MB a file may have here (the size limits: docs/limits.md)",
+          path, bytes >> 20, kMaxCsvBytes >> 20));
+  }
   std::string text = readFile(path);
   // Excel's "CSV UTF-8" begins with a byte-order mark: not part of the first column's name.
   if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
@@ -146,8 +169,17 @@ Csv readCsv(const std::string& path) {
     const bool comment = !record.empty() && !record[0].empty() && record[0][0] == '#';
     if (!blank && !comment) {
       if (csv.header.empty()) {
+        if (record.size() - 1 > limits.columns)
+          throw InputError(fmt::format(
+              "{}:{}: {} columns: over the limit of {} for a table of {} (docs/limits.md)", path,
+              recordLine, record.size(), limits.columns, limits.what));
         csv.header = record;
       } else {
+        if (csv.rows.size() >= limits.rows)
+          throw InputError(fmt::format(
+              "{}:{}: more than {} rows: over the limit of {} {} (docs/limits.md); nothing was "
+              "read further",
+              path, recordLine, limits.rows, limits.rows, limits.what));
         csv.rows.push_back(record);
         csv.lines.push_back(recordLine);
       }
@@ -540,7 +572,8 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
                             ? std::string("; the folder is empty")
                             : fmt::format("; the folder has {}", fmt::join(names, ", "))));
 
-  const Csv agents = readCsv(agentsPath.string());
+  const Csv agents = readCsv(agentsPath.string(),
+                             {static_cast<std::size_t>(kMaxAgents), kMaxCsvColumns, "agents"});
   requireKnownColumns(agents, {"id", "type", "speed", "radius", "x", "y", "start", "skills"});
   requireColumn(agents, "id");
   json agentList = json::array();
@@ -559,7 +592,8 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
   std::vector<std::string> types = columnValues(agents, "type");
   if (agents.column("type") < 0) types = columnValues(agents, "id");  // each its own type
 
-  const Csv tasks = readCsv(tasksPath.string());
+  const Csv tasks =
+      readCsv(tasksPath.string(), {static_cast<std::size_t>(kMaxTasks), kMaxCsvColumns, "tasks"});
   requireKnownColumns(tasks,
                       {"id", "release", "deadline", "x", "y", "location", "duration", "skills"},
                       "duration:");
@@ -633,12 +667,15 @@ nlohmann::json csvFolderToImportDocument(const std::string& dir, const ImportOpt
   std::vector<std::string> unread;
   for (const auto& e : fs::directory_iterator(root)) {
     const std::string name = e.path().filename().string();
+    // One row and one column per location, each an agent's start or a task's place.
+    const CsvLimits matrixLimits{static_cast<std::size_t>(kMaxTasks + kMaxAgents),
+                                 static_cast<std::size_t>(kMaxTasks + kMaxAgents), "locations"};
     if (name == "travel.csv") {
-      single = travelMatrix(readCsv(e.path().string()), locations, time);
+      single = travelMatrix(readCsv(e.path().string(), matrixLimits), locations, time);
       matrixFile = e.path().string();
     } else if (name.rfind("travel.", 0) == 0 && e.path().extension() == ".csv") {
       const std::string type = name.substr(7, name.size() - 7 - 4);
-      byType[type] = travelMatrix(readCsv(e.path().string()), locations, time);
+      byType[type] = travelMatrix(readCsv(e.path().string(), matrixLimits), locations, time);
       matrixFile = e.path().string();
     } else if (name != "agents.csv" && name != "tasks.csv" && name != "order.csv" &&
                name != "site.json") {

@@ -93,6 +93,17 @@ InstanceGraph instanceGraph(const Instance& inst) {
   }
 
   // Near travel: mean over agents of the travel time, to the kNearNeighbours nearest tasks.
+  // Agents of one footprint share the distance, so the sum over them is the distance times
+  // the sum of their inverse speeds (T^2 x footprints, not T^2 x agents: minutes at 500 x 2000).
+  const TravelData& travel = inst.travel();
+  const std::size_t F = travel.taskDistanceMeters.size();
+  std::vector<double> inverseSpeeds(F, 0.0);
+  std::vector<int> agentsOf(F, 0);
+  for (int i = 0; i < A; ++i) {
+    const auto fp = static_cast<std::size_t>(travel.agentFootprint[i]);
+    inverseSpeeds[fp] += 1.0 / inst.agent(i).speedMps;
+    ++agentsOf[fp];
+  }
   std::vector<std::pair<double, int>> near;
   for (int k = 0; k < T; ++k) {
     near.clear();
@@ -100,9 +111,9 @@ InstanceGraph instanceGraph(const Instance& inst) {
       if (j == k) continue;
       double sum = 0.0;
       int n = 0;
-      for (int i = 0; i < A; ++i) {
-        const double t = inst.travelBetween(i, j, k);
-        if (std::isfinite(t)) sum += t, ++n;
+      for (std::size_t fp = 0; fp < F; ++fp) {
+        const double d = travel.taskDistanceMeters[fp][static_cast<std::size_t>(j) * T + k];
+        if (agentsOf[fp] > 0 && std::isfinite(d)) sum += d * inverseSpeeds[fp], n += agentsOf[fp];
       }
       if (n) near.emplace_back(sum / n, j);
     }

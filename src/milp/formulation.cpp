@@ -204,16 +204,26 @@ double onTimeHorizon(const Instance& inst) {
     h = std::max(h, inst.task(k).releaseSeconds);
     h = std::max(h, inst.task(k).deadlineSeconds);
   }
+  // The longest finite way into each task, per footprint (agents of a footprint share the
+  // distances; dividing by a speed keeps the order, so the maximum of the times is the
+  // longest distance's time): T^2 x footprints, not T^2 x agents.
+  const TravelData& travel = inst.travel();
+  std::vector<std::vector<double>> longestIn(travel.taskDistanceMeters.size(),
+                                             std::vector<double>(T, 0.0));
+  for (std::size_t fp = 0; fp < travel.taskDistanceMeters.size(); ++fp)
+    for (int j = 0; j < T; ++j)
+      for (int k = 0; k < T; ++k) {
+        const double d = travel.taskDistanceMeters[fp][static_cast<std::size_t>(j) * T + k];
+        if (j != k && std::isfinite(d)) longestIn[fp][k] = std::max(longestIn[fp][k], d);
+      }
   for (int k = 0; k < T; ++k) {
     double dur = 0.0, in = 0.0;
     for (int i = 0; i < A; ++i) {
       if (!inst.canDo(i, k)) continue;
       dur = std::max(dur, inst.duration(i, k));
       if (std::isfinite(inst.travelFromStart(i, k))) in = std::max(in, inst.travelFromStart(i, k));
-      for (int j = 0; j < T; ++j) {
-        const double t = j == k ? 0.0 : inst.travelBetween(i, j, k);
-        if (std::isfinite(t)) in = std::max(in, t);
-      }
+      const auto fp = static_cast<std::size_t>(travel.agentFootprint[i]);
+      in = std::max(in, longestIn[fp][k] / inst.agent(i).speedMps);
     }
     h += dur + in;
   }

@@ -3,13 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include "headstart/motion/free_space.hpp"
 
 namespace headstart {
 
 namespace detail {
-AllPairsPaths planVisibility(const FreeSpace& space, const std::vector<Point>& queries);
+AllPairsPaths planVisibility(const FreeSpace& space, const std::vector<Point>& queries,
+                             bool keepVia);
 AllPairsPaths planRoadmap(const FreeSpace& space, const std::vector<Point>& queries,
                           std::uint64_t seed, int milestones);
 }  // namespace detail
@@ -24,6 +26,7 @@ std::optional<PlannerKind> plannerKindFromString(const std::string& name) {
 
 std::vector<Point> AllPairsPaths::path(const std::vector<Point>& queries, int from, int to) const {
   if (length(from, to) == kUnreachable) return {};
+  if (via.empty()) throw std::logic_error("AllPairsPaths::path: the paths were not kept");
   std::vector<Point> out{queries[from]};
   const auto& v = via[from * size + to];
   out.insert(out.end(), v.begin(), v.end());
@@ -33,7 +36,9 @@ std::vector<Point> AllPairsPaths::path(const std::vector<Point>& queries, int fr
 
 AllPairsPaths planAllPairs(const FreeSpace& space, const std::vector<Point>& queries,
                            const PlannerOptions& options) {
-  if (options.kind == PlannerKind::Visibility) return detail::planVisibility(space, queries);
+  if (options.kind == PlannerKind::Visibility)
+    return detail::planVisibility(space, queries,
+                                  options.storePaths != PlannerOptions::StorePaths::Never);
   return detail::planRoadmap(space, queries, options.seed, options.roadmapMilestones);
 }
 
@@ -81,6 +86,8 @@ Instance planInstance(const Instance& site, const PlannerOptions& options,
       }
     PlannerOptions perFootprint = options;
     perFootprint.seed = options.seed + static_cast<std::uint64_t>(f);
+    perFootprint.storePaths =
+        store ? PlannerOptions::StorePaths::Always : PlannerOptions::StorePaths::Never;
     const AllPairsPaths all = planAllPairs(space, queries, perFootprint);
     std::vector<double> m(static_cast<std::size_t>(T) * T);
     for (int j = 0; j < T; ++j)

@@ -44,26 +44,84 @@ double timeDistance(const Instance& inst, const ScheduledTask& placed, int freed
   return 0.0;
 }
 
-// Inserts task k (out of the state) where `cost` of the re-timed schedule is lowest; `cost`
-// returns kInf for a position it refuses. False when every position is refused.
-bool insertBest(SearchState& state, int k, const std::function<double(const Schedule&)>& cost) {
+// The earliest finish of task k at `pos` on agent i, from the times of `current` (the state's
+// timing without k): inserting k delays nothing, so k can finish no earlier there. Infinite
+// where k cannot be timed there at all; `known` false where a task before it is not timed in
+// `current` (no bound from it).
+struct EarliestFinish {
+  double finish = 0.0;
+  bool known = true;
+};
+EarliestFinish earliestFinish(const Instance& inst, const SearchState& state,
+                              const Schedule& current, int i, std::size_t pos, int k) {
+  const std::vector<int>& seq = state.sequences()[i];
+  EarliestFinish out;
+  double start = inst.task(k).releaseSeconds;
+  if (pos == 0) {
+    start = std::max(start, inst.travelFromStart(i, k));
+  } else if (const ScheduledTask& p = current.tasks[seq[pos - 1]]; p.agent >= 0) {
+    start = std::max(start, p.finish + inst.travelBetween(i, seq[pos - 1], k));
+  } else {
+    out.known = false;
+  }
+  for (int c : inst.incomingOrder(k)) {
+    const OrderConstraint& oc = inst.order()[c];
+    if (state.agentOf(oc.before) < 0) return {kInf, true};  // k waits for a task that is out
+    if (current.tasks[oc.before].agent >= 0)
+      start = std::max(start, current.tasks[oc.before].finish + oc.waitSeconds);
+    else
+      out.known = false;
+  }
+  out.finish = start + inst.duration(i, k);
+  return out;
+}
+
+// Inserts task k (out of the state) where `cost` of the re-timed schedule is lowest (of equal
+// costs, the first position by agent, then place in its sequence); `cost` returns kInf for a
+// position it refuses. False when every position is refused. `bound` gives a lower bound of
+// `cost` at a position from k's earliest finish there (kInf: refused for certain), so that
+// positions are timed in the order of their bounds and those that cannot win are not timed
+// at all: the same choice as timing every one, a fraction of the work (each timing is the
+// whole schedule: 12 s for one repair's insertions at 500 x 2000 before).
+bool insertBest(SearchState& state, int k, const std::function<double(const Schedule&)>& cost,
+                const std::function<double(const EarliestFinish&)>& bound) {
   const Instance& inst = state.instance();
-  double best = kInf;
-  int bestAgent = -1;
-  std::size_t bestPos = 0;
+  const Schedule current = state.timed().schedule;
+  struct Candidate {
+    double bound;
+    int agent;
+    std::size_t pos;
+  };
+  std::vector<Candidate> candidates;
   for (int i = 0; i < inst.numAgents(); ++i) {
     if (!inst.canDo(i, k)) continue;
     for (std::size_t pos = 0; pos <= state.sequences()[i].size(); ++pos) {
-      state.insert(i, pos, k);
-      const TimingResult timed = state.timed();
-      state.remove(k);
-      if (timed.schedule.tasks[k].agent < 0) continue;
-      const double c = cost(timed.schedule);
-      if (c < best) best = c, bestAgent = i, bestPos = pos;
+      const double b = bound(earliestFinish(inst, state, current, i, pos, k));
+      if (b < kInf) candidates.push_back({b, i, pos});
     }
   }
-  if (bestAgent < 0) return false;
-  state.insert(bestAgent, bestPos, k);
+  // By bound, then in the order of the full scan (stable sort keeps it).
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& x, const Candidate& y) { return x.bound < y.bound; });
+  const auto before = [](const Candidate& x, const Candidate& y) {
+    return x.agent < y.agent || (x.agent == y.agent && x.pos < y.pos);
+  };
+  double best = kInf;
+  const Candidate* chosen = nullptr;
+  for (const Candidate& cand : candidates) {
+    if (chosen && (cand.bound > best || (cand.bound == best && before(*chosen, cand)))) continue;
+    state.insert(cand.agent, cand.pos, k);
+    const TimingResult timed = state.timed();
+    state.remove(k);
+    if (timed.schedule.tasks[k].agent < 0) continue;
+    const double c = cost(timed.schedule);
+    if (c < best || (c == best && c < kInf && chosen && before(cand, *chosen))) {
+      best = c;
+      chosen = &cand;
+    }
+  }
+  if (!chosen || best == kInf) return false;
+  state.insert(chosen->agent, chosen->pos, k);
   return true;
 }
 
@@ -158,7 +216,10 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
     std::stable_sort(out.begin(), out.end(), [&](int a, int b) {
       return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
     });
-    for (int k : out) insertCheapest(state, k, 0.0, rng);
+    for (int k : out) {
+      if (since(t0) >= budgetSeconds || interruptRequested()) break;
+      insertCheapest(state, k, 0.0, rng);
+    }
   }
   Schedule current = state.timed().schedule;
   InsertionCost cost = insertionCost(inst, current);
@@ -261,7 +322,8 @@ SearchState latenessDescent(const Instance& inst, SearchState state, const Repai
 }
 
 void freeUntilTheRestIsFeasible(const Instance& inst, SearchState& state, std::vector<char>& freed);
-Schedule insertFreedTasks(const Instance& inst, SearchState& state, std::vector<char>& freed);
+Schedule insertFreedTasks(const Instance& inst, SearchState& state, std::vector<char>& freed,
+                          const std::function<bool()>& timeUp = {});
 
 // Racer w's own start (RepairOptions::racerStart, odd w), prepared as repair prepares the
 // start: what breaks a constraint freed, then put back by cheapest feasible insertion.
@@ -561,9 +623,16 @@ std::optional<Schedule> softRepair(const Instance& inst, SearchState state,
         total += std::max(0.0, timed.tasks[j].finish - inst.task(j).deadlineSeconds);
     return total;
   };
-  for (int k : freedTasks)
-    if (!insertBest(state, k, placedInsertionCost))
+  for (int k : freedTasks) {
+    // No insertion makes a timed task earlier: the lateness now, plus k's own at the least.
+    const double lateNow = placedInsertionCost(state.timed().schedule);
+    const auto atLeast = [&](const EarliestFinish& e) {
+      if (!std::isfinite(e.finish)) return kInf;
+      return lateNow + (e.known ? std::max(0.0, e.finish - inst.task(k).deadlineSeconds) : 0.0);
+    };
+    if (!insertBest(state, k, placedInsertionCost, atLeast))
       return std::nullopt;  // no reachable place at all
+  }
   TimingResult timed = state.timed();
   if (!timed.complete) return std::nullopt;
   Schedule current = timed.schedule;
@@ -726,7 +795,10 @@ void freeUntilTheRestIsFeasible(const Instance& inst, SearchState& state,
 // Step 1b: cheapest feasible insertion, earliest deadline first: most freed tasks fit
 // somewhere without moving anything else, and what does not goes to the sub-MILPs. Returns
 // the placed part's times.
-Schedule insertFreedTasks(const Instance& inst, SearchState& state, std::vector<char>& freed) {
+// the placed part's times. `timeUp`, when given, ends the insertions early (what is left stays
+// freed, for the sub-solves).
+Schedule insertFreedTasks(const Instance& inst, SearchState& state, std::vector<char>& freed,
+                          const std::function<bool()>& timeUp) {
   const int T = inst.numTasks();
   std::vector<int> order;
   for (int k = 0; k < T; ++k)
@@ -735,6 +807,7 @@ Schedule insertFreedTasks(const Instance& inst, SearchState& state, std::vector<
     return inst.task(a).deadlineSeconds < inst.task(b).deadlineSeconds;
   });
   for (int k : order) {
+    if (timeUp && timeUp()) break;
     // The smallest makespan among positions that keep every placed task feasible.
     const auto makespanIfFeasible = [&](const Schedule& timed) {
       if (timed.tasks[k].finish > inst.task(k).deadlineSeconds + 1e-6) return kInf;
@@ -743,7 +816,18 @@ Schedule insertFreedTasks(const Instance& inst, SearchState& state, std::vector<
         if (!(freed[j] && j != k) && !r.tasks[j].feasible) return kInf;
       return r.makespan;
     };
-    if (insertBest(state, k, makespanIfFeasible)) freed[k] = 0;
+    // No insertion makes a timed task earlier: the makespan now, or k's finish, at the least;
+    // a position where k cannot be on time is refused for certain.
+    double makespanNow = 0.0;
+    for (const ScheduledTask& t : state.timed().schedule.tasks)
+      if (t.agent >= 0) makespanNow = std::max(makespanNow, t.finish);
+    const auto atLeast = [&](const EarliestFinish& e) {
+      if (!std::isfinite(e.finish)) return kInf;
+      if (!e.known) return makespanNow;
+      return e.finish > inst.task(k).deadlineSeconds + 1e-6 ? kInf
+                                                            : std::max(makespanNow, e.finish);
+    };
+    if (insertBest(state, k, makespanIfFeasible, atLeast)) freed[k] = 0;
   }
   return state.timed().schedule;
 }
@@ -828,6 +912,16 @@ void describeRepair(const Instance& inst, const Schedule& start, RepairResult& r
       result.rounds, result.freedTasks);
 }
 
+// Where repair ends without a feasible schedule and no soft round left a least-late one: the
+// start as timed in its own order, when that is complete (every task placed, some late), so
+// that a run reports how close it came (large instances where the rounds ran out of time).
+void keepLeastLate(const Instance& inst, const Schedule& start, RepairResult& result) {
+  const TimingResult timed = SearchState(inst, start).timed();
+  if (timed.complete &&
+      (!result.leastLate || lateness(inst, timed.schedule) < lateness(inst, *result.leastLate)))
+    result.leastLate = timed.schedule;
+}
+
 }  // namespace
 
 RepairResult repairSchedule(const Instance& inst, const Schedule& start,
@@ -854,7 +948,13 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
     if (start.tasks[k].agent >= 0 && start.tasks[k].agent < inst.numAgents())
       preferred[k] = start.tasks[k].agent;
   freeUntilTheRestIsFeasible(inst, state, freed);
-  const Schedule fixedTimes = insertFreedTasks(inst, state, freed);
+  // At most a third of the time for the insertions (each times the whole schedule for every
+  // position that may win: seconds at 500 x 2000), none of it cut in deterministic mode.
+  const auto insertionsTimeUp = [&] {
+    return interruptRequested() ||
+           (!options.deterministic && since(t0) >= options.timeLimitSeconds / 3.0);
+  };
+  const Schedule fixedTimes = insertFreedTasks(inst, state, freed, insertionsTimeUp);
   std::vector<int> violators;
   for (int k = 0; k < T; ++k)
     if (freed[k]) violators.push_back(k);
@@ -874,15 +974,19 @@ RepairResult repairSchedule(const Instance& inst, const Schedule& start,
         : options.workers > 1 && !options.deterministic
             ? racedDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result)
             : latenessDescent(inst, state, options, t0, 0.6 * options.timeLimitSeconds, result);
-    const Schedule timed = descended.timed().schedule;
+    const TimingResult descendedTimes = descended.timed();
+    const Schedule& timed = descendedTimes.schedule;
     if (insertionCost(inst, timed).late <= 1e-6 && validateSchedule(inst, timed).feasible)
       result.schedule = timed;
     else if (auto soft = softRepair(inst, descended, {}, preferred, options, t0, result))
       result.schedule = soft;
+    else if (descendedTimes.complete && !result.leastLate)
+      result.leastLate = timed;
   }
   if (!result.schedule)
     widenedSubMilpRepair(inst, state, freed, violators, fixedTimes, preferred, options, t0, result);
   if (result.schedule) describeRepair(inst, start, result);
+  if (!result.schedule && !result.provenInfeasible) keepLeastLate(inst, start, result);
   result.seconds = since(t0);
   return result;
 }

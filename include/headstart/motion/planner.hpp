@@ -44,11 +44,14 @@ inline constexpr double kPlanResolutionMeters = 1e-6;
 /// Shortest collision-free paths between every pair of query points.
 struct AllPairsPaths {
   int size = 0;
-  std::vector<double> lengthMeters;     ///< row-major size x size; kUnreachable when none
-  std::vector<std::vector<Point>> via;  ///< row-major; intermediate corners of each path
+  std::vector<double> lengthMeters;  ///< row-major size x size; kUnreachable when none
+  /// Row-major; the intermediate corners of each path. Empty (no rows at all) where the
+  /// planner was asked not to keep paths (`StorePaths::Never`).
+  std::vector<std::vector<Point>> via;
 
   double length(int from, int to) const { return lengthMeters[from * size + to]; }
   /// The whole path from `from` to `to`, endpoints included (empty when unreachable).
+  /// Throws std::logic_error where the paths were not kept.
   std::vector<Point> path(const std::vector<Point>& queries, int from, int to) const;
 };
 
