@@ -1,6 +1,7 @@
 // The search: sub-problems against the full MILP (every task freed, nothing freed), repair
 // from every policy and from random sequences over seeds and sizes, an infeasible instance,
 // and LNS (never worse than its start, repeatable for a seed under node caps).
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -135,6 +136,63 @@ TEST(Search, CheapestInsertionChoosesWhatRetimingEveryPositionChooses) {
     }
   }
   EXPECT_GT(insertions, 30);
+}
+
+// The insertion evaluator against timing the whole state, at every position of every able
+// agent: states with dense order constraints and many tasks out (so that many are blocked,
+// waiting for the task or for others), the cost the same to rounding, "untimed" exactly where
+// the whole timing leaves the task out, and "unknown" (the caller times the whole) rare.
+TEST(Search, TheInsertionEvaluatorAgreesWithTimingTheWholeState) {
+  int costs = 0, untimed = 0, unknown = 0, unblocked = 0;
+  for (int seed = 1; seed <= test::seeds(30, 8); ++seed) {
+    GeneratorParams params = test::paramsOfSize(5 + seed % 4, 24 + seed % 3 * 8);
+    params.precedenceDensity = 0.3 + 0.1 * (seed % 5);
+    const Instance inst = generateInstance(params, 7300 + seed);
+    Rng rng(static_cast<std::uint64_t>(seed));
+    SearchState state(inst, makeHeuristicPolicy(seed % 2 ? "cedf" : "edf")->schedule(inst));
+    const int out = 1 + static_cast<int>(rng.below(8));
+    for (int n = 0; n < out; ++n)
+      state.remove(static_cast<int>(rng.below(static_cast<std::uint64_t>(inst.numTasks()))));
+    for (int k : state.unscheduled()) {
+      const Schedule current = state.timed().schedule;
+      InsertionEvaluator evaluator(state, current, k);
+      for (int i = 0; i < inst.numAgents(); ++i) {
+        if (!inst.canDo(i, k)) continue;
+        for (std::size_t pos = 0; pos <= state.sequences()[i].size(); ++pos) {
+          InsertionCost got;
+          const auto outcome = evaluator.evaluate(i, pos, got);
+          SearchState whole = state;
+          whole.insert(i, pos, k);
+          const TimingResult timed = whole.timed();
+          const bool kTimed = timed.schedule.tasks[k].agent >= 0;
+          const std::string where =
+              fmt::format("seed {} task {} agent {} position {}", seed, k, i, pos);
+          if (outcome == InsertionEvaluator::Outcome::Unknown) {
+            ++unknown;
+            continue;
+          }
+          ASSERT_EQ(outcome == InsertionEvaluator::Outcome::Untimed, !kTimed) << where;
+          if (!kTimed) {
+            ++untimed;
+            continue;
+          }
+          ++costs;
+          const InsertionCost want = insertionCost(inst, timed.schedule);
+          ASSERT_NEAR(got.late, want.late, 1e-6) << where;
+          ASSERT_NEAR(got.span, want.span, 1e-9) << where;
+          ASSERT_NEAR(got.total, want.total, 1e-6) << where;
+          const InsertionCost before = insertionCost(inst, current);
+          if (want.late < before.late - kUnplacedSeconds - 1.0) ++unblocked;
+        }
+      }
+      // Put it back where it was cheapest, so that later tasks see a fuller state.
+      insertCheapest(state, k, 0.0, rng);
+    }
+  }
+  EXPECT_GT(costs, 500);
+  EXPECT_GT(untimed, 0);
+  EXPECT_GT(unblocked, 0) << "no insertion timed a task that waited for it";
+  EXPECT_LT(unknown, costs / 10) << unknown << " unknown of " << costs + untimed + unknown;
 }
 
 TEST(Search, EveryTaskFreedGivesTheFullMilpsOptimum) {

@@ -22,6 +22,8 @@
 #include "headstart/core/bytes.hpp"
 #include "headstart/core/interrupt.hpp"
 #include "headstart/core/random.hpp"
+#include "headstart/milp/scheduling_solver.hpp"
+#include "headstart/milp/solve_types.hpp"
 #include "headstart/schedule/validator.hpp"
 #include "headstart/search/lns.hpp"
 #include "headstart/world/instance.hpp"
@@ -449,6 +451,8 @@ constexpr int kCapLatenessAboveTasks = 200;
 // CP-SAT's repair: the tasks freed in its first round (then half as many again after each
 // round that finds nothing less late).
 constexpr int kCpSatFirstFreed = 40;
+// The largest whole CP-SAT model repair builds (about 3 KB a variable: 2.1 GB at 740,268).
+constexpr long long kWholeCpSatVariables = 1000000;
 // The "elsewhere" rounds of soft repair (capped lateness only): agents per task, the most
 // tasks freed, and the sub-solve's time cap against the others' (at 100 x 1000, seed 990001:
 // 13 tasks freed on 3 agents each; lateness 0 within 5 s, not within 2 s).
@@ -487,6 +491,7 @@ std::optional<Schedule> cpsatSoftRepair(const Instance& inst, Schedule current,
   // budget, not of what the clock has left), and a whole model that finds nothing ends the
   // repair, so that the rounds are the same on any machine while the clock allows them.
   bool wholeTried = false;
+  const bool wholeFits = cpsatModelVariables(inst, kWholeCpSatVariables) <= kWholeCpSatVariables;
   const double workBudget =
       options.workBudgetSeconds > 0 ? options.workBudgetSeconds : options.timeLimitSeconds;
   while (late > 1e-6 && since(t0) < options.timeLimitSeconds - 0.05 && !interruptRequested() &&
@@ -504,6 +509,15 @@ std::optional<Schedule> cpsatSoftRepair(const Instance& inst, Schedule current,
       std::swap(lateTasks[n - 1], lateTasks[rng.below(n)]);
     const auto seqs = agentSequences(current, inst.numAgents());
     if (size >= T) {
+      // The whole problem on CP-SAT, where its model fits in memory (tight 50 x 500: 740,268
+      // variables, 2.1 GB); past that the rounds end here.
+      if (!wholeFits) {
+        result.message = fmt::format(
+            "no feasible schedule found: CP-SAT's rounds reached every task, and its whole "
+            "model (over {} variables) is not built; {} rounds ({:.1f} s)",
+            kWholeCpSatVariables, result.rounds, since(t0));
+        break;
+      }
       std::fill(freed.begin(), freed.end(), 1);
       count = T;
     }
@@ -855,7 +869,6 @@ void widenedSubMilpRepair(const Instance& inst, const SearchState& state,
   const int maxFreed = std::min(T, std::max(options.maxFreed, static_cast<int>(violators.size())));
   int extra = 0;
   while (!result.schedule) {
-    ++result.rounds;
     std::vector<char> roundFreed = freed;
     SearchState roundState = state;
     for (int n = 0; n < extra && n < static_cast<int>(byDistance.size()); ++n) {
@@ -863,6 +876,23 @@ void widenedSubMilpRepair(const Instance& inst, const SearchState& state,
       roundState.remove(byDistance[n]);
     }
     const int count = static_cast<int>(std::count(roundFreed.begin(), roundFreed.end(), 1));
+    // The sub-MILP's size, about: each freed task on each able agent, before or after each
+    // task there and each other freed one. Past the full MILP's own limit it is not built (at
+    // 500 x 2000, 460 tasks left out of an empty start made one that filled 23 GB).
+    double columns = 0.0;
+    for (int k = 0; k < T; ++k)
+      if (roundFreed[k])
+        for (int i = 0; i < inst.numAgents(); ++i)
+          if (inst.canDo(i, k))
+            columns += 1.0 + static_cast<double>(roundState.sequences()[i].size() + count);
+    if (columns > kMaxMilpSequencingColumns) {
+      result.message = fmt::format(
+          "no feasible schedule found: {} tasks left to re-insert, a sub-MILP of about {:.0f} "
+          "columns (over the limit of {:.0f}); {} rounds ({:.1f} s)",
+          count, columns, kMaxMilpSequencingColumns, result.rounds, since(t0));
+      break;
+    }
+    ++result.rounds;
     result.freedTasks = count;
     SubproblemOptions sub = options.sub;
     sub.timeLimitSeconds = subSolveCap(options, sub.timeLimitSeconds, since(t0));

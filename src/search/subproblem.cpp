@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <queue>
 #include <tuple>
 
 #include "headstart/milp/formulation.hpp"
@@ -257,11 +258,217 @@ bool cannotBeat(const InsertionCost& bound, const InsertionCost& best, bool tieT
 
 }  // namespace
 
+InsertionEvaluator::InsertionEvaluator(const SearchState& state, const Schedule& current, int task)
+    : state_(state),
+      current_(current),
+      task_(task),
+      base_(insertionCost(state.instance(), current)) {
+  const int T = state.instance().numTasks();
+  positionOf_.assign(T, -1);
+  for (const auto& seq : state.sequences())
+    for (std::size_t n = 0; n < seq.size(); ++n) positionOf_[seq[n]] = static_cast<int>(n);
+  newStart_.assign(T, NAN);
+  newFinish_.assign(T, NAN);
+  queued_.assign(T, 0);
+}
+
+InsertionEvaluator::Outcome InsertionEvaluator::evaluate(int i, std::size_t pos,
+                                                         InsertionCost& cost) {
+  const Instance& inst = state_.instance();
+  const int k = task_;
+  const auto& seqs = state_.sequences();
+  const std::vector<int>& seq = seqs[i];
+  for (int j : touched_) {
+    newStart_[j] = newFinish_[j] = NAN;
+    queued_[j] = 0;
+  }
+  touched_.clear();
+  // queued_: 1 waiting to be re-timed, 2 re-timed (or found unchanged), 3 waited for the task.
+  enum : char { kNone, kWaiting, kDone, kWaitedForIt };
+
+  const double dk = inst.duration(i, k);
+  if (!(dk > 0.0) || !std::isfinite(dk)) return Outcome::Unknown;  // ties of zero length
+  const int prev = pos > 0 ? seq[pos - 1] : -1;
+  double arrival = 0.0;
+  if (prev < 0) {
+    arrival = inst.travelFromStart(i, k);
+  } else {
+    if (current_.tasks[prev].agent < 0) return Outcome::Untimed;
+    arrival = current_.tasks[prev].finish + inst.travelBetween(i, prev, k);
+  }
+  if (!std::isfinite(arrival)) return Outcome::Untimed;
+  double start = std::max(arrival, inst.task(k).releaseSeconds);
+  for (int c : inst.incomingOrder(k)) {
+    const OrderConstraint& oc = inst.order()[c];
+    if (current_.tasks[oc.before].agent < 0) return Outcome::Untimed;
+    start = std::max(start, current_.tasks[oc.before].finish + oc.waitSeconds);
+  }
+  const double finishK = start + dk;
+  newStart_[k] = start;
+  newFinish_[k] = finishK;
+  queued_[k] = kDone;
+  touched_.push_back(k);
+
+  // The sequences with k inserted, seen through the old ones.
+  const auto before = [&](int j) -> int {
+    if (j == k) return prev;
+    const int a = state_.agentOf(j), n = positionOf_[j];
+    if (a == i && n == static_cast<int>(pos)) return k;
+    return n > 0 ? seqs[a][n - 1] : -1;
+  };
+  const auto after = [&](int j) -> int {
+    if (j == k) return pos < seq.size() ? seq[pos] : -1;
+    const int a = state_.agentOf(j), n = positionOf_[j];
+    if (a == i && n + 1 == static_cast<int>(pos)) return k;
+    return n + 1 < static_cast<int>(seqs[a].size()) ? seqs[a][n + 1] : -1;
+  };
+  const auto finishOf = [&](int j) {
+    return std::isnan(newFinish_[j]) ? current_.tasks[j].finish : newFinish_[j];
+  };
+
+  using Key = std::tuple<double, double, int>;
+  std::priority_queue<Key, std::vector<Key>, std::greater<>> heap;
+  std::vector<int> waited;  // tasks not timed before that k's insertion reaches
+  // False where the insertion cannot be followed cheaply: back to k (a cycle), or to a task
+  // already re-timed from times that were not yet final.
+  const auto reach = [&](int s) {
+    if (s < 0 || (s != k && state_.agentOf(s) < 0)) return true;  // out: stays out
+    if (s == k || queued_[s] == kDone) return false;
+    if (queued_[s] != kNone) return true;
+    touched_.push_back(s);
+    if (current_.tasks[s].agent >= 0) {
+      queued_[s] = kWaiting;
+      heap.emplace(current_.tasks[s].start, current_.tasks[s].finish, s);
+    } else {
+      queued_[s] = kWaitedForIt;
+      waited.push_back(s);
+    }
+    return true;
+  };
+  const auto reachAfter = [&](int j) {
+    if (!reach(after(j))) return false;
+    for (int c : inst.outgoingOrder(j))
+      if (!reach(inst.order()[c].after)) return false;
+    return true;
+  };
+  if (!reachAfter(k)) return Outcome::Unknown;
+
+  // Tasks timed before, in the order of their old times (what they wait for comes first).
+  while (!heap.empty()) {
+    const int j = std::get<2>(heap.top());
+    heap.pop();
+    const int a = state_.agentOf(j), p = before(j);
+    double at = 0.0;
+    if (p < 0) {
+      at = inst.travelFromStart(a, j);
+    } else {
+      if (queued_[p] == kWaiting) return Outcome::Unknown;
+      at = finishOf(p) + inst.travelBetween(a, p, j);
+    }
+    if (!std::isfinite(at)) return Outcome::Unknown;  // k's leg to it is unreachable
+    double st = std::max(at, inst.task(j).releaseSeconds);
+    for (int c : inst.incomingOrder(j)) {
+      const OrderConstraint& oc = inst.order()[c];
+      if (queued_[oc.before] == kWaiting) return Outcome::Unknown;
+      st = std::max(st, finishOf(oc.before) + oc.waitSeconds);
+    }
+    queued_[j] = kDone;
+    const double old = current_.tasks[j].start;
+    if (st < old) return Outcome::Unknown;  // earlier after an insertion: travel not metric
+    if (st == old) continue;                // unchanged, and so is what follows from it
+    newStart_[j] = st;
+    newFinish_[j] = st + inst.duration(a, j);
+    if (!reachAfter(j)) return Outcome::Unknown;
+  }
+
+  // Tasks that were not timed (they waited for k, directly or not): everything after them is
+  // untimed too. Each is timed once all it waits for is; one that waits for a task that stays
+  // untimed (out, or blocked by something else) stays untimed, and so does what follows it.
+  for (std::size_t n = 0; n < waited.size(); ++n) {
+    const int b = waited[n];
+    const auto add = [&](int s) {
+      if (s < 0 || queued_[s] == kWaitedForIt) return true;
+      if (s == k || current_.tasks[s].agent >= 0 || queued_[s] != kNone) return false;
+      if (state_.agentOf(s) < 0) return true;  // out of every sequence: stays out
+      queued_[s] = kWaitedForIt;
+      touched_.push_back(s);
+      waited.push_back(s);
+      return true;
+    };
+    if (!add(after(b))) return Outcome::Unknown;
+    for (int c : inst.outgoingOrder(b))
+      if (!add(inst.order()[c].after)) return Outcome::Unknown;
+  }
+  std::vector<int> need(waited.size(), 0), ready;
+  std::vector<char> stuck(waited.size(), 0);
+  std::map<int, std::size_t> slot;
+  for (std::size_t n = 0; n < waited.size(); ++n) slot[waited[n]] = n;
+  const auto untimedAfter = [&](int p) {
+    return p != k && queued_[p] != kWaitedForIt &&
+           (state_.agentOf(p) < 0 || current_.tasks[p].agent < 0);
+  };
+  for (std::size_t n = 0; n < waited.size(); ++n) {
+    const int b = waited[n];
+    std::vector<int> preds{before(b)};
+    for (int c : inst.incomingOrder(b)) preds.push_back(inst.order()[c].before);
+    for (int p : preds) {
+      if (p < 0) continue;
+      if (queued_[p] == kWaitedForIt)
+        ++need[n];
+      else if (untimedAfter(p))
+        stuck[n] = 1;
+    }
+    if (need[n] == 0 && !stuck[n]) ready.push_back(b);
+  }
+  for (std::size_t r = 0; r < ready.size(); ++r) {
+    const int b = ready[r];
+    const int a = state_.agentOf(b), p = before(b);
+    const double at =
+        p < 0 ? inst.travelFromStart(a, b) : finishOf(p) + inst.travelBetween(a, p, b);
+    if (!std::isfinite(at)) continue;  // stays untimed, and so does what follows it
+    double st = std::max(at, inst.task(b).releaseSeconds);
+    for (int c : inst.incomingOrder(b)) {
+      const OrderConstraint& oc = inst.order()[c];
+      st = std::max(st, finishOf(oc.before) + oc.waitSeconds);
+    }
+    newStart_[b] = st;
+    newFinish_[b] = st + inst.duration(a, b);
+    std::vector<int> succ{after(b)};
+    for (int c : inst.outgoingOrder(b)) succ.push_back(inst.order()[c].after);
+    for (int s : succ) {
+      if (s < 0 || queued_[s] != kWaitedForIt) continue;
+      const std::size_t m = slot.at(s);
+      if (--need[m] == 0 && !stuck[m]) ready.push_back(s);
+    }
+  }
+
+  InsertionCost c = base_;
+  c.late += std::max(0.0, finishK - inst.task(k).deadlineSeconds) - kUnplacedSeconds;
+  c.span = std::max(c.span, finishK);
+  c.total += finishK;
+  for (int j : touched_) {
+    if (j == k || std::isnan(newFinish_[j])) continue;
+    const double f = newFinish_[j], deadline = inst.task(j).deadlineSeconds;
+    if (current_.tasks[j].agent >= 0) {
+      const double old = current_.tasks[j].finish;
+      c.late += std::max(0.0, f - deadline) - std::max(0.0, old - deadline);
+      c.total += f - old;
+    } else {
+      c.late += std::max(0.0, f - deadline) - kUnplacedSeconds;
+      c.total += f;
+    }
+    c.span = std::max(c.span, f);
+  }
+  cost = c;
+  return Outcome::Cost;
+}
+
 bool insertCheapest(SearchState& state, int k, double noise, Rng& rng) {
   const Instance& inst = state.instance();
   const Task& task = inst.task(k);
   const Schedule current = state.timed().schedule;
   const PlacedCost placed = placedCost(state, current, k);
+  InsertionEvaluator evaluator(state, current, k);
   // The positions considered, in order, each with a lower bound of its cost when one is cheap.
   struct Candidate {
     int agent;
@@ -304,11 +511,16 @@ bool insertCheapest(SearchState& state, int k, double noise, Rng& rng) {
     if (bestIndex < candidates.size() && cand.bound &&
         cannotBeat(*cand.bound, bestScaled, n > bestIndex))
       continue;
-    state.insert(cand.agent, cand.pos, k);
-    const TimingResult timed = state.timed();
-    state.remove(k);
-    if (timed.schedule.tasks[k].agent < 0) continue;
-    const InsertionCost c = insertionCost(inst, timed.schedule);
+    InsertionCost c;
+    const auto outcome = evaluator.evaluate(cand.agent, cand.pos, c);
+    if (outcome == InsertionEvaluator::Outcome::Untimed) continue;
+    if (outcome == InsertionEvaluator::Outcome::Unknown) {
+      state.insert(cand.agent, cand.pos, k);
+      const TimingResult timed = state.timed();
+      state.remove(k);
+      if (timed.schedule.tasks[k].agent < 0) continue;
+      c = insertionCost(inst, timed.schedule);
+    }
     const double factor = noise > 0 ? 1.0 + noise * rng.uniform() : 1.0;
     // With noise, the lateness and the makespan are compared scaled by a random factor.
     const InsertionCost scaled{c.late * factor, c.span * factor, c.total * factor};

@@ -64,6 +64,36 @@ struct InsertionCost {
 inline constexpr double kUnplacedSeconds = 1e6;
 InsertionCost insertionCost(const Instance& instance, const Schedule& timed);
 
+/// The InsertionCost of putting one task (out of the state) at each position, found by
+/// re-timing only what the insertion moves: from the state's timing without the task, the
+/// tasks after it on its agent and its order successors, onwards while their times change,
+/// and the tasks that waited for it. The same cost as timing the whole state (to rounding),
+/// at a fraction of the work on large instances (the whole state is 2,000 tasks at
+/// 500 x 2000). Where it cannot tell cheaply (a task's times would move earlier, a leg turns
+/// unreachable, a cycle or a zero-length tie in the order of re-timing) it says Unknown and the
+/// caller times the whole state.
+class InsertionEvaluator {
+ public:
+  /// `state` without `task` (out of every sequence); `current` is its timing.
+  InsertionEvaluator(const SearchState& state, const Schedule& current, int task);
+  enum class Outcome {
+    Cost,     ///< `cost` is set
+    Untimed,  ///< the task cannot be timed there (what comes before it is not timed)
+    Unknown,  ///< time the whole state to know
+  };
+  Outcome evaluate(int agent, std::size_t position, InsertionCost& cost);
+
+ private:
+  const SearchState& state_;
+  const Schedule& current_;
+  const int task_;
+  InsertionCost base_;
+  std::vector<int> positionOf_;
+  std::vector<double> newStart_, newFinish_;  // NaN where not re-timed
+  std::vector<int> touched_;
+  std::vector<char> queued_;
+};
+
 /// Puts `task` (which must be out of the state) at the position of an able agent where the
 /// timed state's InsertionCost is least. Looks only at positions that can matter: not before
 /// a task that ends before the task's release, not after the first one that ends past its
