@@ -296,13 +296,18 @@ TEST(Bench, SummaryComparesWithBaselineAndOracle) {
     EXPECT_NEAR(row["ratio_to_baseline_median"].get<double>(), 0.5 * (ratios[1] + ratios[2]), 1e-12)
         << row["method"];
     // The result columns, recounted here from each run's result contract.
-    int feasible = 0, bounds = 0;
+    int feasible = 0, bounds = 0, scheduled = 0, early = 0;
     for (const auto& r : runs) {
       if (r["method"] != row["method"] || r["formulation"] != row["formulation"]) continue;
       ASSERT_TRUE(r.contains("result")) << r.dump();
       feasible += r["result"]["feasible"].get<bool>();
+      const auto first = r.value("seconds_to_first", nlohmann::json());
+      scheduled += first.is_number();
+      early += first.is_number() && first.get<double>() <= 10.0;
     }
     EXPECT_DOUBLE_EQ(row["feasible_share"].get<double>(), feasible / 4.0) << row["method"];
+    EXPECT_DOUBLE_EQ(row["scheduled_share"].get<double>(), scheduled / 4.0) << row["method"];
+    EXPECT_DOUBLE_EQ(row["scheduled_within_10s_share"].get<double>(), early / 4.0) << row["method"];
     for (const auto& [kind, count] : row["bound_kinds"].items()) bounds += count.get<int>();
     EXPECT_EQ(bounds, 4) << row.dump();
     if (row["proven_share"].get<double>() == 1.0) {
@@ -311,6 +316,7 @@ TEST(Bench, SummaryComparesWithBaselineAndOracle) {
   }
   EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| strong | oracle |"));
   EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("| 100% |"));
+  EXPECT_THAT(summaryMarkdown(summary), ::testing::HasSubstr("Schedules found"));
   // A result of another shape (runs.jsonl is anybody's text): not an object, bad input naming
   // the run; an object with fields of other types, summarised, never thrown on.
   auto odd = runs;
@@ -723,5 +729,11 @@ TEST(Bench, EveryPresetsMethodsParseAndQuickRunsTheLearnedStarts) {
         EXPECT_TRUE(labels.count(m)) << "quick lacks " << m;
       }
     }
+    // A preset's family is one the generator knows.
+    if (!preset->family.empty()) {
+      GeneratorParams p;
+      EXPECT_NO_THROW(applySiteFamily(p, preset->family)) << name;
+    }
   }
+  EXPECT_EQ(benchPreset("feasibility")->family, "tight");
 }

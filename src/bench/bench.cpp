@@ -162,15 +162,19 @@ constexpr const char* kPaperMethods = "baseline,edf,cedf,bc,bcrl,oracle";
 
 std::optional<BenchPreset> benchPreset(const std::string& name) {
   // quick runs the learned starts too (issue 44: it ran none, while the demo's did).
-  if (name == "quick") return BenchPreset{4, 10, 20, 2, 30.0, 60.0, kPaperMethods};
-  if (name == "paper") return BenchPreset{100, 10, 20, 10, 120.0, 600.0, kPaperMethods};
-  if (name == "paper-small") return BenchPreset{10, 10, 20, 2, 120.0, 120.0, kPaperMethods};
-  if (name == "scale") return BenchPreset{10, 20, 100, 1, 120.0, 600.0, ""};
+  if (name == "quick") return BenchPreset{4, 10, 20, 2, 30.0, 60.0, kPaperMethods, ""};
+  if (name == "paper") return BenchPreset{100, 10, 20, 10, 120.0, 600.0, kPaperMethods, ""};
+  if (name == "paper-small") return BenchPreset{10, 10, 20, 2, 120.0, 120.0, kPaperMethods, ""};
+  if (name == "scale") return BenchPreset{10, 20, 100, 1, 120.0, 600.0, "", ""};
+  // Feasibility where it is hard (issue 42): tight 20 x 100 sites, each with its witness, so a
+  // schedule exists; auto, the no-network pipeline and the learned start's, a minute each.
+  if (name == "feasibility")
+    return BenchPreset{10, 20, 100, 1, 60.0, 60.0, "auto,cedf+lns,bcrl+lns", "tight"};
   return std::nullopt;
 }
 
 std::vector<std::string> benchPresetNames() {
-  return {"quick", "paper", "paper-small", "scale"};
+  return {"quick", "paper", "paper-small", "scale", "feasibility"};
 }
 
 double primalIntegral(const std::vector<std::pair<double, double>>& incumbents, double best,
@@ -734,13 +738,16 @@ std::string pairKey(const RunRecord& r) {
 
 // The summary row of one group of runs (a formulation and a method); `times` holds every
 // run's censored time by instance, formulation, solver, seed and method, for the ratios.
+// The feasibility table's early mark: a schedule within this many seconds of a run's start.
+constexpr double kScheduledWithinSeconds = 10.0;
+
 json summaryRow(const std::vector<const RunRecord*>& list,
                 const std::map<std::string, double>& times) {
   std::vector<double> t, nodes, toBaseline, toOracle, startScores, finalScores, pis, first;
   int proven = 0, accepted = 0, startsKnown = 0, contradicted = 0;
   // The result contract of each run that carries one: feasible or not, the gap to its own
   // best bound, and what that bound is (docs/formats.md, "The result contract").
-  int withResult = 0, feasible = 0;
+  int withResult = 0, feasible = 0, scheduledBy10 = 0;
   std::vector<double> gaps;
   json boundKinds = json::object();
   for (const RunRecord* r : list) {
@@ -763,6 +770,7 @@ json summaryRow(const std::vector<const RunRecord*>& list,
     nodes.push_back(static_cast<double>(r->nodes));
     pis.push_back(r->primalIntegral);
     if (r->secondsToFirst) first.push_back(*r->secondsToFirst);
+    scheduledBy10 += r->secondsToFirst && *r->secondsToFirst <= kScheduledWithinSeconds;
     proven += r->status == "optimal" && !r->proofContradicted;
     contradicted += r->proofContradicted;
     if (r->startAccepted) {
@@ -780,37 +788,43 @@ json summaryRow(const std::vector<const RunRecord*>& list,
   const RunRecord& any = *list.front();
   const auto q25 = [](const std::vector<double>& v) { return quantile(v, 0.25); };
   const auto q75 = [](const std::vector<double>& v) { return quantile(v, 0.75); };
-  return json({{"formulation", any.formulation},
-               {"mean_primal_gap_at", meanGapAt(list)},
-               {"method", any.method},
-               {"runs", list.size()},
-               {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
-               {"contradicted_proofs", contradicted},
-               {"median_seconds", median(t)},
-               {"q25_seconds", quantile(t, 0.25)},
-               {"q75_seconds", quantile(t, 0.75)},
-               {"mean_seconds", mean(t)},
-               {"std_seconds", stddev(t)},
-               {"median_nodes", median(nodes)},
-               {"median_seconds_to_first", orNull(first, median)},
-               {"mean_primal_integral", mean(pis)},
-               {"ratio_to_baseline_median", orNull(toBaseline, median)},
-               {"ratio_to_baseline_q25", orNull(toBaseline, q25)},
-               {"ratio_to_baseline_q75", orNull(toBaseline, q75)},
-               {"ratio_to_oracle_median", orNull(toOracle, median)},
-               {"start_accepted_share",
-                startsKnown ? json(static_cast<double>(accepted) / startsKnown) : json(nullptr)},
-               {"mean_start_score", orNull(startScores, mean)},
-               {"std_start_score", orNull(startScores, stddev)},
-               {"median_start_score", orNull(startScores, median)},
-               {"q25_start_score", orNull(startScores, q25)},
-               {"q75_start_score", orNull(startScores, q75)},
-               {"primal_gap_curve", primalGapCurve(list)},
-               {"mean_final_score", orNull(finalScores, mean)},
-               {"feasible_share",
-                withResult ? json(static_cast<double>(feasible) / withResult) : json(nullptr)},
-               {"median_gap_to_own_bound", orNull(gaps, median)},
-               {"bound_kinds", boundKinds}});
+  return json(
+      {{"formulation", any.formulation},
+       {"mean_primal_gap_at", meanGapAt(list)},
+       {"method", any.method},
+       {"runs", list.size()},
+       {"proven_share", static_cast<double>(proven) / static_cast<double>(list.size())},
+       {"contradicted_proofs", contradicted},
+       {"median_seconds", median(t)},
+       {"q25_seconds", quantile(t, 0.25)},
+       {"q75_seconds", quantile(t, 0.75)},
+       {"mean_seconds", mean(t)},
+       {"std_seconds", stddev(t)},
+       {"median_nodes", median(nodes)},
+       {"median_seconds_to_first", orNull(first, median)},
+       {"mean_primal_integral", mean(pis)},
+       {"ratio_to_baseline_median", orNull(toBaseline, median)},
+       {"ratio_to_baseline_q25", orNull(toBaseline, q25)},
+       {"ratio_to_baseline_q75", orNull(toBaseline, q75)},
+       {"ratio_to_oracle_median", orNull(toOracle, median)},
+       {"start_accepted_share",
+        startsKnown ? json(static_cast<double>(accepted) / startsKnown) : json(nullptr)},
+       {"mean_start_score", orNull(startScores, mean)},
+       {"std_start_score", orNull(startScores, stddev)},
+       {"median_start_score", orNull(startScores, median)},
+       {"q25_start_score", orNull(startScores, q25)},
+       {"q75_start_score", orNull(startScores, q75)},
+       {"primal_gap_curve", primalGapCurve(list)},
+       {"mean_final_score", orNull(finalScores, mean)},
+       {"feasible_share",
+        withResult ? json(static_cast<double>(feasible) / withResult) : json(nullptr)},
+       {"median_gap_to_own_bound", orNull(gaps, median)},
+       {"bound_kinds", boundKinds},
+       // Feasibility at a glance (issue 42): runs with a feasible schedule at all, and
+       // with one within kScheduledWithinSeconds of the run's start.
+       {"scheduled_share", static_cast<double>(first.size()) / static_cast<double>(list.size())},
+       {"scheduled_within_10s_share",
+        static_cast<double>(scheduledBy10) / static_cast<double>(list.size())}});
 }
 
 // Per instance and formulation: each method's median time to proof over the seeds.
@@ -927,6 +941,24 @@ std::string summaryMarkdown(const json& summary) {
             : "-",
         cell(r.at("mean_start_score"), "{:.2f}"), cell(r.at("mean_final_score"), "{:.2f}"),
         result[0], result[1], result[2]);
+  }
+  // Feasibility at a glance: where a schedule was found at all, and how soon.
+  out +=
+      "\nSchedules found (a feasible one, by the run's clock):\n\n| formulation | method | runs | "
+      "scheduled | within 10 s | median time to the first (s) | median gap to its bound |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const json& r : summary.at("rows")) {
+    const auto share = [&](const char* name) {
+      const json v = r.value(name, json());
+      return v.is_number() ? fmt::format("{:.0f}%", 100 * v.get<double>()) : std::string("-");
+    };
+    const json gap = r.value("median_gap_to_own_bound", json());
+    out += fmt::format(
+        "| {} | {} | {} | {} | {} | {} | {} |\n", r.at("formulation").get<std::string>(),
+        r.at("method").get<std::string>(), r.at("runs").get<int>(), share("scheduled_share"),
+        share("scheduled_within_10s_share"),
+        cell(r.value("median_seconds_to_first", json()), "{:.2f}"),
+        gap.is_number() ? fmt::format("{:.2f}%", 100 * gap.get<double>()) : std::string("-"));
   }
   // Primal gaps at fixed times, when the runs recorded them.
   const auto& rows = summary.at("rows");

@@ -39,7 +39,9 @@ Command addBench(CLI::App& app) {
                   "paper: 100 instances of 10x20, 10 seeds, 120 s, the paper's methods (its "
                   "experiment); paper-small: the same on 10 instances and 2 seeds (about 20 "
                   "minutes with --jobs 2; docs/paper.md); "
-                  "scale: 10 instances of 20x100, 1 seed, 120 s, primal gaps at fixed times. "
+                  "scale: 10 instances of 20x100, 1 seed, 120 s, primal gaps at fixed times; "
+                  "feasibility: 10 tight sites (--family tight) of 20x100, 60 s, auto, "
+                  "cedf+lns and bcrl+lns, the share scheduled within 10 s and 60 s. "
                   "Options given explicitly override the preset")
       ->check(CLI::IsMember(benchPresetNames()));
   cmd->add_option("--methods", o->methods,
@@ -89,6 +91,16 @@ Command addBench(CLI::App& app) {
       if (unset("--time-limit")) b.timeLimitSeconds = p.timeLimitSeconds;
       if (unset("--oracle-time-limit")) b.oracleTimeLimitSeconds = p.oracleTimeLimitSeconds;
       if (unset("--methods") && !p.methods.empty()) o->methods = p.methods;
+      if (unset("--family") && !p.family.empty()) {
+        // The family's knobs, each given on the command line kept.
+        GeneratorParams& g = o->source.params;
+        const GeneratorParams given = g;
+        applySiteFamily(g, p.family);
+        if (!unset("--release-slack")) g.releaseSlack = given.releaseSlack;
+        if (!unset("--deadline-slack")) g.deadlineSlack = given.deadlineSlack;
+        if (!unset("--precedence-density")) g.precedenceDensity = given.precedenceDensity;
+        if (!unset("--skill-probability")) g.skillProbability = given.skillProbability;
+      }
     }
     if (o->source.generate == 0 && o->source.dir.empty())
       throw InputError("bench: give --instances DIR, --generate N or --preset NAME");

@@ -80,6 +80,7 @@ struct BenchPreset {
   int instances, agents, tasks, runs;
   double timeLimitSeconds, oracleTimeLimitSeconds;
   std::string methods;  ///< --methods when not given ("": bench's default)
+  std::string family;   ///< the generator's --family when not given ("": its own)
 };
 /// The presets' names, in the order the help lists them.
 std::vector<std::string> benchPresetNames();
