@@ -123,7 +123,7 @@ TEST(Planner, TheCornerSearchAgreesWithTheWholeVisibilityGraph) {
   // Sites with many obstacles (long detours, pairs with no path for the wide footprint, query
   // points in no free space), every footprint, every pair of query points.
   int detours = 0, unreachable = 0;
-  for (int seed = 1; seed <= 6; ++seed) {
+  for (int seed = 1; seed <= headstart::test::seeds(6, 2); ++seed) {
     GeneratorParams params = headstart::test::paramsOfSize(5, 30);
     params.numObstacles = 6 + 2 * seed;
     InstanceData d = generateInstance(params, seed).data();
