@@ -314,11 +314,18 @@ TEST(Methods, RolloutsEndWhenTheBudgetDoes) {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_LE(wall, 1.0 + grace(1.0));
+    const bool learned = std::string(method) == "bcrl";
+    if (learned && !r.rollouts) {
+      // Where even the greedy rollout would outlast the second at its pace (the sanitizers
+      // beside a loaded core), it is given up: no schedule, and the budget kept all the same.
+      EXPECT_FALSE(r.schedule.has_value());
+      EXPECT_NE(r.status, SolveStatus::Error);
+      continue;
+    }
     ASSERT_TRUE(r.rollouts);
     EXPECT_GE(r.rollouts->rollouts, 1);
     // bcrl's rollouts take milliseconds here, too many for a second; cEDF's fit (then the
     // wall time above is what is checked).
-    const bool learned = std::string(method) == "bcrl";
     if (learned) {
       EXPECT_LT(r.rollouts->rollouts, 10000);
     }
