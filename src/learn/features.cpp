@@ -94,7 +94,8 @@ InstanceGraph instanceGraph(const Instance& inst) {
 
   // Near travel: mean over agents of the travel time, to the kNearNeighbours nearest tasks.
   // Agents of one footprint share the distance, so the sum over them is the distance times
-  // the sum of their inverse speeds (T^2 x footprints, not T^2 x agents: minutes at 500 x 2000).
+  // the sum of their inverse speeds (T^2 x footprints, not T^2 x agents: 2e9 lookups at
+  // 500 x 2000).
   const TravelData& travel = inst.travel();
   const std::size_t F = travel.taskDistanceMeters.size();
   std::vector<double> inverseSpeeds(F, 0.0);
